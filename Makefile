@@ -1,0 +1,112 @@
+# mmd -- Milliken Moment Diagrams by controlled simulation of plugin models.
+#
+#   make            build build/mmd and the shipped plugins
+#   make run        install missing Debian packages, build, draw the default MMD
+#   make test       install missing packages, build, run every test
+#   make san        the same tests under AddressSanitizer + UBSan (build-san/)
+#   make bench      time the paper grid (tools/bench.sh)
+#
+# BUILD=dir puts every output in another folder (the sanitizer build does).
+
+BUILD   ?= build
+CC      ?= cc
+OPT     ?= -O2
+CFLAGS  ?= $(OPT) -g
+WARN     = -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
+           -Wno-missing-field-initializers
+CPPFLAGS = -std=c11 -D_POSIX_C_SOURCE=200809L -I. -Iplugins/common -Ihost
+ifeq ($(SAN),1)
+CFLAGS  += -fsanitize=address,undefined -fno-omit-frame-pointer
+LDFLAGS += -fsanitize=address,undefined
+endif
+
+PLPLOT_CFLAGS := $(shell pkg-config --cflags plplot 2>/dev/null)
+PLPLOT_LIBS   := $(shell pkg-config --libs plplot 2>/dev/null || echo -lplplot)
+SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
+                 -lsundials_sunlinsoldense -lsundials_sunmatrixdense
+HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
+
+HOST_SRC   := $(filter-out host/main.c,$(wildcard host/*.c))
+HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+COMMON_SRC := $(wildcard plugins/common/*.c)
+COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
+PLUGINS    := $(filter-out common,$(notdir $(wildcard plugins/*)))
+PLUGIN_SO  := $(PLUGINS:%=$(BUILD)/plugins/%.so)
+TIRE_FILES := $(wildcard vehicles/tires/*.tir)
+TEST_SRC   := $(wildcard tests/test_*.c)
+TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
+TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
+TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
+
+.PHONY: all run test check san bench deps clean
+all: $(BUILD)/mmd $(PLUGIN_SO)
+
+deps:
+	@tools/install-deps
+
+run: deps all
+	$(BUILD)/mmd diagram -o out/bigcar-70kph
+
+test: deps all $(TEST_BIN) $(TESTPLUG_SO)
+	@BUILD=$(BUILD) tools/run-tests $(TEST_BIN)
+
+check: test
+
+san:
+	$(MAKE) BUILD=build-san SAN=1 OPT=-O1 test
+
+bench: deps all
+	@BUILD=$(BUILD) tools/bench.sh
+
+clean:
+	rm -rf build build-san
+
+# Host: everything but main.c goes into a static library the tests link.
+$(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -c $< -o $@
+
+$(BUILD)/libmmdhost.a: $(HOST_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+$(BUILD)/mmd: $(BUILD)/obj/host/main.o $(BUILD)/libmmdhost.a
+	$(CC) $(LDFLAGS) $^ -o $@ $(HOST_LIBS)
+
+# Plugins: position-independent, only mmd_model_get exported.
+PIC = -fPIC -fvisibility=hidden
+
+$(BUILD)/obj/plugins/%.o: plugins/%.c $(wildcard plugins/common/*.h) plugin-api.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) $(PIC) -c $< -o $@
+
+$(BUILD)/gen/embedded.c: $(TIRE_FILES) tools/embed-files.sh
+	@mkdir -p $(dir $@)
+	tools/embed-files.sh $@ $(TIRE_FILES)
+
+$(BUILD)/obj/gen/embedded.o: $(BUILD)/gen/embedded.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PIC) -c $< -o $@
+
+$(BUILD)/libmmdplug.a: $(COMMON_OBJ)
+	@mkdir -p $(dir $@)
+	rm -f $@ && ar rcs $@ $^
+
+.SECONDEXPANSION:
+$(BUILD)/plugins/%.so: $$(patsubst %.c,$(BUILD)/obj/%.o,$$(wildcard plugins/$$*/*.c)) $(BUILD)/libmmdplug.a
+	@mkdir -p $(dir $@)
+	$(CC) $(LDFLAGS) -shared $^ -o $@ -lm
+
+# Tests: one Criterion binary per tests/test_*.c, linking host and plugin
+# libraries; tests/plugins/*.c are small (often broken on purpose) plugins.
+$(BUILD)/obj/tests/%.o: tests/%.c $(wildcard tests/*.h) $(wildcard host/*.h) $(wildcard plugins/common/*.h) plugin-api.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -Wno-missing-prototypes -DBUILD_DIR='"$(BUILD)"' -c $< -o $@
+
+$(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdplug.a
+	@mkdir -p $(dir $@)
+	$(CC) $(LDFLAGS) $^ -o $@ -lcriterion $(HOST_LIBS)
+
+$(BUILD)/tests/plugins/%.so: tests/plugins/%.c plugin-api.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -w $(PIC) -shared $< -o $@ -lm

@@ -1,0 +1,251 @@
+/*
+ * plugin-api.h -- the mmd vehicle-model ABI, version 1.
+ *
+ * A vehicle model is a shared object that exports one function,
+ *
+ *     const struct mmd_model *mmd_model_get(uint32_t index);
+ *
+ * returning a static descriptor for model number `index`, or NULL past the
+ * last one (one .so may hold several models).  Everything else reaches the
+ * host through the descriptor.  This header is the whole contract: a vendor
+ * can implement a model from it alone (see plugins/template/ for a minimal,
+ * complete example).
+ *
+ * Build a plugin with -fPIC -fvisibility=hidden and mark the entry point
+ * MMD_EXPORT, so it is the only exported symbol:
+ *
+ *     cc -std=c11 -O2 -fPIC -fvisibility=hidden -shared -I. my.c -o my.so -lm
+ *
+ * Conventions
+ * -----------
+ * Units are SI throughout (m, s, kg, N, rad); unit strings are plain ASCII
+ * ("m/s", "rad", "N.m", "kg.m2").  Axes follow ISO 8855: x forward, y left,
+ * z up; steer, sideslip, yaw rate and lateral acceleration are positive to
+ * the left.  Names of states, parameters and outputs match [a-z_][a-z0-9_.]*
+ * and are unique within their list.
+ *
+ * Return codes follow SUNDIALS CVODE's right-hand-side convention, so a
+ * model's code can be handed to the integrator unchanged:
+ *     0   success,
+ *    >0   recoverable failure (e.g. a slip out of the tire model's range):
+ *         the integrator retries with a smaller step,
+ *    <0   unrecoverable failure: the host abandons the operating point and
+ *         reports the model's log message.
+ *
+ * Threading
+ * ---------
+ * mmd_model_get() and the descriptor are free of side effects and may be
+ * read from any thread.  An instance is never called concurrently; distinct
+ * instances may run on different threads at the same time.  A plugin must
+ * therefore keep all mutable state in its instance (no writable globals).
+ *
+ * Conduct
+ * -------
+ * A plugin never prints, never calls exit() or abort(), and lets no C++
+ * exception cross this interface.  It reports through the host's log
+ * callback and its return codes.
+ *
+ * Versioning
+ * ----------
+ * The descriptor starts with the ABI major and minor version and its own
+ * size.  A host refuses a model of another major version.  Minor versions
+ * only append fields to the end of struct mmd_model; a host reads a field
+ * only if struct_size covers it, so older plugins keep loading.
+ */
+#ifndef MMD_PLUGIN_API_H
+#define MMD_PLUGIN_API_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MMD_ABI_VERSION_MAJOR 1
+#define MMD_ABI_VERSION_MINOR 0
+
+#if defined(_WIN32)
+#define MMD_EXPORT __declspec(dllexport)
+#else
+#define MMD_EXPORT __attribute__((visibility("default")))
+#endif
+
+/* The entry point's name and type, for hosts that dlsym() it. */
+#define MMD_ENTRY_SYMBOL "mmd_model_get"
+struct mmd_model;
+typedef const struct mmd_model *(*mmd_model_get_fn)(uint32_t index);
+
+/* ---------------------------------------------------------------------
+ * Standard inputs: the host drives these, every model accepts them.
+ * u[] passed to derivatives()/outputs() has exactly MMD_NUM_INPUTS entries.
+ * ------------------------------------------------------------------- */
+enum mmd_input {
+    MMD_IN_STEER = 0,    /* front road-wheel steer angle, rad (left +)     */
+    MMD_IN_MZ_EXT = 1,   /* external yaw moment about the CG, N.m: the
+                            tether of the moment method (left/nose-left +) */
+    MMD_IN_DRIVE = 2,    /* drive torque at the driven wheels, N.m, summed
+                            over them (>0 accelerates)                     */
+    MMD_NUM_INPUTS = 3
+};
+
+/* ---------------------------------------------------------------------
+ * Standard outputs: every model computes these, in this order, at the start
+ * of y[]; the model's extra outputs (descriptor `outputs`) follow them.
+ *
+ * MMD_OUT_AX and MMD_OUT_AY are the acceleration of the whole vehicle's
+ * centre of gravity in body axes, centripetal part included (in a steady
+ * turn ay = vx * r).  They must not depend on u[MMD_IN_MZ_EXT] directly: a
+ * pure moment does not accelerate the centre of gravity.  The host relies
+ * on this to close its sideslip loop without an algebraic loop.
+ * ------------------------------------------------------------------- */
+enum mmd_output {
+    MMD_OUT_VX = 0,       /* longitudinal velocity of the CG, m/s          */
+    MMD_OUT_VY = 1,       /* lateral velocity of the CG, m/s               */
+    MMD_OUT_R = 2,        /* yaw rate, rad/s                               */
+    MMD_OUT_AX = 3,       /* longitudinal acceleration of the CG, m/s2     */
+    MMD_OUT_AY = 4,       /* lateral acceleration of the CG, m/s2          */
+    MMD_OUT_MZ_TIRE = 5,  /* yaw moment the tires (and aero) put about the
+                             CG, N.m: everything but u[MMD_IN_MZ_EXT]      */
+    MMD_OUT_FY_FRONT = 6, /* front axle lateral force, tire axes, N        */
+    MMD_OUT_FY_REAR = 7,  /* rear axle lateral force, tire axes, N         */
+    MMD_OUT_ROLL = 8,     /* sprung-mass roll angle, rad (right side down +) */
+    MMD_NUM_STD_OUTPUTS = 9
+};
+
+/* Log levels for struct mmd_host.log. */
+enum mmd_log_level {
+    MMD_LOG_ERROR = 0,
+    MMD_LOG_WARNING = 1,
+    MMD_LOG_INFO = 2,
+    MMD_LOG_DEBUG = 3
+};
+
+/* What the host gives an instance.  The plugin may keep the pointer for the
+ * instance's lifetime. */
+struct mmd_host {
+    uint32_t abi_major;
+    uint32_t struct_size;   /* sizeof(struct mmd_host) as the host built it */
+    void *host_data;        /* opaque, passed back to log()                 */
+    void (*log)(void *host_data, int level, const char *message);
+};
+
+/* A state or an extra output. */
+struct mmd_var {
+    const char *name;
+    const char *unit;
+    const char *description;
+    /* Typical magnitude in a manoeuvre, > 0.  The host derives absolute
+     * integration tolerances and convergence scales from it. */
+    double nominal;
+};
+
+/* Kinds of parameter value.  All values cross the ABI as strings; the kind
+ * tells the host how to present and pre-process them. */
+enum mmd_param_kind {
+    MMD_PARAM_REAL = 0,   /* decimal number, checked against [min, max]      */
+    MMD_PARAM_CHOICE = 1, /* one of the '|'-separated words in `choices`     */
+    MMD_PARAM_PATH = 2    /* file name; the host makes a relative path
+                             absolute against the file that gave it          */
+};
+
+/* Parameter flags. */
+#define MMD_PARAM_UNUSED 1u /* accepted so one vehicle file can serve several
+                               models, but has no effect in this one        */
+
+struct mmd_param {
+    const char *name;          /* "section.key", e.g. "vehicle.wheelbase"    */
+    const char *unit;          /* SI unit, "" if dimensionless or not a number */
+    const char *default_value; /* as a string, valid for set_param()         */
+    double min, max;           /* inclusive valid range (MMD_PARAM_REAL)     */
+    const char *choices;       /* "linear|pacejka89|mf" (MMD_PARAM_CHOICE)   */
+    int kind;                  /* enum mmd_param_kind                         */
+    unsigned flags;            /* MMD_PARAM_* flags                           */
+    const char *doc;           /* one line: meaning and source of the default */
+};
+
+/* The operating point an initial state is asked for. */
+struct mmd_op {
+    double speed;     /* magnitude of the CG velocity, m/s (> 0)  */
+    double beta;      /* sideslip at the CG, rad                  */
+    double steer;     /* front road-wheel steer angle, rad        */
+    double yaw_rate;  /* guess, rad/s (the host passes ay/speed)  */
+};
+
+/* Constants the host needs from an instance with its parameters set. */
+struct mmd_constants {
+    double mass;           /* total vehicle mass, kg                     */
+    double wheelbase;      /* m                                          */
+    double cg_to_front;    /* CG to front axle, m                        */
+    double yaw_inertia;    /* total yaw inertia about the CG, kg.m2      */
+    double steering_ratio; /* steering-wheel angle / road-wheel angle    */
+    double wheel_radius;   /* effective rolling radius: drive torque per
+                              unit of longitudinal tire force, m         */
+    double track;          /* mean track width, m                        */
+    double width;          /* overall vehicle width (course cones), m    */
+};
+
+/* The descriptor.  All pointers refer to static, immutable data. */
+struct mmd_model {
+    uint32_t abi_major;    /* MMD_ABI_VERSION_MAJOR                       */
+    uint32_t abi_minor;    /* MMD_ABI_VERSION_MINOR                       */
+    uint32_t struct_size;  /* sizeof(struct mmd_model)                    */
+
+    const char *id;          /* reverse-DNS, e.g. "org.mmd.bicycle3dof"   */
+    const char *name;        /* short name, a valid file stem             */
+    const char *version;     /* the model's own version                   */
+    const char *description; /* one paragraph                             */
+
+    uint32_t n_states;              /* > 0                                */
+    const struct mmd_var *states;   /* dynamics only: velocities and the
+                                       positions that are stationary in a
+                                       steady turn; never global position or
+                                       heading (the host adds those)      */
+    uint32_t n_params;
+    const struct mmd_param *params;
+    uint32_t n_outputs;             /* extra outputs after the standard   */
+    const struct mmd_var *outputs;
+
+    /* Make an instance with every parameter at its default.  On failure
+     * return NULL and write a message into err (errlen bytes). */
+    void *(*create)(const struct mmd_host *host, char *err, size_t errlen);
+    void (*destroy)(void *instance);
+
+    /* Set a parameter by name from its string value.  An unknown name, a
+     * malformed value or one outside its range is an error: return < 0 and
+     * explain in err.  Values take effect at the next setup(). */
+    int (*set_param)(void *instance, const char *name, const char *value,
+                     char *err, size_t errlen);
+    /* The current value as a string that set_param() would accept
+     * (round-trips exactly).  Returns < 0 for an unknown name. */
+    int (*get_param)(void *instance, const char *name, char *buf,
+                     size_t buflen);
+
+    /* Validate the parameters together, load files, derive quantities.
+     * Called after the last set_param() and before anything below;
+     * may be called again after further set_param() calls. */
+    int (*setup)(void *instance, char *err, size_t errlen);
+
+    int (*get_constants)(void *instance, struct mmd_constants *c);
+
+    /* A state close to steady state at the operating point (x0 has
+     * n_states entries).  The host converges it from there. */
+    int (*initial_state)(void *instance, const struct mmd_op *op, double *x0);
+
+    /* dx/dt = f(t, x, u) and y = g(t, x, u): pure functions of their
+     * arguments and the parameters (no hidden integration state).
+     * u has MMD_NUM_INPUTS entries, y MMD_NUM_STD_OUTPUTS + n_outputs. */
+    int (*derivatives)(void *instance, double t, const double *x,
+                       const double *u, double *xdot);
+    int (*outputs)(void *instance, double t, const double *x,
+                   const double *u, double *y);
+};
+
+/* The one symbol a plugin exports. */
+MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MMD_PLUGIN_API_H */
