@@ -1,0 +1,36 @@
+/*
+ * atomic.h -- write a file whole or not at all.
+ *
+ * Output goes to a temporary file beside the target, which is renamed over
+ * the target only once it was written and flushed without error; on any
+ * failure the temporary is removed and the old target (if any) is kept.
+ */
+#ifndef MMD_ATOMIC_H
+#define MMD_ATOMIC_H
+
+#include <stddef.h>
+#include <stdio.h>
+
+struct atomic_file {
+    FILE *fp;
+    char tmp[4200];
+    char path[4096];
+};
+
+/* Open a temporary for `path`.  Returns 0, or -1 with a message. */
+int atomic_open(struct atomic_file *af, const char *path, char *err,
+                size_t errlen);
+/* Flush, fsync, close and rename into place.  Returns 0, or -1 with a
+ * message (the temporary is removed). */
+int atomic_commit(struct atomic_file *af, char *err, size_t errlen);
+/* Give up: close and remove the temporary. */
+void atomic_abort(struct atomic_file *af);
+
+/* Write a whole string to `path` atomically. */
+int atomic_write_string(const char *path, const char *text, char *err,
+                        size_t errlen);
+
+/* mkdir -p.  Returns 0, or -1 with a message. */
+int make_dirs(const char *dir, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,14 @@
+/*
+ * commands.h -- the subcommands of mmd.  Each takes the arguments after its
+ * name (argv[0] is the subcommand) and returns an enum mmd_exit code.
+ */
+#ifndef MMD_COMMANDS_H
+#define MMD_COMMANDS_H
+
+int cmd_diagram(int argc, char **argv);  /* cmd_diagram.c  */
+int cmd_plugin(int argc, char **argv);   /* cmd_plugin.c   */
+int cmd_plot(int argc, char **argv);     /* cmd_plot.c     */
+int cmd_compare(int argc, char **argv);  /* cmd_compare.c  */
+int cmd_maneuver(int argc, char **argv); /* cmd_maneuver.c */
+
+#endif
