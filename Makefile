@@ -14,7 +14,7 @@ OPT     ?= -O2
 CFLAGS  ?= $(OPT) -g
 WARN     = -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes \
            -Wno-missing-field-initializers
-CPPFLAGS = -std=c11 -D_POSIX_C_SOURCE=200809L -I. -Iplugins/common -Ihost
+CPPFLAGS = -std=c11 -D_DEFAULT_SOURCE -I. -Iplugins/common -Ihost
 ifeq ($(SAN),1)
 CFLAGS  += -fsanitize=address,undefined -fno-omit-frame-pointer
 LDFLAGS += -fsanitize=address,undefined

@@ -71,6 +71,10 @@ extern "C" {
 #define MMD_EXPORT __attribute__((visibility("default")))
 #endif
 
+/* Standard gravity, m/s2.  The host divides by it for AY (g) and CN = N/(m g l);
+ * models should weigh the vehicle with the same value. */
+#define MMD_GRAVITY 9.80665
+
 /* The entry point's name and type, for hosts that dlsym() it. */
 #define MMD_ENTRY_SYMBOL "mmd_model_get"
 struct mmd_model;
@@ -91,7 +95,11 @@ enum mmd_input {
 
 /* ---------------------------------------------------------------------
  * Standard outputs: every model computes these, in this order, at the start
- * of y[]; the model's extra outputs (descriptor `outputs`) follow them.
+ * of y[]; the model's extra outputs (descriptor `extra_outputs`) follow them.
+ *
+ * MMD_OUT_VX, MMD_OUT_VY and MMD_OUT_R are functions of the state x alone
+ * (not of u): the host reads them to compute its control inputs before it
+ * asks for the derivatives.
  *
  * MMD_OUT_AX and MMD_OUT_AY are the acceleration of the whole vehicle's
  * centre of gravity in body axes, centripetal part included (in a steady
@@ -203,8 +211,8 @@ struct mmd_model {
                                        heading (the host adds those)      */
     uint32_t n_params;
     const struct mmd_param *params;
-    uint32_t n_outputs;             /* extra outputs after the standard   */
-    const struct mmd_var *outputs;
+    uint32_t n_extra_outputs;       /* outputs after the standard ones    */
+    const struct mmd_var *extra_outputs;
 
     /* Make an instance with every parameter at its default.  On failure
      * return NULL and write a message into err (errlen bytes). */
@@ -234,7 +242,7 @@ struct mmd_model {
 
     /* dx/dt = f(t, x, u) and y = g(t, x, u): pure functions of their
      * arguments and the parameters (no hidden integration state).
-     * u has MMD_NUM_INPUTS entries, y MMD_NUM_STD_OUTPUTS + n_outputs. */
+     * u has MMD_NUM_INPUTS entries, y MMD_NUM_STD_OUTPUTS + n_extra_outputs. */
     int (*derivatives)(void *instance, double t, const double *x,
                        const double *u, double *xdot);
     int (*outputs)(void *instance, double t, const double *x,

@@ -1,0 +1,98 @@
+/*
+ * cmd_diagram.c -- `mmd diagram`: settings in, MMD files out.
+ *
+ * Settings are layered (settings.h): the model's defaults (the Big Car),
+ * then the vehicle file, then the scenario's own model keys, then --set and
+ * the dedicated options.  The scenario's host sections ([scenario], [grid],
+ * [controller]) configure the run itself.
+ */
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "analysis.h"
+#include "atomic.h"
+#include "commands.h"
+#include "diagram.h"
+#include "log.h"
+#include "model.h"
+#include "plot.h"
+#include "progress.h"
+#include "run.h"
+#include "status.h"
+#include "sweep.h"
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+"usage: mmd diagram [SCENARIO.ini] [options]\n"
+"\n"
+"Compute a Milliken Moment Diagram by controlled simulation: every\n"
+"(steer, sideslip) point of the grid is held by a simulated tether (PID on\n"
+"sideslip driving an external yaw moment) and a speed hold until steady.\n"
+"With no scenario: the paper's Big Car at 70 km/h, steering wheel\n"
+"-320..320 deg by 16, sideslip -9..9 deg by 0.1 (7,421 points).\n"
+"\n"
+"  --model M          plugin path or name (default bicycle3dof)\n"
+"  --vehicle FILE     vehicle INI (default: the model's defaults, Big Car)\n"
+"  --set KEY=VALUE    override any model or scenario key (repeatable)\n"
+"  --speed KPH        speed, km/h\n"
+"  --steer F:T:S      road-wheel steer grid, deg\n"
+"  --handwheel F:T:S  steering-wheel grid, deg (divided by the ratio)\n"
+"  --beta F:T:S       sideslip grid, deg\n"
+"  --method M         dynamic (default), steady or both\n"
+"  -j N               threads (default: all cores; output is the same)\n"
+"  -o DIR             output folder (default out/<scenario name>)\n"
+"  --min-converged F  exit 4 if fewer than this fraction converge (0.9)\n"
+"  -q                 no progress line or summary\n"
+"\n"
+"Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
+"Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
+"too few points converged, 5 output not written.\n");
+}
+
+int cmd_diagram(int argc, char **argv)
+{
+    struct mmd_run run;
+    struct mmd_run_options opt;
+    int rc;
+
+    mmd_run_options_init(&opt);
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int takes = 1;
+
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            return MMD_EXIT_OK;
+        } else if (strcmp(a, "-q") == 0) {
+            opt.quiet = 1;
+            takes = 0;
+        } else if (a[0] != '-') {
+            if (opt.scenario) {
+                fprintf(stderr, "mmd diagram: more than one scenario given\n");
+                return MMD_EXIT_USAGE;
+            }
+            opt.scenario = a;
+            takes = 0;
+        } else if (!v) {
+            fprintf(stderr, "mmd diagram: %s needs a value\n", a);
+            return MMD_EXIT_USAGE;
+        } else if (mmd_run_option(&opt, a, v) != 0) {
+            fprintf(stderr, "mmd diagram: unknown option %s\n", a);
+            usage(stderr);
+            return MMD_EXIT_USAGE;
+        }
+        i += takes;
+    }
+    rc = mmd_run_prepare(&run, &opt);
+    if (rc != MMD_EXIT_OK)
+        return rc;
+    rc = mmd_run_diagram(&run);
+    mmd_run_free(&run);
+    return rc;
+}

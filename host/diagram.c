@@ -1,0 +1,129 @@
+/*
+ * diagram.c -- the in-memory MMD and its CSV file (see diagram.h).
+ */
+#include "diagram.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "atomic.h"
+#include "loader.h"
+
+int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
+                      size_t n_out)
+{
+    size_t n = n_steer * n_beta, ny = n * n_out;
+    double *y;
+
+    memset(d, 0, sizeof *d);
+    d->n_steer = n_steer;
+    d->n_beta = n_beta;
+    d->n_out = n_out;
+    d->steer = calloc(n_steer ? n_steer : 1, sizeof *d->steer);
+    d->beta = calloc(n_beta ? n_beta : 1, sizeof *d->beta);
+    d->out_name = calloc(n_out ? n_out : 1, sizeof *d->out_name);
+    d->out_unit = calloc(n_out ? n_out : 1, sizeof *d->out_unit);
+    d->pt = calloc(n ? n : 1, sizeof *d->pt);
+    y = calloc(ny > 0 ? ny : 1, sizeof *y);
+    if (!d->steer || !d->beta || !d->out_name || !d->out_unit || !d->pt || !y) {
+        free(y);
+        mmd_diagram_free(d);
+        return -1;
+    }
+    for (size_t i = 0; i < n; i++)
+        d->pt[i].y = y + i * n_out;
+    return 0;
+}
+
+void mmd_diagram_free(struct mmd_diagram *d)
+{
+    if (d->pt)
+        free(d->pt[0].y);
+    free(d->pt);
+    free(d->steer);
+    free(d->beta);
+    free(d->out_name);
+    free(d->out_unit);
+    memset(d, 0, sizeof *d);
+}
+
+int mmd_diagram_output(const struct mmd_diagram *d, const char *name)
+{
+    for (size_t i = 0; i < d->n_out; i++)
+        if (strcmp(d->out_name[i], name) == 0)
+            return (int)i;
+    return -1;
+}
+
+/* Column header for an SI output, and the factor to its file unit. */
+static double column_name(const char *name, const char *unit, char *buf,
+                          size_t len)
+{
+    char u[32];
+    double f = 1.0;
+    size_t k = 0;
+
+    if (strcmp(unit, "rad") == 0) {
+        unit = "deg";
+        f = 180.0 / M_PI;
+    } else if (strcmp(unit, "rad/s") == 0) {
+        unit = "deg/s";
+        f = 180.0 / M_PI;
+    }
+    for (const char *p = unit; *p && k + 1 < sizeof u; p++)
+        u[k++] = (*p == '/' || *p == '.' || *p == ' ') ? '_' : *p;
+    u[k] = '\0';
+    if (u[0])
+        snprintf(buf, len, "%s_%s", name, u);
+    else
+        snprintf(buf, len, "%s", name);
+    return f;
+}
+
+int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
+                          char *err, size_t errlen)
+{
+    struct atomic_file af;
+    double *factor;
+    const double deg = 180.0 / M_PI;
+    char name[96];
+
+    factor = malloc((d->n_out ? d->n_out : 1) * sizeof *factor);
+    if (!factor) {
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    if (atomic_open(&af, path, err, errlen) < 0) {
+        free(factor);
+        return -1;
+    }
+    fputs("delta_deg,handwheel_deg,beta_deg,ay_g,cn,converged", af.fp);
+    for (size_t k = 0; k < d->n_out; k++) {
+        factor[k] = column_name(d->out_name[k], d->out_unit[k], name,
+                                sizeof name);
+        fprintf(af.fp, ",%s", name);
+        if (k + 1 == MMD_NUM_STD_OUTPUTS)
+            fputs(",mz_ext_N_m,drive_torque_N_m,sim_time_s,rhs_evals,status",
+                  af.fp);
+    }
+    fputc('\n', af.fp);
+    for (size_t i = 0; i < d->n_steer; i++) {
+        for (size_t j = 0; j < d->n_beta; j++) {
+            const struct mmd_point *p = mmd_diagram_at(d, i, j);
+            fprintf(af.fp, "%.10g,%.10g,%.10g,%.10g,%.10g,%d", d->steer[i] * deg,
+                    d->steer[i] * deg * d->k.steering_ratio, d->beta[j] * deg,
+                    p->ay_g, p->cn, p->converged);
+            for (size_t k = 0; k < d->n_out; k++) {
+                fprintf(af.fp, ",%.10g", p->y[k] * factor[k]);
+                if (k + 1 == MMD_NUM_STD_OUTPUTS)
+                    fprintf(af.fp, ",%.10g,%.10g,%.6g,%ld,%s", p->mz_ext,
+                            p->drive, p->sim_time, p->rhs_evals,
+                            p->status[0] ? p->status : "none");
+            }
+            fputc('\n', af.fp);
+        }
+    }
+    free(factor);
+    return atomic_commit(&af, err, errlen);
+}

@@ -1,0 +1,190 @@
+/*
+ * dynamic.c -- the paper's point solver: simulate the model with the tether
+ * and speed hold until it is in steady state (SAE 2005-01-0417, Fig. 6).
+ *
+ * The state carried from point to point is the whole integrated vector,
+ * controller integrators included, so an extrapolated start is close in
+ * the tether moment too, not only in the model's states.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "integrator.h"
+#include "solver.h"
+
+struct dynamic {
+    struct mmd_instance *mi;
+    struct mmd_controller c;
+    struct mmd_converge conv;
+    struct mmd_integrator *in;
+    double nominal[CTRL_NUM_STATES];
+    double *rate;   /* n */
+    double *nom;    /* n: nominal of every integrated state */
+    double u[MMD_NUM_INPUTS];
+    double wl;      /* W l, N.m */
+};
+
+void mmd_converge_default(struct mmd_converge *c)
+{
+    c->tol_beta = 1e-7;
+    c->tol_rate = 1e-5;
+    c->tol_cn = 1e-7;
+    c->t_first = 0.1;
+    c->t_max = 30.0;
+}
+
+static void law_inputs(void *ctx, double t, const double *xh, const double *y,
+                       double *u)
+{
+    (void)t;
+    mmd_controller_inputs(ctx, xh, y, u);
+}
+
+static void law_derivs(void *ctx, double t, const double *xh, const double *y,
+                       const double *u, double *xh_dot)
+{
+    (void)t;
+    (void)u;
+    mmd_controller_derivs(ctx, xh, y, xh_dot);
+}
+
+static int dyn_guess(void *ctx, double steer, double beta, double *X)
+{
+    struct dynamic *d = ctx;
+    struct mmd_op op = {d->c.speed, beta, steer, 0.0};
+    int rc = d->mi->m->initial_state(d->mi->inst, &op, X);
+
+    d->c.beta_ref = beta;
+    mmd_controller_preload(&d->c, beta, d->c.speed, 0.0, 0.0,
+                           X + d->mi->nx);
+    return rc;
+}
+
+static double scaled_rate(const struct dynamic *d, size_t n)
+{
+    double worst = 0.0;
+
+    for (size_t i = 0; i < n; i++) {
+        double r = fabs(d->rate[i]) / d->nom[i];
+        if (!(r <= worst))   /* also catches NaN */
+            worst = r;
+    }
+    return worst;
+}
+
+static int dyn_solve(void *ctx, double steer, double beta, double *X,
+                     struct mmd_point *pt)
+{
+    struct dynamic *d = ctx;
+    size_t n = mmd_integrator_size(d->in);
+    long evals0 = mmd_integrator_rhs_evals(d->in);
+    double t = 0.0, cn_prev = NAN;
+    int converged = 0;
+
+    d->c.beta_ref = beta;
+    d->c.steer = steer;
+    snprintf(pt->status, sizeof pt->status, "timeout");
+    if (mmd_integrator_reset(d->in, 0.0, X) < 0) {
+        snprintf(pt->status, sizeof pt->status, "integrator_failure");
+        return -1;
+    }
+    while (t < d->conv.t_max) {
+        const double *Xt;
+        double b, cn;
+
+        if (mmd_integrator_step(d->in, d->conv.t_max, &t) < 0) {
+            snprintf(pt->status, sizeof pt->status, "%s",
+                     mmd_integrator_failure(d->in));
+            break;
+        }
+        if (t < d->conv.t_first)
+            continue;
+        Xt = mmd_integrator_state(d->in);
+        if (mmd_integrator_rate(d->in, t, d->rate) < 0 ||
+            mmd_integrator_eval(d->in, t, Xt, d->u, pt->y) != 0) {
+            snprintf(pt->status, sizeof pt->status, "model_error");
+            break;
+        }
+        b = atan2(pt->y[MMD_OUT_VY], pt->y[MMD_OUT_VX]);
+        cn = -d->u[MMD_IN_MZ_EXT] / d->wl;
+        if (fabs(b - beta) < d->conv.tol_beta &&
+            scaled_rate(d, n) < d->conv.tol_rate &&
+            fabs(cn - cn_prev) < d->conv.tol_cn) {
+            converged = 1;
+            break;
+        }
+        cn_prev = cn;
+    }
+    memcpy(X, mmd_integrator_state(d->in), n * sizeof *X);
+    pt->sim_time = t;
+    pt->rhs_evals = mmd_integrator_rhs_evals(d->in) - evals0;
+    if (!converged)
+        return -1;
+    pt->converged = 1;
+    snprintf(pt->status, sizeof pt->status, "ok");
+    pt->mz_ext = d->u[MMD_IN_MZ_EXT];
+    pt->drive = d->u[MMD_IN_DRIVE];
+    pt->cn = -pt->mz_ext / d->wl;
+    pt->ay_g = pt->y[MMD_OUT_AY] / MMD_GRAVITY;
+    return 0;
+}
+
+static void dyn_destroy(void *ctx)
+{
+    struct dynamic *d = ctx;
+
+    if (!d)
+        return;
+    mmd_integrator_free(d->in);
+    free(d->rate);
+    free(d->nom);
+    free(d);
+}
+
+int mmd_dynamic_solver(struct mmd_instance *mi,
+                       const struct mmd_solver_config *cfg,
+                       struct mmd_point_solver *s, char *err, size_t errlen)
+{
+    struct dynamic *d = calloc(1, sizeof *d);
+    struct mmd_law law;
+    size_t n = mi->nx + CTRL_NUM_STATES;
+
+    if (!d)
+        goto oom;
+    d->mi = mi;
+    d->conv = cfg->converge;
+    d->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
+    mmd_controller_gains(&d->c, &cfg->tuning, &mi->k);
+    d->c.speed = cfg->speed;
+    mmd_controller_nominals(&d->c, &mi->k, d->nominal);
+    d->rate = calloc(n, sizeof *d->rate);
+    d->nom = calloc(n, sizeof *d->nom);
+    if (!d->rate || !d->nom)
+        goto oom;
+    for (size_t i = 0; i < mi->nx; i++)
+        d->nom[i] = mi->m->states[i].nominal;
+    for (size_t i = 0; i < CTRL_NUM_STATES; i++)
+        d->nom[mi->nx + i] = d->nominal[i];
+    law.n = CTRL_NUM_STATES;
+    law.nominal = d->nominal;
+    law.ctx = &d->c;
+    law.inputs = law_inputs;
+    law.derivs = law_derivs;
+    d->in = mmd_integrator_create(mi, &law, cfg->rtol, err, errlen);
+    if (!d->in) {
+        dyn_destroy(d);
+        return -1;
+    }
+    s->n = n;
+    s->ctx = d;
+    s->guess = dyn_guess;
+    s->solve = dyn_solve;
+    s->destroy = dyn_destroy;
+    return 0;
+oom:
+    snprintf(err, errlen, "out of memory");
+    dyn_destroy(d);
+    return -1;
+}

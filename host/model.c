@@ -1,0 +1,171 @@
+/*
+ * model.c -- a model instance configured from settings (see model.h).
+ */
+#include "model.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "log.h"
+#include "status.h"
+
+
+
+int mmd_is_host_key(const char *key, const char *const *host_sections)
+{
+    for (size_t i = 0; host_sections && host_sections[i]; i++) {
+        size_t n = strlen(host_sections[i]);
+        if (strncmp(key, host_sections[i], n) == 0 && key[n] == '.')
+            return 1;
+    }
+    return 0;
+}
+
+static const struct mmd_param *find_param(const struct mmd_model *m,
+                                          const char *name)
+{
+    for (uint32_t i = 0; i < m->n_params; i++)
+        if (strcmp(m->params[i].name, name) == 0)
+            return &m->params[i];
+    return NULL;
+}
+
+static void unknown_param(const struct mmd_model *m,
+                          const struct mmd_setting *st, char *err,
+                          size_t errlen)
+{
+    const char **names = malloc((m->n_params + 1) * sizeof *names);
+    const char *near = NULL;
+    char where[1100];
+
+    if (names) {
+        for (uint32_t i = 0; i < m->n_params; i++)
+            names[i] = m->params[i].name;
+        near = mmd_nearest(st->key, names, m->n_params);
+    }
+    mmd_setting_where(st, where, sizeof where);
+    if (near)
+        snprintf(err, errlen,
+                 "%sunknown key '%s' for model %s (did you mean '%s'?)", where,
+                 st->key, m->name, near);
+    else
+        snprintf(err, errlen,
+                 "%sunknown key '%s' for model %s (see: mmd plugin info %s)",
+                 where, st->key, m->name, m->name);
+    free(names);
+}
+
+static int check_constants(const struct mmd_model *m,
+                           const struct mmd_constants *k, char *err,
+                           size_t errlen)
+{
+    const struct {
+        const char *name;
+        double v;
+    } c[] = {{"mass", k->mass},
+             {"wheelbase", k->wheelbase},
+             {"yaw_inertia", k->yaw_inertia},
+             {"steering_ratio", k->steering_ratio},
+             {"wheel_radius", k->wheel_radius},
+             {"track", k->track},
+             {"width", k->width}};
+
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++)
+        if (!isfinite(c[i].v) || c[i].v <= 0) {
+            snprintf(err, errlen, "model %s reports constant %s = %g (must be "
+                     "finite and > 0)", m->name, c[i].name, c[i].v);
+            return -1;
+        }
+    if (!isfinite(k->cg_to_front) || k->cg_to_front < 0 ||
+        k->cg_to_front > k->wheelbase) {
+        snprintf(err, errlen, "model %s reports cg_to_front = %g outside the "
+                 "wheelbase", m->name, k->cg_to_front);
+        return -1;
+    }
+    return 0;
+}
+
+int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
+                        struct mmd_settings *settings,
+                        const char *const *host_sections, int *exit_code,
+                        char *err, size_t errlen)
+{
+    const struct mmd_model *m = pl->model;
+    char perr[1024] = "";
+
+    memset(mi, 0, sizeof *mi);
+    mi->m = m;
+    mi->nx = m->n_states;
+    mi->ny = MMD_NUM_STD_OUTPUTS + m->n_extra_outputs;
+    mi->host.abi_major = MMD_ABI_VERSION_MAJOR;
+    mi->host.struct_size = sizeof mi->host;
+    mi->host.host_data = (void *)m->name;
+    mi->host.log = mmd_log_plugin;
+    *exit_code = MMD_EXIT_PLUGIN;
+
+    mi->inst = m->create(&mi->host, perr, sizeof perr);
+    if (!mi->inst) {
+        snprintf(err, errlen, "model %s (%s): create failed: %s", m->name,
+                 pl->path, perr[0] ? perr : "no reason given");
+        return -1;
+    }
+    for (size_t i = 0; i < settings->n; i++) {
+        struct mmd_setting *st = &settings->v[i];
+        const struct mmd_param *p;
+        char value[2048], where[1100];
+
+        if (mmd_is_host_key(st->key, host_sections))
+            continue;
+        p = find_param(m, st->key);
+        if (!p) {
+            unknown_param(m, st, err, errlen);
+            *exit_code = MMD_EXIT_CONFIG;
+            goto fail;
+        }
+        if (p->kind == MMD_PARAM_PATH)
+            mmd_setting_path(st, value, sizeof value);
+        else
+            snprintf(value, sizeof value, "%s", st->value);
+        perr[0] = '\0';
+        if (m->set_param(mi->inst, st->key, value, perr, sizeof perr) != 0) {
+            mmd_setting_where(st, where, sizeof where);
+            snprintf(err, errlen, "%s%s", where,
+                     perr[0] ? perr : "value rejected by the model");
+            *exit_code = MMD_EXIT_CONFIG;
+            goto fail;
+        }
+        st->used = 1;
+    }
+    perr[0] = '\0';
+    if (m->setup(mi->inst, perr, sizeof perr) != 0) {
+        snprintf(err, errlen, "model %s: %s", m->name,
+                 perr[0] ? perr : "setup failed (no reason given)");
+        *exit_code = MMD_EXIT_CONFIG;
+        goto fail;
+    }
+    if (m->get_constants(mi->inst, &mi->k) != 0 ||
+        check_constants(m, &mi->k, err, errlen) < 0) {
+        if (!err[0])
+            snprintf(err, errlen, "model %s: get_constants failed", m->name);
+        goto fail;
+    }
+    return 0;
+fail:
+    m->destroy(mi->inst);
+    mi->inst = NULL;
+    return -1;
+}
+
+void mmd_instance_destroy(struct mmd_instance *mi)
+{
+    if (mi->inst)
+        mi->m->destroy(mi->inst);
+    mi->inst = NULL;
+}
+
+double mmd_instance_weight(const struct mmd_instance *mi)
+{
+    return mi->k.mass * MMD_GRAVITY;
+}

@@ -1,0 +1,630 @@
+/*
+ * run.c -- options, layered settings, plugin and instances for a run
+ * (see run.h), and the diagram job itself.
+ */
+#include "run.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "analysis.h"
+#include "atomic.h"
+#include "log.h"
+#include "plot.h"
+#include "status.h"
+
+#define KPH (1.0 / 3.6)
+#define DEG (M_PI / 180.0)
+
+const char *const mmd_host_sections[] = {"scenario", "grid", "controller",
+                                         NULL};
+
+/* Every host key, with what it means (shown in errors' suggestions). */
+static const char *const host_keys[] = {
+    "scenario.name",           /* label, and the default output folder    */
+    "scenario.description",    /* free text                               */
+    "scenario.model",          /* plugin path or name                     */
+    "scenario.vehicle",        /* vehicle INI, relative to the scenario   */
+    "scenario.speed_kph",      /* km/h                                    */
+    "scenario.method",         /* dynamic | steady | both                 */
+    "grid.steer",              /* road-wheel deg FROM:TO:STEP             */
+    "grid.handwheel",          /* steering-wheel deg FROM:TO:STEP         */
+    "grid.beta",               /* sideslip deg FROM:TO:STEP               */
+    "controller.bandwidth",    /* sideslip loop triple pole, 1/s          */
+    "controller.filter_ratio", /* derivative filter / bandwidth           */
+    "controller.speed_bandwidth", /* speed loop double pole, 1/s          */
+    "controller.tol_beta_deg", /* sideslip error at convergence, deg      */
+    "controller.tol_rate",     /* scaled state rates at convergence, 1/s  */
+    "controller.tol_cn",       /* CN change over a step at convergence    */
+    "controller.t_first",      /* simulated time before the first check, s */
+    "controller.t_max",        /* simulated time limit per point, s       */
+    "controller.rtol",         /* integrator relative tolerance           */
+};
+#define N_HOST_KEYS (sizeof host_keys / sizeof host_keys[0])
+
+void mmd_run_options_init(struct mmd_run_options *o)
+{
+    memset(o, 0, sizeof *o);
+}
+
+int mmd_run_option(struct mmd_run_options *o, const char *flag,
+                   const char *value)
+{
+    static const struct {
+        const char *flag;
+        size_t off;
+    } opts[] = {
+        {"--model", offsetof(struct mmd_run_options, model)},
+        {"--vehicle", offsetof(struct mmd_run_options, vehicle)},
+        {"-o", offsetof(struct mmd_run_options, out_dir)},
+        {"--speed", offsetof(struct mmd_run_options, speed)},
+        {"--steer", offsetof(struct mmd_run_options, steer)},
+        {"--handwheel", offsetof(struct mmd_run_options, handwheel)},
+        {"--beta", offsetof(struct mmd_run_options, beta)},
+        {"--method", offsetof(struct mmd_run_options, method)},
+        {"-j", offsetof(struct mmd_run_options, jobs)},
+        {"--min-converged", offsetof(struct mmd_run_options, min_converged)},
+    };
+    char err[256];
+
+    if (strcmp(flag, "--set") == 0) {
+        if (mmd_settings_put_arg(&o->cli, value, err, sizeof err) < 0) {
+            fprintf(stderr, "mmd: %s\n", err);
+            o->bad_set = 1;
+        }
+        return 0;
+    }
+    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
+        if (strcmp(flag, opts[i].flag) == 0) {
+            *(const char **)((char *)o + opts[i].off) = value;
+            return 0;
+        }
+    return -1;
+}
+
+const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
+                                          const char *key)
+{
+    struct mmd_setting *st = mmd_settings_find(&run->settings, key);
+
+    if (st)
+        st->used = 1;
+    return st;
+}
+
+/* Every key in a host section must be a known host key. */
+static int check_host_keys(const struct mmd_settings *s, char *err,
+                           size_t errlen)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        const struct mmd_setting *st = &s->v[i];
+        int known = 0;
+        char where[1100];
+
+        if (!mmd_is_host_key(st->key, mmd_host_sections))
+            continue;
+        for (size_t k = 0; k < N_HOST_KEYS && !known; k++)
+            known = strcmp(st->key, host_keys[k]) == 0;
+        if (!known) {
+            const char *near = mmd_nearest(st->key, host_keys, N_HOST_KEYS);
+            mmd_setting_where(st, where, sizeof where);
+            snprintf(err, errlen, "%sunknown key '%s'%s%s%s", where, st->key,
+                     near ? " (did you mean '" : "", near ? near : "",
+                     near ? "'?)" : "");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Command-line options as settings, so they share the checks and the
+ * override order. */
+static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
+{
+    const struct {
+        const char *key, *value;
+    } map[] = {{"scenario.model", o->model},   {"scenario.speed_kph", o->speed},
+               {"grid.steer", o->steer},       {"grid.handwheel", o->handwheel},
+               {"grid.beta", o->beta},         {"scenario.method", o->method}};
+
+    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++) {
+        if (!map[i].value)
+            continue;
+        /* --steer replaces a scenario's handwheel grid and vice versa. */
+        if (strcmp(map[i].key, "grid.steer") == 0 ||
+            strcmp(map[i].key, "grid.handwheel") == 0) {
+            struct mmd_setting *other = mmd_settings_find(
+                s, map[i].key[5] == 's' ? "grid.handwheel" : "grid.steer");
+            if (other)
+                other->key[0] = '\0', other->value[0] = '\0';
+        }
+        if (mmd_settings_put(s, map[i].key, map[i].value, "", 0) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+static int read_range(const struct mmd_run *run, const char *key,
+                      const char *fallback, struct mmd_range *r, char *err,
+                      size_t errlen)
+{
+    const struct mmd_setting *st = mmd_run_setting(run, key);
+    char where[1100], e[256];
+
+    if (!st)
+        return mmd_range_parse(fallback, r, err, errlen);
+    if (mmd_range_parse(st->value, r, e, sizeof e) < 0) {
+        mmd_setting_where(st, where, sizeof where);
+        snprintf(err, errlen, "%s%s: %s", where, key, e);
+        return -1;
+    }
+    return 0;
+}
+
+static int read_number(const struct mmd_run *run, const char *key, double min,
+                       double max, double *v, char *err, size_t errlen)
+{
+    const struct mmd_setting *st = mmd_run_setting(run, key);
+
+    return st ? mmd_setting_number(st, min, max, v, err, errlen) : 0;
+}
+
+static void label_from_path(const char *path, char *out, size_t len)
+{
+    const char *base = strrchr(path, '/');
+    size_t n;
+
+    base = base ? base + 1 : path;
+    n = strcspn(base, ".");
+    snprintf(out, len, "%.*s", (int)n, base);
+}
+
+/* Host settings into run fields. */
+static int read_host(struct mmd_run *run, char *err, size_t errlen)
+{
+    const struct mmd_setting *st;
+    double kph = 70.0, tol_beta_deg;
+    struct mmd_solver_config *sc = &run->solver;
+
+    if (read_number(run, "scenario.speed_kph", 1.0, 500.0, &kph, err, errlen))
+        return -1;
+    run->speed = kph * KPH;
+
+    if (mmd_run_setting(run, "grid.steer") && mmd_run_setting(run, "grid.handwheel")) {
+        st = mmd_run_setting(run, "grid.handwheel");
+        mmd_setting_where(st, err, errlen);
+        snprintf(err + strlen(err), errlen - strlen(err),
+                 "give grid.steer or grid.handwheel, not both");
+        return -1;
+    }
+    if (mmd_run_setting(run, "grid.steer")) {
+        if (read_range(run, "grid.steer", "", &run->steer_deg, err, errlen))
+            return -1;
+    } else {
+        struct mmd_range hw;
+        double ratio = run->inst[0].k.steering_ratio;
+        if (read_range(run, "grid.handwheel", "-320:320:16", &hw, err, errlen))
+            return -1;
+        run->steer_deg.from = hw.from / ratio;
+        run->steer_deg.to = hw.to / ratio;
+        run->steer_deg.step = hw.step / ratio;
+    }
+    if (read_range(run, "grid.beta", "-9:9:0.1", &run->beta_deg, err, errlen))
+        return -1;
+
+    run->method = MMD_METHOD_DYNAMIC;
+    if ((st = mmd_run_setting(run, "scenario.method"))) {
+        if (strcmp(st->value, "dynamic") == 0)
+            run->method = MMD_METHOD_DYNAMIC;
+        else if (strcmp(st->value, "steady") == 0)
+            run->method = MMD_METHOD_STEADY;
+        else if (strcmp(st->value, "both") == 0)
+            run->method = 2;
+        else {
+            mmd_setting_where(st, err, errlen);
+            snprintf(err + strlen(err), errlen - strlen(err),
+                     "method '%s' is not dynamic, steady or both", st->value);
+            return -1;
+        }
+    }
+
+    mmd_controller_default_tuning(&sc->tuning);
+    mmd_converge_default(&sc->converge);
+    sc->rtol = 1e-6;
+    sc->speed = run->speed;
+    tol_beta_deg = sc->converge.tol_beta / DEG;
+    if (read_number(run, "controller.bandwidth", 0.1, 1000, &sc->tuning.bandwidth, err, errlen) ||
+        read_number(run, "controller.filter_ratio", 1, 1000, &sc->tuning.filter_ratio, err, errlen) ||
+        read_number(run, "controller.speed_bandwidth", 0.01, 1000, &sc->tuning.speed_bandwidth, err, errlen) ||
+        read_number(run, "controller.tol_beta_deg", 1e-12, 1, &tol_beta_deg, err, errlen) ||
+        read_number(run, "controller.tol_rate", 1e-12, 1, &sc->converge.tol_rate, err, errlen) ||
+        read_number(run, "controller.tol_cn", 1e-14, 1, &sc->converge.tol_cn, err, errlen) ||
+        read_number(run, "controller.t_first", 0, 100, &sc->converge.t_first, err, errlen) ||
+        read_number(run, "controller.t_max", 0.01, 1e4, &sc->converge.t_max, err, errlen) ||
+        read_number(run, "controller.rtol", 1e-12, 1e-2, &sc->rtol, err, errlen))
+        return -1;
+    sc->converge.tol_beta = tol_beta_deg * DEG;
+
+    run->min_converged = 0.9;
+    if (run->opt.min_converged) {
+        char *end;
+        run->min_converged = strtod(run->opt.min_converged, &end);
+        if (*end || !(run->min_converged >= 0 && run->min_converged <= 1)) {
+            snprintf(err, errlen, "--min-converged expects a fraction 0..1");
+            return -1;
+        }
+    }
+
+    if ((st = mmd_run_setting(run, "scenario.name")))
+        snprintf(run->name, sizeof run->name, "%.255s", st->value);
+    else if (run->opt.scenario)
+        label_from_path(run->opt.scenario, run->name, sizeof run->name);
+    else
+        snprintf(run->name, sizeof run->name, "bigcar-70kph");
+    if (run->opt.out_dir)
+        snprintf(run->out_dir, sizeof run->out_dir, "%s", run->opt.out_dir);
+    else
+        snprintf(run->out_dir, sizeof run->out_dir, "out/%s", run->name);
+    return 0;
+}
+
+static int parse_jobs(const char *s)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    char *end;
+
+    if (!s)
+        return n > 0 ? (int)(n > 64 ? 64 : n) : 1;
+    n = strtol(s, &end, 10);
+    return (*end || n < 1 || n > 256) ? -1 : (int)n;
+}
+
+int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
+{
+    struct mmd_settings scen = {0};
+    char err[2048] = "";
+    const struct mmd_setting *st;
+    const char *model = "bicycle3dof";
+    int code = MMD_EXIT_CONFIG;
+
+    memset(run, 0, sizeof *run);
+    run->opt = *opt;
+    if (opt->bad_set)
+        return MMD_EXIT_USAGE;
+    run->jobs = parse_jobs(opt->jobs);
+    if (run->jobs < 0) {
+        fprintf(stderr, "mmd: -j expects a number of threads 1..256\n");
+        return MMD_EXIT_USAGE;
+    }
+    if (opt->scenario && mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0)
+        goto fail;
+
+    /* The vehicle file: --vehicle, else the scenario's, else none. */
+    if (opt->vehicle) {
+        snprintf(run->vehicle_file, sizeof run->vehicle_file, "%s", opt->vehicle);
+    } else if ((st = mmd_settings_find(&scen, "scenario.vehicle"))) {
+        mmd_setting_path(st, run->vehicle_file, sizeof run->vehicle_file);
+    }
+    if (run->vehicle_file[0]) {
+        if (mmd_settings_read_ini(&run->settings, run->vehicle_file, err, sizeof err) < 0)
+            goto fail;
+        for (size_t i = 0; i < run->settings.n; i++)
+            if (mmd_is_host_key(run->settings.v[i].key, mmd_host_sections)) {
+                mmd_setting_where(&run->settings.v[i], err, sizeof err);
+                snprintf(err + strlen(err), sizeof err - strlen(err),
+                         "'%s' belongs in a scenario file, not a vehicle file",
+                         run->settings.v[i].key);
+                goto fail;
+            }
+        label_from_path(run->vehicle_file, run->vehicle, sizeof run->vehicle);
+    } else {
+        snprintf(run->vehicle, sizeof run->vehicle, "default (Big Car)");
+    }
+    for (size_t i = 0; i < scen.n; i++)
+        if (mmd_settings_put(&run->settings, scen.v[i].key, scen.v[i].value,
+                             scen.v[i].file, scen.v[i].line) < 0)
+            goto oom;
+    for (size_t i = 0; i < opt->cli.n; i++)
+        if (mmd_settings_put(&run->settings, opt->cli.v[i].key,
+                             opt->cli.v[i].value, "", 0) < 0)
+            goto oom;
+    if (put_options(&run->settings, opt) < 0)
+        goto oom;
+    mmd_settings_free(&scen);
+    if (check_host_keys(&run->settings, err, sizeof err) < 0)
+        goto fail;
+
+    if ((st = mmd_run_setting(run, "scenario.model"))) {
+        static char path[4096];
+        /* A model named by a path in a scenario is relative to it. */
+        if (strchr(st->value, '/'))
+            mmd_setting_path(st, path, sizeof path), model = path;
+        else
+            model = st->value;
+    }
+    if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
+        code = MMD_EXIT_PLUGIN;
+        goto fail;
+    }
+    run->inst = calloc((size_t)run->jobs, sizeof *run->inst);
+    if (!run->inst)
+        goto oom;
+    for (int k = 0; k < run->jobs; k++)
+        if (mmd_instance_create(&run->inst[k], &run->plugin, &run->settings,
+                                mmd_host_sections, &code, err, sizeof err) < 0) {
+            run->jobs = k;
+            goto fail;
+        }
+    if (read_host(run, err, sizeof err) < 0) {
+        code = MMD_EXIT_CONFIG;
+        goto fail;
+    }
+    return MMD_EXIT_OK;
+oom:
+    snprintf(err, sizeof err, "out of memory");
+    code = MMD_EXIT_CONFIG;
+fail:
+    mmd_log(MMD_LOG_ERROR, "%s", err);
+    mmd_settings_free(&scen);
+    mmd_run_free(run);
+    return code;
+}
+
+void mmd_run_free(struct mmd_run *run)
+{
+    for (int k = 0; k < run->jobs && run->inst; k++)
+        mmd_instance_destroy(&run->inst[k]);
+    free(run->inst);
+    run->inst = NULL;
+    run->jobs = 0;
+    if (run->plugin.handle)
+        mmd_plugin_close(&run->plugin);
+    mmd_settings_free(&run->settings);
+    mmd_settings_free(&run->opt.cli);
+}
+
+int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
+{
+    const struct mmd_instance *mi = &run->inst[0];
+    size_t ns = mmd_range_count(&run->steer_deg);
+    size_t nb = mmd_range_count(&run->beta_deg);
+
+    if (mmd_diagram_alloc(d, ns, nb, mi->ny) < 0)
+        return -1;
+    snprintf(d->model, sizeof d->model, "%s", mi->m->name);
+    snprintf(d->vehicle, sizeof d->vehicle, "%s", run->vehicle);
+    d->speed = run->speed;
+    d->k = mi->k;
+    for (size_t i = 0; i < ns; i++)
+        d->steer[i] = mmd_range_value(&run->steer_deg, i) * DEG;
+    for (size_t j = 0; j < nb; j++)
+        d->beta[j] = mmd_range_value(&run->beta_deg, j) * DEG;
+    for (size_t k = 0; k < mi->ny; k++) {
+        const char *name, *unit;
+        if (k < MMD_NUM_STD_OUTPUTS) {
+            name = mmd_std_output_names[k];
+            unit = mmd_std_output_units[k];
+        } else {
+            name = mi->m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].name;
+            unit = mi->m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].unit;
+        }
+        snprintf(d->out_name[k], sizeof d->out_name[k], "%s", name);
+        snprintf(d->out_unit[k], sizeof d->out_unit[k], "%s", unit);
+    }
+    return 0;
+}
+
+int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,
+                  struct mmd_sweep_stats *stats)
+{
+    char err[1024] = "";
+    mmd_solver_factory f = mmd_dynamic_solver;
+
+    snprintf(d->method, sizeof d->method, "%s",
+             method == MMD_METHOD_STEADY ? "steady" : "dynamic");
+    if (method == MMD_METHOD_STEADY)
+        f = mmd_steady_solver;
+    if (mmd_sweep_run(d, run->inst, run->jobs, f, &run->solver,
+                      !run->opt.quiet, stats, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_MODEL;
+    }
+    return MMD_EXIT_OK;
+}
+
+static cJSON *range_json(const struct mmd_range *r)
+{
+    cJSON *o = cJSON_CreateObject();
+
+    cJSON_AddNumberToObject(o, "from", r->from);
+    cJSON_AddNumberToObject(o, "to", r->to);
+    cJSON_AddNumberToObject(o, "step", r->step);
+    cJSON_AddNumberToObject(o, "count", (double)mmd_range_count(r));
+    return o;
+}
+
+int mmd_run_write_json(const struct mmd_run *run, const char *method,
+                       const struct mmd_diagram *d,
+                       const struct mmd_sweep_stats *stats, const char *path,
+                       char *err, size_t errlen)
+{
+    const struct mmd_instance *mi = &run->inst[0];
+    const struct mmd_model *m = mi->m;
+    cJSON *root = cJSON_CreateObject(), *o, *arr;
+    char buf[4096], *text;
+    int rc;
+
+    o = cJSON_AddObjectToObject(root, "model");
+    cJSON_AddStringToObject(o, "name", m->name);
+    cJSON_AddStringToObject(o, "id", m->id);
+    cJSON_AddStringToObject(o, "version", m->version);
+    cJSON_AddStringToObject(o, "path", run->plugin.path);
+    cJSON_AddNumberToObject(o, "abi_major", m->abi_major);
+    cJSON_AddNumberToObject(o, "abi_minor", m->abi_minor);
+    cJSON_AddStringToObject(root, "scenario",
+                            run->opt.scenario ? run->opt.scenario : "");
+    cJSON_AddStringToObject(root, "name", run->name);
+    cJSON_AddStringToObject(root, "vehicle", run->vehicle);
+    cJSON_AddStringToObject(root, "vehicle_file", run->vehicle_file);
+    cJSON_AddStringToObject(root, "method", method);
+    cJSON_AddNumberToObject(root, "speed_m_s", run->speed);
+    cJSON_AddNumberToObject(root, "speed_kph", run->speed / KPH);
+    o = cJSON_AddObjectToObject(root, "parameters");
+    for (uint32_t i = 0; i < m->n_params; i++)
+        if (m->get_param(mi->inst, m->params[i].name, buf, sizeof buf) == 0)
+            cJSON_AddStringToObject(o, m->params[i].name, buf);
+    o = cJSON_AddObjectToObject(root, "constants");
+    cJSON_AddNumberToObject(o, "mass_kg", mi->k.mass);
+    cJSON_AddNumberToObject(o, "wheelbase_m", mi->k.wheelbase);
+    cJSON_AddNumberToObject(o, "cg_to_front_m", mi->k.cg_to_front);
+    cJSON_AddNumberToObject(o, "yaw_inertia_kg_m2", mi->k.yaw_inertia);
+    cJSON_AddNumberToObject(o, "steering_ratio", mi->k.steering_ratio);
+    cJSON_AddNumberToObject(o, "wheel_radius_m", mi->k.wheel_radius);
+    cJSON_AddNumberToObject(o, "track_m", mi->k.track);
+    cJSON_AddNumberToObject(o, "width_m", mi->k.width);
+    o = cJSON_AddObjectToObject(root, "controller");
+    cJSON_AddNumberToObject(o, "bandwidth_1_s", run->solver.tuning.bandwidth);
+    cJSON_AddNumberToObject(o, "filter_ratio", run->solver.tuning.filter_ratio);
+    cJSON_AddNumberToObject(o, "speed_bandwidth_1_s", run->solver.tuning.speed_bandwidth);
+    cJSON_AddNumberToObject(o, "tol_beta_deg", run->solver.converge.tol_beta / DEG);
+    cJSON_AddNumberToObject(o, "tol_rate_1_s", run->solver.converge.tol_rate);
+    cJSON_AddNumberToObject(o, "tol_cn", run->solver.converge.tol_cn);
+    cJSON_AddNumberToObject(o, "t_max_s", run->solver.converge.t_max);
+    cJSON_AddNumberToObject(o, "rtol", run->solver.rtol);
+    if (d) {
+        o = cJSON_AddObjectToObject(root, "grid");
+        cJSON_AddItemToObject(o, "steer_deg", range_json(&run->steer_deg));
+        cJSON_AddItemToObject(o, "beta_deg", range_json(&run->beta_deg));
+        cJSON_AddNumberToObject(o, "points", (double)(d->n_steer * d->n_beta));
+        arr = cJSON_AddArrayToObject(root, "outputs");
+        for (size_t k = 0; k < d->n_out; k++) {
+            cJSON *e = cJSON_CreateObject();
+            cJSON_AddStringToObject(e, "name", d->out_name[k]);
+            cJSON_AddStringToObject(e, "unit", d->out_unit[k]);
+            cJSON_AddItemToArray(arr, e);
+        }
+    }
+    if (stats) {
+        o = cJSON_AddObjectToObject(root, "counts");
+        cJSON_AddNumberToObject(o, "converged", (double)stats->converged);
+        cJSON_AddNumberToObject(o, "failed", (double)stats->failed);
+        cJSON_AddNumberToObject(o, "rhs_evals", (double)stats->rhs_evals);
+        cJSON_AddNumberToObject(root, "wall_time_s", stats->wall_time);
+        cJSON_AddNumberToObject(root, "threads", run->jobs);
+    }
+    text = cJSON_Print(root);
+    cJSON_Delete(root);
+    if (!text) {
+        snprintf(err, errlen, "out of memory writing %s", path);
+        return -1;
+    }
+    rc = atomic_write_string(path, text, err, errlen);
+    free(text);
+    return rc;
+}
+
+/* Failed points by reason, for the summary. */
+static void report_failures(const struct mmd_diagram *d)
+{
+    const char *reasons[8];
+    size_t counts[8], nr = 0, n = d->n_steer * d->n_beta;
+
+    for (size_t p = 0; p < n; p++) {
+        const char *s = d->pt[p].status;
+        size_t r = 0;
+        if (d->pt[p].converged)
+            continue;
+        while (r < nr && strcmp(reasons[r], s) != 0)
+            r++;
+        if (r == nr && nr < 8) {
+            reasons[nr] = s;
+            counts[nr++] = 0;
+        }
+        if (r < nr)
+            counts[r]++;
+    }
+    for (size_t r = 0; r < nr; r++)
+        mmd_log(MMD_LOG_WARNING, "%zu points not converged: %s", counts[r],
+                reasons[r]);
+}
+
+int mmd_run_diagram(struct mmd_run *run)
+{
+    struct mmd_diagram d;
+    struct mmd_sweep_stats stats;
+    struct mmd_analysis an;
+    char err[2048], path[4200];
+    int rc, have_analysis;
+    size_t total;
+
+    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    if (mmd_run_alloc_diagram(run, &d) < 0) {
+        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        return MMD_EXIT_MODEL;
+    }
+    total = d.n_steer * d.n_beta;
+    rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
+                                                             : MMD_METHOD_DYNAMIC,
+                       &d, &stats);
+    if (rc != MMD_EXIT_OK) {
+        mmd_diagram_free(&d);
+        return rc;
+    }
+    snprintf(path, sizeof path, "%s/mmd.csv", run->out_dir);
+    if (mmd_diagram_write_csv(&d, path, err, sizeof err) < 0)
+        goto io;
+    snprintf(path, sizeof path, "%s/run.json", run->out_dir);
+    if (mmd_run_write_json(run, d.method, &d, &stats, path, err, sizeof err) < 0)
+        goto io;
+    have_analysis = mmd_analyze(&d, &an, err, sizeof err) == 0;
+    if (!have_analysis) {
+        mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
+    } else {
+        snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
+        if (mmd_analysis_write_json(&d, &an, path, err, sizeof err) < 0) {
+            mmd_analysis_free(&an);
+            goto io;
+        }
+        snprintf(path, sizeof path, "%s/mmd", run->out_dir);
+        if (mmd_plot_diagram(&d, &an, path, err, sizeof err) < 0) {
+            mmd_analysis_free(&an);
+            goto io;
+        }
+    }
+    if (!run->opt.quiet) {
+        report_failures(&d);
+        mmd_log(MMD_LOG_INFO,
+                "%s, %s at %.1f km/h: %zu/%zu points converged in %.2f s "
+                "(%d threads); wrote %s/",
+                d.model, d.vehicle, run->speed / KPH, stats.converged, total,
+                stats.wall_time, run->jobs, run->out_dir);
+        if (have_analysis)
+            mmd_log(MMD_LOG_INFO,
+                    "max AY %.3f g (trim %.3f g), understeer gradient %.3f "
+                    "deg/g, stability index %.4f /g",
+                    an.headline.max_ay_g, an.headline.max_ay_trim_g,
+                    an.headline.understeer_gradient_deg_per_g,
+                    an.headline.stability_index_per_g);
+    }
+    if (have_analysis)
+        mmd_analysis_free(&an);
+    mmd_diagram_free(&d);
+    if ((double)stats.converged < run->min_converged * (double)total) {
+        mmd_log(MMD_LOG_ERROR,
+                "only %zu of %zu points converged (minimum %.0f%%)",
+                stats.converged, total, 100.0 * run->min_converged);
+        return MMD_EXIT_MODEL;
+    }
+    return MMD_EXIT_OK;
+io:
+    mmd_log(MMD_LOG_ERROR, "%s", err);
+    mmd_diagram_free(&d);
+    return MMD_EXIT_IO;
+}

@@ -1,0 +1,86 @@
+/*
+ * run.h -- what every simulating command shares: options, the layered
+ * settings, the loaded plugin, one configured model instance per thread,
+ * and run.json.
+ *
+ * Host keys live in the sections listed in mmd_host_keys (scenario, grid,
+ * controller, ...); every other key goes to the model.  A host key that is
+ * not in the list is an error at its file:line with the nearest valid key.
+ */
+#ifndef MMD_RUN_H
+#define MMD_RUN_H
+
+#include <stddef.h>
+
+#include "diagram.h"
+#include "loader.h"
+#include "model.h"
+#include "settings.h"
+#include "solver.h"
+#include "sweep.h"
+
+struct mmd_run_options {
+    const char *scenario, *model, *vehicle, *out_dir;
+    const char *speed, *steer, *handwheel, *beta, *method;
+    const char *jobs, *min_converged;
+    int quiet;
+    struct mmd_settings cli;   /* --set KEY=VALUE, in order */
+    int bad_set;               /* a malformed --set was seen */
+};
+
+void mmd_run_options_init(struct mmd_run_options *o);
+/* Take "--flag value".  Returns 0 if the flag is known, -1 if not. */
+int mmd_run_option(struct mmd_run_options *o, const char *flag,
+                   const char *value);
+
+struct mmd_run {
+    struct mmd_run_options opt;
+    struct mmd_settings settings;   /* vehicle < scenario < command line */
+    struct mmd_plugin plugin;
+    struct mmd_instance *inst;      /* jobs of them                     */
+    int jobs;
+    char name[256];                 /* scenario name, for the out dir   */
+    char vehicle[256];              /* vehicle label                    */
+    char vehicle_file[4096];        /* "" when the model defaults ran   */
+    char out_dir[4096];
+    double speed;                   /* m/s                              */
+    struct mmd_range steer_deg;     /* road wheel                       */
+    struct mmd_range beta_deg;
+    int method;                     /* enum mmd_method, or 2 = both     */
+    double min_converged;
+    struct mmd_solver_config solver;
+};
+
+/* Host sections, NULL-terminated. */
+extern const char *const mmd_host_sections[];
+
+/* Read files, check every host key, load the plugin, make the instances.
+ * Returns an enum mmd_exit code; on failure the message is printed and
+ * *run is freed. */
+int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt);
+void mmd_run_free(struct mmd_run *run);
+
+/* Host setting by key, or NULL. */
+const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
+                                          const char *key);
+
+/* The MMD of the run into run->out_dir (mmd.csv, run.json, metrics.json,
+ * mmd.svg/png).  Returns an enum mmd_exit code. */
+int mmd_run_diagram(struct mmd_run *run);
+
+/* Allocate d for the run's grid and fill the header fields (model,
+ * vehicle, speed, constants, outputs). */
+int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d);
+
+/* Run the sweep with a method into d.  Returns an enum mmd_exit code. */
+int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,
+                  struct mmd_sweep_stats *stats);
+
+/* run.json for a diagram (d, stats) or, with d == NULL, for another job.
+ * Returns 0 or -1 with a message. */
+int mmd_run_write_json(const struct mmd_run *run, const char *method,
+                       const struct mmd_diagram *d,
+                       const struct mmd_sweep_stats *stats, const char *path,
+                       char *err, size_t errlen);
+
+#endif

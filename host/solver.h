@@ -1,0 +1,60 @@
+/*
+ * solver.h -- how one MMD grid point is brought to steady state.
+ *
+ * The sweep (sweep.c) walks the grid and hands each point to a point
+ * solver with a starting vector extrapolated from the converged neighbours
+ * on its delta-line.  Two solvers share this interface: the controlled
+ * simulation of the paper (dynamic.c) and, in steady.c, a direct solve of
+ * the steady state.  Each solver instance belongs to one thread.
+ */
+#ifndef MMD_SOLVER_H
+#define MMD_SOLVER_H
+
+#include <stddef.h>
+
+#include "controller.h"
+#include "diagram.h"
+#include "model.h"
+
+/* When a point counts as converged (scenario [controller] section). */
+struct mmd_converge {
+    double tol_beta;  /* |beta - beta_ref| at the end, rad                  */
+    double tol_rate;  /* max |dx_i/dt| / nominal_i over all states, 1/s     */
+    double tol_cn;    /* change of CN over the last check interval          */
+    double t_first;   /* simulated time before the first check, s           */
+    double t_max;     /* simulated time after which the point is abandoned  */
+};
+
+void mmd_converge_default(struct mmd_converge *c);
+
+struct mmd_solver_config {
+    double speed;                         /* m/s                        */
+    struct mmd_controller_tuning tuning;  /* dynamic method             */
+    struct mmd_converge converge;
+    double rtol;                          /* integrator tolerance       */
+};
+
+struct mmd_point_solver {
+    size_t n;     /* length of the solution vector (warm-start unit)   */
+    void *ctx;
+    /* A starting vector for (steer, beta) from the model's own guess. */
+    int (*guess)(void *ctx, double steer, double beta, double *X);
+    /* Converge from X (in: start, out: the solution).  Fills *pt,
+     * including pt->y (the model's outputs at the solution).  Returns 0 if
+     * converged, else -1 with pt->status saying why. */
+    int (*solve)(void *ctx, double steer, double beta, double *X,
+                 struct mmd_point *pt);
+    void (*destroy)(void *ctx);
+};
+
+/* The controlled simulation (dynamic.c). */
+int mmd_dynamic_solver(struct mmd_instance *mi,
+                       const struct mmd_solver_config *cfg,
+                       struct mmd_point_solver *s, char *err, size_t errlen);
+
+/* The direct steady-state solve with KINSOL (steady.c). */
+int mmd_steady_solver(struct mmd_instance *mi,
+                      const struct mmd_solver_config *cfg,
+                      struct mmd_point_solver *s, char *err, size_t errlen);
+
+#endif

@@ -1,0 +1,229 @@
+/*
+ * steady.c -- the direct point solver: the steady state of the model at
+ * (steer, beta, speed) solved with SUNDIALS KINSOL, Newton with a line
+ * search and a dense finite-difference Jacobian.
+ *
+ * Unknowns: every model state, the tether moment and the drive torque.
+ * Equations: every state derivative = 0, sideslip = beta, path speed = V
+ * (the same constraints the dynamic method's loops enforce, so the two
+ * methods solve for the same point).  It needs nothing beyond the v1 ABI.
+ */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include <kinsol/kinsol.h>
+#include <nvector/nvector_serial.h>
+#include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+
+#include "solver.h"
+
+struct steady {
+    struct mmd_instance *mi;
+    size_t nx, n;
+    double speed, beta, steer;
+    double wl;                 /* W l: scale of the tether moment  */
+    double wr;                 /* W R: scale of the drive torque   */
+    double tol;                /* max scaled residual at a solution */
+    SUNContext ctx;
+    void *kin;
+    N_Vector z, uscale, fscale, F;
+    SUNMatrix J;
+    SUNLinearSolver LS;
+    double *y;
+    long evals;
+    int model_failed;
+};
+
+/* F(z): state derivatives and the two constraints, all scaled to O(1) by
+ * KINSOL's fscale. */
+static int residual(N_Vector zv, N_Vector Fv, void *data)
+{
+    struct steady *s = data;
+    const double *z = N_VGetArrayPointer(zv);
+    double *F = N_VGetArrayPointer(Fv);
+    double u[MMD_NUM_INPUTS] = {s->steer, z[s->nx], z[s->nx + 1]};
+    const struct mmd_model *m = s->mi->m;
+    int rc;
+
+    s->evals++;
+    rc = m->outputs(s->mi->inst, 0.0, z, u, s->y);
+    if (rc == 0)
+        rc = m->derivatives(s->mi->inst, 0.0, z, u, F);
+    if (rc != 0) {
+        if (rc < 0)
+            s->model_failed = 1;
+        return rc < 0 ? -1 : 1;
+    }
+    F[s->nx] = atan2(s->y[MMD_OUT_VY], s->y[MMD_OUT_VX]) - s->beta;
+    F[s->nx + 1] = hypot(s->y[MMD_OUT_VX], s->y[MMD_OUT_VY]) - s->speed;
+    for (size_t i = 0; i < s->n; i++)
+        if (!isfinite(F[i]))
+            return 1;
+    return 0;
+}
+
+static void silent(int code, const char *module, const char *function,
+                   char *msg, void *data)
+{
+    (void)code; (void)module; (void)function; (void)msg; (void)data;
+}
+
+static int st_guess(void *ctx, double steer, double beta, double *X)
+{
+    struct steady *s = ctx;
+    struct mmd_op op = {s->speed, beta, steer, 0.0};
+
+    X[s->nx] = 0.0;
+    X[s->nx + 1] = 0.0;
+    return s->mi->m->initial_state(s->mi->inst, &op, X);
+}
+
+static int st_solve(void *ctx, double steer, double beta, double *X,
+                    struct mmd_point *pt)
+{
+    struct steady *s = ctx;
+    double *z = N_VGetArrayPointer(s->z);
+    const double *fs = N_VGetArrayPointer(s->fscale);
+    const double *F = N_VGetArrayPointer(s->F);
+    double worst = 0.0;
+    long e0 = s->evals;
+    int flag;
+
+    s->steer = steer;
+    s->beta = beta;
+    s->model_failed = 0;
+    memcpy(z, X, s->n * sizeof *z);
+    flag = KINSol(s->kin, s->z, KIN_LINESEARCH, s->uscale, s->fscale);
+    memcpy(X, z, s->n * sizeof *X);
+    pt->sim_time = 0.0;
+    if (s->model_failed || flag < 0) {
+        pt->rhs_evals = s->evals - e0;
+        snprintf(pt->status, sizeof pt->status, "%s",
+                 s->model_failed ? "model_error" : "no_convergence");
+        return -1;
+    }
+    /* Judge by the residual itself: KINSOL's positive returns include a
+     * stalled step (KIN_STEP_LT_STPTOL) that need not be a root. */
+    if (residual(s->z, s->F, s) != 0) {
+        pt->rhs_evals = s->evals - e0;
+        snprintf(pt->status, sizeof pt->status, "model_error");
+        return -1;
+    }
+    pt->rhs_evals = s->evals - e0;
+    for (size_t i = 0; i < s->n; i++)
+        if (!(fabs(F[i] * fs[i]) <= worst))
+            worst = fabs(F[i] * fs[i]);
+    if (worst > s->tol) {
+        snprintf(pt->status, sizeof pt->status, "residual");
+        return -1;
+    }
+    /* residual() left the outputs at the solution in s->y. */
+    memcpy(pt->y, s->y, s->mi->ny * sizeof *pt->y);
+    pt->converged = 1;
+    snprintf(pt->status, sizeof pt->status, "ok");
+    pt->mz_ext = z[s->nx];
+    pt->drive = z[s->nx + 1];
+    pt->cn = -pt->mz_ext / s->wl;
+    pt->ay_g = pt->y[MMD_OUT_AY] / MMD_GRAVITY;
+    return 0;
+}
+
+static void st_destroy(void *ctx)
+{
+    struct steady *s = ctx;
+
+    if (!s)
+        return;
+    if (s->kin)
+        KINFree(&s->kin);
+    if (s->LS)
+        SUNLinSolFree(s->LS);
+    if (s->J)
+        SUNMatDestroy(s->J);
+    if (s->z)
+        N_VDestroy(s->z);
+    if (s->uscale)
+        N_VDestroy(s->uscale);
+    if (s->fscale)
+        N_VDestroy(s->fscale);
+    if (s->F)
+        N_VDestroy(s->F);
+    if (s->ctx)
+        SUNContext_Free(&s->ctx);
+    free(s->y);
+    free(s);
+}
+
+int mmd_steady_solver(struct mmd_instance *mi,
+                      const struct mmd_solver_config *cfg,
+                      struct mmd_point_solver *ps, char *err, size_t errlen)
+{
+    struct steady *s = calloc(1, sizeof *s);
+    double *us, *fs;
+
+    if (!s)
+        goto oom;
+    s->mi = mi;
+    s->nx = mi->nx;
+    s->n = mi->nx + 2;
+    s->speed = cfg->speed;
+    s->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
+    s->wr = mmd_instance_weight(mi) * mi->k.wheel_radius;
+    s->tol = 1e-8;
+    s->y = calloc(mi->ny, sizeof *s->y);
+    if (!s->y)
+        goto oom;
+    if (SUNContext_Create(NULL, &s->ctx) != 0)
+        goto fail;
+    s->z = N_VNew_Serial((sunindextype)s->n, s->ctx);
+    s->uscale = N_VNew_Serial((sunindextype)s->n, s->ctx);
+    s->fscale = N_VNew_Serial((sunindextype)s->n, s->ctx);
+    s->F = N_VNew_Serial((sunindextype)s->n, s->ctx);
+    if (!s->z || !s->uscale || !s->fscale || !s->F)
+        goto oom;
+    us = N_VGetArrayPointer(s->uscale);
+    fs = N_VGetArrayPointer(s->fscale);
+    /* Unknowns in units of their nominal; a state's rate in nominals per
+     * second; the constraints in rad and m/s. */
+    for (size_t i = 0; i < s->nx; i++) {
+        us[i] = 1.0 / mi->m->states[i].nominal;
+        fs[i] = 1.0 / mi->m->states[i].nominal;
+    }
+    us[s->nx] = 1.0 / (0.1 * s->wl);
+    us[s->nx + 1] = 1.0 / (0.05 * s->wr);
+    fs[s->nx] = 1.0 / 0.01;
+    fs[s->nx + 1] = 1.0 / 1.0;
+    N_VConst(0.0, s->z);
+    s->kin = KINCreate(s->ctx);
+    if (!s->kin || KINInit(s->kin, residual, s->z) != KIN_SUCCESS)
+        goto fail;
+    KINSetUserData(s->kin, s);
+    KINSetErrHandlerFn(s->kin, silent, NULL);
+    s->J = SUNDenseMatrix((sunindextype)s->n, (sunindextype)s->n, s->ctx);
+    s->LS = SUNLinSol_Dense(s->z, s->J, s->ctx);
+    if (!s->J || !s->LS || KINSetLinearSolver(s->kin, s->LS, s->J) != KIN_SUCCESS)
+        goto fail;
+    KINSetFuncNormTol(s->kin, 1e-11);
+    KINSetScaledStepTol(s->kin, 1e-14);
+    KINSetNumMaxIters(s->kin, 100);
+    KINSetMaxSetupCalls(s->kin, 1);
+    ps->n = s->n;
+    ps->ctx = s;
+    ps->guess = st_guess;
+    ps->solve = st_solve;
+    ps->destroy = st_destroy;
+    (void)cfg;
+    return 0;
+oom:
+    snprintf(err, errlen, "out of memory");
+    st_destroy(s);
+    return -1;
+fail:
+    snprintf(err, errlen, "cannot set up KINSOL");
+    st_destroy(s);
+    return -1;
+}

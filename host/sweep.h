@@ -1,0 +1,42 @@
+/*
+ * sweep.h -- the delta/beta generator: walks every delta-line of the grid
+ * through its beta range, each point starting from an extrapolation of its
+ * converged neighbours (the paper's generator "increments upon
+ * convergence"), on N threads.
+ *
+ * Each delta-line starts at the beta nearest zero from the model's own
+ * initial state and walks outwards both ways, so the hard points near the
+ * limits are reached by continuation.  Lines are independent of each other
+ * and of the thread that runs them, so the diagram is identical for any N.
+ */
+#ifndef MMD_SWEEP_H
+#define MMD_SWEEP_H
+
+#include <stddef.h>
+
+#include "diagram.h"
+#include "solver.h"
+
+enum mmd_method { MMD_METHOD_DYNAMIC = 0, MMD_METHOD_STEADY = 1 };
+
+typedef int (*mmd_solver_factory)(struct mmd_instance *mi,
+                                  const struct mmd_solver_config *cfg,
+                                  struct mmd_point_solver *s, char *err,
+                                  size_t errlen);
+
+struct mmd_sweep_stats {
+    size_t converged, failed;
+    double wall_time;   /* s */
+    long rhs_evals;     /* summed over points */
+};
+
+/* Fill d->pt for every (steer, beta) of the grid already in d, with one
+ * instance per thread from `instances` (jobs of them, all configured the
+ * same).  `progress` != 0 draws a progress line on a terminal.  Returns 0,
+ * or -1 with a message if a solver could not be created. */
+int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
+                  int jobs, mmd_solver_factory factory,
+                  const struct mmd_solver_config *cfg, int progress,
+                  struct mmd_sweep_stats *stats, char *err, size_t errlen);
+
+#endif
