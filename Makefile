@@ -92,10 +92,13 @@ $(BUILD)/libmmdplug.a: $(COMMON_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
-.SECONDEXPANSION:
-$(BUILD)/plugins/%.so: $$(patsubst %.c,$(BUILD)/obj/%.o,$$(wildcard plugins/$$*/*.c)) $(BUILD)/libmmdplug.a
-	@mkdir -p $(dir $@)
-	$(CC) $(LDFLAGS) -shared $^ -o $@ -lm
+# One link rule per plugin folder: its own objects plus the shared library.
+define plugin_rule
+$(BUILD)/plugins/$(1).so: $(patsubst %.c,$(BUILD)/obj/%.o,$(wildcard plugins/$(1)/*.c)) $(BUILD)/libmmdplug.a
+	@mkdir -p $$(dir $$@)
+	$$(CC) $$(LDFLAGS) -shared $$^ -o $$@ -lm
+endef
+$(foreach p,$(PLUGINS),$(eval $(call plugin_rule,$(p))))
 
 # Tests: one Criterion binary per tests/test_*.c, linking host and plugin
 # libraries; tests/plugins/*.c are small (often broken on purpose) plugins.

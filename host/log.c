@@ -3,8 +3,11 @@
  */
 #include "log.h"
 
+#include <pthread.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
+#include <string.h>
 
 static int verbosity = MMD_LOG_INFO;
 
@@ -36,8 +39,36 @@ void mmd_log(int level, const char *fmt, ...)
     fputc('\n', stderr);
 }
 
+/* Every instance of a model says the same things at setup (one per
+ * thread): show each distinct message once. */
+static pthread_mutex_t seen_lock = PTHREAD_MUTEX_INITIALIZER;
+static uint64_t seen[256];
+static size_t n_seen;
+
+static int first_time(const char *a, const char *b)
+{
+    uint64_t h = 1469598103934665603ull;
+    int fresh = 1;
+
+    for (const char *p = a; *p; p++)
+        h = (h ^ (unsigned char)*p) * 1099511628211ull;
+    for (const char *p = b; *p; p++)
+        h = (h ^ (unsigned char)*p) * 1099511628211ull;
+    pthread_mutex_lock(&seen_lock);
+    for (size_t i = 0; i < n_seen && fresh; i++)
+        fresh = seen[i] != h;
+    if (fresh && n_seen < sizeof seen / sizeof seen[0])
+        seen[n_seen++] = h;
+    pthread_mutex_unlock(&seen_lock);
+    return fresh;
+}
+
 void mmd_log_plugin(void *host_data, int level, const char *message)
 {
-    mmd_log(level, "%s: %s", host_data ? (const char *)host_data : "plugin",
-            message ? message : "(null)");
+    const char *who = host_data ? (const char *)host_data : "plugin";
+
+    if (!message)
+        message = "(null)";
+    if (first_time(who, message))
+        mmd_log(level, "%s: %s", who, message);
 }

@@ -1,0 +1,174 @@
+/*
+ * test_config.c -- bad input gets a clear error naming file:line and the
+ * key, with the nearest valid key suggested, and the documented exit code;
+ * nothing half-written is left behind.  Runs the mmd binary as a user would.
+ */
+#include <criterion/criterion.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "settings.h"
+#include "status.h"
+
+#define MMD BUILD_DIR "/mmd"
+
+static char dir[] = "/tmp/mmd-config-XXXXXX";
+
+static void setup(void)
+{
+    cr_assert_not_null(mkdtemp(dir));
+}
+
+static void teardown(void)
+{
+    char cmd[256];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    cr_assert_eq(system(cmd), 0);
+}
+
+static void write_file(const char *name, const char *text)
+{
+    char path[512];
+    FILE *f;
+
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    f = fopen(path, "w");
+    cr_assert_not_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* Run mmd with args (shell words), capture stderr+stdout, return exit code. */
+static int run_mmd(const char *args, char *out, size_t outlen)
+{
+    char cmd[2048], cwd[1024];
+    FILE *p;
+    size_t n;
+    int status;
+
+    cr_assert_not_null(getcwd(cwd, sizeof cwd));
+    snprintf(cmd, sizeof cmd, "cd %s && %s/" MMD " %s 2>&1", dir, cwd, args);
+    p = popen(cmd, "r");
+    cr_assert_not_null(p);
+    n = fread(out, 1, outlen - 1, p);
+    out[n] = '\0';
+    status = pclose(p);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TestSuite(config, .init = setup, .fini = teardown);
+
+Test(config, unknown_host_key_names_file_line_and_suggests)
+{
+    char out[4096];
+
+    write_file("s.ini", "[scenario]\nspeed_kph = 70\n[grid]\nbta = -1:1:1\n");
+    cr_assert_eq(run_mmd("diagram s.ini -q -o o", out, sizeof out),
+                 MMD_EXIT_CONFIG, "%s", out);
+    cr_expect(strstr(out, "s.ini:4:"), "%s", out);
+    cr_expect(strstr(out, "grid.bta"), "%s", out);
+    cr_expect(strstr(out, "did you mean 'grid.beta'"), "%s", out);
+}
+
+Test(config, unknown_model_key_suggests_the_parameter)
+{
+    char out[4096];
+
+    write_file("car.ini", "; a car\n[vehicle]\nsprung_mass = 1500\nwheelbse = 2.7\n");
+    cr_assert_eq(run_mmd("diagram --vehicle car.ini -q -o o", out, sizeof out),
+                 MMD_EXIT_CONFIG, "%s", out);
+    cr_expect(strstr(out, "car.ini:4:"), "%s", out);
+    cr_expect(strstr(out, "vehicle.wheelbase"), "%s", out);
+}
+
+Test(config, out_of_range_value_names_file_line)
+{
+    char out[4096];
+
+    write_file("car.ini", "[vehicle]\n\nwheelbase = -2\n");
+    cr_assert_eq(run_mmd("diagram --vehicle car.ini -q -o o", out, sizeof out),
+                 MMD_EXIT_CONFIG, "%s", out);
+    cr_expect(strstr(out, "car.ini:3:"), "%s", out);
+    cr_expect(strstr(out, "vehicle.wheelbase"), "%s", out);
+}
+
+Test(config, syntax_error_names_file_line)
+{
+    char out[4096];
+
+    write_file("s.ini", "[scenario]\nspeed_kph = 70\nthis line is wrong\n");
+    cr_assert_eq(run_mmd("diagram s.ini -q -o o", out, sizeof out),
+                 MMD_EXIT_CONFIG, "%s", out);
+    cr_expect(strstr(out, "s.ini:3:"), "%s", out);
+}
+
+Test(config, bad_range_and_bad_set)
+{
+    char out[4096];
+
+    cr_assert_eq(run_mmd("diagram --beta 1:x:2 -q -o o", out, sizeof out),
+                 MMD_EXIT_CONFIG, "%s", out);
+    cr_expect(strstr(out, "grid.beta"), "%s", out);
+    cr_assert_eq(run_mmd("diagram --set novalue -q -o o", out, sizeof out),
+                 MMD_EXIT_USAGE, "%s", out);
+    cr_assert_eq(run_mmd("diagram --frobnicate 1", out, sizeof out),
+                 MMD_EXIT_USAGE, "%s", out);
+}
+
+Test(config, missing_plugin_is_a_plugin_error)
+{
+    char out[4096];
+
+    cr_assert_eq(run_mmd("diagram --model no_such_model -q -o o", out,
+                         sizeof out), MMD_EXIT_PLUGIN, "%s", out);
+    cr_expect(strstr(out, "no_such_model"), "%s", out);
+}
+
+Test(config, unwritable_output_is_an_io_error_and_leaves_nothing)
+{
+    char out[4096], path[512];
+    struct stat st;
+
+    /* A file where the output folder should be. */
+    write_file("blocker", "x");
+    cr_assert_eq(run_mmd("diagram --steer 0 --beta 0 -q -o blocker/sub", out,
+                         sizeof out), MMD_EXIT_IO, "%s", out);
+    snprintf(path, sizeof path, "%s/blocker/sub/mmd.csv", dir);
+    cr_expect_neq(stat(path, &st), 0);
+}
+
+Test(config, tiny_run_writes_every_file)
+{
+    char out[4096], path[512];
+    const char *files[] = {"mmd.csv", "run.json", "metrics.json", "mmd.svg",
+                           "mmd.png"};
+    struct stat st;
+
+    cr_assert_eq(run_mmd("diagram --steer -2:2:1 --beta -2:2:1 -q -o o", out,
+                         sizeof out), MMD_EXIT_OK, "%s", out);
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        snprintf(path, sizeof path, "%s/o/%s", dir, files[i]);
+        cr_expect_eq(stat(path, &st), 0, "missing %s", files[i]);
+    }
+    /* No temporaries left over. */
+    snprintf(path, sizeof path, "ls %s/o | grep -q tmp", dir);
+    cr_expect_neq(system(path), 0);
+}
+
+Test(config, ranges_count_and_snap)
+{
+    struct mmd_range r;
+    char err[128];
+
+    cr_assert_eq(mmd_range_parse("-9:9:0.1", &r, err, sizeof err), 0);
+    cr_expect_eq(mmd_range_count(&r), 181);
+    cr_expect_eq(mmd_range_value(&r, 90), 0.0);
+    cr_assert_eq(mmd_range_parse("-320:320:16", &r, err, sizeof err), 0);
+    cr_expect_eq(mmd_range_count(&r), 41);
+    cr_expect_neq(mmd_range_parse("3:1:1", &r, err, sizeof err), 0);
+    cr_expect_neq(mmd_range_parse("0:1:0", &r, err, sizeof err), 0);
+}

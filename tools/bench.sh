@@ -1,0 +1,33 @@
+#!/bin/sh
+# bench.sh -- time the paper grid (7,421 points, 70 km/h) per shipped model
+# and method, whole process including file output, at -j 1 and -j 2.
+# Best of 3 runs each.  Prints a Markdown table.
+set -eu
+B=${BUILD:-build}
+MMD="$B/mmd"
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+models=${BENCH_MODELS:-"bicycle3dof multibody14"}
+methods=${BENCH_METHODS:-"dynamic steady"}
+echo "| model | method | -j | wall s | points/s | converged | RHS evals/pt |"
+echo "|---|---|---|---|---|---|---|"
+for m in $models; do
+  [ -f "$B/plugins/$m.so" ] || continue
+  for meth in $methods; do
+    for j in 1 2; do
+      best=""
+      for k in 1 2 3; do
+        t0=$(date +%s.%N)
+        "$MMD" diagram scenarios/paper-70kph.ini --model "$m" --method "$meth" \
+          -j "$j" -q -o "$out/$m-$meth" --min-converged 0 >/dev/null 2>&1 || true
+        t1=$(date +%s.%N)
+        best=$(awk -v a="$t0" -v b="$t1" -v best="$best" \
+          'BEGIN { t = b - a; if (best == "" || t < best) best = t; print best }')
+      done
+      conv=$(sed -n 's/.*"converged": *\([0-9]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
+      evals=$(sed -n 's/.*"rhs_evals": *\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
+      awk -v m="$m" -v me="$meth" -v j="$j" -v t="$best" -v c="$conv" -v e="$evals" \
+        'BEGIN { printf "| %s | %s | %s | %.3f | %.0f | %s/7421 | %.1f |\n", m, me, j, t, 7421 / t, c, e / 7421 }'
+    done
+  done
+done
