@@ -17,8 +17,43 @@
  *
  * MF files describe a tire on one side (TYRESIDE).  A tire mounted on the
  * other side is the mirror image: Fy(alpha, gamma) = -Fy_file(-alpha,
- * -gamma), Fx unchanged, so a car with one file on both sides is left/right
- * symmetric even though real files carry ply-steer and conicity offsets.
+ * -gamma), Fx(kappa, alpha, gamma) = Fx_file(kappa, -alpha, -gamma), so a
+ * car with one file on both sides is left/right symmetric even though real
+ * files carry ply-steer and conicity offsets.  The `side` argument below is
+ * where the tire is mounted; linear and pacejka89 are symmetric already.
+ *
+ * Slip inputs.  The MF models take alpha* = tan(alpha) as their slip
+ * (MF "useMode 2x", as MFeval), gamma* = sin(gamma); the linear model uses
+ * alpha itself (Fy = -C alpha, so its slope at 0 is C exactly); pacejka89
+ * uses alpha in degrees and kappa in percent, as Bakker et al. (1987).
+ *
+ * Combined slip.  MF files with RBY1 (RBX1) use the MF's own weighting
+ * functions Gyk, SVyk (Gxa).  Where a file lacks them, and for pacejka89,
+ * the pure-slip forces are scaled by one smooth factor
+ *     g = 1 / sqrt(1 + (Fx0/Dx)^2 (Fy0/Dy)^2),   Dx = mux Fz, Dy = muy Fz,
+ * so Fx = g Fx0, Fy = g Fy0: unchanged where either pure force is zero,
+ * never larger than the pure force, and (Fx/Dx)^2 + (Fy/Dy)^2 <= max(1,
+ * (Fx0/Dx)^2, (Fy0/Dy)^2) (= 1 once either pure force saturates): a friction
+ * ellipse without the kink of a clipped one.  It weighs forces, offsets
+ * included: at kappa = 0 a file's SHx still gives some Fx0, so Fy there is
+ * a hair (~1e-4 for the Sedan file) below tire_fy_pure().  The MF's own
+ * functions instead give exactly the pure force at kappa = 0 (alpha = 0).
+ * The linear model has no coupling.
+ *
+ * Smoothness.  Forces are smooth in (fz > 0, kappa, alpha, gamma) except
+ * where the MF standard switches the curvature on sgn(alpha_y) (PEY3/PEY4)
+ * and sgn(kappa_x) (PEX4): there the force and its first two derivatives
+ * are continuous (the E term is O(x^3)), only the third jumps.  MF caps
+ * E <= 1 as the standard does.  Fz <= 0 gives zero force in every model.
+ *
+ * Friction scaling.  mu_scale multiplies LMUX and LMUY (MF) or D
+ * (pacejka89; B follows, so the cornering stiffness does not change).  The
+ * MF's offsets use lambda'_mu = lambda*_mu (A_mu = 1, as MFeval/TNO), so
+ * they scale with mu_scale too.
+ *
+ * Not here.  No rolling resistance (the vehicle models apply
+ * rolling_resistance * Fz at the wheel spin), no turn slip, no speed
+ * dependence (LMUV), no relaxation length, no moments.
  *
  * All functions are pure and reentrant; a struct tire_params is read-only
  * after tire_setup().
@@ -34,7 +69,7 @@ enum tire_side { TIRE_LEFT = +1, TIRE_RIGHT = -1 };
 /* Magic Formula coefficients as read from a .tir file.  Keys a file lacks
  * are 0, scaling factors 1 (as MFeval). */
 struct tire_mf {
-    int fittyp;           /* 6/21 = MF 5.2, 61 = MF 6.1              */
+    int fittyp;           /* 6/21 = MF 5.2, 61/62 = MF 6.1 equations */
     int side;             /* enum tire_side of the file (TYRESIDE)   */
     int has_combined_y;   /* file has RBY1 (else combined Fy falls back) */
     int has_combined_x;   /* file has RBX1                           */
@@ -42,7 +77,7 @@ struct tire_mf {
     double nompres, inflpres;
     /* scaling */
     double lfzo, lcx, lmux, lex, lkx, lhx, lvx, lcy, lmuy, ley, lky, lhy, lvy;
-    double lxal, lyka, lvyka, lkyc, lgay;
+    double lxal, lyka, lvyka, lkyc, lgay, lgax;
     /* longitudinal */
     double pcx1, pdx1, pdx2, pdx3, pex1, pex2, pex3, pex4, pkx1, pkx2, pkx3;
     double phx1, phx2, pvx1, pvx2, ppx1, ppx2, ppx3, ppx4;
@@ -58,6 +93,30 @@ struct tire_mf {
     double qsy1;
 };
 
+/* Per-file constants of the MF equations, derived by tire_setup() from mf,
+ * mu_scale and pressure so the hot path does no repeated work.  Private to
+ * the tire module (tire_mf.c); field names follow the .tir keys, scaling
+ * factors folded in. */
+struct tire_mf_coef {
+    int v61;              /* MF 6.1 equations (else MF 5.2)          */
+    int pky4_is_2;        /* sin(2 atan q) = 2q/(1+q^2) applies      */
+    int comb_x, comb_y;   /* the file's combined-slip functions apply */
+    double fz0, inv_fz0;  /* Fz0' = FNOMIN LFZO and 1/Fz0'           */
+    double gam_y, gam_x;  /* camber scale: 5.2 LGAY / LGAX, 6.1 1    */
+    /* lateral, pure */
+    double cy, muy1, muy2, pdy3, ey1, ey2, pey3, pey4, pey5;
+    double kya_c, kya_q, pky2, pky3, pky4, pky5, kyg6, kyg7;
+    double shy1, shy2, phy3, svy1, svy2, svy3, svy4;
+    /* lateral, combined */
+    double rby1, rby2, rby3, rby4, rcy1, rey1, rey2, rhy1, rhy2;
+    double rvy1, rvy2, rvy3, rvy4, rvy5, rvy6;
+    /* longitudinal, pure */
+    double cx, mux1, mux2, pdx3, ex1, ex2, ex3, pex4, kx1, kx2, pkx3;
+    double shx1, shx2, svx1, svx2;
+    /* longitudinal, combined */
+    double rbx1, rbx2, rbx3, rcx1, rex1, rex2, rhx1;
+};
+
 /* What a vehicle file sets per axle ([tire.front] / [tire.rear]). */
 struct tire_params {
     int model;                    /* enum tire_model                        */
@@ -65,12 +124,14 @@ struct tire_params {
     double longitudinal_stiffness;/* linear: N per unit slip per tire       */
     double vertical_stiffness;    /* N/m; overrides the file's value        */
     double vertical_damping;      /* N.s/m                                  */
-    double rolling_resistance;    /* coefficient f_rr (Fx = -f_rr Fz)       */
+    double rolling_resistance;    /* f_rr: the vehicle models apply f_rr Fz
+                                     at the wheel spin; not in tire_forces */
     double mu_scale;              /* multiplies the friction (LMUX, LMUY)   */
     double pressure;              /* Pa, MF 6.1 only; 0 = file's INFLPRES   */
     char file[1024];              /* .tir path, or "builtin:NAME.tir"       */
     /* filled by tire_setup(): */
     struct tire_mf mf;
+    struct tire_mf_coef coef;
 };
 
 /* Load the file (model mf) and check the parameters.  Returns 0, or -1
@@ -85,6 +146,15 @@ int tire_setup(struct tire_params *t, char *err, size_t errlen,
 int tire_mf_load(struct tire_mf *mf, const char *path, char *err,
                  size_t errlen);
 
+/* The same from text[0..len) in memory; name is used in messages.  Keys
+ * are read per section (MASS, say, means two things); keys mmd does not
+ * use are ignored; a key given twice in one section is an error.  FITTYP
+ * 6/21 reads as MF 5.2 and 61/62 as MF 6.1; without FITTYP,
+ * PROPERTY_FILE_FORMAT 'PAC2002' means MF 5.2 (fittyp = 6).  A file
+ * without TYRESIDE is a left tire. */
+int tire_mf_parse(struct tire_mf *mf, const char *text, size_t len,
+                  const char *name, char *err, size_t errlen);
+
 /* Pure lateral force (kappa = 0), N.  fz in N (<= 0 gives 0). */
 double tire_fy_pure(const struct tire_params *t, int side, double fz,
                     double alpha, double gamma);
@@ -97,10 +167,17 @@ void tire_forces(const struct tire_params *t, int side, double fz,
                  double *fy);
 
 /* Cornering stiffness -dFy/dalpha at alpha = 0, kappa = 0, gamma = 0
- * (the MF's Kya, without offsets), N/rad, > 0. */
+ * (the MF's Kya, without offsets), N/rad, > 0 (0 for fz <= 0). */
 double tire_cornering_stiffness(const struct tire_params *t, double fz);
 
-/* Peak lateral friction coefficient muy at load fz (linear: +inf). */
+/* The same at inclination gamma, rad (MF: |Kya(gamma)|; pacejka89: B
+ * scaled by 1 - a12|gamma|; linear: C).  Even in gamma, so the same on
+ * either side. */
+double tire_cornering_stiffness_camber(const struct tire_params *t,
+                                       double fz, double gamma);
+
+/* Peak lateral friction coefficient muy at load fz, gamma = 0, mu_scale
+ * and pressure included (linear: +inf).  The formula's value for any fz. */
 double tire_mu_y(const struct tire_params *t, double fz);
 
 #endif
