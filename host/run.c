@@ -21,6 +21,7 @@
 #define DEG (M_PI / 180.0)
 
 const char *const mmd_host_sections[] = {"scenario", "grid", "controller",
+                                         "maneuver", "driver", "course",
                                          NULL};
 
 /* Every host key, with what it means (shown in errors' suggestions). */
@@ -43,6 +44,29 @@ static const char *const host_keys[] = {
     "controller.t_first",      /* simulated time before the first check, s */
     "controller.t_max",        /* simulated time limit per point, s       */
     "controller.rtol",         /* integrator relative tolerance           */
+    "maneuver.type",           /* lane_change | step_steer | sine_steer   */
+    "maneuver.duration_s",     /* simulated time after the settling run, s */
+    "maneuver.sample_s",       /* output interval, s                      */
+    "maneuver.settle_s",       /* straight run before t = 0, s            */
+    "maneuver.rtol",           /* integrator relative tolerance           */
+    "maneuver.handwheel_deg",  /* open loop: steering-wheel amplitude     */
+    "maneuver.start_s",        /* open loop: when the input starts, s     */
+    "maneuver.ramp_s",         /* step steer: time to full amplitude, s   */
+    "maneuver.frequency_hz",   /* sine steer: frequency, Hz               */
+    "maneuver.cycles",         /* sine steer: number of periods           */
+    "driver.preview_time_s",   /* preview distance = time x speed, s      */
+    "driver.lateral_gain_deg_m", /* road-wheel deg per m of preview error */
+    "driver.heading_gain",     /* road-wheel deg per deg of heading error */
+    "driver.lag_s",            /* first-order steering lag, s             */
+    "driver.handwheel_max_deg", /* steering-wheel angle limit, deg        */
+    "driver.handwheel_rate_deg_s", /* steering-wheel rate limit, 0 = none */
+    "driver.speed_bandwidth",  /* speed loop double pole, 1/s             */
+    "course.width_m",          /* vehicle width for the cones (model's)   */
+    "course.offset_m",         /* ISO 3888-1 lateral offset, m (3.5)      */
+    "course.offset_datum",     /* right_edges | lane1_centre              */
+    "course.run_in_m",         /* straight approach before the first gate */
+    "course.run_out_m",        /* straight run after the course's end, m  */
+    "course.gate_spacing_m",   /* largest distance between cone gates, m  */
 };
 #define N_HOST_KEYS (sizeof host_keys / sizeof host_keys[0])
 
@@ -552,20 +576,55 @@ static void report_failures(const struct mmd_diagram *d)
                 reasons[r]);
 }
 
+/* DIR/crosscheck.csv: dynamic vs steady per point, and the worst
+ * differences where both converged. */
+static int write_crosscheck(const struct mmd_diagram *dyn,
+                            const struct mmd_diagram *st, const char *path,
+                            double *max_dcn, double *max_day, size_t *both,
+                            char *err, size_t errlen)
+{
+    struct atomic_file af;
+
+    *max_dcn = *max_day = 0.0;
+    *both = 0;
+    if (atomic_open(&af, path, err, errlen) < 0)
+        return -1;
+    fputs("delta_deg,beta_deg,cn_dynamic,cn_steady,dcn,ay_dynamic_g,"
+          "ay_steady_g,day_g,converged_dynamic,converged_steady\n", af.fp);
+    for (size_t i = 0; i < dyn->n_steer; i++)
+        for (size_t j = 0; j < dyn->n_beta; j++) {
+            const struct mmd_point *a = mmd_diagram_at(dyn, i, j);
+            const struct mmd_point *b = mmd_diagram_at(st, i, j);
+            int ok = a->converged && b->converged;
+            double dcn = ok ? a->cn - b->cn : NAN;
+            double day = ok ? a->ay_g - b->ay_g : NAN;
+            if (ok) {
+                (*both)++;
+                *max_dcn = fmax(*max_dcn, fabs(dcn));
+                *max_day = fmax(*max_day, fabs(day));
+            }
+            fprintf(af.fp, "%.10g,%.10g,%.12g,%.12g,%.6g,%.12g,%.12g,%.6g,%d,%d\n",
+                    dyn->steer[i] / DEG, dyn->beta[j] / DEG, a->cn, b->cn, dcn,
+                    a->ay_g, b->ay_g, day, a->converged, b->converged);
+        }
+    return atomic_commit(&af, err, errlen);
+}
+
 int mmd_run_diagram(struct mmd_run *run)
 {
-    struct mmd_diagram d;
-    struct mmd_sweep_stats stats;
+    struct mmd_diagram d, ds;
+    struct mmd_sweep_stats stats, sstats;
     struct mmd_analysis an;
     char err[2048], path[4200];
-    int rc, have_analysis;
+    int rc, have_analysis, both = run->method == 2;
     size_t total;
 
     if (make_dirs(run->out_dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
     }
-    if (mmd_run_alloc_diagram(run, &d) < 0) {
+    if (mmd_run_alloc_diagram(run, &d) < 0 ||
+        (both && mmd_run_alloc_diagram(run, &ds) < 0)) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
         return MMD_EXIT_MODEL;
     }
@@ -573,15 +632,38 @@ int mmd_run_diagram(struct mmd_run *run)
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
                                                              : MMD_METHOD_DYNAMIC,
                        &d, &stats);
+    if (rc == MMD_EXIT_OK && both)
+        rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
     if (rc != MMD_EXIT_OK) {
         mmd_diagram_free(&d);
+        if (both)
+            mmd_diagram_free(&ds);
         return rc;
+    }
+    if (both) {
+        double max_dcn, max_day;
+        size_t nboth;
+        snprintf(path, sizeof path, "%s/crosscheck.csv", run->out_dir);
+        if (write_crosscheck(&d, &ds, path, &max_dcn, &max_day, &nboth, err,
+                             sizeof err) < 0) {
+            mmd_diagram_free(&ds);
+            goto io;
+        }
+        if (!run->opt.quiet)
+            mmd_log(MMD_LOG_INFO,
+                    "crosscheck: dynamic %zu, steady %zu, both %zu of %zu "
+                    "converged; max |dCN| %.2e, max |dAY| %.2e g "
+                    "(dynamic %.2f s, steady %.2f s)",
+                    stats.converged, sstats.converged, nboth, total, max_dcn,
+                    max_day, stats.wall_time, sstats.wall_time);
+        mmd_diagram_free(&ds);
     }
     snprintf(path, sizeof path, "%s/mmd.csv", run->out_dir);
     if (mmd_diagram_write_csv(&d, path, err, sizeof err) < 0)
         goto io;
     snprintf(path, sizeof path, "%s/run.json", run->out_dir);
-    if (mmd_run_write_json(run, d.method, &d, &stats, path, err, sizeof err) < 0)
+    if (mmd_run_write_json(run, both ? "both" : d.method, &d, &stats, path,
+                           err, sizeof err) < 0)
         goto io;
     have_analysis = mmd_analyze(&d, &an, err, sizeof err) == 0;
     if (!have_analysis) {
