@@ -1,0 +1,181 @@
+/*
+ * cmd_plugin.c -- `mmd plugin`: inspect vehicle-model plugins.
+ *
+ *   mmd plugin info PATH|NAME[:K]   the descriptor of one model
+ *   mmd plugin list                 every model on the search path
+ *
+ * Load failures exit with MMD_EXIT_PLUGIN and the loader's message, so a
+ * vendor can check a new .so with `mmd plugin info ./my.so` before use.
+ */
+#include <dirent.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "commands.h"
+#include "loader.h"
+#include "log.h"
+#include "plugin_find.h"
+#include "status.h"
+
+#define FILE_MAX 4096 /* a plugin file name, as in struct mmd_plugin */
+
+static void usage(FILE *out)
+{
+    fprintf(out,
+            "usage: mmd plugin info PATH|NAME[:K]  describe model K (default "
+            "0) of a plugin\n"
+            "       mmd plugin list                list the models on the "
+            "search path\n"
+            "\n"
+            "A value containing '/' or ending in \".so\" is a file; otherwise "
+            "NAME.so is\n"
+            "looked up in each directory of MMD_PLUGIN_PATH "
+            "(colon-separated), then in\n"
+            "plugins/ beside the mmd executable, then in ../plugins/ from "
+            "there.\n"
+            "\n"
+            "exit codes: 0 ok, 1 usage, 3 plugin failed to load, 5 output "
+            "not written\n");
+}
+
+/* stdout must have reached its destination for the command to succeed. */
+static int finish_output(void)
+{
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        mmd_log(MMD_LOG_ERROR, "could not write to standard output");
+        return MMD_EXIT_IO;
+    }
+    return MMD_EXIT_OK;
+}
+
+static int info(const char *spec)
+{
+    struct mmd_plugin pl;
+    char err[2048];
+
+    if (mmd_plugin_open(&pl, spec, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_PLUGIN;
+    }
+    mmd_plugin_print_info(&pl, stdout);
+    mmd_plugin_close(&pl);
+    return finish_output();
+}
+
+struct listing {
+    int models;          /* rows printed                     */
+    char searched[4096]; /* "dir, dir, ..." for an empty list */
+    size_t len;
+};
+
+static void print_row(const struct mmd_plugin *pl)
+{
+    char file[FILE_MAX + 12];
+
+    if (pl->index > 0)
+        snprintf(file, sizeof file, "%s:%u", pl->path, (unsigned)pl->index);
+    else
+        snprintf(file, sizeof file, "%s", pl->path);
+    printf("%-16s  %-28s  %-8s  %s\n", pl->model->name, pl->model->id,
+           pl->model->version, file);
+}
+
+/* One row per model of the file.  A model that does not load is reported
+ * on stderr and skipped; if model 0 fails, the file's count is unknown and
+ * the whole file is reported as one error. */
+static void list_file(const char *file, struct listing *ls)
+{
+    struct mmd_plugin pl;
+    char err[2048], spec[FILE_MAX + 12]; /* file ":" K */
+    uint32_t n;
+
+    if (mmd_plugin_open(&pl, file, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_WARNING, "%s", err);
+        return;
+    }
+    n = mmd_plugin_model_count(pl.handle);
+    print_row(&pl);
+    ls->models++;
+    mmd_plugin_close(&pl);
+    for (uint32_t k = 1; k < n; k++) {
+        snprintf(spec, sizeof spec, "%s:%u", file, (unsigned)k);
+        if (mmd_plugin_open(&pl, spec, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_WARNING, "%s", err);
+            continue;
+        }
+        print_row(&pl);
+        ls->models++;
+        mmd_plugin_close(&pl);
+    }
+}
+
+static int is_so(const struct dirent *d)
+{
+    size_t n = strlen(d->d_name);
+
+    return d->d_name[0] != '.' && n > 3 &&
+           strcmp(d->d_name + n - 3, ".so") == 0;
+}
+
+static int list_dir(const char *dir, void *ctx)
+{
+    struct dirent **names;
+    char file[FILE_MAX];
+    struct listing *ls = ctx;
+    int n = scandir(dir, &names, is_so, alphasort);
+    int w = snprintf(ls->searched + ls->len, sizeof ls->searched - ls->len,
+                     "%s%s", ls->len ? ", " : "", dir);
+
+    if (w > 0 && (size_t)w < sizeof ls->searched - ls->len)
+        ls->len += (size_t)w;
+    /* A directory on the path that does not exist just holds nothing. */
+    for (int i = 0; i < n; i++) {
+        if (snprintf(file, sizeof file, "%s/%s", dir, names[i]->d_name) <
+            (int)sizeof file)
+            list_file(file, ls);
+        else
+            mmd_log(MMD_LOG_WARNING, "%s/%s: path too long, skipped", dir,
+                    names[i]->d_name);
+        free(names[i]);
+    }
+    if (n >= 0)
+        free(names);
+    return 0;
+}
+
+static int list(void)
+{
+    struct listing ls = {0};
+
+    printf("%-16s  %-28s  %-8s  %s\n", "NAME", "ID", "VERSION", "FILE");
+    mmd_plugin_dirs_each(list_dir, &ls);
+    if (ls.models == 0)
+        mmd_log(MMD_LOG_WARNING, "no plugins found (searched: %s)",
+                ls.len ? ls.searched : "no directories");
+    return finish_output();
+}
+
+int cmd_plugin(int argc, char **argv)
+{
+    for (int i = 1; i < argc; i++)
+        if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
+            usage(stdout);
+            return finish_output();
+        }
+    if (argc == 3 && strcmp(argv[1], "info") == 0)
+        return info(argv[2]);
+    if (argc == 2 && strcmp(argv[1], "list") == 0)
+        return list();
+
+    if (argc < 2)
+        mmd_log(MMD_LOG_ERROR, "plugin: missing subcommand");
+    else if (strcmp(argv[1], "info") == 0)
+        mmd_log(MMD_LOG_ERROR, "plugin info: give exactly one PATH or NAME");
+    else if (strcmp(argv[1], "list") == 0)
+        mmd_log(MMD_LOG_ERROR, "plugin list: takes no arguments");
+    else
+        mmd_log(MMD_LOG_ERROR, "plugin: unknown subcommand '%s'", argv[1]);
+    usage(stderr);
+    return MMD_EXIT_USAGE;
+}
