@@ -7,9 +7,9 @@
 
 void mmd_controller_default_tuning(struct mmd_controller_tuning *t)
 {
-    t->bandwidth = 8.0;
+    t->bandwidth = 12.0;
     t->filter_ratio = 6.0;
-    t->speed_bandwidth = 4.0;
+    t->speed_bandwidth = 12.0;
 }
 
 void mmd_controller_gains(struct mmd_controller *c,
@@ -37,7 +37,7 @@ void mmd_controller_inputs(const struct mmd_controller *c, const double *xc,
 
     u[MMD_IN_STEER] = c->steer;
     u[MMD_IN_MZ_EXT] = c->kp * e + c->ki * xc[CTRL_Z_BETA] +
-                       c->kd * c->wf * (beta - xc[CTRL_F_BETA]);
+                       c->kd * c->wf * (e - c->wf * xc[CTRL_W_BETA]);
     u[MMD_IN_DRIVE] = c->kpv * (c->speed - hypot(vx, vy)) +
                       c->kiv * xc[CTRL_Z_V];
 }
@@ -46,10 +46,10 @@ void mmd_controller_derivs(const struct mmd_controller *c, const double *xc,
                            const double *y, double *xc_dot)
 {
     double vx = y[MMD_OUT_VX], vy = y[MMD_OUT_VY];
-    double beta = atan2(vy, vx);
+    double e = atan2(vy, vx) - c->beta_ref;
 
-    xc_dot[CTRL_Z_BETA] = beta - c->beta_ref;
-    xc_dot[CTRL_F_BETA] = c->wf * (beta - xc[CTRL_F_BETA]);
+    xc_dot[CTRL_Z_BETA] = e;
+    xc_dot[CTRL_W_BETA] = e - c->wf * xc[CTRL_W_BETA];
     xc_dot[CTRL_Z_V] = c->speed - hypot(vx, vy);
 }
 
@@ -57,18 +57,25 @@ void mmd_controller_preload(const struct mmd_controller *c, double beta,
                             double speed_now, double mz_ext, double drive,
                             double *xc)
 {
-    xc[CTRL_F_BETA] = beta;
-    xc[CTRL_Z_BETA] = (mz_ext - c->kp * (beta - c->beta_ref)) / c->ki;
+    double e = beta - c->beta_ref;
+
+    xc[CTRL_W_BETA] = e / c->wf;  /* the filter at rest on e */
+    xc[CTRL_Z_BETA] = (mz_ext - c->kp * e) / c->ki;
     xc[CTRL_Z_V] = (drive - c->kpv * (c->speed - speed_now)) / c->kiv;
 }
 
 void mmd_controller_nominals(const struct mmd_controller *c,
                              const struct mmd_constants *k, double *nom)
 {
-    /* The integrals settle at mz/ki and drive/kiv: scale by a moment of
-     * 0.1 W l and a drive torque of 0.05 W R. */
+    /* The integrals' nominals are what moves their loop's output by
+     * 0.1 W l (tether) or 0.05 W R (drive).  The filter state settles at
+     * zero, so only its absolute tolerance counts: a nominal worth 10 W l
+     * of tether keeps the moment's noise under the convergence test's
+     * tol_cn (measured on the paper grid) without resolving transients
+     * more finely than the rest of the state (100x tighter cost 2.7x the
+     * steps). */
     double wl = k->mass * MMD_GRAVITY * k->wheelbase;
     nom[CTRL_Z_BETA] = 0.1 * wl / c->ki;
-    nom[CTRL_F_BETA] = 0.05;
+    nom[CTRL_W_BETA] = 10.0 * wl / (c->kd * c->wf * c->wf);
     nom[CTRL_Z_V] = 0.05 * k->mass * MMD_GRAVITY * k->wheel_radius / c->kiv;
 }

@@ -6,16 +6,21 @@
  * are PI(D) loops on the host's own states, appended after the model's:
  *
  *   z_beta  integral of (beta - beta_ref)                      rad.s
- *   f_beta  beta through a first-order filter (derivative term) rad
+ *   w_beta  state of the derivative filter: dw/dt = e - wf w    rad.s
  *   z_v     integral of (V - |v|)                               m
  *
- *   mz_ext = kp e + ki z_beta + kd wf (beta - f_beta),  e = beta - beta_ref
+ *   mz_ext = kp e + ki z_beta + kd wf (e - wf w_beta),  e = beta - beta_ref
  *   drive  = kpv (V - |v|) + kiv z_v
+ *
+ * The filtered derivative kd s wf/(s + wf) e is realised so that its state
+ * settles at zero: a state that settled at beta itself would carry the
+ * integrator's relative tolerance (rtol |beta|) into the tether moment
+ * through the large gain kd wf, a CN noise of 1e-5 on the paper grid.
  *
  * A positive yaw moment turns the car left and so lowers beta: positive
  * error calls for positive moment.  Only the state-only outputs vx, vy of
  * the model are used (plugin-api.h), so the loop has no algebraic part; at
- * steady state beta = f_beta and the derivative term vanishes.
+ * steady state e = w_beta = 0 and the derivative term vanishes.
  *
  * Gains are normalised by the model's yaw inertia, mass and wheel radius:
  * near the tire limit the plant from tether moment to sideslip tends to
@@ -28,7 +33,7 @@
 
 #include "plugin-api.h"
 
-enum { CTRL_Z_BETA = 0, CTRL_F_BETA = 1, CTRL_Z_V = 2, CTRL_NUM_STATES = 3 };
+enum { CTRL_Z_BETA = 0, CTRL_W_BETA = 1, CTRL_Z_V = 2, CTRL_NUM_STATES = 3 };
 
 struct mmd_controller {
     double kp, ki, kd, wf; /* sideslip loop: N.m/rad, N.m/(rad.s), N.m.s/rad, 1/s */

@@ -24,12 +24,13 @@ struct dynamic {
     double *nom;    /* n: nominal of every integrated state */
     double u[MMD_NUM_INPUTS];
     double wl;      /* W l, N.m */
+    int fresh;      /* the next solve starts from the model's guess */
 };
 
 void mmd_converge_default(struct mmd_converge *c)
 {
     c->tol_beta = 1e-7;
-    c->tol_rate = 1e-5;
+    c->tol_rate = 1e-4;
     c->tol_cn = 1e-7;
     c->t_first = 0.1;
     c->t_max = 30.0;
@@ -57,6 +58,7 @@ static int dyn_guess(void *ctx, double steer, double beta, double *X)
     int rc = d->mi->m->initial_state(d->mi->inst, &op, X);
 
     d->c.beta_ref = beta;
+    d->fresh = 1;
     mmd_controller_preload(&d->c, beta, d->c.speed, 0.0, 0.0,
                            X + d->mi->nx);
     return rc;
@@ -80,19 +82,20 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     struct dynamic *d = ctx;
     size_t n = mmd_integrator_size(d->in);
     long evals0 = mmd_integrator_rhs_evals(d->in);
-    double t = 0.0, cn_prev = NAN;
+    double t = 0.0, cn_prev = NAN, ay_prev = NAN;
     int converged = 0;
 
     d->c.beta_ref = beta;
     d->c.steer = steer;
     snprintf(pt->status, sizeof pt->status, "timeout");
-    if (mmd_integrator_reset(d->in, 0.0, X) < 0) {
+    if (mmd_integrator_reset(d->in, 0.0, X, !d->fresh) < 0) {
         snprintf(pt->status, sizeof pt->status, "integrator_failure");
         return -1;
     }
+    d->fresh = 0;
     while (t < d->conv.t_max) {
         const double *Xt;
-        double b, cn;
+        double b, cn, ay;
 
         if (mmd_integrator_step(d->in, d->conv.t_max, &t) < 0) {
             snprintf(pt->status, sizeof pt->status, "%s",
@@ -101,21 +104,35 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
         }
         if (t < d->conv.t_first)
             continue;
+        /* The rates come free from CVODE's history; only when they are
+         * small is the model asked for beta and the tether moment. */
+        if (mmd_integrator_rate(d->in, t, d->rate) < 0) {
+            snprintf(pt->status, sizeof pt->status, "integrator_failure");
+            break;
+        }
+        if (scaled_rate(d, n) >= d->conv.tol_rate) {
+            cn_prev = ay_prev = NAN;
+            continue;
+        }
         Xt = mmd_integrator_state(d->in);
-        if (mmd_integrator_rate(d->in, t, d->rate) < 0 ||
-            mmd_integrator_eval(d->in, t, Xt, d->u, pt->y) != 0) {
+        if (mmd_integrator_eval(d->in, t, Xt, d->u, pt->y) != 0) {
             snprintf(pt->status, sizeof pt->status, "model_error");
             break;
         }
         b = atan2(pt->y[MMD_OUT_VY], pt->y[MMD_OUT_VX]);
         cn = -d->u[MMD_IN_MZ_EXT] / d->wl;
+        ay = pt->y[MMD_OUT_AY] / MMD_GRAVITY;
+        /* What the diagram shows, CN and AY, must have stopped moving over
+         * a whole step (steps are long by now): the rate test alone sits
+         * on the integrator's noise floor, lambda * rtol. */
         if (fabs(b - beta) < d->conv.tol_beta &&
-            scaled_rate(d, n) < d->conv.tol_rate &&
-            fabs(cn - cn_prev) < d->conv.tol_cn) {
+            fabs(cn - cn_prev) < d->conv.tol_cn &&
+            fabs(ay - ay_prev) < d->conv.tol_cn) {
             converged = 1;
             break;
         }
         cn_prev = cn;
+        ay_prev = ay;
     }
     memcpy(X, mmd_integrator_state(d->in), n * sizeof *X);
     pt->sim_time = t;

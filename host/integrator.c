@@ -26,6 +26,9 @@ struct mmd_integrator {
     SUNMatrix A;
     SUNLinearSolver LS;
     double *y, *u, zero_u[MMD_NUM_INPUTS];
+    double *nominal;       /* per state, for difference increments      */
+    SUNMatrix J_saved;     /* the last Jacobian this integrator formed  */
+    int have_jac, reuse_jac;
     const char *failure;
     long rhs_evals, steps;
     int nan_logged;
@@ -65,6 +68,41 @@ model_code:
     return rc;
 }
 
+/* Forward-difference Jacobian, as CVODE's own but with increments from
+ * the state nominals, kept so that the first Jacobian a warm-started
+ * point asks for is its neighbour's (mmd_integrator_reset, keep = 1). */
+static int jacobian(sunrealtype t, N_Vector Xv, N_Vector fX, SUNMatrix J,
+                    void *data, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+{
+    struct mmd_integrator *in = data;
+    double *X = N_VGetArrayPointer(Xv), *f0 = N_VGetArrayPointer(fX);
+    double *f1 = N_VGetArrayPointer(tmp1);
+    int rc;
+
+    (void)tmp2;
+    (void)tmp3;
+    if (in->reuse_jac && in->have_jac) {
+        in->reuse_jac = 0;
+        return SUNMatCopy(in->J_saved, J) == 0 ? 0 : -1;
+    }
+    in->reuse_jac = 0;
+    for (size_t j = 0; j < in->n; j++) {
+        double xj = X[j];
+        double h = 1.5e-8 * fmax(fabs(xj), in->nominal[j]);
+        double *col = SUNDenseMatrix_Column(J, (sunindextype)j);
+        X[j] = xj + h;
+        h = X[j] - xj;
+        rc = rhs(t, Xv, tmp1, in);
+        X[j] = xj;
+        if (rc != 0)
+            return rc;
+        for (size_t i = 0; i < in->n; i++)
+            col[i] = (f1[i] - f0[i]) / h;
+    }
+    in->have_jac = SUNMatCopy(J, in->J_saved) == 0;
+    return 0;
+}
+
 /* CVODE reports through our return codes; keep its own printing quiet. */
 static void silent(int code, const char *module, const char *function,
                    char *msg, void *data)
@@ -97,11 +135,16 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     in->dky = N_VNew_Serial((sunindextype)in->n, in->ctx);
     if (!in->X || !in->atol || !in->dky)
         goto oom;
-    atol = N_VGetArrayPointer(in->atol);
+    in->nominal = calloc(in->n, sizeof *in->nominal);
+    if (!in->nominal)
+        goto oom;
     for (size_t i = 0; i < in->nx; i++)
-        atol[i] = rtol * mi->m->states[i].nominal;
+        in->nominal[i] = mi->m->states[i].nominal;
     for (size_t i = 0; i < law->n; i++)
-        atol[in->nx + i] = rtol * law->nominal[i];
+        in->nominal[in->nx + i] = law->nominal[i];
+    atol = N_VGetArrayPointer(in->atol);
+    for (size_t i = 0; i < in->n; i++)
+        atol[i] = rtol * in->nominal[i];
     N_VConst(0.0, in->X);
     in->cv = CVodeCreate(CV_BDF, in->ctx);
     if (!in->cv)
@@ -113,11 +156,19 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     CVodeSetUserData(in->cv, in);
     CVodeSetErrHandlerFn(in->cv, silent, NULL);
     CVodeSetMaxNumSteps(in->cv, 20000);
+    /* Near the limits the controlled car has lightly damped modes at tens
+     * of rad/s; with long steps BDF of order 3-5 is not stable there and
+     * kept a CN oscillation of 3e-6 alive for 30 s.  CVODE's stability
+     * limit detection lowers the order when that happens. */
+    CVodeSetStabLimDet(in->cv, SUNTRUE);
     in->A = SUNDenseMatrix((sunindextype)in->n, (sunindextype)in->n, in->ctx);
     in->LS = SUNLinSol_Dense(in->X, in->A, in->ctx);
-    if (!in->A || !in->LS)
+    in->J_saved = SUNDenseMatrix((sunindextype)in->n, (sunindextype)in->n,
+                                 in->ctx);
+    if (!in->A || !in->LS || !in->J_saved)
         goto oom;
-    if (CVodeSetLinearSolver(in->cv, in->LS, in->A) != CV_SUCCESS)
+    if (CVodeSetLinearSolver(in->cv, in->LS, in->A) != CV_SUCCESS ||
+        CVodeSetJacFn(in->cv, jacobian) != CV_SUCCESS)
         goto fail;
     return in;
 oom:
@@ -140,6 +191,8 @@ void mmd_integrator_free(struct mmd_integrator *in)
         SUNLinSolFree(in->LS);
     if (in->A)
         SUNMatDestroy(in->A);
+    if (in->J_saved)
+        SUNMatDestroy(in->J_saved);
     if (in->X)
         N_VDestroy(in->X);
     if (in->atol)
@@ -150,6 +203,7 @@ void mmd_integrator_free(struct mmd_integrator *in)
         SUNContext_Free(&in->ctx);
     free(in->y);
     free(in->u);
+    free(in->nominal);
     free(in);
 }
 
@@ -159,12 +213,19 @@ size_t mmd_integrator_size(const struct mmd_integrator *in)
 }
 
 int mmd_integrator_reset(struct mmd_integrator *in, double t0,
-                         const double *X0)
+                         const double *X0, int keep_jacobian)
 {
     memcpy(N_VGetArrayPointer(in->X), X0, in->n * sizeof *X0);
+    in->reuse_jac = keep_jacobian;
     in->failure = NULL;
     in->nan_logged = 0;
-    return CVodeReInit(in->cv, t0, in->X) == CV_SUCCESS ? 0 : -1;
+    if (CVodeReInit(in->cv, t0, in->X) != CV_SUCCESS)
+        return -1;
+    /* A warm start is near its steady state: begin with a step that suits
+     * the settling rather than CVODE's tolerance-scaled guess (about 10%
+     * fewer steps on the paper grid); a cold start keeps the guess. */
+    return CVodeSetInitStep(in->cv, keep_jacobian ? 0.02 : 0.0) == CV_SUCCESS
+               ? 0 : -1;
 }
 
 static int finish(struct mmd_integrator *in, int flag)

@@ -41,9 +41,11 @@ void mmd_integrator_free(struct mmd_integrator *in);
 
 size_t mmd_integrator_size(const struct mmd_integrator *in);
 
-/* Restart from X0 at t0 (warm: keeps the solver's memory). */
+/* Restart from X0 at t0.  keep_jacobian != 0 lets the first Jacobian of
+ * the new run be the last one formed (a neighbouring point's); 0 forms a
+ * fresh one, so that a run does not depend on what came before it. */
 int mmd_integrator_reset(struct mmd_integrator *in, double t0,
-                         const double *X0);
+                         const double *X0, int keep_jacobian);
 
 /* One internal step, never beyond tstop.  Returns 0, or -1 with the reason
  * in mmd_integrator_failure(): "model_error", "model_nan",

@@ -55,8 +55,7 @@ static const char *const host_keys[] = {
     "maneuver.frequency_hz",   /* sine steer: frequency, Hz               */
     "maneuver.cycles",         /* sine steer: number of periods           */
     "driver.preview_time_s",   /* preview distance = time x speed, s      */
-    "driver.lateral_gain_deg_m", /* road-wheel deg per m of preview error */
-    "driver.heading_gain",     /* road-wheel deg per deg of heading error */
+    "driver.curvature_gain_m", /* steer per path curvature (MMD's)       */
     "driver.lag_s",            /* first-order steering lag, s             */
     "driver.handwheel_max_deg", /* steering-wheel angle limit, deg        */
     "driver.handwheel_rate_deg_s", /* steering-wheel rate limit, 0 = none */

@@ -20,7 +20,7 @@
 struct mmd_converge {
     double tol_beta;  /* |beta - beta_ref| at the end, rad                  */
     double tol_rate;  /* max |dx_i/dt| / nominal_i over all states, 1/s     */
-    double tol_cn;    /* change of CN over the last check interval          */
+    double tol_cn;    /* change of CN and of AY (g) over the last step       */
     double t_first;   /* simulated time before the first check, s           */
     double t_max;     /* simulated time after which the point is abandoned  */
 };

@@ -175,8 +175,10 @@ static void check_equilibria(struct job *j, double tol_rate)
                           "point (%zu,%zu) state %s rate %g", i, jb,
                           mi->m->states[s].name, xdot[s]);
             cr_assert_eq(mi->m->outputs(mi->inst, 0, x, u, y), 0);
+            /* Balance to 1e-5 in CN units: the budget the steady-state
+             * cross-check allows the dynamic method. */
             cr_expect(fabs(p->mz_ext + y[MMD_OUT_MZ_TIRE]) <
-                          1e-6 * mmd_instance_weight(mi) * mi->k.wheelbase,
+                          1e-5 * mmd_instance_weight(mi) * mi->k.wheelbase,
                       "tether %g vs tire moment %g", p->mz_ext,
                       y[MMD_OUT_MZ_TIRE]);
             cr_expect(fabs(atan2(x[1], x[0]) - j->d.beta[jb]) < 1e-6);
