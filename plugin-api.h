@@ -63,7 +63,7 @@ extern "C" {
 #endif
 
 #define MMD_ABI_VERSION_MAJOR 1
-#define MMD_ABI_VERSION_MINOR 0
+#define MMD_ABI_VERSION_MINOR 1
 
 #if defined(_WIN32)
 #define MMD_EXPORT __declspec(dllexport)
@@ -247,6 +247,15 @@ struct mmd_model {
                        const double *u, double *xdot);
     int (*outputs)(void *instance, double t, const double *x,
                    const double *u, double *y);
+
+    /* ---- Added in ABI 1.1 (a host reads it only if struct_size covers
+     * it; 1.0 plugins keep loading) ---- */
+
+    /* Optional, may be NULL: the state-only standard outputs into
+     * v[0] = vx, v[1] = vy, v[2] = r, equal to what outputs() gives, but
+     * cheaply.  The host needs only these in every right-hand side to form
+     * its control inputs; without this function it calls outputs(). */
+    int (*velocities)(void *instance, const double *x, double *v);
 };
 
 /* The one symbol a plugin exports. */

@@ -26,6 +26,7 @@ struct mmd_integrator {
     SUNMatrix A;
     SUNLinearSolver LS;
     double *y, *u, zero_u[MMD_NUM_INPUTS];
+    int (*velocities)(void *, const double *, double *); /* ABI 1.1 */
     double *nominal;       /* per state, for difference increments      */
     SUNMatrix J_saved;     /* the last Jacobian this integrator formed  */
     int have_jac, reuse_jac;
@@ -43,7 +44,10 @@ static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
     int rc;
 
     in->rhs_evals++;
-    rc = m->outputs(in->mi->inst, t, X, in->zero_u, in->y);
+    if (in->velocities)
+        rc = in->velocities(in->mi->inst, X, in->y);
+    else
+        rc = m->outputs(in->mi->inst, t, X, in->zero_u, in->y);
     if (rc != 0)
         goto model_code;
     in->law.inputs(in->law.ctx, t, X + in->nx, in->y, in->u);
@@ -124,6 +128,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     in->law = *law;
     in->nx = mi->nx;
     in->n = mi->nx + law->n;
+    in->velocities = MMD_MODEL_FIELD(mi->m, velocities);
     in->y = calloc(mi->ny, sizeof *in->y);
     in->u = calloc(MMD_NUM_INPUTS, sizeof *in->u);
     if (!in->y || !in->u)
@@ -282,7 +287,8 @@ int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
                         double *u, double *y)
 {
     const struct mmd_model *m = in->mi->m;
-    int rc = m->outputs(in->mi->inst, t, X, in->zero_u, y);
+    int rc = in->velocities ? in->velocities(in->mi->inst, X, y)
+                            : m->outputs(in->mi->inst, t, X, in->zero_u, y);
 
     if (rc != 0)
         return rc;

@@ -5,8 +5,8 @@
  * The host states and the model inputs come from a "law" (the MMD tether
  * and speed hold, or a driver model for manoeuvres).  Each right-hand side
  * evaluation:
- *   1. y = model.outputs(t, x, 0)   -- only vx, vy, r are used: they depend
- *                                       on x alone (plugin-api.h)
+ *   1. y = model.velocities(x), or model.outputs(t, x, 0) for a plugin
+ *      without it: only vx, vy, r are used, and they depend on x alone
  *   2. u = law.inputs(t, xh, y)
  *   3. xdot = model.derivatives(t, x, u); xh_dot = law.derivs(t, xh, y, u)
  * BDF with Newton and a dense linear solver (the models are stiff: tire

@@ -42,6 +42,14 @@ void mmd_plugin_close(struct mmd_plugin *pl);
  * choices.  Returns 0 or -1 with a message. */
 int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen);
 
+/* A field added by a later minor ABI version, or NULL when the plugin's
+ * descriptor is too old to have it (struct_size does not cover it). */
+#define MMD_MODEL_FIELD(m, field)                                          \
+    ((m)->struct_size >= offsetof(struct mmd_model, field) +              \
+                             sizeof((m)->field)                            \
+         ? (m)->field                                                      \
+         : NULL)
+
 /* Names of the standard outputs (enum mmd_output order) and their units,
  * for CSV headers and descriptor checks. */
 extern const char *const mmd_std_output_names[MMD_NUM_STD_OUTPUTS];

@@ -228,8 +228,8 @@ Test(loader, abi_major_mismatch_states_both_versions)
     const char *msg = open_fails(TP "abi_major2.so", "abi_major2.so");
 
     cr_expect(strstr(msg, "ABI major version mismatch"), "%s", msg);
-    cr_expect(strstr(msg, "built for ABI 2.0"), "%s", msg);
-    cr_expect(strstr(msg, "implements ABI 1.0"), "%s", msg);
+    cr_expect(strstr(msg, "built for ABI 2."), "%s", msg);
+    cr_expect(strstr(msg, "implements ABI 1."), "%s", msg);
 }
 
 Test(loader, struct_too_small)
@@ -422,7 +422,7 @@ Test(validate, identity_and_layout)
     fixture_open(&f);
     expect_invalid(NULL, "descriptor pointer is NULL");
     d = f.d, d.abi_major = 3;
-    expect_invalid(&d, "built for ABI 3.0");
+    expect_invalid(&d, "built for ABI 3.");
     d = f.d, d.struct_size = (uint32_t)offsetof(struct mmd_model, outputs);
     expect_invalid(&d, "struct_size");
     d = f.d, d.id = "";
@@ -446,6 +446,31 @@ Test(validate, identity_and_layout)
     /* A newer minor version with a bigger descriptor is fine. */
     d = f.d, d.abi_minor = 7, d.struct_size += 64;
     cr_expect_eq(mmd_model_validate(&d, err, sizeof err), 0, "%s", err);
+    mmd_plugin_close(&f.pl);
+}
+
+static int poison_velocities(void *inst, const double *x, double *v)
+{
+    (void)inst; (void)x; (void)v;
+    return -1;
+}
+
+/* A 1.0 descriptor ends before the 1.1 field: it loads, and the host
+ * never reads what lies past struct_size. */
+Test(validate, minor_version_fields_read_only_when_covered)
+{
+    struct fixture f;
+    struct mmd_model d;
+
+    fixture_open(&f);
+    d = f.d;
+    d.abi_minor = 0;
+    d.velocities = poison_velocities;
+    d.struct_size = (uint32_t)offsetof(struct mmd_model, velocities);
+    cr_expect_eq(mmd_model_validate(&d, err, sizeof err), 0, "%s", err);
+    cr_expect_null(MMD_MODEL_FIELD(&d, velocities));
+    d.struct_size = (uint32_t)sizeof d;
+    cr_expect_eq(MMD_MODEL_FIELD(&d, velocities), poison_velocities);
     mmd_plugin_close(&f.pl);
 }
 
@@ -643,7 +668,7 @@ Test(loader, print_info_shows_the_descriptor)
     char *s = info_text(TP "good.so");
     char line[512];
     const char *want[] = {"good", "org.mmd.test.good", "version 1.0",
-                          "ABI          1.0", "good.so", "Linear bicycle",
+                          "ABI          1.", "good.so", "Linear bicycle",
                           "states (3)", "parameters (11)", "extra outputs (2)",
                           "standard outputs (9)", "alpha_rear", "fy_front",
                           "N.m", "kg.m2", "yaw rate"};
