@@ -2,7 +2,7 @@
  * vehicle.h -- the vehicle description both shipped models read.
  *
  * One parameter table, one struct: the 3-DOF and the 14-DOF models accept
- * exactly the same keys, so one vehicles/*.ini drives both and a fidelity
+ * exactly the same keys, so one vehicles/NAME.ini drives both and a fidelity
  * comparison compares models, not inputs.  Keys a model does not use are
  * flagged MMD_PARAM_UNUSED in its copy of the table (vehicle_param_table()).
  *
@@ -36,6 +36,8 @@ struct vehicle_params {
     double steering_ratio;      /* -                                    */
     double ackermann;           /* 0 parallel .. 1 full Ackermann       */
     double unsprung_cg_height;  /* m, wheel centre                      */
+    double wheel_radius;        /* m, effective rolling radius: drive
+                                   torque per unit of tire Fx            */
     /* [suspension] */
     double spring_rate_front;   /* N/m, wheel rate per corner           */
     double spring_rate_rear;
@@ -48,6 +50,8 @@ struct vehicle_params {
     /* [driveline] */
     double drive_front_share;   /* 0 rear drive .. 1 front drive        */
     double wheel_inertia;       /* kg.m2 per wheel, spin axis           */
+    double diff_coupling;       /* N.m.s/rad, viscous limited-slip
+                                   coupling per driven axle, 0 = open   */
     /* [aero] */
     double drag_area;           /* Cd*A, m2 (0 = off)                   */
     double air_density;         /* kg/m3                                */
@@ -75,6 +79,12 @@ struct vehicle_derived {
 /* The parameter table for a given user (static storage, same order for
  * every user; only the flags differ). */
 const struct param_table *vehicle_param_table(enum vehicle_user user);
+
+/* The same tables' parameter arrays, for a plugin's static descriptor
+ * (n_params, params must be constant expressions there). */
+#define VEHICLE_N_PARAMS 47
+extern const struct mmd_param vehicle_params_3dof[VEHICLE_N_PARAMS];
+extern const struct mmd_param vehicle_params_14dof[VEHICLE_N_PARAMS];
 
 /* Check the parameters together and fill `d`.  Returns 0, or -1 with a
  * message (e.g. CG outside the wheelbase, roll moment beyond the roll

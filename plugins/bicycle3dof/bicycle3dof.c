@@ -1,0 +1,539 @@
+/*
+ * bicycle3dof.c -- the paper's 3-DOF vehicle model (SAE 2005-01-0417,
+ * appendix: states vx, vy, r) on four wheels.
+ *
+ * Each wheel carries its own normal load: static share, longitudinal load
+ * transfer (tire x-forces times h / L) and lateral load transfer per axle
+ * (vehicle_derive(): roll stiffness split, roll centres, unsprung masses).
+ * Both wheels of an axle share the axle slip angle,
+ *     alpha_f = atan((vy + a r)/vx) - delta,  alpha_r = atan((vy - b r)/vx),
+ * and give pure-slip lateral force from tire_fy_pure(), mirrored on the
+ * right.  Drive torque becomes T / R_e at the driven wheels; rolling
+ * resistance f_rr Fz opposes; aero drag acts along body x at the CG.
+ *
+ *     m (dvx/dt - r vy) = sum Fx,  m (dvy/dt + r vx) = sum Fy,
+ *     Iz dr/dt = Mz_tires + u[MMD_IN_MZ_EXT].
+ *
+ * The loads depend on the accelerations, which depend on the tire forces.
+ * That loop is solved to rounding level by Newton's method on the two
+ * tire-force accelerations (ax_t, ay) from a start fixed by x, so
+ * derivatives() is a smooth, deterministic function of (x, u)
+ * (../shared/notes/performance.md: a loosely iterated load transfer upsets
+ * CVODE's Newton and the steady-state solver).  Every sum runs left + right
+ * within an axle, so the model is exactly mirror-symmetric when the tires
+ * are.
+ */
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "params.h"
+#include "plugin-api.h"
+#include "tire.h"
+#include "vehicle.h"
+
+enum { X_VX, X_VY, X_R, N_STATES };
+enum { W_FL, W_FR, W_RL, W_RR, N_WHEELS };
+enum {
+    Y_ALPHA_F = MMD_NUM_STD_OUTPUTS,
+    Y_ALPHA_R,
+    Y_FZ,                  /* four, FL FR RL RR */
+    Y_FY = Y_FZ + N_WHEELS, /* four */
+    N_OUTPUTS = Y_FY + N_WHEELS
+};
+
+/* Below this forward speed the slip angles are meaningless. */
+#define VX_MIN 0.1
+/* Load-transfer loop: convergence on the accelerations, relative to
+ * (|a| + g), and an iteration bound well above the 3-7 it takes. */
+#define LOOP_TOL 1e-12
+#define LOOP_MAX_ITER 40
+
+static const int wheel_side[N_WHEELS] = {TIRE_LEFT, TIRE_RIGHT, TIRE_LEFT,
+                                         TIRE_RIGHT};
+
+struct bike {
+    const struct mmd_host *host;
+    struct vehicle_params pending; /* what set_param() writes           */
+    struct vehicle_params p;       /* accepted by the last good setup() */
+    struct vehicle_derived d;
+    int ready;                     /* setup() has succeeded             */
+};
+
+/* What one evaluation at (x, u) gives. */
+struct eval {
+    double alpha[2];      /* front, rear axle slip angle, rad        */
+    double fz[N_WHEELS];  /* normal loads, N                         */
+    double fx[N_WHEELS];  /* wheel axes, N                           */
+    double fy[N_WHEELS];
+    double ax, ay;        /* CG acceleration, body axes, m/s2        */
+    double mz;            /* tire yaw moment about the CG, N.m       */
+};
+
+/* The part of an evaluation fixed before the load loop. */
+struct slip {
+    double alpha[2];
+    double cos_d, sin_d;  /* of the road-wheel steer                 */
+    double drive[2];      /* drive force per wheel, front / rear, N  */
+    double start[2];      /* first guess of (ax_t, ay), m/s2         */
+};
+
+static void bike_log(const struct bike *b, int level, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static void bike_log(const struct bike *b, int level, const char *fmt, ...)
+{
+    char msg[512];
+    va_list ap;
+
+    if (!b->host || !b->host->log)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    b->host->log(b->host->host_data, level, msg);
+}
+
+/* Wheel loads when the tire forces accelerate the car by (ax, ay), m/s2.
+ * An axle that would lift its inner wheel hands the rest of its share of
+ * the roll moment to the other axle (rigid body), so vertical and roll
+ * balance hold until both inner wheels lift; no load goes negative. */
+static void wheel_loads(const struct bike *b, double ax, double ay,
+                        double fz[N_WHEELS])
+{
+    const struct vehicle_derived *d = &b->d;
+    const double track[2] = {b->p.track_front, b->p.track_rear};
+    double lon = d->mass * b->p.cg_height * ax / (2.0 * b->p.wheelbase);
+    double n[2], lat[2];
+
+    n[0] = fmax(0.0, d->fz_static[0] - lon);
+    n[1] = fmax(0.0, d->fz_static[1] + lon);
+    lat[0] = d->load_transfer[0] * ay;
+    lat[1] = d->load_transfer[1] * ay;
+    for (int i = 0; i < 2; i++) {
+        double excess = fabs(lat[i]) - n[i];
+        if (excess > 0.0) {
+            excess = copysign(excess, lat[i]);
+            lat[i] -= excess;
+            lat[1 - i] += excess * track[i] / track[1 - i];
+        }
+    }
+    for (int i = 0; i < 2; i++) {
+        lat[i] = fmax(-n[i], fmin(n[i], lat[i]));
+        fz[2 * i] = n[i] - lat[i];     /* left: unloaded in a left turn */
+        fz[2 * i + 1] = n[i] + lat[i];
+    }
+}
+
+/* Lateral force of wheel i at load fz. */
+static double wheel_fy(const struct bike *b, const struct slip *s, int i,
+                       double fz)
+{
+    return tire_fy_pure(&b->p.tire[i / 2], wheel_side[i], fz, s->alpha[i / 2],
+                        0.0);
+}
+
+/* Sum of per-wheel values, left + right within each axle. */
+static double axle_sum(const double v[N_WHEELS])
+{
+    return (v[W_FL] + v[W_FR]) + (v[W_RL] + v[W_RR]);
+}
+
+/* Tire forces in body axes, summed left + right per axle. */
+static void body_forces(const struct bike *b, const struct slip *s,
+                        const double fx[N_WHEELS], const double fy[N_WHEELS],
+                        double *sum_x, double *sum_y, double *mz)
+{
+    double bx[N_WHEELS], by[N_WHEELS];
+
+    for (int i = 0; i < N_WHEELS; i++) {
+        if (i < W_RL) {
+            bx[i] = fx[i] * s->cos_d - fy[i] * s->sin_d;
+            by[i] = fx[i] * s->sin_d + fy[i] * s->cos_d;
+        } else {
+            bx[i] = fx[i];
+            by[i] = fy[i];
+        }
+    }
+    *sum_x = axle_sum(bx);
+    *sum_y = axle_sum(by);
+    *mz = (b->d.a * (by[W_FL] + by[W_FR]) -
+           0.5 * b->p.track_front * (bx[W_FL] - bx[W_FR])) +
+          (-b->d.b * (by[W_RL] + by[W_RR]) -
+           0.5 * b->p.track_rear * (bx[W_RL] - bx[W_RR]));
+}
+
+/* Jacobian of the tire-force accelerations G(ax_t, ay) with respect to
+ * (ax_t, ay), through the loads: d(Fz_i)/d(a) from the transfer
+ * coefficients (lift-off ignored: the matrix only steers Newton) and the
+ * tire load sensitivities slope[i] = d(Fy_i)/d(Fz_i). */
+static void loop_jacobian(const struct bike *b, const struct slip *s,
+                          const double slope[N_WHEELS], double jg[2][2])
+{
+    double k_lon = b->d.mass * b->p.cg_height / (2.0 * b->p.wheelbase);
+    double xx[N_WHEELS], xy[N_WHEELS], yx[N_WHEELS], yy[N_WHEELS];
+
+    for (int i = 0; i < N_WHEELS; i++) {
+        int axle = i / 2;
+        double f_rr = b->p.tire[axle].rolling_resistance;
+        double c_x = axle == 0 ? -k_lon : k_lon;
+        double c_y = i % 2 == 0 ? -b->d.load_transfer[axle]
+                                : b->d.load_transfer[axle];
+        double d_x = -f_rr, d_y = slope[i];
+
+        if (axle == 0) {
+            d_x = -f_rr * s->cos_d - slope[i] * s->sin_d;
+            d_y = -f_rr * s->sin_d + slope[i] * s->cos_d;
+        }
+        xx[i] = d_x * c_x;
+        xy[i] = d_x * c_y;
+        yx[i] = d_y * c_x;
+        yy[i] = d_y * c_y;
+    }
+    jg[0][0] = axle_sum(xx) / b->d.mass;
+    jg[0][1] = axle_sum(xy) / b->d.mass;
+    jg[1][0] = axle_sum(yx) / b->d.mass;
+    jg[1][1] = axle_sum(yy) / b->d.mass;
+}
+
+/* Solve the load-transfer loop and fill e.  Returns 0, or +1 if it did
+ * not converge (recoverable: the integrator cuts its step).  The load
+ * sensitivities come from a forward difference at the start, then from the
+ * secant through the last two iterates (no extra tire calls); a change of
+ * load too small to give a clean secant keeps the previous slope. */
+static int solve_loads(const struct bike *b, const struct slip *s,
+                       struct eval *e)
+{
+    const double g = MMD_GRAVITY;
+    double acc[2] = {s->start[0], s->start[1]}; /* loads come from these */
+    double jg[2][2], slope[N_WHEELS], fz_prev[N_WHEELS], fy_prev[N_WHEELS];
+
+    for (int it = 0; it < LOOP_MAX_ITER; it++) {
+        double sum_x, sum_y, res[2], j[2][2], det;
+
+        wheel_loads(b, acc[0], acc[1], e->fz);
+        for (int i = 0; i < N_WHEELS; i++) {
+            double h = 1e-4 * b->d.fz_static[i / 2]; /* N */
+            e->fy[i] = wheel_fy(b, s, i, e->fz[i]);
+            if (it == 0)
+                slope[i] = (wheel_fy(b, s, i, e->fz[i] + h) - e->fy[i]) / h;
+            else if (fabs(e->fz[i] - fz_prev[i]) > 1e-3 * h)
+                slope[i] = (e->fy[i] - fy_prev[i]) / (e->fz[i] - fz_prev[i]);
+            fz_prev[i] = e->fz[i];
+            fy_prev[i] = e->fy[i];
+            e->fx[i] = s->drive[i / 2] -
+                       b->p.tire[i / 2].rolling_resistance * e->fz[i];
+        }
+        body_forces(b, s, e->fx, e->fy, &sum_x, &sum_y, &e->mz);
+        e->ax = sum_x / b->d.mass;
+        e->ay = sum_y / b->d.mass;
+        res[0] = acc[0] - e->ax;
+        res[1] = acc[1] - e->ay;
+        if (fabs(res[0]) <= LOOP_TOL * (fabs(acc[0]) + g) &&
+            fabs(res[1]) <= LOOP_TOL * (fabs(acc[1]) + g))
+            return 0;
+
+        loop_jacobian(b, s, slope, jg);
+        j[0][0] = 1.0 - jg[0][0];
+        j[0][1] = -jg[0][1];
+        j[1][0] = -jg[1][0];
+        j[1][1] = 1.0 - jg[1][1];
+        det = j[0][0] * j[1][1] - j[0][1] * j[1][0];
+        if (fabs(det) < 1e-3) { /* degenerate: plain fixed-point step */
+            acc[0] -= res[0];
+            acc[1] -= res[1];
+        } else {
+            acc[0] -= (j[1][1] * res[0] - j[0][1] * res[1]) / det;
+            acc[1] -= (j[0][0] * res[1] - j[1][0] * res[0]) / det;
+        }
+    }
+    return 1;
+}
+
+/* Everything derivatives() and outputs() need at (x, u). */
+static int evaluate(const struct bike *b, const double *x, const double *u,
+                    struct eval *e)
+{
+    double vx = x[X_VX], vy = x[X_VY], r = x[X_R];
+    double delta = u[MMD_IN_STEER], torque = u[MMD_IN_DRIVE];
+    double share = b->p.drive_front_share;
+    struct slip s;
+    int rc;
+
+    if (!b->ready) {
+        bike_log(b, MMD_LOG_ERROR, "evaluated before a successful setup()");
+        return -1;
+    }
+    if (!isfinite(vx) || !isfinite(vy) || !isfinite(r) || !isfinite(delta) ||
+        !isfinite(u[MMD_IN_MZ_EXT]) || !isfinite(torque)) {
+        bike_log(b, MMD_LOG_ERROR,
+                 "non-finite input: vx %g, vy %g, r %g, steer %g, mz_ext %g, "
+                 "drive %g",
+                 vx, vy, r, delta, u[MMD_IN_MZ_EXT], torque);
+        return -1;
+    }
+    if (vx <= VX_MIN) {
+        bike_log(b, MMD_LOG_DEBUG, "vx = %g m/s: below %g m/s", vx, VX_MIN);
+        return 1;
+    }
+
+    s.alpha[0] = atan((vy + b->d.a * r) / vx) - delta;
+    s.alpha[1] = atan((vy - b->d.b * r) / vx);
+    s.cos_d = cos(delta);
+    s.sin_d = sin(delta);
+    s.drive[0] = share * torque / (2.0 * b->p.wheel_radius);
+    s.drive[1] = (1.0 - share) * torque / (2.0 * b->p.wheel_radius);
+    /* The steady-turn accelerations (-r vy, r vx): where the host spends
+     * its evaluations, this start saves a Newton iteration. */
+    s.start[0] = -r * vy;
+    s.start[1] = r * vx;
+    e->alpha[0] = s.alpha[0];
+    e->alpha[1] = s.alpha[1];
+
+    rc = solve_loads(b, &s, e);
+    if (rc != 0) {
+        bike_log(b, MMD_LOG_DEBUG,
+                 "load transfer did not converge at vx %g, vy %g, r %g, "
+                 "steer %g",
+                 vx, vy, r, delta);
+        return rc;
+    }
+    if (b->p.drag_area > 0.0)
+        e->ax -= 0.5 * b->p.air_density * b->p.drag_area * vx * vx /
+                 b->d.mass;
+    if (!isfinite(e->ax) || !isfinite(e->ay) || !isfinite(e->mz)) {
+        bike_log(b, MMD_LOG_ERROR,
+                 "tire forces not finite at vx %g, vy %g, r %g, steer %g", vx,
+                 vy, r, delta);
+        return -1;
+    }
+    return 0;
+}
+
+static void *bike_create(const struct mmd_host *host, char *err,
+                         size_t errlen)
+{
+    struct bike *b = calloc(1, sizeof *b);
+
+    if (!b) {
+        param_errf(err, errlen, "bicycle3dof: out of memory");
+        return NULL;
+    }
+    b->host = host;
+    if (param_defaults(vehicle_param_table(VEHICLE_USER_3DOF), &b->pending,
+                       err, errlen) < 0) {
+        free(b);
+        return NULL;
+    }
+    return b;
+}
+
+static void bike_destroy(void *instance)
+{
+    free(instance);
+}
+
+static int bike_set_param(void *instance, const char *name,
+                          const char *value, char *err, size_t errlen)
+{
+    struct bike *b = instance;
+
+    return param_set(vehicle_param_table(VEHICLE_USER_3DOF), &b->pending,
+                     name, value, err, errlen);
+}
+
+static int bike_get_param(void *instance, const char *name, char *buf,
+                          size_t buflen)
+{
+    const struct bike *b = instance;
+
+    return param_get(vehicle_param_table(VEHICLE_USER_3DOF), &b->pending,
+                     name, buf, buflen);
+}
+
+/* Where tire_setup() warnings go: the host's log, naming the axle. */
+struct warn_ctx {
+    const struct bike *b;
+    const char *section;
+};
+
+static void tire_warning(void *ctx, const char *msg)
+{
+    const struct warn_ctx *w = ctx;
+
+    bike_log(w->b, MMD_LOG_WARNING, "%s: %s", w->section, msg);
+}
+
+static int bike_setup(void *instance, char *err, size_t errlen)
+{
+    static const char *const section[2] = {"tire.front", "tire.rear"};
+    struct bike *b = instance;
+    struct vehicle_params p = b->pending;
+    struct vehicle_derived d;
+
+    if (vehicle_derive(&p, &d, err, errlen) < 0)
+        return -1;
+    for (int i = 0; i < 2; i++) {
+        struct warn_ctx w = {b, section[i]};
+        char msg[512];
+
+        if (tire_setup(&p.tire[i], msg, sizeof msg, tire_warning, &w) < 0) {
+            param_errf(err, errlen, "%s: %s", section[i], msg);
+            return -1;
+        }
+    }
+    b->p = p;
+    b->d = d;
+    b->ready = 1;
+    return 0;
+}
+
+static int bike_get_constants(void *instance, struct mmd_constants *c)
+{
+    const struct bike *b = instance;
+
+    if (!b->ready)
+        return -1;
+    c->mass = b->d.mass;
+    c->wheelbase = b->p.wheelbase;
+    c->cg_to_front = b->d.a;
+    c->yaw_inertia = b->p.yaw_inertia;
+    c->steering_ratio = b->p.steering_ratio;
+    c->wheel_radius = b->p.wheel_radius;
+    c->track = 0.5 * (b->p.track_front + b->p.track_rear);
+    c->width = b->p.width;
+    return 0;
+}
+
+static int bike_initial_state(void *instance, const struct mmd_op *op,
+                              double *x0)
+{
+    const struct bike *b = instance;
+
+    if (!(op->speed > VX_MIN) || !isfinite(op->speed) ||
+        !isfinite(op->beta) || !isfinite(op->yaw_rate)) {
+        bike_log(b, MMD_LOG_ERROR,
+                 "no initial state at speed %g m/s, beta %g, yaw rate %g",
+                 op->speed, op->beta, op->yaw_rate);
+        return -1;
+    }
+    x0[X_VX] = op->speed * cos(op->beta);
+    x0[X_VY] = op->speed * sin(op->beta);
+    x0[X_R] = op->yaw_rate;
+    return 0;
+}
+
+static int bike_derivatives(void *instance, double t, const double *x,
+                            const double *u, double *xdot)
+{
+    const struct bike *b = instance;
+    struct eval e;
+    int rc;
+
+    (void)t;
+    rc = evaluate(b, x, u, &e);
+    if (rc != 0)
+        return rc;
+    xdot[X_VX] = e.ax + x[X_R] * x[X_VY];
+    xdot[X_VY] = e.ay - x[X_R] * x[X_VX];
+    xdot[X_R] = (e.mz + u[MMD_IN_MZ_EXT]) / b->p.yaw_inertia;
+    return 0;
+}
+
+static int bike_outputs(void *instance, double t, const double *x,
+                        const double *u, double *y)
+{
+    const struct bike *b = instance;
+    double tip = b->p.sprung_mass * MMD_GRAVITY * b->d.roll_arm;
+    struct eval e;
+    int rc;
+
+    (void)t;
+    /* The state outputs do not depend on u, nor on the evaluation. */
+    y[MMD_OUT_VX] = x[X_VX];
+    y[MMD_OUT_VY] = x[X_VY];
+    y[MMD_OUT_R] = x[X_R];
+    rc = evaluate(b, x, u, &e);
+    if (rc != 0)
+        return rc;
+    y[MMD_OUT_AX] = e.ax;
+    y[MMD_OUT_AY] = e.ay;
+    y[MMD_OUT_MZ_TIRE] = e.mz;
+    y[MMD_OUT_FY_FRONT] = e.fy[W_FL] + e.fy[W_FR];
+    y[MMD_OUT_FY_REAR] = e.fy[W_RL] + e.fy[W_RR];
+    y[MMD_OUT_ROLL] = b->p.sprung_mass * e.ay * b->d.roll_arm /
+                      (b->d.roll_stiffness_total - tip);
+    y[Y_ALPHA_F] = e.alpha[0];
+    y[Y_ALPHA_R] = e.alpha[1];
+    for (int i = 0; i < N_WHEELS; i++) {
+        y[Y_FZ + i] = e.fz[i];
+        y[Y_FY + i] = e.fy[i];
+    }
+    return 0;
+}
+
+/* The states are the velocities: the host's cheap path to them. */
+static int bike_velocities(void *instance, const double *x, double *v)
+{
+    (void)instance;
+    v[0] = x[X_VX];
+    v[1] = x[X_VY];
+    v[2] = x[X_R];
+    return 0;
+}
+
+static const struct mmd_var states[N_STATES] = {
+    {"vx", "m/s", "longitudinal velocity of the CG, body axes", 20.0},
+    {"vy", "m/s", "lateral velocity of the CG, body axes", 1.0},
+    {"r", "rad/s", "yaw rate", 0.5},
+};
+
+static const struct mmd_var extra_outputs[N_OUTPUTS - MMD_NUM_STD_OUTPUTS] = {
+    {"alpha_front", "rad", "front axle slip angle", 0.05},
+    {"alpha_rear", "rad", "rear axle slip angle", 0.05},
+    {"fz_fl", "N", "normal load, front left", 5000.0},
+    {"fz_fr", "N", "normal load, front right", 5000.0},
+    {"fz_rl", "N", "normal load, rear left", 3000.0},
+    {"fz_rr", "N", "normal load, rear right", 3000.0},
+    {"fy_fl", "N", "lateral force, front left, tire axes", 3000.0},
+    {"fy_fr", "N", "lateral force, front right, tire axes", 3000.0},
+    {"fy_rl", "N", "lateral force, rear left, tire axes", 2000.0},
+    {"fy_rr", "N", "lateral force, rear right, tire axes", 2000.0},
+};
+
+static const struct mmd_model bicycle3dof = {
+    .abi_major = MMD_ABI_VERSION_MAJOR,
+    .abi_minor = MMD_ABI_VERSION_MINOR,
+    .struct_size = sizeof(struct mmd_model),
+    .id = "org.mmd.bicycle3dof",
+    .name = "bicycle3dof",
+    .version = "1.0.0",
+    .description =
+        "The 3-DOF model of SAE 2005-01-0417's appendix (vx, vy, r) on four "
+        "wheels: quasi-static lateral and longitudinal load transfer, axle "
+        "slip angles, pure-slip tire forces (linear, Pacejka 89 or MF from a "
+        ".tir file), drive torque, rolling resistance and optional drag.",
+    .n_states = N_STATES,
+    .states = states,
+    .n_params = VEHICLE_N_PARAMS,
+    .params = vehicle_params_3dof,
+    .n_extra_outputs = N_OUTPUTS - MMD_NUM_STD_OUTPUTS,
+    .extra_outputs = extra_outputs,
+    .create = bike_create,
+    .destroy = bike_destroy,
+    .set_param = bike_set_param,
+    .get_param = bike_get_param,
+    .setup = bike_setup,
+    .get_constants = bike_get_constants,
+    .initial_state = bike_initial_state,
+    .derivatives = bike_derivatives,
+    .outputs = bike_outputs,
+    .velocities = bike_velocities,
+};
+
+MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index)
+{
+    return index == 0 ? &bicycle3dof : NULL;
+}
