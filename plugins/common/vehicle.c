@@ -115,7 +115,7 @@
       drive_front_share, "0 rear .. 1 front drive; not in the paper: rear")   \
     X(PK_REAL, "driveline.wheel_inertia", "kg.m2", "1.1", 0.01, 100, NULL,    \
       IGN_3DOF, wheel_inertia, "per wheel, spin axis; models.md §4")          \
-    X(PK_REAL, "driveline.diff_coupling", "N.m.s/rad", "0", 0, 1e5, NULL,     \
+    X(PK_REAL, "driveline.diff_coupling", "N.m.s/rad", "30", 0, 1e5, NULL,    \
       IGN_3DOF, diff_coupling,                                                \
       "viscous limited-slip coupling per driven axle; 0 = open diff")         \
     X(PK_REAL, "aero.drag_area", "m2", "0", 0, 20, NULL, IGN_NONE, drag_area, \
