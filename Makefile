@@ -53,6 +53,8 @@ test: deps all $(TEST_BIN) $(TESTPLUG_SO)
 check: test
 
 san:
+	LSAN_OPTIONS=suppressions=$(CURDIR)/tools/lsan.supp:print_suppressions=0 \
+	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	$(MAKE) BUILD=build-san SAN=1 OPT=-O1 test
 
 bench: deps all

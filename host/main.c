@@ -15,6 +15,9 @@ static const struct {
 } commands[] = {
     {"diagram", cmd_diagram, "compute an MMD over a steer x sideslip grid"},
     {"plugin", cmd_plugin, "inspect a model plugin (plugin info PATH|NAME)"},
+    {"plot", cmd_plot, "redraw an MMD's pictures and metrics (plot DIR)"},
+    {"compare", cmd_compare, "compare MMDs (compare DIR_A DIR_B -o OUT)"},
+    {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},
 };
 
 static void usage(FILE *out)

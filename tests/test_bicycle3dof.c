@@ -102,10 +102,13 @@ static void derivatives(const double x[N_X], const double u[MMD_NUM_INPUTS],
                  "derivatives: %s", logbuf);
 }
 
+/* Linear tires and an open differential: linear bicycle theory has no
+ * yaw moment from a viscous coupling. */
 static void linear_tires(void)
 {
     set("tire.front.model", "linear");
     set("tire.rear.model", "linear");
+    set("driveline.diff_coupling", "0");
 }
 
 static void no_rolling_resistance(void)

@@ -55,11 +55,13 @@ static void free_job(struct job *j)
     mmd_run_free(&j->run);
 }
 
-/* Linear tires, and no rolling resistance: with lateral load transfer it
- * adds a yaw moment (outer wheels roll harder) the closed form lacks. */
+/* Linear tires, no rolling resistance (with lateral load transfer it adds
+ * a yaw moment: outer wheels roll harder) and an open differential (a
+ * viscous coupling adds another): the closed form has neither. */
 static const char *const linear_tires[] = {
     "tire.front.model=linear", "tire.rear.model=linear",
-    "tire.front.rolling_resistance=0", "tire.rear.rolling_resistance=0", NULL};
+    "tire.front.rolling_resistance=0", "tire.rear.rolling_resistance=0",
+    "driveline.diff_coupling=0", NULL};
 
 Test(diagram, linear_tires_match_closed_form_bicycle)
 {

@@ -8,7 +8,9 @@
  * Both wheels of an axle share the axle slip angle,
  *     alpha_f = atan((vy + a r)/vx) - delta,  alpha_r = atan((vy - b r)/vx),
  * and give pure-slip lateral force from tire_fy_pure(), mirrored on the
- * right.  Drive torque becomes T / R_e at the driven wheels; rolling
+ * right.  Drive torque becomes T / R_e at the driven wheels, split equally
+ * left/right but for a viscous coupling's share (driveline.diff_coupling,
+ * from the free-rolling wheel-speed difference); rolling
  * resistance f_rr Fz opposes; aero drag acts along body x at the CG.
  *
  *     m (dvx/dt - r vy) = sum Fx,  m (dvy/dt + r vx) = sum Fy,
@@ -76,7 +78,7 @@ struct eval {
 struct slip {
     double alpha[2];
     double cos_d, sin_d;  /* of the road-wheel steer                 */
-    double drive[2];      /* drive force per wheel, front / rear, N  */
+    double drive[4];      /* drive force per wheel, FL FR RL RR, N   */
     double start[2];      /* first guess of (ax_t, ay), m/s2         */
 };
 
@@ -223,7 +225,7 @@ static int solve_loads(const struct bike *b, const struct slip *s,
                 slope[i] = (e->fy[i] - fy_prev[i]) / (e->fz[i] - fz_prev[i]);
             fz_prev[i] = e->fz[i];
             fy_prev[i] = e->fy[i];
-            e->fx[i] = s->drive[i / 2] -
+            e->fx[i] = s->drive[i] -
                        b->p.tire[i / 2].rolling_resistance * e->fz[i];
         }
         body_forces(b, s, e->fx, e->fy, &sum_x, &sum_y, &e->mz);
@@ -283,8 +285,21 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
     s.alpha[1] = atan((vy - b->d.b * r) / vx);
     s.cos_d = cos(delta);
     s.sin_d = sin(delta);
-    s.drive[0] = share * torque / (2.0 * b->p.wheel_radius);
-    s.drive[1] = (1.0 - share) * torque / (2.0 * b->p.wheel_radius);
+    /* Equal torques left and right, plus what a viscous coupling moves
+     * from the faster (outer) wheel to the slower: the free-rolling speed
+     * difference across an axle is r T cos(delta) / R_e (front) and
+     * r T / R_e (rear), as the 14-DOF's spinning wheels give it. */
+    {
+        double re = b->p.wheel_radius, c = b->p.diff_coupling;
+        double shift_f = share > 0.0 ? c * r * b->p.track_front * s.cos_d / (re * re) : 0.0;
+        double shift_r = share < 1.0 ? c * r * b->p.track_rear / (re * re) : 0.0;
+        double f_front = share * torque / (2.0 * re);
+        double f_rear = (1.0 - share) * torque / (2.0 * re);
+        s.drive[W_FL] = f_front + shift_f;
+        s.drive[W_FR] = f_front - shift_f;
+        s.drive[W_RL] = f_rear + shift_r;
+        s.drive[W_RR] = f_rear - shift_r;
+    }
     /* The steady-turn accelerations (-r vy, r vx): where the host spends
      * its evaluations, this start saves a Newton iteration. */
     s.start[0] = -r * vy;

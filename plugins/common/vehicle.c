@@ -116,7 +116,7 @@
     X(PK_REAL, "driveline.wheel_inertia", "kg.m2", "1.1", 0.01, 100, NULL,    \
       IGN_3DOF, wheel_inertia, "per wheel, spin axis; models.md §4")          \
     X(PK_REAL, "driveline.diff_coupling", "N.m.s/rad", "30", 0, 1e5, NULL,    \
-      IGN_3DOF, diff_coupling,                                                \
+      IGN_NONE, diff_coupling,                                                \
       "viscous limited-slip coupling per driven axle; 0 = open diff")         \
     X(PK_REAL, "aero.drag_area", "m2", "0", 0, 20, NULL, IGN_NONE, drag_area, \
       "Cd A, 0 = no aero; the paper's models have none")                      \

@@ -1,0 +1,31 @@
+/*
+ * plot.h -- pictures of MMDs (PLplot, cairo driver): one diagram with its
+ * trim line and saturation boundaries, and several diagrams compared.
+ *
+ * Each picture is written as STEM.svg and STEM.png, each atomically (drawn
+ * to a temporary name, then renamed).  PLplot keeps global state, so these
+ * functions are not thread-safe: call them from the main thread only.
+ */
+#ifndef MMD_PLOT_H
+#define MMD_PLOT_H
+
+#include <stddef.h>
+
+#include "analysis.h"
+#include "diagram.h"
+
+/* The MMD of d: beta- and delta-lines (labelled), trim line, front and rear
+ * saturation boundaries; unconverged points are left out and counted in a
+ * note.  Returns 0, or -1 with a message. */
+int mmd_plot_diagram(const struct mmd_diagram *d, const struct mmd_analysis *a,
+                     const char *stem, char *err, size_t errlen);
+
+/* n >= 1 diagrams on one plot in distinct colours with a legend of
+ * labels[] (STEM), and a zoom on the maximum-AY region (ZOOM_STEM).
+ * Returns 0, or -1 with a message. */
+int mmd_plot_compare(size_t n, const struct mmd_diagram *const *d,
+                     const struct mmd_analysis *const *a,
+                     const char *const *labels, const char *stem,
+                     const char *zoom_stem, char *err, size_t errlen);
+
+#endif
