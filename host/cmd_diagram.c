@@ -48,6 +48,7 @@ static void usage(FILE *out)
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --min-converged F  exit 4 if fewer than this fraction converge (0.9)\n"
 "  -q                 no progress line or summary\n"
+"  -v                 debug messages (the model's, and time per phase)\n"
 "\n"
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
@@ -71,6 +72,9 @@ int cmd_diagram(int argc, char **argv)
             return MMD_EXIT_OK;
         } else if (strcmp(a, "-q") == 0) {
             opt.quiet = 1;
+            takes = 0;
+        } else if (strcmp(a, "-v") == 0) {
+            mmd_log_set_verbosity(MMD_LOG_DEBUG);
             takes = 0;
         } else if (a[0] != '-') {
             if (opt.scenario) {

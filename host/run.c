@@ -15,6 +15,7 @@
 #include "atomic.h"
 #include "log.h"
 #include "plot.h"
+#include "progress.h"
 #include "status.h"
 
 #define KPH (1.0 / 3.6)
@@ -617,6 +618,7 @@ int mmd_run_diagram(struct mmd_run *run)
     char err[2048], path[4200];
     int rc, have_analysis, both = run->method == 2;
     size_t total;
+    double t;
 
     if (make_dirs(run->out_dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
@@ -657,6 +659,7 @@ int mmd_run_diagram(struct mmd_run *run)
                     max_day, stats.wall_time, sstats.wall_time);
         mmd_diagram_free(&ds);
     }
+    t = mmd_now();
     snprintf(path, sizeof path, "%s/mmd.csv", run->out_dir);
     if (mmd_diagram_write_csv(&d, path, err, sizeof err) < 0)
         goto io;
@@ -664,6 +667,9 @@ int mmd_run_diagram(struct mmd_run *run)
     if (mmd_run_write_json(run, both ? "both" : d.method, &d, &stats, path,
                            err, sizeof err) < 0)
         goto io;
+    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, mmd.csv and run.json %.3f s",
+            stats.wall_time, mmd_now() - t);
+    t = mmd_now();
     have_analysis = mmd_analyze(&d, &an, err, sizeof err) == 0;
     if (!have_analysis) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
@@ -673,11 +679,15 @@ int mmd_run_diagram(struct mmd_run *run)
             mmd_analysis_free(&an);
             goto io;
         }
+        mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
+                mmd_now() - t);
+        t = mmd_now();
         snprintf(path, sizeof path, "%s/mmd", run->out_dir);
         if (mmd_plot_diagram(&d, &an, path, err, sizeof err) < 0) {
             mmd_analysis_free(&an);
             goto io;
         }
+        mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", mmd_now() - t);
     }
     if (!run->opt.quiet) {
         report_failures(&d);

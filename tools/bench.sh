@@ -24,8 +24,8 @@ for m in $models; do
         best=$(awk -v a="$t0" -v b="$t1" -v best="$best" \
           'BEGIN { t = b - a; if (best == "" || t < best) best = t; print best }')
       done
-      conv=$(sed -n 's/.*"converged": *\([0-9]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
-      evals=$(sed -n 's/.*"rhs_evals": *\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
+      conv=$(sed -n 's/.*"converged":[[:space:]]*\([0-9]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
+      evals=$(sed -n 's/.*"rhs_evals":[[:space:]]*\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
       awk -v m="$m" -v me="$meth" -v j="$j" -v t="$best" -v c="$conv" -v e="$evals" \
         'BEGIN { printf "| %s | %s | %s | %.3f | %.0f | %s/7421 | %.1f |\n", m, me, j, t, 7421 / t, c, e / 7421 }'
     done
