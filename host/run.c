@@ -159,13 +159,10 @@ static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
         if (!map[i].value)
             continue;
         /* --steer replaces a scenario's handwheel grid and vice versa. */
-        if (strcmp(map[i].key, "grid.steer") == 0 ||
-            strcmp(map[i].key, "grid.handwheel") == 0) {
-            struct mmd_setting *other = mmd_settings_find(
-                s, map[i].key[5] == 's' ? "grid.handwheel" : "grid.steer");
-            if (other)
-                other->key[0] = '\0', other->value[0] = '\0';
-        }
+        if (strcmp(map[i].key, "grid.steer") == 0)
+            mmd_settings_remove(s, "grid.handwheel");
+        else if (strcmp(map[i].key, "grid.handwheel") == 0)
+            mmd_settings_remove(s, "grid.steer");
         if (mmd_settings_put(s, map[i].key, map[i].value, "", 0) < 0)
             return -1;
     }

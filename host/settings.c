@@ -28,6 +28,16 @@ struct mmd_setting *mmd_settings_find(const struct mmd_settings *s,
     return NULL;
 }
 
+void mmd_settings_remove(struct mmd_settings *s, const char *key)
+{
+    struct mmd_setting *st = mmd_settings_find(s, key);
+
+    if (!st)
+        return;
+    memmove(st, st + 1, (size_t)(s->v + s->n - (st + 1)) * sizeof *st);
+    s->n--;
+}
+
 int mmd_settings_put(struct mmd_settings *s, const char *key,
                      const char *value, const char *file, int line)
 {

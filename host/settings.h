@@ -31,6 +31,9 @@ void mmd_settings_free(struct mmd_settings *s);
 int mmd_settings_put(struct mmd_settings *s, const char *key,
                      const char *value, const char *file, int line);
 
+/* Drop a key if present. */
+void mmd_settings_remove(struct mmd_settings *s, const char *key);
+
 /* Read every key of an INI file.  Returns 0, or -1 with "file:line: reason"
  * (syntax error, line too long) or "file: reason" (cannot open). */
 int mmd_settings_read_ini(struct mmd_settings *s, const char *path,

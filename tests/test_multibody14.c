@@ -63,6 +63,10 @@ static void open_model(struct mb *b, const char *const *kv)
     cr_assert_leq(MMD_NUM_STD_OUTPUTS + b->m->n_extra_outputs, NY_MAX);
     b->inst = b->m->create(NULL, err, sizeof err);
     cr_assert(b->inst, "create: %s", err);
+    /* The tests' baseline is the open differential (closed forms, energy
+     * balance); those that need the viscous coupling set it. */
+    cr_assert_eq(b->m->set_param(b->inst, "driveline.diff_coupling", "0", err,
+                                 sizeof err), 0, "%s", err);
     for (; kv && kv[0]; kv += 2)
         cr_assert_eq(b->m->set_param(b->inst, kv[0], kv[1], err, sizeof err),
                      0, "%s = %s: %s", kv[0], kv[1], err);

@@ -394,6 +394,7 @@ static int bike_setup(void *instance, char *err, size_t errlen)
         struct warn_ctx w = {b, section[i]};
         char msg[512];
 
+        p.tire[i].pure_slip_only = 1; /* lateral pure slip only */
         if (tire_setup(&p.tire[i], msg, sizeof msg, tire_warning, &w) < 0) {
             param_errf(err, errlen, "%s: %s", section[i], msg);
             return -1;

@@ -119,7 +119,7 @@ int tire_setup(struct tire_params *t, char *err, size_t errlen,
     if (tire_mf_load(&t->mf, t->file, err, errlen) < 0 ||
         check_mf(t, err, errlen) < 0)
         return -1;
-    if (!t->mf.has_combined_x || !t->mf.has_combined_y) {
+    if (!t->pure_slip_only && (!t->mf.has_combined_x || !t->mf.has_combined_y)) {
         int nx = !t->mf.has_combined_x, ny = !t->mf.has_combined_y;
         warnf(warn, warn_ctx, "%s has no combined-slip coefficients for %s "
               "(%s): combined slip uses the friction-ellipse fallback of "

@@ -129,6 +129,8 @@ struct tire_params {
     double mu_scale;              /* multiplies the friction (LMUX, LMUY)   */
     double pressure;              /* Pa, MF 6.1 only; 0 = file's INFLPRES   */
     char file[1024];              /* .tir path, or "builtin:NAME.tir"       */
+    int pure_slip_only;           /* set by a model that never calls
+                                     tire_forces(): no combined-slip warning */
     /* filled by tire_setup(): */
     struct tire_mf mf;
     struct tire_mf_coef coef;
