@@ -36,7 +36,9 @@ static void usage(FILE *out)
 "With no scenario: the paper's Big Car at 70 km/h, steering wheel\n"
 "-320..320 deg by 16, sideslip -9..9 deg by 0.1 (7,421 points).\n"
 "\n"
-"  --model M          plugin path or name (default bicycle3dof)\n"
+"  --model M          plugin path or name (default bicycle3dof); a scenario\n"
+"                     with [scenario] models = A B runs each into DIR/<model>/\n"
+"                     and compares them in DIR (the fidelity comparison)\n"
 "  --vehicle FILE     vehicle INI (default: the model's defaults, Big Car)\n"
 "  --set KEY=VALUE    override any model or scenario key (repeatable)\n"
 "  --speed KPH        speed, km/h\n"
@@ -53,6 +55,86 @@ static void usage(FILE *out)
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
 "too few points converged, 5 output not written.\n");
+}
+
+/* A scenario whose [scenario] models key names several models (the
+ * fidelity comparison) runs the same grid on each into DIR/<model>/ and
+ * then `mmd compare`s them into DIR.  Returns an exit code, or -1 when the
+ * scenario names no such list (a single run follows). */
+static int several_models(struct mmd_run_options *opt)
+{
+    struct mmd_settings scen = {0};
+    const struct mmd_setting *list, *name;
+    char err[1100], words[1024], base[4096], dirs[8][4200], *save = NULL;
+    char *argv[12];
+    const char *models[8];
+    int n = 0, worst = MMD_EXIT_OK;
+
+    if (!opt->scenario ||
+        mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0 ||
+        !(list = mmd_settings_find(&scen, "scenario.models"))) {
+        mmd_settings_free(&scen);
+        return -1;
+    }
+    snprintf(words, sizeof words, "%s", list->value);
+    for (char *w = strtok_r(words, ", \t", &save); w && n < 8;
+         w = strtok_r(NULL, ", \t", &save))
+        models[n++] = w;
+    name = mmd_settings_find(&scen, "scenario.name");
+    if (opt->out_dir)
+        snprintf(base, sizeof base, "%s", opt->out_dir);
+    else
+        snprintf(base, sizeof base, "out/%.255s",
+                 name ? name->value : "fidelity");
+    if (n < 2) {
+        mmd_setting_where(list, err, sizeof err);
+        mmd_log(MMD_LOG_ERROR, "%sscenario.models needs two or more models",
+                err);
+        mmd_settings_free(&scen);
+        return MMD_EXIT_CONFIG;
+    }
+    for (int k = 0; k < n; k++) {
+        struct mmd_run_options o = *opt;
+        struct mmd_run run;
+        int rc;
+
+        memset(&o.cli, 0, sizeof o.cli);
+        for (size_t i = 0; i < opt->cli.n; i++)
+            mmd_settings_put(&o.cli, opt->cli.v[i].key, opt->cli.v[i].value,
+                             "", 0);
+        snprintf(dirs[k], sizeof dirs[k], "%s/%s", base, models[k]);
+        o.model = models[k];
+        o.out_dir = dirs[k];
+        rc = mmd_run_prepare(&run, &o);
+        if (rc != MMD_EXIT_OK) {
+            mmd_settings_free(&scen);
+            mmd_settings_free(&opt->cli);
+            return rc;
+        }
+        rc = mmd_run_diagram(&run);
+        mmd_run_free(&run);
+        if (rc == MMD_EXIT_IO) {
+            mmd_settings_free(&scen);
+            mmd_settings_free(&opt->cli);
+            return rc;
+        }
+        if (rc != MMD_EXIT_OK)
+            worst = rc;
+    }
+    argv[0] = "compare";
+    for (int k = 0; k < n; k++)
+        argv[1 + k] = dirs[k];
+    argv[1 + n] = "-o";
+    argv[2 + n] = base;
+    argv[3 + n] = NULL;
+    {
+        int rc = cmd_compare(3 + n, argv);
+        if (rc != MMD_EXIT_OK)
+            worst = rc;
+    }
+    mmd_settings_free(&scen);
+    mmd_settings_free(&opt->cli);
+    return worst;
 }
 
 int cmd_diagram(int argc, char **argv)
@@ -92,6 +174,11 @@ int cmd_diagram(int argc, char **argv)
             return MMD_EXIT_USAGE;
         }
         i += takes;
+    }
+    if (!opt.model) {
+        rc = several_models(&opt);
+        if (rc >= 0)
+            return rc;
     }
     rc = mmd_run_prepare(&run, &opt);
     if (rc != MMD_EXIT_OK)

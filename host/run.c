@@ -30,6 +30,7 @@ static const char *const host_keys[] = {
     "scenario.name",           /* label, and the default output folder    */
     "scenario.description",    /* free text                               */
     "scenario.model",          /* plugin path or name                     */
+    "scenario.models",         /* several models: run each, then compare  */
     "scenario.vehicle",        /* vehicle INI, relative to the scenario   */
     "scenario.speed_kph",      /* km/h                                    */
     "scenario.method",         /* dynamic | steady | both                 */
