@@ -242,3 +242,27 @@ Test(diagram, steady_and_dynamic_methods_agree)
     free_job(&dyn);
     free_job(&st);
 }
+
+/* The default gains are normalised by the model's constants: a car of half
+ * or double the mass and yaw inertia needs no tuning. */
+Test(diagram, default_gains_serve_half_and_double_mass_and_inertia)
+{
+    static const char *const half[] = {
+        "vehicle.sprung_mass=763.5", "vehicle.unsprung_mass_front=50",
+        "vehicle.unsprung_mass_rear=40", "vehicle.yaw_inertia=1450.5", NULL};
+    static const char *const twice[] = {
+        "vehicle.sprung_mass=3054", "vehicle.unsprung_mass_front=200",
+        "vehicle.unsprung_mass_rear=160", "vehicle.yaw_inertia=5802",
+        "suspension.spring_rate_front=62600", "suspension.spring_rate_rear=44600",
+        "suspension.antiroll_front=44004", "suspension.antiroll_rear=39420",
+        NULL};
+    const char *const *cases[] = {half, twice};
+
+    for (size_t c = 0; c < 2; c++) {
+        struct job j;
+        run_job(&j, "-20:20:5", "-9:9:1.5", "2", MMD_METHOD_DYNAMIC, cases[c]);
+        cr_expect_eq(j.stats.failed, 0, "case %zu: %zu of %zu failed", c,
+                     j.stats.failed, j.d.n_steer * j.d.n_beta);
+        free_job(&j);
+    }
+}
