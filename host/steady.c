@@ -19,6 +19,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "loader.h"
 #include "solver.h"
 
 struct steady {
@@ -36,6 +37,8 @@ struct steady {
     double *y;
     long evals;
     int model_failed;
+    int fresh;          /* the next solve starts from the model's guess */
+    int (*velocities)(void *, const double *, double *); /* ABI 1.1 */
 };
 
 /* F(z): state derivatives and the two constraints, all scaled to O(1) by
@@ -50,7 +53,8 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
     int rc;
 
     s->evals++;
-    rc = m->outputs(s->mi->inst, 0.0, z, u, s->y);
+    rc = s->velocities ? s->velocities(s->mi->inst, z, s->y)
+                       : m->outputs(s->mi->inst, 0.0, z, u, s->y);
     if (rc == 0)
         rc = m->derivatives(s->mi->inst, 0.0, z, u, F);
     if (rc != 0) {
@@ -79,6 +83,7 @@ static int st_guess(void *ctx, double steer, double beta, double *X)
 
     X[s->nx] = 0.0;
     X[s->nx + 1] = 0.0;
+    s->fresh = 1;
     return s->mi->m->initial_state(s->mi->inst, &op, X);
 }
 
@@ -97,7 +102,18 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     s->beta = beta;
     s->model_failed = 0;
     memcpy(z, X, s->n * sizeof *z);
+    /* A warm start keeps its neighbour's Jacobian (modified Newton, a new
+     * one every 10 iterations or when progress stalls); the first point
+     * of a line, or a retry, forms its own, so a line does not depend on
+     * the lines solved before it on this thread. */
+    KINSetNoInitSetup(s->kin, !s->fresh);
     flag = KINSol(s->kin, s->z, KIN_LINESEARCH, s->uscale, s->fscale);
+    if (flag < 0 && !s->fresh && !s->model_failed) {
+        memcpy(z, X, s->n * sizeof *z);
+        KINSetNoInitSetup(s->kin, SUNFALSE);
+        flag = KINSol(s->kin, s->z, KIN_LINESEARCH, s->uscale, s->fscale);
+    }
+    s->fresh = 0;
     memcpy(X, z, s->n * sizeof *X);
     pt->sim_time = 0.0;
     if (s->model_failed || flag < 0) {
@@ -121,8 +137,13 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
         snprintf(pt->status, sizeof pt->status, "residual");
         return -1;
     }
-    /* residual() left the outputs at the solution in s->y. */
-    memcpy(pt->y, s->y, s->mi->ny * sizeof *pt->y);
+    {
+        double u[MMD_NUM_INPUTS] = {steer, z[s->nx], z[s->nx + 1]};
+        if (s->mi->m->outputs(s->mi->inst, 0.0, z, u, pt->y) != 0) {
+            snprintf(pt->status, sizeof pt->status, "model_error");
+            return -1;
+        }
+    }
     pt->converged = 1;
     snprintf(pt->status, sizeof pt->status, "ok");
     pt->mz_ext = z[s->nx];
@@ -171,6 +192,8 @@ int mmd_steady_solver(struct mmd_instance *mi,
     s->nx = mi->nx;
     s->n = mi->nx + 2;
     s->speed = cfg->speed;
+    s->velocities = MMD_MODEL_FIELD(mi->m, velocities);
+    s->fresh = 1;
     s->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
     s->wr = mmd_instance_weight(mi) * mi->k.wheel_radius;
     s->tol = 1e-8;
@@ -210,7 +233,7 @@ int mmd_steady_solver(struct mmd_instance *mi,
     KINSetFuncNormTol(s->kin, 1e-11);
     KINSetScaledStepTol(s->kin, 1e-14);
     KINSetNumMaxIters(s->kin, 100);
-    KINSetMaxSetupCalls(s->kin, 1);
+    KINSetMaxSetupCalls(s->kin, 10);
     ps->n = s->n;
     ps->ctx = s;
     ps->guess = st_guess;
