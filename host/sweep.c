@@ -27,6 +27,7 @@ struct worker {
     double hbeta[3];
     int nh;
     double *X;
+    double *seed;      /* 3 solutions: the first ones of a line's upward walk */
     pthread_t thread;
 };
 
@@ -98,16 +99,13 @@ static void run_line(struct worker *w, size_t i)
     for (size_t j = 1; j < d->n_beta; j++)
         if (fabs(d->beta[j]) < fabs(d->beta[j0]))
             j0 = j;
-    seed[1] = seed[2] = NULL;
-    seed[0] = malloc(3 * n * sizeof *seed[0]);
-    if (seed[0]) {
-        seed[1] = seed[0] + n;
-        seed[2] = seed[0] + 2 * n;
-    }
+    seed[0] = w->seed;
+    seed[1] = w->seed + n;
+    seed[2] = w->seed + 2 * n;
     w->nh = 0;
     for (size_t j = j0; j < d->n_beta; j++) {
         solve_point(w, i, j);
-        if (seed[0] && (int)(j - j0) == nseed && nseed < 3 &&
+        if ((int)(j - j0) == nseed && nseed < 3 &&
             mmd_diagram_at(d, i, j)->converged)
             memcpy(seed[nseed++], w->X, n * sizeof *w->X);
         atomic_fetch_add(&w->sw->points_done, 1);
@@ -121,7 +119,6 @@ static void run_line(struct worker *w, size_t i)
         solve_point(w, i, j);
         atomic_fetch_add(&w->sw->points_done, 1);
     }
-    free(seed[0]);
 }
 
 static void *worker_main(void *arg)
@@ -166,9 +163,11 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             break;
         }
         wk->X = calloc(wk->solver.n, sizeof *wk->X);
+        wk->seed = calloc(3 * wk->solver.n, sizeof *wk->seed);
         for (int k = 0; k < 3; k++)
             wk->hist[k] = calloc(wk->solver.n, sizeof *wk->hist[k]);
-        if (!wk->X || !wk->hist[0] || !wk->hist[1] || !wk->hist[2]) {
+        if (!wk->X || !wk->seed || !wk->hist[0] || !wk->hist[1] ||
+            !wk->hist[2]) {
             snprintf(err, errlen, "out of memory");
             made++;
             rc = -1;
@@ -201,6 +200,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         if (w[k].solver.destroy)
             w[k].solver.destroy(w[k].solver.ctx);
         free(w[k].X);
+        free(w[k].seed);
         for (int h = 0; h < 3; h++)
             free(w[k].hist[h]);
     }

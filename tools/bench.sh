@@ -1,7 +1,8 @@
 #!/bin/sh
 # bench.sh -- time the paper grid (7,421 points, 70 km/h) per shipped model
-# and method, whole process including file output, at -j 1 and -j 2.
-# Best of 3 runs each.  Prints a Markdown table.
+# and method, whole process including file output (CSV, JSON, SVG and PNG),
+# at -j 1 and -j 2, best of 3 runs each; "sweep" is the grid alone (the
+# last run's run.json).  Prints a Markdown table.
 set -eu
 B=${BUILD:-build}
 MMD="$B/mmd"
@@ -9,8 +10,8 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 models=${BENCH_MODELS:-"bicycle3dof multibody14"}
 methods=${BENCH_METHODS:-"dynamic steady"}
-echo "| model | method | -j | wall s | points/s | converged | RHS evals/pt |"
-echo "|---|---|---|---|---|---|---|"
+echo "| model | method | -j | whole process s | of which sweep s | points/s | converged | RHS evals/pt |"
+echo "|---|---|---|---|---|---|---|---|"
 for m in $models; do
   [ -f "$B/plugins/$m.so" ] || continue
   for meth in $methods; do
@@ -26,8 +27,9 @@ for m in $models; do
       done
       conv=$(sed -n 's/.*"converged":[[:space:]]*\([0-9]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
       evals=$(sed -n 's/.*"rhs_evals":[[:space:]]*\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
-      awk -v m="$m" -v me="$meth" -v j="$j" -v t="$best" -v c="$conv" -v e="$evals" \
-        'BEGIN { printf "| %s | %s | %s | %.3f | %.0f | %s/7421 | %.1f |\n", m, me, j, t, 7421 / t, c, e / 7421 }'
+      sweep=$(sed -n 's/.*"wall_time_s":[[:space:]]*\([0-9.e+-]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
+      awk -v m="$m" -v me="$meth" -v j="$j" -v t="$best" -v c="$conv" -v e="$evals" -v s="$sweep" \
+        'BEGIN { printf "| %s | %s | %s | %.3f | %.3f | %.0f | %s/7421 | %.1f |\n", m, me, j, t, s, 7421 / t, c, e / 7421 }'
     done
   done
 done
