@@ -9,13 +9,14 @@
 #include "analysis.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include <cjson/cJSON.h>
 
-#include "atomic.h"
+#include "json.h"
 
 #define DEG (180.0 / M_PI)
 
@@ -751,8 +752,6 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
                             char *err, size_t errlen)
 {
     cJSON *root = cJSON_CreateObject();
-    struct atomic_file af;
-    char *text;
 
     if (!root)
         goto oom;
@@ -796,18 +795,7 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
                a->n_front);
     put_bounds(root, "rear_saturation", "delta_deg", "beta_deg", a->rear,
                a->n_rear);
-    text = cJSON_Print(root);
-    cJSON_Delete(root);
-    if (!text)
-        goto oom;
-    if (atomic_open(&af, path, err, errlen) < 0) {
-        cJSON_free(text);
-        return -1;
-    }
-    fputs(text, af.fp);
-    fputc('\n', af.fp);
-    cJSON_free(text);
-    return atomic_commit(&af, err, errlen);
+    return mmd_json_write(root, path, err, errlen);
 oom:
     snprintf(err, errlen, "%s: out of memory", path);
     return -1;

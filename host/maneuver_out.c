@@ -10,6 +10,7 @@
 #include <stdlib.h>
 
 #include "atomic.h"
+#include "json.h"
 
 #define DEG (M_PI / 180.0)
 
@@ -57,21 +58,6 @@ static void put_num(cJSON *o, const char *key, double v)
         cJSON_AddNullToObject(o, key);
 }
 
-static int write_json(cJSON *root, const char *path, char *err,
-                      size_t errlen)
-{
-    char *text = cJSON_Print(root);
-    int rc;
-
-    cJSON_Delete(root);
-    if (!text) {
-        snprintf(err, errlen, "out of memory writing %s", path);
-        return -1;
-    }
-    rc = atomic_write_string(path, text, err, errlen);
-    free(text);
-    return rc;
-}
 
 static void put_course(cJSON *root, const struct mmd_course *c,
                        const struct mmd_footprint *fp)
@@ -206,7 +192,7 @@ int mmd_maneuver_write_json(const struct mmd_maneuver_config *c,
         cJSON_AddNumberToObject(o, "delta_deg", s->delta / DEG);
         cJSON_AddNumberToObject(o, "cn", s->cn);
     }
-    return write_json(root, path, err, errlen);
+    return mmd_json_write(root, path, err, errlen);
 }
 
 static void put_range(cJSON *o, const char *key, const double *v, size_t n)
@@ -278,5 +264,5 @@ int mmd_ssab_write_json(const struct mmd_diagram *d, const char *source,
             "sigma (delta_front(beta) - delta): road-wheel steer to the "
             "front-saturation boundary along the current beta-line, deg",
             &s->control, tr, m);
-    return write_json(root, path, err, errlen);
+    return mmd_json_write(root, path, err, errlen);
 }

@@ -13,6 +13,7 @@
 
 #include "analysis.h"
 #include "atomic.h"
+#include "json.h"
 #include "log.h"
 #include "plot.h"
 #include "progress.h"
@@ -477,8 +478,7 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     const struct mmd_instance *mi = &run->inst[0];
     const struct mmd_model *m = mi->m;
     cJSON *root = cJSON_CreateObject(), *o, *arr;
-    char buf[4096], *text;
-    int rc;
+    char buf[4096];
 
     o = cJSON_AddObjectToObject(root, "model");
     cJSON_AddStringToObject(o, "name", m->name);
@@ -538,15 +538,7 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
         cJSON_AddNumberToObject(root, "wall_time_s", stats->wall_time);
         cJSON_AddNumberToObject(root, "threads", run->jobs);
     }
-    text = cJSON_Print(root);
-    cJSON_Delete(root);
-    if (!text) {
-        snprintf(err, errlen, "out of memory writing %s", path);
-        return -1;
-    }
-    rc = atomic_write_string(path, text, err, errlen);
-    free(text);
-    return rc;
+    return mmd_json_write(root, path, err, errlen);
 }
 
 /* Failed points by reason, for the summary. */

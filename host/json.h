@@ -1,0 +1,14 @@
+/*
+ * json.h -- write a cJSON document to a file whole or not at all.
+ */
+#ifndef MMD_JSON_H
+#define MMD_JSON_H
+
+#include <cjson/cJSON.h>
+#include <stddef.h>
+
+/* Print `root` (which this deletes, also on failure) to `path` atomically,
+ * ending with a newline.  Returns 0, or -1 with a message. */
+int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen);
+
+#endif
