@@ -6,6 +6,7 @@
 
 #include <cjson/cJSON.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -566,6 +567,33 @@ static void report_failures(const struct mmd_diagram *d)
                 reasons[r]);
 }
 
+/* mmd.csv and run.json, on their own thread. */
+struct table_writer {
+    const struct mmd_run *run;
+    const struct mmd_diagram *d;
+    const struct mmd_sweep_stats *stats;
+    const char *method;
+    int rc;
+    double seconds;
+    char err[2048];
+};
+
+static void *write_tables(void *arg)
+{
+    struct table_writer *w = arg;
+    char path[4200];
+    double t = mmd_now();
+
+    snprintf(path, sizeof path, "%s/mmd.csv", w->run->out_dir);
+    w->rc = mmd_diagram_write_csv(w->d, path, w->err, sizeof w->err);
+    snprintf(path, sizeof path, "%s/run.json", w->run->out_dir);
+    if (w->rc == 0)
+        w->rc = mmd_run_write_json(w->run, w->method, w->d, w->stats, path,
+                                   w->err, sizeof w->err);
+    w->seconds = mmd_now() - t;
+    return NULL;
+}
+
 /* DIR/crosscheck.csv: dynamic vs steady per point, and the worst
  * differences where both converged. */
 static int write_crosscheck(const struct mmd_diagram *dyn,
@@ -606,9 +634,11 @@ int mmd_run_diagram(struct mmd_run *run)
     struct mmd_sweep_stats stats, sstats;
     struct mmd_analysis an;
     char err[2048], path[4200];
-    int rc, have_analysis, both = run->method == 2;
+    int rc, have_analysis, both = run->method == 2, threaded, plot_rc = 0;
     size_t total;
     double t;
+    struct table_writer tw;
+    pthread_t writer;
 
     if (make_dirs(run->out_dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
@@ -649,36 +679,45 @@ int mmd_run_diagram(struct mmd_run *run)
                     max_day, stats.wall_time, sstats.wall_time);
         mmd_diagram_free(&ds);
     }
-    t = mmd_now();
-    snprintf(path, sizeof path, "%s/mmd.csv", run->out_dir);
-    if (mmd_diagram_write_csv(&d, path, err, sizeof err) < 0)
-        goto io;
-    snprintf(path, sizeof path, "%s/run.json", run->out_dir);
-    if (mmd_run_write_json(run, both ? "both" : d.method, &d, &stats, path,
-                           err, sizeof err) < 0)
-        goto io;
-    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, mmd.csv and run.json %.3f s",
-            stats.wall_time, mmd_now() - t);
+    /* mmd.csv and run.json are written by a second thread while this one
+     * analyses and draws (PLplot must stay on one thread). */
+    tw.run = run;
+    tw.d = &d;
+    tw.stats = &stats;
+    tw.method = both ? "both" : d.method;
+    tw.err[0] = '\0';
+    threaded = pthread_create(&writer, NULL, write_tables, &tw) == 0;
+    if (!threaded)
+        write_tables(&tw);
     t = mmd_now();
     have_analysis = mmd_analyze(&d, &an, err, sizeof err) == 0;
     if (!have_analysis) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
     } else {
         snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
-        if (mmd_analysis_write_json(&d, &an, path, err, sizeof err) < 0) {
-            mmd_analysis_free(&an);
-            goto io;
-        }
+        plot_rc = mmd_analysis_write_json(&d, &an, path, err, sizeof err);
         mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
                 mmd_now() - t);
         t = mmd_now();
         snprintf(path, sizeof path, "%s/mmd", run->out_dir);
-        if (mmd_plot_diagram(&d, &an, path, err, sizeof err) < 0) {
-            mmd_analysis_free(&an);
-            goto io;
-        }
+        if (plot_rc == 0)
+            plot_rc = mmd_plot_diagram(&d, &an, path, err, sizeof err);
         mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", mmd_now() - t);
+        if (plot_rc < 0)
+            mmd_analysis_free(&an);
     }
+    if (threaded)
+        pthread_join(writer, NULL);
+    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, mmd.csv and run.json %.3f s",
+            stats.wall_time, tw.seconds);
+    if (tw.rc < 0) {
+        snprintf(err, sizeof err, "%s", tw.err);
+        if (have_analysis && plot_rc == 0)
+            mmd_analysis_free(&an);
+        goto io;
+    }
+    if (plot_rc < 0)
+        goto io;
     if (!run->opt.quiet) {
         report_failures(&d);
         mmd_log(MMD_LOG_INFO,
