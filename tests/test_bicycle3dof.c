@@ -373,6 +373,41 @@ Test(bicycle3dof, lift_off_keeps_balance)
               "roll moment %g", moment);
 }
 
+/* Linear tires far beyond lift-off, both inner wheels up (the car tips):
+ * the load loop still converges (its Jacobian knows which wheels are up),
+ * the lifted wheels carry exactly no load and so no force (a linear tire
+ * has its full force at any load > 0), the outer ones -C alpha, and loads
+ * and forces balance. */
+Test(bicycle3dof, linear_tires_lifted_wheels_carry_nothing)
+{
+    double y[N_Y_MAX], x[N_X] = {20.0, -3.0, 0.2};
+    double u[MMD_NUM_INPUTS] = {0.1, 0.0, 0.0};
+    double fz_sum, fy_body;
+
+    open_model();
+    linear_tires();
+    no_rolling_resistance();
+    setup();
+    outputs(x, u, y);
+    cr_expect(y[out_index("fz_fl")] == 0.0 && y[out_index("fz_rl")] == 0.0,
+              "inner loads %g %g", y[out_index("fz_fl")],
+              y[out_index("fz_rl")]);
+    cr_expect(y[out_index("fy_fl")] == 0.0 && y[out_index("fy_rl")] == 0.0,
+              "inner forces %g %g", y[out_index("fy_fl")],
+              y[out_index("fy_rl")]);
+    cr_expect(near(y[out_index("fy_fr")],
+                   -getd("tire.front.cornering_stiffness") *
+                       y[out_index("alpha_front")], 1e-12));
+    cr_expect(near(y[out_index("fy_rr")],
+                   -getd("tire.rear.cornering_stiffness") *
+                       y[out_index("alpha_rear")], 1e-12));
+    fz_sum = y[out_index("fz_fr")] + y[out_index("fz_rr")];
+    cr_expect(near(fz_sum, mass() * G, 1e-12), "loads %g", fz_sum);
+    fy_body = y[MMD_OUT_FY_FRONT] * cos(u[MMD_IN_STEER]) + y[MMD_OUT_FY_REAR];
+    cr_expect(near(y[MMD_OUT_AY] * mass(), fy_body, 1e-12), "m ay %g, Fy %g",
+              y[MMD_OUT_AY] * mass(), fy_body);
+}
+
 /* One tire file on both sides, mirrored: the car is exactly symmetric. */
 Test(bicycle3dof, mirror_symmetry_is_exact)
 {

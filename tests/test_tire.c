@@ -301,6 +301,68 @@ Test(tire_mirror, left_right_exact)
     check_mirror(MF185);  /* combined-slip coefficients */
 }
 
+/* ---- one slip at many loads (tire_slip_prepare, tire_fy_slip) ------ */
+
+/* tire_fy_slip() at one point: the force as tire_fy_pure() gives it, the
+ * slope as a central difference of tire_fy_pure() does. */
+static void expect_slope(const struct tire_params *t, const char *name,
+                         int side, double a, double g, double fz)
+{
+    double h = 1e-4 * fz, slope, fd, fy;
+    struct tire_slip s;
+
+    tire_slip_prepare(t, side, a, tan(a), g, &s);
+    fy = tire_fy_slip(t, &s, fz, &slope);
+    fd = (tire_fy_pure(t, side, fz + h, a, g) -
+          tire_fy_pure(t, side, fz - h, a, g)) / (2.0 * h);
+    cr_expect_eq(fy, tire_fy_pure(t, side, fz, a, g),
+                 "%s side %d alpha %g gamma %g fz %g: force", name, side, a,
+                 g, fz);
+    cr_expect(fabs(slope - fd) <= 1e-6 * (fabs(fd) + 0.01),
+              "%s side %d alpha %g gamma %g fz %g: slope %.9g, central "
+              "difference %.9g", name, side, a, g, fz, slope, fd);
+}
+
+/* The load sensitivity is the formula's own derivative in every model, on
+ * both sides, with and without camber (MF61: PKY4 != 2 and MF 6.1's
+ * camber-stiffness shift), and asking for it does not change the force. */
+Test(tire_slip, slope_is_the_load_derivative)
+{
+    static const char *const names[5] = {"Sedan", "MF61", "MF185",
+                                         "pacejka89", "linear"};
+    static const double alphas[] = {-0.3, -0.08, -0.01, 0.0, 0.02, 0.12, 0.35};
+    static const double gammas[] = {0.0, 0.04, -0.06};
+    static const double loads[] = {600.0, 2500.0, 4500.0, 7000.0};
+    struct tire_params t[5];
+    char err[256];
+
+    setup_mf(&t[0], SEDAN, 0.0, NULL);
+    setup_mf(&t[1], MF61, 0.0, NULL);
+    setup_mf(&t[2], MF185, 0.0, NULL);
+    base_params(&t[3], TIRE_PACEJKA89);
+    base_params(&t[4], TIRE_LINEAR);
+    for (int m = 3; m < 5; m++)
+        cr_assert_eq(tire_setup(&t[m], err, sizeof err, NULL, NULL), 0, "%s",
+                     err);
+    for (int m = 0; m < 5; m++) {
+        struct tire_slip s;
+        double slope = 1.0;
+
+        for (size_t i = 0; i < sizeof alphas / sizeof *alphas; i++)
+            for (size_t j = 0; j < sizeof gammas / sizeof *gammas; j++)
+                for (size_t k = 0; k < sizeof loads / sizeof *loads; k++) {
+                    expect_slope(&t[m], names[m], TIRE_LEFT, alphas[i],
+                                 gammas[j], loads[k]);
+                    expect_slope(&t[m], names[m], TIRE_RIGHT, alphas[i],
+                                 gammas[j], loads[k]);
+                }
+        /* No load, no force, no slope. */
+        tire_slip_prepare(&t[m], TIRE_LEFT, 0.1, tan(0.1), 0.0, &s);
+        cr_expect_eq(tire_fy_slip(&t[m], &s, 0.0, &slope), 0.0);
+        cr_expect_eq(slope, 0.0, "%s: slope at no load", names[m]);
+    }
+}
+
 /* ---- linear -------------------------------------------------------- */
 
 Test(tire_linear, sign_slope_no_limit)

@@ -7,7 +7,7 @@
  * (vehicle_derive(): roll stiffness split, roll centres, unsprung masses).
  * Both wheels of an axle share the axle slip angle,
  *     alpha_f = atan((vy + a r)/vx) - delta,  alpha_r = atan((vy - b r)/vx),
- * and give pure-slip lateral force from tire_fy_pure(), mirrored on the
+ * and give pure-slip lateral force from tire_fy_slip(), mirrored on the
  * right.  Drive torque becomes T / R_e at the driven wheels, split equally
  * left/right but for a viscous coupling's share (driveline.diff_coupling,
  * from the free-rolling wheel-speed difference); rolling
@@ -76,7 +76,8 @@ struct eval {
 
 /* The part of an evaluation fixed before the load loop. */
 struct slip {
-    double alpha[2];
+    struct tire_slip tire[N_WHEELS]; /* each wheel's slip, prepared once
+                                        for the loop's many loads      */
     double cos_d, sin_d;  /* of the road-wheel steer                 */
     double drive[4];      /* drive force per wheel, FL FR RL RR, N   */
     double start[2];      /* first guess of (ax_t, ay), m/s2         */
@@ -101,40 +102,57 @@ static void bike_log(const struct bike *b, int level, const char *fmt, ...)
 /* Wheel loads when the tire forces accelerate the car by (ax, ay), m/s2.
  * An axle that would lift its inner wheel hands the rest of its share of
  * the roll moment to the other axle (rigid body), so vertical and roll
- * balance hold until both inner wheels lift; no load goes negative. */
+ * balance hold until both inner wheels lift; no load goes negative.
+ * dfz[i] gets d(Fz_i)/d(ax, ay) along the same branches, for Newton: the
+ * lift-off cases are where the loop needs most iterations. */
 static void wheel_loads(const struct bike *b, double ax, double ay,
-                        double fz[N_WHEELS])
+                        double fz[N_WHEELS], double dfz[N_WHEELS][2])
 {
     const struct vehicle_derived *d = &b->d;
     const double track[2] = {b->p.track_front, b->p.track_rear};
+    double k_lon = d->mass * b->p.cg_height / (2.0 * b->p.wheelbase);
     double lon = d->mass * b->p.cg_height * ax / (2.0 * b->p.wheelbase);
-    double n[2], lat[2];
+    double n[2], lat[2], dn[2][2], dlat[2][2]; /* [axle][d/dax, d/day] */
 
     n[0] = fmax(0.0, d->fz_static[0] - lon);
     n[1] = fmax(0.0, d->fz_static[1] + lon);
-    lat[0] = d->load_transfer[0] * ay;
-    lat[1] = d->load_transfer[1] * ay;
+    for (int i = 0; i < 2; i++) {
+        dn[i][0] = n[i] > 0.0 ? (i == 0 ? -k_lon : k_lon) : 0.0;
+        dn[i][1] = 0.0;
+        lat[i] = d->load_transfer[i] * ay;
+        dlat[i][0] = 0.0;
+        dlat[i][1] = d->load_transfer[i];
+    }
     for (int i = 0; i < 2; i++) {
         double excess = fabs(lat[i]) - n[i];
         if (excess > 0.0) {
-            excess = copysign(excess, lat[i]);
-            lat[i] -= excess;
-            lat[1 - i] += excess * track[i] / track[1 - i];
+            double sg = copysign(1.0, lat[i]);
+            double ratio = track[i] / track[1 - i];
+            /* n exactly, not lat - excess: the lifted wheel's load must be
+             * 0, not a rounding error (a linear tire has its full force
+             * at any load > 0) */
+            lat[i] = sg * n[i];
+            lat[1 - i] += sg * excess * ratio;
+            for (int k = 0; k < 2; k++) {
+                dlat[1 - i][k] += (dlat[i][k] - sg * dn[i][k]) * ratio;
+                dlat[i][k] = sg * dn[i][k];
+            }
         }
     }
     for (int i = 0; i < 2; i++) {
-        lat[i] = fmax(-n[i], fmin(n[i], lat[i]));
+        double sg = lat[i] > n[i] ? 1.0 : lat[i] < -n[i] ? -1.0 : 0.0;
+        if (sg != 0.0) { /* both inner wheels lifted: the car tips */
+            lat[i] = sg * n[i];
+            dlat[i][0] = sg * dn[i][0];
+            dlat[i][1] = sg * dn[i][1];
+        }
         fz[2 * i] = n[i] - lat[i];     /* left: unloaded in a left turn */
         fz[2 * i + 1] = n[i] + lat[i];
+        for (int k = 0; k < 2; k++) {
+            dfz[2 * i][k] = dn[i][k] - dlat[i][k];
+            dfz[2 * i + 1][k] = dn[i][k] + dlat[i][k];
+        }
     }
-}
-
-/* Lateral force of wheel i at load fz. */
-static double wheel_fy(const struct bike *b, const struct slip *s, int i,
-                       double fz)
-{
-    return tire_fy_pure(&b->p.tire[i / 2], wheel_side[i], fz, s->alpha[i / 2],
-                        0.0);
 }
 
 /* Sum of per-wheel values, left + right within each axle. */
@@ -168,31 +186,26 @@ static void body_forces(const struct bike *b, const struct slip *s,
 }
 
 /* Jacobian of the tire-force accelerations G(ax_t, ay) with respect to
- * (ax_t, ay), through the loads: d(Fz_i)/d(a) from the transfer
- * coefficients (lift-off ignored: the matrix only steers Newton) and the
- * tire load sensitivities slope[i] = d(Fy_i)/d(Fz_i). */
+ * (ax_t, ay), through the loads: their derivatives dfz from wheel_loads()
+ * and the tire load sensitivities slope[i] = d(Fy_i)/d(Fz_i). */
 static void loop_jacobian(const struct bike *b, const struct slip *s,
-                          const double slope[N_WHEELS], double jg[2][2])
+                          const double slope[N_WHEELS],
+                          const double dfz[N_WHEELS][2], double jg[2][2])
 {
-    double k_lon = b->d.mass * b->p.cg_height / (2.0 * b->p.wheelbase);
     double xx[N_WHEELS], xy[N_WHEELS], yx[N_WHEELS], yy[N_WHEELS];
 
     for (int i = 0; i < N_WHEELS; i++) {
-        int axle = i / 2;
-        double f_rr = b->p.tire[axle].rolling_resistance;
-        double c_x = axle == 0 ? -k_lon : k_lon;
-        double c_y = i % 2 == 0 ? -b->d.load_transfer[axle]
-                                : b->d.load_transfer[axle];
-        double d_x = -f_rr, d_y = slope[i];
+        double f_rr = b->p.tire[i / 2].rolling_resistance;
+        double d_x = -f_rr, d_y = slope[i]; /* body forces per N of load */
 
-        if (axle == 0) {
+        if (i < W_RL) {
             d_x = -f_rr * s->cos_d - slope[i] * s->sin_d;
             d_y = -f_rr * s->sin_d + slope[i] * s->cos_d;
         }
-        xx[i] = d_x * c_x;
-        xy[i] = d_x * c_y;
-        yx[i] = d_y * c_x;
-        yy[i] = d_y * c_y;
+        xx[i] = d_x * dfz[i][0];
+        xy[i] = d_x * dfz[i][1];
+        yx[i] = d_y * dfz[i][0];
+        yy[i] = d_y * dfz[i][1];
     }
     jg[0][0] = axle_sum(xx) / b->d.mass;
     jg[0][1] = axle_sum(xy) / b->d.mass;
@@ -201,27 +214,31 @@ static void loop_jacobian(const struct bike *b, const struct slip *s,
 }
 
 /* Solve the load-transfer loop and fill e.  Returns 0, or +1 if it did
- * not converge (recoverable: the integrator cuts its step).  The load
- * sensitivities come from a forward difference at the start, then from the
- * secant through the last two iterates (no extra tire calls); a change of
- * load too small to give a clean secant keeps the previous slope. */
+ * not converge (recoverable: the integrator cuts its step).  Newton's
+ * Jacobian needs the tire load sensitivities d(Fy)/d(Fz): the first forces
+ * come with theirs (tire_fy_slip(), the formula's own derivative: no extra
+ * tire call), later iterates take the secant through the last two loads,
+ * which is free (the derivative at every iterate saves fewer iterations
+ * than it costs); a change of load too small for a clean secant keeps the
+ * previous slope. */
 static int solve_loads(const struct bike *b, const struct slip *s,
                        struct eval *e)
 {
     const double g = MMD_GRAVITY;
     double acc[2] = {s->start[0], s->start[1]}; /* loads come from these */
-    double jg[2][2], slope[N_WHEELS], fz_prev[N_WHEELS], fy_prev[N_WHEELS];
+    double jg[2][2], dfz[N_WHEELS][2];
+    double slope[N_WHEELS], fz_prev[N_WHEELS], fy_prev[N_WHEELS];
 
     for (int it = 0; it < LOOP_MAX_ITER; it++) {
         double sum_x, sum_y, res[2], j[2][2], det;
 
-        wheel_loads(b, acc[0], acc[1], e->fz);
+        wheel_loads(b, acc[0], acc[1], e->fz, dfz);
         for (int i = 0; i < N_WHEELS; i++) {
-            double h = 1e-4 * b->d.fz_static[i / 2]; /* N */
-            e->fy[i] = wheel_fy(b, s, i, e->fz[i]);
-            if (it == 0)
-                slope[i] = (wheel_fy(b, s, i, e->fz[i] + h) - e->fy[i]) / h;
-            else if (fabs(e->fz[i] - fz_prev[i]) > 1e-3 * h)
+            double min_dfz = 1e-7 * b->d.fz_static[i / 2]; /* N */
+
+            e->fy[i] = tire_fy_slip(&b->p.tire[i / 2], &s->tire[i], e->fz[i],
+                                    it == 0 ? &slope[i] : NULL);
+            if (it > 0 && fabs(e->fz[i] - fz_prev[i]) > min_dfz)
                 slope[i] = (e->fy[i] - fy_prev[i]) / (e->fz[i] - fz_prev[i]);
             fz_prev[i] = e->fz[i];
             fy_prev[i] = e->fy[i];
@@ -237,7 +254,7 @@ static int solve_loads(const struct bike *b, const struct slip *s,
             fabs(res[1]) <= LOOP_TOL * (fabs(acc[1]) + g))
             return 0;
 
-        loop_jacobian(b, s, slope, jg);
+        loop_jacobian(b, s, slope, dfz, jg);
         j[0][0] = 1.0 - jg[0][0];
         j[0][1] = -jg[0][1];
         j[1][0] = -jg[1][0];
@@ -281,10 +298,21 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
         return 1;
     }
 
-    s.alpha[0] = atan((vy + b->d.a * r) / vx) - delta;
-    s.alpha[1] = atan((vy - b->d.b * r) / vx);
     s.cos_d = cos(delta);
     s.sin_d = sin(delta);
+    {
+        double q_f = (vy + b->d.a * r) / vx, q_r = (vy - b->d.b * r) / vx;
+        /* tan(atan(q_f) - delta) in closed form (no tan; sound at any
+         * delta): the MF's slip is tan alpha */
+        double tan_a[2] = {
+            (q_f * s.cos_d - s.sin_d) / (s.cos_d + q_f * s.sin_d), q_r};
+
+        e->alpha[0] = atan(q_f) - delta;
+        e->alpha[1] = atan(q_r);
+        for (int i = 0; i < N_WHEELS; i++)
+            tire_slip_prepare(&b->p.tire[i / 2], wheel_side[i],
+                              e->alpha[i / 2], tan_a[i / 2], 0.0, &s.tire[i]);
+    }
     /* Equal torques left and right, plus what a viscous coupling moves
      * from the faster (outer) wheel to the slower: the free-rolling speed
      * difference across an axle is r T cos(delta) / R_e (front) and
@@ -304,8 +332,6 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
      * its evaluations, this start saves a Newton iteration. */
     s.start[0] = -r * vy;
     s.start[1] = r * vx;
-    e->alpha[0] = s.alpha[0];
-    e->alpha[1] = s.alpha[1];
 
     rc = solve_loads(b, &s, e);
     if (rc != 0) {

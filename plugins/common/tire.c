@@ -139,20 +139,46 @@ static double mirror(const struct tire_params *t, int side)
     return t->model == TIRE_MF && side != t->mf.side ? -1.0 : 1.0;
 }
 
-double tire_fy_pure(const struct tire_params *t, int side, double fz,
-                    double alpha, double gamma)
+void tire_slip_prepare(const struct tire_params *t, int side, double alpha,
+                       double tan_alpha, double gamma, struct tire_slip *s)
 {
-    double s;
+    s->sign = mirror(t, side);
+    if (t->model == TIRE_MF) {
+        s->alpha = s->sign * tan_alpha; /* tan is odd */
+        s->gamma = mf_camber(&t->coef, s->sign * gamma);
+    } else {
+        s->alpha = alpha;
+        s->gamma = gamma;
+    }
+}
+
+double tire_fy_slip(const struct tire_params *t, const struct tire_slip *s,
+                    double fz, double *slope)
+{
+    double fy;
 
     switch (t->model) {
     case TIRE_LINEAR:
-        return fz > 0.0 ? -t->cornering_stiffness * alpha : 0.0;
+        if (slope)
+            *slope = 0.0;
+        return fz > 0.0 ? -t->cornering_stiffness * s->alpha : 0.0;
     case TIRE_PACEJKA89:
-        return pac89_fy_pure(t->mu_scale, fz, alpha, gamma);
+        return pac89_fy_pure(t->mu_scale, fz, s->alpha, s->gamma, slope);
     default:
-        s = mirror(t, side);
-        return s * mf_fy_pure(&t->coef, fz, s * alpha, s * gamma);
+        fy = s->sign * mf_fy_slip(&t->coef, fz, s->alpha, s->gamma, slope);
+        if (slope)
+            *slope *= s->sign;
+        return fy;
     }
+}
+
+double tire_fy_pure(const struct tire_params *t, int side, double fz,
+                    double alpha, double gamma)
+{
+    struct tire_slip s;
+
+    tire_slip_prepare(t, side, alpha, tan(alpha), gamma, &s);
+    return tire_fy_slip(t, &s, fz, NULL);
 }
 
 void tire_forces(const struct tire_params *t, int side, double fz,

@@ -161,6 +161,28 @@ int tire_mf_parse(struct tire_mf *mf, const char *text, size_t len,
 double tire_fy_pure(const struct tire_params *t, int side, double fz,
                     double alpha, double gamma);
 
+/* One slip at many loads, as a vehicle model's load-transfer loop asks:
+ * tire_slip_prepare() does the part that depends on the slip alone (the
+ * mirror, the MF's sin gamma) once, and tire_fy_slip() then equals
+ * tire_fy_pure() at that slip for any fz. */
+struct tire_slip {
+    double sign;  /* -1 when an MF tire is mounted opposite its file's side */
+    double alpha; /* the model's slip measure: alpha* (MF) or alpha, rad   */
+    double gamma; /* the model's camber measure: gamma* (MF) or gamma, rad */
+};
+
+/* tan_alpha = tan(alpha), the MF's slip: the caller often has it in closed
+ * form (a slip angle is an atan), which saves the tan. */
+void tire_slip_prepare(const struct tire_params *t, int side, double alpha,
+                       double tan_alpha, double gamma, struct tire_slip *s);
+
+/* Pure lateral force at the prepared slip, N, and if slope is not NULL the
+ * load sensitivity dFy/dFz into it, from the formula's own derivative (the
+ * chain rule reuses the force's atan and sin: much cheaper than a second
+ * evaluation).  fz <= 0 gives 0 and slope 0; the linear model's slope is 0. */
+double tire_fy_slip(const struct tire_params *t, const struct tire_slip *s,
+                    double fz, double *slope);
+
 /* Combined slip: longitudinal and lateral force, N.  Where the file has no
  * combined-slip coefficients the documented fallback is a friction ellipse
  * on the pure-slip forces. */

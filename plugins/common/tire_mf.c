@@ -11,9 +11,11 @@
  *
  * mf_prepare() folds everything that depends only on the file, mu_scale
  * and pressure into struct tire_mf_coef; per call a pure force then costs
- * 2 atan + 1 sin (plus tan alpha for Fy, exp for Kxk): Kya's
- * sin(PKY4 atan q) is 2q/(1+q^2) when PKY4 = 2 (all MF 5.2 files), and
- * cos(atan x) is written 1/sqrt(1+x^2).
+ * 2 atan + 1 sin (plus tan alpha for Fy, which tire_slip_prepare() leaves
+ * to the caller, and exp for Kxk): Kya's sin(PKY4 atan q) is 2q/(1+q^2)
+ * when PKY4 = 2 (all MF 5.2 files), and cos(atan x) is written
+ * 1/sqrt(1+x^2).  The load sensitivity dFy0/dFz comes from the same
+ * equations differentiated, for one cos more.
  */
 #include <math.h>
 #include <string.h>
@@ -124,43 +126,88 @@ static double mf_angle(double b, double c, double e, double x)
     return c * atan(bx - e * (bx - atan(bx)));
 }
 
-/* Kya (4.E25), negative for ISO files; gy is the camber measure. */
-static double kya_at(const struct tire_mf_coef *c, double fz, double gy)
+/* Kya (4.E25), negative for ISO files; gy is the camber measure.  If dkya
+ * is not NULL, dKya/dFz into it. */
+static double kya_at(const struct tire_mf_coef *c, double fz, double gy,
+                     double *dkya)
 {
-    double q = fz * c->kya_q / (c->pky2 + c->pky5 * gy * gy);
-    double s = c->pky4_is_2 ? 2.0 * q / (1.0 + q * q)
-                            : sin(c->pky4 * atan(q));
-    return c->kya_c * (1.0 - c->pky3 * fabs(gy)) * s;
+    double den = c->pky2 + c->pky5 * gy * gy;
+    double q = fz * c->kya_q / den, w = 1.0 + q * q;
+    double k = c->kya_c * (1.0 - c->pky3 * fabs(gy));
+    double s;
+
+    if (c->pky4_is_2) {
+        s = 2.0 * q / w;
+        if (dkya)
+            *dkya = k * 2.0 * (1.0 - q * q) / (w * w) * (c->kya_q / den);
+    } else {
+        double angle = c->pky4 * atan(q);
+        s = sin(angle);
+        if (dkya)
+            *dkya = k * c->pky4 * cos(angle) / w * (c->kya_q / den);
+    }
+    return k * s;
 }
 
-/* Pure Fy0 (4.E19-4.E30); also muy and Dy for the combined-slip terms. */
+/* Pure Fy0 (4.E19-4.E30); also muy and Dy for the combined-slip terms.  If
+ * slope is not NULL, dFy0/dFz into it: the same equations differentiated
+ * (d(dfz)/dFz = 1/Fz0'; a capped Ey has no slope). */
 static double fy0_file(const struct tire_mf_coef *c, double fz, double dfz,
-                       double ta, double gy, double *muy, double *dy)
+                       double ta, double gy, double *muy, double *dy,
+                       double *slope)
 {
     double gy2 = gy * gy;
-    double kya = kya_at(c, fz, gy);
+    double d_kya = 0.0;
+    double kya = kya_at(c, fz, gy, slope ? &d_kya : NULL);
     double svyg = fz * (c->svy3 + c->svy4 * dfz) * gy;
     double shy = c->shy1 + c->shy2 * dfz;
     double svy = fz * (c->svy1 + c->svy2 * dfz) + svyg;
-    double ay, ey, by;
+    double shy_g = 0.0, kya_e = 0.0; /* MF 6.1 camber shift, its divisor */
+    double ey, ey_g, by_den, fy;
+    int ey_capped;
+    struct mf_curve k, dk;
 
     if (c->v61) {
         if (gy != 0.0) {
             double kyg0 = fz * (c->kyg6 + c->kyg7 * dfz);
-            shy += (kyg0 * gy - svyg) / (kya + MF_EPS * sgn(kya));
+            kya_e = kya + MF_EPS * sgn(kya);
+            shy_g = (kyg0 * gy - svyg) / kya_e;
+            shy += shy_g;
         }
     } else {
         shy += c->phy3 * gy;
     }
-    ay = ta + shy;
+    k.x = ta + shy;
     *muy = (c->muy1 + c->muy2 * dfz) * (1.0 - c->pdy3 * gy2);
     *dy = *muy * fz;
-    ey = (c->ey1 + c->ey2 * dfz) *
-         (1.0 + c->pey5 * gy2 - (c->pey3 + c->pey4 * gy) * sgn(ay));
-    if (ey > 1.0)
-        ey = 1.0;
-    by = kya / (c->cy * *dy + MF_EPS * sgn(*dy));
-    return *dy * sin(mf_angle(by, c->cy, ey, ay)) + svy;
+    k.d = *dy;
+    k.c = c->cy;
+    ey_g = 1.0 + c->pey5 * gy2 - (c->pey3 + c->pey4 * gy) * sgn(k.x);
+    ey = (c->ey1 + c->ey2 * dfz) * ey_g;
+    ey_capped = ey > 1.0;
+    k.e = ey_capped ? 1.0 : ey;
+    by_den = c->cy * *dy + MF_EPS * sgn(*dy);
+    k.b = kya / by_den;
+    if (!slope)
+        return mf_curve_eval(&k, NULL, NULL) + svy;
+
+    {
+        double n = c->inv_fz0;
+        double d_svyg = (c->svy3 + c->svy4 * dfz + fz * c->svy4 * n) * gy;
+        double d_svy = c->svy1 + c->svy2 * dfz + fz * c->svy2 * n + d_svyg;
+
+        dk.x = c->shy2 * n;
+        if (kya_e != 0.0) /* the camber shift was applied */
+            dk.x += ((c->kyg6 + c->kyg7 * dfz + fz * c->kyg7 * n) * gy -
+                     d_svyg - shy_g * d_kya) / kya_e;
+        dk.d = *muy + fz * c->muy2 * n * (1.0 - c->pdy3 * gy2);
+        dk.c = 0.0;
+        dk.e = ey_capped ? 0.0 : c->ey2 * n * ey_g;
+        dk.b = (d_kya - k.b * c->cy * dk.d) / by_den;
+        fy = mf_curve_eval(&k, &dk, slope) + svy;
+        *slope += d_svy;
+    }
+    return fy;
 }
 
 /* Pure Fx0 (4.E9-4.E18); also Dx.  gamma is the raw inclination. */
@@ -189,15 +236,24 @@ static double weight(double b, double cc, double e, double s, double s0)
     return cos(mf_angle(b, cc, e, s)) / cos(mf_angle(b, cc, e, s0));
 }
 
-double mf_fy_pure(const struct tire_mf_coef *c, double fz, double alpha,
-                  double gamma)
+double mf_camber(const struct tire_mf_coef *c, double gamma)
+{
+    /* sin(0) is not free, and most callers have no camber */
+    return gamma != 0.0 ? sin(gamma) * c->gam_y : 0.0;
+}
+
+double mf_fy_slip(const struct tire_mf_coef *c, double fz, double ta,
+                  double gy, double *slope)
 {
     double muy, dy;
 
-    if (fz <= 0.0)
+    if (fz <= 0.0) {
+        if (slope)
+            *slope = 0.0;
         return 0.0;
-    return fy0_file(c, fz, (fz - c->fz0) * c->inv_fz0, tan(alpha),
-                    sin(gamma) * c->gam_y, &muy, &dy);
+    }
+    return fy0_file(c, fz, (fz - c->fz0) * c->inv_fz0, ta, gy, &muy, &dy,
+                    slope);
 }
 
 void mf_forces(const struct tire_mf_coef *c, double fz, double kappa,
@@ -211,8 +267,8 @@ void mf_forces(const struct tire_mf_coef *c, double fz, double kappa,
     }
     dfz = (fz - c->fz0) * c->inv_fz0;
     ta = tan(alpha);
-    gy = sin(gamma) * c->gam_y;
-    fy0 = fy0_file(c, fz, dfz, ta, gy, &muy, &dy);
+    gy = mf_camber(c, gamma);
+    fy0 = fy0_file(c, fz, dfz, ta, gy, &muy, &dy, NULL);
     fx0 = fx0_file(c, fz, dfz, kappa, gamma, &dx);
     g = c->comb_x && c->comb_y ? 1.0 : tire_ellipse_factor(fx0, fy0, dx, dy);
 
@@ -242,7 +298,7 @@ double mf_kya(const struct tire_mf_coef *c, double fz, double gamma)
 {
     if (fz <= 0.0)
         return 0.0;
-    return fabs(kya_at(c, fz, sin(gamma) * c->gam_y));
+    return fabs(kya_at(c, fz, mf_camber(c, gamma), NULL));
 }
 
 double mf_muy(const struct tire_mf_coef *c, double fz)

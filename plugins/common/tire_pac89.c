@@ -33,37 +33,63 @@ static const double C_Y = 1.30, C_X = 1.65;
 
 #define DEG_PER_RAD 57.295779513082320876798154814105 /* 180/pi */
 
-/* D sin(C atan(B x - E (B x - atan B x))), B = BCD/(C D). */
-static double curve(double d, double c, double bcd, double e, double x)
+/* Y in N for Fz z (kN), slip angle a and SAE-sense camber g (deg).  If
+ * dy is not NULL, dY/dz into it (N/kN). */
+static double lateral(double mu_scale, double z, double a, double g,
+                      double *dy)
 {
-    double bx = bcd / (c * d) * x;
-    return d * sin(c * atan(bx - e * (bx - atan(bx))));
-}
-
-/* Y in N for Fz z (kN), slip angle a and SAE-sense camber g (deg). */
-static double lateral(double mu_scale, double z, double a, double g)
-{
-    double d = (A1 * z + A2) * z;
-    double bcd = A3 * sin(A4 * atan(A5 * z)) * (1.0 - A12 * fabs(g));
-    double e = (A6 * z + A7) * z + A8;
+    double at = atan(A5 * z), cam = 1.0 - A12 * fabs(g);
+    double bcd = A3 * sin(A4 * at) * cam;
     double sv = (A10 * z + A11) * z * g;
-    return curve(mu_scale * d, C_Y, bcd, e, a + A9 * g) + sv;
+    struct mf_curve k, dk;
+    double dbcd, y;
+
+    k.d = mu_scale * ((A1 * z + A2) * z);
+    k.b = bcd / (C_Y * k.d);
+    k.c = C_Y;
+    k.e = (A6 * z + A7) * z + A8;
+    k.x = a + A9 * g;
+    if (!dy)
+        return mf_curve_eval(&k, NULL, NULL) + sv;
+    /* the pieces' derivatives d/dz */
+    dbcd = A3 * cos(A4 * at) * A4 * A5 / (1.0 + A5 * z * A5 * z) * cam;
+    dk.d = mu_scale * (2.0 * A1 * z + A2);
+    dk.b = (dbcd - k.b * C_Y * dk.d) / (C_Y * k.d);
+    dk.c = 0.0;
+    dk.e = 2.0 * A6 * z + A7;
+    dk.x = 0.0;
+    y = mf_curve_eval(&k, &dk, dy) + sv;
+    *dy += (2.0 * A10 * z + A11) * g;
+    return y;
 }
 
 static double longitudinal(double mu_scale, double z, double kappa)
 {
-    double d = (B1 * z + B2) * z;
-    double bcd = (B3 * z + B4) * z * exp(-B5 * z);
-    double e = (B6 * z + B7) * z + B8;
-    return curve(mu_scale * d, C_X, bcd, e, 100.0 * kappa);
+    struct mf_curve k;
+
+    k.d = mu_scale * ((B1 * z + B2) * z);
+    k.b = (B3 * z + B4) * z * exp(-B5 * z) / (C_X * k.d);
+    k.c = C_X;
+    k.e = (B6 * z + B7) * z + B8;
+    k.x = 100.0 * kappa;
+    return mf_curve_eval(&k, NULL, NULL);
 }
 
-double pac89_fy_pure(double mu_scale, double fz, double alpha, double gamma)
+double pac89_fy_pure(double mu_scale, double fz, double alpha, double gamma,
+                     double *slope)
 {
-    if (fz <= 0.0)
+    double y;
+
+    if (fz <= 0.0) {
+        if (slope)
+            *slope = 0.0;
         return 0.0;
-    return -lateral(mu_scale, fz * 1e-3, alpha * DEG_PER_RAD,
-                    -gamma * DEG_PER_RAD);
+    }
+    y = lateral(mu_scale, fz * 1e-3, alpha * DEG_PER_RAD,
+                -gamma * DEG_PER_RAD, slope);
+    if (slope)
+        *slope *= -1e-3;
+    return -y;
 }
 
 void pac89_forces(double mu_scale, double fz, double kappa, double alpha,
@@ -75,7 +101,8 @@ void pac89_forces(double mu_scale, double fz, double kappa, double alpha,
         *fx = *fy = 0.0;
         return;
     }
-    fy0 = -lateral(mu_scale, z, alpha * DEG_PER_RAD, -gamma * DEG_PER_RAD);
+    fy0 = -lateral(mu_scale, z, alpha * DEG_PER_RAD, -gamma * DEG_PER_RAD,
+                   NULL);
     fx0 = longitudinal(mu_scale, z, kappa);
     g = tire_ellipse_factor(fx0, fy0, mu_scale * (B1 * z + B2) * z,
                             mu_scale * (A1 * z + A2) * z);
