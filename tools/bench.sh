@@ -1,8 +1,8 @@
 #!/bin/sh
 # bench.sh -- time the paper grid (7,421 points, 70 km/h) per shipped model
 # and method, whole process including file output (CSV, JSON, SVG and PNG),
-# at -j 1 and -j 2, best of 3 runs each; "sweep" is the grid alone (the
-# last run's run.json).  Prints a Markdown table.
+# at -j 1 and -j 2, best of 3 runs each; "sweep" is the grid alone (best
+# of the same 3, from run.json).  Prints a Markdown table.
 set -eu
 B=${BUILD:-build}
 MMD="$B/mmd"
@@ -17,6 +17,7 @@ for m in $models; do
   for meth in $methods; do
     for j in 1 2; do
       best=""
+      sweep=""
       for k in 1 2 3; do
         t0=$(date +%s.%N)
         "$MMD" diagram scenarios/paper-70kph.ini --model "$m" --method "$meth" \
@@ -24,10 +25,12 @@ for m in $models; do
         t1=$(date +%s.%N)
         best=$(awk -v a="$t0" -v b="$t1" -v best="$best" \
           'BEGIN { t = b - a; if (best == "" || t < best) best = t; print best }')
+        s=$(sed -n 's/.*"wall_time_s":[[:space:]]*\([0-9.e+-]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
+        sweep=$(awk -v s="$s" -v best="$sweep" \
+          'BEGIN { if (best == "" || s < best) best = s; print best }')
       done
       conv=$(sed -n 's/.*"converged":[[:space:]]*\([0-9]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
       evals=$(sed -n 's/.*"rhs_evals":[[:space:]]*\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
-      sweep=$(sed -n 's/.*"wall_time_s":[[:space:]]*\([0-9.e+-]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
       awk -v m="$m" -v me="$meth" -v j="$j" -v t="$best" -v c="$conv" -v e="$evals" -v s="$sweep" \
         'BEGIN { printf "| %s | %s | %s | %.3f | %.3f | %.0f | %s/7421 | %.1f |\n", m, me, j, t, s, 7421 / t, c, e / 7421 }'
     done
