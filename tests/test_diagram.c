@@ -16,43 +16,16 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "run.h"
-#include "status.h"
+#include "job.h"
 
 #define PLUGIN BUILD_DIR "/plugins/bicycle3dof.so"
 #define DEG (M_PI / 180.0)
 
-struct job {
-    struct mmd_run run;
-    struct mmd_diagram d;
-    struct mmd_sweep_stats stats;
-};
-
-/* Run a diagram in-process with the given options and --set values
- * (NULL-terminated). */
+/* Run a diagram in-process on the 3-DOF with its defaults. */
 static void run_job(struct job *j, const char *steer, const char *beta,
                     const char *jobs, int method, const char *const *sets)
 {
-    struct mmd_run_options o;
-    char err[256];
-
-    mmd_run_options_init(&o);
-    o.model = PLUGIN;
-    o.steer = steer;
-    o.beta = beta;
-    o.jobs = jobs;
-    o.quiet = 1;
-    for (size_t i = 0; sets && sets[i]; i++)
-        cr_assert_eq(mmd_settings_put_arg(&o.cli, sets[i], err, sizeof err), 0);
-    cr_assert_eq(mmd_run_prepare(&j->run, &o), MMD_EXIT_OK);
-    cr_assert_eq(mmd_run_alloc_diagram(&j->run, &j->d), 0);
-    cr_assert_eq(mmd_run_sweep(&j->run, method, &j->d, &j->stats), MMD_EXIT_OK);
-}
-
-static void free_job(struct job *j)
-{
-    mmd_diagram_free(&j->d);
-    mmd_run_free(&j->run);
+    run_job_with(j, PLUGIN, NULL, steer, beta, jobs, method, sets);
 }
 
 /* Linear tires, no rolling resistance (with lateral load transfer it adds

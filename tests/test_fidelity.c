@@ -16,42 +16,18 @@
 #include <string.h>
 
 #include "analysis.h"
-#include "run.h"
-#include "status.h"
+#include "job.h"
 
 #define DEG (M_PI / 180.0)
-
-struct job {
-    struct mmd_run run;
-    struct mmd_diagram d;
-    struct mmd_sweep_stats stats;
-};
 
 static void run_job(struct job *j, const char *model, const char *steer,
                     const char *beta, int method, const char *const *sets)
 {
-    struct mmd_run_options o;
-    char err[256], path[256];
+    char path[256];
 
     snprintf(path, sizeof path, BUILD_DIR "/plugins/%s.so", model);
-    mmd_run_options_init(&o);
-    o.model = path;
-    o.vehicle = "vehicles/bigcar.ini";
-    o.steer = steer;
-    o.beta = beta;
-    o.jobs = "2";
-    o.quiet = 1;
-    for (size_t i = 0; sets && sets[i]; i++)
-        cr_assert_eq(mmd_settings_put_arg(&o.cli, sets[i], err, sizeof err), 0);
-    cr_assert_eq(mmd_run_prepare(&j->run, &o), MMD_EXIT_OK);
-    cr_assert_eq(mmd_run_alloc_diagram(&j->run, &j->d), 0);
-    cr_assert_eq(mmd_run_sweep(&j->run, method, &j->d, &j->stats), MMD_EXIT_OK);
-}
-
-static void free_job(struct job *j)
-{
-    mmd_diagram_free(&j->d);
-    mmd_run_free(&j->run);
+    run_job_with(j, path, "vehicles/bigcar.ini", steer, beta, "2", method,
+                 sets);
 }
 
 static double param(const struct job *j, const char *name)
