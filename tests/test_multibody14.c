@@ -790,3 +790,36 @@ Test(multibody14, driveline_splits_torque_through_open_or_coupled_diffs)
     cr_assert(fabs(t0[3] - t1[3]) > 1.0);
     close_model(&open);
 }
+
+/* A standing start: from rest, a constant drive torque accelerates the car
+ * through the low-speed slip treatment without dividing by zero, at about
+ * the rate the torque gives (T / (R m)) less rolling resistance. */
+Test(multibody14, standing_start_accelerates_smoothly)
+{
+    struct mb b;
+    struct sim s = {.b = &b, .speed = 0.0};
+    struct mmd_constants k;
+    double x[NX + 1], y[NY_MAX], a_drive, torque = 800.0;
+
+    open_model(&b, NULL);
+    cr_assert_eq(b.m->get_constants(b.inst, &k), 0);
+    initial(&b, 20.0, 0.0, 0.0, 0.0, x);
+    x[U] = 0.0;
+    for (int i = 0; i < 4; i++)
+        x[OMEGA + i] = 0.0;
+    x[NX] = 0.0;
+    s.u[MMD_IN_DRIVE] = torque;
+    simulate(&s, x, 3.0, 0.1, 1e-6);
+    outputs(&b, x, s.u, y);
+    for (int i = 0; i < NX; i++)
+        cr_assert(isfinite(x[i]), "%s not finite", b.m->states[i].name);
+    a_drive = torque / (k.wheel_radius * k.mass);
+    cr_expect(y[MMD_OUT_VX] > 0.8 * a_drive * 3.0 - 0.01 * MMD_GRAVITY * 3.0 &&
+                  y[MMD_OUT_VX] < a_drive * 3.0,
+              "vx after 3 s = %g m/s, torque alone gives %g", y[MMD_OUT_VX],
+              a_drive * 3.0);
+    cr_expect(fabs(y[MMD_OUT_VY]) < 1e-6 && fabs(y[MMD_OUT_R]) < 1e-6,
+              "a straight start stays straight: vy %g r %g", y[MMD_OUT_VY],
+              y[MMD_OUT_R]);
+    close_model(&b);
+}
