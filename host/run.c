@@ -307,6 +307,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     char err[2048] = "";
     const struct mmd_setting *st;
     const char *model = "bicycle3dof";
+    char model_path[4096];
     int code = MMD_EXIT_CONFIG;
 
     memset(run, 0, sizeof *run);
@@ -357,12 +358,13 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
         goto fail;
 
     if ((st = mmd_run_setting(run, "scenario.model"))) {
-        static char path[4096];
         /* A model named by a path in a scenario is relative to it. */
-        if (strchr(st->value, '/'))
-            mmd_setting_path(st, path, sizeof path), model = path;
-        else
+        if (strchr(st->value, '/')) {
+            mmd_setting_path(st, model_path, sizeof model_path);
+            model = model_path;
+        } else {
             model = st->value;
+        }
     }
     if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
         code = MMD_EXIT_PLUGIN;
