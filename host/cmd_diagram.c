@@ -141,40 +141,10 @@ int cmd_diagram(int argc, char **argv)
 {
     struct mmd_run run;
     struct mmd_run_options opt;
-    int rc;
+    int rc = mmd_run_parse_args(&opt, argc, argv, usage, NULL, NULL);
 
-    mmd_run_options_init(&opt);
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        int takes = 1;
-
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            return MMD_EXIT_OK;
-        } else if (strcmp(a, "-q") == 0) {
-            opt.quiet = 1;
-            takes = 0;
-        } else if (strcmp(a, "-v") == 0) {
-            mmd_log_set_verbosity(MMD_LOG_DEBUG);
-            takes = 0;
-        } else if (a[0] != '-') {
-            if (opt.scenario) {
-                fprintf(stderr, "mmd diagram: more than one scenario given\n");
-                return MMD_EXIT_USAGE;
-            }
-            opt.scenario = a;
-            takes = 0;
-        } else if (!v) {
-            fprintf(stderr, "mmd diagram: %s needs a value\n", a);
-            return MMD_EXIT_USAGE;
-        } else if (mmd_run_option(&opt, a, v) != 0) {
-            fprintf(stderr, "mmd diagram: unknown option %s\n", a);
-            usage(stderr);
-            return MMD_EXIT_USAGE;
-        }
-        i += takes;
-    }
+    if (rc >= 0)
+        return rc;
     if (!opt.model) {
         rc = several_models(&opt);
         if (rc >= 0)

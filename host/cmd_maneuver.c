@@ -389,6 +389,27 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
     return code;
 }
 
+/* maneuver's own flags: --mmd DIR, --force. */
+struct maneuver_flags {
+    const char *mmd_dir;
+    int force;
+};
+
+static int own_flag(void *ctx, const char *flag, const char *value)
+{
+    struct maneuver_flags *f = ctx;
+
+    if (strcmp(flag, "--force") == 0) {
+        f->force = 1;
+        return 1;
+    }
+    if (strcmp(flag, "--mmd") == 0 && value) {
+        f->mmd_dir = value;
+        return 0;
+    }
+    return -1;
+}
+
 int cmd_maneuver(int argc, char **argv)
 {
     struct mmd_run run;
@@ -397,46 +418,14 @@ int cmd_maneuver(int argc, char **argv)
     struct mmd_diagram d;
     const char *mmd_dir = NULL;
     char err[2048];
+    struct maneuver_flags flags = {NULL, 0};
     int force = 0, forced, rc;
 
-    mmd_run_options_init(&opt);
-    for (int i = 1; i < argc; i++) {
-        const char *a = argv[i];
-        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
-        int takes = 1;
-
-        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
-            usage(stdout);
-            mmd_settings_free(&opt.cli);
-            return MMD_EXIT_OK;
-        } else if (strcmp(a, "-q") == 0) {
-            opt.quiet = 1;
-            takes = 0;
-        } else if (strcmp(a, "--force") == 0) {
-            force = 1;
-            takes = 0;
-        } else if (a[0] != '-') {
-            if (opt.scenario) {
-                fprintf(stderr, "mmd maneuver: more than one scenario given\n");
-                mmd_settings_free(&opt.cli);
-                return MMD_EXIT_USAGE;
-            }
-            opt.scenario = a;
-            takes = 0;
-        } else if (!v) {
-            fprintf(stderr, "mmd maneuver: %s needs a value\n", a);
-            mmd_settings_free(&opt.cli);
-            return MMD_EXIT_USAGE;
-        } else if (strcmp(a, "--mmd") == 0) {
-            mmd_dir = v;
-        } else if (mmd_run_option(&opt, a, v) != 0) {
-            fprintf(stderr, "mmd maneuver: unknown option %s\n", a);
-            usage(stderr);
-            mmd_settings_free(&opt.cli);
-            return MMD_EXIT_USAGE;
-        }
-        i += takes;
-    }
+    rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &flags);
+    if (rc >= 0)
+        return rc;
+    force = flags.force;
+    mmd_dir = flags.mmd_dir;
     rc = mmd_run_prepare(&run, &opt);
     if (rc != MMD_EXIT_OK)
         return rc;

@@ -72,26 +72,40 @@ void mmd_run_options_init(struct mmd_run_options *o)
     memset(o, 0, sizeof *o);
 }
 
+/* The shared options that take a value, and where they go. */
+static const struct {
+    const char *flag;
+    size_t off;
+} run_opts[] = {
+    {"--model", offsetof(struct mmd_run_options, model)},
+    {"--vehicle", offsetof(struct mmd_run_options, vehicle)},
+    {"-o", offsetof(struct mmd_run_options, out_dir)},
+    {"--speed", offsetof(struct mmd_run_options, speed)},
+    {"--steer", offsetof(struct mmd_run_options, steer)},
+    {"--handwheel", offsetof(struct mmd_run_options, handwheel)},
+    {"--beta", offsetof(struct mmd_run_options, beta)},
+    {"--method", offsetof(struct mmd_run_options, method)},
+    {"-j", offsetof(struct mmd_run_options, jobs)},
+    {"--min-converged", offsetof(struct mmd_run_options, min_converged)},
+    {"--set", 0},
+};
+
+static int option_index(const char *flag)
+{
+    for (size_t i = 0; i < sizeof run_opts / sizeof run_opts[0]; i++)
+        if (strcmp(flag, run_opts[i].flag) == 0)
+            return (int)i;
+    return -1;
+}
+
 int mmd_run_option(struct mmd_run_options *o, const char *flag,
                    const char *value)
 {
-    static const struct {
-        const char *flag;
-        size_t off;
-    } opts[] = {
-        {"--model", offsetof(struct mmd_run_options, model)},
-        {"--vehicle", offsetof(struct mmd_run_options, vehicle)},
-        {"-o", offsetof(struct mmd_run_options, out_dir)},
-        {"--speed", offsetof(struct mmd_run_options, speed)},
-        {"--steer", offsetof(struct mmd_run_options, steer)},
-        {"--handwheel", offsetof(struct mmd_run_options, handwheel)},
-        {"--beta", offsetof(struct mmd_run_options, beta)},
-        {"--method", offsetof(struct mmd_run_options, method)},
-        {"-j", offsetof(struct mmd_run_options, jobs)},
-        {"--min-converged", offsetof(struct mmd_run_options, min_converged)},
-    };
+    int i = option_index(flag);
     char err[256];
 
+    if (i < 0)
+        return -1;
     if (strcmp(flag, "--set") == 0) {
         if (mmd_settings_put_arg(&o->cli, value, err, sizeof err) < 0) {
             fprintf(stderr, "mmd: %s\n", err);
@@ -99,11 +113,58 @@ int mmd_run_option(struct mmd_run_options *o, const char *flag,
         }
         return 0;
     }
-    for (size_t i = 0; i < sizeof opts / sizeof opts[0]; i++)
-        if (strcmp(flag, opts[i].flag) == 0) {
-            *(const char **)((char *)o + opts[i].off) = value;
-            return 0;
+    *(const char **)((char *)o + run_opts[i].off) = value;
+    return 0;
+}
+
+int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
+                       void (*usage)(FILE *out),
+                       int (*own)(void *ctx, const char *flag,
+                                  const char *value),
+                       void *ctx)
+{
+    mmd_run_options_init(o);
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int took = own ? own(ctx, a, v) : -1;
+
+        if (took == 0 && v) {
+            i++;
+            continue;
         }
+        if (took == 1)
+            continue;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            mmd_settings_free(&o->cli);
+            return MMD_EXIT_OK;
+        } else if (strcmp(a, "-q") == 0) {
+            o->quiet = 1;
+        } else if (strcmp(a, "-v") == 0) {
+            mmd_log_set_verbosity(MMD_LOG_DEBUG);
+        } else if (a[0] != '-') {
+            if (o->scenario) {
+                fprintf(stderr, "mmd %s: more than one scenario given\n",
+                        argv[0]);
+                mmd_settings_free(&o->cli);
+                return MMD_EXIT_USAGE;
+            }
+            o->scenario = a;
+        } else if (option_index(a) < 0) {
+            fprintf(stderr, "mmd %s: unknown option %s\n", argv[0], a);
+            usage(stderr);
+            mmd_settings_free(&o->cli);
+            return MMD_EXIT_USAGE;
+        } else if (!v) {
+            fprintf(stderr, "mmd %s: %s needs a value\n", argv[0], a);
+            mmd_settings_free(&o->cli);
+            return MMD_EXIT_USAGE;
+        } else {
+            mmd_run_option(o, a, v);
+            i++;
+        }
+    }
     return -1;
 }
 

@@ -11,6 +11,7 @@
 #define MMD_RUN_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "diagram.h"
 #include "loader.h"
@@ -32,6 +33,19 @@ void mmd_run_options_init(struct mmd_run_options *o);
 /* Take "--flag value".  Returns 0 if the flag is known, -1 if not. */
 int mmd_run_option(struct mmd_run_options *o, const char *flag,
                    const char *value);
+
+/* Parse a simulating command's arguments (argv[0] is the command): one
+ * optional scenario, -q, -v, --help, the shared options of
+ * mmd_run_option(), and the command's own flags through `own` (may be
+ * NULL), which is asked first and returns 0 if it took the flag and its
+ * value, 1 if it took the flag alone, -1 if the flag is not its own.
+ * Returns -1 to go on, or the exit code to return now (after --help, or a
+ * usage error already reported); o->cli is freed when it returns one. */
+int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
+                       void (*usage)(FILE *out),
+                       int (*own)(void *ctx, const char *flag,
+                                  const char *value),
+                       void *ctx);
 
 struct mmd_run {
     struct mmd_run_options opt;
