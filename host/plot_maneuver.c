@@ -207,9 +207,10 @@ static void legend(const char *const *text, const int *colour,
         sscale[k] = 1.2;
         sym[k] = "\u25cf";
     }
-    pllegend(&w, &h, PL_LEGEND_BACKGROUND | PL_LEGEND_BOUNDING_BOX,
-             PL_POSITION_TOP | PL_POSITION_LEFT | PL_POSITION_INSIDE, 0.01,
-             0.01, 0.06, C_BG, C_FG, 1, 0, 0, n, opt, 0.8, 0.65, 1.6, 0.0,
+    /* Below the frame, in two rows: inside it would hide the diagram. */
+    pllegend(&w, &h, PL_LEGEND_ROW_MAJOR,
+             PL_POSITION_BOTTOM | PL_POSITION_OUTSIDE, 0.0, 0.17, 0.04, C_BG,
+             C_FG, 1, (n + 2) / 3, 3, n, opt, 0.8, 0.65, 1.6, 0.0,
              tcol, text, NULL, NULL, NULL, NULL, lcol, lsty, lw, scol, sscale,
              snum, sym);
 }
@@ -255,8 +256,11 @@ static void draw_mmd(const void *ctx)
     if (!(yhi > ylo))
         ylo = -0.1, yhi = 0.1;
     plcol0(C_FG);
-    plenv(xlo - 0.05 * (xhi - xlo), xhi + 0.05 * (xhi - xlo),
-          ylo - 0.05 * (yhi - ylo), yhi + 0.05 * (yhi - ylo), 0, 2);
+    pladv(0);
+    plvpor(0.1, 0.95, 0.28, 0.92);
+    plwind(xlo - 0.05 * (xhi - xlo), xhi + 0.05 * (xhi - xlo),
+           ylo - 0.05 * (yhi - ylo), yhi + 0.05 * (yhi - ylo));
+    plbox("bcgnst", 0.0, 0, "bcgnstv", 0.0, 0);
     pllab("AY (g)", "CN = N / (W l)", c->title);
     draw_lines(c);
     draw_bounds(c);
