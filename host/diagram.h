@@ -40,6 +40,7 @@ struct mmd_point {
     double drive;         /* drive torque at the end, N.m                */
     double sim_time;      /* simulated seconds to converge               */
     long rhs_evals;       /* model derivative calls for this point       */
+    long steps;           /* integrator steps, or Newton iterations      */
     double *y;            /* n_out outputs, SI (std first, then extras)  */
 };
 

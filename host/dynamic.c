@@ -82,6 +82,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     struct dynamic *d = ctx;
     size_t n = mmd_integrator_size(d->in);
     long evals0 = mmd_integrator_rhs_evals(d->in);
+    long steps0 = mmd_integrator_steps(d->in);
     double t = 0.0, cn_prev = NAN, ay_prev = NAN;
     int converged = 0;
 
@@ -137,6 +138,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     memcpy(X, mmd_integrator_state(d->in), n * sizeof *X);
     pt->sim_time = t;
     pt->rhs_evals = mmd_integrator_rhs_evals(d->in) - evals0;
+    pt->steps = mmd_integrator_steps(d->in) - steps0;
     if (!converged)
         return -1;
     pt->converged = 1;

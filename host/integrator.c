@@ -11,9 +11,9 @@
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "linsol.h"
 #include "log.h"
 
 struct mmd_integrator {
@@ -30,6 +30,7 @@ struct mmd_integrator {
     double *nominal;       /* per state, for difference increments      */
     SUNMatrix J_saved;     /* the last Jacobian this integrator formed  */
     int have_jac, reuse_jac;
+    double h_reused;
     const char *failure;
     long rhs_evals, steps;
     int nan_logged;
@@ -73,8 +74,11 @@ model_code:
 }
 
 /* Forward-difference Jacobian, as CVODE's own but with increments from
- * the state nominals, kept so that the first Jacobian a warm-started
- * point asks for is its neighbour's (mmd_integrator_reset, keep = 1). */
+ * the state nominals, kept so that a warm-started point begins with its
+ * neighbour's (mmd_integrator_reset, keep = 1).  CVODE asks for a new one
+ * at every attempt of the first step; the neighbour's serves again after a
+ * failed error test (a new, smaller step), and is replaced only when Newton
+ * failed with it (asked again at the same step) or once a step is taken. */
 static int jacobian(sunrealtype t, N_Vector Xv, N_Vector fX, SUNMatrix J,
                     void *data, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
 {
@@ -86,8 +90,14 @@ static int jacobian(sunrealtype t, N_Vector Xv, N_Vector fX, SUNMatrix J,
     (void)tmp2;
     (void)tmp3;
     if (in->reuse_jac && in->have_jac) {
-        in->reuse_jac = 0;
-        return SUNMatCopy(in->J_saved, J) == 0 ? 0 : -1;
+        long nst = 1;
+        double h = 0.0;
+        CVodeGetNumSteps(in->cv, &nst);
+        CVodeGetCurrentStep(in->cv, &h);
+        if (nst == 0 && h != in->h_reused) {
+            in->h_reused = h;
+            return SUNMatCopy(in->J_saved, J) == 0 ? 0 : -1;
+        }
     }
     in->reuse_jac = 0;
     for (size_t j = 0; j < in->n; j++) {
@@ -167,7 +177,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
      * limit detection lowers the order when that happens. */
     CVodeSetStabLimDet(in->cv, SUNTRUE);
     in->A = SUNDenseMatrix((sunindextype)in->n, (sunindextype)in->n, in->ctx);
-    in->LS = SUNLinSol_Dense(in->X, in->A, in->ctx);
+    in->LS = mmd_linsol_lapack(in->n, in->ctx);
     in->J_saved = SUNDenseMatrix((sunindextype)in->n, (sunindextype)in->n,
                                  in->ctx);
     if (!in->A || !in->LS || !in->J_saved)
@@ -222,6 +232,7 @@ int mmd_integrator_reset(struct mmd_integrator *in, double t0,
 {
     memcpy(N_VGetArrayPointer(in->X), X0, in->n * sizeof *X0);
     in->reuse_jac = keep_jacobian;
+    in->h_reused = 0.0;
     in->failure = NULL;
     in->nan_logged = 0;
     if (CVodeReInit(in->cv, t0, in->X) != CV_SUCCESS)

@@ -88,6 +88,7 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
         cJSON_AddNumberToObject(o, "converged", (double)stats->converged);
         cJSON_AddNumberToObject(o, "failed", (double)stats->failed);
         cJSON_AddNumberToObject(o, "rhs_evals", (double)stats->rhs_evals);
+        cJSON_AddNumberToObject(o, "steps", (double)stats->steps);
         cJSON_AddNumberToObject(root, "wall_time_s", stats->wall_time);
         cJSON_AddNumberToObject(root, "threads", run->jobs);
     }

@@ -16,9 +16,9 @@
 #include <kinsol/kinsol.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "linsol.h"
 #include "loader.h"
 #include "solver.h"
 
@@ -105,13 +105,21 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     /* A warm start keeps its neighbour's Jacobian (modified Newton, a new
      * one every 10 iterations or when progress stalls); the first point
      * of a line, or a retry, forms its own, so a line does not depend on
-     * the lines solved before it on this thread. */
+     * the lines solved before it on this thread.  Those do full Newton: a
+     * Jacobian kept from a cold start's first guess made every later
+     * point of the line converge linearly (rate ~0.05, 7 iterations). */
     KINSetNoInitSetup(s->kin, !s->fresh);
+    KINSetMaxSetupCalls(s->kin, s->fresh ? 1 : 10);
     flag = KINSol(s->kin, s->z, KIN_LINESEARCH, s->uscale, s->fscale);
+    KINGetNumNonlinSolvIters(s->kin, &pt->steps);
     if (flag < 0 && !s->fresh && !s->model_failed) {
+        long retry = 0;
         memcpy(z, X, s->n * sizeof *z);
         KINSetNoInitSetup(s->kin, SUNFALSE);
+        KINSetMaxSetupCalls(s->kin, 1);
         flag = KINSol(s->kin, s->z, KIN_LINESEARCH, s->uscale, s->fscale);
+        KINGetNumNonlinSolvIters(s->kin, &retry);
+        pt->steps += retry;
     }
     s->fresh = 0;
     memcpy(X, z, s->n * sizeof *X);
@@ -227,13 +235,13 @@ int mmd_steady_solver(struct mmd_instance *mi,
     KINSetUserData(s->kin, s);
     KINSetErrHandlerFn(s->kin, silent, NULL);
     s->J = SUNDenseMatrix((sunindextype)s->n, (sunindextype)s->n, s->ctx);
-    s->LS = SUNLinSol_Dense(s->z, s->J, s->ctx);
+    s->LS = mmd_linsol_lapack(s->n, s->ctx);
     if (!s->J || !s->LS || KINSetLinearSolver(s->kin, s->LS, s->J) != KIN_SUCCESS)
         goto fail;
-    KINSetFuncNormTol(s->kin, 1e-11);
+    /* scaled L2 norm: its max is then well inside the 1e-8 acceptance */
+    KINSetFuncNormTol(s->kin, 1e-9);
     KINSetScaledStepTol(s->kin, 1e-14);
     KINSetNumMaxIters(s->kin, 100);
-    KINSetMaxSetupCalls(s->kin, 10);
     ps->n = s->n;
     ps->ctx = s;
     ps->guess = st_guess;

@@ -13,6 +13,13 @@
 
 #include "progress.h"
 
+/* Converged neighbours kept per delta-line for the start of the next
+ * point: cubic extrapolation.  Each point stops with a small residual of
+ * its own, which extrapolation amplifies; on the 14-DOF cubic still gave
+ * fewer step failures and fresh Jacobians than quadratic (7% faster),
+ * linear took 3x the steps. */
+#define NHIST 4
+
 struct sweep {
     struct mmd_diagram *d;
     const struct mmd_solver_config *cfg;
@@ -23,16 +30,16 @@ struct sweep {
 struct worker {
     struct sweep *sw;
     struct mmd_point_solver solver;
-    double *hist[3];   /* last converged solutions on this line, newest first */
-    double hbeta[3];
+    double *hist[NHIST]; /* last converged solutions on this line, newest first */
+    double hbeta[NHIST];
     int nh;
     double *X;
-    double *seed;      /* 3 solutions: the first ones of a line's upward walk */
+    double *seed;      /* NHIST solutions: the first of a line's upward walk */
     pthread_t thread;
 };
 
 /* Start vector for beta: Lagrange extrapolation through the converged
- * neighbours (quadratic with three, linear with two), else a copy. */
+ * neighbours (cubic with four, ... linear with two), else a copy. */
 static void extrapolate(struct worker *w, double beta, size_t n)
 {
     if (w->nh == 0)
@@ -52,16 +59,16 @@ static void extrapolate(struct worker *w, double beta, size_t n)
 
 static void remember(struct worker *w, double beta, size_t n)
 {
-    double *oldest = w->hist[2];
+    double *oldest = w->hist[NHIST - 1];
 
-    w->hist[2] = w->hist[1];
-    w->hist[1] = w->hist[0];
+    for (int k = NHIST - 1; k > 0; k--) {
+        w->hist[k] = w->hist[k - 1];
+        w->hbeta[k] = w->hbeta[k - 1];
+    }
     w->hist[0] = oldest;
-    w->hbeta[2] = w->hbeta[1];
-    w->hbeta[1] = w->hbeta[0];
     memcpy(w->hist[0], w->X, n * sizeof *w->X);
     w->hbeta[0] = beta;
-    if (w->nh < 3)
+    if (w->nh < NHIST)
         w->nh++;
 }
 
@@ -87,25 +94,24 @@ static void solve_point(struct worker *w, size_t i, size_t j)
 }
 
 /* One delta-line: from the beta nearest zero outwards, up then down.  The
- * downward walk is seeded with the first three solutions of the upward one
+ * downward walk is seeded with the first NHIST solutions of the upward one
  * (seed[k] = solution at j0 + k). */
 static void run_line(struct worker *w, size_t i)
 {
     struct mmd_diagram *d = w->sw->d;
     size_t j0 = 0, n = w->solver.n;
-    double *seed[3];
+    double *seed[NHIST];
     int nseed = 0;
 
     for (size_t j = 1; j < d->n_beta; j++)
         if (fabs(d->beta[j]) < fabs(d->beta[j0]))
             j0 = j;
-    seed[0] = w->seed;
-    seed[1] = w->seed + n;
-    seed[2] = w->seed + 2 * n;
+    for (int k = 0; k < NHIST; k++)
+        seed[k] = w->seed + (size_t)k * n;
     w->nh = 0;
     for (size_t j = j0; j < d->n_beta; j++) {
         solve_point(w, i, j);
-        if ((int)(j - j0) == nseed && nseed < 3 &&
+        if ((int)(j - j0) == nseed && nseed < NHIST &&
             mmd_diagram_at(d, i, j)->converged)
             memcpy(seed[nseed++], w->X, n * sizeof *w->X);
         atomic_fetch_add(&w->sw->points_done, 1);
@@ -145,7 +151,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     struct mmd_progress pr;
     size_t total = d->n_steer * d->n_beta;
     double t0 = mmd_now();
-    int made = 0, rc = 0;
+    int made = 0, rc = 0, missing;
 
     if (!w) {
         snprintf(err, errlen, "out of memory");
@@ -163,11 +169,13 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             break;
         }
         wk->X = calloc(wk->solver.n, sizeof *wk->X);
-        wk->seed = calloc(3 * wk->solver.n, sizeof *wk->seed);
-        for (int k = 0; k < 3; k++)
-            wk->hist[k] = calloc(wk->solver.n, sizeof *wk->hist[k]);
-        if (!wk->X || !wk->seed || !wk->hist[0] || !wk->hist[1] ||
-            !wk->hist[2]) {
+        wk->seed = calloc(NHIST * wk->solver.n, sizeof *wk->seed);
+        missing = !wk->X || !wk->seed;
+        for (int h = 0; h < NHIST; h++) {
+            wk->hist[h] = calloc(wk->solver.n, sizeof *wk->hist[h]);
+            missing |= !wk->hist[h];
+        }
+        if (missing) {
             snprintf(err, errlen, "out of memory");
             made++;
             rc = -1;
@@ -201,7 +209,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             w[k].solver.destroy(w[k].solver.ctx);
         free(w[k].X);
         free(w[k].seed);
-        for (int h = 0; h < 3; h++)
+        for (int h = 0; h < NHIST; h++)
             free(w[k].hist[h]);
     }
     free(w);
@@ -214,6 +222,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         else
             stats->failed++;
         stats->rhs_evals += d->pt[p].rhs_evals;
+        stats->steps += d->pt[p].steps;
     }
     stats->wall_time = mmd_now() - t0;
     return 0;

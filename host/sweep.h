@@ -28,6 +28,7 @@ struct mmd_sweep_stats {
     size_t converged, failed;
     double wall_time;   /* s */
     long rhs_evals;     /* summed over points */
+    long steps;         /* summed over points */
 };
 
 /* Fill d->pt for every (steer, beta) of the grid already in d, with one

@@ -195,10 +195,14 @@ static const struct mmd_var states[MB_N_STATES] = {
     {"zu_fr", "m", "wheel-centre height above static, front right", 0.01},
     {"zu_rl", "m", "wheel-centre height above static, rear left", 0.01},
     {"zu_rr", "m", "wheel-centre height above static, rear right", 0.01},
-    {"vzu_fl", "m/s", "wheel vertical velocity, front left", 0.1},
-    {"vzu_fr", "m/s", "wheel vertical velocity, front right", 0.1},
-    {"vzu_rl", "m/s", "wheel vertical velocity, rear left", 0.1},
-    {"vzu_rr", "m/s", "wheel vertical velocity, rear right", 0.1},
+    /* A wheel-hop velocity scale is the hop frequency (~70 rad/s) times the
+     * wheel's travel scale; 0.1 m/s asked CVODE to follow 1e-7 m/s wheel
+     * transients after every warm start, a third more steps for nothing
+     * the tire forces can feel. */
+    {"vzu_fl", "m/s", "wheel vertical velocity, front left", 1.0},
+    {"vzu_fr", "m/s", "wheel vertical velocity, front right", 1.0},
+    {"vzu_rl", "m/s", "wheel vertical velocity, rear left", 1.0},
+    {"vzu_rr", "m/s", "wheel vertical velocity, rear right", 1.0},
     {"omega_fl", "rad/s", "wheel spin, front left", 60.0},
     {"omega_fr", "rad/s", "wheel spin, front right", 60.0},
     {"omega_rl", "rad/s", "wheel spin, rear left", 60.0},
