@@ -23,7 +23,7 @@ endif
 PLPLOT_CFLAGS := $(shell pkg-config --cflags plplot 2>/dev/null)
 PLPLOT_LIBS   := $(shell pkg-config --libs plplot 2>/dev/null || echo -lplplot)
 SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
-                 -lsundials_sunmatrixdense -llapack
+                 -lsundials_sunmatrixdense -llapack -lblas
 HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
 
 HOST_SRC   := $(filter-out host/main.c,$(wildcard host/*.c))

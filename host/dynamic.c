@@ -197,6 +197,12 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
         return -1;
     }
     s->n = n;
+    /* A point stops with a residual transient of its own (the 14-DOF's
+     * ride modes decay at ~2 1/s), which interpolation amplifies: a
+     * quartic fitted to nine neighbours took 25% fewer steps than the
+     * cubic through four (14-DOF), 14% (3-DOF). */
+    s->history = 9;
+    s->degree = 4;
     s->ctx = d;
     s->guess = dyn_guess;
     s->solve = dyn_solve;

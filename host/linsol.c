@@ -5,8 +5,8 @@
  * Debian builds SUNDIALS without its LAPACK solver, and SUNDIALS' own dense
  * LU is an unblocked column loop: for the 24 x 24 Newton matrices of the
  * 14-DOF it took 8 us a factorisation and 1.1 us a solve here, LAPACK's
- * dgetrf/dgetrs 3.8 and 0.5 us, and the two were a third of a dynamic
- * sweep.  The matrix stays SUNDIALS' dense type (column-major, as LAPACK
+ * dgetrf 3.8 us and a solve 0.5 us, and the two were a third of a
+ * dynamic sweep.  The matrix stays SUNDIALS' dense type (column-major, as LAPACK
  * wants it), so CVODE and KINSOL form and scale it as before.
  */
 #include "linsol.h"
@@ -19,9 +19,11 @@
 
 void dgetrf_(const int *m, const int *n, double *a, const int *lda, int *ipiv,
              int *info);
-void dgetrs_(const char *trans, const int *n, const int *nrhs, const double *a,
-             const int *lda, const int *ipiv, double *b, const int *ldb,
-             int *info);
+void dlaswp_(const int *n, double *a, const int *lda, const int *k1,
+             const int *k2, const int *ipiv, const int *incx);
+void dtrsv_(const char *uplo, const char *trans, const char *diag,
+            const int *n, const double *a, const int *lda, double *x,
+            const int *incx);
 
 struct lu {
     int n;
@@ -63,20 +65,24 @@ static int lu_setup(SUNLinearSolver S, SUNMatrix A)
     return info > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
 }
 
+/* dgetrs is dtrsm for many right-hand sides; for the one CVODE and
+ * KINSOL pass, the row swaps and two dtrsv are a third quicker. */
 static int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b,
                     sunrealtype tol)
 {
     struct lu *lu = LU(S);
+    const double *a = SUNDenseMatrix_Data(A);
     double *xd = N_VGetArrayPointer(x);
-    int one = 1, info = 0;
+    int one = 1;
 
     (void)tol;
     if (x != b)
         memcpy(xd, N_VGetArrayPointer(b), (size_t)lu->n * sizeof *xd);
-    dgetrs_("N", &lu->n, &one, SUNDenseMatrix_Data(A), &lu->n, lu->pivots, xd,
-            &lu->n, &info);
-    lu->last_flag = info;
-    return info == 0 ? SUNLS_SUCCESS : SUNLS_PACKAGE_FAIL_UNREC;
+    dlaswp_(&one, xd, &lu->n, &one, &lu->n, lu->pivots, &one);
+    dtrsv_("L", "N", "U", &lu->n, a, &lu->n, xd, &one);
+    dtrsv_("U", "N", "N", &lu->n, a, &lu->n, xd, &one);
+    lu->last_flag = 0;
+    return SUNLS_SUCCESS;
 }
 
 static sunindextype lu_last_flag(SUNLinearSolver S)

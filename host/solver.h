@@ -36,6 +36,11 @@ struct mmd_solver_config {
 
 struct mmd_point_solver {
     size_t n;     /* length of the solution vector (warm-start unit)   */
+    /* The warm start: a least-squares polynomial of this degree in beta
+     * through the last `history` converged solutions of the delta-line
+     * (degree history - 1 interpolates).  A solver whose solutions carry
+     * a residual of their own wants a smoothing fit. */
+    int history, degree;
     void *ctx;
     /* A starting vector for (steer, beta) from the model's own guess. */
     int (*guess)(void *ctx, double steer, double beta, double *X);

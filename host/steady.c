@@ -243,6 +243,10 @@ int mmd_steady_solver(struct mmd_instance *mi,
     KINSetScaledStepTol(s->kin, 1e-14);
     KINSetNumMaxIters(s->kin, 100);
     ps->n = s->n;
+    /* Solutions are exact to the residual tolerance: interpolate, quintic
+     * (3 Newton iterations a point on the 3-DOF, 4 with a cubic). */
+    ps->history = 6;
+    ps->degree = 5;
     ps->ctx = s;
     ps->guess = st_guess;
     ps->solve = st_solve;

@@ -11,14 +11,11 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "fit.h"
 #include "progress.h"
 
-/* Converged neighbours kept per delta-line for the start of the next
- * point: cubic extrapolation.  Each point stops with a small residual of
- * its own, which extrapolation amplifies; on the 14-DOF cubic still gave
- * fewer step failures and fresh Jacobians than quadratic (7% faster),
- * linear took 3x the steps. */
-#define NHIST 4
+/* Most converged neighbours a solver may ask to extrapolate from. */
+#define NHIST MMD_FIT_MAX
 
 struct sweep {
     struct mmd_diagram *d;
@@ -30,45 +27,48 @@ struct sweep {
 struct worker {
     struct sweep *sw;
     struct mmd_point_solver solver;
-    double *hist[NHIST]; /* last converged solutions on this line, newest first */
+    double *hist[NHIST]; /* solver.history last converged solutions on this
+                          * line, newest first */
     double hbeta[NHIST];
     int nh;
     double *X;
-    double *seed;      /* NHIST solutions: the first of a line's upward walk */
+    double *seed;      /* as many: the first of a line's upward walk */
     pthread_t thread;
 };
 
-/* Start vector for beta: Lagrange extrapolation through the converged
- * neighbours (cubic with four, ... linear with two), else a copy. */
+/* Start vector for beta from the converged neighbours on this line (see
+ * mmd_point_solver.history), else the last solution as it is. */
 static void extrapolate(struct worker *w, double beta, size_t n)
 {
-    if (w->nh == 0)
+    const struct mmd_point_solver *s = &w->solver;
+    int k = w->nh < s->history ? w->nh : s->history;
+    double c[NHIST];
+
+    if (k == 0)
         return;
+    mmd_fit_weights(w->hbeta, k, s->degree < k - 1 ? s->degree : k - 1, beta,
+                    c);
     for (size_t i = 0; i < n; i++) {
         double v = 0.0;
-        for (int a = 0; a < w->nh; a++) {
-            double l = 1.0;
-            for (int b = 0; b < w->nh; b++)
-                if (b != a)
-                    l *= (beta - w->hbeta[b]) / (w->hbeta[a] - w->hbeta[b]);
-            v += l * w->hist[a][i];
-        }
+        for (int p = 0; p < k; p++)
+            v += c[p] * w->hist[p][i];
         w->X[i] = v;
     }
 }
 
 static void remember(struct worker *w, double beta, size_t n)
 {
-    double *oldest = w->hist[NHIST - 1];
+    int last = w->solver.history - 1;
+    double *oldest = w->hist[last];
 
-    for (int k = NHIST - 1; k > 0; k--) {
+    for (int k = last; k > 0; k--) {
         w->hist[k] = w->hist[k - 1];
         w->hbeta[k] = w->hbeta[k - 1];
     }
     w->hist[0] = oldest;
     memcpy(w->hist[0], w->X, n * sizeof *w->X);
     w->hbeta[0] = beta;
-    if (w->nh < NHIST)
+    if (w->nh < w->solver.history)
         w->nh++;
 }
 
@@ -94,7 +94,7 @@ static void solve_point(struct worker *w, size_t i, size_t j)
 }
 
 /* One delta-line: from the beta nearest zero outwards, up then down.  The
- * downward walk is seeded with the first NHIST solutions of the upward one
+ * downward walk is seeded with the first solutions of the upward one
  * (seed[k] = solution at j0 + k). */
 static void run_line(struct worker *w, size_t i)
 {
@@ -106,12 +106,12 @@ static void run_line(struct worker *w, size_t i)
     for (size_t j = 1; j < d->n_beta; j++)
         if (fabs(d->beta[j]) < fabs(d->beta[j0]))
             j0 = j;
-    for (int k = 0; k < NHIST; k++)
+    for (int k = 0; k < w->solver.history; k++)
         seed[k] = w->seed + (size_t)k * n;
     w->nh = 0;
     for (size_t j = j0; j < d->n_beta; j++) {
         solve_point(w, i, j);
-        if ((int)(j - j0) == nseed && nseed < NHIST &&
+        if ((int)(j - j0) == nseed && nseed < w->solver.history &&
             mmd_diagram_at(d, i, j)->converged)
             memcpy(seed[nseed++], w->X, n * sizeof *w->X);
         atomic_fetch_add(&w->sw->points_done, 1);
@@ -169,9 +169,18 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             break;
         }
         wk->X = calloc(wk->solver.n, sizeof *wk->X);
-        wk->seed = calloc(NHIST * wk->solver.n, sizeof *wk->seed);
+        if (wk->solver.history < 1 || wk->solver.history > NHIST ||
+            wk->solver.degree < 0) {
+            snprintf(err, errlen, "solver asks for a warm start from %d "
+                     "points (1..%d)", wk->solver.history, NHIST);
+            made++;
+            rc = -1;
+            break;
+        }
+        wk->seed = calloc((size_t)wk->solver.history * wk->solver.n,
+                          sizeof *wk->seed);
         missing = !wk->X || !wk->seed;
-        for (int h = 0; h < NHIST; h++) {
+        for (int h = 0; h < wk->solver.history; h++) {
             wk->hist[h] = calloc(wk->solver.n, sizeof *wk->hist[h]);
             missing |= !wk->hist[h];
         }
