@@ -24,7 +24,8 @@ struct dynamic {
     double *nom;    /* n: nominal of every integrated state */
     double u[MMD_NUM_INPUTS];
     double wl;      /* W l, N.m */
-    int fresh;      /* the next solve starts from the model's guess */
+    int fresh;      /* the next solve forms its own Jacobian          */
+    int cold;       /* ... and starts from the model's guess          */
 };
 
 void mmd_converge_default(struct mmd_converge *c)
@@ -58,10 +59,15 @@ static int dyn_guess(void *ctx, double steer, double beta, double *X)
     int rc = d->mi->m->initial_state(d->mi->inst, &op, X);
 
     d->c.beta_ref = beta;
-    d->fresh = 1;
+    d->fresh = d->cold = 1;
     mmd_controller_preload(&d->c, beta, d->c.speed, 0.0, 0.0,
                            X + d->mi->nx);
     return rc;
+}
+
+static void dyn_forget(void *ctx)
+{
+    ((struct dynamic *)ctx)->fresh = 1;
 }
 
 static double scaled_rate(const struct dynamic *d, size_t n)
@@ -89,11 +95,14 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     d->c.beta_ref = beta;
     d->c.steer = steer;
     snprintf(pt->status, sizeof pt->status, "timeout");
-    if (mmd_integrator_reset(d->in, 0.0, X, !d->fresh) < 0) {
+    /* A warm start is near its steady state: begin with a step that suits
+     * the settling rather than CVODE's tolerance-scaled guess (about 10%
+     * fewer steps on the paper grid); a cold start keeps the guess. */
+    if (mmd_integrator_reset(d->in, 0.0, X, !d->fresh, d->cold ? 0.0 : 0.02) < 0) {
         snprintf(pt->status, sizeof pt->status, "integrator_failure");
         return -1;
     }
-    d->fresh = 0;
+    d->fresh = d->cold = 0;
     while (t < d->conv.t_max) {
         const double *Xt;
         double b, cn, ay;
@@ -205,6 +214,7 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
     s->degree = 4;
     s->ctx = d;
     s->guess = dyn_guess;
+    s->forget = dyn_forget;
     s->solve = dyn_solve;
     s->destroy = dyn_destroy;
     return 0;

@@ -228,7 +228,7 @@ size_t mmd_integrator_size(const struct mmd_integrator *in)
 }
 
 int mmd_integrator_reset(struct mmd_integrator *in, double t0,
-                         const double *X0, int keep_jacobian)
+                         const double *X0, int keep_jacobian, double h0)
 {
     memcpy(N_VGetArrayPointer(in->X), X0, in->n * sizeof *X0);
     in->reuse_jac = keep_jacobian;
@@ -237,11 +237,7 @@ int mmd_integrator_reset(struct mmd_integrator *in, double t0,
     in->nan_logged = 0;
     if (CVodeReInit(in->cv, t0, in->X) != CV_SUCCESS)
         return -1;
-    /* A warm start is near its steady state: begin with a step that suits
-     * the settling rather than CVODE's tolerance-scaled guess (about 10%
-     * fewer steps on the paper grid); a cold start keeps the guess. */
-    return CVodeSetInitStep(in->cv, keep_jacobian ? 0.02 : 0.0) == CV_SUCCESS
-               ? 0 : -1;
+    return CVodeSetInitStep(in->cv, h0) == CV_SUCCESS ? 0 : -1;
 }
 
 static int finish(struct mmd_integrator *in, int flag)

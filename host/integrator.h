@@ -43,9 +43,10 @@ size_t mmd_integrator_size(const struct mmd_integrator *in);
 
 /* Restart from X0 at t0.  keep_jacobian != 0 lets the first Jacobian of
  * the new run be the last one formed (a neighbouring point's); 0 forms a
- * fresh one, so that a run does not depend on what came before it. */
+ * fresh one, so that a run does not depend on what came before it.  h0 is
+ * the first step to try, s; 0 lets CVODE choose from the tolerances. */
 int mmd_integrator_reset(struct mmd_integrator *in, double t0,
-                         const double *X0, int keep_jacobian);
+                         const double *X0, int keep_jacobian, double h0);
 
 /* One internal step, never beyond tstop.  Returns 0, or -1 with the reason
  * in mmd_integrator_failure(): "model_error", "model_nan",

@@ -176,7 +176,7 @@ int mmd_maneuver_run(struct mmd_instance *mi,
         X[mi->nx + H_Y] = mmd_course_path(&c->course, X[mi->nx + H_X], NULL);
         x_stop = c->course.x_end + c->run_out;
     }
-    if (mmd_integrator_reset(in, t, X, 0) < 0) {
+    if (mmd_integrator_reset(in, t, X, 0, 0.0) < 0) {
         snprintf(err, errlen, "cannot start the integrator");
         rc = -1;
         goto done;

@@ -44,6 +44,10 @@ struct mmd_point_solver {
     void *ctx;
     /* A starting vector for (steer, beta) from the model's own guess. */
     int (*guess)(void *ctx, double steer, double beta, double *X);
+    /* The next solve does not follow the last one (a new line): keep
+     * nothing from it, e.g. form fresh Jacobians, so results do not depend
+     * on which thread ran what before. */
+    void (*forget)(void *ctx);
     /* Converge from X (in: start, out: the solution).  Fills *pt,
      * including pt->y (the model's outputs at the solution).  Returns 0 if
      * converged, else -1 with pt->status saying why. */

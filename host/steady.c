@@ -37,7 +37,7 @@ struct steady {
     double *y;
     long evals;
     int model_failed;
-    int fresh;          /* the next solve starts from the model's guess */
+    int fresh;          /* the next solve forms its own Jacobian        */
     int (*velocities)(void *, const double *, double *); /* ABI 1.1 */
 };
 
@@ -85,6 +85,11 @@ static int st_guess(void *ctx, double steer, double beta, double *X)
     X[s->nx + 1] = 0.0;
     s->fresh = 1;
     return s->mi->m->initial_state(s->mi->inst, &op, X);
+}
+
+static void st_forget(void *ctx)
+{
+    ((struct steady *)ctx)->fresh = 1;
 }
 
 static int st_solve(void *ctx, double steer, double beta, double *X,
@@ -249,6 +254,7 @@ int mmd_steady_solver(struct mmd_instance *mi,
     ps->degree = 5;
     ps->ctx = s;
     ps->guess = st_guess;
+    ps->forget = st_forget;
     ps->solve = st_solve;
     ps->destroy = st_destroy;
     (void)cfg;

@@ -16,29 +16,72 @@
 
 /* Most converged neighbours a solver may ask to extrapolate from. */
 #define NHIST MMD_FIT_MAX
+/* Beta columns solved first, each as a chain along delta from the steer
+ * nearest zero: the first points of every delta-line then start from
+ * their delta-neighbours instead of the model's guess (a cold start and
+ * the short histories after it were a fifth of a sweep's work).  A chain's
+ * steps in delta are large, so its points cost several times a point
+ * extrapolated along beta: two columns did best (8% fewer evaluations on
+ * the 14-DOF paper grid than none; one or six, 4% and 0%). */
+#define SEED_COLUMNS 2
 
 struct sweep {
     struct mmd_diagram *d;
-    const struct mmd_solver_config *cfg;
-    atomic_size_t next_line;
+    size_t j0;          /* the beta nearest zero                          */
+    size_t ncol;        /* seed columns j0 .. j0 + ncol - 1                */
+    double *col_x;      /* their solutions, [column][steer][n]             */
+    size_t n;           /* solution length                                 */
+    atomic_size_t next; /* next column or line to take                     */
     atomic_size_t points_done;
+};
+
+/* One walk: a delta-line (steer index `fixed`, along beta) or a seed
+ * column (beta index `fixed`, along delta). */
+struct line {
+    int along_steer;
+    size_t fixed;
 };
 
 struct worker {
     struct sweep *sw;
     struct mmd_point_solver solver;
     double *hist[NHIST]; /* solver.history last converged solutions on this
-                          * line, newest first */
-    double hbeta[NHIST];
+                          * line, newest first, at abscissae hx */
+    double hx[NHIST];
     int nh;
     double *X;
     double *seed;      /* as many: the first of a line's upward walk */
     pthread_t thread;
 };
 
-/* Start vector for beta from the converged neighbours on this line (see
+static size_t line_len(const struct sweep *sw, struct line l)
+{
+    return l.along_steer ? sw->d->n_steer : sw->d->n_beta;
+}
+
+static double line_x(const struct sweep *sw, struct line l, size_t k)
+{
+    return l.along_steer ? sw->d->steer[k] : sw->d->beta[k];
+}
+
+static struct mmd_point *line_point(const struct sweep *sw, struct line l,
+                                    size_t k)
+{
+    return l.along_steer ? mmd_diagram_at(sw->d, k, l.fixed)
+                         : mmd_diagram_at(sw->d, l.fixed, k);
+}
+
+/* Where a seed column's solution at steer i is kept, or NULL. */
+static double *column_slot(const struct sweep *sw, size_t i, size_t j)
+{
+    if (j < sw->j0 || j >= sw->j0 + sw->ncol)
+        return NULL;
+    return sw->col_x + ((j - sw->j0) * sw->d->n_steer + i) * sw->n;
+}
+
+/* Start vector at x from the converged neighbours on this line (see
  * mmd_point_solver.history), else the last solution as it is. */
-static void extrapolate(struct worker *w, double beta, size_t n)
+static void extrapolate(struct worker *w, double x, size_t n)
 {
     const struct mmd_point_solver *s = &w->solver;
     int k = w->nh < s->history ? w->nh : s->history;
@@ -46,8 +89,7 @@ static void extrapolate(struct worker *w, double beta, size_t n)
 
     if (k == 0)
         return;
-    mmd_fit_weights(w->hbeta, k, s->degree < k - 1 ? s->degree : k - 1, beta,
-                    c);
+    mmd_fit_weights(w->hx, k, s->degree < k - 1 ? s->degree : k - 1, x, c);
     for (size_t i = 0; i < n; i++) {
         double v = 0.0;
         for (int p = 0; p < k; p++)
@@ -56,89 +98,146 @@ static void extrapolate(struct worker *w, double beta, size_t n)
     }
 }
 
-static void remember(struct worker *w, double beta, size_t n)
+static void remember(struct worker *w, double x, size_t n)
 {
     int last = w->solver.history - 1;
     double *oldest = w->hist[last];
 
     for (int k = last; k > 0; k--) {
         w->hist[k] = w->hist[k - 1];
-        w->hbeta[k] = w->hbeta[k - 1];
+        w->hx[k] = w->hx[k - 1];
     }
     w->hist[0] = oldest;
     memcpy(w->hist[0], w->X, n * sizeof *w->X);
-    w->hbeta[0] = beta;
+    w->hx[0] = x;
     if (w->nh < w->solver.history)
         w->nh++;
 }
 
-static void solve_point(struct worker *w, size_t i, size_t j)
+static void solve_point(struct worker *w, struct line l, size_t k)
 {
-    struct mmd_diagram *d = w->sw->d;
+    struct sweep *sw = w->sw;
     struct mmd_point_solver *s = &w->solver;
-    struct mmd_point *pt = mmd_diagram_at(d, i, j);
-    double steer = d->steer[i], beta = d->beta[j];
+    struct mmd_point *pt = line_point(sw, l, k);
+    size_t i = l.along_steer ? k : l.fixed, j = l.along_steer ? l.fixed : k;
+    double x = line_x(sw, l, k);
+    double *slot = column_slot(sw, i, j);
 
+    /* A delta-line takes a seed column's converged point as it is, and
+     * tries one that failed again from its own neighbours. */
+    if (!l.along_steer && slot && pt->converged) {
+        memcpy(w->X, slot, sw->n * sizeof *w->X);
+        remember(w, x, s->n);
+        return;
+    }
     if (w->nh == 0) {
-        if (s->guess(s->ctx, steer, beta, w->X) != 0) {
+        if (s->guess(s->ctx, sw->d->steer[i], sw->d->beta[j], w->X) != 0) {
             snprintf(pt->status, sizeof pt->status, "model_error");
-            return;
+            goto done;
         }
     } else {
-        extrapolate(w, beta, s->n);
+        extrapolate(w, x, s->n);
     }
-    if (s->solve(s->ctx, steer, beta, w->X, pt) == 0)
-        remember(w, beta, s->n);
-    else if (w->nh > 0)
-        w->nh = 1;   /* restart the next point from the last good one */
+    {
+        long evals = pt->rhs_evals, steps = pt->steps;  /* a retry's too */
+        int ok = s->solve(s->ctx, sw->d->steer[i], sw->d->beta[j], w->X,
+                          pt) == 0;
+        pt->rhs_evals += evals;
+        pt->steps += steps;
+        if (ok) {
+            remember(w, x, s->n);
+            if (slot)
+                memcpy(slot, w->X, sw->n * sizeof *w->X);
+        } else if (w->nh > 0) {
+            w->nh = 1;   /* restart the next point from the last good one */
+        }
+    }
+done:
+    if (l.along_steer || !slot)
+        atomic_fetch_add(&sw->points_done, 1);
 }
 
-/* One delta-line: from the beta nearest zero outwards, up then down.  The
- * downward walk is seeded with the first solutions of the upward one
- * (seed[k] = solution at j0 + k). */
-static void run_line(struct worker *w, size_t i)
+/* From the point nearest zero outwards, up then down.  The downward walk
+ * is seeded with the first solutions of the upward one (seed[k] = solution
+ * at k0 + k).  The solver starts afresh, so a walk does not depend on what
+ * its thread solved before. */
+static void walk(struct worker *w, struct line l)
 {
-    struct mmd_diagram *d = w->sw->d;
-    size_t j0 = 0, n = w->solver.n;
+    struct sweep *sw = w->sw;
+    size_t k0 = 0, n = w->solver.n, len = line_len(sw, l);
     double *seed[NHIST];
     int nseed = 0;
 
-    for (size_t j = 1; j < d->n_beta; j++)
-        if (fabs(d->beta[j]) < fabs(d->beta[j0]))
-            j0 = j;
+    for (size_t k = 1; k < len; k++)
+        if (fabs(line_x(sw, l, k)) < fabs(line_x(sw, l, k0)))
+            k0 = k;
     for (int k = 0; k < w->solver.history; k++)
         seed[k] = w->seed + (size_t)k * n;
+    w->solver.forget(w->solver.ctx);
     w->nh = 0;
-    for (size_t j = j0; j < d->n_beta; j++) {
-        solve_point(w, i, j);
-        if ((int)(j - j0) == nseed && nseed < w->solver.history &&
-            mmd_diagram_at(d, i, j)->converged)
+    for (size_t k = k0; k < len; k++) {
+        solve_point(w, l, k);
+        if ((int)(k - k0) == nseed && nseed < w->solver.history &&
+            line_point(sw, l, k)->converged)
             memcpy(seed[nseed++], w->X, n * sizeof *w->X);
-        atomic_fetch_add(&w->sw->points_done, 1);
     }
     w->nh = 0;
     for (int k = nseed - 1; k >= 0; k--) {
         memcpy(w->X, seed[k], n * sizeof *w->X);
-        remember(w, d->beta[j0 + (size_t)k], n);
+        remember(w, line_x(sw, l, k0 + (size_t)k), n);
     }
-    for (size_t j = j0; j-- > 0;) {
-        solve_point(w, i, j);
-        atomic_fetch_add(&w->sw->points_done, 1);
+    for (size_t k = k0; k-- > 0;)
+        solve_point(w, l, k);
+}
+
+/* Seed columns first, then the delta-lines: each phase hands out its walks
+ * to the threads as they come free. */
+static void run_phase(struct worker *w, int along_steer,
+                      struct mmd_progress *pr)
+{
+    struct sweep *sw = w->sw;
+    size_t count = along_steer ? sw->ncol : sw->d->n_steer;
+
+    for (;;) {
+        size_t k = atomic_fetch_add(&sw->next, 1);
+        struct line l = {along_steer, along_steer ? sw->j0 + k : k};
+        if (k >= count)
+            break;
+        walk(w, l);
+        if (pr)
+            mmd_progress_update(pr, atomic_load(&sw->points_done));
     }
 }
 
-static void *worker_main(void *arg)
+static void *seed_main(void *arg)
 {
-    struct worker *w = arg;
-    struct sweep *sw = w->sw;
-
-    for (;;) {
-        size_t i = atomic_fetch_add(&sw->next_line, 1);
-        if (i >= sw->d->n_steer)
-            break;
-        run_line(w, i);
-    }
+    run_phase(arg, 1, NULL);
     return NULL;
+}
+
+static void *line_main(void *arg)
+{
+    run_phase(arg, 0, NULL);
+    return NULL;
+}
+
+/* Runs one phase on `jobs` threads, this one included; it redraws the
+ * progress line between its walks. */
+static void run_pool(struct worker *w, int jobs, int along_steer,
+                     struct mmd_progress *pr)
+{
+    int started = 0;
+
+    atomic_store(&w[0].sw->next, 0);
+    for (int k = 1; k < jobs; k++)
+        if (pthread_create(&w[k].thread, NULL,
+                           along_steer ? seed_main : line_main, &w[k]) == 0)
+            started = k;
+        else
+            break;
+    run_phase(&w[0], along_steer, pr);
+    for (int k = 1; k <= started; k++)
+        pthread_join(w[k].thread, NULL);
 }
 
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
@@ -157,9 +256,14 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         snprintf(err, errlen, "out of memory");
         return -1;
     }
+    memset(&sw, 0, sizeof sw);
     sw.d = d;
-    sw.cfg = cfg;
-    atomic_init(&sw.next_line, 0);
+    for (size_t j = 1; j < d->n_beta; j++)
+        if (fabs(d->beta[j]) < fabs(d->beta[sw.j0]))
+            sw.j0 = j;
+    sw.ncol = d->n_beta - sw.j0 < SEED_COLUMNS ? d->n_beta - sw.j0
+                                                 : SEED_COLUMNS;
+    atomic_init(&sw.next, 0);
     atomic_init(&sw.points_done, 0);
     for (; made < jobs; made++) {
         struct worker *wk = &w[made];
@@ -192,27 +296,22 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         }
     }
     if (rc == 0) {
-        int started = 0;
+        sw.n = w[0].solver.n;
+        sw.col_x = calloc(sw.ncol * d->n_steer * sw.n, sizeof *sw.col_x);
+        if (!sw.col_x) {
+            snprintf(err, errlen, "out of memory");
+            rc = -1;
+        }
+    }
+    if (rc == 0) {
         mmd_progress_start(&pr, "mmd", total);
         if (!progress)
             pr.enabled = 0;
-        for (int k = 1; k < jobs; k++)
-            if (pthread_create(&w[k].thread, NULL, worker_main, &w[k]) == 0)
-                started = k;
-            else
-                break;
-        /* The main thread works too, and redraws between its lines. */
-        for (;;) {
-            size_t i = atomic_fetch_add(&sw.next_line, 1);
-            if (i >= d->n_steer)
-                break;
-            run_line(&w[0], i);
-            mmd_progress_update(&pr, atomic_load(&sw.points_done));
-        }
-        for (int k = 1; k <= started; k++)
-            pthread_join(w[k].thread, NULL);
+        run_pool(w, jobs, 1, &pr);
+        run_pool(w, jobs, 0, &pr);
         mmd_progress_end(&pr);
     }
+    free(sw.col_x);
     for (int k = 0; k < made; k++) {
         if (w[k].solver.destroy)
             w[k].solver.destroy(w[k].solver.ctx);

@@ -4,10 +4,13 @@
  * converged neighbours (the paper's generator "increments upon
  * convergence"), on N threads.
  *
- * Each delta-line starts at the beta nearest zero from the model's own
- * initial state and walks outwards both ways, so the hard points near the
- * limits are reached by continuation.  Lines are independent of each other
- * and of the thread that runs them, so the diagram is identical for any N.
+ * First a few beta columns next to beta = 0 are solved as chains along
+ * delta, each from the steer nearest zero (the model's own initial state)
+ * outwards; then each delta-line takes those points as its first
+ * neighbours and walks outwards in beta both ways, so the hard points near
+ * the limits are reached by continuation.  No walk depends on the thread
+ * that runs it or what that thread ran before, so the diagram is identical
+ * for any N.
  */
 #ifndef MMD_SWEEP_H
 #define MMD_SWEEP_H
