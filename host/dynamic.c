@@ -24,17 +24,27 @@ struct dynamic {
     double *nom;    /* n: nominal of every integrated state */
     double u[MMD_NUM_INPUTS];
     double wl;      /* W l, N.m */
+    double rtol, rtol_transient;
     int fresh;      /* the next solve forms its own Jacobian          */
     int cold;       /* ... and starts from the model's guess          */
 };
 
-void mmd_converge_default(struct mmd_converge *c)
+static void converge_default(struct mmd_converge *c)
 {
     c->tol_beta = 1e-7;
     c->tol_rate = 1e-4;
-    c->tol_cn = 1e-7;
+    c->tol_cn = 3e-7;
     c->t_first = 0.1;
     c->t_max = 30.0;
+}
+
+void mmd_solver_config_default(struct mmd_solver_config *c, double speed)
+{
+    mmd_controller_default_tuning(&c->tuning);
+    converge_default(&c->converge);
+    c->speed = speed;
+    c->rtol = 1e-6;
+    c->rtol_transient = 1e-5;
 }
 
 static void law_inputs(void *ctx, double t, const double *xh, const double *y,
@@ -89,8 +99,8 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     size_t n = mmd_integrator_size(d->in);
     long evals0 = mmd_integrator_rhs_evals(d->in);
     long steps0 = mmd_integrator_steps(d->in);
-    double t = 0.0, cn_prev = NAN, ay_prev = NAN;
-    int converged = 0;
+    double t = 0.0, cn_prev[2] = {NAN, NAN}, ay_prev[2] = {NAN, NAN};
+    int converged = 0, settled;
 
     d->c.beta_ref = beta;
     d->c.steer = steer;
@@ -103,9 +113,16 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
         return -1;
     }
     d->fresh = d->cold = 0;
+    /* Only where the settling ends counts, not the path to it: until the
+     * rates are down to 10 tol_rate (or a tenth of t_max has passed) the
+     * integrator runs at rtol_transient, which lets BDF take long steps
+     * through the ride and controller transients (and damp them); then at
+     * rtol, whose noise floor the CN and AY stationarity test needs. */
+    settled = d->rtol_transient <= d->rtol;
+    mmd_integrator_tolerance(d->in, settled ? d->rtol : d->rtol_transient);
     while (t < d->conv.t_max) {
         const double *Xt;
-        double b, cn, ay;
+        double b, cn, ay, rate;
 
         if (mmd_integrator_step(d->in, d->conv.t_max, &t) < 0) {
             snprintf(pt->status, sizeof pt->status, "%s",
@@ -120,8 +137,14 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
             snprintf(pt->status, sizeof pt->status, "integrator_failure");
             break;
         }
-        if (scaled_rate(d, n) >= d->conv.tol_rate) {
-            cn_prev = ay_prev = NAN;
+        rate = scaled_rate(d, n);
+        if (!settled && (rate < 10.0 * d->conv.tol_rate ||
+                         t > 0.1 * d->conv.t_max)) {
+            settled = 1;
+            mmd_integrator_tolerance(d->in, d->rtol);
+        }
+        if (!settled || rate >= d->conv.tol_rate) {
+            cn_prev[0] = cn_prev[1] = ay_prev[0] = ay_prev[1] = NAN;
             continue;
         }
         Xt = mmd_integrator_state(d->in);
@@ -133,16 +156,22 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
         cn = -d->u[MMD_IN_MZ_EXT] / d->wl;
         ay = pt->y[MMD_OUT_AY] / MMD_GRAVITY;
         /* What the diagram shows, CN and AY, must have stopped moving over
-         * a whole step (steps are long by now): the rate test alone sits
-         * on the integrator's noise floor, lambda * rtol. */
+         * the last two steps (steps are long by now): the rate test alone
+         * sits on the integrator's noise floor, lambda * rtol, and one step
+         * can land on the zero crossing of a small oscillation that BDF's
+         * higher orders keep alive (3e-6 in CN, four steps a period). */
         if (fabs(b - beta) < d->conv.tol_beta &&
-            fabs(cn - cn_prev) < d->conv.tol_cn &&
-            fabs(ay - ay_prev) < d->conv.tol_cn) {
+            fabs(cn - cn_prev[0]) < d->conv.tol_cn &&
+            fabs(cn_prev[0] - cn_prev[1]) < d->conv.tol_cn &&
+            fabs(ay - ay_prev[0]) < d->conv.tol_cn &&
+            fabs(ay_prev[0] - ay_prev[1]) < d->conv.tol_cn) {
             converged = 1;
             break;
         }
-        cn_prev = cn;
-        ay_prev = ay;
+        cn_prev[1] = cn_prev[0];
+        cn_prev[0] = cn;
+        ay_prev[1] = ay_prev[0];
+        ay_prev[0] = ay;
     }
     memcpy(X, mmd_integrator_state(d->in), n * sizeof *X);
     pt->sim_time = t;
@@ -200,6 +229,8 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
     law.ctx = &d->c;
     law.inputs = law_inputs;
     law.derivs = law_derivs;
+    d->rtol = cfg->rtol;
+    d->rtol_transient = cfg->rtol_transient;
     d->in = mmd_integrator_create(mi, &law, cfg->rtol, err, errlen);
     if (!d->in) {
         dyn_destroy(d);

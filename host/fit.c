@@ -16,13 +16,16 @@ void mmd_fit_weights(const double *xs, int k, int degree, double x, double *c)
     double scale = fabs(xs[0] - x);
     int m = degree + 1;
 
+    double moment[2 * MMD_FIT_MAX - 1] = {0.0};   /* sum over p of s^e */
+
+    for (int p = 0; p < k; p++) {
+        double s = (xs[p] - x) / scale, se = 1.0;
+        for (int e = 0; e < 2 * m - 1; e++, se *= s)
+            moment[e] += se;
+    }
     for (int r = 0; r < m; r++) {
-        for (int q = 0; q < m; q++) {
-            double sum = 0.0;
-            for (int p = 0; p < k; p++)
-                sum += pow((xs[p] - x) / scale, r + q);
-            a[r][q] = sum;
-        }
+        for (int q = 0; q < m; q++)
+            a[r][q] = moment[r + q];
         a[r][m] = r == 0 ? 1.0 : 0.0;
     }
     for (int r = 0; r < m; r++)

@@ -34,7 +34,26 @@ struct mmd_integrator {
     const char *failure;
     long rhs_evals, steps;
     int nan_logged;
+    double rtol;           /* the tolerance the weights use now         */
 };
+
+/* Error weights as CVODE's own for rtol and atol_i = rtol * nominal_i, with
+ * an rtol the caller may change between steps (mmd_integrator_tolerance). */
+static int weights(N_Vector Xv, N_Vector wv, void *data)
+{
+    struct mmd_integrator *in = data;
+    const double *X = N_VGetArrayPointer(Xv);
+    double *w = N_VGetArrayPointer(wv);
+
+    for (size_t i = 0; i < in->n; i++)
+        w[i] = 1.0 / (in->rtol * (fabs(X[i]) + in->nominal[i]));
+    return 0;
+}
+
+void mmd_integrator_tolerance(struct mmd_integrator *in, double rtol)
+{
+    in->rtol = rtol;
+}
 
 static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
 {
@@ -166,11 +185,16 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
         goto fail;
     if (CVodeInit(in->cv, rhs, 0.0, in->X) != CV_SUCCESS)
         goto fail;
-    if (CVodeSVtolerances(in->cv, rtol, in->atol) != CV_SUCCESS)
-        goto fail;
+    in->rtol = rtol;
     CVodeSetUserData(in->cv, in);
+    if (CVodeWFtolerances(in->cv, weights) != CV_SUCCESS)
+        goto fail;
     CVodeSetErrHandlerFn(in->cv, silent, NULL);
     CVodeSetMaxNumSteps(in->cv, 20000);
+    /* Convergence is judged after every step; at a loose tolerance (the
+     * dynamic method's transient) steps of seconds ran past t_max between
+     * two checks. */
+    CVodeSetMaxStep(in->cv, 0.5);
     /* Near the limits the controlled car has lightly damped modes at tens
      * of rad/s; with long steps BDF of order 3-5 is not stable there and
      * kept a CN oscillation of 3e-6 alive for 30 s.  CVODE's stability

@@ -41,6 +41,9 @@ void mmd_integrator_free(struct mmd_integrator *in);
 
 size_t mmd_integrator_size(const struct mmd_integrator *in);
 
+/* Change rtol (and with it every atol_i) from the next step on. */
+void mmd_integrator_tolerance(struct mmd_integrator *in, double rtol);
+
 /* Restart from X0 at t0.  keep_jacobian != 0 lets the first Jacobian of
  * the new run be the last one formed (a neighbouring point's); 0 forms a
  * fresh one, so that a run does not depend on what came before it.  h0 is

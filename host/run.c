@@ -42,6 +42,7 @@ static const char *const host_keys[] = {
     "controller.t_first",      /* simulated time before the first check, s */
     "controller.t_max",        /* simulated time limit per point, s       */
     "controller.rtol",         /* integrator relative tolerance           */
+    "controller.rtol_transient", /* ... while the rates are > 10 tol_rate */
     "maneuver.type",           /* lane_change | step_steer | sine_steer   */
     "maneuver.duration_s",     /* simulated time after the settling run, s */
     "maneuver.sample_s",       /* output interval, s                      */
@@ -311,10 +312,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         }
     }
 
-    mmd_controller_default_tuning(&sc->tuning);
-    mmd_converge_default(&sc->converge);
-    sc->rtol = 1e-6;
-    sc->speed = run->speed;
+    mmd_solver_config_default(sc, run->speed);
     tol_beta_deg = sc->converge.tol_beta / DEG;
     if (read_number(run, "controller.bandwidth", 0.1, 1000, &sc->tuning.bandwidth, err, errlen) ||
         read_number(run, "controller.filter_ratio", 1, 1000, &sc->tuning.filter_ratio, err, errlen) ||
@@ -324,7 +322,8 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         read_number(run, "controller.tol_cn", 1e-14, 1, &sc->converge.tol_cn, err, errlen) ||
         read_number(run, "controller.t_first", 0, 100, &sc->converge.t_first, err, errlen) ||
         read_number(run, "controller.t_max", 0.01, 1e4, &sc->converge.t_max, err, errlen) ||
-        read_number(run, "controller.rtol", 1e-12, 1e-2, &sc->rtol, err, errlen))
+        read_number(run, "controller.rtol", 1e-12, 1e-2, &sc->rtol, err, errlen) ||
+        read_number(run, "controller.rtol_transient", 1e-12, 1e-2, &sc->rtol_transient, err, errlen))
         return -1;
     sc->converge.tol_beta = tol_beta_deg * DEG;
 

@@ -70,6 +70,7 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     cJSON_AddNumberToObject(o, "tol_cn", run->solver.converge.tol_cn);
     cJSON_AddNumberToObject(o, "t_max_s", run->solver.converge.t_max);
     cJSON_AddNumberToObject(o, "rtol", run->solver.rtol);
+    cJSON_AddNumberToObject(o, "rtol_transient", run->solver.rtol_transient);
     if (d) {
         o = cJSON_AddObjectToObject(root, "grid");
         cJSON_AddItemToObject(o, "steer_deg", range_json(&run->steer_deg));

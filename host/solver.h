@@ -25,14 +25,16 @@ struct mmd_converge {
     double t_max;     /* simulated time after which the point is abandoned  */
 };
 
-void mmd_converge_default(struct mmd_converge *c);
-
 struct mmd_solver_config {
     double speed;                         /* m/s                        */
     struct mmd_controller_tuning tuning;  /* dynamic method             */
     struct mmd_converge converge;
     double rtol;                          /* integrator tolerance       */
+    double rtol_transient;                /* ... until nearly settled   */
 };
+
+/* The defaults at speed (m/s). */
+void mmd_solver_config_default(struct mmd_solver_config *c, double speed);
 
 struct mmd_point_solver {
     size_t n;     /* length of the solution vector (warm-start unit)   */

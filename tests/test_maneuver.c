@@ -316,10 +316,7 @@ Test(maneuver, step_steer_ends_on_the_mmd_trim_line, .timeout = 60)
         snprintf(d.out_name[k], sizeof d.out_name[k], "%s",
                  k < MMD_NUM_STD_OUTPUTS ? mmd_std_output_names[k]
                  : mi.m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].name);
-    mmd_controller_default_tuning(&sc.tuning);
-    mmd_converge_default(&sc.converge);
-    sc.rtol = 1e-6;
-    sc.speed = v;
+    mmd_solver_config_default(&sc, v);
     cr_assert_eq(mmd_sweep_run(&d, &mi, 1, mmd_dynamic_solver, &sc, 0, &st,
                                err, sizeof err), 0, "%s", err);
     cr_assert_eq(mmd_analyze(&d, &a, err, sizeof err), 0, "%s", err);
