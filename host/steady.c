@@ -87,9 +87,36 @@ static int st_guess(void *ctx, double steer, double beta, double *X)
     return s->mi->m->initial_state(s->mi->inst, &op, X);
 }
 
+/* A KINSOL object with our settings.  A line starts with a new one: KINSOL
+ * keeps state across calls that decides when it forms a new Jacobian, and
+ * with the old object a 3-DOF line's results depended on the lines its
+ * thread had solved before (-j 1 and -j 2 differed in the last digits). */
+static int kin_start(struct steady *s)
+{
+    if (s->kin)
+        KINFree(&s->kin);
+    s->kin = KINCreate(s->ctx);
+    if (!s->kin || KINInit(s->kin, residual, s->z) != KIN_SUCCESS ||
+        KINSetUserData(s->kin, s) != KIN_SUCCESS ||
+        KINSetErrHandlerFn(s->kin, silent, NULL) != KIN_SUCCESS ||
+        KINSetLinearSolver(s->kin, s->LS, s->J) != KIN_SUCCESS) {
+        if (s->kin)
+            KINFree(&s->kin);
+        return -1;
+    }
+    /* scaled L2 norm: its max is then well inside the 1e-8 acceptance */
+    KINSetFuncNormTol(s->kin, 1e-9);
+    KINSetScaledStepTol(s->kin, 1e-14);
+    KINSetNumMaxIters(s->kin, 100);
+    return 0;
+}
+
 static void st_forget(void *ctx)
 {
-    ((struct steady *)ctx)->fresh = 1;
+    struct steady *s = ctx;
+
+    s->fresh = 1;
+    kin_start(s);   /* on failure s->kin is NULL: st_solve says so */
 }
 
 static int st_solve(void *ctx, double steer, double beta, double *X,
@@ -103,6 +130,10 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     long e0 = s->evals;
     int flag;
 
+    if (!s->kin) {
+        snprintf(pt->status, sizeof pt->status, "solver_failure");
+        return -1;
+    }
     s->steer = steer;
     s->beta = beta;
     s->model_failed = 0;
@@ -234,19 +265,10 @@ int mmd_steady_solver(struct mmd_instance *mi,
     fs[s->nx] = 1.0 / 0.01;
     fs[s->nx + 1] = 1.0 / 1.0;
     N_VConst(0.0, s->z);
-    s->kin = KINCreate(s->ctx);
-    if (!s->kin || KINInit(s->kin, residual, s->z) != KIN_SUCCESS)
-        goto fail;
-    KINSetUserData(s->kin, s);
-    KINSetErrHandlerFn(s->kin, silent, NULL);
     s->J = SUNDenseMatrix((sunindextype)s->n, (sunindextype)s->n, s->ctx);
     s->LS = mmd_linsol_lapack(s->n, s->ctx);
-    if (!s->J || !s->LS || KINSetLinearSolver(s->kin, s->LS, s->J) != KIN_SUCCESS)
+    if (!s->J || !s->LS || kin_start(s) != 0)
         goto fail;
-    /* scaled L2 norm: its max is then well inside the 1e-8 acceptance */
-    KINSetFuncNormTol(s->kin, 1e-9);
-    KINSetScaledStepTol(s->kin, 1e-14);
-    KINSetNumMaxIters(s->kin, 100);
     ps->n = s->n;
     /* Solutions are exact to the residual tolerance: interpolate, quintic
      * (3 Newton iterations a point on the 3-DOF, 4 with a cubic). */

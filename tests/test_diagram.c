@@ -177,19 +177,29 @@ Test(diagram, converged_points_are_plugin_equilibria)
     free_job(&j);
 }
 
+/* Bit for bit, both methods: no walk may depend on what its thread solved
+ * before (a solver that kept state across lines failed this). */
 Test(diagram, same_result_for_any_thread_count)
 {
-    struct job a, b;
+    static const int methods[2] = {MMD_METHOD_DYNAMIC, MMD_METHOD_STEADY};
 
-    run_job(&a, "-20:20:4", "-9:9:1.5", "1", MMD_METHOD_DYNAMIC, NULL);
-    run_job(&b, "-20:20:4", "-9:9:1.5", "3", MMD_METHOD_DYNAMIC, NULL);
-    for (size_t p = 0; p < a.d.n_steer * a.d.n_beta; p++) {
-        cr_assert_eq(a.d.pt[p].converged, b.d.pt[p].converged);
-        cr_assert_eq(a.d.pt[p].cn, b.d.pt[p].cn, "point %zu", p);
-        cr_assert_eq(a.d.pt[p].ay_g, b.d.pt[p].ay_g, "point %zu", p);
+    for (int m = 0; m < 2; m++) {
+        struct job a, b;
+
+        run_job(&a, "-20:20:4", "-9:9:0.5", "1", methods[m], NULL);
+        run_job(&b, "-20:20:4", "-9:9:0.5", "3", methods[m], NULL);
+        for (size_t p = 0; p < a.d.n_steer * a.d.n_beta; p++) {
+            cr_assert_eq(a.d.pt[p].converged, b.d.pt[p].converged);
+            cr_assert_eq(a.d.pt[p].cn, b.d.pt[p].cn, "method %d point %zu",
+                         m, p);
+            cr_assert_eq(a.d.pt[p].ay_g, b.d.pt[p].ay_g,
+                         "method %d point %zu", m, p);
+            cr_assert_eq(a.d.pt[p].rhs_evals, b.d.pt[p].rhs_evals,
+                         "method %d point %zu", m, p);
+        }
+        free_job(&a);
+        free_job(&b);
     }
-    free_job(&a);
-    free_job(&b);
 }
 
 Test(diagram, steady_and_dynamic_methods_agree)

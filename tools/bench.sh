@@ -2,7 +2,9 @@
 # bench.sh -- time the paper grid (7,421 points, 70 km/h) per shipped model
 # and method, whole process including file output (CSV, JSON, SVG and PNG),
 # at -j 1 and -j 2, best of 3 runs each; "sweep" is the grid alone (best
-# of the same 3, from run.json).  Prints a Markdown table.
+# of the same 3, from run.json); steps are integrator steps (dynamic) or
+# Newton iterations (steady).  Prints a Markdown table, then the ratio of
+# the two methods' whole-process times at -j 2 per model.
 set -eu
 B=${BUILD:-build}
 MMD="$B/mmd"
@@ -10,8 +12,8 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 models=${BENCH_MODELS:-"bicycle3dof multibody14"}
 methods=${BENCH_METHODS:-"dynamic steady"}
-echo "| model | method | -j | whole process s | of which sweep s | points/s | converged | RHS evals/pt |"
-echo "|---|---|---|---|---|---|---|---|"
+echo "| model | method | -j | whole process s | of which sweep s | points/s | converged | RHS evals/pt | steps/pt |"
+echo "|---|---|---|---|---|---|---|---|---|"
 for m in $models; do
   [ -f "$B/plugins/$m.so" ] || continue
   for meth in $methods; do
@@ -31,8 +33,13 @@ for m in $models; do
       done
       conv=$(sed -n 's/.*"converged":[[:space:]]*\([0-9]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
       evals=$(sed -n 's/.*"rhs_evals":[[:space:]]*\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
-      awk -v m="$m" -v me="$meth" -v j="$j" -v t="$best" -v c="$conv" -v e="$evals" -v s="$sweep" \
-        'BEGIN { printf "| %s | %s | %s | %.3f | %.3f | %.0f | %s/7421 | %.1f |\n", m, me, j, t, s, 7421 / t, c, e / 7421 }'
+      steps=$(sed -n 's/.*"steps":[[:space:]]*\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
+      awk -v m="$m" -v me="$meth" -v j="$j" -v t="$best" -v c="$conv" -v e="$evals" -v s="$sweep" -v st="$steps" \
+        'BEGIN { printf "| %s | %s | %s | %.3f | %.3f | %.0f | %s/7421 | %.1f | %.1f |\n", m, me, j, t, s, 7421 / t, c, e / 7421, st / 7421 }'
+      echo "$m $meth $j $best" >> "$out/times"
     done
   done
 done
+[ -f "$out/times" ] && awk '$3 == 2 { t[$1 " " $2] = $4; seen[$1] = 1 }
+  END { for (m in seen) if ((m " dynamic") in t && (m " steady") in t)
+          printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
