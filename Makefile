@@ -20,8 +20,8 @@ CFLAGS  += -fsanitize=address,undefined -fno-omit-frame-pointer
 LDFLAGS += -fsanitize=address,undefined
 endif
 
-PLPLOT_CFLAGS := $(shell pkg-config --cflags plplot 2>/dev/null)
-PLPLOT_LIBS   := $(shell pkg-config --libs plplot 2>/dev/null || echo -lplplot)
+PLPLOT_CFLAGS := $(shell pkg-config --cflags plplot cairo libpng 2>/dev/null)
+PLPLOT_LIBS   := $(shell pkg-config --libs plplot libpng 2>/dev/null || echo -lplplot -lpng16)
 SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
 HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm

@@ -4,10 +4,12 @@
 #include "diagram.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "atomic.h"
+#include "fmt.h"
 #include "loader.h"
 
 int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
@@ -81,21 +83,68 @@ static double column_name(const char *name, const char *unit, char *buf,
     return f;
 }
 
+/* Rows are formatted into a buffer (mmd_fmt_g, not printf: see fmt.h)
+ * and written in chunks of about CHUNK bytes.  A row is at most n_out + 11
+ * fields (status included: under 32 bytes) of at most MMD_FMT_G_MAX bytes
+ * with its comma. */
+#define CHUNK 65536
+#define ROW_MAX(n_out) (((n_out) + 12) * (MMD_FMT_G_MAX + 1) + 64)
+
+struct row {
+    char *p;
+};
+
+static void put_g(struct row *r, double v, int prec)
+{
+    r->p += mmd_fmt_g(r->p, v, prec);
+    *r->p++ = ',';
+}
+
+static void put_long(struct row *r, long v)
+{
+    char t[24];
+    size_t n = 0;
+    unsigned long u = v < 0 ? 0UL - (unsigned long)v : (unsigned long)v;
+
+    if (v < 0)
+        *r->p++ = '-';
+    do {
+        t[n++] = (char)('0' + u % 10);
+        u /= 10;
+    } while (u);
+    while (n)
+        *r->p++ = t[--n];
+    *r->p++ = ',';
+}
+
+static void put_str(struct row *r, const char *s)
+{
+    size_t n = strlen(s);
+    memcpy(r->p, s, n);
+    r->p += n;
+    *r->p++ = ',';
+}
+
 int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
                           char *err, size_t errlen)
 {
     struct atomic_file af;
     double *factor;
     const double deg = 180.0 / M_PI;
-    char name[96];
+    char name[96], *buf;
+    size_t row_max = ROW_MAX(d->n_out);
 
     factor = malloc((d->n_out ? d->n_out : 1) * sizeof *factor);
-    if (!factor) {
+    buf = malloc(CHUNK + row_max);
+    if (!factor || !buf) {
+        free(factor);
+        free(buf);
         snprintf(err, errlen, "out of memory");
         return -1;
     }
     if (atomic_open(&af, path, err, errlen) < 0) {
         free(factor);
+        free(buf);
         return -1;
     }
     fputs("delta_deg,handwheel_deg,beta_deg,ay_g,cn,converged", af.fp);
@@ -108,22 +157,35 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
                   af.fp);
     }
     fputc('\n', af.fp);
+    struct row r = {buf};
     for (size_t i = 0; i < d->n_steer; i++) {
         for (size_t j = 0; j < d->n_beta; j++) {
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
-            fprintf(af.fp, "%.10g,%.10g,%.10g,%.10g,%.10g,%d", d->steer[i] * deg,
-                    d->steer[i] * deg * d->k.steering_ratio, d->beta[j] * deg,
-                    p->ay_g, p->cn, p->converged);
+            put_g(&r, d->steer[i] * deg, 10);
+            put_g(&r, d->steer[i] * deg * d->k.steering_ratio, 10);
+            put_g(&r, d->beta[j] * deg, 10);
+            put_g(&r, p->ay_g, 10);
+            put_g(&r, p->cn, 10);
+            put_long(&r, p->converged);
             for (size_t k = 0; k < d->n_out; k++) {
-                fprintf(af.fp, ",%.10g", p->y[k] * factor[k]);
-                if (k + 1 == MMD_NUM_STD_OUTPUTS)
-                    fprintf(af.fp, ",%.10g,%.10g,%.6g,%ld,%s", p->mz_ext,
-                            p->drive, p->sim_time, p->rhs_evals,
-                            p->status[0] ? p->status : "none");
+                put_g(&r, p->y[k] * factor[k], 10);
+                if (k + 1 == MMD_NUM_STD_OUTPUTS) {
+                    put_g(&r, p->mz_ext, 10);
+                    put_g(&r, p->drive, 10);
+                    put_g(&r, p->sim_time, 6);
+                    put_long(&r, p->rhs_evals);
+                    put_str(&r, p->status[0] ? p->status : "none");
+                }
             }
-            fputc('\n', af.fp);
+            r.p[-1] = '\n'; /* the last comma ends the row */
+            if ((size_t)(r.p - buf) >= CHUNK) {
+                fwrite(buf, 1, (size_t)(r.p - buf), af.fp);
+                r.p = buf;
+            }
         }
     }
+    fwrite(buf, 1, (size_t)(r.p - buf), af.fp);
     free(factor);
+    free(buf);
     return atomic_commit(&af, err, errlen);
 }

@@ -1,7 +1,8 @@
 /*
  * diagram_job.c -- `mmd diagram`'s job once the run is prepared: the sweep
- * (one method or both), mmd.csv and run.json on a second thread while the
- * main thread analyses and draws, crosscheck.csv, the summary.
+ * (one method or both), crosscheck.csv, the analysis, the picture on a
+ * thread of its own (which loads the plotting libraries during the sweep)
+ * while the main thread writes mmd.csv and run.json, the summary.
  */
 #include "run.h"
 
@@ -12,6 +13,7 @@
 
 #include "analysis.h"
 #include "atomic.h"
+#include "fmt.h"
 #include "log.h"
 #include "plot.h"
 #include "progress.h"
@@ -45,7 +47,57 @@ static void report_failures(const struct mmd_diagram *d)
                 reasons[r]);
 }
 
-/* mmd.csv and run.json, on their own thread. */
+/* The picture, on a thread of its own from the start: PLplot's driver
+ * and the fonts load while the grid is swept, then it draws once the
+ * analysis is ready.  Loading and drawing must share the thread: pango
+ * keeps its font caches per thread. */
+enum { PIC_WAIT, PIC_DRAW, PIC_QUIT };
+
+struct picture_job {
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    int state;
+    const struct mmd_diagram *d;
+    const struct mmd_analysis *an;
+    char stem[4200];
+    int rc;
+    double seconds;
+    char err[2048];
+};
+
+static void picture_draw(struct picture_job *p)
+{
+    double t = mmd_now();
+
+    p->rc = mmd_plot_diagram(p->d, p->an, p->stem, p->err, sizeof p->err);
+    p->seconds = mmd_now() - t;
+}
+
+static void *picture_run(void *arg)
+{
+    struct picture_job *p = arg;
+    int state;
+
+    mmd_plot_warm_up();
+    pthread_mutex_lock(&p->mu);
+    while (p->state == PIC_WAIT)
+        pthread_cond_wait(&p->cv, &p->mu);
+    state = p->state;
+    pthread_mutex_unlock(&p->mu);
+    if (state == PIC_DRAW)
+        picture_draw(p);
+    return NULL;
+}
+
+static void picture_tell(struct picture_job *p, int state)
+{
+    pthread_mutex_lock(&p->mu);
+    p->state = state;
+    pthread_cond_signal(&p->cv);
+    pthread_mutex_unlock(&p->mu);
+}
+
+/* mmd.csv and run.json. */
 struct table_writer {
     const struct mmd_run *run;
     const struct mmd_diagram *d;
@@ -56,9 +108,8 @@ struct table_writer {
     char err[2048];
 };
 
-static void *write_tables(void *arg)
+static void write_tables(struct table_writer *w)
 {
-    struct table_writer *w = arg;
     char path[4200];
     double t = mmd_now();
 
@@ -69,7 +120,6 @@ static void *write_tables(void *arg)
         w->rc = mmd_run_write_json(w->run, w->method, w->d, w->stats, path,
                                    w->err, sizeof w->err);
     w->seconds = mmd_now() - t;
-    return NULL;
 }
 
 /* DIR/crosscheck.csv: dynamic vs steady per point, and the worst
@@ -99,9 +149,18 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
                 *max_dcn = fmax(*max_dcn, fabs(dcn));
                 *max_day = fmax(*max_day, fabs(day));
             }
-            fprintf(af.fp, "%.10g,%.10g,%.12g,%.12g,%.6g,%.12g,%.12g,%.6g,%d,%d\n",
-                    dyn->steer[i] / DEG, dyn->beta[j] / DEG, a->cn, b->cn, dcn,
-                    a->ay_g, b->ay_g, day, a->converged, b->converged);
+            /* As "%.10g,%.10g,%.12g,%.12g,%.6g,%.12g,%.12g,%.6g,%d,%d",
+             * without printf's cost (fmt.h). */
+            const double v[8] = {dyn->steer[i] / DEG, dyn->beta[j] / DEG,
+                                 a->cn, b->cn, dcn, a->ay_g, b->ay_g, day};
+            static const int prec[8] = {10, 10, 12, 12, 6, 12, 12, 6};
+            char row[8 * (MMD_FMT_G_MAX + 1) + 32], *p = row;
+            for (int k = 0; k < 8; k++) {
+                p += mmd_fmt_g(p, v[k], prec[k]);
+                *p++ = ',';
+            }
+            p += snprintf(p, 32, "%d,%d\n", a->converged, b->converged);
+            fwrite(row, 1, (size_t)(p - row), af.fp);
         }
     return atomic_commit(&af, err, errlen);
 }
@@ -111,12 +170,13 @@ int mmd_run_diagram(struct mmd_run *run)
     struct mmd_diagram d, ds;
     struct mmd_sweep_stats stats, sstats;
     struct mmd_analysis an;
+    struct picture_job pic = {.state = PIC_WAIT, .rc = 0};
+    struct table_writer tw;
     char err[2048], path[4200];
-    int rc, have_analysis, both = run->method == 2, threaded, plot_rc = 0;
+    int rc, have_analysis, both = run->method == 2, drawing, plot_rc = 0;
     size_t total;
     double t;
-    struct table_writer tw;
-    pthread_t writer;
+    pthread_t picture;
 
     if (make_dirs(run->out_dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
@@ -128,45 +188,43 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_MODEL;
     }
     total = d.n_steer * d.n_beta;
+    pthread_mutex_init(&pic.mu, NULL);
+    pthread_cond_init(&pic.cv, NULL);
+    drawing = pthread_create(&picture, NULL, picture_run, &pic) == 0;
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
                                                              : MMD_METHOD_DYNAMIC,
                        &d, &stats);
     if (rc == MMD_EXIT_OK && both)
         rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
-    if (rc != MMD_EXIT_OK) {
-        mmd_diagram_free(&d);
-        if (both)
-            mmd_diagram_free(&ds);
-        return rc;
-    }
-    if (both) {
+    if (rc == MMD_EXIT_OK && both) {
         double max_dcn, max_day;
         size_t nboth;
         snprintf(path, sizeof path, "%s/crosscheck.csv", run->out_dir);
         if (write_crosscheck(&d, &ds, path, &max_dcn, &max_day, &nboth, err,
                              sizeof err) < 0) {
-            mmd_diagram_free(&ds);
-            goto io;
-        }
-        if (!run->opt.quiet)
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            rc = MMD_EXIT_IO;
+        } else if (!run->opt.quiet) {
             mmd_log(MMD_LOG_INFO,
                     "crosscheck: dynamic %zu, steady %zu, both %zu of %zu "
                     "converged; max |dCN| %.2e, max |dAY| %.2e g "
                     "(dynamic %.2f s, steady %.2f s)",
                     stats.converged, sstats.converged, nboth, total, max_dcn,
                     max_day, stats.wall_time, sstats.wall_time);
-        mmd_diagram_free(&ds);
+        }
     }
-    /* mmd.csv and run.json are written by a second thread while this one
-     * analyses and draws (PLplot must stay on one thread). */
-    tw.run = run;
-    tw.d = &d;
-    tw.stats = &stats;
-    tw.method = both ? "both" : d.method;
-    tw.err[0] = '\0';
-    threaded = pthread_create(&writer, NULL, write_tables, &tw) == 0;
-    if (!threaded)
-        write_tables(&tw);
+    if (both)
+        mmd_diagram_free(&ds);
+    if (rc != MMD_EXIT_OK) {
+        if (drawing) {
+            picture_tell(&pic, PIC_QUIT);
+            pthread_join(picture, NULL);
+        }
+        mmd_diagram_free(&d);
+        return rc;
+    }
+    /* The analysis first, since the picture needs it; the picture is
+     * drawn while this thread writes mmd.csv and run.json. */
     t = mmd_now();
     have_analysis = mmd_analyze(&d, &an, err, sizeof err) == 0;
     if (!have_analysis) {
@@ -176,26 +234,40 @@ int mmd_run_diagram(struct mmd_run *run)
         plot_rc = mmd_analysis_write_json(&d, &an, path, err, sizeof err);
         mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
                 mmd_now() - t);
-        t = mmd_now();
-        snprintf(path, sizeof path, "%s/mmd", run->out_dir);
-        if (plot_rc == 0)
-            plot_rc = mmd_plot_diagram(&d, &an, path, err, sizeof err);
-        mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", mmd_now() - t);
-        if (plot_rc < 0)
-            mmd_analysis_free(&an);
     }
-    if (threaded)
-        pthread_join(writer, NULL);
+    pic.d = &d;
+    pic.an = &an;
+    snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->out_dir);
+    if (drawing)
+        picture_tell(&pic, have_analysis && plot_rc == 0 ? PIC_DRAW : PIC_QUIT);
+    tw.run = run;
+    tw.d = &d;
+    tw.stats = &stats;
+    tw.method = both ? "both" : d.method;
+    tw.err[0] = '\0';
+    write_tables(&tw);
+    if (drawing)
+        pthread_join(picture, NULL);
+    else if (have_analysis && plot_rc == 0)
+        picture_draw(&pic);
+    pthread_cond_destroy(&pic.cv);
+    pthread_mutex_destroy(&pic.mu);
+    if (have_analysis && plot_rc == 0) {
+        mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", pic.seconds);
+        if (pic.rc < 0) {
+            plot_rc = -1;
+            snprintf(err, sizeof err, "%s", pic.err);
+        }
+    }
     mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, mmd.csv and run.json %.3f s",
             stats.wall_time, tw.seconds);
-    if (tw.rc < 0) {
+    if (tw.rc < 0)
         snprintf(err, sizeof err, "%s", tw.err);
-        if (have_analysis && plot_rc == 0)
+    if (tw.rc < 0 || plot_rc < 0) {
+        if (have_analysis)
             mmd_analysis_free(&an);
         goto io;
     }
-    if (plot_rc < 0)
-        goto io;
     if (!run->opt.quiet) {
         report_failures(&d);
         mmd_log(MMD_LOG_INFO,

@@ -4,7 +4,7 @@
  *
  * Each picture is written as STEM.svg and STEM.png, each atomically (drawn
  * to a temporary name, then renamed).  PLplot keeps global state, so these
- * functions are not thread-safe: call them from the main thread only.
+ * functions are not thread-safe: call them from one thread at a time.
  */
 #ifndef MMD_PLOT_H
 #define MMD_PLOT_H
@@ -13,6 +13,12 @@
 
 #include "analysis.h"
 #include "diagram.h"
+
+/* Load PLplot's cairo driver and the fonts now (some 30 ms on first use,
+ * a few ms per thread after that), so that the first picture need not: on
+ * a thread of its own while the caller computes, joined before any other
+ * call here.  Does nothing if the driver is missing (the picture says so). */
+void mmd_plot_warm_up(void);
 
 /* The MMD of d: beta- and delta-lines (labelled), trim line, front and rear
  * saturation boundaries; unconverged points are left out and counted in a
