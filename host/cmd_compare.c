@@ -30,13 +30,15 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: mmd compare DIR_A DIR_B [DIR...] -o OUT [--allow-speed-mismatch]\n\n"
+            "usage: mmd compare DIR_A DIR_B [DIR...] -o OUT [--allow-speed-mismatch]\n"
+            "                   [--no-plot]\n\n"
             "Compare 2 to %d MMDs computed by mmd diagram (each DIR holds mmd.csv\n"
             "and run.json).  Writes OUT/compare.svg/.png (all diagrams),\n"
             "OUT/compare-zoom.svg/.png (the maximum-AY region), OUT/compare.md and\n"
             "OUT/compare.csv (metrics side by side, differences from DIR_A).\n"
             "Diagrams at different speeds are refused (exit 6) unless\n"
-            "--allow-speed-mismatch.\n", MAX_DIAGRAMS);
+            "--allow-speed-mismatch.  --no-plot writes the tables only.\n",
+            MAX_DIAGRAMS);
 }
 
 /* A metric row: a field of struct mmd_metrics, or the limit balance. */
@@ -265,7 +267,8 @@ static void name_entries(struct entry *e, size_t n)
     }
 }
 
-static int compare(struct entry *e, size_t n, const char *out, int allow)
+static int compare(struct entry *e, size_t n, const char *out, int allow,
+                   int plots)
 {
     char err[4400], stem[4200], zoom[4200], path[4200];
     const struct mmd_diagram *dp[MAX_DIAGRAMS];
@@ -304,7 +307,8 @@ static int compare(struct entry *e, size_t n, const char *out, int allow)
     snprintf(stem, sizeof stem, "%s/compare", out);
     snprintf(zoom, sizeof zoom, "%s/compare-zoom", out);
     if (make_dirs(out, err, sizeof err) < 0 ||
-        mmd_plot_compare(n, dp, ap, labels, stem, zoom, err, sizeof err) < 0)
+        (plots &&
+         mmd_plot_compare(n, dp, ap, labels, stem, zoom, err, sizeof err) < 0))
         goto io;
     snprintf(path, sizeof path, "%s/compare.csv", out);
     if (write_csv(e, n, path, err, sizeof err) < 0)
@@ -312,8 +316,8 @@ static int compare(struct entry *e, size_t n, const char *out, int allow)
     snprintf(path, sizeof path, "%s/compare.md", out);
     if (write_md(e, n, path, err, sizeof err) < 0)
         goto io;
-    mmd_log(MMD_LOG_INFO, "wrote %s/compare.{svg,png}, compare-zoom.{svg,png}, "
-            "compare.md, compare.csv", out);
+    mmd_log(MMD_LOG_INFO, "wrote %s/%scompare.md, compare.csv", out,
+            plots ? "compare.{svg,png}, compare-zoom.{svg,png}, " : "");
     return MMD_EXIT_OK;
 io:
     mmd_log(MMD_LOG_ERROR, "%s", err);
@@ -325,7 +329,7 @@ int cmd_compare(int argc, char **argv)
     struct entry e[MAX_DIAGRAMS];
     const char *out = NULL;
     size_t n = 0;
-    int allow = 0, rc;
+    int allow = 0, plots = 1, rc;
 
     memset(e, 0, sizeof e);
     for (int k = 1; k < argc; k++) {
@@ -336,6 +340,8 @@ int cmd_compare(int argc, char **argv)
             out = argv[++k];
         } else if (strcmp(argv[k], "--allow-speed-mismatch") == 0) {
             allow = 1;
+        } else if (strcmp(argv[k], "--no-plot") == 0) {
+            plots = 0;
         } else if (argv[k][0] != '-' && n < MAX_DIAGRAMS) {
             e[n++].dir = argv[k];
         } else {
@@ -349,7 +355,7 @@ int cmd_compare(int argc, char **argv)
         usage(stderr);
         return MMD_EXIT_USAGE;
     }
-    rc = compare(e, n, out, allow);
+    rc = compare(e, n, out, allow, plots);
     for (size_t k = 0; k < n; k++) {
         mmd_analysis_free(&e[k].a);
         mmd_diagram_free(&e[k].d);

@@ -49,6 +49,7 @@ static void usage(FILE *out)
 "  -j N               threads (default: all cores; output is the same)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --min-converged F  exit 4 if fewer than this fraction converge (0.9)\n"
+"  --no-plot          tables only (draw later with mmd plot DIR)\n"
 "  -q                 no progress line or summary\n"
 "  -v                 debug messages (the model's, and time per phase)\n"
 "\n"
@@ -66,7 +67,7 @@ static int several_models(struct mmd_run_options *opt)
     struct mmd_settings scen = {0};
     const struct mmd_setting *list, *name;
     char err[1100], words[1024], base[4096], dirs[8][4200], *save = NULL;
-    char *argv[12];
+    char *argv[13];
     const char *models[8];
     int n = 0, worst = MMD_EXIT_OK;
 
@@ -126,9 +127,10 @@ static int several_models(struct mmd_run_options *opt)
         argv[1 + k] = dirs[k];
     argv[1 + n] = "-o";
     argv[2 + n] = base;
-    argv[3 + n] = NULL;
+    argv[3 + n] = opt->no_plot ? "--no-plot" : NULL;
+    argv[4 + n] = NULL;
     {
-        int rc = cmd_compare(3 + n, argv);
+        int rc = cmd_compare(opt->no_plot ? 4 + n : 3 + n, argv);
         if (rc != MMD_EXIT_OK)
             worst = rc;
     }

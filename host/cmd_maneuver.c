@@ -55,6 +55,7 @@ static void usage(FILE *out)
 "  --force            use --mmd DIR even if it does not match\n"
 "  -j N               threads for the MMD (default: all cores)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
+"  --no-plot          tables only, no pictures\n"
 "  -q                 no progress line or summary\n"
 "\n"
 "Writes DIR/trajectory.csv, DIR/maneuver.json, DIR/ssab.json, DIR/run.json,\n"
@@ -286,6 +287,8 @@ static int write_outputs(const struct mmd_run *run, const struct outputs *o)
     snprintf(path, sizeof path, "%s/ssab.json", dir);
     TRY(mmd_ssab_write_json(o->d, o->source, o->forced, o->tr, o->m, o->sum,
                             path, err, sizeof err));
+    if (run->opt.no_plot)
+        return MMD_EXIT_OK;
     snprintf(path, sizeof path, "%s/mmd-with-trajectory", dir);
     TRY(mmd_plot_maneuver_mmd(o->d, o->an, o->tr, o->sum, title, path, err,
                               sizeof err));

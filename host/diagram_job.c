@@ -190,7 +190,8 @@ int mmd_run_diagram(struct mmd_run *run)
     total = d.n_steer * d.n_beta;
     pthread_mutex_init(&pic.mu, NULL);
     pthread_cond_init(&pic.cv, NULL);
-    drawing = pthread_create(&picture, NULL, picture_run, &pic) == 0;
+    drawing = !run->opt.no_plot &&
+              pthread_create(&picture, NULL, picture_run, &pic) == 0;
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
                                                              : MMD_METHOD_DYNAMIC,
                        &d, &stats);
@@ -248,11 +249,11 @@ int mmd_run_diagram(struct mmd_run *run)
     write_tables(&tw);
     if (drawing)
         pthread_join(picture, NULL);
-    else if (have_analysis && plot_rc == 0)
+    else if (have_analysis && plot_rc == 0 && !run->opt.no_plot)
         picture_draw(&pic);
     pthread_cond_destroy(&pic.cv);
     pthread_mutex_destroy(&pic.mu);
-    if (have_analysis && plot_rc == 0) {
+    if (have_analysis && plot_rc == 0 && !run->opt.no_plot) {
         mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", pic.seconds);
         if (pic.rc < 0) {
             plot_rc = -1;

@@ -142,6 +142,8 @@ int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
             return MMD_EXIT_OK;
         } else if (strcmp(a, "-q") == 0) {
             o->quiet = 1;
+        } else if (strcmp(a, "--no-plot") == 0) {
+            o->no_plot = 1;
         } else if (strcmp(a, "-v") == 0) {
             mmd_log_set_verbosity(MMD_LOG_DEBUG);
         } else if (a[0] != '-') {

@@ -25,6 +25,7 @@ struct mmd_run_options {
     const char *speed, *steer, *handwheel, *beta, *method;
     const char *jobs, *min_converged;
     int quiet;
+    int no_plot;               /* --no-plot: tables only, no pictures */
     struct mmd_settings cli;   /* --set KEY=VALUE, in order */
     int bad_set;               /* a malformed --set was seen */
 };
@@ -35,7 +36,7 @@ int mmd_run_option(struct mmd_run_options *o, const char *flag,
                    const char *value);
 
 /* Parse a simulating command's arguments (argv[0] is the command): one
- * optional scenario, -q, -v, --help, the shared options of
+ * optional scenario, -q, -v, --no-plot, --help, the shared options of
  * mmd_run_option(), and the command's own flags through `own` (may be
  * NULL), which is asked first and returns 0 if it took the flag and its
  * value, 1 if it took the flag alone, -1 if the flag is not its own.

@@ -159,6 +159,34 @@ Test(config, tiny_run_writes_every_file)
     cr_expect_neq(system(path), 0);
 }
 
+/* Batch runs: the tables and nothing to look at, and still no temporaries;
+ * mmd plot draws the pictures from them afterwards. */
+Test(config, no_plot_writes_tables_only)
+{
+    char out[4096], path[512];
+    const char *files[] = {"mmd.csv", "run.json", "metrics.json"};
+    const char *pictures[] = {"mmd.svg", "mmd.png"};
+    struct stat st;
+
+    cr_assert_eq(run_mmd("diagram --steer -2:2:1 --beta -2:2:1 -q --no-plot "
+                         "-o np", out, sizeof out), MMD_EXIT_OK, "%s", out);
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        snprintf(path, sizeof path, "%s/np/%s", dir, files[i]);
+        cr_expect_eq(stat(path, &st), 0, "missing %s", files[i]);
+    }
+    for (size_t i = 0; i < 2; i++) {
+        snprintf(path, sizeof path, "%s/np/%s", dir, pictures[i]);
+        cr_expect_neq(stat(path, &st), 0, "%s written", pictures[i]);
+    }
+    snprintf(path, sizeof path, "ls %s/np | grep -q tmp", dir);
+    cr_expect_neq(system(path), 0);
+    cr_assert_eq(run_mmd("plot np", out, sizeof out), MMD_EXIT_OK, "%s", out);
+    for (size_t i = 0; i < 2; i++) {
+        snprintf(path, sizeof path, "%s/np/%s", dir, pictures[i]);
+        cr_expect_eq(stat(path, &st), 0, "mmd plot left out %s", pictures[i]);
+    }
+}
+
 Test(config, ranges_count_and_snap)
 {
     struct mmd_range r;

@@ -3,8 +3,9 @@
 # and method, whole process including file output (CSV, JSON, SVG and PNG),
 # at -j 1 and -j 2, best of 3 runs each; "sweep" is the grid alone (best
 # of the same 3, from run.json); steps are integrator steps (dynamic) or
-# Newton iterations (steady).  Prints a Markdown table, then the ratio of
-# the two methods' whole-process times at -j 2 per model.
+# Newton iterations (steady).  Prints a Markdown table, the same at -j 2
+# with --no-plot (tables only), then the ratio of the two methods'
+# whole-process times at -j 2 per model.
 set -eu
 B=${BUILD:-build}
 MMD="$B/mmd"
@@ -40,6 +41,26 @@ for m in $models; do
     done
   done
 done
+# Batch runs that leave the pictures for later (mmd plot DIR).
+echo
+echo "| model | method | -j | whole process, --no-plot s |"
+echo "|---|---|---|---|"
+for m in $models; do
+  [ -f "$B/plugins/$m.so" ] || continue
+  for meth in $methods; do
+    best=""
+    for k in 1 2 3; do
+      t0=$(date +%s.%N)
+      "$MMD" diagram scenarios/paper-70kph.ini --model "$m" --method "$meth" \
+        -j 2 -q --no-plot -o "$out/$m-$meth-np" --min-converged 0 >/dev/null 2>&1 || true
+      t1=$(date +%s.%N)
+      best=$(awk -v a="$t0" -v b="$t1" -v best="$best" \
+        'BEGIN { t = b - a; if (best == "" || t < best) best = t; print best }')
+    done
+    printf "| %s | %s | 2 | %.3f |\n" "$m" "$meth" "$best"
+  done
+done
+echo
 [ -f "$out/times" ] && awk '$3 == 2 { t[$1 " " $2] = $4; seen[$1] = 1 }
   END { for (m in seen) if ((m " dynamic") in t && (m " steady") in t)
           printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
