@@ -14,6 +14,10 @@
 #include "integrator.h"
 #include "solver.h"
 
+/* Steps per point before it is given up: a converging point takes tens,
+ * a cold start a few hundred. */
+#define MAX_STEPS 20000
+
 struct dynamic {
     struct mmd_instance *mi;
     struct mmd_controller c;
@@ -127,6 +131,13 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
         if (mmd_integrator_step(d->in, d->conv.t_max, &t) < 0) {
             snprintf(pt->status, sizeof pt->status, "%s",
                      mmd_integrator_failure(d->in));
+            break;
+        }
+        /* One step at a time, CVODE's own step limit never applies: a car
+         * chattering on a wheel's lift-off (14-DOF, open differential)
+         * took steps of nanoseconds without end. */
+        if (mmd_integrator_steps(d->in) - steps0 >= MAX_STEPS) {
+            snprintf(pt->status, sizeof pt->status, "too_much_work");
             break;
         }
         if (t < d->conv.t_first)

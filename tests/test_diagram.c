@@ -177,6 +177,21 @@ Test(diagram, converged_points_are_plugin_equilibria)
     free_job(&j);
 }
 
+/* A model that never settles (tests/plugins/buzz.c) costs bounded work per
+ * point: without the step limit each point would integrate 30 s in steps
+ * of microseconds (minutes for this grid). */
+Test(diagram, a_model_that_never_settles_is_given_up, .timeout = 30)
+{
+    struct job j;
+
+    run_job_with(&j, BUILD_DIR "/tests/plugins/buzz.so", NULL, "-1:1:1",
+                 "-1:1:1", "1", MMD_METHOD_DYNAMIC, NULL);
+    cr_expect_eq(j.stats.converged, 0);
+    for (size_t p = 0; p < j.d.n_steer * j.d.n_beta; p++)
+        cr_expect_str_eq(j.d.pt[p].status, "too_much_work", "point %zu", p);
+    free_job(&j);
+}
+
 /* Bit for bit, both methods: no walk may depend on what its thread solved
  * before (a solver that kept state across lines failed this). */
 Test(diagram, same_result_for_any_thread_count)

@@ -62,9 +62,9 @@ struct bicycle_forces {
 /* Derive s->axles from s->p once s->m, l, a, b, iz are set. */
 static void axles_setup(struct bicycle *s);
 
-/* The forces at state x and input u; < 0 (after logging why) if x is out
- * of the model's range. */
-static int axle_forces(const struct bicycle *s, const double *x,
+/* The forces at time t, state x and input u; < 0 (after logging why) if x
+ * is out of the model's range. */
+static int axle_forces(const struct bicycle *s, double t, const double *x,
                        const double *u, struct bicycle_forces *f);
 
 static void say(char *err, size_t errlen, const char *fmt, ...)
@@ -198,8 +198,7 @@ static int derivatives(void *inst, double t, const double *x,
     const struct bicycle *s = inst;
     struct bicycle_forces f;
 
-    (void)t;
-    if (axle_forces(s, x, u, &f) < 0)
+    if (axle_forces(s, t, x, u, &f) < 0)
         return -1;
     xdot[0] = f.ax + x[1] * x[2];
     xdot[1] = f.ay - x[0] * x[2];
@@ -213,8 +212,7 @@ static int outputs(void *inst, double t, const double *x, const double *u,
     const struct bicycle *s = inst;
     struct bicycle_forces f;
 
-    (void)t;
-    if (axle_forces(s, x, u, &f) < 0)
+    if (axle_forces(s, t, x, u, &f) < 0)
         return -1;
     y[MMD_OUT_VX] = x[0];
     y[MMD_OUT_VY] = x[1];

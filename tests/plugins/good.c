@@ -62,9 +62,10 @@ static void axles_setup(struct bicycle *s)
     s->axles.cr = s->p[P_CR];
 }
 
-static int axle_forces(const struct bicycle *s, const double *x,
+static int axle_forces(const struct bicycle *s, double t, const double *x,
                        const double *u, struct bicycle_forces *f)
 {
+    (void)t;
     if (!(x[0] > 0.1)) {
         if (s->host && s->host->log)
             s->host->log(s->host->host_data, MMD_LOG_ERROR,

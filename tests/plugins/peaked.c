@@ -79,9 +79,10 @@ static void axles_setup(struct bicycle *s)
     s->axles.br = s->p[P_CR] / (e * s->axles.dr);
 }
 
-static int axle_forces(const struct bicycle *s, const double *x,
+static int axle_forces(const struct bicycle *s, double t, const double *x,
                        const double *u, struct bicycle_forces *f)
 {
+    (void)t;
     double sh = s->p[P_SHAPE], fx, sd, cd;
 
     if (!(x[0] > 0.5)) {
