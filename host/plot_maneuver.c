@@ -3,20 +3,17 @@
  * (see plot_maneuver.h).
  *
  * PLplot traps: the background is colour 0 of cmap0 and default cmap0 has
- * a black background and white at 15, so the palette is set explicitly;
- * every picture is a fresh plinit/plend pair per device.
+ * a black background and white at 15, so the palette is set explicitly.
+ * plot_out.c takes each picture to its files.
  */
 #include "plot_maneuver.h"
 
-#include <errno.h>
 #include <math.h>
 #include <plplot.h>
 #include <stdio.h>
 #include <string.h>
-#include <sys/stat.h>
-#include <unistd.h>
 
-#include "atomic.h"
+#include "plot_out.h"
 
 #define DEG (M_PI / 180.0)
 
@@ -35,44 +32,7 @@ static void palette(void)
         plscol0(k, rgb[k][0], rgb[k][1], rgb[k][2]);
 }
 
-/* Draw once per device into a temporary, then rename it into place. */
-static int render(const char *stem, void (*draw)(const void *), const void *ctx,
-                  char *err, size_t errlen)
-{
-    static const char *const dev[2] = {"svgcairo", "pngcairo"};
-    static const char *const ext[2] = {"svg", "png"};
-
-    for (int k = 0; k < 2; k++) {
-        struct atomic_file af;
-        struct stat st;
-        char path[4096];
-
-        snprintf(path, sizeof path, "%s.%s", stem, ext[k]);
-        if (atomic_open(&af, path, err, errlen) < 0)
-            return -1;
-        fclose(af.fp);   /* PLplot writes the file by name */
-        af.fp = NULL;
-        plsdev(dev[k]);
-        plsfnam(af.tmp);
-        plsetopt("geometry", "1100x800");
-        palette();
-        plinit();
-        draw(ctx);
-        plend();
-        if (stat(af.tmp, &st) != 0 || st.st_size == 0) {
-            snprintf(err, errlen, "PLplot wrote nothing to %s", af.tmp);
-            unlink(af.tmp);
-            return -1;
-        }
-        if (rename(af.tmp, path) != 0) {
-            snprintf(err, errlen, "cannot rename %s to %s: %s", af.tmp, path,
-                     strerror(errno));
-            unlink(af.tmp);
-            return -1;
-        }
-    }
-    return 0;
-}
+static const struct mmd_page page = {1100, 800, palette};
 
 /* A polyline broken wherever a point is not finite. */
 static void polyline(size_t n, const double *x, const double *y)
@@ -301,7 +261,7 @@ int mmd_plot_maneuver_mmd(const struct mmd_diagram *d,
         snprintf(err, errlen, "out of memory for the plot");
         return -1;
     }
-    rc = render(stem, draw_mmd, &c, err, errlen);
+    rc = mmd_page_emit(stem, &page, draw_mmd, &c, err, errlen);
     free(c.buf);
     return rc;
 }
@@ -364,7 +324,7 @@ static void panel(const struct margin_ctx *c, int which, double ybot,
                  mm->count[MMD_MARGIN_OUTSIDE]);
     }
     plcol0(C_FG);
-    plmtex("t", 0.6, 1.0, 1.0, note);
+    plmtex("t", 0.9, 1.0, 1.0, note);
 }
 
 static void draw_margins(const void *ctx)
@@ -390,7 +350,7 @@ int mmd_plot_margins(const struct mmd_trajectory *tr,
         snprintf(err, errlen, "out of memory for the plot");
         return -1;
     }
-    rc = render(stem, draw_margins, &c, err, errlen);
+    rc = mmd_page_emit(stem, &page, draw_margins, &c, err, errlen);
     free(c.buf);
     return rc;
 }
