@@ -22,7 +22,7 @@ struct mmd_integrator {
     size_t nx, n;
     SUNContext ctx;
     void *cv;
-    N_Vector X, atol, dky;
+    N_Vector X, dky;
     SUNMatrix A;
     SUNLinearSolver LS;
     double *y, *u, zero_u[MMD_NUM_INPUTS];
@@ -149,7 +149,6 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
                                              size_t errlen)
 {
     struct mmd_integrator *in = calloc(1, sizeof *in);
-    double *atol;
 
     if (!in)
         goto oom;
@@ -165,9 +164,8 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     if (SUNContext_Create(NULL, &in->ctx) != 0)
         goto fail;
     in->X = N_VNew_Serial((sunindextype)in->n, in->ctx);
-    in->atol = N_VNew_Serial((sunindextype)in->n, in->ctx);
     in->dky = N_VNew_Serial((sunindextype)in->n, in->ctx);
-    if (!in->X || !in->atol || !in->dky)
+    if (!in->X || !in->dky)
         goto oom;
     in->nominal = calloc(in->n, sizeof *in->nominal);
     if (!in->nominal)
@@ -176,9 +174,6 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
         in->nominal[i] = mi->m->states[i].nominal;
     for (size_t i = 0; i < law->n; i++)
         in->nominal[in->nx + i] = law->nominal[i];
-    atol = N_VGetArrayPointer(in->atol);
-    for (size_t i = 0; i < in->n; i++)
-        atol[i] = rtol * in->nominal[i];
     N_VConst(0.0, in->X);
     in->cv = CVodeCreate(CV_BDF, in->ctx);
     if (!in->cv)
@@ -234,8 +229,6 @@ void mmd_integrator_free(struct mmd_integrator *in)
         SUNMatDestroy(in->J_saved);
     if (in->X)
         N_VDestroy(in->X);
-    if (in->atol)
-        N_VDestroy(in->atol);
     if (in->dky)
         N_VDestroy(in->dky);
     if (in->ctx)
