@@ -13,6 +13,22 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 models=${BENCH_MODELS:-"bicycle3dof multibody14"}
 methods=${BENCH_METHODS:-"dynamic steady"}
+
+# min VAR VALUE: VAR becomes the smaller of its value (if any) and VALUE.
+min() {
+  eval "$1=\$(awk -v a=\"\${$1}\" -v b=\"$2\" 'BEGIN { print (a == \"\" || b < a) ? b : a }')"
+}
+
+# timed DIR ARGS...: one paper-grid run into DIR; sets t to its wall time.
+timed() {
+  dir=$1
+  shift
+  t0=$(date +%s.%N)
+  "$MMD" diagram scenarios/paper-70kph.ini -q -o "$dir" --min-converged 0 "$@" \
+    >/dev/null 2>&1 || true
+  t1=$(date +%s.%N)
+  t=$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')
+}
 echo "| model | method | -j | whole process s | of which sweep s | points/s | converged | RHS evals/pt | steps/pt |"
 echo "|---|---|---|---|---|---|---|---|---|"
 for m in $models; do
@@ -22,15 +38,9 @@ for m in $models; do
       best=""
       sweep=""
       for k in 1 2 3; do
-        t0=$(date +%s.%N)
-        "$MMD" diagram scenarios/paper-70kph.ini --model "$m" --method "$meth" \
-          -j "$j" -q -o "$out/$m-$meth" --min-converged 0 >/dev/null 2>&1 || true
-        t1=$(date +%s.%N)
-        best=$(awk -v a="$t0" -v b="$t1" -v best="$best" \
-          'BEGIN { t = b - a; if (best == "" || t < best) best = t; print best }')
-        s=$(sed -n 's/.*"wall_time_s":[[:space:]]*\([0-9.e+-]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
-        sweep=$(awk -v s="$s" -v best="$sweep" \
-          'BEGIN { if (best == "" || s < best) best = s; print best }')
+        timed "$out/$m-$meth" --model "$m" --method "$meth" -j "$j"
+        min best "$t"
+        min sweep "$(sed -n 's/.*"wall_time_s":[[:space:]]*\([0-9.e+-]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)"
       done
       conv=$(sed -n 's/.*"converged":[[:space:]]*\([0-9]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
       evals=$(sed -n 's/.*"rhs_evals":[[:space:]]*\([0-9.e+]*\).*/\1/p' "$out/$m-$meth/run.json" | head -n 1)
@@ -50,12 +60,8 @@ for m in $models; do
   for meth in $methods; do
     best=""
     for k in 1 2 3; do
-      t0=$(date +%s.%N)
-      "$MMD" diagram scenarios/paper-70kph.ini --model "$m" --method "$meth" \
-        -j 2 -q --no-plot -o "$out/$m-$meth-np" --min-converged 0 >/dev/null 2>&1 || true
-      t1=$(date +%s.%N)
-      best=$(awk -v a="$t0" -v b="$t1" -v best="$best" \
-        'BEGIN { t = b - a; if (best == "" || t < best) best = t; print best }')
+      timed "$out/$m-$meth-np" --model "$m" --method "$meth" -j 2 --no-plot
+      min best "$t"
     done
     printf "| %s | %s | 2 | %.3f |\n" "$m" "$meth" "$best"
   done
