@@ -17,6 +17,7 @@
 #include "atomic.h"
 #include "commands.h"
 #include "diagram.h"
+#include "isolate.h"
 #include "log.h"
 #include "model.h"
 #include "plot.h"
@@ -50,12 +51,19 @@ static void usage(FILE *out)
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --min-converged F  exit 4 if fewer than this fraction converge (0.9)\n"
 "  --no-plot          tables only (draw later with mmd plot DIR)\n"
+"  --isolate MODE     process (default): every model call in worker\n"
+"                     processes, a crash or hang costs its point only;\n"
+"                     off: threads of this process (for gdb)\n"
+"  --point-timeout S  kill a worker when no model call returned for S s\n"
+"                     (default 10); the point gets status timeout\n"
+"  --resume DIR       finish an interrupted run in DIR (its own arguments)\n"
 "  -q                 no progress line or summary\n"
 "  -v                 debug messages (the model's, and time per phase)\n"
 "\n"
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
-"too few points converged, 5 output not written.\n");
+"too few points converged, 5 output not written, 130/143 interrupted by\n"
+"SIGINT/SIGTERM (what was finished is written; --resume DIR goes on).\n");
 }
 
 /* A scenario whose [scenario] models key names several models (the
@@ -139,23 +147,51 @@ static int several_models(struct mmd_run_options *opt)
     return worst;
 }
 
+/* --resume DIR: its own flag, parsed before the rest. */
+static int own_flag(void *ctx, const char *flag, const char *value)
+{
+    if (strcmp(flag, "--resume") != 0)
+        return -1;
+    *(const char **)ctx = value;
+    return 0;
+}
+
 int cmd_diagram(int argc, char **argv)
 {
     struct mmd_run run;
     struct mmd_run_options opt;
-    int rc = mmd_run_parse_args(&opt, argc, argv, usage, NULL, NULL);
+    const char *resume = NULL;
+    int rc, rargc = 0;
+    char **rargv = NULL;
 
+    mmd_interrupt_install();
+    rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &resume);
     if (rc >= 0)
         return rc;
-    if (!opt.model) {
+    if (resume) {
+        /* The interrupted run's own arguments, into its own folder. */
+        mmd_settings_free(&opt.cli);
+        if (mmd_run_resume_args(resume, &rargc, &rargv) < 0)
+            return MMD_EXIT_USAGE;
+        rc = mmd_run_parse_args(&opt, rargc, rargv, usage, NULL, NULL);
+        if (rc >= 0)
+            goto done;
+        opt.out_dir = resume;
+        opt.resume = resume;
+    }
+    if (!opt.model && !resume) {
         rc = several_models(&opt);
         if (rc >= 0)
-            return rc;
+            goto done;
     }
     rc = mmd_run_prepare(&run, &opt);
-    if (rc != MMD_EXIT_OK)
-        return rc;
-    rc = mmd_run_diagram(&run);
-    mmd_run_free(&run);
+    if (rc == MMD_EXIT_OK) {
+        rc = mmd_run_diagram(&run);
+        mmd_run_free(&run);
+    }
+done:
+    for (int k = 0; k < rargc; k++)
+        free(rargv[k]);
+    free(rargv);
     return rc;
 }

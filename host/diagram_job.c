@@ -8,12 +8,15 @@
 
 #include <math.h>
 #include <pthread.h>
+#include <signal.h>
+#include <stdlib.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "analysis.h"
 #include "atomic.h"
 #include "fmt.h"
+#include "isolate.h"
 #include "log.h"
 #include "plot.h"
 #include "progress.h"
@@ -22,29 +25,13 @@
 #define KPH (1.0 / 3.6)
 #define DEG (M_PI / 180.0)
 
-/* Failed points by reason, for the summary. */
-static void report_failures(const struct mmd_diagram *d)
+static size_t count_status(const struct mmd_diagram *d, const char *status)
 {
-    const char *reasons[8];
-    size_t counts[8], nr = 0, n = d->n_steer * d->n_beta;
+    size_t n = 0;
 
-    for (size_t p = 0; p < n; p++) {
-        const char *s = d->pt[p].status;
-        size_t r = 0;
-        if (d->pt[p].converged)
-            continue;
-        while (r < nr && strcmp(reasons[r], s) != 0)
-            r++;
-        if (r == nr && nr < 8) {
-            reasons[nr] = s;
-            counts[nr++] = 0;
-        }
-        if (r < nr)
-            counts[r]++;
-    }
-    for (size_t r = 0; r < nr; r++)
-        mmd_log(MMD_LOG_WARNING, "%zu points not converged: %s", counts[r],
-                reasons[r]);
+    for (size_t p = 0; p < d->n_steer * d->n_beta; p++)
+        n += strcmp(d->pt[p].status, status) == 0;
+    return n;
 }
 
 /* The picture, on a thread of its own from the start: PLplot's driver
@@ -87,6 +74,24 @@ static void *picture_run(void *arg)
     if (state == PIC_DRAW)
         picture_draw(p);
     return NULL;
+}
+
+/* The sweep's hook once its workers are forked: the picture thread starts
+ * only then, so no worker is forked from a process with a thread inside
+ * PLplot or fontconfig. */
+struct picture_start {
+    struct picture_job *pic;
+    pthread_t *thread;
+    int wanted, started;
+};
+
+static void picture_start(void *ctx)
+{
+    struct picture_start *ps = ctx;
+
+    if (ps->wanted && !ps->started)
+        ps->started = pthread_create(ps->thread, NULL, picture_run,
+                                     ps->pic) == 0;
 }
 
 static void picture_tell(struct picture_job *p, int state)
@@ -171,6 +176,8 @@ int mmd_run_diagram(struct mmd_run *run)
     struct mmd_sweep_stats stats, sstats;
     struct mmd_analysis an;
     struct picture_job pic = {.state = PIC_WAIT, .rc = 0};
+    struct picture_start ps = {0};
+    unsigned char *keep = NULL;
     struct table_writer tw;
     char err[2048], path[4200];
     int rc, have_analysis, both = run->method == 2, drawing, plot_rc = 0;
@@ -188,16 +195,31 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_MODEL;
     }
     total = d.n_steer * d.n_beta;
+    if (run->opt.resume && mmd_run_resume_keep(run, &d, &keep) < 0) {
+        mmd_diagram_free(&d);
+        if (both)
+            mmd_diagram_free(&ds);
+        return MMD_EXIT_CONFIG;
+    }
     pthread_mutex_init(&pic.mu, NULL);
     pthread_cond_init(&pic.cv, NULL);
-    drawing = !run->opt.no_plot &&
-              pthread_create(&picture, NULL, picture_run, &pic) == 0;
+    ps.pic = &pic;
+    ps.thread = &picture;
+    ps.wanted = !run->opt.no_plot;
+    run->sweep.started = picture_start;
+    run->sweep.started_ctx = &ps;
+    run->sweep.keep_line = keep;
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
                                                              : MMD_METHOD_DYNAMIC,
                        &d, &stats);
-    if (rc == MMD_EXIT_OK && both)
+    run->sweep.keep_line = NULL;
+    drawing = ps.started;
+    if (rc == MMD_EXIT_OK && both && !stats.interrupted)
         rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
-    if (rc == MMD_EXIT_OK && both) {
+    else if (both)
+        memset(&sstats, 0, sizeof sstats);
+    free(keep);
+    if (rc == MMD_EXIT_OK && both && !stats.interrupted) {
         double max_dcn, max_day;
         size_t nboth;
         snprintf(path, sizeof path, "%s/crosscheck.csv", run->out_dir);
@@ -269,8 +291,19 @@ int mmd_run_diagram(struct mmd_run *run)
             mmd_analysis_free(&an);
         goto io;
     }
+    if (stats.interrupted || mmd_interrupted()) {
+        mmd_log(MMD_LOG_WARNING,
+                "interrupted (%s): %zu/%zu points done, the rest marked "
+                "interrupted; wrote %s/ (mmd diagram --resume %s finishes it)",
+                mmd_interrupted() == SIGINT ? "SIGINT" : "SIGTERM",
+                total - count_status(&d, "interrupted"), total, run->out_dir,
+                run->out_dir);
+        if (have_analysis)
+            mmd_analysis_free(&an);
+        mmd_diagram_free(&d);
+        return mmd_interrupt_exit_code();
+    }
     if (!run->opt.quiet) {
-        report_failures(&d);
         mmd_log(MMD_LOG_INFO,
                 "%s, %s at %.1f km/h: %zu/%zu points converged in %.2f s "
                 "(%d threads); wrote %s/",

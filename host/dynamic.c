@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "integrator.h"
+#include "isolate.h"
 #include "solver.h"
 
 /* Steps per point before it is given up: a converging point takes tens,
@@ -66,15 +67,22 @@ static void law_derivs(void *ctx, double t, const double *xh, const double *y,
     mmd_controller_derivs(ctx, xh, y, xh_dot);
 }
 
-static int dyn_guess(void *ctx, double steer, double beta, double *X)
+static int dyn_guess(void *ctx, double steer, double beta,
+                     const struct mmd_point *near, double *X)
 {
     struct dynamic *d = ctx;
-    struct mmd_op op = {d->c.speed, beta, steer, 0.0};
-    int rc = d->mi->m->initial_state(d->mi->inst, &op, X);
+    struct mmd_op op = {d->c.speed, beta, steer,
+                        near ? near->y[MMD_OUT_R] : 0.0};
+    int rc;
+
+    mmd_call_enter(MMD_CALL_INITIAL_STATE);
+    rc = d->mi->m->initial_state(d->mi->inst, &op, X);
+    mmd_call_done();
 
     d->c.beta_ref = beta;
     d->fresh = d->cold = 1;
-    mmd_controller_preload(&d->c, beta, d->c.speed, 0.0, 0.0,
+    mmd_controller_preload(&d->c, beta, d->c.speed,
+                           near ? near->mz_ext : 0.0, near ? near->drive : 0.0,
                            X + d->mi->nx);
     return rc;
 }
@@ -108,7 +116,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
 
     d->c.beta_ref = beta;
     d->c.steer = steer;
-    snprintf(pt->status, sizeof pt->status, "timeout");
+    snprintf(pt->status, sizeof pt->status, "t_max");
     /* A warm start is near its steady state: begin with a step that suits
      * the settling rather than CVODE's tolerance-scaled guess (about 10%
      * fewer steps on the paper grid); a cold start keeps the guess. */
@@ -127,6 +135,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     while (t < d->conv.t_max) {
         const double *Xt;
         double b, cn, ay, rate;
+        int rc;
 
         if (mmd_integrator_step(d->in, d->conv.t_max, &t) < 0) {
             snprintf(pt->status, sizeof pt->status, "%s",
@@ -159,8 +168,9 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
             continue;
         }
         Xt = mmd_integrator_state(d->in);
-        if (mmd_integrator_eval(d->in, t, Xt, d->u, pt->y) != 0) {
-            snprintf(pt->status, sizeof pt->status, "model_error");
+        if ((rc = mmd_integrator_eval(d->in, t, Xt, d->u, pt->y)) != 0) {
+            snprintf(pt->status, sizeof pt->status, "%s",
+                     rc == -2 ? "overwrote_outputs" : "model_error");
             break;
         }
         b = atan2(pt->y[MMD_OUT_VY], pt->y[MMD_OUT_VX]);

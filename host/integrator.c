@@ -13,8 +13,17 @@
 #include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "isolate.h"
 #include "linsol.h"
 #include "log.h"
+
+/* Recoverable failures (a return > 0 or a non-finite value) a run may
+ * have before it is given up: CVODE answers each by cutting the step and
+ * trying again, and a model that returns NaN past some state would
+ * otherwise be followed along that edge in ever smaller steps (20,000
+ * steps a point).  A converging point of the shipped models has none;
+ * CVODE's own limit of 10 failures per step stays in force below this. */
+#define MAX_RECOVERABLE 20
 
 struct mmd_integrator {
     struct mmd_instance *mi;
@@ -33,7 +42,7 @@ struct mmd_integrator {
     double h_reused;
     const char *failure;
     long rhs_evals, steps;
-    int nan_logged;
+    int recoverable;       /* failures > 0 since the last reset            */
     double rtol;           /* the tolerance the weights use now         */
 };
 
@@ -55,6 +64,27 @@ void mmd_integrator_tolerance(struct mmd_integrator *in, double rtol)
     in->rtol = rtol;
 }
 
+/* The model's velocities (or outputs with zero inputs) and derivatives,
+ * each call reported to the call record. */
+static int model_velocities(struct mmd_integrator *in, double t,
+                            const double *X, double *y)
+{
+    const struct mmd_model *m = in->mi->m;
+    int rc;
+
+    if (in->velocities) {
+        mmd_call_enter(MMD_CALL_VELOCITIES);
+        rc = in->velocities(in->mi->inst, X, y);
+    } else {
+        mmd_call_enter(MMD_CALL_OUTPUTS);
+        rc = m->outputs(in->mi->inst, t, X, in->zero_u, y);
+    }
+    mmd_call_done();
+    if (rc == 0 && !in->velocities && !mmd_outputs_intact(y, in->mi->ny))
+        rc = -2;
+    return rc;
+}
+
 static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
 {
     struct mmd_integrator *in = data;
@@ -64,31 +94,32 @@ static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
     int rc;
 
     in->rhs_evals++;
-    if (in->velocities)
-        rc = in->velocities(in->mi->inst, X, in->y);
-    else
-        rc = m->outputs(in->mi->inst, t, X, in->zero_u, in->y);
+    rc = model_velocities(in, t, X, in->y);
     if (rc != 0)
         goto model_code;
     in->law.inputs(in->law.ctx, t, X + in->nx, in->y, in->u);
+    mmd_call_enter(MMD_CALL_DERIVATIVES);
     rc = m->derivatives(in->mi->inst, t, X, in->u, Xdot);
+    mmd_call_done();
     if (rc != 0)
         goto model_code;
     in->law.derivs(in->law.ctx, t, X + in->nx, in->y, in->u, Xdot + in->nx);
     for (size_t i = 0; i < in->n; i++)
         if (!isfinite(Xdot[i])) {
-            if (!in->nan_logged)
-                mmd_log(MMD_LOG_WARNING,
-                        "%s: non-finite derivative of %s at t=%g s",
-                        m->name, i < in->nx ? m->states[i].name : "host state",
-                        t);
-            in->nan_logged = 1;
             in->failure = "model_nan";
-            return 1; /* let CVODE cut the step; repeated, it gives up */
+            /* let CVODE cut the step, a bounded number of times */
+            return ++in->recoverable > MAX_RECOVERABLE ? -1 : 1;
         }
     return 0;
 model_code:
-    in->failure = rc < 0 ? "model_error" : in->failure;
+    if (rc == -2)
+        in->failure = "overwrote_outputs";
+    else if (rc < 0)
+        in->failure = "model_error";
+    else if (++in->recoverable > MAX_RECOVERABLE) {
+        in->failure = "model_retries";
+        return -1;
+    }
     return rc;
 }
 
@@ -157,7 +188,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     in->nx = mi->nx;
     in->n = mi->nx + law->n;
     in->velocities = MMD_MODEL_FIELD(mi->m, velocities);
-    in->y = calloc(mi->ny, sizeof *in->y);
+    in->y = mmd_outputs_alloc(mi->ny);
     in->u = calloc(MMD_NUM_INPUTS, sizeof *in->u);
     if (!in->y || !in->u)
         goto oom;
@@ -251,7 +282,7 @@ int mmd_integrator_reset(struct mmd_integrator *in, double t0,
     in->reuse_jac = keep_jacobian;
     in->h_reused = 0.0;
     in->failure = NULL;
-    in->nan_logged = 0;
+    in->recoverable = 0;
     if (CVodeReInit(in->cv, t0, in->X) != CV_SUCCESS)
         return -1;
     return CVodeSetInitStep(in->cv, h0) == CV_SUCCESS ? 0 : -1;
@@ -264,6 +295,7 @@ static int finish(struct mmd_integrator *in, int flag)
     if (!in->failure || flag != CV_RHSFUNC_FAIL) {
         if (flag == CV_TOO_MUCH_WORK)
             in->failure = "too_much_work";
+
         else if (flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
                  flag == CV_REPTD_RHSFUNC_ERR || flag == CV_UNREC_RHSFUNC_ERR)
             in->failure = in->failure ? in->failure : "model_error";
@@ -311,13 +343,21 @@ int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
                         double *u, double *y)
 {
     const struct mmd_model *m = in->mi->m;
-    int rc = in->velocities ? in->velocities(in->mi->inst, X, y)
-                            : m->outputs(in->mi->inst, t, X, in->zero_u, y);
+    int rc = model_velocities(in, t, X, in->y);
 
     if (rc != 0)
         return rc;
-    in->law.inputs(in->law.ctx, t, X + in->nx, y, u);
-    return m->outputs(in->mi->inst, t, X, u, y);
+    in->law.inputs(in->law.ctx, t, X + in->nx, in->y, u);
+    /* Into our own guarded buffer: the caller's may be shared with the
+     * parent process. */
+    mmd_call_enter(MMD_CALL_OUTPUTS);
+    rc = m->outputs(in->mi->inst, t, X, u, in->y);
+    mmd_call_done();
+    if (rc == 0 && !mmd_outputs_intact(in->y, in->mi->ny))
+        return -2;
+    if (rc == 0)
+        memcpy(y, in->y, in->mi->ny * sizeof *y);
+    return rc;
 }
 
 const char *mmd_integrator_failure(const struct mmd_integrator *in)

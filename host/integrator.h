@@ -52,8 +52,10 @@ int mmd_integrator_reset(struct mmd_integrator *in, double t0,
                          const double *X0, int keep_jacobian, double h0);
 
 /* One internal step, never beyond tstop.  Returns 0, or -1 with the reason
- * in mmd_integrator_failure(): "model_error", "model_nan",
- * "integrator_failure", "too_much_work". */
+ * in mmd_integrator_failure(): "model_error", "model_nan"
+ * (non-finite derivatives), "model_retries" (more than a bounded number of
+ * recoverable failures), "overwrote_outputs", "integrator_failure",
+ * "too_much_work". */
 int mmd_integrator_step(struct mmd_integrator *in, double tstop, double *t);
 
 /* Integrate to tout (interpolated output).  Same returns as _step. */
@@ -66,7 +68,7 @@ const double *mmd_integrator_state(const struct mmd_integrator *in);
 int mmd_integrator_rate(struct mmd_integrator *in, double t, double *Xdot);
 
 /* Inputs and outputs (with the true inputs) at state X.  Returns the
- * model's code (0 ok). */
+ * model's code (0 ok), or -2 if the model wrote past its outputs. */
 int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
                         double *u, double *y);
 

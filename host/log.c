@@ -3,11 +3,14 @@
  */
 #include "log.h"
 
-#include <pthread.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
+
+#include "isolate.h"
 
 static int verbosity = MMD_LOG_INFO;
 
@@ -26,24 +29,52 @@ static const char *level_word(int level)
     }
 }
 
+/* One write(2) per message: whole lines from threads and worker
+ * processes alike, and no stdio lock a forked worker could inherit held. */
 void mmd_log(int level, const char *fmt, ...)
 {
+    char line[4096];
     va_list ap;
+    int n, m;
+    ssize_t w;
 
     if (level > verbosity && level > MMD_LOG_WARNING)
         return;
-    fprintf(stderr, "mmd: %s", level_word(level));
+    n = snprintf(line, sizeof line, "mmd: %s", level_word(level));
     va_start(ap, fmt);
-    vfprintf(stderr, fmt, ap);
+    m = vsnprintf(line + n, sizeof line - (size_t)n - 1, fmt, ap);
     va_end(ap);
-    fputc('\n', stderr);
+    if (m < 0)
+        m = 0;
+    n += m;
+    if (n > (int)sizeof line - 2)
+        n = (int)sizeof line - 2;
+    line[n++] = '\n';
+    fflush(stderr);
+    w = write(STDERR_FILENO, line, (size_t)n);
+    (void)w;
 }
 
 /* Every instance of a model says the same things at setup (one per
- * thread): show each distinct message once. */
-static pthread_mutex_t seen_lock = PTHREAD_MUTEX_INITIALIZER;
-static uint64_t seen[256];
-static size_t n_seen;
+ * worker): show each distinct message once, across worker processes too
+ * once mmd_log_share() moved the table into shared memory. */
+#define N_SEEN 256
+static _Atomic uint64_t own_seen[N_SEEN];
+static _Atomic uint64_t *seen = own_seen;
+
+void mmd_log_share(void)
+{
+    _Atomic uint64_t *s;
+
+    if (seen != own_seen)
+        return;
+    s = mmd_shared_alloc(N_SEEN * sizeof *s);
+    if (!s)
+        return;
+    for (size_t i = 0; i < N_SEEN; i++)
+        atomic_store(&s[i], atomic_load(&own_seen[i]));
+    seen = s;
+}
 
 static int first_time(const char *a, const char *b)
 {
@@ -54,12 +85,21 @@ static int first_time(const char *a, const char *b)
         h = (h ^ (unsigned char)*p) * 1099511628211ull;
     for (const char *p = b; *p; p++)
         h = (h ^ (unsigned char)*p) * 1099511628211ull;
-    pthread_mutex_lock(&seen_lock);
-    for (size_t i = 0; i < n_seen && fresh; i++)
-        fresh = seen[i] != h;
-    if (fresh && n_seen < sizeof seen / sizeof seen[0])
-        seen[n_seen++] = h;
-    pthread_mutex_unlock(&seen_lock);
+    if (h == 0)
+        h = 1;
+    /* Lock-free insert: a worker that dies holding no lock cannot stop
+     * the others. */
+    for (size_t i = 0; i < N_SEEN; i++) {
+        uint64_t cur = atomic_load(&seen[i]);
+        if (cur == h)
+            return 0;
+        if (cur == 0) {
+            if (atomic_compare_exchange_strong(&seen[i], &cur, h))
+                return fresh;
+            if (cur == h)
+                return 0;
+        }
+    }
     return fresh;
 }
 

@@ -18,4 +18,8 @@ void mmd_log(int level, const char *fmt, ...)
  * model name (const char *). */
 void mmd_log_plugin(void *host_data, int level, const char *message);
 
+/* Share the once-only table of mmd_log_plugin() with processes forked
+ * from now on. */
+void mmd_log_share(void);
+
 #endif

@@ -8,6 +8,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "isolate.h"
 #include "log.h"
 #include "status.h"
 
@@ -94,6 +95,7 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
 {
     const struct mmd_model *m = pl->model;
     char perr[1024] = "";
+    int rc;
 
     memset(mi, 0, sizeof *mi);
     mi->m = m;
@@ -105,7 +107,9 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     mi->host.log = mmd_log_plugin;
     *exit_code = MMD_EXIT_PLUGIN;
 
+    mmd_call_enter(MMD_CALL_CREATE);
     mi->inst = m->create(&mi->host, perr, sizeof perr);
+    mmd_call_done();
     if (!mi->inst) {
         snprintf(err, errlen, "model %s (%s): create failed: %s", m->name,
                  pl->path, perr[0] ? perr : "no reason given");
@@ -129,7 +133,10 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
         else
             snprintf(value, sizeof value, "%s", st->value);
         perr[0] = '\0';
-        if (m->set_param(mi->inst, st->key, value, perr, sizeof perr) != 0) {
+        mmd_call_enter(MMD_CALL_SET_PARAM);
+        rc = m->set_param(mi->inst, st->key, value, perr, sizeof perr);
+        mmd_call_done();
+        if (rc != 0) {
             mmd_setting_where(st, where, sizeof where);
             snprintf(err, errlen, "%s%s", where,
                      perr[0] ? perr : "value rejected by the model");
@@ -139,29 +146,39 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
         st->used = 1;
     }
     perr[0] = '\0';
-    if (m->setup(mi->inst, perr, sizeof perr) != 0) {
+    mmd_call_enter(MMD_CALL_SETUP);
+    rc = m->setup(mi->inst, perr, sizeof perr);
+    mmd_call_done();
+    if (rc != 0) {
         snprintf(err, errlen, "model %s: %s", m->name,
                  perr[0] ? perr : "setup failed (no reason given)");
         *exit_code = MMD_EXIT_CONFIG;
         goto fail;
     }
-    if (m->get_constants(mi->inst, &mi->k) != 0 ||
-        check_constants(m, &mi->k, err, errlen) < 0) {
+    mmd_call_enter(MMD_CALL_GET_CONSTANTS);
+    rc = m->get_constants(mi->inst, &mi->k);
+    mmd_call_done();
+    if (rc != 0 || check_constants(m, &mi->k, err, errlen) < 0) {
         if (!err[0])
             snprintf(err, errlen, "model %s: get_constants failed", m->name);
         goto fail;
     }
     return 0;
 fail:
+    mmd_call_enter(MMD_CALL_DESTROY);
     m->destroy(mi->inst);
+    mmd_call_done();
     mi->inst = NULL;
     return -1;
 }
 
 void mmd_instance_destroy(struct mmd_instance *mi)
 {
-    if (mi->inst)
+    if (mi->inst) {
+        mmd_call_enter(MMD_CALL_DESTROY);
         mi->m->destroy(mi->inst);
+        mmd_call_done();
+    }
     mi->inst = NULL;
 }
 

@@ -11,6 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "isolate.h"
 #include "log.h"
 #include "status.h"
 
@@ -88,6 +89,8 @@ static const struct {
     {"--method", offsetof(struct mmd_run_options, method)},
     {"-j", offsetof(struct mmd_run_options, jobs)},
     {"--min-converged", offsetof(struct mmd_run_options, min_converged)},
+    {"--isolate", offsetof(struct mmd_run_options, isolate)},
+    {"--point-timeout", offsetof(struct mmd_run_options, point_timeout)},
     {"--set", 0},
 };
 
@@ -125,6 +128,8 @@ int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
                        void *ctx)
 {
     mmd_run_options_init(o);
+    o->argc = argc;
+    o->argv = argv;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         const char *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -329,6 +334,28 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         return -1;
     sc->converge.tol_beta = tol_beta_deg * DEG;
 
+    run->sweep.isolate = MMD_ISOLATE_PROCESS;
+    if (run->opt.isolate) {
+        if (strcmp(run->opt.isolate, "process") == 0)
+            run->sweep.isolate = MMD_ISOLATE_PROCESS;
+        else if (strcmp(run->opt.isolate, "off") == 0)
+            run->sweep.isolate = MMD_ISOLATE_OFF;
+        else {
+            snprintf(err, errlen, "--isolate expects process or off");
+            return -1;
+        }
+    }
+    run->sweep.point_timeout = MMD_POINT_TIMEOUT_DEFAULT;
+    if (run->opt.point_timeout) {
+        char *end;
+        run->sweep.point_timeout = strtod(run->opt.point_timeout, &end);
+        if (*end || !(run->sweep.point_timeout > 0 &&
+                      run->sweep.point_timeout <= 86400)) {
+            snprintf(err, errlen, "--point-timeout expects seconds, > 0");
+            return -1;
+        }
+    }
+
     run->min_converged = 0.9;
     if (run->opt.min_converged) {
         char *end;
@@ -511,7 +538,8 @@ int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,
     if (method == MMD_METHOD_STEADY)
         f = mmd_steady_solver;
     if (mmd_sweep_run(d, run->inst, run->jobs, f, &run->solver,
-                      !run->opt.quiet, stats, err, sizeof err) < 0) {
+                      !run->opt.quiet, &run->sweep, stats, err,
+                      sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_MODEL;
     }

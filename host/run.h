@@ -24,6 +24,11 @@ struct mmd_run_options {
     const char *scenario, *model, *vehicle, *out_dir;
     const char *speed, *steer, *handwheel, *beta, *method;
     const char *jobs, *min_converged;
+    const char *isolate;       /* --isolate process|off               */
+    const char *point_timeout; /* --point-timeout S                   */
+    const char *resume;        /* --resume DIR (diagram)              */
+    int argc;                  /* the command's arguments as given    */
+    char **argv;               /* (argv[0] = the command), for run.json */
     int quiet;
     int no_plot;               /* --no-plot: tables only, no pictures */
     struct mmd_settings cli;   /* --set KEY=VALUE, in order */
@@ -64,6 +69,8 @@ struct mmd_run {
     int method;                     /* enum mmd_method, or 2 = both     */
     double min_converged;
     struct mmd_solver_config solver;
+    struct mmd_sweep_opts sweep;    /* isolation, timeout; the diagram
+                                       job adds its hooks              */
 };
 
 /* Host sections, NULL-terminated. */
@@ -86,6 +93,17 @@ int mmd_run_diagram(struct mmd_run *run);
 /* Allocate d for the run's grid and fill the header fields (model,
  * vehicle, speed, constants, outputs). */
 int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d);
+
+/* --resume DIR: the interrupted run's arguments from DIR/run.json, as a
+ * command's argv (argv[0] "diagram"; strings the caller may keep).
+ * Returns 0 or -1 after a message. */
+int mmd_run_resume_args(const char *dir, int *argc, char ***argv);
+
+/* The delta-lines of run->opt.resume's mmd.csv that are complete, copied
+ * into d, with *keep (n_steer flags, malloc'd) saying which.  Returns 0 or
+ * -1 after a message. */
+int mmd_run_resume_keep(const struct mmd_run *run, struct mmd_diagram *d,
+                        unsigned char **keep);
 
 /* Run the sweep with a method into d.  Returns an enum mmd_exit code. */
 int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,

@@ -40,6 +40,9 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     cJSON_AddStringToObject(o, "path", run->plugin.path);
     cJSON_AddNumberToObject(o, "abi_major", m->abi_major);
     cJSON_AddNumberToObject(o, "abi_minor", m->abi_minor);
+    arr = cJSON_AddArrayToObject(root, "command_line");
+    for (int k = 1; k < run->opt.argc; k++)
+        cJSON_AddItemToArray(arr, cJSON_CreateString(run->opt.argv[k]));
     cJSON_AddStringToObject(root, "scenario",
                             run->opt.scenario ? run->opt.scenario : "");
     cJSON_AddStringToObject(root, "name", run->name);

@@ -44,8 +44,13 @@ struct mmd_point_solver {
      * a residual of their own wants a smoothing fit. */
     int history, degree;
     void *ctx;
-    /* A starting vector for (steer, beta) from the model's own guess. */
-    int (*guess)(void *ctx, double steer, double beta, double *X);
+    /* A starting vector for (steer, beta) from the model's own guess;
+     * with a converged neighbour `near` (or NULL), its yaw rate, tether
+     * moment and drive torque are the guess's (a point retried after a
+     * failure starts at its own sideslip, with the loops near their
+     * neighbour's values). */
+    int (*guess)(void *ctx, double steer, double beta,
+                 const struct mmd_point *near, double *X);
     /* The next solve does not follow the last one (a new line): keep
      * nothing from it, e.g. form fresh Jacobians, so results do not depend
      * on which thread ran what before. */

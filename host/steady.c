@@ -18,9 +18,15 @@
 #include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
+#include "isolate.h"
 #include "linsol.h"
 #include "loader.h"
 #include "solver.h"
+
+/* Recoverable failures (a return > 0 or a non-finite residual) a point
+ * may have before it is given up; KINSOL's line search answers each by a
+ * shorter step (see integrator.c for the same bound). */
+#define MAX_RECOVERABLE 20
 
 struct steady {
     struct mmd_instance *mi;
@@ -36,7 +42,8 @@ struct steady {
     SUNLinearSolver LS;
     double *y;
     long evals;
-    int model_failed;
+    int model_failed;          /* 1 error, 2 non-finite, 3 retries, 4 overrun */
+    int recoverable;
     int fresh;          /* the next solve forms its own Jacobian        */
     int (*velocities)(void *, const double *, double *); /* ABI 1.1 */
 };
@@ -53,21 +60,51 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
     int rc;
 
     s->evals++;
-    rc = s->velocities ? s->velocities(s->mi->inst, z, s->y)
-                       : m->outputs(s->mi->inst, 0.0, z, u, s->y);
-    if (rc == 0)
-        rc = m->derivatives(s->mi->inst, 0.0, z, u, F);
-    if (rc != 0) {
-        if (rc < 0)
-            s->model_failed = 1;
-        return rc < 0 ? -1 : 1;
+    if (s->velocities) {
+        mmd_call_enter(MMD_CALL_VELOCITIES);
+        rc = s->velocities(s->mi->inst, z, s->y);
+    } else {
+        mmd_call_enter(MMD_CALL_OUTPUTS);
+        rc = m->outputs(s->mi->inst, 0.0, z, u, s->y);
+        if (rc == 0 && !mmd_outputs_intact(s->y, s->mi->ny)) {
+            mmd_call_done();
+            s->model_failed = 4;
+            return -1;
+        }
     }
-    F[s->nx] = atan2(s->y[MMD_OUT_VY], s->y[MMD_OUT_VX]) - s->beta;
-    F[s->nx + 1] = hypot(s->y[MMD_OUT_VX], s->y[MMD_OUT_VY]) - s->speed;
-    for (size_t i = 0; i < s->n; i++)
-        if (!isfinite(F[i]))
-            return 1;
-    return 0;
+    if (rc == 0) {
+        mmd_call_enter(MMD_CALL_DERIVATIVES);
+        rc = m->derivatives(s->mi->inst, 0.0, z, u, F);
+    }
+    mmd_call_done();
+    if (rc < 0) {
+        s->model_failed = 1;
+        return -1;
+    }
+    if (rc == 0) {
+        F[s->nx] = atan2(s->y[MMD_OUT_VY], s->y[MMD_OUT_VX]) - s->beta;
+        F[s->nx + 1] = hypot(s->y[MMD_OUT_VX], s->y[MMD_OUT_VY]) - s->speed;
+        for (size_t i = 0; i < s->n && rc == 0; i++)
+            if (!isfinite(F[i]))
+                rc = 2;
+    }
+    if (rc == 0)
+        return 0;
+    if (++s->recoverable > MAX_RECOVERABLE) {
+        s->model_failed = rc == 2 ? 2 : 3;
+        return -1;
+    }
+    return 1;
+}
+
+static const char *model_failure(int code)
+{
+    switch (code) {
+    case 2: return "model_nan";
+    case 3: return "model_retries";
+    case 4: return "overwrote_outputs";
+    default: return "model_error";
+    }
 }
 
 static void silent(int code, const char *module, const char *function,
@@ -76,15 +113,21 @@ static void silent(int code, const char *module, const char *function,
     (void)code; (void)module; (void)function; (void)msg; (void)data;
 }
 
-static int st_guess(void *ctx, double steer, double beta, double *X)
+static int st_guess(void *ctx, double steer, double beta,
+                    const struct mmd_point *near, double *X)
 {
     struct steady *s = ctx;
-    struct mmd_op op = {s->speed, beta, steer, 0.0};
+    struct mmd_op op = {s->speed, beta, steer,
+                        near ? near->y[MMD_OUT_R] : 0.0};
+    int rc;
 
-    X[s->nx] = 0.0;
-    X[s->nx + 1] = 0.0;
+    X[s->nx] = near ? near->mz_ext : 0.0;
+    X[s->nx + 1] = near ? near->drive : 0.0;
     s->fresh = 1;
-    return s->mi->m->initial_state(s->mi->inst, &op, X);
+    mmd_call_enter(MMD_CALL_INITIAL_STATE);
+    rc = s->mi->m->initial_state(s->mi->inst, &op, X);
+    mmd_call_done();
+    return rc;
 }
 
 /* A KINSOL object with our settings.  A line starts with a new one: KINSOL
@@ -137,6 +180,7 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     s->steer = steer;
     s->beta = beta;
     s->model_failed = 0;
+    s->recoverable = 0;
     memcpy(z, X, s->n * sizeof *z);
     /* A warm start keeps its neighbour's Jacobian (modified Newton, a new
      * one every 10 iterations or when progress stalls); the first point
@@ -163,14 +207,16 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     if (s->model_failed || flag < 0) {
         pt->rhs_evals = s->evals - e0;
         snprintf(pt->status, sizeof pt->status, "%s",
-                 s->model_failed ? "model_error" : "no_convergence");
+                 s->model_failed ? model_failure(s->model_failed)
+                                 : "no_convergence");
         return -1;
     }
     /* Judge by the residual itself: KINSOL's positive returns include a
      * stalled step (KIN_STEP_LT_STPTOL) that need not be a root. */
     if (residual(s->z, s->F, s) != 0) {
         pt->rhs_evals = s->evals - e0;
-        snprintf(pt->status, sizeof pt->status, "model_error");
+        snprintf(pt->status, sizeof pt->status, "%s",
+                 model_failure(s->model_failed));
         return -1;
     }
     pt->rhs_evals = s->evals - e0;
@@ -182,11 +228,19 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
         return -1;
     }
     {
+        /* Into our own guarded buffer: pt->y may be shared with the
+         * parent process. */
         double u[MMD_NUM_INPUTS] = {steer, z[s->nx], z[s->nx + 1]};
-        if (s->mi->m->outputs(s->mi->inst, 0.0, z, u, pt->y) != 0) {
-            snprintf(pt->status, sizeof pt->status, "model_error");
+        int rc;
+        mmd_call_enter(MMD_CALL_OUTPUTS);
+        rc = s->mi->m->outputs(s->mi->inst, 0.0, z, u, s->y);
+        mmd_call_done();
+        if (rc != 0 || !mmd_outputs_intact(s->y, s->mi->ny)) {
+            snprintf(pt->status, sizeof pt->status, "%s",
+                     rc != 0 ? "model_error" : "overwrote_outputs");
             return -1;
         }
+        memcpy(pt->y, s->y, s->mi->ny * sizeof *pt->y);
     }
     pt->converged = 1;
     snprintf(pt->status, sizeof pt->status, "ok");
@@ -241,7 +295,7 @@ int mmd_steady_solver(struct mmd_instance *mi,
     s->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
     s->wr = mmd_instance_weight(mi) * mi->k.wheel_radius;
     s->tol = 1e-8;
-    s->y = calloc(mi->ny, sizeof *s->y);
+    s->y = mmd_outputs_alloc(mi->ny);
     if (!s->y)
         goto oom;
     if (SUNContext_Create(NULL, &s->ctx) != 0)

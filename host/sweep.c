@@ -1,18 +1,29 @@
 /*
- * sweep.c -- the delta/beta generator on a pool of threads (see sweep.h).
+ * sweep.c -- the delta/beta generator on a pool of workers (see sweep.h):
+ * threads of this process (--isolate off) or forked worker processes
+ * (default).  Both run the same walks into the same shared result slots,
+ * so the diagram is the same bit for bit either way and for any number of
+ * workers.
  */
 #include "sweep.h"
 
+#include <errno.h>
 #include <math.h>
+#include <poll.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "fit.h"
+#include "isolate.h"
+#include "log.h"
 #include "progress.h"
+
+#define DEG (M_PI / 180.0)
 
 /* Most converged neighbours a solver may ask to extrapolate from. */
 #define NHIST MMD_FIT_MAX
@@ -24,15 +35,54 @@
  * extrapolated along beta: two columns did best (8% fewer evaluations on
  * the 14-DOF paper grid than none; one or six, 4% and 0%). */
 #define SEED_COLUMNS 2
+/* Failed points in a row after which the rest of a side of a line is
+ * given up ("abandoned").  Each failed point has been tried from the
+ * model's own initial state and from the last converged point; a model
+ * that fails in a band of sideslip (a tire table with a hole) loses only
+ * the band if the band is narrower than this many grid steps (the paper
+ * grid's 0.1 deg: 0.8 deg), while a model that fails everywhere past some
+ * point costs at most this many points' work per side of a line. */
+#define GIVE_UP 8
+/* Times a worker may die outside any point before the sweep gives up (a
+ * worker that cannot even start would be replaced for ever). */
+#define MAX_STRAY_DEATHS 8
+
+/* What a worker does now, in memory shared with the parent. */
+struct wrec {
+    struct mmd_call_rec call;
+    atomic_int busy;    /* a point is in flight at the cursor below      */
+    atomic_int active;  /* a line is being walked                        */
+    int phase;          /* 0: seed columns, 1: delta-lines               */
+    int dir;            /* +1 outwards up, -1 down                       */
+    size_t line;
+    long k;             /* point along the line                         */
+    int failed_run;     /* failed points in a row before k               */
+};
+
+/* The sweep's shared state: dispensers, counters, results. */
+struct shared {
+    atomic_size_t next[2];   /* next walk to hand out, per phase       */
+    atomic_size_t points_done;
+};
 
 struct sweep {
     struct mmd_diagram *d;
+    const unsigned char *keep_line;
     size_t j0;          /* the beta nearest zero                          */
     size_t ncol;        /* seed columns j0 .. j0 + ncol - 1                */
-    double *col_x;      /* their solutions, [column][steer][n]             */
     size_t n;           /* solution length                                 */
-    atomic_size_t next; /* next column or line to take                     */
-    atomic_size_t points_done;
+    size_t total;
+    struct shared *sh;
+    struct wrec *rec;        /* one per worker                         */
+    struct mmd_point *pts;   /* total results, y into ys               */
+    double *ys;              /* total * n_out                          */
+    double *xs;              /* total * n: converged solutions         */
+    unsigned char *calls;    /* total: the call a dead worker was in   */
+    unsigned char *inside;   /* total: ... and whether it had returned */
+    unsigned char *walk_done; /* ncol seed columns, then n_steer lines  */
+    void *map;
+    size_t map_size;
+    int isolate;
 };
 
 /* One walk: a delta-line (steer index `fixed`, along beta) or a seed
@@ -44,13 +94,13 @@ struct line {
 
 struct worker {
     struct sweep *sw;
+    struct wrec *rec;
     struct mmd_point_solver solver;
     double *hist[NHIST]; /* solver.history last converged solutions on this
                           * line, newest first, at abscissae hx */
     double hx[NHIST];
     int nh;
     double *X;
-    double *seed;      /* as many: the first of a line's upward walk */
     pthread_t thread;
 };
 
@@ -64,19 +114,42 @@ static double line_x(const struct sweep *sw, struct line l, size_t k)
     return l.along_steer ? sw->d->steer[k] : sw->d->beta[k];
 }
 
-static struct mmd_point *line_point(const struct sweep *sw, struct line l,
-                                    size_t k)
+static size_t line_index(const struct sweep *sw, struct line l, size_t k)
 {
-    return l.along_steer ? mmd_diagram_at(sw->d, k, l.fixed)
-                         : mmd_diagram_at(sw->d, l.fixed, k);
+    return l.along_steer ? k * sw->d->n_beta + l.fixed
+                         : l.fixed * sw->d->n_beta + k;
 }
 
-/* Where a seed column's solution at steer i is kept, or NULL. */
-static double *column_slot(const struct sweep *sw, size_t i, size_t j)
+/* The point nearest zero: every walk starts there. */
+static size_t line_start(const struct sweep *sw, struct line l)
 {
-    if (j < sw->j0 || j >= sw->j0 + sw->ncol)
-        return NULL;
-    return sw->col_x + ((j - sw->j0) * sw->d->n_steer + i) * sw->n;
+    size_t k0 = 0;
+
+    for (size_t k = 1; k < line_len(sw, l); k++)
+        if (fabs(line_x(sw, l, k)) < fabs(line_x(sw, l, k0)))
+            k0 = k;
+    return k0;
+}
+
+static struct line line_of(const struct sweep *sw, int phase, size_t k)
+{
+    struct line l = {phase == 0, phase == 0 ? sw->j0 + k : k};
+    return l;
+}
+
+static size_t phase_count(const struct sweep *sw, int phase)
+{
+    return phase == 0 ? sw->ncol : sw->d->n_steer;
+}
+
+static double *solution(const struct sweep *sw, size_t p)
+{
+    return sw->xs + p * sw->n;
+}
+
+static int is_seed_column(const struct sweep *sw, size_t j)
+{
+    return j >= sw->j0 && j < sw->j0 + sw->ncol;
 }
 
 /* Start vector at x from the converged neighbours on this line (see
@@ -114,142 +187,636 @@ static void remember(struct worker *w, double x, size_t n)
         w->nh++;
 }
 
-static void solve_point(struct worker *w, struct line l, size_t k)
+/* One try at point (i, j) from w->X, or from the model's own guess (with
+ * the loops' values of the converged point `near`, if not NULL). */
+static int attempt(struct worker *w, struct mmd_point *pt, size_t i, size_t j,
+                   int from_guess, const struct mmd_point *near)
+{
+    struct mmd_point_solver *s = &w->solver;
+    const struct mmd_diagram *d = w->sw->d;
+    long evals = pt->rhs_evals, steps = pt->steps;  /* earlier tries' too */
+    int ok;
+
+    if (from_guess &&
+        s->guess(s->ctx, d->steer[i], d->beta[j], near, w->X) != 0) {
+        snprintf(pt->status, sizeof pt->status, "model_error");
+        return 0;
+    }
+    ok = s->solve(s->ctx, d->steer[i], d->beta[j], w->X, pt) == 0;
+    pt->rhs_evals += evals;
+    pt->steps += steps;
+    return ok;
+}
+
+/* The last converged point before k on this side of the walk, back to its
+ * start (the neighbour on the far side of the gap); -1 if none. */
+static long far_side(const struct sweep *sw, struct line l, int dir, long k)
+{
+    long k0 = (long)line_start(sw, l);
+
+    for (long m = k - dir; dir > 0 ? m >= k0 : m <= k0; m -= dir) {
+        size_t p = line_index(sw, l, (size_t)m);
+        if (sw->pts[p].converged)
+            return (long)p;
+    }
+    return -1;
+}
+
+static void count_point(struct sweep *sw, struct line l, size_t j)
+{
+    if (l.along_steer || !is_seed_column(sw, j))
+        atomic_fetch_add(&sw->sh->points_done, 1);
+}
+
+/* Solve point k of line l, walking in direction dir.  *recovering: the
+ * point before failed (or the walk was resumed after a worker died), so
+ * this one starts afresh: from the model's own initial state, then from
+ * the last converged point before the gap. */
+static void solve_point(struct worker *w, struct line l, int dir, long k,
+                        int *recovering, int *failed_run)
 {
     struct sweep *sw = w->sw;
     struct mmd_point_solver *s = &w->solver;
-    struct mmd_point *pt = line_point(sw, l, k);
-    size_t i = l.along_steer ? k : l.fixed, j = l.along_steer ? l.fixed : k;
-    double x = line_x(sw, l, k);
-    double *slot = column_slot(sw, i, j);
+    size_t p = line_index(sw, l, (size_t)k);
+    struct mmd_point *pt = &sw->pts[p];
+    size_t i = l.along_steer ? (size_t)k : l.fixed;
+    size_t j = l.along_steer ? l.fixed : (size_t)k;
+    double x = line_x(sw, l, (size_t)k);
+    int ok;
 
     /* A delta-line takes a seed column's converged point as it is, and
      * tries one that failed again from its own neighbours. */
-    if (!l.along_steer && slot && pt->converged) {
-        memcpy(w->X, slot, sw->n * sizeof *w->X);
+    if (!l.along_steer && is_seed_column(sw, j) && pt->converged) {
+        memcpy(w->X, solution(sw, p), sw->n * sizeof *w->X);
+        *recovering = 0;
+        *failed_run = 0;
         remember(w, x, s->n);
         return;
     }
-    if (w->nh == 0) {
-        if (s->guess(s->ctx, sw->d->steer[i], sw->d->beta[j], w->X) != 0) {
-            snprintf(pt->status, sizeof pt->status, "model_error");
-            goto done;
-        }
+    w->rec->dir = dir;
+    w->rec->k = k;
+    w->rec->failed_run = *failed_run;
+    atomic_store(&w->rec->busy, 1);
+    if (!*recovering) {
+        if (w->nh > 0)
+            extrapolate(w, x, s->n);
+        ok = attempt(w, pt, i, j, w->nh == 0, NULL);
     } else {
-        extrapolate(w, x, s->n);
-    }
-    {
-        long evals = pt->rhs_evals, steps = pt->steps;  /* a retry's too */
-        int ok = s->solve(s->ctx, sw->d->steer[i], sw->d->beta[j], w->X,
-                          pt) == 0;
-        pt->rhs_evals += evals;
-        pt->steps += steps;
-        if (ok) {
-            remember(w, x, s->n);
-            if (slot)
-                memcpy(slot, w->X, sw->n * sizeof *w->X);
-        } else if (w->nh > 0) {
-            w->nh = 1;   /* restart the next point from the last good one */
+        long far = far_side(sw, l, dir, k);
+        const struct mmd_point *near = far >= 0 ? &sw->pts[far] : NULL;
+        s->forget(s->ctx);
+        ok = attempt(w, pt, i, j, 1, near);
+        if (!ok && w->nh > 0) {
+            /* from the converged points before the gap, extrapolated
+             * across it (the last one as it is, if it is alone) */
+            s->forget(s->ctx);
+            extrapolate(w, x, s->n);
+            ok = attempt(w, pt, i, j, 0, NULL);
         }
     }
-done:
-    if (l.along_steer || !slot)
-        atomic_fetch_add(&sw->points_done, 1);
+    if (ok) {
+        remember(w, x, s->n);
+        memcpy(solution(sw, p), w->X, sw->n * sizeof *w->X);
+        *recovering = 0;
+        *failed_run = 0;
+    } else {
+        pt->converged = 0;
+        *recovering = 1;
+        (*failed_run)++;
+    }
+    atomic_store(&w->rec->busy, 0);
+    count_point(sw, l, j);
 }
 
-/* From the point nearest zero outwards, up then down.  The downward walk
- * is seeded with the first solutions of the upward one (seed[k] = solution
- * at k0 + k).  The solver starts afresh, so a walk does not depend on what
- * its thread solved before. */
-static void walk(struct worker *w, struct line l)
+/* One side of a walk, from point k in direction dir to the line's end. */
+static void walk_side(struct worker *w, struct line l, int dir, long k,
+                      int recovering, int failed_run)
 {
     struct sweep *sw = w->sw;
-    size_t k0 = 0, n = w->solver.n, len = line_len(sw, l);
-    double *seed[NHIST];
-    int nseed = 0;
+    long len = (long)line_len(sw, l);
 
-    for (size_t k = 1; k < len; k++)
-        if (fabs(line_x(sw, l, k)) < fabs(line_x(sw, l, k0)))
-            k0 = k;
-    for (int k = 0; k < w->solver.history; k++)
-        seed[k] = w->seed + (size_t)k * n;
+    for (; k >= 0 && k < len; k += dir) {
+        size_t p = line_index(sw, l, (size_t)k);
+        size_t j = l.along_steer ? l.fixed : (size_t)k;
+        if (mmd_interrupted())
+            return;
+        if (failed_run >= GIVE_UP) {
+            if (!sw->pts[p].converged) {
+                snprintf(sw->pts[p].status, sizeof sw->pts[p].status,
+                         "abandoned");
+                count_point(sw, l, j);
+            }
+            continue;
+        }
+        solve_point(w, l, dir, k, &recovering, &failed_run);
+    }
+}
+
+/* The history at point k of a walk in direction dir from the results so
+ * far: the last converged points before k in the walk's order, which for
+ * the downward walk ends in the leading converged points of the upward
+ * one.  The same points the walk itself remembered. */
+static void rebuild_history(struct worker *w, struct line l, int dir, long k)
+{
+    struct sweep *sw = w->sw;
+    long k0 = (long)line_start(sw, l), len = (long)line_len(sw, l), m;
+    size_t idx[NHIST];
+    long at[NHIST];
+    int c = 0, h = w->solver.history;
+
+    if (dir > 0) {
+        for (m = k - 1; m >= k0 && c < h; m--)
+            if (sw->pts[line_index(sw, l, (size_t)m)].converged) {
+                at[c] = m;
+                idx[c++] = line_index(sw, l, (size_t)m);
+            }
+    } else {
+        for (m = k + 1; m < k0 && c < h; m++)
+            if (sw->pts[line_index(sw, l, (size_t)m)].converged) {
+                at[c] = m;
+                idx[c++] = line_index(sw, l, (size_t)m);
+            }
+        for (m = k0; m < len && c < h &&
+                     sw->pts[line_index(sw, l, (size_t)m)].converged; m++) {
+            at[c] = m;
+            idx[c++] = line_index(sw, l, (size_t)m);
+        }
+    }
+    w->nh = 0;
+    for (int q = c - 1; q >= 0; q--) {
+        memcpy(w->X, solution(sw, idx[q]), sw->n * sizeof *w->X);
+        remember(w, line_x(sw, l, (size_t)at[q]), sw->n);
+    }
+}
+
+/* From the point nearest zero outwards, up then down; or the rest of a
+ * walk a dead worker left at (dir, k).  The downward walk is seeded with
+ * the leading converged points of the upward one.  The solver starts
+ * afresh, so a walk does not depend on what its worker solved before. */
+static void walk(struct worker *w, int phase, size_t index, int dir, long k,
+                 int recovering, int failed_run)
+{
+    struct sweep *sw = w->sw;
+    struct line l = line_of(sw, phase, index);
+    size_t k0 = line_start(sw, l);
+
+    w->rec->phase = phase;
+    w->rec->line = index;
+    atomic_store(&w->rec->active, 1);
     w->solver.forget(w->solver.ctx);
-    w->nh = 0;
-    for (size_t k = k0; k < len; k++) {
-        solve_point(w, l, k);
-        if ((int)(k - k0) == nseed && nseed < w->solver.history &&
-            line_point(sw, l, k)->converged)
-            memcpy(seed[nseed++], w->X, n * sizeof *w->X);
+    rebuild_history(w, l, dir, k);
+    if (dir > 0) {
+        walk_side(w, l, +1, k, recovering, failed_run);
+        if (mmd_interrupted())
+            goto out;
+        rebuild_history(w, l, -1, (long)k0 - 1);
+        walk_side(w, l, -1, (long)k0 - 1, 0, 0);
+    } else {
+        walk_side(w, l, -1, k, recovering, failed_run);
     }
-    w->nh = 0;
-    for (int k = nseed - 1; k >= 0; k--) {
-        memcpy(w->X, seed[k], n * sizeof *w->X);
-        remember(w, line_x(sw, l, k0 + (size_t)k), n);
-    }
-    for (size_t k = k0; k-- > 0;)
-        solve_point(w, l, k);
+    sw->walk_done[phase ? sw->ncol + index : index] = 1;
+out:
+    atomic_store(&w->rec->active, 0);
 }
 
-/* Seed columns first, then the delta-lines: each phase hands out its walks
- * to the threads as they come free. */
-static void run_phase(struct worker *w, int along_steer,
-                      struct mmd_progress *pr)
+static void walk_whole(struct worker *w, int phase, size_t index)
 {
-    struct sweep *sw = w->sw;
-    size_t count = along_steer ? sw->ncol : sw->d->n_steer;
+    struct line l = line_of(w->sw, phase, index);
 
+    walk(w, phase, index, +1, (long)line_start(w->sw, l), 0, 0);
+}
+
+/* The next walk of a phase to hand out, or -1. */
+static long take(struct sweep *sw, int phase)
+{
     for (;;) {
-        size_t k = atomic_fetch_add(&sw->next, 1);
-        struct line l = {along_steer, along_steer ? sw->j0 + k : k};
-        if (k >= count)
-            break;
-        walk(w, l);
-        if (pr)
-            mmd_progress_update(pr, atomic_load(&sw->points_done));
+        size_t k = atomic_fetch_add(&sw->sh->next[phase], 1);
+        if (k >= phase_count(sw, phase))
+            return -1;
+        if (phase == 1 && sw->keep_line && sw->keep_line[k])
+            continue;
+        return (long)k;
     }
 }
 
-static void *seed_main(void *arg)
+/* ------------------------------------------------------------------ */
+/* Threads (--isolate off) */
+
+struct thread_arg {
+    struct worker *w;
+    int phase;
+};
+
+static void run_phase(struct worker *w, int phase, struct mmd_progress *pr)
 {
-    run_phase(arg, 1, NULL);
+    long k;
+
+    while (!mmd_interrupted() && (k = take(w->sw, phase)) >= 0) {
+        walk_whole(w, phase, (size_t)k);
+        if (pr)
+            mmd_progress_update(pr, atomic_load(&w->sw->sh->points_done));
+    }
+}
+
+static void *thread_main(void *arg)
+{
+    struct thread_arg *a = arg;
+
+    mmd_call_now = &a->w->rec->call;
+    run_phase(a->w, a->phase, NULL);
     return NULL;
 }
 
-static void *line_main(void *arg)
-{
-    run_phase(arg, 0, NULL);
-    return NULL;
-}
-
-/* Runs one phase on `jobs` threads, this one included; it redraws the
+/* One phase on `jobs` threads, this one included; it redraws the
  * progress line between its walks. */
-static void run_pool(struct worker *w, int jobs, int along_steer,
-                     struct mmd_progress *pr)
+static void run_threads(struct worker *w, int jobs, int phase,
+                        struct mmd_progress *pr)
 {
+    struct thread_arg a[256];
     int started = 0;
 
-    atomic_store(&w[0].sw->next, 0);
-    for (int k = 1; k < jobs; k++)
-        if (pthread_create(&w[k].thread, NULL,
-                           along_steer ? seed_main : line_main, &w[k]) == 0)
-            started = k;
-        else
+    for (int k = 1; k < jobs && k < 256; k++) {
+        a[k].w = &w[k];
+        a[k].phase = phase;
+        if (pthread_create(&w[k].thread, NULL, thread_main, &a[k]) != 0)
             break;
-    run_phase(&w[0], along_steer, pr);
+        started = k;
+    }
+    mmd_call_now = &w[0].rec->call;
+    run_phase(&w[0], phase, pr);
+    mmd_call_now = NULL;
     for (int k = 1; k <= started; k++)
         pthread_join(w[k].thread, NULL);
+}
+
+/* ------------------------------------------------------------------ */
+/* Worker processes (--isolate process) */
+
+struct proc {
+    pid_t pid;
+    int rfd;          /* from the worker: 'L' per finished walk, 'E' at
+                         its end; end of file when it died             */
+    int gofd;         /* to the worker: released into phase 1, or -1     */
+    int clean;        /* said 'E'                                        */
+    int timed_out;
+    unsigned long seen_calls;
+    double quiet_since;
+};
+
+struct resume {
+    int phase, dir;
+    size_t line;
+    long k;
+    int failed_run;
+};
+
+static void note(int fd, char c)
+{
+    while (write(fd, &c, 1) < 0 && errno == EINTR)
+        ;
+}
+
+static void worker_main(struct worker *w, int phase, const struct resume *rs,
+                        int wfd, int gofd)
+{
+    long k;
+
+    mmd_worker_init(&w->rec->call);
+    atomic_store(&w->rec->busy, 0);
+    atomic_store(&w->rec->active, 0);
+    if (rs) {
+        walk(w, rs->phase, rs->line, rs->dir, rs->k, 1, rs->failed_run);
+        note(wfd, 'L');
+    }
+    for (; phase < 2; phase++) {
+        if (phase == 1 && gofd >= 0) {
+            char c;
+            ssize_t r;
+            while ((r = read(gofd, &c, 1)) < 0 && errno == EINTR)
+                ;
+            if (r != 1)
+                _exit(0);   /* the parent is gone */
+        }
+        while ((k = take(w->sw, phase)) >= 0) {
+            walk_whole(w, phase, (size_t)k);
+            note(wfd, 'L');
+        }
+    }
+    note(wfd, 'E');
+    _exit(0);
+}
+
+/* Fork worker slot k: in `phase` (waiting for the release into phase 1
+ * if 0), first finishing a dead worker's walk if rs. */
+static int spawn(struct worker *w, struct proc *pr, int phase,
+                 const struct resume *rs, char *err, size_t errlen)
+{
+    int up[2], go[2] = {-1, -1};
+
+    if (pipe(up) < 0 || (phase == 0 && pipe(go) < 0)) {
+        snprintf(err, errlen, "pipe: %s", strerror(errno));
+        return -1;
+    }
+    memset(&w->rec->call, 0, sizeof w->rec->call);
+    fflush(NULL);
+    pr->pid = fork();
+    if (pr->pid < 0) {
+        snprintf(err, errlen, "fork: %s", strerror(errno));
+        return -1;
+    }
+    if (pr->pid == 0) {
+        close(up[0]);
+        if (go[1] >= 0)
+            close(go[1]);
+        worker_main(w, phase, rs, up[1], go[0]);
+    }
+    close(up[1]);
+    if (go[0] >= 0)
+        close(go[0]);
+    pr->rfd = up[0];
+    pr->gofd = go[1];
+    pr->clean = pr->timed_out = 0;
+    pr->seen_calls = 0;
+    pr->quiet_since = mmd_now();
+    return 0;
+}
+
+/* A worker died: charge the point it was on, and say where its walk goes
+ * on.  Returns 1 if a walk must be resumed (in *rs). */
+static int charge(struct sweep *sw, struct worker *w, struct proc *pr,
+                  int wstatus, struct resume *rs)
+{
+    struct wrec *r = w->rec;
+    char status[32];
+
+    if (!atomic_load(&r->active))
+        return 0;
+    rs->phase = r->phase;
+    rs->line = r->line;
+    rs->dir = r->dir;
+    rs->failed_run = r->failed_run;
+    rs->k = r->k;
+    if (atomic_load(&r->busy)) {
+        struct line l = line_of(sw, r->phase, r->line);
+        size_t p = line_index(sw, l, (size_t)r->k);
+        struct mmd_point *pt = &sw->pts[p];
+        mmd_death_status(wstatus, pr->timed_out, status, sizeof status);
+        snprintf(pt->status, sizeof pt->status, "%s", status);
+        pt->converged = 0;
+        sw->calls[p] = (unsigned char)atomic_load(&r->call.call);
+        sw->inside[p] = (unsigned char)atomic_load(&r->call.inside);
+        count_point(sw, l, l.along_steer ? l.fixed : (size_t)r->k);
+        rs->failed_run++;
+    }
+    rs->k += rs->dir;
+    return 1;
+}
+
+static int run_processes(struct sweep *sw, struct worker *w, int jobs,
+                         double timeout, struct mmd_progress *prog,
+                         const struct mmd_sweep_opts *o, char *err,
+                         size_t errlen)
+{
+    struct proc *pr = calloc((size_t)jobs, sizeof *pr);
+    struct pollfd *pfd = calloc((size_t)jobs + 1, sizeof *pfd);
+    size_t done[1], need[1];
+    int phase = 0, alive = 0, stray = 0, rc = 0;
+
+    if (!pr || !pfd) {
+        free(pr);
+        free(pfd);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    need[0] = sw->ncol;
+    for (int k = 0; k < jobs; k++) {
+        pr[k].pid = -1;
+        if (spawn(&w[k], &pr[k], 0, NULL, err, errlen) < 0) {
+            rc = -1;
+            break;
+        }
+        alive++;
+    }
+    if (rc == 0 && o && o->started)
+        o->started(o->started_ctx);
+    while (rc == 0 && alive > 0) {
+        int n = 0, wait_ms = (int)(timeout * 250.0);
+        int map[257];
+        if (wait_ms > 200)
+            wait_ms = 200;
+        if (wait_ms < 10)
+            wait_ms = 10;
+        /* Phase 0 done: release every worker into the delta-lines. */
+        done[0] = 0;
+        for (size_t c = 0; c < sw->ncol; c++)
+            done[0] += sw->walk_done[c];
+        if (phase == 0 && done[0] >= need[0]) {
+            phase = 1;
+            for (int k = 0; k < jobs; k++)
+                if (pr[k].pid > 0 && pr[k].gofd >= 0) {
+                    note(pr[k].gofd, 'G');
+                    close(pr[k].gofd);
+                    pr[k].gofd = -1;
+                }
+        }
+        for (int k = 0; k < jobs; k++)
+            if (pr[k].pid > 0) {
+                pfd[n].fd = pr[k].rfd;
+                pfd[n].events = POLLIN;
+                map[n++] = k;
+            }
+        pfd[n].fd = mmd_interrupt_fd();
+        pfd[n].events = POLLIN;
+        if (poll(pfd, (nfds_t)n + (pfd[n].fd >= 0), wait_ms) < 0 &&
+            errno != EINTR) {
+            snprintf(err, errlen, "poll: %s", strerror(errno));
+            rc = -1;
+            break;
+        }
+        if (mmd_interrupted())
+            break;
+        for (int q = 0; q < n; q++) {
+            int k = map[q], wstatus = 0;
+            char buf[64];
+            ssize_t got = 0;
+            struct resume rs;
+            if (!(pfd[q].revents & (POLLIN | POLLHUP | POLLERR)))
+                continue;
+            if (pfd[q].revents & POLLIN) {
+                got = read(pr[k].rfd, buf, sizeof buf);
+                for (ssize_t b = 0; b < got; b++)
+                    if (buf[b] == 'E')
+                        pr[k].clean = 1;
+            }
+            if (got > 0 || (got < 0 && errno == EINTR))
+                continue;
+            /* End of file: the worker is gone. */
+            while (waitpid(pr[k].pid, &wstatus, 0) < 0 && errno == EINTR)
+                ;
+            close(pr[k].rfd);
+            if (pr[k].gofd >= 0)
+                close(pr[k].gofd);
+            pr[k].pid = -1;
+            pr[k].gofd = -1;
+            alive--;
+            if (pr[k].clean && WIFEXITED(wstatus) &&
+                WEXITSTATUS(wstatus) == 0)
+                continue;
+            if (charge(sw, &w[k], &pr[k], wstatus, &rs)) {
+                if (spawn(&w[k], &pr[k], phase, &rs, err, errlen) < 0) {
+                    rc = -1;
+                    break;
+                }
+            } else {
+                char how[32];
+                mmd_death_status(wstatus, pr[k].timed_out, how, sizeof how);
+                if (++stray > MAX_STRAY_DEATHS) {
+                    snprintf(err, errlen, "model %s: workers die outside any "
+                             "point (%s %s)", sw->d->model, how,
+                             "while starting");
+                    rc = -1;
+                    break;
+                }
+                if (spawn(&w[k], &pr[k], phase, NULL, err, errlen) < 0) {
+                    rc = -1;
+                    break;
+                }
+            }
+            alive++;
+        }
+        /* No returning model call for `timeout` s: kill; the death is
+         * charged as a timeout. */
+        for (int k = 0; k < jobs; k++) {
+            unsigned long c;
+            if (pr[k].pid <= 0 || pr[k].timed_out)
+                continue;
+            c = atomic_load(&w[k].rec->call.calls);
+            if (c != pr[k].seen_calls || !atomic_load(&w[k].rec->busy)) {
+                pr[k].seen_calls = c;
+                pr[k].quiet_since = mmd_now();
+            } else if (mmd_now() - pr[k].quiet_since > timeout) {
+                pr[k].timed_out = 1;
+                kill(pr[k].pid, SIGKILL);
+            }
+        }
+        if (prog)
+            mmd_progress_update(prog, atomic_load(&sw->sh->points_done));
+    }
+    /* Interrupted or failed: stop every worker; their points in flight
+     * stay unfinished. */
+    for (int k = 0; k < jobs; k++)
+        if (pr[k].pid > 0) {
+            int wstatus;
+            kill(pr[k].pid, SIGKILL);
+            while (waitpid(pr[k].pid, &wstatus, 0) < 0 && errno == EINTR)
+                ;
+            close(pr[k].rfd);
+            if (pr[k].gofd >= 0)
+                close(pr[k].gofd);
+            if (atomic_load(&w[k].rec->busy)) {
+                struct wrec *r = w[k].rec;
+                struct line l = line_of(sw, r->phase, r->line);
+                sw->pts[line_index(sw, l, (size_t)r->k)].status[0] = '\0';
+                sw->pts[line_index(sw, l, (size_t)r->k)].converged = 0;
+            }
+        }
+    free(pr);
+    free(pfd);
+    return rc;
+}
+
+/* ------------------------------------------------------------------ */
+
+/* The statuses that say a model misbehaved (rather than a point that did
+ * not settle): told once per kind even with -q. */
+static int is_misconduct(const char *s)
+{
+    return strncmp(s, "crashed:", 8) == 0 || strncmp(s, "exited:", 7) == 0 ||
+           strcmp(s, "timeout") == 0 || strcmp(s, "model_error") == 0 ||
+           strcmp(s, "model_nan") == 0 || strcmp(s, "model_retries") == 0 ||
+           strcmp(s, "overwrote_outputs") == 0;
+}
+
+static const char *describe(const char *s)
+{
+    if (strncmp(s, "crashed:", 8) == 0)
+        return "crashed";
+    if (strncmp(s, "exited:", 7) == 0)
+        return "called exit()";
+    if (strcmp(s, "timeout") == 0)
+        return "hung (no model call returned within the point timeout)";
+    if (strcmp(s, "model_nan") == 0)
+        return "returned non-finite values";
+    if (strcmp(s, "model_retries") == 0)
+        return "kept asking for smaller steps (returned > 0 or non-finite "
+               "values)";
+    if (strcmp(s, "overwrote_outputs") == 0)
+        return "wrote past its outputs";
+    if (strcmp(s, "model_error") == 0)
+        return "returned an error";
+    return "did not converge";
+}
+
+/* One line per kind of failure, in grid order: the count and the first
+ * operating point (with the call, for a dead worker). */
+static void report(const struct sweep *sw, const struct mmd_diagram *d,
+                   int all)
+{
+    enum { MAXK = 16 };
+    size_t first[MAXK], count[MAXK], nk = 0, total = sw->total;
+
+    for (size_t p = 0; p < total; p++) {
+        const char *s = d->pt[p].status;
+        size_t r = 0;
+        if (d->pt[p].converged || !s[0] || strcmp(s, "interrupted") == 0)
+            continue;
+        while (r < nk && strcmp(d->pt[first[r]].status, s) != 0)
+            r++;
+        if (r == nk && nk < MAXK) {
+            first[nk] = p;
+            count[nk++] = 0;
+        }
+        if (r < nk)
+            count[r]++;
+    }
+    for (size_t r = 0; r < nk; r++) {
+        size_t p = first[r];
+        const char *s = d->pt[p].status;
+        char where[64] = "";
+        if (!all && !is_misconduct(s))
+            continue;
+        if (sw->calls[p] != MMD_CALL_HOST && sw->calls[p] < MMD_CALL_COUNT)
+            snprintf(where, sizeof where, " %s %s",
+                     sw->inside[p] ? "in" : "after",
+                     mmd_call_names[sw->calls[p]]);
+        mmd_log(MMD_LOG_WARNING,
+                "model %s %s%s (%s) at %zu point%s, first at delta %.4g deg, "
+                "beta %.4g deg, %.1f km/h", d->model, describe(s), where, s,
+                count[r], count[r] == 1 ? "" : "s",
+                d->steer[p / d->n_beta] / DEG, d->beta[p % d->n_beta] / DEG,
+                d->speed * 3.6);
+    }
+}
+
+static size_t align(size_t n)
+{
+    return (n + 63) & ~(size_t)63;
 }
 
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   int jobs, mmd_solver_factory factory,
                   const struct mmd_solver_config *cfg, int progress,
+                  const struct mmd_sweep_opts *opts,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen)
 {
     struct sweep sw;
     struct worker *w = calloc((size_t)jobs, sizeof *w);
     struct mmd_progress pr;
-    size_t total = d->n_steer * d->n_beta;
+    size_t total = d->n_steer * d->n_beta, off;
     double t0 = mmd_now();
+    double timeout = opts && opts->point_timeout > 0
+                         ? opts->point_timeout
+                         : MMD_POINT_TIMEOUT_DEFAULT;
     int made = 0, rc = 0, missing;
 
     if (!w) {
@@ -258,13 +825,14 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     }
     memset(&sw, 0, sizeof sw);
     sw.d = d;
+    sw.total = total;
+    sw.keep_line = opts ? opts->keep_line : NULL;
+    sw.isolate = opts ? opts->isolate : MMD_ISOLATE_PROCESS;
     for (size_t j = 1; j < d->n_beta; j++)
         if (fabs(d->beta[j]) < fabs(d->beta[sw.j0]))
             sw.j0 = j;
     sw.ncol = d->n_beta - sw.j0 < SEED_COLUMNS ? d->n_beta - sw.j0
                                                  : SEED_COLUMNS;
-    atomic_init(&sw.next, 0);
-    atomic_init(&sw.points_done, 0);
     for (; made < jobs; made++) {
         struct worker *wk = &w[made];
         wk->sw = &sw;
@@ -281,9 +849,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             rc = -1;
             break;
         }
-        wk->seed = calloc((size_t)wk->solver.history * wk->solver.n,
-                          sizeof *wk->seed);
-        missing = !wk->X || !wk->seed;
+        missing = !wk->X;
         for (int h = 0; h < wk->solver.history; h++) {
             wk->hist[h] = calloc(wk->solver.n, sizeof *wk->hist[h]);
             missing |= !wk->hist[h];
@@ -296,34 +862,80 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         }
     }
     if (rc == 0) {
+        /* Everything a worker hands back, in one shared mapping. */
         sw.n = w[0].solver.n;
-        sw.col_x = calloc(sw.ncol * d->n_steer * sw.n, sizeof *sw.col_x);
-        if (!sw.col_x) {
-            snprintf(err, errlen, "out of memory");
+        sw.map_size = align(sizeof *sw.sh) + align((size_t)jobs * sizeof *sw.rec) +
+                      align(total * sizeof *sw.pts) +
+                      align(total * d->n_out * sizeof *sw.ys) +
+                      align(total * sw.n * sizeof *sw.xs) + 2 * align(total) +
+                      align(sw.ncol + d->n_steer);
+        sw.map = mmd_shared_alloc(sw.map_size);
+        if (!sw.map) {
+            snprintf(err, errlen, "cannot map %zu bytes of shared memory: %s",
+                     sw.map_size, strerror(errno));
             rc = -1;
         }
     }
     if (rc == 0) {
+        char *m = sw.map;
+        sw.sh = (struct shared *)m;
+        off = align(sizeof *sw.sh);
+        sw.rec = (struct wrec *)(m + off);
+        off += align((size_t)jobs * sizeof *sw.rec);
+        sw.pts = (struct mmd_point *)(m + off);
+        off += align(total * sizeof *sw.pts);
+        sw.ys = (double *)(m + off);
+        off += align(total * d->n_out * sizeof *sw.ys);
+        sw.xs = (double *)(m + off);
+        off += align(total * sw.n * sizeof *sw.xs);
+        sw.calls = (unsigned char *)(m + off);
+        sw.inside = sw.calls + align(total);
+        sw.walk_done = sw.inside + align(total);
+        for (size_t p = 0; p < total; p++)
+            sw.pts[p].y = sw.ys + p * d->n_out;
+        for (int k = 0; k < jobs; k++)
+            w[k].rec = &sw.rec[k];
         mmd_progress_start(&pr, "mmd", total);
         if (!progress)
             pr.enabled = 0;
-        run_pool(w, jobs, 1, &pr);
-        run_pool(w, jobs, 0, &pr);
+        if (sw.isolate == MMD_ISOLATE_OFF) {
+            if (opts && opts->started)
+                opts->started(opts->started_ctx);
+            run_threads(w, jobs, 0, &pr);
+            atomic_store(&sw.sh->next[1], 0);
+            run_threads(w, jobs, 1, &pr);
+        } else {
+            mmd_log_share();
+            rc = run_processes(&sw, w, jobs, timeout, &pr, opts, err, errlen);
+        }
         mmd_progress_end(&pr);
     }
-    free(sw.col_x);
     for (int k = 0; k < made; k++) {
         if (w[k].solver.destroy)
             w[k].solver.destroy(w[k].solver.ctx);
         free(w[k].X);
-        free(w[k].seed);
         for (int h = 0; h < NHIST; h++)
             free(w[k].hist[h]);
     }
     free(w);
-    if (rc < 0)
+    if (rc < 0) {
+        mmd_shared_free(sw.map, sw.map_size);
         return -1;
+    }
     memset(stats, 0, sizeof *stats);
+    stats->interrupted = mmd_interrupted();
+    for (size_t p = 0; p < total; p++) {
+        double *y = d->pt[p].y;
+        if (sw.keep_line && sw.keep_line[p / d->n_beta])
+            continue;
+        d->pt[p] = sw.pts[p];
+        d->pt[p].y = y;
+        memcpy(y, sw.ys + p * d->n_out, d->n_out * sizeof *y);
+        if (!d->pt[p].status[0]) {
+            snprintf(d->pt[p].status, sizeof d->pt[p].status, "interrupted");
+            d->pt[p].converged = 0;
+        }
+    }
     for (size_t p = 0; p < total; p++) {
         if (d->pt[p].converged)
             stats->converged++;
@@ -332,6 +944,8 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         stats->rhs_evals += d->pt[p].rhs_evals;
         stats->steps += d->pt[p].steps;
     }
+    report(&sw, d, progress);
+    mmd_shared_free(sw.map, sw.map_size);
     stats->wall_time = mmd_now() - t0;
     return 0;
 }

@@ -29,18 +29,45 @@ typedef int (*mmd_solver_factory)(struct mmd_instance *mi,
 
 struct mmd_sweep_stats {
     size_t converged, failed;
+    int interrupted;    /* the signal that stopped the sweep, or 0      */
     double wall_time;   /* s */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */
 };
 
+/* How a sweep runs (all zero: in worker processes, default timeout). */
+struct mmd_sweep_opts {
+    int isolate;            /* enum mmd_isolate (isolate.h)               */
+    double point_timeout;   /* s without a returning model call; <= 0:
+                               MMD_POINT_TIMEOUT_DEFAULT                 */
+    /* n_steer flags, or NULL: delta-lines to leave as they are in d (a
+     * resumed run keeps its complete lines). */
+    const unsigned char *keep_line;
+    /* Called once the workers exist (before the first point), e.g. to
+     * start threads of the caller's own only after the fork. */
+    void (*started)(void *ctx);
+    void *started_ctx;
+};
+
 /* Fill d->pt for every (steer, beta) of the grid already in d, with one
- * instance per thread from `instances` (jobs of them, all configured the
- * same).  `progress` != 0 draws a progress line on a terminal.  Returns 0,
- * or -1 with a message if a solver could not be created. */
+ * instance per worker from `instances` (jobs of them, all configured the
+ * same).  `progress` != 0 draws a progress line on a terminal and reports
+ * the kinds of failure.
+ *
+ * A point whose model crashed, exited, hung or failed costs that point;
+ * its line tries the next point from the model's own initial state at
+ * that target and, failing that, from the last converged point before the
+ * gap, and goes on; after GIVE_UP (sweep.c) failed points in a row the
+ * rest of that side of the line is "abandoned".  On SIGINT or SIGTERM
+ * (mmd_interrupt_install) the sweep stops: unfinished points get status
+ * "interrupted" and stats->interrupted the signal.  Misbehaviour is
+ * reported once per kind (status) on stderr, naming the model, the call
+ * and the first operating point.  Returns 0, or -1 with a message if a
+ * solver or a worker could not be created. */
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   int jobs, mmd_solver_factory factory,
                   const struct mmd_solver_config *cfg, int progress,
+                  const struct mmd_sweep_opts *opts,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen);
 
 #endif

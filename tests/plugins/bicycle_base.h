@@ -59,6 +59,15 @@ struct bicycle_forces {
     double mz;       /* yaw moment of the tires about the CG, N.m      */
 };
 
+/* Optional hooks (tests/plugins/fault.h): code run at the end of
+ * derivatives() and outputs(), whose value is returned (0 = success). */
+#ifndef BICYCLE_AFTER_DERIVATIVES
+#define BICYCLE_AFTER_DERIVATIVES(s, t, x, xdot) ((void)(s), 0)
+#endif
+#ifndef BICYCLE_AFTER_OUTPUTS
+#define BICYCLE_AFTER_OUTPUTS(s, t, x, y) ((void)(s), 0)
+#endif
+
 /* Derive s->axles from s->p once s->m, l, a, b, iz are set. */
 static void axles_setup(struct bicycle *s);
 
@@ -203,7 +212,7 @@ static int derivatives(void *inst, double t, const double *x,
     xdot[0] = f.ax + x[1] * x[2];
     xdot[1] = f.ay - x[0] * x[2];
     xdot[2] = (f.mz + u[MMD_IN_MZ_EXT]) / s->iz;
-    return 0;
+    return BICYCLE_AFTER_DERIVATIVES(s, t, x, xdot);
 }
 
 static int outputs(void *inst, double t, const double *x, const double *u,
@@ -225,7 +234,7 @@ static int outputs(void *inst, double t, const double *x, const double *u,
     y[MMD_OUT_ROLL] = 0;
     y[MMD_NUM_STD_OUTPUTS] = f.af;
     y[MMD_NUM_STD_OUTPUTS + 1] = f.ar;
-    return 0;
+    return BICYCLE_AFTER_OUTPUTS(s, t, x, y);
 }
 
 static const struct mmd_model model = {

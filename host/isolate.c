@@ -1,0 +1,301 @@
+/*
+ * isolate.c -- call records, worker processes and the run's interrupt
+ * (see isolate.h).
+ */
+#include "isolate.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "progress.h"
+
+const char *const mmd_call_names[MMD_CALL_COUNT] = {
+    "host", "load", "create", "set_param", "get_param", "setup",
+    "get_constants", "initial_state", "velocities", "derivatives", "outputs",
+    "destroy"};
+
+_Thread_local struct mmd_call_rec *mmd_call_now;
+
+void mmd_call_where(const struct mmd_call_rec *r, char *buf, size_t len)
+{
+    int c = atomic_load(&r->call);
+
+    if (c <= MMD_CALL_HOST || c >= MMD_CALL_COUNT)
+        snprintf(buf, len, "in the host, before any model call");
+    else
+        snprintf(buf, len, "%s %s", atomic_load(&r->inside) ? "in" : "after",
+                 mmd_call_names[c]);
+}
+
+/* 32 doubles (256 bytes) of guard: an overrun by a few outputs, the common
+ * mistake (an extra output added to outputs() but not to the descriptor),
+ * lands in it.  The pattern is a NaN payload no computation produces. */
+#define GUARD_N 32
+#define GUARD_BITS 0x7ff4dead5afe0bad
+
+double *mmd_outputs_alloc(size_t n)
+{
+    double *y = calloc(n + GUARD_N, sizeof *y);
+    uint64_t g = GUARD_BITS;
+
+    if (y)
+        for (size_t k = 0; k < GUARD_N; k++)
+            memcpy(&y[n + k], &g, sizeof g);
+    return y;
+}
+
+int mmd_outputs_intact(double *y, size_t n)
+{
+    uint64_t g = GUARD_BITS;
+    int intact = 1;
+
+    for (size_t k = 0; k < GUARD_N; k++)
+        if (memcmp(&y[n + k], &g, sizeof g) != 0) {
+            memcpy(&y[n + k], &g, sizeof g);   /* armed for the next call */
+            intact = 0;
+        }
+    return intact;
+}
+
+void *mmd_shared_alloc(size_t size)
+{
+    void *p = mmap(NULL, size ? size : 1, PROT_READ | PROT_WRITE,
+                   MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+
+    return p == MAP_FAILED ? NULL : p;
+}
+
+void mmd_shared_free(void *p, size_t size)
+{
+    if (p)
+        munmap(p, size ? size : 1);
+}
+
+static struct mmd_call_rec *exit_rec;
+
+/* exit() called by a model: record the status, skip every handler the
+ * worker inherited (they belong to the parent). */
+static void exit_trap(int status, void *arg)
+{
+    (void)arg;
+    if (exit_rec)
+        atomic_store(&exit_rec->exit_status, status);
+    _exit(status);
+}
+
+void mmd_worker_init(struct mmd_call_rec *rec)
+{
+    struct rlimit no_core = {0, 0};
+    struct sigaction dfl;
+
+    exit_rec = rec;
+    mmd_call_now = rec;
+    if (rec)
+        atomic_store(&rec->exit_status, -1);
+    /* A crashing model is expected here: no core file per point. */
+    setrlimit(RLIMIT_CORE, &no_core);
+    prctl(PR_SET_PDEATHSIG, SIGKILL);
+    signal(SIGINT, SIG_IGN);
+    signal(SIGTERM, SIG_IGN);
+    /* A model's own abort() or fault must end the worker, not be caught
+     * by a handler the parent installed. */
+    memset(&dfl, 0, sizeof dfl);
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    for (int s = 1; s < 32; s++)
+        if (s != SIGINT && s != SIGTERM && s != SIGKILL && s != SIGSTOP)
+            sigaction(s, &dfl, NULL);
+    on_exit(exit_trap, NULL);
+}
+
+static const char *signal_name(int sig)
+{
+    switch (sig) {
+    case SIGSEGV: return "SIGSEGV";
+    case SIGBUS: return "SIGBUS";
+    case SIGFPE: return "SIGFPE";
+    case SIGILL: return "SIGILL";
+    case SIGABRT: return "SIGABRT";
+    case SIGKILL: return "SIGKILL";
+    case SIGTERM: return "SIGTERM";
+    case SIGINT: return "SIGINT";
+    case SIGPIPE: return "SIGPIPE";
+    case SIGTRAP: return "SIGTRAP";
+    case SIGSYS: return "SIGSYS";
+    case SIGXCPU: return "SIGXCPU";
+    default: return NULL;
+    }
+}
+
+void mmd_death_status(int wstatus, int timed_out, char *buf, size_t len)
+{
+    if (timed_out) {
+        snprintf(buf, len, "timeout");
+    } else if (WIFSIGNALED(wstatus)) {
+        const char *name = signal_name(WTERMSIG(wstatus));
+        if (name)
+            snprintf(buf, len, "crashed:%s", name);
+        else
+            snprintf(buf, len, "crashed:signal%d", WTERMSIG(wstatus));
+    } else if (WIFEXITED(wstatus)) {
+        snprintf(buf, len, "exited:%d", WEXITSTATUS(wstatus));
+    } else {
+        snprintf(buf, len, "crashed:unknown");
+    }
+}
+
+/* ---- interrupt ---- */
+
+static volatile sig_atomic_t interrupt_sig;
+static int interrupt_pipe[2] = {-1, -1};
+
+static void on_interrupt(int sig)
+{
+    int saved = errno;
+
+    if (!interrupt_sig)
+        interrupt_sig = sig;
+    if (interrupt_pipe[1] >= 0) {
+        ssize_t w = write(interrupt_pipe[1], "!", 1);
+        (void)w;
+    }
+    errno = saved;
+}
+
+void mmd_interrupt_install(void)
+{
+    struct sigaction sa;
+
+    if (interrupt_pipe[0] >= 0)
+        return;
+    if (pipe(interrupt_pipe) < 0) {
+        interrupt_pipe[0] = interrupt_pipe[1] = -1;
+    } else {
+        for (int k = 0; k < 2; k++) {
+            fcntl(interrupt_pipe[k], F_SETFL,
+                  fcntl(interrupt_pipe[k], F_GETFL) | O_NONBLOCK);
+            fcntl(interrupt_pipe[k], F_SETFD, FD_CLOEXEC);
+        }
+    }
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_interrupt;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+}
+
+int mmd_interrupted(void)
+{
+    return interrupt_sig;
+}
+
+int mmd_interrupt_fd(void)
+{
+    return interrupt_pipe[0];
+}
+
+int mmd_interrupt_exit_code(void)
+{
+    return 128 + interrupt_sig;
+}
+
+/* ---- one isolated call ---- */
+
+struct isolated_box {
+    struct mmd_call_rec rec;
+    atomic_int returned;
+    int rc;
+};
+
+int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
+                     int (*fn)(void *ctx), void *ctx, int *fn_rc, char *buf,
+                     size_t len)
+{
+    struct isolated_box *box;
+    int fds[2], wstatus = 0, timed_out = 0, rc = -1;
+    unsigned long seen = 0;
+    double quiet_since;
+    pid_t pid;
+
+    if (isolate == MMD_ISOLATE_OFF) {
+        struct mmd_call_rec *saved = mmd_call_now;
+        mmd_call_now = rec;
+        *fn_rc = fn(ctx);
+        mmd_call_now = saved;
+        return 0;
+    }
+    box = mmd_shared_alloc(sizeof *box);
+    if (!box || pipe(fds) < 0) {
+        snprintf(buf, len, "cannot start a worker: %s", strerror(errno));
+        mmd_shared_free(box, sizeof *box);
+        return -1;
+    }
+    fflush(NULL);
+    pid = fork();
+    if (pid < 0) {
+        snprintf(buf, len, "fork: %s", strerror(errno));
+        close(fds[0]);
+        close(fds[1]);
+        mmd_shared_free(box, sizeof *box);
+        return -1;
+    }
+    if (pid == 0) {
+        close(fds[0]);
+        mmd_worker_init(&box->rec);
+        box->rc = fn(ctx);
+        fflush(NULL);
+        atomic_store(&box->returned, 1);
+        _exit(0);
+    }
+    close(fds[1]);
+    quiet_since = mmd_now();
+    for (;;) {
+        struct pollfd p[2] = {{fds[0], POLLIN, 0},
+                              {mmd_interrupt_fd(), POLLIN, 0}};
+        int n = poll(p, mmd_interrupt_fd() >= 0 ? 2 : 1, 100);
+        unsigned long c = atomic_load(&box->rec.calls);
+        if (n > 0 && (p[0].revents & (POLLHUP | POLLIN | POLLERR)))
+            break;
+        if (mmd_interrupted()) {
+            kill(pid, SIGKILL);
+            break;
+        }
+        if (c != seen) {
+            seen = c;
+            quiet_since = mmd_now();
+        } else if (timeout > 0 && mmd_now() - quiet_since > timeout) {
+            timed_out = 1;
+            kill(pid, SIGKILL);
+            break;
+        }
+    }
+    while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR)
+        ;
+    close(fds[0]);
+    if (atomic_load(&box->returned) && !timed_out) {
+        *fn_rc = box->rc;
+        rc = 0;
+    } else if (mmd_interrupted() && !timed_out) {
+        snprintf(buf, len, "interrupted");
+    } else {
+        mmd_death_status(wstatus, timed_out, buf, len);
+    }
+    if (rec) {
+        atomic_store(&rec->call, atomic_load(&box->rec.call));
+        atomic_store(&rec->calls, atomic_load(&box->rec.calls));
+        atomic_store(&rec->exit_status, atomic_load(&box->rec.exit_status));
+    }
+    mmd_shared_free(box, sizeof *box);
+    return rc;
+}

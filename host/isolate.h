@@ -1,0 +1,139 @@
+/*
+ * isolate.h -- keeping a misbehaving model from costing more than its own
+ * work: which model call is running (for the messages), worker processes
+ * that hold nothing the parent needs, how a worker's end is told, and the
+ * run's interrupt (SIGINT, SIGTERM).
+ *
+ * A model runs either in the host process (--isolate off: threads, for
+ * debugging under gdb) or in forked worker processes (--isolate process,
+ * the default).  A worker writes its results straight into memory shared
+ * with the parent (mmap MAP_SHARED | MAP_ANONYMOUS before the fork), and a
+ * small record of what it is doing now: which point, which model call,
+ * and a counter of model calls the parent watches for progress.  When a
+ * worker dies -- a signal (SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT, a
+ * stack overflow), exit() inside the model, or killed by the parent after
+ * no model call returned for the point timeout -- the parent reads that
+ * record, charges the point in flight, and starts a replacement.
+ */
+#ifndef MMD_ISOLATE_H
+#define MMD_ISOLATE_H
+
+#include <signal.h>
+#include <stdatomic.h>
+#include <stddef.h>
+#include <sys/types.h>
+
+enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
+
+/* Default --point-timeout, s: a worker is killed when none of its model
+ * calls returned for this long.  The slowest single model call of the
+ * shipped models is a setup() of the 14-DOF, ~2 ms (a point's longest
+ * stretch without a returning call is far below that); ten seconds leave
+ * a factor of several thousand for slow machines and sanitizer builds. */
+#define MMD_POINT_TIMEOUT_DEFAULT 10.0
+
+/* Model calls, for the messages. */
+enum mmd_call {
+    MMD_CALL_HOST = 0, /* none: the host's own code */
+    MMD_CALL_LOAD,     /* dlopen and mmd_model_get */
+    MMD_CALL_CREATE,
+    MMD_CALL_SET_PARAM,
+    MMD_CALL_GET_PARAM,
+    MMD_CALL_SETUP,
+    MMD_CALL_GET_CONSTANTS,
+    MMD_CALL_INITIAL_STATE,
+    MMD_CALL_VELOCITIES,
+    MMD_CALL_DERIVATIVES,
+    MMD_CALL_OUTPUTS,
+    MMD_CALL_DESTROY,
+    MMD_CALL_COUNT
+};
+extern const char *const mmd_call_names[MMD_CALL_COUNT];
+
+/* What a thread or worker is calling now.  `calls` counts model calls
+ * made; the parent sees progress when it moves. */
+struct mmd_call_rec {
+    atomic_int call;        /* enum mmd_call: the last model call entered */
+    atomic_int inside;      /* 1 while that call has not returned         */
+    atomic_ulong calls;
+    atomic_int exit_status; /* exit()'s argument when a model called it */
+};
+
+/* The record this thread reports into, or NULL. */
+extern _Thread_local struct mmd_call_rec *mmd_call_now;
+
+/* Before a model call; mmd_call_done() after it returned. */
+static inline void mmd_call_enter(int call)
+{
+    struct mmd_call_rec *r = mmd_call_now;
+
+    if (r) {
+        atomic_store_explicit(&r->call, call, memory_order_relaxed);
+        atomic_store_explicit(&r->inside, 1, memory_order_relaxed);
+        atomic_fetch_add_explicit(&r->calls, 1, memory_order_relaxed);
+    }
+}
+
+static inline void mmd_call_done(void)
+{
+    struct mmd_call_rec *r = mmd_call_now;
+
+    if (r)
+        atomic_store_explicit(&r->inside, 0, memory_order_relaxed);
+}
+
+/* "in derivatives" while the call runs, "after outputs" once it returned
+ * (a fault found later, e.g. a heap the model damaged). */
+void mmd_call_where(const struct mmd_call_rec *r, char *buf, size_t len);
+
+/* Output buffers for outputs(): n doubles followed by a guard the model
+ * must leave alone (a model that writes past its outputs would otherwise
+ * damage the host's heap unseen).  NULL when out of memory; free() it. */
+double *mmd_outputs_alloc(size_t n);
+/* 1 if the guard behind y[n] is intact; 0 if the model wrote into it
+ * (the guard is then restored for the next call). */
+int mmd_outputs_intact(double *y, size_t n);
+
+/* Memory shared with every process forked after this call, zeroed; NULL
+ * (with errno) on failure.  mmd_shared_free(p, size). */
+void *mmd_shared_alloc(size_t size);
+void mmd_shared_free(void *p, size_t size);
+
+/* In a fresh worker (after fork): no core files, dies with its parent,
+ * leaves SIGINT and SIGTERM to the parent, and turns an exit() of the
+ * model into an immediate _exit() that records the status in rec (so no
+ * stdio buffer or atexit handler inherited from the parent runs twice). */
+void mmd_worker_init(struct mmd_call_rec *rec);
+
+/* The status a worker's death gives the point it was on: "crashed:SIGSEGV",
+ * "exited:N" or "timeout" (killed for no progress). */
+void mmd_death_status(int wstatus, int timed_out, char *buf, size_t len);
+
+/* ---- The run's interrupt ---- */
+
+/* Catch SIGINT and SIGTERM from now on: they set the interrupt, which
+ * long work polls and stops on.  Idempotent. */
+void mmd_interrupt_install(void);
+/* The signal that interrupted the run, or 0. */
+int mmd_interrupted(void);
+/* A descriptor that becomes readable when the interrupt arrives (for
+ * poll), or -1 before mmd_interrupt_install(). */
+int mmd_interrupt_fd(void);
+/* The exit code of an interrupted run: 128 + signal (130, 143). */
+int mmd_interrupt_exit_code(void);
+
+/* ---- One isolated call (plugin info/list, maneuvers) ---- */
+
+/* Run fn(ctx) in a forked worker with rec as its call record; what fn
+ * must hand back it writes into memory from mmd_shared_alloc().  Waits
+ * for it, killing it when no model call returned for `timeout` s (<= 0:
+ * no limit) or on the run's interrupt.  Returns 0 if fn returned (its
+ * return value in *fn_rc), else -1 with the death's status in buf
+ * ("crashed:SIGSEGV", "exited:0", "timeout", "interrupted"); rec->call
+ * then tells the call it died in.  With isolate == MMD_ISOLATE_OFF, calls
+ * fn in this process. */
+int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
+                     int (*fn)(void *ctx), void *ctx, int *fn_rc, char *buf,
+                     size_t len);
+
+#endif
