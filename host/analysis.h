@@ -2,7 +2,7 @@
  * analysis.h -- reading an MMD: the trim line, the axle saturation
  * boundaries and the Table 1 metrics of Kang et al. (SAE 2005-01-0417),
  * computed from the converged points of a struct mmd_diagram (unconverged
- * points are ignored), and DIR/metrics.json.
+ * points are ignored); metrics_json.h writes them to DIR/metrics.json.
  *
  * Angles are rad in memory; AY is in g and CN dimensionless as in the
  * diagram.  The metrics carry their units in their names (deg/g, 1/g,
@@ -24,6 +24,11 @@
 #include "diagram.h"
 
 enum mmd_side { MMD_SIDE_NEG = 0, MMD_SIDE_POS = 1 };
+
+/* Points with |AY| below this (g) count as AY = 0, on both sides: far below
+ * any AY a grid resolves, so only an exactly straight-running point is
+ * on no side. */
+#define MMD_AY_ZERO_G 1e-12
 
 /* A root of CN(beta) = 0 on one delta-line, linearly interpolated between
  * two neighbouring converged points. */
@@ -143,24 +148,5 @@ int mmd_analysis_front_bound(const struct mmd_analysis *a, double beta,
                              int side, struct mmd_bound *out);
 int mmd_analysis_rear_bound(const struct mmd_analysis *a, double delta,
                             int side, struct mmd_bound *out);
-
-/* Write the metrics, trim line and boundaries to path (metrics.json)
- * atomically.  Returns 0, or -1 with a message.  Angles in deg; NaN as
- * null.  Keys: vehicle, model, method, speed_m_s, speed_kph, points,
- * converged, ackermann_deg_per_g, slope_fit{method, beta_half_width_deg,
- * delta_half_width_deg}; the headline struct mmd_metrics at top level
- * (steer_gradient_deg_per_g, understeer_gradient_deg_per_g,
- * stability_index_per_g, control_per_deg, max_ay_trim_g, max_ay_g,
- * cn_at_max_ay, limit_balance "understeer"/"oversteer", slope_fit_points);
- * "positive" and "negative": the same keys for that side plus trim_line,
- * columns ay_g, delta_deg, beta_deg and the four local metrics along the
- * curve outward from its start; trim_other_roots[{delta_deg, beta_deg,
- * ay_g}]; front_saturation[{beta_deg, positive, negative}] and
- * rear_saturation[{delta_deg, positive, negative}], each side
- * {reached: false} or {reached: true, delta_deg or beta_deg, ay_g, cn,
- * force_N}. */
-int mmd_analysis_write_json(const struct mmd_diagram *d,
-                            const struct mmd_analysis *a, const char *path,
-                            char *err, size_t errlen);
 
 #endif

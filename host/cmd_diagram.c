@@ -16,6 +16,7 @@
 #include "analysis.h"
 #include "atomic.h"
 #include "commands.h"
+#include "compare.h"
 #include "diagram.h"
 #include "log.h"
 #include "model.h"
@@ -60,15 +61,16 @@ static void usage(FILE *out)
 
 /* A scenario whose [scenario] models key names several models (the
  * fidelity comparison) runs the same grid on each into DIR/<model>/ and
- * then `mmd compare`s them into DIR.  Returns an exit code, or -1 when the
- * scenario names no such list (a single run follows). */
-static int several_models(struct mmd_run_options *opt)
+ * then compares them into DIR.  Returns an exit code, or -1 when the
+ * scenario names no such list (a single run follows).  opt stays the
+ * caller's: each model's run gets a copy of its --set list. */
+static int several_models(const struct mmd_run_options *opt)
 {
     struct mmd_settings scen = {0};
     const struct mmd_setting *list, *name;
-    char err[1100], words[1024], base[4096], dirs[8][4200], *save = NULL;
-    char *argv[13];
-    const char *models[8];
+    char err[1100], words[1024], base[4096], dirs[MMD_COMPARE_MAX][4200];
+    char *save = NULL;
+    const char *models[MMD_COMPARE_MAX], *dir_list[MMD_COMPARE_MAX];
     int n = 0, worst = MMD_EXIT_OK;
 
     if (!opt->scenario ||
@@ -78,9 +80,19 @@ static int several_models(struct mmd_run_options *opt)
         return -1;
     }
     snprintf(words, sizeof words, "%s", list->value);
-    for (char *w = strtok_r(words, ", \t", &save); w && n < 8;
-         w = strtok_r(NULL, ", \t", &save))
+    for (char *w = strtok_r(words, ", \t", &save); w;
+         w = strtok_r(NULL, ", \t", &save)) {
+        if (n == MMD_COMPARE_MAX) {
+            mmd_setting_where(list, err, sizeof err);
+            mmd_log(MMD_LOG_ERROR,
+                    "%sscenario.models names more than %d models (one "
+                    "comparison holds at most %d)",
+                    err, MMD_COMPARE_MAX, MMD_COMPARE_MAX);
+            mmd_settings_free(&scen);
+            return MMD_EXIT_CONFIG;
+        }
         models[n++] = w;
+    }
     name = mmd_settings_find(&scen, "scenario.name");
     if (opt->out_dir)
         snprintf(base, sizeof base, "%s", opt->out_dir);
@@ -101,41 +113,37 @@ static int several_models(struct mmd_run_options *opt)
 
         memset(&o.cli, 0, sizeof o.cli);
         for (size_t i = 0; i < opt->cli.n; i++)
-            mmd_settings_put(&o.cli, opt->cli.v[i].key, opt->cli.v[i].value,
-                             "", 0);
+            if (mmd_settings_put(&o.cli, opt->cli.v[i].key,
+                                 opt->cli.v[i].value, "", 0) < 0) {
+                mmd_log(MMD_LOG_ERROR, "out of memory");
+                mmd_settings_free(&o.cli);
+                mmd_settings_free(&scen);
+                return MMD_EXIT_CONFIG;
+            }
         snprintf(dirs[k], sizeof dirs[k], "%s/%s", base, models[k]);
+        dir_list[k] = dirs[k];
         o.model = models[k];
         o.out_dir = dirs[k];
-        rc = mmd_run_prepare(&run, &o);
+        rc = mmd_run_prepare(&run, &o); /* run owns o.cli from here */
         if (rc != MMD_EXIT_OK) {
             mmd_settings_free(&scen);
-            mmd_settings_free(&opt->cli);
             return rc;
         }
         rc = mmd_run_diagram(&run);
         mmd_run_free(&run);
         if (rc == MMD_EXIT_IO) {
             mmd_settings_free(&scen);
-            mmd_settings_free(&opt->cli);
             return rc;
         }
         if (rc != MMD_EXIT_OK)
             worst = rc;
     }
-    argv[0] = "compare";
-    for (int k = 0; k < n; k++)
-        argv[1 + k] = dirs[k];
-    argv[1 + n] = "-o";
-    argv[2 + n] = base;
-    argv[3 + n] = opt->no_plot ? "--no-plot" : NULL;
-    argv[4 + n] = NULL;
     {
-        int rc = cmd_compare(opt->no_plot ? 4 + n : 3 + n, argv);
+        int rc = mmd_compare(dir_list, (size_t)n, base, 0, !opt->no_plot);
         if (rc != MMD_EXIT_OK)
             worst = rc;
     }
     mmd_settings_free(&scen);
-    mmd_settings_free(&opt->cli);
     return worst;
 }
 
@@ -149,8 +157,10 @@ int cmd_diagram(int argc, char **argv)
         return rc;
     if (!opt.model) {
         rc = several_models(&opt);
-        if (rc >= 0)
+        if (rc >= 0) {
+            mmd_settings_free(&opt.cli);
             return rc;
+        }
     }
     rc = mmd_run_prepare(&run, &opt);
     if (rc != MMD_EXIT_OK)

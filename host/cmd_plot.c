@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "metrics_json.h"
 #include "atomic.h"
 #include "commands.h"
 #include "diagram.h"

@@ -16,6 +16,7 @@
 #include "loader.h"
 #include "log.h"
 #include "plugin_find.h"
+#include "plugin_info.h"
 #include "status.h"
 
 #define FILE_MAX 4096 /* a plugin file name, as in struct mmd_plugin */

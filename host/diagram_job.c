@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "metrics_json.h"
 #include "atomic.h"
 #include "fmt.h"
 #include "log.h"
@@ -165,43 +166,54 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
     return atomic_commit(&af, err, errlen);
 }
 
-int mmd_run_diagram(struct mmd_run *run)
+/* The picture's thread, started before the sweep so that the plotting
+ * libraries load meanwhile; without it (--no-plot, or no thread) the
+ * picture is drawn on this thread once the analysis is ready. */
+static void picture_start(struct picture_job *pic, pthread_t *thread,
+                          int *drawing, int no_plot)
 {
-    struct mmd_diagram d, ds;
-    struct mmd_sweep_stats stats, sstats;
-    struct mmd_analysis an;
-    struct picture_job pic = {.state = PIC_WAIT, .rc = 0};
-    struct table_writer tw;
-    char err[2048], path[4200];
-    int rc, have_analysis, both = run->method == 2, drawing, plot_rc = 0;
-    size_t total;
-    double t;
-    pthread_t picture;
+    pthread_mutex_init(&pic->mu, NULL);
+    pthread_cond_init(&pic->cv, NULL);
+    *drawing = !no_plot && pthread_create(thread, NULL, picture_run, pic) == 0;
+}
 
-    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        return MMD_EXIT_IO;
+static void picture_stop(struct picture_job *pic, pthread_t thread,
+                         int drawing)
+{
+    if (drawing) {
+        picture_tell(pic, PIC_QUIT);
+        pthread_join(thread, NULL);
     }
-    if (mmd_run_alloc_diagram(run, &d) < 0 ||
-        (both && mmd_run_alloc_diagram(run, &ds) < 0)) {
+    pthread_cond_destroy(&pic->cv);
+    pthread_mutex_destroy(&pic->mu);
+}
+
+/* Sweep phase: the run's method into d; with --method both the steady
+ * method too, into a diagram of its own that only crosscheck.csv keeps. */
+static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
+                       struct mmd_sweep_stats *stats)
+{
+    struct mmd_diagram ds;
+    struct mmd_sweep_stats sstats;
+    char err[2048], path[4200];
+    int rc, both = run->method == 2;
+    size_t total = d->n_steer * d->n_beta;
+
+    rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
+                                                             : MMD_METHOD_DYNAMIC,
+                       d, stats);
+    if (rc != MMD_EXIT_OK || !both)
+        return rc;
+    if (mmd_run_alloc_diagram(run, &ds) < 0) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
         return MMD_EXIT_MODEL;
     }
-    total = d.n_steer * d.n_beta;
-    pthread_mutex_init(&pic.mu, NULL);
-    pthread_cond_init(&pic.cv, NULL);
-    drawing = !run->opt.no_plot &&
-              pthread_create(&picture, NULL, picture_run, &pic) == 0;
-    rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
-                                                             : MMD_METHOD_DYNAMIC,
-                       &d, &stats);
-    if (rc == MMD_EXIT_OK && both)
-        rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
-    if (rc == MMD_EXIT_OK && both) {
+    rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
+    if (rc == MMD_EXIT_OK) {
         double max_dcn, max_day;
         size_t nboth;
         snprintf(path, sizeof path, "%s/crosscheck.csv", run->out_dir);
-        if (write_crosscheck(&d, &ds, path, &max_dcn, &max_day, &nboth, err,
+        if (write_crosscheck(d, &ds, path, &max_dcn, &max_day, &nboth, err,
                              sizeof err) < 0) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
             rc = MMD_EXIT_IO;
@@ -210,50 +222,111 @@ int mmd_run_diagram(struct mmd_run *run)
                     "crosscheck: dynamic %zu, steady %zu, both %zu of %zu "
                     "converged; max |dCN| %.2e, max |dAY| %.2e g "
                     "(dynamic %.2f s, steady %.2f s)",
-                    stats.converged, sstats.converged, nboth, total, max_dcn,
-                    max_day, stats.wall_time, sstats.wall_time);
+                    stats->converged, sstats.converged, nboth, total, max_dcn,
+                    max_day, stats->wall_time, sstats.wall_time);
         }
     }
-    if (both)
-        mmd_diagram_free(&ds);
+    mmd_diagram_free(&ds);
+    return rc;
+}
+
+/* Analysis phase: the analysis and metrics.json.  Sets *have when there
+ * is an analysis (then *an must be freed); returns 0, or -1 with err when
+ * metrics.json could not be written. */
+static int analysis_phase(const struct mmd_run *run,
+                          const struct mmd_diagram *d,
+                          struct mmd_analysis *an, int *have, char *err,
+                          size_t errlen)
+{
+    char path[4200];
+    double t = mmd_now();
+    int rc = 0;
+
+    *have = mmd_analyze(d, an, err, errlen) == 0;
+    if (!*have) {
+        mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
+    } else {
+        snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
+        rc = mmd_analysis_write_json(d, an, path, err, errlen);
+        mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
+                mmd_now() - t);
+    }
+    return rc;
+}
+
+/* Summary phase: what converged, why the rest did not, the headline. */
+static void summary_phase(const struct mmd_run *run,
+                          const struct mmd_diagram *d,
+                          const struct mmd_sweep_stats *stats,
+                          const struct mmd_analysis *an, int have_analysis)
+{
+    if (run->opt.quiet)
+        return;
+    report_failures(d);
+    mmd_log(MMD_LOG_INFO,
+            "%s, %s at %.1f km/h: %zu/%zu points converged in %.2f s "
+            "(%d threads); wrote %s/",
+            d->model, d->vehicle, run->speed / KPH, stats->converged,
+            d->n_steer * d->n_beta, stats->wall_time, run->jobs,
+            run->out_dir);
+    if (have_analysis)
+        mmd_log(MMD_LOG_INFO,
+                "max AY %.3f g (trim %.3f g), understeer gradient %.3f "
+                "deg/g, stability index %.4f /g",
+                an->headline.max_ay_g, an->headline.max_ay_trim_g,
+                an->headline.understeer_gradient_deg_per_g,
+                an->headline.stability_index_per_g);
+}
+
+int mmd_run_diagram(struct mmd_run *run)
+{
+    struct mmd_diagram d;
+    struct mmd_sweep_stats stats;
+    struct mmd_analysis an;
+    struct picture_job pic = {.state = PIC_WAIT, .rc = 0};
+    struct table_writer tw;
+    char err[2048];
+    int rc, have_analysis, drawing, plot_rc, picture_wanted;
+    size_t total;
+    pthread_t picture;
+
+    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    if (mmd_run_alloc_diagram(run, &d) < 0) {
+        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        return MMD_EXIT_MODEL;
+    }
+    total = d.n_steer * d.n_beta;
+    picture_start(&pic, &picture, &drawing, run->opt.no_plot);
+    rc = sweep_phase(run, &d, &stats);
     if (rc != MMD_EXIT_OK) {
-        if (drawing) {
-            picture_tell(&pic, PIC_QUIT);
-            pthread_join(picture, NULL);
-        }
+        picture_stop(&pic, picture, drawing);
         mmd_diagram_free(&d);
         return rc;
     }
     /* The analysis first, since the picture needs it; the picture is
      * drawn while this thread writes mmd.csv and run.json. */
-    t = mmd_now();
-    have_analysis = mmd_analyze(&d, &an, err, sizeof err) == 0;
-    if (!have_analysis) {
-        mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
-    } else {
-        snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
-        plot_rc = mmd_analysis_write_json(&d, &an, path, err, sizeof err);
-        mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
-                mmd_now() - t);
-    }
+    plot_rc = analysis_phase(run, &d, &an, &have_analysis, err, sizeof err);
+    picture_wanted = have_analysis && plot_rc == 0 && !run->opt.no_plot;
     pic.d = &d;
     pic.an = &an;
     snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->out_dir);
     if (drawing)
-        picture_tell(&pic, have_analysis && plot_rc == 0 ? PIC_DRAW : PIC_QUIT);
+        picture_tell(&pic, picture_wanted ? PIC_DRAW : PIC_QUIT);
     tw.run = run;
     tw.d = &d;
     tw.stats = &stats;
-    tw.method = both ? "both" : d.method;
+    tw.method = run->method == 2 ? "both" : d.method;
     tw.err[0] = '\0';
     write_tables(&tw);
     if (drawing)
         pthread_join(picture, NULL);
-    else if (have_analysis && plot_rc == 0 && !run->opt.no_plot)
+    else if (picture_wanted)
         picture_draw(&pic);
-    pthread_cond_destroy(&pic.cv);
-    pthread_mutex_destroy(&pic.mu);
-    if (have_analysis && plot_rc == 0 && !run->opt.no_plot) {
+    picture_stop(&pic, picture, 0);
+    if (picture_wanted) {
         mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", pic.seconds);
         if (pic.rc < 0) {
             plot_rc = -1;
@@ -267,23 +340,11 @@ int mmd_run_diagram(struct mmd_run *run)
     if (tw.rc < 0 || plot_rc < 0) {
         if (have_analysis)
             mmd_analysis_free(&an);
-        goto io;
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        mmd_diagram_free(&d);
+        return MMD_EXIT_IO;
     }
-    if (!run->opt.quiet) {
-        report_failures(&d);
-        mmd_log(MMD_LOG_INFO,
-                "%s, %s at %.1f km/h: %zu/%zu points converged in %.2f s "
-                "(%d threads); wrote %s/",
-                d.model, d.vehicle, run->speed / KPH, stats.converged, total,
-                stats.wall_time, run->jobs, run->out_dir);
-        if (have_analysis)
-            mmd_log(MMD_LOG_INFO,
-                    "max AY %.3f g (trim %.3f g), understeer gradient %.3f "
-                    "deg/g, stability index %.4f /g",
-                    an.headline.max_ay_g, an.headline.max_ay_trim_g,
-                    an.headline.understeer_gradient_deg_per_g,
-                    an.headline.stability_index_per_g);
-    }
+    summary_phase(run, &d, &stats, &an, have_analysis);
     if (have_analysis)
         mmd_analysis_free(&an);
     mmd_diagram_free(&d);
@@ -294,8 +355,4 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_MODEL;
     }
     return MMD_EXIT_OK;
-io:
-    mmd_log(MMD_LOG_ERROR, "%s", err);
-    mmd_diagram_free(&d);
-    return MMD_EXIT_IO;
 }

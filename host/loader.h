@@ -1,5 +1,6 @@
 /*
- * loader.h -- find, dlopen and validate vehicle-model plugins.
+ * loader.h -- find, dlopen and validate vehicle-model plugins (the checks
+ * are descriptor.h's, `mmd plugin info` is plugin_info.h).
  *
  * A model is named either by a path (anything containing '/' or ending in
  * ".so") or by a plain name, looked up as NAME.so in each directory of
@@ -14,8 +15,8 @@
 
 #include <stddef.h>
 #include <stdint.h>
-#include <stdio.h>
 
+#include "descriptor.h"
 #include "plugin-api.h"
 
 struct mmd_plugin {
@@ -33,32 +34,5 @@ struct mmd_plugin {
 int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
                     char *err, size_t errlen);
 void mmd_plugin_close(struct mmd_plugin *pl);
-
-/* The checks mmd_plugin_open applies to a descriptor: struct_size large
- * enough for ABI 1.0, non-empty id/name, n_states > 0, names valid and
- * unique within states, params and outputs (and outputs not clashing with
- * the standard output names), nominal > 0 and finite, every function
- * pointer present, every default accepted by the parameter's own range or
- * choices.  Returns 0 or -1 with a message. */
-int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen);
-
-/* A field added by a later minor ABI version, or NULL when the plugin's
- * descriptor is too old to have it (struct_size does not cover it). */
-#define MMD_MODEL_FIELD(m, field)                                          \
-    ((m)->struct_size >= offsetof(struct mmd_model, field) +              \
-                             sizeof((m)->field)                            \
-         ? (m)->field                                                      \
-         : NULL)
-
-/* Names of the standard outputs (enum mmd_output order) and their units,
- * for CSV headers and descriptor checks. */
-extern const char *const mmd_std_output_names[MMD_NUM_STD_OUTPUTS];
-extern const char *const mmd_std_output_units[MMD_NUM_STD_OUTPUTS];
-
-/* Print the descriptor for `mmd plugin info`: identity, ABI version,
- * file, states (name, unit, nominal, description), parameters (name,
- * unit, default, range or choices, flags, doc), standard and extra
- * outputs. */
-void mmd_plugin_print_info(const struct mmd_plugin *pl, FILE *out);
 
 #endif

@@ -15,6 +15,7 @@
 #include <cjson/cJSON.h>
 
 #include "analysis.h"
+#include "metrics_json.h"
 #include "synth_bicycle.h"
 
 #define DEG (180.0 / M_PI)

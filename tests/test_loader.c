@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "loader.h"
+#include "plugin_info.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"

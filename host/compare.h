@@ -1,0 +1,24 @@
+/*
+ * compare.h -- several computed MMDs compared (the paper's Figs. 9 and 10):
+ * OUT/compare.{svg,png} (all diagrams), OUT/compare-zoom.{svg,png} (the
+ * maximum-AY region), and their Table 1 metrics side by side with the
+ * differences from the first, OUT/compare.md and OUT/compare.csv.
+ */
+#ifndef MMD_COMPARE_H
+#define MMD_COMPARE_H
+
+#include <stddef.h>
+
+/* At most this many diagrams on one picture (each gets a colour of its
+ * own). */
+#define MMD_COMPARE_MAX 8
+
+/* Compare the diagrams in dirs[0..n-1] (each holds mmd.csv and run.json)
+ * into out; plots = 0 writes the tables only.  Diagrams at different
+ * speeds are refused (MMD_EXIT_MISMATCH) unless allow_speed_mismatch: an
+ * MMD describes one speed.  Returns an enum mmd_exit code, the message
+ * logged; n outside 2..MMD_COMPARE_MAX is MMD_EXIT_USAGE. */
+int mmd_compare(const char *const *dirs, size_t n, const char *out,
+                int allow_speed_mismatch, int plots);
+
+#endif

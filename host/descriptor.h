@@ -1,0 +1,33 @@
+/*
+ * descriptor.h -- what a model descriptor (plugin-api.h) must satisfy
+ * before the host uses it, and the names of the standard outputs.
+ */
+#ifndef MMD_DESCRIPTOR_H
+#define MMD_DESCRIPTOR_H
+
+#include <stddef.h>
+
+#include "plugin-api.h"
+
+/* The checks mmd_plugin_open applies to a descriptor: struct_size large
+ * enough for ABI 1.0, non-empty id/name, n_states > 0, names valid and
+ * unique within states, params and outputs (and outputs not clashing with
+ * the standard output names), nominal > 0 and finite, every function
+ * pointer present, every default accepted by the parameter's own range or
+ * choices.  Returns 0 or -1 with a message. */
+int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen);
+
+/* A field added by a later minor ABI version, or NULL when the plugin's
+ * descriptor is too old to have it (struct_size does not cover it). */
+#define MMD_MODEL_FIELD(m, field)                                          \
+    ((m)->struct_size >= offsetof(struct mmd_model, field) +              \
+                             sizeof((m)->field)                            \
+         ? (m)->field                                                      \
+         : NULL)
+
+/* Names of the standard outputs (enum mmd_output order) and their units,
+ * for CSV headers and descriptor checks. */
+extern const char *const mmd_std_output_names[MMD_NUM_STD_OUTPUTS];
+extern const char *const mmd_std_output_units[MMD_NUM_STD_OUTPUTS];
+
+#endif
