@@ -9,11 +9,12 @@
 #include <math.h>
 #include <pthread.h>
 #include <signal.h>
-#include <stdlib.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "analysis.h"
+#include "metrics_json.h"
 #include "atomic.h"
 #include "fmt.h"
 #include "isolate.h"
@@ -74,24 +75,6 @@ static void *picture_run(void *arg)
     if (state == PIC_DRAW)
         picture_draw(p);
     return NULL;
-}
-
-/* The sweep's hook once its workers are forked: the picture thread starts
- * only then, so no worker is forked from a process with a thread inside
- * PLplot or fontconfig. */
-struct picture_start {
-    struct picture_job *pic;
-    pthread_t *thread;
-    int wanted, started;
-};
-
-static void picture_start(void *ctx)
-{
-    struct picture_start *ps = ctx;
-
-    if (ps->wanted && !ps->started)
-        ps->started = pthread_create(ps->thread, NULL, picture_run,
-                                     ps->pic) == 0;
 }
 
 static void picture_tell(struct picture_job *p, int state)
@@ -170,60 +153,87 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
     return atomic_commit(&af, err, errlen);
 }
 
-int mmd_run_diagram(struct mmd_run *run)
-{
-    struct mmd_diagram d, ds;
-    struct mmd_sweep_stats stats, sstats;
-    struct mmd_analysis an;
-    struct picture_job pic = {.state = PIC_WAIT, .rc = 0};
-    struct picture_start ps = {0};
-    unsigned char *keep = NULL;
-    struct table_writer tw;
-    char err[2048], path[4200];
-    int rc, have_analysis, both = run->method == 2, drawing, plot_rc = 0;
-    size_t total;
-    double t;
-    pthread_t picture;
+/* The picture's thread, started by the sweep once its worker processes
+ * are forked (so no worker is forked from a process with a thread inside
+ * PLplot or fontconfig), and so that the plotting libraries load during
+ * the sweep; without it (--no-plot, or no thread) the picture is drawn on
+ * this thread once the analysis is ready. */
+struct picture_thread {
+    struct picture_job *pic;
+    pthread_t *thread;
+    int wanted;
+    int *drawing;
+};
 
-    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        return MMD_EXIT_IO;
+static void picture_thread_start(void *ctx)
+{
+    struct picture_thread *pt = ctx;
+
+    if (pt->wanted && !*pt->drawing)
+        *pt->drawing = pthread_create(pt->thread, NULL, picture_run,
+                                      pt->pic) == 0;
+}
+
+static void picture_start(struct picture_job *pic, pthread_t *thread,
+                          int *drawing, int no_plot, struct mmd_run *run,
+                          struct picture_thread *pt)
+{
+    pthread_mutex_init(&pic->mu, NULL);
+    pthread_cond_init(&pic->cv, NULL);
+    *drawing = 0;
+    pt->pic = pic;
+    pt->thread = thread;
+    pt->wanted = !no_plot;
+    pt->drawing = drawing;
+    run->sweep.started = picture_thread_start;
+    run->sweep.started_ctx = pt;
+}
+
+static void picture_stop(struct picture_job *pic, pthread_t thread,
+                         int drawing)
+{
+    if (drawing) {
+        picture_tell(pic, PIC_QUIT);
+        pthread_join(thread, NULL);
     }
-    if (mmd_run_alloc_diagram(run, &d) < 0 ||
-        (both && mmd_run_alloc_diagram(run, &ds) < 0)) {
-        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
-        return MMD_EXIT_MODEL;
-    }
-    total = d.n_steer * d.n_beta;
-    if (run->opt.resume && mmd_run_resume_keep(run, &d, &keep) < 0) {
-        mmd_diagram_free(&d);
-        if (both)
-            mmd_diagram_free(&ds);
+    pthread_cond_destroy(&pic->cv);
+    pthread_mutex_destroy(&pic->mu);
+}
+
+/* Sweep phase: the run's method into d; with --method both the steady
+ * method too, into a diagram of its own that only crosscheck.csv keeps. */
+static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
+                       struct mmd_sweep_stats *stats)
+{
+    struct mmd_diagram ds;
+    struct mmd_sweep_stats sstats;
+    char err[2048], path[4200];
+    int rc, both = run->method == 2;
+    size_t total = d->n_steer * d->n_beta;
+
+    unsigned char *keep = NULL;
+
+    /* --resume: the complete delta-lines are kept as they are. */
+    if (run->opt.resume && mmd_run_resume_keep(run, d, &keep) < 0)
         return MMD_EXIT_CONFIG;
-    }
-    pthread_mutex_init(&pic.mu, NULL);
-    pthread_cond_init(&pic.cv, NULL);
-    ps.pic = &pic;
-    ps.thread = &picture;
-    ps.wanted = !run->opt.no_plot;
-    run->sweep.started = picture_start;
-    run->sweep.started_ctx = &ps;
     run->sweep.keep_line = keep;
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
                                                              : MMD_METHOD_DYNAMIC,
-                       &d, &stats);
+                       d, stats);
     run->sweep.keep_line = NULL;
-    drawing = ps.started;
-    if (rc == MMD_EXIT_OK && both && !stats.interrupted)
-        rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
-    else if (both)
-        memset(&sstats, 0, sizeof sstats);
     free(keep);
-    if (rc == MMD_EXIT_OK && both && !stats.interrupted) {
+    if (rc != MMD_EXIT_OK || !both || stats->interrupted)
+        return rc;
+    if (mmd_run_alloc_diagram(run, &ds) < 0) {
+        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        return MMD_EXIT_MODEL;
+    }
+    rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
+    if (rc == MMD_EXIT_OK) {
         double max_dcn, max_day;
         size_t nboth;
         snprintf(path, sizeof path, "%s/crosscheck.csv", run->out_dir);
-        if (write_crosscheck(&d, &ds, path, &max_dcn, &max_day, &nboth, err,
+        if (write_crosscheck(d, &ds, path, &max_dcn, &max_day, &nboth, err,
                              sizeof err) < 0) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
             rc = MMD_EXIT_IO;
@@ -232,50 +242,120 @@ int mmd_run_diagram(struct mmd_run *run)
                     "crosscheck: dynamic %zu, steady %zu, both %zu of %zu "
                     "converged; max |dCN| %.2e, max |dAY| %.2e g "
                     "(dynamic %.2f s, steady %.2f s)",
-                    stats.converged, sstats.converged, nboth, total, max_dcn,
-                    max_day, stats.wall_time, sstats.wall_time);
+                    stats->converged, sstats.converged, nboth, total, max_dcn,
+                    max_day, stats->wall_time, sstats.wall_time);
         }
     }
-    if (both)
-        mmd_diagram_free(&ds);
+    mmd_diagram_free(&ds);
+    return rc;
+}
+
+/* Analysis phase: the analysis and metrics.json.  Sets *have when there
+ * is an analysis (then *an must be freed); returns 0, or -1 with err when
+ * metrics.json could not be written. */
+static int analysis_phase(const struct mmd_run *run,
+                          const struct mmd_diagram *d,
+                          struct mmd_analysis *an, int *have, char *err,
+                          size_t errlen)
+{
+    char path[4200];
+    double t = mmd_now();
+    int rc = 0;
+
+    *have = mmd_analyze(d, an, err, errlen) == 0;
+    if (!*have) {
+        mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
+    } else {
+        snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
+        rc = mmd_analysis_write_json(d, an, path, err, errlen);
+        mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
+                mmd_now() - t);
+    }
+    return rc;
+}
+
+/* Summary phase: what converged, why the rest did not, the headline. */
+static void summary_phase(const struct mmd_run *run,
+                          const struct mmd_diagram *d,
+                          const struct mmd_sweep_stats *stats,
+                          const struct mmd_analysis *an, int have_analysis)
+{
+    if (stats->interrupted || mmd_interrupted()) {
+        mmd_log(MMD_LOG_WARNING,
+                "interrupted (%s): %zu/%zu points done, the rest marked "
+                "interrupted; wrote %s/ (mmd diagram --resume %s goes on)",
+                mmd_interrupted() == SIGINT ? "SIGINT" : "SIGTERM",
+                d->n_steer * d->n_beta - count_status(d, "interrupted"),
+                d->n_steer * d->n_beta, run->out_dir, run->out_dir);
+        return;
+    }
+    if (run->opt.quiet)
+        return;
+    mmd_log(MMD_LOG_INFO,
+            "%s, %s at %.1f km/h: %zu/%zu points converged in %.2f s "
+            "(%d threads); wrote %s/",
+            d->model, d->vehicle, run->speed / KPH, stats->converged,
+            d->n_steer * d->n_beta, stats->wall_time, run->jobs,
+            run->out_dir);
+    if (have_analysis)
+        mmd_log(MMD_LOG_INFO,
+                "max AY %.3f g (trim %.3f g), understeer gradient %.3f "
+                "deg/g, stability index %.4f /g",
+                an->headline.max_ay_g, an->headline.max_ay_trim_g,
+                an->headline.understeer_gradient_deg_per_g,
+                an->headline.stability_index_per_g);
+}
+
+int mmd_run_diagram(struct mmd_run *run)
+{
+    struct mmd_diagram d;
+    struct mmd_sweep_stats stats;
+    struct mmd_analysis an;
+    struct picture_job pic = {.state = PIC_WAIT, .rc = 0};
+    struct picture_thread pth;
+    struct table_writer tw;
+    char err[2048];
+    int rc, have_analysis, drawing, plot_rc, picture_wanted;
+    size_t total;
+    pthread_t picture;
+
+    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    if (mmd_run_alloc_diagram(run, &d) < 0) {
+        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        return MMD_EXIT_MODEL;
+    }
+    total = d.n_steer * d.n_beta;
+    picture_start(&pic, &picture, &drawing, run->opt.no_plot, run, &pth);
+    rc = sweep_phase(run, &d, &stats);
     if (rc != MMD_EXIT_OK) {
-        if (drawing) {
-            picture_tell(&pic, PIC_QUIT);
-            pthread_join(picture, NULL);
-        }
+        picture_stop(&pic, picture, drawing);
         mmd_diagram_free(&d);
         return rc;
     }
     /* The analysis first, since the picture needs it; the picture is
      * drawn while this thread writes mmd.csv and run.json. */
-    t = mmd_now();
-    have_analysis = mmd_analyze(&d, &an, err, sizeof err) == 0;
-    if (!have_analysis) {
-        mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
-    } else {
-        snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
-        plot_rc = mmd_analysis_write_json(&d, &an, path, err, sizeof err);
-        mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
-                mmd_now() - t);
-    }
+    plot_rc = analysis_phase(run, &d, &an, &have_analysis, err, sizeof err);
+    picture_wanted = have_analysis && plot_rc == 0 && !run->opt.no_plot;
     pic.d = &d;
     pic.an = &an;
     snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->out_dir);
     if (drawing)
-        picture_tell(&pic, have_analysis && plot_rc == 0 ? PIC_DRAW : PIC_QUIT);
+        picture_tell(&pic, picture_wanted ? PIC_DRAW : PIC_QUIT);
     tw.run = run;
     tw.d = &d;
     tw.stats = &stats;
-    tw.method = both ? "both" : d.method;
+    tw.method = run->method == 2 ? "both" : d.method;
     tw.err[0] = '\0';
     write_tables(&tw);
     if (drawing)
         pthread_join(picture, NULL);
-    else if (have_analysis && plot_rc == 0 && !run->opt.no_plot)
+    else if (picture_wanted)
         picture_draw(&pic);
-    pthread_cond_destroy(&pic.cv);
-    pthread_mutex_destroy(&pic.mu);
-    if (have_analysis && plot_rc == 0 && !run->opt.no_plot) {
+    picture_stop(&pic, picture, 0);
+    if (picture_wanted) {
         mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", pic.seconds);
         if (pic.rc < 0) {
             plot_rc = -1;
@@ -289,37 +369,16 @@ int mmd_run_diagram(struct mmd_run *run)
     if (tw.rc < 0 || plot_rc < 0) {
         if (have_analysis)
             mmd_analysis_free(&an);
-        goto io;
-    }
-    if (stats.interrupted || mmd_interrupted()) {
-        mmd_log(MMD_LOG_WARNING,
-                "interrupted (%s): %zu/%zu points done, the rest marked "
-                "interrupted; wrote %s/ (mmd diagram --resume %s finishes it)",
-                mmd_interrupted() == SIGINT ? "SIGINT" : "SIGTERM",
-                total - count_status(&d, "interrupted"), total, run->out_dir,
-                run->out_dir);
-        if (have_analysis)
-            mmd_analysis_free(&an);
+        mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_diagram_free(&d);
-        return mmd_interrupt_exit_code();
+        return MMD_EXIT_IO;
     }
-    if (!run->opt.quiet) {
-        mmd_log(MMD_LOG_INFO,
-                "%s, %s at %.1f km/h: %zu/%zu points converged in %.2f s "
-                "(%d threads); wrote %s/",
-                d.model, d.vehicle, run->speed / KPH, stats.converged, total,
-                stats.wall_time, run->jobs, run->out_dir);
-        if (have_analysis)
-            mmd_log(MMD_LOG_INFO,
-                    "max AY %.3f g (trim %.3f g), understeer gradient %.3f "
-                    "deg/g, stability index %.4f /g",
-                    an.headline.max_ay_g, an.headline.max_ay_trim_g,
-                    an.headline.understeer_gradient_deg_per_g,
-                    an.headline.stability_index_per_g);
-    }
+    summary_phase(run, &d, &stats, &an, have_analysis);
     if (have_analysis)
         mmd_analysis_free(&an);
     mmd_diagram_free(&d);
+    if (stats.interrupted || mmd_interrupted())
+        return mmd_interrupt_exit_code();
     if ((double)stats.converged < run->min_converged * (double)total) {
         mmd_log(MMD_LOG_ERROR,
                 "only %zu of %zu points converged (minimum %.0f%%)",
@@ -327,8 +386,4 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_MODEL;
     }
     return MMD_EXIT_OK;
-io:
-    mmd_log(MMD_LOG_ERROR, "%s", err);
-    mmd_diagram_free(&d);
-    return MMD_EXIT_IO;
 }
