@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "commands.h"
+#include "isolate.h"
 #include "loader.h"
 #include "log.h"
 #include "plugin_find.h"
@@ -50,17 +51,115 @@ static int finish_output(void)
     return MMD_EXIT_OK;
 }
 
-static int info(const char *spec)
+/* What a listing or description printed, handed back from the worker
+ * process it ran in (a plugin's constructor or mmd_model_get() may crash:
+ * that costs its own row, not the listing).  1 MiB holds the longest
+ * description by far (bicycle3dof: ~20 kB); the mapping is paged in only
+ * as far as it is written. */
+#define PRINTED_MAX (1u << 20)
+struct printed {
+    size_t len;
+    int models;
+    char text[PRINTED_MAX];
+};
+
+/* s without a returning call before a plugin being loaded counts as hung:
+ * loading one takes milliseconds. */
+#define LOAD_TIMEOUT 10.0
+
+struct job {
+    const char *spec;
+    struct printed *out;
+    int (*run)(const char *spec, FILE *f, int *models);
+};
+
+static int job_run(void *ctx)
+{
+    struct job *j = ctx;
+    char *buf = NULL;
+    size_t len = 0;
+    FILE *f = open_memstream(&buf, &len);
+    int rc;
+
+    if (!f)
+        return MMD_EXIT_IO;
+    rc = j->run(j->spec, f, &j->out->models);
+    if (fclose(f) != 0)
+        return MMD_EXIT_IO;
+    j->out->len = len < PRINTED_MAX ? len : PRINTED_MAX;
+    memcpy(j->out->text, buf, j->out->len);
+    free(buf);
+    return rc;
+}
+
+/* run(spec) in a worker; its text onto stdout if it finished.  Returns
+ * its code, or -1 with why the worker died in `how` and `where`. */
+static int isolated(const char *spec,
+                    int (*run)(const char *spec, FILE *f, int *models),
+                    int *models, char *how, size_t howlen, char *where,
+                    size_t wherelen)
+{
+    struct printed *out = mmd_shared_alloc(sizeof *out);
+    struct mmd_call_rec rec = {0};
+    struct job j = {spec, out, run};
+    int rc = -1, fn_rc;
+
+    if (!out) {
+        snprintf(how, howlen, "out of memory");
+        snprintf(where, wherelen, "before loading");
+        return -1;
+    }
+    if (mmd_isolated_run(MMD_ISOLATE_PROCESS, LOAD_TIMEOUT, &rec, job_run,
+                         &j, &fn_rc, how, howlen) == 0) {
+        fwrite(out->text, 1, out->len, stdout);
+        *models += out->models;
+        rc = fn_rc;
+    } else {
+        mmd_call_where(&rec, where, wherelen);
+    }
+    mmd_shared_free(out, sizeof *out);
+    return rc;
+}
+
+static int open_model(struct mmd_plugin *pl, const char *spec, char *err,
+                      size_t errlen)
+{
+    int rc;
+
+    mmd_call_enter(MMD_CALL_LOAD);
+    rc = mmd_plugin_open(pl, spec, err, errlen);
+    mmd_call_done();
+    return rc;
+}
+
+static int describe(const char *spec, FILE *f, int *models)
 {
     struct mmd_plugin pl;
     char err[2048];
 
-    if (mmd_plugin_open(&pl, spec, err, sizeof err) < 0) {
+    if (open_model(&pl, spec, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_PLUGIN;
     }
-    mmd_plugin_print_info(&pl, stdout);
+    mmd_plugin_print_info(&pl, f);
     mmd_plugin_close(&pl);
+    (*models)++;
+    return MMD_EXIT_OK;
+}
+
+static int info(const char *spec)
+{
+    char how[64], where[64];
+    int models = 0, rc;
+
+    rc = isolated(spec, describe, &models, how, sizeof how, where,
+                  sizeof where);
+    if (rc < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s: %s %s", spec, how, where);
+        return MMD_EXIT_PLUGIN;
+    }
+    if (rc != MMD_EXIT_OK)
+        return rc;
     return finish_output();
 }
 
@@ -70,7 +169,7 @@ struct listing {
     size_t len;
 };
 
-static void print_row(const struct mmd_plugin *pl)
+static void print_row(const struct mmd_plugin *pl, FILE *f)
 {
     char file[FILE_MAX + 12];
 
@@ -78,37 +177,49 @@ static void print_row(const struct mmd_plugin *pl)
         snprintf(file, sizeof file, "%s:%u", pl->path, (unsigned)pl->index);
     else
         snprintf(file, sizeof file, "%s", pl->path);
-    printf("%-16s  %-28s  %-8s  %s\n", pl->model->name, pl->model->id,
-           pl->model->version, file);
+    fprintf(f, "%-16s  %-28s  %-8s  %s\n", pl->model->name, pl->model->id,
+            pl->model->version, file);
 }
 
 /* One row per model of the file.  A model that does not load is reported
  * on stderr and skipped; if model 0 fails, the file's count is unknown and
  * the whole file is reported as one error. */
-static void list_file(const char *file, struct listing *ls)
+static int list_models(const char *file, FILE *f, int *models)
 {
     struct mmd_plugin pl;
     char err[2048], spec[FILE_MAX + 12]; /* file ":" K */
     uint32_t n;
 
-    if (mmd_plugin_open(&pl, file, err, sizeof err) < 0) {
+    if (open_model(&pl, file, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_WARNING, "%s", err);
-        return;
+        return 0;
     }
     n = mmd_plugin_model_count(pl.handle);
-    print_row(&pl);
-    ls->models++;
+    print_row(&pl, f);
+    (*models)++;
     mmd_plugin_close(&pl);
     for (uint32_t k = 1; k < n; k++) {
         snprintf(spec, sizeof spec, "%s:%u", file, (unsigned)k);
-        if (mmd_plugin_open(&pl, spec, err, sizeof err) < 0) {
+        if (open_model(&pl, spec, err, sizeof err) < 0) {
             mmd_log(MMD_LOG_WARNING, "%s", err);
             continue;
         }
-        print_row(&pl);
-        ls->models++;
+        print_row(&pl, f);
+        (*models)++;
         mmd_plugin_close(&pl);
     }
+    return 0;
+}
+
+/* A file whose loading crashes is reported and skipped. */
+static void list_file(const char *file, struct listing *ls)
+{
+    char how[64], where[64];
+
+    if (isolated(file, list_models, &ls->models, how, sizeof how, where,
+                 sizeof where) < 0)
+        mmd_log(MMD_LOG_WARNING, "%s: %s %s while being listed; skipped",
+                file, how, where);
 }
 
 static int is_so(const struct dirent *d)

@@ -293,6 +293,7 @@ int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
     }
     if (rec) {
         atomic_store(&rec->call, atomic_load(&box->rec.call));
+        atomic_store(&rec->inside, atomic_load(&box->rec.inside));
         atomic_store(&rec->calls, atomic_load(&box->rec.calls));
         atomic_store(&rec->exit_status, atomic_load(&box->rec.exit_status));
     }

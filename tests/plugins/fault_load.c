@@ -1,0 +1,14 @@
+/*
+ * fault_load.c -- a test plugin whose entry point dereferences NULL: it
+ * crashes while being loaded (mmd plugin list must report and skip it).
+ */
+#include <stddef.h>
+
+#include "plugin-api.h"
+
+MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index)
+{
+    volatile const struct mmd_model *const *p = NULL;
+    (void)index;
+    return *p;
+}
