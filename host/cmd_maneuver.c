@@ -21,6 +21,7 @@
 #include "atomic.h"
 #include "commands.h"
 #include "diagram.h"
+#include "isolate.h"
 #include "log.h"
 #include "maneuver.h"
 #include "maneuver_out.h"
@@ -357,7 +358,9 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
         cfg->driver.curvature_gain = an.headline.steer_gradient_deg_per_g *
                                      DEG * cfg->speed * cfg->speed /
                                      MMD_GRAVITY;
-    rc = mmd_maneuver_run(&run->inst[0], cfg, &tr, err, sizeof err);
+    rc = mmd_maneuver_run_isolated(run->sweep.isolate,
+                                   run->sweep.point_timeout, &run->inst[0],
+                                   cfg, &tr, err, sizeof err);
     if (rc < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_analysis_free(&an);
@@ -424,6 +427,7 @@ int cmd_maneuver(int argc, char **argv)
     struct maneuver_flags flags = {NULL, 0};
     int force = 0, forced, rc;
 
+    mmd_interrupt_install();
     rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &flags);
     if (rc >= 0)
         return rc;

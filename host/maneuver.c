@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "integrator.h"
+#include "isolate.h"
 
 enum { H_PSI = 0, H_X = 1, H_Y = 2, H_ZV = 3, H_DELTA = 4, H_MAX = 5 };
 
@@ -85,6 +86,8 @@ static void law_derivs(void *ctx, double t, const double *xh, const double *y,
 
 static int push(struct mmd_trajectory *tr, const struct mmd_sample *s)
 {
+    if (tr->n == tr->cap && tr->fixed)
+        return -1;
     if (tr->n == tr->cap) {
         size_t cap = tr->cap ? 2 * tr->cap : 1024;
         struct mmd_sample *p = realloc(tr->s, cap * sizeof *p);
@@ -138,7 +141,12 @@ int mmd_maneuver_run(struct mmd_instance *mi,
     double x_stop = INFINITY;
     int rc = 0;
 
-    memset(tr, 0, sizeof *tr);
+    if (tr->fixed) {
+        tr->n = 0;
+        tr->failure[0] = '\0';
+    } else {
+        memset(tr, 0, sizeof *tr);
+    }
     l.closed = c->type == MMD_MAN_LANE_CHANGE;
     mmd_driver_init(&l.drv, &c->driver, &mi->k, c->speed,
                     l.closed ? &c->course : NULL);
@@ -165,7 +173,10 @@ int mmd_maneuver_run(struct mmd_instance *mi,
         rc = -1;
         goto done;
     }
-    if (mi->m->initial_state(mi->inst, &op, X) != 0) {
+    mmd_call_enter(MMD_CALL_INITIAL_STATE);
+    rc = mi->m->initial_state(mi->inst, &op, X);
+    mmd_call_done();
+    if (rc != 0) {
         snprintf(err, errlen, "%s: no initial state for %.2f m/s straight",
                  mi->m->name, c->speed);
         rc = -1;
@@ -217,7 +228,8 @@ done:
 
 void mmd_trajectory_free(struct mmd_trajectory *tr)
 {
-    free(tr->s);
+    if (!tr->fixed)
+        free(tr->s);
     tr->s = NULL;
     tr->n = tr->cap = 0;
 }

@@ -92,7 +92,13 @@ struct mmd_trajectory {
     size_t n, cap;
     struct mmd_sample *s;
     char failure[64];       /* "" or why the run stopped early           */
+    int fixed;              /* s is the caller's (cap samples, e.g. shared
+                               with a parent process): never reallocated
+                               or freed                                   */
 };
+
+/* Most samples a manoeuvre records. */
+size_t mmd_maneuver_max_samples(const struct mmd_maneuver_config *c);
 
 /* Run the manoeuvre on the instance.  Returns 0 when it ran to the end;
  * 1 when the model or integrator failed on the way (tr->failure says why;
@@ -102,6 +108,16 @@ int mmd_maneuver_run(struct mmd_instance *mi,
                      const struct mmd_maneuver_config *c,
                      struct mmd_trajectory *tr, char *err, size_t errlen);
 void mmd_trajectory_free(struct mmd_trajectory *tr);
+
+/* mmd_maneuver_run in a worker process (isolate.h): a model that crashes,
+ * exits or hangs (no call returned for `timeout` s) stops the manoeuvre
+ * there, as a model failure does (returns 1, tr->failure says what and
+ * in which call, the samples up to then are kept). */
+int mmd_maneuver_run_isolated(int isolate, double timeout,
+                              struct mmd_instance *mi,
+                              const struct mmd_maneuver_config *c,
+                              struct mmd_trajectory *tr, char *err,
+                              size_t errlen);
 
 /* Largest |speed - target| / target over the samples, %. */
 double mmd_trajectory_speed_deviation(const struct mmd_trajectory *tr,
