@@ -379,6 +379,13 @@ int mmd_run_diagram(struct mmd_run *run)
     mmd_diagram_free(&d);
     if (stats.interrupted || mmd_interrupted())
         return mmd_interrupt_exit_code();
+    /* A model that crashed, exited, hung or overran its outputs failed,
+     * however many points converged (exit() is never a success). */
+    if (stats.misconduct > 0) {
+        mmd_log(MMD_LOG_ERROR, "the model misbehaved at %zu of %zu points "
+                "(see above); the rest was written", stats.misconduct, total);
+        return MMD_EXIT_MODEL;
+    }
     if ((double)stats.converged < run->min_converged * (double)total) {
         mmd_log(MMD_LOG_ERROR,
                 "only %zu of %zu points converged (minimum %.0f%%)",

@@ -390,6 +390,52 @@ static int parse_jobs(const char *s)
     return (*end || n < 1 || n > 256) ? -1 : (int)n;
 }
 
+/* Loading the plugin and setting up one instance, first in a worker
+ * process: a model that crashes, exits or hangs there is reported (with
+ * the call) instead of taking the host down.  A clean failure is left to
+ * the real attempt below, which reports it in full. */
+struct trial_job {
+    struct mmd_run *run;
+    const char *model;
+};
+
+static int trial_run(void *ctx)
+{
+    struct trial_job *t = ctx;
+    struct mmd_plugin pl;
+    struct mmd_instance mi;
+    char err[2048];
+    int code;
+
+    mmd_call_enter(MMD_CALL_LOAD);
+    if (mmd_plugin_open(&pl, t->model, err, sizeof err) < 0)
+        return 0;
+    mmd_call_done();
+    if (mmd_instance_create(&mi, &pl, &t->run->settings, mmd_host_sections,
+                            &code, err, sizeof err) == 0)
+        mmd_instance_destroy(&mi);
+    return 0;
+}
+
+static int trial(struct mmd_run *run, const char *model, int *code,
+                 char *err, size_t errlen)
+{
+    struct trial_job t = {run, model};
+    struct mmd_call_rec rec = {0};
+    char how[64], where[64];
+    int fn_rc;
+
+    if (mmd_isolated_run(MMD_ISOLATE_PROCESS, MMD_POINT_TIMEOUT_DEFAULT, &rec,
+                         trial_run, &t, &fn_rc, how, sizeof how) == 0)
+        return 0;
+    mmd_call_where(&rec, where, sizeof where);
+    snprintf(err, errlen, "model %.1024s: %s %s while being set up", model, how,
+             where);
+    *code = atomic_load(&rec.call) == MMD_CALL_LOAD ? MMD_EXIT_PLUGIN
+                                                    : MMD_EXIT_MODEL;
+    return -1;
+}
+
 int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
 {
     struct mmd_settings scen = {0};
@@ -455,6 +501,9 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
             model = st->value;
         }
     }
+    if (!(opt->isolate && strcmp(opt->isolate, "off") == 0) &&
+        trial(run, model, &code, err, sizeof err) < 0)
+        goto fail;
     if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
         code = MMD_EXIT_PLUGIN;
         goto fail;

@@ -937,10 +937,14 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         }
     }
     for (size_t p = 0; p < total; p++) {
+        const char *st = d->pt[p].status;
         if (d->pt[p].converged)
             stats->converged++;
         else
             stats->failed++;
+        if (strncmp(st, "crashed:", 8) == 0 || strncmp(st, "exited:", 7) == 0 ||
+            strcmp(st, "timeout") == 0 || strcmp(st, "overwrote_outputs") == 0)
+            stats->misconduct++;
         stats->rhs_evals += d->pt[p].rhs_evals;
         stats->steps += d->pt[p].steps;
     }

@@ -30,6 +30,8 @@ typedef int (*mmd_solver_factory)(struct mmd_instance *mi,
 struct mmd_sweep_stats {
     size_t converged, failed;
     int interrupted;    /* the signal that stopped the sweep, or 0      */
+    size_t misconduct;  /* points whose model crashed, exited, hung or
+                           wrote past its outputs                       */
     double wall_time;   /* s */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */

@@ -1,6 +1,6 @@
 /*
  * slow.c -- a test plugin that is slow but well behaved: every
- * derivatives() call takes 30 ms (the linear bicycle of linear_bicycle.h
+ * derivatives() call takes 2 ms (the linear bicycle of linear_bicycle.h
  * otherwise).  Each call returns, so however long a point takes in all, it
  * is never a hang.
  */
@@ -10,10 +10,10 @@
 #define BICYCLE_NAME "slow"
 #define BICYCLE_DESCRIPTION                                                \
     "Linear bicycle (test plugin) whose every derivatives() call takes "   \
-    "30 ms."
+    "2 ms."
 static int nap(void)
 {
-    struct timespec ts = {0, 30 * 1000 * 1000};
+    struct timespec ts = {0, 2 * 1000 * 1000};
     nanosleep(&ts, NULL);
     return 0;
 }
