@@ -8,8 +8,12 @@
 #include <criterion/criterion.h>
 #include <stdio.h>
 
+#include "isolate.h"
 #include "run.h"
 #include "status.h"
+
+/* How the next run_job_with() runs its model calls (enum mmd_isolate). */
+static int job_isolate = MMD_ISOLATE_PROCESS;
 
 struct job {
     struct mmd_run run;
@@ -38,6 +42,7 @@ static inline void run_job_with(struct job *j, const char *model,
         cr_assert_eq(mmd_settings_put_arg(&o.cli, sets[i], err, sizeof err), 0);
     cr_assert_eq(mmd_run_prepare(&j->run, &o), MMD_EXIT_OK);
     cr_assert_eq(mmd_run_alloc_diagram(&j->run, &j->d), 0);
+    j->run.sweep.isolate = job_isolate;
     cr_assert_eq(mmd_run_sweep(&j->run, method, &j->d, &j->stats), MMD_EXIT_OK);
 }
 

@@ -192,17 +192,21 @@ Test(diagram, a_model_that_never_settles_is_given_up, .timeout = 30)
     free_job(&j);
 }
 
-/* Bit for bit, both methods: no walk may depend on what its thread solved
- * before (a solver that kept state across lines failed this). */
+/* Bit for bit, both methods, in worker processes and in threads: no walk
+ * may depend on what its worker solved before (a solver that kept state
+ * across lines failed this), nor on where it ran. */
 Test(diagram, same_result_for_any_thread_count)
 {
     static const int methods[2] = {MMD_METHOD_DYNAMIC, MMD_METHOD_STEADY};
 
-    for (int m = 0; m < 2; m++) {
+    for (int m = 0; m < 4; m++) {
         struct job a, b;
 
-        run_job(&a, "-20:20:4", "-9:9:0.5", "1", methods[m], NULL);
-        run_job(&b, "-20:20:4", "-9:9:0.5", "3", methods[m], NULL);
+        job_isolate = MMD_ISOLATE_PROCESS;
+        run_job(&a, "-20:20:4", "-9:9:0.5", "1", methods[m % 2], NULL);
+        job_isolate = m < 2 ? MMD_ISOLATE_PROCESS : MMD_ISOLATE_OFF;
+        run_job(&b, "-20:20:4", "-9:9:0.5", "3", methods[m % 2], NULL);
+        job_isolate = MMD_ISOLATE_PROCESS;
         for (size_t p = 0; p < a.d.n_steer * a.d.n_beta; p++) {
             cr_assert_eq(a.d.pt[p].converged, b.d.pt[p].converged);
             cr_assert_eq(a.d.pt[p].cn, b.d.pt[p].cn, "method %d point %zu",

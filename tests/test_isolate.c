@@ -1,0 +1,465 @@
+/*
+ * test_isolate.c -- a misbehaving model costs its own points, not the run.
+ *
+ * Each fault-injection plugin of tests/plugins/fault_*.c makes one common
+ * mistake where |beta| > 5 deg (fault.h).  On a grid whose beta values
+ * stay well clear of 5 deg (-7.5..7.5 by 1.5: the transients between
+ * neighbours do not reach across), exactly the points with |beta| > 5 deg
+ * must be lost, with the status that says what happened, one message per
+ * kind naming the model, the call and the first operating point, and the
+ * exit code of a model failure; every other point must be the same as
+ * the well-behaved linear bicycle's (good.so: the same model without the
+ * fault).  Runs go through BUILD/mmd, as a user would run them.
+ */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "diagram.h"
+#include "progress.h"
+
+#define TP BUILD_DIR "/tests/plugins/"
+#define MMD BUILD_DIR "/mmd"
+#define DEG (M_PI / 180.0)
+#define GRID "--steer -2:2:2 --beta -7.5:7.5:1.5"
+
+static char out[1 << 16];
+
+/* Run a shell command, both streams into out; returns the exit status. */
+static int run(const char *cmd)
+{
+    char full[4096];
+    size_t used = 0, n;
+    FILE *p;
+    int st;
+
+    cr_assert_eq(access(MMD, X_OK), 0, "%s is not built", MMD);
+    snprintf(full, sizeof full, "%s 2>&1", cmd);
+    p = popen(full, "r");
+    cr_assert_not_null(p);
+    while (used + 1 < sizeof out &&
+           (n = fread(out + used, 1, sizeof out - 1 - used, p)) > 0)
+        used += n;
+    out[used] = '\0';
+    st = pclose(p);
+    cr_assert(WIFEXITED(st), "%s did not exit normally", cmd);
+    return WEXITSTATUS(st);
+}
+
+static void temp_dir(char *dir, size_t len, const char *tag)
+{
+    snprintf(dir, len, "/tmp/mmd-isolate-%s-XXXXXX", tag);
+    cr_assert_not_null(mkdtemp(dir));
+}
+
+static void remove_dir(const char *dir)
+{
+    char cmd[512];
+
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    cr_assert_eq(system(cmd), 0);
+}
+
+/* mmd diagram with the plugin and options into a fresh folder; the exit
+ * code, the diagram read back into d. */
+static int diagram(const char *plugin, const char *opts, char *dir,
+                   size_t dirlen, struct mmd_diagram *d)
+{
+    char cmd[2048], err[1024];
+    int rc;
+
+    temp_dir(dir, dirlen, "run");
+    snprintf(cmd, sizeof cmd, "%s diagram --model %s%s.so -o %s --no-plot "
+             "-q %s", MMD, TP, plugin, dir, opts);
+    rc = run(cmd);
+    cr_assert_eq(mmd_diagram_read(d, dir, err, sizeof err), 0, "%s\n%s", err,
+                 out);
+    return rc;
+}
+
+static size_t count(const char *text, const char *what)
+{
+    size_t n = 0;
+
+    for (const char *p = strstr(text, what); p; p = strstr(p + 1, what))
+        n++;
+    return n;
+}
+
+/* Every point with |beta| > 5 deg has `status`; every other point is the
+ * good plugin's within the convergence tolerance (tol_cn = 3e-7; the
+ * walks after a failure start from other Jacobians, so not bit for bit). */
+static void expect_lost_beyond_5(const struct mmd_diagram *d,
+                                 const struct mmd_diagram *good,
+                                 const char *status)
+{
+    size_t lost = 0;
+
+    cr_assert_eq(d->n_steer * d->n_beta, good->n_steer * good->n_beta);
+    for (size_t i = 0; i < d->n_steer; i++)
+        for (size_t j = 0; j < d->n_beta; j++) {
+            const struct mmd_point *p = mmd_diagram_at(d, i, j);
+            const struct mmd_point *g = mmd_diagram_at(good, i, j);
+            if (fabs(d->beta[j]) > 5.0 * DEG) {
+                cr_expect_str_eq(p->status, status, "delta %g beta %g",
+                                 d->steer[i] / DEG, d->beta[j] / DEG);
+                cr_expect_eq(p->converged, 0);
+                lost++;
+            } else {
+                cr_expect_str_eq(p->status, "ok", "delta %g beta %g",
+                                 d->steer[i] / DEG, d->beta[j] / DEG);
+                cr_expect_lt(fabs(p->cn - g->cn), 1e-6, "delta %g beta %g",
+                             d->steer[i] / DEG, d->beta[j] / DEG);
+                cr_expect_lt(fabs(p->ay_g - g->ay_g), 1e-6);
+            }
+        }
+    cr_expect_eq(lost, 12);   /* 3 lines x 4 betas beyond 5 deg */
+}
+
+static void good_reference(struct mmd_diagram *good)
+{
+    char dir[128];
+
+    cr_assert_eq(diagram("good", GRID " -j 2", dir, sizeof dir, good), 0,
+                 "%s", out);
+    remove_dir(dir);
+}
+
+/* One plugin that kills its worker: exit 4, the points beyond 5 deg lost
+ * with `status`, one message naming model, call and operating point. */
+static void expect_worker_death(const char *plugin, const char *status)
+{
+    struct mmd_diagram d, good;
+    char dir[128], line[256];
+
+    good_reference(&good);
+    cr_expect_eq(diagram(plugin, GRID " -j 2", dir, sizeof dir, &d), 4, "%s",
+                 out);
+    expect_lost_beyond_5(&d, &good, status);
+    snprintf(line, sizeof line, "model %s ", plugin);
+    cr_expect_eq(count(out, line), 1, "%s", out);
+    snprintf(line, sizeof line, "in derivatives (%s) at 12 points, first at "
+             "delta -2 deg, beta -7.5 deg, 70.0 km/h", status);
+    cr_expect(strstr(out, line), "no '%s' in:\n%s", line, out);
+    mmd_diagram_free(&d);
+    mmd_diagram_free(&good);
+    remove_dir(dir);
+}
+
+Test(isolate, null_dereference_costs_its_points)
+{
+    expect_worker_death("fault_null", "crashed:SIGSEGV");
+}
+
+Test(isolate, abort_costs_its_points)
+{
+    expect_worker_death("fault_abort", "crashed:SIGABRT");
+}
+
+Test(isolate, exit_in_the_model_is_never_a_success)
+{
+    expect_worker_death("fault_exit", "exited:0");
+}
+
+Test(isolate, stack_overflow_costs_its_points)
+{
+    expect_worker_death("fault_stack", "crashed:SIGSEGV");
+}
+
+/* An endless loop: killed after --point-timeout without a returning call,
+ * the line goes on.  One delta-line: 4 points beyond 5 deg, each costs the
+ * timeout (0.3 s), so the run takes about 1.2 s, not for ever. */
+Test(isolate, endless_loop_is_a_timeout, .timeout = 60)
+{
+    struct mmd_diagram d;
+    char dir[128];
+    double t0 = mmd_now();
+    size_t lost = 0;
+
+    cr_expect_eq(diagram("fault_hang", "--steer 0:0:1 --beta -7.5:7.5:1.5 "
+                         "--point-timeout 0.3 -j 2", dir, sizeof dir, &d),
+                 4, "%s", out);
+    for (size_t j = 0; j < d.n_beta; j++) {
+        const struct mmd_point *p = mmd_diagram_at(&d, 0, j);
+        int beyond = fabs(d.beta[j]) > 5.0 * DEG;
+        cr_expect_str_eq(p->status, beyond ? "timeout" : "ok", "beta %g",
+                         d.beta[j] / DEG);
+        lost += (size_t)beyond;
+    }
+    cr_expect_eq(lost, 4);
+    cr_expect(strstr(out, "model fault_hang hung") &&
+                  strstr(out, "in derivatives (timeout) at 4 points"),
+              "%s", out);
+    cr_expect_lt(mmd_now() - t0, 20.0);
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
+/* A model that is slow but whose calls return is never a hang, however
+ * long a point takes in all: 2 ms a call, points of ~100 calls, a point
+ * timeout of 0.15 s. */
+Test(isolate, slow_model_is_not_a_hang, .timeout = 60)
+{
+    struct mmd_diagram d;
+    char dir[128];
+    long most = 0;
+
+    cr_expect_eq(diagram("slow", "--steer 0:2:2 --beta -2:2:1 "
+                         "--point-timeout 0.15 -j 2", dir, sizeof dir, &d),
+                 0, "%s", out);
+    for (size_t p = 0; p < d.n_steer * d.n_beta; p++) {
+        cr_expect_str_eq(d.pt[p].status, "ok", "point %zu", p);
+        if (d.pt[p].rhs_evals > most)
+            most = d.pt[p].rhs_evals;
+    }
+    /* Some point spent longer than the timeout in its model calls. */
+    cr_expect_gt(most * 2e-3, 0.15, "most calls a point %ld", most);
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
+/* The faults a worker survives are the same in both modes, bit for bit,
+ * and for any number of workers. */
+static void expect_same_files(const char *a, const char *b)
+{
+    char cmd[512];
+
+    snprintf(cmd, sizeof cmd, "cmp %s/mmd.csv %s/mmd.csv", a, b);
+    cr_expect_eq(run(cmd), 0, "%s vs %s: %s", a, b, out);
+}
+
+static void both_modes(const char *plugin, const char *grid, int exit_code,
+                       struct mmd_diagram *d, char *dir, size_t dirlen)
+{
+    struct mmd_diagram off, one;
+    char dir_off[128], dir_one[128], opts[512], *saved = NULL;
+
+    snprintf(opts, sizeof opts, "%s -j 2", grid);
+    cr_expect_eq(diagram(plugin, opts, dir, dirlen, d), exit_code, "%s", out);
+    saved = strdup(out);
+    snprintf(opts, sizeof opts, "%s -j 3 --isolate off", grid);
+    cr_expect_eq(diagram(plugin, opts, dir_off, sizeof dir_off, &off),
+                 exit_code, "%s", out);
+    snprintf(opts, sizeof opts, "%s -j 1", grid);
+    cr_expect_eq(diagram(plugin, opts, dir_one, sizeof dir_one, &one),
+                 exit_code, "%s", out);
+    expect_same_files(dir, dir_off);
+    expect_same_files(dir, dir_one);
+    snprintf(out, sizeof out, "%s", saved);
+    free(saved);
+    mmd_diagram_free(&off);
+    mmd_diagram_free(&one);
+    remove_dir(dir_off);
+    remove_dir(dir_one);
+}
+
+/* NaN derivatives with return 0: given up after a bounded number of
+ * failed attempts (not 20,000 steps), told once. */
+Test(isolate, nan_derivatives_are_given_up_quickly)
+{
+    struct mmd_diagram d, good;
+    char dir[128];
+
+    good_reference(&good);
+    both_modes("fault_nan", GRID " --min-converged 0", 0, &d, dir,
+               sizeof dir);
+    expect_lost_beyond_5(&d, &good, "model_nan");
+    for (size_t p = 0; p < d.n_steer * d.n_beta; p++)
+        if (!d.pt[p].converged)
+            cr_expect_lt(d.pt[p].rhs_evals, 400, "point %zu: %ld evaluations",
+                         p, d.pt[p].rhs_evals);
+    cr_expect_eq(count(out, "\n"), 1, "%s", out);
+    cr_expect(strstr(out, "model fault_nan returned non-finite values "
+                          "(model_nan) at 12 points"), "%s", out);
+    mmd_diagram_free(&d);
+    mmd_diagram_free(&good);
+    remove_dir(dir);
+}
+
+/* Four outputs past the buffer: caught by the guard behind it, the point
+ * lost, the host's memory intact (the other points are the good model's). */
+Test(isolate, writing_past_the_outputs_costs_the_point)
+{
+    struct mmd_diagram d, good;
+    char dir[128];
+
+    good_reference(&good);
+    both_modes("fault_overflow", GRID, 4, &d, dir, sizeof dir);
+    expect_lost_beyond_5(&d, &good, "overwrote_outputs");
+    cr_expect(strstr(out, "model fault_overflow wrote past its outputs"),
+              "%s", out);
+    mmd_diagram_free(&d);
+    mmd_diagram_free(&good);
+    remove_dir(dir);
+}
+
+/* A model that fails only for 5 < |beta| < 5.5 deg loses only the points
+ * in the band (beta = +-5.2 on this grid), not the rest of the line. */
+Test(isolate, a_failing_band_loses_only_the_band)
+{
+    struct mmd_diagram d, good;
+    char dir[128], gdir[128];
+    size_t lost = 0;
+
+    cr_assert_eq(diagram("good", "--steer -2:2:2 --beta -7.2:7.2:0.4 -j 2",
+                         gdir, sizeof gdir, &good), 0, "%s", out);
+    both_modes("fault_band", "--steer -2:2:2 --beta -7.2:7.2:0.4", 0, &d, dir,
+               sizeof dir);
+    for (size_t i = 0; i < d.n_steer; i++)
+        for (size_t j = 0; j < d.n_beta; j++) {
+            const struct mmd_point *p = mmd_diagram_at(&d, i, j);
+            double b = fabs(d.beta[j]) / DEG;
+            int in_band = b > 5.0 && b < 5.5;
+            cr_expect_str_eq(p->status, in_band ? "model_error" : "ok",
+                             "delta %g beta %g", d.steer[i] / DEG,
+                             d.beta[j] / DEG);
+            lost += (size_t)in_band;
+        }
+    cr_expect_eq(lost, 6);
+    /* The model's own message once, and one line for the kind. */
+    cr_expect_eq(count(out, "sideslip in the hole"), 1, "%s", out);
+    cr_expect(strstr(out, "model fault_band returned an error (model_error) "
+                          "at 6 points"), "%s", out);
+    mmd_diagram_free(&d);
+    mmd_diagram_free(&good);
+    remove_dir(dir);
+    remove_dir(gdir);
+}
+
+/* The shipped 3-DOF on a small grid: both isolation modes and 1 or 3
+ * workers give the same mmd.csv, bit for bit. */
+Test(isolate, same_result_in_both_modes_for_any_worker_count)
+{
+    static const char *const modes[] = {"--isolate process -j 1",
+                                        "--isolate process -j 3",
+                                        "--isolate off -j 1",
+                                        "--isolate off -j 3"};
+    char dirs[4][128], cmd[1024];
+
+    for (int m = 0; m < 4; m++) {
+        temp_dir(dirs[m], sizeof dirs[m], "mode");
+        snprintf(cmd, sizeof cmd, "%s diagram --handwheel -160:160:32 "
+                 "--beta -9:9:0.75 --no-plot -q -o %s %s", MMD, dirs[m],
+                 modes[m]);
+        cr_assert_eq(run(cmd), 0, "%s", out);
+        if (m > 0)
+            expect_same_files(dirs[0], dirs[m]);
+    }
+    for (int m = 0; m < 4; m++)
+        remove_dir(dirs[m]);
+}
+
+/* SIGTERM stops a run within a second and leaves a complete, consistent
+ * output set; --resume computes the rest and gives the uninterrupted
+ * run's mmd.csv, bit for bit. */
+Test(isolate, sigterm_writes_what_was_finished_and_resume_completes, .timeout = 120)
+{
+    const char *grid = "--steer -2:2:2 --beta -3:3:1 -j 2";
+    char dir[128], ref[128], cmd[1024], err[512];
+    struct mmd_diagram d, r;
+    size_t interrupted = 0, done = 0;
+    double t_kill, t_end;
+    pid_t pid;
+    int st;
+
+    temp_dir(dir, sizeof dir, "int");
+    pid = fork();
+    cr_assert_geq(pid, 0);
+    if (pid == 0) {
+        if (!freopen("/dev/null", "w", stderr))
+            _exit(126);
+        execl(MMD, "mmd", "diagram", "--model", TP "slow.so", "--steer",
+              "-2:2:2", "--beta", "-3:3:1", "-j", "2", "--no-plot", "-q",
+              "-o", dir, (char *)NULL);
+        _exit(127);
+    }
+    usleep(400 * 1000);
+    t_kill = mmd_now();
+    kill(pid, SIGTERM);
+    cr_assert_eq(waitpid(pid, &st, 0), pid);
+    t_end = mmd_now();
+    cr_assert(WIFEXITED(st));
+    cr_expect_eq(WEXITSTATUS(st), 143);
+    cr_expect_lt(t_end - t_kill, 1.0);
+    cr_assert_eq(mmd_diagram_read(&d, dir, err, sizeof err), 0, "%s", err);
+    for (size_t p = 0; p < d.n_steer * d.n_beta; p++) {
+        if (strcmp(d.pt[p].status, "interrupted") == 0) {
+            interrupted++;
+            cr_expect_eq(d.pt[p].converged, 0);
+        } else {
+            cr_expect_str_eq(d.pt[p].status, "ok");
+            done++;
+        }
+    }
+    cr_expect_gt(interrupted, 0);
+    mmd_diagram_free(&d);
+
+    snprintf(cmd, sizeof cmd, "%s diagram --resume %s", MMD, dir);
+    cr_expect_eq(run(cmd), 0, "%s", out);
+    temp_dir(ref, sizeof ref, "ref");
+    snprintf(cmd, sizeof cmd, "%s diagram --model %sslow.so %s --no-plot -q "
+             "-o %s", MMD, TP, grid, ref);
+    cr_assert_eq(run(cmd), 0, "%s", out);
+    expect_same_files(dir, ref);
+    cr_assert_eq(mmd_diagram_read(&r, dir, err, sizeof err), 0, "%s", err);
+    for (size_t p = 0; p < r.n_steer * r.n_beta; p++)
+        cr_expect_str_eq(r.pt[p].status, "ok");
+    mmd_diagram_free(&r);
+    (void)done;
+    remove_dir(dir);
+    remove_dir(ref);
+}
+
+/* A plugin that crashes while it is loaded: plugin info exits 3 naming
+ * the crash, plugin list reports and skips it and lists the rest. */
+Test(isolate, plugin_crashing_on_load_is_reported_and_skipped)
+{
+    cr_expect_eq(run(MMD " plugin info " TP "fault_load.so"), 3, "%s", out);
+    cr_expect(strstr(out, "fault_load.so: crashed:SIGSEGV in load"), "%s",
+              out);
+    cr_expect_eq(run("MMD_PLUGIN_PATH=" TP " " MMD " plugin list"), 0, "%s",
+                 out);
+    cr_expect(strstr(out, "fault_load.so: crashed:SIGSEGV in load while "
+                          "being listed; skipped"), "%s", out);
+    cr_expect(strstr(out, "org.mmd.test.good"), "%s", out);
+    cr_expect_eq(run(MMD " diagram --model " TP "fault_load.so -o /tmp/x-none"),
+                 3, "%s", out);
+    cr_expect(strstr(out, "crashed:SIGSEGV in load while being set up"), "%s",
+              out);
+}
+
+/* A manoeuvre whose model crashes half way keeps the samples before it
+ * and says why it stopped (exit 4). */
+Test(isolate, maneuver_crash_keeps_the_samples_before_it, .timeout = 60)
+{
+    char dir[128], cmd[1024], path[256];
+    FILE *f;
+    char json[1 << 14];
+    size_t n;
+
+    temp_dir(dir, sizeof dir, "man");
+    snprintf(cmd, sizeof cmd, "%s maneuver scenarios/step-steer-70kph.ini "
+             "--model %sfault_null.so --vehicle /dev/null --steer -10:10:5 "
+             "--beta -4:4:2 --set maneuver.handwheel_deg=900 --no-plot -q "
+             "-o %s", MMD, TP, dir);
+    cr_expect_eq(run(cmd), 4, "%s", out);
+    cr_expect(strstr(out, "the manoeuvre stopped: crashed:SIGSEGV in "
+                          "derivatives after t = "), "%s", out);
+    snprintf(path, sizeof path, "%s/maneuver.json", dir);
+    f = fopen(path, "r");
+    cr_assert_not_null(f, "%s", out);
+    n = fread(json, 1, sizeof json - 1, f);
+    json[n] = '\0';
+    fclose(f);
+    cr_expect(strstr(json, "\"completed\":\tfalse"), "%s", json);
+    cr_expect(strstr(json, "crashed:SIGSEGV"), "%s", json);
+    remove_dir(dir);
+}
