@@ -317,7 +317,7 @@ Test(maneuver, step_steer_ends_on_the_mmd_trim_line, .timeout = 60)
                  k < MMD_NUM_STD_OUTPUTS ? mmd_std_output_names[k]
                  : mi.m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].name);
     mmd_solver_config_default(&sc, v);
-    cr_assert_eq(mmd_sweep_run(&d, &mi, 1, mmd_dynamic_solver, &sc, 0, &st,
+    cr_assert_eq(mmd_sweep_run(&d, &mi, 1, mmd_dynamic_solver, &sc, 0, NULL, &st,
                                err, sizeof err), 0, "%s", err);
     cr_assert_eq(mmd_analyze(&d, &a, err, sizeof err), 0, "%s", err);
 
