@@ -70,7 +70,11 @@ static inline void mmd_call_enter(int call)
     if (r) {
         atomic_store_explicit(&r->call, call, memory_order_relaxed);
         atomic_store_explicit(&r->inside, 1, memory_order_relaxed);
-        atomic_fetch_add_explicit(&r->calls, 1, memory_order_relaxed);
+        /* one writer: a plain increment, no locked instruction */
+        atomic_store_explicit(
+            &r->calls,
+            atomic_load_explicit(&r->calls, memory_order_relaxed) + 1,
+            memory_order_relaxed);
     }
 }
 

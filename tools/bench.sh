@@ -70,3 +70,33 @@ echo
 [ -f "$out/times" ] && awk '$3 == 2 { t[$1 " " $2] = $4; seen[$1] = 1 }
   END { for (m in seen) if ((m " dynamic") in t && (m " steady") in t)
           printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
+
+# Isolation: worker processes against threads, runs interleaved so that a
+# change in the machine's load hits both alike.
+if [ -f "$B/plugins/bicycle3dof.so" ]; then
+  runs=${BENCH_ISOLATE_RUNS:-7}
+  wall_off=""; wall_proc=""; cpu_off=""; cpu_proc=""
+  k=0
+  while [ "$k" -lt "$runs" ]; do
+    for iso in off process; do
+      t0=$(date +%s.%N)
+      /usr/bin/time -o "$out/cpu" -f "%U %S" "$MMD" diagram scenarios/paper-70kph.ini \
+        -q -o "$out/iso-$iso" --min-converged 0 --model bicycle3dof -j 2 \
+        --isolate "$iso" >/dev/null 2>&1 || true
+      cpu=$(awk '{ print $1 + $2 }' "$out/cpu")
+      t1=$(date +%s.%N)
+      w=$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')
+      if [ "$iso" = off ]; then min wall_off "$w"; min cpu_off "$cpu"
+      else min wall_proc "$w"; min cpu_proc "$cpu"; fi
+    done
+    k=$((k + 1))
+  done
+  cmp -s "$out/iso-off/mmd.csv" "$out/iso-process/mmd.csv" && same=yes || same=NO
+  echo
+  echo "| bicycle3dof dynamic -j 2, paper grid | whole process s | CPU s (user + system) |"
+  echo "|---|---|---|"
+  printf "| --isolate off (threads) | %.3f | %.3f |\n" "$wall_off" "$cpu_off"
+  printf "| --isolate process (default) | %.3f | %.3f |\n" "$wall_proc" "$cpu_proc"
+  awk -v a="$wall_off" -v b="$wall_proc" -v c="$cpu_off" -v d="$cpu_proc" -v s="$same" \
+    'BEGIN { printf "isolation costs %+.1f%% wall, %+.1f%% CPU (best of each); mmd.csv identical: %s\n", 100 * (b / a - 1), 100 * (d / c - 1), s }'
+fi
