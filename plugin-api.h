@@ -75,6 +75,15 @@ extern "C" {
  * models should weigh the vehicle with the same value. */
 #define MMD_GRAVITY 9.80665
 
+/* Unit conversions, for the edges where degrees and km/h meet SI (host and
+ * models use the same names, one meaning each): a value in unit B times
+ * MMD_A_PER_B is the value in unit A. */
+#define MMD_PI 3.14159265358979323846
+#define MMD_RAD_PER_DEG (MMD_PI / 180.0)
+#define MMD_DEG_PER_RAD (180.0 / MMD_PI)
+#define MMD_MPS_PER_KPH (1.0 / 3.6)
+#define MMD_KPH_PER_MPS 3.6
+
 /* The entry point's name and type, for hosts that dlsym() it. */
 #define MMD_ENTRY_SYMBOL "mmd_model_get"
 struct mmd_model;

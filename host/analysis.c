@@ -14,7 +14,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define DEG (180.0 / M_PI)
 
 int mmd_point_usable(const struct mmd_point *p)
 {
@@ -332,7 +331,7 @@ static void trim_metrics(const struct mmd_diagram *d, struct mmd_analysis *a)
 
         if (hi->ay_g != lo->ay_g) {
             t->steer_gradient_deg_per_g =
-                DEG * (hi->delta - lo->delta) / (hi->ay_g - lo->ay_g);
+                MMD_DEG_PER_RAD * (hi->delta - lo->delta) / (hi->ay_g - lo->ay_g);
             t->understeer_gradient_deg_per_g =
                 t->steer_gradient_deg_per_g - a->ackermann_deg_per_g;
         }
@@ -347,7 +346,7 @@ static void trim_metrics(const struct mmd_diagram *d, struct mmd_analysis *a)
             x[n] = d->steer[i + 1];
             f[n++] = c;
         }
-        t->control_per_deg = slope_of(x, f, n, t->delta) / DEG;
+        t->control_per_deg = slope_of(x, f, n, t->delta) / MMD_DEG_PER_RAD;
     }
 }
 
@@ -560,11 +559,11 @@ static void fit_origin(const struct mmd_diagram *d,
     double Cb = (sbc * sdd - sbd * sdc) / det, Cd = (sbb * sdc - sbd * sbc) / det;
     if (Ab != 0)
         m->stability_index_per_g = Cb / Ab;
-    m->control_per_deg = Cd / DEG;
+    m->control_per_deg = Cd / MMD_DEG_PER_RAD;
     /* On CN = 0: d(beta) = -Cd/Cb d(delta), so dAY = (Ad - Ab Cd/Cb) d(delta). */
     double den = Ad * Cb - Ab * Cd;
     if (den != 0) {
-        m->steer_gradient_deg_per_g = DEG * Cb / den;
+        m->steer_gradient_deg_per_g = MMD_DEG_PER_RAD * Cb / den;
         m->understeer_gradient_deg_per_g =
             m->steer_gradient_deg_per_g - a->ackermann_deg_per_g;
     }
@@ -615,7 +614,7 @@ int mmd_analyze(const struct mmd_diagram *d, struct mmd_analysis *a,
         return -1;
     }
     a->ackermann_deg_per_g = d->speed > 0
-        ? DEG * d->k.wheelbase * MMD_GRAVITY / (d->speed * d->speed) : NAN;
+        ? MMD_DEG_PER_RAD * d->k.wheelbase * MMD_GRAVITY / (d->speed * d->speed) : NAN;
     if (find_roots(d, a) < 0 || trace_curve(d, a) < 0)
         goto oom;
     trim_metrics(d, a);

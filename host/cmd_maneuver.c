@@ -29,7 +29,6 @@
 #include "ssab.h"
 #include "status.h"
 
-#define DEG (M_PI / 180.0)
 
 static void usage(FILE *out)
 {
@@ -132,7 +131,7 @@ static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
     }
     if (!(fabs(d->speed - run->speed) <= 1e-6 * run->speed)) {
         mmd_log(MMD_LOG_ERROR, "--mmd %s: speed %.6g km/h, this run %.6g km/h",
-                dir, d->speed * 3.6, run->speed * 3.6);
+                dir, d->speed * MMD_KPH_PER_MPS, run->speed * MMD_KPH_PER_MPS);
         bad++;
     }
     for (uint32_t i = 0; i < m->n_params; i++) {
@@ -266,7 +265,7 @@ static int write_outputs(const struct mmd_run *run, const struct outputs *o)
 
     snprintf(title, sizeof title, "%.120s, %.200s: %s at %.0f km/h", o->d->model,
              run->vehicle, mmd_maneuver_type_name(o->cfg->type),
-             run->speed * 3.6);
+             run->speed * MMD_KPH_PER_MPS);
 #define TRY(expr)                                       \
     do {                                                \
         if ((expr) < 0) {                               \
@@ -320,13 +319,13 @@ static void summary(const struct mmd_run *run, const struct outputs *o)
     }
     mmd_log(MMD_LOG_INFO, "speed within %.3f%% of %.2f km/h",
             mmd_trajectory_speed_deviation(o->tr, o->cfg->speed),
-            o->cfg->speed * 3.6);
+            o->cfg->speed * MMD_KPH_PER_MPS);
     if (s->stability.found)
         mmd_log(MMD_LOG_INFO, "least stability margin %.2f deg at t = %.2f s",
-                s->stability.value / DEG, o->tr->s[s->stability.index].t);
+                s->stability.value / MMD_RAD_PER_DEG, o->tr->s[s->stability.index].t);
     if (s->control.found)
         mmd_log(MMD_LOG_INFO, "least control margin %.2f deg at t = %.2f s",
-                s->control.value / DEG, o->tr->s[s->control.index].t);
+                s->control.value / MMD_RAD_PER_DEG, o->tr->s[s->control.index].t);
     mmd_log(MMD_LOG_INFO, "wrote %s/", run->out_dir);
 }
 
@@ -355,7 +354,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
     if (isnan(cfg->driver.curvature_gain) &&
         an.headline.steer_gradient_deg_per_g > 0.0)
         cfg->driver.curvature_gain = an.headline.steer_gradient_deg_per_g *
-                                     DEG * cfg->speed * cfg->speed /
+                                     MMD_RAD_PER_DEG * cfg->speed * cfg->speed /
                                      MMD_GRAVITY;
     rc = mmd_maneuver_run(&run->inst[0], cfg, &tr, err, sizeof err);
     if (rc < 0) {

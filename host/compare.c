@@ -111,9 +111,9 @@ static int write_csv(const struct entry *e, size_t n, const char *path,
     fputc('\n', af.fp);
     fputs("speed_kph,km/h", af.fp);
     for (size_t k = 0; k < n; k++)
-        fprintf(af.fp, ",%.6g", e[k].d.speed * 3.6);
+        fprintf(af.fp, ",%.6g", e[k].d.speed * MMD_KPH_PER_MPS);
     for (size_t k = 1; k < n; k++)
-        fprintf(af.fp, ",%.6g", (e[k].d.speed - e[0].d.speed) * 3.6);
+        fprintf(af.fp, ",%.6g", (e[k].d.speed - e[0].d.speed) * MMD_KPH_PER_MPS);
     fputc('\n', af.fp);
     for (int part = 0; part < 3; part++) {
         for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
@@ -168,7 +168,7 @@ static int write_md(const struct entry *e, size_t n, const char *path,
         fputs(", model ", af.fp);
         md_text(af.fp, e[k].d.model);
         fprintf(af.fp, ", %.1f km/h, %s; %zu of %zu points converged)\n",
-                e[k].d.speed * 3.6, e[k].d.method, e[k].a.n_converged,
+                e[k].d.speed * MMD_KPH_PER_MPS, e[k].d.method, e[k].a.n_converged,
                 e[k].a.n_points);
     }
     fputs("\nHeadline values are the symmetric ones (slopes fitted at AY -> 0 over "
@@ -243,7 +243,7 @@ static void name_entries(struct entry *e, size_t n)
                 break;
             }
         snprintf(e[k].legend, sizeof e[k].legend, "%s: %s, %s, %.0f km/h",
-                 e[k].name, e[k].d.vehicle, e[k].d.model, e[k].d.speed * 3.6);
+                 e[k].name, e[k].d.vehicle, e[k].d.model, e[k].d.speed * MMD_KPH_PER_MPS);
     }
 }
 
@@ -273,11 +273,11 @@ static int compare_entries(struct entry *e, size_t n, const char *out,
         if (!allow) {
             mmd_log(MMD_LOG_ERROR, "%s is at %.2f km/h but %s at %.2f km/h: an MMD "
                     "holds for one speed (--allow-speed-mismatch compares anyway)",
-                    e[0].dir, v0 * 3.6, e[k].dir, v * 3.6);
+                    e[0].dir, v0 * MMD_KPH_PER_MPS, e[k].dir, v * MMD_KPH_PER_MPS);
             return MMD_EXIT_MISMATCH;
         }
         mmd_log(MMD_LOG_WARNING, "comparing %s at %.2f km/h with %s at %.2f km/h",
-                e[0].dir, v0 * 3.6, e[k].dir, v * 3.6);
+                e[0].dir, v0 * MMD_KPH_PER_MPS, e[k].dir, v * MMD_KPH_PER_MPS);
     }
     for (size_t k = 0; k < n; k++) {
         dp[k] = &e[k].d;

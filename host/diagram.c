@@ -68,10 +68,10 @@ static double column_name(const char *name, const char *unit, char *buf,
 
     if (strcmp(unit, "rad") == 0) {
         unit = "deg";
-        f = 180.0 / M_PI;
+        f = MMD_DEG_PER_RAD;
     } else if (strcmp(unit, "rad/s") == 0) {
         unit = "deg/s";
-        f = 180.0 / M_PI;
+        f = MMD_DEG_PER_RAD;
     }
     for (const char *p = unit; *p && k + 1 < sizeof u; p++)
         u[k++] = (*p == '/' || *p == '.' || *p == ' ') ? '_' : *p;
@@ -130,7 +130,7 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
 {
     struct atomic_file af;
     double *factor;
-    const double deg = 180.0 / M_PI;
+    const double deg = MMD_DEG_PER_RAD;
     char name[96], *buf;
     size_t row_max = ROW_MAX(d->n_out);
 

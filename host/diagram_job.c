@@ -20,8 +20,6 @@
 #include "progress.h"
 #include "status.h"
 
-#define KPH (1.0 / 3.6)
-#define DEG (M_PI / 180.0)
 
 /* Failed points by reason, for the summary. */
 static void report_failures(const struct mmd_diagram *d)
@@ -152,7 +150,7 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
             }
             /* As "%.10g,%.10g,%.12g,%.12g,%.6g,%.12g,%.12g,%.6g,%d,%d",
              * without printf's cost (fmt.h). */
-            const double v[8] = {dyn->steer[i] / DEG, dyn->beta[j] / DEG,
+            const double v[8] = {dyn->steer[i] / MMD_RAD_PER_DEG, dyn->beta[j] / MMD_RAD_PER_DEG,
                                  a->cn, b->cn, dcn, a->ay_g, b->ay_g, day};
             static const int prec[8] = {10, 10, 12, 12, 6, 12, 12, 6};
             char row[8 * (MMD_FMT_G_MAX + 1) + 32], *p = row;
@@ -266,7 +264,7 @@ static void summary_phase(const struct mmd_run *run,
     mmd_log(MMD_LOG_INFO,
             "%s, %s at %.1f km/h: %zu/%zu points converged in %.2f s "
             "(%d threads); wrote %s/",
-            d->model, d->vehicle, run->speed / KPH, stats->converged,
+            d->model, d->vehicle, run->speed / MMD_MPS_PER_KPH, stats->converged,
             d->n_steer * d->n_beta, stats->wall_time, run->jobs,
             run->out_dir);
     if (have_analysis)

@@ -20,7 +20,6 @@
 
 #include <cjson/cJSON.h>
 
-#define DEG (180.0 / M_PI)
 
 /* What run.json says, held until the grid size is known. */
 struct run_info {
@@ -356,7 +355,7 @@ static int read_csv(struct table *t, const struct run_info *r,
     /* The writer shows rad as deg (rad/s as deg/s); undo that. */
     for (size_t k = 0; k < r->n_out; k++)
         factor[k] = strcmp(r->unit[k], "rad") == 0 ||
-                    strcmp(r->unit[k], "rad/s") == 0 ? DEG : 1.0;
+                    strcmp(r->unit[k], "rad/s") == 0 ? MMD_DEG_PER_RAD : 1.0;
     while (getline(&line, &lcap, fp) >= 0) {
         size_t len = strlen(line), nf;
         ln++;
@@ -478,9 +477,9 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
     memcpy(d->out_name, r->name, r->n_out * sizeof *r->name);
     memcpy(d->out_unit, r->unit, r->n_out * sizeof *r->unit);
     for (size_t i = 0; i < ns; i++)
-        d->steer[i] = ud[i] / DEG;
+        d->steer[i] = ud[i] / MMD_DEG_PER_RAD;
     for (size_t j = 0; j < nb; j++)
-        d->beta[j] = ub[j] / DEG;
+        d->beta[j] = ub[j] / MMD_DEG_PER_RAD;
     for (size_t k = 0; k < t->n; k++) {
         const struct row *rw = &t->rows[k];
         struct mmd_point *p = mmd_diagram_at(d, index_of(ud, ns, rw->delta),

@@ -6,14 +6,13 @@
 
 #include <math.h>
 
-#define DEG (M_PI / 180.0)
 
 void mmd_driver_default(struct mmd_driver_config *c)
 {
     c->preview_time = 0.4;
     c->curvature_gain = NAN;
     c->lag = 0.1;
-    c->handwheel_max = 540.0 * DEG;
+    c->handwheel_max = 540.0 * MMD_RAD_PER_DEG;
     c->handwheel_rate = 0.0;
     c->speed_bandwidth = 4.0;
 }

@@ -10,7 +10,6 @@
 #include "maneuver.h"
 #include "run.h"
 
-#define DEG (M_PI / 180.0)
 
 /* Long enough to settle after a step (yaw and sideslip time constants are
  * a few tenths of a second), to see the free response after a sine, and to
@@ -34,7 +33,7 @@ int mmd_maneuver_default(struct mmd_maneuver_config *c, int type,
     c->sample = 0.01;
     c->settle = 2.0;
     c->rtol = 1e-6;
-    c->handwheel = 30.0 * DEG;
+    c->handwheel = 30.0 * MMD_RAD_PER_DEG;
     c->start = 0.5;
     c->ramp = 0.1;      /* ISO 7401 asks for a ramp of at most 0.15 s */
     c->frequency = 0.5;
@@ -111,7 +110,7 @@ int mmd_maneuver_configure(const struct mmd_run *run,
                err, errlen) < 0 ||
         number(run, "maneuver.rtol", 1e-12, 1e-2, 1.0, &c->rtol, NULL, err,
                errlen) < 0 ||
-        number(run, "maneuver.handwheel_deg", -1080.0, 1080.0, DEG,
+        number(run, "maneuver.handwheel_deg", -1080.0, 1080.0, MMD_RAD_PER_DEG,
                &c->handwheel, NULL, err, errlen) < 0 ||
         number(run, "maneuver.start_s", 0.0, 1e3, 1.0, &c->start, NULL, err,
                errlen) < 0 ||
@@ -128,9 +127,9 @@ int mmd_maneuver_configure(const struct mmd_run *run,
                &d->curvature_gain, NULL, err, errlen) < 0 ||
         number(run, "driver.lag_s", 0.005, 5.0, 1.0, &d->lag, NULL, err,
                errlen) < 0 ||
-        number(run, "driver.handwheel_max_deg", 1.0, 1440.0, DEG,
+        number(run, "driver.handwheel_max_deg", 1.0, 1440.0, MMD_RAD_PER_DEG,
                &d->handwheel_max, NULL, err, errlen) < 0 ||
-        number(run, "driver.handwheel_rate_deg_s", 0.0, 1e5, DEG,
+        number(run, "driver.handwheel_rate_deg_s", 0.0, 1e5, MMD_RAD_PER_DEG,
                &d->handwheel_rate, NULL, err, errlen) < 0 ||
         number(run, "driver.speed_bandwidth", 0.01, 100.0, 1.0,
                &d->speed_bandwidth, NULL, err, errlen) < 0)

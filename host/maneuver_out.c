@@ -12,7 +12,6 @@
 #include "atomic.h"
 #include "json.h"
 
-#define DEG (M_PI / 180.0)
 
 int mmd_maneuver_write_csv(const struct mmd_trajectory *tr,
                            const struct mmd_margins *m, const char *path,
@@ -32,16 +31,16 @@ int mmd_maneuver_write_csv(const struct mmd_trajectory *tr,
         fprintf(af.fp,
                 "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.6f,%.7f,"
                 "%.3f,%.3f,%.6f,%.4f",
-                s->t, s->x, s->y, s->psi / DEG, s->vx, s->beta / DEG,
-                s->r / DEG, s->delta / DEG, s->handwheel / DEG,
+                s->t, s->x, s->y, s->psi / MMD_RAD_PER_DEG, s->vx, s->beta / MMD_RAD_PER_DEG,
+                s->r / MMD_RAD_PER_DEG, s->delta / MMD_RAD_PER_DEG, s->handwheel / MMD_RAD_PER_DEG,
                 s->ay / MMD_GRAVITY, s->cn, s->fy_front, s->fy_rear, s->speed,
                 s->drive);
         if (m)
             fprintf(af.fp, ",%s,%.5f,%s,%.5f,%s\n",
                     m[k].side == MMD_SIDE_POS ? "pos" : "neg",
-                    m[k].stability / DEG,
+                    m[k].stability / MMD_RAD_PER_DEG,
                     mmd_margin_status_name(m[k].stability_status),
-                    m[k].control / DEG,
+                    m[k].control / MMD_RAD_PER_DEG,
                     mmd_margin_status_name(m[k].control_status));
         else
             fprintf(af.fp, ",,nan,,nan,\n");
@@ -132,12 +131,12 @@ static void put_driver(cJSON *root, const struct mmd_maneuver_config *c,
     cJSON_AddNumberToObject(o, "preview_time_s", c->driver.preview_time);
     cJSON_AddNumberToObject(o, "preview_distance_m", d.preview);
     put_num(o, "curvature_gain_m", c->driver.curvature_gain);
-    cJSON_AddNumberToObject(o, "lateral_gain_deg_m", d.ky / DEG);
+    cJSON_AddNumberToObject(o, "lateral_gain_deg_m", d.ky / MMD_RAD_PER_DEG);
     cJSON_AddNumberToObject(o, "lag_s", d.lag);
     cJSON_AddNumberToObject(o, "handwheel_max_deg",
-                            c->driver.handwheel_max / DEG);
+                            c->driver.handwheel_max / MMD_RAD_PER_DEG);
     cJSON_AddNumberToObject(o, "handwheel_rate_deg_s",
-                            c->driver.handwheel_rate / DEG);
+                            c->driver.handwheel_rate / MMD_RAD_PER_DEG);
 }
 
 int mmd_maneuver_write_json(const struct mmd_maneuver_config *c,
@@ -153,7 +152,7 @@ int mmd_maneuver_write_json(const struct mmd_maneuver_config *c,
     cJSON_AddStringToObject(root, "type", mmd_maneuver_type_name(c->type));
     cJSON_AddStringToObject(root, "model", mi->m->name);
     cJSON_AddNumberToObject(root, "speed_target_m_s", c->speed);
-    cJSON_AddNumberToObject(root, "speed_target_kph", c->speed * 3.6);
+    cJSON_AddNumberToObject(root, "speed_target_kph", c->speed * MMD_KPH_PER_MPS);
     cJSON_AddNumberToObject(root, "speed_deviation_max_pct", dev);
     cJSON_AddBoolToObject(root, "speed_within_0_3_pct", dev <= 0.3);
     cJSON_AddNumberToObject(root, "duration_s", c->duration);
@@ -171,7 +170,7 @@ int mmd_maneuver_write_json(const struct mmd_maneuver_config *c,
         put_gates(root, &c->course, res);
     } else {
         o = cJSON_AddObjectToObject(root, "open_loop");
-        cJSON_AddNumberToObject(o, "handwheel_deg", c->handwheel / DEG);
+        cJSON_AddNumberToObject(o, "handwheel_deg", c->handwheel / MMD_RAD_PER_DEG);
         cJSON_AddNumberToObject(o, "start_s", c->start);
         if (c->type == MMD_MAN_STEP_STEER) {
             cJSON_AddNumberToObject(o, "ramp_s", c->ramp);
@@ -187,9 +186,9 @@ int mmd_maneuver_write_json(const struct mmd_maneuver_config *c,
         cJSON_AddNumberToObject(o, "x_m", s->x);
         cJSON_AddNumberToObject(o, "y_m", s->y);
         cJSON_AddNumberToObject(o, "ay_g", s->ay / MMD_GRAVITY);
-        cJSON_AddNumberToObject(o, "beta_deg", s->beta / DEG);
-        cJSON_AddNumberToObject(o, "r_deg_s", s->r / DEG);
-        cJSON_AddNumberToObject(o, "delta_deg", s->delta / DEG);
+        cJSON_AddNumberToObject(o, "beta_deg", s->beta / MMD_RAD_PER_DEG);
+        cJSON_AddNumberToObject(o, "r_deg_s", s->r / MMD_RAD_PER_DEG);
+        cJSON_AddNumberToObject(o, "delta_deg", s->delta / MMD_RAD_PER_DEG);
         cJSON_AddNumberToObject(o, "cn", s->cn);
     }
     return mmd_json_write(root, path, err, errlen);
@@ -199,8 +198,8 @@ static void put_range(cJSON *o, const char *key, const double *v, size_t n)
 {
     cJSON *e = cJSON_AddObjectToObject(o, key);
 
-    cJSON_AddNumberToObject(e, "from", n ? v[0] / DEG : NAN);
-    cJSON_AddNumberToObject(e, "to", n ? v[n - 1] / DEG : NAN);
+    cJSON_AddNumberToObject(e, "from", n ? v[0] / MMD_RAD_PER_DEG : NAN);
+    cJSON_AddNumberToObject(e, "to", n ? v[n - 1] / MMD_RAD_PER_DEG : NAN);
     cJSON_AddNumberToObject(e, "count", (double)n);
 }
 
@@ -214,11 +213,11 @@ static void put_min(cJSON *root, const char *key, const char *definition,
     cJSON_AddStringToObject(o, "definition", definition);
     if (mm->found) {
         const struct mmd_sample *s = &tr->s[mm->index];
-        cJSON_AddNumberToObject(o, "min_deg", mm->value / DEG);
+        cJSON_AddNumberToObject(o, "min_deg", mm->value / MMD_RAD_PER_DEG);
         cJSON_AddNumberToObject(o, "t_s", s->t);
         cJSON_AddNumberToObject(o, "x_m", s->x);
-        cJSON_AddNumberToObject(o, "beta_deg", s->beta / DEG);
-        cJSON_AddNumberToObject(o, "delta_deg", s->delta / DEG);
+        cJSON_AddNumberToObject(o, "beta_deg", s->beta / MMD_RAD_PER_DEG);
+        cJSON_AddNumberToObject(o, "delta_deg", s->delta / MMD_RAD_PER_DEG);
         cJSON_AddNumberToObject(o, "ay_g", s->ay / MMD_GRAVITY);
         cJSON_AddStringToObject(o, "side", m[mm->index].side == MMD_SIDE_POS
                                                ? "pos" : "neg");

@@ -10,7 +10,6 @@
 
 #include "json.h"
 
-#define DEG (180.0 / M_PI)
 
 /* A number, or null when it is not one (not computable). */
 static void put_num(cJSON *o, const char *key, double v)
@@ -61,7 +60,7 @@ static void put_trim_side(cJSON *o, const struct mmd_analysis *a, int side)
         if (at >= a->n_curve)
             break;
         const struct mmd_trim_point *p = &a->trim[a->curve[at]];
-        double v[7] = {p->ay_g, p->delta * DEG, p->beta * DEG,
+        double v[7] = {p->ay_g, p->delta * MMD_DEG_PER_RAD, p->beta * MMD_DEG_PER_RAD,
                        p->steer_gradient_deg_per_g,
                        p->understeer_gradient_deg_per_g,
                        p->stability_index_per_g, p->control_per_deg};
@@ -81,7 +80,7 @@ static void put_bounds(cJSON *root, const char *key, const char *line_key,
 
     for (size_t k = 0; k < n; k++) {
         cJSON *e = cJSON_CreateObject();
-        cJSON_AddNumberToObject(e, line_key, l[k].line * DEG);
+        cJSON_AddNumberToObject(e, line_key, l[k].line * MMD_DEG_PER_RAD);
         for (int s = 0; s < 2; s++) {
             const struct mmd_bound *b = &l[k].side[s];
             cJSON *o = cJSON_AddObjectToObject(e, s == MMD_SIDE_POS ? "positive"
@@ -89,7 +88,7 @@ static void put_bounds(cJSON *root, const char *key, const char *line_key,
             cJSON_AddBoolToObject(o, "reached", b->reached);
             if (!b->reached)
                 continue;
-            put_num(o, at_key, b->at * DEG);
+            put_num(o, at_key, b->at * MMD_DEG_PER_RAD);
             put_num(o, "ay_g", b->ay_g);
             put_num(o, "cn", b->cn);
             put_num(o, "force_N", b->force);
@@ -110,7 +109,7 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
     cJSON_AddStringToObject(root, "model", d->model);
     cJSON_AddStringToObject(root, "method", d->method);
     put_num(root, "speed_m_s", d->speed);
-    put_num(root, "speed_kph", d->speed * 3.6);
+    put_num(root, "speed_kph", d->speed * MMD_KPH_PER_MPS);
     cJSON_AddNumberToObject(root, "points", (double)a->n_points);
     cJSON_AddNumberToObject(root, "converged", (double)a->n_converged);
     put_num(root, "ackermann_deg_per_g", a->ackermann_deg_per_g);
@@ -122,8 +121,8 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
         "beta_half_width_deg and |delta| <= delta_half_width_deg (the grid "
         "lines through and next to the origin); per side only points with AY "
         "of that sign. Headline limit values are (positive - negative) / 2.");
-    put_num(fit, "beta_half_width_deg", a->fit_beta * DEG);
-    put_num(fit, "delta_half_width_deg", a->fit_delta * DEG);
+    put_num(fit, "beta_half_width_deg", a->fit_beta * MMD_DEG_PER_RAD);
+    put_num(fit, "delta_half_width_deg", a->fit_delta * MMD_DEG_PER_RAD);
     put_metrics(root, &a->headline);
     for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
         cJSON *o = cJSON_AddObjectToObject(root, s == MMD_SIDE_POS ? "positive"
@@ -137,8 +136,8 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
         if (t->principal)
             continue;
         cJSON *e = cJSON_CreateObject();
-        cJSON_AddNumberToObject(e, "delta_deg", t->delta * DEG);
-        cJSON_AddNumberToObject(e, "beta_deg", t->beta * DEG);
+        cJSON_AddNumberToObject(e, "delta_deg", t->delta * MMD_DEG_PER_RAD);
+        cJSON_AddNumberToObject(e, "beta_deg", t->beta * MMD_DEG_PER_RAD);
         cJSON_AddNumberToObject(e, "ay_g", t->ay_g);
         cJSON_AddItemToArray(other, e);
     }

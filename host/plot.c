@@ -16,7 +16,6 @@
 
 #include "plot_out.h"
 
-#define DEG (180.0 / M_PI)
 
 /* At most this many delta- or beta-lines are drawn (fewer per diagram
  * when several share a plot), and labelled. */
@@ -82,7 +81,7 @@ static size_t count_on(const double *v, size_t n, double step)
 {
     size_t c = 0;
     for (size_t k = 0; k < n; k++)
-        c += on_step(v[k] * DEG, step);
+        c += on_step(v[k] * MMD_DEG_PER_RAD, step);
     return c;
 }
 
@@ -91,7 +90,7 @@ static double spacing(const double *v, size_t n)
 {
     double s = INFINITY;
     for (size_t k = 1; k < n; k++)
-        s = fmin(s, (v[k] - v[k - 1]) * DEG);
+        s = fmin(s, (v[k] - v[k - 1]) * MMD_DEG_PER_RAD);
     return s;
 }
 
@@ -127,7 +126,7 @@ static int pick_lines(struct lines *l, const double *v, size_t n,
     l->label_step = l->draw_step > 0 ? round_step(v, n, l->draw_step, MAX_LABELS) : 0;
     size_t kd = (n + max_drawn - 1) / max_drawn, kl = (n + MAX_LABELS - 1) / MAX_LABELS;
     for (size_t k = 0; k < n; k++) {
-        double deg = v[k] * DEG;
+        double deg = v[k] * MMD_DEG_PER_RAD;
         l->draw[k] = l->draw_step > 0 ? on_step(deg, l->draw_step) : k % kd == 0;
         l->label[k] = l->label_step > 0 ? on_step(deg, l->label_step)
                                         : l->draw[k] && k % kl == 0;
@@ -297,7 +296,7 @@ static void label_lines(const struct mmd_diagram *d, const struct lines *l,
             continue;
         placed[2 * *np] = px;
         placed[2 * (*np)++ + 1] = py;
-        fmt_deg(num, sizeof num, (delta_line ? d->steer[k] : d->beta[k]) * DEG);
+        fmt_deg(num, sizeof num, (delta_line ? d->steer[k] : d->beta[k]) * MMD_DEG_PER_RAD);
         snprintf(txt, sizeof txt, "%s%s°", delta_line ? "δ " : "β ", num);
         plptex(px, py, 1.0, 0.0, just, txt);
     }
@@ -522,7 +521,7 @@ static void render_single(const void *ctx)
 
     full_view(&d, 1, &v);
     snprintf(title, sizeof title, "MMD — %s, model %s, %.0f km/h (%s)",
-             d->vehicle, d->model, d->speed * 3.6, d->method);
+             d->vehicle, d->model, d->speed * MMD_KPH_PER_MPS, d->method);
     fmt_deg(ds, sizeof ds, s->ld.draw_step);
     fmt_deg(bs, sizeof bs, s->lb.draw_step);
     snprintf(dl, sizeof dl, "every %s°", ds);
@@ -651,7 +650,7 @@ static void render_multi(const void *ctx)
         same &= fabs(m->d[k]->speed - m->d[0]->speed) <= 1e-3 * m->d[0]->speed;
     if (same)
         snprintf(title, sizeof title, "MMD comparison at %.0f km/h%s",
-                 m->d[0]->speed * 3.6, m->zoomed ? " — maximum-AY region" : "");
+                 m->d[0]->speed * MMD_KPH_PER_MPS, m->zoomed ? " — maximum-AY region" : "");
     else
         snprintf(title, sizeof title, "MMD comparison, different speeds%s",
                  m->zoomed ? " — maximum-AY region" : "");

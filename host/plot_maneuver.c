@@ -15,7 +15,6 @@
 
 #include "plot_out.h"
 
-#define DEG (M_PI / 180.0)
 
 enum { C_BG, C_FG, C_GRID_D, C_GRID_B, C_FRONT, C_REAR, C_TRIM, C_TRAJ,
        C_DARK, C_CTRL, N_COLOURS };
@@ -195,10 +194,10 @@ static void draw_mmd(const void *ctx)
     static const PLINT symbol[] = {-1, -1, -1, -1, -1, -1, 1, 1};
 
     snprintf(dl, sizeof dl, "delta-lines (every %.3g deg)",
-             d->n_steer > 1 ? (d->steer[1] - d->steer[0]) / DEG *
+             d->n_steer > 1 ? (d->steer[1] - d->steer[0]) / MMD_RAD_PER_DEG *
                                   (double)stride(d->n_steer) : 0.0);
     snprintf(bl, sizeof bl, "beta-lines (every %.3g deg)",
-             d->n_beta > 1 ? (d->beta[1] - d->beta[0]) / DEG *
+             d->n_beta > 1 ? (d->beta[1] - d->beta[0]) / MMD_RAD_PER_DEG *
                                  (double)stride(d->n_beta) : 0.0);
     for (size_t p = 0; p < d->n_steer * d->n_beta; p++)
         if (d->pt[p].converged) {
@@ -288,7 +287,7 @@ static void panel(const struct margin_ctx *c, int which, double ybot,
 
     for (size_t k = 0; k < tr->n; k++) {
         t[k] = tr->s[k].t;
-        v[k] = (which ? c->m[k].control : c->m[k].stability) / DEG;
+        v[k] = (which ? c->m[k].control : c->m[k].stability) / MMD_RAD_PER_DEG;
         grow(v[k], &lo, &hi);
     }
     if (!(t1 > t0))
@@ -316,7 +315,7 @@ static void panel(const struct margin_ctx *c, int which, double ybot,
     if (mm->found) {
         marker(t[mm->index], v[mm->index], C_FG, "\u25cf");
         snprintf(note, sizeof note, "least %.2f deg at t = %.2f s",
-                 mm->value / DEG, t[mm->index]);
+                 mm->value / MMD_RAD_PER_DEG, t[mm->index]);
     } else {
         snprintf(note, sizeof note,
                  "no value: %zu samples without a boundary, %zu outside the "

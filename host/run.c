@@ -14,8 +14,6 @@
 #include "log.h"
 #include "status.h"
 
-#define KPH (1.0 / 3.6)
-#define DEG (M_PI / 180.0)
 
 const char *const mmd_host_sections[] = {"scenario", "grid", "controller",
                                          "maneuver", "driver", "course",
@@ -274,7 +272,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
 
     if (read_number(run, "scenario.speed_kph", 1.0, 500.0, &kph, err, errlen))
         return -1;
-    run->speed = kph * KPH;
+    run->speed = kph * MMD_MPS_PER_KPH;
 
     if (mmd_run_setting(run, "grid.steer") && mmd_run_setting(run, "grid.handwheel")) {
         st = mmd_run_setting(run, "grid.handwheel");
@@ -315,7 +313,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     }
 
     mmd_solver_config_default(sc, run->speed);
-    tol_beta_deg = sc->converge.tol_beta / DEG;
+    tol_beta_deg = sc->converge.tol_beta / MMD_RAD_PER_DEG;
     if (read_number(run, "controller.bandwidth", 0.1, 1000, &sc->tuning.bandwidth, err, errlen) ||
         read_number(run, "controller.filter_ratio", 1, 1000, &sc->tuning.filter_ratio, err, errlen) ||
         read_number(run, "controller.speed_bandwidth", 0.01, 1000, &sc->tuning.speed_bandwidth, err, errlen) ||
@@ -327,7 +325,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         read_number(run, "controller.rtol", 1e-12, 1e-2, &sc->rtol, err, errlen) ||
         read_number(run, "controller.rtol_transient", 1e-12, 1e-2, &sc->rtol_transient, err, errlen))
         return -1;
-    sc->converge.tol_beta = tol_beta_deg * DEG;
+    sc->converge.tol_beta = tol_beta_deg * MMD_RAD_PER_DEG;
 
     run->min_converged = 0.9;
     if (run->opt.min_converged) {
@@ -482,9 +480,9 @@ int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
     d->speed = run->speed;
     d->k = mi->k;
     for (size_t i = 0; i < ns; i++)
-        d->steer[i] = mmd_range_value(&run->steer_deg, i) * DEG;
+        d->steer[i] = mmd_range_value(&run->steer_deg, i) * MMD_RAD_PER_DEG;
     for (size_t j = 0; j < nb; j++)
-        d->beta[j] = mmd_range_value(&run->beta_deg, j) * DEG;
+        d->beta[j] = mmd_range_value(&run->beta_deg, j) * MMD_RAD_PER_DEG;
     for (size_t k = 0; k < mi->ny; k++) {
         const char *name, *unit;
         if (k < MMD_NUM_STD_OUTPUTS) {

@@ -9,8 +9,6 @@
 
 #include "json.h"
 
-#define KPH (1.0 / 3.6)
-#define DEG (M_PI / 180.0)
 
 static cJSON *range_json(const struct mmd_range *r)
 {
@@ -47,7 +45,7 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     cJSON_AddStringToObject(root, "vehicle_file", run->vehicle_file);
     cJSON_AddStringToObject(root, "method", method);
     cJSON_AddNumberToObject(root, "speed_m_s", run->speed);
-    cJSON_AddNumberToObject(root, "speed_kph", run->speed / KPH);
+    cJSON_AddNumberToObject(root, "speed_kph", run->speed / MMD_MPS_PER_KPH);
     o = cJSON_AddObjectToObject(root, "parameters");
     for (uint32_t i = 0; i < m->n_params; i++)
         if (m->get_param(mi->inst, m->params[i].name, buf, sizeof buf) == 0)
@@ -65,7 +63,7 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     cJSON_AddNumberToObject(o, "bandwidth_1_s", run->solver.tuning.bandwidth);
     cJSON_AddNumberToObject(o, "filter_ratio", run->solver.tuning.filter_ratio);
     cJSON_AddNumberToObject(o, "speed_bandwidth_1_s", run->solver.tuning.speed_bandwidth);
-    cJSON_AddNumberToObject(o, "tol_beta_deg", run->solver.converge.tol_beta / DEG);
+    cJSON_AddNumberToObject(o, "tol_beta_deg", run->solver.converge.tol_beta / MMD_RAD_PER_DEG);
     cJSON_AddNumberToObject(o, "tol_rate_1_s", run->solver.converge.tol_rate);
     cJSON_AddNumberToObject(o, "tol_cn", run->solver.converge.tol_cn);
     cJSON_AddNumberToObject(o, "t_max_s", run->solver.converge.t_max);

@@ -30,7 +30,7 @@ static inline struct synth_car synth_bigcar(int peaked)
 {
     struct synth_car c = {.m = 1707, .a = 1.014, .b = 2.69 - 1.014,
                           .cf = 2 * 79345.0, .cr = 2 * 59545.0,
-                          .v = 70 / 3.6, .peaked = peaked};
+                          .v = 70 / MMD_KPH_PER_MPS, .peaked = peaked};
     double w = c.m * MMD_GRAVITY, l = c.a + c.b;
 
     /* mu = 0.9 on the static axle loads; E = 1.6 puts the peaks near
@@ -161,9 +161,9 @@ static inline int synth_diagram(struct mmd_diagram *d,
         snprintf(d->out_unit[k], sizeof d->out_unit[k], "%s", units[k]);
     }
     for (size_t i = 0; i < ns; i++)
-        d->steer[i] = (d0 + dstep * (double)i) * M_PI / 180;
+        d->steer[i] = (d0 + dstep * (double)i) * MMD_RAD_PER_DEG;
     for (size_t j = 0; j < nb; j++)
-        d->beta[j] = (b0 + bstep * (double)j) * M_PI / 180;
+        d->beta[j] = (b0 + bstep * (double)j) * MMD_RAD_PER_DEG;
     for (size_t i = 0; i < ns; i++)
         for (size_t j = 0; j < nb; j++)
             synth_point(d, c, i, j);
@@ -196,7 +196,7 @@ static inline int synth_write_dir(const struct mmd_diagram *d, const char *dir)
     cJSON_AddStringToObject(root, "vehicle", d->vehicle);
     cJSON_AddStringToObject(root, "method", d->method);
     cJSON_AddNumberToObject(root, "speed_m_s", d->speed);
-    cJSON_AddNumberToObject(root, "speed_kph", d->speed * 3.6);
+    cJSON_AddNumberToObject(root, "speed_kph", d->speed * MMD_KPH_PER_MPS);
     o = cJSON_AddObjectToObject(root, "constants");
     for (size_t k = 0; k < sizeof kname / sizeof kname[0]; k++)
         cJSON_AddNumberToObject(o, kname[k], kval[k]);

@@ -18,7 +18,6 @@
 #include "metrics_json.h"
 #include "synth_bicycle.h"
 
-#define DEG (180.0 / M_PI)
 
 /* The linear MMD's slopes (per rad, AY in g) from the stability
  * derivatives, and the steady-state steer gradient from K. */
@@ -41,9 +40,9 @@ static struct closed closed_form(const struct synth_car *c)
     r.dcnb = (nb + nr / v * yb / meff) / (w * l);
     r.dcnd = (nd + nr / v * yd / meff) / (w * l);
     r.stability = r.dcnb / r.dayb;
-    r.control_deg = r.dcnd / DEG;
-    r.k_deg = DEG * (w * c->b / l / c->cf - w * c->a / l / c->cr);
-    r.steer_deg = r.k_deg + DEG * l * g / (v * v);
+    r.control_deg = r.dcnd / MMD_DEG_PER_RAD;
+    r.k_deg = MMD_DEG_PER_RAD * (w * c->b / l / c->cf - w * c->a / l / c->cr);
+    r.steer_deg = r.k_deg + MMD_DEG_PER_RAD * l * g / (v * v);
     return r;
 }
 
@@ -79,7 +78,7 @@ Test(linear, origin_metrics_match_closed_form)
     near(a.headline.control_per_deg, k.control_deg, 1e-6, "control");
     near(a.headline.steer_gradient_deg_per_g, k.steer_deg, 1e-6, "steer gradient");
     near(a.headline.understeer_gradient_deg_per_g, k.k_deg, 1e-6, "understeer");
-    near(a.ackermann_deg_per_g, DEG * 2.69 * MMD_GRAVITY / (c.v * c.v), 1e-12,
+    near(a.ackermann_deg_per_g, MMD_DEG_PER_RAD * 2.69 * MMD_GRAVITY / (c.v * c.v), 1e-12,
          "ackermann");
     /* models.md 4 lists these (with g = 9.81): the same numbers, 1%. */
     near(a.headline.stability_index_per_g, -0.335, 0.01, "models.md dCN/dAY");
@@ -108,7 +107,7 @@ Test(linear, sides_agree_and_limits_mirror)
         cr_expect(m->fit_points >= 3 && m->fit_points < 9);
     }
     /* Rightmost point: delta = +10, beta = -9 deg. */
-    double ay = (k.dayb * -9 + k.dayd * 10) / DEG, cn = (k.dcnb * -9 + k.dcnd * 10) / DEG;
+    double ay = (k.dayb * -9 + k.dayd * 10) / MMD_DEG_PER_RAD, cn = (k.dcnb * -9 + k.dcnd * 10) / MMD_DEG_PER_RAD;
     near(a.side[MMD_SIDE_POS].max_ay_g, ay, 1e-9, "max ay");
     near(a.side[MMD_SIDE_POS].cn_at_max_ay, cn, 1e-9, "cn at max ay");
     near(a.side[MMD_SIDE_NEG].max_ay_g, -ay, 1e-9, "min ay");
@@ -138,7 +137,7 @@ Test(linear, trim_line_is_the_closed_form_line)
         principal++;
         double beta = -k.dcnd / k.dcnb * t->delta;
         cr_expect(fabs(t->beta - beta) < 1e-9, "beta %g vs %g", t->beta, beta);
-        cr_expect(fabs(t->ay_g - t->delta * DEG / k.steer_deg) < 1e-9);
+        cr_expect(fabs(t->ay_g - t->delta * MMD_DEG_PER_RAD / k.steer_deg) < 1e-9);
         near(t->steer_gradient_deg_per_g, k.steer_deg, 1e-6, "trim steer");
         near(t->understeer_gradient_deg_per_g, k.k_deg, 1e-6, "trim understeer");
         near(t->stability_index_per_g, k.stability, 1e-6, "trim stability");
@@ -246,7 +245,7 @@ static void peaked_diagram(struct mmd_diagram *d, struct synth_car *c)
 
 /* The parabola through the three grid points round the peak misplaces the
  * vertex by O(h^2) (here a few hundredths of a degree on a 0.5 deg grid). */
-#define BOUND_TOL (0.1 / DEG)
+#define BOUND_TOL (0.1 / MMD_DEG_PER_RAD)
 
 Test(peaked, front_boundary_where_front_force_peaks)
 {
@@ -265,16 +264,16 @@ Test(peaked, front_boundary_where_front_force_peaks)
         cr_expect_eq(a.front[j].line, beta);
         if (db < dmax - step) {
             cr_expect(b->reached, "beta %g: boundary at %g deg not found",
-                      beta * DEG, db * DEG);
+                      beta * MMD_DEG_PER_RAD, db * MMD_DEG_PER_RAD);
             cr_expect(fabs(b->at - db) < BOUND_TOL, "beta %g: delta %g, expected %g",
-                      beta * DEG, b->at * DEG, db * DEG);
+                      beta * MMD_DEG_PER_RAD, b->at * MMD_DEG_PER_RAD, db * MMD_DEG_PER_RAD);
             near(b->force, c.df, 1e-3, "peak front force");
             cr_expect(fabs(b->ay_g - ay / MMD_GRAVITY) < 0.005);
             double fr = synth_force(&c, 0, beta - c.b * ay / (c.v * c.v));
             cr_expect(fabs(b->cn - (c.a * c.df - c.b * fr) / (W * l)) < 0.002);
             reached++;
         } else if (db > dmax) {
-            cr_expect(!b->reached, "beta %g: peak beyond the grid", beta * DEG);
+            cr_expect(!b->reached, "beta %g: peak beyond the grid", beta * MMD_DEG_PER_RAD);
             beyond++;
         }
     }
@@ -295,9 +294,9 @@ Test(peaked, rear_boundary_where_rear_force_peaks)
         double ay, bb = rear_bound_beta(&c, d.steer[i], &ay);
         const struct mmd_bound *b = &a.rear[i].side[MMD_SIDE_POS];
         cr_assert(bb > d.beta[1] && bb < d.beta[d.n_beta - 2]);
-        cr_expect(b->reached, "delta %g: not found", d.steer[i] * DEG);
+        cr_expect(b->reached, "delta %g: not found", d.steer[i] * MMD_DEG_PER_RAD);
         cr_expect(fabs(b->at - bb) < BOUND_TOL, "delta %g: beta %g, expected %g",
-                  d.steer[i] * DEG, b->at * DEG, bb * DEG);
+                  d.steer[i] * MMD_DEG_PER_RAD, b->at * MMD_DEG_PER_RAD, bb * MMD_DEG_PER_RAD);
         near(b->force, c.dr, 1e-3, "peak rear force");
     }
     mmd_analysis_free(&a);

@@ -18,7 +18,6 @@
 
 #define PLUGIN BUILD_DIR "/plugins/bicycle3dof.so"
 #define G MMD_GRAVITY
-#define DEG (M_PI / 180.0)
 
 enum { N_X = 3, N_Y_MAX = 64 };
 
@@ -322,9 +321,9 @@ Test(bicycle3dof, lateral_load_transfer_and_roll)
     /* models.md §4: 3552 / 2791 N/g per tire, 5.33 deg/g */
     cr_expect(near(lt_f * G, 3552.0, 0.01), "front %g N/g", lt_f * G);
     cr_expect(near(lt_r * G, 2791.0, 0.01), "rear %g N/g", lt_r * G);
-    roll_per_g = y[MMD_OUT_ROLL] / ay * G / DEG;
+    roll_per_g = y[MMD_OUT_ROLL] / ay * G / MMD_RAD_PER_DEG;
     cr_expect(near(roll_per_g, 5.33, 0.01), "roll %g deg/g", roll_per_g);
-    cr_expect(near(roll_per_g, t.roll * G / DEG, 1e-9));
+    cr_expect(near(roll_per_g, t.roll * G / MMD_RAD_PER_DEG, 1e-9));
     cr_expect(y[MMD_OUT_ROLL] > 0.0, "left turn rolls right side down");
     /* vertical balance and the longitudinal transfer of the x-forces */
     m = mass();

@@ -72,7 +72,7 @@ static void expected_row(const struct mmd_diagram *d, size_t i, size_t j,
                          char *buf, size_t len)
 {
     const struct mmd_point *p = mmd_diagram_at(d, i, j);
-    const double deg = 180.0 / M_PI;
+    const double deg = MMD_DEG_PER_RAD;
     size_t n = 0;
 
 #define ADD(...) n += (size_t)snprintf(buf + n, len - n, __VA_ARGS__)

@@ -19,7 +19,6 @@
 #include "job.h"
 
 #define PLUGIN BUILD_DIR "/plugins/bicycle3dof.so"
-#define DEG (M_PI / 180.0)
 
 /* Run a diagram in-process on the 3-DOF with its defaults. */
 static void run_job(struct job *j, const char *steer, const char *beta,
@@ -81,10 +80,10 @@ Test(diagram, linear_tires_match_closed_form_bicycle)
             cr_assert(pt->converged);
             cr_expect(fabs(pt->ay_g - ay_g) <= 0.005 * fmax(fabs(ay_g), 0.1 * scale_ay),
                       "AY at delta %g beta %g: %g vs closed form %g",
-                      delta / DEG, beta / DEG, pt->ay_g, ay_g);
+                      delta / MMD_RAD_PER_DEG, beta / MMD_RAD_PER_DEG, pt->ay_g, ay_g);
             cr_expect(fabs(pt->cn - cn) <= 0.005 * fmax(fabs(cn), 0.1 * scale_cn),
                       "CN at delta %g beta %g: %g vs closed form %g",
-                      delta / DEG, beta / DEG, pt->cn, cn);
+                      delta / MMD_RAD_PER_DEG, beta / MMD_RAD_PER_DEG, pt->cn, cn);
         }
     free_job(&j);
 }

@@ -18,7 +18,6 @@
 #include "analysis.h"
 #include "job.h"
 
-#define DEG (M_PI / 180.0)
 
 static void run_job(struct job *j, const char *model, const char *steer,
                     const char *beta, int method, const char *const *sets)
@@ -76,7 +75,7 @@ Test(fidelity, linear_range_agrees_with_3dof_and_closed_form)
     wr = m * MMD_GRAVITY * aa / l;
     cf = 2 * param(&a, "tire.front.cornering_stiffness");
     cr = 2 * param(&a, "tire.rear.cornering_stiffness");
-    k_closed = (wf / cf - wr / cr) / DEG;
+    k_closed = (wf / cf - wr / cr) / MMD_RAD_PER_DEG;
     cr_assert_eq(mmd_analyze(&a.d, &an_a, err, sizeof err), 0, "%s", err);
     cr_assert_eq(mmd_analyze(&b.d, &an_b, err, sizeof err), 0, "%s", err);
     cr_expect(fabs(an_a.headline.understeer_gradient_deg_per_g - k_closed) <

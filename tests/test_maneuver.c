@@ -26,7 +26,6 @@
 #include "status.h"
 #include "sweep.h"
 
-#define RAD (M_PI / 180.0)
 #define GOOD BUILD_DIR "/tests/plugins/good.so"
 #define PEAKED BUILD_DIR "/tests/plugins/peaked.so"
 #define BICYCLE BUILD_DIR "/plugins/bicycle3dof.so"
@@ -156,9 +155,9 @@ Test(course, gate_check_measures_clearance)
     /* A car yawed by 10 deg at a gate: its section by the gate line is
      * w / cos(10 deg) wide around its axis. */
     mmd_course_check_init(&c, res);
-    mmd_course_check_pose(&c, &fp, 0.0, 5.0, 0.0, 10 * RAD, res);
+    mmd_course_check_pose(&c, &fp, 0.0, 5.0, 0.0, 10 * MMD_RAD_PER_DEG, res);
     cr_assert(res[1].crossed);
-    cr_assert_float_eq(res[1].clearance, 1.1425 - 0.925 / cos(10 * RAD),
+    cr_assert_float_eq(res[1].clearance, 1.1425 - 0.925 / cos(10 * MMD_RAD_PER_DEG),
                        1e-12);
     cr_assert_not(res[0].crossed);
 }
@@ -209,17 +208,17 @@ Test(maneuver, open_loop_inputs)
 
     cr_assert_eq(mmd_maneuver_default(&c, MMD_MAN_STEP_STEER, 20, 1.85, err,
                                       sizeof err), 0);
-    c.handwheel = 30 * RAD;
+    c.handwheel = 30 * MMD_RAD_PER_DEG;
     c.start = 1.0;
     c.ramp = 0.2;
     cr_assert_float_eq(mmd_maneuver_handwheel(&c, 0.9), 0.0, 1e-15);
-    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 1.1), 15 * RAD, 1e-12);
-    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 5.0), 30 * RAD, 1e-12);
+    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 1.1), 15 * MMD_RAD_PER_DEG, 1e-12);
+    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 5.0), 30 * MMD_RAD_PER_DEG, 1e-12);
     c.type = MMD_MAN_SINE_STEER;
     c.frequency = 0.5;
     c.cycles = 1;
-    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 1.5), 30 * RAD, 1e-12);
-    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 2.5), -30 * RAD, 1e-12);
+    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 1.5), 30 * MMD_RAD_PER_DEG, 1e-12);
+    cr_assert_float_eq(mmd_maneuver_handwheel(&c, 2.5), -30 * MMD_RAD_PER_DEG, 1e-12);
     cr_assert_float_eq(mmd_maneuver_handwheel(&c, 3.5), 0.0, 1e-15);
     cr_assert_eq(mmd_maneuver_type_parse("sine_steer"), MMD_MAN_SINE_STEER);
     cr_assert_eq(mmd_maneuver_type_parse("moose"), -1);
@@ -248,7 +247,7 @@ Test(maneuver, linear_bicycle_step_steer_reaches_the_closed_form_turn)
     struct mmd_maneuver_config c;
     struct mmd_trajectory tr;
     char err[256] = "";
-    const double v = 70 / 3.6, delta = 1 * RAD;
+    const double v = 70 / MMD_KPH_PER_MPS, delta = 1 * MMD_RAD_PER_DEG;
 
     load(&pl, &mi, GOOD);
     cr_assert_eq(mmd_maneuver_default(&c, MMD_MAN_STEP_STEER, v, 1.85, err,
@@ -300,7 +299,7 @@ Test(maneuver, step_steer_ends_on_the_mmd_trim_line, .timeout = 60)
     struct mmd_solver_config sc;
     struct mmd_sweep_stats st;
     char err[512] = "";
-    const double v = 70 / 3.6;
+    const double v = 70 / MMD_KPH_PER_MPS;
     const size_t nb = 73, ns = 11;   /* beta -9..9 by 0.25, delta 0..5 by 0.5 */
 
     load(&pl, &mi, BICYCLE);
@@ -309,9 +308,9 @@ Test(maneuver, step_steer_ends_on_the_mmd_trim_line, .timeout = 60)
     d.speed = v;
     d.k = mi.k;
     for (size_t i = 0; i < ns; i++)
-        d.steer[i] = 0.5 * (double)i * RAD;
+        d.steer[i] = 0.5 * (double)i * MMD_RAD_PER_DEG;
     for (size_t j = 0; j < nb; j++)
-        d.beta[j] = (-9.0 + 0.25 * (double)j) * RAD;
+        d.beta[j] = (-9.0 + 0.25 * (double)j) * MMD_RAD_PER_DEG;
     for (size_t k = 0; k < mi.ny; k++)
         snprintf(d.out_name[k], sizeof d.out_name[k], "%s",
                  k < MMD_NUM_STD_OUTPUTS ? mmd_std_output_names[k]
@@ -324,20 +323,20 @@ Test(maneuver, step_steer_ends_on_the_mmd_trim_line, .timeout = 60)
     /* Step to delta = 2 deg (a grid line), held 5.5 s. */
     cr_assert_eq(mmd_maneuver_default(&c, MMD_MAN_STEP_STEER, v, mi.k.width,
                                       err, sizeof err), 0);
-    c.handwheel = 2.0 * RAD * mi.k.steering_ratio;
+    c.handwheel = 2.0 * MMD_RAD_PER_DEG * mi.k.steering_ratio;
     c.duration = 6.0;
     cr_assert_eq(mmd_maneuver_run(&mi, &c, &tr, err, sizeof err), 0, "%s %s",
                  err, tr.failure);
     const struct mmd_sample *e = &tr.s[tr.n - 1];
     const struct mmd_trim_point *tp = trim_on(&a, 4);
     cr_assert(tp, "no trim point on the 2 deg delta-line");
-    cr_assert_float_eq(tp->delta, 2.0 * RAD, 1e-12);
-    cr_assert_float_eq(e->delta, 2.0 * RAD, 1e-12);
+    cr_assert_float_eq(tp->delta, 2.0 * MMD_RAD_PER_DEG, 1e-12);
+    cr_assert_float_eq(e->delta, 2.0 * MMD_RAD_PER_DEG, 1e-12);
     cr_assert_float_eq(e->ay / MMD_GRAVITY, tp->ay_g, 2e-3, "AY %.5f g, trim %.5f g",
                        e->ay / MMD_GRAVITY, tp->ay_g);
-    cr_assert_float_eq(e->beta / RAD, tp->beta / RAD, 0.01,
-                       "beta %.5f deg, trim %.5f deg", e->beta / RAD,
-                       tp->beta / RAD);
+    cr_assert_float_eq(e->beta / MMD_RAD_PER_DEG, tp->beta / MMD_RAD_PER_DEG, 0.01,
+                       "beta %.5f deg, trim %.5f deg", e->beta / MMD_RAD_PER_DEG,
+                       tp->beta / MMD_RAD_PER_DEG);
     /* Steady: no yaw moment left (CN on the trim line is 0). */
     cr_assert_lt(fabs(e->cn), 1e-4);
     mmd_trajectory_free(&tr);

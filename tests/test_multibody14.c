@@ -27,7 +27,6 @@
 #include "plugin-api.h"
 
 #define PLUGIN BUILD_DIR "/plugins/multibody14.so"
-#define DEG (3.14159265358979323846 / 180.0)
 #define G MMD_GRAVITY
 
 /* State layout (the descriptor's names are checked against it). */
@@ -445,7 +444,7 @@ Test(multibody14, roll_gradient_and_load_transfer_at_0_4g)
 
     open_model(&b, NULL);
     car_from(&b, &c);
-    steady_turn(&b, 19.444, 2.1 * DEG, x, u);
+    steady_turn(&b, 19.444, 2.1 * MMD_RAD_PER_DEG, x, u);
     outputs(&b, x, u, y);
     ay = y[MMD_OUT_AY];
     cr_assert(ay > 0.35 * G && ay < 0.45 * G, "ay = %g g", ay / G);
@@ -477,11 +476,11 @@ Test(multibody14, roll_gradient_and_load_transfer_at_0_4g)
      * model's tires also deflect under the geometric and unsprung load
      * transfer, rolling each axle by 2 LT_geo ay / (k_t T); the closed form
      * with that term: phi (K - tip) = m_s h' ay + sum K_ax phi_geo,ax. */
-    grad = x[ROLL] / (ay / G) / DEG;
-    classic = tip / (k_roll[0] + k_roll[1] - tip) / DEG;
+    grad = x[ROLL] / (ay / G) / MMD_RAD_PER_DEG;
+    classic = tip / (k_roll[0] + k_roll[1] - tip) / MMD_RAD_PER_DEG;
     extended = (tip + k_roll[0] * 2 * lt_geo[0] * G / (c.kt[0] * c.tf) +
                 k_roll[1] * 2 * lt_geo[1] * G / (c.kt[1] * c.tr)) /
-               (k_roll[0] + k_roll[1] - tip) / DEG;
+               (k_roll[0] + k_roll[1] - tip) / MMD_RAD_PER_DEG;
     cr_assert_lt(fabs(grad - extended), 0.01 * extended,
                  "roll gradient %.4f deg/g, closed form %.4f", grad,
                  extended);
@@ -494,7 +493,7 @@ Test(multibody14, understeer_gradient_matches_the_linear_bicycle)
 {
     struct mb b;
     struct car c;
-    double x[NX + 1], u[MMD_NUM_INPUTS], y[NY_MAX], steer = 0.5 * DEG;
+    double x[NX + 1], u[MMD_NUM_INPUTS], y[NY_MAX], steer = 0.5 * MMD_RAD_PER_DEG;
     double wf, wr, k_us, vx, want, beta, beta_want, gain;
 
     open_model(&b, linear_no_rr);

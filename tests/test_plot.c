@@ -183,7 +183,7 @@ static void result_dir(const char *name, double front_grip, double speed_kph,
     snprintf(out, len, "%s/%s", dir, name);
     cr_assert_eq(mkdir(out, 0755), 0);
     sample(&d, front_grip);
-    d.speed = speed_kph / 3.6;
+    d.speed = speed_kph / MMD_KPH_PER_MPS;
     cr_assert_eq(synth_write_dir(&d, out), 0);
     mmd_diagram_free(&d);
 }

@@ -22,7 +22,6 @@
 #include "ssab.h"
 #include "synth_bicycle.h"
 
-#define RAD (M_PI / 180.0)
 #define PEAKED BUILD_DIR "/tests/plugins/peaked.so"
 
 static void analyse(const struct mmd_diagram *d, struct mmd_analysis *a)
@@ -61,11 +60,11 @@ Test(ssab, grid_point_reproduces_the_boundary_distance)
             mmd_ssab_margins(&a, d.beta[j], d.steer[i], p->ay_g, &m);
             cr_assert_eq(m.side, s);
             cr_assert_float_eq(m.stability, sigma * (d.beta[j] - rb->at),
-                               1e-12, "delta %g beta %g", d.steer[i] / RAD,
-                               d.beta[j] / RAD);
+                               1e-12, "delta %g beta %g", d.steer[i] / MMD_RAD_PER_DEG,
+                               d.beta[j] / MMD_RAD_PER_DEG);
             cr_assert_float_eq(m.control, sigma * (fb->at - d.steer[i]),
-                               1e-12, "delta %g beta %g: %g", d.steer[i] / RAD,
-                               d.beta[j] / RAD, m.control);
+                               1e-12, "delta %g beta %g: %g", d.steer[i] / MMD_RAD_PER_DEG,
+                               d.beta[j] / MMD_RAD_PER_DEG, m.control);
             cr_assert_eq(m.stability_status,
                          m.stability >= 0 ? MMD_MARGIN_OK : MMD_MARGIN_BEYOND);
             cr_assert_eq(m.control_status,
@@ -89,16 +88,16 @@ Test(ssab, left_turn_margins_point_the_right_way)
      * and the POS front boundary at positive delta: more tail-out sideslip
      * lowers the stability margin degree for degree, more steer lowers the
      * control margin likewise. */
-    mmd_ssab_margins(&a, -1.0 * RAD, 2.0 * RAD, 0.4, &m0);
-    mmd_ssab_margins(&a, -2.0 * RAD, 2.0 * RAD, 0.4, &m1);
+    mmd_ssab_margins(&a, -1.0 * MMD_RAD_PER_DEG, 2.0 * MMD_RAD_PER_DEG, 0.4, &m0);
+    mmd_ssab_margins(&a, -2.0 * MMD_RAD_PER_DEG, 2.0 * MMD_RAD_PER_DEG, 0.4, &m1);
     cr_assert_lt(m0.beta_rear, 0);
     cr_assert_gt(m0.delta_front, 0);
-    cr_assert_float_eq(m0.stability - m1.stability, 1.0 * RAD, 1e-12);
-    mmd_ssab_margins(&a, -1.0 * RAD, 3.0 * RAD, 0.4, &m1);
-    cr_assert_float_eq(m0.control - m1.control, 1.0 * RAD, 1e-12);
+    cr_assert_float_eq(m0.stability - m1.stability, 1.0 * MMD_RAD_PER_DEG, 1e-12);
+    mmd_ssab_margins(&a, -1.0 * MMD_RAD_PER_DEG, 3.0 * MMD_RAD_PER_DEG, 0.4, &m1);
+    cr_assert_float_eq(m0.control - m1.control, 1.0 * MMD_RAD_PER_DEG, 1e-12);
     /* The mirror sample in a right turn has the same margins (the car is
      * symmetric). */
-    mmd_ssab_margins(&a, 1.0 * RAD, -2.0 * RAD, -0.4, &m1);
+    mmd_ssab_margins(&a, 1.0 * MMD_RAD_PER_DEG, -2.0 * MMD_RAD_PER_DEG, -0.4, &m1);
     cr_assert_eq(m1.side, MMD_SIDE_NEG);
     cr_assert_float_eq(m1.stability, m0.stability, 1e-9);
     cr_assert_float_eq(m1.control, m0.control, 1e-9);
@@ -140,18 +139,18 @@ Test(ssab, flags_instead_of_extrapolation)
 
     peaked_grid(&d, &a);
     /* Off the grid in beta or in delta: no value. */
-    mmd_ssab_margins(&a, -12.5 * RAD, 2 * RAD, 0.5, &m);
+    mmd_ssab_margins(&a, -12.5 * MMD_RAD_PER_DEG, 2 * MMD_RAD_PER_DEG, 0.5, &m);
     cr_assert_eq(m.stability_status, MMD_MARGIN_OUTSIDE);
     cr_assert_eq(m.control_status, MMD_MARGIN_OUTSIDE);
     cr_assert(isnan(m.stability) && isnan(m.control));
-    mmd_ssab_margins(&a, 0, 13 * RAD, 0.5, &m);
+    mmd_ssab_margins(&a, 0, 13 * MMD_RAD_PER_DEG, 0.5, &m);
     cr_assert_eq(m.stability_status, MMD_MARGIN_OUTSIDE);
     cr_assert_eq(m.control_status, MMD_MARGIN_OUTSIDE);
     /* Past the rear boundary of a left turn: a negative margin, flagged. */
-    mmd_ssab_margins(&a, -11 * RAD, 2 * RAD, 0.8, &m);
+    mmd_ssab_margins(&a, -11 * MMD_RAD_PER_DEG, 2 * MMD_RAD_PER_DEG, 0.8, &m);
     cr_assert_eq(m.stability_status, MMD_MARGIN_BEYOND);
     cr_assert_lt(m.stability, 0);
-    cr_assert_float_eq(m.stability, -11 * RAD - m.beta_rear, 1e-12);
+    cr_assert_float_eq(m.stability, -11 * MMD_RAD_PER_DEG - m.beta_rear, 1e-12);
     /* Past the front boundary: likewise. */
     mmd_ssab_margins(&a, 0, d.steer[d.n_steer - 1], 0.8, &m);
     cr_assert_eq(m.control_status, MMD_MARGIN_BEYOND);
@@ -159,7 +158,7 @@ Test(ssab, flags_instead_of_extrapolation)
     /* Linear axles never saturate: no boundary anywhere. */
     cr_assert_eq(synth_diagram(&lin, &c, -12, 12, 1, -12, 12, 0.5), 0);
     analyse(&lin, &al);
-    mmd_ssab_margins(&al, -1 * RAD, 2 * RAD, 0.4, &m);
+    mmd_ssab_margins(&al, -1 * MMD_RAD_PER_DEG, 2 * MMD_RAD_PER_DEG, 0.4, &m);
     cr_assert_eq(m.stability_status, MMD_MARGIN_NO_BOUND);
     cr_assert_eq(m.control_status, MMD_MARGIN_NO_BOUND);
     cr_assert(isnan(m.stability) && isnan(m.control));

@@ -13,12 +13,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "plugin-api.h"
 #include "tire.h"
 
 #define SEDAN "vehicles/tires/Sedan_Pac02Tire.tir"
 #define MF185 "vehicles/tires/mf_185_80R14.tir"
 #define MF61 "vehicles/tires/MagicFormula61_Parameters.tir"
-#define DEG (3.14159265358979323846 / 180.0)
 
 /* ---- helpers ------------------------------------------------------- */
 
@@ -224,7 +224,7 @@ struct fy_ctx { const struct tire_params *t; double fz; };
 static double abs_fy_deg(const void *p, double deg)
 {
     const struct fy_ctx *c = p;
-    return fabs(tire_fy_pure(c->t, c->t->mf.side, c->fz, deg * DEG, 0.0));
+    return fabs(tire_fy_pure(c->t, c->t->mf.side, c->fz, deg * MMD_RAD_PER_DEG, 0.0));
 }
 
 Test(tire_reference, sedan_big_car_loads)
@@ -252,7 +252,7 @@ Test(tire_reference, sedan_big_car_loads)
                   "muy at %g: %g", rows[i].fz, tire_mu_y(&t, rows[i].fz));
         for (int k = 0; k < 6; k++) {
             double fy = tire_fy_pure(&t, t.mf.side, rows[i].fz,
-                                     deg[k] * DEG, 0.0);
+                                     deg[k] * MMD_RAD_PER_DEG, 0.0);
             cr_expect(fabs(fy - rows[i].fy[k]) <= 0.05,
                       "Fy(%g deg) at %g: %.3f, want %.1f", deg[k],
                       rows[i].fz, fy, rows[i].fy[k]);
@@ -421,7 +421,7 @@ Test(tire_pacejka89, big_car_stiffness_and_friction)
         cr_expect(fabs(tire_mu_y(&t, fz[i]) - mu[i]) <= 5e-4, "mu %.5f",
                   tire_mu_y(&t, fz[i]));
         /* The curve's peak is D = mu Fz (C > 1, so the sine reaches 1). */
-        double peak = maximise(p89_abs, &c, 0.0, 30 * DEG, &at);
+        double peak = maximise(p89_abs, &c, 0.0, 30 * MMD_RAD_PER_DEG, &at);
         expect_rel(peak, tire_mu_y(&t, fz[i]) * fz[i], 1e-9, "Fy peak");
     }
     /* ISO signs: slip left pushes right; leaning left pushes left. */
@@ -455,7 +455,7 @@ Test(tire_pacejka89, longitudinal_and_mu_scale)
     expect_rel(tire_cornering_stiffness(&t, fz), k1, 1e-15, "K at mu 0.5");
     expect_rel(tire_mu_y(&t, fz), 0.5 * m1, 1e-15, "mu at mu 0.5");
     c.x = 0;
-    expect_rel(maximise(p89_abs, &c, 0.0, 40 * DEG, &at), 0.5 * m1 * fz,
+    expect_rel(maximise(p89_abs, &c, 0.0, 40 * MMD_RAD_PER_DEG, &at), 0.5 * m1 * fz,
                1e-9, "Fy peak at mu 0.5");
 }
 
@@ -465,7 +465,7 @@ Test(tire_combined, mf185_reduces_fy)
 {
     struct tire_params t;
     const double kappas[] = { -0.15, -0.05, -0.01, 0.01, 0.05, 0.15, 0.3 };
-    const double alphas[] = { 2 * DEG, 5 * DEG, -4 * DEG };
+    const double alphas[] = { 2 * MMD_RAD_PER_DEG, 5 * MMD_RAD_PER_DEG, -4 * MMD_RAD_PER_DEG };
     struct warnings w = { 0 };
 
     setup_mf(&t, MF185, 0.0, &w);
@@ -495,15 +495,15 @@ static void check_fallback(const struct tire_params *t, double fz,
     for (double k = -1.0; k <= 1.0; k += 0.001)
         fxpk = fmax(fxpk, fabs(fx_at(t, fz, k, 0.0)));
     for (double a = -30.0; a <= 30.0; a += 0.01)
-        fypk = fmax(fypk, fabs(tire_fy_pure(t, TIRE_LEFT, fz, a * DEG, 0)));
+        fypk = fmax(fypk, fabs(tire_fy_pure(t, TIRE_LEFT, fz, a * MMD_RAD_PER_DEG, 0)));
     for (double k = -0.5; k <= 0.5; k += 0.01)
         for (double a = -15.0; a <= 15.0; a += 0.25) {
             double fx, fy;
             double fx0 = fx_at(t, fz, k, 0.0);
-            double fy0 = tire_fy_pure(t, TIRE_LEFT, fz, a * DEG, 0.0);
+            double fy0 = tire_fy_pure(t, TIRE_LEFT, fz, a * MMD_RAD_PER_DEG, 0.0);
             double lim = fmax(1.0, fmax(fx0 * fx0 / (dx * dx),
                                         fy0 * fy0 / (dy * dy)));
-            tire_forces(t, TIRE_LEFT, fz, k, a * DEG, 0.0, &fx, &fy);
+            tire_forces(t, TIRE_LEFT, fz, k, a * MMD_RAD_PER_DEG, 0.0, &fx, &fy);
             cr_assert(fabs(fx) <= fxpk * (1 + 1e-12) &&
                       fabs(fy) <= fypk * (1 + 1e-12),
                       "kappa %g alpha %g: (%g, %g) above the peaks (%g, %g)",

@@ -22,6 +22,7 @@
  */
 #include <math.h>
 
+#include "plugin-api.h"
 #include "tire_models.h"
 
 static const double A1 = -22.1, A2 = 1011.0, A3 = 1078.0, A4 = 1.82,
@@ -30,8 +31,6 @@ static const double A1 = -22.1, A2 = 1011.0, A3 = 1078.0, A4 = 1.82,
 static const double B1 = -21.3, B2 = 1144.0, B3 = 49.6, B4 = 226.0,
                     B5 = 0.069, B6 = -0.006, B7 = 0.056, B8 = 0.486;
 static const double C_Y = 1.30, C_X = 1.65;
-
-#define DEG_PER_RAD 57.295779513082320876798154814105 /* 180/pi */
 
 /* Y in N for Fz z (kN), slip angle a and SAE-sense camber g (deg).  If
  * dy is not NULL, dY/dz into it (N/kN). */
@@ -85,8 +84,8 @@ double pac89_fy_pure(double mu_scale, double fz, double alpha, double gamma,
             *slope = 0.0;
         return 0.0;
     }
-    y = lateral(mu_scale, fz * 1e-3, alpha * DEG_PER_RAD,
-                -gamma * DEG_PER_RAD, slope);
+    y = lateral(mu_scale, fz * 1e-3, alpha * MMD_DEG_PER_RAD,
+                -gamma * MMD_DEG_PER_RAD, slope);
     if (slope)
         *slope *= -1e-3;
     return -y;
@@ -101,7 +100,7 @@ void pac89_forces(double mu_scale, double fz, double kappa, double alpha,
         *fx = *fy = 0.0;
         return;
     }
-    fy0 = -lateral(mu_scale, z, alpha * DEG_PER_RAD, -gamma * DEG_PER_RAD,
+    fy0 = -lateral(mu_scale, z, alpha * MMD_DEG_PER_RAD, -gamma * MMD_DEG_PER_RAD,
                    NULL);
     fx0 = longitudinal(mu_scale, z, kappa);
     g = tire_ellipse_factor(fx0, fy0, mu_scale * (B1 * z + B2) * z,
@@ -117,7 +116,7 @@ double pac89_kya(double fz, double gamma)
     if (fz <= 0.0)
         return 0.0;
     return A3 * sin(A4 * atan(A5 * z)) *
-           (1.0 - A12 * fabs(gamma * DEG_PER_RAD)) * DEG_PER_RAD;
+           (1.0 - A12 * fabs(gamma * MMD_DEG_PER_RAD)) * MMD_DEG_PER_RAD;
 }
 
 double pac89_muy(double mu_scale, double fz)
