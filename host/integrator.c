@@ -10,17 +10,18 @@
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "linsol.h"
 #include "log.h"
+#include "sundials_compat.h"
 
 struct mmd_integrator {
     struct mmd_instance *mi;
     struct mmd_law law;
     size_t nx, n;
     SUNContext ctx;
+    struct mmd_sun_source source; /* CVODE's messages: from this model */
     void *cv;
     N_Vector X, dky;
     SUNMatrix A;
@@ -111,9 +112,10 @@ static int jacobian(sunrealtype t, N_Vector Xv, N_Vector fX, SUNMatrix J,
     if (in->reuse_jac && in->have_jac) {
         long nst = 1;
         double h = 0.0;
-        CVodeGetNumSteps(in->cv, &nst);
-        CVodeGetCurrentStep(in->cv, &h);
-        if (nst == 0 && h != in->h_reused) {
+        /* Should either fail, the Jacobian is formed afresh below. */
+        if (CVodeGetNumSteps(in->cv, &nst) == CV_SUCCESS &&
+            CVodeGetCurrentStep(in->cv, &h) == CV_SUCCESS && nst == 0 &&
+            h != in->h_reused) {
             in->h_reused = h;
             return SUNMatCopy(in->J_saved, J) == 0 ? 0 : -1;
         }
@@ -136,22 +138,18 @@ static int jacobian(sunrealtype t, N_Vector Xv, N_Vector fX, SUNMatrix J,
     return 0;
 }
 
-/* CVODE reports through our return codes; keep its own printing quiet. */
-static void silent(int code, const char *module, const char *function,
-                   char *msg, void *data)
-{
-    (void)code; (void)module; (void)function; (void)msg; (void)data;
-}
-
 struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
                                              const struct mmd_law *law,
                                              double rtol, char *err,
                                              size_t errlen)
 {
     struct mmd_integrator *in = calloc(1, sizeof *in);
+    int flag;
 
-    if (!in)
-        goto oom;
+    if (!in) {
+        snprintf(err, errlen, "out of memory creating the integrator");
+        return NULL;
+    }
     in->mi = mi;
     in->law = *law;
     in->nx = mi->nx;
@@ -161,8 +159,8 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     in->u = calloc(MMD_NUM_INPUTS, sizeof *in->u);
     if (!in->y || !in->u)
         goto oom;
-    if (SUNContext_Create(NULL, &in->ctx) != 0)
-        goto fail;
+    if (mmd_sun_context(&in->ctx, err, errlen) < 0)
+        goto oom;
     in->X = N_VNew_Serial((sunindextype)in->n, in->ctx);
     in->dky = N_VNew_Serial((sunindextype)in->n, in->ctx);
     if (!in->X || !in->dky)
@@ -177,40 +175,52 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     N_VConst(0.0, in->X);
     in->cv = CVodeCreate(CV_BDF, in->ctx);
     if (!in->cv)
-        goto fail;
-    if (CVodeInit(in->cv, rhs, 0.0, in->X) != CV_SUCCESS)
-        goto fail;
+        goto oom; /* CVodeCreate fails only for memory */
     in->rtol = rtol;
-    CVodeSetUserData(in->cv, in);
-    if (CVodeWFtolerances(in->cv, weights) != CV_SUCCESS)
+    if (mmd_sun_cvode_messages(in->cv, in->ctx, &in->source, mi->m->name, err,
+                               errlen) < 0)
         goto fail;
-    CVodeSetErrHandlerFn(in->cv, silent, NULL);
-    CVodeSetMaxNumSteps(in->cv, 20000);
-    /* Convergence is judged after every step; at a loose tolerance (the
-     * dynamic method's transient) steps of seconds ran past t_max between
-     * two checks. */
-    CVodeSetMaxStep(in->cv, 0.5);
-    /* Near the limits the controlled car has lightly damped modes at tens
-     * of rad/s; with long steps BDF of order 3-5 is not stable there and
-     * kept a CN oscillation of 3e-6 alive for 30 s.  CVODE's stability
-     * limit detection lowers the order when that happens. */
-    CVodeSetStabLimDet(in->cv, SUNTRUE);
     in->A = SUNDenseMatrix((sunindextype)in->n, (sunindextype)in->n, in->ctx);
     in->LS = mmd_linsol_lapack(in->n, in->ctx);
     in->J_saved = SUNDenseMatrix((sunindextype)in->n, (sunindextype)in->n,
                                  in->ctx);
     if (!in->A || !in->LS || !in->J_saved)
         goto oom;
-    if (CVodeSetLinearSolver(in->cv, in->LS, in->A) != CV_SUCCESS ||
-        CVodeSetJacFn(in->cv, jacobian) != CV_SUCCESS)
-        goto fail;
+#define CV_CALL(call, ...)                                    \
+    if ((flag = call(__VA_ARGS__)) != CV_SUCCESS) {           \
+        if (flag == CV_MEM_FAIL)                              \
+            goto oom;                                         \
+        mmd_cvode_error(err, errlen, #call, flag);            \
+        goto fail;                                            \
+    }
+    CV_CALL(CVodeInit, in->cv, rhs, 0.0, in->X);
+    CV_CALL(CVodeSetUserData, in->cv, in);
+    CV_CALL(CVodeWFtolerances, in->cv, weights);
+    CV_CALL(CVodeSetMaxNumSteps, in->cv, 20000);
+    /* Convergence is judged after every step; at a loose tolerance (the
+     * dynamic method's transient) steps of seconds ran past t_max between
+     * two checks. */
+    CV_CALL(CVodeSetMaxStep, in->cv, 0.5);
+    /* Near the limits the controlled car has lightly damped modes at tens
+     * of rad/s; with long steps BDF of order 3-5 is not stable there and
+     * kept a CN oscillation of 3e-6 alive for 30 s.  CVODE's stability
+     * limit detection lowers the order when that happens. */
+    CV_CALL(CVodeSetStabLimDet, in->cv, SUNTRUE);
+    CV_CALL(CVodeSetLinearSolver, in->cv, in->LS, in->A);
+    CV_CALL(CVodeSetJacFn, in->cv, jacobian);
+#undef CV_CALL
     return in;
 oom:
     snprintf(err, errlen, "out of memory creating the integrator");
     mmd_integrator_free(in);
     return NULL;
 fail:
-    snprintf(err, errlen, "cannot set up CVODE");
+    {
+        char why[512];
+        snprintf(why, sizeof why, "%s", err);
+        snprintf(err, errlen, "cannot set up CVODE for %s: %s", mi->m->name,
+                 why);
+    }
     mmd_integrator_free(in);
     return NULL;
 }
@@ -244,23 +254,44 @@ size_t mmd_integrator_size(const struct mmd_integrator *in)
     return in->n;
 }
 
+/* A CVODE call that failed between steps: said in the debug log with the
+ * model, the call and its flag (off the hot path: only on failure). */
+static int call_failed(struct mmd_integrator *in, const char *call, int flag)
+{
+    char why[256];
+
+    mmd_cvode_error(why, sizeof why, call, flag);
+    mmd_log(MMD_LOG_DEBUG, "%s: %s", in->mi->m->name, why);
+    in->failure = "integrator_failure";
+    return -1;
+}
+
 int mmd_integrator_reset(struct mmd_integrator *in, double t0,
                          const double *X0, int keep_jacobian, double h0)
 {
+    int flag;
+
     memcpy(N_VGetArrayPointer(in->X), X0, in->n * sizeof *X0);
     in->reuse_jac = keep_jacobian;
     in->h_reused = 0.0;
     in->failure = NULL;
     in->nan_logged = 0;
-    if (CVodeReInit(in->cv, t0, in->X) != CV_SUCCESS)
-        return -1;
-    return CVodeSetInitStep(in->cv, h0) == CV_SUCCESS ? 0 : -1;
+    if ((flag = CVodeReInit(in->cv, t0, in->X)) != CV_SUCCESS)
+        return call_failed(in, "CVodeReInit", flag);
+    if ((flag = CVodeSetInitStep(in->cv, h0)) != CV_SUCCESS)
+        return call_failed(in, "CVodeSetInitStep", flag);
+    return 0;
 }
 
+/* CVode's flag into a status word for the point (and the debug log). */
 static int finish(struct mmd_integrator *in, int flag)
 {
+    char why[256];
+
     if (flag >= 0)
         return 0;
+    mmd_cvode_error(why, sizeof why, "CVode", flag);
+    mmd_log(MMD_LOG_DEBUG, "%s: %s", in->mi->m->name, why);
     if (!in->failure || flag != CV_RHSFUNC_FAIL) {
         if (flag == CV_TOO_MUCH_WORK)
             in->failure = "too_much_work";
@@ -278,7 +309,8 @@ int mmd_integrator_step(struct mmd_integrator *in, double tstop, double *t)
     sunrealtype tr;
     int flag;
 
-    CVodeSetStopTime(in->cv, tstop);
+    if ((flag = CVodeSetStopTime(in->cv, tstop)) != CV_SUCCESS)
+        return call_failed(in, "CVodeSetStopTime", flag);
     flag = CVode(in->cv, tstop, in->X, &tr, CV_ONE_STEP);
     *t = tr;
     in->steps++;
@@ -301,8 +333,10 @@ const double *mmd_integrator_state(const struct mmd_integrator *in)
 
 int mmd_integrator_rate(struct mmd_integrator *in, double t, double *Xdot)
 {
-    if (CVodeGetDky(in->cv, t, 1, in->dky) != CV_SUCCESS)
-        return -1;
+    int flag = CVodeGetDky(in->cv, t, 1, in->dky);
+
+    if (flag != CV_SUCCESS)
+        return call_failed(in, "CVodeGetDky", flag);
     memcpy(Xdot, N_VGetArrayPointer(in->dky), in->n * sizeof *Xdot);
     return 0;
 }

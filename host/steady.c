@@ -15,12 +15,13 @@
 
 #include <kinsol/kinsol.h>
 #include <nvector/nvector_serial.h>
-#include <sundials/sundials_context.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "linsol.h"
 #include "loader.h"
+#include "log.h"
 #include "solver.h"
+#include "sundials_compat.h"
 
 struct steady {
     struct mmd_instance *mi;
@@ -30,6 +31,7 @@ struct steady {
     double wr;                 /* W R: scale of the drive torque   */
     double tol;                /* max scaled residual at a solution */
     SUNContext ctx;
+    struct mmd_sun_source source; /* KINSOL's messages: from this model */
     void *kin;
     N_Vector z, uscale, fscale, F;
     SUNMatrix J;
@@ -70,12 +72,6 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
     return 0;
 }
 
-static void silent(int code, const char *module, const char *function,
-                   char *msg, void *data)
-{
-    (void)code; (void)module; (void)function; (void)msg; (void)data;
-}
-
 static int st_guess(void *ctx, double steer, double beta, double *X)
 {
     struct steady *s = ctx;
@@ -87,36 +83,88 @@ static int st_guess(void *ctx, double steer, double beta, double *X)
     return s->mi->m->initial_state(s->mi->inst, &op, X);
 }
 
+/* A KINSOL call that failed: its name and flag, for the debug log or an
+ * error message. */
+#define KIN_CALL(call, ...)                                           \
+    if ((flag = call(__VA_ARGS__)) != KIN_SUCCESS) {                  \
+        mmd_kinsol_error(err, errlen, #call, flag);                   \
+        goto fail;                                                    \
+    }
+
 /* A KINSOL object with our settings.  A line starts with a new one: KINSOL
  * keeps state across calls that decides when it forms a new Jacobian, and
  * with the old object a 3-DOF line's results depended on the lines its
- * thread had solved before (-j 1 and -j 2 differed in the last digits). */
-static int kin_start(struct steady *s)
+ * thread had solved before (-j 1 and -j 2 differed in the last digits).
+ * Returns 0, or -1 with a message. */
+static int kin_start(struct steady *s, char *err, size_t errlen)
 {
+    int flag;
+
     if (s->kin)
         KINFree(&s->kin);
     s->kin = KINCreate(s->ctx);
-    if (!s->kin || KINInit(s->kin, residual, s->z) != KIN_SUCCESS ||
-        KINSetUserData(s->kin, s) != KIN_SUCCESS ||
-        KINSetErrHandlerFn(s->kin, silent, NULL) != KIN_SUCCESS ||
-        KINSetLinearSolver(s->kin, s->LS, s->J) != KIN_SUCCESS) {
-        if (s->kin)
-            KINFree(&s->kin);
+    if (!s->kin) {
+        snprintf(err, errlen, "KINCreate: out of memory");
         return -1;
     }
+    if (mmd_sun_kinsol_messages(s->kin, s->ctx, &s->source, s->mi->m->name,
+                                err, errlen) < 0)
+        goto fail;
+    KIN_CALL(KINInit, s->kin, residual, s->z);
+    KIN_CALL(KINSetUserData, s->kin, s);
+    KIN_CALL(KINSetLinearSolver, s->kin, s->LS, s->J);
     /* scaled L2 norm: its max is then well inside the 1e-8 acceptance */
-    KINSetFuncNormTol(s->kin, 1e-9);
-    KINSetScaledStepTol(s->kin, 1e-14);
-    KINSetNumMaxIters(s->kin, 100);
+    KIN_CALL(KINSetFuncNormTol, s->kin, 1e-9);
+    KIN_CALL(KINSetScaledStepTol, s->kin, 1e-14);
+    KIN_CALL(KINSetNumMaxIters, s->kin, 100);
     return 0;
+fail:
+    KINFree(&s->kin);
+    return -1;
 }
 
 static void st_forget(void *ctx)
 {
     struct steady *s = ctx;
+    char err[256];
 
     s->fresh = 1;
-    kin_start(s);   /* on failure s->kin is NULL: st_solve says so */
+    /* On failure s->kin is NULL and st_solve says so for every point. */
+    if (kin_start(s, err, sizeof err) < 0)
+        mmd_log(MMD_LOG_ERROR, "%s: cannot set up KINSOL: %s", s->mi->m->name,
+                err);
+}
+
+/* A KINSOL call between solves that failed: the point's status says so,
+ * the debug log names the call and its flag (only on failure). */
+static int kin_failed(struct steady *s, const char *call, int flag)
+{
+    char why[256];
+
+    mmd_kinsol_error(why, sizeof why, call, flag);
+    mmd_log(MMD_LOG_DEBUG, "%s: %s", s->mi->m->name, why);
+    return -1;
+}
+
+static int setup_failed(struct steady *s, struct mmd_point *pt,
+                        const char *call, int flag)
+{
+    snprintf(pt->status, sizeof pt->status, "solver_failure");
+    return kin_failed(s, call, flag);
+}
+
+/* Modified Newton (keep the Jacobian, a new one every max_setups
+ * iterations) or full Newton from a fresh one. */
+static int newton_mode(struct steady *s, struct mmd_point *pt, int keep,
+                       long max_setups)
+{
+    int flag;
+
+    if ((flag = KINSetNoInitSetup(s->kin, keep)) != KIN_SUCCESS)
+        return setup_failed(s, pt, "KINSetNoInitSetup", flag);
+    if ((flag = KINSetMaxSetupCalls(s->kin, max_setups)) != KIN_SUCCESS)
+        return setup_failed(s, pt, "KINSetMaxSetupCalls", flag);
+    return 0;
 }
 
 static int st_solve(void *ctx, double steer, double beta, double *X,
@@ -128,7 +176,7 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     const double *F = N_VGetArrayPointer(s->F);
     double worst = 0.0;
     long e0 = s->evals;
-    int flag;
+    int flag, iflag;
 
     if (!s->kin) {
         snprintf(pt->status, sizeof pt->status, "solver_failure");
@@ -144,19 +192,24 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
      * the lines solved before it on this thread.  Those do full Newton: a
      * Jacobian kept from a cold start's first guess made every later
      * point of the line converge linearly (rate ~0.05, 7 iterations). */
-    KINSetNoInitSetup(s->kin, !s->fresh);
-    KINSetMaxSetupCalls(s->kin, s->fresh ? 1 : 10);
+    if (newton_mode(s, pt, !s->fresh, s->fresh ? 1 : 10) < 0)
+        return -1;
     flag = KINSol(s->kin, s->z, KIN_LINESEARCH, s->uscale, s->fscale);
-    KINGetNumNonlinSolvIters(s->kin, &pt->steps);
+    if ((iflag = KINGetNumNonlinSolvIters(s->kin, &pt->steps)) != KIN_SUCCESS)
+        return setup_failed(s, pt, "KINGetNumNonlinSolvIters", iflag);
     if (flag < 0 && !s->fresh && !s->model_failed) {
         long retry = 0;
+        kin_failed(s, "KINSol", flag);
         memcpy(z, X, s->n * sizeof *z);
-        KINSetNoInitSetup(s->kin, SUNFALSE);
-        KINSetMaxSetupCalls(s->kin, 1);
+        if (newton_mode(s, pt, SUNFALSE, 1) < 0)
+            return -1;
         flag = KINSol(s->kin, s->z, KIN_LINESEARCH, s->uscale, s->fscale);
-        KINGetNumNonlinSolvIters(s->kin, &retry);
+        if ((iflag = KINGetNumNonlinSolvIters(s->kin, &retry)) != KIN_SUCCESS)
+            return setup_failed(s, pt, "KINGetNumNonlinSolvIters", iflag);
         pt->steps += retry;
     }
+    if (flag < 0)
+        kin_failed(s, "KINSol", flag);
     s->fresh = 0;
     memcpy(X, z, s->n * sizeof *X);
     pt->sim_time = 0.0;
@@ -244,8 +297,8 @@ int mmd_steady_solver(struct mmd_instance *mi,
     s->y = calloc(mi->ny, sizeof *s->y);
     if (!s->y)
         goto oom;
-    if (SUNContext_Create(NULL, &s->ctx) != 0)
-        goto fail;
+    if (mmd_sun_context(&s->ctx, err, errlen) < 0)
+        goto oom;
     s->z = N_VNew_Serial((sunindextype)s->n, s->ctx);
     s->uscale = N_VNew_Serial((sunindextype)s->n, s->ctx);
     s->fscale = N_VNew_Serial((sunindextype)s->n, s->ctx);
@@ -267,7 +320,9 @@ int mmd_steady_solver(struct mmd_instance *mi,
     N_VConst(0.0, s->z);
     s->J = SUNDenseMatrix((sunindextype)s->n, (sunindextype)s->n, s->ctx);
     s->LS = mmd_linsol_lapack(s->n, s->ctx);
-    if (!s->J || !s->LS || kin_start(s) != 0)
+    if (!s->J || !s->LS)
+        goto oom;
+    if (kin_start(s, err, errlen) != 0)
         goto fail;
     ps->n = s->n;
     /* Solutions are exact to the residual tolerance: interpolate, quintic
@@ -286,7 +341,12 @@ oom:
     st_destroy(s);
     return -1;
 fail:
-    snprintf(err, errlen, "cannot set up KINSOL");
+    {
+        char why[512];
+        snprintf(why, sizeof why, "%s", err);
+        snprintf(err, errlen, "cannot set up KINSOL for %s: %s", mi->m->name,
+                 why);
+    }
     st_destroy(s);
     return -1;
 }
