@@ -1,6 +1,7 @@
 # mmd -- Milliken Moment Diagrams by controlled simulation of plugin models.
 #
-#   make            build build/mmd and the shipped plugins
+#   make            build build/mmd and the shipped plugins (packages present)
+#   make deps       install missing Debian packages (tools/install-deps)
 #   make run        install missing Debian packages, build, draw the default MMD
 #   make test       install missing packages, build, run every test
 #   make san        the same tests under AddressSanitizer + UBSan (build-san/)
@@ -38,34 +39,46 @@ TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 
-.PHONY: all run test check san bench deps clean
+.PHONY: all tests run test check san bench deps clean
 all: $(BUILD)/mmd $(PLUGIN_SO)
+tests: all $(TEST_BIN) $(TESTPLUG_SO)
 
 deps:
 	@tools/install-deps
 
-run: deps all
+# run, test, san and bench install first and then build in a sub-make, so
+# every $(shell pkg-config ...) above is evaluated after the install (on a
+# fresh machine pkg-config and the -dev packages are not there yet).
+run: deps
+	@$(MAKE) --no-print-directory all
 	$(BUILD)/mmd diagram -o out/bigcar-70kph
 
-test: deps all $(TEST_BIN) $(TESTPLUG_SO)
+test: deps
+	@$(MAKE) --no-print-directory tests
 	@BUILD=$(BUILD) tools/run-tests $(TEST_BIN)
 
 check: test
 
-san:
+san: deps
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tools/lsan.supp:print_suppressions=0 \
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-	$(MAKE) BUILD=build-san SAN=1 OPT=-O1 test
+	$(MAKE) --no-print-directory BUILD=build-san SAN=1 OPT=-O1 test
 
-bench: deps all
+bench: deps
+	@$(MAKE) --no-print-directory all
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:
 	rm -rf build build-san
 
+# A plain `make` before the packages are there stops here with what to do,
+# not with a missing header.
+NEED_PKGS = $(if $(PLPLOT_CFLAGS),,$(error pkg-config finds no plplot/cairo/libpng: \
+run `make deps` (tools/install-deps) first, or use `make run` / `make test`))
+
 # Host: everything but main.c goes into a static library the tests link.
 $(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
-	@mkdir -p $(dir $@)
+	$(NEED_PKGS)@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -c $< -o $@
 
 $(BUILD)/libmmdhost.a: $(HOST_OBJ)
