@@ -8,7 +8,7 @@
 #include <stdio.h>
 #include <string.h>
 
-/* Section lengths, m (models.md §3.2). */
+/* Section lengths, m (docs/models.md §3.2). */
 static const double section_len[6] = {15.0, 30.0, 25.0, 25.0, 15.0, 15.0};
 
 int mmd_course_datum_parse(const char *name)

@@ -3,8 +3,7 @@
  * the reference line a driver follows, and the check of a driven
  * trajectory against the gates.
  *
- * Geometry (ISO 3888-1:1999 as summarised in ../shared/data/models.md
- * §3.2; the standard itself is paywalled; projectchrono/chrono
+ * Geometry (ISO 3888-1:1999 as summarised in docs/models.md §3.2; the standard itself is paywalled; projectchrono/chrono
  * demo_VEH_Controller_DLC.cpp and ChaoHuang90/newpath
  * define_manoeuvre2711.m agree on it), b = vehicle width:
  *
@@ -17,8 +16,8 @@
  * x = 0 is the start of section 1; y = 0 is the centre line of lane 1.
  *
  * The 3.5 m offset.  The standard's figure dimensions the offset between
- * two lines of cones; the public implementations disagree which (models.md
- * §3.2, "Open").  Default MMD_DATUM_RIGHT_EDGES (after ChaoHuang90): the
+ * two lines of cones; the public implementations disagree which
+ * (docs/models.md §3.2).  Default MMD_DATUM_RIGHT_EDGES (after ChaoHuang90): the
  * right-hand cone line of lane 3 lies 3.5 m left of the right-hand cone
  * line of lanes 1 and 5, so lanes 1, 3 and 5 share a right-edge datum and
  * the centre line moves 3.5 + (w3 - w1)/2 = 3.59 m for b = 1.85 m.  Chosen

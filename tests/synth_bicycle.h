@@ -2,12 +2,12 @@
  * synth_bicycle.h -- in-memory MMDs of a bicycle model on the constant-speed
  * MMD manifold, for the analysis and plot tests (no simulation involved).
  *
- * Steady state with beta held and r = ay/V (models.md section 3.1), ISO
+ * Steady state with beta held and r = ay/V (docs/models.md §3.1), ISO
  * signs: alpha_f = beta + a r/V - delta, alpha_r = beta - b r/V, axle force
  * Fy = F(alpha); m ay = Fy_f + Fy_r, N = a Fy_f - b Fy_r, CN = N/(m g l).
  * F is linear (Fy = -C alpha) or a peaked Magic-Formula-like curve
  * Fy = -D sin(E atan(B alpha)), B = C/(E D), whose peak |Fy| = D lies at
- * |alpha| = tan(pi/(2E))/B.  Big Car numbers: models.md section 4.
+ * |alpha| = tan(pi/(2E))/B.  Big Car numbers: docs/models.md §4.
  */
 #ifndef SYNTH_BICYCLE_H
 #define SYNTH_BICYCLE_H

@@ -1,7 +1,7 @@
 /*
  * test_analysis.c -- trim line, saturation boundaries and Table 1 metrics
  * against closed forms: the linear bicycle on the constant-speed MMD
- * manifold (models.md 3.1, Big Car numbers of 4) and a bicycle whose axle
+ * manifold (docs/models.md §3.1, Big Car numbers of §4.3) and a bicycle whose axle
  * forces peak at a known slip (synth_bicycle.h).
  */
 #include <criterion/criterion.h>
@@ -80,10 +80,10 @@ Test(linear, origin_metrics_match_closed_form)
     near(a.headline.understeer_gradient_deg_per_g, k.k_deg, 1e-6, "understeer");
     near(a.ackermann_deg_per_g, DEG * 2.69 * MMD_GRAVITY / (c.v * c.v), 1e-12,
          "ackermann");
-    /* models.md 4 lists these (with g = 9.81): the same numbers, 1%. */
-    near(a.headline.stability_index_per_g, -0.335, 0.01, "models.md dCN/dAY");
-    near(a.headline.control_per_deg, 0.01191, 0.01, "models.md dCN/ddelta");
-    near(a.headline.understeer_gradient_deg_per_g, 0.730, 0.01, "models.md K");
+    /* docs/models.md §4 lists these (with g = 9.81): the same numbers, 1%. */
+    near(a.headline.stability_index_per_g, -0.335, 0.01, "docs/models.md §4.3 dCN/dAY");
+    near(a.headline.control_per_deg, 0.01191, 0.01, "docs/models.md §4.3 dCN/ddelta");
+    near(a.headline.understeer_gradient_deg_per_g, 0.730, 0.01, "docs/models.md §4.3 K");
     /* The 3 x 3 patch round the origin. */
     cr_expect_eq(a.headline.fit_points, 9);
     mmd_analysis_free(&a);

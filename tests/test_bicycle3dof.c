@@ -2,7 +2,7 @@
  * test_bicycle3dof.c -- the 3-DOF plugin, loaded with dlopen as the host
  * loads it, against closed forms (static loads, the linear bicycle's
  * steady state, RCVD load transfer recomputed here from the raw parameters,
- * the figures of ../shared/data/models.md §4), invariants (mirror symmetry,
+ * the figures of docs/models.md §4), invariants (mirror symmetry,
  * vertical and roll balance, ax/ay independent of the tether moment) and
  * its error handling.
  */
@@ -124,7 +124,7 @@ static double mass(void)
 }
 
 /* Lateral load transfer per tire per m/s2, front and rear, and the roll
- * angle per m/s2, from the raw parameters (RCVD ch. 18; models.md §2.3 per
+ * angle per m/s2, from the raw parameters (RCVD ch. 18; docs/models.md §2.3 per
  * unit ay). */
 struct transfer {
     double lt[2];
@@ -258,7 +258,7 @@ Test(bicycle3dof, aero_drag)
 }
 
 /* Linear tires: the steady turn of linear bicycle theory (Gillespie ch. 6,
- * models.md §3.1) is an equilibrium of the model, load transfer and all,
+ * docs/models.md §3.1) is an equilibrium of the model, load transfer and all,
  * up to the small-angle terms (atan, cos delta) of order delta^2. */
 Test(bicycle3dof, linear_steady_state_matches_closed_form)
 {
@@ -295,7 +295,7 @@ Test(bicycle3dof, linear_steady_state_matches_closed_form)
 }
 
 /* The Sedan MF tire at ay ~ 0.6 g: the loads the converged loop gives
- * follow the RCVD formula, recomputed here, and models.md §4's figures. */
+ * follow the RCVD formula, recomputed here, and docs/models.md §4's figures. */
 Test(bicycle3dof, lateral_load_transfer_and_roll)
 {
     double y[N_Y_MAX], x[N_X] = {19.99, -0.2, 0.3};
@@ -319,7 +319,7 @@ Test(bicycle3dof, lateral_load_transfer_and_roll)
               t.lt[0]);
     cr_expect(near(lt_r, t.lt[1], 1e-9), "rear %.10g, want %.10g", lt_r,
               t.lt[1]);
-    /* models.md §4: 3552 / 2791 N/g per tire, 5.33 deg/g */
+    /* docs/models.md §4: 3552 / 2791 N/g per tire, 5.33 deg/g */
     cr_expect(near(lt_f * G, 3552.0, 0.01), "front %g N/g", lt_f * G);
     cr_expect(near(lt_r * G, 2791.0, 0.01), "rear %g N/g", lt_r * G);
     roll_per_g = y[MMD_OUT_ROLL] / ay * G / DEG;

@@ -122,7 +122,7 @@ Test(loader, good_plugin_loads)
 }
 
 /* The fixture other tests rely on is right: at the closed-form steady state
- * of the linear bicycle (models.md §3.1, Gillespie ch. 6) with the Big Car
+ * of the linear bicycle (docs/models.md §3.1, Gillespie ch. 6) with the Big Car
  * defaults, vy and r are stationary and ay = V r. */
 Test(loader, good_plugin_is_a_linear_bicycle)
 {

@@ -1,6 +1,6 @@
 /*
  * test_maneuver.c -- the manoeuvre machinery: the ISO 3888-1 course against
- * the dimensions of models.md §3.2, the reference line, the gate check on
+ * the dimensions of docs/models.md §3.2, the reference line, the gate check on
  * poses whose clearances are known, the driver's law on a straight path,
  * the open-loop inputs; closed loop the linear bicycle's steady turn
  * against its closed forms, the Big Car's step steer ending on its own
@@ -46,7 +46,7 @@ Test(course, lanes_follow_the_standard)
     const double b = 1.85;
 
     course(&c, b, MMD_DATUM_RIGHT_EDGES);
-    /* models.md §3.2: 15/30/25/25/15+15 m, 125 m; widths for b = 1.85 m
+    /* docs/models.md §3.2: 15/30/25/25/15+15 m, 125 m; widths for b = 1.85 m
      * are 2.285, 2.47 and 2.655 m. */
     cr_assert_float_eq(c.x_end, 125.0, 1e-12);
     cr_assert_float_eq(c.lane[0].x0, 0.0, 1e-12);
@@ -258,7 +258,7 @@ Test(maneuver, linear_bicycle_step_steer_reaches_the_closed_form_turn)
     c.rtol = 1e-8;
     cr_assert_eq(mmd_maneuver_run(&mi, &c, &tr, err, sizeof err), 0, "%s %s",
                  err, tr.failure);
-    /* models.md §4: r/delta = 6.1125 1/s, beta/delta = -0.1153 for the Big
+    /* docs/models.md §4: r/delta = 6.1125 1/s, beta/delta = -0.1153 for the Big
      * Car's axle stiffnesses at 70 km/h (the plugin's defaults). */
     const struct mmd_sample *e = &tr.s[tr.n - 1];
     cr_assert_float_eq(e->t, 6.0, 1e-9);

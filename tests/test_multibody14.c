@@ -5,8 +5,8 @@
  * References are closed forms computed here from the raw parameter values
  * (read back with get_param): static axle loads W b / (2L); the roll
  * gradient from the roll stiffnesses with the tires in series and the RCVD
- * ch. 18 load transfer (../shared/data/models.md §2.3, §4); the linear
- * bicycle's yaw-rate gain (models.md §3.1, Gillespie ch. 6); the mechanical
+ * ch. 18 load transfer (docs/models.md §2.3, §4); the linear
+ * bicycle's yaw-rate gain (docs/models.md §3.1, Gillespie ch. 6); the mechanical
  * energy of the model's stated kinematics (mb14_model.c header); mirror
  * symmetry.  Steady states come from integrating the plugin with CVODE
  * under a constant steer and a PI speed hold.
@@ -452,7 +452,7 @@ Test(multibody14, roll_gradient_and_load_transfer_at_0_4g)
     /* steady turn: the CG acceleration is centripetal */
     cr_assert_lt(fabs(ay - y[MMD_OUT_VX] * y[MMD_OUT_R]), 1e-6 * ay);
 
-    /* RCVD ch. 18 (models.md §2.3), per tire per m/s2 */
+    /* RCVD ch. 18 (docs/models.md §2.3), per tire per m/s2 */
     tip = c.ms * G * c.d_roll;
     for (int ax = 0; ax < 2; ax++)
         k_roll[ax] = roll_stiffness(&c, ax);
@@ -473,7 +473,7 @@ Test(multibody14, roll_gradient_and_load_transfer_at_0_4g)
     }
 
     /* Roll gradient, deg/g.  Classic: m_s g h' / (K_phi - m_s g h') with
-     * tires in series (5.33 deg/g for the Big Car, models.md §4).  The
+     * tires in series (5.33 deg/g for the Big Car, docs/models.md §4).  The
      * model's tires also deflect under the geometric and unsprung load
      * transfer, rolling each axle by 2 LT_geo ay / (k_t T); the closed form
      * with that term: phi (K - tip) = m_s h' ay + sum K_ax phi_geo,ax. */
@@ -510,7 +510,7 @@ Test(multibody14, understeer_gradient_matches_the_linear_bicycle)
     cr_assert_lt(fabs(y[MMD_OUT_R] / steer - want), 0.01 * want,
                  "r/delta = %.4f 1/s, closed form %.4f", y[MMD_OUT_R] / steer,
                  want);
-    /* and the sideslip gain, same section of models.md */
+    /* and the sideslip gain, same section of docs/models.md */
     beta = atan2(y[MMD_OUT_VY], y[MMD_OUT_VX]) / steer;
     beta_want = (c.b / c.L - c.m * c.a * vx * vx / (2 * c.cr * c.L * c.L)) /
                 gain;

@@ -1,7 +1,7 @@
 /*
  * test_template.c -- the vendor template plugin, loaded with dlopen: its
  * small-angle linear bicycle has the closed-form steady turn of Gillespie
- * ch. 6 (../shared/data/models.md §3.1) as an exact equilibrium, and it
+ * ch. 6 (docs/models.md §3.1) as an exact equilibrium, and it
  * follows the ABI's parameter and export rules.
  */
 #include <criterion/criterion.h>

@@ -1,9 +1,9 @@
 /*
  * test_tire.c -- the tire module (plugins/common/tire*.c, tir.c).
  *
- * MF values are third-party: MFeval.jl fixtures and the derived table in
- * ../shared/data/tires/REFERENCE.md.  pacejka89 is checked against the
- * figures of ../shared/data/models.md §1.1 and against properties of its
+ * MF values are third-party: MFeval.jl outputs for the shipped files
+ * (docs/models.md §1.3).  pacejka89 is checked against the
+ * figures of docs/models.md §1.1 and against properties of its
  * formula (slope at 0 = BCD, peak = D).  Nothing here compares against
  * numbers this module printed.
  */
@@ -399,7 +399,7 @@ static double p89_abs(const void *p, double s)
 
 Test(tire_pacejka89, big_car_stiffness_and_friction)
 {
-    /* models.md §1.1 and §4 table: BCD 61626 / 53798 N/rad, mu 0.896 /
+    /* docs/models.md §1.1 and §4 table: BCD 61626 / 53798 N/rad, mu 0.896 /
      * 0.941 at 5216.7 / 3156.2 N. */
     static const double fz[2] = { 5216.7, 3156.2 };
     static const double bcd[2] = { 61626.0, 53798.0 };
@@ -435,7 +435,7 @@ Test(tire_pacejka89, longitudinal_and_mu_scale)
     char err[256];
     const double fz = 4000.0, z = 4.0;
     /* 1987 set, slip in percent: D = b1 z^2 + b2 z, BCD = (b3 z^2 + b4 z)
-     * exp(-b5 z) per percent (models.md §1.1). */
+     * exp(-b5 z) per percent (docs/models.md §1.1). */
     const double d = -21.3 * z * z + 1144.0 * z;
     const double bcd = (49.6 * z * z + 226.0 * z) * exp(-0.069 * z) * 100.0;
     struct p89_ctx c = { &t, fz, 1 };

@@ -1,6 +1,6 @@
 /*
  * test_vehicle.c -- the shared vehicle table and vehicle_derive(): the
- * defaults give models.md §4's derived Big Car figures, vehicles/bigcar.ini
+ * defaults give docs/models.md §4's derived Big Car figures, vehicles/bigcar.ini
  * states every key once with the default value, and inconsistent sets are
  * refused with a message naming what to change.
  */
@@ -46,7 +46,7 @@ Test(vehicle, defaults_give_the_big_car_figures)
 
     defaults(&p, VEHICLE_USER_3DOF);
     cr_assert_eq(vehicle_derive(&p, &d, err, sizeof err), 0, "%s", err);
-    /* models.md §4 */
+    /* docs/models.md §4 */
     cr_expect(near(d.mass, 1707.0, 1e-12));
     cr_expect(near(d.a_s, 0.9926, 1e-4), "a_s = %g", d.a_s);
     cr_expect(near(d.h_s, 0.567, 1e-3), "h_s = %g", d.h_s);

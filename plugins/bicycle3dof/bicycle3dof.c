@@ -20,8 +20,8 @@
  * That loop is solved to rounding level by Newton's method on the two
  * tire-force accelerations (ax_t, ay) from a start fixed by x, so
  * derivatives() is a smooth, deterministic function of (x, u)
- * (../shared/notes/performance.md: a loosely iterated load transfer upsets
- * CVODE's Newton and the steady-state solver).  Every sum runs left + right
+ * (docs/models.md §2.3: a loosely iterated load transfer upsets CVODE's
+ * Newton iteration and the steady-state solver).  Every sum runs left + right
  * within an axle, so the model is exactly mirror-symmetric when the tires
  * are.
  */

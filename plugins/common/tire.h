@@ -5,9 +5,9 @@
  *   linear     Fy = -C alpha, Fx = Cx kappa (closed-form reference; no limit)
  *   pacejka89  Bakker-Nyborg-Pacejka 1987 Magic Formula with load-dependent
  *              coefficients, the public passenger-car set
- *              (../shared/data/models.md §1.1)
+ *              (docs/models.md §1.1)
  *   mf         Magic Formula MF 5.2 (PAC2002) or MF 6.1 read from a .tir
- *              property file (models.md §1.2, §1.3), pure and combined slip
+ *              property file (docs/models.md §1.2, §1.3), pure and combined slip
  *
  * Axes and signs: ISO 8855 wheel axes (x forward along the wheel heading,
  * y left, z up).  alpha = atan(vy_contact / |vx_contact|): a tire sliding

@@ -2,7 +2,7 @@
  * tire_mf.c -- Magic Formula 5.2 (PAC2002) and 6.1 steady-state forces.
  *
  * Equations: Pacejka, Tire and Vehicle Dynamics, 3rd ed., §4.3.2
- * (4.E1-4.E67) as summarised in ../shared/data/models.md §1.2; MFeval's
+ * (4.E1-4.E67) as summarised in docs/models.md §1.2; MFeval's
  * choices where the book leaves room (alpha* = tan alpha, gamma* =
  * sin gamma, A_mu = 1, epsilon = 1e-6 in the B denominators).  MF 5.2
  * differs from 6.1 in: no pressure terms, PKY4 = 2, no PKY5/PEY5/RBY4/

@@ -1,7 +1,7 @@
 /*
  * tire_pac89.c -- Bakker, Nyborg & Pacejka (SAE 870421, 1987) Magic
  * Formula with the widely reproduced passenger-car coefficient set
- * (../shared/data/models.md §1.1).
+ * (docs/models.md §1.1).
  *
  * Native units and signs of the paper: Fz in kN, slip angle and camber in
  * degrees, longitudinal slip in percent, force in N, and a positive slip

@@ -6,8 +6,7 @@
  * expanded into one static struct mmd_param array per model (they differ
  * only in the MMD_PARAM_UNUSED flags) plus one array of storage offsets.
  * Defaults are the paper's Big Car (SAE 2005-01-0417 Table 3) completed by
- * ../shared/data/models.md §4; vehicles/bigcar.ini repeats them with their
- * sources.
+ * docs/models.md §4; vehicles/bigcar.ini repeats them with their sources.
  */
 #include "vehicle.h"
 
@@ -28,13 +27,13 @@
 #define TIRE_PARAMS(X, A, S, CY, CX)                                          \
     X(PK_CHOICE, S ".model", "", "mf", 0, 0, TIRE_MODELS, IGN_NONE,           \
       tire[A].model,                                                          \
-      "tire model; mf with the Sedan PAC2002 file (models.md decisions)")     \
+      "tire model; mf with the Sedan PAC2002 file (docs/models.md §5)")       \
     X(PK_PATH, S ".file", "", "builtin:Sedan_Pac02Tire.tir", 0, 0, NULL,      \
       IGN_NONE, tire[A].file,                                                 \
       "mf: .tir file; Chrono Sedan 245/40 R18 PAC2002, embedded copy")        \
     X(PK_REAL, S ".cornering_stiffness", "N/rad", CY, 1, 1e7, NULL, IGN_NONE, \
       tire[A].cornering_stiffness,                                            \
-      "linear: per tire; Sedan Kya at the static load (models.md §4)")        \
+      "linear: per tire; Sedan Kya at the static load (docs/models.md §4.3)") \
     X(PK_REAL, S ".longitudinal_stiffness", "N", CX, 1, 1e7, NULL, IGN_3DOF,  \
       tire[A].longitudinal_stiffness,                                         \
       "linear: per tire, N per unit slip; Sedan Kxk at the static load")      \
@@ -74,14 +73,16 @@
     X(PK_REAL, "vehicle.track_rear", "m", "1.54", 0.3, 5, NULL, IGN_NONE,     \
       track_rear, "rear track; Table 3 gives one track")                      \
     X(PK_REAL, "vehicle.width", "m", "1.85", 0.3, 6, NULL, IGN_NONE, width,   \
-      "overall width (course cones); assumed, models.md §4")                  \
+      "overall width (course cones); assumed, docs/models.md §4.2")           \
     X(PK_REAL, "vehicle.yaw_inertia", "kg.m2", "2901", 1, 1e7, NULL,          \
       IGN_NONE, yaw_inertia,                                                  \
-      "whole vehicle about its CG; k^2/(ab) = 1, models.md §4")               \
+      "whole vehicle about its CG; k^2/(ab) = 1, docs/models.md §4.2")        \
     X(PK_REAL, "vehicle.roll_inertia", "kg.m2", "411", 1, 1e7, NULL,          \
-      IGN_3DOF, roll_inertia, "sprung mass about its CG; models.md §4")       \
+      IGN_3DOF, roll_inertia,                                                 \
+      "sprung mass about its CG; docs/models.md §4.2")                        \
     X(PK_REAL, "vehicle.pitch_inertia", "kg.m2", "2694", 1, 1e7, NULL,        \
-      IGN_3DOF, pitch_inertia, "sprung mass about its CG; models.md §4")      \
+      IGN_3DOF, pitch_inertia,                                                \
+      "sprung mass about its CG; docs/models.md §4.2")                        \
     X(PK_REAL, "vehicle.steering_ratio", "", "16", 1, 100, NULL, IGN_NONE,    \
       steering_ratio, "handwheel / road-wheel angle; Table 3")                \
     X(PK_REAL, "vehicle.ackermann", "", "0", -1, 2, NULL, IGN_3DOF,           \
@@ -89,19 +90,21 @@
       "0 parallel steer, 1 full Ackermann; not in the paper: parallel")       \
     X(PK_REAL, "vehicle.unsprung_cg_height", "m", "0.33", 0.05, 2, NULL,      \
       IGN_NONE, unsprung_cg_height,                                           \
-      "unsprung CG = wheel centre height; models.md §4")                      \
+      "unsprung CG = wheel centre height; docs/models.md §4.2")               \
     X(PK_REAL, "vehicle.wheel_radius", "m", "0.33", 0.05, 2, NULL, IGN_NONE,  \
-      wheel_radius, "effective rolling radius R_e; models.md §4")             \
+      wheel_radius, "effective rolling radius R_e; docs/models.md §4.2")      \
     X(PK_REAL, "suspension.spring_rate_front", "N/m", "31300", 100, 1e7,      \
       NULL, IGN_NONE, spring_rate_front,                                      \
-      "wheel rate per corner; 1.20 Hz ride, models.md §4")                    \
+      "wheel rate per corner; 1.20 Hz ride, docs/models.md §4.2")             \
     X(PK_REAL, "suspension.spring_rate_rear", "N/m", "22300", 100, 1e7, NULL, \
       IGN_NONE, spring_rate_rear,                                             \
-      "wheel rate per corner; 1.35 Hz ride, models.md §4")                    \
+      "wheel rate per corner; 1.35 Hz ride, docs/models.md §4.2")             \
     X(PK_REAL, "suspension.damping_front", "N.s/m", "2330", 0, 1e6, NULL,     \
-      IGN_3DOF, damping_front, "per corner; 0.3 of critical, models.md §4")   \
+      IGN_3DOF, damping_front,                                                \
+      "per corner; 0.3 of critical, docs/models.md §4.2")                     \
     X(PK_REAL, "suspension.damping_rear", "N.s/m", "1505", 0, 1e6, NULL,      \
-      IGN_3DOF, damping_rear, "per corner; 0.3 of critical, models.md §4")    \
+      IGN_3DOF, damping_rear,                                                 \
+      "per corner; 0.3 of critical, docs/models.md §4.2")                     \
     X(PK_REAL, "suspension.antiroll_front", "N.m/rad", "22002", 0, 1e7, NULL, \
       IGN_NONE, antiroll_front, "bar alone; Table 3, 384 N.m/deg")            \
     X(PK_REAL, "suspension.antiroll_rear", "N.m/rad", "19710", 0, 1e7, NULL,  \
@@ -110,14 +113,14 @@
       IGN_NONE, roll_center_front, "front roll-centre height; Table 3")       \
     X(PK_REAL, "suspension.roll_center_rear", "m", "0.07", -1, 3, NULL,       \
       IGN_NONE, roll_center_rear,                                             \
-      "not in the paper: roll axis parallel, models.md §4")                   \
+      "not in the paper: roll axis parallel, docs/models.md §4.2")            \
     X(PK_REAL, "driveline.drive_front_share", "", "0", 0, 1, NULL, IGN_NONE,  \
       drive_front_share, "0 rear .. 1 front drive; not in the paper: rear")   \
     X(PK_REAL, "driveline.wheel_inertia", "kg.m2", "1.1", 0.01, 100, NULL,    \
-      IGN_3DOF, wheel_inertia, "per wheel, spin axis; models.md §4")          \
+      IGN_3DOF, wheel_inertia, "per wheel, spin axis; docs/models.md §4.2")   \
     X(PK_REAL, "driveline.diff_coupling", "N.m.s/rad", "30", 0, 1e5, NULL,    \
       IGN_NONE, diff_coupling,                                                \
-      "viscous limited-slip coupling per driven axle; 0 = open diff")         \
+      "viscous LSD per driven axle, 0 = open diff; docs/models.md §2.4")      \
     X(PK_REAL, "aero.drag_area", "m2", "0", 0, 20, NULL, IGN_NONE, drag_area, \
       "Cd A, 0 = no aero; the paper's models have none")                      \
     X(PK_REAL, "aero.air_density", "kg/m3", "1.225", 0, 5, NULL, IGN_NONE,    \
@@ -250,9 +253,10 @@ int vehicle_derive(const struct vehicle_params *p, struct vehicle_derived *d,
         return -1;
     }
 
-    /* Per tire per m/s2 (RCVD ch. 18, models.md §2.3 divided by g): elastic
-     * part through the roll angle, geometric part of the sprung mass carried
-     * by the axle at its roll centre, unsprung part at wheel-centre height. */
+    /* Per tire per m/s2 (RCVD ch. 18, docs/models.md §2.3, divided by g):
+     * elastic part through the roll angle, geometric part of the sprung mass
+     * carried by the axle at its roll centre, unsprung part at wheel-centre
+     * height. */
     m_s_axle[0] = p->sprung_mass * d->b_s / L;
     m_s_axle[1] = p->sprung_mass * d->a_s / L;
     for (int i = 0; i < 2; i++) {

@@ -7,7 +7,7 @@
  * flagged MMD_PARAM_UNUSED in its copy of the table (vehicle_param_table()).
  *
  * Defaults are the paper's "Big Car: Baseline" (SAE 2005-01-0417 Table 3)
- * with the values it does not give taken from ../shared/data/models.md §4;
+ * with the values it does not give taken from docs/models.md §4;
  * vehicles/bigcar.ini states the same values with their sources.
  */
 #ifndef MMD_VEHICLE_H

@@ -3,7 +3,7 @@
  *
  * Formulation after T. Shim, C. Ghike, "Understanding the limitations of
  * different vehicle models for roll dynamics studies", Vehicle System
- * Dynamics 45(3):191-216, 2007 (../shared/data/models.md §2.2): six sprung
+ * Dynamics 45(3):191-216, 2007 (docs/models.md §2.2): six sprung
  * DOF, four wheel-hop and four spin DOF, tire lateral forces entering the
  * sprung mass at the roll centres, geometric load transfer as corner forces.
  * ISO 8855 axes; roll > 0 is right side down, pitch > 0 nose down.

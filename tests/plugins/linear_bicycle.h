@@ -1,7 +1,7 @@
 /*
  * linear_bicycle.h -- the axle model of the linear test plugins: the
  * textbook linear bicycle (Gillespie, Fundamentals of Vehicle Dynamics
- * ch. 6; models.md §3.1), small angles throughout, so its steady states
+ * ch. 6; docs/models.md §3.1), small angles throughout, so its steady states
  * match the closed forms exactly:
  *
  *   alpha_f = (vy + a r)/vx - delta,  alpha_r = (vy - b r)/vx,
@@ -11,7 +11,7 @@
  *   dr/dt = (a Fyf - b Fyr + Mz_ext)/Iz.
  *
  * Defaults are the Big Car of SAE 2005-01-0417 with the axle cornering
- * stiffnesses of models.md §4.  The rigid body and descriptor are
+ * stiffnesses of docs/models.md §4.  The rigid body and descriptor are
  * bicycle_base.h's.  A plugin defines BICYCLE_ID, BICYCLE_NAME and
  * BICYCLE_DESCRIPTION (and may define REAR_EXTRA_FORCE(t)), then includes
  * this file once.
@@ -40,11 +40,11 @@ static const struct mmd_param params[N_PARAMS] = {
     {"vehicle.cg_to_front", "m", "1.014", 0, 10, NULL, MMD_PARAM_REAL, 0,
      "front axle to CG, < wheelbase (Big Car)"},
     {"vehicle.yaw_inertia", "kg.m2", "2901", 1, 1e6, NULL, MMD_PARAM_REAL, 0,
-     "yaw inertia about the CG (models.md §4: k^2/(ab) = 1)"},
+     "yaw inertia about the CG (docs/models.md §4: k^2/(ab) = 1)"},
     {"tire.front_cornering_stiffness", "N/rad", "158690", 1, 1e7, NULL,
-     MMD_PARAM_REAL, 0, "front axle, both tires (models.md §4)"},
+     MMD_PARAM_REAL, 0, "front axle, both tires (docs/models.md §4)"},
     {"tire.rear_cornering_stiffness", "N/rad", "119089", 1, 1e7, NULL,
-     MMD_PARAM_REAL, 0, "rear axle, both tires (models.md §4)"},
+     MMD_PARAM_REAL, 0, "rear axle, both tires (docs/models.md §4)"},
     {"steering.ratio", "", "16", 1, 100, NULL, MMD_PARAM_REAL, 0,
      "steering-wheel angle per road-wheel angle (Big Car)"},
     {"wheel.radius", "m", "0.33", 0.05, 2, NULL, MMD_PARAM_REAL, 0,
@@ -52,7 +52,7 @@ static const struct mmd_param params[N_PARAMS] = {
     {"vehicle.track", "m", "1.54", 0.1, 5, NULL, MMD_PARAM_REAL, 0,
      "mean track width (Big Car)"},
     {"vehicle.width", "m", "1.85", 0.1, 5, NULL, MMD_PARAM_REAL, 0,
-     "overall width (assumed, models.md §4)"},
+     "overall width (assumed, docs/models.md §4)"},
     {"suspension.roll_stiffness", "N.m/rad", "105300", 0, 1e7, NULL,
      MMD_PARAM_REAL, MMD_PARAM_UNUSED,
      "total roll stiffness; a bicycle does not roll"},

@@ -17,7 +17,7 @@
  *   Iz dr/dt          = a Fyf cos delta - b Fyr + Mz_ext
  *
  * Defaults: the Big Car of SAE 2005-01-0417 with the axle cornering
- * stiffnesses of models.md §4, mu 0.9 and E 1.6 (peaks near 8 deg front
+ * stiffnesses of docs/models.md §4, mu 0.9 and E 1.6 (peaks near 8 deg front
  * and 6.5 deg rear).  The rigid body, parameters and descriptor are
  * bicycle_base.h's; this file holds the axle model.
  */
@@ -36,11 +36,11 @@ static const struct mmd_param params[N_PARAMS] = {
     {"vehicle.cg_to_front", "m", "1.014", 0, 10, NULL, MMD_PARAM_REAL, 0,
      "front axle to CG (Big Car)"},
     {"vehicle.yaw_inertia", "kg.m2", "2901", 1, 1e6, NULL, MMD_PARAM_REAL, 0,
-     "yaw inertia (models.md §4)"},
+     "yaw inertia (docs/models.md §4)"},
     {"tire.front_cornering_stiffness", "N/rad", "158690", 1, 1e7, NULL,
-     MMD_PARAM_REAL, 0, "front axle (models.md §4)"},
+     MMD_PARAM_REAL, 0, "front axle (docs/models.md §4)"},
     {"tire.rear_cornering_stiffness", "N/rad", "119089", 1, 1e7, NULL,
-     MMD_PARAM_REAL, 0, "rear axle (models.md §4)"},
+     MMD_PARAM_REAL, 0, "rear axle (docs/models.md §4)"},
     {"tire.front_mu", "", "0.9", 0.05, 3, NULL, MMD_PARAM_REAL, 0,
      "front peak force / static axle load"},
     {"tire.rear_mu", "", "0.9", 0.05, 3, NULL, MMD_PARAM_REAL, 0,
@@ -54,7 +54,7 @@ static const struct mmd_param params[N_PARAMS] = {
     {"vehicle.track", "m", "1.54", 0.1, 5, NULL, MMD_PARAM_REAL, 0,
      "track (Big Car)"},
     {"vehicle.width", "m", "1.85", 0.1, 5, NULL, MMD_PARAM_REAL, 0,
-     "overall width (models.md §4)"},
+     "overall width (docs/models.md §4)"},
 };
 
 /* Peak force D and stiffness factor B of each axle. */
