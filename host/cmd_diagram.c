@@ -1,7 +1,7 @@
 /*
  * cmd_diagram.c -- `mmd diagram`: settings in, MMD files out.
  *
- * Settings are layered (settings.h): the model's defaults (the Big Car),
+ * Settings are layered (settings.h): the model's defaults (the Big Car for the shipped models),
  * then the vehicle file, then the scenario's own model keys, then --set and
  * the dedicated options.  The scenario's host sections ([scenario], [grid],
  * [controller]) configure the run itself.
@@ -39,7 +39,8 @@ static void usage(FILE *out)
 "  --model M          plugin path or name (default bicycle3dof); a scenario\n"
 "                     with [scenario] models = A B runs each into DIR/<model>/\n"
 "                     and compares them in DIR (the fidelity comparison)\n"
-"  --vehicle FILE     vehicle INI (default: the model's defaults, Big Car)\n"
+"  --vehicle FILE     vehicle INI (default: the model's own defaults;\n"
+"                     the Big Car for the shipped models)\n"
 "  --set KEY=VALUE    override any model or scenario key (repeatable)\n"
 "  --speed KPH        speed, km/h\n"
 "  --steer F:T:S      road-wheel steer grid, deg\n"

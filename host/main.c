@@ -14,7 +14,7 @@ static const struct {
     const char *summary;
 } commands[] = {
     {"diagram", cmd_diagram, "compute an MMD over a steer x sideslip grid"},
-    {"plugin", cmd_plugin, "inspect a model plugin (plugin info PATH|NAME)"},
+    {"plugin", cmd_plugin, "inspect model plugins (plugin info PATH|NAME, plugin list)"},
     {"plot", cmd_plot, "redraw an MMD's pictures and metrics (plot DIR)"},
     {"compare", cmd_compare, "compare MMDs (compare DIR_A DIR_B -o OUT)"},
     {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},

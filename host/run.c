@@ -403,7 +403,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
             }
         label_from_path(run->vehicle_file, run->vehicle, sizeof run->vehicle);
     } else {
-        snprintf(run->vehicle, sizeof run->vehicle, "default (Big Car)");
+        snprintf(run->vehicle, sizeof run->vehicle, "model defaults");
     }
     for (size_t i = 0; i < scen.n; i++)
         if (mmd_settings_put(&run->settings, scen.v[i].key, scen.v[i].value,
