@@ -10,5 +10,6 @@ int cmd_plugin(int argc, char **argv);   /* cmd_plugin.c   */
 int cmd_plot(int argc, char **argv);     /* cmd_plot.c     */
 int cmd_compare(int argc, char **argv);  /* cmd_compare.c  */
 int cmd_maneuver(int argc, char **argv); /* cmd_maneuver.c */
+int cmd_sweep(int argc, char **argv);    /* cmd_sweep.c    */
 
 #endif

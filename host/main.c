@@ -18,6 +18,7 @@ static const struct {
     {"plot", cmd_plot, "redraw an MMD's pictures and metrics (plot DIR)"},
     {"compare", cmd_compare, "compare MMDs (compare DIR_A DIR_B -o OUT)"},
     {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},
+    {"sweep", cmd_sweep, "run a study of many MMDs (sweep STUDY.ini; sweep collect DIR)"},
 };
 
 static void usage(FILE *out)

@@ -22,6 +22,14 @@ void mmd_progress_start(struct mmd_progress *p, const char *what,
     p->total = total;
     p->t0 = p->last = mmd_now();
     p->what = what;
+    p->unit = NULL;
+}
+
+void mmd_progress_start_unit(struct mmd_progress *p, const char *what,
+                             const char *unit, size_t total)
+{
+    mmd_progress_start(p, what, total);
+    p->unit = unit;
 }
 
 void mmd_progress_update(struct mmd_progress *p, size_t done)
@@ -33,9 +41,14 @@ void mmd_progress_update(struct mmd_progress *p, size_t done)
     p->last = now;
     rate = done / (now - p->t0 + 1e-9);
     left = rate > 0 ? (double)(p->total - done) / rate : 0.0;
-    fprintf(stderr, "\r%s: %zu/%zu points (%.0f%%), %.0f pt/s, %.1f s left   ",
-            p->what, done, p->total, 100.0 * done / (p->total ? p->total : 1),
-            rate, left);
+    if (p->unit)
+        fprintf(stderr, "\r%s: %zu/%zu %s (%.0f%%), %.2f %s/s, %.0f s left   ",
+                p->what, done, p->total, p->unit,
+                100.0 * done / (p->total ? p->total : 1), rate, p->unit, left);
+    else
+        fprintf(stderr, "\r%s: %zu/%zu points (%.0f%%), %.0f pt/s, %.1f s left   ",
+                p->what, done, p->total, 100.0 * done / (p->total ? p->total : 1),
+                rate, left);
     fflush(stderr);
 }
 

@@ -12,10 +12,14 @@ struct mmd_progress {
     size_t total;
     double t0, last;
     const char *what;
+    const char *unit;   /* "points" unless mmd_progress_start_unit says */
 };
 
 void mmd_progress_start(struct mmd_progress *p, const char *what,
                         size_t total);
+/* The same, counting `unit` (e.g. "cases"). */
+void mmd_progress_start_unit(struct mmd_progress *p, const char *what,
+                             const char *unit, size_t total);
 /* Redraw if 0.2 s passed since the last redraw. */
 void mmd_progress_update(struct mmd_progress *p, size_t done);
 /* Clear the line. */
