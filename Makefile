@@ -26,7 +26,12 @@ SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
 HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
 
-HOST_SRC   := $(filter-out host/main.c,$(wildcard host/*.c))
+# mmd-mpi (the MPI farm of `mmd sweep`) is built when mpicc is there, so
+# the plain build needs no MPI.
+MPICC   ?= mpicc
+MPI_BIN := $(if $(shell command -v $(MPICC) 2>/dev/null),$(BUILD)/mmd-mpi)
+
+HOST_SRC   := $(filter-out host/main.c host/study_mpi.c,$(wildcard host/*.c))
 HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
@@ -39,7 +44,7 @@ TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 
 .PHONY: all run test check san bench deps clean
-all: $(BUILD)/mmd $(PLUGIN_SO)
+all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
 
 deps:
 	@tools/install-deps
@@ -74,6 +79,13 @@ $(BUILD)/libmmdhost.a: $(HOST_OBJ)
 
 $(BUILD)/mmd: $(BUILD)/obj/host/main.o $(BUILD)/libmmdhost.a
 	$(CC) $(LDFLAGS) $^ -o $@ $(HOST_LIBS)
+
+$(BUILD)/obj/mpi/study_mpi.o: host/study_mpi.c $(wildcard host/*.h)
+	@mkdir -p $(dir $@)
+	$(MPICC) $(CPPFLAGS) $(CFLAGS) $(WARN) -c $< -o $@
+
+$(BUILD)/mmd-mpi: $(BUILD)/obj/mpi/study_mpi.o $(BUILD)/libmmdhost.a
+	$(MPICC) $(LDFLAGS) $^ -o $@ $(HOST_LIBS)
 
 # Plugins: position-independent, only mmd_model_get exported.
 PIC = -fPIC -fvisibility=hidden

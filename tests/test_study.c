@@ -1,0 +1,567 @@
+/*
+ * test_study.c -- `mmd sweep`: studies of many diagrams.
+ *
+ * Physics against closed forms on the linear test bicycle (good.so), whose
+ * steady states are exact: the understeer gradient of every case of a
+ * speed sweep is K = (m g / l)(b / Cf - a / Cr), the steer gradient
+ * K + l g / V^2, the characteristic speed sqrt(l g / K), and the
+ * sensitivity dK/dCf = -(m g / l) b / Cf^2.  Then the machinery: ids from
+ * settings, failed cases as rows, --resume, shards that partition the
+ * cases, collect naming what is missing, the Slurm script, and the same
+ * table from threads, shards and MPI.  Grids are tiny (5 x 5 points).
+ */
+#include <cjson/cJSON.h>
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "status.h"
+#include "study.h"
+
+#define MMD BUILD_DIR "/mmd"
+#define MMD_MPI BUILD_DIR "/mmd-mpi"
+#define GOOD BUILD_DIR "/tests/plugins/good.so"
+
+/* good.so's defaults (tests/plugins/linear_bicycle.h). */
+#define M 1707.0
+#define L 2.69
+#define A 1.014
+#define CF 158690.0
+#define CR 119089.0
+#define G 9.80665
+#define DEG (M_PI / 180.0)
+
+static double understeer_deg_g(double cf, double cr)
+{
+    double b = L - A;
+    return M * G / L * (b / cf - A / cr) / DEG;
+}
+
+static char dir[64];
+
+static void make_dir(void)
+{
+    snprintf(dir, sizeof dir, "/tmp/mmd-study-XXXXXX");
+    cr_assert_not_null(mkdtemp(dir));
+}
+
+static void remove_dir(void)
+{
+    char cmd[128];
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    cr_expect_eq(system(cmd), 0);
+}
+
+static void write_file(const char *name, const char *text)
+{
+    char path[256];
+    FILE *f;
+
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    f = fopen(path, "w");
+    cr_assert_not_null(f, "%s", path);
+    fputs(text, f);
+    fclose(f);
+}
+
+/* A scenario on a model (path relative to the worktree), 5 x 5 grid. */
+static void write_scenario(const char *model)
+{
+    char cwd[1024], text[2048];
+
+    cr_assert_not_null(getcwd(cwd, sizeof cwd));
+    snprintf(text, sizeof text,
+             "[scenario]\nmodel = %s/%s\nspeed_kph = 70\n"
+             "[grid]\nsteer = -2:2:1\nbeta = -2:2:1\n", cwd, model);
+    write_file("scen.ini", text);
+}
+
+static void path_in(char *buf, size_t len, const char *name)
+{
+    snprintf(buf, len, "%s/%s", dir, name);
+}
+
+/* Load, run on `jobs` workers, make the tables (no plots). */
+static void run_study(struct mmd_study *s, const char *file, int jobs,
+                      size_t *ran, size_t *kept, size_t *failed)
+{
+    char path[256], out[256], err[4400];
+    struct mmd_study_run_opts o = {.jobs = jobs, .shards = 1};
+    size_t missing, r, k, f;
+    int code;
+
+    path_in(path, sizeof path, file);
+    path_in(out, sizeof out, "out");
+    cr_assert_eq(mmd_study_load(s, path, &code, err, sizeof err), 0, "%s", err);
+    mkdir(out, 0755);
+    cr_assert_eq(mmd_study_write_plan(s, out, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(mmd_study_run_local(s, out, &o, &r, &k, err, sizeof err), 0);
+    cr_assert_eq(mmd_study_finish(s, out, 0, &missing, &f, err, sizeof err), 0,
+                 "%s", err);
+    cr_expect_eq(missing, 0);
+    if (ran)
+        *ran = r;
+    if (kept)
+        *kept = k;
+    if (failed)
+        *failed = f;
+}
+
+static double kph(const struct mmd_study_case *c)
+{
+    const struct mmd_setting *st = mmd_settings_find(&c->set,
+                                                     "scenario.speed_kph");
+    cr_assert_not_null(st);
+    return atof(st->value);
+}
+
+Test(study, speed_sweep_matches_the_linear_bicycle, .init = make_dir,
+     .fini = remove_dir)
+{
+    struct mmd_study s;
+    struct mmd_study_result r;
+    char out[256];
+    size_t failed;
+    double k = understeer_deg_g(CF, CR);
+
+    write_scenario(GOOD);
+    write_file("study.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                            "speed_kph = 100:200:20\n");
+    run_study(&s, "study.ini", 2, NULL, NULL, &failed);
+    cr_assert_eq(s.n_cases, 6);
+    cr_expect_eq(failed, 0);
+    path_in(out, sizeof out, "out");
+    for (size_t i = 0; i < s.n_cases; i++) {
+        double v = kph(&s.cases[i]) / 3.6;
+        double ack = L * G / (v * v) / DEG;
+        cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
+        cr_expect_str_eq(r.status, "ok");
+        /* The closed form is small-angle; the slopes come from the grid
+         * lines within 1 deg of the origin: O(1 deg^2) ~ 3e-4, and the
+         * model's own trigonometry (beta = atan(vy/vx)).  2e-3. */
+        cr_expect_float_eq(r.metric[MMD_SM_UNDERSTEER_GRADIENT], k, 2e-3 * k,
+                           "K at %g km/h: %g, closed form %g", v * 3.6,
+                           r.metric[MMD_SM_UNDERSTEER_GRADIENT], k);
+        cr_expect_float_eq(r.metric[MMD_SM_STEER_GRADIENT], k + ack,
+                           2e-3 * (k + ack));
+        cr_expect_float_eq(r.converged, 25.0, 0);
+    }
+    /* The characteristic speed in study.json: sqrt(l g / K). */
+    {
+        char path[300], text[65536];
+        FILE *f;
+        size_t n;
+        cJSON *j, *cs;
+        double want = sqrt(L * G / (k * DEG)) * 3.6, got;
+        snprintf(path, sizeof path, "%s/study.json", out);
+        f = fopen(path, "r");
+        cr_assert_not_null(f);
+        n = fread(text, 1, sizeof text - 1, f);
+        fclose(f);
+        text[n] = '\0';
+        j = cJSON_Parse(text);
+        cr_assert_not_null(j);
+        cs = cJSON_GetArrayItem(cJSON_GetObjectItem(j, "characteristic_speed"), 0);
+        cr_assert_not_null(cs);
+        cr_expect_str_eq(cJSON_GetObjectItem(cs, "kind")->valuestring,
+                         "characteristic");
+        got = cJSON_GetObjectItem(cs, "speed_kph")->valuedouble;
+        /* Linear interpolation between 20 km/h steps: within 0.5%. */
+        cr_expect_float_eq(got, want, 5e-3 * want, "V_char %g, closed form %g",
+                           got, want);
+        cJSON_Delete(j);
+    }
+    mmd_study_free(&s);
+}
+
+Test(study, char_speed_understeer_and_oversteer)
+{
+    /* Constant K: V_char = sqrt(l g / K) where K = l g / V^2. */
+    double v[13], k[13], ack[13], out, lg = 2.7 * G;
+    for (int i = 0; i < 13; i++) {
+        v[i] = 40 + 10 * i;
+        ack[i] = lg / pow(v[i] / 3.6, 2) / DEG;
+        k[i] = 1.5;
+    }
+    cr_expect_eq(mmd_study_char_speed(13, v, k, ack, &out), 1);
+    cr_expect_float_eq(out, sqrt(lg / (1.5 * DEG)) * 3.6, 0.5);
+    for (int i = 0; i < 13; i++)
+        k[i] = -1.5;
+    cr_expect_eq(mmd_study_char_speed(13, v, k, ack, &out), -1);
+    cr_expect_float_eq(out, sqrt(lg / (1.5 * DEG)) * 3.6, 0.5);
+    /* |K| below l g / V^2 everywhere: no crossing, the estimate. */
+    for (int i = 0; i < 13; i++)
+        k[i] = 0.1;
+    cr_expect_eq(mmd_study_char_speed(13, v, k, ack, &out), 0);
+    cr_expect_float_eq(out, sqrt(lg / (0.1 * DEG)) * 3.6, 1e-6 * out);
+}
+
+Test(study, sensitivity_matches_the_closed_form, .init = make_dir,
+     .fini = remove_dir)
+{
+    struct mmd_study s;
+    struct mmd_study_result *r;
+    char out[256];
+    double d, e, want, k = understeer_deg_g(CF, CR);
+
+    write_scenario(GOOD);
+    write_file("study.ini",
+               "[sweep]\nscenario = scen.ini\n"
+               "sensitivity = tire.front_cornering_stiffness vehicle.mass\n"
+               "sensitivity_step = 0.01\n"
+               "[sensitivity_step]\nvehicle.mass = 0.02\n");
+    run_study(&s, "study.ini", 2, NULL, NULL, NULL);
+    /* The base case once, two per key. */
+    cr_assert_eq(s.n_cases, 5);
+    cr_expect_float_eq(s.sens[0].rel_step, 0.01, 0);
+    cr_expect_float_eq(s.sens[1].rel_step, 0.02, 0);
+    cr_expect_float_eq(s.sens[0].base, CF, 0);
+    path_in(out, sizeof out, "out");
+    r = calloc(s.n_cases, sizeof *r);
+    for (size_t i = 0; i < s.n_cases; i++)
+        cr_assert(mmd_study_read_case(out, s.cases[i].id, &r[i]));
+    mmd_study_sensitivity(&s, r, 0, MMD_SM_UNDERSTEER_GRADIENT, &d, &e);
+    want = -M * G / L * (L - A) / (CF * CF) / DEG;
+    /* Central differences at h = 1%: O(h^2) = 1e-4 relative, plus the
+     * small-angle difference of the closed form (see above). */
+    cr_expect_float_eq(d, want, 3e-3 * fabs(want), "dK/dCf %g, closed %g", d,
+                       want);
+    cr_expect_float_eq(e, want * CF / k, 3e-3 * fabs(want * CF / k),
+                       "elasticity %g, closed %g", e, want * CF / k);
+    /* K is proportional to the mass: elasticity 1. */
+    mmd_study_sensitivity(&s, r, 1, MMD_SM_UNDERSTEER_GRADIENT, &d, &e);
+    cr_expect_float_eq(e, 1.0, 1e-3);
+    free(r);
+    mmd_study_free(&s);
+}
+
+Test(study, ids_come_from_settings_not_positions, .init = make_dir,
+     .fini = remove_dir)
+{
+    struct mmd_study a, b, c;
+    char path[256], err[4400];
+    int code;
+
+    write_scenario(GOOD);
+    write_file("a.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                        "speed_kph = 60 80\n");
+    write_file("b.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                        "speed_kph = 80.0 70 60\n");
+    write_file("c.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                        "speed_kph = 60 80\n[grid]\nbeta = -3:3:1\n");
+    path_in(path, sizeof path, "a.ini");
+    cr_assert_eq(mmd_study_load(&a, path, &code, err, sizeof err), 0, "%s", err);
+    path_in(path, sizeof path, "b.ini");
+    cr_assert_eq(mmd_study_load(&b, path, &code, err, sizeof err), 0, "%s", err);
+    path_in(path, sizeof path, "c.ini");
+    cr_assert_eq(mmd_study_load(&c, path, &code, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(a.n_cases, 2);
+    cr_assert_eq(b.n_cases, 3);
+    cr_expect_str_eq(a.cases[0].id, b.cases[2].id, "60 km/h");
+    cr_expect_str_eq(a.cases[1].id, b.cases[0].id, "80 and 80.0 km/h");
+    cr_expect_str_neq(a.cases[0].id, a.cases[1].id);
+    /* Another grid is another case. */
+    cr_expect_str_neq(a.cases[0].id, c.cases[0].id);
+    cr_expect_eq(strlen(a.cases[0].id), 16);
+    mmd_study_free(&a);
+    mmd_study_free(&b);
+    mmd_study_free(&c);
+}
+
+Test(study, product_and_zip, .init = make_dir, .fini = remove_dir)
+{
+    struct mmd_study s;
+    char path[256], err[4400];
+    int code;
+
+    write_scenario(GOOD);
+    write_file("p.ini", "[sweep]\nscenario = scen.ini\n"
+                        "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
+                        "zip = vehicle.mass vehicle.yaw_inertia\n"
+                        "speed_kph = 60:100:20\n"
+                        "vehicle.mass = 1500 1700\n"
+                        "vehicle.yaw_inertia = 2500 2900\n");
+    path_in(path, sizeof path, "p.ini");
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0, "%s", err);
+    /* 3 speeds x 2 (mass, inertia) pairs, the last key fastest. */
+    cr_assert_eq(s.n_cases, 6);
+    for (size_t i = 0; i < 6; i++) {
+        const char *m = mmd_settings_find(&s.cases[i].set, "vehicle.mass")->value;
+        const char *iz =
+            mmd_settings_find(&s.cases[i].set, "vehicle.yaw_inertia")->value;
+        cr_expect_float_eq(kph(&s.cases[i]), 60.0 + 20.0 * (double)(i / 2), 1e-9);
+        cr_expect_str_eq(m, i % 2 ? "1700" : "1500");
+        cr_expect_str_eq(iz, i % 2 ? "2900" : "2500");
+    }
+    cr_expect_str_eq(s.keys[1].header, "vehicle.mass_kg");
+    cr_expect_str_eq(s.keys[2].header, "vehicle.yaw_inertia_kg_m2");
+    mmd_study_free(&s);
+}
+
+Test(study, bad_study_files_say_where, .init = make_dir, .fini = remove_dir)
+{
+    static const struct {
+        const char *text, *want;
+    } bad[] = {
+        {"[sweep]\nscenario = scen.ini\nvary = speed_kph\nspeed_kph = 60\n"
+         "sensitivty = vehicle.mass\n",
+         "bad.ini:5: 'sweep.sensitivty' is neither"},
+        {"[sweep]\nscenario = scen.ini\nvary = speed_kph vehicle.mass\n"
+         "speed_kph = 60\n",
+         "bad.ini:3: 'vehicle.mass' is varied but has no values"},
+        {"[sweep]\nscenario = scen.ini\nvary = speed_kph vehicle.mass\n"
+         "zip = speed_kph vehicle.mass\nspeed_kph = 60 70\nvehicle.mass = 1 2 3\n",
+         "bad.ini:4: zip: keys moving together need as many values"},
+        {"[sweep]\nscenario = scen.ini\nvary = speed_kph\nspeed_kph = 90:60:10\n",
+         "bad.ini:4: sweep.speed_kph: '90:60:10': need FROM <= TO"},
+        {"[sweep]\nscenario = scen.ini\nsensitivity = steering.ratio\n"
+         "sensitivity_step = 2\n",
+         "bad.ini:4: sweep.sensitivity_step = 2 is outside"},
+        {"[sweep]\nvary = speed_kph\nspeed_kph = 60\n",
+         "bad.ini: [sweep] needs scenario"},
+    };
+    char path[256], err[4400];
+    struct mmd_study s;
+    int code;
+
+    write_scenario(GOOD);
+    for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
+        write_file("bad.ini", bad[k].text);
+        path_in(path, sizeof path, "bad.ini");
+        cr_expect_eq(mmd_study_load(&s, path, &code, err, sizeof err), -1,
+                     "case %zu loaded", k);
+        cr_expect_eq(code, MMD_EXIT_CONFIG);
+        cr_expect(strstr(err, bad[k].want) != NULL, "got '%s', want '%s'", err,
+                  bad[k].want);
+    }
+}
+
+Test(study, a_failed_case_is_a_row, .init = make_dir, .fini = remove_dir)
+{
+    struct mmd_study s;
+    struct mmd_study_result r;
+    char out[256];
+    size_t failed;
+
+    write_scenario(GOOD);
+    /* A value the model refuses, and a time limit no point settles in. */
+    write_file("f.ini", "[sweep]\nscenario = scen.ini\n"
+                        "vary = vehicle.mass controller.t_max\n"
+                        "vehicle.mass = 1700 -5\ncontroller.t_max = 30 0.02\n");
+    run_study(&s, "f.ini", 2, NULL, NULL, &failed);
+    cr_assert_eq(s.n_cases, 4);
+    cr_expect_eq(failed, 3);
+    path_in(out, sizeof out, "out");
+    {
+        static const char *const want[4] = {"ok", "few_converged", "bad_value",
+                                            "bad_value"};
+        for (size_t i = 0; i < 4; i++) {
+            cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
+            cr_expect_str_eq(r.status, want[i], "case %zu", i);
+        }
+        cr_assert(mmd_study_read_case(out, s.cases[1].id, &r));
+        cr_expect_float_eq(r.converged, 0, 0);
+        cr_expect_float_eq(r.points, 25, 0);
+        cr_expect(isnan(r.metric[MMD_SM_STABILITY]));
+    }
+    mmd_study_free(&s);
+}
+
+Test(study, resume_keeps_finished_cases, .init = make_dir, .fini = remove_dir)
+{
+    struct mmd_study s, s2;
+    char path[300], err[4400], out[256];
+    struct mmd_study_run_opts o = {.jobs = 2, .shards = 1, .resume = 1};
+    size_t ran, kept, missing, failed;
+    FILE *f;
+    int code;
+
+    write_scenario(GOOD);
+    write_file("r.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                        "speed_kph = 60 70 80\n");
+    run_study(&s, "r.ini", 1, &ran, &kept, NULL);
+    cr_expect_eq(ran, 3);
+    path_in(out, sizeof out, "out");
+    /* A half-written case: no case.json, a truncated table. */
+    snprintf(path, sizeof path, "%s/cases/%s/case.json", out, s.cases[1].id);
+    cr_assert_eq(unlink(path), 0);
+    snprintf(path, sizeof path, "%s/cases/%s/mmd.csv", out, s.cases[1].id);
+    f = fopen(path, "w");
+    fputs("delta_deg,be", f);
+    fclose(f);
+    path_in(path, sizeof path, "r.ini");
+    cr_assert_eq(mmd_study_load(&s2, path, &code, err, sizeof err), 0);
+    cr_assert_eq(mmd_study_run_local(&s2, out, &o, &ran, &kept, err, sizeof err), 0);
+    cr_expect_eq(ran, 1);
+    cr_expect_eq(kept, 2);
+    cr_assert_eq(mmd_study_finish(&s2, out, 0, &missing, &failed, err, sizeof err), 0);
+    cr_expect_eq(missing, 0);
+    cr_expect_eq(failed, 0);
+    {
+        struct stat st;
+        cr_expect_eq(stat(path, &st), 0);
+        snprintf(path, sizeof path, "%s/cases/%s/mmd.csv", out, s.cases[1].id);
+        cr_expect_eq(stat(path, &st), 0);
+        cr_expect_gt(st.st_size, 1000, "mmd.csv was redone");
+    }
+    mmd_study_free(&s);
+    mmd_study_free(&s2);
+}
+
+Test(study, shards_partition_the_cases, .init = make_dir, .fini = remove_dir)
+{
+    struct mmd_study s;
+    char path[256], err[4400], out[256];
+    size_t total = 0, ran, kept, missing, failed;
+    int code;
+
+    write_scenario(GOOD);
+    write_file("sh.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                         "speed_kph = 50:110:10\n");
+    path_in(path, sizeof path, "sh.ini");
+    path_in(out, sizeof out, "out");
+    mkdir(out, 0755);
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0);
+    cr_assert_eq(mmd_study_write_plan(&s, out, err, sizeof err), 0);
+    for (int i = 0; i < 3; i++) {
+        struct mmd_study_run_opts o = {.jobs = 1, .shard = i, .shards = 3};
+        cr_assert_eq(mmd_study_run_local(&s, out, &o, &ran, &kept, err, sizeof err), 0);
+        cr_expect_eq(kept, 0);
+        cr_expect_eq(ran, i == 0 ? 3u : 2u, "shard %d ran %zu of 7", i, ran);
+        total += ran;
+        if (i < 2) {
+            cr_assert_eq(mmd_study_finish(&s, out, 0, &missing, &failed, err,
+                                          sizeof err), 0);
+            cr_expect_eq(missing, 7 - total);
+        }
+    }
+    cr_expect_eq(total, 7);
+    cr_assert_eq(mmd_study_finish(&s, out, 0, &missing, &failed, err, sizeof err), 0);
+    cr_expect_eq(missing, 0);
+    mmd_study_free(&s);
+}
+
+/* ---- through the command line ---------------------------------------- */
+
+static int sh(const char *fmt, const char *a, const char *b)
+{
+    char cmd[4096];
+    int status;
+
+    snprintf(cmd, sizeof cmd, fmt, a, b);
+    status = system(cmd);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+/* study.csv without its last column (the time), and sensitivity.csv. */
+static void tables_equal(const char *x, const char *y)
+{
+    char cmd[1024];
+    snprintf(cmd, sizeof cmd,
+             "cmp -s <(sed 's/,[^,]*$//' %s/study.csv) "
+             "<(sed 's/,[^,]*$//' %s/study.csv) && "
+             "cmp -s %s/sensitivity.csv %s/sensitivity.csv", x, y, x, y);
+    cr_expect_eq(sh("bash -c '%s'%s", cmd, ""), 0, "%s and %s differ", x, y);
+}
+
+Test(study, same_table_from_threads_shards_and_mpi, .init = make_dir,
+     .fini = remove_dir, .timeout = 120)
+{
+    char a[256], b[256], c[256], study[256];
+    const char *mpi_env = "OMPI_ALLOW_RUN_AS_ROOT=1 "
+                          "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 100 "
+                          "mpirun -np 2 --oversubscribe --mca btl "
+                          "self,vader,tcp --mca btl_tcp_if_include lo --mca "
+                          "oob_tcp_if_include lo ";
+    char cmd[2048];
+
+    write_scenario(GOOD);
+    write_file("same.ini", "[sweep]\nscenario = scen.ini\n"
+                           "vary = speed_kph vehicle.mass\n"
+                           "speed_kph = 60 90\nvehicle.mass = 1500 1800\n"
+                           "sensitivity = vehicle.cg_to_front\n");
+    path_in(study, sizeof study, "same.ini");
+    path_in(a, sizeof a, "a");
+    path_in(b, sizeof b, "b");
+    path_in(c, sizeof c, "c");
+    cr_assert_eq(sh(MMD " sweep %s -o %s -j 2 -q --no-plot", study, a), 0);
+    cr_assert_eq(sh(MMD " sweep %s -o %s -q --shard 1/2", study, b), 0);
+    /* Half the cases: collect says so and fails. */
+    cr_expect_eq(sh(MMD " sweep collect %s --no-plot -q 2>/dev/null%s", b, ""),
+                 MMD_EXIT_MODEL);
+    cr_assert_eq(sh(MMD " sweep %s -o %s -q --shard 0/2", study, b), 0);
+    cr_assert_eq(sh(MMD " sweep collect %s --no-plot -q%s", b, ""), 0);
+    tables_equal(a, b);
+    cr_assert_eq(access(MMD_MPI, X_OK), 0, MMD_MPI " is not built (mpicc?)");
+    snprintf(cmd, sizeof cmd, "%s" MMD_MPI " %%s -o %%s -q --no-plot", mpi_env);
+    cr_assert_eq(sh(cmd, study, c), 0);
+    tables_equal(a, c);
+}
+
+Test(study, sbatch_script, .init = make_dir, .fini = remove_dir)
+{
+    char study[256], out[256], path[300], text[4096];
+    FILE *f;
+    size_t n;
+
+    write_scenario(GOOD);
+    write_file("sb.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                         "speed_kph = 50:110:10\n");
+    path_in(study, sizeof study, "sb.ini");
+    path_in(out, sizeof out, "out");
+    cr_assert_eq(sh(MMD " sweep %s -o %s --sbatch --tasks 3 >/dev/null", study,
+                    out), 0);
+    snprintf(path, sizeof path, "%s/sweep.sbatch", out);
+    f = fopen(path, "r");
+    cr_assert_not_null(f);
+    n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = '\0';
+    cr_expect(strstr(text, "#SBATCH --array=0-2\n") != NULL, "%s", text);
+    cr_expect(strstr(text, "--shard \"$SLURM_ARRAY_TASK_ID/3\"") != NULL);
+    cr_expect(strstr(text, "sweep collect \"$DIR\" --if-complete") != NULL);
+    /* Nothing ran: the plan is there, no case. */
+    snprintf(path, sizeof path, "%s/study-plan.json", out);
+    cr_expect_eq(access(path, R_OK), 0);
+    snprintf(path, sizeof path, "%s/cases", out);
+    cr_expect_neq(access(path, F_OK), 0);
+    /* The script's own steps, as three array tasks would run them. */
+    for (int t = 0; t < 3; t++) {
+        char cmd[1200];
+        snprintf(cmd, sizeof cmd,
+                 "SLURM_ARRAY_TASK_ID=%d sh %s/sweep.sbatch >/dev/null 2>&1",
+                 t, out);
+        cr_expect_eq(system(cmd), 0);
+        snprintf(path, sizeof path, "%s/study.csv", out);
+        cr_expect_eq(access(path, R_OK) == 0, t == 2,
+                     "the table appears with the last task only (task %d)", t);
+    }
+}
+
+Test(study, plots_are_written, .init = make_dir, .fini = remove_dir)
+{
+    char study[256], out[256], path[300];
+    static const char *const want[] = {
+        "speed.png", "speed.svg", "understeer_gradient_deg_per_g-vs-speed_kph.png",
+        "max_ay_g-vs-vehicle.mass.png", "tornado-stability_index_per_g.png"};
+
+    write_scenario(GOOD);
+    write_file("pl.ini", "[sweep]\nscenario = scen.ini\n"
+                         "vary = speed_kph vehicle.mass\n"
+                         "speed_kph = 60 120 180\nvehicle.mass = 1500 1800\n"
+                         "sensitivity = vehicle.mass vehicle.cg_to_front\n");
+    path_in(study, sizeof study, "pl.ini");
+    path_in(out, sizeof out, "out");
+    cr_assert_eq(sh(MMD " sweep %s -o %s -q", study, out), 0);
+    for (size_t k = 0; k < sizeof want / sizeof want[0]; k++) {
+        struct stat st;
+        snprintf(path, sizeof path, "%s/plots/%s", out, want[k]);
+        cr_expect_eq(stat(path, &st), 0, "%s", path);
+        cr_expect_gt(st.st_size, 1000, "%s", path);
+    }
+}
