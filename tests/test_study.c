@@ -20,6 +20,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "plugin-api.h"
 #include "status.h"
 #include "study.h"
 
@@ -34,12 +35,11 @@
 #define CF 158690.0
 #define CR 119089.0
 #define G 9.80665
-#define DEG (M_PI / 180.0)
 
 static double understeer_deg_g(double cf, double cr)
 {
     double b = L - A;
-    return M * G / L * (b / cf - A / cr) / DEG;
+    return M * G / L * (b / cf - A / cr) / MMD_RAD_PER_DEG;
 }
 
 static char dir[64];
@@ -137,15 +137,15 @@ Test(study, speed_sweep_matches_the_linear_bicycle, .init = make_dir,
     cr_expect_eq(failed, 0);
     path_in(out, sizeof out, "out");
     for (size_t i = 0; i < s.n_cases; i++) {
-        double v = kph(&s.cases[i]) / 3.6;
-        double ack = L * G / (v * v) / DEG;
+        double v = kph(&s.cases[i]) / MMD_KPH_PER_MPS;
+        double ack = L * G / (v * v) / MMD_RAD_PER_DEG;
         cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
         cr_expect_str_eq(r.status, "ok");
         /* The closed form is small-angle; the slopes come from the grid
          * lines within 1 deg of the origin: O(1 deg^2) ~ 3e-4, and the
          * model's own trigonometry (beta = atan(vy/vx)).  2e-3. */
         cr_expect_float_eq(r.metric[MMD_SM_UNDERSTEER_GRADIENT], k, 2e-3 * k,
-                           "K at %g km/h: %g, closed form %g", v * 3.6,
+                           "K at %g km/h: %g, closed form %g", v * MMD_KPH_PER_MPS,
                            r.metric[MMD_SM_UNDERSTEER_GRADIENT], k);
         cr_expect_float_eq(r.metric[MMD_SM_STEER_GRADIENT], k + ack,
                            2e-3 * (k + ack));
@@ -157,7 +157,7 @@ Test(study, speed_sweep_matches_the_linear_bicycle, .init = make_dir,
         FILE *f;
         size_t n;
         cJSON *j, *cs;
-        double want = sqrt(L * G / (k * DEG)) * 3.6, got;
+        double want = sqrt(L * G / (k * MMD_RAD_PER_DEG)) * MMD_KPH_PER_MPS, got;
         snprintf(path, sizeof path, "%s/study.json", out);
         f = fopen(path, "r");
         cr_assert_not_null(f);
@@ -185,20 +185,20 @@ Test(study, char_speed_understeer_and_oversteer)
     double v[13], k[13], ack[13], out, lg = 2.7 * G;
     for (int i = 0; i < 13; i++) {
         v[i] = 40 + 10 * i;
-        ack[i] = lg / pow(v[i] / 3.6, 2) / DEG;
+        ack[i] = lg / pow(v[i] / MMD_KPH_PER_MPS, 2) / MMD_RAD_PER_DEG;
         k[i] = 1.5;
     }
     cr_expect_eq(mmd_study_char_speed(13, v, k, ack, &out), 1);
-    cr_expect_float_eq(out, sqrt(lg / (1.5 * DEG)) * 3.6, 0.5);
+    cr_expect_float_eq(out, sqrt(lg / (1.5 * MMD_RAD_PER_DEG)) * MMD_KPH_PER_MPS, 0.5);
     for (int i = 0; i < 13; i++)
         k[i] = -1.5;
     cr_expect_eq(mmd_study_char_speed(13, v, k, ack, &out), -1);
-    cr_expect_float_eq(out, sqrt(lg / (1.5 * DEG)) * 3.6, 0.5);
+    cr_expect_float_eq(out, sqrt(lg / (1.5 * MMD_RAD_PER_DEG)) * MMD_KPH_PER_MPS, 0.5);
     /* |K| below l g / V^2 everywhere: no crossing, the estimate. */
     for (int i = 0; i < 13; i++)
         k[i] = 0.1;
     cr_expect_eq(mmd_study_char_speed(13, v, k, ack, &out), 0);
-    cr_expect_float_eq(out, sqrt(lg / (0.1 * DEG)) * 3.6, 1e-6 * out);
+    cr_expect_float_eq(out, sqrt(lg / (0.1 * MMD_RAD_PER_DEG)) * MMD_KPH_PER_MPS, 1e-6 * out);
 }
 
 Test(study, sensitivity_matches_the_closed_form, .init = make_dir,
@@ -226,7 +226,7 @@ Test(study, sensitivity_matches_the_closed_form, .init = make_dir,
     for (size_t i = 0; i < s.n_cases; i++)
         cr_assert(mmd_study_read_case(out, s.cases[i].id, &r[i]));
     mmd_study_sensitivity(&s, r, 0, MMD_SM_UNDERSTEER_GRADIENT, &d, &e);
-    want = -M * G / L * (L - A) / (CF * CF) / DEG;
+    want = -M * G / L * (L - A) / (CF * CF) / MMD_RAD_PER_DEG;
     /* Central differences at h = 1%: O(h^2) = 1e-4 relative, plus the
      * small-angle difference of the closed form (see above). */
     cr_expect_float_eq(d, want, 3e-3 * fabs(want), "dK/dCf %g, closed %g", d,
