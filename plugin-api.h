@@ -8,13 +8,24 @@
  * returning a static descriptor for model number `index`, or NULL past the
  * last one (one .so may hold several models).  Everything else reaches the
  * host through the descriptor.  This header is the whole contract: a vendor
- * can implement a model from it alone (see plugins/template/ for a minimal,
- * complete example).
+ * can implement a model from it alone (`mmd plugin new NAME` writes a
+ * complete, building example; `mmd plugin check MODEL` tests a model
+ * against every rule below that a program can test).
  *
  * Build a plugin with -fPIC -fvisibility=hidden and mark the entry point
  * MMD_EXPORT, so it is the only exported symbol:
  *
- *     cc -std=c11 -O2 -fPIC -fvisibility=hidden -shared -I. my.c -o my.so -lm
+ *     cc -std=c11 -O2 -fPIC -fvisibility=hidden -shared \
+ *        $(pkg-config --cflags mmd-plugin) my.c -o my.so -lm
+ *
+ * C++: include this header as is (it wraps itself in extern "C"), define
+ * mmd_model_get inside extern "C" { } too, and build with
+ * -fvisibility=hidden -fvisibility-inlines-hidden, so no inline function or
+ * template instance of the C++ library is exported (they would be shared
+ * with, and could be taken from, another plugin in the same process).  No
+ * exception may leave any function below: catch everything and return < 0.
+ * Fill the descriptor in the order of the struct (C++20 designated
+ * initializers must follow it).
  *
  * Conventions
  * -----------
@@ -24,20 +35,81 @@
  * the left.  Names of states, parameters and outputs match [a-z_][a-z0-9_.]*
  * and are unique within their list.
  *
- * Return codes follow SUNDIALS CVODE's right-hand-side convention, so a
- * model's code can be handed to the integrator unchanged:
- *     0   success,
- *    >0   recoverable failure (e.g. a slip out of the tire model's range):
- *         the integrator retries with a smaller step,
- *    <0   unrecoverable failure: the host abandons the operating point and
- *         reports the model's log message.
+ * Slip angles (ISO 8855): a tire's slip angle is the angle from its wheel
+ * plane to the velocity of its contact centre, positive to the left
+ * (counter-clockwise seen from above):
+ *     alpha_front = atan((vy + a r) / vx) - delta,
+ *     alpha_rear  = atan((vy - b r) / vx),
+ * with a, b the distances from the CG to the axles.  A positive slip angle
+ * gives a negative (rightward) lateral force: Fy = -C alpha near zero.  In
+ * a left turn (delta > 0) both axles run at alpha < 0 and push left.
  *
- * Threading
- * ---------
- * mmd_model_get() and the descriptor are free of side effects and may be
- * read from any thread.  An instance is never called concurrently; distinct
- * instances may run on different threads at the same time.  A plugin must
- * therefore keep all mutable state in its instance (no writable globals).
+ * Reserved names
+ * --------------
+ * The loader refuses a descriptor that uses a name the host keeps:
+ *   - an extra output named as a standard output (vx, vy, r, ax, ay,
+ *     mz_tire, fy_front, fy_rear, roll) or as a column the host writes into
+ *     mmd.csv (delta, handwheel, beta, ay, cn, converged, mz_ext,
+ *     drive_torque, sim_time, rhs_evals, status), or whose CSV column
+ *     collides with one of those after the unit is appended (the column is
+ *     name + "_" + unit with '/' and '.' made '_', "rad" shown as "deg" and
+ *     "rad/s" as "deg_s": "beta" in rad would be "beta_deg"); or two extra
+ *     outputs that end up in the same column;
+ *   - a parameter in one of the host's INI sections: scenario., grid.,
+ *     controller., maneuver., driver., course.  (Scenario files give those
+ *     sections to the host; such a parameter could never be set.)
+ *
+ * Return codes
+ * ------------
+ * Every int-returning function below returns 0 on success.  derivatives(),
+ * outputs() and velocities() follow SUNDIALS CVODE's right-hand-side
+ * convention, so a model's code can be handed to the integrator unchanged:
+ *     0   success;
+ *    >0   recoverable failure (e.g. a slip out of the tire model's range):
+ *         the integrator discards the step and retries with a step a
+ *         quarter of the size.  Each > 0 costs one rejected step, i.e. a
+ *         few right-hand sides and often a new Jacobian (n_states + 1
+ *         more calls); after 10 in one step CVODE gives up and the point
+ *         is recorded as not converged;
+ *    <0   unrecoverable failure: the host abandons the operating point at
+ *         once (recorded with status model_error, the model's last log
+ *         message printed) and goes on with the next one.  A run whose
+ *         model fails this way on too many points exits with code 4.
+ * The other functions treat any non-zero return as failure (the messages
+ * they write into err are shown to the user with the file and line of the
+ * setting that caused them).
+ *
+ * Lifecycle and threads
+ * ---------------------
+ * Every member below is tagged with the threads it may be called on:
+ *   [any-thread]   at any time, from any thread, concurrently;
+ *   [main-thread]  on the thread that loaded the plugin, never while a
+ *                  worker is using that instance;
+ *   [worker]       on the one worker thread that owns the instance at that
+ *                  time (the main thread, when the host runs without
+ *                  workers).
+ * What the host does, in order:
+ *   1. dlopen()s the file and calls mmd_model_get(0), (1), ... until it returns
+ *      NULL [any-thread]; reads the descriptor, which must stay valid and
+ *      unchanged until dlclose().
+ *   2. create() one instance per worker it will run (and one for itself),
+ *      then set_param() for each setting, setup(), get_param() of every
+ *      parameter (recorded in run.json) and get_constants(), all on the
+ *      main thread.  set_param() and setup() may be repeated later on the
+ *      main thread while no worker holds the instance.
+ *   3. Hands each instance to one worker thread, which alone calls its
+ *      initial_state(), velocities(), derivatives() and outputs() until it
+ *      is done.  Distinct instances run on different threads at the same
+ *      time; one instance is never called concurrently, but may be called
+ *      from a different thread in a later run.
+ *   4. destroy() every instance it created, always, on the main thread,
+ *      after its workers have finished (also when setup() or a point
+ *      failed), then dlclose().
+ * A plugin therefore keeps all mutable state in its instance: no writable
+ * globals or function-local statics, no caches shared between instances.
+ * derivatives(), outputs() and velocities() are pure: the same arguments
+ * on the same parameters give bit-identical results, whatever was called
+ * before and on whichever instance.
  *
  * Conduct
  * -------
@@ -49,8 +121,10 @@
  * ----------
  * The descriptor starts with the ABI major and minor version and its own
  * size.  A host refuses a model of another major version.  Minor versions
- * only append fields to the end of struct mmd_model; a host reads a field
- * only if struct_size covers it, so older plugins keep loading.
+ * only append fields to the end of struct mmd_model (and struct mmd_host);
+ * a reader reads a field only if struct_size covers it (MMD_STRUCT_HAS),
+ * so older plugins keep loading in newer hosts, and newer plugins can tell
+ * what an older host gives them.
  */
 #ifndef MMD_PLUGIN_API_H
 #define MMD_PLUGIN_API_H
@@ -74,6 +148,19 @@ extern "C" {
 /* Standard gravity, m/s2.  The host divides by it for AY (g) and CN = N/(m g l);
  * models should weigh the vehicle with the same value. */
 #define MMD_GRAVITY 9.80665
+
+/* Whether a struct that starts with a struct_size member (struct
+ * mmd_model, struct mmd_host) is large enough to hold `field`: a field
+ * added by a later minor version is read only when this holds, e.g.
+ *     if (MMD_STRUCT_HAS(m, struct mmd_model, velocities) && m->velocities)
+ */
+#define MMD_STRUCT_HAS(p, type, field)                                    \
+    ((size_t)(p)->struct_size >=                                           \
+     offsetof(type, field) + sizeof(((const type *)0)->field))
+
+/* The size of the buffer the host passes to get_param(): values must fit
+ * in it, terminator included. */
+#define MMD_PARAM_VALUE_MAX 4096
 
 /* The entry point's name and type, for hosts that dlsym() it. */
 #define MMD_ENTRY_SYMBOL "mmd_model_get"
@@ -105,7 +192,17 @@ enum mmd_input {
  * centre of gravity in body axes, centripetal part included (in a steady
  * turn ay = vx * r).  They must not depend on u[MMD_IN_MZ_EXT] directly: a
  * pure moment does not accelerate the centre of gravity.  The host relies
- * on this to close its sideslip loop without an algebraic loop.
+ * on this to close its sideslip loop without an algebraic loop, and AY is
+ * the abscissa of the diagram.
+ *
+ * MMD_OUT_FY_FRONT and MMD_OUT_FY_REAR define the diagram's saturation
+ * boundaries: the front boundary is where FY_FRONT reaches its extreme
+ * value along each beta-line (as steer grows), the rear boundary where
+ * FY_REAR reaches its extreme along each delta-line (as sideslip grows),
+ * on each side; the SSAB margins of `mmd maneuver` are distances to them.
+ * A tire law whose force never peaks (linear, or saturating without a
+ * maximum) gives no boundary ("not reached") and no margins: to get them,
+ * the axle force must have a maximum inside the grid.
  * ------------------------------------------------------------------- */
 enum mmd_output {
     MMD_OUT_VX = 0,       /* longitudinal velocity of the CG, m/s          */
@@ -130,11 +227,14 @@ enum mmd_log_level {
 };
 
 /* What the host gives an instance.  The plugin may keep the pointer for the
- * instance's lifetime. */
+ * instance's lifetime.  The host may pass NULL (tests do): check before
+ * use. */
 struct mmd_host {
     uint32_t abi_major;
     uint32_t struct_size;   /* sizeof(struct mmd_host) as the host built it */
     void *host_data;        /* opaque, passed back to log()                 */
+    /* [any-thread] One line, no newline needed; the host prefixes the
+     * model's name.  Callable from the instance's functions only. */
     void (*log)(void *host_data, int level, const char *message);
 };
 
@@ -177,7 +277,9 @@ struct mmd_op {
     double speed;     /* magnitude of the CG velocity, m/s (> 0)  */
     double beta;      /* sideslip at the CG, rad                  */
     double steer;     /* front road-wheel steer angle, rad        */
-    double yaw_rate;  /* guess, rad/s (the host passes ay/speed)  */
+    double yaw_rate;  /* a guess, rad/s, or 0 when the host has none
+                         (it has none for grid points: the model's own
+                         estimate from steer and sideslip is better) */
 };
 
 /* Constants the host needs from an instance with its parameters set. */
@@ -193,14 +295,16 @@ struct mmd_constants {
     double width;          /* overall vehicle width (course cones), m    */
 };
 
-/* The descriptor.  All pointers refer to static, immutable data. */
+/* The descriptor.  All pointers refer to static, immutable data.  The
+ * fields are read [any-thread]; the functions are tagged one by one. */
 struct mmd_model {
     uint32_t abi_major;    /* MMD_ABI_VERSION_MAJOR                       */
     uint32_t abi_minor;    /* MMD_ABI_VERSION_MINOR                       */
     uint32_t struct_size;  /* sizeof(struct mmd_model)                    */
 
     const char *id;          /* reverse-DNS, e.g. "org.mmd.bicycle3dof"   */
-    const char *name;        /* short name, a valid file stem             */
+    const char *name;        /* short name, a valid file stem; `--model
+                                NAME` finds it by this name too           */
     const char *version;     /* the model's own version                   */
     const char *description; /* one paragraph                             */
 
@@ -214,35 +318,56 @@ struct mmd_model {
     uint32_t n_extra_outputs;       /* outputs after the standard ones    */
     const struct mmd_var *extra_outputs;
 
-    /* Make an instance with every parameter at its default.  On failure
-     * return NULL and write a message into err (errlen bytes). */
+    /* [main-thread] Make an instance with every parameter at its default.
+     * On failure return NULL and write a message into err (errlen bytes,
+     * errlen > 0). */
     void *(*create)(const struct mmd_host *host, char *err, size_t errlen);
+    /* [main-thread] Free everything the instance holds.  Called exactly
+     * once for every instance create() returned, whatever failed since. */
     void (*destroy)(void *instance);
 
-    /* Set a parameter by name from its string value.  An unknown name, a
-     * malformed value or one outside its range is an error: return < 0 and
-     * explain in err.  Values take effect at the next setup(). */
+    /* [main-thread] Set a parameter by name from its string value.
+     * Returns 0, or < 0 for an unknown name, a malformed value or one
+     * outside its range, with the reason in err; a refused value leaves
+     * the parameter as it was.  Values take effect at the next setup(). */
     int (*set_param)(void *instance, const char *name, const char *value,
                      char *err, size_t errlen);
-    /* The current value as a string that set_param() would accept
-     * (round-trips exactly).  Returns < 0 for an unknown name. */
+    /* [main-thread] The current value into buf (buflen bytes, at least
+     * MMD_PARAM_VALUE_MAX from the host), as a string that set_param()
+     * would accept and that reads back exactly: the same double for a
+     * REAL (print with "%.17g"), the same word or path otherwise.
+     * Returns 0; < 0 for an unknown name, or if the value and its
+     * terminator do not fit in buflen (never truncate).  Every declared
+     * parameter must read back: the host records them all in run.json and
+     * refuses an instance where one fails. */
     int (*get_param)(void *instance, const char *name, char *buf,
                      size_t buflen);
 
-    /* Validate the parameters together, load files, derive quantities.
-     * Called after the last set_param() and before anything below;
-     * may be called again after further set_param() calls. */
+    /* [main-thread] Validate the parameters together, load files, derive
+     * quantities.  Called after the last set_param() and before anything
+     * below; may be called again after further set_param() calls.
+     * Returns 0, or non-zero with the reason in err. */
     int (*setup)(void *instance, char *err, size_t errlen);
 
+    /* [main-thread] The constants for the parameters as set up.  Returns
+     * 0 after filling every field (finite; all > 0 but cg_to_front, which
+     * lies in [0, wheelbase]); non-zero if it cannot, and the host gives
+     * up with exit code 3. */
     int (*get_constants)(void *instance, struct mmd_constants *c);
 
-    /* A state close to steady state at the operating point (x0 has
-     * n_states entries).  The host converges it from there. */
+    /* [worker] A state close to steady state at the operating point (x0
+     * has n_states entries): the host converges it from there, so the
+     * closer, the cheaper (a velocity-only guess from speed and beta
+     * works; `mmd plugin check` warns when it is far).  Returns 0 with
+     * every entry finite; > 0 or < 0 if there is no state for this point,
+     * which is then recorded as not converged. */
     int (*initial_state)(void *instance, const struct mmd_op *op, double *x0);
 
-    /* dx/dt = f(t, x, u) and y = g(t, x, u): pure functions of their
-     * arguments and the parameters (no hidden integration state).
-     * u has MMD_NUM_INPUTS entries, y MMD_NUM_STD_OUTPUTS + n_extra_outputs. */
+    /* [worker] dx/dt = f(t, x, u) and y = g(t, x, u): pure functions of
+     * their arguments and the parameters (no hidden integration state).
+     * u has MMD_NUM_INPUTS entries, xdot n_states and y exactly
+     * MMD_NUM_STD_OUTPUTS + n_extra_outputs (write each one, no more).
+     * Returns 0, > 0 or < 0 as described under "Return codes". */
     int (*derivatives)(void *instance, double t, const double *x,
                        const double *u, double *xdot);
     int (*outputs)(void *instance, double t, const double *x,
@@ -251,14 +376,15 @@ struct mmd_model {
     /* ---- Added in ABI 1.1 (a host reads it only if struct_size covers
      * it; 1.0 plugins keep loading) ---- */
 
-    /* Optional, may be NULL: the state-only standard outputs into
+    /* [worker] Optional, may be NULL: the state-only standard outputs into
      * v[0] = vx, v[1] = vy, v[2] = r, equal to what outputs() gives, but
      * cheaply.  The host needs only these in every right-hand side to form
-     * its control inputs; without this function it calls outputs(). */
+     * its control inputs; without this function it calls outputs().
+     * Returns as derivatives(). */
     int (*velocities)(void *instance, const double *x, double *v);
 };
 
-/* The one symbol a plugin exports. */
+/* [any-thread] The one symbol a plugin exports. */
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index);
 
 #ifdef __cplusplus

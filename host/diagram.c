@@ -11,6 +11,7 @@
 #include "atomic.h"
 #include "fmt.h"
 #include "loader.h"
+#include "reserved.h"
 
 int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
                       size_t n_out)
@@ -56,31 +57,6 @@ int mmd_diagram_output(const struct mmd_diagram *d, const char *name)
         if (strcmp(d->out_name[i], name) == 0)
             return (int)i;
     return -1;
-}
-
-/* Column header for an SI output, and the factor to its file unit. */
-static double column_name(const char *name, const char *unit, char *buf,
-                          size_t len)
-{
-    char u[32];
-    double f = 1.0;
-    size_t k = 0;
-
-    if (strcmp(unit, "rad") == 0) {
-        unit = "deg";
-        f = 180.0 / M_PI;
-    } else if (strcmp(unit, "rad/s") == 0) {
-        unit = "deg/s";
-        f = 180.0 / M_PI;
-    }
-    for (const char *p = unit; *p && k + 1 < sizeof u; p++)
-        u[k++] = (*p == '/' || *p == '.' || *p == ' ') ? '_' : *p;
-    u[k] = '\0';
-    if (u[0])
-        snprintf(buf, len, "%s_%s", name, u);
-    else
-        snprintf(buf, len, "%s", name);
-    return f;
 }
 
 /* Rows are formatted into a buffer (mmd_fmt_g, not printf: see fmt.h)
@@ -147,14 +123,15 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
         free(buf);
         return -1;
     }
-    fputs("delta_deg,handwheel_deg,beta_deg,ay_g,cn,converged", af.fp);
+    for (const char *const *c = mmd_csv_lead_columns; *c; c++)
+        fprintf(af.fp, "%s%s", c == mmd_csv_lead_columns ? "" : ",", *c);
     for (size_t k = 0; k < d->n_out; k++) {
-        factor[k] = column_name(d->out_name[k], d->out_unit[k], name,
-                                sizeof name);
+        factor[k] = mmd_column_name(d->out_name[k], d->out_unit[k], name,
+                                    sizeof name);
         fprintf(af.fp, ",%s", name);
         if (k + 1 == MMD_NUM_STD_OUTPUTS)
-            fputs(",mz_ext_N_m,drive_torque_N_m,sim_time_s,rhs_evals,status",
-                  af.fp);
+            for (const char *const *c = mmd_csv_host_columns; *c; c++)
+                fprintf(af.fp, ",%s", *c);
     }
     fputc('\n', af.fp);
     struct row r = {buf};

@@ -18,6 +18,7 @@
 #include <sys/stat.h>
 
 #include "plugin_find.h"
+#include "reserved.h"
 
 const char *const mmd_std_output_names[MMD_NUM_STD_OUTPUTS] = {
     "vx", "vy", "r", "ax", "ay", "mz_tire", "fy_front", "fy_rear", "roll"};
@@ -291,23 +292,6 @@ static int check_params(const struct mmd_param *p, uint32_t n, char *err,
     return 0;
 }
 
-/* Extra outputs follow the standard ones in y[] and in CSV headers, so
- * they must not reuse a standard name. */
-static int check_output_clash(const struct mmd_var *v, uint32_t n, char *err,
-                              size_t errlen)
-{
-    for (uint32_t i = 0; i < n; i++)
-        for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++)
-            if (strcmp(v[i].name, mmd_std_output_names[k]) == 0) {
-                malformed(err, errlen,
-                          "extra_outputs[%u].name '%s' clashes with the "
-                          "standard output of that name",
-                          (unsigned)i, v[i].name);
-                return -1;
-            }
-    return 0;
-}
-
 static int check_functions(const struct mmd_model *m, char *err,
                            size_t errlen)
 {
@@ -334,7 +318,9 @@ static int check_functions(const struct mmd_model *m, char *err,
     return 0;
 }
 
-int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
+/* The ABI version and the size of the descriptor: what must hold before
+ * any other field may be read. */
+static int check_abi(const struct mmd_model *m, char *err, size_t errlen)
 {
     if (!m) {
         malformed(err, errlen, "the descriptor pointer is NULL");
@@ -355,6 +341,14 @@ int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
              (unsigned)m->struct_size, (size_t)MODEL_SIZE_1_0);
         return -1;
     }
+    return 0;
+}
+
+int mmd_model_validate_layout(const struct mmd_model *m, char *err,
+                              size_t errlen)
+{
+    if (check_abi(m, err, errlen) < 0)
+        return -1;
     if (check_text("id", m->id, 0, err, errlen) < 0 ||
         check_text("name", m->name, 0, err, errlen) < 0 ||
         check_text("version", m->version, 0, err, errlen) < 0 ||
@@ -376,10 +370,22 @@ int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
         check_params(m->params, m->n_params, err, errlen) < 0 ||
         check_vars("extra_outputs", m->extra_outputs, m->n_extra_outputs, err,
                    errlen) < 0 ||
-        check_output_clash(m->extra_outputs, m->n_extra_outputs, err,
-                           errlen) < 0 ||
         check_functions(m, err, errlen) < 0)
         return -1;
+    return 0;
+}
+
+int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
+{
+    char why[1024];
+
+    if (mmd_model_validate_layout(m, err, errlen) < 0)
+        return -1;
+    if (mmd_check_output_names(m, why, sizeof why) < 0 ||
+        mmd_check_param_names(m, why, sizeof why) < 0) {
+        malformed(err, errlen, "%s", why);
+        return -1;
+    }
     return 0;
 }
 
@@ -498,24 +504,36 @@ static int resolve_path(const char *name, char *out, size_t outlen,
     return set_path(file, out, outlen, err, errlen);
 }
 
-/* A plain name is NAME.so in the first search directory that has one. */
-static int resolve_name(const char *name, char *out, size_t outlen,
-                        char *err, size_t errlen)
+/* A plain name is NAME.so in the first search directory that has one,
+ * else (when no ":K" was given) the one model whose descriptor is named so. */
+static int resolve_name(const char *name, int explicit_index, char *out,
+                        size_t outlen, uint32_t *index, char *err,
+                        size_t errlen)
 {
     struct search s = {name, "", "", 0};
+    char found[PATH_MAX];
+    int rc;
 
     if (mmd_plugin_dirs_each(search_dir, &s))
         return set_path(s.found, out, outlen, err, errlen);
+    if (!explicit_index) {
+        rc = mmd_plugin_find_by_model_name(name, found, sizeof found, index,
+                                           err, errlen);
+        if (rc < 0)
+            return -1;
+        if (rc > 0)
+            return set_path(found, out, outlen, err, errlen);
+    }
     errf(err, errlen,
          "plugin '%s' not found: no %s.so in MMD_PLUGIN_PATH or the shipped "
-         "plugins (searched: %s)",
+         "plugins, and no model of that name in them (searched: %s)",
          name, name, s.len ? s.searched : "no directories");
     return -1;
 }
 
 /* ------------------------------------------------------------------ */
 
-int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
+int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
                     char *err, size_t errlen)
 {
     char name[PATH_MAX], why[1024];
@@ -529,10 +547,13 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
         return -1;
     }
     if (split_index(name_or_path, name, sizeof name, &pl->index, err,
-                    errlen) < 0 ||
-        (is_path(name) ? resolve_path : resolve_name)(name, pl->path,
-                                                      sizeof pl->path, err,
-                                                      errlen) < 0)
+                    errlen) < 0)
+        goto fail;
+    if (is_path(name) ? resolve_path(name, pl->path, sizeof pl->path, err,
+                                     errlen) < 0
+                      : resolve_name(name, strlen(name) != strlen(name_or_path),
+                                     pl->path, sizeof pl->path, &pl->index,
+                                     err, errlen) < 0)
         goto fail;
 
     h = dlopen(pl->path, RTLD_NOW | RTLD_LOCAL);
@@ -563,7 +584,7 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
                  (unsigned)(n - 1));
         goto fail_close;
     }
-    if (mmd_model_validate(m, why, sizeof why) < 0) {
+    if (check_abi(m, why, sizeof why) < 0) {
         errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
              why);
         goto fail_close;
@@ -577,6 +598,22 @@ fail_close:
 fail:
     memset(pl, 0, sizeof *pl);
     return -1;
+}
+
+int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
+                    char *err, size_t errlen)
+{
+    char why[1024];
+
+    if (mmd_plugin_load(pl, name_or_path, err, errlen) < 0)
+        return -1;
+    if (mmd_model_validate(pl->model, why, sizeof why) < 0) {
+        errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
+             why);
+        mmd_plugin_close(pl);
+        return -1;
+    }
+    return 0;
 }
 
 void mmd_plugin_close(struct mmd_plugin *pl)

@@ -34,21 +34,30 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
                     char *err, size_t errlen);
 void mmd_plugin_close(struct mmd_plugin *pl);
 
-/* The checks mmd_plugin_open applies to a descriptor: struct_size large
- * enough for ABI 1.0, non-empty id/name, n_states > 0, names valid and
- * unique within states, params and outputs (and outputs not clashing with
- * the standard output names), nominal > 0 and finite, every function
- * pointer present, every default accepted by the parameter's own range or
- * choices.  Returns 0 or -1 with a message. */
+/* mmd_plugin_open without the descriptor checks beyond the ABI version and
+ * struct_size (what reading the rest needs), for `mmd plugin check`, which
+ * runs those checks one by one and reports each. */
+int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
+                    char *err, size_t errlen);
+
+/* The checks mmd_plugin_open applies to a descriptor: the layout checks
+ * below, then the reserved names of reserved.h (extra outputs that collide
+ * with the standard outputs or the host's CSV columns, parameters in a
+ * host INI section).  Returns 0 or -1 with a message. */
 int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen);
+
+/* The layout checks: ABI major, struct_size large enough for ABI 1.0,
+ * non-empty id/name, n_states > 0, names valid and unique within states,
+ * params and outputs, nominal > 0 and finite, every function pointer
+ * present, every default accepted by the parameter's own range or choices.
+ * Returns 0 or -1 with a message. */
+int mmd_model_validate_layout(const struct mmd_model *m, char *err,
+                              size_t errlen);
 
 /* A field added by a later minor ABI version, or NULL when the plugin's
  * descriptor is too old to have it (struct_size does not cover it). */
 #define MMD_MODEL_FIELD(m, field)                                          \
-    ((m)->struct_size >= offsetof(struct mmd_model, field) +              \
-                             sizeof((m)->field)                            \
-         ? (m)->field                                                      \
-         : NULL)
+    (MMD_STRUCT_HAS(m, struct mmd_model, field) ? (m)->field : NULL)
 
 /* Names of the standard outputs (enum mmd_output order) and their units,
  * for CSV headers and descriptor checks. */

@@ -87,6 +87,26 @@ static int check_constants(const struct mmd_model *m,
     return 0;
 }
 
+/* Every parameter reads back (run.json records each, and `maneuver --mmd`
+ * compares them): a failing get_param() would silently drop one. */
+static int check_readable(const struct mmd_instance *mi, char *err,
+                          size_t errlen)
+{
+    const struct mmd_model *m = mi->m;
+    char buf[MMD_PARAM_VALUE_MAX];
+
+    for (uint32_t i = 0; i < m->n_params; i++) {
+        int rc = m->get_param(mi->inst, m->params[i].name, buf, sizeof buf);
+        if (rc != 0) {
+            snprintf(err, errlen, "model %s: get_param(\"%s\") returned %d: "
+                     "every parameter must read back (run `mmd plugin check "
+                     "%s`)", m->name, m->params[i].name, rc, m->name);
+            return -1;
+        }
+    }
+    return 0;
+}
+
 int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
                         struct mmd_settings *settings,
                         const char *const *host_sections, int *exit_code,
@@ -145,6 +165,8 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
         *exit_code = MMD_EXIT_CONFIG;
         goto fail;
     }
+    if (check_readable(mi, err, errlen) < 0)
+        goto fail;
     if (m->get_constants(mi->inst, &mi->k) != 0 ||
         check_constants(m, &mi->k, err, errlen) < 0) {
         if (!err[0])

@@ -4,7 +4,9 @@
  */
 #include "plugin_find.h"
 
+#include <dirent.h>
 #include <dlfcn.h>
+#include <limits.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -76,4 +78,131 @@ uint32_t mmd_plugin_model_count(void *handle)
     while (n < MMD_PLUGIN_MAX_MODELS && get(n))
         n++;
     return n;
+}
+
+struct files_ctx {
+    int (*fn)(const char *file, void *ctx);
+    void *ctx;
+};
+
+static int is_so(const struct dirent *d)
+{
+    size_t n = strlen(d->d_name);
+
+    return d->d_name[0] != '.' && n > 3 &&
+           strcmp(d->d_name + n - 3, ".so") == 0;
+}
+
+static int files_in_dir(const char *dir, void *ctx)
+{
+    struct files_ctx *fc = ctx;
+    struct dirent **names;
+    char file[DIR_MAX];
+    int n = scandir(dir, &names, is_so, alphasort), rc = 0;
+
+    /* A directory on the path that does not exist just holds nothing. */
+    for (int i = 0; i < n; i++) {
+        if (rc == 0 && snprintf(file, sizeof file, "%s/%s", dir,
+                                names[i]->d_name) < (int)sizeof file)
+            rc = fc->fn(file, fc->ctx);
+        free(names[i]);
+    }
+    if (n >= 0)
+        free(names);
+    return rc;
+}
+
+int mmd_plugin_files_each(int (*fn)(const char *file, void *ctx), void *ctx)
+{
+    struct files_ctx fc = {fn, ctx};
+
+    return mmd_plugin_dirs_each(files_in_dir, &fc);
+}
+
+/* Matches of a descriptor-name lookup. */
+#define MAX_MATCHES 8
+
+struct by_name {
+    const char *name;
+    size_t n;                       /* matches, may exceed MAX_MATCHES */
+    char file[MAX_MATCHES][PATH_MAX];
+    uint32_t index[MAX_MATCHES];
+};
+
+/* The descriptor's name if the ABI says it may be read, else NULL. */
+static const char *model_name(const struct mmd_model *m)
+{
+    if (m->abi_major != MMD_ABI_VERSION_MAJOR ||
+        m->struct_size < offsetof(struct mmd_model, name) + sizeof m->name)
+        return NULL;
+    return m->name;
+}
+
+static int match_file(const char *file, void *ctx)
+{
+    struct by_name *b = ctx;
+    char real[PATH_MAX];
+    mmd_model_get_fn get;
+    void *h;
+
+    if (!realpath(file, real))
+        return 0;
+    for (size_t i = 0; i < b->n && i < MAX_MATCHES; i++)
+        if (strcmp(b->file[i], real) == 0)
+            return 0; /* reached again through another directory */
+    h = dlopen(real, RTLD_NOW | RTLD_LOCAL);
+    if (!h)
+        return 0; /* not loadable: `mmd plugin list` says why */
+    *(void **)(&get) = dlsym(h, MMD_ENTRY_SYMBOL);
+    for (uint32_t k = 0; get && k < MMD_PLUGIN_MAX_MODELS; k++) {
+        const struct mmd_model *m = get(k);
+        const char *name;
+        if (!m)
+            break;
+        name = model_name(m);
+        if (name && strcmp(name, b->name) == 0) {
+            if (b->n < MAX_MATCHES) {
+                snprintf(b->file[b->n], sizeof b->file[b->n], "%s", real);
+                b->index[b->n] = k;
+            }
+            b->n++;
+        }
+    }
+    dlclose(h);
+    return 0;
+}
+
+int mmd_plugin_find_by_model_name(const char *name, char *path,
+                                  size_t pathlen, uint32_t *index,
+                                  char *err, size_t errlen)
+{
+    struct by_name *b = calloc(1, sizeof *b); /* 8 x PATH_MAX */
+    size_t used;
+    int rc = 0;
+
+    if (!b) {
+        snprintf(err, errlen, "out of memory looking up model '%s'", name);
+        return -1;
+    }
+    b->name = name;
+    mmd_plugin_files_each(match_file, b);
+    if (b->n == 1 && strlen(b->file[0]) < pathlen) {
+        strcpy(path, b->file[0]);
+        *index = b->index[0];
+        rc = 1;
+    } else if (b->n > 1) {
+        used = (size_t)snprintf(err, errlen,
+                                "model name '%s' is ambiguous: %zu models on "
+                                "the search path have it (",
+                                name, b->n);
+        for (size_t i = 0; i < b->n && i < MAX_MATCHES && used < errlen; i++)
+            used += (size_t)snprintf(err + used, errlen - used, "%s%s:%u",
+                                     i ? ", " : "", b->file[i],
+                                     (unsigned)b->index[i]);
+        if (used < errlen)
+            snprintf(err + used, errlen - used, "); name the file instead");
+        rc = -1;
+    }
+    free(b);
+    return rc;
 }

@@ -7,6 +7,7 @@
 #ifndef MMD_PLUGIN_FIND_H
 #define MMD_PLUGIN_FIND_H
 
+#include <stddef.h>
 #include <stdint.h>
 
 /* Upper bound on the models counted in one file, so an entry point that
@@ -18,6 +19,20 @@
  * <dir of /proc/self/exe>/plugins, then <that dir>/../plugins.  Stops at
  * the first non-zero return of fn and returns it; returns 0 otherwise. */
 int mmd_plugin_dirs_each(int (*fn)(const char *dir, void *ctx), void *ctx);
+
+/* Call fn(file, ctx) for every "*.so" file (not hidden) in every search
+ * directory, in search order and alphabetically within a directory.  Stops
+ * at the first non-zero return of fn and returns it; returns 0 otherwise. */
+int mmd_plugin_files_each(int (*fn)(const char *file, void *ctx), void *ctx);
+
+/* Find the model whose descriptor name is `name` in the plugin files on
+ * the search path (for `--model NAME` when no NAME.so exists).  Returns 1
+ * with its file in path (canonical) and its number in *index; 0 if no model
+ * has that name; -1 with a message listing every file:K that does (the
+ * same file reached through two directories counts once). */
+int mmd_plugin_find_by_model_name(const char *name, char *path,
+                                  size_t pathlen, uint32_t *index,
+                                  char *err, size_t errlen);
 
 /* The number of models a dlopen()ed plugin serves (its mmd_model_get
  * returns NULL past the last; at most MMD_PLUGIN_MAX_MODELS), or 0 if the

@@ -17,10 +17,6 @@
 #define KPH (1.0 / 3.6)
 #define DEG (M_PI / 180.0)
 
-const char *const mmd_host_sections[] = {"scenario", "grid", "controller",
-                                         "maneuver", "driver", "course",
-                                         NULL};
-
 /* Every host key, with what it means (shown in errors' suggestions). */
 static const char *const host_keys[] = {
     "scenario.name",           /* label, and the default output folder    */

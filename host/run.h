@@ -16,6 +16,7 @@
 #include "diagram.h"
 #include "loader.h"
 #include "model.h"
+#include "reserved.h" /* mmd_host_sections */
 #include "settings.h"
 #include "solver.h"
 #include "sweep.h"
@@ -65,9 +66,6 @@ struct mmd_run {
     double min_converged;
     struct mmd_solver_config solver;
 };
-
-/* Host sections, NULL-terminated. */
-extern const char *const mmd_host_sections[];
 
 /* Read files, check every host key, load the plugin, make the instances.
  * Returns an enum mmd_exit code; on failure the message is printed and
