@@ -3,6 +3,9 @@
  *
  *   mmd plugin info PATH|NAME[:K]   the descriptor of one model
  *   mmd plugin list                 every model on the search path
+ *   mmd plugin check MODEL [--vehicle F] [--set K=V]... [--json]
+ *                                   the conformance report (plugin_check.h)
+ *   mmd plugin new NAME [-o DIR]    a ready plugin folder (plugin_new.c)
  *
  * Load failures exit with MMD_EXIT_PLUGIN and the loader's message, so a
  * vendor can check a new .so with `mmd plugin info ./my.so` before use.
@@ -15,7 +18,9 @@
 #include "commands.h"
 #include "loader.h"
 #include "log.h"
+#include "plugin_check.h"
 #include "plugin_find.h"
+#include "settings.h"
 #include "status.h"
 
 #define FILE_MAX 4096 /* a plugin file name, as in struct mmd_plugin */
@@ -27,6 +32,12 @@ static void usage(FILE *out)
             "0) of a plugin\n"
             "       mmd plugin list                list the models on the "
             "search path\n"
+            "       mmd plugin check PATH|NAME [--vehicle FILE] [--set "
+            "KEY=VALUE]... [--json]\n"
+            "                                      test a model against "
+            "plugin-api.h, check by check\n"
+            "       mmd plugin new NAME [-o DIR]   write a ready plugin "
+            "folder (source, Makefile)\n"
             "\n"
             "A value containing '/' or ending in \".so\" is a file; otherwise "
             "NAME.so is\n"
@@ -35,8 +46,11 @@ static void usage(FILE *out)
             "plugins/ beside the mmd executable, then in ../plugins/ from "
             "there.\n"
             "\n"
-            "exit codes: 0 ok, 1 usage, 3 plugin failed to load, 5 output "
-            "not written\n");
+            "exit codes: 0 ok (check: every required check passed), 1 usage, "
+            "2 bad vehicle\n"
+            "file or --set value, 3 plugin failed to load, 4 check: a "
+            "required check failed,\n"
+            "5 output not written\n");
 }
 
 /* stdout must have reached its destination for the command to succeed. */
@@ -156,6 +170,96 @@ static int list(void)
     return finish_output();
 }
 
+/* mmd plugin check MODEL [--vehicle F] [--set K=V]... [--json] */
+static int check(int argc, char **argv)
+{
+    struct mmd_settings settings = {0};
+    struct mmd_check_report *rep = calloc(1, sizeof *rep);
+    struct mmd_plugin pl;
+    const char *spec = NULL, *vehicle = NULL;
+    char err[2048];
+    int json = 0, fails, code = MMD_EXIT_OK;
+
+    if (!rep) {
+        mmd_log(MMD_LOG_ERROR, "out of memory");
+        return MMD_EXIT_CONFIG;
+    }
+    for (int i = 2; i < argc; i++) {
+        if (strcmp(argv[i], "--json") == 0) {
+            json = 1;
+        } else if (strcmp(argv[i], "--vehicle") == 0 && i + 1 < argc) {
+            vehicle = argv[++i];
+        } else if (strcmp(argv[i], "--set") == 0 && i + 1 < argc) {
+            if (mmd_settings_put_arg(&settings, argv[++i], err,
+                                     sizeof err) < 0) {
+                mmd_log(MMD_LOG_ERROR, "%s", err);
+                code = MMD_EXIT_USAGE;
+                goto out;
+            }
+        } else if (argv[i][0] != '-' && !spec) {
+            spec = argv[i];
+        } else {
+            mmd_log(MMD_LOG_ERROR, "plugin check: unexpected argument '%s'",
+                    argv[i]);
+            usage(stderr);
+            code = MMD_EXIT_USAGE;
+            goto out;
+        }
+    }
+    if (!spec) {
+        mmd_log(MMD_LOG_ERROR, "plugin check: give a PATH or NAME");
+        usage(stderr);
+        code = MMD_EXIT_USAGE;
+        goto out;
+    }
+    if (vehicle) {
+        struct mmd_settings file = {0};
+        if (mmd_settings_read_ini(&file, vehicle, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            mmd_settings_free(&file);
+            code = MMD_EXIT_CONFIG;
+            goto out;
+        }
+        /* the file first, so --set overrides it */
+        for (size_t k = 0; k < settings.n; k++)
+            mmd_settings_put(&file, settings.v[k].key, settings.v[k].value,
+                             "", 0);
+        mmd_settings_free(&settings);
+        settings = file;
+    }
+    if (mmd_plugin_load(&pl, spec, err, sizeof err) < 0) {
+        mmd_check_load_failed(rep, spec, err);
+        code = MMD_EXIT_PLUGIN;
+    } else {
+        fails = mmd_plugin_check(&pl, &settings, rep);
+        mmd_plugin_close(&pl);
+        code = rep->config_error ? MMD_EXIT_CONFIG
+               : fails            ? MMD_EXIT_MODEL
+                                  : MMD_EXIT_OK;
+    }
+    if (json) {
+        cJSON *root = mmd_check_json(rep);
+        char *text = root ? cJSON_Print(root) : NULL;
+        if (!text) {
+            mmd_log(MMD_LOG_ERROR, "cJSON_Print failed");
+            cJSON_Delete(root);
+            code = MMD_EXIT_IO;
+            goto out;
+        }
+        printf("%s\n", text);
+        free(text);
+        cJSON_Delete(root);
+    } else {
+        mmd_check_print(rep, stdout);
+    }
+    if (finish_output() != MMD_EXIT_OK)
+        code = MMD_EXIT_IO;
+out:
+    mmd_settings_free(&settings);
+    free(rep);
+    return code;
+}
+
 int cmd_plugin(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
@@ -163,6 +267,8 @@ int cmd_plugin(int argc, char **argv)
             usage(stdout);
             return finish_output();
         }
+    if (argc >= 2 && strcmp(argv[1], "check") == 0)
+        return check(argc, argv);
     if (argc == 3 && strcmp(argv[1], "info") == 0)
         return info(argv[2]);
     if (argc == 2 && strcmp(argv[1], "list") == 0)

@@ -46,10 +46,11 @@ static double getd(const char *name)
 Test(template, steady_turn_is_the_closed_form)
 {
     double m, L, a, b, Cf, Cr, K, den, V = 25.0, delta = 0.01, r, beta;
-    double x[3], u[MMD_NUM_INPUTS] = {0}, xdot[3], y[MMD_NUM_STD_OUTPUTS];
+    double x[3], u[MMD_NUM_INPUTS] = {0}, xdot[3], y[64];
     const double g = MMD_GRAVITY;
 
     open_model();
+    cr_assert_leq(MMD_NUM_STD_OUTPUTS + model->n_extra_outputs, 64);
     m = getd("vehicle.mass");
     L = getd("vehicle.wheelbase");
     a = getd("vehicle.cg_to_front_axle");

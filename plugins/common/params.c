@@ -47,6 +47,13 @@ static int choice_index(const char *choices, const char *word)
     return -1;
 }
 
+/* 0 if snprintf's result n fit in buflen bytes, else -1 (plugin-api.h:
+ * get_param never truncates). */
+static int fits(int n, size_t buflen)
+{
+    return n >= 0 && (size_t)n < buflen ? 0 : -1;
+}
+
 /* Copy choice number idx into buf. */
 static int choice_word(const char *choices, int idx, char *buf, size_t buflen)
 {
@@ -55,10 +62,8 @@ static int choice_word(const char *choices, int idx, char *buf, size_t buflen)
     for (int i = 0; p && *p; i++) {
         const char *bar = strchr(p, '|');
         size_t len = bar ? (size_t)(bar - p) : strlen(p);
-        if (i == idx) {
-            snprintf(buf, buflen, "%.*s", (int)len, p);
-            return 0;
-        }
+        if (i == idx)
+            return fits(snprintf(buf, buflen, "%.*s", (int)len, p), buflen);
         p = bar ? bar + 1 : NULL;
     }
     return -1;
@@ -137,8 +142,7 @@ int param_get(const struct param_table *t, const void *base,
     case MMD_PARAM_REAL: {
         double v;
         memcpy(&v, field, sizeof v);
-        snprintf(buf, buflen, "%.17g", v);
-        return 0;
+        return fits(snprintf(buf, buflen, "%.17g", v), buflen);
     }
     case MMD_PARAM_CHOICE: {
         int c;
@@ -146,8 +150,7 @@ int param_get(const struct param_table *t, const void *base,
         return choice_word(t->params[i].choices, c, buf, buflen);
     }
     case MMD_PARAM_PATH:
-        snprintf(buf, buflen, "%s", field);
-        return 0;
+        return fits(snprintf(buf, buflen, "%s", field), buflen);
     default:
         return -1;
     }

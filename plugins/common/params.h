@@ -33,7 +33,8 @@ int param_set(const struct param_table *t, void *base, const char *name,
               const char *value, char *err, size_t errlen);
 
 /* Format the stored value so that param_set() reads it back exactly
- * (REAL uses %.17g).  Returns 0, or -1 for an unknown name. */
+ * (REAL uses %.17g).  Returns 0, or -1 for an unknown name or a value that
+ * does not fit in buflen (never truncated). */
 int param_get(const struct param_table *t, const void *base,
               const char *name, char *buf, size_t buflen);
 

@@ -117,10 +117,10 @@ static int get_param(void *inst, const char *name, char *buf, size_t buflen)
     const struct bicycle *s = inst;
     int i = find(name);
 
-    if (i < 0 || buflen == 0)
+    if (i < 0)
         return -1;
-    snprintf(buf, buflen, "%.17g", s->p[i]);
-    return 0;
+    /* a value that does not fit is an error, never truncated */
+    return snprintf(buf, buflen, "%.17g", s->p[i]) < (int)buflen ? 0 : -1;
 }
 
 static int setup(void *inst, char *err, size_t errlen)
