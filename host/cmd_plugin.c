@@ -20,6 +20,7 @@
 #include "log.h"
 #include "plugin_check.h"
 #include "plugin_find.h"
+#include "plugin_info.h"
 #include "settings.h"
 #include "status.h"
 
