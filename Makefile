@@ -112,6 +112,9 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdpl
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ -lcriterion $(HOST_LIBS)
 
+# The old template's stack overflow must abort, not pass unseen.
+$(BUILD)/tests/plugins/template_extra.so: CFLAGS += -fstack-protector-all
+
 $(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) plugin-api.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -w $(PIC) -shared $< -o $@ -lm

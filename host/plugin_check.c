@@ -8,11 +8,16 @@
 #include <errno.h>
 #include <math.h>
 #include <pthread.h>
+#include <signal.h>
 #include <stdarg.h>
+#include <stdatomic.h>
 #include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <sys/wait.h>
 #include <time.h>
+#include <unistd.h>
 
 #include "model.h"
 #include "reserved.h"
@@ -53,15 +58,29 @@
 /* A nominal off by more than this factor from the largest magnitude seen
  * (WARN): it sets the integrator's absolute tolerances. */
 #define NOMINAL_FACTOR 100.0
+/* A check process that has not finished after this long is stopped, s
+ * (a model that never returns). */
+#define CHECK_TIMEOUT_S 120
+/* The status of a check while it runs: if the check process dies, that
+ * is the check it died in. */
+#define RUNNING (-1)
+
 /* Magnitudes below this many nominals count as "at rest" for the nominal
  * comparison: what a steady state leaves of a rate is rounding. */
 #define STILL 1e-9
 /* Cost per call above which the check warns: 100 us makes a 7,421-point
  * diagram (about 10^5 calls) take over 10 s per thread. */
 #define COST_WARN_NS 1e5
-/* How long each thread of the thread-safety check runs, s: long enough
- * for many preemptions even on a loaded machine. */
-#define THREAD_SECONDS 0.25
+/* The thread-safety check runs its two threads until THREAD_OVERLAPS calls
+ * on one have seen the other complete a call while they ran (on two cores
+ * that is nearly every call; on one shared core, only a call that was
+ * preempted), at least THREAD_MIN_S and at most THREAD_MAX_S seconds: a
+ * model with scratch state shared between instances then corrupts about
+ * as many results.  Short of the overlaps (a busy machine), the check says
+ * so with a WARN rather than pass. */
+#define THREAD_OVERLAPS 200
+#define THREAD_MIN_S 0.1
+#define THREAD_MAX_S 3.0
 /* CPU time per function for the cost measurement, s. */
 #define COST_SECONDS 0.05
 
@@ -840,9 +859,12 @@ struct worker {
     const struct ctx *c;
     struct mmd_instance mi;
     pthread_barrier_t *start;
-    int reverse;
+    atomic_long *done;       /* [2]: calls each thread has completed      */
+    atomic_long *overlaps;   /* calls during which the other completed one */
+    int me;
     long calls, mismatches;
     int first;          /* sample index of the first mismatch, or -1 */
+    double seconds;
 };
 
 static void *worker_run(void *arg)
@@ -857,16 +879,25 @@ static void *worker_run(void *arg)
         return NULL;
     t0 = now(CLOCK_MONOTONIC);
     do {
+        long overlapped = 0;
         for (int i = 0; i < N_SAMPLE; i++) {
-            int k = w->reverse ? N_SAMPLE - 1 - i : i;
+            int k = w->me ? N_SAMPLE - 1 - i : i, ok;
+            long other = atomic_load(&w->done[1 - w->me]);
+            ok = matches(c, w->mi.inst, k, y, y + c->ny);
+            overlapped += atomic_load(&w->done[1 - w->me]) != other;
+            atomic_fetch_add(&w->done[w->me], 1);
             w->calls += 2;
-            if (!matches(c, w->mi.inst, k, y, y + c->ny)) {
+            if (!ok) {
                 if (w->first < 0)
                     w->first = k;
                 w->mismatches++;
             }
         }
-    } while (now(CLOCK_MONOTONIC) - t0 < THREAD_SECONDS);
+        atomic_fetch_add(w->overlaps, overlapped);
+        w->seconds = now(CLOCK_MONOTONIC) - t0;
+    } while (w->seconds < THREAD_MIN_S ||
+             (w->seconds < THREAD_MAX_S &&
+              atomic_load(w->overlaps) < THREAD_OVERLAPS));
     free(y);
     return NULL;
 }
@@ -876,11 +907,16 @@ static void check_thread_safe(struct ctx *c, struct mmd_check_result *r)
     struct worker w[2];
     pthread_t th[2];
     pthread_barrier_t start;
+    atomic_long done[2];
+    atomic_long overlaps;
     char err[2048], at[96];
     int code, made = 0, started = 0;
     long calls = 0, bad = 0;
 
     memset(w, 0, sizeof w);
+    atomic_init(&done[0], 0);
+    atomic_init(&done[1], 0);
+    atomic_init(&overlaps, 0);
     if (pthread_barrier_init(&start, NULL, 2) != 0) {
         say(r, MMD_CHECK_FAIL, "pthread_barrier_init failed");
         return;
@@ -888,7 +924,9 @@ static void check_thread_safe(struct ctx *c, struct mmd_check_result *r)
     for (; made < 2; made++) {
         w[made].c = c;
         w[made].start = &start;
-        w[made].reverse = made;
+        w[made].done = done;
+        w[made].overlaps = &overlaps;
+        w[made].me = made;
         if (mmd_instance_create(&w[made].mi, c->pl, c->settings,
                                 mmd_host_sections, &code, err,
                                 sizeof err) < 0) {
@@ -923,10 +961,17 @@ static void check_thread_safe(struct ctx *c, struct mmd_check_result *r)
             "static variable, a shared cache or scratch buffer); keep all of "
             "it in the instance", bad, calls,
             where(&c->pt[k], at, sizeof at));
+    } else if (atomic_load(&overlaps) < THREAD_OVERLAPS) {
+        say(r, MMD_CHECK_WARN, "no difference in %ld calls on two threads, "
+            "but they overlapped only %ld times in %.1f s (the machine is "
+            "busy): thread safety not shown; run the check again on a quieter "
+            "machine", calls, (long)atomic_load(&overlaps),
+            fmax(w[0].seconds, w[1].seconds));
     } else {
         say(r, MMD_CHECK_PASS, "%ld calls on two instances on two threads "
-            "for %.2f s each: all bit-identical to the serial results",
-            calls, THREAD_SECONDS);
+            "(%ld of them overlapping) in %.2f s: all bit-identical to the "
+            "serial results", calls, (long)atomic_load(&overlaps),
+            fmax(w[0].seconds, w[1].seconds));
     }
 done:
     for (int k = 0; k < made; k++)
@@ -1139,26 +1184,22 @@ void mmd_check_load_failed(struct mmd_check_report *rep, const char *spec,
         "%s", message);
 }
 
-int mmd_plugin_check(const struct mmd_plugin *pl,
-                     struct mmd_settings *settings,
-                     struct mmd_check_report *rep)
+/* Every check after "load", into rep (which may be shared memory). */
+static void run_checks(const struct mmd_plugin *pl,
+                       struct mmd_settings *settings,
+                       struct mmd_check_report *rep)
 {
     struct ctx c;
-    int fails = 0;
 
-    identity(rep, pl->path);
     memset(&c, 0, sizeof c);
     c.pl = pl;
     c.m = pl->model;
     c.settings = settings;
     c.rep = rep;
-    say(add(rep, "load", "the file serves an ABI 1.x model"), MMD_CHECK_PASS,
-        "model %u of %s: ABI %u.%u, descriptor %u bytes", (unsigned)pl->index,
-        pl->path, (unsigned)c.m->abi_major, (unsigned)c.m->abi_minor,
-        (unsigned)c.m->struct_size);
     for (size_t k = 0; k < N_CHECKS; k++) {
         struct mmd_check_result *r = add(rep, checks[k].name, checks[k].what);
         const char *missing = NULL;
+        r->status = RUNNING;
         switch (checks[k].need) {
         case NEED_SAMPLE:
             if (!c.sample_ok)
@@ -1186,7 +1227,7 @@ int mmd_plugin_check(const struct mmd_plugin *pl,
         else
             checks[k].run(&c, r);
     }
-    if (c.m->name && c.layout_ok) {
+    if (c.layout_ok) {
         snprintf(rep->model, sizeof rep->model, "%s", c.m->name);
         snprintf(rep->id, sizeof rep->id, "%s", c.m->id);
         snprintf(rep->version, sizeof rep->version, "%s", c.m->version);
@@ -1194,6 +1235,78 @@ int mmd_plugin_check(const struct mmd_plugin *pl,
     if (c.inst_ok)
         mmd_instance_destroy(&c.mi);
     free(c.mem);
+}
+
+/* The check process ended before the report was complete: the check that
+ * was running fails with how it ended, the rest are skipped. */
+static void died(struct mmd_check_report *rep, int status)
+{
+    char how[128];
+    size_t k = rep->n;
+
+    if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM)
+        snprintf(how, sizeof how, "did not finish within %d s",
+                 CHECK_TIMEOUT_S);
+    else if (WIFSIGNALED(status))
+        snprintf(how, sizeof how, "crashed (signal %d, %s)", WTERMSIG(status),
+                 strsignal(WTERMSIG(status)));
+    else
+        snprintf(how, sizeof how, "ended the process (exit status %d)",
+                 WIFEXITED(status) ? WEXITSTATUS(status) : -1);
+    if (k > 0 && rep->r[k - 1].status == RUNNING)
+        say(&rep->r[k - 1], MMD_CHECK_FAIL, "the model %s during this check: "
+            "a crash in derivatives() or outputs() is most often a write "
+            "past an array (size every array from the descriptor's counts) "
+            "or a call to exit()/abort()", how);
+    for (size_t j = 0; j < N_CHECKS; j++) {
+        int seen = 0;
+        for (size_t i = 0; i < rep->n && !seen; i++)
+            seen = strcmp(rep->r[i].name, checks[j].name) == 0;
+        if (!seen && rep->n < MMD_CHECK_MAX)
+            say(add(rep, checks[j].name, checks[j].what), MMD_CHECK_SKIP,
+                "not run: the model %s in an earlier check", how);
+    }
+}
+
+int mmd_plugin_check(const struct mmd_plugin *pl,
+                     struct mmd_settings *settings,
+                     struct mmd_check_report *rep)
+{
+    struct mmd_check_report *shared;
+    int fails = 0, status = 0;
+    pid_t pid;
+
+    identity(rep, pl->path);
+    say(add(rep, "load", "the file serves an ABI 1.x model"), MMD_CHECK_PASS,
+        "model %u of %s: ABI %u.%u, descriptor %u bytes", (unsigned)pl->index,
+        pl->path, (unsigned)pl->model->abi_major,
+        (unsigned)pl->model->abi_minor, (unsigned)pl->model->struct_size);
+    /* The checks run in a child process, so a model that crashes or hangs
+     * is reported, not fatal; where fork() is refused, in this one. */
+    shared = mmap(NULL, sizeof *shared, PROT_READ | PROT_WRITE,
+                  MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+    if (shared != MAP_FAILED)
+        memcpy(shared, rep, sizeof *rep);
+    fflush(NULL);
+    if (shared == MAP_FAILED || (pid = fork()) < 0) {
+        if (shared != MAP_FAILED)
+            munmap(shared, sizeof *shared);
+        run_checks(pl, settings, rep);
+    } else {
+        if (pid == 0) {
+            alarm(CHECK_TIMEOUT_S);
+            run_checks(pl, settings, shared);
+            fflush(NULL);
+            _exit(0);
+        }
+        while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
+            ;
+        memcpy(rep, shared, sizeof *rep);
+        munmap(shared, sizeof *shared);
+        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
+            (rep->n > 0 && rep->r[rep->n - 1].status == RUNNING))
+            died(rep, status);
+    }
     for (size_t k = 0; k < rep->n; k++)
         fails += rep->r[k].status == MMD_CHECK_FAIL;
     return fails;

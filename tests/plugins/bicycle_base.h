@@ -19,6 +19,13 @@
  * and after it the two functions declared below, axles_setup() and
  * axle_forces().
  *
+ * Flaws for the known-bad plugins of `mmd plugin check` (each optional):
+ *   BICYCLE_OUT_FRONT, BICYCLE_OUT_REAR   names of the two extra outputs
+ *                                         ("alpha_front", "alpha_rear")
+ *   BICYCLE_OUT_REAR_UNIT                 unit of the second ("rad")
+ *   BICYCLE_GET_FORMAT                    get_param's format ("%.17g")
+ *   BICYCLE_UNREADABLE                    a parameter get_param fails for
+ *
  * Meant to be included once, by one .c file per plugin: it defines the
  * plugin's static functions, its descriptor and its entry point.
  */
@@ -39,9 +46,25 @@ static const struct mmd_var states[] = {
     {"r", "rad/s", "yaw rate", 0.5},
 };
 
+#ifndef BICYCLE_OUT_FRONT
+#define BICYCLE_OUT_FRONT "alpha_front"
+#endif
+#ifndef BICYCLE_OUT_REAR
+#define BICYCLE_OUT_REAR "alpha_rear"
+#endif
+#ifndef BICYCLE_OUT_REAR_UNIT
+#define BICYCLE_OUT_REAR_UNIT "rad"
+#endif
+#ifndef BICYCLE_GET_FORMAT
+#define BICYCLE_GET_FORMAT "%.17g"
+#endif
+#ifndef BICYCLE_UNREADABLE
+#define BICYCLE_UNREADABLE ""
+#endif
+
 static const struct mmd_var extra_outputs[] = {
-    {"alpha_front", "rad", "front slip angle", 0.05},
-    {"alpha_rear", "rad", "rear slip angle", 0.05},
+    {BICYCLE_OUT_FRONT, "rad", "front slip angle", 0.05},
+    {BICYCLE_OUT_REAR, BICYCLE_OUT_REAR_UNIT, "rear slip angle", 0.05},
 };
 
 struct bicycle {
@@ -117,10 +140,12 @@ static int get_param(void *inst, const char *name, char *buf, size_t buflen)
     const struct bicycle *s = inst;
     int i = find(name);
 
-    if (i < 0)
+    if (i < 0 || strcmp(name, BICYCLE_UNREADABLE) == 0)
         return -1;
     /* a value that does not fit is an error, never truncated */
-    return snprintf(buf, buflen, "%.17g", s->p[i]) < (int)buflen ? 0 : -1;
+    return snprintf(buf, buflen, BICYCLE_GET_FORMAT, s->p[i]) < (int)buflen
+               ? 0
+               : -1;
 }
 
 static int setup(void *inst, char *err, size_t errlen)

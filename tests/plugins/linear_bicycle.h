@@ -13,8 +13,9 @@
  * Defaults are the Big Car of SAE 2005-01-0417 with the axle cornering
  * stiffnesses of models.md §4.  The rigid body and descriptor are
  * bicycle_base.h's.  A plugin defines BICYCLE_ID, BICYCLE_NAME and
- * BICYCLE_DESCRIPTION (and may define REAR_EXTRA_FORCE(t)), then includes
- * this file once.
+ * BICYCLE_DESCRIPTION (and may define REAR_EXTRA_FORCE(t), the name of the
+ * unused roll-stiffness parameter LB_ROLL_PARAM, and a lateral force on the
+ * body CG_EXTRA_FORCE(u) that enters AY), then includes this file once.
  */
 #ifndef MMD_TEST_LINEAR_BICYCLE_H
 #define MMD_TEST_LINEAR_BICYCLE_H
@@ -27,6 +28,13 @@
  * plugin defines it). */
 #ifndef REAR_EXTRA_FORCE
 #define REAR_EXTRA_FORCE(t) ((void)(t), 0.0)
+#endif
+/* An extra lateral force on the body from the inputs u, N (none). */
+#ifndef CG_EXTRA_FORCE
+#define CG_EXTRA_FORCE(u) ((void)(u), 0.0)
+#endif
+#ifndef LB_ROLL_PARAM
+#define LB_ROLL_PARAM "suspension.roll_stiffness"
 #endif
 
 enum { P_MASS, P_L, P_A, P_IZ, P_CF, P_CR, P_RATIO, P_RW, P_TRACK, P_WIDTH,
@@ -53,7 +61,7 @@ static const struct mmd_param params[N_PARAMS] = {
      "mean track width (Big Car)"},
     {"vehicle.width", "m", "1.85", 0.1, 5, NULL, MMD_PARAM_REAL, 0,
      "overall width (assumed, models.md §4)"},
-    {"suspension.roll_stiffness", "N.m/rad", "105300", 0, 1e7, NULL,
+    {LB_ROLL_PARAM, "N.m/rad", "105300", 0, 1e7, NULL,
      MMD_PARAM_REAL, MMD_PARAM_UNUSED,
      "total roll stiffness; a bicycle does not roll"},
 };
@@ -85,7 +93,7 @@ static int axle_forces(const struct bicycle *s, double t, const double *x,
     f->fyf = -s->axles.cf * f->af;
     f->fyr = -s->axles.cr * f->ar + REAR_EXTRA_FORCE(t);
     f->ax = u[MMD_IN_DRIVE] / (s->p[P_RW] * s->m);
-    f->ay = (f->fyf + f->fyr) / s->m;
+    f->ay = (f->fyf + f->fyr + CG_EXTRA_FORCE(u)) / s->m;
     f->mz = s->a * f->fyf - s->b * f->fyr;
     return 0;
 }
