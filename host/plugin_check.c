@@ -93,6 +93,7 @@ struct sample {
     double u[MMD_NUM_INPUTS];
     double *y, *xdot;     /* reference outputs and derivatives          */
     int rc_y, rc_xdot;    /* their returns                              */
+    int usable;           /* both 0: the point takes part in the probes */
 };
 
 struct ctx {
@@ -554,6 +555,7 @@ static int make_sample(struct ctx *c)
             s->rc_y = c->m->outputs(c->mi.inst, 0.0, s->x, s->u, s->y);
             s->rc_xdot = c->m->derivatives(c->mi.inst, 0.0, s->x, s->u,
                                            s->xdot);
+            s->usable = s->rc_y == 0 && s->rc_xdot == 0;
         }
     ps.destroy(ps.ctx);
     return 0;
@@ -602,6 +604,8 @@ static void check_buffers(struct ctx *c, struct mmd_check_result *r)
         const struct sample *p = &c->pt[k];
         const char *fn = NULL, *what = "";
         size_t len = 0;
+        if (!p->usable)
+            continue;
         for (size_t i = 0; i < n + GUARD; i++)
             a[i] = s;
         if (c->m->outputs(c->mi.inst, 0.0, p->x, p->u, a) == 0 &&
@@ -641,20 +645,31 @@ static void check_buffers(struct ctx *c, struct mmd_check_result *r)
 
 static void check_finite(struct ctx *c, struct mmd_check_result *r)
 {
-    char at[96];
-    int steady = 0;
+    char at[96], first[160] = "";
+    int steady = 0, usable = 0, positive = 0;
 
     for (int k = 0; k < N_SAMPLE; k++) {
         const struct sample *p = &c->pt[k];
         const char *kind = p->steady ? "steady state" : "initial state";
+        int rc = p->rc_y ? p->rc_y : p->rc_xdot;
         steady += p->steady;
-        if (p->rc_y != 0 || p->rc_xdot != 0) {
+        usable += p->usable;
+        if (rc != 0 && (p->steady || rc < 0)) {
             say(r, MMD_CHECK_FAIL, "%s() returned %d at the %s of %s (70 "
-                "km/h): a point of the default grid must be computable",
-                p->rc_y ? "outputs" : "derivatives",
-                p->rc_y ? p->rc_y : p->rc_xdot, kind,
-                where(p, at, sizeof at));
+                "km/h): %s", p->rc_y ? "outputs" : "derivatives", rc, kind,
+                where(p, at, sizeof at),
+                p->steady ? "the same state the model gave during the "
+                            "steady solve: results must not change"
+                          : "< 0 abandons the point; return > 0 where the "
+                            "state is only out of the model's range");
             return;
+        }
+        if (rc > 0) {
+            if (!positive++)
+                snprintf(first, sizeof first, "%s returned %d at the initial "
+                         "state of %s", p->rc_y ? "outputs()" : "derivatives()",
+                         rc, where(p, at, sizeof at));
+            continue;
         }
         for (size_t i = 0; i < c->ny; i++)
             if (!isfinite(p->y[i])) {
@@ -672,10 +687,22 @@ static void check_finite(struct ctx *c, struct mmd_check_result *r)
                 return;
             }
     }
+    if (usable == 0) {
+        say(r, MMD_CHECK_FAIL, "no point of the %d sampled from the default "
+            "grid could be computed (at 70 km/h)%s", N_SAMPLE, "");
+        return;
+    }
     c->sample_ok = 1;
-    say(r, MMD_CHECK_PASS, "%d points of the default grid at 70 km/h (%d at "
-        "their steady state, the rest at the initial state): outputs and "
-        "derivatives finite", N_SAMPLE, steady);
+    if (positive)
+        say(r, MMD_CHECK_PASS, "%d points of the default grid at 70 km/h (%d "
+            "at their steady state): outputs and derivatives finite at the %d "
+            "computable; %d returned > 0 (out of the model's range, left out "
+            "of the probes), first: %s", N_SAMPLE, steady, usable, positive,
+            first);
+    else
+        say(r, MMD_CHECK_PASS, "%d points of the default grid at 70 km/h (%d "
+            "at their steady state, the rest at the initial state): outputs "
+            "and derivatives finite", N_SAMPLE, steady);
 }
 
 static void check_velocities(struct ctx *c, struct mmd_check_result *r)
@@ -691,6 +718,8 @@ static void check_velocities(struct ctx *c, struct mmd_check_result *r)
     }
     for (int k = 0; k < N_SAMPLE; k++) {
         const struct sample *p = &c->pt[k];
+        if (!p->usable)
+            continue;
         int rc = c->vel(c->mi.inst, p->x, v);
         if (rc != 0) {
             say(r, MMD_CHECK_FAIL, "velocities() returned %d at %s where "
@@ -720,6 +749,8 @@ static void check_state_outputs(struct ctx *c, struct mmd_check_result *r)
     }
     for (int k = 0; k < N_SAMPLE; k++) {
         const struct sample *p = &c->pt[k];
+        if (!p->usable)
+            continue;
         const double d[4][MMD_NUM_INPUTS] = {
             {0.02, 0, 0},
             {0, MZ_PROBE_CN * c->wl, 0},
@@ -762,6 +793,8 @@ static void check_accel_mz_ext(struct ctx *c, struct mmd_check_result *r)
     }
     for (int k = 0; k < N_SAMPLE; k++) {
         const struct sample *p = &c->pt[k];
+        if (!p->usable)
+            continue;
         for (int sgn = -1; sgn <= 1; sgn += 2) {
             double u[MMD_NUM_INPUTS] = {p->u[0], p->u[1], p->u[2]};
             u[MMD_IN_MZ_EXT] += sgn * MZ_PROBE_CN * c->wl;
@@ -805,6 +838,8 @@ static int matches(const struct ctx *c, void *inst, int k, double *y,
 {
     const struct sample *p = &c->pt[k];
 
+    if (!p->usable)
+        return 1;
     return call_point(c->m, inst, p, y, xdot) == 0 &&
            same_vec(y, p->y, c->ny) && same_vec(xdot, p->xdot, c->nx);
 }
@@ -882,7 +917,10 @@ static void *worker_run(void *arg)
         long overlapped = 0;
         for (int i = 0; i < N_SAMPLE; i++) {
             int k = w->me ? N_SAMPLE - 1 - i : i, ok;
-            long other = atomic_load(&w->done[1 - w->me]);
+            long other;
+            if (!c->pt[k].usable)
+                continue;
+            other = atomic_load(&w->done[1 - w->me]);
             ok = matches(c, w->mi.inst, k, y, y + c->ny);
             overlapped += atomic_load(&w->done[1 - w->me]) != other;
             atomic_fetch_add(&w->done[w->me], 1);
@@ -1043,6 +1081,8 @@ static void check_nominals(struct ctx *c, struct mmd_check_result *r)
         double most = 0.0, ratio;
         for (int k = 0; k < N_SAMPLE; k++) {
             const struct sample *p = &c->pt[k];
+            if (!p->usable)
+                continue;
             double a = is_state ? fabs(p->x[v])
                                 : fabs(p->y[MMD_NUM_STD_OUTPUTS + v - c->nx]);
             if (a > most)
@@ -1084,14 +1124,16 @@ static double cost_of(const struct ctx *c, int which, double *y)
     do {
         for (int k = 0; k < N_SAMPLE; k++) {
             const struct sample *p = &c->pt[k];
+            if (!p->usable)
+                continue;
             if (which == 0)
                 c->m->derivatives(c->mi.inst, 0.0, p->x, p->u, y);
             else if (which == 1)
                 c->m->outputs(c->mi.inst, 0.0, p->x, p->u, y);
             else
                 c->vel(c->mi.inst, p->x, y);
+            calls++;
         }
-        calls += N_SAMPLE;
     } while ((t = now(clk) - t0) < COST_SECONDS);
     return 1e9 * t / (double)calls;
 }

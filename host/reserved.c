@@ -46,9 +46,14 @@ double mmd_column_name(const char *name, const char *unit, char *buf,
 }
 
 /* The stems of the host's columns: the name before the unit suffix. */
-static const char *const host_stems[] = {
-    "delta", "handwheel", "beta", "ay", "cn", "converged", "mz_ext",
-    "drive_torque", "sim_time", "rhs_evals", "status", NULL};
+static const struct {
+    const char *stem, *column;
+} host_stems[] = {
+    {"delta", "delta_deg"}, {"handwheel", "handwheel_deg"},
+    {"beta", "beta_deg"}, {"ay", "ay_g"}, {"cn", "cn"},
+    {"converged", "converged"}, {"mz_ext", "mz_ext_N_m"},
+    {"drive_torque", "drive_torque_N_m"}, {"sim_time", "sim_time_s"},
+    {"rhs_evals", "rhs_evals"}, {"status", "status"}};
 
 /* The host column that `name` (with CSV column `column`) collides with, or
  * is the stem of ("beta" of "beta_deg"), or NULL. */
@@ -60,9 +65,9 @@ static const char *host_column(const char *name, const char *column)
         for (const char *const *c = lists[l]; *c; c++)
             if (strcmp(column, *c) == 0)
                 return *c;
-    for (const char *const *s = host_stems; *s; s++)
-        if (strcmp(name, *s) == 0)
-            return *s;
+    for (size_t k = 0; k < sizeof host_stems / sizeof *host_stems; k++)
+        if (strcmp(name, host_stems[k].stem) == 0)
+            return host_stems[k].column;
     for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++) {
         char c[96];
         mmd_column_name(mmd_std_output_names[k], mmd_std_output_units[k], c,

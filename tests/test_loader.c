@@ -379,6 +379,61 @@ Test(loader, index_selects_the_model)
     expect_fail(TP "two_models.so:99999999999", "99999999999", "too large");
 }
 
+/* A plain name that is no file stem finds the model by its descriptor
+ * name: lag_slow is model 1 of two_models.so. */
+Test(loader, name_found_by_descriptor_name)
+{
+    struct mmd_plugin pl;
+
+    unsetenv("MMD_PLUGIN_PATH");
+    open_ok(&pl, "lag_slow");
+    cr_expect(ends_with(pl.path, "/tests/plugins/two_models.so"), "%s",
+              pl.path);
+    cr_expect_eq(pl.index, 1);
+    cr_expect_str_eq(pl.model->name, "lag_slow");
+    mmd_plugin_close(&pl);
+    /* the stem wins over a descriptor name: good.so is "good" */
+    open_ok(&pl, "good");
+    cr_expect(ends_with(pl.path, "/tests/plugins/good.so"), "%s", pl.path);
+    mmd_plugin_close(&pl);
+    /* with an explicit :K only stems are looked up */
+    expect_fail("lag_slow:1", "lag_slow", "not found");
+}
+
+/* Two files serving a model of that name: refused, both listed. */
+Test(loader, ambiguous_descriptor_name_lists_every_file)
+{
+    char dir[64], a[128], b[128], ra[PATH_MAX], rb[PATH_MAX];
+    const char *msg;
+
+    make_temp_dir(dir, sizeof dir);
+    snprintf(a, sizeof a, "%s/first.so", dir);
+    snprintf(b, sizeof b, "%s/second.so", dir);
+    copy_file(TP "two_models.so", a);
+    copy_file(TP "two_models.so", b);
+    cr_assert_not_null(realpath(a, ra));
+    cr_assert_not_null(realpath(b, rb));
+    setenv("MMD_PLUGIN_PATH", dir, 1);
+    msg = open_fails("lag_fast", "lag_fast");
+    cr_expect(strstr(msg, "ambiguous"), "%s", msg);
+    cr_expect(strstr(msg, ra) && strstr(msg, rb), "%s", msg);
+    cr_expect(strstr(msg, "/tests/plugins/two_models.so:0"), "%s", msg);
+    unsetenv("MMD_PLUGIN_PATH");
+    remove_dir(dir);
+}
+
+/* Names the host keeps: refused by the loader (and by every command). */
+Test(loader, reserved_names_refused)
+{
+    expect_fail(TP "reserved_outputs.so", "reserved_outputs.so",
+                "malformed descriptor: extra_outputs[0].name 'beta' is "
+                "reserved: the host writes 'beta_deg'");
+    expect_fail(TP "host_section_param.so", "host_section_param.so",
+                "malformed descriptor: params[10].name "
+                "'controller.bandwidth' is in the host's [controller] "
+                "section");
+}
+
 /* ------------------------------------------------------------------ */
 /* mmd_model_validate on hand-made descriptors */
 
@@ -597,6 +652,60 @@ Test(validate, parameters)
     /* A path needs no range; its default need not exist at load time. */
     p->kind = MMD_PARAM_PATH;
     p->default_value = "tires/none.tir";
+    cr_expect_eq(mmd_model_validate(&f.d, err, sizeof err), 0, "%s", err);
+    mmd_plugin_close(&f.pl);
+}
+
+/* Every name the host writes into mmd.csv, and every column it becomes
+ * with its unit, is refused for an extra output; a parameter in any host
+ * section too. */
+Test(validate, reserved_names)
+{
+    static const struct {
+        const char *name, *unit, *phrase;
+    } bad[] = {
+        {"beta", "rad", "'beta' is reserved: the host writes 'beta_deg'"},
+        {"beta", "", "'beta' is reserved: the host writes 'beta_deg'"},
+        {"status", "", "the host writes 'status'"},
+        {"converged", "", "the host writes 'converged'"},
+        {"cn", "", "the host writes 'cn'"},
+        {"delta", "rad", "the host writes 'delta_deg'"},
+        {"mz_ext", "N.m", "the host writes 'mz_ext_N_m'"},
+        {"sim_time", "s", "the host writes 'sim_time_s'"},
+        {"rhs_evals", "", "the host writes 'rhs_evals'"},
+        {"handwheel", "rad", "'handwheel_deg'"},
+    };
+    static const char *const sections[] = {"scenario", "grid", "controller",
+                                           "maneuver", "driver", "course"};
+    struct fixture f;
+    char phrase[128];
+
+    fixture_open(&f);
+    for (size_t i = 0; i < sizeof bad / sizeof *bad; i++) {
+        f.outs[1].name = bad[i].name;
+        f.outs[1].unit = bad[i].unit;
+        expect_invalid(&f.d, bad[i].phrase);
+    }
+    /* two outputs that become one column */
+    f.outs[1].name = "alpha_front";
+    f.outs[1].unit = "rad";
+    f.outs[0].name = "alpha_front_deg";
+    f.outs[0].unit = "";
+    expect_invalid(&f.d, "both become mmd.csv column 'alpha_front_deg'");
+    f.outs[0].name = "alpha_rear";
+    f.outs[0].unit = "rad";
+    /* a name that merely starts like a host column is fine */
+    f.outs[1].name = "beta_front";
+    cr_expect_eq(mmd_model_validate(&f.d, err, sizeof err), 0, "%s", err);
+    for (size_t i = 0; i < sizeof sections / sizeof *sections; i++) {
+        char name[64];
+        snprintf(name, sizeof name, "%s.gain", sections[i]);
+        f.params[10].name = name;
+        snprintf(phrase, sizeof phrase, "'%s' is in the host's [%s] section",
+                 name, sections[i]);
+        expect_invalid(&f.d, phrase);
+    }
+    f.params[10].name = "controllers.gain"; /* not a host section */
     cr_expect_eq(mmd_model_validate(&f.d, err, sizeof err), 0, "%s", err);
     mmd_plugin_close(&f.pl);
 }
