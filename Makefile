@@ -5,6 +5,8 @@
 #   make test       install missing packages, build, run every test
 #   make san        the same tests under AddressSanitizer + UBSan (build-san/)
 #   make bench      time the paper grid (tools/bench.sh)
+#   make install    mmd, the shipped plugins and the plugin kit under PREFIX
+#                   (default /usr/local; DESTDIR= for staging); make uninstall
 #
 # BUILD=dir puts every output in another folder (the sanitizer build does).
 
@@ -27,7 +29,7 @@ SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
 HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
 
 HOST_SRC   := $(filter-out host/main.c,$(wildcard host/*.c))
-HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
 PLUGINS    := $(filter-out common,$(notdir $(wildcard plugins/*)))
@@ -38,7 +40,7 @@ TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 
-.PHONY: all run test check san bench deps clean
+.PHONY: all run test check san bench deps clean install uninstall
 all: $(BUILD)/mmd $(PLUGIN_SO)
 
 deps:
@@ -63,10 +65,52 @@ bench: deps all
 clean:
 	rm -rf build build-san
 
+# The installed layout.  mmd finds the shipped plugins in
+# <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin
+# builds with `pkg-config --cflags mmd-plugin` and installs into its
+# plugindir variable.
+PREFIX  ?= /usr/local
+DESTDIR ?=
+ABI_VERSION := $(shell sed -n 's/^\#define MMD_ABI_VERSION_MAJOR //p' plugin-api.h).$(shell sed -n 's/^\#define MMD_ABI_VERSION_MINOR //p' plugin-api.h)
+I_BIN    = $(DESTDIR)$(PREFIX)/bin
+I_PLUG   = $(DESTDIR)$(PREFIX)/lib/mmd/plugins
+I_INC    = $(DESTDIR)$(PREFIX)/include/mmd
+I_PC     = $(DESTDIR)$(PREFIX)/lib/pkgconfig
+I_TMPL   = $(DESTDIR)$(PREFIX)/share/mmd/template
+
+install: all
+	install -d $(I_BIN) $(I_PLUG) $(I_INC) $(I_PC) $(I_TMPL)
+	install -m 755 $(BUILD)/mmd $(I_BIN)/mmd
+	install -m 755 $(PLUGIN_SO) $(I_PLUG)/
+	install -m 644 plugin-api.h $(I_INC)/plugin-api.h
+	install -m 644 plugins/template/template.c $(I_TMPL)/template.c
+	printf '%s\n' 'prefix=$(PREFIX)' 'includedir=$${prefix}/include/mmd' \
+	  'plugindir=$${prefix}/lib/mmd/plugins' \
+	  'templatedir=$${prefix}/share/mmd/template' '' \
+	  'Name: mmd-plugin' \
+	  'Description: ABI for mmd vehicle-model plugins (plugin-api.h)' \
+	  'Version: $(ABI_VERSION)' 'Cflags: -I$${includedir}' > $(I_PC)/mmd-plugin.pc
+
+uninstall:
+	rm -f $(I_BIN)/mmd $(PLUGINS:%=$(I_PLUG)/%.so) $(I_INC)/plugin-api.h \
+	  $(I_PC)/mmd-plugin.pc $(I_TMPL)/template.c
+	-rmdir $(I_PLUG) $(DESTDIR)$(PREFIX)/lib/mmd $(I_INC) $(I_TMPL) \
+	  $(DESTDIR)$(PREFIX)/share/mmd 2>/dev/null
+
 # Host: everything but main.c goes into a static library the tests link.
 $(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -c $< -o $@
+
+# The template compiled into mmd, for `mmd plugin new` (host/sdk_files.h).
+$(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
+	@mkdir -p $(dir $@)
+	EMBED_HEADER=sdk_files.h EMBED_STRUCT=mmd_sdk_file EMBED_TABLE=mmd_sdk_files \
+	  tools/embed-files.sh $@ plugins/template/template.c
+
+$(BUILD)/obj/gen/sdk_files.o: $(BUILD)/gen/sdk_files.c host/sdk_files.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/libmmdhost.a: $(HOST_OBJ)
 	@mkdir -p $(dir $@)

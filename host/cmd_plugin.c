@@ -21,6 +21,7 @@
 #include "plugin_check.h"
 #include "plugin_find.h"
 #include "plugin_info.h"
+#include "plugin_new.h"
 #include "settings.h"
 #include "status.h"
 
@@ -261,6 +262,39 @@ out:
     return code;
 }
 
+/* mmd plugin new NAME [-o DIR] */
+static int new_plugin(int argc, char **argv)
+{
+    const char *name = NULL, *dir = NULL;
+    char err[2048];
+
+    for (int i = 2; i < argc; i++) {
+        if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
+            dir = argv[++i];
+        } else if (argv[i][0] != '-' && !name) {
+            name = argv[i];
+        } else {
+            mmd_log(MMD_LOG_ERROR, "plugin new: unexpected argument '%s'",
+                    argv[i]);
+            usage(stderr);
+            return MMD_EXIT_USAGE;
+        }
+    }
+    if (!name) {
+        mmd_log(MMD_LOG_ERROR, "plugin new: give the plugin's NAME");
+        usage(stderr);
+        return MMD_EXIT_USAGE;
+    }
+    if (mmd_plugin_new(name, dir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "plugin new: %s", err);
+        return strstr(err, "must match") ? MMD_EXIT_USAGE : MMD_EXIT_IO;
+    }
+    printf("wrote %s/%s.c and %s/Makefile: `make -C %s && mmd plugin check "
+           "%s/%s.so`\n", dir ? dir : name, name, dir ? dir : name,
+           dir ? dir : name, dir ? dir : name, name);
+    return finish_output();
+}
+
 int cmd_plugin(int argc, char **argv)
 {
     for (int i = 1; i < argc; i++)
@@ -270,6 +304,8 @@ int cmd_plugin(int argc, char **argv)
         }
     if (argc >= 2 && strcmp(argv[1], "check") == 0)
         return check(argc, argv);
+    if (argc >= 2 && strcmp(argv[1], "new") == 0)
+        return new_plugin(argc, argv);
     if (argc == 3 && strcmp(argv[1], "info") == 0)
         return info(argv[2]);
     if (argc == 2 && strcmp(argv[1], "list") == 0)

@@ -64,6 +64,11 @@ int mmd_plugin_dirs_each(int (*fn)(const char *dir, void *ctx), void *ctx)
     if (snprintf(dir, sizeof dir, "%s/../plugins", exe) < (int)sizeof dir &&
         (rc = fn(dir, ctx)) != 0)
         return rc;
+    /* installed: PREFIX/bin/mmd, PREFIX/lib/mmd/plugins (make install) */
+    if (snprintf(dir, sizeof dir, "%s/../lib/mmd/plugins", exe) <
+            (int)sizeof dir &&
+        (rc = fn(dir, ctx)) != 0)
+        return rc;
     return 0;
 }
 

@@ -16,7 +16,9 @@
 
 /* Call fn(dir, ctx) for every directory searched for NAME.so, in order:
  * each non-empty entry of MMD_PLUGIN_PATH (colon-separated), then
- * <dir of /proc/self/exe>/plugins, then <that dir>/../plugins.  Stops at
+ * <dir of /proc/self/exe>/plugins, then <that dir>/../plugins (the build
+ * tree: build/mmd, build/tests/...), then <that dir>/../lib/mmd/plugins
+ * (an installed PREFIX/bin/mmd).  Stops at
  * the first non-zero return of fn and returns it; returns 0 otherwise. */
 int mmd_plugin_dirs_each(int (*fn)(const char *dir, void *ctx), void *ctx);
 
