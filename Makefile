@@ -1,6 +1,7 @@
 # mmd -- Milliken Moment Diagrams by controlled simulation of plugin models.
 #
-#   make            build build/mmd and the shipped plugins
+#   make            build build/mmd and the shipped plugins (packages present)
+#   make deps       install missing Debian packages (tools/install-deps)
 #   make run        install missing Debian packages, build, draw the default MMD
 #   make test       install missing packages, build, run every test
 #   make san        the same tests under AddressSanitizer + UBSan (build-san/)
@@ -28,7 +29,12 @@ SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
 HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
 
-HOST_SRC   := $(filter-out host/main.c,$(wildcard host/*.c))
+# mmd-mpi (the MPI farm of `mmd sweep`) is built when mpicc is there, so
+# the plain build needs no MPI.
+MPICC   ?= mpicc
+MPI_BIN := $(if $(shell command -v $(MPICC) 2>/dev/null),$(BUILD)/mmd-mpi)
+
+HOST_SRC   := $(filter-out host/main.c host/study_mpi.c,$(wildcard host/*.c))
 HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
@@ -40,26 +46,33 @@ TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 
-.PHONY: all run test check san bench deps clean install uninstall
-all: $(BUILD)/mmd $(PLUGIN_SO)
+.PHONY: all tests run test check san bench deps clean install uninstall
+all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
+tests: all $(TEST_BIN) $(TESTPLUG_SO)
 
 deps:
 	@tools/install-deps
 
-run: deps all
+# run, test, san and bench install first and then build in a sub-make, so
+# every $(shell pkg-config ...) above is evaluated after the install (on a
+# fresh machine pkg-config and the -dev packages are not there yet).
+run: deps
+	@$(MAKE) --no-print-directory all
 	$(BUILD)/mmd diagram -o out/bigcar-70kph
 
-test: deps all $(TEST_BIN) $(TESTPLUG_SO)
+test: deps
+	@$(MAKE) --no-print-directory tests
 	@BUILD=$(BUILD) tools/run-tests $(TEST_BIN)
 
 check: test
 
-san:
+san: deps
 	LSAN_OPTIONS=suppressions=$(CURDIR)/tools/lsan.supp:print_suppressions=0 \
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
-	$(MAKE) BUILD=build-san SAN=1 OPT=-O1 test
+	$(MAKE) --no-print-directory BUILD=build-san SAN=1 OPT=-O1 test
 
-bench: deps all
+bench: deps
+	@$(MAKE) --no-print-directory all
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:
@@ -80,7 +93,7 @@ I_TMPL   = $(DESTDIR)$(PREFIX)/share/mmd/template
 
 install: all
 	install -d $(I_BIN) $(I_PLUG) $(I_INC) $(I_PC) $(I_TMPL)
-	install -m 755 $(BUILD)/mmd $(I_BIN)/mmd
+	install -m 755 $(BUILD)/mmd $(MPI_BIN) $(I_BIN)/
 	install -m 755 $(PLUGIN_SO) $(I_PLUG)/
 	install -m 644 plugin-api.h $(I_INC)/plugin-api.h
 	install -m 644 plugins/template/template.c $(I_TMPL)/template.c
@@ -92,14 +105,19 @@ install: all
 	  'Version: $(ABI_VERSION)' 'Cflags: -I$${includedir}' > $(I_PC)/mmd-plugin.pc
 
 uninstall:
-	rm -f $(I_BIN)/mmd $(PLUGINS:%=$(I_PLUG)/%.so) $(I_INC)/plugin-api.h \
+	rm -f $(I_BIN)/mmd $(I_BIN)/mmd-mpi $(PLUGINS:%=$(I_PLUG)/%.so) $(I_INC)/plugin-api.h \
 	  $(I_PC)/mmd-plugin.pc $(I_TMPL)/template.c
 	-rmdir $(I_PLUG) $(DESTDIR)$(PREFIX)/lib/mmd $(I_INC) $(I_TMPL) \
 	  $(DESTDIR)$(PREFIX)/share/mmd 2>/dev/null
 
+# A plain `make` before the packages are there stops here with what to do,
+# not with a missing header.
+NEED_PKGS = $(if $(PLPLOT_CFLAGS),,$(error pkg-config finds no plplot/cairo/libpng: \
+run `make deps` (tools/install-deps) first, or use `make run` / `make test`))
+
 # Host: everything but main.c goes into a static library the tests link.
 $(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
-	@mkdir -p $(dir $@)
+	$(NEED_PKGS)@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -c $< -o $@
 
 # The template compiled into mmd, for `mmd plugin new` (host/sdk_files.h).
@@ -118,6 +136,13 @@ $(BUILD)/libmmdhost.a: $(HOST_OBJ)
 
 $(BUILD)/mmd: $(BUILD)/obj/host/main.o $(BUILD)/libmmdhost.a
 	$(CC) $(LDFLAGS) $^ -o $@ $(HOST_LIBS)
+
+$(BUILD)/obj/mpi/study_mpi.o: host/study_mpi.c $(wildcard host/*.h)
+	@mkdir -p $(dir $@)
+	$(MPICC) $(CPPFLAGS) $(CFLAGS) $(WARN) -c $< -o $@
+
+$(BUILD)/mmd-mpi: $(BUILD)/obj/mpi/study_mpi.o $(BUILD)/libmmdhost.a
+	$(MPICC) $(LDFLAGS) $^ -o $@ $(HOST_LIBS)
 
 # Plugins: position-independent, only mmd_model_get exported.
 PIC = -fPIC -fvisibility=hidden
