@@ -148,24 +148,36 @@ static int resolve_path(const char *name, char *out, size_t outlen,
     return set_path(file, out, outlen, err, errlen);
 }
 
-/* A plain name is NAME.so in the first search directory that has one. */
-static int resolve_name(const char *name, char *out, size_t outlen,
-                        char *err, size_t errlen)
+/* A plain name is NAME.so in the first search directory that has one,
+ * else (when no ":K" was given) the one model whose descriptor is named so. */
+static int resolve_name(const char *name, int explicit_index, char *out,
+                        size_t outlen, uint32_t *index, char *err,
+                        size_t errlen)
 {
     struct search s = {name, "", "", 0};
+    char found[PATH_MAX];
+    int rc;
 
     if (mmd_plugin_dirs_each(search_dir, &s))
         return set_path(s.found, out, outlen, err, errlen);
+    if (!explicit_index) {
+        rc = mmd_plugin_find_by_model_name(name, found, sizeof found, index,
+                                           err, errlen);
+        if (rc < 0)
+            return -1;
+        if (rc > 0)
+            return set_path(found, out, outlen, err, errlen);
+    }
     errf(err, errlen,
          "plugin '%s' not found: no %s.so in MMD_PLUGIN_PATH or the shipped "
-         "plugins (searched: %s)",
+         "plugins, and no model of that name in them (searched: %s)",
          name, name, s.len ? s.searched : "no directories");
     return -1;
 }
 
 /* ------------------------------------------------------------------ */
 
-int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
+int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
                     char *err, size_t errlen)
 {
     char name[PATH_MAX], why[1024];
@@ -180,9 +192,12 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
     }
     if (split_index(name_or_path, name, sizeof name, &pl->index, err,
                     errlen) < 0 ||
-        (is_path(name) ? resolve_path : resolve_name)(name, pl->path,
-                                                      sizeof pl->path, err,
-                                                      errlen) < 0)
+        (is_path(name) ? resolve_path(name, pl->path, sizeof pl->path, err,
+                                      errlen)
+                       : resolve_name(name,
+                                      strlen(name) != strlen(name_or_path),
+                                      pl->path, sizeof pl->path, &pl->index,
+                                      err, errlen)) < 0)
         goto fail;
 
     h = dlopen(pl->path, RTLD_NOW | RTLD_LOCAL);
@@ -213,7 +228,7 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
                  (unsigned)(n - 1));
         goto fail_close;
     }
-    if (mmd_model_validate(m, why, sizeof why) < 0) {
+    if (mmd_model_check_abi(m, why, sizeof why) < 0) {
         errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
              why);
         goto fail_close;
@@ -227,6 +242,22 @@ fail_close:
 fail:
     memset(pl, 0, sizeof *pl);
     return -1;
+}
+
+int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
+                    char *err, size_t errlen)
+{
+    char why[1024];
+
+    if (mmd_plugin_load(pl, name_or_path, err, errlen) < 0)
+        return -1;
+    if (mmd_model_validate(pl->model, why, sizeof why) < 0) {
+        errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
+             why);
+        mmd_plugin_close(pl);
+        return -1;
+    }
+    return 0;
 }
 
 void mmd_plugin_close(struct mmd_plugin *pl)

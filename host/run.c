@@ -15,10 +15,6 @@
 #include "status.h"
 
 
-const char *const mmd_host_sections[] = {"scenario", "grid", "controller",
-                                         "maneuver", "driver", "course",
-                                         NULL};
-
 /* Every host key, with what it means (shown in errors' suggestions). */
 static const char *const host_keys[] = {
     "scenario.name",           /* label, and the default output folder    */
