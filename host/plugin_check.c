@@ -24,7 +24,6 @@
 #include "solver.h"
 #include "status.h"
 
-#define KPH (1.0 / 3.6)
 
 /* The sample of the default grid: the paper's steering-wheel range
  * -320..320 deg and sideslip -9..9 deg (run.c's defaults), 5 x 5, at the
@@ -516,7 +515,7 @@ static int make_sample(struct ctx *c)
     size_t nx = c->nx, ny = c->ny, per = 2 * nx + ny + nx + nx + 2;
     double *X;
 
-    c->speed = SPEED_KPH * KPH;
+    c->speed = SPEED_KPH * MMD_MPS_PER_KPH;
     c->mem = calloc(N_SAMPLE * per + ny, sizeof *c->mem);
     if (!c->mem)
         return -1;
