@@ -22,9 +22,11 @@ endif
 
 PLPLOT_CFLAGS := $(shell pkg-config --cflags plplot cairo libpng 2>/dev/null)
 PLPLOT_LIBS   := $(shell pkg-config --libs plplot libpng 2>/dev/null || echo -lplplot -lpng16)
+FMU_CFLAGS    := $(shell pkg-config --cflags libzip libxml-2.0 nettle 2>/dev/null)
+FMU_LIBS      := $(shell pkg-config --libs libzip libxml-2.0 nettle 2>/dev/null || echo -lzip -lxml2 -lnettle)
 SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
-HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
+HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) $(FMU_LIBS) -lpthread -lm
 
 HOST_SRC   := $(filter-out host/main.c,$(wildcard host/*.c))
 HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
@@ -37,6 +39,7 @@ TEST_SRC   := $(wildcard tests/test_*.c)
 TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
+TESTFMU      := $(BUILD)/tests/fmu/.built
 
 .PHONY: all run test check san bench deps clean
 all: $(BUILD)/mmd $(PLUGIN_SO)
@@ -47,7 +50,7 @@ deps:
 run: deps all
 	$(BUILD)/mmd diagram -o out/bigcar-70kph
 
-test: deps all $(TEST_BIN) $(TESTPLUG_SO)
+test: deps all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU)
 	@BUILD=$(BUILD) tools/run-tests $(TEST_BIN)
 
 check: test
@@ -66,7 +69,7 @@ clean:
 # Host: everything but main.c goes into a static library the tests link.
 $(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(FMU_CFLAGS) $(WARN) -c $< -o $@
 
 $(BUILD)/libmmdhost.a: $(HOST_OBJ)
 	@mkdir -p $(dir $@)
@@ -112,6 +115,29 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdpl
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ -lcriterion $(HOST_LIBS)
 
-$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) plugin-api.h
+$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(wildcard tests/fmu/*.h) plugin-api.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -w $(PIC) -shared $< -o $@ -lm
+
+# Test FMUs (tests/fmu/): the bicycle of tests/fmu/bicycle.h behind FMI 2.0
+# with mmd's names and with a vendor's, and archives broken on purpose,
+# packed by tests/fmu/mkfmu (libzip) through tests/fmu/build.sh.
+$(BUILD)/tests/fmu/mkfmu: tests/fmu/mkfmu.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(FMU_CFLAGS) $(WARN) -Wno-missing-prototypes $< -o $@ $(LDFLAGS) $(FMU_LIBS)
+
+$(BUILD)/tests/fmu/bicycle.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DGUID='"{mmd-test-bicycle-1}"' $< -o $@ -lm
+
+$(BUILD)/tests/fmu/vendorcar.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DVENDOR -DGUID='"{mmd-test-vendor-1}"' $< -o $@ -lm
+
+$(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
+            $(BUILD)/tests/fmu/mkfmu $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
+	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu \
+	  $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
+	@touch $@

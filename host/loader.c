@@ -17,6 +17,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "fmu.h"
 #include "plugin_find.h"
 
 const char *const mmd_std_output_names[MMD_NUM_STD_OUTPUTS] = {
@@ -528,6 +529,8 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
         errf(err, errlen, "no plugin named (give a path or a model name)");
         return -1;
     }
+    if (mmd_fmu_is_fmu_name(name_or_path))
+        return mmd_fmu_plugin_open(pl, name_or_path, err, errlen);
     if (split_index(name_or_path, name, sizeof name, &pl->index, err,
                     errlen) < 0 ||
         (is_path(name) ? resolve_path : resolve_name)(name, pl->path,
@@ -581,7 +584,9 @@ fail:
 
 void mmd_plugin_close(struct mmd_plugin *pl)
 {
-    if (pl->handle)
+    if (pl->fmu)
+        mmd_fmu_close(pl->fmu);
+    else if (pl->handle)
         dlclose(pl->handle);
     memset(pl, 0, sizeof *pl);
 }
@@ -708,7 +713,7 @@ static void print_std_outputs(FILE *out)
 void mmd_plugin_print_info(const struct mmd_plugin *pl, FILE *out)
 {
     const struct mmd_model *m = pl->model;
-    uint32_t n = mmd_plugin_model_count(pl->handle);
+    uint32_t n = pl->fmu ? 1 : mmd_plugin_model_count(pl->handle);
 
     fprintf(out, "model        %s (%s), version %s\n", m->name, m->id,
             m->version);
@@ -719,6 +724,8 @@ void mmd_plugin_print_info(const struct mmd_plugin *pl, FILE *out)
             (unsigned)m->abi_major, (unsigned)m->abi_minor,
             (unsigned)m->struct_size, MMD_ABI_VERSION_MAJOR,
             MMD_ABI_VERSION_MINOR);
+    if (pl->fmu)
+        mmd_fmu_print_info(pl->fmu, out);
     if (m->description[0]) {
         fputc('\n', out);
         print_wrapped(out, m->description, 2, 78);

@@ -8,6 +8,9 @@
  * <that dir>/../plugins, so test binaries in build/tests find build/plugins).
  *
  * "NAME:K" or "PATH:K" picks model number K of a multi-model .so (default 0).
+ *
+ * A path ending in ".fmu" (an FMI 2.0 Model Exchange FMU) or ".ini" (a
+ * mapping file naming one) goes through the FMU bridge (fmu.h).
  */
 #ifndef MMD_LOADER_H
 #define MMD_LOADER_H
@@ -23,6 +26,8 @@ struct mmd_plugin {
     char path[4096];               /* the file actually opened         */
     uint32_t index;                /* model number within the .so      */
     const struct mmd_model *model; /* validated descriptor             */
+    struct mmd_fmu *fmu;           /* an FMU through the bridge (fmu.h) */
+    int once_per_process;          /* at most one live instance        */
 };
 
 /* Resolve, open and validate.  On failure returns -1, leaves *pl closed and

@@ -16,6 +16,11 @@ void mmd_log_set_verbosity(int level)
     verbosity = level;
 }
 
+int mmd_log_verbosity(void)
+{
+    return verbosity;
+}
+
 static const char *level_word(int level)
 {
     switch (level) {

@@ -11,6 +11,7 @@
 #include "plugin-api.h"
 
 void mmd_log_set_verbosity(int level); /* highest enum mmd_log_level shown */
+int mmd_log_verbosity(void);
 void mmd_log(int level, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 

@@ -5,6 +5,8 @@
  */
 #include "run.h"
 
+#include "fmu.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -421,7 +423,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
 
     if ((st = mmd_run_setting(run, "scenario.model"))) {
         /* A model named by a path in a scenario is relative to it. */
-        if (strchr(st->value, '/')) {
+        if (strchr(st->value, '/') || mmd_fmu_is_fmu_name(st->value)) {
             mmd_setting_path(st, model_path, sizeof model_path);
             model = model_path;
         } else {
@@ -431,6 +433,12 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
         code = MMD_EXIT_PLUGIN;
         goto fail;
+    }
+    if (run->plugin.once_per_process && run->jobs > 1) {
+        mmd_log(MMD_LOG_INFO, "%s: one instance per process "
+                "(canBeInstantiatedOnlyOncePerProcess): running on 1 thread",
+                run->plugin.path);
+        run->jobs = 1;
     }
     run->inst = calloc((size_t)run->jobs, sizeof *run->inst);
     if (!run->inst)

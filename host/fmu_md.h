@@ -1,0 +1,60 @@
+/*
+ * fmu_md.h -- what mmd reads from an FMU's modelDescription.xml (FMI 2.0).
+ *
+ * Parsed with libxml2 without network access (XML_PARSE_NONET), without
+ * entity substitution or DTD loading; a document that declares a DTD is
+ * refused, so no entity can be expanded later either.
+ */
+#ifndef MMD_FMU_MD_H
+#define MMD_FMU_MD_H
+
+#include <stddef.h>
+
+enum mmd_fmu_type { MMD_FMU_REAL, MMD_FMU_INTEGER, MMD_FMU_BOOLEAN,
+                    MMD_FMU_OTHER };
+enum mmd_fmu_causality { MMD_FMU_LOCAL, MMD_FMU_PARAMETER,
+                         MMD_FMU_CALCULATED, MMD_FMU_INPUT, MMD_FMU_OUTPUT,
+                         MMD_FMU_INDEPENDENT };
+enum mmd_fmu_variability { MMD_FMU_CONTINUOUS, MMD_FMU_CONSTANT,
+                           MMD_FMU_FIXED, MMD_FMU_TUNABLE, MMD_FMU_DISCRETE };
+
+struct mmd_fmu_var {
+    char *name, *description, *unit;
+    char *start_text;        /* the start attribute as written, or NULL */
+    unsigned vr;             /* valueReference                           */
+    int type, causality, variability;
+    double start, min, max, nominal; /* min/max: +-DBL_MAX when absent;
+                                        nominal 1 when absent            */
+    size_t derivative;       /* 1-based index of the variable this is the
+                                derivative of, 0 if none                 */
+};
+
+struct mmd_fmu_md {
+    char *model_name, *model_identifier, *guid, *description, *version;
+    char *generation_tool;
+    int once_per_process;       /* canBeInstantiatedOnlyOncePerProcess */
+    int needs_execution_tool;
+    int has_cosimulation;       /* informative                          */
+    unsigned n_event_indicators;
+    struct mmd_fmu_var *v;
+    size_t nv;
+    /* Continuous states in <ModelStructure><Derivatives> order: state[i]
+     * and deriv[i] index v[]. */
+    size_t *state, *deriv;
+    size_t nx;
+};
+
+/* Read and check `path`.  Refused with a distinct reason: not well-formed
+ * XML (with the line), a DTD, another root element, an fmiVersion other
+ * than 2.0 (3.0 named as not supported), no <ModelExchange> (Co-Simulation
+ * only named as such), a modelIdentifier that is not a C identifier,
+ * variables without name or valueReference, a derivative or state index
+ * out of range.  Returns 0 or -1 with the reason in err. */
+int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
+                    size_t errlen);
+void mmd_fmu_md_free(struct mmd_fmu_md *md);
+
+/* The variable named `name`, or -1. */
+long mmd_fmu_md_find(const struct mmd_fmu_md *md, const char *name);
+
+#endif

@@ -1,0 +1,43 @@
+#!/bin/sh
+# build.sh OUT MKFMU BICYCLE_SO VENDOR_SO -- the test FMUs, good and bad,
+# into the folder OUT (called by the Makefile).  Each bad one is broken in
+# exactly one way; tests/test_fmu.c expects each reason.
+set -eu
+out=$1; mk=$2; bike=$3; vendor=$4
+src=$(dirname "$0")
+tmp=$out/xml
+mkdir -p "$out" "$tmp"
+B="binaries/linux64/bicycle.so=$bike"
+md() { printf 'modelDescription.xml=%s' "$1"; }
+
+# Good: mmd's names; a vendor's names with its mapping file.
+"$mk" "$out/bicycle.fmu" "$(md "$src/bicycle.xml")" "$B" resources/
+"$mk" "$out/vendorcar.fmu" "$(md "$src/vendor.xml")" \
+  "binaries/linux64/vendorcar.so=$vendor" resources/
+cp "$src/vendor-map.ini" "$out/vendor-map.ini"
+
+# Variants of bicycle.xml.
+v() { sed "$2" "$src/bicycle.xml" >"$tmp/$1.xml"; }
+v once 's/<ModelExchange modelIdentifier="bicycle"/& canBeInstantiatedOnlyOncePerProcess="true"/'
+v events 's/numberOfEventIndicators="0"/numberOfEventIndicators="2"/'
+v wrongver 's/fmiVersion="2.0"/fmiVersion="1.0"/'
+v fmi3 's/fmiVersion="2.0"/fmiVersion="3.0"/'
+v cosim 's/<ModelExchange /<CoSimulation /'
+v dtd '1a <!DOCTYPE fmiModelDescription [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]>'
+head -n 20 "$src/bicycle.xml" >"$tmp/badxml.xml"
+for n in once events wrongver fmi3 cosim dtd badxml; do
+  "$mk" "$out/$n.fmu" "$(md "$tmp/$n.xml")" "$B"
+done
+printf '[fmu]\nfile = events.fmu\nevents = ignore\n' >"$out/events-map.ini"
+
+# Bad archives.
+"$mk" "$out/nomd.fmu" "$B"
+"$mk" "$out/nobinary.fmu" "$(md "$src/bicycle.xml")" "binaries/win64/bicycle.dll=$bike"
+"$mk" "$out/dotdot.fmu" "$(md "$src/bicycle.xml")" "$B" "resources/../../escaped.txt=$src/bicycle.xml"
+"$mk" "$out/absolute.fmu" "$(md "$src/bicycle.xml")" "$B" "/tmp/mmd-fmu-escaped.txt=$src/bicycle.xml"
+"$mk" "$out/backslash.fmu" "$(md "$src/bicycle.xml")" "$B" "resources\\..\\escaped.txt=$src/bicycle.xml"
+"$mk" "$out/drive.fmu" "$(md "$src/bicycle.xml")" "$B" "C:/escaped.txt=$src/bicycle.xml"
+"$mk" "$out/symlink.fmu" "$(md "$src/bicycle.xml")" "$B" "resources@/etc"
+# 300 MiB of zeros: above the 256 MiB limit, about 300 KB deflated.
+"$mk" "$out/bomb.fmu" "$(md "$src/bicycle.xml")" "$B" "resources/zeros.bin%314572800"
+cp "$src/bicycle.xml" "$out/notzip.fmu"
