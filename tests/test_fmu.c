@@ -1,0 +1,409 @@
+/*
+ * test_fmu.c -- FMI 2.0 Model Exchange FMUs through the bridge (host/fmu.c).
+ *
+ * The test FMUs (tests/fmu/, built by the Makefile) compute the bicycle of
+ * tests/fmu/bicycle.h; tests/plugins/fmu_twin.c is the native plugin of the
+ * same source.  An FMU with mmd's names and a vendor-style FMU (steering-
+ * wheel degrees, SAE signs, per-wheel forces and drive torques, global X,
+ * Y and heading states) through its mapping file must each give the
+ * twin's diagram.  Every hostile or broken archive must be refused with its
+ * own reason, and nothing may be written outside the cache.
+ */
+#include <criterion/criterion.h>
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "fmu/bicycle.h"
+#include "fmu.h"
+#include "fmu_map.h"
+#include "fmu_unpack.h"
+#include "job.h"
+#include "loader.h"
+#include "log.h"
+#include "maneuver.h"
+#include "model.h"
+
+#define FMU_DIR BUILD_DIR "/tests/fmu/"
+#define BICYCLE FMU_DIR "bicycle.fmu"
+#define VENDOR FMU_DIR "vendor-map.ini"
+#define TWIN BUILD_DIR "/tests/plugins/fmu_twin.so"
+#define CACHE BUILD_DIR "/tests/fmu-cache"
+
+/* Every test unpacks into the build's own cache folder, never ~/.cache. */
+static void use_test_cache(void)
+{
+    char abs[4096];
+
+    mkdir(CACHE, 0700);
+    cr_assert(realpath(CACHE, abs));
+    cr_assert_eq(setenv("XDG_CACHE_HOME", abs, 1), 0);
+}
+
+TestSuite(fmu, .init = use_test_cache);
+
+/* CN and AY of two diagrams of the same grid agree to `tol` at every
+ * point, and every point converged in both. */
+static void same_diagram(const struct mmd_diagram *a,
+                         const struct mmd_diagram *b, double tol)
+{
+    cr_assert_eq(a->n_steer, b->n_steer);
+    cr_assert_eq(a->n_beta, b->n_beta);
+    for (size_t i = 0; i < a->n_steer * a->n_beta; i++) {
+        cr_assert(a->pt[i].converged && b->pt[i].converged, "point %zu", i);
+        cr_expect(fabs(a->pt[i].cn - b->pt[i].cn) <= tol,
+                  "point %zu: CN %.17g vs %.17g", i, a->pt[i].cn, b->pt[i].cn);
+        cr_expect(fabs(a->pt[i].ay_g - b->pt[i].ay_g) <= tol,
+                  "point %zu: AY %.17g vs %.17g g", i, a->pt[i].ay_g,
+                  b->pt[i].ay_g);
+    }
+}
+
+static void compare_with_twin(const char *model, int method,
+                              const char *const *fmu_sets,
+                              const char *const *twin_sets)
+{
+    struct job f, t;
+
+    run_job_with(&f, model, NULL, "-6:6:2", "-6:6:2", "1", method, fmu_sets);
+    run_job_with(&t, TWIN, NULL, "-6:6:2", "-6:6:2", "1", method, twin_sets);
+    cr_assert_float_eq(f.d.k.mass, t.d.k.mass, 1e-12 * t.d.k.mass);
+    cr_assert_float_eq(f.d.k.wheelbase, t.d.k.wheelbase, 1e-12);
+    /* the diagram is not trivially zero */
+    cr_assert_gt(fabs(t.d.pt[0].ay_g), 0.1);
+    same_diagram(&f.d, &t.d, 1e-9);
+    free_job(&f);
+    free_job(&t);
+}
+
+Test(fmu, mmd_names_give_the_native_diagram_dynamic)
+{
+    compare_with_twin(BICYCLE, MMD_METHOD_DYNAMIC, NULL, NULL);
+}
+
+Test(fmu, mmd_names_give_the_native_diagram_steady)
+{
+    compare_with_twin(BICYCLE, MMD_METHOD_STEADY, NULL, NULL);
+}
+
+Test(fmu, vendor_names_through_a_mapping_give_the_native_diagram_dynamic)
+{
+    compare_with_twin(VENDOR, MMD_METHOD_DYNAMIC, NULL, NULL);
+}
+
+Test(fmu, vendor_names_through_a_mapping_give_the_native_diagram_steady)
+{
+    compare_with_twin(VENDOR, MMD_METHOD_STEADY, NULL, NULL);
+}
+
+/* Vehicle-file keys reach the FMU through [parameters]; other FMU
+ * parameters are fmu.NAME. */
+Test(fmu, parameters_reach_the_fmu)
+{
+    static const char *const vendor[] = {"vehicle.mass=1900",
+                                         "fmu.cf=60000", NULL};
+    static const char *const twin[] = {"vehicle.mass=1900",
+                                       "tire.front.cornering_stiffness=60000",
+                                       NULL};
+    static const char *const bike[] = {"fmu.mass=1900", "fmu.cf=60000", NULL};
+
+    compare_with_twin(VENDOR, MMD_METHOD_STEADY, vendor, twin);
+    compare_with_twin(BICYCLE, MMD_METHOD_STEADY, bike, twin);
+}
+
+/* The closed-loop maneuver through the FMU follows the twin's. */
+Test(fmu, step_steer_maneuver_equals_the_native_one)
+{
+    static const char *const host_sections[] = {"scenario", NULL};
+    const char *models[2] = {VENDOR, TWIN};
+    struct mmd_trajectory tr[2];
+    char err[1024] = "";
+
+    for (int m = 0; m < 2; m++) {
+        struct mmd_settings s = {0};
+        struct mmd_plugin pl;
+        struct mmd_instance mi;
+        struct mmd_maneuver_config c;
+        int code;
+
+        cr_assert_eq(mmd_plugin_open(&pl, models[m], err, sizeof err), 0,
+                     "%s", err);
+        cr_assert_eq(mmd_instance_create(&mi, &pl, &s, host_sections, &code,
+                                         err, sizeof err), 0, "%s", err);
+        cr_assert_eq(mmd_maneuver_default(&c, MMD_MAN_STEP_STEER, 70 / 3.6,
+                                          1.85, err, sizeof err), 0);
+        c.handwheel = 30 * M_PI / 180;
+        c.duration = 3.0;
+        cr_assert_eq(mmd_maneuver_run(&mi, &c, &tr[m], err, sizeof err), 0,
+                     "%s %s", err, tr[m].failure);
+        mmd_instance_destroy(&mi);
+        mmd_plugin_close(&pl);
+    }
+    cr_assert_eq(tr[0].n, tr[1].n);
+    for (size_t k = 0; k < tr[0].n; k++) {
+        cr_expect(fabs(tr[0].s[k].r - tr[1].s[k].r) <= 1e-9, "sample %zu", k);
+        cr_expect(fabs(tr[0].s[k].y - tr[1].s[k].y) <= 1e-9, "sample %zu", k);
+    }
+    cr_assert_gt(tr[1].s[tr[1].n - 1].r, 0.05); /* it turned left */
+    mmd_trajectory_free(&tr[0]);
+    mmd_trajectory_free(&tr[1]);
+}
+
+static char err[4096];
+
+static long resolve_words(void *ctx, const char *name)
+{
+    const char *const *w = ctx;
+
+    for (long i = 0; i < 3; i++)
+        if (strcmp(w[i], name) == 0)
+            return i;
+    return -1;
+}
+
+static void refused(const char *file, const char *reason)
+{
+    struct mmd_plugin pl;
+
+    err[0] = '\0';
+    cr_assert_eq(mmd_plugin_open(&pl, file, err, sizeof err), -1,
+                 "%s was accepted", file);
+    cr_assert_null(pl.model);
+    cr_assert(strstr(err, strrchr(file, '/') + 1), "no file name in: %s",
+              err);
+    cr_assert(strstr(err, reason), "expected '%s' in: %s", reason, err);
+}
+
+Test(fmu, broken_fmus_are_refused_each_with_its_reason)
+{
+    refused(FMU_DIR "nomd.fmu", "no modelDescription.xml in the archive");
+    refused(FMU_DIR "badxml.fmu", "is not well-formed XML (line");
+    refused(FMU_DIR "wrongver.fmu", "fmiVersion \"1.0\" is not \"2.0\"");
+    refused(FMU_DIR "fmi3.fmu", "FMI 3.0 is not supported");
+    refused(FMU_DIR "cosim.fmu", "Co-Simulation only");
+    refused(FMU_DIR "nobinary.fmu",
+            "no binary for this platform: binaries/linux64/bicycle.so is not "
+            "in the archive (binaries for: win64)");
+    refused(FMU_DIR "events.fmu", "2 event indicators");
+    refused(FMU_DIR "dtd.fmu", "declares a DTD");
+    refused(FMU_DIR "notzip.fmu", "not a zip archive");
+}
+
+Test(fmu, hostile_archives_are_refused_before_anything_is_written)
+{
+    struct stat st;
+    DIR *d;
+
+    refused(FMU_DIR "dotdot.fmu", "has a '..' path component");
+    refused(FMU_DIR "absolute.fmu", "has an absolute path");
+    refused(FMU_DIR "backslash.fmu", "has a backslash");
+    refused(FMU_DIR "drive.fmu", "has a drive letter");
+    refused(FMU_DIR "symlink.fmu", "'resources' is a symbolic link");
+    refused(FMU_DIR "bomb.fmu", "unpacks to more than 268435456 bytes");
+    /* nothing escaped, no half-unpacked folder is left behind */
+    cr_assert_neq(stat("/tmp/mmd-fmu-escaped.txt", &st), 0);
+    cr_assert_neq(stat(CACHE "/mmd/escaped.txt", &st), 0);
+    cr_assert_neq(stat(CACHE "/mmd/fmu/escaped.txt", &st), 0);
+    cr_assert((d = opendir(CACHE "/mmd/fmu")));
+    for (struct dirent *e; (e = readdir(d));)
+        cr_expect_null(strstr(e->d_name, ".unpack-"), "left: %s", e->d_name);
+    closedir(d);
+}
+
+Test(fmu, the_cache_is_private_and_reused)
+{
+    struct mmd_plugin a, b;
+    struct stat st;
+    char dir[4096];
+
+    cr_assert_eq(mmd_plugin_open(&a, BICYCLE, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(mmd_plugin_open(&b, BICYCLE, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(stat(CACHE "/mmd/fmu", &st), 0);
+    cr_assert_eq(st.st_mode & 0777, 0700);
+    /* one folder per archive content, named by its SHA-256 */
+    cr_assert_eq(mmd_fmu_cache_dir(dir, sizeof dir, err, sizeof err), 0);
+    strcat(dir, "/");
+    FILE *p = popen("sha256sum " BICYCLE, "r");
+    cr_assert(p);
+    cr_assert(fgets(dir + strlen(dir), 65, p));
+    pclose(p);
+    cr_assert_eq(stat(dir, &st), 0, "no %s", dir);
+    cr_assert(S_ISDIR(st.st_mode));
+    mmd_plugin_close(&a);
+    mmd_plugin_close(&b);
+}
+
+Test(fmu, events_are_run_when_the_mapping_says_ignore)
+{
+    struct mmd_plugin pl;
+
+    cr_assert_eq(mmd_plugin_open(&pl, FMU_DIR "events-map.ini", err,
+                                 sizeof err), 0, "%s", err);
+    mmd_plugin_close(&pl);
+}
+
+/* canBeInstantiatedOnlyOncePerProcess: a second live instance is refused,
+ * and a run asked for 2 threads runs on 1 with the same diagram. */
+Test(fmu, once_per_process_runs_one_instance)
+{
+    struct job f, t;
+    struct mmd_plugin pl;
+    void *a, *b;
+
+    cr_assert_eq(mmd_plugin_open(&pl, FMU_DIR "once.fmu", err, sizeof err), 0,
+                 "%s", err);
+    cr_assert(pl.once_per_process);
+    a = pl.model->create(NULL, err, sizeof err);
+    cr_assert_not_null(a, "%s", err);
+    b = pl.model->create(NULL, err, sizeof err);
+    cr_assert_null(b);
+    cr_assert(strstr(err, "canBeInstantiatedOnlyOncePerProcess"), "%s", err);
+    pl.model->destroy(a);
+    a = pl.model->create(NULL, err, sizeof err);
+    cr_assert_not_null(a, "%s", err);
+    pl.model->destroy(a);
+    mmd_plugin_close(&pl);
+
+    run_job_with(&f, FMU_DIR "once.fmu", NULL, "-4:4:2", "-4:4:2", "2",
+                 MMD_METHOD_DYNAMIC, NULL);
+    cr_assert_eq(f.run.jobs, 1);
+    run_job_with(&t, TWIN, NULL, "-4:4:2", "-4:4:2", "1", MMD_METHOD_DYNAMIC,
+                 NULL);
+    same_diagram(&f.d, &t.d, 1e-9);
+    free_job(&f);
+    free_job(&t);
+}
+
+/* What the FMU's logger says reaches the host's log. */
+static char logged[4096];
+static void record(void *data, int level, const char *msg)
+{
+    (void)data;
+    (void)level;
+    strncat(logged, msg, sizeof logged - strlen(logged) - 2);
+    strcat(logged, "\n");
+}
+
+/* fmi2Discard is recoverable (> 0), fmi2Error fatal (< 0); after an error
+ * the instance is set up again and answers the next call. */
+Test(fmu, status_codes_and_logger)
+{
+    struct mmd_host host = {MMD_ABI_VERSION_MAJOR, sizeof host, NULL, record};
+    struct mmd_plugin pl;
+    double x[3] = {20, 0.1, 0.2}, u[3] = {0.01, 0, 0}, xd[3], slow[3] = {0.05};
+    double bad[3] = {NAN, 0, 0}, y[9], ref[9], xt[3];
+    const double p[BIKE_NP] = {1707, 2.69, 1.014, 2901, 79345,
+                               59545, 16, 0.33, 1.54, 1.85};
+    void *inst;
+
+    cr_assert_eq(mmd_plugin_open(&pl, BICYCLE, err, sizeof err), 0, "%s", err);
+    inst = pl.model->create(&host, err, sizeof err);
+    cr_assert_not_null(inst, "%s", err);
+    cr_assert_eq(pl.model->setup(inst, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(pl.model->derivatives(inst, 0, x, u, xd), 0);
+    cr_assert_eq(pl.model->outputs(inst, 0, x, u, y), 0);
+    /* the bridge moves the numbers unchanged */
+    cr_assert_eq(bike_eval(p, x, u, ref, xt), 0);
+    for (int k = 0; k < 9; k++)
+        cr_expect_eq(y[k], ref[k], "output %d", k);
+    for (int k = 0; k < 3; k++)
+        cr_expect_eq(xd[k], xt[k], "derivative %d", k);
+
+    mmd_log_set_verbosity(MMD_LOG_DEBUG); /* -v: the FMU's Discard notes */
+    logged[0] = '\0';
+    cr_assert_eq(pl.model->derivatives(inst, 0, slow, u, xd), 1);
+    cr_assert(strstr(logged, "forward speed too low"), "log: %s", logged);
+    logged[0] = '\0';
+    cr_assert_lt(pl.model->derivatives(inst, 0, bad, u, xd), 0);
+    cr_assert(strstr(logged, "non-finite state or input"), "log: %s", logged);
+    cr_assert(strstr(logged, "fmi2GetDerivatives returned fmi2Error"), "%s",
+              logged);
+    cr_assert_eq(pl.model->derivatives(inst, 0, x, u, xd), 0);
+    cr_expect_eq(xd[2], xt[2]);
+    pl.model->destroy(inst);
+    mmd_plugin_close(&pl);
+}
+
+/* The vendor mapping with `from` replaced by `to` (to == NULL: the line
+ * removed) is refused with `reason`, at file:line of the changed line
+ * when `at_line`. */
+static void bad_map(const char *from, const char *to, const char *reason,
+                    int at_line)
+{
+    char text[8192], out[8400], path[] = FMU_DIR "bad-map-XXXXXX.ini";
+    char want[4200];
+    FILE *f = fopen(VENDOR, "r");
+    size_t n;
+    const char *hit;
+    int fd, line = 1;
+
+    cr_assert(f);
+    n = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[n] = '\0';
+    hit = strstr(text, from);
+    cr_assert(hit, "'%s' not in %s", from, VENDOR);
+    for (const char *c = text; c < hit; c++)
+        line += *c == '\n';
+    snprintf(out, sizeof out, "%.*s%s%s", (int)(hit - text), text,
+             to ? to : "", hit + strlen(from) + (to ? 0 : 1));
+    fd = mkstemps(path, 4);
+    cr_assert_geq(fd, 0);
+    f = fdopen(fd, "w");
+    fputs(out, f);
+    fclose(f);
+    refused(path, reason);
+    snprintf(want, sizeof want, "%s:%d: ", path, line);
+    if (at_line)
+        cr_assert(strstr(err, want), "expected '%s' in: %s", want, err);
+    unlink(path);
+}
+
+Test(fmu, mapping_errors_name_file_and_line)
+{
+    bad_map("-Fy_FL - Fy_FR", "-Fy_FL - Fy_XX", "unknown name 'Fy_XX'", 1);
+    bad_map("ignore = X Y psi", "ignore = X Y heading",
+            "'heading' is not a continuous state", 1);
+    bad_map("SWA =", "SWAX =", "[inputs] 'SWAX' is not a Real input", 1);
+    bad_map("T_RR = 0.5 * drive", "T_RR = 0.5 * drive * steer",
+            "a term may hold one name", 1);
+    bad_map("roll = 0", NULL, "no FMU variable gives mmd's output 'roll'", 0);
+    bad_map("name = vendorcar", "events = maybe", "expected ignore or refuse",
+            1);
+    bad_map("vehicle.mass = m", "vehicle.mass = m_total",
+            "not a fixed or tunable parameter", 1);
+    bad_map("[outputs]", "[output]", "'output.vx' is not in a mapping section",
+            0);
+    bad_map("psidot = -r", "psidot = -yaw", "unknown name 'yaw'", 1);
+}
+
+Test(fmu, expressions)
+{
+    static const char *const w[] = {"steer", "mz_ext", "drive"};
+    struct mmd_lin e;
+    char why[256];
+    double v[3] = {0.1, 200, -30};
+
+    cr_assert_eq(mmd_lin_parse(&e, "-57.29577951308232 * 16 * steer + 2 - "
+                                   "mz_ext / 4 + drive*0.5",
+                               resolve_words, (void *)w, why, sizeof why),
+                 0, "%s", why);
+    cr_assert_float_eq(mmd_lin_eval(&e, v),
+                       -57.29577951308232 * 16 * 0.1 + 2 - 50 - 15, 1e-12);
+    cr_assert_eq(mmd_lin_parse(&e, "steer +", resolve_words, (void *)w, why,
+                               sizeof why), -1);
+    cr_assert_eq(mmd_lin_parse(&e, "steer / 0", resolve_words, (void *)w, why,
+                               sizeof why), -1);
+    cr_assert(strstr(why, "division by zero"), "%s", why);
+    cr_assert_eq(mmd_lin_parse(&e, "3 / steer", resolve_words, (void *)w, why,
+                               sizeof why), -1);
+    cr_assert_eq(mmd_lin_parse(&e, "0", resolve_words, (void *)w, why,
+                               sizeof why), 0);
+    cr_assert_eq(e.n, 0);
+    cr_assert_eq(mmd_lin_eval(&e, v), 0.0);
+}
