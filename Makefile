@@ -60,7 +60,7 @@ san:
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	$(MAKE) BUILD=build-san SAN=1 OPT=-O1 test
 
-bench: deps all
+bench: deps all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:

@@ -35,6 +35,9 @@ static void usage(FILE *out)
             "(colon-separated), then in\n"
             "plugins/ beside the mmd executable, then in ../plugins/ from "
             "there.\n"
+            "A file ending in \".fmu\" is an FMI 2.0 Model Exchange FMU; "
+            "one ending in \".ini\"\n"
+            "is a mapping file that names its FMU (docs/fmu.md).\n"
             "\n"
             "exit codes: 0 ok, 1 usage, 3 plugin failed to load, 5 output "
             "not written\n");

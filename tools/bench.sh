@@ -70,3 +70,41 @@ echo
 [ -f "$out/times" ] && awk '$3 == 2 { t[$1 " " $2] = $4; seen[$1] = 1 }
   END { for (m in seen) if ((m " dynamic") in t && (m " steady") in t)
           printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
+
+# The FMU bridge: the test FMUs' bicycle (tests/fmu/bicycle.h) as a native
+# plugin (fmu_twin), as an FMU with mmd's names and as a vendor-style FMU
+# through its mapping file, on the paper grid with the model defaults, -j 1,
+# --no-plot.  Instructions by callgrind (whole process and the sweep alone;
+# timings on a shared machine vary, counts do not), wall time best of 3.
+# The goal: the FMU at most 15% over the native plugin.
+twin="$B/tests/plugins/fmu_twin.so"
+if [ -f "$twin" ] && [ -f "$B/tests/fmu/bicycle.fmu" ]; then
+  XDG_CACHE_HOME=$out/cache
+  export XDG_CACHE_HOME
+  grid="--handwheel -320:320:16 --beta -9:9:0.1 --speed 70 -j 1 --no-plot -q --min-converged 0"
+  echo
+  echo "| bicycle model as | whole process s | instructions, whole process | sweep | vs native |"
+  echo "|---|---|---|---|---|"
+  base=""
+  for m in "$twin" "$B/tests/fmu/bicycle.fmu" "$B/tests/fmu/vendor-map.ini"; do
+    best=""
+    for k in 1 2 3; do
+      t0=$(date +%s.%N)
+      # shellcheck disable=SC2086
+      "$MMD" diagram --model "$m" $grid -o "$out/fmu" >/dev/null 2>&1 || true
+      t1=$(date +%s.%N)
+      min best "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')"
+    done
+    ir="n/a"; sw="n/a"; rel=""
+    if command -v valgrind >/dev/null && [ "${BENCH_CALLGRIND:-1}" = 1 ]; then
+      # shellcheck disable=SC2086
+      ir=$(valgrind --tool=callgrind --callgrind-out-file="$out/cg" "$MMD" diagram --model "$m" $grid \
+             -o "$out/fmu" 2>&1 | sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
+      sw=$(callgrind_annotate --inclusive=yes "$out/cg" 2>/dev/null |
+           sed -n 's/^ *\([0-9,]*\) .*:mmd_sweep_run .*/\1/p' | head -n 1 | tr -d ,)
+      [ -z "$base" ] && base=$sw
+      rel=$(awk -v a="$sw" -v b="$base" 'BEGIN { printf "%+.1f%%", 100 * (a / b - 1) }')
+    fi
+    printf "| %s | %.3f | %s | %s | %s |\n" "$(basename "$m")" "$best" "$ir" "$sw" "$rel"
+  done
+fi
