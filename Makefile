@@ -25,9 +25,11 @@ endif
 
 PLPLOT_CFLAGS := $(shell pkg-config --cflags plplot cairo libpng 2>/dev/null)
 PLPLOT_LIBS   := $(shell pkg-config --libs plplot libpng 2>/dev/null || echo -lplplot -lpng16)
+FMU_CFLAGS    := $(shell pkg-config --cflags libzip libxml-2.0 nettle 2>/dev/null)
+FMU_LIBS      := $(shell pkg-config --libs libzip libxml-2.0 nettle 2>/dev/null || echo -lzip -lxml2 -lnettle)
 SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
-HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
+HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) $(FMU_LIBS) -lpthread -lm
 
 # mmd-mpi (the MPI farm of `mmd sweep`) is built when mpicc is there, so
 # the plain build needs no MPI.
@@ -45,10 +47,11 @@ TEST_SRC   := $(wildcard tests/test_*.c)
 TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
+TESTFMU      := $(BUILD)/tests/fmu/.built
 
 .PHONY: all tests run test check san bench deps clean install uninstall
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
-tests: all $(TEST_BIN) $(TESTPLUG_SO)
+tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU)
 
 deps:
 	@tools/install-deps
@@ -72,7 +75,7 @@ san: deps
 	$(MAKE) --no-print-directory BUILD=build-san SAN=1 OPT=-O1 test
 
 bench: deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:
@@ -112,13 +115,14 @@ uninstall:
 
 # A plain `make` before the packages are there stops here with what to do,
 # not with a missing header.
-NEED_PKGS = $(if $(PLPLOT_CFLAGS),,$(error pkg-config finds no plplot/cairo/libpng: \
-run `make deps` (tools/install-deps) first, or use `make run` / `make test`))
+NEED_PKGS = $(if $(and $(PLPLOT_CFLAGS),$(FMU_CFLAGS)),,$(error pkg-config finds no \
+plplot/cairo/libpng/libzip/libxml-2.0/nettle: run `make deps` (tools/install-deps) first, or use \
+`make run` / `make test`))
 
 # Host: everything but main.c goes into a static library the tests link.
 $(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
 	$(NEED_PKGS)@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(FMU_CFLAGS) $(WARN) -c $< -o $@
 
 # The template compiled into mmd, for `mmd plugin new` (host/sdk_files.h).
 $(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
@@ -184,6 +188,29 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdpl
 # The old template's stack overflow must abort, not pass unseen.
 $(BUILD)/tests/plugins/template_extra.so: CFLAGS += -fstack-protector-all
 
-$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) plugin-api.h
+$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(wildcard tests/fmu/*.h) plugin-api.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -w $(PIC) -shared $< -o $@ -lm
+
+# Test FMUs (tests/fmu/): the bicycle of tests/fmu/bicycle.h behind FMI 2.0
+# with mmd's names and with a vendor's, and archives broken on purpose,
+# packed by tests/fmu/mkfmu (libzip) through tests/fmu/build.sh.
+$(BUILD)/tests/fmu/mkfmu: tests/fmu/mkfmu.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(FMU_CFLAGS) $(WARN) -Wno-missing-prototypes $< -o $@ $(LDFLAGS) $(FMU_LIBS)
+
+$(BUILD)/tests/fmu/bicycle.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DGUID='"{mmd-test-bicycle-1}"' $< -o $@ -lm
+
+$(BUILD)/tests/fmu/vendorcar.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DVENDOR -DGUID='"{mmd-test-vendor-1}"' $< -o $@ -lm
+
+$(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
+            $(BUILD)/tests/fmu/mkfmu $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
+	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu \
+	  $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
+	@touch $@
