@@ -27,5 +27,7 @@ void mmd_progress_end(struct mmd_progress *p);
 
 /* Monotonic wall clock, s. */
 double mmd_now(void);
+/* CPU time of the calling thread, s. */
+double mmd_thread_cpu(void);
 
 #endif

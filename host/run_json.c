@@ -91,6 +91,7 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
         cJSON_AddNumberToObject(o, "rhs_evals", (double)stats->rhs_evals);
         cJSON_AddNumberToObject(o, "steps", (double)stats->steps);
         cJSON_AddNumberToObject(root, "wall_time_s", stats->wall_time);
+        cJSON_AddNumberToObject(root, "cpu_time_s", stats->cpu_time);
         cJSON_AddNumberToObject(root, "threads", run->jobs);
     }
     return mmd_json_write(root, path, err, errlen);

@@ -134,6 +134,7 @@ struct mmd_study_result {
     double ackermann_deg_per_g;
     char limit_balance[16];    /* understeer, oversteer or ""            */
     double time_s;             /* wall time of the case                  */
+    double cpu_s;              /* its CPU time (it runs on one thread)   */
 };
 
 /* Run case i into DIR/cases/ID (the diagram job in this process, on one

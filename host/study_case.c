@@ -62,7 +62,7 @@ static void result_clear(struct mmd_study_result *r)
 {
     memset(r, 0, sizeof *r);
     r->points = r->converged = r->ackermann_deg_per_g = NAN;
-    r->time_s = NAN;
+    r->time_s = r->cpu_s = NAN;
     for (int m = 0; m < MMD_SM_COUNT; m++)
         r->metric[m] = NAN;
 }
@@ -154,6 +154,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     cJSON_AddNumberToObject(root, "ackermann_deg_per_g",
                             r->ackermann_deg_per_g);
     cJSON_AddNumberToObject(root, "time_s", r->time_s);
+    cJSON_AddNumberToObject(root, "cpu_s", r->cpu_s);
     return mmd_json_write(root, path, err, errlen);
 }
 
@@ -165,7 +166,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     struct mmd_run run;
     char cdir[4200], path[4300], mc[32], err[2048], paths[4][4096];
     int n_paths = 0, rc, have_metrics = 0;
-    double t0 = mmd_now();
+    double t0 = mmd_now(), c0 = mmd_thread_cpu();
     cJSON *j;
 
     result_clear(r);
@@ -238,6 +239,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
         pthread_mutex_unlock(&picture_lock);
     }
     r->time_s = mmd_now() - t0;
+    r->cpu_s = mmd_thread_cpu() - c0;
     r->found = 1;
     snprintf(path, sizeof path, "%s/case.json", cdir);
     if (write_case_json(path, c, r, err, sizeof err) < 0) {
@@ -280,6 +282,7 @@ int mmd_study_read_case(const char *dir, const char *id,
                  v->valuestring);
     r->ackermann_deg_per_g = number_at(j, "ackermann_deg_per_g", NULL);
     r->time_s = number_at(j, "time_s", NULL);
+    r->cpu_s = number_at(j, "cpu_s", NULL);
     r->found = 1;
     cJSON_Delete(j);
     return 1;

@@ -253,8 +253,10 @@ static void name_key(const struct mmd_plugin *pl, const char *name,
     setting_key(name, key, klen);
     p = param_of(pl, key);
     snprintf(unit, ulen, "%s", p && p->unit ? p->unit : "");
-    if (strcmp(name, "speed_kph") == 0)
-        unit[0] = '\0'; /* the name carries it */
+    /* Dimensionless ("-", "1") has no unit; speed_kph's name carries it. */
+    if (strcmp(name, "speed_kph") == 0 || strcmp(unit, "-") == 0 ||
+        strcmp(unit, "1") == 0)
+        unit[0] = '\0';
     header_of(name, unit, header, hlen);
 }
 

@@ -214,7 +214,7 @@ static void draw_tornado(const void *ctx)
             lim = fmax(lim, fabs(t->e[k]));
     if (!(lim > 0))
         lim = 1;
-    lim *= 1.25;
+    lim *= 1.35; /* room for the value beside the longest bar */
     pladv(0);
     plvpor(0.28, 0.95, 0.12, 0.88);
     plwind(-lim, lim, -0.5, (double)t->n - 0.5);
@@ -359,8 +359,13 @@ int mmd_study_plot(const struct mmd_study *s,
     }
     for (size_t kx = 0; kx < s->n_keys && rc == 0; kx++) {
         const struct mmd_study_key *k = &s->keys[kx];
-        int is_speed = strcmp(k->name, "speed_kph") == 0;
+        int is_speed = strcmp(k->name, "speed_kph") == 0, later = 0;
         if (!k->numeric || k->n < 2)
+            continue;
+        /* Zipped keys move together: plot against the first of them. */
+        for (size_t j = 0; j < kx && k->group >= 0; j++)
+            later |= s->keys[j].group == k->group;
+        if (later)
             continue;
         if (is_speed)
             snprintf(xlabel, sizeof xlabel, "speed [km/h]");
@@ -368,6 +373,10 @@ int mmd_study_plot(const struct mmd_study *s,
             snprintf(xlabel, sizeof xlabel, "%s [%s]", k->name, k->unit);
         else
             snprintf(xlabel, sizeof xlabel, "%s", k->name);
+        for (size_t j = kx + 1; j < s->n_keys && k->group >= 0; j++)
+            if (s->keys[j].group == k->group)
+                snprintf(xlabel + strlen(xlabel), sizeof xlabel - strlen(xlabel),
+                         ", with %s", s->keys[j].name);
         for (int m = 0; m < MMD_SM_COUNT && rc == 0; m++) {
             struct chart c = {0};
             size_t ns = make_series(s, r, kx, &m, 1, se, idx, 0);

@@ -44,6 +44,7 @@ struct line {
 
 struct worker {
     struct sweep *sw;
+    double cpu_s;        /* CPU time of this worker's walks, s */
     struct mmd_point_solver solver;
     double *hist[NHIST]; /* solver.history last converged solutions on this
                           * line, newest first, at abscissae hx */
@@ -197,6 +198,7 @@ static void run_phase(struct worker *w, int along_steer,
 {
     struct sweep *sw = w->sw;
     size_t count = along_steer ? sw->ncol : sw->d->n_steer;
+    double t0 = mmd_thread_cpu();
 
     for (;;) {
         size_t k = atomic_fetch_add(&sw->next, 1);
@@ -207,6 +209,7 @@ static void run_phase(struct worker *w, int along_steer,
         if (pr)
             mmd_progress_update(pr, atomic_load(&sw->points_done));
     }
+    w->cpu_s += mmd_thread_cpu() - t0;
 }
 
 static void *seed_main(void *arg)
@@ -251,6 +254,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     size_t total = d->n_steer * d->n_beta;
     double t0 = mmd_now();
     int made = 0, rc = 0, missing;
+    double cpu = 0.0;
 
     if (!w) {
         snprintf(err, errlen, "out of memory");
@@ -312,6 +316,8 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         mmd_progress_end(&pr);
     }
     free(sw.col_x);
+    for (int k = 0; k < made; k++)
+        cpu += w[k].cpu_s;
     for (int k = 0; k < made; k++) {
         if (w[k].solver.destroy)
             w[k].solver.destroy(w[k].solver.ctx);
@@ -333,5 +339,6 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         stats->steps += d->pt[p].steps;
     }
     stats->wall_time = mmd_now() - t0;
+    stats->cpu_time = cpu;
     return 0;
 }

@@ -30,6 +30,7 @@ typedef int (*mmd_solver_factory)(struct mmd_instance *mi,
 struct mmd_sweep_stats {
     size_t converged, failed;
     double wall_time;   /* s */
+    double cpu_time;    /* s, CPU time of the sweep's threads */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */
 };

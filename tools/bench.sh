@@ -70,3 +70,6 @@ echo
 [ -f "$out/times" ] && awk '$3 == 2 { t[$1 " " $2] = $4; seen[$1] = 1 }
   END { for (m in seen) if ((m " dynamic") in t && (m " steady") in t)
           printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
+
+# Studies (mmd sweep): a case against its sweep, -j 2 against -j 1, MPI.
+BUILD="$B" tools/bench-study.sh
