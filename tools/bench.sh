@@ -108,3 +108,5 @@ if [ -f "$twin" ] && [ -f "$B/tests/fmu/bicycle.fmu" ]; then
     printf "| %s | %.3f | %s | %s | %s |\n" "$(basename "$m")" "$best" "$ir" "$sw" "$rel"
   done
 fi
+# Studies (mmd sweep): a case against its sweep, -j 2 against -j 1, MPI.
+BUILD="$B" tools/bench-study.sh
