@@ -3,6 +3,7 @@
  * uses it, and the standard output names (see descriptor.h).
  */
 #include "descriptor.h"
+#include "reserved.h"
 
 #include <errno.h>
 #include <math.h>
@@ -272,23 +273,6 @@ static int check_params(const struct mmd_param *p, uint32_t n, char *err,
     return 0;
 }
 
-/* Extra outputs follow the standard ones in y[] and in CSV headers, so
- * they must not reuse a standard name. */
-static int check_output_clash(const struct mmd_var *v, uint32_t n, char *err,
-                              size_t errlen)
-{
-    for (uint32_t i = 0; i < n; i++)
-        for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++)
-            if (strcmp(v[i].name, mmd_std_output_names[k]) == 0) {
-                malformed(err, errlen,
-                          "extra_outputs[%u].name '%s' clashes with the "
-                          "standard output of that name",
-                          (unsigned)i, v[i].name);
-                return -1;
-            }
-    return 0;
-}
-
 static int check_functions(const struct mmd_model *m, char *err,
                            size_t errlen)
 {
@@ -315,7 +299,7 @@ static int check_functions(const struct mmd_model *m, char *err,
     return 0;
 }
 
-int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
+int mmd_model_check_abi(const struct mmd_model *m, char *err, size_t errlen)
 {
     if (!m) {
         malformed(err, errlen, "the descriptor pointer is NULL");
@@ -336,6 +320,14 @@ int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
              (unsigned)m->struct_size, (size_t)MODEL_SIZE_1_0);
         return -1;
     }
+    return 0;
+}
+
+int mmd_model_validate_layout(const struct mmd_model *m, char *err,
+                              size_t errlen)
+{
+    if (mmd_model_check_abi(m, err, errlen) < 0)
+        return -1;
     if (check_text("id", m->id, 0, err, errlen) < 0 ||
         check_text("name", m->name, 0, err, errlen) < 0 ||
         check_text("version", m->version, 0, err, errlen) < 0 ||
@@ -357,9 +349,21 @@ int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
         check_params(m->params, m->n_params, err, errlen) < 0 ||
         check_vars("extra_outputs", m->extra_outputs, m->n_extra_outputs, err,
                    errlen) < 0 ||
-        check_output_clash(m->extra_outputs, m->n_extra_outputs, err,
-                           errlen) < 0 ||
         check_functions(m, err, errlen) < 0)
         return -1;
+    return 0;
+}
+
+int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen)
+{
+    char why[1024];
+
+    if (mmd_model_validate_layout(m, err, errlen) < 0)
+        return -1;
+    if (mmd_check_output_names(m, why, sizeof why) < 0 ||
+        mmd_check_param_names(m, why, sizeof why) < 0) {
+        malformed(err, errlen, "%s", why);
+        return -1;
+    }
     return 0;
 }

@@ -5,6 +5,8 @@
  */
 #include "run.h"
 
+#include "fmu.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -15,12 +17,6 @@
 #include "log.h"
 #include "status.h"
 
-#define KPH (1.0 / 3.6)
-#define DEG (M_PI / 180.0)
-
-const char *const mmd_host_sections[] = {"scenario", "grid", "controller",
-                                         "maneuver", "driver", "course",
-                                         NULL};
 
 /* Every host key, with what it means (shown in errors' suggestions). */
 static const char *const host_keys[] = {
@@ -279,7 +275,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
 
     if (read_number(run, "scenario.speed_kph", 1.0, 500.0, &kph, err, errlen))
         return -1;
-    run->speed = kph * KPH;
+    run->speed = kph * MMD_MPS_PER_KPH;
 
     if (mmd_run_setting(run, "grid.steer") && mmd_run_setting(run, "grid.handwheel")) {
         st = mmd_run_setting(run, "grid.handwheel");
@@ -320,7 +316,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     }
 
     mmd_solver_config_default(sc, run->speed);
-    tol_beta_deg = sc->converge.tol_beta / DEG;
+    tol_beta_deg = sc->converge.tol_beta / MMD_RAD_PER_DEG;
     if (read_number(run, "controller.bandwidth", 0.1, 1000, &sc->tuning.bandwidth, err, errlen) ||
         read_number(run, "controller.filter_ratio", 1, 1000, &sc->tuning.filter_ratio, err, errlen) ||
         read_number(run, "controller.speed_bandwidth", 0.01, 1000, &sc->tuning.speed_bandwidth, err, errlen) ||
@@ -332,7 +328,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         read_number(run, "controller.rtol", 1e-12, 1e-2, &sc->rtol, err, errlen) ||
         read_number(run, "controller.rtol_transient", 1e-12, 1e-2, &sc->rtol_transient, err, errlen))
         return -1;
-    sc->converge.tol_beta = tol_beta_deg * DEG;
+    sc->converge.tol_beta = tol_beta_deg * MMD_RAD_PER_DEG;
 
     run->sweep.isolate = MMD_ISOLATE_PROCESS;
     if (run->opt.isolate) {
@@ -476,7 +472,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
             }
         label_from_path(run->vehicle_file, run->vehicle, sizeof run->vehicle);
     } else {
-        snprintf(run->vehicle, sizeof run->vehicle, "default (Big Car)");
+        snprintf(run->vehicle, sizeof run->vehicle, "model defaults");
     }
     for (size_t i = 0; i < scen.n; i++)
         if (mmd_settings_put(&run->settings, scen.v[i].key, scen.v[i].value,
@@ -494,7 +490,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
 
     if ((st = mmd_run_setting(run, "scenario.model"))) {
         /* A model named by a path in a scenario is relative to it. */
-        if (strchr(st->value, '/')) {
+        if (strchr(st->value, '/') || mmd_fmu_is_fmu_name(st->value)) {
             mmd_setting_path(st, model_path, sizeof model_path);
             model = model_path;
         } else {
@@ -507,6 +503,12 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
         code = MMD_EXIT_PLUGIN;
         goto fail;
+    }
+    if (run->plugin.once_per_process && run->jobs > 1) {
+        mmd_log(MMD_LOG_INFO, "%s: one instance per process "
+                "(canBeInstantiatedOnlyOncePerProcess): running on 1 thread",
+                run->plugin.path);
+        run->jobs = 1;
     }
     run->inst = calloc((size_t)run->jobs, sizeof *run->inst);
     if (!run->inst)
@@ -558,9 +560,9 @@ int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
     d->speed = run->speed;
     d->k = mi->k;
     for (size_t i = 0; i < ns; i++)
-        d->steer[i] = mmd_range_value(&run->steer_deg, i) * DEG;
+        d->steer[i] = mmd_range_value(&run->steer_deg, i) * MMD_RAD_PER_DEG;
     for (size_t j = 0; j < nb; j++)
-        d->beta[j] = mmd_range_value(&run->beta_deg, j) * DEG;
+        d->beta[j] = mmd_range_value(&run->beta_deg, j) * MMD_RAD_PER_DEG;
     for (size_t k = 0; k < mi->ny; k++) {
         const char *name, *unit;
         if (k < MMD_NUM_STD_OUTPUTS) {

@@ -57,6 +57,7 @@ struct wrec {
     size_t line;
     long k;             /* point along the line                         */
     int failed_run;     /* failed points in a row before k               */
+    double cpu_s;       /* CPU time of the walks run in this slot, s     */
 };
 
 /* The sweep's shared state: dispensers, counters, results. */
@@ -359,6 +360,7 @@ static void walk(struct worker *w, int phase, size_t index, int dir, long k,
     struct sweep *sw = w->sw;
     struct line l = line_of(sw, phase, index);
     size_t k0 = line_start(sw, l);
+    double t0 = mmd_thread_cpu();
 
     w->rec->phase = phase;
     w->rec->line = index;
@@ -376,6 +378,7 @@ static void walk(struct worker *w, int phase, size_t index, int dir, long k,
     }
     sw->walk_done[phase ? sw->ncol + index : index] = 1;
 out:
+    w->rec->cpu_s += mmd_thread_cpu() - t0;
     atomic_store(&w->rec->active, 0);
 }
 
@@ -818,6 +821,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                          ? opts->point_timeout
                          : MMD_POINT_TIMEOUT_DEFAULT;
     int made = 0, rc = 0, missing;
+    double cpu = 0.0;
 
     if (!w) {
         snprintf(err, errlen, "out of memory");
@@ -910,6 +914,8 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         }
         mmd_progress_end(&pr);
     }
+    for (int k = 0; k < jobs && sw.rec; k++)
+        cpu += sw.rec[k].cpu_s;
     for (int k = 0; k < made; k++) {
         if (w[k].solver.destroy)
             w[k].solver.destroy(w[k].solver.ctx);
@@ -951,5 +957,6 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     report(&sw, d, progress);
     mmd_shared_free(sw.map, sw.map_size);
     stats->wall_time = mmd_now() - t0;
+    stats->cpu_time = cpu;
     return 0;
 }

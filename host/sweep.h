@@ -33,6 +33,7 @@ struct mmd_sweep_stats {
     size_t misconduct;  /* points whose model crashed, exited, hung or
                            wrote past its outputs                       */
     double wall_time;   /* s */
+    double cpu_time;    /* s, CPU time of the sweep's threads */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */
 };
