@@ -12,6 +12,8 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "isolate.h"
+#include "log.h"
 #include "plugin-api.h"
 
 #define DIR_MAX 4096
@@ -127,11 +129,17 @@ int mmd_plugin_files_each(int (*fn)(const char *file, void *ctx), void *ctx)
 /* Matches of a descriptor-name lookup. */
 #define MAX_MATCHES 8
 
+/* Files whose loading killed the scan, skipped in the next one. */
+#define MAX_BAD 16
+
 struct by_name {
     const char *name;
     size_t n;                       /* matches, may exceed MAX_MATCHES */
     char file[MAX_MATCHES][PATH_MAX];
     uint32_t index[MAX_MATCHES];
+    char current[PATH_MAX];         /* the file being looked at        */
+    size_t n_bad;
+    char bad[MAX_BAD][PATH_MAX];
 };
 
 /* The descriptor's name if the ABI says it may be read, else NULL. */
@@ -155,6 +163,10 @@ static int match_file(const char *file, void *ctx)
     for (size_t i = 0; i < b->n && i < MAX_MATCHES; i++)
         if (strcmp(b->file[i], real) == 0)
             return 0; /* reached again through another directory */
+    for (size_t i = 0; i < b->n_bad; i++)
+        if (strcmp(b->bad[i], real) == 0)
+            return 0;
+    snprintf(b->current, sizeof b->current, "%s", real);
     h = dlopen(real, RTLD_NOW | RTLD_LOCAL);
     if (!h)
         return 0; /* not loadable: `mmd plugin list` says why */
@@ -174,6 +186,17 @@ static int match_file(const char *file, void *ctx)
         }
     }
     dlclose(h);
+    b->current[0] = '\0';
+    return 0;
+}
+
+static int scan(void *ctx)
+{
+    struct by_name *b = ctx;
+
+    b->n = 0;
+    b->current[0] = '\0';
+    mmd_plugin_files_each(match_file, b);
     return 0;
 }
 
@@ -181,7 +204,8 @@ int mmd_plugin_find_by_model_name(const char *name, char *path,
                                   size_t pathlen, uint32_t *index,
                                   char *err, size_t errlen)
 {
-    struct by_name *b = calloc(1, sizeof *b); /* 8 x PATH_MAX */
+    /* shared with the scan's worker process; 24 x PATH_MAX */
+    struct by_name *b = mmd_shared_alloc(sizeof *b);
     size_t used;
     int rc = 0;
 
@@ -190,7 +214,24 @@ int mmd_plugin_find_by_model_name(const char *name, char *path,
         return -1;
     }
     b->name = name;
-    mmd_plugin_files_each(match_file, b);
+    /* Every plugin on the path is loaded and asked for its models: in a
+     * worker process, so one whose loading crashes or hangs is skipped
+     * (with a warning) instead of ending the host. */
+    for (;;) {
+        struct mmd_call_rec rec = {0};
+        char how[64];
+        int fn_rc;
+        if (mmd_isolated_run(MMD_ISOLATE_PROCESS, MMD_POINT_TIMEOUT_DEFAULT,
+                             &rec, scan, b, &fn_rc, how, sizeof how) == 0)
+            break;
+        if (!b->current[0] || b->n_bad == MAX_BAD) {
+            b->n = 0;
+            break;
+        }
+        mmd_log(MMD_LOG_WARNING, "%s: %s while being loaded to look for "
+                "model '%s'; skipped", b->current, how, name);
+        snprintf(b->bad[b->n_bad++], sizeof b->bad[0], "%s", b->current);
+    }
     if (b->n == 1 && strlen(b->file[0]) < pathlen) {
         strcpy(path, b->file[0]);
         *index = b->index[0];
@@ -208,6 +249,6 @@ int mmd_plugin_find_by_model_name(const char *name, char *path,
             snprintf(err + used, errlen - used, "); name the file instead");
         rc = -1;
     }
-    free(b);
+    mmd_shared_free(b, sizeof *b);
     return rc;
 }
