@@ -443,9 +443,12 @@ int cmd_maneuver(int argc, char **argv)
     }
     rc = get_mmd(&run, mmd_dir, force, &d, &forced);
     if (rc == MMD_EXIT_OK) {
-        rc = simulate(&run, &cfg, &d, mmd_dir ? mmd_dir : "built", forced);
+        /* Interrupted while the MMD was computed: that is written, the
+         * manoeuvre is not started. */
+        if (!mmd_interrupted())
+            rc = simulate(&run, &cfg, &d, mmd_dir ? mmd_dir : "built", forced);
         mmd_diagram_free(&d);
     }
     mmd_run_free(&run);
-    return rc;
+    return mmd_interrupted() ? mmd_interrupt_exit_code() : rc;
 }

@@ -155,7 +155,10 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
  * are forked (so no worker is forked from a process with a thread inside
  * PLplot or fontconfig), and so that the plotting libraries load during
  * the sweep; without it (--no-plot, or no thread) the picture is drawn on
- * this thread once the analysis is ready. */
+ * this thread once the analysis is ready.  The second sweep of --method
+ * both forks while the thread exists: glibc's fork() keeps malloc usable
+ * in the child, and a worker calls nothing else the thread may hold a
+ * lock in (no stdio: mmd_log writes with write(2)). */
 struct picture_thread {
     struct picture_job *pic;
     pthread_t *thread;

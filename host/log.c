@@ -55,7 +55,7 @@ void mmd_log(int level, const char *fmt, ...)
     if (n > (int)sizeof line - 2)
         n = (int)sizeof line - 2;
     line[n++] = '\n';
-    fflush(stderr);
+    /* stderr is unbuffered: nothing of stdio's is pending before this */
     w = write(STDERR_FILENO, line, (size_t)n);
     (void)w;
 }

@@ -33,6 +33,17 @@
 
 static char out[1 << 16];
 
+/* Under AddressSanitizer (make san) a fault in a worker would be caught
+ * and turned into exit(1) by the sanitizer; the host must see the
+ * signal, as it does in a normal build. */
+static void no_sanitizer_handlers(void)
+{
+    setenv("ASAN_OPTIONS", "handle_segv=0:handle_sigbus=0:handle_sigfpe=0:"
+           "handle_sigill=0:handle_abort=0", 1);
+}
+
+TestSuite(isolate, .init = no_sanitizer_handlers);
+
 /* Run a shell command, both streams into out; returns the exit status. */
 static int run(const char *cmd)
 {
@@ -380,6 +391,23 @@ Test(isolate, sigterm_writes_what_was_finished_and_resume_completes, .timeout = 
               "-2:2:2", "--beta", "-3:3:1", "-j", "2", "--no-plot", "-q",
               "-o", dir, (char *)NULL);
         _exit(127);
+    }
+    /* Started (its handler is installed before its first worker is
+     * forked), then some points done. */
+    {
+        char path[64], kids[64] = "";
+        snprintf(path, sizeof path, "/proc/%d/task/%d/children", (int)pid,
+                 (int)pid);
+        for (int k = 0; k < 2000 && !kids[0]; k++) {
+            FILE *f = fopen(path, "r");
+            if (f) {
+                if (!fgets(kids, sizeof kids, f))
+                    kids[0] = '\0';
+                fclose(f);
+            }
+            usleep(5000);
+        }
+        cr_assert(kids[0], "the run never started a worker");
     }
     usleep(400 * 1000);
     t_kill = mmd_now();

@@ -6,6 +6,8 @@
 
 #include "plugin-api.h"
 
+/* Not instrumented (make san): see fault_null.c. */
+__attribute__((no_sanitize("undefined")))
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index)
 {
     volatile const struct mmd_model *const *p = NULL;

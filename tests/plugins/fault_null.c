@@ -4,6 +4,9 @@
  */
 #include <stddef.h>
 #define FAULT_NAME fault_null
+/* Not instrumented (make san): the fault must reach the host as the
+ * signal it is, not as the sanitizer's report and exit. */
+__attribute__((no_sanitize("undefined")))
 static int null_deref(void)
 {
     volatile int *p = NULL;
