@@ -5,6 +5,8 @@
 
 #include <math.h>
 
+#include "scales.h"
+
 void mmd_controller_default_tuning(struct mmd_controller_tuning *t)
 {
     t->bandwidth = 12.0;
@@ -74,8 +76,8 @@ void mmd_controller_nominals(const struct mmd_controller *c,
      * tol_cn (measured on the paper grid) without resolving transients
      * more finely than the rest of the state (100x tighter cost 2.7x the
      * steps). */
-    double wl = k->mass * MMD_GRAVITY * k->wheelbase;
+    double wl = mmd_moment_scale(k);
     nom[CTRL_Z_BETA] = 0.1 * wl / c->ki;
     nom[CTRL_W_BETA] = 10.0 * wl / (c->kd * c->wf * c->wf);
-    nom[CTRL_Z_V] = 0.05 * k->mass * MMD_GRAVITY * k->wheel_radius / c->kiv;
+    nom[CTRL_Z_V] = 0.05 * mmd_torque_scale(k) / c->kiv;
 }

@@ -174,7 +174,7 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
                     put_g(&r, p->drive, 10);
                     put_g(&r, p->sim_time, 6);
                     put_long(&r, p->rhs_evals);
-                    put_str(&r, p->status[0] ? p->status : "none");
+                    put_str(&r, mmd_point_status_name(p->status));
                 }
             }
             r.p[-1] = '\n'; /* the last comma ends the row */

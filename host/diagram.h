@@ -13,9 +13,10 @@
  *   <the model's extra outputs, same naming rule>
  * Naming rule: name + "_" + unit with '/' and '.' turned into '_', "rad"
  * shown as "deg" (value converted) and "rad/s" as "deg_s"; no suffix for
- * dimensionless values.  status is "ok" or a one-word reason.
+ * dimensionless values.  status is "ok" or a one-word reason
+ * (point_status.h).
  *
- * DIR/run.json records what ran (see cmd_diagram.c): at least
+ * DIR/run.json records what ran (see run_json.c): at least
  *   model.name, model.id, model.version, model.path, vehicle,
  *   parameters{name: value-string}, speed_m_s, speed_kph, method,
  *   constants{mass_kg, wheelbase_m, cg_to_front_m, yaw_inertia_kg_m2,
@@ -30,10 +31,11 @@
 #include <stddef.h>
 
 #include "plugin-api.h"
+#include "point_status.h"
 
 struct mmd_point {
     int converged;        /* 1 if every convergence test passed          */
-    char status[32];      /* "ok" or why not ("timeout", "model_error"...) */
+    enum mmd_point_status status; /* MMD_POINT_OK or why not              */
     double ay_g;          /* lateral acceleration, g                     */
     double cn;            /* yaw-moment coefficient N/(W l), N = -mz_ext  */
     double mz_ext;        /* tether moment at the end, N.m               */
@@ -65,7 +67,8 @@ static inline struct mmd_point *mmd_diagram_at(const struct mmd_diagram *d,
     return &d->pt[i_steer * d->n_beta + i_beta];
 }
 
-/* Allocate the grid arrays and points (values zeroed, status empty).
+/* Allocate the grid arrays and points (values zeroed, status
+ * MMD_POINT_NONE).
  * Returns 0 or -1 (out of memory). */
 int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
                       size_t n_out);

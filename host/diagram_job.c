@@ -24,26 +24,21 @@
 /* Failed points by reason, for the summary. */
 static void report_failures(const struct mmd_diagram *d)
 {
-    const char *reasons[8];
-    size_t counts[8], nr = 0, n = d->n_steer * d->n_beta;
+    enum mmd_point_status order[MMD_POINT_NUM_STATUSES];
+    size_t counts[MMD_POINT_NUM_STATUSES] = {0}, nr = 0;
+    size_t n = d->n_steer * d->n_beta;
 
+    /* In the order the reasons first occur on the grid. */
     for (size_t p = 0; p < n; p++) {
-        const char *s = d->pt[p].status;
-        size_t r = 0;
-        if (d->pt[p].converged)
+        enum mmd_point_status s = d->pt[p].status;
+        if (d->pt[p].converged || (unsigned)s >= MMD_POINT_NUM_STATUSES)
             continue;
-        while (r < nr && strcmp(reasons[r], s) != 0)
-            r++;
-        if (r == nr && nr < 8) {
-            reasons[nr] = s;
-            counts[nr++] = 0;
-        }
-        if (r < nr)
-            counts[r]++;
+        if (counts[s]++ == 0)
+            order[nr++] = s;
     }
     for (size_t r = 0; r < nr; r++)
-        mmd_log(MMD_LOG_WARNING, "%zu points not converged: %s", counts[r],
-                reasons[r]);
+        mmd_log(MMD_LOG_WARNING, "%zu points not converged: %s",
+                counts[order[r]], mmd_point_status_name((int)order[r]));
 }
 
 /* The picture, on a thread of its own from the start: PLplot's driver
@@ -194,7 +189,7 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
     struct mmd_diagram ds;
     struct mmd_sweep_stats sstats;
     char err[2048], path[4200];
-    int rc, both = run->method == 2;
+    int rc, both = run->method == MMD_METHOD_BOTH;
     size_t total = d->n_steer * d->n_beta;
 
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
@@ -316,7 +311,7 @@ int mmd_run_diagram(struct mmd_run *run)
     tw.run = run;
     tw.d = &d;
     tw.stats = &stats;
-    tw.method = run->method == 2 ? "both" : d.method;
+    tw.method = run->method == MMD_METHOD_BOTH ? "both" : d.method;
     tw.err[0] = '\0';
     write_tables(&tw);
     if (drawing)

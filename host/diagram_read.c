@@ -37,7 +37,7 @@ struct row {
     long rhs_evals;
     int converged;
     long line;
-    char status[32];
+    enum mmd_point_status status;
 };
 
 static char *read_text(const char *path, char *err, size_t errlen)
@@ -306,11 +306,14 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
                  line, f[col[C_EVALS]]);
         return -1;
     }
-    if (strlen(f[col[C_STATUS]]) >= sizeof rw->status) {
-        snprintf(err, errlen, "%s:%ld: status too long", path, line);
+    /* An empty status (older files) is a point never computed. */
+    rw->status = MMD_POINT_NONE;
+    if (f[col[C_STATUS]][0] &&
+        mmd_point_status_parse(f[col[C_STATUS]], &rw->status) < 0) {
+        snprintf(err, errlen, "%s:%ld: unknown status '%.64s'", path, line,
+                 f[col[C_STATUS]]);
         return -1;
     }
-    strcpy(rw->status, f[col[C_STATUS]]);
     for (size_t k = 0; k < n_out; k++) {
         if (to_double(f[out_col[k]], &y[k]) < 0) {
             snprintf(err, errlen, "%s:%ld: output column %zu '%s' is not a "
@@ -445,8 +448,8 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
                      const struct run_info *r, const char *path, char *err,
                      size_t errlen)
 {
-    double *v = malloc(3 * t->n * sizeof *v);
-    double *ud = v + t->n, *ub = ud + t->n;
+    double *v = malloc(3 * t->n * sizeof *v), *ud, *ub;
+    unsigned char *seen = NULL;
     size_t ns, nb;
     int rc = -1;
 
@@ -454,6 +457,8 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
         snprintf(err, errlen, "%s: out of memory", path);
         return -1;
     }
+    ud = v + t->n;
+    ub = ud + t->n;
     for (size_t k = 0; k < t->n; k++)
         v[k] = t->rows[k].delta;
     ns = distinct(ud, v, t->n);
@@ -465,7 +470,8 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
                  "x %zu beta values", path, t->n, ns, nb);
         goto done;
     }
-    if (mmd_diagram_alloc(d, ns, nb, r->n_out) < 0) {
+    seen = calloc(t->n ? t->n : 1, 1);
+    if (!seen || mmd_diagram_alloc(d, ns, nb, r->n_out) < 0) {
         snprintf(err, errlen, "%s: out of memory", path);
         goto done;
     }
@@ -482,16 +488,16 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
         d->beta[j] = ub[j] / MMD_DEG_PER_RAD;
     for (size_t k = 0; k < t->n; k++) {
         const struct row *rw = &t->rows[k];
-        struct mmd_point *p = mmd_diagram_at(d, index_of(ud, ns, rw->delta),
-                                             index_of(ub, nb, rw->beta));
-        if (p->status[0]) {
+        size_t at = index_of(ud, ns, rw->delta) * nb + index_of(ub, nb, rw->beta);
+        struct mmd_point *p = &d->pt[at];
+        if (seen[at]++) {
             snprintf(err, errlen, "%s:%ld: second point at delta %g deg, beta "
                      "%g deg", path, rw->line, rw->delta, rw->beta);
             mmd_diagram_free(d);
             goto done;
         }
         p->converged = rw->converged;
-        strcpy(p->status, rw->status[0] ? rw->status : "none");
+        p->status = rw->status;
         p->ay_g = rw->ay_g;
         p->cn = rw->cn;
         p->mz_ext = rw->mz_ext;
@@ -502,6 +508,7 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
     }
     rc = 0;
 done:
+    free(seen);
     free(v);
     return rc;
 }

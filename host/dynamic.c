@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "integrator.h"
+#include "scales.h"
 #include "solver.h"
 
 /* Steps per point before it is given up: a converging point takes tens,
@@ -33,24 +34,6 @@ struct dynamic {
     int cold;       /* ... and starts from the model's guess          */
 };
 
-static void converge_default(struct mmd_converge *c)
-{
-    c->tol_beta = 1e-7;
-    c->tol_rate = 1e-4;
-    c->tol_cn = 3e-7;
-    c->t_first = 0.1;
-    c->t_max = 30.0;
-}
-
-void mmd_solver_config_default(struct mmd_solver_config *c, double speed)
-{
-    mmd_controller_default_tuning(&c->tuning);
-    converge_default(&c->converge);
-    c->speed = speed;
-    c->rtol = 1e-6;
-    c->rtol_transient = 1e-5;
-}
-
 static void law_inputs(void *ctx, double t, const double *xh, const double *y,
                        double *u)
 {
@@ -66,15 +49,15 @@ static void law_derivs(void *ctx, double t, const double *xh, const double *y,
     mmd_controller_derivs(ctx, xh, y, xh_dot);
 }
 
-static int dyn_guess(void *ctx, double steer, double beta, double *X)
+static int dyn_guess(void *ctx, const struct mmd_op *op, double *X)
 {
     struct dynamic *d = ctx;
-    struct mmd_op op = {d->c.speed, beta, steer, 0.0};
-    int rc = d->mi->m->initial_state(d->mi->inst, &op, X);
+    int rc = d->mi->m->initial_state(d->mi->inst, op, X);
 
-    d->c.beta_ref = beta;
+    d->c.speed = op->speed;
+    d->c.beta_ref = op->beta;
     d->fresh = d->cold = 1;
-    mmd_controller_preload(&d->c, beta, d->c.speed, 0.0, 0.0,
+    mmd_controller_preload(&d->c, op->beta, d->c.speed, 0.0, 0.0,
                            X + d->mi->nx);
     return rc;
 }
@@ -96,7 +79,7 @@ static double scaled_rate(const struct dynamic *d, size_t n)
     return worst;
 }
 
-static int dyn_solve(void *ctx, double steer, double beta, double *X,
+static int dyn_solve(void *ctx, const struct mmd_op *op, double *X,
                      struct mmd_point *pt)
 {
     struct dynamic *d = ctx;
@@ -106,14 +89,15 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     double t = 0.0, cn_prev[2] = {NAN, NAN}, ay_prev[2] = {NAN, NAN};
     int converged = 0, settled;
 
-    d->c.beta_ref = beta;
-    d->c.steer = steer;
-    snprintf(pt->status, sizeof pt->status, "timeout");
+    d->c.speed = op->speed;
+    d->c.beta_ref = op->beta;
+    d->c.steer = op->steer;
+    pt->status = MMD_POINT_TIMEOUT;
     /* A warm start is near its steady state: begin with a step that suits
      * the settling rather than CVODE's tolerance-scaled guess (about 10%
      * fewer steps on the paper grid); a cold start keeps the guess. */
     if (mmd_integrator_reset(d->in, 0.0, X, !d->fresh, d->cold ? 0.0 : 0.02) < 0) {
-        snprintf(pt->status, sizeof pt->status, "integrator_failure");
+        pt->status = MMD_POINT_INTEGRATOR_FAILURE;
         return -1;
     }
     d->fresh = d->cold = 0;
@@ -129,15 +113,14 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
         double b, cn, ay, rate;
 
         if (mmd_integrator_step(d->in, d->conv.t_max, &t) < 0) {
-            snprintf(pt->status, sizeof pt->status, "%s",
-                     mmd_integrator_failure(d->in));
+            pt->status = mmd_integrator_failure(d->in);
             break;
         }
         /* One step at a time, CVODE's own step limit never applies: a car
          * chattering on a wheel's lift-off (14-DOF, open differential)
          * took steps of nanoseconds without end. */
         if (mmd_integrator_steps(d->in) - steps0 >= MAX_STEPS) {
-            snprintf(pt->status, sizeof pt->status, "too_much_work");
+            pt->status = MMD_POINT_TOO_MUCH_WORK;
             break;
         }
         if (t < d->conv.t_first)
@@ -145,7 +128,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
         /* The rates come free from CVODE's history; only when they are
          * small is the model asked for beta and the tether moment. */
         if (mmd_integrator_rate(d->in, t, d->rate) < 0) {
-            snprintf(pt->status, sizeof pt->status, "integrator_failure");
+            pt->status = MMD_POINT_INTEGRATOR_FAILURE;
             break;
         }
         rate = scaled_rate(d, n);
@@ -160,7 +143,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
         }
         Xt = mmd_integrator_state(d->in);
         if (mmd_integrator_eval(d->in, t, Xt, d->u, pt->y) != 0) {
-            snprintf(pt->status, sizeof pt->status, "model_error");
+            pt->status = MMD_POINT_MODEL_ERROR;
             break;
         }
         b = atan2(pt->y[MMD_OUT_VY], pt->y[MMD_OUT_VX]);
@@ -171,7 +154,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
          * sits on the integrator's noise floor, lambda * rtol, and one step
          * can land on the zero crossing of a small oscillation that BDF's
          * higher orders keep alive (3e-6 in CN, four steps a period). */
-        if (fabs(b - beta) < d->conv.tol_beta &&
+        if (fabs(b - op->beta) < d->conv.tol_beta &&
             fabs(cn - cn_prev[0]) < d->conv.tol_cn &&
             fabs(cn_prev[0] - cn_prev[1]) < d->conv.tol_cn &&
             fabs(ay - ay_prev[0]) < d->conv.tol_cn &&
@@ -190,12 +173,7 @@ static int dyn_solve(void *ctx, double steer, double beta, double *X,
     pt->steps = mmd_integrator_steps(d->in) - steps0;
     if (!converged)
         return -1;
-    pt->converged = 1;
-    snprintf(pt->status, sizeof pt->status, "ok");
-    pt->mz_ext = d->u[MMD_IN_MZ_EXT];
-    pt->drive = d->u[MMD_IN_DRIVE];
-    pt->cn = -pt->mz_ext / d->wl;
-    pt->ay_g = pt->y[MMD_OUT_AY] / MMD_GRAVITY;
+    mmd_point_accept(pt, d->u[MMD_IN_MZ_EXT], d->u[MMD_IN_DRIVE], d->wl);
     return 0;
 }
 
@@ -223,7 +201,7 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
         goto oom;
     d->mi = mi;
     d->conv = cfg->converge;
-    d->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
+    d->wl = mmd_moment_scale(&mi->k);
     mmd_controller_gains(&d->c, &cfg->tuning, &mi->k);
     d->c.speed = cfg->speed;
     mmd_controller_nominals(&d->c, &mi->k, d->nominal);

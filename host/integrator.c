@@ -32,7 +32,7 @@ struct mmd_integrator {
     SUNMatrix J_saved;     /* the last Jacobian this integrator formed  */
     int have_jac, reuse_jac;
     double h_reused;
-    const char *failure;
+    enum mmd_point_status failure; /* MMD_POINT_NONE: none yet */
     long rhs_evals, steps;
     int nan_logged;
     double rtol;           /* the tolerance the weights use now         */
@@ -84,12 +84,12 @@ static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
                         m->name, i < in->nx ? m->states[i].name : "host state",
                         t);
             in->nan_logged = 1;
-            in->failure = "model_nan";
+            in->failure = MMD_POINT_MODEL_NAN;
             return 1; /* let CVODE cut the step; repeated, it gives up */
         }
     return 0;
 model_code:
-    in->failure = rc < 0 ? "model_error" : in->failure;
+    in->failure = rc < 0 ? MMD_POINT_MODEL_ERROR : in->failure;
     return rc;
 }
 
@@ -262,7 +262,7 @@ static int call_failed(struct mmd_integrator *in, const char *call, int flag)
 
     mmd_cvode_error(why, sizeof why, call, flag);
     mmd_log(MMD_LOG_DEBUG, "%s: %s", in->mi->m->name, why);
-    in->failure = "integrator_failure";
+    in->failure = MMD_POINT_INTEGRATOR_FAILURE;
     return -1;
 }
 
@@ -274,7 +274,7 @@ int mmd_integrator_reset(struct mmd_integrator *in, double t0,
     memcpy(N_VGetArrayPointer(in->X), X0, in->n * sizeof *X0);
     in->reuse_jac = keep_jacobian;
     in->h_reused = 0.0;
-    in->failure = NULL;
+    in->failure = MMD_POINT_NONE;
     in->nan_logged = 0;
     if ((flag = CVodeReInit(in->cv, t0, in->X)) != CV_SUCCESS)
         return call_failed(in, "CVodeReInit", flag);
@@ -292,14 +292,15 @@ static int finish(struct mmd_integrator *in, int flag)
         return 0;
     mmd_cvode_error(why, sizeof why, "CVode", flag);
     mmd_log(MMD_LOG_DEBUG, "%s: %s", in->mi->m->name, why);
-    if (!in->failure || flag != CV_RHSFUNC_FAIL) {
+    if (in->failure == MMD_POINT_NONE || flag != CV_RHSFUNC_FAIL) {
         if (flag == CV_TOO_MUCH_WORK)
-            in->failure = "too_much_work";
+            in->failure = MMD_POINT_TOO_MUCH_WORK;
         else if (flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
                  flag == CV_REPTD_RHSFUNC_ERR || flag == CV_UNREC_RHSFUNC_ERR)
-            in->failure = in->failure ? in->failure : "model_error";
-        else if (!in->failure)
-            in->failure = "integrator_failure";
+            in->failure = in->failure != MMD_POINT_NONE ? in->failure
+                                                        : MMD_POINT_MODEL_ERROR;
+        else if (in->failure == MMD_POINT_NONE)
+            in->failure = MMD_POINT_INTEGRATOR_FAILURE;
     }
     return -1;
 }
@@ -354,9 +355,9 @@ int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
     return m->outputs(in->mi->inst, t, X, u, y);
 }
 
-const char *mmd_integrator_failure(const struct mmd_integrator *in)
+enum mmd_point_status mmd_integrator_failure(const struct mmd_integrator *in)
 {
-    return in->failure ? in->failure : "none";
+    return in->failure;
 }
 
 long mmd_integrator_rhs_evals(const struct mmd_integrator *in)

@@ -20,6 +20,7 @@
 #include <stddef.h>
 
 #include "model.h"
+#include "point_status.h"
 
 struct mmd_law {
     size_t n;              /* host states                 */
@@ -52,8 +53,8 @@ int mmd_integrator_reset(struct mmd_integrator *in, double t0,
                          const double *X0, int keep_jacobian, double h0);
 
 /* One internal step, never beyond tstop.  Returns 0, or -1 with the reason
- * in mmd_integrator_failure(): "model_error", "model_nan",
- * "integrator_failure", "too_much_work". */
+ * in mmd_integrator_failure(): MMD_POINT_MODEL_ERROR, MMD_POINT_MODEL_NAN,
+ * MMD_POINT_INTEGRATOR_FAILURE, MMD_POINT_TOO_MUCH_WORK. */
 int mmd_integrator_step(struct mmd_integrator *in, double tstop, double *t);
 
 /* Integrate to tout (interpolated output).  Same returns as _step. */
@@ -70,7 +71,7 @@ int mmd_integrator_rate(struct mmd_integrator *in, double t, double *Xdot);
 int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
                         double *u, double *y);
 
-const char *mmd_integrator_failure(const struct mmd_integrator *in);
+enum mmd_point_status mmd_integrator_failure(const struct mmd_integrator *in);
 
 /* Model derivative evaluations since creation (the Jacobian's included). */
 long mmd_integrator_rhs_evals(const struct mmd_integrator *in);

@@ -11,6 +11,7 @@
 #include <string.h>
 
 #include "integrator.h"
+#include "scales.h"
 
 enum { H_PSI = 0, H_X = 1, H_Y = 2, H_ZV = 3, H_DELTA = 4, H_MAX = 5 };
 
@@ -134,7 +135,7 @@ int mmd_maneuver_run(struct mmd_instance *mi,
     struct mmd_integrator *in;
     struct mmd_op op = {c->speed, 0.0, 0.0, 0.0};
     double nominal[H_MAX], u[MMD_NUM_INPUTS], *X = NULL, *y = NULL;
-    double wl = mmd_instance_weight(mi) * mi->k.wheelbase, t = -c->settle;
+    double wl = mmd_moment_scale(&mi->k), t = -c->settle;
     double x_stop = INFINITY;
     int rc = 0;
 
@@ -146,7 +147,7 @@ int mmd_maneuver_run(struct mmd_instance *mi,
     nominal[H_X] = 10.0;
     nominal[H_Y] = 1.0;
     /* The integral settles at drive / kiv: scale by 0.05 W R of torque. */
-    nominal[H_ZV] = 0.05 * mmd_instance_weight(mi) * mi->k.wheel_radius /
+    nominal[H_ZV] = 0.05 * mmd_torque_scale(&mi->k) /
                     l.drv.kiv;
     nominal[H_DELTA] = 0.05;
     law.n = l.closed ? H_MAX : H_DELTA;
@@ -188,7 +189,7 @@ int mmd_maneuver_run(struct mmd_instance *mi,
             break;
         if (tk > t && mmd_integrator_advance(in, tk, &t) < 0) {
             snprintf(tr->failure, sizeof tr->failure, "%s at t = %.3f s",
-                     mmd_integrator_failure(in), t);
+                     mmd_point_status_name(mmd_integrator_failure(in)), t);
             rc = 1;
             break;
         }

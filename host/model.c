@@ -164,8 +164,3 @@ void mmd_instance_destroy(struct mmd_instance *mi)
         mi->m->destroy(mi->inst);
     mi->inst = NULL;
 }
-
-double mmd_instance_weight(const struct mmd_instance *mi)
-{
-    return mi->k.mass * MMD_GRAVITY;
-}

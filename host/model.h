@@ -38,7 +38,4 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
                         char *err, size_t errlen);
 void mmd_instance_destroy(struct mmd_instance *mi);
 
-/* Weight and W*l, the scale of CN. */
-double mmd_instance_weight(const struct mmd_instance *mi);
-
 #endif

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "log.h"
+#include "progress.h"
 #include "status.h"
 
 
@@ -303,7 +304,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         else if (strcmp(st->value, "steady") == 0)
             run->method = MMD_METHOD_STEADY;
         else if (strcmp(st->value, "both") == 0)
-            run->method = 2;
+            run->method = MMD_METHOD_BOTH;
         else {
             mmd_setting_where(st, err, errlen);
             snprintf(err + strlen(err), errlen - strlen(err),
@@ -498,18 +499,33 @@ int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
     return 0;
 }
 
+/* The sweep's progress on the terminal line (progress.h). */
+static void progress_line(void *ctx, size_t done, size_t total)
+{
+    (void)total;
+    mmd_progress_update(ctx, done);
+}
+
 int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,
                   struct mmd_sweep_stats *stats)
 {
     char err[1024] = "";
     mmd_solver_factory f = mmd_dynamic_solver;
+    struct mmd_progress line;
+    struct mmd_sweep_progress pr = {progress_line, &line};
+    int rc;
 
     snprintf(d->method, sizeof d->method, "%s",
              method == MMD_METHOD_STEADY ? "steady" : "dynamic");
     if (method == MMD_METHOD_STEADY)
         f = mmd_steady_solver;
-    if (mmd_sweep_run(d, run->inst, run->jobs, f, &run->solver,
-                      !run->opt.quiet, stats, err, sizeof err) < 0) {
+    mmd_progress_start(&line, "mmd", d->n_steer * d->n_beta);
+    if (run->opt.quiet)
+        line.enabled = 0;
+    rc = mmd_sweep_run(d, run->inst, run->jobs, f, &run->solver, &pr, stats,
+                       err, sizeof err);
+    mmd_progress_end(&line);
+    if (rc < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_MODEL;
     }

@@ -61,7 +61,7 @@ struct mmd_run {
     double speed;                   /* m/s                              */
     struct mmd_range steer_deg;     /* road wheel                       */
     struct mmd_range beta_deg;
-    int method;                     /* enum mmd_method, or 2 = both     */
+    int method;                     /* enum mmd_method                  */
     double min_converged;
     struct mmd_solver_config solver;
 };

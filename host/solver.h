@@ -36,6 +36,13 @@ struct mmd_solver_config {
 /* The defaults at speed (m/s). */
 void mmd_solver_config_default(struct mmd_solver_config *c, double speed);
 
+/* Record a converged point, the same for every solver: status ok, the
+ * tether moment mz_ext and drive torque (N.m) at the solution, CN =
+ * -mz_ext / wl (wl = W l, scales.h) and AY in g from pt->y, which must
+ * already hold the model's outputs there. */
+void mmd_point_accept(struct mmd_point *pt, double mz_ext, double drive,
+                      double wl);
+
 struct mmd_point_solver {
     size_t n;     /* length of the solution vector (warm-start unit)   */
     /* The warm start: a least-squares polynomial of this degree in beta
@@ -44,8 +51,9 @@ struct mmd_point_solver {
      * a residual of their own wants a smoothing fit. */
     int history, degree;
     void *ctx;
-    /* A starting vector for (steer, beta) from the model's own guess. */
-    int (*guess)(void *ctx, double steer, double beta, double *X);
+    /* A starting vector at the operating point (speed, beta, steer; the
+     * yaw-rate guess is 0) from the model's own guess. */
+    int (*guess)(void *ctx, const struct mmd_op *op, double *X);
     /* The next solve does not follow the last one (a new line): keep
      * nothing from it, e.g. form fresh Jacobians, so results do not depend
      * on which thread ran what before. */
@@ -53,7 +61,7 @@ struct mmd_point_solver {
     /* Converge from X (in: start, out: the solution).  Fills *pt,
      * including pt->y (the model's outputs at the solution).  Returns 0 if
      * converged, else -1 with pt->status saying why. */
-    int (*solve)(void *ctx, double steer, double beta, double *X,
+    int (*solve)(void *ctx, const struct mmd_op *op, double *X,
                  struct mmd_point *pt);
     void (*destroy)(void *ctx);
 };

@@ -18,6 +18,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "linsol.h"
+#include "scales.h"
 #include "loader.h"
 #include "log.h"
 #include "solver.h"
@@ -26,7 +27,7 @@
 struct steady {
     struct mmd_instance *mi;
     size_t nx, n;
-    double speed, beta, steer;
+    struct mmd_op op;          /* the point being solved           */
     double wl;                 /* W l: scale of the tether moment  */
     double wr;                 /* W R: scale of the drive torque   */
     double tol;                /* max scaled residual at a solution */
@@ -50,7 +51,7 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
     struct steady *s = data;
     const double *z = N_VGetArrayPointer(zv);
     double *F = N_VGetArrayPointer(Fv);
-    double u[MMD_NUM_INPUTS] = {s->steer, z[s->nx], z[s->nx + 1]};
+    double u[MMD_NUM_INPUTS] = {s->op.steer, z[s->nx], z[s->nx + 1]};
     const struct mmd_model *m = s->mi->m;
     int rc;
 
@@ -64,23 +65,22 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
             s->model_failed = 1;
         return rc < 0 ? -1 : 1;
     }
-    F[s->nx] = atan2(s->y[MMD_OUT_VY], s->y[MMD_OUT_VX]) - s->beta;
-    F[s->nx + 1] = hypot(s->y[MMD_OUT_VX], s->y[MMD_OUT_VY]) - s->speed;
+    F[s->nx] = atan2(s->y[MMD_OUT_VY], s->y[MMD_OUT_VX]) - s->op.beta;
+    F[s->nx + 1] = hypot(s->y[MMD_OUT_VX], s->y[MMD_OUT_VY]) - s->op.speed;
     for (size_t i = 0; i < s->n; i++)
         if (!isfinite(F[i]))
             return 1;
     return 0;
 }
 
-static int st_guess(void *ctx, double steer, double beta, double *X)
+static int st_guess(void *ctx, const struct mmd_op *op, double *X)
 {
     struct steady *s = ctx;
-    struct mmd_op op = {s->speed, beta, steer, 0.0};
 
     X[s->nx] = 0.0;
     X[s->nx + 1] = 0.0;
     s->fresh = 1;
-    return s->mi->m->initial_state(s->mi->inst, &op, X);
+    return s->mi->m->initial_state(s->mi->inst, op, X);
 }
 
 /* A KINSOL call that failed: its name and flag, for the debug log or an
@@ -149,7 +149,7 @@ static int kin_failed(struct steady *s, const char *call, int flag)
 static int setup_failed(struct steady *s, struct mmd_point *pt,
                         const char *call, int flag)
 {
-    snprintf(pt->status, sizeof pt->status, "solver_failure");
+    pt->status = MMD_POINT_SOLVER_FAILURE;
     return kin_failed(s, call, flag);
 }
 
@@ -167,7 +167,7 @@ static int newton_mode(struct steady *s, struct mmd_point *pt, int keep,
     return 0;
 }
 
-static int st_solve(void *ctx, double steer, double beta, double *X,
+static int st_solve(void *ctx, const struct mmd_op *op, double *X,
                     struct mmd_point *pt)
 {
     struct steady *s = ctx;
@@ -179,11 +179,10 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     int flag, iflag;
 
     if (!s->kin) {
-        snprintf(pt->status, sizeof pt->status, "solver_failure");
+        pt->status = MMD_POINT_SOLVER_FAILURE;
         return -1;
     }
-    s->steer = steer;
-    s->beta = beta;
+    s->op = *op;
     s->model_failed = 0;
     memcpy(z, X, s->n * sizeof *z);
     /* A warm start keeps its neighbour's Jacobian (modified Newton, a new
@@ -215,15 +214,15 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     pt->sim_time = 0.0;
     if (s->model_failed || flag < 0) {
         pt->rhs_evals = s->evals - e0;
-        snprintf(pt->status, sizeof pt->status, "%s",
-                 s->model_failed ? "model_error" : "no_convergence");
+        pt->status = s->model_failed ? MMD_POINT_MODEL_ERROR
+                                     : MMD_POINT_NO_CONVERGENCE;
         return -1;
     }
     /* Judge by the residual itself: KINSOL's positive returns include a
      * stalled step (KIN_STEP_LT_STPTOL) that need not be a root. */
     if (residual(s->z, s->F, s) != 0) {
         pt->rhs_evals = s->evals - e0;
-        snprintf(pt->status, sizeof pt->status, "model_error");
+        pt->status = MMD_POINT_MODEL_ERROR;
         return -1;
     }
     pt->rhs_evals = s->evals - e0;
@@ -231,22 +230,17 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
         if (!(fabs(F[i] * fs[i]) <= worst))
             worst = fabs(F[i] * fs[i]);
     if (worst > s->tol) {
-        snprintf(pt->status, sizeof pt->status, "residual");
+        pt->status = MMD_POINT_RESIDUAL;
         return -1;
     }
     {
-        double u[MMD_NUM_INPUTS] = {steer, z[s->nx], z[s->nx + 1]};
+        double u[MMD_NUM_INPUTS] = {op->steer, z[s->nx], z[s->nx + 1]};
         if (s->mi->m->outputs(s->mi->inst, 0.0, z, u, pt->y) != 0) {
-            snprintf(pt->status, sizeof pt->status, "model_error");
+            pt->status = MMD_POINT_MODEL_ERROR;
             return -1;
         }
     }
-    pt->converged = 1;
-    snprintf(pt->status, sizeof pt->status, "ok");
-    pt->mz_ext = z[s->nx];
-    pt->drive = z[s->nx + 1];
-    pt->cn = -pt->mz_ext / s->wl;
-    pt->ay_g = pt->y[MMD_OUT_AY] / MMD_GRAVITY;
+    mmd_point_accept(pt, z[s->nx], z[s->nx + 1], s->wl);
     return 0;
 }
 
@@ -288,11 +282,11 @@ int mmd_steady_solver(struct mmd_instance *mi,
     s->mi = mi;
     s->nx = mi->nx;
     s->n = mi->nx + 2;
-    s->speed = cfg->speed;
+    s->op.speed = cfg->speed;
     s->velocities = MMD_MODEL_FIELD(mi->m, velocities);
     s->fresh = 1;
-    s->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
-    s->wr = mmd_instance_weight(mi) * mi->k.wheel_radius;
+    s->wl = mmd_moment_scale(&mi->k);
+    s->wr = mmd_torque_scale(&mi->k);
     s->tol = 1e-8;
     s->y = calloc(mi->ny, sizeof *s->y);
     if (!s->y)

@@ -27,6 +27,7 @@
 
 struct sweep {
     struct mmd_diagram *d;
+    double speed;       /* m/s, of every operating point                  */
     size_t j0;          /* the beta nearest zero                          */
     size_t ncol;        /* seed columns j0 .. j0 + ncol - 1                */
     double *col_x;      /* their solutions, [column][steer][n]             */
@@ -122,6 +123,7 @@ static void solve_point(struct worker *w, struct line l, size_t k)
     size_t i = l.along_steer ? k : l.fixed, j = l.along_steer ? l.fixed : k;
     double x = line_x(sw, l, k);
     double *slot = column_slot(sw, i, j);
+    struct mmd_op op = {sw->speed, 0.0, 0.0, 0.0};
 
     /* A delta-line takes a seed column's converged point as it is, and
      * tries one that failed again from its own neighbours. */
@@ -130,9 +132,11 @@ static void solve_point(struct worker *w, struct line l, size_t k)
         remember(w, x, s->n);
         return;
     }
+    op.steer = sw->d->steer[i];
+    op.beta = sw->d->beta[j];
     if (w->nh == 0) {
-        if (s->guess(s->ctx, sw->d->steer[i], sw->d->beta[j], w->X) != 0) {
-            snprintf(pt->status, sizeof pt->status, "model_error");
+        if (s->guess(s->ctx, &op, w->X) != 0) {
+            pt->status = MMD_POINT_MODEL_ERROR;
             goto done;
         }
     } else {
@@ -140,8 +144,7 @@ static void solve_point(struct worker *w, struct line l, size_t k)
     }
     {
         long evals = pt->rhs_evals, steps = pt->steps;  /* a retry's too */
-        int ok = s->solve(s->ctx, sw->d->steer[i], sw->d->beta[j], w->X,
-                          pt) == 0;
+        int ok = s->solve(s->ctx, &op, w->X, pt) == 0;
         pt->rhs_evals += evals;
         pt->steps += steps;
         if (ok) {
@@ -193,7 +196,7 @@ static void walk(struct worker *w, struct line l)
 /* Seed columns first, then the delta-lines: each phase hands out its walks
  * to the threads as they come free. */
 static void run_phase(struct worker *w, int along_steer,
-                      struct mmd_progress *pr)
+                      const struct mmd_sweep_progress *pr)
 {
     struct sweep *sw = w->sw;
     size_t count = along_steer ? sw->ncol : sw->d->n_steer;
@@ -204,8 +207,9 @@ static void run_phase(struct worker *w, int along_steer,
         if (k >= count)
             break;
         walk(w, l);
-        if (pr)
-            mmd_progress_update(pr, atomic_load(&sw->points_done));
+        if (pr && pr->update)
+            pr->update(pr->ctx, atomic_load(&sw->points_done),
+                       sw->d->n_steer * sw->d->n_beta);
     }
 }
 
@@ -221,10 +225,10 @@ static void *line_main(void *arg)
     return NULL;
 }
 
-/* Runs one phase on `jobs` threads, this one included; it redraws the
- * progress line between its walks. */
+/* Runs one phase on `jobs` threads, this one included; it reports
+ * progress between its walks. */
 static void run_pool(struct worker *w, int jobs, int along_steer,
-                     struct mmd_progress *pr)
+                     const struct mmd_sweep_progress *pr)
 {
     int started = 0;
 
@@ -242,12 +246,12 @@ static void run_pool(struct worker *w, int jobs, int along_steer,
 
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   int jobs, mmd_solver_factory factory,
-                  const struct mmd_solver_config *cfg, int progress,
+                  const struct mmd_solver_config *cfg,
+                  const struct mmd_sweep_progress *progress,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen)
 {
     struct sweep sw;
     struct worker *w = calloc((size_t)jobs, sizeof *w);
-    struct mmd_progress pr;
     size_t total = d->n_steer * d->n_beta;
     double t0 = mmd_now();
     int made = 0, rc = 0, missing;
@@ -258,6 +262,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     }
     memset(&sw, 0, sizeof sw);
     sw.d = d;
+    sw.speed = cfg->speed;
     for (size_t j = 1; j < d->n_beta; j++)
         if (fabs(d->beta[j]) < fabs(d->beta[sw.j0]))
             sw.j0 = j;
@@ -304,12 +309,8 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         }
     }
     if (rc == 0) {
-        mmd_progress_start(&pr, "mmd", total);
-        if (!progress)
-            pr.enabled = 0;
-        run_pool(w, jobs, 1, &pr);
-        run_pool(w, jobs, 0, &pr);
-        mmd_progress_end(&pr);
+        run_pool(w, jobs, 1, progress);
+        run_pool(w, jobs, 0, progress);
     }
     free(sw.col_x);
     for (int k = 0; k < made; k++) {

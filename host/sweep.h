@@ -20,7 +20,13 @@
 #include "diagram.h"
 #include "solver.h"
 
-enum mmd_method { MMD_METHOD_DYNAMIC = 0, MMD_METHOD_STEADY = 1 };
+/* How a point is solved (solver.h).  MMD_METHOD_BOTH is a run's choice
+ * (run.h: each method in turn, cross-checked); a sweep takes one. */
+enum mmd_method {
+    MMD_METHOD_DYNAMIC = 0,
+    MMD_METHOD_STEADY = 1,
+    MMD_METHOD_BOTH = 2
+};
 
 typedef int (*mmd_solver_factory)(struct mmd_instance *mi,
                                   const struct mmd_solver_config *cfg,
@@ -34,13 +40,22 @@ struct mmd_sweep_stats {
     long steps;         /* summed over points */
 };
 
-/* Fill d->pt for every (steer, beta) of the grid already in d, with one
- * instance per thread from `instances` (jobs of them, all configured the
- * same).  `progress` != 0 draws a progress line on a terminal.  Returns 0,
- * or -1 with a message if a solver could not be created. */
+/* Progress of a sweep: update(ctx, done, total) is called on the thread
+ * that called mmd_sweep_run, between the walks it runs itself, with the
+ * points finished so far. */
+struct mmd_sweep_progress {
+    void (*update)(void *ctx, size_t done, size_t total);
+    void *ctx;
+};
+
+/* Fill d->pt for every (steer, beta) of the grid already in d, at speed
+ * cfg->speed, with one instance per thread from `instances` (jobs of them,
+ * all configured the same).  progress may be NULL.  Returns 0, or -1 with
+ * a message if a solver could not be created. */
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   int jobs, mmd_solver_factory factory,
-                  const struct mmd_solver_config *cfg, int progress,
+                  const struct mmd_solver_config *cfg,
+                  const struct mmd_sweep_progress *progress,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen);
 
 #endif

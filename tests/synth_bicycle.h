@@ -113,7 +113,7 @@ static inline void synth_point(const struct mmd_diagram *d,
     double n = c->a * ff - c->b * fr;
 
     p->converged = 1;
-    strcpy(p->status, "ok");
+    p->status = MMD_POINT_OK;
     p->ay_g = ay / MMD_GRAVITY;
     p->cn = n / (c->m * MMD_GRAVITY * (c->a + c->b));
     p->mz_ext = -n;

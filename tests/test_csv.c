@@ -54,8 +54,8 @@ static void fill(struct mmd_diagram *d)
     for (size_t p = 0; p < d->n_steer * d->n_beta; p++) {
         struct mmd_point *pt = &d->pt[p];
         pt->converged = (int)(p % 3 != 0);
-        snprintf(pt->status, sizeof pt->status, "%s",
-                 p % 3 ? "ok" : p % 2 ? "timeout" : "");
+        pt->status = p % 3 ? MMD_POINT_OK
+                           : p % 2 ? MMD_POINT_TIMEOUT : MMD_POINT_NONE;
         pt->ay_g = value();
         pt->cn = value();
         pt->mz_ext = value();
@@ -84,7 +84,10 @@ static void expected_row(const struct mmd_diagram *d, size_t i, size_t j,
         ADD(",%.10g", angle ? p->y[k] * deg : p->y[k]);
         if (k + 1 == MMD_NUM_STD_OUTPUTS)
             ADD(",%.10g,%.10g,%.6g,%ld,%s", p->mz_ext, p->drive, p->sim_time,
-                p->rhs_evals, p->status[0] ? p->status : "none");
+                p->rhs_evals,
+                /* the CSV's words, spelled out here */
+                p->status == MMD_POINT_OK ? "ok"
+                : p->status == MMD_POINT_TIMEOUT ? "timeout" : "none");
     }
 #undef ADD
 }

@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "job.h"
+#include "scales.h"
 
 #define PLUGIN BUILD_DIR "/plugins/bicycle3dof.so"
 
@@ -152,7 +153,7 @@ static void check_equilibria(struct job *j, double tol_rate)
             /* Balance to 1e-5 in CN units: the budget the steady-state
              * cross-check allows the dynamic method. */
             cr_expect(fabs(p->mz_ext + y[MMD_OUT_MZ_TIRE]) <
-                          1e-5 * mmd_instance_weight(mi) * mi->k.wheelbase,
+                          1e-5 * mmd_moment_scale(&mi->k),
                       "tether %g vs tire moment %g", p->mz_ext,
                       y[MMD_OUT_MZ_TIRE]);
             cr_expect(fabs(atan2(x[1], x[0]) - j->d.beta[jb]) < 1e-6);
@@ -187,7 +188,7 @@ Test(diagram, a_model_that_never_settles_is_given_up, .timeout = 30)
                  "-1:1:1", "1", MMD_METHOD_DYNAMIC, NULL);
     cr_expect_eq(j.stats.converged, 0);
     for (size_t p = 0; p < j.d.n_steer * j.d.n_beta; p++)
-        cr_expect_str_eq(j.d.pt[p].status, "too_much_work", "point %zu", p);
+        cr_expect_eq(j.d.pt[p].status, MMD_POINT_TOO_MUCH_WORK, "point %zu", p);
     free_job(&j);
 }
 

@@ -38,10 +38,10 @@ static void write_sample(struct mmd_diagram *d)
 
     cr_assert_eq(synth_diagram(d, &c, -4, 4, 1, -3, 3, 0.5), 0);
     mmd_diagram_at(d, 2, 3)->converged = 0;
-    strcpy(mmd_diagram_at(d, 2, 3)->status, "timeout");
+    mmd_diagram_at(d, 2, 3)->status = MMD_POINT_TIMEOUT;
     mmd_diagram_at(d, 7, 0)->converged = 0;
     mmd_diagram_at(d, 7, 0)->ay_g = NAN;
-    strcpy(mmd_diagram_at(d, 7, 0)->status, "model_error");
+    mmd_diagram_at(d, 7, 0)->status = MMD_POINT_MODEL_ERROR;
     cr_assert_eq(synth_write_dir(d, dir), 0);
 }
 
@@ -81,7 +81,7 @@ Test(read, round_trip_through_the_csv_writer)
             const struct mmd_point *p = mmd_diagram_at(&d, i, j);
             const struct mmd_point *q = mmd_diagram_at(&r, i, j);
             cr_expect_eq(q->converged, p->converged);
-            cr_expect_str_eq(q->status, p->status);
+            cr_expect_eq(q->status, p->status);
             cr_expect_eq(q->rhs_evals, p->rhs_evals);
             if (isnan(p->ay_g))
                 cr_expect(isnan(q->ay_g));
@@ -158,6 +158,17 @@ Test(read, bad_number_names_the_line)
     /* Row 1 (line 2) is delta -4, beta -3: "-4,-64,-3,...". */
     edit("mmd.csv", "\n-4,-64,-3,", "\n-4,-64,x3,");
     expect_error("mmd.csv:2: beta_deg 'x3' is not a number");
+}
+
+/* The status column holds the words of point_status.h only; the sample's
+ * point (2, 3) is the only "timeout". */
+Test(read, unknown_status_names_the_line)
+{
+    struct mmd_diagram d;
+    write_sample(&d);
+    mmd_diagram_free(&d);
+    edit("mmd.csv", ",timeout", ",timed_out");
+    expect_error("unknown status 'timed_out'");
 }
 
 Test(read, missing_column_is_named)

@@ -102,7 +102,7 @@ Test(sundials, model_failure_reaches_the_debug_log_with_the_flag,
     for (int k = 0; k < 10000 && rc == 0 && t < 5.0; k++)
         rc = mmd_integrator_step(in, 5.0, &t);
     cr_expect_eq(rc, -1, "the model's fatal error must stop the integration");
-    cr_expect_str_eq(mmd_integrator_failure(in), "model_error");
+    cr_expect_eq(mmd_integrator_failure(in), MMD_POINT_MODEL_ERROR);
     cr_expect_lt(t, log(2.0) + 1e-3, "stopped at t = %g", t);
     mmd_integrator_free(in);
     read_stderr(text, sizeof text);
