@@ -28,7 +28,7 @@ void dtrsv_(const char *uplo, const char *trans, const char *diag,
 struct lu {
     int n;
     int *pivots;
-    int factored;          /* the matrix holds a usable LU factorisation */
+    int factored;       /* pivots and factors are those of a dgetrf */
     sunindextype last_flag;
 };
 
@@ -78,12 +78,14 @@ static int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b,
     int one = 1;
 
     (void)tol;
-    /* KINSOL told to keep its Jacobian (KINSetNoInitSetup) solves with it
-     * even when the setup that formed it failed (a model error during the
-     * difference quotients), and before any setup: the pivots are then
-     * not a permutation.  A recoverable failure makes it set up afresh. */
-    if (!lu->factored)
+    /* A solve before any successful factorisation (KINSOL told to keep a
+     * Jacobian that was never formed: the line's first point failed at
+     * its first residual) would apply zero pivots, i.e. read x[-1].  A
+     * recoverable failure makes KINSOL and CVODE form the Jacobian. */
+    if (!lu->factored) {
+        lu->last_flag = -1;
         return SUNLS_PACKAGE_FAIL_REC;
+    }
     if (x != b)
         memcpy(xd, N_VGetArrayPointer(b), (size_t)lu->n * sizeof *xd);
     dlaswp_(&one, xd, &lu->n, &one, &lu->n, lu->pivots, &one);
