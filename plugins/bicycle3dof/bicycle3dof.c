@@ -26,15 +26,12 @@
  * are.
  */
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
 
-#include "params.h"
 #include "plugin-api.h"
 #include "tire.h"
 #include "vehicle.h"
+#include "vehicle_model.h"
 
 enum { X_VX, X_VY, X_R, N_STATES };
 enum { W_FL, W_FR, W_RL, W_RR, N_WHEELS };
@@ -57,13 +54,8 @@ static const int wheel_side[N_WHEELS] = {TIRE_LEFT, TIRE_RIGHT, TIRE_LEFT,
                                          TIRE_RIGHT};
 
 struct bike {
-    const struct mmd_host *host;
-    struct vehicle_params pending; /* what set_param() writes           */
-    struct vehicle_params p;       /* accepted by the last good setup() */
-    struct vehicle_derived d;
-    int ready;                     /* setup() has succeeded             */
+    struct vehicle_model v; /* parameters, derived values, host (first) */
 };
-
 /* What one evaluation at (x, u) gives. */
 struct eval {
     double alpha[2];      /* front, rear axle slip angle, rad        */
@@ -83,22 +75,6 @@ struct slip {
     double start[2];      /* first guess of (ax_t, ay), m/s2         */
 };
 
-static void bike_log(const struct bike *b, int level, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void bike_log(const struct bike *b, int level, const char *fmt, ...)
-{
-    char msg[512];
-    va_list ap;
-
-    if (!b->host || !b->host->log)
-        return;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    b->host->log(b->host->host_data, level, msg);
-}
-
 /* Wheel loads when the tire forces accelerate the car by (ax, ay), m/s2.
  * An axle that would lift its inner wheel hands the rest of its share of
  * the roll moment to the other axle (rigid body), so vertical and roll
@@ -108,10 +84,10 @@ static void bike_log(const struct bike *b, int level, const char *fmt, ...)
 static void wheel_loads(const struct bike *b, double ax, double ay,
                         double fz[N_WHEELS], double dfz[N_WHEELS][2])
 {
-    const struct vehicle_derived *d = &b->d;
-    const double track[2] = {b->p.track_front, b->p.track_rear};
-    double k_lon = d->mass * b->p.cg_height / (2.0 * b->p.wheelbase);
-    double lon = d->mass * b->p.cg_height * ax / (2.0 * b->p.wheelbase);
+    const struct vehicle_derived *d = &b->v.d;
+    const double track[2] = {b->v.p.track_front, b->v.p.track_rear};
+    double k_lon = d->mass * b->v.p.cg_height / (2.0 * b->v.p.wheelbase);
+    double lon = d->mass * b->v.p.cg_height * ax / (2.0 * b->v.p.wheelbase);
     double n[2], lat[2], dn[2][2], dlat[2][2]; /* [axle][d/dax, d/day] */
 
     n[0] = fmax(0.0, d->fz_static[0] - lon);
@@ -179,10 +155,10 @@ static void body_forces(const struct bike *b, const struct slip *s,
     }
     *sum_x = axle_sum(bx);
     *sum_y = axle_sum(by);
-    *mz = (b->d.a * (by[W_FL] + by[W_FR]) -
-           0.5 * b->p.track_front * (bx[W_FL] - bx[W_FR])) +
-          (-b->d.b * (by[W_RL] + by[W_RR]) -
-           0.5 * b->p.track_rear * (bx[W_RL] - bx[W_RR]));
+    *mz = (b->v.d.a * (by[W_FL] + by[W_FR]) -
+           0.5 * b->v.p.track_front * (bx[W_FL] - bx[W_FR])) +
+          (-b->v.d.b * (by[W_RL] + by[W_RR]) -
+           0.5 * b->v.p.track_rear * (bx[W_RL] - bx[W_RR]));
 }
 
 /* Jacobian of the tire-force accelerations G(ax_t, ay) with respect to
@@ -195,7 +171,7 @@ static void loop_jacobian(const struct bike *b, const struct slip *s,
     double xx[N_WHEELS], xy[N_WHEELS], yx[N_WHEELS], yy[N_WHEELS];
 
     for (int i = 0; i < N_WHEELS; i++) {
-        double f_rr = b->p.tire[i / 2].rolling_resistance;
+        double f_rr = b->v.p.tire[i / 2].rolling_resistance;
         double d_x = -f_rr, d_y = slope[i]; /* body forces per N of load */
 
         if (i < W_RL) {
@@ -207,10 +183,10 @@ static void loop_jacobian(const struct bike *b, const struct slip *s,
         yx[i] = d_y * dfz[i][0];
         yy[i] = d_y * dfz[i][1];
     }
-    jg[0][0] = axle_sum(xx) / b->d.mass;
-    jg[0][1] = axle_sum(xy) / b->d.mass;
-    jg[1][0] = axle_sum(yx) / b->d.mass;
-    jg[1][1] = axle_sum(yy) / b->d.mass;
+    jg[0][0] = axle_sum(xx) / b->v.d.mass;
+    jg[0][1] = axle_sum(xy) / b->v.d.mass;
+    jg[1][0] = axle_sum(yx) / b->v.d.mass;
+    jg[1][1] = axle_sum(yy) / b->v.d.mass;
 }
 
 /* Solve the load-transfer loop and fill e.  Returns 0, or +1 if it did
@@ -234,20 +210,20 @@ static int solve_loads(const struct bike *b, const struct slip *s,
 
         wheel_loads(b, acc[0], acc[1], e->fz, dfz);
         for (int i = 0; i < N_WHEELS; i++) {
-            double min_dfz = 1e-7 * b->d.fz_static[i / 2]; /* N */
+            double min_dfz = 1e-7 * b->v.d.fz_static[i / 2]; /* N */
 
-            e->fy[i] = tire_fy_slip(&b->p.tire[i / 2], &s->tire[i], e->fz[i],
+            e->fy[i] = tire_fy_slip(&b->v.p.tire[i / 2], &s->tire[i], e->fz[i],
                                     it == 0 ? &slope[i] : NULL);
             if (it > 0 && fabs(e->fz[i] - fz_prev[i]) > min_dfz)
                 slope[i] = (e->fy[i] - fy_prev[i]) / (e->fz[i] - fz_prev[i]);
             fz_prev[i] = e->fz[i];
             fy_prev[i] = e->fy[i];
             e->fx[i] = s->drive[i] -
-                       b->p.tire[i / 2].rolling_resistance * e->fz[i];
+                       b->v.p.tire[i / 2].rolling_resistance * e->fz[i];
         }
         body_forces(b, s, e->fx, e->fy, &sum_x, &sum_y, &e->mz);
-        e->ax = sum_x / b->d.mass;
-        e->ay = sum_y / b->d.mass;
+        e->ax = sum_x / b->v.d.mass;
+        e->ay = sum_y / b->v.d.mass;
         res[0] = acc[0] - e->ax;
         res[1] = acc[1] - e->ay;
         if (fabs(res[0]) <= LOOP_TOL * (fabs(acc[0]) + g) &&
@@ -277,31 +253,31 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
 {
     double vx = x[X_VX], vy = x[X_VY], r = x[X_R];
     double delta = u[MMD_IN_STEER], torque = u[MMD_IN_DRIVE];
-    double share = b->p.drive_front_share;
+    double share = b->v.p.drive_front_share;
     struct slip s;
     int rc;
 
-    if (!b->ready) {
-        bike_log(b, MMD_LOG_ERROR, "evaluated before a successful setup()");
+    if (!b->v.ready) {
+        vehicle_model_log(&b->v, MMD_LOG_ERROR, "evaluated before a successful setup()");
         return -1;
     }
     if (!isfinite(vx) || !isfinite(vy) || !isfinite(r) || !isfinite(delta) ||
         !isfinite(u[MMD_IN_MZ_EXT]) || !isfinite(torque)) {
-        bike_log(b, MMD_LOG_ERROR,
+        vehicle_model_log(&b->v, MMD_LOG_ERROR,
                  "non-finite input: vx %g, vy %g, r %g, steer %g, mz_ext %g, "
                  "drive %g",
                  vx, vy, r, delta, u[MMD_IN_MZ_EXT], torque);
         return -1;
     }
     if (vx <= VX_MIN) {
-        bike_log(b, MMD_LOG_DEBUG, "vx = %g m/s: below %g m/s", vx, VX_MIN);
+        vehicle_model_log(&b->v, MMD_LOG_DEBUG, "vx = %g m/s: below %g m/s", vx, VX_MIN);
         return 1;
     }
 
     s.cos_d = cos(delta);
     s.sin_d = sin(delta);
     {
-        double q_f = (vy + b->d.a * r) / vx, q_r = (vy - b->d.b * r) / vx;
+        double q_f = (vy + b->v.d.a * r) / vx, q_r = (vy - b->v.d.b * r) / vx;
         /* tan(atan(q_f) - delta) in closed form (no tan; sound at any
          * delta): the MF's slip is tan alpha */
         double tan_a[2] = {
@@ -310,7 +286,7 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
         e->alpha[0] = atan(q_f) - delta;
         e->alpha[1] = atan(q_r);
         for (int i = 0; i < N_WHEELS; i++)
-            tire_slip_prepare(&b->p.tire[i / 2], wheel_side[i],
+            tire_slip_prepare(&b->v.p.tire[i / 2], wheel_side[i],
                               e->alpha[i / 2], tan_a[i / 2], 0.0, &s.tire[i]);
     }
     /* Equal torques left and right, plus what a viscous coupling moves
@@ -318,9 +294,9 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
      * difference across an axle is r T cos(delta) / R_e (front) and
      * r T / R_e (rear), as the 14-DOF's spinning wheels give it. */
     {
-        double re = b->p.wheel_radius, c = b->p.diff_coupling;
-        double shift_f = share > 0.0 ? c * r * b->p.track_front * s.cos_d / (re * re) : 0.0;
-        double shift_r = share < 1.0 ? c * r * b->p.track_rear / (re * re) : 0.0;
+        double re = b->v.p.wheel_radius, c = b->v.p.diff_coupling;
+        double shift_f = share > 0.0 ? c * r * b->v.p.track_front * s.cos_d / (re * re) : 0.0;
+        double shift_r = share < 1.0 ? c * r * b->v.p.track_rear / (re * re) : 0.0;
         double f_front = share * torque / (2.0 * re);
         double f_rear = (1.0 - share) * torque / (2.0 * re);
         s.drive[W_FL] = f_front + shift_f;
@@ -335,17 +311,17 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
 
     rc = solve_loads(b, &s, e);
     if (rc != 0) {
-        bike_log(b, MMD_LOG_DEBUG,
+        vehicle_model_log(&b->v, MMD_LOG_DEBUG,
                  "load transfer did not converge at vx %g, vy %g, r %g, "
                  "steer %g",
                  vx, vy, r, delta);
         return rc;
     }
-    if (b->p.drag_area > 0.0)
-        e->ax -= 0.5 * b->p.air_density * b->p.drag_area * vx * vx /
-                 b->d.mass;
+    if (b->v.p.drag_area > 0.0)
+        e->ax -= 0.5 * b->v.p.air_density * b->v.p.drag_area * vx * vx /
+                 b->v.d.mass;
     if (!isfinite(e->ax) || !isfinite(e->ay) || !isfinite(e->mz)) {
-        bike_log(b, MMD_LOG_ERROR,
+        vehicle_model_log(&b->v, MMD_LOG_ERROR,
                  "tire forces not finite at vx %g, vy %g, r %g, steer %g", vx,
                  vy, r, delta);
         return -1;
@@ -356,96 +332,20 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
 static void *bike_create(const struct mmd_host *host, char *err,
                          size_t errlen)
 {
-    struct bike *b = calloc(1, sizeof *b);
-
-    if (!b) {
-        param_errf(err, errlen, "bicycle3dof: out of memory");
-        return NULL;
-    }
-    b->host = host;
-    if (param_defaults(vehicle_param_table(VEHICLE_USER_3DOF), &b->pending,
-                       err, errlen) < 0) {
-        free(b);
-        return NULL;
-    }
-    return b;
-}
-
-static void bike_destroy(void *instance)
-{
-    free(instance);
-}
-
-static int bike_set_param(void *instance, const char *name,
-                          const char *value, char *err, size_t errlen)
-{
-    struct bike *b = instance;
-
-    return param_set(vehicle_param_table(VEHICLE_USER_3DOF), &b->pending,
-                     name, value, err, errlen);
-}
-
-static int bike_get_param(void *instance, const char *name, char *buf,
-                          size_t buflen)
-{
-    const struct bike *b = instance;
-
-    return param_get(vehicle_param_table(VEHICLE_USER_3DOF), &b->pending,
-                     name, buf, buflen);
-}
-
-/* Where tire_setup() warnings go: the host's log, naming the axle. */
-struct warn_ctx {
-    const struct bike *b;
-    const char *section;
-};
-
-static void tire_warning(void *ctx, const char *msg)
-{
-    const struct warn_ctx *w = ctx;
-
-    bike_log(w->b, MMD_LOG_WARNING, "%s: %s", w->section, msg);
+    /* the 3-DOF's tires give lateral pure slip only */
+    return vehicle_model_create(sizeof(struct bike), host, "bicycle3dof",
+                                VEHICLE_USER_3DOF, 1, err, errlen);
 }
 
 static int bike_setup(void *instance, char *err, size_t errlen)
 {
-    static const char *const section[2] = {"tire.front", "tire.rear"};
     struct bike *b = instance;
-    struct vehicle_params p = b->pending;
+    struct vehicle_params p;
     struct vehicle_derived d;
 
-    if (vehicle_derive(&p, &d, err, errlen) < 0)
+    if (vehicle_model_prepare(&b->v, &p, &d, err, errlen) < 0)
         return -1;
-    for (int i = 0; i < 2; i++) {
-        struct warn_ctx w = {b, section[i]};
-        char msg[512];
-
-        p.tire[i].pure_slip_only = 1; /* lateral pure slip only */
-        if (tire_setup(&p.tire[i], msg, sizeof msg, tire_warning, &w) < 0) {
-            param_errf(err, errlen, "%s: %s", section[i], msg);
-            return -1;
-        }
-    }
-    b->p = p;
-    b->d = d;
-    b->ready = 1;
-    return 0;
-}
-
-static int bike_get_constants(void *instance, struct mmd_constants *c)
-{
-    const struct bike *b = instance;
-
-    if (!b->ready)
-        return -1;
-    c->mass = b->d.mass;
-    c->wheelbase = b->p.wheelbase;
-    c->cg_to_front = b->d.a;
-    c->yaw_inertia = b->p.yaw_inertia;
-    c->steering_ratio = b->p.steering_ratio;
-    c->wheel_radius = b->p.wheel_radius;
-    c->track = 0.5 * (b->p.track_front + b->p.track_rear);
-    c->width = b->p.width;
+    vehicle_model_accept(&b->v, &p, &d);
     return 0;
 }
 
@@ -456,7 +356,7 @@ static int bike_initial_state(void *instance, const struct mmd_op *op,
 
     if (!(op->speed > VX_MIN) || !isfinite(op->speed) ||
         !isfinite(op->beta) || !isfinite(op->yaw_rate)) {
-        bike_log(b, MMD_LOG_ERROR,
+        vehicle_model_log(&b->v, MMD_LOG_ERROR,
                  "no initial state at speed %g m/s, beta %g, yaw rate %g",
                  op->speed, op->beta, op->yaw_rate);
         return -1;
@@ -480,7 +380,7 @@ static int bike_derivatives(void *instance, double t, const double *x,
         return rc;
     xdot[X_VX] = e.ax + x[X_R] * x[X_VY];
     xdot[X_VY] = e.ay - x[X_R] * x[X_VX];
-    xdot[X_R] = (e.mz + u[MMD_IN_MZ_EXT]) / b->p.yaw_inertia;
+    xdot[X_R] = (e.mz + u[MMD_IN_MZ_EXT]) / b->v.p.yaw_inertia;
     return 0;
 }
 
@@ -488,7 +388,7 @@ static int bike_outputs(void *instance, double t, const double *x,
                         const double *u, double *y)
 {
     const struct bike *b = instance;
-    double tip = b->p.sprung_mass * MMD_GRAVITY * b->d.roll_arm;
+    double tip = b->v.p.sprung_mass * MMD_GRAVITY * b->v.d.roll_arm;
     struct eval e;
     int rc;
 
@@ -505,8 +405,8 @@ static int bike_outputs(void *instance, double t, const double *x,
     y[MMD_OUT_MZ_TIRE] = e.mz;
     y[MMD_OUT_FY_FRONT] = e.fy[W_FL] + e.fy[W_FR];
     y[MMD_OUT_FY_REAR] = e.fy[W_RL] + e.fy[W_RR];
-    y[MMD_OUT_ROLL] = b->p.sprung_mass * e.ay * b->d.roll_arm /
-                      (b->d.roll_stiffness_total - tip);
+    y[MMD_OUT_ROLL] = b->v.p.sprung_mass * e.ay * b->v.d.roll_arm /
+                      (b->v.d.roll_stiffness_total - tip);
     y[Y_ALPHA_F] = e.alpha[0];
     y[Y_ALPHA_R] = e.alpha[1];
     for (int i = 0; i < N_WHEELS; i++) {
@@ -564,11 +464,11 @@ static const struct mmd_model bicycle3dof = {
     .n_extra_outputs = N_OUTPUTS - MMD_NUM_STD_OUTPUTS,
     .extra_outputs = extra_outputs,
     .create = bike_create,
-    .destroy = bike_destroy,
-    .set_param = bike_set_param,
-    .get_param = bike_get_param,
+    .destroy = vehicle_model_destroy,
+    .set_param = vehicle_model_set_param,
+    .get_param = vehicle_model_get_param,
     .setup = bike_setup,
-    .get_constants = bike_get_constants,
+    .get_constants = vehicle_model_get_constants,
     .initial_state = bike_initial_state,
     .derivatives = bike_derivatives,
     .outputs = bike_outputs,

@@ -20,6 +20,7 @@
 
 #include "plugin-api.h"
 #include "vehicle.h"
+#include "vehicle_model.h"
 
 enum {
     MB_U, MB_V, MB_R, MB_W, MB_P, MB_Q, MB_HEAVE, MB_ROLL, MB_PITCH,
@@ -92,12 +93,8 @@ struct mb14_forces {
 };
 
 struct mb14 {
-    const struct mmd_host *host;
-    struct vehicle_params pending; /* what set_param() writes            */
-    struct vehicle_params p;       /* accepted by the last good setup()  */
-    struct vehicle_derived d;
+    struct vehicle_model v; /* parameters, derived values, host (first)  */
     struct mb14_const k;
-    int ready;                     /* setup() has succeeded              */
     /* outputs() and derivatives() are often asked about the same state
      * (a solver's residual, then the outputs it reports): the forces of
      * the last (x, steer) are kept and reused. */

@@ -139,12 +139,11 @@ int mb14_initial_state(struct mb14 *m, const struct mmd_op *op, double *x)
     t.u = vx_cg;
     t.v = vy_cg;
     t.ay = t.r * vx_cg;
-    t.fy_axle[0] = k->mass * t.ay * m->d.b / k->wheelbase;
-    t.fy_axle[1] = k->mass * t.ay * m->d.a / k->wheelbase;
+    t.fy_axle[0] = k->mass * t.ay * m->v.d.b / k->wheelbase;
+    t.fy_axle[1] = k->mass * t.ay * m->v.d.a / k->wheelbase;
     if (static_deflections(k, &t, s) < 0) {
-        if (m->host && m->host->log)
-            m->host->log(m->host->host_data, MMD_LOG_ERROR,
-                         "multibody14: singular static deflection system");
+        vehicle_model_log(&m->v, MMD_LOG_ERROR,
+                          "multibody14: singular static deflection system");
         return -1;
     }
 
@@ -167,7 +166,7 @@ int mb14_initial_state(struct mb14 *m, const struct mmd_op *op, double *x)
         /* the model's fade of rolling resistance at walking pace */
         double fade = fmax(-1.0, fmin(1.0, f->vx_w[i] / MB14_VX_LOW));
         double kappa = free_rolling_slip(
-            &m->p.tire[i >> 1], (i & 1) ? TIRE_RIGHT : TIRE_LEFT, f->fz[i],
+            &m->v.p.tire[i >> 1], (i & 1) ? TIRE_RIGHT : TIRE_LEFT, f->fz[i],
             f->alpha[i], k->f_rr[i] * fade);
 
         x[MB_OMEGA + i] = (f->vx_w[i] + kappa * den) / k->r_e;

@@ -231,7 +231,7 @@ static void eval_forces(const struct mb14 *m, const double *x, double steer,
                     k->c[i] * (vzu - vz_body);
         f->fz[i] = fmax(0.0, k->k_t[i] * (k->tire_defl0[i] - zu) -
                                  k->c_t[i] * vzu);
-        tire_forces(&m->p.tire[a], is_left(i) ? TIRE_LEFT : TIRE_RIGHT,
+        tire_forces(&m->v.p.tire[a], is_left(i) ? TIRE_LEFT : TIRE_RIGHT,
                     f->fz[i], f->kappa[i], f->alpha[i], 0.0, &fx_w, &fy_w);
         f->fx_w[i] = fx_w;
         f->fy_w[i] = fy_w;

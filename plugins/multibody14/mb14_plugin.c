@@ -5,128 +5,28 @@
  * same keys as bicycle3dof, so one vehicles/NAME.ini drives both.
  */
 #include <math.h>
-#include <stdarg.h>
-#include <stdio.h>
-#include <stdlib.h>
-#include <string.h>
 
 #include "mb14.h"
-#include "params.h"
-
-static void mb_log(const struct mb14 *m, int level, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void mb_log(const struct mb14 *m, int level, const char *fmt, ...)
-{
-    char msg[1600];
-    va_list ap;
-
-    if (!m->host || !m->host->log)
-        return;
-    va_start(ap, fmt);
-    vsnprintf(msg, sizeof msg, fmt, ap);
-    va_end(ap);
-    m->host->log(m->host->host_data, level, msg);
-}
-
-static const struct param_table *table(void)
-{
-    return vehicle_param_table(VEHICLE_USER_14DOF);
-}
 
 static void *mb_create(const struct mmd_host *host, char *err, size_t errlen)
 {
-    struct mb14 *m = calloc(1, sizeof *m);
-
-    if (!m) {
-        param_errf(err, errlen, "multibody14: out of memory");
-        return NULL;
-    }
-    m->host = host;
-    if (param_defaults(table(), &m->pending, err, errlen) < 0) {
-        free(m);
-        return NULL;
-    }
-    return m;
-}
-
-static void mb_destroy(void *instance)
-{
-    free(instance);
-}
-
-static int mb_set_param(void *instance, const char *name, const char *value,
-                        char *err, size_t errlen)
-{
-    struct mb14 *m = instance;
-
-    return param_set(table(), &m->pending, name, value, err, errlen);
-}
-
-static int mb_get_param(void *instance, const char *name, char *buf,
-                        size_t buflen)
-{
-    const struct mb14 *m = instance;
-
-    return param_get(table(), &m->pending, name, buf, buflen);
-}
-
-/* Where tire_setup() warnings go: the host's log, naming the axle. */
-struct warn_ctx {
-    const struct mb14 *m;
-    const char *section;
-};
-
-static void tire_warning(void *ctx, const char *msg)
-{
-    const struct warn_ctx *w = ctx;
-
-    mb_log(w->m, MMD_LOG_WARNING, "%s: %s", w->section, msg);
+    return vehicle_model_create(sizeof(struct mb14), host, "multibody14",
+                                VEHICLE_USER_14DOF, 0, err, errlen);
 }
 
 static int mb_setup(void *instance, char *err, size_t errlen)
 {
-    static const char *const section[2] = {"tire.front", "tire.rear"};
     struct mb14 *m = instance;
-    struct vehicle_params p = m->pending;
+    struct vehicle_params p;
     struct vehicle_derived d;
     struct mb14_const k;
 
-    if (vehicle_derive(&p, &d, err, errlen) < 0)
+    if (vehicle_model_prepare(&m->v, &p, &d, err, errlen) < 0 ||
+        mb14_configure(&p, &d, &k, err, errlen) < 0)
         return -1;
-    for (int i = 0; i < 2; i++) {
-        struct warn_ctx w = {m, section[i]};
-        char msg[1400];
-
-        if (tire_setup(&p.tire[i], msg, sizeof msg, tire_warning, &w) < 0) {
-            param_errf(err, errlen, "%s: %s", section[i], msg);
-            return -1;
-        }
-    }
-    if (mb14_configure(&p, &d, &k, err, errlen) < 0)
-        return -1;
-    m->p = p;
-    m->d = d;
+    vehicle_model_accept(&m->v, &p, &d);
     m->k = k;
     m->memo_valid = 0;
-    m->ready = 1;
-    return 0;
-}
-
-static int mb_get_constants(void *instance, struct mmd_constants *c)
-{
-    const struct mb14 *m = instance;
-
-    if (!m->ready)
-        return -1;
-    c->mass = m->d.mass;
-    c->wheelbase = m->p.wheelbase;
-    c->cg_to_front = m->d.a;
-    c->yaw_inertia = m->p.yaw_inertia;
-    c->steering_ratio = m->p.steering_ratio;
-    c->wheel_radius = m->p.wheel_radius;
-    c->track = 0.5 * (m->p.track_front + m->p.track_rear);
-    c->width = m->p.width;
     return 0;
 }
 
@@ -135,11 +35,11 @@ static int mb_initial_state(void *instance, const struct mmd_op *op,
 {
     struct mb14 *m = instance;
 
-    if (!m->ready)
+    if (!m->v.ready)
         return -1;
     if (!(op->speed > 0.0) || !isfinite(op->speed) || !isfinite(op->beta) ||
         !isfinite(op->steer) || !isfinite(op->yaw_rate)) {
-        mb_log(m, MMD_LOG_ERROR,
+        vehicle_model_log(&m->v, MMD_LOG_ERROR,
                "multibody14: no initial state at speed %g m/s, beta %g, "
                "steer %g, yaw rate %g",
                op->speed, op->beta, op->steer, op->yaw_rate);
@@ -154,7 +54,7 @@ static int mb_derivatives(void *instance, double t, const double *x,
     struct mb14 *m = instance;
 
     (void)t;
-    if (!m->ready)
+    if (!m->v.ready)
         return -1;
     return mb14_derivatives(m, x, u, xdot);
 }
@@ -165,7 +65,7 @@ static int mb_outputs(void *instance, double t, const double *x,
     struct mb14 *m = instance;
 
     (void)t;
-    if (!m->ready)
+    if (!m->v.ready)
         return -1;
     return mb14_outputs(m, x, u, y);
 }
@@ -174,7 +74,7 @@ static int mb_velocities(void *instance, const double *x, double *v)
 {
     struct mb14 *m = instance;
 
-    if (!m->ready)
+    if (!m->v.ready)
         return -1;
     mb14_cg_velocity(&m->k, x, v);
     return 0;
@@ -250,11 +150,11 @@ static const struct mmd_model multibody14 = {
     .n_extra_outputs = MB_N_OUTPUTS - MMD_NUM_STD_OUTPUTS,
     .extra_outputs = extra_outputs,
     .create = mb_create,
-    .destroy = mb_destroy,
-    .set_param = mb_set_param,
-    .get_param = mb_get_param,
+    .destroy = vehicle_model_destroy,
+    .set_param = vehicle_model_set_param,
+    .get_param = vehicle_model_get_param,
     .setup = mb_setup,
-    .get_constants = mb_get_constants,
+    .get_constants = vehicle_model_get_constants,
     .initial_state = mb_initial_state,
     .derivatives = mb_derivatives,
     .outputs = mb_outputs,

@@ -1,0 +1,133 @@
+/*
+ * vehicle_model.c -- the entry points every model of the shared vehicle
+ * description has in common (see vehicle_model.h).
+ */
+#include "vehicle_model.h"
+
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "params.h"
+#include "tire.h"
+
+void *vehicle_model_create(size_t size, const struct mmd_host *host,
+                           const char *name, enum vehicle_user user,
+                           int pure_slip_only, char *err, size_t errlen)
+{
+    struct vehicle_model *v = calloc(1, size);
+
+    if (!v) {
+        param_errf(err, errlen, "%s: out of memory", name);
+        return NULL;
+    }
+    v->host = host;
+    v->name = name;
+    v->user = user;
+    v->pure_slip_only = pure_slip_only;
+    if (param_defaults(vehicle_param_table(user), &v->pending, err,
+                       errlen) < 0) {
+        free(v);
+        return NULL;
+    }
+    return v;
+}
+
+void vehicle_model_destroy(void *instance)
+{
+    free(instance);
+}
+
+int vehicle_model_set_param(void *instance, const char *name,
+                            const char *value, char *err, size_t errlen)
+{
+    struct vehicle_model *v = instance;
+
+    return param_set(vehicle_param_table(v->user), &v->pending, name, value,
+                     err, errlen);
+}
+
+int vehicle_model_get_param(void *instance, const char *name, char *buf,
+                            size_t buflen)
+{
+    const struct vehicle_model *v = instance;
+
+    return param_get(vehicle_param_table(v->user), &v->pending, name, buf,
+                     buflen);
+}
+
+void vehicle_model_log(const struct vehicle_model *v, int level,
+                       const char *fmt, ...)
+{
+    char msg[1600];
+    va_list ap;
+
+    if (!v->host || !v->host->log)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    va_end(ap);
+    v->host->log(v->host->host_data, level, msg);
+}
+
+/* Where tire_setup() warnings go: the host's log, naming the axle. */
+struct warn_ctx {
+    const struct vehicle_model *v;
+    const char *section;
+};
+
+static void tire_warning(void *ctx, const char *msg)
+{
+    const struct warn_ctx *w = ctx;
+
+    vehicle_model_log(w->v, MMD_LOG_WARNING, "%s: %s", w->section, msg);
+}
+
+int vehicle_model_prepare(const struct vehicle_model *v,
+                          struct vehicle_params *p, struct vehicle_derived *d,
+                          char *err, size_t errlen)
+{
+    static const char *const section[2] = {"tire.front", "tire.rear"};
+
+    *p = v->pending;
+    if (vehicle_derive(p, d, err, errlen) < 0)
+        return -1;
+    for (int i = 0; i < 2; i++) {
+        struct warn_ctx w = {v, section[i]};
+        char msg[1400];
+
+        if (v->pure_slip_only)
+            p->tire[i].pure_slip_only = 1;
+        if (tire_setup(&p->tire[i], msg, sizeof msg, tire_warning, &w) < 0) {
+            param_errf(err, errlen, "%s: %s", section[i], msg);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+void vehicle_model_accept(struct vehicle_model *v,
+                          const struct vehicle_params *p,
+                          const struct vehicle_derived *d)
+{
+    v->p = *p;
+    v->d = *d;
+    v->ready = 1;
+}
+
+int vehicle_model_get_constants(void *instance, struct mmd_constants *c)
+{
+    const struct vehicle_model *v = instance;
+
+    if (!v->ready)
+        return -1;
+    c->mass = v->d.mass;
+    c->wheelbase = v->p.wheelbase;
+    c->cg_to_front = v->d.a;
+    c->yaw_inertia = v->p.yaw_inertia;
+    c->steering_ratio = v->p.steering_ratio;
+    c->wheel_radius = v->p.wheel_radius;
+    c->track = 0.5 * (v->p.track_front + v->p.track_rear);
+    c->width = v->p.width;
+    return 0;
+}
