@@ -3,7 +3,7 @@
  * to their files.
  *
  * cmap0 is redefined whole (entry 15 is white by default, which hides text
- * on a white page); see notes/libraries.md.
+ * on a white page).
  */
 #include "plot.h"
 

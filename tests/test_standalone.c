@@ -5,13 +5,14 @@
  * names a section that exists.
  *
  * Outside references are the developers' research folder beside the
- * clone (a parent-relative path to it, or its data/ and notes/
- * subfolders), absolute paths of the development machine, and a
- * reference to a models file other than docs/models.md (a bare one, with
- * no folder, meant the research notes).  The files are those git tracks when git and a .git are
- * there, otherwise every file under the root but build outputs, so the
- * test also runs in a clone or tarball on a machine without git.  The
- * patterns below are spelt in pieces so this file does not match itself.
+ * clone (a parent-relative path to it, its data/ and notes/ subfolders,
+ * the names of its note and tire-reference files), absolute paths of the
+ * development machine, and a reference to a models file other than
+ * docs/models.md (a bare one, with no folder, meant the research notes).
+ * The files are those git tracks when git and a .git are there, otherwise
+ * every file under the root but build outputs, so the test also runs in a
+ * clone or tarball on a machine without git.  The patterns below are spelt
+ * in pieces so this file does not match itself.
  */
 #include <criterion/criterion.h>
 #include <dirent.h>
@@ -27,6 +28,9 @@
 static const char *const outside[] = {
     ".." "/shared", /* the research folder, parent-relative */
     "shared" "/data", "shared" "/notes", /* its subfolders */
+    "REFERENCE" ".md", "SOURCE" ".md", /* its tire notes */
+    "notes" "/libraries", "notes" "/performance", "notes" "/style",
+    "notes" "/fmi", "notes" "/distributed", /* its other notes */
     "/wo" "rk/",    /* absolute paths of the development machine (last) */
 };
 
@@ -276,8 +280,10 @@ Test(standalone, the_matcher_catches_each_kind)
 {
     static const char *const planted[] = {
         "see .." "/shared" "/data/tires",
-        "(shared" "/notes/performance.md)",
+        "(shared" "/notes" "/x.md)",
         "from shared" "/data/tires",
+        "the table in REFERENCE" ".md",
+        "see notes" "/libraries.md",
         "path /wo" "rk/main/vehicles",
         "values of models" ".md \xc2\xa7" "4",
         "(models" ".md section 4)",

@@ -103,7 +103,7 @@ static double maximise(double (*f)(const void *, double), const void *ctx,
     return f1 > f2 ? f1 : f2;
 }
 
-/* ---- REFERENCE.md: MFeval.jl fixtures ------------------------------ */
+/* ---- MFeval.jl outputs (docs/models.md §1.3) ----------------------- */
 
 struct sedan_row { double fz, kappa, alpha, gamma, fy, kya, muy; };
 static const struct sedan_row sedan_rows[] = {
@@ -165,7 +165,7 @@ Test(tire_reference, sedan_mfeval_rows)
             int side = t.mf.side;
 
             snprintf(what, sizeof what, "%s row %zu Fy", files[f], i + 1);
-            /* REFERENCE.md: the file has no RBY*, so MFeval's combined Fy
+            /* The file has no RBY*, so MFeval's combined Fy
              * is the pure value; tire_forces() applies the ellipse fallback
              * instead (tire.h), which can only shrink it. */
             expect_rel(tire_fy_pure(&t, side, r->fz, r->alpha, r->gamma),
@@ -219,7 +219,7 @@ Test(tire_reference, mf61_mfeval_rows)
     }
 }
 
-/* REFERENCE.md "Derived values": Sedan at the Big Car's static loads. */
+/* docs/models.md §4.3: the Sedan at the Big Car's static loads. */
 struct fy_ctx { const struct tire_params *t; double fz; };
 static double abs_fy_deg(const void *p, double deg)
 {
