@@ -17,9 +17,9 @@
 #include <string.h>
 
 #include "job.h"
+#include "scales.h"
 
 #define PLUGIN BUILD_DIR "/plugins/bicycle3dof.so"
-#define DEG (M_PI / 180.0)
 
 /* Run a diagram in-process on the 3-DOF with its defaults. */
 static void run_job(struct job *j, const char *steer, const char *beta,
@@ -81,10 +81,10 @@ Test(diagram, linear_tires_match_closed_form_bicycle)
             cr_assert(pt->converged);
             cr_expect(fabs(pt->ay_g - ay_g) <= 0.005 * fmax(fabs(ay_g), 0.1 * scale_ay),
                       "AY at delta %g beta %g: %g vs closed form %g",
-                      delta / DEG, beta / DEG, pt->ay_g, ay_g);
+                      delta / MMD_RAD_PER_DEG, beta / MMD_RAD_PER_DEG, pt->ay_g, ay_g);
             cr_expect(fabs(pt->cn - cn) <= 0.005 * fmax(fabs(cn), 0.1 * scale_cn),
                       "CN at delta %g beta %g: %g vs closed form %g",
-                      delta / DEG, beta / DEG, pt->cn, cn);
+                      delta / MMD_RAD_PER_DEG, beta / MMD_RAD_PER_DEG, pt->cn, cn);
         }
     free_job(&j);
 }
@@ -153,7 +153,7 @@ static void check_equilibria(struct job *j, double tol_rate)
             /* Balance to 1e-5 in CN units: the budget the steady-state
              * cross-check allows the dynamic method. */
             cr_expect(fabs(p->mz_ext + y[MMD_OUT_MZ_TIRE]) <
-                          1e-5 * mmd_instance_weight(mi) * mi->k.wheelbase,
+                          1e-5 * mmd_moment_scale(&mi->k),
                       "tether %g vs tire moment %g", p->mz_ext,
                       y[MMD_OUT_MZ_TIRE]);
             cr_expect(fabs(atan2(x[1], x[0]) - j->d.beta[jb]) < 1e-6);
@@ -188,7 +188,7 @@ Test(diagram, a_model_that_never_settles_is_given_up, .timeout = 30)
                  "-1:1:1", "1", MMD_METHOD_DYNAMIC, NULL);
     cr_expect_eq(j.stats.converged, 0);
     for (size_t p = 0; p < j.d.n_steer * j.d.n_beta; p++)
-        cr_expect_str_eq(j.d.pt[p].status, "too_much_work", "point %zu", p);
+        cr_expect_eq(j.d.pt[p].status, MMD_POINT_TOO_MUCH_WORK, "point %zu", p);
     free_job(&j);
 }
 
