@@ -107,31 +107,31 @@ Test(install, kit_builds_checks_and_runs_a_new_plugin, .timeout = 240)
 
     /* a new plugin, built out of tree with the kit alone */
     snprintf(cmd, sizeof cmd,
-             "cd %s && usr/bin/mmd plugin new tirelag -o work/tirelag && "
-             "PKG_CONFIG_PATH=%s/usr/lib/pkgconfig %s -C work/tirelag",
+             "cd %s && usr/bin/mmd plugin new tirelag -o vendor/tirelag && "
+             "PKG_CONFIG_PATH=%s/usr/lib/pkgconfig %s -C vendor/tirelag",
              pfx, pfx, make);
     cr_assert_eq(sh(cmd, out, sizeof out), 0, "%s\n%s", cmd, out);
     {
         char work[128];
-        snprintf(work, sizeof work, "%s/work/tirelag", pfx);
+        snprintf(work, sizeof work, "%s/vendor/tirelag", pfx);
         cr_expect(exists(work, "tirelag.c") && exists(work, "Makefile") &&
                       exists(work, "tirelag.so"),
                   "%s", out);
     }
     /* not over an existing one */
     snprintf(cmd, sizeof cmd, "cd %s && usr/bin/mmd plugin new tirelag -o "
-             "work/tirelag", pfx);
+             "vendor/tirelag", pfx);
     cr_expect_eq(sh(cmd, out, sizeof out), 5, "%s", out);
     cr_expect(strstr(out, "not overwritten"), "%s", out);
     snprintf(cmd, sizeof cmd, "%s/usr/bin/mmd plugin new Bad-Name", pfx);
     cr_expect_eq(sh(cmd, out, sizeof out), 1, "%s", out);
 
     /* it exports the entry point only, and conforms */
-    snprintf(cmd, sizeof cmd, "nm -D --defined-only %s/work/tirelag/tirelag.so"
+    snprintf(cmd, sizeof cmd, "nm -D --defined-only %s/vendor/tirelag/tirelag.so"
              " | awk '{print $3}'", pfx);
     cr_assert_eq(sh(cmd, out, sizeof out), 0, "%s", out);
     cr_expect_str_eq(out, "mmd_model_get\n");
-    snprintf(cmd, sizeof cmd, "cd %s/work/tirelag && PKG_CONFIG_PATH=%s/usr/"
+    snprintf(cmd, sizeof cmd, "cd %s/vendor/tirelag && PKG_CONFIG_PATH=%s/usr/"
              "lib/pkgconfig %s check MMD=%s/usr/bin/mmd", pfx, pfx, make, pfx);
     cr_expect_eq(sh(cmd, out, sizeof out), 0, "%s\n%s", cmd, out);
     cr_expect(strstr(out, "tirelag (org.example.tirelag, version 0.1.0)"),
@@ -141,7 +141,7 @@ Test(install, kit_builds_checks_and_runs_a_new_plugin, .timeout = 240)
     /* a small diagram with it, found by its name once installed into
      * plugindir */
     snprintf(cmd, sizeof cmd,
-             "cd %s/work/tirelag && PKG_CONFIG_PATH=%s/usr/lib/pkgconfig %s "
+             "cd %s/vendor/tirelag && PKG_CONFIG_PATH=%s/usr/lib/pkgconfig %s "
              "install && cd %s && env -u MMD_PLUGIN_PATH usr/bin/mmd diagram "
              "--model tirelag --steer -2:2:1 --beta -2:2:1 -o out --no-plot "
              "-q",
