@@ -14,7 +14,7 @@ static const struct {
     const char *summary;
 } commands[] = {
     {"diagram", cmd_diagram, "compute an MMD over a steer x sideslip grid"},
-    {"plugin", cmd_plugin, "inspect model plugins (plugin info PATH|NAME, plugin list)"},
+    {"plugin", cmd_plugin, "model plugins: info PATH|NAME, list, check MODEL, new NAME"},
     {"plot", cmd_plot, "redraw an MMD's pictures and metrics (plot DIR)"},
     {"compare", cmd_compare, "compare MMDs (compare DIR_A DIR_B -o OUT)"},
     {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},
@@ -28,7 +28,8 @@ static void usage(FILE *out)
         fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
     fprintf(out,
             "\nexit codes: 0 ok, 1 usage, 2 config/input, 3 plugin load,\n"
-            "            4 model failure or too few points converged,\n"
+            "            4 model failure, too few points converged, or a\n"
+            "              failed `plugin check`,\n"
             "            5 output not written, 6 inputs that must agree differ\n");
 }
 

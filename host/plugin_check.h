@@ -32,16 +32,19 @@
  *   pure            the same call twice, after other calls, and on a second
  *                   instance gives bit-identical results
  *   thread_safe     two instances on two threads, interleaved, give the
- *                   serial results bit for bit (global scratch state fails)
+ *                   serial results bit for bit (global scratch state fails);
+ *                   WARN when the threads could not be made to overlap
  *   initial_state   initial_state() succeeds, is finite, and lies within
- *                   INITIAL_FAR nominals of the steady state (else WARN)
+ *                   10 nominals of the steady state (else WARN)
  *   nominals        state and output nominals against the magnitudes seen
  *                   (WARN when off by more than a factor 100)
  *   cost            CPU time per call of derivatives, outputs, velocities
  *                   (WARN above 100 us)
  *
- * Model calls run in this process: a model that crashes takes the check
- * with it (the shell reports the signal).
+ * Everything after "load" runs in a child process (fork) writing into
+ * shared memory, so a model that crashes, calls exit() or hangs (past
+ * CHECK_TIMEOUT_S) fails the check it was in, and the rest are skipped;
+ * where fork() is refused the checks run in this process.
  */
 #ifndef MMD_PLUGIN_CHECK_H
 #define MMD_PLUGIN_CHECK_H

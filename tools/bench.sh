@@ -70,3 +70,18 @@ echo
 [ -f "$out/times" ] && awk '$3 == 2 { t[$1 " " $2] = $4; seen[$1] = 1 }
   END { for (m in seen) if ((m " dynamic") in t && (m " steady") in t)
           printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
+# The model's own cost per call, CPU time (the "cost" check of
+# `mmd plugin check`, which also runs every conformance probe).
+echo
+echo "| model | derivatives ns/call | outputs ns/call | velocities ns/call | plugin check s |"
+echo "|---|---|---|---|---|"
+for m in $models template; do
+  [ -f "$B/plugins/$m.so" ] || continue
+  t0=$(date +%s.%N)
+  "$MMD" plugin check "$m" --json > "$out/check-$m.json" 2>/dev/null || true
+  t1=$(date +%s.%N)
+  num() { sed -n "s/.*\"$1\":[[:space:]]*\([0-9.e+-]*\).*/\1/p" "$out/check-$m.json" | head -n 1; }
+  awk -v m="$m" -v d="$(num derivatives)" -v o="$(num outputs)" -v v="$(num velocities)" \
+    -v a="$t0" -v b="$t1" 'BEGIN { printf "| %s | %.0f | %.0f | %s | %.2f |\n", m, d, o,
+      v == "" ? "-" : sprintf("%.0f", v), b - a }'
+done
