@@ -67,17 +67,18 @@
  *     0   success;
  *    >0   recoverable failure (e.g. a slip out of the tire model's range):
  *         the integrator discards the step and retries with a step a
- *         quarter of the size.  Each > 0 costs one rejected step, i.e. a
+ *         quarter of the size (the steady method's Newton solver shortens
+ *         its step instead).  Each > 0 costs one rejected step, i.e. a
  *         few right-hand sides and often a new Jacobian (n_states + 1
  *         more calls); after 10 in one step CVODE gives up and the point
  *         is recorded as not converged;
  *    <0   unrecoverable failure: the host abandons the operating point at
- *         once (recorded with status model_error, the model's last log
- *         message printed) and goes on with the next one.  A run whose
+ *         once (recorded with status model_error; what the model logged
+ *         is printed) and goes on with the next one.  A run whose
  *         model fails this way on too many points exits with code 4.
- * The other functions treat any non-zero return as failure (the messages
- * they write into err are shown to the user with the file and line of the
- * setting that caused them).
+ * The other functions treat any non-zero return as failure; the message
+ * they write into err is shown to the user (set_param()'s after the file
+ * and line of the setting that caused it).
  *
  * Lifecycle and threads
  * ---------------------
@@ -89,11 +90,12 @@
  *                  time (the main thread, when the host runs without
  *                  workers).
  * What the host does, in order:
- *   1. dlopen()s the file and calls mmd_model_get(0), (1), ... until it returns
- *      NULL [any-thread]; reads the descriptor, which must stay valid and
+ *   1. dlopen()s the file and calls mmd_model_get(0), (1), ... until it
+ *      returns NULL [any-thread]; reads the descriptor, which must stay valid and
  *      unchanged until dlclose().
- *   2. create() one instance per worker it will run (and one for itself),
- *      then set_param() for each setting, setup(), get_param() of every
+ *   2. create() one instance per worker thread it will run (one when it
+ *      runs without workers; `mmd plugin check` makes a few more), then
+ *      set_param() for each setting, setup(), get_param() of every
  *      parameter (recorded in run.json) and get_constants(), all on the
  *      main thread.  set_param() and setup() may be repeated later on the
  *      main thread while no worker holds the instance.
@@ -359,8 +361,8 @@ struct mmd_model {
      * has n_states entries): the host converges it from there, so the
      * closer, the cheaper (a velocity-only guess from speed and beta
      * works; `mmd plugin check` warns when it is far).  Returns 0 with
-     * every entry finite; > 0 or < 0 if there is no state for this point,
-     * which is then recorded as not converged. */
+     * every entry finite; non-zero if there is no state for this point,
+     * which is then recorded as not converged (status model_error). */
     int (*initial_state)(void *instance, const struct mmd_op *op, double *x0);
 
     /* [worker] dx/dt = f(t, x, u) and y = g(t, x, u): pure functions of
