@@ -18,6 +18,7 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "fmu.h"
 #include "plugin_find.h"
 
 static void errf(char *err, size_t errlen, const char *fmt, ...)
@@ -190,6 +191,8 @@ int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
         errf(err, errlen, "no plugin named (give a path or a model name)");
         return -1;
     }
+    if (mmd_fmu_is_fmu_name(name_or_path))
+        return mmd_fmu_plugin_open(pl, name_or_path, err, errlen);
     if (split_index(name_or_path, name, sizeof name, &pl->index, err,
                     errlen) < 0 ||
         (is_path(name) ? resolve_path(name, pl->path, sizeof pl->path, err,
@@ -262,7 +265,9 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
 
 void mmd_plugin_close(struct mmd_plugin *pl)
 {
-    if (pl->handle)
+    if (pl->fmu)
+        mmd_fmu_close(pl->fmu);
+    else if (pl->handle)
         dlclose(pl->handle);
     memset(pl, 0, sizeof *pl);
 }

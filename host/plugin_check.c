@@ -21,11 +21,10 @@
 
 #include "model.h"
 #include "reserved.h"
+#include "scales.h"
 #include "solver.h"
 #include "status.h"
 
-#define KPH (1.0 / 3.6)
-#define DEG (M_PI / 180.0)
 
 /* The sample of the default grid: the paper's steering-wheel range
  * -320..320 deg and sideslip -9..9 deg (run.c's defaults), 5 x 5, at the
@@ -156,8 +155,8 @@ static const char *out_name(const struct ctx *c, size_t k)
 /* "delta=2.50 deg, beta=-4.50 deg" for messages. */
 static const char *where(const struct sample *s, char *buf, size_t len)
 {
-    snprintf(buf, len, "delta=%.2f deg, beta=%.2f deg", s->steer / DEG,
-             s->beta / DEG);
+    snprintf(buf, len, "delta=%.2f deg, beta=%.2f deg", s->steer * MMD_DEG_PER_RAD,
+             s->beta * MMD_DEG_PER_RAD);
     return buf;
 }
 
@@ -497,7 +496,7 @@ static void check_instance(struct ctx *c, struct mmd_check_result *r)
     c->inst_ok = 1;
     c->nx = c->mi.nx;
     c->ny = c->mi.ny;
-    c->wl = mmd_instance_weight(&c->mi) * c->mi.k.wheelbase;
+    c->wl = mmd_moment_scale(&c->mi.k);
     c->vel = MMD_MODEL_FIELD(c->m, velocities);
     say(r, MMD_CHECK_PASS, "created, %zu settings applied, set up: mass %g "
         "kg, wheelbase %g m, yaw inertia %g kg.m2, steering ratio %g",
@@ -517,7 +516,7 @@ static int make_sample(struct ctx *c)
     size_t nx = c->nx, ny = c->ny, per = 2 * nx + ny + nx + nx + 2;
     double *X;
 
-    c->speed = SPEED_KPH * KPH;
+    c->speed = SPEED_KPH * MMD_MPS_PER_KPH;
     c->mem = calloc(N_SAMPLE * per + ny, sizeof *c->mem);
     if (!c->mem)
         return -1;
@@ -538,15 +537,16 @@ static int make_sample(struct ctx *c)
             s->xdot = p + 2 * nx + ny;
             X = p + 3 * nx + ny; /* nx + 2: states, tether, drive */
             s->steer = (-1.0 + 2.0 * i / (N_STEER - 1)) * HANDWHEEL_MAX_DEG *
-                       DEG / c->mi.k.steering_ratio;
-            s->beta = (-1.0 + 2.0 * j / (N_BETA - 1)) * BETA_MAX_DEG * DEG;
+                       MMD_RAD_PER_DEG / c->mi.k.steering_ratio;
+            s->beta = (-1.0 + 2.0 * j / (N_BETA - 1)) * BETA_MAX_DEG * MMD_RAD_PER_DEG;
+            struct mmd_op op = {c->speed, s->beta, s->steer, 0.0};
             ps.forget(ps.ctx);
-            s->init_rc = ps.guess(ps.ctx, s->steer, s->beta, X);
+            s->init_rc = ps.guess(ps.ctx, &op, X);
             memcpy(s->x0, X, nx * sizeof *X);
             memcpy(s->x, X, nx * sizeof *X);
             s->u[MMD_IN_STEER] = s->steer;
             if (s->init_rc == 0 &&
-                ps.solve(ps.ctx, s->steer, s->beta, X, &pt) == 0) {
+                ps.solve(ps.ctx, &op, X, &pt) == 0) {
                 s->steady = 1;
                 memcpy(s->x, X, nx * sizeof *X);
                 s->u[MMD_IN_MZ_EXT] = X[nx];
@@ -754,7 +754,7 @@ static void check_state_outputs(struct ctx *c, struct mmd_check_result *r)
         const double d[4][MMD_NUM_INPUTS] = {
             {0.02, 0, 0},
             {0, MZ_PROBE_CN * c->wl, 0},
-            {0, 0, 0.05 * mmd_instance_weight(&c->mi) * c->mi.k.wheel_radius},
+            {0, 0, 0.05 * mmd_torque_scale(&c->mi.k)},
             {-p->u[0], -p->u[1], -p->u[2]}, /* u = 0, as the host uses */
         };
         static const char *const input[4] = {"steer", "mz_ext", "drive",

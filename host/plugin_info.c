@@ -7,6 +7,7 @@
 #include <string.h>
 
 #include "descriptor.h"
+#include "fmu.h"
 #include "plugin_find.h"
 
 static const char *const std_output_docs[MMD_NUM_STD_OUTPUTS] = {
@@ -139,7 +140,7 @@ static void print_std_outputs(FILE *out)
 void mmd_plugin_print_info(const struct mmd_plugin *pl, FILE *out)
 {
     const struct mmd_model *m = pl->model;
-    uint32_t n = mmd_plugin_model_count(pl->handle);
+    uint32_t n = pl->fmu ? 1 : mmd_plugin_model_count(pl->handle);
 
     fprintf(out, "model        %s (%s), version %s\n", m->name, m->id,
             m->version);
@@ -150,6 +151,8 @@ void mmd_plugin_print_info(const struct mmd_plugin *pl, FILE *out)
             (unsigned)m->abi_major, (unsigned)m->abi_minor,
             (unsigned)m->struct_size, MMD_ABI_VERSION_MAJOR,
             MMD_ABI_VERSION_MINOR);
+    if (pl->fmu)
+        mmd_fmu_print_info(pl->fmu, out);
     if (m->description[0]) {
         fputc('\n', out);
         print_wrapped(out, m->description, 2, 78);

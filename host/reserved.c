@@ -30,10 +30,10 @@ double mmd_column_name(const char *name, const char *unit, char *buf,
 
     if (strcmp(unit, "rad") == 0) {
         unit = "deg";
-        f = 180.0 / M_PI;
+        f = MMD_DEG_PER_RAD;
     } else if (strcmp(unit, "rad/s") == 0) {
         unit = "deg/s";
-        f = 180.0 / M_PI;
+        f = MMD_DEG_PER_RAD;
     }
     for (const char *p = unit; *p && k + 1 < sizeof u; p++)
         u[k++] = (*p == '/' || *p == '.' || *p == ' ') ? '_' : *p;
