@@ -1065,14 +1065,16 @@ static int fmu_get_param(void *inst, const char *name, char *buf,
 {
     struct fmu_inst *I = inst;
     long i = param_index(I->f, name);
+    int n;
 
     if (i < 0)
         return -1;
     if (I->f->params[i].kind == MMD_PARAM_CHOICE)
-        snprintf(buf, buflen, "%s", I->p[i] != 0 ? "true" : "false");
+        n = snprintf(buf, buflen, "%s", I->p[i] != 0 ? "true" : "false");
     else /* %.17g: set_param() reads back the same double */
-        snprintf(buf, buflen, "%.17g", I->p[i]);
-    return 0;
+        n = snprintf(buf, buflen, "%.17g", I->p[i]);
+    /* a value that does not fit is an error, never truncated */
+    return n >= 0 && (size_t)n < buflen ? 0 : -1;
 }
 
 static int fmu_setup(void *inst, char *err, size_t errlen)

@@ -141,6 +141,19 @@ Test(check, test_bicycles_conform, .timeout = 60)
     expect_conforms(TP "peaked.so");
 }
 
+/* The check runs on any model the loader gives, an FMU through the bridge
+ * too (issue 15's test FMU; its cache in a temporary folder). */
+Test(check, fmu_conforms, .timeout = 60)
+{
+    char cache[64] = "/tmp/mmd-test-check-XXXXXX", cmd[128], out[64];
+
+    cr_assert_not_null(mkdtemp(cache));
+    setenv("XDG_CACHE_HOME", cache, 1);
+    expect_conforms(BUILD_DIR "/tests/fmu/bicycle.fmu");
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", cache);
+    run(cmd, out, sizeof out);
+}
+
 /* Settings reach the checked instance: a vehicle file and --set. */
 Test(check, vehicle_and_set, .timeout = 60)
 {
