@@ -87,6 +87,29 @@ static int check_constants(const struct mmd_model *m,
     return 0;
 }
 
+/* A number set reads back as the same double (run.json records what
+ * get_param gives, and `maneuver --mmd` compares it): 0, or -1 with a
+ * message naming the setting. */
+static int reads_back(const struct mmd_instance *mi,
+                      const struct mmd_setting *st, const char *value,
+                      char *err, size_t errlen)
+{
+    char buf[MMD_PARAM_VALUE_MAX], where[1100], *end;
+    double set = strtod(value, NULL), got;
+
+    if (mi->m->get_param(mi->inst, st->key, buf, sizeof buf) != 0)
+        return 0; /* check_readable reports it */
+    got = strtod(buf, &end);
+    if (end != buf && got == set)
+        return 0;
+    mmd_setting_where(st, where, sizeof where);
+    snprintf(err, errlen, "%smodel %s: %s = %s reads back as \"%.64s\" "
+             "(get_param): run.json would record another value than the one "
+             "that ran (run `mmd plugin check %s`)", where, mi->m->name,
+             st->key, value, buf, mi->m->name);
+    return -1;
+}
+
 /* Every parameter reads back (run.json records each, and `maneuver --mmd`
  * compares them): a failing get_param() would silently drop one. */
 static int check_readable(const struct mmd_instance *mi, char *err,
@@ -156,6 +179,9 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
             *exit_code = MMD_EXIT_CONFIG;
             goto fail;
         }
+        if (p->kind == MMD_PARAM_REAL &&
+            reads_back(mi, st, value, err, errlen) < 0)
+            goto fail; /* the model's fault: MMD_EXIT_PLUGIN */
         st->used = 1;
     }
     perr[0] = '\0';

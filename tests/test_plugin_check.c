@@ -295,3 +295,51 @@ Test(check, text_report_names_every_check, .timeout = 60)
     cr_expect(strstr(out, "FAIL  accel_mz_ext"), "%s", out);
     cr_expect(strstr(out, "1 failed"), "%s", out);
 }
+
+/* ------------------------------------------------------------------ */
+/* What the check finds fatal and cheap to see, every command refuses */
+
+static char outdir[64];
+
+static int diagram(const char *model, const char *extra, char *out,
+                   size_t len)
+{
+    char cmd[1024];
+
+    snprintf(cmd, sizeof cmd, MMD " diagram --model %s %s --steer 0:1:1 "
+             "--beta 0:1:1 -q --no-plot -o %s/out 2>&1",
+             model, extra, outdir);
+    return run(cmd, out, len);
+}
+
+Test(host, refuses_what_the_check_finds_fatal, .timeout = 60)
+{
+    static char out[8192];
+    char cmd[128];
+
+    snprintf(outdir, sizeof outdir, "/tmp/mmd-test-check-XXXXXX");
+    cr_assert_not_null(mkdtemp(outdir));
+    cr_expect_eq(diagram(TP "reserved_outputs.so", "", out, sizeof out), 3,
+                 "%s", out);
+    cr_expect(strstr(out, "'beta' is reserved"), "%s", out);
+    cr_expect_eq(diagram(TP "host_section_param.so", "", out, sizeof out), 3,
+                 "%s", out);
+    cr_expect(strstr(out, "[controller] section"), "%s", out);
+    cr_expect_eq(diagram(TP "get_param_fails.so", "", out, sizeof out), 3,
+                 "%s", out);
+    cr_expect(strstr(out, "get_param(\"vehicle.width\") returned -1"), "%s",
+              out);
+    /* a value that reads back otherwise than it was set */
+    cr_expect_eq(diagram(TP "get_param_lossy.so",
+                         "--set vehicle.mass=1500.123456", out, sizeof out),
+                 3, "%s", out);
+    cr_expect(strstr(out, "vehicle.mass = 1500.123456 reads back as "
+                          "\"1500.12\""),
+              "%s", out);
+    /* one that survives %g is not the host's business (the check's) */
+    cr_expect_eq(diagram(TP "get_param_lossy.so", "--set vehicle.mass=1500.5",
+                         out, sizeof out),
+                 0, "%s", out);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", outdir);
+    run(cmd, out, sizeof out);
+}
