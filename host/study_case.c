@@ -14,9 +14,11 @@
 #include <unistd.h>
 
 #include "atomic.h"
-#include "commands.h"
+#include "analysis.h"
+#include "diagram.h"
 #include "json.h"
 #include "log.h"
+#include "plot.h"
 #include "progress.h"
 #include "run.h"
 #include "status.h"
@@ -129,6 +131,28 @@ static const char *status_of(int rc, const struct mmd_study_result *r,
     }
 }
 
+/* DIR/mmd.svg and mmd.png from the case's own mmd.csv, one case at a
+ * time (PLplot). */
+static int draw_case(const char *cdir, char *err, size_t errlen)
+{
+    struct mmd_diagram d;
+    struct mmd_analysis a;
+    char stem[4300];
+    int rc = -1;
+
+    snprintf(stem, sizeof stem, "%s/mmd", cdir);
+    if (mmd_diagram_read(&d, cdir, err, errlen) < 0)
+        return -1;
+    if (mmd_analyze(&d, &a, err, errlen) == 0) {
+        pthread_mutex_lock(&picture_lock);
+        rc = mmd_plot_diagram(&d, &a, stem, err, errlen);
+        pthread_mutex_unlock(&picture_lock);
+        mmd_analysis_free(&a);
+    }
+    mmd_diagram_free(&d);
+    return rc;
+}
+
 static int write_case_json(const char *path, const struct mmd_study_case *c,
                            const struct mmd_study_result *r, char *err,
                            size_t errlen)
@@ -231,13 +255,8 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     }
     snprintf(r->status, sizeof r->status, "%s",
              status_of(rc, r, s->min_converged, have_metrics));
-    if (s->pictures && have_metrics) {
-        char *argv[] = {"plot", cdir, NULL};
-        pthread_mutex_lock(&picture_lock);
-        if (cmd_plot(2, argv) != MMD_EXIT_OK)
-            mmd_log(MMD_LOG_WARNING, "case %s: no picture", c->id);
-        pthread_mutex_unlock(&picture_lock);
-    }
+    if (s->pictures && have_metrics && draw_case(cdir, err, sizeof err) < 0)
+        mmd_log(MMD_LOG_WARNING, "case %s: no picture: %s", c->id, err);
     r->time_s = mmd_now() - t0;
     r->cpu_s = mmd_thread_cpu() - c0;
     r->found = 1;

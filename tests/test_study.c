@@ -473,7 +473,11 @@ Test(study, same_table_from_threads_shards_and_mpi, .init = make_dir,
      .fini = remove_dir, .timeout = 120)
 {
     char a[256], b[256], c[256], study[256];
-    const char *mpi_env = "OMPI_ALLOW_RUN_AS_ROOT=1 "
+    /* Open MPI's components leak at exit and are unloaded before
+     * LeakSanitizer could name them: no leak check for that run under
+     * make san (the cases' code is checked by the other runs here). */
+    const char *mpi_env = "LSAN_OPTIONS=detect_leaks=0 "
+                          "OMPI_ALLOW_RUN_AS_ROOT=1 "
                           "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 100 "
                           "mpirun -np 2 --oversubscribe --mca btl "
                           "self,vader,tcp --mca btl_tcp_if_include lo --mca "
