@@ -26,10 +26,27 @@ static const char *level_word(int level)
     }
 }
 
+/* The calling thread's first error, when it asked (mmd_log_capture). */
+static _Thread_local char *capture;
+static _Thread_local size_t capture_len;
+
+void mmd_log_capture(char *buf, size_t len)
+{
+    capture = buf;
+    capture_len = buf ? len : 0;
+    if (buf && len)
+        buf[0] = '\0';
+}
+
 void mmd_log(int level, const char *fmt, ...)
 {
     va_list ap;
 
+    if (level == MMD_LOG_ERROR && capture && capture_len && !capture[0]) {
+        va_start(ap, fmt);
+        vsnprintf(capture, capture_len, fmt, ap);
+        va_end(ap);
+    }
     if (level > verbosity && level > MMD_LOG_WARNING)
         return;
     fprintf(stderr, "mmd: %s", level_word(level));

@@ -135,6 +135,7 @@ struct mmd_study_result {
     char limit_balance[16];    /* understeer, oversteer or ""            */
     double time_s;             /* wall time of the case                  */
     double cpu_s;              /* its CPU time (it runs on one thread)   */
+    char message[512];         /* its first error, "" if none            */
 };
 
 /* Run case i into DIR/cases/ID (the diagram job in this process, on one

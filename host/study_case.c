@@ -168,6 +168,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     for (size_t k = 0; o && k < c->set.n; k++)
         cJSON_AddStringToObject(o, c->set.v[k].key, c->set.v[k].value);
     cJSON_AddStringToObject(root, "status", r->status);
+    cJSON_AddStringToObject(root, "message", r->message);
     cJSON_AddNumberToObject(root, "exit_code", r->exit_code);
     cJSON_AddNumberToObject(root, "points", r->points);
     cJSON_AddNumberToObject(root, "converged", r->converged);
@@ -210,6 +211,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
             mmd_log(MMD_LOG_WARNING, "unlink %s: %s", path, strerror(errno));
     }
 
+    mmd_log_capture(r->message, sizeof r->message);
     mmd_run_options_init(&o);
     o.scenario = s->scenario;
     o.out_dir = cdir;
@@ -234,6 +236,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
         mmd_run_free(&run);
     }
     r->exit_code = rc;
+    mmd_log_capture(NULL, 0);
 
     snprintf(path, sizeof path, "%s/run.json", cdir);
     if ((j = read_json(path))) {
@@ -290,6 +293,9 @@ int mmd_study_read_case(const char *dir, const char *id,
     snprintf(r->status, sizeof r->status, "%s",
              cJSON_IsString(v) ? v->valuestring : "?");
     r->exit_code = (int)number_at(j, "exit_code", NULL);
+    v = cJSON_GetObjectItemCaseSensitive(j, "message");
+    if (cJSON_IsString(v))
+        snprintf(r->message, sizeof r->message, "%s", v->valuestring);
     r->points = number_at(j, "points", NULL);
     r->converged = number_at(j, "converged", NULL);
     m = cJSON_GetObjectItemCaseSensitive(j, "metrics");

@@ -253,6 +253,8 @@ static cJSON *case_json(const struct mmd_study *s,
     cJSON_AddNumberToObject(o, "ackermann_deg_per_g", r[i].ackermann_deg_per_g);
     cJSON_AddNumberToObject(o, "converged_fraction", converged_fraction(&r[i]));
     cJSON_AddStringToObject(o, "status", r[i].status);
+    if (r[i].message[0])
+        cJSON_AddStringToObject(o, "message", r[i].message);
     cJSON_AddNumberToObject(o, "time_s", r[i].time_s);
     return o;
 }

@@ -364,7 +364,12 @@ Test(study, a_failed_case_is_a_row, .init = make_dir, .fini = remove_dir)
             cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
             cr_expect_str_eq(r.status, want[i], "case %zu", i);
         }
+        /* Each says why. */
+        cr_assert(mmd_study_read_case(out, s.cases[2].id, &r));
+        cr_expect(strstr(r.message, "vehicle.mass") != NULL, "'%s'", r.message);
         cr_assert(mmd_study_read_case(out, s.cases[1].id, &r));
+        cr_expect(strstr(r.message, "only 0 of 25 points converged") != NULL,
+                  "'%s'", r.message);
         cr_expect_float_eq(r.converged, 0, 0);
         cr_expect_float_eq(r.points, 25, 0);
         cr_expect(isnan(r.metric[MMD_SM_STABILITY]));
@@ -493,7 +498,10 @@ Test(study, same_table_from_threads_shards_and_mpi, .init = make_dir,
     path_in(a, sizeof a, "a");
     path_in(b, sizeof b, "b");
     path_in(c, sizeof c, "c");
-    cr_assert_eq(sh(MMD " sweep %s -o %s -j 2 -q --no-plot", study, a), 0);
+    /* Piped: no progress line (no carriage return), just the summary. */
+    cr_assert_eq(sh(MMD " sweep %s -o %s -j 2 --no-plot 2>&1 | "
+                    "grep -q \"$(printf '\\r')\" && exit 9 || exit 0", study, a),
+                 0);
     cr_assert_eq(sh(MMD " sweep %s -o %s -q --shard 1/2", study, b), 0);
     /* Half the cases: collect says so and fails. */
     cr_expect_eq(sh(MMD " sweep collect %s --no-plot -q 2>/dev/null%s", b, ""),
