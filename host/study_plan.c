@@ -14,6 +14,8 @@
 
 #include "json.h"
 #include "loader.h"
+#include "model.h"
+#include "reserved.h"
 #include "status.h"
 
 /* The relative central-difference step when the study gives none: 5% of
@@ -258,6 +260,33 @@ static void name_key(const struct mmd_plugin *pl, const char *name,
         strcmp(unit, "1") == 0)
         unit[0] = '\0';
     header_of(name, unit, header, hlen);
+}
+
+/* With one model for every case, a model key it does not have is the
+ * study file's error, at its line, with the nearest name; host keys are
+ * checked by the run itself. */
+static int check_model_key(const struct mmd_plugin *pl, const char *key,
+                           const struct mmd_setting *st, char *err,
+                           size_t errlen)
+{
+    const struct mmd_model *m = pl->model;
+    const char **names;
+    const char *near = NULL;
+
+    if (!m || mmd_is_host_key(key, mmd_host_sections) || param_of(pl, key))
+        return 0;
+    names = malloc((m->n_params + 1) * sizeof *names);
+    if (names) {
+        for (uint32_t i = 0; i < m->n_params; i++)
+            names[i] = m->params[i].name;
+        near = mmd_nearest(key, names, m->n_params);
+        free(names);
+    }
+    fail_at(st, err, errlen, "unknown key '%s' for model %s", key, m->name);
+    if (near)
+        snprintf(err + strlen(err), errlen - strlen(err),
+                 " (did you mean '%s'?)", near);
+    return -1;
 }
 
 /* Add a case (or find the same one); returns its index or (size_t)-1. */
@@ -604,6 +633,27 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
                     goto out;
                 }
                 s->keys[k].group = g;
+            }
+        }
+    }
+    {
+        int one_model = 1;
+        for (size_t k = 0; k < s->n_keys; k++)
+            one_model &= strcmp(s->keys[k].key, "scenario.model") != 0;
+        for (size_t i = 0; one_model && i < s->over.n; i++)
+            if (check_model_key(&pl, s->over.v[i].key, &s->over.v[i], err,
+                                errlen) < 0)
+                goto out;
+        for (size_t k = 0; one_model && k < s->n_keys; k++)
+            if (check_model_key(&pl, s->keys[k].key, vary, err, errlen) < 0)
+                goto out;
+        if (one_model && (st = mmd_settings_find(&all, "sweep.sensitivity"))) {
+            n = split_words(st->value, words, MMD_STUDY_MAX_KEYS);
+            for (size_t k = 0; k < n; k++) {
+                char key[160];
+                setting_key(words[k], key, sizeof key);
+                if (check_model_key(&pl, key, st, err, errlen) < 0)
+                    goto out;
             }
         }
     }

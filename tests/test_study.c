@@ -324,6 +324,12 @@ Test(study, bad_study_files_say_where, .init = make_dir, .fini = remove_dir)
          "bad.ini:4: sweep.sensitivity_step = 2 is outside"},
         {"[sweep]\nvary = speed_kph\nspeed_kph = 60\n",
          "bad.ini: [sweep] needs scenario"},
+        {"[sweep]\nscenario = scen.ini\nvary = vehicle.mas\nvehicle.mas = 1 2\n",
+         "bad.ini:3: unknown key 'vehicle.mas' for model good (did you mean "
+         "'vehicle.mass'?)"},
+        {"[sweep]\nscenario = scen.ini\n[vehicle]\nyaw_inertia = 2000\n"
+         "cg_to_frnt = 1\n",
+         "bad.ini:5: unknown key 'vehicle.cg_to_frnt' for model good"},
     };
     char path[256], err[4400];
     struct mmd_study s;
