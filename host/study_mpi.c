@@ -232,8 +232,9 @@ int main(int argc, char **argv)
         code = MMD_EXIT_OK;
     }
     if (code == MMD_EXIT_OK) {
-        snprintf(dir, sizeof dir, "%s", out ? out : "out/");
-        if (!out)
+        if (out)
+            snprintf(dir, sizeof dir, "%s", out);
+        else
             snprintf(dir, sizeof dir, "out/%s", s.name);
         if (rank == 0 && (make_dirs(dir, err, sizeof err) < 0 ||
                           mmd_study_write_plan(&s, dir, err, sizeof err) < 0)) {
