@@ -82,6 +82,14 @@ static int several_models(struct mmd_run_options *opt)
          w = strtok_r(NULL, ", \t", &save))
         models[n++] = w;
     name = mmd_settings_find(&scen, "scenario.name");
+    if (name && !mmd_run_name_ok(name->value)) {
+        mmd_setting_where(name, err, sizeof err);
+        mmd_log(MMD_LOG_ERROR, "%sscenario.name '%s' must be a plain name "
+                "(letters, digits, space, '-_.+', not starting with '.'): "
+                "it names the folder out/<name>", err, name->value);
+        mmd_settings_free(&scen);
+        return MMD_EXIT_CONFIG;
+    }
     if (opt->out_dir)
         snprintf(base, sizeof base, "%s", opt->out_dir);
     else

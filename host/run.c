@@ -5,6 +5,7 @@
  */
 #include "run.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,6 +34,8 @@ static const char *const host_keys[] = {
     "grid.steer",              /* road-wheel deg FROM:TO:STEP             */
     "grid.handwheel",          /* steering-wheel deg FROM:TO:STEP         */
     "grid.beta",               /* sideslip deg FROM:TO:STEP               */
+    "grid.max_points",         /* cap on steer x beta points (memory)     */
+    "grid.max_angle_deg",      /* plausibility cap on |beta|, |delta|     */
     "controller.bandwidth",    /* sideslip loop triple pole, 1/s          */
     "controller.filter_ratio", /* derivative filter / bandwidth           */
     "controller.speed_bandwidth", /* speed loop double pole, 1/s          */
@@ -88,6 +91,8 @@ static const struct {
     {"--method", offsetof(struct mmd_run_options, method)},
     {"-j", offsetof(struct mmd_run_options, jobs)},
     {"--min-converged", offsetof(struct mmd_run_options, min_converged)},
+    {"--max-points", offsetof(struct mmd_run_options, max_points)},
+    {"--max-angle", offsetof(struct mmd_run_options, max_angle)},
     {"--set", 0},
 };
 
@@ -214,7 +219,9 @@ static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
         const char *key, *value;
     } map[] = {{"scenario.model", o->model},   {"scenario.speed_kph", o->speed},
                {"grid.steer", o->steer},       {"grid.handwheel", o->handwheel},
-               {"grid.beta", o->beta},         {"scenario.method", o->method}};
+               {"grid.beta", o->beta},         {"scenario.method", o->method},
+               {"grid.max_points", o->max_points},
+               {"grid.max_angle_deg", o->max_angle}};
 
     for (size_t i = 0; i < sizeof map / sizeof map[0]; i++) {
         if (!map[i].value)
@@ -263,6 +270,84 @@ static void label_from_path(const char *path, char *out, size_t len)
     base = base ? base + 1 : path;
     n = strcspn(base, ".");
     snprintf(out, len, "%.*s", (int)n, base);
+    if (!mmd_run_name_ok(out))
+        snprintf(out, len, "run"); /* the folder out/<label> stays in out/ */
+}
+
+int mmd_run_name_ok(const char *name)
+{
+    if (!name[0] || name[0] == '.' || strlen(name) > 200)
+        return 0;
+    for (const char *p = name; *p; p++)
+        if (!isalnum((unsigned char)*p) && !strchr("-_.+ ", *p))
+            return 0;
+    return 1;
+}
+
+/* The largest |angle| of a range, deg. */
+static double range_extent(const struct mmd_range *r)
+{
+    return fmax(fabs(r->from), fabs(r->to));
+}
+
+/* The caps on the grid: its size (memory: the points are kept until the
+ * tables are written) and the plausibility of its angles.  Beyond 45 deg
+ * of sideslip or road-wheel steer no car is in a steady turn a tire model
+ * was fitted for (passenger-car steering locks are 35..40 deg; sideslip
+ * in a drift rarely passes 40); at 90 deg the car moves sideways, and the
+ * models' slip angles fold over. */
+#define MMD_DEFAULT_MAX_POINTS 1e7
+#define MMD_DEFAULT_MAX_ANGLE_DEG 45.0
+#define MMD_HARD_MAX_ANGLE_DEG 89.0
+
+static int check_grid(struct mmd_run *run, char *err, size_t errlen)
+{
+    const struct mmd_setting *st;
+    double max_points = MMD_DEFAULT_MAX_POINTS;
+    double max_angle = MMD_DEFAULT_MAX_ANGLE_DEG;
+    double ns, nb, bytes, worst;
+    const char *grid_key;
+    char where[1100] = "";
+
+    if (read_number(run, "grid.max_points", 1, 1e12, &max_points, err, errlen) ||
+        read_number(run, "grid.max_angle_deg", 0.1, MMD_HARD_MAX_ANGLE_DEG,
+                    &max_angle, err, errlen))
+        return -1;
+    ns = floor((run->steer_deg.to - run->steer_deg.from) / run->steer_deg.step +
+               1e-9) + 1;
+    nb = floor((run->beta_deg.to - run->beta_deg.from) / run->beta_deg.step +
+               1e-9) + 1;
+    if (ns * nb > max_points) {
+        bytes = ns * nb * (sizeof(struct mmd_point) +
+                           (double)run->inst[0].ny * sizeof(double));
+        snprintf(err, errlen, "the grid has %.0f steer x %.0f beta = %.4g "
+                 "points (%.3g GB of results), more than the cap of %.4g: "
+                 "coarsen it, or raise the cap with --max-points N (or "
+                 "grid.max_points)", ns, nb, ns * nb, bytes / 1e9, max_points);
+        return -1;
+    }
+    grid_key = mmd_run_setting(run, "grid.steer") ? "grid.steer" : "grid.handwheel";
+    worst = range_extent(&run->steer_deg);
+    if (worst > max_angle) {
+        if ((st = mmd_run_setting(run, grid_key)))
+            mmd_setting_where(st, where, sizeof where);
+        snprintf(err, errlen, "%s%s: the road-wheel steer reaches %.4g deg, "
+                 "past the plausibility limit of %.4g deg (--max-angle DEG or "
+                 "grid.max_angle_deg raises it, up to %.0f)", where, grid_key,
+                 worst, max_angle, MMD_HARD_MAX_ANGLE_DEG);
+        return -1;
+    }
+    worst = range_extent(&run->beta_deg);
+    if (worst > max_angle) {
+        if ((st = mmd_run_setting(run, "grid.beta")))
+            mmd_setting_where(st, where, sizeof where);
+        snprintf(err, errlen, "%sgrid.beta: the sideslip reaches %.4g deg, "
+                 "past the plausibility limit of %.4g deg (--max-angle DEG or "
+                 "grid.max_angle_deg raises it, up to %.0f)", where, worst,
+                 max_angle, MMD_HARD_MAX_ANGLE_DEG);
+        return -1;
+    }
+    return 0;
 }
 
 /* Host settings into run fields. */
@@ -329,22 +414,33 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         return -1;
     sc->converge.tol_beta = tol_beta_deg * DEG;
 
+    if (check_grid(run, err, errlen) < 0)
+        return -1;
+
     run->min_converged = 0.9;
-    if (run->opt.min_converged) {
-        char *end;
-        run->min_converged = strtod(run->opt.min_converged, &end);
-        if (*end || !(run->min_converged >= 0 && run->min_converged <= 1)) {
-            snprintf(err, errlen, "--min-converged expects a fraction 0..1");
-            return -1;
-        }
+    if (run->opt.min_converged &&
+        (!mmd_parse_number(run->opt.min_converged, &run->min_converged) ||
+         !(run->min_converged >= 0 && run->min_converged <= 1))) {
+        snprintf(err, errlen, "--min-converged '%s': expects a fraction 0..1",
+                 run->opt.min_converged);
+        return -1;
     }
 
-    if ((st = mmd_run_setting(run, "scenario.name")))
+    if ((st = mmd_run_setting(run, "scenario.name"))) {
+        if (!mmd_run_name_ok(st->value)) {
+            mmd_setting_where(st, err, errlen);
+            snprintf(err + strlen(err), errlen - strlen(err),
+                     "scenario.name '%s' must be a plain name (letters, "
+                     "digits, space, '-_.+', not starting with '.'): "
+                     "it names the folder out/<name>", st->value);
+            return -1;
+        }
         snprintf(run->name, sizeof run->name, "%.255s", st->value);
-    else if (run->opt.scenario)
+    } else if (run->opt.scenario) {
         label_from_path(run->opt.scenario, run->name, sizeof run->name);
-    else
+    } else {
         snprintf(run->name, sizeof run->name, "bigcar-70kph");
+    }
     if (run->opt.out_dir)
         snprintf(run->out_dir, sizeof run->out_dir, "%s", run->opt.out_dir);
     else

@@ -24,6 +24,7 @@ struct mmd_run_options {
     const char *scenario, *model, *vehicle, *out_dir;
     const char *speed, *steer, *handwheel, *beta, *method;
     const char *jobs, *min_converged;
+    const char *max_points, *max_angle; /* caps on the grid              */
     int quiet;
     int no_plot;               /* --no-plot: tables only, no pictures */
     struct mmd_settings cli;   /* --set KEY=VALUE, in order */
@@ -74,6 +75,10 @@ extern const char *const mmd_host_sections[];
  * *run is freed. */
 int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt);
 void mmd_run_free(struct mmd_run *run);
+
+/* A scenario name that is a safe single folder name under out/:
+ * [A-Za-z0-9 _.+-], not starting with '.'.  Returns 1 or 0. */
+int mmd_run_name_ok(const char *name);
 
 /* Host setting by key, or NULL. */
 const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,

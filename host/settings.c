@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "infile.h"
+
 void mmd_settings_free(struct mmd_settings *s)
 {
     free(s->v);
@@ -70,32 +72,79 @@ struct ini_ctx {
     FILE *fp;
     const char *path;
     int line;
-    int too_long;   /* line number of an over-long line, or 0 */
-    int failed;     /* out of memory or value too long        */
+    size_t bytes;   /* read so far                             */
+    int after_key;  /* a key line since the last [section]     */
+    int failed;     /* out of memory or value too long         */
+    char err[1400]; /* why the reader stopped, or ""           */
 };
 
-/* fgets-like reader that counts lines and refuses to split one. */
+/* fgets-like reader for inih that counts lines, ends a line at LF, CR LF
+ * or a lone CR (old Mac files would otherwise be one long line), and
+ * stops with a message at what inih would take silently: a NUL byte
+ * (ends the value there), a line too long to hold (split in two), and an
+ * indented line after a key, which inih (built with INI_ALLOW_MULTILINE,
+ * as Debian's is) appends to that key's value as a continuation. */
 static char *line_reader(char *str, int num, void *stream)
 {
     struct ini_ctx *c = stream;
-    int ch, k = 0;
+    int ch = EOF, k = 0;
+    const char *p;
 
-    if (c->too_long)
+    if (c->err[0])
         return NULL;
     while ((ch = fgetc(c->fp)) != EOF) {
-        if (k < num - 2)
-            str[k++] = (char)ch;
-        else if (ch != '\n' && ch != '\r') {
-            c->too_long = c->line + 1;
+        if (++c->bytes > MMD_INI_MAX_BYTES) {
+            snprintf(c->err, sizeof c->err, "%s: more than %u bytes, not a "
+                     "settings file", c->path, MMD_INI_MAX_BYTES);
+            return NULL;
+        }
+        if (ch == '\r') {
+            int next = fgetc(c->fp);
+            if (next != '\n' && next != EOF)
+                ungetc(next, c->fp);
+            ch = '\n';
+        }
+        if (ch == '\0') {
+            snprintf(c->err, sizeof c->err, "%s:%d: NUL byte in the line "
+                     "(not a text file?)", c->path, c->line + 1);
             return NULL;
         }
         if (ch == '\n')
             break;
+        if (k >= num - 2) {
+            snprintf(c->err, sizeof c->err, "%s:%d: line longer than %d "
+                     "characters", c->path, c->line + 1, num - 2);
+            return NULL;
+        }
+        str[k++] = (char)ch;
+    }
+    if (ferror(c->fp)) {
+        snprintf(c->err, sizeof c->err, "%s: read error: %s", c->path,
+                 strerror(errno));
+        return NULL;
     }
     if (k == 0 && ch == EOF)
         return NULL;
+    str[k++] = '\n';
     str[k] = '\0';
     c->line++;
+    /* inih's view of the line: blank or a comment changes nothing; a
+     * section header ends the key whose value a continuation would
+     * extend; an indented line after a key is such a continuation. */
+    p = str;
+    if (c->line == 1 && strncmp(p, "\xEF\xBB\xBF", 3) == 0)
+        p += 3; /* a UTF-8 byte-order mark, which inih skips */
+    for (; *p == ' ' || *p == '\t' || *p == '\f' || *p == '\v'; p++)
+        ;
+    if (*p == '\n' || *p == ';' || *p == '#')
+        return str;
+    if (p > str && c->after_key) {
+        snprintf(c->err, sizeof c->err, "%s:%d: indented line after a key: "
+                 "INI would append it to the value above; remove the "
+                 "indentation", c->path, c->line);
+        return NULL;
+    }
+    c->after_key = *p != '[';
     return str;
 }
 
@@ -103,12 +152,19 @@ static int on_key(void *user, const char *section, const char *name,
                        const char *value)
 {
     struct ini_ctx *c = user;
+    const struct mmd_setting *old;
     char key[160];
 
     if (section[0])
         snprintf(key, sizeof key, "%s.%s", section, name);
     else
         snprintf(key, sizeof key, "%s", name);
+    old = mmd_settings_find(c->s, key);
+    if (old && strcmp(old->file, c->path) == 0) {
+        snprintf(c->err, sizeof c->err, "%s:%d: %s given twice (first at "
+                 "line %d)", c->path, c->line, key, old->line);
+        return 0;
+    }
     if (mmd_settings_put(c->s, key, value, c->path, c->line) < 0) {
         c->failed = c->line;
         return 0;
@@ -119,19 +175,16 @@ static int on_key(void *user, const char *section, const char *name,
 int mmd_settings_read_ini(struct mmd_settings *s, const char *path,
                           char *err, size_t errlen)
 {
-    struct ini_ctx c = {s, NULL, path, 0, 0, 0};
+    struct ini_ctx c = {.s = s, .path = path};
     int rc;
 
-    c.fp = fopen(path, "r");
-    if (!c.fp) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+    c.fp = mmd_infile_open(path, MMD_INI_MAX_BYTES, NULL, err, errlen);
+    if (!c.fp)
         return -1;
-    }
     rc = ini_parse_stream(line_reader, &c, on_key, &c);
     fclose(c.fp);
-    if (c.too_long) {
-        snprintf(err, errlen, "%s:%d: line longer than %d characters", path,
-                 c.too_long, INI_MAX_LINE - 3);
+    if (c.err[0]) {
+        snprintf(err, errlen, "%s", c.err);
         return -1;
     }
     if (c.failed) {
@@ -232,44 +285,68 @@ const char *mmd_nearest(const char *word, const char *const *candidates,
     return bd <= limit ? best : NULL;
 }
 
-static int parse_double(const char *s, double *out)
+int mmd_parse_number(const char *s, double *out)
 {
     char *end;
 
     errno = 0;
     *out = strtod(s, &end);
+    if (end == s)
+        return 0; /* nothing but blanks, or no number at all */
     while (*end == ' ' || *end == '\t')
         end++;
-    return end != s && *end == '\0' && errno != ERANGE && isfinite(*out);
+    return *end == '\0' && errno != ERANGE && isfinite(*out);
 }
+
+/* The longest range text: "FROM:TO:STEP" in any sane notation fits. */
+#define RANGE_TEXT_MAX 127
 
 int mmd_range_parse(const char *text, struct mmd_range *r, char *err,
                     size_t errlen)
 {
-    char buf[128], *p[3], *save = NULL;
+    char buf[RANGE_TEXT_MAX + 1], *p[3];
     double v[3];
-    int n = 0;
+    int n = 1;
 
-    snprintf(buf, sizeof buf, "%s", text);
-    for (char *tok = strtok_r(buf, ":", &save); tok && n < 3;
-         tok = strtok_r(NULL, ":", &save))
-        p[n++] = tok;
-    if (n == 1 && parse_double(p[0], &v[0])) {
+    if (strlen(text) > RANGE_TEXT_MAX) {
+        snprintf(err, errlen, "'%.40s...' is longer than %d characters",
+                 text, RANGE_TEXT_MAX);
+        return -1;
+    }
+    strcpy(buf, text);
+    p[0] = buf;
+    for (char *q = buf; *q; q++)
+        if (*q == ':') {
+            if (n == 3) {
+                snprintf(err, errlen, "'%s' has more than three fields (is "
+                         "not FROM:TO:STEP)", text);
+                return -1;
+            }
+            *q = '\0';
+            p[n++] = q + 1;
+        }
+    if (n == 2) {
+        snprintf(err, errlen, "'%s' is not FROM:TO:STEP (or one value)", text);
+        return -1;
+    }
+    for (int k = 0; k < n; k++)
+        if (!mmd_parse_number(p[k], &v[k])) {
+            snprintf(err, errlen, "'%s': '%s' is not a number (expected "
+                     "FROM:TO:STEP or one value)", text, p[k]);
+            return -1;
+        }
+    if (n == 1) {
         r->from = r->to = v[0];
         r->step = 1.0;
         return 0;
-    }
-    if (n != 3 || strtok_r(NULL, ":", &save) || !parse_double(p[0], &v[0]) ||
-        !parse_double(p[1], &v[1]) || !parse_double(p[2], &v[2])) {
-        snprintf(err, errlen, "'%s' is not FROM:TO:STEP (or one value)", text);
-        return -1;
     }
     if (!(v[2] > 0) || v[1] < v[0]) {
         snprintf(err, errlen, "'%s': need FROM <= TO and STEP > 0", text);
         return -1;
     }
-    if ((v[1] - v[0]) / v[2] > 1e6) {
-        snprintf(err, errlen, "'%s': more than a million values", text);
+    /* Only the count's own range here; the run caps the grid's points. */
+    if ((v[1] - v[0]) / v[2] > 1e15) {
+        snprintf(err, errlen, "'%s': more than 10^15 values", text);
         return -1;
     }
     r->from = v[0];
@@ -300,14 +377,14 @@ int mmd_setting_number(const struct mmd_setting *st, double min, double max,
     char where[1100];
 
     mmd_setting_where(st, where, sizeof where);
-    if (!parse_double(st->value, out)) {
+    if (!mmd_parse_number(st->value, out)) {
         snprintf(err, errlen, "%s%s: '%s' is not a number", where, st->key,
                  st->value);
         return -1;
     }
     if (*out < min || *out > max) {
-        snprintf(err, errlen, "%s%s = %g is outside [%g, %g]", where, st->key,
-                 *out, min, max);
+        snprintf(err, errlen, "%s%s = %s is outside [%.15g, %.15g]", where,
+                 st->key, st->value, min, max);
         return -1;
     }
     return 0;

@@ -35,7 +35,10 @@ int mmd_settings_put(struct mmd_settings *s, const char *key,
 void mmd_settings_remove(struct mmd_settings *s, const char *key);
 
 /* Read every key of an INI file.  Returns 0, or -1 with "file:line: reason"
- * (syntax error, line too long) or "file: reason" (cannot open). */
+ * (syntax error, line too long, a NUL byte, a key given twice, an indented
+ * line after a key, which INI would take as a continuation of its value)
+ * or "file: reason" (cannot open, not a regular file, too large).  Lines
+ * end at LF, CR LF or CR. */
 int mmd_settings_read_ini(struct mmd_settings *s, const char *path,
                           char *err, size_t errlen);
 
@@ -67,6 +70,10 @@ int mmd_range_parse(const char *text, struct mmd_range *r, char *err,
                     size_t errlen);
 size_t mmd_range_count(const struct mmd_range *r);
 double mmd_range_value(const struct mmd_range *r, size_t i);
+
+/* A finite number with optional blanks around it (not blanks alone).
+ * Returns 1 if `s` is one, else 0. */
+int mmd_parse_number(const char *s, double *out);
 
 /* A number, with the setting's origin in the message on failure. */
 int mmd_setting_number(const struct mmd_setting *st, double min, double max,

@@ -84,16 +84,18 @@ int param_set(const struct param_table *t, void *base, const char *name,
         double v;
         errno = 0;
         v = strtod(value, &end);
-        while (*end == ' ' || *end == '\t')
-            end++;
+        if (end != value) /* blanks alone are not a number */
+            while (*end == ' ' || *end == '\t')
+                end++;
         if (end == value || *end != '\0' || errno == ERANGE || !isfinite(v)) {
             param_errf(err, errlen, "%s: '%s' is not a number (%s)", name,
                        value, p->unit[0] ? p->unit : "dimensionless");
             return -1;
         }
         if (v < p->min || v > p->max) {
-            param_errf(err, errlen, "%s = %g %s is outside [%g, %g]", name, v,
-                       p->unit, p->min, p->max);
+            /* The value as given: %g would round 2.0000001 to 2. */
+            param_errf(err, errlen, "%s = %s %s is outside [%.15g, %.15g]",
+                       name, value, p->unit, p->min, p->max);
             return -1;
         }
         memcpy(field, &v, sizeof v);

@@ -141,6 +141,11 @@ int tir_parse(const char *text, size_t len, const char *name,
                        name, line, TIR_LINE_MAX - 1);
             return -1;
         }
+        if (memchr(text + pos, '\0', n)) {
+            param_errf(err, errlen, "%s:%d: NUL byte in the line (not a "
+                       "text file?)", name, line);
+            return -1;
+        }
         memcpy(buf, text + pos, n);
         pos += n + (nl != NULL);
         if (n > 0 && buf[n - 1] == '\r')

@@ -12,6 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include "embedded.h"
 #include "params.h"
@@ -259,9 +260,16 @@ static char *read_file(const char *path, size_t *len, char *err,
     FILE *f = fopen(path, "rb");
     char *buf = NULL;
     size_t cap = 0, n = 0;
+    struct stat st;
 
     if (!f) {
         param_errf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return NULL;
+    }
+    /* A directory reads as empty, a device or a pipe without end. */
+    if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
+        param_errf(err, errlen, "%s: not a regular file", path);
+        fclose(f);
         return NULL;
     }
     for (;;) {
