@@ -21,6 +21,7 @@
 #include "atomic.h"
 #include "commands.h"
 #include "diagram.h"
+#include "infile.h"
 #include "log.h"
 #include "maneuver.h"
 #include "maneuver_out.h"
@@ -65,29 +66,6 @@ static void usage(FILE *out)
 "5 output not written, 6 --mmd does not match.\n");
 }
 
-static char *read_text(const char *path, char *err, size_t errlen)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf = NULL;
-    long n;
-
-    if (!f) {
-        snprintf(err, errlen, "cannot open %.1024s", path);
-        return NULL;
-    }
-    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 &&
-        fseek(f, 0, SEEK_SET) == 0 && (buf = malloc((size_t)n + 1)) &&
-        fread(buf, 1, (size_t)n, f) == (size_t)n) {
-        buf[n] = '\0';
-    } else {
-        free(buf);
-        buf = NULL;
-        snprintf(err, errlen, "cannot read %.1024s", path);
-    }
-    fclose(f);
-    return buf;
-}
-
 /* Two values of a parameter are the same when their strings are, or, for
  * a file, when they name the same file (a scenario may reach it by another
  * relative path than the diagram's did). */
@@ -115,7 +93,7 @@ static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
     int bad = 0;
 
     snprintf(path, sizeof path, "%s/run.json", dir);
-    if (!(text = read_text(path, err, errlen)))
+    if (!(text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err, errlen)))
         return -1;
     root = cJSON_Parse(text);
     free(text);

@@ -20,6 +20,12 @@
 
 #include <cjson/cJSON.h>
 
+#include "infile.h"
+
+/* Longest CSV field a writer makes, with room to spare: %.12g of a
+ * negative number with a three-digit exponent is 19 characters. */
+#define CSV_FIELD_MAX 40
+
 #define DEG (180.0 / M_PI)
 
 /* What run.json says, held until the grid size is known. */
@@ -28,6 +34,7 @@ struct run_info {
     double speed;
     struct mmd_constants k;
     size_t n_out;
+    double points;       /* grid.points, the rows mmd.csv must have */
     char (*name)[64];
     char (*unit)[16];
 };
@@ -40,41 +47,6 @@ struct row {
     long line;
     char status[32];
 };
-
-static char *read_text(const char *path, char *err, size_t errlen)
-{
-    FILE *fp = fopen(path, "rb");
-    char *buf = NULL;
-    size_t len = 0, cap = 0, got;
-
-    if (!fp) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return NULL;
-    }
-    do {
-        if (cap - len < 4096) {
-            char *nb = realloc(buf, cap = cap ? 2 * cap : 65536);
-            if (!nb) {
-                free(buf);
-                fclose(fp);
-                snprintf(err, errlen, "%s: out of memory", path);
-                return NULL;
-            }
-            buf = nb;
-        }
-        got = fread(buf + len, 1, cap - len - 1, fp);
-        len += got;
-    } while (got > 0);
-    if (ferror(fp)) {
-        snprintf(err, errlen, "%s: read error", path);
-        free(buf);
-        fclose(fp);
-        return NULL;
-    }
-    fclose(fp);
-    buf[len] = '\0';
-    return buf;
-}
 
 static int json_str(const cJSON *o, const char *key, char *dst, size_t len,
                     const char *path, char *err, size_t errlen)
@@ -144,6 +116,17 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
                  path);
         return -1;
     }
+    {
+        const cJSON *g = cJSON_GetObjectItemCaseSensitive(root, "grid");
+        if (!cJSON_IsObject(g) ||
+            json_num(g, "points", &r->points, path, err, errlen) < 0)
+            return -1;
+        if (!(r->points >= 1 && r->points <= 1e12)) {
+            snprintf(err, errlen, "%s: grid.points %g is not a point count",
+                     path, r->points);
+            return -1;
+        }
+    }
     r->n_out = (size_t)cJSON_GetArraySize(outs);
     if (r->n_out < MMD_NUM_STD_OUTPUTS) {
         snprintf(err, errlen, "%s: \"outputs\" lists %zu outputs, fewer than the "
@@ -170,7 +153,7 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
 static int read_run(struct run_info *r, const char *path, char *err,
                     size_t errlen)
 {
-    char *text = read_text(path, err, errlen);
+    char *text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err, errlen);
     const char *end = NULL;
     cJSON *root;
     int rc;
@@ -334,18 +317,22 @@ struct table {
 static int read_csv(struct table *t, const struct run_info *r,
                     const char *path, char *err, size_t errlen)
 {
-    FILE *fp = fopen(path, "r");
+    size_t max_f = C_N + r->n_out + 1;
+    /* The most a writer's row can take: every field a number of at most
+     * CSV_FIELD_MAX characters (the status words are shorter). */
+    double max_bytes = (r->points + 1) * (double)max_f * CSV_FIELD_MAX;
+    FILE *fp = mmd_infile_open(path, max_bytes > SIZE_MAX ? SIZE_MAX
+                                                          : (size_t)max_bytes,
+                               NULL, err, errlen);
     char *line = NULL, **f = NULL;
     size_t lcap = 0, nf_head = 0, col[C_N], *out_col = NULL;
-    double *factor = NULL;
+    double *factor = NULL, bytes = 0;
     long ln = 0;
+    ssize_t got;
     int rc = -1;
 
-    if (!fp) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+    if (!fp)
         return -1;
-    }
-    size_t max_f = C_N + r->n_out + 1;
     f = malloc(max_f * sizeof *f);
     out_col = malloc(r->n_out * sizeof *out_col);
     factor = malloc(r->n_out * sizeof *factor);
@@ -357,9 +344,19 @@ static int read_csv(struct table *t, const struct run_info *r,
     for (size_t k = 0; k < r->n_out; k++)
         factor[k] = strcmp(r->unit[k], "rad") == 0 ||
                     strcmp(r->unit[k], "rad/s") == 0 ? DEG : 1.0;
-    while (getline(&line, &lcap, fp) >= 0) {
+    while ((got = getline(&line, &lcap, fp)) >= 0) {
         size_t len = strlen(line), nf;
         ln++;
+        bytes += (double)got;
+        if (bytes > max_bytes || (double)t->n >= r->points + (nf_head == 0)) {
+            snprintf(err, errlen, "%s:%ld: more rows than the %.0f points of "
+                     "run.json", path, ln, r->points);
+            goto done;
+        }
+        if (len != (size_t)got) {
+            snprintf(err, errlen, "%s:%ld: NUL byte in the line", path, ln);
+            goto done;
+        }
         while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
             line[--len] = '\0';
         if (len == 0)
@@ -405,6 +402,7 @@ static int read_csv(struct table *t, const struct run_info *r,
         snprintf(err, errlen, "%s: empty file", path);
     else if (t->n == 0)
         snprintf(err, errlen, "%s: no points", path);
+
     else
         rc = 0;
 done:
@@ -523,6 +521,12 @@ int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
     if (read_csv(&t, &r, path, err, errlen) < 0)
         goto done;
     rc = fill_grid(d, &t, &r, path, err, errlen);
+    if (rc == 0 && (double)t.n != r.points) {
+        snprintf(err, errlen, "%s: %zu points, run.json says %.0f (not the "
+                 "run that wrote run.json?)", path, t.n, r.points);
+        mmd_diagram_free(d);
+        rc = -1;
+    }
 done:
     free(r.name);
     free(r.unit);

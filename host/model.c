@@ -3,6 +3,7 @@
  */
 #include "model.h"
 
+#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -87,6 +88,73 @@ static int check_constants(const struct mmd_model *m,
     return 0;
 }
 
+/* Does `word` occur in `text` as a whole key (not inside a longer one)? */
+static int names_word(const char *text, const char *word)
+{
+    size_t n = strlen(word);
+
+    if (n == 0)
+        return 0;
+    for (const char *p = strstr(text, word); p; p = strstr(p + 1, word)) {
+        int before = p > text && (isalnum((unsigned char)p[-1]) ||
+                                  p[-1] == '_' || p[-1] == '.');
+        int after = isalnum((unsigned char)p[n]) || p[n] == '_';
+        if (!before && !after)
+            return 1;
+    }
+    return 0;
+}
+
+/* A model's setup() message names the settings it is about: whole keys
+ * ("vehicle.wheelbase"), keys after a "section: " prefix ("tire.front:
+ * mu_scale ..."), or a file a setting names (a tire file's path).  Give
+ * the message the file:line of the first such setting and name the
+ * others, so a cross-parameter or tire-file error points at the lines to
+ * change. */
+static void blame(const struct mmd_settings *s, const char *const *host_sections,
+                  const char *model, const char *msg, char *err, size_t errlen)
+{
+    const char *colon = strstr(msg, ": ");
+    size_t pre = colon ? (size_t)(colon - msg) : 0, used = 0;
+    const struct mmd_setting *first = NULL;
+    char others[1024] = "", where[1100], path[2048];
+
+    for (size_t i = 0; i < s->n; i++) {
+        const struct mmd_setting *st = &s->v[i];
+        int hit;
+
+        if (mmd_is_host_key(st->key, host_sections))
+            continue;
+        hit = names_word(msg, st->key);
+        if (!hit && pre && strncmp(st->key, msg, pre) == 0 &&
+            st->key[pre] == '.')
+            hit = names_word(msg + pre, st->key + pre + 1);
+        if (!hit && st->value[0]) {
+            mmd_setting_path(st, path, sizeof path);
+            hit = strlen(path) > 2 && strstr(msg, path) != NULL;
+        }
+        if (!hit)
+            continue;
+        if (!first) {
+            first = st;
+            continue;
+        }
+        mmd_setting_where(st, where, sizeof where);
+        where[strlen(where) - 2] = '\0'; /* drop ": " */
+        if (used < sizeof others)
+            used += (size_t)snprintf(others + used, sizeof others - used,
+                                     "%s%s at %s", used ? ", " : "", st->key,
+                                     where);
+    }
+    if (!first) {
+        snprintf(err, errlen, "model %s: %s", model, msg);
+        return;
+    }
+    mmd_setting_where(first, where, sizeof where);
+    snprintf(err, errlen, "%s%s (model %s)%s%s%s", where, msg, model,
+             others[0] ? "; also " : "", others, others[0] ? "" : "");
+}
+
 int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
                         struct mmd_settings *settings,
                         const char *const *host_sections, int *exit_code,
@@ -140,8 +208,8 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     }
     perr[0] = '\0';
     if (m->setup(mi->inst, perr, sizeof perr) != 0) {
-        snprintf(err, errlen, "model %s: %s", m->name,
-                 perr[0] ? perr : "setup failed (no reason given)");
+        blame(settings, host_sections, m->name,
+              perr[0] ? perr : "setup failed (no reason given)", err, errlen);
         *exit_code = MMD_EXIT_CONFIG;
         goto fail;
     }

@@ -197,6 +197,8 @@ static inline int synth_write_dir(const struct mmd_diagram *d, const char *dir)
     cJSON_AddStringToObject(root, "method", d->method);
     cJSON_AddNumberToObject(root, "speed_m_s", d->speed);
     cJSON_AddNumberToObject(root, "speed_kph", d->speed * 3.6);
+    o = cJSON_AddObjectToObject(root, "grid");
+    cJSON_AddNumberToObject(o, "points", (double)(d->n_steer * d->n_beta));
     o = cJSON_AddObjectToObject(root, "constants");
     for (size_t k = 0; k < sizeof kname / sizeof kname[0]; k++)
         cJSON_AddNumberToObject(o, kname[k], kval[k]);

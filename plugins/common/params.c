@@ -94,8 +94,9 @@ int param_set(const struct param_table *t, void *base, const char *name,
         }
         if (v < p->min || v > p->max) {
             /* The value as given: %g would round 2.0000001 to 2. */
-            param_errf(err, errlen, "%s = %s %s is outside [%.15g, %.15g]",
-                       name, value, p->unit, p->min, p->max);
+            param_errf(err, errlen, "%s = %s%s%s is outside [%.15g, %.15g]",
+                       name, value, p->unit[0] ? " " : "", p->unit, p->min,
+                       p->max);
             return -1;
         }
         memcpy(field, &v, sizeof v);
