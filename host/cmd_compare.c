@@ -19,6 +19,7 @@
 #include "commands.h"
 #include "diagram.h"
 #include "log.h"
+#include "outdir.h"
 #include "plot.h"
 #include "status.h"
 
@@ -59,7 +60,8 @@ static const struct row {
 };
 
 struct entry {
-    const char *dir;
+    const char *dir;   /* where it is read from                      */
+    const char *shown; /* as the user named it                       */
     char name[128];   /* column name: the folder's last component   */
     char legend[512]; /* picture legend: name, vehicle, model       */
     struct mmd_diagram d;
@@ -182,7 +184,7 @@ static int write_md(const struct entry *e, size_t n, const char *path,
         fputs("- **", af.fp);
         md_text(af.fp, e[k].name);
         fputs("**: ", af.fp);
-        md_text(af.fp, e[k].dir);
+        md_text(af.fp, e[k].shown);
         fputs(" (vehicle ", af.fp);
         md_text(af.fp, e[k].d.vehicle);
         fputs(", model ", af.fp);
@@ -249,7 +251,7 @@ static void name_entries(struct entry *e, size_t n)
     for (size_t k = 0; k < n; k++) {
         char buf[4096];
         size_t len;
-        snprintf(buf, sizeof buf, "%s", e[k].dir);
+        snprintf(buf, sizeof buf, "%s", e[k].shown);
         len = strlen(buf);
         while (len > 1 && buf[len - 1] == '/')
             buf[--len] = '\0';
@@ -267,8 +269,8 @@ static void name_entries(struct entry *e, size_t n)
     }
 }
 
-static int compare(struct entry *e, size_t n, const char *out, int allow,
-                   int plots)
+static int compare(struct entry *e, size_t n, const char *out,
+                   const char *write_dir, int allow, int plots)
 {
     char err[4400], stem[4200], zoom[4200], path[4200];
     const struct mmd_diagram *dp[MAX_DIAGRAMS];
@@ -281,7 +283,7 @@ static int compare(struct entry *e, size_t n, const char *out, int allow,
             return MMD_EXIT_CONFIG;
         }
         if (mmd_analyze(&e[k].d, &e[k].a, err, sizeof err) < 0) {
-            mmd_log(MMD_LOG_ERROR, "%s: %s", e[k].dir, err);
+            mmd_log(MMD_LOG_ERROR, "%s: %s", e[k].shown, err);
             return MMD_EXIT_MODEL;
         }
     }
@@ -293,27 +295,27 @@ static int compare(struct entry *e, size_t n, const char *out, int allow,
         if (!allow) {
             mmd_log(MMD_LOG_ERROR, "%s is at %.2f km/h but %s at %.2f km/h: an MMD "
                     "holds for one speed (--allow-speed-mismatch compares anyway)",
-                    e[0].dir, v0 * 3.6, e[k].dir, v * 3.6);
+                    e[0].shown, v0 * 3.6, e[k].shown, v * 3.6);
             return MMD_EXIT_MISMATCH;
         }
         mmd_log(MMD_LOG_WARNING, "comparing %s at %.2f km/h with %s at %.2f km/h",
-                e[0].dir, v0 * 3.6, e[k].dir, v * 3.6);
+                e[0].shown, v0 * 3.6, e[k].shown, v * 3.6);
     }
     for (size_t k = 0; k < n; k++) {
         dp[k] = &e[k].d;
         ap[k] = &e[k].a;
         labels[k] = e[k].legend;
     }
-    snprintf(stem, sizeof stem, "%s/compare", out);
-    snprintf(zoom, sizeof zoom, "%s/compare-zoom", out);
-    if (make_dirs(out, err, sizeof err) < 0 ||
+    snprintf(stem, sizeof stem, "%s/compare", write_dir);
+    snprintf(zoom, sizeof zoom, "%s/compare-zoom", write_dir);
+    if (make_dirs(write_dir, err, sizeof err) < 0 ||
         (plots &&
          mmd_plot_compare(n, dp, ap, labels, stem, zoom, err, sizeof err) < 0))
         goto io;
-    snprintf(path, sizeof path, "%s/compare.csv", out);
+    snprintf(path, sizeof path, "%s/compare.csv", write_dir);
     if (write_csv(e, n, path, err, sizeof err) < 0)
         goto io;
-    snprintf(path, sizeof path, "%s/compare.md", out);
+    snprintf(path, sizeof path, "%s/compare.md", write_dir);
     if (write_md(e, n, path, err, sizeof err) < 0)
         goto io;
     mmd_log(MMD_LOG_INFO, "wrote %s/%scompare.md, compare.csv", out,
@@ -324,14 +326,34 @@ io:
     return MMD_EXIT_IO;
 }
 
-int cmd_compare(int argc, char **argv)
+int mmd_compare_dirs(const char *const *dirs, const char *const *shown,
+                     size_t n, const char *out, const char *write_dir,
+                     int allow_speed_mismatch, int plots)
 {
     struct entry e[MAX_DIAGRAMS];
-    const char *out = NULL;
-    size_t n = 0;
-    int allow = 0, plots = 1, rc;
+    int rc;
 
     memset(e, 0, sizeof e);
+    for (size_t k = 0; k < n && k < MAX_DIAGRAMS; k++) {
+        e[k].dir = dirs[k];
+        e[k].shown = shown[k];
+    }
+    rc = compare(e, n, out, write_dir, allow_speed_mismatch, plots);
+    for (size_t k = 0; k < n; k++) {
+        mmd_analysis_free(&e[k].a);
+        mmd_diagram_free(&e[k].d);
+    }
+    return rc;
+}
+
+int cmd_compare(int argc, char **argv)
+{
+    const char *dirs[MAX_DIAGRAMS], *out = NULL;
+    struct mmd_outdir od;
+    char err[4400];
+    size_t n = 0;
+    int allow = 0, plots = 1, rc, busy;
+
     for (int k = 1; k < argc; k++) {
         if (strcmp(argv[k], "-h") == 0 || strcmp(argv[k], "--help") == 0) {
             usage(stdout);
@@ -343,7 +365,7 @@ int cmd_compare(int argc, char **argv)
         } else if (strcmp(argv[k], "--no-plot") == 0) {
             plots = 0;
         } else if (argv[k][0] != '-' && n < MAX_DIAGRAMS) {
-            e[n++].dir = argv[k];
+            dirs[n++] = argv[k];
         } else {
             fprintf(stderr, "mmd compare: unexpected argument '%s'%s\n", argv[k],
                     n == MAX_DIAGRAMS ? " (too many diagrams)" : "");
@@ -355,10 +377,23 @@ int cmd_compare(int argc, char **argv)
         usage(stderr);
         return MMD_EXIT_USAGE;
     }
-    rc = compare(e, n, out, allow, plots);
-    for (size_t k = 0; k < n; k++) {
-        mmd_analysis_free(&e[k].a);
-        mmd_diagram_free(&e[k].d);
+    if (mmd_outdir_begin(&od, out, &busy, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    /* Inputs inside OUT (compare DIR/a DIR/b -o DIR) stay in the new set. */
+    for (size_t k = 0; k < n; k++)
+        if (mmd_outdir_keep(&od, dirs[k], err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            mmd_outdir_abort(&od);
+            return MMD_EXIT_IO;
+        }
+    rc = mmd_compare_dirs(dirs, dirs, n, out, od.aside, allow, plots);
+    if (rc != MMD_EXIT_OK) {
+        mmd_outdir_abort(&od);
+    } else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        rc = MMD_EXIT_IO;
     }
     return rc;
 }

@@ -19,6 +19,7 @@
 #include "diagram.h"
 #include "log.h"
 #include "model.h"
+#include "outdir.h"
 #include "plot.h"
 #include "progress.h"
 #include "run.h"
@@ -66,10 +67,11 @@ static int several_models(struct mmd_run_options *opt)
 {
     struct mmd_settings scen = {0};
     const struct mmd_setting *list, *name;
-    char err[1100], words[1024], base[4096], dirs[8][4200], *save = NULL;
-    char *argv[13];
-    const char *models[8];
-    int n = 0, worst = MMD_EXIT_OK;
+    char err[4400], words[1024], base[4096], dirs[8][4096], shown[8][4200];
+    char *save = NULL;
+    const char *models[8], *dirp[8], *shownp[8];
+    struct mmd_outdir od;
+    int n = 0, worst = MMD_EXIT_OK, busy;
 
     if (!opt->scenario ||
         mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0 ||
@@ -102,6 +104,14 @@ static int several_models(struct mmd_run_options *opt)
         mmd_settings_free(&scen);
         return MMD_EXIT_CONFIG;
     }
+    /* One folder for the whole set: every model's DIR/<model>/ and the
+     * comparison are written aside and switch in together. */
+    if (mmd_outdir_begin(&od, base, &busy, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        mmd_settings_free(&scen);
+        mmd_settings_free(&opt->cli);
+        return MMD_EXIT_IO;
+    }
     for (int k = 0; k < n; k++) {
         struct mmd_run_options o = *opt;
         struct mmd_run run;
@@ -111,36 +121,50 @@ static int several_models(struct mmd_run_options *opt)
         for (size_t i = 0; i < opt->cli.n; i++)
             mmd_settings_put(&o.cli, opt->cli.v[i].key, opt->cli.v[i].value,
                              "", 0);
-        snprintf(dirs[k], sizeof dirs[k], "%s/%s", base, models[k]);
+        snprintf(shown[k], sizeof shown[k], "%s/%s", base, models[k]);
+        if ((size_t)snprintf(dirs[k], sizeof dirs[k], "%s/%s", od.aside,
+                             models[k]) >= sizeof dirs[k]) {
+            mmd_log(MMD_LOG_ERROR, "%s/%s: path too long", base, models[k]);
+            mmd_outdir_abort(&od);
+            mmd_settings_free(&scen);
+            mmd_settings_free(&opt->cli);
+            return MMD_EXIT_IO;
+        }
         o.model = models[k];
-        o.out_dir = dirs[k];
+        o.out_dir = shown[k];
         rc = mmd_run_prepare(&run, &o);
         if (rc != MMD_EXIT_OK) {
+            mmd_outdir_abort(&od);
             mmd_settings_free(&scen);
             mmd_settings_free(&opt->cli);
             return rc;
         }
+        memcpy(run.write_dir, dirs[k], sizeof run.write_dir);
         rc = mmd_run_diagram(&run);
-        mmd_run_free(&run);
-        if (rc == MMD_EXIT_IO) {
+        if (rc != MMD_EXIT_OK && !(rc == MMD_EXIT_MODEL && run.wrote)) {
+            mmd_run_free(&run);
+            mmd_outdir_abort(&od);
             mmd_settings_free(&scen);
             mmd_settings_free(&opt->cli);
             return rc;
         }
+        mmd_run_free(&run);
         if (rc != MMD_EXIT_OK)
             worst = rc;
+        dirp[k] = dirs[k];
+        shownp[k] = shown[k];
     }
-    argv[0] = "compare";
-    for (int k = 0; k < n; k++)
-        argv[1 + k] = dirs[k];
-    argv[1 + n] = "-o";
-    argv[2 + n] = base;
-    argv[3 + n] = opt->no_plot ? "--no-plot" : NULL;
-    argv[4 + n] = NULL;
     {
-        int rc = cmd_compare(opt->no_plot ? 4 + n : 3 + n, argv);
+        int rc = mmd_compare_dirs(dirp, shownp, (size_t)n, base, od.aside, 0,
+                                  !opt->no_plot);
         if (rc != MMD_EXIT_OK)
             worst = rc;
+        if (rc == MMD_EXIT_IO)
+            mmd_outdir_abort(&od);
+        else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            worst = MMD_EXIT_IO;
+        }
     }
     mmd_settings_free(&scen);
     mmd_settings_free(&opt->cli);
@@ -151,6 +175,7 @@ int cmd_diagram(int argc, char **argv)
 {
     struct mmd_run run;
     struct mmd_run_options opt;
+    struct mmd_outdir od;
     int rc = mmd_run_parse_args(&opt, argc, argv, usage, NULL, NULL);
 
     if (rc >= 0)
@@ -163,7 +188,15 @@ int cmd_diagram(int argc, char **argv)
     rc = mmd_run_prepare(&run, &opt);
     if (rc != MMD_EXIT_OK)
         return rc;
-    rc = mmd_run_diagram(&run);
+    rc = mmd_run_outdir_begin(&run, &od);
+    if (rc == MMD_EXIT_OK) {
+        rc = mmd_run_diagram(&run);
+        /* Fewer points converged than asked is exit 4 with the outputs
+         * written: they are the run's, complete. */
+        rc = mmd_run_outdir_end(&run, &od, rc,
+                                rc == MMD_EXIT_OK ||
+                                    (rc == MMD_EXIT_MODEL && run.wrote));
+    }
     mmd_run_free(&run);
     return rc;
 }

@@ -25,6 +25,7 @@
 #include "log.h"
 #include "maneuver.h"
 #include "maneuver_out.h"
+#include "outdir.h"
 #include "plot_maneuver.h"
 #include "run.h"
 #include "ssab.h"
@@ -151,7 +152,7 @@ static int save_mmd(const struct mmd_run *run, const struct mmd_diagram *d,
 {
     char path[4300], dir[4200];
 
-    snprintf(dir, sizeof dir, "%s/mmd", run->out_dir);
+    snprintf(dir, sizeof dir, "%s/mmd", run->write_dir);
     if (make_dirs(dir, err, errlen) < 0)
         return -1;
     snprintf(path, sizeof path, "%s/mmd.csv", dir);
@@ -238,7 +239,7 @@ struct outputs {
 
 static int write_outputs(const struct mmd_run *run, const struct outputs *o)
 {
-    const char *dir = run->out_dir;
+    const char *dir = run->write_dir;
     char err[2048], path[4200], title[512];
     int lc = o->cfg->type == MMD_MAN_LANE_CHANGE;
 
@@ -360,6 +361,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
 
     struct outputs o = {cfg, &tr, m, &sum, gates, &fp, d, &an, source, forced};
     code = write_outputs(run, &o);
+    run->wrote = code == MMD_EXIT_OK;
     if (code == MMD_EXIT_OK && !run->opt.quiet)
         summary(run, &o);
     if (code == MMD_EXIT_OK && rc > 0)
@@ -400,6 +402,7 @@ int cmd_maneuver(int argc, char **argv)
     const char *mmd_dir = NULL;
     char err[2048];
     struct maneuver_flags flags = {NULL, 0};
+    struct mmd_outdir od;
     int force = 0, forced, rc;
 
     rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &flags);
@@ -415,11 +418,25 @@ int cmd_maneuver(int argc, char **argv)
         mmd_run_free(&run);
         return MMD_EXIT_CONFIG;
     }
+    /* The whole set, DIR/mmd/ included, is written aside and switched in
+     * together; an --mmd inside DIR is carried over into it. */
+    rc = mmd_run_outdir_begin(&run, &od);
+    if (rc != MMD_EXIT_OK) {
+        mmd_run_free(&run);
+        return rc;
+    }
+    if (mmd_dir && mmd_outdir_keep(&od, mmd_dir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        rc = mmd_run_outdir_end(&run, &od, MMD_EXIT_IO, 0);
+        mmd_run_free(&run);
+        return rc;
+    }
     rc = get_mmd(&run, mmd_dir, force, &d, &forced);
     if (rc == MMD_EXIT_OK) {
         rc = simulate(&run, &cfg, &d, mmd_dir ? mmd_dir : "built", forced);
         mmd_diagram_free(&d);
     }
+    rc = mmd_run_outdir_end(&run, &od, rc, run.wrote);
     mmd_run_free(&run);
     return rc;
 }

@@ -11,6 +11,7 @@
 #include "commands.h"
 #include "diagram.h"
 #include "log.h"
+#include "outdir.h"
 #include "plot.h"
 #include "status.h"
 
@@ -47,7 +48,8 @@ int cmd_plot(int argc, char **argv)
     char err[4400], pic[4200], json[4300];
     struct mmd_diagram d;
     struct mmd_analysis a;
-    int rc = MMD_EXIT_IO;
+    struct mmd_outdir od = {.lock_fd = -1};
+    int rc = MMD_EXIT_IO, busy;
 
     for (int k = 1; k < argc; k++) {
         if (strcmp(argv[k], "-h") == 0 || strcmp(argv[k], "--help") == 0) {
@@ -71,25 +73,44 @@ int cmd_plot(int argc, char **argv)
         snprintf(pic, sizeof pic, "%s", stem);
         snprintf(json, sizeof json, "%s-metrics.json", stem);
     } else {
-        snprintf(pic, sizeof pic, "%s/mmd", dir);
-        snprintf(json, sizeof json, "%s/metrics.json", dir);
+        /* Redrawn in place: the folder's set is rebuilt aside, its tables
+         * carried over, and switched in whole (outdir.h). */
+        if (mmd_outdir_begin(&od, dir, &busy, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            return MMD_EXIT_IO;
+        }
+        if (mmd_outdir_keep(&od, dir, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            mmd_outdir_abort(&od);
+            return MMD_EXIT_IO;
+        }
+        snprintf(pic, sizeof pic, "%s/mmd", od.aside);
+        snprintf(json, sizeof json, "%s/metrics.json", od.aside);
     }
     if (mmd_diagram_read(&d, dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
+        mmd_outdir_abort(&od);
         return MMD_EXIT_CONFIG;
     }
     if (mmd_analyze(&d, &a, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s: %s", dir, err);
         mmd_diagram_free(&d);
+        mmd_outdir_abort(&od);
         return MMD_EXIT_MODEL;
     }
     if (make_parent(pic, err, sizeof err) == 0 &&
         mmd_analysis_write_json(&d, &a, json, err, sizeof err) == 0 &&
-        mmd_plot_diagram(&d, &a, pic, err, sizeof err) == 0) {
-        mmd_log(MMD_LOG_INFO, "wrote %s.svg, %s.png, %s", pic, pic, json);
+        mmd_plot_diagram(&d, &a, pic, err, sizeof err) == 0 &&
+        (stem || mmd_outdir_commit(&od, err, sizeof err) == 0)) {
+        if (stem)
+            mmd_log(MMD_LOG_INFO, "wrote %s.svg, %s.png, %s", pic, pic, json);
+        else
+            mmd_log(MMD_LOG_INFO, "wrote %s/mmd.svg, mmd.png, metrics.json",
+                    dir);
         rc = MMD_EXIT_OK;
     } else {
         mmd_log(MMD_LOG_ERROR, "%s", err);
+        mmd_outdir_abort(&od);
     }
     mmd_analysis_free(&a);
     mmd_diagram_free(&d);

@@ -11,4 +11,12 @@ int cmd_plot(int argc, char **argv);     /* cmd_plot.c     */
 int cmd_compare(int argc, char **argv);  /* cmd_compare.c  */
 int cmd_maneuver(int argc, char **argv); /* cmd_maneuver.c */
 
+/* mmd compare's work: the MMDs in dirs[0..n-1] (shown[] as the user knows
+ * them, for the tables) compared into write_dir, the folder `out` (for
+ * messages) is written from.  Returns an enum mmd_exit code. */
+#include <stddef.h>
+int mmd_compare_dirs(const char *const *dirs, const char *const *shown,
+                     size_t n, const char *out, const char *write_dir,
+                     int allow_speed_mismatch, int plots);
+
 #endif

@@ -113,9 +113,9 @@ static void write_tables(struct table_writer *w)
     char path[4200];
     double t = mmd_now();
 
-    snprintf(path, sizeof path, "%s/mmd.csv", w->run->out_dir);
+    snprintf(path, sizeof path, "%s/mmd.csv", w->run->write_dir);
     w->rc = mmd_diagram_write_csv(w->d, path, w->err, sizeof w->err);
-    snprintf(path, sizeof path, "%s/run.json", w->run->out_dir);
+    snprintf(path, sizeof path, "%s/run.json", w->run->write_dir);
     if (w->rc == 0)
         w->rc = mmd_run_write_json(w->run, w->method, w->d, w->stats, path,
                                    w->err, sizeof w->err);
@@ -178,7 +178,7 @@ int mmd_run_diagram(struct mmd_run *run)
     double t;
     pthread_t picture;
 
-    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
+    if (make_dirs(run->write_dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
     }
@@ -200,7 +200,7 @@ int mmd_run_diagram(struct mmd_run *run)
     if (rc == MMD_EXIT_OK && both) {
         double max_dcn, max_day;
         size_t nboth;
-        snprintf(path, sizeof path, "%s/crosscheck.csv", run->out_dir);
+        snprintf(path, sizeof path, "%s/crosscheck.csv", run->write_dir);
         if (write_crosscheck(&d, &ds, path, &max_dcn, &max_day, &nboth, err,
                              sizeof err) < 0) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
@@ -231,14 +231,14 @@ int mmd_run_diagram(struct mmd_run *run)
     if (!have_analysis) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
     } else {
-        snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
+        snprintf(path, sizeof path, "%s/metrics.json", run->write_dir);
         plot_rc = mmd_analysis_write_json(&d, &an, path, err, sizeof err);
         mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
                 mmd_now() - t);
     }
     pic.d = &d;
     pic.an = &an;
-    snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->out_dir);
+    snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->write_dir);
     if (drawing)
         picture_tell(&pic, have_analysis && plot_rc == 0 ? PIC_DRAW : PIC_QUIT);
     tw.run = run;
@@ -264,6 +264,7 @@ int mmd_run_diagram(struct mmd_run *run)
             stats.wall_time, tw.seconds);
     if (tw.rc < 0)
         snprintf(err, sizeof err, "%s", tw.err);
+    run->wrote = tw.rc == 0;
     if (tw.rc < 0 || plot_rc < 0) {
         if (have_analysis)
             mmd_analysis_free(&an);

@@ -13,10 +13,12 @@
 #include "diagram.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
 
@@ -150,10 +152,11 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
     return 0;
 }
 
-static int read_run(struct run_info *r, const char *path, char *err,
-                    size_t errlen)
+static int read_run(struct run_info *r, int dirfd, const char *path,
+                    char *err, size_t errlen)
 {
-    char *text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err, errlen);
+    char *text = mmd_infile_readat(dirfd, "run.json", path,
+                                   MMD_JSON_MAX_BYTES, NULL, err, errlen);
     const char *end = NULL;
     cJSON *root;
     int rc;
@@ -314,16 +317,17 @@ struct table {
     size_t n, cap;
 };
 
-static int read_csv(struct table *t, const struct run_info *r,
+static int read_csv(struct table *t, const struct run_info *r, int dirfd,
                     const char *path, char *err, size_t errlen)
 {
     size_t max_f = C_N + r->n_out + 1;
     /* The most a writer's row can take: every field a number of at most
      * CSV_FIELD_MAX characters (the status words are shorter). */
     double max_bytes = (r->points + 1) * (double)max_f * CSV_FIELD_MAX;
-    FILE *fp = mmd_infile_open(path, max_bytes > SIZE_MAX ? SIZE_MAX
-                                                          : (size_t)max_bytes,
-                               NULL, err, errlen);
+    FILE *fp = mmd_infile_openat(dirfd, "mmd.csv", path,
+                                 max_bytes > SIZE_MAX ? SIZE_MAX
+                                                      : (size_t)max_bytes,
+                                 NULL, err, errlen);
     char *line = NULL, **f = NULL;
     size_t lcap = 0, nf_head = 0, col[C_N], *out_col = NULL;
     double *factor = NULL, bytes = 0;
@@ -511,14 +515,21 @@ int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
     struct run_info r = {0};
     struct table t = {0};
     char path[4200];
-    int rc = -1;
+    int rc = -1, dirfd;
 
     memset(d, 0, sizeof *d);
+    /* Both files through one handle on the folder: one run's pair even if
+     * the folder is switched for a newer run meanwhile (outdir.h). */
+    dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     snprintf(path, sizeof path, "%s/run.json", dir);
-    if (read_run(&r, path, err, errlen) < 0)
+    if (dirfd < 0) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (read_run(&r, dirfd, path, err, errlen) < 0)
         goto done;
     snprintf(path, sizeof path, "%s/mmd.csv", dir);
-    if (read_csv(&t, &r, path, err, errlen) < 0)
+    if (read_csv(&t, &r, dirfd, path, err, errlen) < 0)
         goto done;
     rc = fill_grid(d, &t, &r, path, err, errlen);
     if (rc == 0 && (double)t.n != r.points) {
@@ -528,6 +539,7 @@ int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
         rc = -1;
     }
 done:
+    close(dirfd);
     free(r.name);
     free(r.unit);
     free(t.rows);

@@ -4,9 +4,11 @@
 #include "infile.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 static const char *kind_of(mode_t m)
 {
@@ -18,14 +20,18 @@ static const char *kind_of(mode_t m)
                          : "not a regular file";
 }
 
-FILE *mmd_infile_open(const char *path, size_t max_bytes, size_t *size,
-                      char *err, size_t errlen)
+FILE *mmd_infile_openat(int dirfd, const char *name, const char *path,
+                        size_t max_bytes, size_t *size, char *err,
+                        size_t errlen)
 {
-    FILE *fp = fopen(path, "rb");
+    int fd = openat(dirfd, name, O_RDONLY | O_CLOEXEC | O_NOCTTY);
+    FILE *fp = fd >= 0 ? fdopen(fd, "rb") : NULL;
     struct stat st;
 
     if (!fp) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        if (fd >= 0)
+            close(fd);
         return NULL;
     }
     if (fstat(fileno(fp), &st) != 0) {
@@ -50,11 +56,20 @@ FILE *mmd_infile_open(const char *path, size_t max_bytes, size_t *size,
     return fp;
 }
 
-char *mmd_infile_read(const char *path, size_t max_bytes, size_t *len,
+FILE *mmd_infile_open(const char *path, size_t max_bytes, size_t *size,
                       char *err, size_t errlen)
 {
+    return mmd_infile_openat(AT_FDCWD, path, path, max_bytes, size, err,
+                             errlen);
+}
+
+char *mmd_infile_readat(int dirfd, const char *name, const char *path,
+                        size_t max_bytes, size_t *len, char *err,
+                        size_t errlen)
+{
     size_t size, n;
-    FILE *fp = mmd_infile_open(path, max_bytes, &size, err, errlen);
+    FILE *fp = mmd_infile_openat(dirfd, name, path, max_bytes, &size, err,
+                                 errlen);
     char *buf;
 
     if (!fp)
@@ -79,4 +94,11 @@ char *mmd_infile_read(const char *path, size_t max_bytes, size_t *len,
     if (len)
         *len = n;
     return buf;
+}
+
+char *mmd_infile_read(const char *path, size_t max_bytes, size_t *len,
+                      char *err, size_t errlen)
+{
+    return mmd_infile_readat(AT_FDCWD, path, path, max_bytes, len, err,
+                             errlen);
 }

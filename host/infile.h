@@ -27,4 +27,15 @@ FILE *mmd_infile_open(const char *path, size_t max_bytes, size_t *size,
 char *mmd_infile_read(const char *path, size_t max_bytes, size_t *len,
                       char *err, size_t errlen);
 
+/* The same for `name` relative to the open folder dirfd (AT_FDCWD for
+ * none), `path` in messages: a reader that takes several files of one
+ * output folder through one handle reads one run's set even if the folder
+ * is switched meanwhile (outdir.h). */
+FILE *mmd_infile_openat(int dirfd, const char *name, const char *path,
+                        size_t max_bytes, size_t *size, char *err,
+                        size_t errlen);
+char *mmd_infile_readat(int dirfd, const char *name, const char *path,
+                        size_t max_bytes, size_t *len, char *err,
+                        size_t errlen);
+
 #endif

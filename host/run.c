@@ -445,6 +445,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         snprintf(run->out_dir, sizeof run->out_dir, "%s", run->opt.out_dir);
     else
         snprintf(run->out_dir, sizeof run->out_dir, "out/%s", run->name);
+    snprintf(run->write_dir, sizeof run->write_dir, "%s", run->out_dir);
     return 0;
 }
 

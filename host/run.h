@@ -58,7 +58,10 @@ struct mmd_run {
     char name[256];                 /* scenario name, for the out dir   */
     char vehicle[256];              /* vehicle label                    */
     char vehicle_file[4096];        /* "" when the model defaults ran   */
-    char out_dir[4096];
+    char out_dir[4096];             /* the output folder, for messages  */
+    char write_dir[4096];           /* where files go: out_dir, or the
+                                     * aside folder of an mmd_outdir    */
+    int wrote;                      /* the diagram's tables were written */
     double speed;                   /* m/s                              */
     struct mmd_range steer_deg;     /* road wheel                       */
     struct mmd_range beta_deg;
@@ -84,7 +87,19 @@ int mmd_run_name_ok(const char *name);
 const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
                                           const char *key);
 
-/* The MMD of the run into run->out_dir (mmd.csv, run.json, metrics.json,
+/* The run's output folder, whole (outdir.h): lock run->out_dir, point
+ * run->write_dir at the aside folder.  Returns an enum mmd_exit code
+ * (MMD_EXIT_IO when the folder is in use by another run), with the message
+ * printed. */
+struct mmd_outdir;
+int mmd_run_outdir_begin(struct mmd_run *run, struct mmd_outdir *od);
+/* Switch the new set in when `keep` (the outputs are complete), else
+ * drop it and keep the old set.  Returns rc, or MMD_EXIT_IO if the
+ * switch failed. */
+int mmd_run_outdir_end(struct mmd_run *run, struct mmd_outdir *od, int rc,
+                       int keep);
+
+/* The MMD of the run into run->write_dir (mmd.csv, run.json, metrics.json,
  * mmd.svg/png).  Returns an enum mmd_exit code. */
 int mmd_run_diagram(struct mmd_run *run);
 
