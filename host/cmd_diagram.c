@@ -40,7 +40,8 @@ static void usage(FILE *out)
 "  --model M          plugin path or name (default bicycle3dof); a scenario\n"
 "                     with [scenario] models = A B runs each into DIR/<model>/\n"
 "                     and compares them in DIR (the fidelity comparison)\n"
-"  --vehicle FILE     vehicle INI (default: the model's defaults, Big Car)\n"
+"  --vehicle FILE     vehicle INI (default: the scenario's, else the model's\n"
+"                     defaults, Big Car; none: the model's defaults)\n"
 "  --set KEY=VALUE    override any model or scenario key (repeatable)\n"
 "  --speed KPH        speed, km/h\n"
 "  --steer F:T:S      road-wheel steer grid, deg\n"
@@ -50,13 +51,16 @@ static void usage(FILE *out)
 "  -j N               threads (default: all cores; output is the same)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --min-converged F  exit 4 if fewer than this fraction converge (0.9)\n"
+"  --max-points N     refuse grids of more points (default 10000000)\n"
+"  --max-angle DEG    refuse |beta| or |road-wheel steer| beyond (45, < 90)\n"
 "  --no-plot          tables only (draw later with mmd plot DIR)\n"
 "  -q                 no progress line or summary\n"
 "  -v                 debug messages (the model's, and time per phase)\n"
 "\n"
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
-"too few points converged, 5 output not written.\n");
+"too few points converged, 5 output not written or the folder in use by\n"
+"another run.  DIR holds one complete run: written aside, switched in whole.\n");
 }
 
 /* A scenario whose [scenario] models key names several models (the

@@ -44,7 +44,8 @@ static void usage(FILE *out)
 "step_steer or sine_steer (open loop); see the scenarios/ folder.\n"
 "\n"
 "  --model M          plugin path or name (default bicycle3dof)\n"
-"  --vehicle FILE     vehicle INI (default: the model's defaults, Big Car)\n"
+"  --vehicle FILE     vehicle INI (default: the scenario's, else the model's\n"
+"                     defaults, Big Car; none: the model's defaults)\n"
 "  --set KEY=VALUE    override any model or scenario key (repeatable)\n"
 "  --speed KPH        speed, km/h (manoeuvre and MMD)\n"
 "  --steer F:T:S      MMD road-wheel steer grid, deg\n"
@@ -56,6 +57,8 @@ static void usage(FILE *out)
 "                     parameters and speed match\n"
 "  --force            use --mmd DIR even if it does not match\n"
 "  -j N               threads for the MMD (default: all cores)\n"
+"  --max-points N     refuse MMD grids of more points (default 10000000)\n"
+"  --max-angle DEG    refuse MMD |beta| or |steer| beyond (45, < 90)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --no-plot          tables only, no pictures\n"
 "  -q                 no progress line or summary\n"
@@ -64,7 +67,7 @@ static void usage(FILE *out)
 "DIR/mmd-with-trajectory.svg/png, DIR/margins.svg/png and, when computed,\n"
 "the MMD in DIR/mmd/.  Exit codes: 0 ok (also when a cone was hit: see\n"
 "maneuver.json), 1 usage, 2 config, 3 plugin load, 4 model failure,\n"
-"5 output not written, 6 --mmd does not match.\n");
+"5 output not written or DIR in use by another run, 6 --mmd does not match.\n");
 }
 
 /* Two values of a parameter are the same when their strings are, or, for

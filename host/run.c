@@ -482,7 +482,9 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
         goto fail;
 
     /* The vehicle file: --vehicle, else the scenario's, else none. */
-    if (opt->vehicle) {
+    if (opt->vehicle && strcmp(opt->vehicle, "none") == 0) {
+        /* The model's defaults, whatever the scenario names. */
+    } else if (opt->vehicle) {
         snprintf(run->vehicle_file, sizeof run->vehicle_file, "%s", opt->vehicle);
     } else if ((st = mmd_settings_find(&scen, "scenario.vehicle"))) {
         mmd_setting_path(st, run->vehicle_file, sizeof run->vehicle_file);

@@ -435,7 +435,7 @@ static int maneuver_with(const char *mmd, const char *set, const char *kph,
 {
     char out[] = "/tmp/mmd-man-XXXXXX";
     char *argv[16] = {"maneuver", "scenarios/step-steer-70kph.ini",
-                      "--model", PEAKED, "--vehicle", "/dev/null",
+                      "--model", PEAKED, "--vehicle", "none",
                       "--mmd", (char *)mmd, "--speed", (char *)kph,
                       "-q", "-o", out};
     int argc = 13, rc;

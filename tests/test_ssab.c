@@ -240,7 +240,7 @@ static void lane_change(const char *kph, struct run_result *r)
 {
     char dir[] = "/tmp/mmd-ssab-XXXXXX", path[256], line[1024];
     char *argv[] = {"maneuver", "scenarios/iso3888-1-70kph.ini", "--model",
-                    PEAKED, "--vehicle", "/dev/null", "--speed", (char *)kph,
+                    PEAKED, "--vehicle", "none", "--speed", (char *)kph,
                     "--beta", "-12:12:1", "--handwheel", "-320:320:32",
                     "-j", "1", "-q", "-o", dir};
     cJSON *root;
