@@ -16,10 +16,11 @@
 #include "analysis.h"
 #include "atomic.h"
 #include "commands.h"
+#include "compare.h"
+#include "outdir.h"
 #include "diagram.h"
 #include "log.h"
 #include "model.h"
-#include "outdir.h"
 #include "plot.h"
 #include "progress.h"
 #include "run.h"
@@ -65,15 +66,17 @@ static void usage(FILE *out)
 
 /* A scenario whose [scenario] models key names several models (the
  * fidelity comparison) runs the same grid on each into DIR/<model>/ and
- * then `mmd compare`s them into DIR.  Returns an exit code, or -1 when the
- * scenario names no such list (a single run follows). */
-static int several_models(struct mmd_run_options *opt)
+ * then compares them into DIR.  Returns an exit code, or -1 when the
+ * scenario names no such list (a single run follows).  opt stays the
+ * caller's: each model's run gets a copy of its --set list. */
+static int several_models(const struct mmd_run_options *opt)
 {
     struct mmd_settings scen = {0};
     const struct mmd_setting *list, *name;
-    char err[4400], words[1024], base[4096], dirs[8][4096], shown[8][4200];
-    char *save = NULL;
-    const char *models[8], *dirp[8], *shownp[8];
+    char err[4400], words[1024], base[4096], dirs[MMD_COMPARE_MAX][4096];
+    char shown[MMD_COMPARE_MAX][4200], *save = NULL;
+    const char *models[MMD_COMPARE_MAX], *dir_list[MMD_COMPARE_MAX];
+    const char *shown_list[MMD_COMPARE_MAX];
     struct mmd_outdir od;
     int n = 0, worst = MMD_EXIT_OK, busy;
 
@@ -84,9 +87,19 @@ static int several_models(struct mmd_run_options *opt)
         return -1;
     }
     snprintf(words, sizeof words, "%s", list->value);
-    for (char *w = strtok_r(words, ", \t", &save); w && n < 8;
-         w = strtok_r(NULL, ", \t", &save))
+    for (char *w = strtok_r(words, ", \t", &save); w;
+         w = strtok_r(NULL, ", \t", &save)) {
+        if (n == MMD_COMPARE_MAX) {
+            mmd_setting_where(list, err, sizeof err);
+            mmd_log(MMD_LOG_ERROR,
+                    "%sscenario.models names more than %d models (one "
+                    "comparison holds at most %d)",
+                    err, MMD_COMPARE_MAX, MMD_COMPARE_MAX);
+            mmd_settings_free(&scen);
+            return MMD_EXIT_CONFIG;
+        }
         models[n++] = w;
+    }
     name = mmd_settings_find(&scen, "scenario.name");
     if (name && !mmd_run_name_ok(name->value)) {
         mmd_setting_where(name, err, sizeof err);
@@ -113,7 +126,6 @@ static int several_models(struct mmd_run_options *opt)
     if (mmd_outdir_begin(&od, base, &busy, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_settings_free(&scen);
-        mmd_settings_free(&opt->cli);
         return MMD_EXIT_IO;
     }
     for (int k = 0; k < n; k++) {
@@ -123,55 +135,59 @@ static int several_models(struct mmd_run_options *opt)
 
         memset(&o.cli, 0, sizeof o.cli);
         for (size_t i = 0; i < opt->cli.n; i++)
-            mmd_settings_put(&o.cli, opt->cli.v[i].key, opt->cli.v[i].value,
-                             "", 0);
+            if (mmd_settings_put(&o.cli, opt->cli.v[i].key,
+                                 opt->cli.v[i].value, "", 0) < 0) {
+                mmd_log(MMD_LOG_ERROR, "out of memory");
+                mmd_settings_free(&o.cli);
+                mmd_settings_free(&scen);
+                mmd_outdir_abort(&od);
+                return MMD_EXIT_CONFIG;
+            }
         snprintf(shown[k], sizeof shown[k], "%s/%s", base, models[k]);
         if ((size_t)snprintf(dirs[k], sizeof dirs[k], "%s/%s", od.aside,
                              models[k]) >= sizeof dirs[k]) {
-            mmd_log(MMD_LOG_ERROR, "%s/%s: path too long", base, models[k]);
-            mmd_outdir_abort(&od);
+            mmd_log(MMD_LOG_ERROR, "%s: path too long", shown[k]);
+            mmd_settings_free(&o.cli);
             mmd_settings_free(&scen);
-            mmd_settings_free(&opt->cli);
+            mmd_outdir_abort(&od);
             return MMD_EXIT_IO;
         }
+        dir_list[k] = dirs[k];
+        shown_list[k] = shown[k];
         o.model = models[k];
         o.out_dir = shown[k];
-        rc = mmd_run_prepare(&run, &o);
+        rc = mmd_run_prepare(&run, &o); /* run owns o.cli from here */
         if (rc != MMD_EXIT_OK) {
-            mmd_outdir_abort(&od);
             mmd_settings_free(&scen);
-            mmd_settings_free(&opt->cli);
+            mmd_outdir_abort(&od);
             return rc;
         }
         memcpy(run.write_dir, dirs[k], sizeof run.write_dir);
         rc = mmd_run_diagram(&run);
+        /* Exit 4 with the tables written is a complete, poor, diagram. */
         if (rc != MMD_EXIT_OK && !(rc == MMD_EXIT_MODEL && run.wrote)) {
             mmd_run_free(&run);
-            mmd_outdir_abort(&od);
             mmd_settings_free(&scen);
-            mmd_settings_free(&opt->cli);
+            mmd_outdir_abort(&od);
             return rc;
         }
         mmd_run_free(&run);
         if (rc != MMD_EXIT_OK)
             worst = rc;
-        dirp[k] = dirs[k];
-        shownp[k] = shown[k];
     }
     {
-        int rc = mmd_compare_dirs(dirp, shownp, (size_t)n, base, od.aside, 0,
-                                  !opt->no_plot);
+        int rc = mmd_compare_into(dir_list, shown_list, (size_t)n, base,
+                                  od.aside, 0, !opt->no_plot);
         if (rc != MMD_EXIT_OK)
             worst = rc;
-        if (rc == MMD_EXIT_IO)
+        if (rc == MMD_EXIT_IO) {
             mmd_outdir_abort(&od);
-        else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
+        } else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
             worst = MMD_EXIT_IO;
         }
     }
     mmd_settings_free(&scen);
-    mmd_settings_free(&opt->cli);
     return worst;
 }
 
@@ -186,8 +202,10 @@ int cmd_diagram(int argc, char **argv)
         return rc;
     if (!opt.model) {
         rc = several_models(&opt);
-        if (rc >= 0)
+        if (rc >= 0) {
+            mmd_settings_free(&opt.cli);
             return rc;
+        }
     }
     rc = mmd_run_prepare(&run, &opt);
     if (rc != MMD_EXIT_OK)
