@@ -115,6 +115,7 @@ static int replaceable(const char *path)
             continue;
         empty = 0;
         ours |= strcmp(e->d_name, "run.json") == 0 ||
+                strcmp(e->d_name, "mmd.csv") == 0 ||
                 strcmp(e->d_name, "compare.csv") == 0;
     }
     closedir(d);
@@ -195,8 +196,8 @@ int mmd_outdir_begin(struct mmd_outdir *o, const char *path, int *busy,
         }
         if (!replaceable(o->path)) {
             snprintf(err, errlen, "%s is a folder with files that no mmd run "
-                     "wrote (no run.json or compare.csv): not replacing it; "
-                     "choose another -o", o->path);
+                     "wrote (no run.json, mmd.csv or compare.csv): not "
+                     "replacing it; choose another -o", o->path);
             mmd_outdir_abort(o);
             return -1;
         }

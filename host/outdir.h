@@ -16,8 +16,8 @@
  * lock file ".NAME.mmd-lock" beside it, which the kernel releases when the
  * process ends however it ends.  Under that lock every ".NAME.mmd-new-*"
  * and ".NAME.mmd-old-*" left by a run that died is deleted.  An existing
- * NAME is replaced only if it is empty or an mmd output (run.json or
- * compare.csv in it), so -o never deletes a folder of someone else's.
+ * NAME is replaced only if it is empty or an mmd output (run.json, mmd.csv
+ * or compare.csv in it), so -o never deletes a folder of someone else's.
  *
  * Nested outputs (a manoeuvre's DIR/mmd/, a multi-model scenario's
  * DIR/<model>/) are written inside the one aside folder and switch in with

@@ -17,6 +17,7 @@
 #include "commands.h"
 #include "json.h"
 #include "log.h"
+#include "outdir.h"
 #include "progress.h"
 #include "run.h"
 #include "status.h"
@@ -205,7 +206,14 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     else
         mmd_settings_free(&o.cli);
     if (rc == MMD_EXIT_OK) {
-        rc = mmd_run_diagram(&run);
+        struct mmd_outdir od; /* the case's folder: one run, whole */
+        rc = mmd_run_outdir_begin(&run, &od);
+        if (rc == MMD_EXIT_OK) {
+            rc = mmd_run_diagram(&run);
+            rc = mmd_run_outdir_end(&run, &od, rc,
+                                    rc == MMD_EXIT_OK ||
+                                        (rc == MMD_EXIT_MODEL && run.wrote));
+        }
         mmd_run_free(&run);
     }
     r->exit_code = rc;
