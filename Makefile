@@ -6,6 +6,8 @@
 #   make test       install missing packages, build, run every test
 #   make san        the same tests under AddressSanitizer + UBSan (build-san/)
 #   make bench      time the paper grid (tools/bench.sh)
+#   make install    mmd, the shipped plugins and the plugin kit under PREFIX
+#                   (default /usr/local; DESTDIR= for staging); make uninstall
 #
 # BUILD=dir puts every output in another folder (the sanitizer build does).
 
@@ -23,9 +25,11 @@ endif
 
 PLPLOT_CFLAGS := $(shell pkg-config --cflags plplot cairo libpng 2>/dev/null)
 PLPLOT_LIBS   := $(shell pkg-config --libs plplot libpng 2>/dev/null || echo -lplplot -lpng16)
+FMU_CFLAGS    := $(shell pkg-config --cflags libzip libxml-2.0 nettle 2>/dev/null)
+FMU_LIBS      := $(shell pkg-config --libs libzip libxml-2.0 nettle 2>/dev/null || echo -lzip -lxml2 -lnettle)
 SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
-HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lpthread -lm
+HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) $(FMU_LIBS) -lpthread -lm
 
 # mmd-mpi (the MPI farm of `mmd sweep`) is built when mpicc is there, so
 # the plain build needs no MPI.
@@ -33,7 +37,7 @@ MPICC   ?= mpicc
 MPI_BIN := $(if $(shell command -v $(MPICC) 2>/dev/null),$(BUILD)/mmd-mpi)
 
 HOST_SRC   := $(filter-out host/main.c host/study_mpi.c,$(wildcard host/*.c))
-HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
 PLUGINS    := $(filter-out common,$(notdir $(wildcard plugins/*)))
@@ -43,10 +47,11 @@ TEST_SRC   := $(wildcard tests/test_*.c)
 TEST_BIN   := $(TEST_SRC:tests/%.c=$(BUILD)/tests/%)
 TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
+TESTFMU      := $(BUILD)/tests/fmu/.built
 
-.PHONY: all tests run test check san bench deps clean
+.PHONY: all tests run test check san bench deps clean install uninstall
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
-tests: all $(TEST_BIN) $(TESTPLUG_SO)
+tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU)
 
 deps:
 	@tools/install-deps
@@ -70,21 +75,64 @@ san: deps
 	$(MAKE) --no-print-directory BUILD=build-san SAN=1 OPT=-O1 test
 
 bench: deps
-	@$(MAKE) --no-print-directory all
+	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:
 	rm -rf build build-san
 
+# The installed layout.  mmd finds the shipped plugins in
+# <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin
+# builds with `pkg-config --cflags mmd-plugin` and installs into its
+# plugindir variable.
+PREFIX  ?= /usr/local
+DESTDIR ?=
+ABI_VERSION := $(shell sed -n 's/^\#define MMD_ABI_VERSION_MAJOR //p' plugin-api.h).$(shell sed -n 's/^\#define MMD_ABI_VERSION_MINOR //p' plugin-api.h)
+I_BIN    = $(DESTDIR)$(PREFIX)/bin
+I_PLUG   = $(DESTDIR)$(PREFIX)/lib/mmd/plugins
+I_INC    = $(DESTDIR)$(PREFIX)/include/mmd
+I_PC     = $(DESTDIR)$(PREFIX)/lib/pkgconfig
+I_TMPL   = $(DESTDIR)$(PREFIX)/share/mmd/template
+
+install: all
+	install -d $(I_BIN) $(I_PLUG) $(I_INC) $(I_PC) $(I_TMPL)
+	install -m 755 $(BUILD)/mmd $(MPI_BIN) $(I_BIN)/
+	install -m 755 $(PLUGIN_SO) $(I_PLUG)/
+	install -m 644 plugin-api.h $(I_INC)/plugin-api.h
+	install -m 644 plugins/template/template.c $(I_TMPL)/template.c
+	printf '%s\n' 'prefix=$(PREFIX)' 'includedir=$${prefix}/include/mmd' \
+	  'plugindir=$${prefix}/lib/mmd/plugins' \
+	  'templatedir=$${prefix}/share/mmd/template' '' \
+	  'Name: mmd-plugin' \
+	  'Description: ABI for mmd vehicle-model plugins (plugin-api.h)' \
+	  'Version: $(ABI_VERSION)' 'Cflags: -I$${includedir}' > $(I_PC)/mmd-plugin.pc
+
+uninstall:
+	rm -f $(I_BIN)/mmd $(I_BIN)/mmd-mpi $(PLUGINS:%=$(I_PLUG)/%.so) $(I_INC)/plugin-api.h \
+	  $(I_PC)/mmd-plugin.pc $(I_TMPL)/template.c
+	-rmdir $(I_PLUG) $(DESTDIR)$(PREFIX)/lib/mmd $(I_INC) $(I_TMPL) \
+	  $(DESTDIR)$(PREFIX)/share/mmd 2>/dev/null
+
 # A plain `make` before the packages are there stops here with what to do,
 # not with a missing header.
-NEED_PKGS = $(if $(PLPLOT_CFLAGS),,$(error pkg-config finds no plplot/cairo/libpng: \
-run `make deps` (tools/install-deps) first, or use `make run` / `make test`))
+NEED_PKGS = $(if $(and $(PLPLOT_CFLAGS),$(FMU_CFLAGS)),,$(error pkg-config finds no \
+plplot/cairo/libpng/libzip/libxml-2.0/nettle: run `make deps` (tools/install-deps) first, or use \
+`make run` / `make test`))
 
 # Host: everything but main.c goes into a static library the tests link.
 $(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
 	$(NEED_PKGS)@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(FMU_CFLAGS) $(WARN) -c $< -o $@
+
+# The template compiled into mmd, for `mmd plugin new` (host/sdk_files.h).
+$(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
+	@mkdir -p $(dir $@)
+	EMBED_HEADER=sdk_files.h EMBED_STRUCT=mmd_sdk_file EMBED_TABLE=mmd_sdk_files \
+	  tools/embed-files.sh $@ plugins/template/template.c
+
+$(BUILD)/obj/gen/sdk_files.o: $(BUILD)/gen/sdk_files.c host/sdk_files.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/libmmdhost.a: $(HOST_OBJ)
 	@mkdir -p $(dir $@)
@@ -137,6 +185,32 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdpl
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ -lcriterion $(HOST_LIBS)
 
-$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) plugin-api.h
+# The old template's stack overflow must abort, not pass unseen.
+$(BUILD)/tests/plugins/template_extra.so: CFLAGS += -fstack-protector-all
+
+$(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(wildcard tests/fmu/*.h) plugin-api.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -w $(PIC) -shared $< -o $@ -lm
+
+# Test FMUs (tests/fmu/): the bicycle of tests/fmu/bicycle.h behind FMI 2.0
+# with mmd's names and with a vendor's, and archives broken on purpose,
+# packed by tests/fmu/mkfmu (libzip) through tests/fmu/build.sh.
+$(BUILD)/tests/fmu/mkfmu: tests/fmu/mkfmu.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(FMU_CFLAGS) $(WARN) -Wno-missing-prototypes $< -o $@ $(LDFLAGS) $(FMU_LIBS)
+
+$(BUILD)/tests/fmu/bicycle.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DGUID='"{mmd-test-bicycle-1}"' $< -o $@ -lm
+
+$(BUILD)/tests/fmu/vendorcar.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DVENDOR -DGUID='"{mmd-test-vendor-1}"' $< -o $@ -lm
+
+$(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
+            $(BUILD)/tests/fmu/mkfmu $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
+	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu \
+	  $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
+	@touch $@

@@ -16,6 +16,7 @@
 #include "diagram.h"
 #include "loader.h"
 #include "model.h"
+#include "reserved.h" /* mmd_host_sections */
 #include "settings.h"
 #include "solver.h"
 #include "sweep.h"
@@ -65,13 +66,10 @@ struct mmd_run {
     double speed;                   /* m/s                              */
     struct mmd_range steer_deg;     /* road wheel                       */
     struct mmd_range beta_deg;
-    int method;                     /* enum mmd_method, or 2 = both     */
+    int method;                     /* enum mmd_method                  */
     double min_converged;
     struct mmd_solver_config solver;
 };
-
-/* Host sections, NULL-terminated. */
-extern const char *const mmd_host_sections[];
 
 /* Read files, check every host key, load the plugin, make the instances.
  * Returns an enum mmd_exit code; on failure the message is printed and
