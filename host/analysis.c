@@ -16,6 +16,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "dedicated.h"
 #include "json.h"
 
 #define DEG (180.0 / M_PI)
@@ -656,6 +657,7 @@ void mmd_analysis_free(struct mmd_analysis *a)
     free(a->curve);
     free(a->front);
     free(a->rear);
+    mmd_dedicated_free(a->dedicated);
     memset(a, 0, sizeof *a);
 }
 
@@ -795,6 +797,8 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
                a->n_front);
     put_bounds(root, "rear_saturation", "delta_deg", "beta_deg", a->rear,
                a->n_rear);
+    if (a->dedicated)
+        mmd_dedicated_put_json(root, a);
     return mmd_json_write(root, path, err, errlen);
 oom:
     snprintf(err, errlen, "%s: out of memory", path);

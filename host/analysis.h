@@ -121,6 +121,10 @@ struct mmd_analysis {
 
     struct mmd_metrics headline;
     struct mmd_metrics side[2];   /* [enum mmd_side]                     */
+
+    /* NULL: every value above is the grid's.  Else the values dedicated
+     * solves of the model replaced, and how (dedicated.h). */
+    struct mmd_dedicated *dedicated;
 };
 
 /* 1 if the analysis (and a picture) uses the point: converged, with

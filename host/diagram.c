@@ -47,7 +47,16 @@ void mmd_diagram_free(struct mmd_diagram *d)
     free(d->beta);
     free(d->out_name);
     free(d->out_unit);
+    free(d->x);
     memset(d, 0, sizeof *d);
+}
+
+int mmd_diagram_alloc_states(struct mmd_diagram *d, size_t nx)
+{
+    free(d->x);
+    d->nx = nx;
+    d->x = calloc(d->n_steer * d->n_beta * nx + 1, sizeof *d->x);
+    return d->x ? 0 : -1;
 }
 
 int mmd_diagram_output(const struct mmd_diagram *d, const char *name)

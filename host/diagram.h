@@ -57,6 +57,11 @@ struct mmd_diagram {
     char (*out_name)[64]; /* output names, as the model declares them    */
     char (*out_unit)[16]; /* SI units, as the model declares them        */
     struct mmd_point *pt; /* n_steer * n_beta                            */
+    /* Optional (NULL unless mmd_diagram_alloc_states was called): each
+     * converged point's model states, nx a point, as the sweep left them;
+     * the dedicated solves start from them.  Not written to mmd.csv.   */
+    size_t nx;
+    double *x;
 };
 
 static inline struct mmd_point *mmd_diagram_at(const struct mmd_diagram *d,
@@ -70,6 +75,10 @@ static inline struct mmd_point *mmd_diagram_at(const struct mmd_diagram *d,
 int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
                       size_t n_out);
 void mmd_diagram_free(struct mmd_diagram *d);
+
+/* Keep the model states (nx a point) of every point the sweep converges.
+ * Returns 0 or -1 (out of memory). */
+int mmd_diagram_alloc_states(struct mmd_diagram *d, size_t nx);
 
 /* Index of an output by name, or -1. */
 int mmd_diagram_output(const struct mmd_diagram *d, const char *name);

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "dedicated.h"
 #include "atomic.h"
 #include "fmt.h"
 #include "log.h"
@@ -187,6 +188,11 @@ int mmd_run_diagram(struct mmd_run *run)
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
         return MMD_EXIT_MODEL;
     }
+    /* the dedicated solves start from the sweep's states */
+    if (mmd_diagram_alloc_states(&d, run->inst[0].nx) < 0) {
+        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        return MMD_EXIT_MODEL;
+    }
     total = d.n_steer * d.n_beta;
     pthread_mutex_init(&pic.mu, NULL);
     pthread_cond_init(&pic.cv, NULL);
@@ -231,6 +237,9 @@ int mmd_run_diagram(struct mmd_run *run)
     if (!have_analysis) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
     } else {
+        if (mmd_dedicated_apply(&run->inst[0], &run->solver, &d, &an, err,
+                                sizeof err) < 0)
+            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);
         snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
         plot_rc = mmd_analysis_write_json(&d, &an, path, err, sizeof err);
         mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",

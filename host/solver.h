@@ -68,4 +68,14 @@ int mmd_steady_solver(struct mmd_instance *mi,
                       const struct mmd_solver_config *cfg,
                       struct mmd_point_solver *s, char *err, size_t errlen);
 
+/* For the dedicated solves at chosen points (linearise.c): the residual
+ * the steady method solves, F(z) at (steer, beta) for its n unknowns z
+ * (every model state, the tether moment, the drive torque), unscaled;
+ * 0, or the model's code (> 0 recoverable, < 0 fatal).  And KINSOL's
+ * unit scale of each unknown (1 / its typical magnitude).  ctx is the
+ * ctx of a mmd_steady_solver. */
+int mmd_steady_residual(void *ctx, double steer, double beta, const double *z,
+                        double *F);
+const double *mmd_steady_unit_scale(void *ctx);
+
 #endif

@@ -43,11 +43,8 @@ struct steady {
 
 /* F(z): state derivatives and the two constraints, all scaled to O(1) by
  * KINSOL's fscale. */
-static int residual(N_Vector zv, N_Vector Fv, void *data)
+static int residual_of(struct steady *s, const double *z, double *F)
 {
-    struct steady *s = data;
-    const double *z = N_VGetArrayPointer(zv);
-    double *F = N_VGetArrayPointer(Fv);
     double u[MMD_NUM_INPUTS] = {s->steer, z[s->nx], z[s->nx + 1]};
     const struct mmd_model *m = s->mi->m;
     int rc;
@@ -68,6 +65,28 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
         if (!isfinite(F[i]))
             return 1;
     return 0;
+}
+
+static int residual(N_Vector zv, N_Vector Fv, void *data)
+{
+    return residual_of(data, N_VGetArrayPointer(zv), N_VGetArrayPointer(Fv));
+}
+
+int mmd_steady_residual(void *ctx, double steer, double beta, const double *z,
+                        double *F)
+{
+    struct steady *s = ctx;
+
+    s->steer = steer;
+    s->beta = beta;
+    return residual_of(s, z, F);
+}
+
+const double *mmd_steady_unit_scale(void *ctx)
+{
+    struct steady *s = ctx;
+
+    return N_VGetArrayPointer(s->uscale);
 }
 
 static void silent(int code, const char *module, const char *function,

@@ -148,6 +148,9 @@ static void solve_point(struct worker *w, struct line l, size_t k)
             remember(w, x, s->n);
             if (slot)
                 memcpy(slot, w->X, sw->n * sizeof *w->X);
+            if (sw->d->x)   /* both solvers' X begin with the model states */
+                memcpy(sw->d->x + (i * sw->d->n_beta + j) * sw->d->nx, w->X,
+                       sw->d->nx * sizeof *w->X);
         } else if (w->nh > 0) {
             w->nh = 1;   /* restart the next point from the last good one */
         }

@@ -1,0 +1,53 @@
+/*
+ * boundary.h -- the axle saturation boundaries from dedicated steady
+ * solves: along each delta-line, the sideslip where the rear axle's
+ * lateral force peaks (one peak per side: the largest leftward force for
+ * MMD_SIDE_POS, the largest rightward for NEG), and along each beta-line
+ * the steer where the front axle's force peaks.
+ *
+ * Each line starts from the grid's largest force on it (a dedicated solve
+ * there, from the sweep's state when the diagram kept it); if that lies
+ * at the grid's edge, or a neighbour did not converge, the line is walked
+ * on outwards from steps of MMD_BOUND_STEP_DEG until the force falls, up to
+ * MMD_BOUND_LIMIT_DEG of sideslip (rear) or road-wheel steer (front).  The
+ * peak inside the bracket is then located by Brent's method (golden
+ * section and parabolic steps) to MMD_BOUND_XTOL_RAD.  "Not reached" means
+ * the force still grows at the limit, or no steady state exists on the way
+ * there (how says which).
+ */
+#ifndef MMD_BOUNDARY_H
+#define MMD_BOUNDARY_H
+
+#include "analysis.h"
+#include "linearise.h"
+
+/* The physical limit a boundary is followed to: 25 deg of sideslip or of
+ * road-wheel steer, past any passenger-car tire's peak slip (5-15 deg)
+ * and the steering's lock (about 35 deg road wheel at the inner wheel,
+ * ~25 at the axle's mean). */
+#define MMD_BOUND_LIMIT_DEG 25.0
+/* First step of the walk past the grid: 0.5 deg, doubling to 2 deg while
+ * the force grows; a tire's peak is several degrees wide, so it is not
+ * stepped over. */
+#define MMD_BOUND_STEP_DEG 0.5
+/* Location tolerance of a peak: 1e-5 rad (6e-4 deg); below ~5e-6 rad the
+ * force near its flat peak is not resolved by a 1e-8 residual. */
+#define MMD_BOUND_XTOL_RAD 1e-5
+
+enum mmd_bound_how {
+    MMD_BOUND_GRID = 0,        /* kept from the grid (no dedicated solve)  */
+    MMD_BOUND_SOLVED = 1,      /* located by dedicated solves              */
+    MMD_BOUND_AT_LIMIT = 2,    /* not reached: the force grows to the limit */
+    MMD_BOUND_NO_STEADY = 3,   /* not reached: no steady state on the way  */
+    MMD_BOUND_NO_FORCE = 4     /* not reached: no force of that side's sign */
+};
+
+const char *mmd_bound_how_name(int how);
+
+/* Replace a->front[] and a->rear[] by dedicated solves; how_front[j][s]
+ * and how_rear[i][s] say how each was found. */
+void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
+                        struct mmd_analysis *a, unsigned char (*how_front)[2],
+                        unsigned char (*how_rear)[2]);
+
+#endif

@@ -1,0 +1,47 @@
+/*
+ * dedicated.h -- the values of an MMD's analysis that dedicated steady
+ * solves of the model give independently of the grid: the metrics at
+ * AY -> 0 (origin.h), the trim line's levels and largest AY (trim.h) and
+ * the axle saturation boundaries (boundary.h).  The diagram job and the
+ * manoeuvre's margins call mmd_dedicated_apply() after mmd_analyze(); the
+ * grid's own trim contour stays in the analysis (it is what the picture
+ * draws).  Tools without the model (mmd plot, mmd compare) keep the
+ * grid's values, and metrics.json says which were found how.
+ */
+#ifndef MMD_DEDICATED_H
+#define MMD_DEDICATED_H
+
+#include <stddef.h>
+
+#include <cjson/cJSON.h>
+
+#include "analysis.h"
+#include "model.h"
+#include "origin.h"
+#include "solver.h"
+#include "trim.h"
+
+struct mmd_dedicated {
+    struct mmd_origin origin;
+    struct mmd_trim trim;
+    size_t n_front, n_rear;
+    unsigned char (*how_front)[2], (*how_rear)[2];  /* enum mmd_bound_how */
+    long solves, failed, rhs_evals;   /* the dedicated solves' work       */
+    double seconds;
+};
+
+/* Solve on mi (its steady solver, cfg's speed) and put the results into
+ * a (a->dedicated owns them; mmd_analysis_free frees them).  Returns 0,
+ * or -1 with a message when no solver could be made (a is then the
+ * grid's analysis, unchanged). */
+int mmd_dedicated_apply(struct mmd_instance *mi,
+                        const struct mmd_solver_config *cfg,
+                        const struct mmd_diagram *d, struct mmd_analysis *a,
+                        char *err, size_t errlen);
+void mmd_dedicated_free(struct mmd_dedicated *x);
+
+/* Add what the dedicated solves found, and how, to metrics.json's root
+ * (called by mmd_analysis_write_json when a->dedicated is set). */
+void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a);
+
+#endif

@@ -1,0 +1,175 @@
+/*
+ * linearise.c -- dedicated steady solves and their derivatives with
+ * respect to steer and sideslip (see linearise.h).
+ */
+#include "linearise.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "plugin-api.h"
+
+/* LAPACK: LU solve of a dense system with several right-hand sides. */
+void dgesv_(const int *n, const int *nrhs, double *a, const int *lda,
+            int *ipiv, double *b, const int *ldb, int *info);
+
+/* Central-difference steps: relative to each unknown's typical magnitude
+ * (or its value, if larger), and in rad for steer.  1e-6 balances the
+ * truncation error (~h^2, 1e-12 relative) against rounding in R (~1e-16
+ * |terms| / h, 1e-10 relative). */
+#define H_REL 1e-6
+#define H_ANGLE 1e-6   /* rad */
+
+int mmd_lin_init(struct mmd_lin *l, struct mmd_instance *mi,
+                 const struct mmd_solver_config *cfg, char *err,
+                 size_t errlen)
+{
+    memset(l, 0, sizeof *l);
+    l->mi = mi;
+    if (mmd_steady_solver(mi, cfg, &l->ps, err, errlen) < 0) {
+        memset(&l->ps, 0, sizeof l->ps);
+        return -1;
+    }
+    l->n = l->ps.n;
+    l->nx = mi->nx;
+    l->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
+    l->z = calloc(l->n, sizeof *l->z);
+    l->pt.y = calloc(mi->ny, sizeof *l->pt.y);
+    l->dz[0] = calloc(2 * l->n, sizeof *l->dz[0]);
+    l->work = calloc(l->n * l->n + 5 * l->n + 4 * mi->ny, sizeof *l->work);
+    l->ipiv = calloc(l->n, sizeof *l->ipiv);
+    if (!l->z || !l->pt.y || !l->dz[0] || !l->work || !l->ipiv) {
+        mmd_lin_free(l);
+        snprintf(err, errlen, "out of memory");
+        return -1;
+    }
+    l->dz[1] = l->dz[0] + l->n;
+    return 0;
+}
+
+void mmd_lin_free(struct mmd_lin *l)
+{
+    if (l->ps.destroy)
+        l->ps.destroy(l->ps.ctx);
+    free(l->z);
+    free(l->pt.y);
+    free(l->dz[0]);
+    free(l->work);
+    free(l->ipiv);
+    memset(l, 0, sizeof *l);
+}
+
+int mmd_lin_solve(struct mmd_lin *l, double steer, double beta,
+                  const double *z0)
+{
+    struct mmd_point_solver *ps = &l->ps;
+    double *y = l->pt.y;
+    int rc;
+
+    memset(&l->pt, 0, sizeof l->pt);
+    l->pt.y = y;
+    l->solves++;
+    if (z0)
+        memcpy(l->z, z0, l->n * sizeof *l->z);
+    else if (ps->guess(ps->ctx, steer, beta, l->z) != 0) {
+        snprintf(l->pt.status, sizeof l->pt.status, "model_error");
+        l->failed++;
+        return -1;
+    }
+    rc = ps->solve(ps->ctx, steer, beta, l->z, &l->pt);
+    l->rhs_evals += l->pt.rhs_evals;
+    l->steer = steer;
+    l->beta = beta;
+    if (rc != 0)
+        l->failed++;
+    return rc == 0 ? 0 : -1;
+}
+
+/* The outputs at unknowns z and steer into y. */
+static int outputs_at(struct mmd_lin *l, const double *z, double steer,
+                      double *y)
+{
+    double u[MMD_NUM_INPUTS] = {steer, z[l->nx], z[l->nx + 1]};
+
+    return l->mi->m->outputs(l->mi->inst, 0.0, z, u, y);
+}
+
+int mmd_lin_slopes(struct mmd_lin *l, struct mmd_slopes *s)
+{
+    size_t n = l->n, ny = l->mi->ny;
+    double *J = l->work, *B = J + n * n, *fp = B + 2 * n, *fm = fp + n;
+    double *zt = fm + n, *yp = zt + n, *ym = yp + ny;
+    const double *us = mmd_steady_unit_scale(l->ps.ctx);
+    void *ctx = l->ps.ctx;
+    int nn = (int)n, two = 2, info = 0;
+
+    memcpy(zt, l->z, n * sizeof *zt);
+    for (size_t j = 0; j < n; j++) {
+        double h = H_REL * fmax(fabs(l->z[j]), 1.0 / us[j]);
+        zt[j] = l->z[j] + h;
+        int rp = mmd_steady_residual(ctx, l->steer, l->beta, zt, fp);
+        zt[j] = l->z[j] - h;
+        int rm = mmd_steady_residual(ctx, l->steer, l->beta, zt, fm);
+        zt[j] = l->z[j];
+        l->rhs_evals += 2;
+        if (rp != 0 || rm != 0)
+            return -1;
+        for (size_t i = 0; i < n; i++)
+            J[j * n + i] = (fp[i] - fm[i]) / (2 * h);
+    }
+    if (mmd_steady_residual(ctx, l->steer + H_ANGLE, l->beta, l->z, fp) != 0 ||
+        mmd_steady_residual(ctx, l->steer - H_ANGLE, l->beta, l->z, fm) != 0)
+        return -1;
+    l->rhs_evals += 2;
+    for (size_t i = 0; i < n; i++) {
+        B[i] = -(fp[i] - fm[i]) / (2 * H_ANGLE);
+        B[n + i] = 0.0;
+    }
+    B[n + l->nx] = 1.0;   /* -dR/d(beta): R[nx] = atan2(vy, vx) - beta */
+    dgesv_(&nn, &two, J, &nn, l->ipiv, B, &nn, &info);
+    if (info != 0)
+        return -1;
+    memcpy(l->dz[0], B, 2 * n * sizeof *B);
+    for (int p = 0; p < 2; p++) {
+        double ds = p == MMD_P_STEER ? H_ANGLE : 0.0;
+        for (size_t i = 0; i < n; i++)
+            zt[i] = l->z[i] + H_ANGLE * l->dz[p][i];
+        if (outputs_at(l, zt, l->steer + ds, yp) != 0)
+            return -1;
+        for (size_t i = 0; i < n; i++)
+            zt[i] = l->z[i] - H_ANGLE * l->dz[p][i];
+        if (outputs_at(l, zt, l->steer - ds, ym) != 0)
+            return -1;
+        s->ay_g[p] = (yp[MMD_OUT_AY] - ym[MMD_OUT_AY]) /
+                     (2 * H_ANGLE * MMD_GRAVITY);
+        s->fy_front[p] = (yp[MMD_OUT_FY_FRONT] - ym[MMD_OUT_FY_FRONT]) /
+                         (2 * H_ANGLE);
+        s->fy_rear[p] = (yp[MMD_OUT_FY_REAR] - ym[MMD_OUT_FY_REAR]) /
+                        (2 * H_ANGLE);
+        s->cn[p] = -l->dz[p][l->nx] / l->wl;
+    }
+    return 0;
+}
+
+void mmd_lin_predict(const struct mmd_lin *l, const double *z, double dsteer,
+                     double dbeta, double *out)
+{
+    for (size_t i = 0; i < l->n; i++)
+        out[i] = z[i] + l->dz[MMD_P_STEER][i] * dsteer +
+                 l->dz[MMD_P_BETA][i] * dbeta;
+}
+
+int mmd_lin_grid_start(const struct mmd_lin *l, const struct mmd_diagram *d,
+                       size_t i, size_t j, double *out)
+{
+    const struct mmd_point *p = mmd_diagram_at(d, i, j);
+
+    if (!d->x || d->nx != l->nx || !p->converged)
+        return -1;
+    memcpy(out, d->x + (i * d->n_beta + j) * d->nx, l->nx * sizeof *out);
+    out[l->nx] = p->mz_ext;
+    out[l->nx + 1] = p->drive;
+    return 0;
+}
