@@ -9,18 +9,19 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fit.h"
 #include "plugin-api.h"
 
 #define RAD (M_PI / 180.0)
-#define MAX_SOLVED 96   /* points kept per line: a walk of 25/0.5 + Brent */
+#define MAX_SOLVED 96   /* points kept per line: a walk of 25/0.5 + steps */
 
 const char *mmd_bound_how_name(int how)
 {
     static const char *const names[] = {
         "grid", "solved", "force_grows_to_limit", "no_steady_state",
-        "no_force_of_this_sign"};
+        "no_force_of_this_sign", "peak_not_located"};
 
-    return how >= 0 && how <= MMD_BOUND_NO_FORCE ? names[how] : "unknown";
+    return how >= 0 && how <= MMD_BOUND_NOT_LOCATED ? names[how] : "unknown";
 }
 
 /* The solves along one line, for one side. */
@@ -33,36 +34,56 @@ struct line {
     double x[MAX_SOLVED], f[MAX_SOLVED], ay[MAX_SOLVED], cn[MAX_SOLVED];
     double *z;         /* MAX_SOLVED x l->n                             */
     double *start;     /* l->n                                          */
+    unsigned char hz[MAX_SOLVED];   /* the point has a state in z       */
+    int newton_ok;     /* Newton found this line's peak: the next line
+                          starts from it (else from its own grid)      */
 };
 
-/* A start for x from the solved points: linear through the two nearest,
- * or the nearest alone. */
-static void start_for(struct line *ln, double x)
+/* A start for x from the kept points with a state: the polynomial
+ * through the three nearest (fit.h), or through as many as there are.
+ * Returns 0, or -1 when no point has a state. */
+static int start_for(struct line *ln, double x)
 {
-    size_t n = ln->l->n, k0 = SIZE_MAX, k1 = SIZE_MAX;
+    size_t n = ln->l->n, near[3];
+    int m = 0;
+    double xs[3], c[3];
 
     for (size_t k = 0; k < ln->n; k++) {
-        double dk = fabs(ln->x[k] - x);
-        if (k0 == SIZE_MAX || dk < fabs(ln->x[k0] - x)) {
-            k1 = k0;
-            k0 = k;
-        } else if (k1 == SIZE_MAX || dk < fabs(ln->x[k1] - x)) {
-            k1 = k;
+        if (!ln->hz[k])
+            continue;
+        int at = m < 3 ? m++ : 3;
+        while (at > 0 && fabs(ln->x[k] - x) < fabs(ln->x[near[at - 1]] - x)) {
+            if (at < 3)
+                near[at] = near[at - 1];
+            at--;
         }
+        if (at < 3)
+            near[at] = k;
     }
-    const double *z0 = ln->z + k0 * n;
-    if (k1 == SIZE_MAX || ln->x[k1] == ln->x[k0]) {
-        memcpy(ln->start, z0, n * sizeof *z0);
-        return;
+    if (m == 0)
+        return -1;
+    for (int p = 0; p < m; p++)
+        xs[p] = ln->x[near[p]];
+    /* the same abscissa twice would make the polynomial singular */
+    while (m > 1 && (xs[m - 1] == xs[0] || (m == 3 && xs[2] == xs[1])))
+        m--;
+    if (m == 1 || xs[0] == x) {
+        memcpy(ln->start, ln->z + near[0] * n, n * sizeof *ln->start);
+        return 0;
     }
-    const double *z1 = ln->z + k1 * n;
-    double t = (x - ln->x[k0]) / (ln->x[k1] - ln->x[k0]);
-    for (size_t i = 0; i < n; i++)
-        ln->start[i] = z0[i] + t * (z1[i] - z0[i]);
+    mmd_fit_weights(xs, m, m - 1, x, c);
+    for (size_t i = 0; i < n; i++) {
+        double v = 0.0;
+        for (int p = 0; p < m; p++)
+            v += c[p] * ln->z[near[p] * n + i];
+        ln->start[i] = v;
+    }
+    return 0;
 }
 
-/* Solve at x (from start, or from the solved points when start is NULL)
- * and keep the point.  Returns its index, or -1. */
+/* Solve at x (from start, or from the kept points when start is NULL,
+ * or from the model's own guess when none has a state) and keep the
+ * point.  Returns its index, or -1. */
 static int eval(struct line *ln, double x, const double *start)
 {
     struct mmd_lin *l = ln->l;
@@ -70,10 +91,8 @@ static int eval(struct line *ln, double x, const double *start)
 
     if (ln->n == MAX_SOLVED)
         return -1;
-    if (!start) {
-        start_for(ln, x);
-        start = ln->start;
-    }
+    if (!start)
+        start = start_for(ln, x) == 0 ? ln->start : NULL;
     if (mmd_lin_solve(l, steer, beta, start) != 0)
         return -1;
     size_t k = ln->n++;
@@ -81,24 +100,22 @@ static int eval(struct line *ln, double x, const double *start)
     ln->f[k] = ln->sign * l->pt.y[ln->rear ? MMD_OUT_FY_REAR : MMD_OUT_FY_FRONT];
     ln->ay[k] = l->pt.ay_g;
     ln->cn[k] = l->pt.cn;
+    ln->hz[k] = 1;
     memcpy(ln->z + k * l->n, l->z, l->n * sizeof *l->z);
     return (int)k;
 }
 
-/* Keep a grid point as it is (value from the grid, start from its state
- * when the diagram kept it): Brent needs only its value to shape its
- * first parabola, and the bracket's ends are bounds, never re-used as
- * results. */
+/* Keep a grid point as it is (value from the grid, and its state when
+ * the diagram kept one): only its value shapes a first parabola, and
+ * a bracket's ends are bounds, never results. */
 static int keep_grid(struct line *ln, const struct mmd_diagram *d, size_t i,
                      size_t j, double x, double f, int *have_state)
 {
     if (ln->n == MAX_SOLVED)
         return -1;
-    size_t k = ln->n;
+    size_t k = ln->n++;
     *have_state = mmd_lin_grid_start(ln->l, d, i, j, ln->z + k * ln->l->n) == 0;
-    if (!*have_state)
-        return -1;
-    ln->n++;
+    ln->hz[k] = (unsigned char)*have_state;
     ln->x[k] = x;
     ln->f[k] = f;
     ln->ay[k] = ln->cn[k] = NAN;
@@ -173,16 +190,187 @@ static int peak_in(struct line *ln, int lo, int mid, int hi)
     return mid;
 }
 
+/* The second derivative of the parabola through three points. */
+static double curvature(const double x[3], const double f[3])
+{
+    double d01 = (f[1] - f[0]) / (x[1] - x[0]), d12 = (f[2] - f[1]) / (x[2] - x[1]);
+    return 2.0 * (d12 - d01) / (x[2] - x[0]);
+}
+
+/* The last peak found on this kind of line and side, to start the next
+ * line from (neighbouring lines' peaks are close). */
+struct prev {
+    int ok, ok2;       /* the last line's peak; and the one before     */
+    double fixed, x, fixed2, x2;
+    double c2;         /* the last peak's curvature s d2F/dx2 (< 0)    */
+    double xz;         /* where z was solved (the peak is x)           */
+    double *z, *dz;    /* the last peak's n unknowns, 2 n derivatives  */
+};
+
+/* Newton stops when its step is below 2.5 MMD_BOUND_XTOL_RAD: that step
+ * is then exact to the curvature's error (a few % from the last secant,
+ * 20% at worst from a parabola), inside MMD_BOUND_XTOL_RAD. */
+#define NEWTON_STOP (2.5 * MMD_BOUND_XTOL_RAD)
+
+/* Newton on dF/dx = 0 from x0 inside (a, b), the slope dF/dx from the
+ * linearised steady state (forward differences), the curvature first c2
+ * (< 0, from a parabola or the last line's peak), then secants of the
+ * slopes.  Stops when a step is below NEWTON_STOP; the values at the last step's end are the
+ * first-order extrapolation from the last solve (their error ~ the step's
+ * square).  z0 (may be NULL) starts the first solve.  Returns 0 with *b
+ * filled, -1 when it leaves the bracket or a solve fails. */
+static int newton_peak(struct line *ln, double a, double bb, double x0,
+                       double c2, const double *z0, struct mmd_bound *b,
+                       struct prev *pv)
+{
+    struct mmd_lin *l = ln->l;
+    struct mmd_slopes S;
+    int p = ln->rear ? MMD_P_BETA : MMD_P_STEER;
+    double xp = NAN, gp = NAN;
+    const double *start = z0;
+
+    for (int it = 0; it < 8; it++) {
+        int k = eval(ln, x0, start);
+        if (k < 0 || mmd_lin_slopes(l, 0, &S) != 0)
+            return -1;
+        double g = ln->sign * (ln->rear ? S.fy_rear[p] : S.fy_front[p]);
+        if (it > 0 && x0 != xp) {
+            double c = (g - gp) / (x0 - xp);
+            if (c < 0)
+                c2 = c;
+        }
+        double dx = -g / c2;
+        if (!isfinite(dx))
+            return -1;
+        if (fabs(dx) < NEWTON_STOP) {
+            b->reached = 1;
+            b->at = x0 + dx;
+            b->ay_g = ln->ay[k] + S.ay_g[p] * dx;
+            b->cn = ln->cn[k] + S.cn[p] * dx;
+            b->force = ln->sign * (ln->f[k] + 0.5 * g * dx);
+            ln->newton_ok = 1;
+            pv->ok2 = pv->ok;
+            pv->fixed2 = pv->fixed;
+            pv->x2 = pv->x;
+            pv->ok = 1;
+            pv->fixed = ln->fixed;
+            pv->x = x0 + dx;
+            pv->xz = x0;
+            pv->c2 = c2;
+            memcpy(pv->z, l->z, l->n * sizeof *l->z);
+            memcpy(pv->dz, l->dz[0], 2 * l->n * sizeof *l->z);
+            return 0;
+        }
+        double xn = x0 + dx;
+        if (!(xn > a && xn < bb))
+            return -1;
+        mmd_lin_predict(l, l->z, ln->rear ? 0.0 : dx, ln->rear ? dx : 0.0,
+                        ln->start);
+        start = ln->start;
+        xp = x0;
+        gp = g;
+        x0 = xn;
+    }
+    return -1;
+}
+
+/* Where to start Newton in the bracket (a, b): the previous lines'
+ * peaks extrapolated to this line, from the last one's state moved along
+ * its derivatives, when that lies inside; else *x0 as it is (the
+ * vertex) with the kept points' states (NULL). */
+static const double *newton_start(struct line *ln, const struct prev *pv,
+                                  double a, double b, double *x0)
+{
+    struct mmd_lin *l = ln->l;
+    double dfix = ln->fixed - pv->fixed, x = pv->x;
+
+    if (!pv->ok)
+        return NULL;
+    if (pv->ok2 && pv->fixed != pv->fixed2)
+        x += (pv->x - pv->x2) * dfix / (pv->fixed - pv->fixed2);
+    if (!(x > a && x < b))
+        return NULL;
+    *x0 = x;
+    int pl = ln->rear ? MMD_P_BETA : MMD_P_STEER;   /* along the line */
+    for (size_t i = 0; i < l->n; i++)
+        ln->start[i] = pv->z[i] + pv->dz[(1 - pl) * l->n + i] * dfix +
+                       pv->dz[pl * l->n + i] * (x - pv->xz);
+    return ln->start;
+}
+
+/* The grid's largest force lies at its edge (or a neighbour failed): from
+ * that point (the last solved, index 0) follow the line towards the open
+ * side while the force grows, in steps of MMD_BOUND_STEP_DEG doubling to
+ * 4 times that, each started from the polynomial through the nearest
+ * solved points (starts along the derivatives cost as many Newton
+ * iterations and the slopes on top).  The peak is bracketed where the
+ * force falls, then located by newton_peak from the parabola through the
+ * bracket, or by parabolic steps when Newton fails.  lo, hi: the grid's
+ * lower neighbours kept, or -1. */
+static int walk(struct line *ln, int lo, int hi, int at_low_edge,
+                struct mmd_bound *b, struct prev *pv)
+{
+    const double limit = MMD_BOUND_LIMIT_DEG * RAD, step = MMD_BOUND_STEP_DEG * RAD;
+    double dir = lo < 0 && hi >= 0 ? -1.0 : hi < 0 && lo >= 0 ? 1.0
+               : (at_low_edge ? -1.0 : 1.0);
+    int *outer = dir < 0 ? &lo : &hi, *inner = dir < 0 ? &hi : &lo, mid = 0;
+    double h = step;
+
+    for (;;) {
+        double x = ln->x[mid] + dir * h;
+        if (fabs(x) > limit)
+            x = copysign(limit, x);
+        if (fabs(x - ln->x[mid]) < 1e-9)
+            return MMD_BOUND_AT_LIMIT;
+        int kk = eval(ln, x, NULL);
+        if (kk < 0)
+            return MMD_BOUND_NO_STEADY;
+        if (ln->f[kk] < ln->f[mid]) {
+            *outer = kk;
+            break;
+        }
+        *inner = mid;
+        mid = kk;
+        h = fmin(2.0 * h, 4.0 * step);
+    }
+    if (*inner < 0) {
+        /* fell at once, and the grid gave no lower point inside */
+        double x = ln->x[mid] - dir * step;
+        int kk = fabs(x) <= limit ? eval(ln, x, NULL) : -1;
+        if (kk < 0 || ln->f[kk] >= ln->f[mid])
+            return MMD_BOUND_NO_STEADY;
+        *inner = kk;
+    }
+    double x3[3] = {ln->x[lo], ln->x[mid], ln->x[hi]};
+    double f3[3] = {ln->f[lo], ln->f[mid], ln->f[hi]};
+    double a = fmin(x3[0], x3[2]), bb = fmax(x3[0], x3[2]);
+    double c2 = curvature(x3, f3);
+    if (c2 < 0 &&
+        newton_peak(ln, a, bb, vertex(x3, f3), c2, NULL, b, pv) == 0)
+        return MMD_BOUND_SOLVED;
+    int best = peak_in(ln, lo, mid, hi);
+    if (best < 0)
+        return MMD_BOUND_NOT_LOCATED;
+    b->reached = 1;
+    b->at = ln->x[best];
+    b->ay_g = ln->ay[best];
+    b->cn = ln->cn[best];
+    b->force = ln->sign * ln->f[best];
+    return MMD_BOUND_SOLVED;
+}
+
 /* One side of one line.  gx[], gok[] are the grid line's abscissae and
  * usable points, gf[] the grid's s*F; d/(i, j) address the states. */
 static int one_bound(struct line *ln, const struct mmd_diagram *d,
                      const double *gx, const double *gf, const int *gok,
-                     size_t ng, int rear_line_index, struct mmd_bound *b)
+                     size_t ng, int line_index, struct prev *pv,
+                     struct mmd_bound *b)
 {
     struct mmd_lin *l = ln->l;
-    const double limit = MMD_BOUND_LIMIT_DEG * RAD, step = MMD_BOUND_STEP_DEG * RAD;
     size_t k = SIZE_MAX;
+    int have;
 
+    ln->newton_ok = 0;
     b->reached = 0;
     b->at = b->ay_g = b->cn = b->force = NAN;
     for (size_t m = 0; m < ng; m++)
@@ -193,59 +381,43 @@ static int one_bound(struct line *ln, const struct mmd_diagram *d,
     if (!(gf[k] > 0))
         return MMD_BOUND_NO_FORCE;
     ln->n = 0;
-    l->ps.forget(l->ps.ctx);   /* a fresh Jacobian per line: 6% fewer
-                                  evaluations than one kept across lines */
+    size_t gi = ln->rear ? (size_t)line_index : k;
+    size_t gj = ln->rear ? k : (size_t)line_index;
+#define GRID_AT(m) (ln->rear ? gi : (m)), (ln->rear ? (m) : gj)
+    /* The grid's peak and its neighbours bracket the peak: Newton from
+     * there, no solve needed to bracket it. */
+    if (k > 0 && k + 1 < ng && gok[k - 1] && gok[k + 1] &&
+        gf[k - 1] < gf[k] && gf[k + 1] < gf[k]) {
+        double x3[3] = {gx[k - 1], gx[k], gx[k + 1]};
+        double f3[3] = {gf[k - 1], gf[k], gf[k + 1]};
+        double c2 = curvature(x3, f3), x0 = vertex(x3, f3);
+        for (int m = -1; m <= 1; m++)
+            keep_grid(ln, d, GRID_AT(k + m), gx[k + m], gf[k + m], &have);
+        const double *z0 = newton_start(ln, pv, x3[0], x3[2], &x0);
+        if (z0)
+            c2 = pv->c2;
+        if (c2 < 0 && newton_peak(ln, x3[0], x3[2], x0, c2, z0, b, pv) == 0)
+            return MMD_BOUND_SOLVED;
+        ln->n = 0;   /* Newton failed: solve the bracket the slow way */
+    }
     /* The grid's best point, solved again from its state. */
-    size_t gi = ln->rear ? (size_t)rear_line_index : k;
-    size_t gj = ln->rear ? k : (size_t)rear_line_index;
-    int have = mmd_lin_grid_start(l, d, gi, gj, ln->start) == 0;
+    have = mmd_lin_grid_start(l, d, gi, gj, ln->start) == 0;
     if (eval(ln, gx[k], have ? ln->start : NULL) < 0)
         return MMD_BOUND_GRID;
     /* Bracket: the grid neighbours where they converged, else a walk
      * outwards from the best point. */
     int lo = -1, hi = -1, mid = 0;
     if (k > 0 && gok[k - 1] && gf[k - 1] < ln->f[mid])
-        lo = keep_grid(ln, d, ln->rear ? gi : k - 1, ln->rear ? k - 1 : gj,
-                       gx[k - 1], gf[k - 1], &have);
+        lo = keep_grid(ln, d, GRID_AT(k - 1), gx[k - 1], gf[k - 1], &have);
     if (k + 1 < ng && gok[k + 1] && gf[k + 1] < ln->f[mid])
-        hi = keep_grid(ln, d, ln->rear ? gi : k + 1, ln->rear ? k + 1 : gj,
-                       gx[k + 1], gf[k + 1], &have);
-    if (lo < 0 || hi < 0) {
-        /* Walk towards the open side while the force grows; the point
-         * left behind bounds the peak on the inner side. */
-        double dir = lo < 0 && hi >= 0 ? -1.0 : hi < 0 && lo >= 0 ? 1.0
-                   : (k == 0 ? -1.0 : 1.0);
-        int *outer = dir < 0 ? &lo : &hi, *inner = dir < 0 ? &hi : &lo;
-        double h = step;
-        for (;;) {
-            double x = ln->x[mid] + dir * h;
-            if (fabs(x) > limit)
-                x = copysign(limit, x);
-            if (fabs(x - ln->x[mid]) < 1e-9)
-                return MMD_BOUND_AT_LIMIT;
-            int kk = eval(ln, x, NULL);
-            if (kk < 0)
-                return MMD_BOUND_NO_STEADY;
-            if (ln->f[kk] < ln->f[mid]) {
-                *outer = kk;
-                break;
-            }
-            *inner = mid;
-            mid = kk;
-            h = fmin(2.0 * h, 4.0 * step);
-        }
-        if (*inner < 0) {
-            /* fell at once, and the grid gave no lower point inside */
-            double x = ln->x[mid] - dir * step;
-            int kk = fabs(x) <= limit ? eval(ln, x, NULL) : -1;
-            if (kk < 0 || ln->f[kk] >= ln->f[mid])
-                return MMD_BOUND_NO_STEADY;
-            *inner = kk;
-        }
-    }
+        hi = keep_grid(ln, d, GRID_AT(k + 1), gx[k + 1], gf[k + 1], &have);
+#undef GRID_AT
+    if (lo < 0 || hi < 0)
+        return walk(ln, lo, hi, k == 0, b, pv);
+    /* Newton failed from the grid's bracket: parabolic steps in it */
     int best = peak_in(ln, lo, mid, hi);
     if (best < 0)
-        return MMD_BOUND_NO_STEADY;
+        return MMD_BOUND_NOT_LOCATED;
     b->reached = 1;
     b->at = ln->x[best];
     b->ay_g = ln->ay[best];
@@ -265,9 +437,14 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
     double *gx = malloc(2 * nmax * sizeof *gx), *gf = gx ? gx + nmax : NULL;
     int *gok = malloc(nmax * sizeof *gok);
 
+    struct prev pv = {0};
+
     ln.z = malloc(MAX_SOLVED * l->n * sizeof *ln.z);
     ln.start = malloc(l->n * sizeof *ln.start);
-    if (!gx || !gok || !ln.z || !ln.start || i_front < 0 || i_rear < 0) {
+    pv.z = malloc(3 * l->n * sizeof *pv.z);
+    pv.dz = pv.z ? pv.z + l->n : NULL;
+    if (!gx || !gok || !ln.z || !ln.start || !pv.z || i_front < 0 ||
+        i_rear < 0) {
         /* keep the grid's boundaries */
         memset(how_front, MMD_BOUND_GRID, a->n_front * sizeof *how_front);
         memset(how_rear, MMD_BOUND_GRID, a->n_rear * sizeof *how_rear);
@@ -276,6 +453,7 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
     for (int s = 0; s < 2; s++) {
         ln.sign = s == MMD_SIDE_POS ? 1.0 : -1.0;
         ln.rear = 1;
+        pv.ok = 0;
         for (size_t i = 0; i < a->n_rear; i++) {
             for (size_t j = 0; j < d->n_beta; j++) {
                 const struct mmd_point *p = mmd_diagram_at(d, i, j);
@@ -285,12 +463,16 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
             }
             ln.fixed = d->steer[i];
             struct mmd_bound b;
-            int how = one_bound(&ln, d, gx, gf, gok, d->n_beta, (int)i, &b);
+            int how = one_bound(&ln, d, gx, gf, gok, d->n_beta, (int)i, &pv,
+                                &b);
+            if (!ln.newton_ok)
+                pv.ok = pv.ok2 = 0;
             how_rear[i][s] = (unsigned char)how;
             if (how != MMD_BOUND_GRID)
                 a->rear[i].side[s] = b;
         }
         ln.rear = 0;
+        pv.ok = 0;
         for (size_t j = 0; j < a->n_front; j++) {
             for (size_t i = 0; i < d->n_steer; i++) {
                 const struct mmd_point *p = mmd_diagram_at(d, i, j);
@@ -300,7 +482,10 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
             }
             ln.fixed = d->beta[j];
             struct mmd_bound b;
-            int how = one_bound(&ln, d, gx, gf, gok, d->n_steer, (int)j, &b);
+            int how = one_bound(&ln, d, gx, gf, gok, d->n_steer, (int)j, &pv,
+                                &b);
+            if (!ln.newton_ok)
+                pv.ok = pv.ok2 = 0;
             how_front[j][s] = (unsigned char)how;
             if (how != MMD_BOUND_GRID)
                 a->front[j].side[s] = b;
@@ -311,4 +496,5 @@ out:
     free(gok);
     free(ln.z);
     free(ln.start);
+    free(pv.z);
 }

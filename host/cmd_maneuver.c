@@ -18,6 +18,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "dedicated.h"
 #include "atomic.h"
 #include "commands.h"
 #include "diagram.h"
@@ -220,7 +221,8 @@ static int get_mmd(struct mmd_run *run, const char *mmd_dir, int force,
         *forced = bad > 0;
         return MMD_EXIT_OK;
     }
-    if (mmd_run_alloc_diagram(run, d) < 0) {
+    if (mmd_run_alloc_diagram(run, d) < 0 ||
+        mmd_diagram_alloc_states(d, run->inst[0].nx) < 0) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
         return MMD_EXIT_MODEL;
     }
@@ -350,6 +352,11 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
         mmd_log(MMD_LOG_ERROR, "the MMD gives no boundaries: %s", err);
         return MMD_EXIT_MODEL;
     }
+    /* Boundaries and the steer gradient from dedicated solves of this
+     * model (the same model, parameters and speed as the MMD's). */
+    if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, &an, err,
+                            sizeof err) < 0)
+        mmd_log(MMD_LOG_WARNING, "boundaries from the grid only: %s", err);
     /* The driver's internal model from the MMD: steer per curvature of
      * path in a steady turn, from the steer gradient at the origin. */
     if (isnan(cfg->driver.curvature_gain) &&

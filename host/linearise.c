@@ -21,6 +21,10 @@ void dgesv_(const int *n, const int *nrhs, double *a, const int *lda,
  * |terms| / h, 1e-10 relative). */
 #define H_REL 1e-6
 #define H_ANGLE 1e-6   /* rad */
+/* Forward differences (a Newton iteration's Jacobian): near sqrt(eps),
+ * errors ~1e-7 relative for n + 2 evaluations instead of 2 n + 2. */
+#define H_REL_FORWARD 1e-7
+#define H_ANGLE_FORWARD 1e-7   /* rad */
 
 int mmd_lin_init(struct mmd_lin *l, struct mmd_instance *mi,
                  const struct mmd_solver_config *cfg, char *err,
@@ -96,35 +100,50 @@ static int outputs_at(struct mmd_lin *l, const double *z, double steer,
     return l->mi->m->outputs(l->mi->inst, 0.0, z, u, y);
 }
 
-int mmd_lin_slopes(struct mmd_lin *l, struct mmd_slopes *s)
+int mmd_lin_slopes(struct mmd_lin *l, int central, struct mmd_slopes *s)
 {
     size_t n = l->n, ny = l->mi->ny;
     double *J = l->work, *B = J + n * n, *fp = B + 2 * n, *fm = fp + n;
     double *zt = fm + n, *yp = zt + n, *ym = yp + ny;
     const double *us = mmd_steady_unit_scale(l->ps.ctx);
     void *ctx = l->ps.ctx;
+    double hr = central ? H_REL : H_REL_FORWARD;
+    double ha = central ? H_ANGLE : H_ANGLE_FORWARD;
     int nn = (int)n, two = 2, info = 0;
 
+    /* Forward differences share R(z) and y(z) as their lower point. */
+    if (!central) {
+        if (mmd_steady_residual(ctx, l->steer, l->beta, l->z, fm) != 0 ||
+            outputs_at(l, l->z, l->steer, ym) != 0)
+            return -1;
+        l->rhs_evals++;
+    }
     memcpy(zt, l->z, n * sizeof *zt);
     for (size_t j = 0; j < n; j++) {
-        double h = H_REL * fmax(fabs(l->z[j]), 1.0 / us[j]);
+        double h = hr * fmax(fabs(l->z[j]), 1.0 / us[j]);
         zt[j] = l->z[j] + h;
-        int rp = mmd_steady_residual(ctx, l->steer, l->beta, zt, fp);
-        zt[j] = l->z[j] - h;
-        int rm = mmd_steady_residual(ctx, l->steer, l->beta, zt, fm);
+        int rc = mmd_steady_residual(ctx, l->steer, l->beta, zt, fp);
+        l->rhs_evals++;
+        if (central) {
+            zt[j] = l->z[j] - h;
+            rc |= mmd_steady_residual(ctx, l->steer, l->beta, zt, fm);
+            l->rhs_evals++;
+        }
         zt[j] = l->z[j];
-        l->rhs_evals += 2;
-        if (rp != 0 || rm != 0)
+        if (rc != 0)
             return -1;
         for (size_t i = 0; i < n; i++)
-            J[j * n + i] = (fp[i] - fm[i]) / (2 * h);
+            J[j * n + i] = (fp[i] - fm[i]) / ((central ? 2 : 1) * h);
     }
-    if (mmd_steady_residual(ctx, l->steer + H_ANGLE, l->beta, l->z, fp) != 0 ||
-        mmd_steady_residual(ctx, l->steer - H_ANGLE, l->beta, l->z, fm) != 0)
+    /* fm still holds R(z) for forward differences: it is only
+     * overwritten by the central ones. */
+    if (mmd_steady_residual(ctx, l->steer + ha, l->beta, l->z, fp) != 0 ||
+        (central &&
+         mmd_steady_residual(ctx, l->steer - ha, l->beta, l->z, fm) != 0))
         return -1;
-    l->rhs_evals += 2;
+    l->rhs_evals += central ? 2 : 1;
     for (size_t i = 0; i < n; i++) {
-        B[i] = -(fp[i] - fm[i]) / (2 * H_ANGLE);
+        B[i] = -(fp[i] - fm[i]) / ((central ? 2 : 1) * ha);
         B[n + i] = 0.0;
     }
     B[n + l->nx] = 1.0;   /* -dR/d(beta): R[nx] = atan2(vy, vx) - beta */
@@ -133,21 +152,21 @@ int mmd_lin_slopes(struct mmd_lin *l, struct mmd_slopes *s)
         return -1;
     memcpy(l->dz[0], B, 2 * n * sizeof *B);
     for (int p = 0; p < 2; p++) {
-        double ds = p == MMD_P_STEER ? H_ANGLE : 0.0;
+        double ds = p == MMD_P_STEER ? ha : 0.0;
         for (size_t i = 0; i < n; i++)
-            zt[i] = l->z[i] + H_ANGLE * l->dz[p][i];
+            zt[i] = l->z[i] + ha * l->dz[p][i];
         if (outputs_at(l, zt, l->steer + ds, yp) != 0)
             return -1;
-        for (size_t i = 0; i < n; i++)
-            zt[i] = l->z[i] - H_ANGLE * l->dz[p][i];
-        if (outputs_at(l, zt, l->steer - ds, ym) != 0)
-            return -1;
-        s->ay_g[p] = (yp[MMD_OUT_AY] - ym[MMD_OUT_AY]) /
-                     (2 * H_ANGLE * MMD_GRAVITY);
-        s->fy_front[p] = (yp[MMD_OUT_FY_FRONT] - ym[MMD_OUT_FY_FRONT]) /
-                         (2 * H_ANGLE);
-        s->fy_rear[p] = (yp[MMD_OUT_FY_REAR] - ym[MMD_OUT_FY_REAR]) /
-                        (2 * H_ANGLE);
+        if (central) {
+            for (size_t i = 0; i < n; i++)
+                zt[i] = l->z[i] - ha * l->dz[p][i];
+            if (outputs_at(l, zt, l->steer - ds, ym) != 0)
+                return -1;
+        }
+        double w = (central ? 2 : 1) * ha;
+        s->ay_g[p] = (yp[MMD_OUT_AY] - ym[MMD_OUT_AY]) / (w * MMD_GRAVITY);
+        s->fy_front[p] = (yp[MMD_OUT_FY_FRONT] - ym[MMD_OUT_FY_FRONT]) / w;
+        s->fy_rear[p] = (yp[MMD_OUT_FY_REAR] - ym[MMD_OUT_FY_REAR]) / w;
         s->cn[p] = -l->dz[p][l->nx] / l->wl;
     }
     return 0;

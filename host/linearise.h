@@ -11,9 +11,9 @@
  *
  *     dz/dp = -(dR/dz)^-1 dR/dp,   p = delta or beta,
  *
- * with dR/dz and dR/d(delta) by central differences of the residual and
+ * with dR/dz and dR/d(delta) by differences of the residual and
  * dR/d(beta) exact (beta enters only the sideslip equation, with -1);
- * outputs (AY, the axle forces) then by a central difference of the
+ * outputs (AY, the axle forces) then by a difference of the
  * model's outputs along (dz/dp, dp).  CN = -mz_ext / (W l), so dCN/dp is
  * the tether moment's row of dz/dp.  Used by origin.c (metrics at AY -> 0),
  * trim.c (the trim line) and boundary.c (axle saturation).
@@ -66,9 +66,11 @@ void mmd_lin_free(struct mmd_lin *l);
 int mmd_lin_solve(struct mmd_lin *l, double steer, double beta,
                   const double *z0);
 
-/* The derivatives at the last solution (and l->dz).  Returns 0, or -1
- * when the residual fails or its Jacobian is singular. */
-int mmd_lin_slopes(struct mmd_lin *l, struct mmd_slopes *s);
+/* The derivatives at the last solution (and l->dz), by central
+ * differences (central = 1: ~1e-10 relative, 2 n + 2 residuals) or
+ * forward ones (0: ~1e-7, n + 2).  Returns 0, or -1 when the residual
+ * fails or its Jacobian is singular. */
+int mmd_lin_slopes(struct mmd_lin *l, int central, struct mmd_slopes *s);
 
 /* A start for (steer, beta) from a solution z at (steer0, beta0) and its
  * l->dz: z + dz/dp dp (first-order predictor) into out. */

@@ -54,7 +54,7 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
                  "(%s)", l->pt.status);
         goto out;
     }
-    if (mmd_lin_slopes(l, &o->lin) != 0) {
+    if (mmd_lin_slopes(l, 1, &o->lin) != 0) {
         snprintf(o->status, sizeof o->status, "singular steady-state "
                  "equations at the origin");
         goto out;

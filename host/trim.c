@@ -85,7 +85,7 @@ static int correct(struct mmd_lin *l, double P[2], double *zs, int mode,
                    struct mmd_slopes *S)
 {
     for (int it = 0; it < 12; it++) {
-        if (mmd_lin_solve(l, P[0], P[1], zs) != 0 || mmd_lin_slopes(l, S) != 0)
+        if (mmd_lin_solve(l, P[0], P[1], zs) != 0 || mmd_lin_slopes(l, 0, S) != 0)
             return -1;
         double r1 = l->pt.cn;
         double r2 = mode == LEVEL ? l->pt.ay_g - target
@@ -160,7 +160,7 @@ static void side_solve(struct mmd_lin *l, double ack, int side,
     snprintf(ts->status, sizeof ts->status, "ok");
     ts->max_ay_g = ts->max_delta = ts->max_beta = NAN;
     ts->max_slope_g_per_rad = NAN;
-    if (mmd_lin_solve(l, 0.0, 0.0, NULL) != 0 || mmd_lin_slopes(l, &S) != 0) {
+    if (mmd_lin_solve(l, 0.0, 0.0, NULL) != 0 || mmd_lin_slopes(l, 0, &S) != 0) {
         snprintf(ts->status, sizeof ts->status, "no steady state at the origin");
         return;
     }
