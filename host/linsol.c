@@ -28,6 +28,7 @@ void dtrsv_(const char *uplo, const char *trans, const char *diag,
 struct lu {
     int n;
     int *pivots;
+    int factored;   /* pivots hold a factorisation (dgetrf ran, info >= 0) */
     sunindextype last_flag;
 };
 
@@ -60,6 +61,7 @@ static int lu_setup(SUNLinearSolver S, SUNMatrix A)
 
     dgetrf_(&lu->n, &lu->n, SUNDenseMatrix_Data(A), &lu->n, lu->pivots, &info);
     lu->last_flag = info;
+    lu->factored = info >= 0;
     if (info < 0)
         return SUNLS_PACKAGE_FAIL_UNREC;
     return info > 0 ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
@@ -76,6 +78,11 @@ static int lu_solve(SUNLinearSolver S, SUNMatrix A, N_Vector x, N_Vector b,
     int one = 1;
 
     (void)tol;
+    /* KINSOL may solve with a kept Jacobian that was never factored (a
+     * line whose first point failed while forming it): zero pivots would
+     * index x[-1].  A recoverable failure makes it form one. */
+    if (!lu->factored)
+        return SUNLS_PACKAGE_FAIL_REC;
     if (x != b)
         memcpy(xd, N_VGetArrayPointer(b), (size_t)lu->n * sizeof *xd);
     dlaswp_(&one, xd, &lu->n, &one, &lu->n, lu->pivots, &one);
