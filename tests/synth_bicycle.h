@@ -58,6 +58,36 @@ static inline double synth_peak_slip(const struct synth_car *c, int front)
     return tan(M_PI / (2 * c->shape)) * c->shape * D / C;
 }
 
+/* The linear MMD's slopes (per rad, AY in g) from the stability
+ * derivatives, and the steady-state steer gradient from K (deg/g):
+ * stability dCN/dAY at constant delta, control dCN/d(delta) at constant
+ * beta (per deg), steer gradient d(delta)/dAY on CN = 0, k_deg the
+ * understeer gradient. */
+struct synth_closed {
+    double dayb, dayd, dcnb, dcnd;
+    double stability, control_deg, steer_deg, k_deg;
+};
+
+static inline struct synth_closed synth_closed_form(const struct synth_car *c)
+{
+    struct synth_closed r;
+    double g = MMD_GRAVITY, l = c->a + c->b, w = c->m * g, v = c->v;
+    double yb = -(c->cf + c->cr), yd = c->cf, yr = (c->b * c->cr - c->a * c->cf) / v;
+    double nb = c->b * c->cr - c->a * c->cf, nd = c->a * c->cf;
+    double nr = -(c->a * c->a * c->cf + c->b * c->b * c->cr) / v;
+    double meff = c->m - yr / v, deg = 180.0 / M_PI;
+
+    r.dayb = yb / (meff * g);
+    r.dayd = yd / (meff * g);
+    r.dcnb = (nb + nr / v * yb / meff) / (w * l);
+    r.dcnd = (nd + nr / v * yd / meff) / (w * l);
+    r.stability = r.dcnb / r.dayb;
+    r.control_deg = r.dcnd / deg;
+    r.k_deg = deg * (w * c->b / l / c->cf - w * c->a / l / c->cr);
+    r.steer_deg = r.k_deg + deg * l * g / (v * v);
+    return r;
+}
+
 /* m ay - Fy_f - Fy_r for a trial ay; increasing in ay for these cars
  * (m exceeds (a C_f + b C_r)/V^2), so bisection finds the one root. */
 static inline double synth_residual(const struct synth_car *c, double beta,

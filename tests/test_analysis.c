@@ -20,33 +20,6 @@
 
 #define DEG (180.0 / M_PI)
 
-/* The linear MMD's slopes (per rad, AY in g) from the stability
- * derivatives, and the steady-state steer gradient from K. */
-struct closed {
-    double dayb, dayd, dcnb, dcnd;
-    double stability, control_deg, steer_deg, k_deg;
-};
-
-static struct closed closed_form(const struct synth_car *c)
-{
-    struct closed r;
-    double g = MMD_GRAVITY, l = c->a + c->b, w = c->m * g, v = c->v;
-    double yb = -(c->cf + c->cr), yd = c->cf, yr = (c->b * c->cr - c->a * c->cf) / v;
-    double nb = c->b * c->cr - c->a * c->cf, nd = c->a * c->cf;
-    double nr = -(c->a * c->a * c->cf + c->b * c->b * c->cr) / v;
-    double meff = c->m - yr / v;
-
-    r.dayb = yb / (meff * g);
-    r.dayd = yd / (meff * g);
-    r.dcnb = (nb + nr / v * yb / meff) / (w * l);
-    r.dcnd = (nd + nr / v * yd / meff) / (w * l);
-    r.stability = r.dcnb / r.dayb;
-    r.control_deg = r.dcnd / DEG;
-    r.k_deg = DEG * (w * c->b / l / c->cf - w * c->a / l / c->cr);
-    r.steer_deg = r.k_deg + DEG * l * g / (v * v);
-    return r;
-}
-
 static void near(double got, double want, double rel, const char *what)
 {
     cr_expect(fabs(got - want) <= rel * fabs(want), "%s: %.9g, expected %.9g",
@@ -72,7 +45,7 @@ Test(linear, origin_metrics_match_closed_form)
     struct mmd_analysis a;
     struct synth_car c;
     linear_diagram(&d, &c);
-    struct closed k = closed_form(&c);
+    struct synth_closed k = synth_closed_form(&c);
     analyse(&d, &a);
 
     near(a.headline.stability_index_per_g, k.stability, 1e-6, "stability");
@@ -97,7 +70,7 @@ Test(linear, sides_agree_and_limits_mirror)
     struct mmd_analysis a;
     struct synth_car c;
     linear_diagram(&d, &c);
-    struct closed k = closed_form(&c);
+    struct synth_closed k = synth_closed_form(&c);
     analyse(&d, &a);
 
     for (int s = 0; s < 2; s++) {
@@ -129,7 +102,7 @@ Test(linear, trim_line_is_the_closed_form_line)
     struct synth_car c;
     size_t principal = 0;
     linear_diagram(&d, &c);
-    struct closed k = closed_form(&c);
+    struct synth_closed k = synth_closed_form(&c);
     analyse(&d, &a);
 
     for (size_t n = 0; n < a.n_trim; n++) {
@@ -180,7 +153,7 @@ Test(linear, unconverged_points_are_ignored)
     struct mmd_analysis a;
     struct synth_car c;
     linear_diagram(&d, &c);
-    struct closed k = closed_form(&c);
+    struct synth_closed k = synth_closed_form(&c);
     size_t i0 = d.n_steer / 2, j0 = d.n_beta / 2, lines = 0;
 
     /* Garbage in failed points: one in the origin patch and both points
@@ -512,7 +485,7 @@ Test(json, metrics_file_has_table1_keys)
     struct synth_car c;
     char dir[] = "/tmp/mmd-test-json-XXXXXX", path[128], err[256] = "";
     linear_diagram(&d, &c);
-    struct closed k = closed_form(&c);
+    struct synth_closed k = synth_closed_form(&c);
     analyse(&d, &a);
 
     cr_assert(mkdtemp(dir));

@@ -1,0 +1,269 @@
+/*
+ * test_dedicated.c -- the analysis values from dedicated steady solves
+ * (dedicated.h: origin.c, trim.c, boundary.c), against closed forms and
+ * independent computations:
+ *   - the linear bicycle (tests/plugins/good.c) at 40, 70, 100, 130 km/h:
+ *     the metrics at AY -> 0 equal the closed form to 1e-4, from a grid
+ *     of the paper's steps;
+ *   - the Big Car (bicycle3dof): the same values from the paper's steps,
+ *     a 20x finer grid and a 2 deg grid, and the fine grid's own plane
+ *     fit (the old grid method, exact in the limit) agrees;
+ *   - a rear boundary against a dense scan of steady solves along its
+ *     delta-line, inside the grid and past it; the linear bicycle's axle
+ *     forces grow to the limit on every line: "not reached";
+ *   - the largest trim AY against dense scans of CN = 0 across the
+ *     delta-lines near the fold.
+ */
+#include <criterion/criterion.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "analysis.h"
+#include "boundary.h"
+#include "dedicated.h"
+#include "job.h"
+#include "synth_bicycle.h"
+
+#define GOOD BUILD_DIR "/tests/plugins/good.so"
+#define BIKE BUILD_DIR "/plugins/bicycle3dof.so"
+#define RAD (M_PI / 180.0)
+
+/* A steady-method diagram of model at kph on road-wheel steer and beta
+ * ranges (deg FROM:TO:STEP), analysed, with or without the dedicated
+ * solves. */
+static void run_at(struct job *j, struct mmd_analysis *a, const char *model,
+                   const char *kph, const char *steer, const char *beta,
+                   int dedicated)
+{
+    struct mmd_run_options o;
+    char err[256] = "";
+
+    mmd_run_options_init(&o);
+    o.model = model;
+    o.speed = kph;
+    o.steer = steer;
+    o.beta = beta;
+    o.jobs = "1";
+    o.quiet = 1;
+    cr_assert_eq(mmd_run_prepare(&j->run, &o), MMD_EXIT_OK);
+    cr_assert_eq(mmd_run_alloc_diagram(&j->run, &j->d), 0);
+    cr_assert_eq(mmd_diagram_alloc_states(&j->d, j->run.inst[0].nx), 0);
+    cr_assert_eq(mmd_run_sweep(&j->run, MMD_METHOD_STEADY, &j->d, &j->stats),
+                 MMD_EXIT_OK);
+    cr_assert_eq(mmd_analyze(&j->d, a, err, sizeof err), 0, "%s", err);
+    if (dedicated)
+        cr_assert_eq(mmd_dedicated_apply(&j->run.inst[0], &j->run.solver,
+                                         &j->d, a, err, sizeof err), 0,
+                     "%s", err);
+}
+
+static void done(struct job *j, struct mmd_analysis *a)
+{
+    mmd_analysis_free(a);
+    free_job(j);
+}
+
+static void near(double got, double want, double rel, const char *what,
+                 double kph)
+{
+    cr_expect(fabs(got - want) <= rel * fabs(want),
+              "%s at %g km/h: %.9g, expected %.9g (rel %.2e)", what, kph, got,
+              want, fabs(got - want) / fabs(want));
+}
+
+Test(origin, linear_bicycle_closed_form_at_four_speeds, .timeout = 60)
+{
+    static const char *const kph[] = {"40", "70", "100", "130"};
+
+    for (int s = 0; s < 4; s++) {
+        struct job j;
+        struct mmd_analysis a;
+        double v = atof(kph[s]) / 3.6;
+        /* good.c's defaults */
+        struct synth_car c = {.m = 1707, .a = 1.014, .b = 2.69 - 1.014,
+                              .cf = 158690, .cr = 119089, .v = v};
+        struct synth_closed k = synth_closed_form(&c);
+
+        /* the paper's steps: 1 deg road wheel, 0.1 deg sideslip */
+        run_at(&j, &a, GOOD, kph[s], "-2:2:1", "-0.3:0.3:0.1", 1);
+        cr_assert(a.dedicated && a.dedicated->origin.ok, "%s",
+                  a.dedicated ? a.dedicated->origin.status : "none");
+        const struct mmd_slopes *l = &a.dedicated->origin.lin;
+        near(l->ay_g[MMD_P_BETA], k.dayb, 1e-4, "dAY/dbeta", v * 3.6);
+        near(l->ay_g[MMD_P_STEER], k.dayd, 1e-4, "dAY/ddelta", v * 3.6);
+        near(l->cn[MMD_P_BETA], k.dcnb, 1e-4, "dCN/dbeta", v * 3.6);
+        near(l->cn[MMD_P_STEER], k.dcnd, 1e-4, "dCN/ddelta", v * 3.6);
+        for (int p = 0; p < 3; p++) {
+            const struct mmd_metrics *m =
+                p == 2 ? &a.headline : &a.side[p];
+            near(m->stability_index_per_g, k.stability, 1e-4, "stability",
+                 v * 3.6);
+            near(m->control_per_deg, k.control_deg, 1e-4, "control", v * 3.6);
+            near(m->steer_gradient_deg_per_g, k.steer_deg, 1e-4,
+                 "steer gradient", v * 3.6);
+            near(m->understeer_gradient_deg_per_g, k.k_deg, 1e-4,
+                 "understeer gradient", v * 3.6);
+        }
+        /* the cross-check by central differences of solves */
+        cr_expect_lt(a.dedicated->origin.crosscheck_rel, 1e-4);
+        done(&j, &a);
+    }
+}
+
+/* The four origin metrics of a's headline. */
+static void metrics_of(const struct mmd_analysis *a, double m[4])
+{
+    m[0] = a->headline.steer_gradient_deg_per_g;
+    m[1] = a->headline.understeer_gradient_deg_per_g;
+    m[2] = a->headline.stability_index_per_g;
+    m[3] = a->headline.control_per_deg;
+}
+
+Test(origin, big_car_metrics_do_not_depend_on_the_grid, .timeout = 60)
+{
+    static const char *const names[4] = {"steer gradient", "understeer gradient",
+                                         "stability index", "control"};
+    /* paper steps round the origin, 20x finer, and 2 deg */
+    static const char *const grids[3][2] = {{"-2:2:1", "-0.3:0.3:0.1"},
+                                            {"-0.1:0.1:0.05", "-0.015:0.015:0.005"},
+                                            {"-4:4:2", "-4:4:2"}};
+    double m[3][4], fit[4];
+
+    for (int g = 0; g < 3; g++) {
+        struct job j;
+        struct mmd_analysis a;
+        run_at(&j, &a, BIKE, "70", grids[g][0], grids[g][1], 0);
+        if (g == 1)
+            metrics_of(&a, fit);   /* the fine grid's own plane fit */
+        char err[256] = "";
+        cr_assert_eq(mmd_dedicated_apply(&j.run.inst[0], &j.run.solver, &j.d,
+                                         &a, err, sizeof err), 0, "%s", err);
+        metrics_of(&a, m[g]);
+        done(&j, &a);
+    }
+    for (int k = 0; k < 4; k++) {
+        near(m[0][k], m[1][k], 1e-3, names[k], 70);
+        near(m[2][k], m[1][k], 1e-3, names[k], 70);
+        /* an independent computation: differences over 0.05 deg steps */
+        near(fit[k], m[1][k], 1e-3, names[k], 70);
+    }
+}
+
+/* The peak of fy_rear (side sign s) along one delta-line by a dense scan
+ * of steady solves: the parabola through the largest sample and its
+ * neighbours.  Returns the beta of the peak, rad. */
+static double scan_rear_peak(const char *steer, const char *beta, double s)
+{
+    struct job j;
+    struct mmd_analysis a;
+    size_t best = 0;
+
+    run_at(&j, &a, BIKE, "70", steer, beta, 0);
+    int fr = mmd_diagram_output(&j.d, "fy_rear");
+    for (size_t i = 0; i < j.d.n_beta; i++) {
+        const struct mmd_point *p = mmd_diagram_at(&j.d, 0, i);
+        cr_assert(p->converged, "scan point %zu did not converge", i);
+        if (s * p->y[fr] > s * mmd_diagram_at(&j.d, 0, best)->y[fr])
+            best = i;
+    }
+    cr_assert(best > 0 && best + 1 < j.d.n_beta, "the scan misses the peak");
+    double x[3], f[3];
+    for (int k = 0; k < 3; k++) {
+        x[k] = j.d.beta[best - 1 + k];
+        f[k] = mmd_diagram_at(&j.d, 0, best - 1 + k)->y[fr];
+    }
+    double num = (x[1] - x[0]) * (x[1] - x[0]) * (f[1] - f[2]) -
+                 (x[1] - x[2]) * (x[1] - x[2]) * (f[1] - f[0]);
+    double den = (x[1] - x[0]) * (f[1] - f[2]) - (x[1] - x[2]) * (f[1] - f[0]);
+    done(&j, &a);
+    return x[1] - 0.5 * num / den;
+}
+
+Test(boundary, rear_peak_matches_a_dense_scan_inside_and_past_the_grid,
+     .timeout = 60)
+{
+    /* On the delta = -8 deg line the rear axle's leftward force peaks near
+     * beta = -8.7 deg (the POS rear boundary). */
+    double scan = scan_rear_peak("-8:-8:1", "-9.2:-8.2:0.01", 1.0);
+    struct job j;
+    struct mmd_analysis a;
+
+    for (int g = 0; g < 2; g++) {
+        /* a 1 deg grid that holds the peak, then one that ends short of
+         * it (the boundary is followed past the grid) */
+        run_at(&j, &a, BIKE, "70", "-10:-6:2", g == 0 ? "-10:10:1" : "-6:6:1", 1);
+        size_t i = 1;   /* the -8 deg line */
+        cr_assert_float_eq(j.d.steer[i], -8 * RAD, 1e-12);
+        const struct mmd_bound *b = &a.rear[i].side[MMD_SIDE_POS];
+        cr_assert_eq(a.dedicated->how_rear[i][MMD_SIDE_POS], MMD_BOUND_SOLVED,
+                     "%s", mmd_bound_how_name(a.dedicated->how_rear[i][MMD_SIDE_POS]));
+        cr_expect(fabs(b->at - scan) < 2e-3 * RAD,
+                  "grid %d: boundary at %.5f deg, dense scan %.5f deg", g,
+                  b->at / RAD, scan / RAD);
+        if (g == 1)
+            cr_expect_lt(b->at, j.d.beta[0], "not past the grid");
+        done(&j, &a);
+    }
+}
+
+Test(boundary, linear_axles_are_not_saturated_up_to_the_limit, .timeout = 60)
+{
+    struct job j;
+    struct mmd_analysis a;
+
+    run_at(&j, &a, GOOD, "70", "-4:4:2", "-4:4:2", 1);
+    for (int s = 0; s < 2; s++) {
+        for (size_t i = 0; i < a.n_rear; i++) {
+            cr_expect(!a.rear[i].side[s].reached);
+            cr_expect_eq(a.dedicated->how_rear[i][s], MMD_BOUND_AT_LIMIT,
+                         "rear line %zu side %d: %s", i, s,
+                         mmd_bound_how_name(a.dedicated->how_rear[i][s]));
+        }
+        for (size_t k = 0; k < a.n_front; k++) {
+            cr_expect(!a.front[k].side[s].reached);
+            cr_expect_eq(a.dedicated->how_front[k][s], MMD_BOUND_AT_LIMIT);
+        }
+    }
+    done(&j, &a);
+}
+
+Test(trim, largest_trim_ay_is_the_fold_of_dense_scans, .timeout = 60)
+{
+    struct job j;
+    struct mmd_analysis a;
+    char steer[64], beta[64];
+
+    run_at(&j, &a, BIKE, "70", "-4:4:2", "-2:2:1", 1);
+    const struct mmd_trim_side *t = &a.dedicated->trim.side[MMD_SIDE_POS];
+    cr_assert(t->max_found, "%s", t->status);
+    double ay_max = t->max_ay_g, d0 = t->max_delta / RAD, b0 = t->max_beta / RAD;
+    /* the mirror side */
+    cr_expect(fabs(a.dedicated->trim.side[MMD_SIDE_NEG].max_ay_g + ay_max) < 1e-6);
+    /* every level is a trim point: CN = 0 at AY = the level */
+    for (size_t k = 0; k < t->n; k++)
+        cr_expect(fabs(t->lv[k].ay_g - MMD_TRIM_LEVEL_G * (double)(k + 1)) < 1e-8);
+    done(&j, &a);
+
+    /* Independent: CN = 0 roots on delta-lines 0.05 deg apart round the
+     * fold, beta sampled every 0.01 deg; the largest root's AY. */
+    snprintf(steer, sizeof steer, "%.4f:%.4f:0.05", d0 - 0.5, d0 + 0.5);
+    snprintf(beta, sizeof beta, "%.4f:%.4f:0.01", b0 - 0.3, b0 + 0.3);
+    run_at(&j, &a, BIKE, "70", steer, beta, 0);
+    double scan = -1;
+    for (size_t i = 0; i < j.d.n_steer; i++)
+        for (size_t k = 0; k + 1 < j.d.n_beta; k++) {
+            const struct mmd_point *p = mmd_diagram_at(&j.d, i, k);
+            const struct mmd_point *q = mmd_diagram_at(&j.d, i, k + 1);
+            if (!p->converged || !q->converged || (p->cn >= 0) == (q->cn >= 0))
+                continue;
+            double u = p->cn / (p->cn - q->cn);
+            scan = fmax(scan, p->ay_g + u * (q->ay_g - p->ay_g));
+        }
+    done(&j, &a);
+    cr_expect(fabs(scan - ay_max) < 1e-4, "fold %.6f g, dense scans %.6f g",
+              ay_max, scan);
+    cr_expect(scan <= ay_max + 1e-6, "a scan went past the fold: %.6f > %.6f",
+              scan, ay_max);
+}
