@@ -14,6 +14,7 @@
 
 #define RAD (M_PI / 180.0)
 #define MAX_SOLVED 96   /* points kept per line: a walk of 25/0.5 + steps */
+#define WALK_MAX 64     /* stations of a walk remembered for the next line */
 
 const char *mmd_bound_how_name(int how)
 {
@@ -202,100 +203,159 @@ static double curvature(const double x[3], const double f[3])
 struct prev {
     int ok, ok2;       /* the last line's peak; and the one before     */
     double fixed, x, fixed2, x2;
-    double c2;         /* the last peak's curvature s d2F/dx2 (< 0)    */
-    double xz;         /* where z was solved (the peak is x)           */
-    double *z, *dz;    /* the last peak's n unknowns, 2 n derivatives  */
+    double *z, *z2;    /* the states solved next to them, n each       */
+    /* The walks of the last two lines past the grid: station abscissae
+     * and states ([0] the last line), so a walk starts each station from
+     * the same station of the lines before (the stations of lines that
+     * leave the grid at the same edge coincide). */
+    int wn[2];
+    double wfixed[2], wx[2][WALK_MAX];
+    double *wz[2];     /* WALK_MAX x n each */
+    int ws[WALK_MAX];  /* the current walk's kept-point indices      */
 };
 
+/* Newton's slope and curvature of F come from three solves eps apart:
+ * 1e-4 rad keeps the differences' truncation (~eps^2 |d3F/dx3| / 6) and
+ * the solves' noise (~1e-6 N / eps) each below ~1e-7 rad of the peak. */
+#define NEWTON_EPS 1e-4
 /* Newton stops when its step is below 2.5 MMD_BOUND_XTOL_RAD: that step
- * is then exact to the curvature's error (a few % from the last secant,
- * 20% at worst from a parabola), inside MMD_BOUND_XTOL_RAD. */
+ * is then exact to the curvature's error (under 1%), well inside
+ * MMD_BOUND_XTOL_RAD. */
 #define NEWTON_STOP (2.5 * MMD_BOUND_XTOL_RAD)
 
-/* Newton on dF/dx = 0 from x0 inside (a, b), the slope dF/dx from the
- * linearised steady state (forward differences), the curvature first c2
- * (< 0, from a parabola or the last line's peak), then secants of the
- * slopes.  Stops when a step is below NEWTON_STOP; the values at the last step's end are the
- * first-order extrapolation from the last solve (their error ~ the step's
- * square).  z0 (may be NULL) starts the first solve.  Returns 0 with *b
- * filled, -1 when it leaves the bracket or a solve fails. */
+static double quad_at(const double x[3], const double f[3], double t)
+{
+    return f[0] * (t - x[1]) * (t - x[2]) / ((x[0] - x[1]) * (x[0] - x[2])) +
+           f[1] * (t - x[0]) * (t - x[2]) / ((x[1] - x[0]) * (x[1] - x[2])) +
+           f[2] * (t - x[0]) * (t - x[1]) / ((x[2] - x[0]) * (x[2] - x[1]));
+}
+
+/* Newton on dF/dx = 0 from x0 inside (a, b): slope and curvature from
+ * solves at x0 and x0 +- NEWTON_EPS (each started from the points kept
+ * on the line, the first from z0 when given).  When a step is below
+ * NEWTON_STOP the peak is the step's end, its values the parabola
+ * through the three solves there.  Returns 0 with *b filled, -1 when it
+ * leaves the bracket, the force is not concave or a solve fails. */
 static int newton_peak(struct line *ln, double a, double bb, double x0,
-                       double c2, const double *z0, struct mmd_bound *b,
-                       struct prev *pv)
+                       const double *z0, struct mmd_bound *b, struct prev *pv)
 {
     struct mmd_lin *l = ln->l;
-    struct mmd_slopes S;
-    int p = ln->rear ? MMD_P_BETA : MMD_P_STEER;
-    double xp = NAN, gp = NAN;
-    const double *start = z0;
+    const double eps = NEWTON_EPS;
 
-    for (int it = 0; it < 8; it++) {
-        int k = eval(ln, x0, start);
-        if (k < 0 || mmd_lin_slopes(l, 0, &S) != 0)
+    for (int it = 0; it < 6; it++) {
+        int k0 = eval(ln, x0, z0);
+        z0 = NULL;
+        if (k0 < 0)
             return -1;
-        double g = ln->sign * (ln->rear ? S.fy_rear[p] : S.fy_front[p]);
-        if (it > 0 && x0 != xp) {
-            double c = (g - gp) / (x0 - xp);
-            if (c < 0)
-                c2 = c;
-        }
+        int km = eval(ln, x0 - eps, NULL);
+        int kp = km < 0 ? -1 : eval(ln, x0 + eps, NULL);
+        if (kp < 0)
+            return -1;
+        double x3[3] = {x0 - eps, x0, x0 + eps};
+        double f3[3] = {ln->f[km], ln->f[k0], ln->f[kp]};
+        double g = (f3[2] - f3[0]) / (2 * eps);
+        double c2 = (f3[2] - 2 * f3[1] + f3[0]) / (eps * eps);
+        if (!(c2 < 0))
+            return -1;
         double dx = -g / c2;
-        if (!isfinite(dx))
-            return -1;
         if (fabs(dx) < NEWTON_STOP) {
+            double xs = x0 + dx;
+            double ay3[3] = {ln->ay[km], ln->ay[k0], ln->ay[kp]};
+            double cn3[3] = {ln->cn[km], ln->cn[k0], ln->cn[kp]};
             b->reached = 1;
-            b->at = x0 + dx;
-            b->ay_g = ln->ay[k] + S.ay_g[p] * dx;
-            b->cn = ln->cn[k] + S.cn[p] * dx;
-            b->force = ln->sign * (ln->f[k] + 0.5 * g * dx);
+            b->at = xs;
+            b->ay_g = quad_at(x3, ay3, xs);
+            b->cn = quad_at(x3, cn3, xs);
+            b->force = ln->sign * quad_at(x3, f3, xs);
             ln->newton_ok = 1;
+            double *t = pv->z2;
+            pv->z2 = pv->z;
+            pv->z = t;
             pv->ok2 = pv->ok;
             pv->fixed2 = pv->fixed;
             pv->x2 = pv->x;
             pv->ok = 1;
             pv->fixed = ln->fixed;
-            pv->x = x0 + dx;
-            pv->xz = x0;
-            pv->c2 = c2;
-            memcpy(pv->z, l->z, l->n * sizeof *l->z);
-            memcpy(pv->dz, l->dz[0], 2 * l->n * sizeof *l->z);
+            pv->x = xs;
+            memcpy(pv->z, ln->z + (size_t)k0 * l->n, l->n * sizeof *pv->z);
             return 0;
         }
         double xn = x0 + dx;
         if (!(xn > a && xn < bb))
             return -1;
-        mmd_lin_predict(l, l->z, ln->rear ? 0.0 : dx, ln->rear ? dx : 0.0,
-                        ln->start);
-        start = ln->start;
-        xp = x0;
-        gp = g;
         x0 = xn;
     }
     return -1;
 }
 
 /* Where to start Newton in the bracket (a, b): the previous lines'
- * peaks extrapolated to this line, from the last one's state moved along
- * its derivatives, when that lies inside; else *x0 as it is (the
- * vertex) with the kept points' states (NULL). */
+ * peaks extrapolated to this line, from their states extrapolated alike,
+ * when that lies inside; else *x0 as it is (the vertex) with the kept
+ * points' states (NULL). */
 static const double *newton_start(struct line *ln, const struct prev *pv,
                                   double a, double b, double *x0)
 {
     struct mmd_lin *l = ln->l;
-    double dfix = ln->fixed - pv->fixed, x = pv->x;
+    double x = pv->x, t = 0.0;
 
     if (!pv->ok)
         return NULL;
-    if (pv->ok2 && pv->fixed != pv->fixed2)
-        x += (pv->x - pv->x2) * dfix / (pv->fixed - pv->fixed2);
+    if (pv->ok2 && pv->fixed != pv->fixed2) {
+        t = (ln->fixed - pv->fixed) / (pv->fixed - pv->fixed2);
+        x += (pv->x - pv->x2) * t;
+    }
     if (!(x > a && x < b))
         return NULL;
     *x0 = x;
-    int pl = ln->rear ? MMD_P_BETA : MMD_P_STEER;   /* along the line */
     for (size_t i = 0; i < l->n; i++)
-        ln->start[i] = pv->z[i] + pv->dz[(1 - pl) * l->n + i] * dfix +
-                       pv->dz[pl * l->n + i] * (x - pv->xz);
+        ln->start[i] = pv->z[i] + (pv->z[i] - pv->z2[i]) * t;
     return ln->start;
+}
+
+/* The start of a walk's station x from the same station of the last two
+ * lines' walks (extrapolated in the line's fixed value), or NULL. */
+static const double *walk_start(struct line *ln, const struct prev *pv,
+                                double x)
+{
+    size_t n = ln->l->n;
+    int m[2] = {-1, -1};
+
+    for (int w = 0; w < 2; w++)
+        for (int q = 0; q < pv->wn[w]; q++)
+            if (fabs(pv->wx[w][q] - x) < 1e-12)
+                m[w] = q;
+    if (m[0] < 0)
+        return NULL;
+    const double *z1 = pv->wz[0] + (size_t)m[0] * n;
+    double t = 0.0;
+    if (m[1] >= 0 && pv->wfixed[0] != pv->wfixed[1])
+        t = (ln->fixed - pv->wfixed[0]) / (pv->wfixed[0] - pv->wfixed[1]);
+    const double *z2 = m[1] >= 0 ? pv->wz[1] + (size_t)m[1] * n : z1;
+    for (size_t i = 0; i < n; i++)
+        ln->start[i] = z1[i] + (z1[i] - z2[i]) * t;
+    return ln->start;
+}
+
+/* Keep this line's walk stations (the points ws[0..st) solved on it) for
+ * the next line. */
+static void walk_remember(struct line *ln, struct prev *pv, int st)
+{
+    size_t n = ln->l->n;
+    double *t = pv->wz[1];
+
+    pv->wz[1] = pv->wz[0];
+    pv->wz[0] = t;
+    pv->wn[1] = pv->wn[0];
+    pv->wfixed[1] = pv->wfixed[0];
+    memcpy(pv->wx[1], pv->wx[0], sizeof pv->wx[0]);
+    pv->wn[0] = st;
+    pv->wfixed[0] = ln->fixed;
+    for (int q = 0; q < st; q++) {
+        int k = pv->ws[q];
+        pv->wx[0][q] = ln->x[k];
+        memcpy(pv->wz[0] + (size_t)q * n, ln->z + (size_t)k * n,
+               n * sizeof *ln->z);
+    }
 }
 
 /* The grid's largest force lies at its edge (or a neighbour failed): from
@@ -315,16 +375,21 @@ static int walk(struct line *ln, int lo, int hi, int at_low_edge,
                : (at_low_edge ? -1.0 : 1.0);
     int *outer = dir < 0 ? &lo : &hi, *inner = dir < 0 ? &hi : &lo, mid = 0;
     double h = step;
+    int st = 0;
 
     for (;;) {
         double x = ln->x[mid] + dir * h;
         if (fabs(x) > limit)
             x = copysign(limit, x);
-        if (fabs(x - ln->x[mid]) < 1e-9)
+        if (fabs(x - ln->x[mid]) < 1e-9) {
+            walk_remember(ln, pv, st);
             return MMD_BOUND_AT_LIMIT;
-        int kk = eval(ln, x, NULL);
+        }
+        int kk = eval(ln, x, walk_start(ln, pv, x));
         if (kk < 0)
             return MMD_BOUND_NO_STEADY;
+        if (st < WALK_MAX)
+            pv->ws[st++] = kk;
         if (ln->f[kk] < ln->f[mid]) {
             *outer = kk;
             break;
@@ -333,6 +398,7 @@ static int walk(struct line *ln, int lo, int hi, int at_low_edge,
         mid = kk;
         h = fmin(2.0 * h, 4.0 * step);
     }
+    walk_remember(ln, pv, st);
     if (*inner < 0) {
         /* fell at once, and the grid gave no lower point inside */
         double x = ln->x[mid] - dir * step;
@@ -344,9 +410,8 @@ static int walk(struct line *ln, int lo, int hi, int at_low_edge,
     double x3[3] = {ln->x[lo], ln->x[mid], ln->x[hi]};
     double f3[3] = {ln->f[lo], ln->f[mid], ln->f[hi]};
     double a = fmin(x3[0], x3[2]), bb = fmax(x3[0], x3[2]);
-    double c2 = curvature(x3, f3);
-    if (c2 < 0 &&
-        newton_peak(ln, a, bb, vertex(x3, f3), c2, NULL, b, pv) == 0)
+    if (curvature(x3, f3) < 0 &&
+        newton_peak(ln, a, bb, vertex(x3, f3), NULL, b, pv) == 0)
         return MMD_BOUND_SOLVED;
     int best = peak_in(ln, lo, mid, hi);
     if (best < 0)
@@ -390,13 +455,12 @@ static int one_bound(struct line *ln, const struct mmd_diagram *d,
         gf[k - 1] < gf[k] && gf[k + 1] < gf[k]) {
         double x3[3] = {gx[k - 1], gx[k], gx[k + 1]};
         double f3[3] = {gf[k - 1], gf[k], gf[k + 1]};
-        double c2 = curvature(x3, f3), x0 = vertex(x3, f3);
+        double x0 = vertex(x3, f3);
         for (int m = -1; m <= 1; m++)
             keep_grid(ln, d, GRID_AT(k + m), gx[k + m], gf[k + m], &have);
         const double *z0 = newton_start(ln, pv, x3[0], x3[2], &x0);
-        if (z0)
-            c2 = pv->c2;
-        if (c2 < 0 && newton_peak(ln, x3[0], x3[2], x0, c2, z0, b, pv) == 0)
+        if (curvature(x3, f3) < 0 &&
+            newton_peak(ln, x3[0], x3[2], x0, z0, b, pv) == 0)
             return MMD_BOUND_SOLVED;
         ln->n = 0;   /* Newton failed: solve the bracket the slow way */
     }
@@ -441,8 +505,11 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
 
     ln.z = malloc(MAX_SOLVED * l->n * sizeof *ln.z);
     ln.start = malloc(l->n * sizeof *ln.start);
-    pv.z = malloc(3 * l->n * sizeof *pv.z);
-    pv.dz = pv.z ? pv.z + l->n : NULL;
+    pv.z = calloc((2 + 2 * WALK_MAX) * l->n, sizeof *pv.z);
+    pv.z2 = pv.z ? pv.z + l->n : NULL;
+    pv.wz[0] = pv.z ? pv.z2 + l->n : NULL;
+    pv.wz[1] = pv.z ? pv.wz[0] + WALK_MAX * l->n : NULL;
+    double *pv_mem = pv.z;
     if (!gx || !gok || !ln.z || !ln.start || !pv.z || i_front < 0 ||
         i_rear < 0) {
         /* keep the grid's boundaries */
@@ -454,6 +521,7 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
         ln.sign = s == MMD_SIDE_POS ? 1.0 : -1.0;
         ln.rear = 1;
         pv.ok = 0;
+        pv.wn[0] = pv.wn[1] = 0;
         for (size_t i = 0; i < a->n_rear; i++) {
             for (size_t j = 0; j < d->n_beta; j++) {
                 const struct mmd_point *p = mmd_diagram_at(d, i, j);
@@ -473,6 +541,7 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
         }
         ln.rear = 0;
         pv.ok = 0;
+        pv.wn[0] = pv.wn[1] = 0;
         for (size_t j = 0; j < a->n_front; j++) {
             for (size_t i = 0; i < d->n_steer; i++) {
                 const struct mmd_point *p = mmd_diagram_at(d, i, j);
@@ -496,5 +565,5 @@ out:
     free(gok);
     free(ln.z);
     free(ln.start);
-    free(pv.z);
+    free(pv_mem);
 }

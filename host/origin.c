@@ -10,11 +10,12 @@
 
 #define DEG (180.0 / M_PI)
 
-/* The cross-check's step: 2e-4 rad (0.011 deg) keeps the central
- * difference's truncation (~(h / 0.1 rad)^2 / 6, a tire's slip scale)
- * under 1e-6 while the solves' CN (accurate to ~2e-11 at a 1e-8 scaled
- * residual) still resolve the difference to ~1e-7. */
-#define ORIGIN_H 2e-4
+/* The cross-check's step: 5e-5 rad (0.003 deg).  The central
+ * difference's truncation error goes as h^2 and is 3e-5 relative at
+ * 2e-4 rad on the Big Car (its tires curve within a fraction of a degree
+ * of the origin), 2e-6 at 5e-5; the solves' CN (good to ~2e-11 at a 1e-8
+ * scaled residual) still resolve the difference to ~1e-6. */
+#define ORIGIN_H 5e-5
 
 void mmd_metrics_from_slopes(const struct mmd_slopes *s,
                              double ackermann_deg_per_g,
@@ -38,17 +39,18 @@ static double rel(double a, double b)
 
 int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
 {
-    double *z0 = NULL, *zs = NULL, v[2][2][2];   /* [p][sign][ay, cn] */
+    double *z0, *zs, *dzs, v[2][2][2];   /* [p][sign][ay, cn] */
     int rc = -1;
 
     memset(o, 0, sizeof *o);
     o->h = ORIGIN_H;
-    z0 = malloc(2 * l->n * sizeof *z0);
+    z0 = malloc(4 * l->n * sizeof *z0);
     if (!z0) {
         snprintf(o->status, sizeof o->status, "out of memory");
         return -1;
     }
     zs = z0 + l->n;
+    dzs = zs + l->n;   /* 2 n */
     if (mmd_lin_solve(l, 0.0, 0.0, NULL) != 0) {
         snprintf(o->status, sizeof o->status, "no steady state at the origin "
                  "(%s)", l->pt.status);
@@ -60,36 +62,23 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
         goto out;
     }
     memcpy(z0, l->z, l->n * sizeof *z0);
-    /* The solves round the origin, each from the first-order predictor. */
-    double dz[2][2];
-    memcpy(dz, (double[2][2]){{1, 0}, {0, 1}}, sizeof dz);
-    double *dzs = malloc(2 * l->n * sizeof *dzs);
-    if (!dzs) {
-        snprintf(o->status, sizeof o->status, "out of memory");
-        goto out;
-    }
     memcpy(dzs, l->dz[0], 2 * l->n * sizeof *dzs);
-    for (int p = 0; p < 2 && rc != -2; p++)
+    /* The solves round the origin, each from the first-order predictor. */
+    for (int p = 0; p < 2; p++)
         for (int sg = 0; sg < 2; sg++) {
             double h = sg ? o->h : -o->h;
-            double ds = dz[p][0] * h, db = dz[p][1] * h;
+            double ds = p == MMD_P_STEER ? h : 0.0, db = p == MMD_P_BETA ? h : 0.0;
             for (size_t i = 0; i < l->n; i++)
                 zs[i] = z0[i] + dzs[i] * ds + dzs[l->n + i] * db;
             if (mmd_lin_solve(l, ds, db, zs) != 0) {
                 snprintf(o->status, sizeof o->status, "cross-check solve at "
                          "(%g, %g) deg failed (%s)", ds * DEG, db * DEG,
                          l->pt.status);
-                rc = -2;
-                break;
+                goto out;
             }
             v[p][sg][0] = l->pt.ay_g;
             v[p][sg][1] = l->pt.cn;
         }
-    free(dzs);
-    if (rc == -2) {
-        rc = -1;
-        goto out;
-    }
     for (int p = 0; p < 2; p++) {
         o->fd.ay_g[p] = (v[p][1][0] - v[p][0][0]) / (2 * o->h);
         o->fd.cn[p] = (v[p][1][1] - v[p][0][1]) / (2 * o->h);
