@@ -204,6 +204,8 @@ struct prev {
     int ok, ok2;       /* the last line's peak; and the one before     */
     double fixed, x, fixed2, x2;
     double *z, *z2;    /* the states solved next to them, n each       */
+    double c2;         /* the last curvature s d2F/dx2 from three solves */
+    int c2_age;        /* lines since then                             */
     /* The walks of the last two lines past the grid: station abscissae
      * and states ([0] the last line), so a walk starts each station from
      * the same station of the lines before (the stations of lines that
@@ -230,18 +232,76 @@ static double quad_at(const double x[3], const double f[3], double t)
            f[2] * (t - x[0]) * (t - x[1]) / ((x[2] - x[0]) * (x[2] - x[1]));
 }
 
+/* Lines a curvature from three solves serves the next ones: it changes
+ * by under 1% a line on the paper grid, and enters only the last step
+ * (below NEWTON_STOP) and a slope correction of eps c2 / 2. */
+#define C2_LINES 8
+
+static void keep_peak(struct line *ln, struct prev *pv, double xs, int k0)
+{
+    double *t = pv->z2;
+
+    ln->newton_ok = 1;
+    pv->z2 = pv->z;
+    pv->z = t;
+    pv->ok2 = pv->ok;
+    pv->fixed2 = pv->fixed;
+    pv->x2 = pv->x;
+    pv->ok = 1;
+    pv->fixed = ln->fixed;
+    pv->x = xs;
+    memcpy(pv->z, ln->z + (size_t)k0 * ln->l->n, ln->l->n * sizeof *pv->z);
+}
+
+/* With the start predicted from the last lines and their curvature c2:
+ * solves at x0 and x0 + NEWTON_EPS give the slope (the forward
+ * difference less eps c2 / 2, good to eps^2 |d3F/dx3| / 6).  Returns 0
+ * with *b filled when the Newton step is below NEWTON_STOP, else -1 (and
+ * *x0 moved by that step, for the full iteration). */
+static int newton_two(struct line *ln, double a, double bb, double *x0,
+                      const double *z0, struct mmd_bound *b, struct prev *pv)
+{
+    const double eps = NEWTON_EPS, c2 = pv->c2;
+    int k0 = eval(ln, *x0, z0), k1 = k0 < 0 ? -1 : eval(ln, *x0 + eps, NULL);
+
+    if (k1 < 0)
+        return -1;
+    double g = (ln->f[k1] - ln->f[k0]) / eps - 0.5 * eps * c2;
+    double dx = -g / c2, xs = *x0 + dx;
+    if (!(fabs(dx) < NEWTON_STOP)) {
+        if (xs > a && xs < bb)
+            *x0 = xs;
+        return -1;
+    }
+    double t = dx / eps;
+    b->reached = 1;
+    b->at = xs;
+    b->ay_g = ln->ay[k0] + t * (ln->ay[k1] - ln->ay[k0]);
+    b->cn = ln->cn[k0] + t * (ln->cn[k1] - ln->cn[k0]);
+    b->force = ln->sign * (ln->f[k0] + g * dx + 0.5 * c2 * dx * dx);
+    pv->c2_age++;
+    keep_peak(ln, pv, xs, k0);
+    return 0;
+}
+
 /* Newton on dF/dx = 0 from x0 inside (a, b): slope and curvature from
  * solves at x0 and x0 +- NEWTON_EPS (each started from the points kept
- * on the line, the first from z0 when given).  When a step is below
- * NEWTON_STOP the peak is the step's end, its values the parabola
- * through the three solves there.  Returns 0 with *b filled, -1 when it
- * leaves the bracket, the force is not concave or a solve fails. */
+ * on the line, the first from z0 when given), or, when the start was
+ * predicted from the last lines (z0 given) and their curvature is recent,
+ * from two solves (newton_two).  When a step is below NEWTON_STOP the
+ * peak is the step's end, its values the parabola through the three
+ * solves there.  Returns 0 with *b filled, -1 when it leaves the bracket,
+ * the force is not concave or a solve fails. */
 static int newton_peak(struct line *ln, double a, double bb, double x0,
                        const double *z0, struct mmd_bound *b, struct prev *pv)
 {
-    struct mmd_lin *l = ln->l;
     const double eps = NEWTON_EPS;
 
+    if (z0 && pv->c2_age < C2_LINES && pv->c2 < 0) {
+        if (newton_two(ln, a, bb, &x0, z0, b, pv) == 0)
+            return 0;
+        z0 = NULL;
+    }
     for (int it = 0; it < 6; it++) {
         int k0 = eval(ln, x0, z0);
         z0 = NULL;
@@ -267,17 +327,9 @@ static int newton_peak(struct line *ln, double a, double bb, double x0,
             b->ay_g = quad_at(x3, ay3, xs);
             b->cn = quad_at(x3, cn3, xs);
             b->force = ln->sign * quad_at(x3, f3, xs);
-            ln->newton_ok = 1;
-            double *t = pv->z2;
-            pv->z2 = pv->z;
-            pv->z = t;
-            pv->ok2 = pv->ok;
-            pv->fixed2 = pv->fixed;
-            pv->x2 = pv->x;
-            pv->ok = 1;
-            pv->fixed = ln->fixed;
-            pv->x = xs;
-            memcpy(pv->z, ln->z + (size_t)k0 * l->n, l->n * sizeof *pv->z);
+            pv->c2 = c2;
+            pv->c2_age = 0;
+            keep_peak(ln, pv, xs, k0);
             return 0;
         }
         double xn = x0 + dx;
@@ -361,7 +413,7 @@ static void walk_remember(struct line *ln, struct prev *pv, int st)
 /* The grid's largest force lies at its edge (or a neighbour failed): from
  * that point (the last solved, index 0) follow the line towards the open
  * side while the force grows, in steps of MMD_BOUND_STEP_DEG doubling to
- * 4 times that, each started from the polynomial through the nearest
+ * 8 times that (4 deg: a tire's force peak is wider), each started from the polynomial through the nearest
  * solved points (starts along the derivatives cost as many Newton
  * iterations and the slopes on top).  The peak is bracketed where the
  * force falls, then located by newton_peak from the parabola through the
@@ -396,7 +448,7 @@ static int walk(struct line *ln, int lo, int hi, int at_low_edge,
         }
         *inner = mid;
         mid = kk;
-        h = fmin(2.0 * h, 4.0 * step);
+        h = fmin(2.0 * h, 8.0 * step);
     }
     walk_remember(ln, pv, st);
     if (*inner < 0) {
@@ -521,6 +573,7 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
         ln.sign = s == MMD_SIDE_POS ? 1.0 : -1.0;
         ln.rear = 1;
         pv.ok = 0;
+        pv.c2_age = C2_LINES;
         pv.wn[0] = pv.wn[1] = 0;
         for (size_t i = 0; i < a->n_rear; i++) {
             for (size_t j = 0; j < d->n_beta; j++) {
@@ -541,6 +594,7 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
         }
         ln.rear = 0;
         pv.ok = 0;
+        pv.c2_age = C2_LINES;
         pv.wn[0] = pv.wn[1] = 0;
         for (size_t j = 0; j < a->n_front; j++) {
             for (size_t i = 0; i < d->n_steer; i++) {

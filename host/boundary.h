@@ -13,7 +13,7 @@
  * from that peak, whose position (extrapolated from the last two lines)
  * and state start the solve.  When the grid's largest force lies at its
  * edge, or a neighbour did not converge, the line is walked on outwards
- * (steps of MMD_BOUND_STEP_DEG doubling to 2 deg) until the force falls,
+ * (steps of MMD_BOUND_STEP_DEG doubling to 4 deg) until the force falls,
  * up to MMD_BOUND_LIMIT_DEG of sideslip (rear) or road-wheel steer
  * (front), then Newton in that bracket.  Where Newton fails, parabolic
  * steps (peak_in) take over.  "Not reached" means the force still grows
@@ -33,9 +33,9 @@
  * and the steering's lock (about 35 deg road wheel at the inner wheel,
  * ~25 at the axle's mean). */
 #define MMD_BOUND_LIMIT_DEG 25.0
-/* First step of the walk past the grid: 0.5 deg, doubling to 2 deg while
- * the force grows; a tire's peak is several degrees wide, so it is not
- * stepped over. */
+/* First step of the walk past the grid: 0.5 deg, doubling to 4 deg while
+ * the force grows; a tire's force peak is wider than that, so it is not
+ * stepped over (a dip and rise within one step would be). */
 #define MMD_BOUND_STEP_DEG 0.5
 /* Location tolerance of a peak: 2e-5 rad (1.1e-3 deg).  A peak is flat:
  * 2e-5 rad from it the force differs by ~1e-8 of itself, so locating it

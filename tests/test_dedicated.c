@@ -19,11 +19,15 @@
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
+
+#include <cjson/cJSON.h>
 
 #include "analysis.h"
 #include "boundary.h"
 #include "dedicated.h"
 #include "job.h"
+#include "metrics_json.h"
 #include "synth_bicycle.h"
 
 #define GOOD BUILD_DIR "/tests/plugins/good.so"
@@ -141,6 +145,8 @@ Test(origin, big_car_metrics_do_not_depend_on_the_grid, .timeout = 60)
         cr_assert_eq(mmd_dedicated_apply(&j.run.inst[0], &j.run.solver, &j.d,
                                          &a, err, sizeof err), 0, "%s", err);
         metrics_of(&a, m[g]);
+        /* the linearisation against its cross-check by solves at +-h */
+        cr_expect_lt(a.dedicated->origin.crosscheck_rel, 1e-4);
         done(&j, &a);
     }
     for (int k = 0; k < 4; k++) {
@@ -212,8 +218,36 @@ Test(boundary, linear_axles_are_not_saturated_up_to_the_limit, .timeout = 60)
 {
     struct job j;
     struct mmd_analysis a;
+    char dir[] = "/tmp/mmd-dedicated-XXXXXX", path[256], err[256] = "";
 
     run_at(&j, &a, GOOD, "70", "-4:4:2", "-4:4:2", 1);
+    /* metrics.json says how: every boundary "force_grows_to_limit" */
+    cr_assert(mkdtemp(dir));
+    snprintf(path, sizeof path, "%s/metrics.json", dir);
+    cr_assert_eq(mmd_analysis_write_json(&j.d, &a, path, err, sizeof err), 0,
+                 "%s", err);
+    FILE *f = fopen(path, "r");
+    cr_assert(f);
+    static char text[1 << 20];
+    size_t len = fread(text, 1, sizeof text - 1, f);
+    fclose(f);
+    text[len] = '\0';
+    cJSON *root = cJSON_Parse(text);
+    cr_assert(root);
+    cr_expect(cJSON_IsObject(cJSON_GetObjectItem(root, "methods")));
+    cJSON *rear = cJSON_GetObjectItem(root, "rear_saturation"), *e;
+    int n = 0;
+    cJSON_ArrayForEach(e, rear)
+    {
+        cJSON *how = cJSON_GetObjectItem(cJSON_GetObjectItem(e, "positive"), "how");
+        cr_expect(cJSON_IsString(how) &&
+                  strcmp(how->valuestring, "force_grows_to_limit") == 0);
+        n++;
+    }
+    cr_expect_eq(n, (int)a.n_rear);
+    cJSON_Delete(root);
+    remove(path);
+    rmdir(dir);
     for (int s = 0; s < 2; s++) {
         for (size_t i = 0; i < a.n_rear; i++) {
             cr_expect(!a.rear[i].side[s].reached);
