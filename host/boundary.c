@@ -569,6 +569,8 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
         memset(how_rear, MMD_BOUND_GRID, a->n_rear * sizeof *how_rear);
         goto out;
     }
+    /* a KINSOL of its own, whatever solved before */
+    l->ps.forget(l->ps.ctx);
     for (int s = 0; s < 2; s++) {
         ln.sign = s == MMD_SIDE_POS ? 1.0 : -1.0;
         ln.rear = 1;

@@ -147,6 +147,9 @@ int mmd_lin_slopes(struct mmd_lin *l, int central, struct mmd_slopes *s)
         B[n + i] = 0.0;
     }
     B[n + l->nx] = 1.0;   /* -dR/d(beta): R[nx] = atan2(vy, vx) - beta */
+    /* the next dedicated solve (nearby) starts with this Jacobian */
+    if (mmd_steady_set_jacobian(ctx, J) != 0)
+        return -1;
     dgesv_(&nn, &two, J, &nn, l->ipiv, B, &nn, &info);
     if (info != 0)
         return -1;

@@ -77,5 +77,9 @@ int mmd_steady_solver(struct mmd_instance *mi,
 int mmd_steady_residual(void *ctx, double steer, double beta, const double *z,
                         double *F);
 const double *mmd_steady_unit_scale(void *ctx);
+/* Hand the steady solver dR/dz (n x n, column-major, unscaled) formed at
+ * a nearby point: its next solve starts with it instead of a Jacobian of
+ * its own (a 14-DOF's costs n residuals).  Returns 0 or -1. */
+int mmd_steady_set_jacobian(void *ctx, const double *J);
 
 #endif

@@ -82,6 +82,17 @@ int mmd_steady_residual(void *ctx, double steer, double beta, const double *z,
     return residual_of(s, z, F);
 }
 
+int mmd_steady_set_jacobian(void *ctx, const double *J)
+{
+    struct steady *s = ctx;
+
+    memcpy(SUNDenseMatrix_Data(s->J), J, s->n * s->n * sizeof *J);
+    if (SUNLinSolSetup(s->LS, s->J) != 0)
+        return -1;
+    s->fresh = 0;   /* the next solve starts with this one */
+    return 0;
+}
+
 const double *mmd_steady_unit_scale(void *ctx)
 {
     struct steady *s = ctx;
