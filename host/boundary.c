@@ -12,7 +12,6 @@
 #include "fit.h"
 #include "plugin-api.h"
 
-#define RAD (M_PI / 180.0)
 #define MAX_SOLVED 96   /* points kept per line: a walk of 25/0.5 + steps */
 #define WALK_MAX 64     /* stations of a walk remembered for the next line */
 
@@ -422,7 +421,7 @@ static void walk_remember(struct line *ln, struct prev *pv, int st)
 static int walk(struct line *ln, int lo, int hi, int at_low_edge,
                 struct mmd_bound *b, struct prev *pv)
 {
-    const double limit = MMD_BOUND_LIMIT_DEG * RAD, step = MMD_BOUND_STEP_DEG * RAD;
+    const double limit = MMD_BOUND_LIMIT_DEG * MMD_RAD_PER_DEG, step = MMD_BOUND_STEP_DEG * MMD_RAD_PER_DEG;
     double dir = lo < 0 && hi >= 0 ? -1.0 : hi < 0 && lo >= 0 ? 1.0
                : (at_low_edge ? -1.0 : 1.0);
     int *outer = dir < 0 ? &lo : &hi, *inner = dir < 0 ? &hi : &lo, mid = 0;

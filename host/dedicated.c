@@ -14,7 +14,6 @@
 #include "log.h"
 #include "progress.h"
 
-#define DEG (180.0 / M_PI)
 
 static void apply_origin(const struct mmd_origin *o, struct mmd_analysis *a)
 {
@@ -103,10 +102,10 @@ static void put_slopes(cJSON *o, const char *key, const struct mmd_slopes *s)
 {
     cJSON *e = cJSON_AddObjectToObject(o, key);
 
-    put_num(e, "day_ddelta_g_per_deg", s->ay_g[MMD_P_STEER] / DEG);
-    put_num(e, "day_dbeta_g_per_deg", s->ay_g[MMD_P_BETA] / DEG);
-    put_num(e, "dcn_ddelta_per_deg", s->cn[MMD_P_STEER] / DEG);
-    put_num(e, "dcn_dbeta_per_deg", s->cn[MMD_P_BETA] / DEG);
+    put_num(e, "day_ddelta_g_per_deg", s->ay_g[MMD_P_STEER] / MMD_DEG_PER_RAD);
+    put_num(e, "day_dbeta_g_per_deg", s->ay_g[MMD_P_BETA] / MMD_DEG_PER_RAD);
+    put_num(e, "dcn_ddelta_per_deg", s->cn[MMD_P_STEER] / MMD_DEG_PER_RAD);
+    put_num(e, "dcn_dbeta_per_deg", s->cn[MMD_P_BETA] / MMD_DEG_PER_RAD);
 }
 
 static void put_origin(cJSON *root, const struct mmd_origin *o)
@@ -128,7 +127,7 @@ static void put_origin(cJSON *root, const struct mmd_origin *o)
         return;
     put_slopes(e, "linearised", &o->lin);
     put_slopes(e, "central_differences", &o->fd);
-    put_num(e, "crosscheck_step_deg", o->h * DEG);
+    put_num(e, "crosscheck_step_deg", o->h * MMD_DEG_PER_RAD);
     put_num(e, "crosscheck_max_relative_difference", o->crosscheck_rel);
     put_num(e, "control_at_constant_ay_per_deg",
             o->control_at_constant_ay_per_deg);
@@ -153,14 +152,14 @@ static void put_trim(cJSON *side, const struct mmd_trim_side *t)
     cJSON_AddStringToObject(o, "status", t->status);
     cJSON_AddBoolToObject(o, "max_found", t->max_found);
     put_num(o, "max_ay_g", t->max_ay_g);
-    put_num(o, "max_delta_deg", t->max_delta * DEG);
-    put_num(o, "max_beta_deg", t->max_beta * DEG);
+    put_num(o, "max_delta_deg", t->max_delta * MMD_DEG_PER_RAD);
+    put_num(o, "max_beta_deg", t->max_beta * MMD_DEG_PER_RAD);
     put_num(o, "max_dayds_g_per_rad", t->max_slope_g_per_rad);
     for (int c = 0; c < 7; c++)
         col[c] = cJSON_AddArrayToObject(o, keys[c]);
     for (size_t k = 0; k < t->n; k++) {
         const struct mmd_trim_level *lv = &t->lv[k];
-        double v[7] = {lv->ay_g, lv->delta * DEG, lv->beta * DEG,
+        double v[7] = {lv->ay_g, lv->delta * MMD_DEG_PER_RAD, lv->beta * MMD_DEG_PER_RAD,
                        lv->m.steer_gradient_deg_per_g,
                        lv->m.understeer_gradient_deg_per_g,
                        lv->m.stability_index_per_g, lv->m.control_per_deg};
@@ -214,7 +213,7 @@ void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
         "Brent's method; followed to limit_deg of sideslip (rear) or "
         "road-wheel steer (front); each side's \"how\" says how it was found");
     put_num(m, "limit_deg", MMD_BOUND_LIMIT_DEG);
-    put_num(m, "peak_tolerance_deg", MMD_BOUND_XTOL_RAD * DEG);
+    put_num(m, "peak_tolerance_deg", MMD_BOUND_XTOL_RAD * MMD_DEG_PER_RAD);
     cJSON_AddStringToObject(m, "trim_line",
                             "the grid's CN = 0 contour (what the picture "
                             "draws); trim_solves of each side are the "

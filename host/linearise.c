@@ -10,6 +10,8 @@
 #include <string.h>
 
 #include "plugin-api.h"
+#include "point_status.h"
+#include "scales.h"
 
 /* LAPACK: LU solve of a dense system with several right-hand sides. */
 void dgesv_(const int *n, const int *nrhs, double *a, const int *lda,
@@ -32,13 +34,14 @@ int mmd_lin_init(struct mmd_lin *l, struct mmd_instance *mi,
 {
     memset(l, 0, sizeof *l);
     l->mi = mi;
+    l->speed = cfg->speed;
     if (mmd_steady_solver(mi, cfg, &l->ps, err, errlen) < 0) {
         memset(&l->ps, 0, sizeof l->ps);
         return -1;
     }
     l->n = l->ps.n;
     l->nx = mi->nx;
-    l->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
+    l->wl = mmd_moment_scale(&mi->k);
     l->z = calloc(l->n, sizeof *l->z);
     l->pt.y = calloc(mi->ny, sizeof *l->pt.y);
     l->dz[0] = calloc(2 * l->n, sizeof *l->dz[0]);
@@ -72,17 +75,19 @@ int mmd_lin_solve(struct mmd_lin *l, double steer, double beta,
     double *y = l->pt.y;
     int rc;
 
+    struct mmd_op op = {l->speed, beta, steer, 0.0};
+
     memset(&l->pt, 0, sizeof l->pt);
     l->pt.y = y;
     l->solves++;
     if (z0)
         memcpy(l->z, z0, l->n * sizeof *l->z);
-    else if (ps->guess(ps->ctx, steer, beta, l->z) != 0) {
-        snprintf(l->pt.status, sizeof l->pt.status, "model_error");
+    else if (ps->guess(ps->ctx, &op, l->z) != 0) {
+        l->pt.status = MMD_POINT_MODEL_ERROR;
         l->failed++;
         return -1;
     }
-    rc = ps->solve(ps->ctx, steer, beta, l->z, &l->pt);
+    rc = ps->solve(ps->ctx, &op, l->z, &l->pt);
     l->rhs_evals += l->pt.rhs_evals;
     l->steer = steer;
     l->beta = beta;

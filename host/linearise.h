@@ -42,6 +42,7 @@ struct mmd_lin {
     struct mmd_instance *mi;
     struct mmd_point_solver ps;   /* the steady method's, for this work  */
     size_t n, nx;
+    double speed;                 /* m/s                                 */
     double wl;                    /* W l, N.m                            */
     /* The last solution: */
     double steer, beta;           /* rad                                 */

@@ -8,7 +8,8 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define DEG (180.0 / M_PI)
+#include "point_status.h"
+
 
 /* The cross-check's step: 5e-5 rad (0.003 deg).  The central
  * difference's truncation error goes as h^2 and is 3e-5 relative at
@@ -26,8 +27,8 @@ void mmd_metrics_from_slopes(const struct mmd_slopes *s,
     double den = Ad * Cb - Ab * Cd;
 
     m->stability_index_per_g = Ab != 0 ? Cb / Ab : NAN;
-    m->control_per_deg = Cd / DEG;
-    m->steer_gradient_deg_per_g = den != 0 ? DEG * Cb / den : NAN;
+    m->control_per_deg = Cd / MMD_DEG_PER_RAD;
+    m->steer_gradient_deg_per_g = den != 0 ? MMD_DEG_PER_RAD * Cb / den : NAN;
     m->understeer_gradient_deg_per_g =
         m->steer_gradient_deg_per_g - ackermann_deg_per_g;
 }
@@ -53,7 +54,7 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
     dzs = zs + l->n;   /* 2 n */
     if (mmd_lin_solve(l, 0.0, 0.0, NULL) != 0) {
         snprintf(o->status, sizeof o->status, "no steady state at the origin "
-                 "(%s)", l->pt.status);
+                 "(%s)", mmd_point_status_name(l->pt.status));
         goto out;
     }
     if (mmd_lin_slopes(l, 1, &o->lin) != 0) {
@@ -72,8 +73,8 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
                 zs[i] = z0[i] + dzs[i] * ds + dzs[l->n + i] * db;
             if (mmd_lin_solve(l, ds, db, zs) != 0) {
                 snprintf(o->status, sizeof o->status, "cross-check solve at "
-                         "(%g, %g) deg failed (%s)", ds * DEG, db * DEG,
-                         l->pt.status);
+                         "(%g, %g) deg failed (%s)", ds * MMD_DEG_PER_RAD, db * MMD_DEG_PER_RAD,
+                         mmd_point_status_name(l->pt.status));
                 goto out;
             }
             v[p][sg][0] = l->pt.ay_g;
@@ -90,7 +91,7 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
         double Ab = o->lin.ay_g[MMD_P_BETA], Ad = o->lin.ay_g[MMD_P_STEER];
         double Cb = o->lin.cn[MMD_P_BETA], Cd = o->lin.cn[MMD_P_STEER];
         o->control_at_constant_ay_per_deg =
-            Ab != 0 ? (Cd - Cb * Ad / Ab) / DEG : NAN;
+            Ab != 0 ? (Cd - Cb * Ad / Ab) / MMD_DEG_PER_RAD : NAN;
     }
     o->ok = 1;
     snprintf(o->status, sizeof o->status, "ok");

@@ -12,7 +12,6 @@
 #include "boundary.h"
 #include "origin.h"
 
-#define RAD (M_PI / 180.0)
 #define MAX_LEVELS 400
 #define MAX_STEPS 400
 /* Arclength steps (rad in (delta, beta)) past the last level: start,
@@ -109,7 +108,7 @@ static int correct(struct mmd_lin *l, double P[2], double *zs, int mode,
 
 static int beyond_limit(const double P[2])
 {
-    double lim = MMD_BOUND_LIMIT_DEG * RAD;
+    double lim = MMD_BOUND_LIMIT_DEG * MMD_RAD_PER_DEG;
     return fabs(P[0]) > lim || fabs(P[1]) > lim;
 }
 

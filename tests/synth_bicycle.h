@@ -2,12 +2,12 @@
  * synth_bicycle.h -- in-memory MMDs of a bicycle model on the constant-speed
  * MMD manifold, for the analysis and plot tests (no simulation involved).
  *
- * Steady state with beta held and r = ay/V (models.md section 3.1), ISO
+ * Steady state with beta held and r = ay/V (docs/models.md §3.1), ISO
  * signs: alpha_f = beta + a r/V - delta, alpha_r = beta - b r/V, axle force
  * Fy = F(alpha); m ay = Fy_f + Fy_r, N = a Fy_f - b Fy_r, CN = N/(m g l).
  * F is linear (Fy = -C alpha) or a peaked Magic-Formula-like curve
  * Fy = -D sin(E atan(B alpha)), B = C/(E D), whose peak |Fy| = D lies at
- * |alpha| = tan(pi/(2E))/B.  Big Car numbers: models.md section 4.
+ * |alpha| = tan(pi/(2E))/B.  Big Car numbers: docs/models.md §4.
  */
 #ifndef SYNTH_BICYCLE_H
 #define SYNTH_BICYCLE_H
@@ -30,7 +30,7 @@ static inline struct synth_car synth_bigcar(int peaked)
 {
     struct synth_car c = {.m = 1707, .a = 1.014, .b = 2.69 - 1.014,
                           .cf = 2 * 79345.0, .cr = 2 * 59545.0,
-                          .v = 70 / 3.6, .peaked = peaked};
+                          .v = 70 / MMD_KPH_PER_MPS, .peaked = peaked};
     double w = c.m * MMD_GRAVITY, l = c.a + c.b;
 
     /* mu = 0.9 on the static axle loads; E = 1.6 puts the peaks near
@@ -75,7 +75,7 @@ static inline struct synth_closed synth_closed_form(const struct synth_car *c)
     double yb = -(c->cf + c->cr), yd = c->cf, yr = (c->b * c->cr - c->a * c->cf) / v;
     double nb = c->b * c->cr - c->a * c->cf, nd = c->a * c->cf;
     double nr = -(c->a * c->a * c->cf + c->b * c->b * c->cr) / v;
-    double meff = c->m - yr / v, deg = 180.0 / M_PI;
+    double meff = c->m - yr / v, deg = MMD_DEG_PER_RAD;
 
     r.dayb = yb / (meff * g);
     r.dayd = yd / (meff * g);
@@ -143,7 +143,7 @@ static inline void synth_point(const struct mmd_diagram *d,
     double n = c->a * ff - c->b * fr;
 
     p->converged = 1;
-    strcpy(p->status, "ok");
+    p->status = MMD_POINT_OK;
     p->ay_g = ay / MMD_GRAVITY;
     p->cn = n / (c->m * MMD_GRAVITY * (c->a + c->b));
     p->mz_ext = -n;
@@ -191,9 +191,9 @@ static inline int synth_diagram(struct mmd_diagram *d,
         snprintf(d->out_unit[k], sizeof d->out_unit[k], "%s", units[k]);
     }
     for (size_t i = 0; i < ns; i++)
-        d->steer[i] = (d0 + dstep * (double)i) * M_PI / 180;
+        d->steer[i] = (d0 + dstep * (double)i) * MMD_RAD_PER_DEG;
     for (size_t j = 0; j < nb; j++)
-        d->beta[j] = (b0 + bstep * (double)j) * M_PI / 180;
+        d->beta[j] = (b0 + bstep * (double)j) * MMD_RAD_PER_DEG;
     for (size_t i = 0; i < ns; i++)
         for (size_t j = 0; j < nb; j++)
             synth_point(d, c, i, j);
@@ -226,7 +226,7 @@ static inline int synth_write_dir(const struct mmd_diagram *d, const char *dir)
     cJSON_AddStringToObject(root, "vehicle", d->vehicle);
     cJSON_AddStringToObject(root, "method", d->method);
     cJSON_AddNumberToObject(root, "speed_m_s", d->speed);
-    cJSON_AddNumberToObject(root, "speed_kph", d->speed * 3.6);
+    cJSON_AddNumberToObject(root, "speed_kph", d->speed * MMD_KPH_PER_MPS);
     o = cJSON_AddObjectToObject(root, "constants");
     for (size_t k = 0; k < sizeof kname / sizeof kname[0]; k++)
         cJSON_AddNumberToObject(o, kname[k], kval[k]);

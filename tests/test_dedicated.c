@@ -32,7 +32,6 @@
 
 #define GOOD BUILD_DIR "/tests/plugins/good.so"
 #define BIKE BUILD_DIR "/plugins/bicycle3dof.so"
-#define RAD (M_PI / 180.0)
 
 /* A steady-method diagram of model at kph on road-wheel steer and beta
  * ranges (deg FROM:TO:STEP), analysed, with or without the dedicated
@@ -201,13 +200,13 @@ Test(boundary, rear_peak_matches_a_dense_scan_inside_and_past_the_grid,
          * it (the boundary is followed past the grid) */
         run_at(&j, &a, BIKE, "70", "-10:-6:2", g == 0 ? "-10:10:1" : "-6:6:1", 1);
         size_t i = 1;   /* the -8 deg line */
-        cr_assert_float_eq(j.d.steer[i], -8 * RAD, 1e-12);
+        cr_assert_float_eq(j.d.steer[i], -8 * MMD_RAD_PER_DEG, 1e-12);
         const struct mmd_bound *b = &a.rear[i].side[MMD_SIDE_POS];
         cr_assert_eq(a.dedicated->how_rear[i][MMD_SIDE_POS], MMD_BOUND_SOLVED,
                      "%s", mmd_bound_how_name(a.dedicated->how_rear[i][MMD_SIDE_POS]));
-        cr_expect(fabs(b->at - scan) < 2e-3 * RAD,
+        cr_expect(fabs(b->at - scan) < 2e-3 * MMD_RAD_PER_DEG,
                   "grid %d: boundary at %.5f deg, dense scan %.5f deg", g,
-                  b->at / RAD, scan / RAD);
+                  b->at / MMD_RAD_PER_DEG, scan / MMD_RAD_PER_DEG);
         if (g == 1)
             cr_expect_lt(b->at, j.d.beta[0], "not past the grid");
         done(&j, &a);
@@ -272,7 +271,7 @@ Test(trim, largest_trim_ay_is_the_fold_of_dense_scans, .timeout = 60)
     run_at(&j, &a, BIKE, "70", "-4:4:2", "-2:2:1", 1);
     const struct mmd_trim_side *t = &a.dedicated->trim.side[MMD_SIDE_POS];
     cr_assert(t->max_found, "%s", t->status);
-    double ay_max = t->max_ay_g, d0 = t->max_delta / RAD, b0 = t->max_beta / RAD;
+    double ay_max = t->max_ay_g, d0 = t->max_delta / MMD_RAD_PER_DEG, b0 = t->max_beta / MMD_RAD_PER_DEG;
     /* the mirror side */
     cr_expect(fabs(a.dedicated->trim.side[MMD_SIDE_NEG].max_ay_g + ay_max) < 1e-6);
     /* every level is a trim point: CN = 0 at AY = the level */
