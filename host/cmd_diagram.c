@@ -17,6 +17,7 @@
 #include "atomic.h"
 #include "commands.h"
 #include "compare.h"
+#include "outdir.h"
 #include "diagram.h"
 #include "isolate.h"
 #include "log.h"
@@ -41,8 +42,9 @@ static void usage(FILE *out)
 "  --model M          plugin path or name (default bicycle3dof); a scenario\n"
 "                     with [scenario] models = A B runs each into DIR/<model>/\n"
 "                     and compares them in DIR (the fidelity comparison)\n"
-"  --vehicle FILE     vehicle INI (default: the model's own defaults;\n"
-"                     the Big Car for the shipped models)\n"
+"  --vehicle FILE     vehicle INI (default: the scenario's, else the model's\n"
+"                     own defaults, the Big Car for the shipped models;\n"
+"                     none: the model's defaults whatever the scenario says)\n"
 "  --set KEY=VALUE    override any model or scenario key (repeatable)\n"
 "  --speed KPH        speed, km/h\n"
 "  --steer F:T:S      road-wheel steer grid, deg\n"
@@ -52,6 +54,8 @@ static void usage(FILE *out)
 "  -j N               threads (default: all cores; output is the same)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --min-converged F  exit 4 if fewer than this fraction converge (0.9)\n"
+"  --max-points N     refuse grids of more points (default 10000000)\n"
+"  --max-angle DEG    refuse |beta| or |road-wheel steer| beyond (45, < 90)\n"
 "  --no-plot          tables only (draw later with mmd plot DIR)\n"
 "  --isolate MODE     process (default): every model call in worker\n"
 "                     processes, a crash or hang costs its point only;\n"
@@ -65,8 +69,10 @@ static void usage(FILE *out)
 "\n"
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
-"too few points converged, 5 output not written, 130/143 interrupted by\n"
-"SIGINT/SIGTERM (what was finished is written; --resume DIR goes on).\n");
+"too few points converged, 5 output not written or the folder in use by\n"
+"another run, 130/143 interrupted by SIGINT/SIGTERM (what was finished is\n"
+"written; --resume DIR goes on).  DIR holds one complete run: written aside,\n"
+"switched in whole.\n");
 }
 
 /* A scenario whose [scenario] models key names several models (the
@@ -78,10 +84,12 @@ static int several_models(const struct mmd_run_options *opt)
 {
     struct mmd_settings scen = {0};
     const struct mmd_setting *list, *name;
-    char err[1100], words[1024], base[4096], dirs[MMD_COMPARE_MAX][4200];
-    char *save = NULL;
+    char err[4400], words[1024], base[4096], dirs[MMD_COMPARE_MAX][4096];
+    char shown[MMD_COMPARE_MAX][4200], *save = NULL;
     const char *models[MMD_COMPARE_MAX], *dir_list[MMD_COMPARE_MAX];
-    int n = 0, worst = MMD_EXIT_OK;
+    const char *shown_list[MMD_COMPARE_MAX];
+    struct mmd_outdir od;
+    int n = 0, worst = MMD_EXIT_OK, busy;
 
     if (!opt->scenario ||
         mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0 ||
@@ -104,6 +112,14 @@ static int several_models(const struct mmd_run_options *opt)
         models[n++] = w;
     }
     name = mmd_settings_find(&scen, "scenario.name");
+    if (name && !mmd_run_name_ok(name->value)) {
+        mmd_setting_where(name, err, sizeof err);
+        mmd_log(MMD_LOG_ERROR, "%sscenario.name '%s' must be a plain name "
+                "(letters, digits, space, '-_.+', not starting with '.'): "
+                "it names the folder out/<name>", err, name->value);
+        mmd_settings_free(&scen);
+        return MMD_EXIT_CONFIG;
+    }
     if (opt->out_dir)
         snprintf(base, sizeof base, "%s", opt->out_dir);
     else
@@ -115,6 +131,13 @@ static int several_models(const struct mmd_run_options *opt)
                 err);
         mmd_settings_free(&scen);
         return MMD_EXIT_CONFIG;
+    }
+    /* One folder for the whole set: every model's DIR/<model>/ and the
+     * comparison are written aside and switch in together. */
+    if (mmd_outdir_begin(&od, base, &busy, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        mmd_settings_free(&scen);
+        return MMD_EXIT_IO;
     }
     for (int k = 0; k < n; k++) {
         struct mmd_run_options o = *opt;
@@ -128,30 +151,52 @@ static int several_models(const struct mmd_run_options *opt)
                 mmd_log(MMD_LOG_ERROR, "out of memory");
                 mmd_settings_free(&o.cli);
                 mmd_settings_free(&scen);
+                mmd_outdir_abort(&od);
                 return MMD_EXIT_CONFIG;
             }
-        snprintf(dirs[k], sizeof dirs[k], "%s/%s", base, models[k]);
+        snprintf(shown[k], sizeof shown[k], "%s/%s", base, models[k]);
+        if ((size_t)snprintf(dirs[k], sizeof dirs[k], "%s/%s", od.aside,
+                             models[k]) >= sizeof dirs[k]) {
+            mmd_log(MMD_LOG_ERROR, "%s: path too long", shown[k]);
+            mmd_settings_free(&o.cli);
+            mmd_settings_free(&scen);
+            mmd_outdir_abort(&od);
+            return MMD_EXIT_IO;
+        }
         dir_list[k] = dirs[k];
+        shown_list[k] = shown[k];
         o.model = models[k];
-        o.out_dir = dirs[k];
+        o.out_dir = shown[k];
         rc = mmd_run_prepare(&run, &o); /* run owns o.cli from here */
         if (rc != MMD_EXIT_OK) {
             mmd_settings_free(&scen);
+            mmd_outdir_abort(&od);
             return rc;
         }
+        memcpy(run.write_dir, dirs[k], sizeof run.write_dir);
         rc = mmd_run_diagram(&run);
-        mmd_run_free(&run);
-        if (rc == MMD_EXIT_IO || mmd_interrupted()) {
+        /* Exit 4 with the tables written is a complete, poor, diagram. */
+        if (rc != MMD_EXIT_OK && !(rc == MMD_EXIT_MODEL && run.wrote)) {
+            mmd_run_free(&run);
             mmd_settings_free(&scen);
-            return mmd_interrupted() ? mmd_interrupt_exit_code() : rc;
+            mmd_outdir_abort(&od);
+            return rc;
         }
+        mmd_run_free(&run);
         if (rc != MMD_EXIT_OK)
             worst = rc;
     }
     {
-        int rc = mmd_compare(dir_list, (size_t)n, base, 0, !opt->no_plot);
+        int rc = mmd_compare_into(dir_list, shown_list, (size_t)n, base,
+                                  od.aside, 0, !opt->no_plot);
         if (rc != MMD_EXIT_OK)
             worst = rc;
+        if (rc == MMD_EXIT_IO) {
+            mmd_outdir_abort(&od);
+        } else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            worst = MMD_EXIT_IO;
+        }
     }
     mmd_settings_free(&scen);
     return worst;
@@ -170,6 +215,7 @@ int cmd_diagram(int argc, char **argv)
 {
     struct mmd_run run;
     struct mmd_run_options opt;
+    struct mmd_outdir od;
     const char *resume = NULL;
     int rc, rargc = 0;
     char **rargv = NULL;
@@ -197,8 +243,19 @@ int cmd_diagram(int argc, char **argv)
         }
     }
     rc = mmd_run_prepare(&run, &opt);
+    if (rc == MMD_EXIT_OK)
+        rc = mmd_run_outdir_begin(&run, &od);
     if (rc == MMD_EXIT_OK) {
         rc = mmd_run_diagram(&run);
+        /* Fewer points converged than asked, a misbehaving model (exit 4)
+         * or an interrupt (130, 143), with the outputs written: they are
+         * the run's, complete. */
+        rc = mmd_run_outdir_end(&run, &od, rc,
+                                run.wrote && (rc == MMD_EXIT_OK ||
+                                              rc == MMD_EXIT_MODEL ||
+                                              mmd_interrupted()));
+        mmd_run_free(&run);
+    } else if (run.inst) {
         mmd_run_free(&run);
     }
 done:

@@ -18,13 +18,16 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "dedicated.h"
 #include "atomic.h"
 #include "commands.h"
 #include "diagram.h"
 #include "isolate.h"
+#include "infile.h"
 #include "log.h"
 #include "maneuver.h"
 #include "maneuver_out.h"
+#include "outdir.h"
 #include "plot_maneuver.h"
 #include "run.h"
 #include "ssab.h"
@@ -42,8 +45,9 @@ static void usage(FILE *out)
 "step_steer or sine_steer (open loop); see the scenarios/ folder.\n"
 "\n"
 "  --model M          plugin path or name (default bicycle3dof)\n"
-"  --vehicle FILE     vehicle INI (default: the model's own defaults;\n"
-"                     the Big Car for the shipped models)\n"
+"  --vehicle FILE     vehicle INI (default: the scenario's, else the model's\n"
+"                     own defaults, the Big Car for the shipped models;\n"
+"                     none: the model's defaults whatever the scenario says)\n"
 "  --set KEY=VALUE    override any model or scenario key (repeatable)\n"
 "  --speed KPH        speed, km/h (manoeuvre and MMD)\n"
 "  --steer F:T:S      MMD road-wheel steer grid, deg\n"
@@ -55,6 +59,8 @@ static void usage(FILE *out)
 "                     parameters and speed match\n"
 "  --force            use --mmd DIR even if it does not match\n"
 "  -j N               threads for the MMD (default: all cores)\n"
+"  --max-points N     refuse MMD grids of more points (default 10000000)\n"
+"  --max-angle DEG    refuse MMD |beta| or |steer| beyond (45, < 90)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --no-plot          tables only, no pictures\n"
 "  -q                 no progress line or summary\n"
@@ -63,30 +69,7 @@ static void usage(FILE *out)
 "DIR/mmd-with-trajectory.svg/png, DIR/margins.svg/png and, when computed,\n"
 "the MMD in DIR/mmd/.  Exit codes: 0 ok (also when a cone was hit: see\n"
 "maneuver.json), 1 usage, 2 config, 3 plugin load, 4 model failure,\n"
-"5 output not written, 6 --mmd does not match.\n");
-}
-
-static char *read_text(const char *path, char *err, size_t errlen)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf = NULL;
-    long n;
-
-    if (!f) {
-        snprintf(err, errlen, "cannot open %.1024s", path);
-        return NULL;
-    }
-    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 &&
-        fseek(f, 0, SEEK_SET) == 0 && (buf = malloc((size_t)n + 1)) &&
-        fread(buf, 1, (size_t)n, f) == (size_t)n) {
-        buf[n] = '\0';
-    } else {
-        free(buf);
-        buf = NULL;
-        snprintf(err, errlen, "cannot read %.1024s", path);
-    }
-    fclose(f);
-    return buf;
+"5 output not written or DIR in use by another run, 6 --mmd does not match.\n");
 }
 
 /* Two values of a parameter are the same when their strings are, or, for
@@ -116,7 +99,7 @@ static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
     int bad = 0;
 
     snprintf(path, sizeof path, "%s/run.json", dir);
-    if (!(text = read_text(path, err, errlen)))
+    if (!(text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err, errlen)))
         return -1;
     root = cJSON_Parse(text);
     free(text);
@@ -174,7 +157,7 @@ static int save_mmd(const struct mmd_run *run, const struct mmd_diagram *d,
 {
     char path[4300], dir[4200];
 
-    snprintf(dir, sizeof dir, "%s/mmd", run->out_dir);
+    snprintf(dir, sizeof dir, "%s/mmd", run->write_dir);
     if (make_dirs(dir, err, errlen) < 0)
         return -1;
     snprintf(path, sizeof path, "%s/mmd.csv", dir);
@@ -221,7 +204,8 @@ static int get_mmd(struct mmd_run *run, const char *mmd_dir, int force,
         *forced = bad > 0;
         return MMD_EXIT_OK;
     }
-    if (mmd_run_alloc_diagram(run, d) < 0) {
+    if (mmd_run_alloc_diagram(run, d) < 0 ||
+        mmd_diagram_alloc_states(d, run->inst[0].nx) < 0) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
         return MMD_EXIT_MODEL;
     }
@@ -261,7 +245,7 @@ struct outputs {
 
 static int write_outputs(const struct mmd_run *run, const struct outputs *o)
 {
-    const char *dir = run->out_dir;
+    const char *dir = run->write_dir;
     char err[2048], path[4200], title[512];
     int lc = o->cfg->type == MMD_MAN_LANE_CHANGE;
 
@@ -351,6 +335,11 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
         mmd_log(MMD_LOG_ERROR, "the MMD gives no boundaries: %s", err);
         return MMD_EXIT_MODEL;
     }
+    /* Boundaries and the steer gradient from dedicated solves of this
+     * model (the same model, parameters and speed as the MMD's). */
+    if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, &an, err,
+                            sizeof err) < 0)
+        mmd_log(MMD_LOG_WARNING, "boundaries from the grid only: %s", err);
     /* The driver's internal model from the MMD: steer per curvature of
      * path in a steady turn, from the steer gradient at the origin. */
     if (isnan(cfg->driver.curvature_gain) &&
@@ -385,6 +374,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
 
     struct outputs o = {cfg, &tr, m, &sum, gates, &fp, d, &an, source, forced};
     code = write_outputs(run, &o);
+    run->wrote = code == MMD_EXIT_OK;
     if (code == MMD_EXIT_OK && !run->opt.quiet)
         summary(run, &o);
     if (code == MMD_EXIT_OK && rc > 0)
@@ -425,6 +415,7 @@ int cmd_maneuver(int argc, char **argv)
     const char *mmd_dir = NULL;
     char err[2048];
     struct maneuver_flags flags = {NULL, 0};
+    struct mmd_outdir od;
     int force = 0, forced, rc;
 
     mmd_interrupt_install();
@@ -441,6 +432,19 @@ int cmd_maneuver(int argc, char **argv)
         mmd_run_free(&run);
         return MMD_EXIT_CONFIG;
     }
+    /* The whole set, DIR/mmd/ included, is written aside and switched in
+     * together; an --mmd inside DIR is carried over into it. */
+    rc = mmd_run_outdir_begin(&run, &od);
+    if (rc != MMD_EXIT_OK) {
+        mmd_run_free(&run);
+        return rc;
+    }
+    if (mmd_dir && mmd_outdir_keep(&od, mmd_dir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        rc = mmd_run_outdir_end(&run, &od, MMD_EXIT_IO, 0);
+        mmd_run_free(&run);
+        return rc;
+    }
     rc = get_mmd(&run, mmd_dir, force, &d, &forced);
     if (rc == MMD_EXIT_OK) {
         /* Interrupted while the MMD was computed: that is written, the
@@ -449,6 +453,7 @@ int cmd_maneuver(int argc, char **argv)
             rc = simulate(&run, &cfg, &d, mmd_dir ? mmd_dir : "built", forced);
         mmd_diagram_free(&d);
     }
+    rc = mmd_run_outdir_end(&run, &od, rc, run.wrote);
     mmd_run_free(&run);
     return mmd_interrupted() ? mmd_interrupt_exit_code() : rc;
 }

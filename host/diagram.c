@@ -48,7 +48,16 @@ void mmd_diagram_free(struct mmd_diagram *d)
     free(d->beta);
     free(d->out_name);
     free(d->out_unit);
+    free(d->x);
     memset(d, 0, sizeof *d);
+}
+
+int mmd_diagram_alloc_states(struct mmd_diagram *d, size_t nx)
+{
+    free(d->x);
+    d->nx = nx;
+    d->x = calloc(d->n_steer * d->n_beta * nx + 1, sizeof *d->x);
+    return d->x ? 0 : -1;
 }
 
 int mmd_diagram_output(const struct mmd_diagram *d, const char *name)
@@ -151,7 +160,7 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
                     put_g(&r, p->drive, 10);
                     put_g(&r, p->sim_time, 6);
                     put_long(&r, p->rhs_evals);
-                    put_str(&r, p->status[0] ? p->status : "none");
+                    put_str(&r, mmd_point_status_name(p->status));
                 }
             }
             r.p[-1] = '\n'; /* the last comma ends the row */

@@ -41,7 +41,7 @@ struct mmd_integrator {
     SUNMatrix J_saved;     /* the last Jacobian this integrator formed  */
     int have_jac, reuse_jac;
     double h_reused;
-    const char *failure;
+    enum mmd_point_status failure; /* MMD_POINT_NONE: none yet */
     long rhs_evals, steps;
     int recoverable;       /* failures > 0 since the last reset            */
     double rtol;           /* the tolerance the weights use now         */
@@ -107,18 +107,18 @@ static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
     in->law.derivs(in->law.ctx, t, X + in->nx, in->y, in->u, Xdot + in->nx);
     for (size_t i = 0; i < in->n; i++)
         if (!isfinite(Xdot[i])) {
-            in->failure = "model_nan";
+            in->failure = MMD_POINT_MODEL_NAN;
             /* let CVODE cut the step, a bounded number of times */
             return ++in->recoverable > MAX_RECOVERABLE ? -1 : 1;
         }
     return 0;
 model_code:
     if (rc == -2)
-        in->failure = "overwrote_outputs";
+        in->failure = MMD_POINT_OVERWROTE_OUTPUTS;
     else if (rc < 0)
-        in->failure = "model_error";
+        in->failure = MMD_POINT_MODEL_ERROR;
     else if (++in->recoverable > MAX_RECOVERABLE) {
-        in->failure = "model_retries";
+        in->failure = MMD_POINT_MODEL_RETRIES;
         return -1;
     }
     return rc;
@@ -293,7 +293,7 @@ static int call_failed(struct mmd_integrator *in, const char *call, int flag)
 
     mmd_cvode_error(why, sizeof why, call, flag);
     mmd_log(MMD_LOG_DEBUG, "%s: %s", in->mi->m->name, why);
-    in->failure = "integrator_failure";
+    in->failure = MMD_POINT_INTEGRATOR_FAILURE;
     return -1;
 }
 
@@ -305,7 +305,7 @@ int mmd_integrator_reset(struct mmd_integrator *in, double t0,
     memcpy(N_VGetArrayPointer(in->X), X0, in->n * sizeof *X0);
     in->reuse_jac = keep_jacobian;
     in->h_reused = 0.0;
-    in->failure = NULL;
+    in->failure = MMD_POINT_NONE;
     in->recoverable = 0;
     if ((flag = CVodeReInit(in->cv, t0, in->X)) != CV_SUCCESS)
         return call_failed(in, "CVodeReInit", flag);
@@ -323,15 +323,15 @@ static int finish(struct mmd_integrator *in, int flag)
         return 0;
     mmd_cvode_error(why, sizeof why, "CVode", flag);
     mmd_log(MMD_LOG_DEBUG, "%s: %s", in->mi->m->name, why);
-    if (!in->failure || flag != CV_RHSFUNC_FAIL) {
+    if (in->failure == MMD_POINT_NONE || flag != CV_RHSFUNC_FAIL) {
         if (flag == CV_TOO_MUCH_WORK)
-            in->failure = "too_much_work";
-
+            in->failure = MMD_POINT_TOO_MUCH_WORK;
         else if (flag == CV_RHSFUNC_FAIL || flag == CV_FIRST_RHSFUNC_ERR ||
                  flag == CV_REPTD_RHSFUNC_ERR || flag == CV_UNREC_RHSFUNC_ERR)
-            in->failure = in->failure ? in->failure : "model_error";
-        else if (!in->failure)
-            in->failure = "integrator_failure";
+            in->failure = in->failure != MMD_POINT_NONE ? in->failure
+                                                        : MMD_POINT_MODEL_ERROR;
+        else if (in->failure == MMD_POINT_NONE)
+            in->failure = MMD_POINT_INTEGRATOR_FAILURE;
     }
     return -1;
 }
@@ -394,9 +394,9 @@ int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
     return rc;
 }
 
-const char *mmd_integrator_failure(const struct mmd_integrator *in)
+enum mmd_point_status mmd_integrator_failure(const struct mmd_integrator *in)
 {
-    return in->failure ? in->failure : "none";
+    return in->failure;
 }
 
 long mmd_integrator_rhs_evals(const struct mmd_integrator *in)

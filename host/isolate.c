@@ -118,40 +118,26 @@ void mmd_worker_init(struct mmd_call_rec *rec)
     on_exit(exit_trap, NULL);
 }
 
-static const char *signal_name(int sig)
+enum mmd_point_status mmd_death_status(int wstatus, int timed_out)
 {
-    switch (sig) {
-    case SIGSEGV: return "SIGSEGV";
-    case SIGBUS: return "SIGBUS";
-    case SIGFPE: return "SIGFPE";
-    case SIGILL: return "SIGILL";
-    case SIGABRT: return "SIGABRT";
-    case SIGKILL: return "SIGKILL";
-    case SIGTERM: return "SIGTERM";
-    case SIGINT: return "SIGINT";
-    case SIGPIPE: return "SIGPIPE";
-    case SIGTRAP: return "SIGTRAP";
-    case SIGSYS: return "SIGSYS";
-    case SIGXCPU: return "SIGXCPU";
-    default: return NULL;
+    if (timed_out)
+        return MMD_POINT_HUNG;
+    if (WIFSIGNALED(wstatus)) {
+        switch (WTERMSIG(wstatus)) {
+        case SIGSEGV: return MMD_POINT_CRASHED_SIGSEGV;
+        case SIGBUS: return MMD_POINT_CRASHED_SIGBUS;
+        case SIGFPE: return MMD_POINT_CRASHED_SIGFPE;
+        case SIGILL: return MMD_POINT_CRASHED_SIGILL;
+        case SIGABRT: return MMD_POINT_CRASHED_SIGABRT;
+        case SIGKILL: return MMD_POINT_CRASHED_SIGKILL;
+        default: return MMD_POINT_CRASHED_OTHER;
+        }
     }
-}
-
-void mmd_death_status(int wstatus, int timed_out, char *buf, size_t len)
-{
-    if (timed_out) {
-        snprintf(buf, len, "timeout");
-    } else if (WIFSIGNALED(wstatus)) {
-        const char *name = signal_name(WTERMSIG(wstatus));
-        if (name)
-            snprintf(buf, len, "crashed:%s", name);
-        else
-            snprintf(buf, len, "crashed:signal%d", WTERMSIG(wstatus));
-    } else if (WIFEXITED(wstatus)) {
-        snprintf(buf, len, "exited:%d", WEXITSTATUS(wstatus));
-    } else {
-        snprintf(buf, len, "crashed:unknown");
-    }
+    if (WIFEXITED(wstatus))
+        return WEXITSTATUS(wstatus) == 0   ? MMD_POINT_EXITED_0
+               : WEXITSTATUS(wstatus) == 1 ? MMD_POINT_EXITED_1
+                                           : MMD_POINT_EXITED_OTHER;
+    return MMD_POINT_CRASHED_OTHER;
 }
 
 /* ---- interrupt ---- */
@@ -289,7 +275,8 @@ int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
     } else if (mmd_interrupted() && !timed_out) {
         snprintf(buf, len, "interrupted");
     } else {
-        mmd_death_status(wstatus, timed_out, buf, len);
+        snprintf(buf, len, "%s",
+                 mmd_point_status_name(mmd_death_status(wstatus, timed_out)));
     }
     if (rec) {
         atomic_store(&rec->call, atomic_load(&box->rec.call));

@@ -23,6 +23,8 @@
 #include <stddef.h>
 #include <sys/types.h>
 
+#include "point_status.h"
+
 enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
 
 /* Default --point-timeout, s: a worker is killed when none of its model
@@ -109,9 +111,9 @@ void mmd_shared_free(void *p, size_t size);
  * stdio buffer or atexit handler inherited from the parent runs twice). */
 void mmd_worker_init(struct mmd_call_rec *rec);
 
-/* The status a worker's death gives the point it was on: "crashed:SIGSEGV",
- * "exited:N" or "timeout" (killed for no progress). */
-void mmd_death_status(int wstatus, int timed_out, char *buf, size_t len);
+/* The status a worker's death gives the point it was on: crashed:SIG...,
+ * exited:N or hung (killed for no progress). */
+enum mmd_point_status mmd_death_status(int wstatus, int timed_out);
 
 /* ---- The run's interrupt ---- */
 
@@ -133,7 +135,7 @@ int mmd_interrupt_exit_code(void);
  * for it, killing it when no model call returned for `timeout` s (<= 0:
  * no limit) or on the run's interrupt.  Returns 0 if fn returned (its
  * return value in *fn_rc), else -1 with the death's status in buf
- * ("crashed:SIGSEGV", "exited:0", "timeout", "interrupted"); rec->call
+ * ("crashed:SIGSEGV", "exited:0", "hung", "interrupted"); rec->call
  * then tells the call it died in.  With isolate == MMD_ISOLATE_OFF, calls
  * fn in this process. */
 int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,

@@ -94,8 +94,8 @@ int mmd_run_resume_keep(const struct mmd_run *run, struct mmd_diagram *d,
     for (size_t i = 0; i < d->n_steer; i++) {
         int complete = 1;
         for (size_t j = 0; j < d->n_beta && complete; j++)
-            complete = strcmp(mmd_diagram_at(&old, i, j)->status,
-                              "interrupted") != 0;
+            complete = mmd_diagram_at(&old, i, j)->status !=
+                       MMD_POINT_INTERRUPTED;
         if (!complete)
             continue;
         (*keep)[i] = 1;

@@ -19,6 +19,7 @@
 
 #include "isolate.h"
 #include "linsol.h"
+#include "scales.h"
 #include "loader.h"
 #include "log.h"
 #include "solver.h"
@@ -32,7 +33,7 @@
 struct steady {
     struct mmd_instance *mi;
     size_t nx, n;
-    double speed, beta, steer;
+    struct mmd_op op;          /* the point being solved           */
     double wl;                 /* W l: scale of the tether moment  */
     double wr;                 /* W R: scale of the drive torque   */
     double tol;                /* max scaled residual at a solution */
@@ -52,12 +53,9 @@ struct steady {
 
 /* F(z): state derivatives and the two constraints, all scaled to O(1) by
  * KINSOL's fscale. */
-static int residual(N_Vector zv, N_Vector Fv, void *data)
+static int residual_of(struct steady *s, const double *z, double *F)
 {
-    struct steady *s = data;
-    const double *z = N_VGetArrayPointer(zv);
-    double *F = N_VGetArrayPointer(Fv);
-    double u[MMD_NUM_INPUTS] = {s->steer, z[s->nx], z[s->nx + 1]};
+    double u[MMD_NUM_INPUTS] = {s->op.steer, z[s->nx], z[s->nx + 1]};
     const struct mmd_model *m = s->mi->m;
     int rc;
 
@@ -84,8 +82,8 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
         return -1;
     }
     if (rc == 0) {
-        F[s->nx] = atan2(s->y[MMD_OUT_VY], s->y[MMD_OUT_VX]) - s->beta;
-        F[s->nx + 1] = hypot(s->y[MMD_OUT_VX], s->y[MMD_OUT_VY]) - s->speed;
+        F[s->nx] = atan2(s->y[MMD_OUT_VY], s->y[MMD_OUT_VX]) - s->op.beta;
+        F[s->nx + 1] = hypot(s->y[MMD_OUT_VX], s->y[MMD_OUT_VY]) - s->op.speed;
         for (size_t i = 0; i < s->n && rc == 0; i++)
             if (!isfinite(F[i]))
                 rc = 2;
@@ -99,29 +97,63 @@ static int residual(N_Vector zv, N_Vector Fv, void *data)
     return 1;
 }
 
-static const char *model_failure(int code)
+static enum mmd_point_status model_failure(int code)
 {
     switch (code) {
-    case 2: return "model_nan";
-    case 3: return "model_retries";
-    case 4: return "overwrote_outputs";
-    default: return "model_error";
+    case 2: return MMD_POINT_MODEL_NAN;
+    case 3: return MMD_POINT_MODEL_RETRIES;
+    case 4: return MMD_POINT_OVERWROTE_OUTPUTS;
+    default: return MMD_POINT_MODEL_ERROR;
     }
 }
 
-static int st_guess(void *ctx, double steer, double beta,
+static int residual(N_Vector zv, N_Vector Fv, void *data)
+{
+    return residual_of(data, N_VGetArrayPointer(zv), N_VGetArrayPointer(Fv));
+}
+
+int mmd_steady_residual(void *ctx, double steer, double beta, const double *z,
+                        double *F)
+{
+    struct steady *s = ctx;
+
+    s->op.steer = steer;
+    s->op.beta = beta;
+    return residual_of(s, z, F);
+}
+
+int mmd_steady_set_jacobian(void *ctx, const double *J)
+{
+    struct steady *s = ctx;
+
+    memcpy(SUNDenseMatrix_Data(s->J), J, s->n * s->n * sizeof *J);
+    if (SUNLinSolSetup(s->LS, s->J) != 0)
+        return -1;
+    s->fresh = 0;   /* the next solve starts with this one */
+    return 0;
+}
+
+const double *mmd_steady_unit_scale(void *ctx)
+{
+    struct steady *s = ctx;
+
+    return N_VGetArrayPointer(s->uscale);
+}
+
+static int st_guess(void *ctx, const struct mmd_op *op,
                     const struct mmd_point *near, double *X)
 {
     struct steady *s = ctx;
-    struct mmd_op op = {s->speed, beta, steer,
-                        near ? near->y[MMD_OUT_R] : 0.0};
+    struct mmd_op at = *op;
     int rc;
+
+    at.yaw_rate = near ? near->y[MMD_OUT_R] : 0.0;
 
     X[s->nx] = near ? near->mz_ext : 0.0;
     X[s->nx + 1] = near ? near->drive : 0.0;
     s->fresh = 1;
     mmd_call_enter(MMD_CALL_INITIAL_STATE);
-    rc = s->mi->m->initial_state(s->mi->inst, &op, X);
+    rc = s->mi->m->initial_state(s->mi->inst, &at, X);
     mmd_call_done();
     return rc;
 }
@@ -192,7 +224,7 @@ static int kin_failed(struct steady *s, const char *call, int flag)
 static int setup_failed(struct steady *s, struct mmd_point *pt,
                         const char *call, int flag)
 {
-    snprintf(pt->status, sizeof pt->status, "solver_failure");
+    pt->status = MMD_POINT_SOLVER_FAILURE;
     return kin_failed(s, call, flag);
 }
 
@@ -210,7 +242,7 @@ static int newton_mode(struct steady *s, struct mmd_point *pt, int keep,
     return 0;
 }
 
-static int st_solve(void *ctx, double steer, double beta, double *X,
+static int st_solve(void *ctx, const struct mmd_op *op, double *X,
                     struct mmd_point *pt)
 {
     struct steady *s = ctx;
@@ -222,11 +254,10 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     int flag, iflag;
 
     if (!s->kin) {
-        snprintf(pt->status, sizeof pt->status, "solver_failure");
+        pt->status = MMD_POINT_SOLVER_FAILURE;
         return -1;
     }
-    s->steer = steer;
-    s->beta = beta;
+    s->op = *op;
     s->model_failed = 0;
     s->recoverable = 0;
     memcpy(z, X, s->n * sizeof *z);
@@ -259,17 +290,15 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
     pt->sim_time = 0.0;
     if (s->model_failed || flag < 0) {
         pt->rhs_evals = s->evals - e0;
-        snprintf(pt->status, sizeof pt->status, "%s",
-                 s->model_failed ? model_failure(s->model_failed)
-                                 : "no_convergence");
+        pt->status = s->model_failed ? model_failure(s->model_failed)
+                                     : MMD_POINT_NO_CONVERGENCE;
         return -1;
     }
     /* Judge by the residual itself: KINSOL's positive returns include a
      * stalled step (KIN_STEP_LT_STPTOL) that need not be a root. */
     if (residual(s->z, s->F, s) != 0) {
         pt->rhs_evals = s->evals - e0;
-        snprintf(pt->status, sizeof pt->status, "%s",
-                 model_failure(s->model_failed));
+        pt->status = model_failure(s->model_failed);
         return -1;
     }
     pt->rhs_evals = s->evals - e0;
@@ -277,30 +306,25 @@ static int st_solve(void *ctx, double steer, double beta, double *X,
         if (!(fabs(F[i] * fs[i]) <= worst))
             worst = fabs(F[i] * fs[i]);
     if (worst > s->tol) {
-        snprintf(pt->status, sizeof pt->status, "residual");
+        pt->status = MMD_POINT_RESIDUAL;
         return -1;
     }
     {
         /* Into our own guarded buffer: pt->y may be shared with the
          * parent process. */
-        double u[MMD_NUM_INPUTS] = {steer, z[s->nx], z[s->nx + 1]};
+        double u[MMD_NUM_INPUTS] = {op->steer, z[s->nx], z[s->nx + 1]};
         int rc;
         mmd_call_enter(MMD_CALL_OUTPUTS);
         rc = s->mi->m->outputs(s->mi->inst, 0.0, z, u, s->y);
         mmd_call_done();
         if (rc != 0 || !mmd_outputs_intact(s->y, s->mi->ny)) {
-            snprintf(pt->status, sizeof pt->status, "%s",
-                     rc != 0 ? "model_error" : "overwrote_outputs");
+            pt->status = rc != 0 ? MMD_POINT_MODEL_ERROR
+                                 : MMD_POINT_OVERWROTE_OUTPUTS;
             return -1;
         }
         memcpy(pt->y, s->y, s->mi->ny * sizeof *pt->y);
     }
-    pt->converged = 1;
-    snprintf(pt->status, sizeof pt->status, "ok");
-    pt->mz_ext = z[s->nx];
-    pt->drive = z[s->nx + 1];
-    pt->cn = -pt->mz_ext / s->wl;
-    pt->ay_g = pt->y[MMD_OUT_AY] / MMD_GRAVITY;
+    mmd_point_accept(pt, z[s->nx], z[s->nx + 1], s->wl);
     return 0;
 }
 
@@ -342,11 +366,11 @@ int mmd_steady_solver(struct mmd_instance *mi,
     s->mi = mi;
     s->nx = mi->nx;
     s->n = mi->nx + 2;
-    s->speed = cfg->speed;
+    s->op.speed = cfg->speed;
     s->velocities = MMD_MODEL_FIELD(mi->m, velocities);
     s->fresh = 1;
-    s->wl = mmd_instance_weight(mi) * mi->k.wheelbase;
-    s->wr = mmd_instance_weight(mi) * mi->k.wheel_radius;
+    s->wl = mmd_moment_scale(&mi->k);
+    s->wr = mmd_torque_scale(&mi->k);
     s->tol = 1e-8;
     s->y = mmd_outputs_alloc(mi->ny);
     if (!s->y)

@@ -68,6 +68,8 @@ struct shared {
 
 struct sweep {
     struct mmd_diagram *d;
+    double speed;       /* m/s, of every operating point                  */
+    const struct mmd_sweep_progress *progress;
     const unsigned char *keep_line;
     size_t j0;          /* the beta nearest zero                          */
     size_t ncol;        /* seed columns j0 .. j0 + ncol - 1                */
@@ -195,15 +197,15 @@ static int attempt(struct worker *w, struct mmd_point *pt, size_t i, size_t j,
 {
     struct mmd_point_solver *s = &w->solver;
     const struct mmd_diagram *d = w->sw->d;
+    struct mmd_op op = {w->sw->speed, d->beta[j], d->steer[i], 0.0};
     long evals = pt->rhs_evals, steps = pt->steps;  /* earlier tries' too */
     int ok;
 
-    if (from_guess &&
-        s->guess(s->ctx, d->steer[i], d->beta[j], near, w->X) != 0) {
-        snprintf(pt->status, sizeof pt->status, "model_error");
+    if (from_guess && s->guess(s->ctx, &op, near, w->X) != 0) {
+        pt->status = MMD_POINT_MODEL_ERROR;
         return 0;
     }
-    ok = s->solve(s->ctx, d->steer[i], d->beta[j], w->X, pt) == 0;
+    ok = s->solve(s->ctx, &op, w->X, pt) == 0;
     pt->rhs_evals += evals;
     pt->steps += steps;
     return ok;
@@ -303,8 +305,7 @@ static void walk_side(struct worker *w, struct line l, int dir, long k,
             return;
         if (failed_run >= GIVE_UP) {
             if (!sw->pts[p].converged) {
-                snprintf(sw->pts[p].status, sizeof sw->pts[p].status,
-                         "abandoned");
+                sw->pts[p].status = MMD_POINT_ABANDONED;
                 count_point(sw, l, j);
             }
             continue;
@@ -410,14 +411,17 @@ struct thread_arg {
     int phase;
 };
 
-static void run_phase(struct worker *w, int phase, struct mmd_progress *pr)
+static void run_phase(struct worker *w, int phase,
+                      const struct mmd_sweep_progress *pr)
 {
     long k;
 
     while (!mmd_interrupted() && (k = take(w->sw, phase)) >= 0) {
         walk_whole(w, phase, (size_t)k);
         if (pr)
-            mmd_progress_update(pr, atomic_load(&w->sw->sh->points_done));
+            if (pr->update)
+                pr->update(pr->ctx, atomic_load(&w->sw->sh->points_done),
+                           w->sw->total);
     }
 }
 
@@ -433,7 +437,7 @@ static void *thread_main(void *arg)
 /* One phase on `jobs` threads, this one included; it redraws the
  * progress line between its walks. */
 static void run_threads(struct worker *w, int jobs, int phase,
-                        struct mmd_progress *pr)
+                        const struct mmd_sweep_progress *pr)
 {
     struct thread_arg a[256];
     int started = 0;
@@ -550,7 +554,6 @@ static int charge(struct sweep *sw, struct worker *w, struct proc *pr,
                   int wstatus, struct resume *rs)
 {
     struct wrec *r = w->rec;
-    char status[32];
 
     if (!atomic_load(&r->active))
         return 0;
@@ -563,8 +566,7 @@ static int charge(struct sweep *sw, struct worker *w, struct proc *pr,
         struct line l = line_of(sw, r->phase, r->line);
         size_t p = line_index(sw, l, (size_t)r->k);
         struct mmd_point *pt = &sw->pts[p];
-        mmd_death_status(wstatus, pr->timed_out, status, sizeof status);
-        snprintf(pt->status, sizeof pt->status, "%s", status);
+        pt->status = mmd_death_status(wstatus, pr->timed_out);
         pt->converged = 0;
         sw->calls[p] = (unsigned char)atomic_load(&r->call.call);
         sw->inside[p] = (unsigned char)atomic_load(&r->call.inside);
@@ -576,7 +578,8 @@ static int charge(struct sweep *sw, struct worker *w, struct proc *pr,
 }
 
 static int run_processes(struct sweep *sw, struct worker *w, int jobs,
-                         double timeout, struct mmd_progress *prog,
+                         double timeout,
+                         const struct mmd_sweep_progress *prog,
                          const struct mmd_sweep_opts *o, char *err,
                          size_t errlen)
 {
@@ -671,8 +674,8 @@ static int run_processes(struct sweep *sw, struct worker *w, int jobs,
                     break;
                 }
             } else {
-                char how[32];
-                mmd_death_status(wstatus, pr[k].timed_out, how, sizeof how);
+                const char *how = mmd_point_status_name(
+                    mmd_death_status(wstatus, pr[k].timed_out));
                 if (++stray > MAX_STRAY_DEATHS) {
                     snprintf(err, errlen, "model %s: workers die outside any "
                              "point (%s %s)", sw->d->model, how,
@@ -702,8 +705,9 @@ static int run_processes(struct sweep *sw, struct worker *w, int jobs,
                 kill(pr[k].pid, SIGKILL);
             }
         }
-        if (prog)
-            mmd_progress_update(prog, atomic_load(&sw->sh->points_done));
+        if (prog && prog->update)
+            prog->update(prog->ctx, atomic_load(&sw->sh->points_done),
+                         sw->total);
     }
     /* Interrupted or failed: stop every worker; their points in flight
      * stay unfinished. */
@@ -719,7 +723,8 @@ static int run_processes(struct sweep *sw, struct worker *w, int jobs,
             if (atomic_load(&w[k].rec->busy)) {
                 struct wrec *r = w[k].rec;
                 struct line l = line_of(sw, r->phase, r->line);
-                sw->pts[line_index(sw, l, (size_t)r->k)].status[0] = '\0';
+                sw->pts[line_index(sw, l, (size_t)r->k)].status =
+                    MMD_POINT_NONE;
                 sw->pts[line_index(sw, l, (size_t)r->k)].converged = 0;
             }
         }
@@ -732,32 +737,33 @@ static int run_processes(struct sweep *sw, struct worker *w, int jobs,
 
 /* The statuses that say a model misbehaved (rather than a point that did
  * not settle): told once per kind even with -q. */
-static int is_misconduct(const char *s)
+/* The statuses told even with -q: the model misbehaved (rather than a
+ * point that did not settle). */
+static int is_told(int s)
 {
-    return strncmp(s, "crashed:", 8) == 0 || strncmp(s, "exited:", 7) == 0 ||
-           strcmp(s, "timeout") == 0 || strcmp(s, "model_error") == 0 ||
-           strcmp(s, "model_nan") == 0 || strcmp(s, "model_retries") == 0 ||
-           strcmp(s, "overwrote_outputs") == 0;
+    return mmd_point_status_misconduct(s) || s == MMD_POINT_MODEL_ERROR ||
+           s == MMD_POINT_MODEL_NAN || s == MMD_POINT_MODEL_RETRIES;
 }
 
-static const char *describe(const char *s)
+static const char *describe(int s)
 {
-    if (strncmp(s, "crashed:", 8) == 0)
+    if (s >= MMD_POINT_CRASHED_SIGSEGV && s <= MMD_POINT_CRASHED_OTHER)
         return "crashed";
-    if (strncmp(s, "exited:", 7) == 0)
+    if (s >= MMD_POINT_EXITED_0 && s <= MMD_POINT_EXITED_OTHER)
         return "called exit()";
-    if (strcmp(s, "timeout") == 0)
+    switch (s) {
+    case MMD_POINT_HUNG:
         return "hung (no model call returned within the point timeout)";
-    if (strcmp(s, "model_nan") == 0)
-        return "returned non-finite values";
-    if (strcmp(s, "model_retries") == 0)
+    case MMD_POINT_MODEL_NAN: return "returned non-finite values";
+    case MMD_POINT_MODEL_RETRIES:
         return "kept asking for smaller steps (returned > 0 or non-finite "
                "values)";
-    if (strcmp(s, "overwrote_outputs") == 0)
-        return "wrote past its outputs";
-    if (strcmp(s, "model_error") == 0)
-        return "returned an error";
-    return "did not converge";
+    case MMD_POINT_OVERWROTE_OUTPUTS: return "wrote past its outputs";
+    case MMD_POINT_MODEL_ERROR: return "returned an error";
+    case MMD_POINT_ABANDONED:
+        return "failed too often in a row: the rest of the line given up";
+    default: return "did not converge";
+    }
 }
 
 /* One line per kind of failure, in grid order: the count and the first
@@ -765,28 +771,25 @@ static const char *describe(const char *s)
 static void report(const struct sweep *sw, const struct mmd_diagram *d,
                    int all)
 {
-    enum { MAXK = 16 };
-    size_t first[MAXK], count[MAXK], nk = 0, total = sw->total;
+    size_t first[MMD_POINT_NUM_STATUSES], count[MMD_POINT_NUM_STATUSES] = {0};
+    enum mmd_point_status order[MMD_POINT_NUM_STATUSES];
+    size_t nk = 0;
 
-    for (size_t p = 0; p < total; p++) {
-        const char *s = d->pt[p].status;
-        size_t r = 0;
-        if (d->pt[p].converged || !s[0] || strcmp(s, "interrupted") == 0)
+    for (size_t p = 0; p < sw->total; p++) {
+        enum mmd_point_status s = d->pt[p].status;
+        if (d->pt[p].converged || (unsigned)s >= MMD_POINT_NUM_STATUSES ||
+            s == MMD_POINT_NONE || s == MMD_POINT_INTERRUPTED)
             continue;
-        while (r < nk && strcmp(d->pt[first[r]].status, s) != 0)
-            r++;
-        if (r == nk && nk < MAXK) {
-            first[nk] = p;
-            count[nk++] = 0;
+        if (count[s]++ == 0) {
+            first[s] = p;
+            order[nk++] = s;
         }
-        if (r < nk)
-            count[r]++;
     }
     for (size_t r = 0; r < nk; r++) {
-        size_t p = first[r];
-        const char *s = d->pt[p].status;
+        enum mmd_point_status s = order[r];
+        size_t p = first[s];
         char where[64] = "";
-        if (!all && !is_misconduct(s))
+        if (!all && !is_told((int)s))
             continue;
         if (sw->calls[p] != MMD_CALL_HOST && sw->calls[p] < MMD_CALL_COUNT)
             snprintf(where, sizeof where, " %s %s",
@@ -794,10 +797,10 @@ static void report(const struct sweep *sw, const struct mmd_diagram *d,
                      mmd_call_names[sw->calls[p]]);
         mmd_log(MMD_LOG_WARNING,
                 "model %s %s%s (%s) at %zu point%s, first at delta %.4g deg, "
-                "beta %.4g deg, %.1f km/h", d->model, describe(s), where, s,
-                count[r], count[r] == 1 ? "" : "s",
-                d->steer[p / d->n_beta] / DEG, d->beta[p % d->n_beta] / DEG,
-                d->speed * 3.6);
+                "beta %.4g deg, %.1f km/h", d->model, describe((int)s), where,
+                mmd_point_status_name((int)s), count[s],
+                count[s] == 1 ? "" : "s", d->steer[p / d->n_beta] / DEG,
+                d->beta[p % d->n_beta] / DEG, d->speed * 3.6);
     }
 }
 
@@ -808,13 +811,15 @@ static size_t align(size_t n)
 
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   int jobs, mmd_solver_factory factory,
-                  const struct mmd_solver_config *cfg, int progress,
+                  const struct mmd_solver_config *cfg,
+                  const struct mmd_sweep_progress *progress,
                   const struct mmd_sweep_opts *opts,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen)
 {
+    static const struct mmd_sweep_progress none = {NULL, NULL};
+    const struct mmd_sweep_progress *pr = progress ? progress : &none;
     struct sweep sw;
     struct worker *w = calloc((size_t)jobs, sizeof *w);
-    struct mmd_progress pr;
     size_t total = d->n_steer * d->n_beta, off;
     double t0 = mmd_now();
     double timeout = opts && opts->point_timeout > 0
@@ -829,6 +834,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     }
     memset(&sw, 0, sizeof sw);
     sw.d = d;
+    sw.speed = cfg->speed;
     sw.total = total;
     sw.keep_line = opts ? opts->keep_line : NULL;
     sw.isolate = opts ? opts->isolate : MMD_ISOLATE_PROCESS;
@@ -899,20 +905,16 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             sw.pts[p].y = sw.ys + p * d->n_out;
         for (int k = 0; k < jobs; k++)
             w[k].rec = &sw.rec[k];
-        mmd_progress_start(&pr, "mmd", total);
-        if (!progress)
-            pr.enabled = 0;
         if (sw.isolate == MMD_ISOLATE_OFF) {
             if (opts && opts->started)
                 opts->started(opts->started_ctx);
-            run_threads(w, jobs, 0, &pr);
+            run_threads(w, jobs, 0, pr);
             atomic_store(&sw.sh->next[1], 0);
-            run_threads(w, jobs, 1, &pr);
+            run_threads(w, jobs, 1, pr);
         } else {
             mmd_log_share();
-            rc = run_processes(&sw, w, jobs, timeout, &pr, opts, err, errlen);
+            rc = run_processes(&sw, w, jobs, timeout, pr, opts, err, errlen);
         }
-        mmd_progress_end(&pr);
     }
     for (int k = 0; k < jobs && sw.rec; k++)
         cpu += sw.rec[k].cpu_s;
@@ -937,24 +939,25 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         d->pt[p] = sw.pts[p];
         d->pt[p].y = y;
         memcpy(y, sw.ys + p * d->n_out, d->n_out * sizeof *y);
-        if (!d->pt[p].status[0]) {
-            snprintf(d->pt[p].status, sizeof d->pt[p].status, "interrupted");
+        /* both solvers' X begin with the model states */
+        if (d->x && d->pt[p].converged)
+            memcpy(d->x + p * d->nx, solution(&sw, p), d->nx * sizeof *d->x);
+        if (d->pt[p].status == MMD_POINT_NONE) {
+            d->pt[p].status = MMD_POINT_INTERRUPTED;
             d->pt[p].converged = 0;
         }
     }
     for (size_t p = 0; p < total; p++) {
-        const char *st = d->pt[p].status;
         if (d->pt[p].converged)
             stats->converged++;
         else
             stats->failed++;
-        if (strncmp(st, "crashed:", 8) == 0 || strncmp(st, "exited:", 7) == 0 ||
-            strcmp(st, "timeout") == 0 || strcmp(st, "overwrote_outputs") == 0)
+        if (mmd_point_status_misconduct(d->pt[p].status))
             stats->misconduct++;
         stats->rhs_evals += d->pt[p].rhs_evals;
         stats->steps += d->pt[p].steps;
     }
-    report(&sw, d, progress);
+    report(&sw, d, opts && !opts->quiet);
     mmd_shared_free(sw.map, sw.map_size);
     stats->wall_time = mmd_now() - t0;
     stats->cpu_time = cpu;

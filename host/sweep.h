@@ -20,7 +20,13 @@
 #include "diagram.h"
 #include "solver.h"
 
-enum mmd_method { MMD_METHOD_DYNAMIC = 0, MMD_METHOD_STEADY = 1 };
+/* How a point is solved (solver.h).  MMD_METHOD_BOTH is a run's choice
+ * (run.h: each method in turn, cross-checked); a sweep takes one. */
+enum mmd_method {
+    MMD_METHOD_DYNAMIC = 0,
+    MMD_METHOD_STEADY = 1,
+    MMD_METHOD_BOTH = 2
+};
 
 typedef int (*mmd_solver_factory)(struct mmd_instance *mi,
                                   const struct mmd_solver_config *cfg,
@@ -38,11 +44,22 @@ struct mmd_sweep_stats {
     long steps;         /* summed over points */
 };
 
+/* Progress of a sweep: update(ctx, done, total) is called on the thread
+ * that called mmd_sweep_run, between the walks it runs itself (or, with
+ * worker processes, while it waits for them), with the points finished so
+ * far. */
+struct mmd_sweep_progress {
+    void (*update)(void *ctx, size_t done, size_t total);
+    void *ctx;
+};
+
 /* How a sweep runs (all zero: in worker processes, default timeout). */
 struct mmd_sweep_opts {
     int isolate;            /* enum mmd_isolate (isolate.h)               */
     double point_timeout;   /* s without a returning model call; <= 0:
                                MMD_POINT_TIMEOUT_DEFAULT                 */
+    int quiet;              /* tell only the kinds of misbehaviour, not
+                               every kind of failed point                */
     /* n_steer flags, or NULL: delta-lines to leave as they are in d (a
      * resumed run keeps its complete lines). */
     const unsigned char *keep_line;
@@ -52,24 +69,24 @@ struct mmd_sweep_opts {
     void *started_ctx;
 };
 
-/* Fill d->pt for every (steer, beta) of the grid already in d, with one
- * instance per worker from `instances` (jobs of them, all configured the
- * same).  `progress` != 0 draws a progress line on a terminal and reports
- * the kinds of failure.
+/* Fill d->pt for every (steer, beta) of the grid already in d, at speed
+ * cfg->speed, with one instance per worker from `instances` (jobs of
+ * them, all configured the same).  progress and opts may be NULL.
  *
  * A point whose model crashed, exited, hung or failed costs that point;
  * its line tries the next point from the model's own initial state at
- * that target and, failing that, from the last converged point before the
+ * that target and, failing that, from the converged points before the
  * gap, and goes on; after GIVE_UP (sweep.c) failed points in a row the
  * rest of that side of the line is "abandoned".  On SIGINT or SIGTERM
  * (mmd_interrupt_install) the sweep stops: unfinished points get status
- * "interrupted" and stats->interrupted the signal.  Misbehaviour is
- * reported once per kind (status) on stderr, naming the model, the call
- * and the first operating point.  Returns 0, or -1 with a message if a
- * solver or a worker could not be created. */
+ * "interrupted" and stats->interrupted the signal.  Failures are told
+ * once per kind (status) on stderr, naming the model, the call and the
+ * first operating point.  Returns 0, or -1 with a message if a solver or
+ * a worker could not be created. */
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   int jobs, mmd_solver_factory factory,
-                  const struct mmd_solver_config *cfg, int progress,
+                  const struct mmd_solver_config *cfg,
+                  const struct mmd_sweep_progress *progress,
                   const struct mmd_sweep_opts *opts,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen);
 

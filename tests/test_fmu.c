@@ -135,9 +135,9 @@ Test(fmu, step_steer_maneuver_equals_the_native_one)
                      "%s", err);
         cr_assert_eq(mmd_instance_create(&mi, &pl, &s, host_sections, &code,
                                          err, sizeof err), 0, "%s", err);
-        cr_assert_eq(mmd_maneuver_default(&c, MMD_MAN_STEP_STEER, 70 / 3.6,
+        cr_assert_eq(mmd_maneuver_default(&c, MMD_MAN_STEP_STEER, 70 / MMD_KPH_PER_MPS,
                                           1.85, err, sizeof err), 0);
-        c.handwheel = 30 * M_PI / 180;
+        c.handwheel = 30 * MMD_RAD_PER_DEG;
         c.duration = 3.0;
         cr_assert_eq(mmd_maneuver_run(&mi, &c, &tr[m], err, sizeof err), 0,
                      "%s %s", err, tr[m].failure);

@@ -24,6 +24,7 @@
 #include <unistd.h>
 
 #include "diagram.h"
+#include "point_status.h"
 #include "progress.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
@@ -120,12 +121,12 @@ static void expect_lost_beyond_5(const struct mmd_diagram *d,
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
             const struct mmd_point *g = mmd_diagram_at(good, i, j);
             if (fabs(d->beta[j]) > 5.0 * DEG) {
-                cr_expect_str_eq(p->status, status, "delta %g beta %g",
+                cr_expect_str_eq(mmd_point_status_name(p->status), status, "delta %g beta %g",
                                  d->steer[i] / DEG, d->beta[j] / DEG);
                 cr_expect_eq(p->converged, 0);
                 lost++;
             } else {
-                cr_expect_str_eq(p->status, "ok", "delta %g beta %g",
+                cr_expect_str_eq(mmd_point_status_name(p->status), "ok", "delta %g beta %g",
                                  d->steer[i] / DEG, d->beta[j] / DEG);
                 cr_expect_lt(fabs(p->cn - g->cn), 1e-6, "delta %g beta %g",
                              d->steer[i] / DEG, d->beta[j] / DEG);
@@ -185,10 +186,11 @@ Test(isolate, stack_overflow_costs_its_points)
     expect_worker_death("fault_stack", "crashed:SIGSEGV");
 }
 
-/* An endless loop: killed after --point-timeout without a returning call,
+/* An endless loop: killed after --point-timeout without a returning call
+ * (status hung),
  * the line goes on.  One delta-line: 4 points beyond 5 deg, each costs the
  * timeout (0.3 s), so the run takes about 1.2 s, not for ever. */
-Test(isolate, endless_loop_is_a_timeout, .timeout = 60)
+Test(isolate, endless_loop_is_hung, .timeout = 60)
 {
     struct mmd_diagram d;
     char dir[128];
@@ -201,13 +203,13 @@ Test(isolate, endless_loop_is_a_timeout, .timeout = 60)
     for (size_t j = 0; j < d.n_beta; j++) {
         const struct mmd_point *p = mmd_diagram_at(&d, 0, j);
         int beyond = fabs(d.beta[j]) > 5.0 * DEG;
-        cr_expect_str_eq(p->status, beyond ? "timeout" : "ok", "beta %g",
+        cr_expect_str_eq(mmd_point_status_name(p->status), beyond ? "hung" : "ok", "beta %g",
                          d.beta[j] / DEG);
         lost += (size_t)beyond;
     }
     cr_expect_eq(lost, 4);
     cr_expect(strstr(out, "model fault_hang hung") &&
-                  strstr(out, "in derivatives (timeout) at 4 points"),
+                  strstr(out, "in derivatives (hung) at 4 points"),
               "%s", out);
     cr_expect_lt(mmd_now() - t0, 20.0);
     mmd_diagram_free(&d);
@@ -227,7 +229,7 @@ Test(isolate, slow_model_is_not_a_hang, .timeout = 60)
                          "--point-timeout 0.15 -j 2", dir, sizeof dir, &d),
                  0, "%s", out);
     for (size_t p = 0; p < d.n_steer * d.n_beta; p++) {
-        cr_expect_str_eq(d.pt[p].status, "ok", "point %zu", p);
+        cr_expect_str_eq(mmd_point_status_name(d.pt[p].status), "ok", "point %zu", p);
         if (d.pt[p].rhs_evals > most)
             most = d.pt[p].rhs_evals;
     }
@@ -329,7 +331,7 @@ Test(isolate, a_failing_band_loses_only_the_band)
             const struct mmd_point *p = mmd_diagram_at(&d, i, j);
             double b = fabs(d.beta[j]) / DEG;
             int in_band = b > 5.0 && b < 5.5;
-            cr_expect_str_eq(p->status, in_band ? "model_error" : "ok",
+            cr_expect_str_eq(mmd_point_status_name(p->status), in_band ? "model_error" : "ok",
                              "delta %g beta %g", d.steer[i] / DEG,
                              d.beta[j] / DEG);
             lost += (size_t)in_band;
@@ -419,11 +421,11 @@ Test(isolate, sigterm_writes_what_was_finished_and_resume_completes, .timeout = 
     cr_expect_lt(t_end - t_kill, 1.0);
     cr_assert_eq(mmd_diagram_read(&d, dir, err, sizeof err), 0, "%s", err);
     for (size_t p = 0; p < d.n_steer * d.n_beta; p++) {
-        if (strcmp(d.pt[p].status, "interrupted") == 0) {
+        if (d.pt[p].status == MMD_POINT_INTERRUPTED) {
             interrupted++;
             cr_expect_eq(d.pt[p].converged, 0);
         } else {
-            cr_expect_str_eq(d.pt[p].status, "ok");
+            cr_expect_str_eq(mmd_point_status_name(d.pt[p].status), "ok");
             done++;
         }
     }
@@ -439,7 +441,7 @@ Test(isolate, sigterm_writes_what_was_finished_and_resume_completes, .timeout = 
     expect_same_files(dir, ref);
     cr_assert_eq(mmd_diagram_read(&r, dir, err, sizeof err), 0, "%s", err);
     for (size_t p = 0; p < r.n_steer * r.n_beta; p++)
-        cr_expect_str_eq(r.pt[p].status, "ok");
+        cr_expect_str_eq(mmd_point_status_name(r.pt[p].status), "ok");
     mmd_diagram_free(&r);
     (void)done;
     remove_dir(dir);

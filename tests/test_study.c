@@ -324,6 +324,12 @@ Test(study, bad_study_files_say_where, .init = make_dir, .fini = remove_dir)
          "bad.ini:4: sweep.sensitivity_step = 2 is outside"},
         {"[sweep]\nvary = speed_kph\nspeed_kph = 60\n",
          "bad.ini: [sweep] needs scenario"},
+        {"[sweep]\nscenario = scen.ini\nvary = vehicle.mas\nvehicle.mas = 1 2\n",
+         "bad.ini:3: unknown key 'vehicle.mas' for model good (did you mean "
+         "'vehicle.mass'?)"},
+        {"[sweep]\nscenario = scen.ini\n[vehicle]\nyaw_inertia = 2000\n"
+         "cg_to_frnt = 1\n",
+         "bad.ini:5: unknown key 'vehicle.cg_to_frnt' for model good"},
     };
     char path[256], err[4400];
     struct mmd_study s;
@@ -364,7 +370,12 @@ Test(study, a_failed_case_is_a_row, .init = make_dir, .fini = remove_dir)
             cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
             cr_expect_str_eq(r.status, want[i], "case %zu", i);
         }
+        /* Each says why. */
+        cr_assert(mmd_study_read_case(out, s.cases[2].id, &r));
+        cr_expect(strstr(r.message, "vehicle.mass") != NULL, "'%s'", r.message);
         cr_assert(mmd_study_read_case(out, s.cases[1].id, &r));
+        cr_expect(strstr(r.message, "only 0 of 25 points converged") != NULL,
+                  "'%s'", r.message);
         cr_expect_float_eq(r.converged, 0, 0);
         cr_expect_float_eq(r.points, 25, 0);
         cr_expect(isnan(r.metric[MMD_SM_STABILITY]));
@@ -473,7 +484,11 @@ Test(study, same_table_from_threads_shards_and_mpi, .init = make_dir,
      .fini = remove_dir, .timeout = 120)
 {
     char a[256], b[256], c[256], study[256];
-    const char *mpi_env = "OMPI_ALLOW_RUN_AS_ROOT=1 "
+    /* Open MPI's components leak at exit and are unloaded before
+     * LeakSanitizer could name them: no leak check for that run under
+     * make san (the cases' code is checked by the other runs here). */
+    const char *mpi_env = "LSAN_OPTIONS=detect_leaks=0 "
+                          "OMPI_ALLOW_RUN_AS_ROOT=1 "
                           "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 100 "
                           "mpirun -np 2 --oversubscribe --mca btl "
                           "self,vader,tcp --mca btl_tcp_if_include lo --mca "
@@ -489,7 +504,10 @@ Test(study, same_table_from_threads_shards_and_mpi, .init = make_dir,
     path_in(a, sizeof a, "a");
     path_in(b, sizeof b, "b");
     path_in(c, sizeof c, "c");
-    cr_assert_eq(sh(MMD " sweep %s -o %s -j 2 -q --no-plot", study, a), 0);
+    /* Piped: no progress line (no carriage return), just the summary. */
+    cr_assert_eq(sh(MMD " sweep %s -o %s -j 2 --no-plot 2>&1 | "
+                    "grep -q \"$(printf '\\r')\" && exit 9 || exit 0", study, a),
+                 0);
     cr_assert_eq(sh(MMD " sweep %s -o %s -q --shard 1/2", study, b), 0);
     /* Half the cases: collect says so and fails. */
     cr_expect_eq(sh(MMD " sweep collect %s --no-plot -q 2>/dev/null%s", b, ""),
