@@ -269,8 +269,14 @@ static int analysis_phase(const struct mmd_run *run,
     if (!*have) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
     } else {
-        if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, an, err,
-                                errlen) < 0)
+        if (mmd_interrupted())
+            ;   /* stop within a second: the grid's metrics will do */
+        else if (mmd_sweep_misconduct(d) > 0)
+            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: the model "
+                    "misbehaved in the sweep, and the dedicated solves would "
+                    "run it in this process");
+        else if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, an, err,
+                                     errlen) < 0)
             mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);
         snprintf(path, sizeof path, "%s/metrics.json", run->write_dir);
         rc = mmd_analysis_write_json(d, an, path, err, errlen);

@@ -963,3 +963,12 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     stats->cpu_time = cpu;
     return 0;
 }
+
+size_t mmd_sweep_misconduct(const struct mmd_diagram *d)
+{
+    size_t n = 0;
+
+    for (size_t p = 0; p < d->n_steer * d->n_beta; p++)
+        n += (size_t)mmd_point_status_misconduct(d->pt[p].status);
+    return n;
+}

@@ -90,4 +90,9 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   const struct mmd_sweep_opts *opts,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen);
 
+/* Points of d whose model crashed, exited, hung or wrote past its outputs
+ * (mmd_point_status_misconduct).  The analysis' dedicated solves run the
+ * model in the host process: after such a sweep they are left out. */
+size_t mmd_sweep_misconduct(const struct mmd_diagram *d);
+
 #endif

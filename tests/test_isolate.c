@@ -467,7 +467,9 @@ Test(isolate, plugin_crashing_on_load_is_reported_and_skipped)
 }
 
 /* A manoeuvre whose model crashes half way keeps the samples before it
- * and says why it stopped (exit 4). */
+ * and says why it stopped (exit 4).  (Its MMD loses the points beyond
+ * 5 deg, so the analysis leaves out the dedicated solves, which would
+ * run the model in the host process.) */
 Test(isolate, maneuver_crash_keeps_the_samples_before_it, .timeout = 60)
 {
     char dir[128], cmd[1024], path[256];
@@ -476,14 +478,20 @@ Test(isolate, maneuver_crash_keeps_the_samples_before_it, .timeout = 60)
     size_t n;
 
     temp_dir(dir, sizeof dir, "man");
+    /* an empty vehicle file: the model's own defaults */
+    snprintf(path, sizeof path, "%s-vehicle.ini", dir);
+    f = fopen(path, "w");
+    cr_assert_not_null(f);
+    fclose(f);
     snprintf(cmd, sizeof cmd, "%s maneuver scenarios/step-steer-70kph.ini "
-             "--model %sfault_null.so --vehicle /dev/null --steer -10:10:5 "
-             "--beta -4:4:2 --set maneuver.handwheel_deg=900 --no-plot -q "
-             "-o %s", MMD, TP, dir);
+             "--model %sfault_null.so --vehicle %s --steer -10:10:5 "
+             "--beta -7.5:7.5:1.5 --set maneuver.handwheel_deg=900 --no-plot -q "
+             "-o %s/out", MMD, TP, path, dir);
     cr_expect_eq(run(cmd), 4, "%s", out);
     cr_expect(strstr(out, "the manoeuvre stopped: crashed:SIGSEGV in "
                           "derivatives after t = "), "%s", out);
-    snprintf(path, sizeof path, "%s/maneuver.json", dir);
+    remove(path);
+    snprintf(path, sizeof path, "%s/out/maneuver.json", dir);
     f = fopen(path, "r");
     cr_assert_not_null(f, "%s", out);
     n = fread(json, 1, sizeof json - 1, f);
