@@ -71,6 +71,35 @@ echo
   END { for (m in seen) if ((m " dynamic") in t && (m " steady") in t)
           printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
 
+# The dedicated solves of the analysis (origin, trim, boundaries: issue 11)
+# against the rest of a diagram: paper grid, -j 1, whole process with the
+# pictures.  Two measures: instructions by callgrind (mmd_dedicated_apply
+# inclusive, against the total without it) and the model evaluations
+# (metrics.json's dedicated_solves against run.json's sweep).  The goal:
+# at most 10% more.
+if command -v valgrind >/dev/null && [ "${BENCH_CALLGRIND:-1}" = 1 ]; then
+  echo
+  echo "| model | method | instructions, whole process | of which dedicated solves | added | RHS evals: sweep | dedicated | added |"
+  echo "|---|---|---|---|---|---|---|---|"
+  for m in $models; do
+    [ -f "$B/plugins/$m.so" ] || continue
+    for meth in $methods; do
+      d="$out/ded-$m-$meth"
+      ir=$(valgrind --tool=callgrind --callgrind-out-file="$out/cg-ded" "$MMD" diagram \
+             scenarios/paper-70kph.ini --model "$m" --method "$meth" -j 1 -q -o "$d" \
+             --min-converged 0 2>&1 | sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
+      ded=$(callgrind_annotate --inclusive=yes "$out/cg-ded" 2>/dev/null |
+            sed -n 's/^ *\([0-9,]*\) .*:mmd_dedicated_apply .*/\1/p' | head -n 1 | tr -d ,)
+      se=$(sed -n 's/.*"rhs_evals":[[:space:]]*\([0-9.e+]*\).*/\1/p' "$d/run.json" | head -n 1)
+      de=$(tr -d '\n\t ' < "$d/metrics.json" |
+           sed -n 's/.*"dedicated_solves":{[^}]*"rhs_evals":\([0-9.e+]*\).*/\1/p')
+      awk -v m="$m" -v me="$meth" -v ir="$ir" -v ded="${ded:-0}" -v se="$se" -v de="${de:-0}" \
+        'BEGIN { printf "| %s | %s | %d | %d | %+.1f%% | %d | %d | %+.1f%% |\n", m, me, ir, ded,
+                 100 * ded / (ir - ded), se, de, 100 * de / se }'
+    done
+  done
+fi
+
 # The FMU bridge: the test FMUs' bicycle (tests/fmu/bicycle.h) as a native
 # plugin (fmu_twin), as an FMU with mmd's names and as a vendor-style FMU
 # through its mapping file, on the paper grid with the model defaults, -j 1,
