@@ -350,7 +350,8 @@ struct mmd_model {
      * Returns 0; < 0 for an unknown name, or if the value and its
      * terminator do not fit in buflen (never truncate).  Every declared
      * parameter must read back: the host records them all in run.json and
-     * refuses an instance where one fails. */
+     * refuses an instance where one fails or a number it set reads back
+     * as another double. */
     int (*get_param)(void *instance, const char *name, char *buf,
                      size_t buflen);
 

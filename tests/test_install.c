@@ -58,6 +58,8 @@ static int count_files(const char *dir)
     return atoi(out);
 }
 
+static void destdir_stages_under_prefix(void);
+
 Test(install, kit_builds_checks_and_runs_a_new_plugin, .timeout = 240)
 {
     static char out[1 << 17];
@@ -168,5 +170,35 @@ Test(install, kit_builds_checks_and_runs_a_new_plugin, .timeout = 240)
                      "tirelag.so only");
     }
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", pfx);
+    sh(cmd, out, sizeof out);
+    destdir_stages_under_prefix();
+}
+
+/* DESTDIR stages the tree; the files still name PREFIX.  (Run from the
+ * test above: two makes at once in one tree could race.) */
+static void destdir_stages_under_prefix(void)
+{
+    static char out[1 << 16];
+    char dir[64] = "/tmp/mmd-test-install-XXXXXX", cmd[2048], pc[256];
+
+    cr_assert_not_null(mkdtemp(dir));
+    snprintf(cmd, sizeof cmd, "env -u MAKEFLAGS -u MAKELEVEL -u MFLAGS make "
+             "-s install BUILD=%s PREFIX=/opt/mmd DESTDIR=%s/stage",
+             BUILD_DIR, dir);
+    cr_assert_eq(sh(cmd, out, sizeof out), 0, "%s\n%s", cmd, out);
+    snprintf(pc, sizeof pc, "%s/stage/opt/mmd/lib/pkgconfig/mmd-plugin.pc",
+             dir);
+    snprintf(cmd, sizeof cmd, "cat '%s'", pc);
+    cr_assert_eq(sh(cmd, out, sizeof out), 0, "%s", out);
+    cr_expect(strstr(out, "prefix=/opt/mmd\n"), "%s", out);
+    cr_expect(strstr(out, "plugindir=${prefix}/lib/mmd/plugins"), "%s", out);
+    cr_expect(strstr(out, "Version: 1."), "%s", out);
+    {
+        char stage[128];
+        snprintf(stage, sizeof stage, "%s/stage/opt/mmd", dir);
+        cr_expect(exists(stage, "bin/mmd") &&
+                      exists(stage, "include/mmd/plugin-api.h"));
+    }
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     sh(cmd, out, sizeof out);
 }
