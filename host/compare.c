@@ -15,6 +15,7 @@
 #include "atomic.h"
 #include "diagram.h"
 #include "log.h"
+#include "outdir.h"
 #include "plot.h"
 #include "status.h"
 
@@ -39,7 +40,8 @@ static const struct row {
 };
 
 struct entry {
-    const char *dir;
+    const char *dir;   /* where it is read from  */
+    const char *shown; /* as the user named it   */
     char name[128];   /* column name: the folder's last component   */
     char legend[512]; /* picture legend: name, vehicle, model       */
     struct mmd_diagram d;
@@ -162,7 +164,7 @@ static int write_md(const struct entry *e, size_t n, const char *path,
         fputs("- **", af.fp);
         md_text(af.fp, e[k].name);
         fputs("**: ", af.fp);
-        md_text(af.fp, e[k].dir);
+        md_text(af.fp, e[k].shown);
         fputs(" (vehicle ", af.fp);
         md_text(af.fp, e[k].d.vehicle);
         fputs(", model ", af.fp);
@@ -229,7 +231,7 @@ static void name_entries(struct entry *e, size_t n)
     for (size_t k = 0; k < n; k++) {
         char buf[4096];
         size_t len;
-        snprintf(buf, sizeof buf, "%s", e[k].dir);
+        snprintf(buf, sizeof buf, "%s", e[k].shown);
         len = strlen(buf);
         while (len > 1 && buf[len - 1] == '/')
             buf[--len] = '\0';
@@ -248,6 +250,7 @@ static void name_entries(struct entry *e, size_t n)
 }
 
 static int compare_entries(struct entry *e, size_t n, const char *out,
+                           const char *write_dir,
                            int allow, int plots)
 {
     char err[4400], stem[4200], zoom[4200], path[4200];
@@ -261,7 +264,7 @@ static int compare_entries(struct entry *e, size_t n, const char *out,
             return MMD_EXIT_CONFIG;
         }
         if (mmd_analyze(&e[k].d, &e[k].a, err, sizeof err) < 0) {
-            mmd_log(MMD_LOG_ERROR, "%s: %s", e[k].dir, err);
+            mmd_log(MMD_LOG_ERROR, "%s: %s", e[k].shown, err);
             return MMD_EXIT_MODEL;
         }
     }
@@ -273,27 +276,27 @@ static int compare_entries(struct entry *e, size_t n, const char *out,
         if (!allow) {
             mmd_log(MMD_LOG_ERROR, "%s is at %.2f km/h but %s at %.2f km/h: an MMD "
                     "holds for one speed (--allow-speed-mismatch compares anyway)",
-                    e[0].dir, v0 * MMD_KPH_PER_MPS, e[k].dir, v * MMD_KPH_PER_MPS);
+                    e[0].shown, v0 * MMD_KPH_PER_MPS, e[k].shown, v * MMD_KPH_PER_MPS);
             return MMD_EXIT_MISMATCH;
         }
         mmd_log(MMD_LOG_WARNING, "comparing %s at %.2f km/h with %s at %.2f km/h",
-                e[0].dir, v0 * MMD_KPH_PER_MPS, e[k].dir, v * MMD_KPH_PER_MPS);
+                e[0].shown, v0 * MMD_KPH_PER_MPS, e[k].shown, v * MMD_KPH_PER_MPS);
     }
     for (size_t k = 0; k < n; k++) {
         dp[k] = &e[k].d;
         ap[k] = &e[k].a;
         labels[k] = e[k].legend;
     }
-    snprintf(stem, sizeof stem, "%s/compare", out);
-    snprintf(zoom, sizeof zoom, "%s/compare-zoom", out);
-    if (make_dirs(out, err, sizeof err) < 0 ||
+    snprintf(stem, sizeof stem, "%s/compare", write_dir);
+    snprintf(zoom, sizeof zoom, "%s/compare-zoom", write_dir);
+    if (make_dirs(write_dir, err, sizeof err) < 0 ||
         (plots &&
          mmd_plot_compare(n, dp, ap, labels, stem, zoom, err, sizeof err) < 0))
         goto io;
-    snprintf(path, sizeof path, "%s/compare.csv", out);
+    snprintf(path, sizeof path, "%s/compare.csv", write_dir);
     if (write_csv(e, n, path, err, sizeof err) < 0)
         goto io;
-    snprintf(path, sizeof path, "%s/compare.md", out);
+    snprintf(path, sizeof path, "%s/compare.md", write_dir);
     if (write_md(e, n, path, err, sizeof err) < 0)
         goto io;
     mmd_log(MMD_LOG_INFO, "wrote %s/%scompare.md, compare.csv", out,
@@ -304,8 +307,9 @@ io:
     return MMD_EXIT_IO;
 }
 
-int mmd_compare(const char *const *dirs, size_t n, const char *out,
-                int allow_speed_mismatch, int plots)
+int mmd_compare_into(const char *const *dirs, const char *const *shown,
+                     size_t n, const char *out, const char *write_dir,
+                     int allow_speed_mismatch, int plots)
 {
     struct entry e[MMD_COMPARE_MAX];
     int rc;
@@ -316,12 +320,43 @@ int mmd_compare(const char *const *dirs, size_t n, const char *out,
         return MMD_EXIT_USAGE;
     }
     memset(e, 0, sizeof e);
-    for (size_t k = 0; k < n; k++)
+    for (size_t k = 0; k < n; k++) {
         e[k].dir = dirs[k];
-    rc = compare_entries(e, n, out, allow_speed_mismatch, plots);
+        e[k].shown = shown[k];
+    }
+    rc = compare_entries(e, n, out, write_dir, allow_speed_mismatch, plots);
     for (size_t k = 0; k < n; k++) {
         mmd_analysis_free(&e[k].a);
         mmd_diagram_free(&e[k].d);
+    }
+    return rc;
+}
+
+int mmd_compare(const char *const *dirs, size_t n, const char *out,
+                int allow_speed_mismatch, int plots)
+{
+    struct mmd_outdir od;
+    char err[4400];
+    int rc, busy;
+
+    if (mmd_outdir_begin(&od, out, &busy, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    /* Inputs inside OUT (compare DIR/a DIR/b -o DIR) stay in the new set. */
+    for (size_t k = 0; k < n; k++)
+        if (mmd_outdir_keep(&od, dirs[k], err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            mmd_outdir_abort(&od);
+            return MMD_EXIT_IO;
+        }
+    rc = mmd_compare_into(dirs, dirs, n, out, od.aside, allow_speed_mismatch,
+                          plots);
+    if (rc != MMD_EXIT_OK) {
+        mmd_outdir_abort(&od);
+    } else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        rc = MMD_EXIT_IO;
     }
     return rc;
 }
