@@ -146,7 +146,7 @@ $(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(w
 	$(CC) $(CPPFLAGS) $(CFLAGS) -w $(PIC) -shared $< -o $@ -lm
 
 # Test FMUs (tests/fmu/): the bicycle of tests/fmu/bicycle.h behind FMI 2.0
-# with mmd's names and with a vendor's, and archives broken on purpose,
+# with mmd's names and with a vendor's, behind FMI 3.0 with mmd's names, and archives broken on purpose,
 # packed by tests/fmu/mkfmu (libzip) through tests/fmu/build.sh.
 $(BUILD)/tests/fmu/mkfmu: tests/fmu/mkfmu.c
 	@mkdir -p $(dir $@)
@@ -162,8 +162,13 @@ $(BUILD)/tests/fmu/vendorcar.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h hos
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DVENDOR -DGUID='"{mmd-test-vendor-1}"' $< -o $@ -lm
 
+$(BUILD)/tests/fmu/bicycle3.so: tests/fmu/bicycle_fmu3.c tests/fmu/bicycle.h host/fmi3.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DTOKEN='"{mmd-test-bicycle3-1}"' $< -o $@ -lm
+
+TESTFMU_SO := $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so $(BUILD)/tests/fmu/bicycle3.so
 $(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
-            $(BUILD)/tests/fmu/mkfmu $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
-	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu \
-	  $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so
+            $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
+	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	@touch $@

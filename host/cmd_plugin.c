@@ -35,7 +35,7 @@ static void usage(FILE *out)
             "(colon-separated), then in\n"
             "plugins/ beside the mmd executable, then in ../plugins/ from "
             "there.\n"
-            "A file ending in \".fmu\" is an FMI 2.0 Model Exchange FMU; "
+            "A file ending in \".fmu\" is an FMI 2.0/3.0 Model Exchange FMU; "
             "one ending in \".ini\"\n"
             "is a mapping file that names its FMU (docs/fmu.md).\n"
             "\n"

@@ -23,6 +23,7 @@
 #include <sys/stat.h>
 
 #include "fmi2.h"
+#include "fmi3.h"
 #include "fmu_map.h"
 #include "fmu_md.h"
 #include "fmu_unpack.h"
@@ -66,6 +67,26 @@ struct fmi2_api {
     fmi2GetContinuousStatesTYPE *getContinuousStates;
 };
 
+/* The FMI 3.0 functions the bridge calls. */
+struct fmi3_api {
+    fmi3GetVersionTYPE *getVersion;
+    fmi3InstantiateModelExchangeTYPE *instantiate;
+    fmi3FreeInstanceTYPE *freeInstance;
+    fmi3EnterInitializationModeTYPE *enterInitializationMode;
+    fmi3ExitInitializationModeTYPE *exitInitializationMode;
+    fmi3ResetTYPE *reset;
+    fmi3GetFloat64TYPE *getFloat64;
+    fmi3SetFloat64TYPE *setFloat64;
+    fmi3SetInt32TYPE *setInt32;
+    fmi3SetBooleanTYPE *setBoolean;
+    fmi3UpdateDiscreteStatesTYPE *updateDiscreteStates;
+    fmi3EnterContinuousTimeModeTYPE *enterContinuousTimeMode;
+    fmi3SetTimeTYPE *setTime;
+    fmi3SetContinuousStatesTYPE *setContinuousStates;
+    fmi3GetContinuousStateDerivativesTYPE *getDerivatives;
+    fmi3GetContinuousStatesTYPE *getContinuousStates;
+};
+
 /* Value references whose Real values are fetched together. */
 struct vlist {
     size_t n, cap;
@@ -81,7 +102,9 @@ struct mmd_fmu {
     char *description;
     struct mmd_fmu_md md;
     void *dl;
+    int v3;                  /* FMI 3.0: fn3, else FMI 2.0: fn */
     struct fmi2_api fn;
+    struct fmi3_api fn3;
     struct mmd_model model;
     int events_ignore;
 
@@ -340,11 +363,38 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
         {"fmi2GetDerivatives", (void **)&f->fn.getDerivatives},
         {"fmi2GetContinuousStates", (void **)&f->fn.getContinuousStates},
     };
+    const struct {
+        const char *name;
+        void **slot;
+    } sym3[] = {
+        {"fmi3GetVersion", (void **)&f->fn3.getVersion},
+        {"fmi3InstantiateModelExchange", (void **)&f->fn3.instantiate},
+        {"fmi3FreeInstance", (void **)&f->fn3.freeInstance},
+        {"fmi3EnterInitializationMode",
+         (void **)&f->fn3.enterInitializationMode},
+        {"fmi3ExitInitializationMode",
+         (void **)&f->fn3.exitInitializationMode},
+        {"fmi3Reset", (void **)&f->fn3.reset},
+        {"fmi3GetFloat64", (void **)&f->fn3.getFloat64},
+        {"fmi3SetFloat64", (void **)&f->fn3.setFloat64},
+        {"fmi3SetInt32", (void **)&f->fn3.setInt32},
+        {"fmi3SetBoolean", (void **)&f->fn3.setBoolean},
+        {"fmi3UpdateDiscreteStates", (void **)&f->fn3.updateDiscreteStates},
+        {"fmi3EnterContinuousTimeMode",
+         (void **)&f->fn3.enterContinuousTimeMode},
+        {"fmi3SetTime", (void **)&f->fn3.setTime},
+        {"fmi3SetContinuousStates", (void **)&f->fn3.setContinuousStates},
+        {"fmi3GetContinuousStateDerivatives",
+         (void **)&f->fn3.getDerivatives},
+        {"fmi3GetContinuousStates", (void **)&f->fn3.getContinuousStates},
+    };
+    /* FMI 2.0 and 3.0 name the 64-bit Linux platform differently. */
+    const char *platform = f->v3 ? "x86_64-linux" : "linux64";
     char so[PATH_MAX + 64];
     struct stat st;
     const char *v;
 
-    snprintf(so, sizeof so, "%s/binaries/linux64/%s.so", f->dir,
+    snprintf(so, sizeof so, "%s/binaries/%s/%s.so", f->dir, platform,
              f->md.model_identifier);
     if (stat(so, &st) != 0 || !S_ISREG(st.st_mode)) {
         char have[256] = "", *p = have;
@@ -358,23 +408,40 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
             closedir(d);
         }
         errf(err, errlen,
-             "no binary for this platform: binaries/linux64/%s.so is not in "
+             "no binary for this platform: binaries/%s/%s.so is not in "
              "the archive (binaries for: %s)",
-             f->md.model_identifier, have[0] ? have : "none");
+             platform, f->md.model_identifier, have[0] ? have : "none");
         return -1;
     }
     f->dl = dlopen(so, RTLD_NOW | RTLD_LOCAL);
     if (!f->dl) {
         v = dlerror();
-        errf(err, errlen, "binaries/linux64/%s.so cannot be loaded: %s",
+        errf(err, errlen, "binaries/%s/%s.so cannot be loaded: %s", platform,
              f->md.model_identifier, v ? v : "dlopen failed");
         return -1;
+    }
+    for (size_t i = 0; f->v3 && i < sizeof sym3 / sizeof sym3[0]; i++) {
+        *sym3[i].slot = dlsym(f->dl, sym3[i].name);
+        if (!*sym3[i].slot) {
+            errf(err, errlen, "binaries/%s/%s.so does not export %s",
+                 platform, f->md.model_identifier, sym3[i].name);
+            return -1;
+        }
+    }
+    if (f->v3) {
+        v = f->fn3.getVersion();
+        if (!v || strncmp(v, "3.", 2) != 0) {
+            errf(err, errlen, "fmi3GetVersion() says \"%s\", not \"3.x\"",
+                 v ? v : "(null)");
+            return -1;
+        }
+        return 0;
     }
     for (size_t i = 0; i < sizeof sym / sizeof sym[0]; i++) {
         *sym[i].slot = dlsym(f->dl, sym[i].name);
         if (!*sym[i].slot) {
-            errf(err, errlen, "binaries/linux64/%s.so does not export %s",
-                 f->md.model_identifier, sym[i].name);
+            errf(err, errlen, "binaries/%s/%s.so does not export %s",
+                 platform, f->md.model_identifier, sym[i].name);
             return -1;
         }
     }
@@ -399,6 +466,12 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
 static void resource_uri(struct mmd_fmu *f)
 {
     char *o = f->uri;
+
+    /* FMI 3.0 takes the folder as a plain path */
+    if (f->v3) {
+        snprintf(f->uri, sizeof f->uri, "%s/resources/", f->dir);
+        return;
+    }
 
     o += sprintf(o, "file://");
     for (const char *p = f->dir; *p; p++) {
@@ -772,13 +845,93 @@ static int status_rc(struct fmu_inst *I, fmi2Status s, const char *call)
         return 1;
     I->failed = s == fmi2Fatal ? 2 : 1;
     I->ready = 0;
-    snprintf(msg, sizeof msg, "%s returned %s%s%s", call,
-             s == fmi2Error ? "fmi2Error" : s == fmi2Fatal ? "fmi2Fatal"
-                                                           : "fmi2Pending",
+    snprintf(msg, sizeof msg, "%s returned %s%s%s%s", call,
+             I->f->v3 ? "fmi3" : "fmi2",
+             s == fmi2Error ? "Error" : s == fmi2Fatal ? "Fatal" : "Pending",
              I->last_error[0] ? ": " : "", I->last_error);
     if (I->host && I->host->log)
         I->host->log(I->host->host_data, MMD_LOG_ERROR, msg);
     return -1;
+}
+
+static void log_text(struct fmu_inst *I, fmi2Status status,
+                     const char *category, const char *text);
+
+/* The calls an instance makes, for either FMI version (the status values
+ * of FMI 3.0 are FMI 2.0's first five). */
+#define NAME(f, n) ((f)->v3 ? "fmi3" n : "fmi2" n)
+
+static int x_set_time(struct fmu_inst *I, double t)
+{
+    const struct mmd_fmu *f = I->f;
+
+    return status_rc(I, f->v3 ? (fmi2Status)f->fn3.setTime(I->c, t)
+                              : f->fn.setTime(I->c, t),
+                     NAME(f, "SetTime"));
+}
+
+static int x_set_states(struct fmu_inst *I, const double *x, size_t n)
+{
+    const struct mmd_fmu *f = I->f;
+
+    return status_rc(I, f->v3 ? (fmi2Status)f->fn3.setContinuousStates(
+                                    I->c, x, n)
+                              : f->fn.setContinuousStates(I->c, x, n),
+                     NAME(f, "SetContinuousStates"));
+}
+
+static int x_get_states(struct fmu_inst *I, double *x, size_t n)
+{
+    const struct mmd_fmu *f = I->f;
+
+    return status_rc(I, f->v3 ? (fmi2Status)f->fn3.getContinuousStates(
+                                    I->c, x, n)
+                              : f->fn.getContinuousStates(I->c, x, n),
+                     NAME(f, "GetContinuousStates"));
+}
+
+static int x_get_derivatives(struct fmu_inst *I, double *dx, size_t n)
+{
+    const struct mmd_fmu *f = I->f;
+
+    return status_rc(I, f->v3 ? (fmi2Status)f->fn3.getDerivatives(
+                                    I->c, dx, n)
+                              : f->fn.getDerivatives(I->c, dx, n),
+                     f->v3 ? "fmi3GetContinuousStateDerivatives"
+                           : "fmi2GetDerivatives");
+}
+
+static int x_set_real(struct fmu_inst *I, const unsigned *vr, size_t n,
+                      const double *v)
+{
+    const struct mmd_fmu *f = I->f;
+
+    return status_rc(I, f->v3 ? (fmi2Status)f->fn3.setFloat64(I->c, vr, n, v,
+                                                               n)
+                              : f->fn.setReal(I->c, vr, n, v),
+                     f->v3 ? "fmi3SetFloat64" : "fmi2SetReal");
+}
+
+static int x_get_real(struct fmu_inst *I, const unsigned *vr, size_t n,
+                      double *v)
+{
+    const struct mmd_fmu *f = I->f;
+
+    if (n == 0)
+        return 0;
+    return status_rc(I, f->v3 ? (fmi2Status)f->fn3.getFloat64(I->c, vr, n, v,
+                                                               n)
+                              : f->fn.getReal(I->c, vr, n, v),
+                     f->v3 ? "fmi3GetFloat64" : "fmi2GetReal");
+}
+
+static int x_reset(struct fmu_inst *I)
+{
+    const struct mmd_fmu *f = I->f;
+
+    return status_rc(I, f->v3 ? (fmi2Status)f->fn3.reset(I->c)
+                              : f->fn.reset(I->c),
+                     NAME(f, "Reset"));
 }
 
 static void fmu_logger(fmi2ComponentEnvironment env, fmi2String instance,
@@ -786,10 +939,7 @@ static void fmu_logger(fmi2ComponentEnvironment env, fmi2String instance,
                        fmi2String message, ...)
 {
     struct fmu_inst *I = env;
-    char text[512], line[700];
-    int level = status >= fmi2Error    ? MMD_LOG_ERROR
-                : status == fmi2Warning ? MMD_LOG_WARNING
-                                        : MMD_LOG_DEBUG;
+    char text[512];
     va_list ap;
 
     (void)instance;
@@ -798,6 +948,25 @@ static void fmu_logger(fmi2ComponentEnvironment env, fmi2String instance,
     va_start(ap, message);
     vsnprintf(text, sizeof text, message, ap);
     va_end(ap);
+    log_text(I, status, category, text);
+}
+
+/* FMI 3.0's logger takes the message as it is. */
+static void fmu_logger3(fmi3InstanceEnvironment env, fmi3Status status,
+                        fmi3String category, fmi3String message)
+{
+    if (env && message)
+        log_text(env, (fmi2Status)status, category, message);
+}
+
+static void log_text(struct fmu_inst *I, fmi2Status status,
+                     const char *category, const char *text)
+{
+    char line[700];
+    int level = status >= fmi2Error    ? MMD_LOG_ERROR
+                : status == fmi2Warning ? MMD_LOG_WARNING
+                                        : MMD_LOG_DEBUG;
+
     if (status >= fmi2Error)
         snprintf(I->last_error, sizeof I->last_error, "%s", text);
     if (level > mmd_log_verbosity() && level > MMD_LOG_WARNING)
@@ -825,6 +994,17 @@ static void inputs_of(const struct mmd_fmu *f, const double *u, double *out)
         out[j] = mmd_lin_eval(&f->in_expr[j], u);
 }
 
+/* A call that returned rc != 0 fails the set-up with its name. */
+#define TRY(I, expr, name)                                                 \
+    do {                                                                   \
+        int rc_ = (expr);                                                  \
+        if (rc_ != 0) {                                                    \
+            errf(err, errlen, "%s failed%s%s", (name),                     \
+                 (I)->last_error[0] ? ": " : "", (I)->last_error);         \
+            return rc_ < 0 ? -1 : 1;                                       \
+        }                                                                  \
+    } while (0)
+
 static int set_params(struct fmu_inst *I, char *err, size_t errlen)
 {
     struct mmd_fmu *f = I->f;
@@ -833,10 +1013,19 @@ static int set_params(struct fmu_inst *I, char *err, size_t errlen)
         const struct mmd_fmu_var *v = &f->md.v[f->pvar[i]];
         fmi2ValueReference vr = v->vr;
         if (v->type == MMD_FMU_REAL) {
-            CALL(I, f->fn.setReal(I->c, &vr, 1, &I->p[i]), "fmi2SetReal");
+            TRY(I, x_set_real(I, &vr, 1, &I->p[i]),
+                f->v3 ? "fmi3SetFloat64" : "fmi2SetReal");
+        } else if (v->type == MMD_FMU_INTEGER && f->v3) {
+            fmi3Int32 x = (fmi3Int32)I->p[i];
+            CALL(I, (fmi2Status)f->fn3.setInt32(I->c, &vr, 1, &x, 1),
+                 "fmi3SetInt32");
         } else if (v->type == MMD_FMU_INTEGER) {
             fmi2Integer x = (fmi2Integer)I->p[i];
             CALL(I, f->fn.setInteger(I->c, &vr, 1, &x), "fmi2SetInteger");
+        } else if (f->v3) {
+            fmi3Boolean x = I->p[i] != 0;
+            CALL(I, (fmi2Status)f->fn3.setBoolean(I->c, &vr, 1, &x, 1),
+                 "fmi3SetBoolean");
         } else {
             fmi2Boolean x = I->p[i] != 0;
             CALL(I, f->fn.setBoolean(I->c, &vr, 1, &x), "fmi2SetBoolean");
@@ -849,69 +1038,107 @@ static int set_params(struct fmu_inst *I, char *err, size_t errlen)
  * asking for new discrete states this often never settles. */
 #define MAX_EVENT_ITERATIONS 100
 
-static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
+/* Instantiated -> initialization mode (parameters before, inputs at zero
+ * inside) -> event mode -> continuous-time mode. */
+static int initialize(struct fmu_inst *I, char *err, size_t errlen)
 {
     struct mmd_fmu *f = I->f;
-    double u0[MMD_NUM_INPUTS] = {0}, kv[N_K];
-    fmi2EventInfo ev = {fmi2True, 0, 0, 0, 0, 0.0};
-    int n = 0;
+    double u0[MMD_NUM_INPUTS] = {0};
+    int n = 0, again = 1, stop = 0;
 
-    I->ready = 0;
-    I->have_t = I->have_x = I->have_in = 0;
-    I->last_error[0] = '\0';
-    if (I->failed == 2) {
-        errf(err, errlen, "the FMU returned fmi2Fatal before: no further "
-                          "calls");
-        return -1;
-    }
-    CALL(I, f->fn.setupExperiment(I->c, fmi2False, 0.0, 0.0, fmi2False, 0.0),
-         "fmi2SetupExperiment");
+    if (!f->v3)
+        CALL(I, f->fn.setupExperiment(I->c, fmi2False, 0.0, 0.0, fmi2False,
+                                      0.0),
+             "fmi2SetupExperiment");
     if (set_params(I, err, errlen) != 0)
         return -1;
-    CALL(I, f->fn.enterInitializationMode(I->c),
-         "fmi2EnterInitializationMode");
+    if (f->v3)
+        CALL(I, (fmi2Status)f->fn3.enterInitializationMode(
+                    I->c, false, 0.0, 0.0, false, 0.0),
+             "fmi3EnterInitializationMode");
+    else
+        CALL(I, f->fn.enterInitializationMode(I->c),
+             "fmi2EnterInitializationMode");
     inputs_of(f, u0, I->inv);
     if (f->nin)
-        CALL(I, f->fn.setReal(I->c, f->in_vr, f->nin, I->inv), "fmi2SetReal");
-    CALL(I, f->fn.exitInitializationMode(I->c), "fmi2ExitInitializationMode");
-    while (ev.newDiscreteStatesNeeded) {
+        TRY(I, x_set_real(I, f->in_vr, f->nin, I->inv),
+            f->v3 ? "fmi3SetFloat64" : "fmi2SetReal");
+    if (f->v3)
+        CALL(I, (fmi2Status)f->fn3.exitInitializationMode(I->c),
+             "fmi3ExitInitializationMode");
+    else
+        CALL(I, f->fn.exitInitializationMode(I->c),
+             "fmi2ExitInitializationMode");
+    while (again) {
         if (++n > MAX_EVENT_ITERATIONS) {
             errf(err, errlen, "the event iteration after initialization did "
                               "not settle in %d rounds",
                  MAX_EVENT_ITERATIONS);
             return -1;
         }
-        ev.newDiscreteStatesNeeded = fmi2False;
-        CALL(I, f->fn.newDiscreteStates(I->c, &ev), "fmi2NewDiscreteStates");
-        if (ev.terminateSimulation) {
+        if (f->v3) {
+            fmi3Boolean need = false, term = false, nom, val, tdef;
+            fmi3Float64 tnext;
+            CALL(I, (fmi2Status)f->fn3.updateDiscreteStates(
+                        I->c, &need, &term, &nom, &val, &tdef, &tnext),
+                 "fmi3UpdateDiscreteStates");
+            again = need;
+            stop = term;
+        } else {
+            fmi2EventInfo ev = {0};
+            CALL(I, f->fn.newDiscreteStates(I->c, &ev),
+                 "fmi2NewDiscreteStates");
+            again = ev.newDiscreteStatesNeeded;
+            stop = ev.terminateSimulation;
+        }
+        if (stop) {
             errf(err, errlen, "the FMU asked to terminate at initialization");
             return -1;
         }
     }
-    CALL(I, f->fn.enterContinuousTimeMode(I->c),
-         "fmi2EnterContinuousTimeMode");
-    if (f->nxf)
-        CALL(I, f->fn.getContinuousStates(I->c, I->x0f, f->nxf),
-             "fmi2GetContinuousStates");
-    memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
-    {
-        double *kr = calloc(f->k_refs.n + 1, sizeof *kr);
-        if (!kr) {
-            errf(err, errlen, "out of memory");
-            return -1;
-        }
-        if (f->k_refs.n &&
-            status_rc(I, f->fn.getReal(I->c, f->k_refs.vr, f->k_refs.n, kr),
-                      "fmi2GetReal") != 0) {
-            errf(err, errlen, "fmi2GetReal of the constants failed%s%s",
-                 I->last_error[0] ? ": " : "", I->last_error);
-            free(kr);
-            return -1;
-        }
-        for (int k = 0; k < N_K; k++)
-            kv[k] = mmd_lin_eval(&f->k[k], kr);
-        free(kr);
+    if (f->v3)
+        CALL(I, (fmi2Status)f->fn3.enterContinuousTimeMode(I->c),
+             "fmi3EnterContinuousTimeMode");
+    else
+        CALL(I, f->fn.enterContinuousTimeMode(I->c),
+             "fmi2EnterContinuousTimeMode");
+    return 0;
+}
+
+static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
+{
+    struct mmd_fmu *f = I->f;
+    double kv[N_K], *kr;
+
+    I->ready = 0;
+    I->have_t = I->have_x = I->have_in = 0;
+    I->last_error[0] = '\0';
+    if (I->failed == 2) {
+        errf(err, errlen, "the FMU returned %sFatal before: no further "
+                          "calls",
+             f->v3 ? "fmi3" : "fmi2");
+        return -1;
     }
+    if (initialize(I, err, errlen) != 0)
+        return -1;
+    if (f->nxf)
+        TRY(I, x_get_states(I, I->x0f, f->nxf), NAME(f, "GetContinuousStates"));
+    memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
+    kr = calloc(f->k_refs.n + 1, sizeof *kr);
+    if (!kr) {
+        errf(err, errlen, "out of memory");
+        return -1;
+    }
+    if (x_get_real(I, f->k_refs.vr, f->k_refs.n, kr) != 0) {
+        errf(err, errlen, "%s of the constants failed%s%s",
+             f->v3 ? "fmi3GetFloat64" : "fmi2GetReal",
+             I->last_error[0] ? ": " : "", I->last_error);
+        free(kr);
+        return -1;
+    }
+    for (int k = 0; k < N_K; k++)
+        kv[k] = mmd_lin_eval(&f->k[k], kr);
+    free(kr);
     I->k = (struct mmd_constants){kv[K_MASS],  kv[K_WHEELBASE], kv[K_CG],
                                   kv[K_IZ],    kv[K_RATIO],     kv[K_RADIUS],
                                   kv[K_TRACK], kv[K_WIDTH]};
@@ -922,7 +1149,9 @@ static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
 
 static void inst_free(struct fmu_inst *I)
 {
-    if (I->c)
+    if (I->c && I->f->v3)
+        I->f->fn3.freeInstance(I->c);
+    else if (I->c)
         I->f->fn.freeInstance(I->c);
     free(I->p);
     free(I->xf);
@@ -982,11 +1211,17 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
     memcpy((void *)&I->cb,
            &(fmi2CallbackFunctions){fmu_logger, calloc, free, NULL, I},
            sizeof I->cb);
-    I->c = f->fn.instantiate(f->name, fmi2ModelExchange, f->md.guid, f->uri,
-                             &I->cb, fmi2False,
-                             mmd_log_verbosity() >= MMD_LOG_DEBUG);
+    if (f->v3)
+        I->c = f->fn3.instantiate(f->name, f->md.guid, f->uri, false,
+                                  mmd_log_verbosity() >= MMD_LOG_DEBUG, I,
+                                  fmu_logger3);
+    else
+        I->c = f->fn.instantiate(f->name, fmi2ModelExchange, f->md.guid,
+                                 f->uri, &I->cb, fmi2False,
+                                 mmd_log_verbosity() >= MMD_LOG_DEBUG);
     if (!I->c) {
-        errf(err, errlen, "fmi2Instantiate failed%s%s",
+        errf(err, errlen, "%s failed%s%s",
+             f->v3 ? "fmi3InstantiateModelExchange" : "fmi2Instantiate",
              I->last_error[0] ? ": " : "", I->last_error);
         goto fail;
     }
@@ -1081,7 +1316,7 @@ static int fmu_setup(void *inst, char *err, size_t errlen)
 
     if (I->ready || I->failed == 1) {
         I->last_error[0] = '\0';
-        CALL(I, I->f->fn.reset(I->c), "fmi2Reset");
+        TRY(I, x_reset(I), NAME(I->f, "Reset"));
     }
     return do_setup(I, err, errlen) == 0 ? 0 : -1;
 }
@@ -1125,7 +1360,7 @@ static int usable(struct fmu_inst *I)
     if (I->failed == 2)
         return -1;
     I->last_error[0] = '\0';
-    if (status_rc(I, I->f->fn.reset(I->c), "fmi2Reset") != 0 ||
+    if (x_reset(I) != 0 ||
         do_setup(I, err, sizeof err) != 0) {
         if (I->host && I->host->log)
             I->host->log(I->host->host_data, MMD_LOG_ERROR, err);
@@ -1141,7 +1376,7 @@ static int push_states(struct fmu_inst *I, double t, const double *x)
     int rc;
 
     if (!I->have_t || t != I->tset) {
-        if ((rc = status_rc(I, f->fn.setTime(I->c, t), "fmi2SetTime")) != 0)
+        if ((rc = x_set_time(I, t)) != 0)
             return rc;
         I->tset = t;
         I->have_t = 1;
@@ -1150,8 +1385,7 @@ static int push_states(struct fmu_inst *I, double t, const double *x)
         I->xf[f->shown[i]] = x[i];
     if (!I->have_x || memcmp(I->xf, I->xset, f->nxf * sizeof *I->xf)) {
         I->have_x = 0;
-        rc = status_rc(I, f->fn.setContinuousStates(I->c, I->xf, f->nxf),
-                       "fmi2SetContinuousStates");
+        rc = x_set_states(I, I->xf, f->nxf);
         if (rc != 0)
             return rc;
         memcpy(I->xset, I->xf, f->nxf * sizeof *I->xf);
@@ -1169,8 +1403,7 @@ static int push_inputs(struct fmu_inst *I, const double *u)
     if (I->have_in && !memcmp(I->inv, I->inset, f->nin * sizeof *I->inv))
         return 0;
     I->have_in = 0;
-    rc = status_rc(I, f->fn.setReal(I->c, f->in_vr, f->nin, I->inv),
-                   "fmi2SetReal");
+    rc = x_set_real(I, f->in_vr, f->nin, I->inv);
     if (rc != 0)
         return rc;
     memcpy(I->inset, I->inv, f->nin * sizeof *I->inv);
@@ -1189,8 +1422,7 @@ static int fmu_derivatives(void *inst, double t, const double *x,
         return -1;
     if ((rc = push_states(I, t, x)) != 0 || (rc = push_inputs(I, u)) != 0)
         return rc;
-    rc = status_rc(I, f->fn.getDerivatives(I->c, I->dxf, f->nxf),
-                   "fmi2GetDerivatives");
+    rc = x_get_derivatives(I, I->dxf, f->nxf);
     if (rc != 0)
         return rc;
     for (size_t i = 0; i < f->nx; i++)
@@ -1209,9 +1441,7 @@ static int fmu_outputs(void *inst, double t, const double *x,
         return -1;
     if ((rc = push_states(I, t, x)) != 0 || (rc = push_inputs(I, u)) != 0)
         return rc;
-    rc = status_rc(I, f->fn.getReal(I->c, f->out_refs.vr, f->out_refs.n,
-                                    I->outv),
-                   "fmi2GetReal");
+    rc = x_get_real(I, f->out_refs.vr, f->out_refs.n, I->outv);
     if (rc != 0)
         return rc;
     for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++)
@@ -1231,9 +1461,7 @@ static int fmu_velocities(void *inst, const double *x, double *v)
         return -1;
     if ((rc = push_states(I, I->have_t ? I->tset : 0.0, x)) != 0)
         return rc;
-    rc = status_rc(I, f->fn.getReal(I->c, f->vel_refs.vr, f->vel_refs.n,
-                                    I->velv),
-                   "fmi2GetReal");
+    rc = x_get_real(I, f->vel_refs.vr, f->vel_refs.n, I->velv);
     if (rc != 0)
         return rc;
     for (int k = 0; k < 3; k++)
@@ -1339,6 +1567,7 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         errf(err, errlen, "%s: %s", f->fmu_path, why);
         return -1;
     }
+    f->v3 = f->md.fmi_major == 3;
     f->events_ignore = map && map->events_ignore;
     resource_uri(f);
     snprintf(f->name, sizeof f->name, "%s",
@@ -1360,9 +1589,9 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
                                  "modelling tool installed to run",
                 f->fmu_path);
     f->description = keepf(
-        f, "%s%sFMI 2.0 Model Exchange FMU %s (model %s%s%s)",
+        f, "%s%sFMI %d.0 Model Exchange FMU %s (model %s%s%s)",
         f->md.description ? f->md.description : "",
-        f->md.description ? " -- " : "", f->fmu_path,
+        f->md.description ? " -- " : "", f->md.fmi_major, f->fmu_path,
         f->md.model_name ? f->md.model_name : f->md.model_identifier,
         f->md.generation_tool ? ", made by " : "",
         f->md.generation_tool ? f->md.generation_tool : "");
@@ -1497,7 +1726,8 @@ int mmd_fmu_once_per_process(const struct mmd_fmu *f)
 
 void mmd_fmu_print_info(const struct mmd_fmu *f, FILE *out)
 {
-    fprintf(out, "FMU          FMI 2.0 Model Exchange, guid %s%s\n",
+    fprintf(out, "FMU          FMI %d.0 Model Exchange, %s %s%s\n",
+            f->md.fmi_major, f->v3 ? "instantiationToken" : "guid",
             f->md.guid,
             f->md.once_per_process ? ", one instance per process" : "");
     if (f->map_path[0])

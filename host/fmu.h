@@ -1,5 +1,5 @@
 /*
- * fmu.h -- FMI 2.0 Model Exchange FMUs as mmd models.
+ * fmu.h -- FMI 2.0 and 3.0 Model Exchange FMUs as mmd models.
  *
  * The bridge presents an FMU as an ordinary struct mmd_model, so every
  * command that takes a plugin takes an FMU (docs/fmu.md):
@@ -15,6 +15,12 @@
  *   outputs       the same sets, then fmi2GetReal of the variables the
  *                 standard and extra outputs are made of
  *   velocities    fmi2SetContinuousStates, fmi2GetReal of vx, vy, r
+ *
+ * These are the FMI 2.0 names; an FMI 3.0 FMU gets the same sequence
+ * through its own functions (fmi3InstantiateModelExchange, parameters
+ * before fmi3EnterInitializationMode, fmi3UpdateDiscreteStates,
+ * fmi3SetFloat64, fmi3GetContinuousStateDerivatives, ...), from
+ * binaries/x86_64-linux/ instead of binaries/linux64/.
  *
  * fmi2OK and fmi2Warning return 0, fmi2Discard 1 (recoverable), fmi2Error,
  * fmi2Fatal and fmi2Pending -1; an instance that returned fmi2Error is

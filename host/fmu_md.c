@@ -82,6 +82,9 @@ static double attr_num(const xmlNode *n, const char *name, double dflt,
 
 static int parse_causality(const char *s)
 {
+    /* FMI 3.0: a structural parameter sizes arrays; mmd does not set it */
+    if (s && strcmp(s, "structuralParameter") == 0)
+        return MMD_FMU_CALCULATED;
     static const char *const w[] = {"local", "parameter",
                                     "calculatedParameter", "input", "output",
                                     "independent"};
@@ -101,20 +104,26 @@ static int parse_variability(const char *s)
     return s ? -1 : MMD_FMU_CONTINUOUS;
 }
 
-/* The unit of a <SimpleType name=...><Real unit=.../> in TypeDefinitions. */
+/* The unit of a declared type: <SimpleType name=...><Real unit=.../>
+ * (FMI 2.0) or <Float64Type name=... unit=.../> (FMI 3.0). */
 static char *declared_unit(const xmlNode *root, const char *type)
 {
     const xmlNode *td = child(root, "TypeDefinitions");
 
-    for (const xmlNode *t = td ? td->children : NULL; t; t = t->next)
+    for (const xmlNode *t = td ? td->children : NULL; t; t = t->next) {
         if (is(t, "SimpleType") && attr_is(t, "name", type)) {
             const xmlNode *r = child(t, "Real");
             return r ? attr(r, "unit") : NULL;
         }
+        if (is(t, "Float64Type") && attr_is(t, "name", type))
+            return attr(t, "unit");
+    }
     return NULL;
 }
 
-static int read_var(const xmlNode *root, const xmlNode *sv, size_t k,
+/* One variable: an FMI 2.0 <ScalarVariable> with its type element inside,
+ * or an FMI 3.0 element named for its type (<Float64 .../>). */
+static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
                     struct mmd_fmu_var *v, char *err, size_t errlen)
 {
     const xmlNode *t;
@@ -146,15 +155,27 @@ static int read_var(const xmlNode *root, const xmlNode *sv, size_t k,
         return -1;
     }
     v->type = MMD_FMU_OTHER;
-    for (t = sv->children; t; t = t->next)
-        if (t->type == XML_ELEMENT_NODE)
-            break;
-    if (t && is(t, "Real"))
-        v->type = MMD_FMU_REAL;
-    else if (t && (is(t, "Integer") || is(t, "Enumeration")))
-        v->type = MMD_FMU_INTEGER;
-    else if (t && is(t, "Boolean"))
-        v->type = MMD_FMU_BOOLEAN;
+    if (v3) {
+        t = sv;
+        if (child(sv, "Dimension"))
+            v->type = MMD_FMU_OTHER; /* an array: not exchanged */
+        else if (is(t, "Float64"))
+            v->type = MMD_FMU_REAL;
+        else if (is(t, "Int32"))
+            v->type = MMD_FMU_INTEGER;
+        else if (is(t, "Boolean"))
+            v->type = MMD_FMU_BOOLEAN;
+    } else {
+        for (t = sv->children; t; t = t->next)
+            if (t->type == XML_ELEMENT_NODE)
+                break;
+        if (t && is(t, "Real"))
+            v->type = MMD_FMU_REAL;
+        else if (t && (is(t, "Integer") || is(t, "Enumeration")))
+            v->type = MMD_FMU_INTEGER;
+        else if (t && is(t, "Boolean"))
+            v->type = MMD_FMU_BOOLEAN;
+    }
     v->min = -DBL_MAX;
     v->max = DBL_MAX;
     v->nominal = 1.0;
@@ -170,12 +191,18 @@ static int read_var(const xmlNode *root, const xmlNode *sv, size_t k,
         v->max = attr_num(t, "max", DBL_MAX, &ok);
     }
     if (v->type == MMD_FMU_REAL) {
-        double d = attr_num(t, "derivative", 0.0, &ok);
+        double d = attr_num(t, "derivative", -1.0, &ok);
         v->nominal = fabs(attr_num(t, "nominal", 1.0, &ok));
         if (!(v->nominal > 0))
             v->nominal = 1.0;
-        v->derivative = d >= 1 && d == floor(d) ? (size_t)d : 0;
-        if (d != 0 && v->derivative == 0)
+        v->has_deriv = d != -1.0;
+        if (v->has_deriv && !(d >= 0 && d == floor(d) && d < 4294967296.0))
+            ok = 0;
+        v->deriv_ref = v->has_deriv && ok ? (unsigned long)d : 0;
+        /* FMI 2.0 names the state by its 1-based index, FMI 3.0 by its
+         * value reference (resolved once all variables are read) */
+        v->derivative = v->has_deriv && !v3 ? (size_t)v->deriv_ref : 0;
+        if (v->has_deriv && !v3 && v->derivative == 0)
             ok = 0;
         v->unit = attr(t, "unit");
         if (!v->unit) {
@@ -194,6 +221,15 @@ static int read_var(const xmlNode *root, const xmlNode *sv, size_t k,
     return 0;
 }
 
+/* The variable with value reference vr, or -1. */
+static long find_vr(const struct mmd_fmu_md *md, unsigned long vr)
+{
+    for (size_t i = 0; i < md->nv; i++)
+        if (md->v[i].vr == vr)
+            return (long)i;
+    return -1;
+}
+
 static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
                      size_t errlen)
 {
@@ -204,19 +240,33 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
         errf(err, errlen, "no <ModelVariables>");
         return -1;
     }
+    int v3 = md->fmi_major == 3;
+
+    /* FMI 2.0: <ScalarVariable> elements; FMI 3.0: every element. */
     for (const xmlNode *c = mv->children; c; c = c->next)
-        n += is(c, "ScalarVariable");
+        n += v3 ? c->type == XML_ELEMENT_NODE : is(c, "ScalarVariable");
     md->v = calloc(n ? n : 1, sizeof *md->v);
     if (!md->v) {
         errf(err, errlen, "out of memory");
         return -1;
     }
     for (const xmlNode *c = mv->children; c; c = c->next)
-        if (is(c, "ScalarVariable")) {
+        if (v3 ? c->type == XML_ELEMENT_NODE : is(c, "ScalarVariable")) {
             md->nv++;
-            if (read_var(root, c, md->nv, &md->v[md->nv - 1], err, errlen) <
-                0)
+            if (read_var(root, c, v3, md->nv, &md->v[md->nv - 1], err,
+                         errlen) < 0)
                 return -1;
+        }
+    for (size_t i = 0; v3 && i < md->nv; i++)
+        if (md->v[i].has_deriv) {
+            long s = find_vr(md, md->v[i].deriv_ref);
+            if (s < 0) {
+                errf(err, errlen, "variable '%s': derivative=\"%lu\" is no "
+                                  "value reference",
+                     md->v[i].name, md->v[i].deriv_ref);
+                return -1;
+            }
+            md->v[i].derivative = (size_t)s + 1;
         }
     for (size_t i = 0; i < md->nv; i++)
         if (md->v[i].derivative > md->nv ||
@@ -230,6 +280,48 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     return 0;
 }
 
+/* FMI 3.0 states: <ModelStructure><ContinuousStateDerivative
+ * valueReference=.../>, each a scalar Float64 with a derivative attribute;
+ * <EventIndicator> elements count the event indicators. */
+static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
+                        size_t errlen)
+{
+    size_t n = 0;
+
+    for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
+        n += is(c, "ContinuousStateDerivative");
+        md->n_event_indicators += is(c, "EventIndicator");
+    }
+    md->state = calloc(n ? n : 1, sizeof *md->state);
+    md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
+    if (!md->state || !md->deriv) {
+        errf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
+        int ok = 1;
+        double r;
+        long k;
+        if (!is(c, "ContinuousStateDerivative"))
+            continue;
+        r = attr_num(c, "valueReference", -1.0, &ok);
+        k = ok && r >= 0 ? find_vr(md, (unsigned long)r) : -1;
+        if (k < 0 || md->v[k].derivative == 0 ||
+            md->v[k].type != MMD_FMU_REAL ||
+            md->v[md->v[k].derivative - 1].type != MMD_FMU_REAL) {
+            errf(err, errlen, "<ContinuousStateDerivative valueReference=\"%g\">"
+                              " names no scalar Float64 derivative of a "
+                              "scalar Float64 state",
+                 r);
+            return -1;
+        }
+        md->deriv[md->nx] = (size_t)k;
+        md->state[md->nx] = md->v[k].derivative - 1;
+        md->nx++;
+    }
+    return 0;
+}
+
 /* States: <ModelStructure><Derivatives><Unknown index=.../>, each the
  * derivative of a Real variable. */
 static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
@@ -239,6 +331,8 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     const xmlNode *ders = ms ? child(ms, "Derivatives") : NULL;
     size_t n = 0;
 
+    if (md->fmi_major == 3)
+        return read_states3(md, ms, err, errlen);
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next)
         n += is(c, "Unknown");
     md->state = calloc(n ? n : 1, sizeof *md->state);
@@ -293,21 +387,17 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
         return -1;
     }
     ver = attr(root, "fmiVersion");
-    if (!ver || strcmp(ver, "2.0") != 0) {
-        if (ver && strncmp(ver, "3.", 2) == 0)
-            errf(err, errlen, "fmiVersion \"%s\": FMI 3.0 is not supported "
-                              "(this bridge implements FMI 2.0 Model "
-                              "Exchange)",
-                 ver);
-        else
-            errf(err, errlen, "fmiVersion \"%s\" is not \"2.0\"",
-                 ver ? ver : "(missing)");
+    md->fmi_major = !ver ? 0 : strcmp(ver, "2.0") == 0 ? 2
+                             : strncmp(ver, "3.", 2) == 0 ? 3 : 0;
+    if (!md->fmi_major) {
+        errf(err, errlen, "fmiVersion \"%s\" is neither \"2.0\" nor \"3.0\"",
+             ver ? ver : "(missing)");
         free(ver);
         return -1;
     }
     free(ver);
     md->model_name = attr(root, "modelName");
-    md->guid = attr(root, "guid");
+    md->guid = attr(root, md->fmi_major == 3 ? "instantiationToken" : "guid");
     md->description = attr(root, "description");
     md->version = attr(root, "version");
     md->generation_tool = attr(root, "generationTool");
@@ -315,7 +405,8 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
         (unsigned)attr_num(root, "numberOfEventIndicators", 0.0, &ok);
     md->has_cosimulation = child(root, "CoSimulation") != NULL;
     if (!md->guid) {
-        errf(err, errlen, "<fmiModelDescription> has no guid");
+        errf(err, errlen, "<fmiModelDescription> has no %s",
+             md->fmi_major == 3 ? "instantiationToken" : "guid");
         return -1;
     }
     me = child(root, "ModelExchange");

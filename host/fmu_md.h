@@ -1,5 +1,6 @@
 /*
- * fmu_md.h -- what mmd reads from an FMU's modelDescription.xml (FMI 2.0).
+ * fmu_md.h -- what mmd reads from an FMU's modelDescription.xml (FMI 2.0
+ * or 3.0).
  *
  * Parsed with libxml2 without network access (XML_PARSE_NONET), without
  * entity substitution or DTD loading; a document that declares a DTD is
@@ -27,11 +28,15 @@ struct mmd_fmu_var {
                                         nominal 1 when absent            */
     size_t derivative;       /* 1-based index of the variable this is the
                                 derivative of, 0 if none                 */
+    unsigned long deriv_ref; /* as written: an index (FMI 2.0) or a value
+                                reference (FMI 3.0); 0 if none           */
+    int has_deriv;
 };
 
 struct mmd_fmu_md {
+    int fmi_major;              /* 2 or 3                               */
     char *model_name, *model_identifier, *guid, *description, *version;
-    char *generation_tool;
+    char *generation_tool;      /* guid: instantiationToken in FMI 3.0  */
     int once_per_process;       /* canBeInstantiatedOnlyOncePerProcess */
     int needs_execution_tool;
     int has_cosimulation;       /* informative                          */
@@ -46,8 +51,8 @@ struct mmd_fmu_md {
 
 /* Read and check `path`.  Refused with a distinct reason: not well-formed
  * XML (with the line), a DTD, another root element, an fmiVersion other
- * than 2.0 (3.0 named as not supported), no <ModelExchange> (Co-Simulation
- * only named as such), a modelIdentifier that is not a C identifier,
+ * than 2.0 or 3.0, no <ModelExchange> (Co-Simulation only named as such),
+ * an FMI 3.0 array variable, a modelIdentifier that is not a C identifier,
  * variables without name or valueReference, a derivative or state index
  * out of range.  Returns 0 or -1 with the reason in err. */
 int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,

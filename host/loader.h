@@ -10,7 +10,7 @@
  *
  * "NAME:K" or "PATH:K" picks model number K of a multi-model .so (default 0).
  *
- * A path ending in ".fmu" (an FMI 2.0 Model Exchange FMU) or ".ini" (a
+ * A path ending in ".fmu" (an FMI 2.0 or 3.0 Model Exchange FMU) or ".ini" (a
  * mapping file naming one) goes through the FMU bridge (fmu.h).
  */
 #ifndef MMD_LOADER_H

@@ -5,8 +5,8 @@
  * tests/fmu/bicycle.h; tests/plugins/fmu_twin.c is the native plugin of the
  * same source.  An FMU with mmd's names and a vendor-style FMU (steering-
  * wheel degrees, SAE signs, per-wheel forces and drive torques, global X,
- * Y and heading states) through its mapping file must each give the
- * twin's diagram.  Every hostile or broken archive must be refused with its
+ * Y and heading states) through its mapping file, and an FMI 3.0 FMU with
+ * mmd's names, must each give the twin's diagram.  Every hostile or broken archive must be refused with its
  * own reason, and nothing may be written outside the cache.
  */
 #include <criterion/criterion.h>
@@ -89,6 +89,19 @@ Test(fmu, mmd_names_give_the_native_diagram_dynamic)
 Test(fmu, mmd_names_give_the_native_diagram_steady)
 {
     compare_with_twin(BICYCLE, MMD_METHOD_STEADY, NULL, NULL);
+}
+
+Test(fmu, fmi3_gives_the_native_diagram_dynamic)
+{
+    compare_with_twin(FMU_DIR "bicycle3.fmu", MMD_METHOD_DYNAMIC, NULL, NULL);
+}
+
+Test(fmu, fmi3_gives_the_native_diagram_steady)
+{
+    static const char *const fmu[] = {"fmu.mass=1900", NULL};
+    static const char *const twin[] = {"vehicle.mass=1900", NULL};
+
+    compare_with_twin(FMU_DIR "bicycle3.fmu", MMD_METHOD_STEADY, fmu, twin);
 }
 
 Test(fmu, vendor_names_through_a_mapping_give_the_native_diagram_dynamic)
@@ -183,8 +196,11 @@ Test(fmu, broken_fmus_are_refused_each_with_its_reason)
 {
     refused(FMU_DIR "nomd.fmu", "no modelDescription.xml in the archive");
     refused(FMU_DIR "badxml.fmu", "is not well-formed XML (line");
-    refused(FMU_DIR "wrongver.fmu", "fmiVersion \"1.0\" is not \"2.0\"");
-    refused(FMU_DIR "fmi3.fmu", "FMI 3.0 is not supported");
+    refused(FMU_DIR "wrongver.fmu",
+            "fmiVersion \"1.0\" is neither \"2.0\" nor \"3.0\"");
+    refused(FMU_DIR "nobinary3.fmu",
+            "no binary for this platform: binaries/x86_64-linux/bicycle3.so "
+            "is not in the archive (binaries for: linux64)");
     refused(FMU_DIR "cosim.fmu", "Co-Simulation only");
     refused(FMU_DIR "nobinary.fmu",
             "no binary for this platform: binaries/linux64/bicycle.so is not "
@@ -291,7 +307,7 @@ static void record(void *data, int level, const char *msg)
 
 /* fmi2Discard is recoverable (> 0), fmi2Error fatal (< 0); after an error
  * the instance is set up again and answers the next call. */
-Test(fmu, status_codes_and_logger)
+static void status_codes_and_logger(const char *file, const char *failed)
 {
     struct mmd_host host = {MMD_ABI_VERSION_MAJOR, sizeof host, NULL, record};
     struct mmd_plugin pl;
@@ -301,7 +317,7 @@ Test(fmu, status_codes_and_logger)
                                59545, 16, 0.33, 1.54, 1.85};
     void *inst;
 
-    cr_assert_eq(mmd_plugin_open(&pl, BICYCLE, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(mmd_plugin_open(&pl, file, err, sizeof err), 0, "%s", err);
     inst = pl.model->create(&host, err, sizeof err);
     cr_assert_not_null(inst, "%s", err);
     cr_assert_eq(pl.model->setup(inst, err, sizeof err), 0, "%s", err);
@@ -321,12 +337,23 @@ Test(fmu, status_codes_and_logger)
     logged[0] = '\0';
     cr_assert_lt(pl.model->derivatives(inst, 0, bad, u, xd), 0);
     cr_assert(strstr(logged, "non-finite state or input"), "log: %s", logged);
-    cr_assert(strstr(logged, "fmi2GetDerivatives returned fmi2Error"), "%s",
-              logged);
+    cr_assert(strstr(logged, failed), "%s", logged);
     cr_assert_eq(pl.model->derivatives(inst, 0, x, u, xd), 0);
     cr_expect_eq(xd[2], xt[2]);
     pl.model->destroy(inst);
     mmd_plugin_close(&pl);
+}
+
+Test(fmu, status_codes_and_logger_fmi2)
+{
+    status_codes_and_logger(BICYCLE, "fmi2GetDerivatives returned fmi2Error");
+}
+
+Test(fmu, status_codes_and_logger_fmi3)
+{
+    status_codes_and_logger(FMU_DIR "bicycle3.fmu",
+                            "fmi3GetContinuousStateDerivatives returned "
+                            "fmi3Error");
 }
 
 /* The vendor mapping with `from` replaced by `to` (to == NULL: the line

@@ -72,8 +72,8 @@ echo
           printf "%s: dynamic / steady at -j 2 = %.2f\n", m, t[m " dynamic"] / t[m " steady"] }' "$out/times"
 
 # The FMU bridge: the test FMUs' bicycle (tests/fmu/bicycle.h) as a native
-# plugin (fmu_twin), as an FMU with mmd's names and as a vendor-style FMU
-# through its mapping file, on the paper grid with the model defaults, -j 1,
+# plugin (fmu_twin), as an FMI 2.0 FMU with mmd's names, as a vendor-style
+# FMU through its mapping file and as an FMI 3.0 FMU, on the paper grid with the model defaults, -j 1,
 # --no-plot.  Instructions by callgrind (whole process and the sweep alone;
 # timings on a shared machine vary, counts do not), wall time best of 3.
 # The goal: the FMU at most 15% over the native plugin.
@@ -86,7 +86,7 @@ if [ -f "$twin" ] && [ -f "$B/tests/fmu/bicycle.fmu" ]; then
   echo "| bicycle model as | whole process s | instructions, whole process | sweep | vs native |"
   echo "|---|---|---|---|---|"
   base=""
-  for m in "$twin" "$B/tests/fmu/bicycle.fmu" "$B/tests/fmu/vendor-map.ini"; do
+  for m in "$twin" "$B/tests/fmu/bicycle.fmu" "$B/tests/fmu/vendor-map.ini" "$B/tests/fmu/bicycle3.fmu"; do
     best=""
     for k in 1 2 3; do
       t0=$(date +%s.%N)

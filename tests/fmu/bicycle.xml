@@ -37,13 +37,13 @@
     <ScalarVariable name="width" valueReference="9" causality="parameter" variability="fixed">
       <Real start="1.85" unit="m" min="0"/>
     </ScalarVariable>
-    <ScalarVariable name="vx" valueReference="10" causality="output" variability="continuous">
+    <ScalarVariable name="vx" valueReference="10" causality="output" variability="continuous" initial="exact">
       <Real start="20" unit="m/s" nominal="20"/>
     </ScalarVariable>
-    <ScalarVariable name="vy" valueReference="11" causality="output" variability="continuous">
+    <ScalarVariable name="vy" valueReference="11" causality="output" variability="continuous" initial="exact">
       <Real start="0" unit="m/s" nominal="1"/>
     </ScalarVariable>
-    <ScalarVariable name="r" valueReference="12" description="yaw rate" causality="output" variability="continuous">
+    <ScalarVariable name="r" valueReference="12" description="yaw rate" causality="output" variability="continuous" initial="exact">
       <Real start="0" unit="rad/s" nominal="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="der(vx)" valueReference="13" causality="local" variability="continuous">

@@ -1,17 +1,19 @@
 #!/bin/sh
-# build.sh OUT MKFMU BICYCLE_SO VENDOR_SO -- the test FMUs, good and bad,
+# build.sh OUT MKFMU BICYCLE_SO VENDOR_SO BICYCLE3_SO -- the test FMUs, good and bad,
 # into the folder OUT (called by the Makefile).  Each bad one is broken in
 # exactly one way; tests/test_fmu.c expects each reason.
 set -eu
-out=$1; mk=$2; bike=$3; vendor=$4
+out=$1; mk=$2; bike=$3; vendor=$4; bike3=$5
 src=$(dirname "$0")
 tmp=$out/xml
 mkdir -p "$out" "$tmp"
 B="binaries/linux64/bicycle.so=$bike"
 md() { printf 'modelDescription.xml=%s' "$1"; }
 
-# Good: mmd's names; a vendor's names with its mapping file.
+# Good: mmd's names (FMI 2.0 and 3.0); a vendor's names with its mapping.
 "$mk" "$out/bicycle.fmu" "$(md "$src/bicycle.xml")" "$B" resources/
+"$mk" "$out/bicycle3.fmu" "$(md "$src/bicycle3.xml")" \
+  "binaries/x86_64-linux/bicycle3.so=$bike3" resources/
 "$mk" "$out/vendorcar.fmu" "$(md "$src/vendor.xml")" \
   "binaries/linux64/vendorcar.so=$vendor" resources/
 cp "$src/vendor-map.ini" "$out/vendor-map.ini"
@@ -21,11 +23,10 @@ v() { sed "$2" "$src/bicycle.xml" >"$tmp/$1.xml"; }
 v once 's/<ModelExchange modelIdentifier="bicycle"/& canBeInstantiatedOnlyOncePerProcess="true"/'
 v events 's/numberOfEventIndicators="0"/numberOfEventIndicators="2"/'
 v wrongver 's/fmiVersion="2.0"/fmiVersion="1.0"/'
-v fmi3 's/fmiVersion="2.0"/fmiVersion="3.0"/'
 v cosim 's/<ModelExchange /<CoSimulation /'
 v dtd '1a <!DOCTYPE fmiModelDescription [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]>'
 head -n 20 "$src/bicycle.xml" >"$tmp/badxml.xml"
-for n in once events wrongver fmi3 cosim dtd badxml; do
+for n in once events wrongver cosim dtd badxml; do
   "$mk" "$out/$n.fmu" "$(md "$tmp/$n.xml")" "$B"
 done
 printf '[fmu]\nfile = events.fmu\nevents = ignore\n' >"$out/events-map.ini"
@@ -33,6 +34,7 @@ printf '[fmu]\nfile = events.fmu\nevents = ignore\n' >"$out/events-map.ini"
 # Bad archives.
 "$mk" "$out/nomd.fmu" "$B"
 "$mk" "$out/nobinary.fmu" "$(md "$src/bicycle.xml")" "binaries/win64/bicycle.dll=$bike"
+"$mk" "$out/nobinary3.fmu" "$(md "$src/bicycle3.xml")" "binaries/linux64/bicycle3.so=$bike3"
 "$mk" "$out/dotdot.fmu" "$(md "$src/bicycle.xml")" "$B" "resources/../../escaped.txt=$src/bicycle.xml"
 "$mk" "$out/absolute.fmu" "$(md "$src/bicycle.xml")" "$B" "/tmp/mmd-fmu-escaped.txt=$src/bicycle.xml"
 "$mk" "$out/backslash.fmu" "$(md "$src/bicycle.xml")" "$B" "resources\\..\\escaped.txt=$src/bicycle.xml"
