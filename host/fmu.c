@@ -704,6 +704,48 @@ static int build_outputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
     return 0;
 }
 
+/* plugin-api.h: vx, vy and r are functions of the state alone (the host
+ * reads them before it sets the inputs), and ax, ay do not depend on the
+ * tether moment.  Checked where the FMU declares its outputs'
+ * dependencies in <ModelStructure>. */
+static int check_dependencies(const struct mmd_fmu *f, char *err,
+                              size_t errlen)
+{
+    for (int k = 0; k <= MMD_OUT_AY; k++) {
+        const struct mmd_lin *e = &f->out[k];
+        for (size_t t = 0; t < e->n; t++) {
+            const struct mmd_fmu_var *v = &f->md.v[f->out_refs.var[e->ref[t]]];
+            for (size_t d = 0; v->has_deps && d < v->n_deps; d++) {
+                const struct mmd_fmu_var *dep = &f->md.v[v->deps[d]];
+                for (size_t j = 0; dep->causality == MMD_FMU_INPUT &&
+                                   j < f->nin; j++) {
+                    const struct mmd_lin *in = &f->in_expr[j];
+                    if (f->in_vr[j] != dep->vr)
+                        continue;
+                    for (size_t q = 0; q < in->n; q++) {
+                        if (k > MMD_OUT_R && in->ref[q] != MMD_IN_MZ_EXT)
+                            continue;
+                        errf(err, errlen,
+                             "mmd's output '%s' is made of FMU variable '%s', "
+                             "which depends on FMU input '%s' (fed from mmd's "
+                             "'%s'): %s",
+                             std_outputs[k], v->name, dep->name,
+                             input_names[in->ref[q]],
+                             k <= MMD_OUT_R
+                                 ? "vx, vy and r must depend on the state "
+                                   "alone"
+                                 : "a pure yaw moment does not accelerate "
+                                   "the CG, so ax and ay must not depend on "
+                                   "mz_ext");
+                        return -1;
+                    }
+                }
+            }
+        }
+    }
+    return 0;
+}
+
 static int build_constants(struct mmd_fmu *f, const struct mmd_fmu_map *map,
                            char *err, size_t errlen)
 {
@@ -1577,6 +1619,7 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         build_states(f, map, why, sizeof why) < 0 ||
         build_inputs(f, map, why, sizeof why) < 0 ||
         build_outputs(f, map, why, sizeof why) < 0 ||
+        check_dependencies(f, why, sizeof why) < 0 ||
         build_constants(f, map, why, sizeof why) < 0 ||
         build_params(f, map, why, sizeof why) < 0 ||
         check_all_used(map, why, sizeof why) < 0 ||

@@ -280,6 +280,80 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     return 0;
 }
 
+/* The dependencies attribute of an output's <ModelStructure> entry: 1-based
+ * indices (FMI 2.0) or value references (FMI 3.0), blank-separated. */
+static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
+                     char *err, size_t errlen)
+{
+    char *d = attr(u, "dependencies"), *p, *end;
+    struct mmd_fmu_var *v = &md->v[k];
+    size_t n = 0;
+
+    if (!d)
+        return 0; /* undeclared: may depend on anything */
+    for (p = d; *p; p++)
+        n += *p != ' ' && (p == d || p[-1] == ' ');
+    v->deps = calloc(n + 1, sizeof *v->deps);
+    if (!v->deps) {
+        free(d);
+        errf(err, errlen, "out of memory");
+        return -1;
+    }
+    v->has_deps = 1;
+    for (p = d;; p = end) {
+        unsigned long x;
+        long j;
+        while (*p == ' ' || *p == '\t' || *p == '\n')
+            p++;
+        if (!*p)
+            break;
+        errno = 0;
+        x = strtoul(p, &end, 10);
+        j = md->fmi_major == 3 ? find_vr(md, x)
+            : x >= 1 && x <= md->nv ? (long)x - 1 : -1;
+        if (end == p || errno || j < 0) {
+            errf(err, errlen, "output '%s': dependencies=\"%s\" names no "
+                              "variable",
+                 v->name, d);
+            free(d);
+            return -1;
+        }
+        v->deps[v->n_deps++] = (size_t)j;
+    }
+    free(d);
+    return 0;
+}
+
+/* Output dependencies: FMI 2.0 <Outputs><Unknown index=...>, FMI 3.0
+ * <Output valueReference=...>. */
+static int read_outputs(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
+                        size_t errlen)
+{
+    const xmlNode *outs = md->fmi_major == 3 ? ms : child(ms, "Outputs");
+
+    for (const xmlNode *c = outs ? outs->children : NULL; c; c = c->next) {
+        int ok = 1;
+        long k;
+        if (md->fmi_major == 3 && is(c, "Output")) {
+            double r = attr_num(c, "valueReference", -1.0, &ok);
+            k = ok && r >= 0 ? find_vr(md, (unsigned long)r) : -1;
+        } else if (md->fmi_major == 2 && is(c, "Unknown")) {
+            double i = attr_num(c, "index", 0.0, &ok);
+            k = ok && i >= 1 && i <= (double)md->nv ? (long)i - 1 : -1;
+        } else {
+            continue;
+        }
+        if (k < 0) {
+            errf(err, errlen, "an output in <ModelStructure> names no "
+                              "variable");
+            return -1;
+        }
+        if (!md->v[k].has_deps && read_deps(md, c, k, err, errlen) < 0)
+            return -1;
+    }
+    return 0;
+}
+
 /* FMI 3.0 states: <ModelStructure><ContinuousStateDerivative
  * valueReference=.../>, each a scalar Float64 with a derivative attribute;
  * <EventIndicator> elements count the event indicators. */
@@ -331,6 +405,8 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     const xmlNode *ders = ms ? child(ms, "Derivatives") : NULL;
     size_t n = 0;
 
+    if (ms && read_outputs(md, ms, err, errlen) < 0)
+        return -1;
     if (md->fmi_major == 3)
         return read_states3(md, ms, err, errlen);
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next)
@@ -484,6 +560,7 @@ void mmd_fmu_md_free(struct mmd_fmu_md *md)
         free(md->v[i].description);
         free(md->v[i].unit);
         free(md->v[i].start_text);
+        free(md->v[i].deps);
     }
     free(md->v);
     free(md->state);

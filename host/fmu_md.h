@@ -31,6 +31,10 @@ struct mmd_fmu_var {
     unsigned long deriv_ref; /* as written: an index (FMI 2.0) or a value
                                 reference (FMI 3.0); 0 if none           */
     int has_deriv;
+    /* <ModelStructure> output dependencies: the variables (indices into
+     * v[]) this output depends on; has_deps 0 when not declared */
+    int has_deps;
+    size_t *deps, n_deps;
 };
 
 struct mmd_fmu_md {

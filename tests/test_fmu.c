@@ -208,12 +208,27 @@ Test(fmu, broken_fmus_are_refused_each_with_its_reason)
     refused(FMU_DIR "events.fmu", "2 event indicators");
     refused(FMU_DIR "dtd.fmu", "declares a DTD");
     refused(FMU_DIR "notzip.fmu", "not a zip archive");
+    /* plugin-api.h's rules on what the outputs may depend on */
+    refused(FMU_DIR "depvx.fmu",
+            "mmd's output 'vx' is made of FMU variable 'vx', which depends "
+            "on FMU input 'steer' (fed from mmd's 'steer'): vx, vy and r "
+            "must depend on the state alone");
+    refused(FMU_DIR "depay.fmu",
+            "mmd's output 'ay' is made of FMU variable 'ay', which depends "
+            "on FMU input 'mz_ext' (fed from mmd's 'mz_ext')");
 }
 
 Test(fmu, hostile_archives_are_refused_before_anything_is_written)
 {
+    char own[4096], path[4200];
     struct stat st;
     DIR *d;
+
+    /* a cache of its own: other tests unpack into the shared one meanwhile */
+    cr_assert(realpath(CACHE, own));
+    strcat(own, "/hostile-XXXXXX");
+    cr_assert(mkdtemp(own));
+    cr_assert_eq(setenv("XDG_CACHE_HOME", own, 1), 0);
 
     refused(FMU_DIR "dotdot.fmu", "has a '..' path component");
     refused(FMU_DIR "absolute.fmu", "has an absolute path");
@@ -223,11 +238,16 @@ Test(fmu, hostile_archives_are_refused_before_anything_is_written)
     refused(FMU_DIR "bomb.fmu", "unpacks to more than 268435456 bytes");
     /* nothing escaped, no half-unpacked folder is left behind */
     cr_assert_neq(stat("/tmp/mmd-fmu-escaped.txt", &st), 0);
-    cr_assert_neq(stat(CACHE "/mmd/escaped.txt", &st), 0);
-    cr_assert_neq(stat(CACHE "/mmd/fmu/escaped.txt", &st), 0);
-    cr_assert((d = opendir(CACHE "/mmd/fmu")));
+    snprintf(path, sizeof path, "%s/mmd/escaped.txt", own);
+    cr_assert_neq(stat(path, &st), 0);
+    snprintf(path, sizeof path, "%s/mmd/fmu/escaped.txt", own);
+    cr_assert_neq(stat(path, &st), 0);
+    snprintf(path, sizeof path, "%s/mmd/fmu", own);
+    cr_assert((d = opendir(path)));
     for (struct dirent *e; (e = readdir(d));)
-        cr_expect_null(strstr(e->d_name, ".unpack-"), "left: %s", e->d_name);
+        cr_expect(e->d_name[0] == '.' && (!e->d_name[1] ||
+                                          !strcmp(e->d_name, "..")),
+                  "left in the cache: %s", e->d_name);
     closedir(d);
 }
 

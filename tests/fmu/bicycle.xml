@@ -85,15 +85,15 @@
   </ModelVariables>
   <ModelStructure>
     <Outputs>
-      <Unknown index="11"/>
-      <Unknown index="12"/>
-      <Unknown index="13"/>
-      <Unknown index="20"/>
-      <Unknown index="21"/>
-      <Unknown index="22"/>
-      <Unknown index="23"/>
-      <Unknown index="24"/>
-      <Unknown index="25"/>
+      <Unknown index="11" dependencies="11"/>
+      <Unknown index="12" dependencies="12"/>
+      <Unknown index="13" dependencies="13"/>
+      <Unknown index="20" dependencies="19"/>
+      <Unknown index="21" dependencies="11 12 13 17"/>
+      <Unknown index="22" dependencies="11 12 13 17"/>
+      <Unknown index="23" dependencies="11 12 13 17"/>
+      <Unknown index="24" dependencies="11 12 13"/>
+      <Unknown index="25" dependencies=""/>
     </Outputs>
     <Derivatives>
       <Unknown index="14"/>

@@ -25,8 +25,10 @@ v events 's/numberOfEventIndicators="0"/numberOfEventIndicators="2"/'
 v wrongver 's/fmiVersion="2.0"/fmiVersion="1.0"/'
 v cosim 's/<ModelExchange /<CoSimulation /'
 v dtd '1a <!DOCTYPE fmiModelDescription [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;&a;&a;&a;&a;&a;&a;&a;&a;&a;">]>'
+v depvx 's/<Unknown index="11" dependencies="11"\/>/<Unknown index="11" dependencies="11 17"\/>/'
+v depay 's/<Unknown index="21" dependencies="11 12 13 17"\/>/<Unknown index="21" dependencies="11 12 13 17 18"\/>/'
 head -n 20 "$src/bicycle.xml" >"$tmp/badxml.xml"
-for n in once events wrongver cosim dtd badxml; do
+for n in once events wrongver cosim dtd badxml depvx depay; do
   "$mk" "$out/$n.fmu" "$(md "$tmp/$n.xml")" "$B"
 done
 printf '[fmu]\nfile = events.fmu\nevents = ignore\n' >"$out/events-map.ini"
