@@ -6,6 +6,8 @@
 #   make test       install missing packages, build, run every test
 #   make san        the same tests under AddressSanitizer + UBSan (build-san/)
 #   make bench      time the paper grid (tools/bench.sh)
+#   make install    mmd, the shipped plugins and the plugin kit under PREFIX
+#                   (default /usr/local; DESTDIR= for staging); make uninstall
 #
 # BUILD=dir puts every output in another folder (the sanitizer build does).
 
@@ -35,7 +37,7 @@ MPICC   ?= mpicc
 MPI_BIN := $(if $(shell command -v $(MPICC) 2>/dev/null),$(BUILD)/mmd-mpi)
 
 HOST_SRC   := $(filter-out host/main.c host/study_mpi.c,$(wildcard host/*.c))
-HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o)
+HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
 PLUGINS    := $(filter-out common,$(notdir $(wildcard plugins/*)))
@@ -47,7 +49,7 @@ TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 TESTFMU      := $(BUILD)/tests/fmu/.built
 
-.PHONY: all tests run test check san bench deps clean
+.PHONY: all tests run test check san bench deps clean install uninstall
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
 tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU)
 
@@ -79,6 +81,38 @@ bench: deps
 clean:
 	rm -rf build build-san
 
+# The installed layout.  mmd finds the shipped plugins in
+# <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin
+# builds with `pkg-config --cflags mmd-plugin` and installs into its
+# plugindir variable.
+PREFIX  ?= /usr/local
+DESTDIR ?=
+ABI_VERSION := $(shell sed -n 's/^\#define MMD_ABI_VERSION_MAJOR //p' plugin-api.h).$(shell sed -n 's/^\#define MMD_ABI_VERSION_MINOR //p' plugin-api.h)
+I_BIN    = $(DESTDIR)$(PREFIX)/bin
+I_PLUG   = $(DESTDIR)$(PREFIX)/lib/mmd/plugins
+I_INC    = $(DESTDIR)$(PREFIX)/include/mmd
+I_PC     = $(DESTDIR)$(PREFIX)/lib/pkgconfig
+I_TMPL   = $(DESTDIR)$(PREFIX)/share/mmd/template
+
+install: all
+	install -d $(I_BIN) $(I_PLUG) $(I_INC) $(I_PC) $(I_TMPL)
+	install -m 755 $(BUILD)/mmd $(MPI_BIN) $(I_BIN)/
+	install -m 755 $(PLUGIN_SO) $(I_PLUG)/
+	install -m 644 plugin-api.h $(I_INC)/plugin-api.h
+	install -m 644 plugins/template/template.c $(I_TMPL)/template.c
+	printf '%s\n' 'prefix=$(PREFIX)' 'includedir=$${prefix}/include/mmd' \
+	  'plugindir=$${prefix}/lib/mmd/plugins' \
+	  'templatedir=$${prefix}/share/mmd/template' '' \
+	  'Name: mmd-plugin' \
+	  'Description: ABI for mmd vehicle-model plugins (plugin-api.h)' \
+	  'Version: $(ABI_VERSION)' 'Cflags: -I$${includedir}' > $(I_PC)/mmd-plugin.pc
+
+uninstall:
+	rm -f $(I_BIN)/mmd $(I_BIN)/mmd-mpi $(PLUGINS:%=$(I_PLUG)/%.so) $(I_INC)/plugin-api.h \
+	  $(I_PC)/mmd-plugin.pc $(I_TMPL)/template.c
+	-rmdir $(I_PLUG) $(DESTDIR)$(PREFIX)/lib/mmd $(I_INC) $(I_TMPL) \
+	  $(DESTDIR)$(PREFIX)/share/mmd 2>/dev/null
+
 # A plain `make` before the packages are there stops here with what to do,
 # not with a missing header.
 NEED_PKGS = $(if $(and $(PLPLOT_CFLAGS),$(FMU_CFLAGS)),,$(error pkg-config finds no \
@@ -89,6 +123,16 @@ plplot/cairo/libpng/libzip/libxml-2.0/nettle: run `make deps` (tools/install-dep
 $(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
 	$(NEED_PKGS)@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(FMU_CFLAGS) $(WARN) -c $< -o $@
+
+# The template compiled into mmd, for `mmd plugin new` (host/sdk_files.h).
+$(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
+	@mkdir -p $(dir $@)
+	EMBED_HEADER=sdk_files.h EMBED_STRUCT=mmd_sdk_file EMBED_TABLE=mmd_sdk_files \
+	  tools/embed-files.sh $@ plugins/template/template.c
+
+$(BUILD)/obj/gen/sdk_files.o: $(BUILD)/gen/sdk_files.c host/sdk_files.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
 $(BUILD)/libmmdhost.a: $(HOST_OBJ)
 	@mkdir -p $(dir $@)
@@ -140,6 +184,9 @@ $(BUILD)/obj/tests/%.o: tests/%.c $(wildcard tests/*.h) $(wildcard host/*.h) $(w
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdplug.a
 	@mkdir -p $(dir $@)
 	$(CC) $(LDFLAGS) $^ -o $@ -lcriterion $(HOST_LIBS)
+
+# The old template's stack overflow must abort, not pass unseen.
+$(BUILD)/tests/plugins/template_extra.so: CFLAGS += -fstack-protector-all
 
 $(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(wildcard tests/fmu/*.h) plugin-api.h
 	@mkdir -p $(dir $@)

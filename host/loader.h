@@ -40,4 +40,10 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
                     char *err, size_t errlen);
 void mmd_plugin_close(struct mmd_plugin *pl);
 
+/* mmd_plugin_open without the descriptor checks beyond the ABI version and
+ * struct_size (what reading the rest needs), for `mmd plugin check`, which
+ * runs those checks one by one and reports each. */
+int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
+                    char *err, size_t errlen);
+
 #endif

@@ -28,6 +28,7 @@
 #include "log.h"
 #include "maneuver.h"
 #include "model.h"
+#include "plugin_check.h"
 
 #define FMU_DIR BUILD_DIR "/tests/fmu/"
 #define BICYCLE FMU_DIR "bicycle.fmu"
@@ -453,4 +454,28 @@ Test(fmu, expressions)
                                sizeof why), 0);
     cr_assert_eq(e.n, 0);
     cr_assert_eq(mmd_lin_eval(&e, v), 0.0);
+}
+
+/* `mmd plugin check` finds nothing wrong with the FMUs through the bridge
+ * (two instances on two threads, purity, buffers, the output rules). */
+Test(fmu, plugin_check_passes, .timeout = 60)
+{
+    const char *files[] = {BICYCLE, VENDOR, FMU_DIR "bicycle3.fmu"};
+    struct mmd_settings none = {0};
+
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        static struct mmd_check_report rep;
+        struct mmd_plugin pl;
+        int failed;
+
+        cr_assert_eq(mmd_plugin_load(&pl, files[i], err, sizeof err), 0,
+                     "%s", err);
+        failed = mmd_plugin_check(&pl, &none, &rep);
+        if (failed)
+            mmd_check_print(&rep, stderr);
+        cr_expect_eq(failed, 0, "%s: %d checks failed", files[i], failed);
+        cr_expect_eq(mmd_check_status_of(&rep, "thread_safe"),
+                     MMD_CHECK_PASS, "%s", files[i]);
+        mmd_plugin_close(&pl);
+    }
 }
