@@ -134,8 +134,8 @@ struct mmd_fmu {
 
     pthread_mutex_t lock;
     int live;                /* instances alive */
-    char *strings[4096];     /* names and texts the descriptor points at */
-    size_t nstrings;
+    char **strings;          /* names and texts the descriptor points at */
+    size_t nstrings, cap_strings;
 };
 
 struct fmu_inst {
@@ -182,11 +182,18 @@ int mmd_fmu_is_fmu_name(const char *name)
 /* A string the descriptor points at, freed with the FMU. */
 static char *keep(struct mmd_fmu *f, char *s)
 {
-    if (!s || f->nstrings == sizeof f->strings / sizeof f->strings[0]) {
-        free(s);
-        return NULL;
+    if (s && f->nstrings == f->cap_strings) {
+        size_t cap = f->cap_strings ? 2 * f->cap_strings : 64;
+        char **v = realloc(f->strings, cap * sizeof *v);
+        if (!v) {
+            free(s);
+            return NULL;
+        }
+        f->strings = v;
+        f->cap_strings = cap;
     }
-    f->strings[f->nstrings++] = s;
+    if (s)
+        f->strings[f->nstrings++] = s;
     return s;
 }
 
@@ -689,6 +696,13 @@ static int build_outputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
                 /* an FMU output named like a standard one it does not give */
                 snprintf(nm, sizeof nm, "fmu_");
                 mmd_name(fv->name, nm + 4, sizeof nm - 4);
+            }
+        for (size_t j = 0; j < f->nextra; j++)
+            if (strcmp(f->extras[j].name, nm) == 0) {
+                /* two FMU names that differ only in case or punctuation */
+                size_t n = strlen(nm);
+                snprintf(nm + n, sizeof nm - n, "_%u", fv->vr);
+                break;
             }
         pos = vlist_add(&f->out_refs, &f->md, (long)v);
         if (pos < 0) {
@@ -1750,6 +1764,7 @@ void mmd_fmu_close(struct mmd_fmu *f)
     free(f->pvar);
     for (size_t i = 0; i < f->nstrings; i++)
         free(f->strings[i]);
+    free(f->strings);
     pthread_mutex_destroy(&f->lock);
     free(f);
 }
