@@ -732,7 +732,8 @@ static int check_dependencies(const struct mmd_fmu *f, char *err,
             for (size_t d = 0; v->has_deps && d < v->n_deps; d++) {
                 const struct mmd_fmu_var *dep = &f->md.v[v->deps[d]];
                 for (size_t j = 0; dep->causality == MMD_FMU_INPUT &&
-                                   j < f->nin; j++) {
+                                   dep->type == MMD_FMU_REAL && j < f->nin;
+                     j++) {
                     const struct mmd_lin *in = &f->in_expr[j];
                     if (f->in_vr[j] != dep->vr)
                         continue;

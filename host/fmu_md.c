@@ -477,8 +477,14 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     md->description = attr(root, "description");
     md->version = attr(root, "version");
     md->generation_tool = attr(root, "generationTool");
-    md->n_event_indicators =
-        (unsigned)attr_num(root, "numberOfEventIndicators", 0.0, &ok);
+    {
+        double n = attr_num(root, "numberOfEventIndicators", 0.0, &ok);
+        if (!ok || n < 0 || n > 1e9 || n != floor(n)) {
+            errf(err, errlen, "numberOfEventIndicators is not a count");
+            return -1;
+        }
+        md->n_event_indicators = (unsigned)n;
+    }
     md->has_cosimulation = child(root, "CoSimulation") != NULL;
     if (!md->guid) {
         errf(err, errlen, "<fmiModelDescription> has no %s",
