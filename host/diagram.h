@@ -13,9 +13,10 @@
  *   <the model's extra outputs, same naming rule>
  * Naming rule: name + "_" + unit with '/' and '.' turned into '_', "rad"
  * shown as "deg" (value converted) and "rad/s" as "deg_s"; no suffix for
- * dimensionless values.  status is "ok" or a one-word reason.
+ * dimensionless values.  status is "ok" or a one-word reason
+ * (point_status.h).
  *
- * DIR/run.json records what ran (see cmd_diagram.c): at least
+ * DIR/run.json records what ran (see run_json.c): at least
  *   model.name, model.id, model.version, model.path, vehicle,
  *   parameters{name: value-string}, speed_m_s, speed_kph, method,
  *   constants{mass_kg, wheelbase_m, cg_to_front_m, yaw_inertia_kg_m2,
@@ -30,10 +31,11 @@
 #include <stddef.h>
 
 #include "plugin-api.h"
+#include "point_status.h"
 
 struct mmd_point {
     int converged;        /* 1 if every convergence test passed          */
-    char status[32];      /* "ok" or why not ("timeout", "model_error"...) */
+    enum mmd_point_status status; /* MMD_POINT_OK or why not              */
     double ay_g;          /* lateral acceleration, g                     */
     double cn;            /* yaw-moment coefficient N/(W l), N = -mz_ext  */
     double mz_ext;        /* tether moment at the end, N.m               */
@@ -57,6 +59,11 @@ struct mmd_diagram {
     char (*out_name)[64]; /* output names, as the model declares them    */
     char (*out_unit)[16]; /* SI units, as the model declares them        */
     struct mmd_point *pt; /* n_steer * n_beta                            */
+    /* Optional (NULL unless mmd_diagram_alloc_states was called): each
+     * converged point's model states, nx a point, as the sweep left them;
+     * the dedicated solves start from them.  Not written to mmd.csv.   */
+    size_t nx;
+    double *x;
 };
 
 static inline struct mmd_point *mmd_diagram_at(const struct mmd_diagram *d,
@@ -65,11 +72,16 @@ static inline struct mmd_point *mmd_diagram_at(const struct mmd_diagram *d,
     return &d->pt[i_steer * d->n_beta + i_beta];
 }
 
-/* Allocate the grid arrays and points (values zeroed, status empty).
+/* Allocate the grid arrays and points (values zeroed, status
+ * MMD_POINT_NONE).
  * Returns 0 or -1 (out of memory). */
 int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
                       size_t n_out);
 void mmd_diagram_free(struct mmd_diagram *d);
+
+/* Keep the model states (nx a point) of every point the sweep converges.
+ * Returns 0 or -1 (out of memory). */
+int mmd_diagram_alloc_states(struct mmd_diagram *d, size_t nx);
 
 /* Index of an output by name, or -1. */
 int mmd_diagram_output(const struct mmd_diagram *d, const char *name);

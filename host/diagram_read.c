@@ -13,12 +13,20 @@
 #include "diagram.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cjson/cJSON.h>
+
+#include "infile.h"
+
+/* Longest CSV field a writer makes, with room to spare: %.12g of a
+ * negative number with a three-digit exponent is 19 characters. */
+#define CSV_FIELD_MAX 40
 
 
 /* What run.json says, held until the grid size is known. */
@@ -27,6 +35,7 @@ struct run_info {
     double speed;
     struct mmd_constants k;
     size_t n_out;
+    double points;       /* grid.points, the rows mmd.csv must have */
     char (*name)[64];
     char (*unit)[16];
 };
@@ -37,43 +46,8 @@ struct row {
     long rhs_evals;
     int converged;
     long line;
-    char status[32];
+    enum mmd_point_status status;
 };
-
-static char *read_text(const char *path, char *err, size_t errlen)
-{
-    FILE *fp = fopen(path, "rb");
-    char *buf = NULL;
-    size_t len = 0, cap = 0, got;
-
-    if (!fp) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return NULL;
-    }
-    do {
-        if (cap - len < 4096) {
-            char *nb = realloc(buf, cap = cap ? 2 * cap : 65536);
-            if (!nb) {
-                free(buf);
-                fclose(fp);
-                snprintf(err, errlen, "%s: out of memory", path);
-                return NULL;
-            }
-            buf = nb;
-        }
-        got = fread(buf + len, 1, cap - len - 1, fp);
-        len += got;
-    } while (got > 0);
-    if (ferror(fp)) {
-        snprintf(err, errlen, "%s: read error", path);
-        free(buf);
-        fclose(fp);
-        return NULL;
-    }
-    fclose(fp);
-    buf[len] = '\0';
-    return buf;
-}
 
 static int json_str(const cJSON *o, const char *key, char *dst, size_t len,
                     const char *path, char *err, size_t errlen)
@@ -143,6 +117,17 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
                  path);
         return -1;
     }
+    {
+        const cJSON *g = cJSON_GetObjectItemCaseSensitive(root, "grid");
+        if (!cJSON_IsObject(g) ||
+            json_num(g, "points", &r->points, path, err, errlen) < 0)
+            return -1;
+        if (!(r->points >= 1 && r->points <= 1e12)) {
+            snprintf(err, errlen, "%s: grid.points %g is not a point count",
+                     path, r->points);
+            return -1;
+        }
+    }
     r->n_out = (size_t)cJSON_GetArraySize(outs);
     if (r->n_out < MMD_NUM_STD_OUTPUTS) {
         snprintf(err, errlen, "%s: \"outputs\" lists %zu outputs, fewer than the "
@@ -166,10 +151,11 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
     return 0;
 }
 
-static int read_run(struct run_info *r, const char *path, char *err,
-                    size_t errlen)
+static int read_run(struct run_info *r, int dirfd, const char *path,
+                    char *err, size_t errlen)
 {
-    char *text = read_text(path, err, errlen);
+    char *text = mmd_infile_readat(dirfd, "run.json", path,
+                                   MMD_JSON_MAX_BYTES, NULL, err, errlen);
     const char *end = NULL;
     cJSON *root;
     int rc;
@@ -306,11 +292,14 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
                  line, f[col[C_EVALS]]);
         return -1;
     }
-    if (strlen(f[col[C_STATUS]]) >= sizeof rw->status) {
-        snprintf(err, errlen, "%s:%ld: status too long", path, line);
+    /* An empty status (older files) is a point never computed. */
+    rw->status = MMD_POINT_NONE;
+    if (f[col[C_STATUS]][0] &&
+        mmd_point_status_parse(f[col[C_STATUS]], &rw->status) < 0) {
+        snprintf(err, errlen, "%s:%ld: unknown status '%.64s'", path, line,
+                 f[col[C_STATUS]]);
         return -1;
     }
-    strcpy(rw->status, f[col[C_STATUS]]);
     for (size_t k = 0; k < n_out; k++) {
         if (to_double(f[out_col[k]], &y[k]) < 0) {
             snprintf(err, errlen, "%s:%ld: output column %zu '%s' is not a "
@@ -330,21 +319,26 @@ struct table {
     size_t n, cap;
 };
 
-static int read_csv(struct table *t, const struct run_info *r,
+static int read_csv(struct table *t, const struct run_info *r, int dirfd,
                     const char *path, char *err, size_t errlen)
 {
-    FILE *fp = fopen(path, "r");
+    size_t max_f = C_N + r->n_out + 1;
+    /* The most a writer's row can take: every field a number of at most
+     * CSV_FIELD_MAX characters (the status words are shorter). */
+    double max_bytes = (r->points + 1) * (double)max_f * CSV_FIELD_MAX;
+    FILE *fp = mmd_infile_openat(dirfd, "mmd.csv", path,
+                                 max_bytes > SIZE_MAX ? SIZE_MAX
+                                                      : (size_t)max_bytes,
+                                 NULL, err, errlen);
     char *line = NULL, **f = NULL;
     size_t lcap = 0, nf_head = 0, col[C_N], *out_col = NULL;
-    double *factor = NULL;
+    double *factor = NULL, bytes = 0;
     long ln = 0;
+    ssize_t got;
     int rc = -1;
 
-    if (!fp) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+    if (!fp)
         return -1;
-    }
-    size_t max_f = C_N + r->n_out + 1;
     f = malloc(max_f * sizeof *f);
     out_col = malloc(r->n_out * sizeof *out_col);
     factor = malloc(r->n_out * sizeof *factor);
@@ -356,9 +350,19 @@ static int read_csv(struct table *t, const struct run_info *r,
     for (size_t k = 0; k < r->n_out; k++)
         factor[k] = strcmp(r->unit[k], "rad") == 0 ||
                     strcmp(r->unit[k], "rad/s") == 0 ? MMD_DEG_PER_RAD : 1.0;
-    while (getline(&line, &lcap, fp) >= 0) {
+    while ((got = getline(&line, &lcap, fp)) >= 0) {
         size_t len = strlen(line), nf;
         ln++;
+        bytes += (double)got;
+        if (bytes > max_bytes || (double)t->n >= r->points + (nf_head == 0)) {
+            snprintf(err, errlen, "%s:%ld: more rows than the %.0f points of "
+                     "run.json", path, ln, r->points);
+            goto done;
+        }
+        if (len != (size_t)got) {
+            snprintf(err, errlen, "%s:%ld: NUL byte in the line", path, ln);
+            goto done;
+        }
         while (len > 0 && (line[len - 1] == '\n' || line[len - 1] == '\r'))
             line[--len] = '\0';
         if (len == 0)
@@ -404,6 +408,7 @@ static int read_csv(struct table *t, const struct run_info *r,
         snprintf(err, errlen, "%s: empty file", path);
     else if (t->n == 0)
         snprintf(err, errlen, "%s: no points", path);
+
     else
         rc = 0;
 done:
@@ -445,8 +450,8 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
                      const struct run_info *r, const char *path, char *err,
                      size_t errlen)
 {
-    double *v = malloc(3 * t->n * sizeof *v);
-    double *ud = v + t->n, *ub = ud + t->n;
+    double *v = malloc(3 * t->n * sizeof *v), *ud, *ub;
+    unsigned char *seen = NULL;
     size_t ns, nb;
     int rc = -1;
 
@@ -454,6 +459,8 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
         snprintf(err, errlen, "%s: out of memory", path);
         return -1;
     }
+    ud = v + t->n;
+    ub = ud + t->n;
     for (size_t k = 0; k < t->n; k++)
         v[k] = t->rows[k].delta;
     ns = distinct(ud, v, t->n);
@@ -465,7 +472,8 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
                  "x %zu beta values", path, t->n, ns, nb);
         goto done;
     }
-    if (mmd_diagram_alloc(d, ns, nb, r->n_out) < 0) {
+    seen = calloc(t->n ? t->n : 1, 1);
+    if (!seen || mmd_diagram_alloc(d, ns, nb, r->n_out) < 0) {
         snprintf(err, errlen, "%s: out of memory", path);
         goto done;
     }
@@ -482,16 +490,16 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
         d->beta[j] = ub[j] / MMD_DEG_PER_RAD;
     for (size_t k = 0; k < t->n; k++) {
         const struct row *rw = &t->rows[k];
-        struct mmd_point *p = mmd_diagram_at(d, index_of(ud, ns, rw->delta),
-                                             index_of(ub, nb, rw->beta));
-        if (p->status[0]) {
+        size_t at = index_of(ud, ns, rw->delta) * nb + index_of(ub, nb, rw->beta);
+        struct mmd_point *p = &d->pt[at];
+        if (seen[at]++) {
             snprintf(err, errlen, "%s:%ld: second point at delta %g deg, beta "
                      "%g deg", path, rw->line, rw->delta, rw->beta);
             mmd_diagram_free(d);
             goto done;
         }
         p->converged = rw->converged;
-        strcpy(p->status, rw->status[0] ? rw->status : "none");
+        p->status = rw->status;
         p->ay_g = rw->ay_g;
         p->cn = rw->cn;
         p->mz_ext = rw->mz_ext;
@@ -502,6 +510,7 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
     }
     rc = 0;
 done:
+    free(seen);
     free(v);
     return rc;
 }
@@ -512,17 +521,31 @@ int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
     struct run_info r = {0};
     struct table t = {0};
     char path[4200];
-    int rc = -1;
+    int rc = -1, dirfd;
 
     memset(d, 0, sizeof *d);
+    /* Both files through one handle on the folder: one run's pair even if
+     * the folder is switched for a newer run meanwhile (outdir.h). */
+    dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     snprintf(path, sizeof path, "%s/run.json", dir);
-    if (read_run(&r, path, err, errlen) < 0)
+    if (dirfd < 0) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (read_run(&r, dirfd, path, err, errlen) < 0)
         goto done;
     snprintf(path, sizeof path, "%s/mmd.csv", dir);
-    if (read_csv(&t, &r, path, err, errlen) < 0)
+    if (read_csv(&t, &r, dirfd, path, err, errlen) < 0)
         goto done;
     rc = fill_grid(d, &t, &r, path, err, errlen);
+    if (rc == 0 && (double)t.n != r.points) {
+        snprintf(err, errlen, "%s: %zu points, run.json says %.0f (not the "
+                 "run that wrote run.json?)", path, t.n, r.points);
+        mmd_diagram_free(d);
+        rc = -1;
+    }
 done:
+    close(dirfd);
     free(r.name);
     free(r.unit);
     free(t.rows);

@@ -21,6 +21,7 @@
 
 #include "model.h"
 #include "reserved.h"
+#include "scales.h"
 #include "solver.h"
 #include "status.h"
 
@@ -495,7 +496,7 @@ static void check_instance(struct ctx *c, struct mmd_check_result *r)
     c->inst_ok = 1;
     c->nx = c->mi.nx;
     c->ny = c->mi.ny;
-    c->wl = mmd_instance_weight(&c->mi) * c->mi.k.wheelbase;
+    c->wl = mmd_moment_scale(&c->mi.k);
     c->vel = MMD_MODEL_FIELD(c->m, velocities);
     say(r, MMD_CHECK_PASS, "created, %zu settings applied, set up: mass %g "
         "kg, wheelbase %g m, yaw inertia %g kg.m2, steering ratio %g",
@@ -538,13 +539,14 @@ static int make_sample(struct ctx *c)
             s->steer = (-1.0 + 2.0 * i / (N_STEER - 1)) * HANDWHEEL_MAX_DEG *
                        MMD_RAD_PER_DEG / c->mi.k.steering_ratio;
             s->beta = (-1.0 + 2.0 * j / (N_BETA - 1)) * BETA_MAX_DEG * MMD_RAD_PER_DEG;
+            struct mmd_op op = {c->speed, s->beta, s->steer, 0.0};
             ps.forget(ps.ctx);
-            s->init_rc = ps.guess(ps.ctx, s->steer, s->beta, X);
+            s->init_rc = ps.guess(ps.ctx, &op, X);
             memcpy(s->x0, X, nx * sizeof *X);
             memcpy(s->x, X, nx * sizeof *X);
             s->u[MMD_IN_STEER] = s->steer;
             if (s->init_rc == 0 &&
-                ps.solve(ps.ctx, s->steer, s->beta, X, &pt) == 0) {
+                ps.solve(ps.ctx, &op, X, &pt) == 0) {
                 s->steady = 1;
                 memcpy(s->x, X, nx * sizeof *X);
                 s->u[MMD_IN_MZ_EXT] = X[nx];
@@ -752,7 +754,7 @@ static void check_state_outputs(struct ctx *c, struct mmd_check_result *r)
         const double d[4][MMD_NUM_INPUTS] = {
             {0.02, 0, 0},
             {0, MZ_PROBE_CN * c->wl, 0},
-            {0, 0, 0.05 * mmd_instance_weight(&c->mi) * c->mi.k.wheel_radius},
+            {0, 0, 0.05 * mmd_torque_scale(&c->mi.k)},
             {-p->u[0], -p->u[1], -p->u[2]}, /* u = 0, as the host uses */
         };
         static const char *const input[4] = {"steer", "mz_ext", "drive",

@@ -316,7 +316,7 @@ Test(maneuver, step_steer_ends_on_the_mmd_trim_line, .timeout = 60)
                  k < MMD_NUM_STD_OUTPUTS ? mmd_std_output_names[k]
                  : mi.m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].name);
     mmd_solver_config_default(&sc, v);
-    cr_assert_eq(mmd_sweep_run(&d, &mi, 1, mmd_dynamic_solver, &sc, 0, &st,
+    cr_assert_eq(mmd_sweep_run(&d, &mi, 1, mmd_dynamic_solver, &sc, NULL, &st,
                                err, sizeof err), 0, "%s", err);
     cr_assert_eq(mmd_analyze(&d, &a, err, sizeof err), 0, "%s", err);
 
@@ -434,7 +434,7 @@ static int maneuver_with(const char *mmd, const char *set, const char *kph,
 {
     char out[] = "/tmp/mmd-man-XXXXXX";
     char *argv[16] = {"maneuver", "scenarios/step-steer-70kph.ini",
-                      "--model", PEAKED, "--vehicle", "/dev/null",
+                      "--model", PEAKED, "--vehicle", "none",
                       "--mmd", (char *)mmd, "--speed", (char *)kph,
                       "-q", "-o", out};
     int argc = 13, rc;
