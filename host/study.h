@@ -150,6 +150,10 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
 int mmd_study_read_case(const char *dir, const char *id,
                         struct mmd_study_result *r);
 
+/* Whether --resume keeps case `id`: it has a case.json and did not end
+ * in an output error (which a second try may not meet). */
+int mmd_study_case_done(const char *dir, const char *id);
+
 /* ---- the study's outputs --------------------------------------------- */
 
 /* From the plan and every case.json in DIR: study.csv, study.json,

@@ -312,3 +312,10 @@ int mmd_study_read_case(const char *dir, const char *id,
     cJSON_Delete(j);
     return 1;
 }
+
+int mmd_study_case_done(const char *dir, const char *id)
+{
+    struct mmd_study_result r;
+
+    return mmd_study_read_case(dir, id, &r) && strcmp(r.status, "io_error") != 0;
+}

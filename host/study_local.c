@@ -67,10 +67,9 @@ int mmd_study_run_local(const struct mmd_study *s, const char *dir,
         return -1;
     }
     for (size_t i = 0; i < s->n_cases; i++) {
-        struct mmd_study_result r;
         if (o->shards > 1 && (int)(i % (size_t)o->shards) != o->shard)
             continue;
-        if (o->resume && mmd_study_read_case(dir, s->cases[i].id, &r)) {
+        if (o->resume && mmd_study_case_done(dir, s->cases[i].id)) {
             (*kept)++;
             continue;
         }

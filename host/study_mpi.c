@@ -96,11 +96,9 @@ static int run_master(const struct mmd_study *s, const char *dir, int ranks,
         mmd_log(MMD_LOG_ERROR, "out of memory");
         MPI_Abort(MPI_COMM_WORLD, MMD_EXIT_IO);
     }
-    for (size_t i = 0; i < s->n_cases; i++) {
-        struct mmd_study_result r;
-        if (!(resume && mmd_study_read_case(dir, s->cases[i].id, &r)))
+    for (size_t i = 0; i < s->n_cases; i++)
+        if (!(resume && mmd_study_case_done(dir, s->cases[i].id)))
             m.todo[m.n_todo++] = i;
-    }
     mmd_progress_start_unit(&pr, "mmd-mpi", "cases", m.n_todo);
     if (!progress)
         pr.enabled = 0;
