@@ -14,11 +14,19 @@
 #define MMD_COMPARE_MAX 8
 
 /* Compare the diagrams in dirs[0..n-1] (each holds mmd.csv and run.json)
- * into out; plots = 0 writes the tables only.  Diagrams at different
+ * into out, whole (written aside and switched in, outdir.h; exit
+ * MMD_EXIT_IO when another run holds it); plots = 0 writes the tables only.  Diagrams at different
  * speeds are refused (MMD_EXIT_MISMATCH) unless allow_speed_mismatch: an
  * MMD describes one speed.  Returns an enum mmd_exit code, the message
  * logged; n outside 2..MMD_COMPARE_MAX is MMD_EXIT_USAGE. */
 int mmd_compare(const char *const *dirs, size_t n, const char *out,
                 int allow_speed_mismatch, int plots);
+
+/* The same into write_dir, an open output folder's aside folder (outdir.h)
+ * whose name is `out` (for messages); shown[k] is how dirs[k] is named in
+ * the tables.  mmd_compare() is this inside its own mmd_outdir. */
+int mmd_compare_into(const char *const *dirs, const char *const *shown,
+                     size_t n, const char *out, const char *write_dir,
+                     int allow_speed_mismatch, int plots);
 
 #endif

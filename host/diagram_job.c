@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "dedicated.h"
 #include "metrics_json.h"
 #include "atomic.h"
 #include "fmt.h"
@@ -107,9 +108,9 @@ static void write_tables(struct table_writer *w)
     char path[4200];
     double t = mmd_now();
 
-    snprintf(path, sizeof path, "%s/mmd.csv", w->run->out_dir);
+    snprintf(path, sizeof path, "%s/mmd.csv", w->run->write_dir);
     w->rc = mmd_diagram_write_csv(w->d, path, w->err, sizeof w->err);
-    snprintf(path, sizeof path, "%s/run.json", w->run->out_dir);
+    snprintf(path, sizeof path, "%s/run.json", w->run->write_dir);
     if (w->rc == 0)
         w->rc = mmd_run_write_json(w->run, w->method, w->d, w->stats, path,
                                    w->err, sizeof w->err);
@@ -205,7 +206,7 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
     if (rc == MMD_EXIT_OK) {
         double max_dcn, max_day;
         size_t nboth;
-        snprintf(path, sizeof path, "%s/crosscheck.csv", run->out_dir);
+        snprintf(path, sizeof path, "%s/crosscheck.csv", run->write_dir);
         if (write_crosscheck(d, &ds, path, &max_dcn, &max_day, &nboth, err,
                              sizeof err) < 0) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
@@ -239,7 +240,10 @@ static int analysis_phase(const struct mmd_run *run,
     if (!*have) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
     } else {
-        snprintf(path, sizeof path, "%s/metrics.json", run->out_dir);
+        if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, an, err,
+                                errlen) < 0)
+            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);
+        snprintf(path, sizeof path, "%s/metrics.json", run->write_dir);
         rc = mmd_analysis_write_json(d, an, path, err, errlen);
         mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
                 mmd_now() - t);
@@ -283,11 +287,17 @@ int mmd_run_diagram(struct mmd_run *run)
     size_t total;
     pthread_t picture;
 
-    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
+    if (make_dirs(run->write_dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
     }
     if (mmd_run_alloc_diagram(run, &d) < 0) {
+        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        return MMD_EXIT_MODEL;
+    }
+    /* the dedicated solves start from the sweep's states */
+    if (mmd_diagram_alloc_states(&d, run->inst[0].nx) < 0) {
+        mmd_diagram_free(&d);
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
         return MMD_EXIT_MODEL;
     }
@@ -305,7 +315,7 @@ int mmd_run_diagram(struct mmd_run *run)
     picture_wanted = have_analysis && plot_rc == 0 && !run->opt.no_plot;
     pic.d = &d;
     pic.an = &an;
-    snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->out_dir);
+    snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->write_dir);
     if (drawing)
         picture_tell(&pic, picture_wanted ? PIC_DRAW : PIC_QUIT);
     tw.run = run;
@@ -328,6 +338,7 @@ int mmd_run_diagram(struct mmd_run *run)
     }
     mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, mmd.csv and run.json %.3f s",
             stats.wall_time, tw.seconds);
+    run->wrote = tw.rc == 0;
     if (tw.rc < 0)
         snprintf(err, sizeof err, "%s", tw.err);
     if (tw.rc < 0 || plot_rc < 0) {

@@ -8,6 +8,7 @@
 
 #include <cjson/cJSON.h>
 
+#include "dedicated.h"
 #include "json.h"
 
 
@@ -145,6 +146,8 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
                a->n_front);
     put_bounds(root, "rear_saturation", "delta_deg", "beta_deg", a->rear,
                a->n_rear);
+    if (a->dedicated)
+        mmd_dedicated_put_json(root, a);
     return mmd_json_write(root, path, err, errlen);
 oom:
     snprintf(err, errlen, "%s: out of memory", path);
