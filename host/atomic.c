@@ -9,7 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-int atomic_open(struct atomic_file *af, const char *path, char *err,
+int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
                 size_t errlen)
 {
     int fd;
@@ -37,7 +37,7 @@ int atomic_open(struct atomic_file *af, const char *path, char *err,
     return 0;
 }
 
-int atomic_commit(struct atomic_file *af, char *err, size_t errlen)
+int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen)
 {
     int bad = ferror(af->fp);
 
@@ -60,7 +60,7 @@ int atomic_commit(struct atomic_file *af, char *err, size_t errlen)
     return 0;
 }
 
-void atomic_abort(struct atomic_file *af)
+void mmd_atomic_abort(struct mmd_atomic_file *af)
 {
     if (af->fp)
         fclose(af->fp);
@@ -68,18 +68,18 @@ void atomic_abort(struct atomic_file *af)
     unlink(af->tmp);
 }
 
-int atomic_write_string(const char *path, const char *text, char *err,
+int mmd_atomic_write_string(const char *path, const char *text, char *err,
                         size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
 
-    if (atomic_open(&af, path, err, errlen) < 0)
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
     fputs(text, af.fp);
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }
 
-int make_dirs(const char *dir, char *err, size_t errlen)
+int mmd_make_dirs(const char *dir, char *err, size_t errlen)
 {
     char buf[4096];
     size_t n = strlen(dir);

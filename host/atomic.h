@@ -11,26 +11,26 @@
 #include <stddef.h>
 #include <stdio.h>
 
-struct atomic_file {
+struct mmd_atomic_file {
     FILE *fp;
     char tmp[4200];
     char path[4096];
 };
 
 /* Open a temporary for `path`.  Returns 0, or -1 with a message. */
-int atomic_open(struct atomic_file *af, const char *path, char *err,
+int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
                 size_t errlen);
 /* Flush, fsync, close and rename into place.  Returns 0, or -1 with a
  * message (the temporary is removed). */
-int atomic_commit(struct atomic_file *af, char *err, size_t errlen);
+int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen);
 /* Give up: close and remove the temporary. */
-void atomic_abort(struct atomic_file *af);
+void mmd_atomic_abort(struct mmd_atomic_file *af);
 
 /* Write a whole string to `path` atomically. */
-int atomic_write_string(const char *path, const char *text, char *err,
+int mmd_atomic_write_string(const char *path, const char *text, char *err,
                         size_t errlen);
 
 /* mkdir -p.  Returns 0, or -1 with a message. */
-int make_dirs(const char *dir, char *err, size_t errlen);
+int mmd_make_dirs(const char *dir, char *err, size_t errlen);
 
 #endif

@@ -6,22 +6,13 @@
  * the dedicated options.  The scenario's host sections ([scenario], [grid],
  * [controller]) configure the run itself.
  */
-#include <cjson/cJSON.h>
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
-#include "analysis.h"
-#include "atomic.h"
 #include "commands.h"
 #include "compare.h"
 #include "diagram.h"
 #include "log.h"
-#include "model.h"
-#include "plot.h"
-#include "progress.h"
 #include "run.h"
 #include "status.h"
 #include "sweep.h"
@@ -58,7 +49,7 @@ static void usage(FILE *out)
 "\n"
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
-"too few points converged, 5 output not written.\n");
+"too few points converged, 5 output not written, 7 out of memory.\n");
 }
 
 /* A scenario whose [scenario] models key names several models (the
@@ -120,7 +111,7 @@ static int several_models(const struct mmd_run_options *opt)
                 mmd_log(MMD_LOG_ERROR, "out of memory");
                 mmd_settings_free(&o.cli);
                 mmd_settings_free(&scen);
-                return MMD_EXIT_CONFIG;
+                return MMD_EXIT_NOMEM;
             }
         snprintf(dirs[k], sizeof dirs[k], "%s/%s", base, models[k]);
         dir_list[k] = dirs[k];

@@ -174,7 +174,7 @@ static int save_mmd(const struct mmd_run *run, const struct mmd_diagram *d,
     char path[4300], dir[4200];
 
     snprintf(dir, sizeof dir, "%s/mmd", run->out_dir);
-    if (make_dirs(dir, err, errlen) < 0)
+    if (mmd_make_dirs(dir, err, errlen) < 0)
         return -1;
     snprintf(path, sizeof path, "%s/mmd.csv", dir);
     if (mmd_diagram_write_csv(d, path, err, errlen) < 0)
@@ -222,7 +222,7 @@ static int get_mmd(struct mmd_run *run, const char *mmd_dir, int force,
     }
     if (mmd_run_alloc_diagram(run, d) < 0) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY
                                 ? MMD_METHOD_STEADY : MMD_METHOD_DYNAMIC,
@@ -274,7 +274,7 @@ static int write_outputs(const struct mmd_run *run, const struct outputs *o)
             return MMD_EXIT_IO;                         \
         }                                               \
     } while (0)
-    TRY(make_dirs(dir, err, sizeof err));
+    TRY(mmd_make_dirs(dir, err, sizeof err));
     snprintf(path, sizeof path, "%s/trajectory.csv", dir);
     TRY(mmd_maneuver_write_csv(o->tr, o->m, path, err, sizeof err));
     snprintf(path, sizeof path, "%s/run.json", dir);
@@ -361,7 +361,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
     if (rc < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_analysis_free(&an);
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     if (rc > 0)
         mmd_log(MMD_LOG_ERROR, "%s: the manoeuvre stopped: %s",
@@ -371,7 +371,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
         mmd_log(MMD_LOG_ERROR, "out of memory for the margins");
         mmd_trajectory_free(&tr);
         mmd_analysis_free(&an);
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     for (size_t i = 0; i < tr.n; i++)
         mmd_ssab_margins(&an, tr.s[i].beta, tr.s[i].delta,

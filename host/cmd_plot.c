@@ -39,7 +39,7 @@ static int make_parent(const char *path, char *err, size_t errlen)
     }
     memcpy(dir, path, (size_t)(slash - path));
     dir[slash - path] = '\0';
-    return make_dirs(dir, err, errlen);
+    return mmd_make_dirs(dir, err, errlen);
 }
 
 int cmd_plot(int argc, char **argv)

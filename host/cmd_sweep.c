@@ -164,7 +164,7 @@ static void sh_quote(FILE *fp, const char *s)
 static int write_sbatch(const struct mmd_study *s, const char *study_file,
                         const char *dir, int tasks, int no_plot)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
     char err[4400], path[4200], exe[PATH_MAX], adir[PATH_MAX], afile[PATH_MAX];
     ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
 
@@ -175,7 +175,7 @@ static int write_sbatch(const struct mmd_study *s, const char *study_file,
     absolute(dir, adir, sizeof adir);
     absolute(study_file, afile, sizeof afile);
     snprintf(path, sizeof path, "%s/sweep.sbatch", dir);
-    if (atomic_open(&af, path, err, sizeof err) < 0) {
+    if (mmd_atomic_open(&af, path, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
     }
@@ -205,7 +205,7 @@ static int write_sbatch(const struct mmd_study *s, const char *study_file,
             "    --shard \"$SLURM_ARRAY_TASK_ID/%d\" || true\n"
             "\"$MMD\" sweep collect \"$DIR\" --if-complete -q%s\n",
             tasks, no_plot ? " --no-plot" : "");
-    if (atomic_commit(&af, err, sizeof err) < 0) {
+    if (mmd_atomic_commit(&af, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
     }
@@ -290,7 +290,7 @@ int cmd_sweep(int argc, char **argv)
         snprintf(dir, sizeof dir, "%s", out);
     else
         snprintf(dir, sizeof dir, "out/%s", s.name);
-    if (make_dirs(dir, err, sizeof err) < 0 ||
+    if (mmd_make_dirs(dir, err, sizeof err) < 0 ||
         mmd_study_write_plan(&s, dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_study_free(&s);

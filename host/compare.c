@@ -93,10 +93,10 @@ static void num(char *buf, size_t len, double v)
 static int write_csv(const struct entry *e, size_t n, const char *path,
                      char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
     char buf[64], key[300];
 
-    if (atomic_open(&af, path, err, errlen) < 0)
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
     fputs("metric,unit", af.fp);
     for (size_t k = 0; k < n; k++) {
@@ -136,7 +136,7 @@ static int write_csv(const struct entry *e, size_t n, const char *path,
             fputc('\n', af.fp);
         }
     }
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }
 
 /* Markdown cell text: '|' would end the cell. */
@@ -152,10 +152,10 @@ static void md_text(FILE *fp, const char *s)
 static int write_md(const struct entry *e, size_t n, const char *path,
                     char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
     char buf[64];
 
-    if (atomic_open(&af, path, err, errlen) < 0)
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
     fputs("# MMD comparison\n\n", af.fp);
     for (size_t k = 0; k < n; k++) {
@@ -220,7 +220,7 @@ static int write_md(const struct entry *e, size_t n, const char *path,
     }
     fputs("\nPictures: compare.svg / compare.png (all diagrams), "
           "compare-zoom.svg / compare-zoom.png (maximum-AY region).\n", af.fp);
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }
 
 /* The folder's last component, "#2"... appended when names repeat. */
@@ -286,7 +286,7 @@ static int compare_entries(struct entry *e, size_t n, const char *out,
     }
     snprintf(stem, sizeof stem, "%s/compare", out);
     snprintf(zoom, sizeof zoom, "%s/compare-zoom", out);
-    if (make_dirs(out, err, sizeof err) < 0 ||
+    if (mmd_make_dirs(out, err, sizeof err) < 0 ||
         (plots &&
          mmd_plot_compare(n, dp, ap, labels, stem, zoom, err, sizeof err) < 0))
         goto io;

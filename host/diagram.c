@@ -3,14 +3,12 @@
  */
 #include "diagram.h"
 
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "atomic.h"
 #include "fmt.h"
-#include "loader.h"
 #include "reserved.h"
 
 int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
@@ -104,7 +102,7 @@ static void put_str(struct row *r, const char *s)
 int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
                           char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
     double *factor;
     const double deg = MMD_DEG_PER_RAD;
     char name[96], *buf;
@@ -118,7 +116,7 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
         snprintf(err, errlen, "out of memory");
         return -1;
     }
-    if (atomic_open(&af, path, err, errlen) < 0) {
+    if (mmd_atomic_open(&af, path, err, errlen) < 0) {
         free(factor);
         free(buf);
         return -1;
@@ -164,5 +162,5 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
     fwrite(buf, 1, (size_t)(r.p - buf), af.fp);
     free(factor);
     free(buf);
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }

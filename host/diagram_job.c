@@ -123,11 +123,11 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
                             double *max_dcn, double *max_day, size_t *both,
                             char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
 
     *max_dcn = *max_day = 0.0;
     *both = 0;
-    if (atomic_open(&af, path, err, errlen) < 0)
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
     fputs("delta_deg,beta_deg,cn_dynamic,cn_steady,dcn,ay_dynamic_g,"
           "ay_steady_g,day_g,converged_dynamic,converged_steady\n", af.fp);
@@ -156,7 +156,7 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
             p += snprintf(p, 32, "%d,%d\n", a->converged, b->converged);
             fwrite(row, 1, (size_t)(p - row), af.fp);
         }
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }
 
 /* The picture's thread, started before the sweep so that the plotting
@@ -199,7 +199,7 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
         return rc;
     if (mmd_run_alloc_diagram(run, &ds) < 0) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
     if (rc == MMD_EXIT_OK) {
@@ -283,13 +283,13 @@ int mmd_run_diagram(struct mmd_run *run)
     size_t total;
     pthread_t picture;
 
-    if (make_dirs(run->out_dir, err, sizeof err) < 0) {
+    if (mmd_make_dirs(run->out_dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
     }
     if (mmd_run_alloc_diagram(run, &d) < 0) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     total = d.n_steer * d.n_beta;
     picture_start(&pic, &picture, &drawing, run->opt.no_plot);

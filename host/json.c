@@ -9,7 +9,7 @@
 
 int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
     char *text = root ? cJSON_Print(root) : NULL;
 
     cJSON_Delete(root);
@@ -17,12 +17,12 @@ int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen)
         snprintf(err, errlen, "out of memory writing %s", path);
         return -1;
     }
-    if (atomic_open(&af, path, err, errlen) < 0) {
+    if (mmd_atomic_open(&af, path, err, errlen) < 0) {
         cJSON_free(text);
         return -1;
     }
     fputs(text, af.fp);
     fputc('\n', af.fp);
     cJSON_free(text);
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }

@@ -29,7 +29,8 @@ static void usage(FILE *out)
     fprintf(out,
             "\nexit codes: 0 ok, 1 usage, 2 config/input, 3 plugin load,\n"
             "            4 model failure or too few points converged,\n"
-            "            5 output not written, 6 inputs that must agree differ\n");
+            "            5 output not written, 6 inputs that must agree differ,\n"
+            "            7 out of memory\n");
 }
 
 int main(int argc, char **argv)

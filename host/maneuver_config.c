@@ -3,13 +3,11 @@
  * and the scenario's [maneuver], [driver] and [course] keys over them (see
  * maneuver.h; the keys are listed with their meaning in run.c).
  */
-#include <math.h>
 #include <stdio.h>
 #include <string.h>
 
 #include "maneuver.h"
 #include "run.h"
-
 
 /* Long enough to settle after a step (yaw and sideslip time constants are
  * a few tenths of a second), to see the free response after a sine, and to

@@ -7,19 +7,17 @@
 #include <cjson/cJSON.h>
 #include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 
 #include "atomic.h"
 #include "json.h"
-
 
 int mmd_maneuver_write_csv(const struct mmd_trajectory *tr,
                            const struct mmd_margins *m, const char *path,
                            char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
 
-    if (atomic_open(&af, path, err, errlen) < 0)
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
     fprintf(af.fp,
             "t_s,x_m,y_m,heading_deg,vx_m_s,beta_deg,r_deg_s,delta_deg,"
@@ -45,7 +43,7 @@ int mmd_maneuver_write_csv(const struct mmd_trajectory *tr,
         else
             fprintf(af.fp, ",,nan,,nan,\n");
     }
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }
 
 /* A number, or null when it is not finite (JSON has no NaN). */
@@ -56,7 +54,6 @@ static void put_num(cJSON *o, const char *key, double v)
     else
         cJSON_AddNullToObject(o, key);
 }
-
 
 static void put_course(cJSON *root, const struct mmd_course *c,
                        const struct mmd_footprint *fp)

@@ -4,7 +4,7 @@
  * PLplot draws once, through the extcairo device, onto cairo surfaces of
  * ours: a recording, teed to the SVG surface; the PNG is rasterised from
  * the recording and encoded on a second thread.  Each file goes to a
- * temporary made by atomic_open() and is renamed when complete.  PLplot
+ * temporary made by mmd_atomic_open() and is renamed when complete.  PLplot
  * stops the process on a fatal error and asks on stdin for a device it
  * does not know, so the device is checked before plinit().
  */
@@ -155,17 +155,17 @@ static void *png_job_run(void *arg)
 {
     struct png_job *j = arg;
     const struct mmd_cairo *cx = j->cx;
-    struct atomic_file af;
+    struct mmd_atomic_file af;
 
-    j->rc = atomic_open(&af, j->path, j->err, sizeof j->err);
+    j->rc = mmd_atomic_open(&af, j->path, j->err, sizeof j->err);
     if (j->rc < 0)
         return NULL;
     if (write_png(cx, af.fp, j->rec, j->width, j->height, j->path, j->err,
                   sizeof j->err) < 0) {
-        atomic_abort(&af);
+        mmd_atomic_abort(&af);
         j->rc = -1;
     } else {
-        j->rc = atomic_commit(&af, j->err, sizeof j->err);
+        j->rc = mmd_atomic_commit(&af, j->err, sizeof j->err);
     }
     return NULL;
 }
@@ -179,7 +179,7 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
     const cairo_rectangle_t area = {0, 0, page->width, page->height};
     const struct mmd_cairo *cx = mmd_cairo_load(err, errlen);
     struct png_job *job;
-    struct atomic_file af;
+    struct mmd_atomic_file af;
     cairo_surface_t *svg, *tee;
     cairo_status_t st;
     pthread_t thread;
@@ -208,7 +208,7 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
     job->cx = cx;
     job->width = page->width;
     job->height = page->height;
-    if (atomic_open(&af, path, err, errlen) < 0) {
+    if (mmd_atomic_open(&af, path, err, errlen) < 0) {
         free(job);
         return -1;
     }
@@ -227,10 +227,10 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
     cx->surface_destroy(svg);
     if (st != CAIRO_STATUS_SUCCESS) {
         snprintf(err, errlen, "%s: %s", path, cx->status_to_string(st));
-        atomic_abort(&af);
+        mmd_atomic_abort(&af);
         rc = -1;
     } else {
-        rc = atomic_commit(&af, err, errlen);
+        rc = mmd_atomic_commit(&af, err, errlen);
     }
     if (threaded)
         pthread_join(thread, NULL);

@@ -164,7 +164,7 @@ int mmd_plugin_new(const char *name, const char *dir, char *err,
                  "overwritten", path, name);
         return -1;
     }
-    if (make_dirs(path, err, errlen) < 0)
+    if (mmd_make_dirs(path, err, errlen) < 0)
         return -1;
     snprintf(e[0].to, sizeof e[0].to, "%s.c", name);
     snprintf(e[1].to, sizeof e[1].to, "\"org.example.%s\"", name);
@@ -179,8 +179,8 @@ int mmd_plugin_new(const char *name, const char *dir, char *err,
         return -1;
     }
     snprintf(make, sizeof makefile_fmt + 16 * 64, makefile_fmt, name);
-    rc = atomic_write_string(src, text, err, errlen) < 0 ||
-                 atomic_write_string(mk, make, err, errlen) < 0
+    rc = mmd_atomic_write_string(src, text, err, errlen) < 0 ||
+                 mmd_atomic_write_string(mk, make, err, errlen) < 0
              ? -1
              : 0;
     free(text);

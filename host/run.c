@@ -7,7 +7,6 @@
 
 #include "fmu.h"
 
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,7 +15,6 @@
 #include "log.h"
 #include "progress.h"
 #include "status.h"
-
 
 /* Every host key, with what it means (shown in errors' suggestions). */
 static const char *const host_keys[] = {
@@ -451,7 +449,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     return MMD_EXIT_OK;
 oom:
     snprintf(err, sizeof err, "out of memory");
-    code = MMD_EXIT_CONFIG;
+    code = MMD_EXIT_NOMEM;
 fail:
     mmd_log(MMD_LOG_ERROR, "%s", err);
     mmd_settings_free(&scen);

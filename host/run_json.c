@@ -5,10 +5,8 @@
 #include "run.h"
 
 #include <cjson/cJSON.h>
-#include <math.h>
 
 #include "json.h"
-
 
 static cJSON *range_json(const struct mmd_range *r)
 {

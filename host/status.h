@@ -13,7 +13,8 @@ enum mmd_exit {
     MMD_EXIT_MODEL = 4,    /* the model failed while running (fatal return,
                               NaN/Inf) or too few points converged          */
     MMD_EXIT_IO = 5,       /* an output could not be written                */
-    MMD_EXIT_MISMATCH = 6  /* inputs that must agree do not (compare, --mmd)*/
+    MMD_EXIT_MISMATCH = 6, /* inputs that must agree do not (compare, --mmd)*/
+    MMD_EXIT_NOMEM = 7     /* out of memory                                 */
 };
 
 #endif

@@ -19,7 +19,7 @@
 
 #include "linsol.h"
 #include "scales.h"
-#include "loader.h"
+#include "descriptor.h"
 #include "log.h"
 #include "solver.h"
 #include "sundials_compat.h"

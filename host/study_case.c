@@ -171,7 +171,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
 
     result_clear(r);
     snprintf(cdir, sizeof cdir, "%s/cases/%s", dir, c->id);
-    if (make_dirs(cdir, err, sizeof err) < 0) {
+    if (mmd_make_dirs(cdir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "case %s: %s", c->id, err);
         snprintf(r->status, sizeof r->status, "io_error");
         r->exit_code = MMD_EXIT_IO;

@@ -235,7 +235,7 @@ int main(int argc, char **argv)
         snprintf(dir, sizeof dir, "%s", out ? out : "out/");
         if (!out)
             snprintf(dir, sizeof dir, "out/%s", s.name);
-        if (rank == 0 && (make_dirs(dir, err, sizeof err) < 0 ||
+        if (rank == 0 && (mmd_make_dirs(dir, err, sizeof err) < 0 ||
                           mmd_study_write_plan(&s, dir, err, sizeof err) < 0)) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
             code = MMD_EXIT_IO;

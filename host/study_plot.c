@@ -351,7 +351,7 @@ int mmd_study_plot(const struct mmd_study *s,
     int rc = 0;
 
     snprintf(pdir, sizeof pdir, "%s/plots", dir);
-    if (!idx || make_dirs(pdir, err, errlen) < 0) {
+    if (!idx || mmd_make_dirs(pdir, err, errlen) < 0) {
         if (!idx)
             snprintf(err, errlen, "out of memory");
         free(idx);

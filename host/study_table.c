@@ -137,9 +137,9 @@ static int write_csv(const struct mmd_study *s,
                      const struct mmd_study_result *r, const char *path,
                      char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
 
-    if (atomic_open(&af, path, err, errlen) < 0)
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
     fputs("id", af.fp);
     for (size_t k = 0; k < s->n_keys; k++) {
@@ -163,7 +163,7 @@ static int write_csv(const struct mmd_study *s,
         fprintf(af.fp, ",%s,%.10g,%s,%.3f\n", r[i].limit_balance,
                 converged_fraction(&r[i]), r[i].status, r[i].time_s);
     }
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }
 
 struct sens_value {
@@ -202,9 +202,9 @@ static int write_sensitivity(const struct mmd_study *s,
                              const struct mmd_study_result *r,
                              const char *path, char *err, size_t errlen)
 {
-    struct atomic_file af;
+    struct mmd_atomic_file af;
 
-    if (atomic_open(&af, path, err, errlen) < 0)
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
     fputs("key,key_unit,base_value,relative_step,metric,metric_unit,"
           "metric_base,metric_minus,metric_plus,derivative,derivative_unit,"
@@ -230,7 +230,7 @@ static int write_sensitivity(const struct mmd_study *s,
             csv_field(af.fp, du);
             fprintf(af.fp, ",%.10g\n", v.elast);
         }
-    return atomic_commit(&af, err, errlen);
+    return mmd_atomic_commit(&af, err, errlen);
 }
 
 static cJSON *case_json(const struct mmd_study *s,
