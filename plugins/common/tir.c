@@ -3,7 +3,6 @@
  */
 #include "tir.h"
 
-#include <stdio.h>
 #include <string.h>
 
 #include "params.h"

@@ -10,7 +10,6 @@
  */
 #include "vehicle.h"
 
-#include <math.h>
 #include <stddef.h>
 
 /* Bit masks of the users that ignore a parameter. */
