@@ -187,7 +187,7 @@ static int check(int argc, char **argv)
 
     if (!rep) {
         mmd_log(MMD_LOG_ERROR, "out of memory");
-        return MMD_EXIT_CONFIG;
+        return MMD_EXIT_NOMEM;
     }
     for (int i = 2; i < argc; i++) {
         if (strcmp(argv[i], "--json") == 0) {
