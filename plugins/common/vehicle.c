@@ -190,15 +190,15 @@ int vehicle_derive(const struct vehicle_params *p, struct vehicle_derived *d,
 
     if (!(p->cg_to_front_axle > 0.0 && p->cg_to_front_axle < L)) {
         param_errf(err, errlen,
-                   "vehicle.cg_to_front_axle = %g m must lie strictly inside "
-                   "vehicle.wheelbase = %g m",
+                   "vehicle.cg_to_front_axle = %.15g m must lie strictly inside "
+                   "vehicle.wheelbase = %.15g m",
                    p->cg_to_front_axle, L);
         return -1;
     }
     if (p->width < p->track_front || p->width < p->track_rear) {
         param_errf(err, errlen,
-                   "vehicle.width = %g m is less than a track (front %g m, "
-                   "rear %g m): it is the overall width",
+                   "vehicle.width = %.15g m is less than a track (front %.15g m, "
+                   "rear %.15g m): it is the overall width",
                    p->width, p->track_front, p->track_rear);
         return -1;
     }
@@ -224,8 +224,8 @@ int vehicle_derive(const struct vehicle_params *p, struct vehicle_derived *d,
     if (!(d->h_s > 0.0)) {
         param_errf(err, errlen,
                    "the sprung-mass CG height comes out at %g m: "
-                   "vehicle.cg_height = %g m is too low for the unsprung "
-                   "masses at vehicle.unsprung_cg_height = %g m",
+                   "vehicle.cg_height = %.15g m is too low for the unsprung "
+                   "masses at vehicle.unsprung_cg_height = %.15g m",
                    d->h_s, p->cg_height, p->unsprung_cg_height);
         return -1;
     }
