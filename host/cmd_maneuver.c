@@ -11,11 +11,14 @@
  * --force.
  */
 #include <cjson/cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "analysis.h"
 #include "atomic.h"
@@ -88,7 +91,7 @@ static int same_value(const struct mmd_param *p, const char *a, const char *b)
  * logged.  Returns the number of differences, or -1 with a message when
  * run.json cannot be read. */
 static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
-                      const char *dir, char *err, size_t errlen)
+                      int dirfd, const char *dir, char *err, size_t errlen)
 {
     const struct mmd_instance *mi = &run->inst[0];
     const struct mmd_model *m = mi->m;
@@ -97,7 +100,8 @@ static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
     int bad = 0;
 
     snprintf(path, sizeof path, "%s/run.json", dir);
-    if (!(text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err, errlen)))
+    if (!(text = mmd_infile_readat(dirfd, "run.json", path,
+                                   MMD_JSON_MAX_BYTES, NULL, err, errlen)))
         return -1;
     root = cJSON_Parse(text);
     free(text);
@@ -177,11 +181,19 @@ static int get_mmd(struct mmd_run *run, const char *mmd_dir, int force,
 
     *forced = 0;
     if (mmd_dir) {
-        if (mmd_diagram_read(d, mmd_dir, err, sizeof err) < 0) {
-            mmd_log(MMD_LOG_ERROR, "--mmd: %s", err);
+        /* The table and the parameters through one handle: one run's. */
+        int dirfd = open(mmd_dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (dirfd < 0) {
+            mmd_log(MMD_LOG_ERROR, "--mmd: %s: %s", mmd_dir, strerror(errno));
             return MMD_EXIT_CONFIG;
         }
-        bad = mismatches(run, d, mmd_dir, err, sizeof err);
+        if (mmd_diagram_readat(d, dirfd, mmd_dir, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "--mmd: %s", err);
+            close(dirfd);
+            return MMD_EXIT_CONFIG;
+        }
+        bad = mismatches(run, d, dirfd, mmd_dir, err, sizeof err);
+        close(dirfd);
         if (bad < 0) {
             mmd_log(MMD_LOG_ERROR, "--mmd: %s", err);
             mmd_diagram_free(d);

@@ -85,5 +85,9 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
  * mmd maneuver --mmd).  Returns 0 or -1 with "file:line: reason". */
 int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
                      size_t errlen);
+/* The same from the folder open at dirfd (named dir in messages), for a
+ * reader that takes more files of that folder through the same handle. */
+int mmd_diagram_readat(struct mmd_diagram *d, int dirfd, const char *dir,
+                       char *err, size_t errlen);
 
 #endif

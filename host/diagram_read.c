@@ -518,20 +518,30 @@ done:
 int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
                      size_t errlen)
 {
+    /* Both files through one handle on the folder: one run's pair even if
+     * the folder is switched for a newer run meanwhile (outdir.h). */
+    int dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC), rc;
+
+    if (dirfd < 0) {
+        memset(d, 0, sizeof *d);
+        snprintf(err, errlen, "%s/run.json: %s", dir, strerror(errno));
+        return -1;
+    }
+    rc = mmd_diagram_readat(d, dirfd, dir, err, errlen);
+    close(dirfd);
+    return rc;
+}
+
+int mmd_diagram_readat(struct mmd_diagram *d, int dirfd, const char *dir,
+                       char *err, size_t errlen)
+{
     struct run_info r = {0};
     struct table t = {0};
     char path[4200];
-    int rc = -1, dirfd;
+    int rc = -1;
 
     memset(d, 0, sizeof *d);
-    /* Both files through one handle on the folder: one run's pair even if
-     * the folder is switched for a newer run meanwhile (outdir.h). */
-    dirfd = open(dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
     snprintf(path, sizeof path, "%s/run.json", dir);
-    if (dirfd < 0) {
-        snprintf(err, errlen, "%s: %s", path, strerror(errno));
-        return -1;
-    }
     if (read_run(&r, dirfd, path, err, errlen) < 0)
         goto done;
     snprintf(path, sizeof path, "%s/mmd.csv", dir);
@@ -545,7 +555,6 @@ int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
         rc = -1;
     }
 done:
-    close(dirfd);
     free(r.name);
     free(r.unit);
     free(t.rows);

@@ -5,6 +5,9 @@
  * (exit 5 for the second), nested folders switched with their parent.
  */
 #include <dirent.h>
+#include <fcntl.h>
+
+#include "diagram.h"
 
 #include "cli.h"
 #include "status.h"
@@ -269,4 +272,31 @@ Test(outdir, a_maneuver_keeps_its_mmd_inside_its_folder)
     cr_assert_eq(cli_run(args, out, sizeof out), MMD_EXIT_OK, "%s", out);
     expect_one_run("m/mmd", 9);
     cr_expect(cli_exists("m/trajectory.csv") && cli_exists("m/ssab.json"));
+}
+
+/* A reader that opened the folder before a switch reads the old run or
+ * fails (the old set is deleted), never the new run's files: it cannot mix
+ * one run's run.json with another's mmd.csv. */
+Test(outdir, a_reader_holding_the_folder_never_mixes_runs)
+{
+    char out[8192], path[600], err[1024];
+    struct mmd_diagram d;
+    int fd;
+
+    cr_assert_eq(cli_run("diagram " SMALL " --no-plot -o o", out, sizeof out),
+                 MMD_EXIT_OK, "%s", out);
+    snprintf(path, sizeof path, "%s/o", cli_dir);
+    fd = open(path, O_RDONLY | O_DIRECTORY);
+    cr_assert_geq(fd, 0);
+    cr_assert_eq(mmd_diagram_readat(&d, fd, path, err, sizeof err), 0, "%s", err);
+    cr_expect_eq(d.n_steer * d.n_beta, 9);
+    mmd_diagram_free(&d);
+    cr_assert_eq(cli_run("diagram " OTHER " --no-plot -o o", out, sizeof out),
+                 MMD_EXIT_OK, "%s", out);
+    cr_expect_eq(mmd_diagram_readat(&d, fd, path, err, sizeof err), -1,
+                 "read the folder of the new run through the old handle");
+    close(fd);
+    cr_assert_eq(mmd_diagram_read(&d, path, err, sizeof err), 0, "%s", err);
+    cr_expect_eq(d.n_steer * d.n_beta, 25);
+    mmd_diagram_free(&d);
 }
