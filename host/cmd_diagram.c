@@ -6,24 +6,15 @@
  * the dedicated options.  The scenario's host sections ([scenario], [grid],
  * [controller]) configure the run itself.
  */
-#include <cjson/cJSON.h>
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
-#include "analysis.h"
-#include "atomic.h"
 #include "commands.h"
 #include "compare.h"
 #include "outdir.h"
 #include "diagram.h"
 #include "isolate.h"
 #include "log.h"
-#include "model.h"
-#include "plot.h"
-#include "progress.h"
 #include "run.h"
 #include "status.h"
 #include "sweep.h"
@@ -70,9 +61,9 @@ static void usage(FILE *out)
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
 "too few points converged, 5 output not written or the folder in use by\n"
-"another run, 130/143 interrupted by SIGINT/SIGTERM (what was finished is\n"
-"written; --resume DIR goes on).  DIR holds one complete run: written aside,\n"
-"switched in whole.\n");
+"another run, 7 out of memory, 130/143 interrupted by SIGINT/SIGTERM (what\n"
+"was finished is written; --resume DIR goes on).  DIR holds one complete\n"
+"run: written aside, switched in whole.\n");
 }
 
 /* A scenario whose [scenario] models key names several models (the
@@ -152,7 +143,7 @@ static int several_models(const struct mmd_run_options *opt)
                 mmd_settings_free(&o.cli);
                 mmd_settings_free(&scen);
                 mmd_outdir_abort(&od);
-                return MMD_EXIT_CONFIG;
+                return MMD_EXIT_NOMEM;
             }
         snprintf(shown[k], sizeof shown[k], "%s/%s", base, models[k]);
         if ((size_t)snprintf(dirs[k], sizeof dirs[k], "%s/%s", od.aside,

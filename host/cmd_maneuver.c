@@ -11,11 +11,14 @@
  * --force.
  */
 #include <cjson/cJSON.h>
+#include <errno.h>
+#include <fcntl.h>
 #include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "analysis.h"
 #include "dedicated.h"
@@ -90,7 +93,7 @@ static int same_value(const struct mmd_param *p, const char *a, const char *b)
  * logged.  Returns the number of differences, or -1 with a message when
  * run.json cannot be read. */
 static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
-                      const char *dir, char *err, size_t errlen)
+                      int dirfd, const char *dir, char *err, size_t errlen)
 {
     const struct mmd_instance *mi = &run->inst[0];
     const struct mmd_model *m = mi->m;
@@ -99,7 +102,8 @@ static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
     int bad = 0;
 
     snprintf(path, sizeof path, "%s/run.json", dir);
-    if (!(text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err, errlen)))
+    if (!(text = mmd_infile_readat(dirfd, "run.json", path,
+                                   MMD_JSON_MAX_BYTES, NULL, err, errlen)))
         return -1;
     root = cJSON_Parse(text);
     free(text);
@@ -158,7 +162,7 @@ static int save_mmd(const struct mmd_run *run, const struct mmd_diagram *d,
     char path[4300], dir[4200];
 
     snprintf(dir, sizeof dir, "%s/mmd", run->write_dir);
-    if (make_dirs(dir, err, errlen) < 0)
+    if (mmd_make_dirs(dir, err, errlen) < 0)
         return -1;
     snprintf(path, sizeof path, "%s/mmd.csv", dir);
     if (mmd_diagram_write_csv(d, path, err, errlen) < 0)
@@ -179,11 +183,19 @@ static int get_mmd(struct mmd_run *run, const char *mmd_dir, int force,
 
     *forced = 0;
     if (mmd_dir) {
-        if (mmd_diagram_read(d, mmd_dir, err, sizeof err) < 0) {
-            mmd_log(MMD_LOG_ERROR, "--mmd: %s", err);
+        /* The table and the parameters through one handle: one run's. */
+        int dirfd = open(mmd_dir, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (dirfd < 0) {
+            mmd_log(MMD_LOG_ERROR, "--mmd: %s: %s", mmd_dir, strerror(errno));
             return MMD_EXIT_CONFIG;
         }
-        bad = mismatches(run, d, mmd_dir, err, sizeof err);
+        if (mmd_diagram_readat(d, dirfd, mmd_dir, err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "--mmd: %s", err);
+            close(dirfd);
+            return MMD_EXIT_CONFIG;
+        }
+        bad = mismatches(run, d, dirfd, mmd_dir, err, sizeof err);
+        close(dirfd);
         if (bad < 0) {
             mmd_log(MMD_LOG_ERROR, "--mmd: %s", err);
             mmd_diagram_free(d);
@@ -207,7 +219,7 @@ static int get_mmd(struct mmd_run *run, const char *mmd_dir, int force,
     if (mmd_run_alloc_diagram(run, d) < 0 ||
         mmd_diagram_alloc_states(d, run->inst[0].nx) < 0) {
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY
                                 ? MMD_METHOD_STEADY : MMD_METHOD_DYNAMIC,
@@ -259,7 +271,7 @@ static int write_outputs(const struct mmd_run *run, const struct outputs *o)
             return MMD_EXIT_IO;                         \
         }                                               \
     } while (0)
-    TRY(make_dirs(dir, err, sizeof err));
+    TRY(mmd_make_dirs(dir, err, sizeof err));
     snprintf(path, sizeof path, "%s/trajectory.csv", dir);
     TRY(mmd_maneuver_write_csv(o->tr, o->m, path, err, sizeof err));
     snprintf(path, sizeof path, "%s/run.json", dir);
@@ -357,7 +369,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
     if (rc < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_analysis_free(&an);
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     if (rc > 0)
         mmd_log(MMD_LOG_ERROR, "%s: the manoeuvre stopped: %s",
@@ -367,7 +379,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
         mmd_log(MMD_LOG_ERROR, "out of memory for the margins");
         mmd_trajectory_free(&tr);
         mmd_analysis_free(&an);
-        return MMD_EXIT_MODEL;
+        return MMD_EXIT_NOMEM;
     }
     for (size_t i = 0; i < tr.n; i++)
         mmd_ssab_margins(&an, tr.s[i].beta, tr.s[i].delta,

@@ -48,7 +48,7 @@ static void usage(FILE *out)
             "(colon-separated), then in\n"
             "plugins/ beside the mmd executable, then in ../plugins/ from "
             "there.\n"
-            "A file ending in \".fmu\" is an FMI 2.0 Model Exchange FMU; "
+            "A file ending in \".fmu\" is an FMI 2.0/3.0 Model Exchange FMU; "
             "one ending in \".ini\"\n"
             "is a mapping file that names its FMU (docs/fmu.md).\n"
             "\n"
@@ -298,7 +298,7 @@ static int check(int argc, char **argv)
 
     if (!rep) {
         mmd_log(MMD_LOG_ERROR, "out of memory");
-        return MMD_EXIT_CONFIG;
+        return MMD_EXIT_NOMEM;
     }
     for (int i = 2; i < argc; i++) {
         if (strcmp(argv[i], "--json") == 0) {

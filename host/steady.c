@@ -20,7 +20,7 @@
 #include "isolate.h"
 #include "linsol.h"
 #include "scales.h"
-#include "loader.h"
+#include "descriptor.h"
 #include "log.h"
 #include "solver.h"
 #include "sundials_compat.h"

@@ -197,7 +197,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
 
     result_clear(r);
     snprintf(cdir, sizeof cdir, "%s/cases/%s", dir, c->id);
-    if (make_dirs(cdir, err, sizeof err) < 0) {
+    if (mmd_make_dirs(cdir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "case %s: %s", c->id, err);
         snprintf(r->status, sizeof r->status, "io_error");
         r->exit_code = MMD_EXIT_IO;
@@ -319,4 +319,11 @@ int mmd_study_read_case(const char *dir, const char *id,
     r->found = 1;
     cJSON_Delete(j);
     return 1;
+}
+
+int mmd_study_case_done(const char *dir, const char *id)
+{
+    struct mmd_study_result r;
+
+    return mmd_study_read_case(dir, id, &r) && strcmp(r.status, "io_error") != 0;
 }

@@ -5,8 +5,8 @@
  * tests/fmu/bicycle.h; tests/plugins/fmu_twin.c is the native plugin of the
  * same source.  An FMU with mmd's names and a vendor-style FMU (steering-
  * wheel degrees, SAE signs, per-wheel forces and drive torques, global X,
- * Y and heading states) through its mapping file must each give the
- * twin's diagram.  Every hostile or broken archive must be refused with its
+ * Y and heading states) through its mapping file, and an FMI 3.0 FMU with
+ * mmd's names, must each give the twin's diagram.  Every hostile or broken archive must be refused with its
  * own reason, and nothing may be written outside the cache.
  */
 #include <criterion/criterion.h>
@@ -28,6 +28,7 @@
 #include "log.h"
 #include "maneuver.h"
 #include "model.h"
+#include "plugin_check.h"
 
 #define FMU_DIR BUILD_DIR "/tests/fmu/"
 #define BICYCLE FMU_DIR "bicycle.fmu"
@@ -89,6 +90,19 @@ Test(fmu, mmd_names_give_the_native_diagram_dynamic)
 Test(fmu, mmd_names_give_the_native_diagram_steady)
 {
     compare_with_twin(BICYCLE, MMD_METHOD_STEADY, NULL, NULL);
+}
+
+Test(fmu, fmi3_gives_the_native_diagram_dynamic)
+{
+    compare_with_twin(FMU_DIR "bicycle3.fmu", MMD_METHOD_DYNAMIC, NULL, NULL);
+}
+
+Test(fmu, fmi3_gives_the_native_diagram_steady)
+{
+    static const char *const fmu[] = {"fmu.mass=1900", NULL};
+    static const char *const twin[] = {"vehicle.mass=1900", NULL};
+
+    compare_with_twin(FMU_DIR "bicycle3.fmu", MMD_METHOD_STEADY, fmu, twin);
 }
 
 Test(fmu, vendor_names_through_a_mapping_give_the_native_diagram_dynamic)
@@ -183,8 +197,11 @@ Test(fmu, broken_fmus_are_refused_each_with_its_reason)
 {
     refused(FMU_DIR "nomd.fmu", "no modelDescription.xml in the archive");
     refused(FMU_DIR "badxml.fmu", "is not well-formed XML (line");
-    refused(FMU_DIR "wrongver.fmu", "fmiVersion \"1.0\" is not \"2.0\"");
-    refused(FMU_DIR "fmi3.fmu", "FMI 3.0 is not supported");
+    refused(FMU_DIR "wrongver.fmu",
+            "fmiVersion \"1.0\" is neither \"2.0\" nor \"3.0\"");
+    refused(FMU_DIR "nobinary3.fmu",
+            "no binary for this platform: binaries/x86_64-linux/bicycle3.so "
+            "is not in the archive (binaries for: linux64)");
     refused(FMU_DIR "cosim.fmu", "Co-Simulation only");
     refused(FMU_DIR "nobinary.fmu",
             "no binary for this platform: binaries/linux64/bicycle.so is not "
@@ -192,12 +209,27 @@ Test(fmu, broken_fmus_are_refused_each_with_its_reason)
     refused(FMU_DIR "events.fmu", "2 event indicators");
     refused(FMU_DIR "dtd.fmu", "declares a DTD");
     refused(FMU_DIR "notzip.fmu", "not a zip archive");
+    /* plugin-api.h's rules on what the outputs may depend on */
+    refused(FMU_DIR "depvx.fmu",
+            "mmd's output 'vx' is made of FMU variable 'vx', which depends "
+            "on FMU input 'steer' (fed from mmd's 'steer'): vx, vy and r "
+            "must depend on the state alone");
+    refused(FMU_DIR "depay.fmu",
+            "mmd's output 'ay' is made of FMU variable 'ay', which depends "
+            "on FMU input 'mz_ext' (fed from mmd's 'mz_ext')");
 }
 
 Test(fmu, hostile_archives_are_refused_before_anything_is_written)
 {
+    char own[4096], path[4200];
     struct stat st;
     DIR *d;
+
+    /* a cache of its own: other tests unpack into the shared one meanwhile */
+    cr_assert(realpath(CACHE, own));
+    strcat(own, "/hostile-XXXXXX");
+    cr_assert(mkdtemp(own));
+    cr_assert_eq(setenv("XDG_CACHE_HOME", own, 1), 0);
 
     refused(FMU_DIR "dotdot.fmu", "has a '..' path component");
     refused(FMU_DIR "absolute.fmu", "has an absolute path");
@@ -207,11 +239,16 @@ Test(fmu, hostile_archives_are_refused_before_anything_is_written)
     refused(FMU_DIR "bomb.fmu", "unpacks to more than 268435456 bytes");
     /* nothing escaped, no half-unpacked folder is left behind */
     cr_assert_neq(stat("/tmp/mmd-fmu-escaped.txt", &st), 0);
-    cr_assert_neq(stat(CACHE "/mmd/escaped.txt", &st), 0);
-    cr_assert_neq(stat(CACHE "/mmd/fmu/escaped.txt", &st), 0);
-    cr_assert((d = opendir(CACHE "/mmd/fmu")));
+    snprintf(path, sizeof path, "%s/mmd/escaped.txt", own);
+    cr_assert_neq(stat(path, &st), 0);
+    snprintf(path, sizeof path, "%s/mmd/fmu/escaped.txt", own);
+    cr_assert_neq(stat(path, &st), 0);
+    snprintf(path, sizeof path, "%s/mmd/fmu", own);
+    cr_assert((d = opendir(path)));
     for (struct dirent *e; (e = readdir(d));)
-        cr_expect_null(strstr(e->d_name, ".unpack-"), "left: %s", e->d_name);
+        cr_expect(e->d_name[0] == '.' && (!e->d_name[1] ||
+                                          !strcmp(e->d_name, "..")),
+                  "left in the cache: %s", e->d_name);
     closedir(d);
 }
 
@@ -291,7 +328,7 @@ static void record(void *data, int level, const char *msg)
 
 /* fmi2Discard is recoverable (> 0), fmi2Error fatal (< 0); after an error
  * the instance is set up again and answers the next call. */
-Test(fmu, status_codes_and_logger)
+static void status_codes_and_logger(const char *file, const char *failed)
 {
     struct mmd_host host = {MMD_ABI_VERSION_MAJOR, sizeof host, NULL, record};
     struct mmd_plugin pl;
@@ -301,7 +338,7 @@ Test(fmu, status_codes_and_logger)
                                59545, 16, 0.33, 1.54, 1.85};
     void *inst;
 
-    cr_assert_eq(mmd_plugin_open(&pl, BICYCLE, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(mmd_plugin_open(&pl, file, err, sizeof err), 0, "%s", err);
     inst = pl.model->create(&host, err, sizeof err);
     cr_assert_not_null(inst, "%s", err);
     cr_assert_eq(pl.model->setup(inst, err, sizeof err), 0, "%s", err);
@@ -321,12 +358,23 @@ Test(fmu, status_codes_and_logger)
     logged[0] = '\0';
     cr_assert_lt(pl.model->derivatives(inst, 0, bad, u, xd), 0);
     cr_assert(strstr(logged, "non-finite state or input"), "log: %s", logged);
-    cr_assert(strstr(logged, "fmi2GetDerivatives returned fmi2Error"), "%s",
-              logged);
+    cr_assert(strstr(logged, failed), "%s", logged);
     cr_assert_eq(pl.model->derivatives(inst, 0, x, u, xd), 0);
     cr_expect_eq(xd[2], xt[2]);
     pl.model->destroy(inst);
     mmd_plugin_close(&pl);
+}
+
+Test(fmu, status_codes_and_logger_fmi2)
+{
+    status_codes_and_logger(BICYCLE, "fmi2GetDerivatives returned fmi2Error");
+}
+
+Test(fmu, status_codes_and_logger_fmi3)
+{
+    status_codes_and_logger(FMU_DIR "bicycle3.fmu",
+                            "fmi3GetContinuousStateDerivatives returned "
+                            "fmi3Error");
 }
 
 /* The vendor mapping with `from` replaced by `to` (to == NULL: the line
@@ -406,4 +454,31 @@ Test(fmu, expressions)
                                sizeof why), 0);
     cr_assert_eq(e.n, 0);
     cr_assert_eq(mmd_lin_eval(&e, v), 0.0);
+}
+
+/* `mmd plugin check` finds nothing wrong with the FMUs through the bridge
+ * (two instances on two threads, purity, buffers, the output rules). */
+Test(fmu, plugin_check_passes, .timeout = 60)
+{
+    const char *files[] = {BICYCLE, VENDOR, FMU_DIR "bicycle3.fmu"};
+    struct mmd_settings none = {0};
+
+    for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
+        static struct mmd_check_report rep;
+        struct mmd_plugin pl;
+        int failed;
+
+        cr_assert_eq(mmd_plugin_load(&pl, files[i], err, sizeof err), 0,
+                     "%s", err);
+        failed = mmd_plugin_check(&pl, &none, &rep);
+        if (failed)
+            mmd_check_print(&rep, stderr);
+        cr_expect_eq(failed, 0, "%s: %d checks failed", files[i], failed);
+        /* it ran (WARN: the shared machine gave too few overlaps) */
+        cr_expect(mmd_check_status_of(&rep, "thread_safe") == MMD_CHECK_PASS ||
+                      mmd_check_status_of(&rep, "thread_safe") ==
+                          MMD_CHECK_WARN,
+                  "%s", files[i]);
+        mmd_plugin_close(&pl);
+    }
 }
