@@ -7,6 +7,7 @@
  * [controller]) configure the run itself.
  */
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "commands.h"
