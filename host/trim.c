@@ -77,28 +77,41 @@ static void start_from(const struct mmd_lin *l, const struct cpt *c,
 }
 
 /* Newton in P on CN = 0 and, as the second equation, AY = target (LEVEL)
- * or t . (P - Q) = 0 (PLANE), from P with start zs (scratch).  Returns
- * the iterations (>= 0) with l and S at the solution, or -1. */
+ * or t . (P - Q) = 0 (PLANE), from P with start zs (scratch): chord steps
+ * with the derivatives S0 of the point it continues from (the 2 x 2
+ * system changes by a few % between levels, so the iteration still
+ * contracts ~20-fold a step), fresh derivatives after 3 steps without
+ * convergence; the derivatives of the converged point into S (the
+ * level's metrics and the next tangent).  A solve costs a few residuals,
+ * derivatives n + 2 (27 on the 14-DOF).  Returns the iterations (>= 0)
+ * with l and S at the solution, or -1. */
 static int correct(struct mmd_lin *l, double P[2], double *zs, int mode,
                    double target, const double t[2], const double Q[2],
-                   struct mmd_slopes *S)
+                   const struct mmd_slopes *S0, struct mmd_slopes *S)
 {
+    struct mmd_slopes J = *S0;
+
     for (int it = 0; it < 12; it++) {
-        if (mmd_lin_solve(l, P[0], P[1], zs) != 0 || mmd_lin_slopes(l, 0, S) != 0)
+        if (mmd_lin_solve(l, P[0], P[1], zs) != 0)
             return -1;
         double r1 = l->pt.cn;
         double r2 = mode == LEVEL ? l->pt.ay_g - target
                                   : t[0] * (P[0] - Q[0]) + t[1] * (P[1] - Q[1]);
         if (fabs(r1) < TOL_CN && fabs(r2) < (mode == LEVEL ? TOL_AY : 1e-12))
-            return it;
-        double a11 = S->cn[MMD_P_STEER], a12 = S->cn[MMD_P_BETA];
-        double a21 = mode == LEVEL ? S->ay_g[MMD_P_STEER] : t[0];
-        double a22 = mode == LEVEL ? S->ay_g[MMD_P_BETA] : t[1];
+            return mmd_lin_slopes(l, 0, S) == 0 ? it : -1;
+        if (it > 0 && it % 3 == 0) {
+            if (mmd_lin_slopes(l, 0, &J) != 0)
+                return -1;
+        }
+        double a11 = J.cn[MMD_P_STEER], a12 = J.cn[MMD_P_BETA];
+        double a21 = mode == LEVEL ? J.ay_g[MMD_P_STEER] : t[0];
+        double a22 = mode == LEVEL ? J.ay_g[MMD_P_BETA] : t[1];
         double det = a11 * a22 - a12 * a21;
         double d0 = -(r1 * a22 - a12 * r2) / det;
         double d1 = -(a11 * r2 - a21 * r1) / det;
         if (!isfinite(d0) || !isfinite(d1) || hypot(d0, d1) > NEWTON_MAX_STEP)
             return -1;
+        /* the next start along the derivatives last formed */
         mmd_lin_predict(l, l->z, d0, d1, zs);
         P[0] += d0;
         P[1] += d1;
@@ -137,7 +150,7 @@ static int at_arclength(struct mmd_lin *l, const struct cpt *c, double s,
     struct mmd_slopes S;
 
     start_from(l, c, P, zs);
-    int it = correct(l, P, zs, PLANE, 0.0, c->t, Q, &S);
+    int it = correct(l, P, zs, PLANE, 0.0, c->t, Q, &c->S, &S);
     if (it < 0)
         return -1;
     take(l, e, P, &S, c->t, sigma);
@@ -172,7 +185,7 @@ static void side_solve(struct mmd_lin *l, double ack, int side,
         double s = (target - c->ay) / g;
         double P[2] = {c->P[0] + s * c->t[0], c->P[1] + s * c->t[1]};
         start_from(l, c, P, zs);
-        if (correct(l, P, zs, LEVEL, target, NULL, NULL, &S) < 0)
+        if (correct(l, P, zs, LEVEL, target, NULL, NULL, &c->S, &S) < 0)
             break;
         take(l, e, P, &S, c->t, sigma);
         if (!(sigma * dayds(&S, e->t) > 0))
