@@ -110,7 +110,10 @@ int main(int argc, char **argv)
         if (kind == '=') {
             src = zip_source_file(za, sep + 1, 0, -1);
         } else if (kind == '@') {
-            src = zip_source_buffer(za, sep + 1, strlen(sep + 1), 0);
+            /* libzip reads the buffer at zip_close: the target's bytes in
+             * argv, which outlive this loop's copy in name[] */
+            const char *target = argv[i] + (sep + 1 - name);
+            src = zip_source_buffer(za, target, strlen(target), 0);
         } else {
             struct zeros *z = calloc(1, sizeof *z);
             if (!z)
