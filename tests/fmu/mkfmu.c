@@ -110,8 +110,8 @@ int main(int argc, char **argv)
         if (kind == '=') {
             src = zip_source_file(za, sep + 1, 0, -1);
         } else if (kind == '@') {
-            /* libzip reads the buffer at zip_close: the target's bytes in
-             * argv, which outlive this loop's copy in name[] */
+            /* libzip reads the buffer at zip_close: the target in argv,
+             * which lives that long, not the loop's copy */
             const char *target = argv[i] + (sep + 1 - name);
             src = zip_source_buffer(za, target, strlen(target), 0);
         } else {
