@@ -110,7 +110,10 @@ int main(int argc, char **argv)
         if (kind == '=') {
             src = zip_source_file(za, sep + 1, 0, -1);
         } else if (kind == '@') {
-            src = zip_source_buffer(za, sep + 1, strlen(sep + 1), 0);
+            /* the target from argv, which outlives zip_close (name[] is
+             * out of scope by then: ASan's stack-use-after-scope) */
+            const char *target = argv[i] + (sep + 1 - name);
+            src = zip_source_buffer(za, target, strlen(target), 0);
         } else {
             struct zeros *z = calloc(1, sizeof *z);
             if (!z)
