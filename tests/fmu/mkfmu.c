@@ -110,8 +110,8 @@ int main(int argc, char **argv)
         if (kind == '=') {
             src = zip_source_file(za, sep + 1, 0, -1);
         } else if (kind == '@') {
-            /* the target from argv, which outlives zip_close (name[] is
-             * out of scope by then: ASan's stack-use-after-scope) */
+            /* libzip reads the buffer at zip_close: the target in argv,
+             * which lives that long, not the loop's copy */
             const char *target = argv[i] + (sep + 1 - name);
             src = zip_source_buffer(za, target, strlen(target), 0);
         } else {

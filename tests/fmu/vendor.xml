@@ -89,22 +89,22 @@
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="ay_sae" valueReference="27" causality="output" variability="continuous">
-      <Real unit="m/s2"/>
+      <Real unit="m/s2" nominal="5"/>
     </ScalarVariable>
     <ScalarVariable name="Mz_tire" valueReference="28" description="SAE" causality="output" variability="continuous">
-      <Real unit="N.m"/>
+      <Real unit="N.m" nominal="10000"/>
     </ScalarVariable>
     <ScalarVariable name="Fy_FL" valueReference="29" description="SAE" causality="output" variability="continuous">
-      <Real unit="N"/>
+      <Real unit="N" nominal="10000"/>
     </ScalarVariable>
     <ScalarVariable name="Fy_FR" valueReference="30" description="SAE" causality="output" variability="continuous">
-      <Real unit="N"/>
+      <Real unit="N" nominal="10000"/>
     </ScalarVariable>
     <ScalarVariable name="Fy_RL" valueReference="31" description="SAE" causality="output" variability="continuous">
-      <Real unit="N"/>
+      <Real unit="N" nominal="10000"/>
     </ScalarVariable>
     <ScalarVariable name="Fy_RR" valueReference="32" description="SAE" causality="output" variability="continuous">
-      <Real unit="N"/>
+      <Real unit="N" nominal="10000"/>
     </ScalarVariable>
     <ScalarVariable name="speed_kph" valueReference="33" causality="output" variability="continuous">
       <Real unit="km/h" nominal="70"/>

@@ -50,7 +50,8 @@ static int set_param(void *inst, const char *name, const char *value,
     char *end;
     double v = strtod(value, &end);
 
-    if (i < 0 || end == value || *end) {
+    if (i < 0 || end == value || *end || !isfinite(v) ||
+        v < params[i].min || v > params[i].max) {
         snprintf(err, errlen, "bad parameter %s = %s", name, value);
         return -1;
     }
@@ -62,9 +63,10 @@ static int get_param(void *inst, const char *name, char *buf, size_t buflen)
 {
     int i = find(name);
 
-    if (i >= 0)
-        snprintf(buf, buflen, "%.17g", ((struct twin *)inst)->p[i]);
-    return i < 0 ? -1 : 0;
+    if (i < 0)
+        return -1;
+    i = snprintf(buf, buflen, "%.17g", ((struct twin *)inst)->p[i]);
+    return i >= 0 && (size_t)i < buflen ? 0 : -1;
 }
 
 static void *create(const struct mmd_host *host, char *err, size_t errlen)
