@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "dedicated.h"
 
 int mmd_point_usable(const struct mmd_point *p)
 {
@@ -648,5 +649,6 @@ void mmd_analysis_free(struct mmd_analysis *a)
     free(a->curve);
     free(a->front);
     free(a->rear);
+    mmd_dedicated_free(a->dedicated);
     memset(a, 0, sizeof *a);
 }

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "analysis.h"
+#include "dedicated.h"
 #include "metrics_json.h"
 #include "atomic.h"
 #include "fmt.h"
@@ -239,6 +240,9 @@ static int analysis_phase(const struct mmd_run *run,
     if (!*have) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
     } else {
+        if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, an, err,
+                                errlen) < 0)
+            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);
         snprintf(path, sizeof path, "%s/metrics.json", run->write_dir);
         rc = mmd_analysis_write_json(d, an, path, err, errlen);
         mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
@@ -288,6 +292,12 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_IO;
     }
     if (mmd_run_alloc_diagram(run, &d) < 0) {
+        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        return MMD_EXIT_MODEL;
+    }
+    /* the dedicated solves start from the sweep's states */
+    if (mmd_diagram_alloc_states(&d, run->inst[0].nx) < 0) {
+        mmd_diagram_free(&d);
         mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
         return MMD_EXIT_MODEL;
     }
