@@ -214,8 +214,8 @@ Test(outdir, a_full_disk_keeps_the_old_set_and_leaves_nothing)
                 line[0] = '\0';
             fclose(f);
         }
-        cr_log_warn("full-disk test skipped: cannot mount a tmpfs in a mount "
-                    "namespace here (%s)", line);
+        /* printf, not cr_log_warn: Criterion 2.4 exits 1 after a warning,
+         * and a skip is not a failure. */
         printf("test_outdir: full-disk test skipped: cannot mount a tmpfs "
                "(%s)\n", line);
         cr_skip_test("cannot mount a tmpfs: %s", line);
