@@ -28,10 +28,11 @@
 enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
 
 /* Default --point-timeout, s: a worker is killed when none of its model
- * calls returned for this long.  The slowest single model call of the
- * shipped models is a setup() of the 14-DOF, ~2 ms (a point's longest
- * stretch without a returning call is far below that); ten seconds leave
- * a factor of several thousand for slow machines and sanitizer builds. */
+ * calls returned for this long.  The slowest whole point of the shipped
+ * models on the paper grid (14-DOF, dynamic: 250 evaluations) took about
+ * 11 ms on the loaded 2-core development machine, and a single call is a
+ * small part of that; ten seconds leave three orders of magnitude for
+ * slow machines and sanitizer builds. */
 #define MMD_POINT_TIMEOUT_DEFAULT 10.0
 
 /* Model calls, for the messages. */
