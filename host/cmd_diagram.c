@@ -6,23 +6,14 @@
  * the dedicated options.  The scenario's host sections ([scenario], [grid],
  * [controller]) configure the run itself.
  */
-#include <cjson/cJSON.h>
-#include <math.h>
 #include <stdio.h>
-#include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 
-#include "analysis.h"
-#include "atomic.h"
 #include "commands.h"
 #include "compare.h"
 #include "outdir.h"
 #include "diagram.h"
 #include "log.h"
-#include "model.h"
-#include "plot.h"
-#include "progress.h"
 #include "run.h"
 #include "status.h"
 #include "sweep.h"
@@ -63,7 +54,7 @@ static void usage(FILE *out)
 "Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
 "too few points converged, 5 output not written or the folder in use by\n"
-"another run.  DIR holds one complete run: written aside, switched in whole.\n");
+"another run, 7 out of memory.  DIR holds one complete run: written aside, switched in whole.\n");
 }
 
 /* A scenario whose [scenario] models key names several models (the
@@ -143,7 +134,7 @@ static int several_models(const struct mmd_run_options *opt)
                 mmd_settings_free(&o.cli);
                 mmd_settings_free(&scen);
                 mmd_outdir_abort(&od);
-                return MMD_EXIT_CONFIG;
+                return MMD_EXIT_NOMEM;
             }
         snprintf(shown[k], sizeof shown[k], "%s/%s", base, models[k]);
         if ((size_t)snprintf(dirs[k], sizeof dirs[k], "%s/%s", od.aside,

@@ -158,7 +158,7 @@ int mmd_outdir_begin(struct mmd_outdir *o, const char *path, int *busy,
     if (split_path(o, path, err, errlen) < 0)
         return -1;
     if (strcmp(o->parent, ".") != 0 && strcmp(o->parent, "/") != 0 &&
-        make_dirs(o->parent, err, errlen) < 0)
+        mmd_make_dirs(o->parent, err, errlen) < 0)
         return -1;
     snprintf(lock, sizeof lock, "%s/.%s" LOCK_TAG, o->parent, o->base);
     o->lock_fd = open(lock, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
