@@ -51,7 +51,7 @@ TESTFMU      := $(BUILD)/tests/fmu/.built
 
 .PHONY: all tests run test check san bench deps clean install uninstall
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
-tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU)
+tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU) $(BUILD)/tests/failalloc.so
 
 deps:
 	@tools/install-deps
@@ -187,6 +187,11 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdpl
 
 # The old template's stack overflow must abort, not pass unseen.
 $(BUILD)/tests/plugins/template_extra.so: CFLAGS += -fstack-protector-all
+
+# test_oom's LD_PRELOAD library: the Nth allocation fails.
+$(BUILD)/tests/failalloc.so: tests/oom/failalloc.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 -O1 -g -fPIC -shared $< -o $@ -ldl
 
 $(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(wildcard tests/fmu/*.h) plugin-api.h
 	@mkdir -p $(dir $@)

@@ -7,6 +7,7 @@
  * grid neighbours.
  */
 #include "analysis.h"
+#include "log.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -638,7 +639,7 @@ int mmd_analyze(const struct mmd_diagram *d, struct mmd_analysis *a,
     return 0;
 oom:
     mmd_analysis_free(a);
-    snprintf(err, errlen, "out of memory analysing the diagram");
+    mmd_nomem_printf(err, errlen, "out of memory analysing the diagram");
     return -1;
 }
 

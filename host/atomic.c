@@ -9,6 +9,8 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "log.h"
+
 int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
                 size_t errlen)
 {
@@ -22,6 +24,8 @@ int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
     snprintf(af->tmp, sizeof af->tmp, "%s.tmp.XXXXXX", path);
     fd = mkstemp(af->tmp);
     if (fd < 0) {
+        if (errno == ENOMEM)
+            mmd_nomem_mark();
         snprintf(err, errlen, "cannot create %s: %s", af->tmp,
                  strerror(errno));
         return -1;
@@ -29,6 +33,8 @@ int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
     fchmod(fd, 0644);
     af->fp = fdopen(fd, "w");
     if (!af->fp) {
+        if (errno == ENOMEM)
+            mmd_nomem_mark();
         snprintf(err, errlen, "cannot open %s: %s", af->tmp, strerror(errno));
         close(fd);
         unlink(af->tmp);

@@ -108,7 +108,7 @@ static int several_models(const struct mmd_run_options *opt)
         for (size_t i = 0; i < opt->cli.n; i++)
             if (mmd_settings_put(&o.cli, opt->cli.v[i].key,
                                  opt->cli.v[i].value, "", 0) < 0) {
-                mmd_log(MMD_LOG_ERROR, "out of memory");
+                mmd_nomem_log("out of memory");
                 mmd_settings_free(&o.cli);
                 mmd_settings_free(&scen);
                 return MMD_EXIT_NOMEM;

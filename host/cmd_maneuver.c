@@ -221,7 +221,7 @@ static int get_mmd(struct mmd_run *run, const char *mmd_dir, int force,
         return MMD_EXIT_OK;
     }
     if (mmd_run_alloc_diagram(run, d) < 0) {
-        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        mmd_nomem_log("out of memory for the grid");
         return MMD_EXIT_NOMEM;
     }
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY
@@ -368,7 +368,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
                 run->inst[0].m->name, tr.failure);
     m = calloc(tr.n ? tr.n : 1, sizeof *m);
     if (!m) {
-        mmd_log(MMD_LOG_ERROR, "out of memory for the margins");
+        mmd_nomem_log("out of memory for the margins");
         mmd_trajectory_free(&tr);
         mmd_analysis_free(&an);
         return MMD_EXIT_NOMEM;

@@ -186,7 +186,7 @@ static int check(int argc, char **argv)
     int json = 0, fails, code = MMD_EXIT_OK;
 
     if (!rep) {
-        mmd_log(MMD_LOG_ERROR, "out of memory");
+        mmd_nomem_log("out of memory");
         return MMD_EXIT_CONFIG;
     }
     for (int i = 2; i < argc; i++) {

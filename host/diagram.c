@@ -2,6 +2,7 @@
  * diagram.c -- the in-memory MMD and its CSV file (see diagram.h).
  */
 #include "diagram.h"
+#include "log.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -113,7 +114,7 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
     if (!factor || !buf) {
         free(factor);
         free(buf);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     if (mmd_atomic_open(&af, path, err, errlen) < 0) {

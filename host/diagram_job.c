@@ -198,7 +198,7 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
     if (rc != MMD_EXIT_OK || !both)
         return rc;
     if (mmd_run_alloc_diagram(run, &ds) < 0) {
-        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        mmd_nomem_log("out of memory for the grid");
         return MMD_EXIT_NOMEM;
     }
     rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
@@ -288,7 +288,7 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_IO;
     }
     if (mmd_run_alloc_diagram(run, &d) < 0) {
-        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        mmd_nomem_log("out of memory for the grid");
         return MMD_EXIT_NOMEM;
     }
     total = d.n_steer * d.n_beta;

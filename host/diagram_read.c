@@ -11,6 +11,7 @@
  * writer's unit suffixes; only the rad -> deg conversion is undone.
  */
 #include "diagram.h"
+#include "log.h"
 
 #include <errno.h>
 #include <math.h>
@@ -56,7 +57,7 @@ static char *read_text(const char *path, char *err, size_t errlen)
             if (!nb) {
                 free(buf);
                 fclose(fp);
-                snprintf(err, errlen, "%s: out of memory", path);
+                mmd_nomem_printf(err, errlen, "%s: out of memory", path);
                 return NULL;
             }
             buf = nb;
@@ -152,7 +153,7 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
     r->name = calloc(r->n_out, sizeof *r->name);
     r->unit = calloc(r->n_out, sizeof *r->unit);
     if (!r->name || !r->unit) {
-        snprintf(err, errlen, "%s: out of memory", path);
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         return -1;
     }
     cJSON_ArrayForEach(o, outs) {
@@ -352,7 +353,7 @@ static int read_csv(struct table *t, const struct run_info *r,
     out_col = malloc(r->n_out * sizeof *out_col);
     factor = malloc(r->n_out * sizeof *factor);
     if (!f || !out_col || !factor) {
-        snprintf(err, errlen, "%s: out of memory", path);
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         goto done;
     }
     /* The writer shows rad as deg (rad/s as deg/s); undo that. */
@@ -390,7 +391,7 @@ static int read_csv(struct table *t, const struct run_info *r,
                 t->rows = nr;
             double *ny = nr ? realloc(t->y, nc * r->n_out * sizeof *ny) : NULL;
             if (!ny) {
-                snprintf(err, errlen, "%s: out of memory", path);
+                mmd_nomem_printf(err, errlen, "%s: out of memory", path);
                 goto done;
             }
             t->y = ny;
@@ -454,7 +455,7 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
     int rc = -1;
 
     if (!v) {
-        snprintf(err, errlen, "%s: out of memory", path);
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         return -1;
     }
     ud = v + t->n;
@@ -472,7 +473,7 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
     }
     seen = calloc(t->n ? t->n : 1, 1);
     if (!seen || mmd_diagram_alloc(d, ns, nb, r->n_out) < 0) {
-        snprintf(err, errlen, "%s: out of memory", path);
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         goto done;
     }
     strcpy(d->model, r->model);

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "integrator.h"
+#include "log.h"
 #include "scales.h"
 #include "solver.h"
 
@@ -239,7 +240,7 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
     s->destroy = dyn_destroy;
     return 0;
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
     dyn_destroy(d);
     return -1;
 }

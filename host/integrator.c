@@ -147,7 +147,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     int flag;
 
     if (!in) {
-        snprintf(err, errlen, "out of memory creating the integrator");
+        mmd_nomem_printf(err, errlen, "out of memory creating the integrator");
         return NULL;
     }
     in->mi = mi;
@@ -193,6 +193,16 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
         mmd_cvode_error(err, errlen, #call, flag);            \
         goto fail;                                            \
     }
+    /* The linear-solver interface's calls return CVLS_* flags, which
+     * share numbers with the CV_* ones (CVLS_MEM_FAIL is CV_CONV_FAILURE's
+     * -4): their names come from CVodeGetLinReturnFlagName. */
+#define CVLS_CALL(call, ...)                                  \
+    if ((flag = call(__VA_ARGS__)) != CVLS_SUCCESS) {         \
+        if (flag == CVLS_MEM_FAIL)                            \
+            goto oom;                                         \
+        mmd_cvode_ls_error(err, errlen, #call, flag);         \
+        goto fail;                                            \
+    }
     CV_CALL(CVodeInit, in->cv, rhs, 0.0, in->X);
     CV_CALL(CVodeSetUserData, in->cv, in);
     CV_CALL(CVodeWFtolerances, in->cv, weights);
@@ -206,12 +216,13 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
      * kept a CN oscillation of 3e-6 alive for 30 s.  CVODE's stability
      * limit detection lowers the order when that happens. */
     CV_CALL(CVodeSetStabLimDet, in->cv, SUNTRUE);
-    CV_CALL(CVodeSetLinearSolver, in->cv, in->LS, in->A);
-    CV_CALL(CVodeSetJacFn, in->cv, jacobian);
+    CVLS_CALL(CVodeSetLinearSolver, in->cv, in->LS, in->A);
+    CVLS_CALL(CVodeSetJacFn, in->cv, jacobian);
 #undef CV_CALL
+#undef CVLS_CALL
     return in;
 oom:
-    snprintf(err, errlen, "out of memory creating the integrator");
+    mmd_nomem_printf(err, errlen, "out of memory creating the integrator");
     mmd_integrator_free(in);
     return NULL;
 fail:

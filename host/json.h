@@ -7,6 +7,10 @@
 #include <cjson/cJSON.h>
 #include <stddef.h>
 
+/* Watch cJSON's allocations: a failed one makes the run out of memory
+ * (log.h).  Call once, before any thread uses cJSON. */
+void mmd_json_init(void);
+
 /* Print `root` (which this deletes, also on failure) to `path` atomically,
  * ending with a newline.  Returns 0, or -1 with a message. */
 int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen);

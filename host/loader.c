@@ -19,6 +19,7 @@
 #include <sys/stat.h>
 
 #include "fmu.h"
+#include "log.h"
 #include "plugin_find.h"
 
 static void errf(char *err, size_t errlen, const char *fmt, ...)
@@ -203,9 +204,12 @@ int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
                                       err, errlen)) < 0)
         goto fail;
 
+    errno = 0;
     h = dlopen(pl->path, RTLD_NOW | RTLD_LOCAL);
     if (!h) {
         const char *d = dlerror();
+        if (errno == ENOMEM) /* the loader's own allocations failed */
+            mmd_nomem_mark();
         errf(err, errlen, "%s: not a shared object that can be loaded: %s",
              pl->path, d ? d : "dlopen failed");
         goto fail;

@@ -43,6 +43,42 @@ void mmd_log(int level, const char *fmt, ...)
     fputc('\n', stderr);
 }
 
+static int nomem; /* set once, from any thread, read at exit */
+
+void mmd_nomem_mark(void)
+{
+    __atomic_store_n(&nomem, 1, __ATOMIC_RELAXED);
+}
+
+int mmd_nomem_seen(void)
+{
+    return __atomic_load_n(&nomem, __ATOMIC_RELAXED);
+}
+
+void mmd_nomem_printf(char *err, size_t errlen, const char *fmt, ...)
+{
+    va_list ap;
+
+    mmd_nomem_mark();
+    if (!err || errlen == 0)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+void mmd_nomem_log(const char *fmt, ...)
+{
+    va_list ap;
+
+    mmd_nomem_mark();
+    fprintf(stderr, "mmd: error: ");
+    va_start(ap, fmt);
+    vfprintf(stderr, fmt, ap);
+    va_end(ap);
+    fputc('\n', stderr);
+}
+
 /* Every instance of a model says the same things at setup (one per
  * thread): show each distinct message once. */
 static pthread_mutex_t seen_lock = PTHREAD_MUTEX_INITIALIZER;

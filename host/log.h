@@ -8,12 +8,25 @@
 #ifndef MMD_LOG_H
 #define MMD_LOG_H
 
+#include <stddef.h>
+
 #include "plugin-api.h"
 
 void mmd_log_set_verbosity(int level); /* highest enum mmd_log_level shown */
 int mmd_log_verbosity(void);
 void mmd_log(int level, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
+
+/* Out of memory, said as snprintf() into err or as an error in the log,
+ * and remembered: mmd then exits MMD_EXIT_NOMEM whatever the command
+ * returns (main.c), since some output is missing or incomplete. */
+void mmd_nomem_printf(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+void mmd_nomem_log(const char *fmt, ...)
+    __attribute__((format(printf, 1, 2)));
+/* Remember it without a message (one was given already). */
+void mmd_nomem_mark(void);
+int mmd_nomem_seen(void);
 
 /* The callback handed to plugins in struct mmd_host; host_data is the
  * model name (const char *). */

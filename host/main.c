@@ -6,6 +6,8 @@
 #include <string.h>
 
 #include "commands.h"
+#include "json.h"
+#include "log.h"
 #include "status.h"
 
 static const struct {
@@ -40,8 +42,13 @@ int main(int argc, char **argv)
         return argc < 2 ? MMD_EXIT_USAGE : MMD_EXIT_OK;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
-        if (strcmp(argv[1], commands[i].name) == 0)
-            return commands[i].run(argc - 1, argv + 1);
+        if (strcmp(argv[1], commands[i].name) == 0) {
+            int rc;
+            mmd_json_init();
+            rc = commands[i].run(argc - 1, argv + 1);
+            /* However the command went on, something is missing. */
+            return mmd_nomem_seen() ? MMD_EXIT_NOMEM : rc;
+        }
     fprintf(stderr, "mmd: unknown command '%s'\n", argv[1]);
     usage(stderr);
     return MMD_EXIT_USAGE;

@@ -4,6 +4,7 @@
  * the samples it records (see maneuver.h).
  */
 #include "maneuver.h"
+#include "log.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -162,7 +163,7 @@ int mmd_maneuver_run(struct mmd_instance *mi,
     X = calloc(mi->nx + H_MAX, sizeof *X);
     y = calloc(mi->ny, sizeof *y);
     if (!X || !y) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         rc = -1;
         goto done;
     }
@@ -200,7 +201,7 @@ int mmd_maneuver_run(struct mmd_instance *mi,
             break;
         }
         if (push(tr, &s) < 0) {
-            snprintf(err, errlen, "out of memory for the trajectory");
+            mmd_nomem_printf(err, errlen, "out of memory for the trajectory");
             rc = -1;
             break;
         }

@@ -2,6 +2,7 @@
  * metrics_json.c -- DIR/metrics.json from an analysis (see metrics_json.h).
  */
 #include "metrics_json.h"
+#include "log.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -147,6 +148,6 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
                a->n_rear);
     return mmd_json_write(root, path, err, errlen);
 oom:
-    snprintf(err, errlen, "%s: out of memory", path);
+    mmd_nomem_printf(err, errlen, "%s: out of memory", path);
     return -1;
 }

@@ -3,6 +3,7 @@
  */
 #include "model.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -125,8 +126,13 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     mi->host.log = mmd_log_plugin;
     *exit_code = MMD_EXIT_PLUGIN;
 
+    errno = 0;
     mi->inst = m->create(&mi->host, perr, sizeof perr);
     if (!mi->inst) {
+        /* The ABI has no out-of-memory code; a failed allocation says so
+         * in errno (C and POSIX: ENOMEM). */
+        if (errno == ENOMEM)
+            mmd_nomem_mark();
         snprintf(err, errlen, "model %s (%s): create failed: %s", m->name,
                  pl->path, perr[0] ? perr : "no reason given");
         return -1;

@@ -6,6 +6,7 @@
  * on a white page); see notes/libraries.md.
  */
 #include "plot.h"
+#include "log.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -589,7 +590,7 @@ int mmd_plot_diagram(const struct mmd_diagram *d, const struct mmd_analysis *a,
     if (pick_lines(&s.ld, d->steer, d->n_steer, MAX_DRAWN) < 0 ||
         pick_lines(&s.lb, d->beta, d->n_beta, MAX_DRAWN) < 0 ||
         alloc_scratch(&s.sc, longest(&d, &a, 1)) < 0)
-        snprintf(err, errlen, "out of memory for the plot");
+        mmd_nomem_printf(err, errlen, "out of memory for the plot");
     else
         rc = mmd_page_emit(stem, &page, render_single, &s, err, errlen);
     free_lines(&s.ld);
@@ -725,7 +726,7 @@ int mmd_plot_compare(size_t n, const struct mmd_diagram *const *d,
     }
     goto done;
 oom:
-    snprintf(err, errlen, "out of memory for the plot");
+    mmd_nomem_printf(err, errlen, "out of memory for the plot");
 done:
     for (size_t k = 0; k < n; k++) {
         free_lines(&m.ld[k]);

@@ -7,6 +7,7 @@
  * plot_out.c takes each picture to its files.
  */
 #include "plot_maneuver.h"
+#include "log.h"
 
 #include <math.h>
 #include <plplot.h>
@@ -257,7 +258,7 @@ int mmd_plot_maneuver_mmd(const struct mmd_diagram *d,
     c.buf = calloc(2 * n + 2 * tr->n + 2, sizeof *c.buf);
     c.traj = c.buf + 2 * n;
     if (!c.buf) {
-        snprintf(err, errlen, "out of memory for the plot");
+        mmd_nomem_printf(err, errlen, "out of memory for the plot");
         return -1;
     }
     rc = mmd_page_emit(stem, &page, draw_mmd, &c, err, errlen);
@@ -346,7 +347,7 @@ int mmd_plot_margins(const struct mmd_trajectory *tr,
 
     c.buf = calloc(2 * tr->n + 2, sizeof *c.buf);
     if (!c.buf) {
-        snprintf(err, errlen, "out of memory for the plot");
+        mmd_nomem_printf(err, errlen, "out of memory for the plot");
         return -1;
     }
     rc = mmd_page_emit(stem, &page, draw_margins, &c, err, errlen);

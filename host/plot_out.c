@@ -9,6 +9,7 @@
  * does not know, so the device is checked before plinit().
  */
 #include "plot_out.h"
+#include "log.h"
 
 #include <plplot.h>
 #include <png.h>
@@ -92,7 +93,7 @@ static int write_png(const struct mmd_cairo *cx, FILE *fp, cairo_surface_t *rec,
     if (!info) {
         png_destroy_write_struct(&png, &info);
         free(band);
-        snprintf(err, errlen, "%s: out of memory for the PNG", path);
+        mmd_nomem_printf(err, errlen, "%s: out of memory for the PNG", path);
         return -1;
     }
     if (setjmp(png_jmpbuf(png))) {
@@ -195,7 +196,7 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
     }
     job = calloc(1, sizeof *job);
     if (!job) {
-        snprintf(err, errlen, "out of memory for the plot");
+        mmd_nomem_printf(err, errlen, "out of memory for the plot");
         return -1;
     }
     if ((size_t)snprintf(path, sizeof path, "%s.svg", stem) >= sizeof path ||

@@ -3,6 +3,7 @@
  * plugin_find.h).
  */
 #include "plugin_find.h"
+#include "log.h"
 
 #include <dirent.h>
 #include <dlfcn.h>
@@ -186,7 +187,7 @@ int mmd_plugin_find_by_model_name(const char *name, char *path,
     int rc = 0;
 
     if (!b) {
-        snprintf(err, errlen, "out of memory looking up model '%s'", name);
+        mmd_nomem_printf(err, errlen, "out of memory looking up model '%s'", name);
         return -1;
     }
     b->name = name;

@@ -4,6 +4,7 @@
  * (built against the installed kit through `pkg-config mmd-plugin`).
  */
 #include "plugin_new.h"
+#include "log.h"
 
 #include <errno.h>
 #include <stdio.h>
@@ -77,7 +78,7 @@ static char *rename_template(const char *text, const struct edit *e,
         }
     out = q = malloc(len);
     if (!out) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return NULL;
     }
     for (const char *p = text; *p;)
@@ -175,7 +176,7 @@ int mmd_plugin_new(const char *name, const char *dir, char *err,
     make = malloc(sizeof makefile_fmt + 16 * 64);
     if (!make) {
         free(text);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     snprintf(make, sizeof makefile_fmt + 16 * 64, makefile_fmt, name);

@@ -448,7 +448,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     }
     return MMD_EXIT_OK;
 oom:
-    snprintf(err, sizeof err, "out of memory");
+    mmd_nomem_printf(err, sizeof err, "out of memory");
     code = MMD_EXIT_NOMEM;
 fail:
     mmd_log(MMD_LOG_ERROR, "%s", err);

@@ -14,6 +14,7 @@
 #include <string.h>
 
 #include <kinsol/kinsol.h>
+#include <kinsol/kinsol_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
@@ -87,7 +88,10 @@ static int st_guess(void *ctx, const struct mmd_op *op, double *X)
  * error message. */
 #define KIN_CALL(call, ...)                                           \
     if ((flag = call(__VA_ARGS__)) != KIN_SUCCESS) {                  \
-        mmd_kinsol_error(err, errlen, #call, flag);                   \
+        if (flag == KIN_MEM_FAIL)                                     \
+            mmd_nomem_printf(err, errlen, #call ": out of memory");   \
+        else                                                          \
+            mmd_kinsol_error(err, errlen, #call, flag);               \
         goto fail;                                                    \
     }
 
@@ -104,7 +108,7 @@ static int kin_start(struct steady *s, char *err, size_t errlen)
         KINFree(&s->kin);
     s->kin = KINCreate(s->ctx);
     if (!s->kin) {
-        snprintf(err, errlen, "KINCreate: out of memory");
+        mmd_nomem_printf(err, errlen, "KINCreate: out of memory");
         return -1;
     }
     if (mmd_sun_kinsol_messages(s->kin, s->ctx, &s->source, s->mi->m->name,
@@ -112,7 +116,14 @@ static int kin_start(struct steady *s, char *err, size_t errlen)
         goto fail;
     KIN_CALL(KINInit, s->kin, residual, s->z);
     KIN_CALL(KINSetUserData, s->kin, s);
-    KIN_CALL(KINSetLinearSolver, s->kin, s->LS, s->J);
+    /* a KINLS_* flag, named by KINGetLinReturnFlagName */
+    if ((flag = KINSetLinearSolver(s->kin, s->LS, s->J)) != KINLS_SUCCESS) {
+        if (flag == KINLS_MEM_FAIL)
+            mmd_nomem_printf(err, errlen, "KINSetLinearSolver: out of memory");
+        else
+            mmd_kinsol_ls_error(err, errlen, "KINSetLinearSolver", flag);
+        goto fail;
+    }
     /* scaled L2 norm: its max is then well inside the 1e-8 acceptance */
     KIN_CALL(KINSetFuncNormTol, s->kin, 1e-9);
     KIN_CALL(KINSetScaledStepTol, s->kin, 1e-14);
@@ -331,7 +342,7 @@ int mmd_steady_solver(struct mmd_instance *mi,
     (void)cfg;
     return 0;
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
     st_destroy(s);
     return -1;
 fail:

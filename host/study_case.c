@@ -136,7 +136,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     cJSON *root = cJSON_CreateObject(), *o;
 
     if (!root) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     cJSON_AddStringToObject(root, "id", c->id);

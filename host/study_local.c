@@ -63,7 +63,7 @@ int mmd_study_run_local(const struct mmd_study *s, const char *dir,
     if (!p.todo || !th) {
         free(p.todo);
         free(th);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     for (size_t i = 0; i < s->n_cases; i++) {

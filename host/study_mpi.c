@@ -93,7 +93,7 @@ static int run_master(const struct mmd_study *s, const char *dir, int ranks,
     pthread_mutex_init(&m.mu, NULL);
     m.todo = malloc((s->n_cases ? s->n_cases : 1) * sizeof *m.todo);
     if (!m.todo) {
-        mmd_log(MMD_LOG_ERROR, "out of memory");
+        mmd_nomem_log("out of memory");
         MPI_Abort(MPI_COMM_WORLD, MMD_EXIT_IO);
     }
     for (size_t i = 0; i < s->n_cases; i++) {

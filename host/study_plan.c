@@ -3,6 +3,7 @@
  * study-plan.json (see study.h).
  */
 #include "study.h"
+#include "log.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
@@ -312,7 +313,7 @@ static int read_base(struct mmd_study *s, struct mmd_settings *base,
     }
     if (put_all(base, &scen) < 0 || put_all(base, &s->over) < 0) {
         mmd_settings_free(&scen);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     mmd_settings_free(&scen);
@@ -364,7 +365,7 @@ static int product_cases(struct mmd_study *s, const struct mmd_settings *base,
         continue;
     oom:
         mmd_settings_free(&own);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     return 0;
@@ -446,7 +447,7 @@ static int sensitivity_cases(struct mmd_study *s,
     }
     return 0;
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
     return -1;
 }
 
@@ -627,7 +628,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
     rc = 0;
     goto out;
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
 out:
     if (pl.handle)
         mmd_plugin_close(&pl);
@@ -695,7 +696,7 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
     return mmd_json_write(root, path, err, errlen);
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
     return -1;
 }
 

@@ -11,6 +11,7 @@
  *   tornado-METRIC     the sensitivities, normalised: d ln metric / d ln key
  */
 #include "study.h"
+#include "log.h"
 
 #include <math.h>
 #include <plplot.h>
@@ -353,7 +354,7 @@ int mmd_study_plot(const struct mmd_study *s,
     snprintf(pdir, sizeof pdir, "%s/plots", dir);
     if (!idx || mmd_make_dirs(pdir, err, errlen) < 0) {
         if (!idx)
-            snprintf(err, errlen, "out of memory");
+            mmd_nomem_printf(err, errlen, "out of memory");
         free(idx);
         return -1;
     }

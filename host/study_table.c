@@ -265,7 +265,7 @@ static int write_json(const struct mmd_study *s,
     int speed = -1;
 
     if (!root) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     cJSON_AddStringToObject(root, "name", s->name);
@@ -347,7 +347,7 @@ int mmd_study_finish(const struct mmd_study *s, const char *dir, int plots,
 
     *missing = *failed = 0;
     if (!r) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     for (size_t i = 0; i < s->n_cases; i++) {

@@ -10,6 +10,8 @@
 
 #include <cvode/cvode.h>
 #include <kinsol/kinsol.h>
+#include <cvode/cvode_ls.h>
+#include <kinsol/kinsol_ls.h>
 #include <sundials/sundials_config.h>
 
 #include "log.h"
@@ -44,6 +46,17 @@ static void name_error(char *err, size_t errlen, const char *call, int flag,
 void mmd_cvode_error(char *err, size_t errlen, const char *call, int flag)
 {
     name_error(err, errlen, call, flag, CVodeGetReturnFlagName(flag));
+}
+
+void mmd_cvode_ls_error(char *err, size_t errlen, const char *call, int flag)
+{
+    name_error(err, errlen, call, flag, CVodeGetLinReturnFlagName(flag));
+}
+
+void mmd_kinsol_ls_error(char *err, size_t errlen, const char *call,
+                         int flag)
+{
+    name_error(err, errlen, call, flag, KINGetLinReturnFlagName(flag));
 }
 
 void mmd_kinsol_error(char *err, size_t errlen, const char *call, int flag)

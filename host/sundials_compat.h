@@ -45,5 +45,11 @@ int mmd_sun_kinsol_messages(void *kinsol_mem, SUNContext ctx,
  * that fails the number is shown. */
 void mmd_cvode_error(char *err, size_t errlen, const char *call, int flag);
 void mmd_kinsol_error(char *err, size_t errlen, const char *call, int flag);
+/* The same for the linear-solver interfaces' calls (CVodeSetLinearSolver,
+ * KINSetLinearSolver, ...), whose CVLS_/KINLS_ flags have names of their
+ * own (CVodeGetLinReturnFlagName, KINGetLinReturnFlagName). */
+void mmd_cvode_ls_error(char *err, size_t errlen, const char *call, int flag);
+void mmd_kinsol_ls_error(char *err, size_t errlen, const char *call,
+                         int flag);
 
 #endif

@@ -2,6 +2,7 @@
  * sweep.c -- the delta/beta generator on a pool of threads (see sweep.h).
  */
 #include "sweep.h"
+#include "log.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -260,7 +261,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     double cpu = 0.0;
 
     if (!w) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     memset(&sw, 0, sizeof sw);
@@ -297,7 +298,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             missing |= !wk->hist[h];
         }
         if (missing) {
-            snprintf(err, errlen, "out of memory");
+            mmd_nomem_printf(err, errlen, "out of memory");
             made++;
             rc = -1;
             break;
@@ -307,7 +308,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         sw.n = w[0].solver.n;
         sw.col_x = calloc(sw.ncol * d->n_steer * sw.n, sizeof *sw.col_x);
         if (!sw.col_x) {
-            snprintf(err, errlen, "out of memory");
+            mmd_nomem_printf(err, errlen, "out of memory");
             rc = -1;
         }
     }

@@ -1,0 +1,188 @@
+/*
+ * test_oom.c -- out of memory anywhere in a small run ends cleanly: the
+ * Nth allocation is made to fail (tests/oom/failalloc.c, LD_PRELOAD) for N
+ * walked over every allocation of the run (with a stride, MMD_OOM_STRIDE,
+ * default 7, 29 in the sanitizer build; 1 walks them all: about 660 runs
+ * of 20 ms), and each run must exit 0
+ * with every output the same as the run's without a failure (the
+ * allocation was not needed: stdio falls back to unbuffered, ...) or exit
+ * MMD_EXIT_NOMEM with a message saying so -- never another code, a
+ * signal, a sanitizer report or an output silently short of something.
+ * The run: a 3 x 3 grid (tables only, one thread, so the allocations come
+ * in the same order every time), with each solver.
+ */
+#include <criterion/criterion.h>
+
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "status.h"
+
+#define MMD BUILD_DIR "/mmd"
+#define FAILALLOC BUILD_DIR "/tests/failalloc.so"
+
+/* The sanitizer build links ASan first; the interposer comes before it
+ * here, then hands every allocation on to ASan's. */
+#define ENV "ASAN_OPTIONS=verify_asan_link_order=0:detect_leaks=0 " \
+            "LD_PRELOAD=" FAILALLOC " "
+
+static char dir[] = "/tmp/mmd-test-oom-XXXXXX";
+
+static void make_dir(void)
+{
+    cr_assert_not_null(mkdtemp(dir));
+}
+
+static void remove_dir(void)
+{
+    char cmd[256];
+
+    snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
+    (void)system(cmd);
+}
+
+TestSuite(oom, .init = make_dir, .fini = remove_dir, .timeout = 600);
+
+/* Run with allocation n failing (0: none); the exit code (or 128 + signal)
+ * and whether stderr says "out of memory" or "Cannot allocate memory". */
+static int run(const char *method, long n, int *said, char *log, size_t len)
+{
+    char cmd[1024], path[300];
+    int st;
+    FILE *fp;
+    size_t got;
+
+    snprintf(path, sizeof path, "%s/stderr", dir);
+    snprintf(cmd, sizeof cmd,
+             "MMD_FAIL_ALLOC=%ld MMD_FAIL_ALLOC_COUNT=%s/count " ENV MMD
+             " diagram --steer -5:5:5 --beta -2:2:2 --method %s --no-plot "
+             "-j 1 -q -o %s/out 2>%s",
+             n, dir, method, dir, path);
+    st = system(cmd);
+    fp = fopen(path, "r");
+    got = fp ? fread(log, 1, len - 1, fp) : 0;
+    if (fp)
+        fclose(fp);
+    log[got] = '\0';
+    *said = strstr(log, "out of memory") != NULL ||
+            strstr(log, "Cannot allocate memory") != NULL ||
+            strstr(log, "cannot allocate memory") != NULL;
+    if (WIFSIGNALED(st))
+        return 128 + WTERMSIG(st);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static long count_allocations(const char *method)
+{
+    char path[300], log[4096];
+    long n = 0;
+    int said;
+    FILE *fp;
+
+    cr_assert_eq(run(method, 0, &said, log, sizeof log), MMD_EXIT_OK, "%s",
+                 log);
+    snprintf(path, sizeof path, "%s/count", dir);
+    fp = fopen(path, "r");
+    cr_assert_not_null(fp, "the interposer wrote no count");
+    cr_assert_eq(fscanf(fp, "%ld", &n), 1);
+    fclose(fp);
+    return n;
+}
+
+/* A file's lines without those holding a time (run.json's wall times). */
+static char *timeless(const char *path)
+{
+    FILE *fp = fopen(path, "r");
+    char line[8192], *out;
+    size_t len = 0, cap = 1 << 20;
+
+    if (!fp)
+        return NULL;
+    out = malloc(cap);
+    cr_assert_not_null(out);
+    out[0] = '\0';
+    while (fgets(line, sizeof line, fp)) {
+        size_t n = strlen(line);
+        if (strstr(line, "time") || len + n + 1 > cap)
+            continue;
+        memcpy(out + len, line, n + 1);
+        len += n;
+    }
+    fclose(fp);
+    return out;
+}
+
+/* The outputs of the last run equal the reference's (in dir/ref). */
+static int same_outputs(void)
+{
+    static const char *const files[] = {"mmd.csv", "metrics.json", "run.json"};
+    int same = 1;
+
+    for (int k = 0; k < 3 && same; k++) {
+        char a[300], b[300], *ta, *tb;
+        snprintf(a, sizeof a, "%s/out/%s", dir, files[k]);
+        snprintf(b, sizeof b, "%s/ref/%s", dir, files[k]);
+        ta = timeless(a);
+        tb = timeless(b);
+        same = ta && tb && strcmp(ta, tb) == 0;
+        if (!same)
+            cr_log_error("%s differs from the run without a failure (or is "
+                         "missing)", files[k]);
+        free(ta);
+        free(tb);
+    }
+    return same;
+}
+
+static void walk(const char *method)
+{
+    const char *s = getenv("MMD_OOM_STRIDE");
+    long stride = s ? atol(s) : strstr(BUILD_DIR, "san") ? 29 : 7;
+    long total = count_allocations(method);
+    long nomem = 0, bad = 0;
+    char log[4096];
+
+    cr_assert_gt(total, 100, "only %ld allocations counted", total);
+    {
+        char cmd[700];
+        snprintf(cmd, sizeof cmd, "rm -rf %s/ref && mv %s/out %s/ref", dir,
+                 dir, dir);
+        cr_assert_eq(system(cmd), 0);
+    }
+    for (long n = 1; n <= total; n += stride > 0 ? stride : 1) {
+        char cmd[300];
+        int said, rc;
+        snprintf(cmd, sizeof cmd, "rm -rf %s/out", dir);
+        (void)system(cmd);
+        rc = run(method, n, &said, log, sizeof log);
+        if (rc == MMD_EXIT_NOMEM && said) {
+            nomem++;
+        } else if (rc != MMD_EXIT_OK || strstr(log, "ERROR: AddressSanitizer") ||
+                   strstr(log, "runtime error") || !same_outputs()) {
+            cr_log_error("%s: allocation %ld of %ld failing: exit %d%s\n%s",
+                         method, n, total, rc,
+                         rc == MMD_EXIT_NOMEM ? " without saying why" : "",
+                         log);
+            bad++;
+        }
+    }
+    cr_log_info("%s: %ld allocations, every %ld-th failed in turn: %ld ended "
+                "with exit %d, the rest left the same outputs", method, total,
+                stride, nomem, MMD_EXIT_NOMEM);
+    cr_expect_eq(bad, 0, "%s: %ld runs did not end cleanly (above)", method,
+                 bad);
+    cr_expect_gt(nomem, 0, "%s: no failed allocation was noticed", method);
+}
+
+Test(oom, dynamic_method)
+{
+    walk("dynamic");
+}
+
+Test(oom, steady_method)
+{
+    walk("steady");
+}
