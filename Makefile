@@ -49,7 +49,7 @@ TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 TESTFMU      := $(BUILD)/tests/fmu/.built
 
-.PHONY: all tests run test check san bench deps clean install uninstall
+.PHONY: all tests run test check san strict bench deps clean install uninstall
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
 tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU) $(BUILD)/tests/failalloc.so
 
@@ -74,12 +74,19 @@ san: deps
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	$(MAKE) --no-print-directory BUILD=build-san SAN=1 OPT=-O1 test
 
+# make strict: mmd and the plugins under stricter warnings, as errors (CI).
+STRICT_WARN = -Wconversion -Wcast-qual -Wwrite-strings -Wundef \
+              -Wdouble-promotion -Wformat=2 -Wpointer-arith -Wcast-align \
+              -Werror
+strict: deps
+	@$(MAKE) --no-print-directory BUILD=build-strict WARN="$(WARN) $(STRICT_WARN)" all
+
 bench: deps
 	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:
-	rm -rf build build-san
+	rm -rf build build-san build-strict
 
 # The installed layout.  mmd finds the shipped plugins in
 # <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin

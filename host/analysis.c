@@ -93,7 +93,7 @@ static double stability_at(const struct mmd_diagram *d, size_t i, size_t j,
         cn[k] = p->cn;
     }
     double day = slope_of(x, ay, n, bt);
-    return day != 0 ? slope_of(x, cn, n, bt) / day : NAN;
+    return day != 0 ? slope_of(x, cn, n, bt) / day : (double)NAN;
 }
 
 /* The side of CN = 0 a point is on; a zero counts as positive, so that a
@@ -590,8 +590,8 @@ static void side_limits(const struct mmd_diagram *d,
             (!best || s * p->ay_g > s * best->ay_g))
             best = p;
     }
-    m->max_ay_g = best ? best->ay_g : NAN;
-    m->cn_at_max_ay = best ? best->cn : NAN;
+    m->max_ay_g = best ? best->ay_g : (double)NAN;
+    m->cn_at_max_ay = best ? best->cn : (double)NAN;
     m->understeer = best ? s * best->cn < 0 : -1;
 }
 
@@ -615,7 +615,7 @@ int mmd_analyze(const struct mmd_diagram *d, struct mmd_analysis *a,
         return -1;
     }
     a->ackermann_deg_per_g = d->speed > 0
-        ? MMD_DEG_PER_RAD * d->k.wheelbase * MMD_GRAVITY / (d->speed * d->speed) : NAN;
+        ? MMD_DEG_PER_RAD * d->k.wheelbase * MMD_GRAVITY / (d->speed * d->speed) : (double)NAN;
     if (find_roots(d, a) < 0 || trace_curve(d, a) < 0)
         goto oom;
     trim_metrics(d, a);

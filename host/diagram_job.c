@@ -136,8 +136,8 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
             const struct mmd_point *a = mmd_diagram_at(dyn, i, j);
             const struct mmd_point *b = mmd_diagram_at(st, i, j);
             int ok = a->converged && b->converged;
-            double dcn = ok ? a->cn - b->cn : NAN;
-            double day = ok ? a->ay_g - b->ay_g : NAN;
+            double dcn = ok ? a->cn - b->cn : (double)NAN;
+            double day = ok ? a->ay_g - b->ay_g : (double)NAN;
             if (ok) {
                 (*both)++;
                 *max_dcn = fmax(*max_dcn, fabs(dcn));

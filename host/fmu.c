@@ -270,7 +270,7 @@ static const char *words_list(const char *const *w, size_t n, char *buf,
 }
 
 /* The mapping line "section.key", or NULL. */
-static const struct mmd_setting *map_line(const struct mmd_fmu_map *map,
+static struct mmd_setting *map_line(struct mmd_fmu_map *map,
                                           const char *section,
                                           const char *key)
 {
@@ -285,16 +285,16 @@ static const struct mmd_setting *map_line(const struct mmd_fmu_map *map,
 /* Parse a mapping line's expression, or the identity of `dflt` (an FMU
  * variable of that name) when the mapping is silent.  Returns 1 if
  * parsed, 0 if neither exists, -1 on an error. */
-static int expr_for(struct mmd_fmu *f, const struct mmd_fmu_map *map,
+static int expr_for(struct mmd_fmu *f, struct mmd_fmu_map *map,
                     const char *section, const char *key, struct vlist *list,
                     struct mmd_lin *e, char *err, size_t errlen)
 {
-    const struct mmd_setting *st = map_line(map, section, key);
+    struct mmd_setting *st = map_line(map, section, key);
     struct resolve_ctx rc = {f, list, NULL, 0};
     char why[512], where[1100];
 
     if (st) {
-        ((struct mmd_setting *)st)->used = 1;
+        st->used = 1;
         if (mmd_lin_parse(e, st->value, resolve, &rc, why, sizeof why) < 0) {
             mmd_setting_where(st, where, sizeof where);
             errf(err, errlen, "%s%s = %s: %s (names here are the FMU's Real "
@@ -412,10 +412,10 @@ static void resource_uri(struct mmd_fmu *f)
     strcpy(o, "/resources/");
 }
 
-static int build_states(struct mmd_fmu *f, const struct mmd_fmu_map *map,
+static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
                         char *err, size_t errlen)
 {
-    const struct mmd_setting *ig = map_line(map, "states", "ignore");
+    struct mmd_setting *ig = map_line(map, "states", "ignore");
     int *ignored = calloc(f->md.nx + 1, sizeof *ignored);
     char where[1100] = "";
 
@@ -430,7 +430,7 @@ static int build_states(struct mmd_fmu *f, const struct mmd_fmu_map *map,
     }
     if (ig) {
         char list[1024], *save = NULL;
-        ((struct mmd_setting *)ig)->used = 1;
+        ig->used = 1;
         mmd_setting_where(ig, where, sizeof where);
         snprintf(list, sizeof list, "%s", ig->value);
         for (char *w = strtok_r(list, " \t,", &save); w;
@@ -451,12 +451,12 @@ static int build_states(struct mmd_fmu *f, const struct mmd_fmu_map *map,
     for (size_t i = 0; i < f->nxf; i++) {
         const struct mmd_fmu_var *v = &f->md.v[f->md.state[i]];
         struct resolve_ctx rc = {f, NULL, op_names, N_OP};
-        const struct mmd_setting *st = map_line(map, "states", v->name);
+        struct mmd_setting *st = map_line(map, "states", v->name);
         char nm[256], why[512];
 
         f->x_init[i].offset = NAN; /* the FMU's own initial value */
         if (st) {
-            ((struct mmd_setting *)st)->used = 1;
+            st->used = 1;
             if (mmd_lin_parse(&f->x_init[i], st->value, resolve, &rc, why,
                               sizeof why) < 0) {
                 mmd_setting_where(st, where, sizeof where);
@@ -491,7 +491,7 @@ static int build_states(struct mmd_fmu *f, const struct mmd_fmu_map *map,
     return 0;
 }
 
-static int build_inputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
+static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
                         char *err, size_t errlen)
 {
     int reached[MMD_NUM_INPUTS] = {0};
@@ -522,7 +522,7 @@ static int build_inputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
     for (size_t v = 0; v < f->md.nv; v++) {
         const struct mmd_fmu_var *fv = &f->md.v[v];
         struct resolve_ctx rc = {f, NULL, input_names, MMD_NUM_INPUTS};
-        const struct mmd_setting *st;
+        struct mmd_setting *st;
         struct mmd_lin *e = &f->in_expr[f->nin];
         char why[512];
 
@@ -530,7 +530,7 @@ static int build_inputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
             continue;
         st = map_line(map, "inputs", fv->name);
         if (st) {
-            ((struct mmd_setting *)st)->used = 1;
+            st->used = 1;
             if (mmd_lin_parse(e, st->value, resolve, &rc, why, sizeof why) <
                 0) {
                 mmd_setting_where(st, where, sizeof where);
@@ -558,7 +558,7 @@ static int build_inputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
     return 0;
 }
 
-static int build_outputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
+static int build_outputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
                          char *err, size_t errlen)
 {
     for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++) {
@@ -631,7 +631,7 @@ static int build_outputs(struct mmd_fmu *f, const struct mmd_fmu_map *map,
     return 0;
 }
 
-static int build_constants(struct mmd_fmu *f, const struct mmd_fmu_map *map,
+static int build_constants(struct mmd_fmu *f, struct mmd_fmu_map *map,
                            char *err, size_t errlen)
 {
     for (int k = 0; k < N_K; k++) {
@@ -700,7 +700,7 @@ static int add_param(struct mmd_fmu *f, long v, const char *name, char *err,
     return 0;
 }
 
-static int build_params(struct mmd_fmu *f, const struct mmd_fmu_map *map,
+static int build_params(struct mmd_fmu *f, struct mmd_fmu_map *map,
                         char *err, size_t errlen)
 {
     int *mapped = calloc(f->md.nv + 1, sizeof *mapped);

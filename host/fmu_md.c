@@ -205,7 +205,7 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
         return -1;
     }
     for (const xmlNode *c = mv->children; c; c = c->next)
-        n += is(c, "ScalarVariable");
+        n += (size_t)is(c, "ScalarVariable");
     md->v = calloc(n ? n : 1, sizeof *md->v);
     if (!md->v) {
         errf(err, errlen, "out of memory");
@@ -240,7 +240,7 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     size_t n = 0;
 
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next)
-        n += is(c, "Unknown");
+        n += (size_t)is(c, "Unknown");
     md->state = calloc(n ? n : 1, sizeof *md->state);
     md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
     if (!md->state || !md->deriv) {

@@ -195,8 +195,8 @@ static void put_range(cJSON *o, const char *key, const double *v, size_t n)
 {
     cJSON *e = cJSON_AddObjectToObject(o, key);
 
-    cJSON_AddNumberToObject(e, "from", n ? v[0] / MMD_RAD_PER_DEG : NAN);
-    cJSON_AddNumberToObject(e, "to", n ? v[n - 1] / MMD_RAD_PER_DEG : NAN);
+    cJSON_AddNumberToObject(e, "from", n ? v[0] / MMD_RAD_PER_DEG : (double)NAN);
+    cJSON_AddNumberToObject(e, "to", n ? v[n - 1] / MMD_RAD_PER_DEG : (double)NAN);
     cJSON_AddNumberToObject(e, "count", (double)n);
 }
 

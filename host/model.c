@@ -5,6 +5,7 @@
 
 #include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -122,7 +123,9 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     mi->ny = MMD_NUM_STD_OUTPUTS + m->n_extra_outputs;
     mi->host.abi_major = MMD_ABI_VERSION_MAJOR;
     mi->host.struct_size = sizeof mi->host;
-    mi->host.host_data = (void *)m->name;
+    /* host_data is the plugin API's void *; mmd_log_plugin reads it as
+     * the model's name and never writes through it */
+    mi->host.host_data = (void *)(uintptr_t)m->name;
     mi->host.log = mmd_log_plugin;
     *exit_code = MMD_EXIT_PLUGIN;
 

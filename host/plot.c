@@ -82,7 +82,7 @@ static size_t count_on(const double *v, size_t n, double step)
 {
     size_t c = 0;
     for (size_t k = 0; k < n; k++)
-        c += on_step(v[k] * MMD_DEG_PER_RAD, step);
+        c += (size_t)on_step(v[k] * MMD_DEG_PER_RAD, step);
     return c;
 }
 
@@ -128,9 +128,11 @@ static int pick_lines(struct lines *l, const double *v, size_t n,
     size_t kd = (n + max_drawn - 1) / max_drawn, kl = (n + MAX_LABELS - 1) / MAX_LABELS;
     for (size_t k = 0; k < n; k++) {
         double deg = v[k] * MMD_DEG_PER_RAD;
-        l->draw[k] = l->draw_step > 0 ? on_step(deg, l->draw_step) : k % kd == 0;
-        l->label[k] = l->label_step > 0 ? on_step(deg, l->label_step)
-                                        : l->draw[k] && k % kl == 0;
+        l->draw[k] = (unsigned char)(l->draw_step > 0 ? on_step(deg, l->draw_step)
+                                                       : k % kd == 0);
+        l->label[k] = (unsigned char)(l->label_step > 0
+                                          ? on_step(deg, l->label_step)
+                                          : l->draw[k] && k % kl == 0);
     }
     return 0;
 }
@@ -276,8 +278,9 @@ static void label_lines(const struct mmd_diagram *d, const struct lines *l,
             continue;
         for (size_t o = 0; o < l->n; o++)
             for (int s = 0; s < 2 && o != k && l->label[o] && e[2 * o].ok; s++)
-                sep[s] = fmin(sep[s], hypot((e[2 * k + s].x - e[2 * o + s].x) / w,
-                                            (e[2 * k + s].y - e[2 * o + s].y) / h));
+                sep[s] = fmin(sep[s],
+                              hypot((e[2 * k + (size_t)s].x - e[2 * o + (size_t)s].x) / w,
+                                    (e[2 * k + (size_t)s].y - e[2 * o + (size_t)s].y) / h));
         const struct end *t = &e[2 * k + (sep[1] >= sep[0])];
         double px = t->x + 0.025 * t->ux * w;
         double py = t->y + 0.025 * t->uy * h - (t->uy < -0.35 ? 0.012 * h : 0);

@@ -94,8 +94,8 @@ static void draw_lines(const struct mmd_ctx *c)
     for (size_t i = 0; i < d->n_steer; i += ks) {
         for (size_t j = 0; j < d->n_beta; j++) {
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
-            x[j] = p->converged ? p->ay_g : NAN;
-            y[j] = p->converged ? p->cn : NAN;
+            x[j] = p->converged ? p->ay_g : (double)NAN;
+            y[j] = p->converged ? p->cn : (double)NAN;
         }
         polyline(d->n_beta, x, y);
     }
@@ -103,8 +103,8 @@ static void draw_lines(const struct mmd_ctx *c)
     for (size_t j = 0; j < d->n_beta; j += kb) {
         for (size_t i = 0; i < d->n_steer; i++) {
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
-            x[i] = p->converged ? p->ay_g : NAN;
-            y[i] = p->converged ? p->cn : NAN;
+            x[i] = p->converged ? p->ay_g : (double)NAN;
+            y[i] = p->converged ? p->cn : (double)NAN;
         }
         polyline(d->n_steer, x, y);
     }
@@ -120,15 +120,15 @@ static void draw_bounds(const struct mmd_ctx *c)
         plcol0(C_FRONT);
         for (size_t j = 0; j < a->n_front; j++) {
             const struct mmd_bound *b = &a->front[j].side[s];
-            x[j] = b->reached ? b->ay_g : NAN;
-            y[j] = b->reached ? b->cn : NAN;
+            x[j] = b->reached ? b->ay_g : (double)NAN;
+            y[j] = b->reached ? b->cn : (double)NAN;
         }
         polyline(a->n_front, x, y);
         plcol0(C_REAR);
         for (size_t i = 0; i < a->n_rear; i++) {
             const struct mmd_bound *b = &a->rear[i].side[s];
-            x[i] = b->reached ? b->ay_g : NAN;
-            y[i] = b->reached ? b->cn : NAN;
+            x[i] = b->reached ? b->ay_g : (double)NAN;
+            y[i] = b->reached ? b->cn : (double)NAN;
         }
         polyline(a->n_rear, x, y);
     }

@@ -1150,7 +1150,7 @@ static void check_cost(struct ctx *c, struct mmd_check_result *r)
     }
     rep->ns_derivatives = cost_of(c, 0, y);
     rep->ns_outputs = cost_of(c, 1, y);
-    rep->ns_velocities = c->vel ? cost_of(c, 2, y) : NAN;
+    rep->ns_velocities = c->vel ? cost_of(c, 2, y) : (double)NAN;
     free(y);
     worst = fmax(rep->ns_derivatives, rep->ns_outputs);
     if (c->vel)

@@ -48,15 +48,15 @@ void mmd_progress_update(struct mmd_progress *p, size_t done)
     if (!p->enabled || now - p->last < 0.2)
         return;
     p->last = now;
-    rate = done / (now - p->t0 + 1e-9);
+    rate = (double)done / (now - p->t0 + 1e-9);
     left = rate > 0 ? (double)(p->total - done) / rate : 0.0;
     if (p->unit)
         fprintf(stderr, "\r%s: %zu/%zu %s (%.0f%%), %.2f %s/s, %.0f s left   ",
                 p->what, done, p->total, p->unit,
-                100.0 * done / (p->total ? p->total : 1), rate, p->unit, left);
+                100.0 * (double)done / (double)(p->total ? p->total : 1), rate, p->unit, left);
     else
         fprintf(stderr, "\r%s: %zu/%zu points (%.0f%%), %.0f pt/s, %.1f s left   ",
-                p->what, done, p->total, 100.0 * done / (p->total ? p->total : 1),
+                p->what, done, p->total, 100.0 * (double)done / (double)(p->total ? p->total : 1),
                 rate, left);
     fflush(stderr);
 }

@@ -50,12 +50,12 @@ void mmd_ssab_margins(const struct mmd_analysis *a, double beta,
     in = inside(a->front, a->n_front, beta) && inside(a->rear, a->n_rear, delta);
 
     code = in ? mmd_analysis_rear_bound(a, delta, m->side, &rear) : -1;
-    m->beta_rear = code == 0 ? rear.at : NAN;
+    m->beta_rear = code == 0 ? rear.at : (double)NAN;
     margin(code, sigma * (beta - m->beta_rear), &m->stability,
            &m->stability_status);
 
     code = in ? mmd_analysis_front_bound(a, beta, m->side, &front) : -1;
-    m->delta_front = code == 0 ? front.at : NAN;
+    m->delta_front = code == 0 ? front.at : (double)NAN;
     margin(code, sigma * (m->delta_front - delta), &m->control,
            &m->control_status);
 }

@@ -55,7 +55,7 @@ static double number_at(const cJSON *o, const char *a, const char *b)
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, a);
     if (b)
         v = cJSON_GetObjectItemCaseSensitive(v, b);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+    return cJSON_IsNumber(v) ? v->valuedouble : (double)NAN;
 }
 
 static void result_clear(struct mmd_study_result *r)
@@ -232,7 +232,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     snprintf(r->status, sizeof r->status, "%s",
              status_of(rc, r, s->min_converged, have_metrics));
     if (s->pictures && have_metrics) {
-        char *argv[] = {"plot", cdir, NULL};
+        char plot_word[] = "plot", *argv[] = {plot_word, cdir, NULL};
         pthread_mutex_lock(&picture_lock);
         if (cmd_plot(2, argv) != MMD_EXIT_OK)
             mmd_log(MMD_LOG_WARNING, "case %s: no picture", c->id);

@@ -9,6 +9,7 @@
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -153,13 +154,19 @@ static size_t split_words(const char *text, char words[][128], size_t max)
 }
 
 static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
-                   const char *fmt, const char *a, const char *b)
+                   const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+
+static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
+                   const char *fmt, ...)
 {
     char where[1100];
+    va_list ap;
 
     mmd_setting_where(st, where, sizeof where);
     snprintf(err, errlen, "%s", where);
-    snprintf(err + strlen(err), errlen - strlen(err), fmt, a, b);
+    va_start(ap, fmt);
+    vsnprintf(err + strlen(err), errlen - strlen(err), fmt, ap);
+    va_end(ap);
     return -1;
 }
 
@@ -709,7 +716,7 @@ static const char *str_of(const cJSON *o, const char *name)
 static double num_of(const cJSON *o, const char *name)
 {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, name);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+    return cJSON_IsNumber(v) ? v->valuedouble : (double)NAN;
 }
 
 static size_t case_of(const struct mmd_study *s, const char *id)

@@ -97,7 +97,7 @@ static void range(const struct chart *c, int panel, double *x0, double *x1,
     *x1 = *y1 = -INFINITY;
     for (size_t k = 0; k < c->n_series; k++)
         for (size_t i = 0; i < c->s[k].n; i++) {
-            double x = c->s[k].x[i], y = c->s[k].y[panel * c->n_cases + i];
+            double x = c->s[k].x[i], y = c->s[k].y[(size_t)panel * c->n_cases + i];
             if (!isfinite(x) || !isfinite(y))
                 continue;
             *x0 = fmin(*x0, x);
@@ -157,7 +157,7 @@ static void panel(const struct chart *c, int p, double ybot, double ytop,
         plcol0(C_SERIES + (int)(k % MAX_SERIES));
         plwidth(2.2);
         plschr(0, 0.6);
-        polyline(s->n, s->x, s->y + p * c->n_cases);
+        polyline(s->n, s->x, s->y + (size_t)p * c->n_cases);
         if (isfinite(s->mark) && s->mark >= x0 && s->mark <= x1) {
             double mx[2] = {s->mark, s->mark}, my[2] = {y0, y1};
             plwidth(1.4);
@@ -291,7 +291,7 @@ static size_t make_series(const struct mmd_study *s,
         for (size_t j = 0; j < n; j++) {
             se->x[j] = atof(value_of(&s->cases[idx[j]], s->keys[kx].key));
             for (int p = 0; p < panels; p++)
-                se->y[p * s->n_cases + j] = r[idx[j]].metric[metric[p]];
+                se->y[(size_t)p * s->n_cases + j] = r[idx[j]].metric[metric[p]];
         }
         if (ky >= 0)
             snprintf(se->label, sizeof se->label, "%s = %s", s->keys[ky].name,

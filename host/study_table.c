@@ -128,7 +128,7 @@ static void csv_field(FILE *fp, const char *v)
 
 static double converged_fraction(const struct mmd_study_result *r)
 {
-    return r->points > 0 ? r->converged / r->points : NAN;
+    return r->points > 0 ? r->converged / r->points : (double)NAN;
 }
 
 /* study.csv: one row per product case in plan order; the time last, so
@@ -183,7 +183,7 @@ static void sens_compute(const struct mmd_study *s,
     v->xp = atof(value_of(&s->cases[z->i_plus], z->key));
     v->deriv = (v->fp - v->fm) / (v->xp - v->xm);
     /* d ln(metric) / d ln(key), at the base point. */
-    v->elast = v->f0 != 0 ? v->deriv * z->base / v->f0 : NAN;
+    v->elast = v->f0 != 0 ? v->deriv * z->base / v->f0 : (double)NAN;
 }
 
 int mmd_study_sensitivity(const struct mmd_study *s,
