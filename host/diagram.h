@@ -59,6 +59,11 @@ struct mmd_diagram {
     char (*out_name)[64]; /* output names, as the model declares them    */
     char (*out_unit)[16]; /* SI units, as the model declares them        */
     struct mmd_point *pt; /* n_steer * n_beta                            */
+    /* Optional (NULL unless mmd_diagram_alloc_states was called): each
+     * converged point's model states, nx a point, as the sweep left them;
+     * the dedicated solves start from them.  Not written to mmd.csv.   */
+    size_t nx;
+    double *x;
 };
 
 static inline struct mmd_point *mmd_diagram_at(const struct mmd_diagram *d,
@@ -74,6 +79,10 @@ int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
                       size_t n_out);
 void mmd_diagram_free(struct mmd_diagram *d);
 
+/* Keep the model states (nx a point) of every point the sweep converges.
+ * Returns 0 or -1 (out of memory). */
+int mmd_diagram_alloc_states(struct mmd_diagram *d, size_t nx);
+
 /* Index of an output by name, or -1. */
 int mmd_diagram_output(const struct mmd_diagram *d, const char *name);
 
@@ -85,5 +94,9 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
  * mmd maneuver --mmd).  Returns 0 or -1 with "file:line: reason". */
 int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
                      size_t errlen);
+/* The same from the folder open at dirfd (named dir in messages), for a
+ * reader that takes more files of that folder through the same handle. */
+int mmd_diagram_readat(struct mmd_diagram *d, int dirfd, const char *dir,
+                       char *err, size_t errlen);
 
 #endif

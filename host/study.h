@@ -135,6 +135,7 @@ struct mmd_study_result {
     char limit_balance[16];    /* understeer, oversteer or ""            */
     double time_s;             /* wall time of the case                  */
     double cpu_s;              /* its CPU time (it runs on one thread)   */
+    char message[512];         /* its first error, "" if none            */
 };
 
 /* Run case i into DIR/cases/ID (the diagram job in this process, on one
@@ -148,6 +149,10 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
  * there is none (or it is unreadable, or of another id). */
 int mmd_study_read_case(const char *dir, const char *id,
                         struct mmd_study_result *r);
+
+/* Whether --resume keeps case `id`: it has a case.json and did not end
+ * in an output error (which a second try may not meet). */
+int mmd_study_case_done(const char *dir, const char *id);
 
 /* ---- the study's outputs --------------------------------------------- */
 

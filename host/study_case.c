@@ -14,9 +14,12 @@
 #include <unistd.h>
 
 #include "atomic.h"
-#include "commands.h"
+#include "analysis.h"
+#include "diagram.h"
 #include "json.h"
 #include "log.h"
+#include "plot.h"
+#include "outdir.h"
 #include "progress.h"
 #include "run.h"
 #include "status.h"
@@ -129,6 +132,28 @@ static const char *status_of(int rc, const struct mmd_study_result *r,
     }
 }
 
+/* DIR/mmd.svg and mmd.png from the case's own mmd.csv, one case at a
+ * time (PLplot). */
+static int draw_case(const char *cdir, char *err, size_t errlen)
+{
+    struct mmd_diagram d;
+    struct mmd_analysis a;
+    char stem[4300];
+    int rc = -1;
+
+    snprintf(stem, sizeof stem, "%s/mmd", cdir);
+    if (mmd_diagram_read(&d, cdir, err, errlen) < 0)
+        return -1;
+    if (mmd_analyze(&d, &a, err, errlen) == 0) {
+        pthread_mutex_lock(&picture_lock);
+        rc = mmd_plot_diagram(&d, &a, stem, err, errlen);
+        pthread_mutex_unlock(&picture_lock);
+        mmd_analysis_free(&a);
+    }
+    mmd_diagram_free(&d);
+    return rc;
+}
+
 static int write_case_json(const char *path, const struct mmd_study_case *c,
                            const struct mmd_study_result *r, char *err,
                            size_t errlen)
@@ -144,6 +169,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     for (size_t k = 0; o && k < c->set.n; k++)
         cJSON_AddStringToObject(o, c->set.v[k].key, c->set.v[k].value);
     cJSON_AddStringToObject(root, "status", r->status);
+    cJSON_AddStringToObject(root, "message", r->message);
     cJSON_AddNumberToObject(root, "exit_code", r->exit_code);
     cJSON_AddNumberToObject(root, "points", r->points);
     cJSON_AddNumberToObject(root, "converged", r->converged);
@@ -186,6 +212,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
             mmd_log(MMD_LOG_WARNING, "unlink %s: %s", path, strerror(errno));
     }
 
+    mmd_log_capture(r->message, sizeof r->message);
     mmd_run_options_init(&o);
     o.scenario = s->scenario;
     o.out_dir = cdir;
@@ -206,10 +233,18 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     else
         mmd_settings_free(&o.cli);
     if (rc == MMD_EXIT_OK) {
-        rc = mmd_run_diagram(&run);
+        struct mmd_outdir od; /* the case's folder: one run, whole */
+        rc = mmd_run_outdir_begin(&run, &od);
+        if (rc == MMD_EXIT_OK) {
+            rc = mmd_run_diagram(&run);
+            rc = mmd_run_outdir_end(&run, &od, rc,
+                                    rc == MMD_EXIT_OK ||
+                                        (rc == MMD_EXIT_MODEL && run.wrote));
+        }
         mmd_run_free(&run);
     }
     r->exit_code = rc;
+    mmd_log_capture(NULL, 0);
 
     snprintf(path, sizeof path, "%s/run.json", cdir);
     if ((j = read_json(path))) {
@@ -231,13 +266,8 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     }
     snprintf(r->status, sizeof r->status, "%s",
              status_of(rc, r, s->min_converged, have_metrics));
-    if (s->pictures && have_metrics) {
-        char plot_word[] = "plot", *argv[] = {plot_word, cdir, NULL};
-        pthread_mutex_lock(&picture_lock);
-        if (cmd_plot(2, argv) != MMD_EXIT_OK)
-            mmd_log(MMD_LOG_WARNING, "case %s: no picture", c->id);
-        pthread_mutex_unlock(&picture_lock);
-    }
+    if (s->pictures && have_metrics && draw_case(cdir, err, sizeof err) < 0)
+        mmd_log(MMD_LOG_WARNING, "case %s: no picture: %s", c->id, err);
     r->time_s = mmd_now() - t0;
     r->cpu_s = mmd_thread_cpu() - c0;
     r->found = 1;
@@ -271,6 +301,9 @@ int mmd_study_read_case(const char *dir, const char *id,
     snprintf(r->status, sizeof r->status, "%s",
              cJSON_IsString(v) ? v->valuestring : "?");
     r->exit_code = (int)number_at(j, "exit_code", NULL);
+    v = cJSON_GetObjectItemCaseSensitive(j, "message");
+    if (cJSON_IsString(v))
+        snprintf(r->message, sizeof r->message, "%s", v->valuestring);
     r->points = number_at(j, "points", NULL);
     r->converged = number_at(j, "converged", NULL);
     m = cJSON_GetObjectItemCaseSensitive(j, "metrics");
@@ -286,4 +319,11 @@ int mmd_study_read_case(const char *dir, const char *id,
     r->found = 1;
     cJSON_Delete(j);
     return 1;
+}
+
+int mmd_study_case_done(const char *dir, const char *id)
+{
+    struct mmd_study_result r;
+
+    return mmd_study_read_case(dir, id, &r) && strcmp(r.status, "io_error") != 0;
 }

@@ -39,8 +39,8 @@ static void *worker(void *arg)
         size_t i = p->todo[k];
         int rc = mmd_study_run_case(p->s, i, p->dir, &r);
         if (rc != MMD_EXIT_OK)
-            mmd_log(MMD_LOG_WARNING, "case %s: %s", p->s->cases[i].id,
-                    r.status);
+            mmd_log(MMD_LOG_WARNING, "case %s: %s%s%s", p->s->cases[i].id,
+                    r.status, r.message[0] ? ": " : "", r.message);
         atomic_fetch_add(&p->done, 1);
     }
     return NULL;
@@ -67,10 +67,9 @@ int mmd_study_run_local(const struct mmd_study *s, const char *dir,
         return -1;
     }
     for (size_t i = 0; i < s->n_cases; i++) {
-        struct mmd_study_result r;
         if (o->shards > 1 && (int)(i % (size_t)o->shards) != o->shard)
             continue;
-        if (o->resume && mmd_study_read_case(dir, s->cases[i].id, &r)) {
+        if (o->resume && mmd_study_case_done(dir, s->cases[i].id)) {
             (*kept)++;
             continue;
         }
