@@ -49,9 +49,9 @@ TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 TESTFMU      := $(BUILD)/tests/fmu/.built
 
-.PHONY: all tests run test check san bench deps clean install uninstall
+.PHONY: all tests run test check san strict bench deps clean install uninstall
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
-tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU)
+tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU) $(BUILD)/tests/failalloc.so
 
 deps:
 	@tools/install-deps
@@ -74,12 +74,19 @@ san: deps
 	UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
 	$(MAKE) --no-print-directory BUILD=build-san SAN=1 OPT=-O1 test
 
+# make strict: mmd and the plugins under stricter warnings, as errors (CI).
+STRICT_WARN = -Wconversion -Wcast-qual -Wwrite-strings -Wundef \
+              -Wdouble-promotion -Wformat=2 -Wpointer-arith -Wcast-align \
+              -Werror
+strict: deps
+	@$(MAKE) --no-print-directory BUILD=build-strict WARN="$(WARN) $(STRICT_WARN)" all
+
 bench: deps
 	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:
-	rm -rf build build-san
+	rm -rf build build-san build-strict
 
 # The installed layout.  mmd finds the shipped plugins in
 # <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin
@@ -187,6 +194,11 @@ $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdpl
 
 # The old template's stack overflow must abort, not pass unseen.
 $(BUILD)/tests/plugins/template_extra.so: CFLAGS += -fstack-protector-all
+
+# test_oom's LD_PRELOAD library: the Nth allocation fails.
+$(BUILD)/tests/failalloc.so: tests/oom/failalloc.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 -O1 -g -fPIC -shared $< -o $@ -ldl
 
 $(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(wildcard tests/fmu/*.h) plugin-api.h
 	@mkdir -p $(dir $@)

@@ -508,7 +508,7 @@ static int one_bound(struct line *ln, const struct mmd_diagram *d,
         double f3[3] = {gf[k - 1], gf[k], gf[k + 1]};
         double x0 = vertex(x3, f3);
         for (int m = -1; m <= 1; m++)
-            keep_grid(ln, d, GRID_AT(k + m), gx[k + m], gf[k + m], &have);
+            keep_grid(ln, d, GRID_AT((size_t)((ptrdiff_t)k + m)), gx[(size_t)((ptrdiff_t)k + m)], gf[(size_t)((ptrdiff_t)k + m)], &have);
         const double *z0 = newton_start(ln, pv, x3[0], x3[2], &x0);
         if (curvature(x3, f3) < 0 &&
             newton_peak(ln, x3[0], x3[2], x0, z0, b, pv) == 0)

@@ -130,8 +130,8 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
             const struct mmd_point *a = mmd_diagram_at(dyn, i, j);
             const struct mmd_point *b = mmd_diagram_at(st, i, j);
             int ok = a->converged && b->converged;
-            double dcn = ok ? a->cn - b->cn : NAN;
-            double day = ok ? a->ay_g - b->ay_g : NAN;
+            double dcn = ok ? a->cn - b->cn : (double)NAN;
+            double day = ok ? a->ay_g - b->ay_g : (double)NAN;
             if (ok) {
                 (*both)++;
                 *max_dcn = fmax(*max_dcn, fabs(dcn));
@@ -228,7 +228,7 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
     if (rc != MMD_EXIT_OK || !both || stats->interrupted)
         return rc;
     if (mmd_run_alloc_diagram(run, &ds) < 0) {
-        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        mmd_nomem_log("out of memory for the grid");
         return MMD_EXIT_NOMEM;
     }
     rc = mmd_run_sweep(run, MMD_METHOD_STEADY, &ds, &sstats);
@@ -336,7 +336,7 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_IO;
     }
     if (mmd_run_alloc_diagram(run, &d) < 0) {
-        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        mmd_nomem_log("out of memory for the grid");
         return MMD_EXIT_NOMEM;
     }
     /* the dedicated solves start from the sweep's states */

@@ -13,6 +13,7 @@
 
 #include "integrator.h"
 #include "isolate.h"
+#include "log.h"
 #include "scales.h"
 #include "solver.h"
 
@@ -250,7 +251,7 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
     s->destroy = dyn_destroy;
     return 0;
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
     dyn_destroy(d);
     return -1;
 }

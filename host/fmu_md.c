@@ -244,7 +244,8 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
 
     /* FMI 2.0: <ScalarVariable> elements; FMI 3.0: every element. */
     for (const xmlNode *c = mv->children; c; c = c->next)
-        n += v3 ? c->type == XML_ELEMENT_NODE : is(c, "ScalarVariable");
+        n += v3 ? (size_t)(c->type == XML_ELEMENT_NODE)
+                : (size_t)is(c, "ScalarVariable");
     md->v = calloc(n ? n : 1, sizeof *md->v);
     if (!md->v) {
         errf(err, errlen, "out of memory");
@@ -363,8 +364,8 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
     size_t n = 0;
 
     for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
-        n += is(c, "ContinuousStateDerivative");
-        md->n_event_indicators += is(c, "EventIndicator");
+        n += (size_t)is(c, "ContinuousStateDerivative");
+        md->n_event_indicators += (unsigned)is(c, "EventIndicator");
     }
     md->state = calloc(n ? n : 1, sizeof *md->state);
     md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
@@ -410,7 +411,7 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     if (md->fmi_major == 3)
         return read_states3(md, ms, err, errlen);
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next)
-        n += is(c, "Unknown");
+        n += (size_t)is(c, "Unknown");
     md->state = calloc(n ? n : 1, sizeof *md->state);
     md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
     if (!md->state || !md->deriv) {

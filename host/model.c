@@ -4,7 +4,9 @@
 #include "model.h"
 
 #include <ctype.h>
+#include <errno.h>
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -214,14 +216,21 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     mi->ny = MMD_NUM_STD_OUTPUTS + m->n_extra_outputs;
     mi->host.abi_major = MMD_ABI_VERSION_MAJOR;
     mi->host.struct_size = sizeof mi->host;
-    mi->host.host_data = (void *)m->name;
+    /* host_data is the plugin API's void *; mmd_log_plugin reads it as
+     * the model's name and never writes through it */
+    mi->host.host_data = (void *)(uintptr_t)m->name;
     mi->host.log = mmd_log_plugin;
     *exit_code = MMD_EXIT_PLUGIN;
 
+    errno = 0;
     mmd_call_enter(MMD_CALL_CREATE);
     mi->inst = m->create(&mi->host, perr, sizeof perr);
     mmd_call_done();
     if (!mi->inst) {
+        /* The ABI has no out-of-memory code; a failed allocation says so
+         * in errno (C and POSIX: ENOMEM). */
+        if (errno == ENOMEM)
+            mmd_nomem_mark();
         snprintf(err, errlen, "model %s (%s): create failed: %s", m->name,
                  pl->path, perr[0] ? perr : "no reason given");
         return -1;

@@ -26,9 +26,9 @@ void mmd_metrics_from_slopes(const struct mmd_slopes *s,
     double Cb = s->cn[MMD_P_BETA], Cd = s->cn[MMD_P_STEER];
     double den = Ad * Cb - Ab * Cd;
 
-    m->stability_index_per_g = Ab != 0 ? Cb / Ab : NAN;
+    m->stability_index_per_g = Ab != 0 ? Cb / Ab : (double)NAN;
     m->control_per_deg = Cd / MMD_DEG_PER_RAD;
-    m->steer_gradient_deg_per_g = den != 0 ? MMD_DEG_PER_RAD * Cb / den : NAN;
+    m->steer_gradient_deg_per_g = den != 0 ? MMD_DEG_PER_RAD * Cb / den : (double)NAN;
     m->understeer_gradient_deg_per_g =
         m->steer_gradient_deg_per_g - ackermann_deg_per_g;
 }
@@ -91,7 +91,7 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
         double Ab = o->lin.ay_g[MMD_P_BETA], Ad = o->lin.ay_g[MMD_P_STEER];
         double Cb = o->lin.cn[MMD_P_BETA], Cd = o->lin.cn[MMD_P_STEER];
         o->control_at_constant_ay_per_deg =
-            Ab != 0 ? (Cd - Cb * Ad / Ab) / MMD_DEG_PER_RAD : NAN;
+            Ab != 0 ? (Cd - Cb * Ad / Ab) / MMD_DEG_PER_RAD : (double)NAN;
     }
     o->ok = 1;
     snprintf(o->status, sizeof o->status, "ok");

@@ -7,6 +7,7 @@
  * plot_out.c takes each picture to its files.
  */
 #include "plot_maneuver.h"
+#include "log.h"
 
 #include <math.h>
 #include <plplot.h>
@@ -93,8 +94,8 @@ static void draw_lines(const struct mmd_ctx *c)
     for (size_t i = 0; i < d->n_steer; i += ks) {
         for (size_t j = 0; j < d->n_beta; j++) {
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
-            x[j] = p->converged ? p->ay_g : NAN;
-            y[j] = p->converged ? p->cn : NAN;
+            x[j] = p->converged ? p->ay_g : (double)NAN;
+            y[j] = p->converged ? p->cn : (double)NAN;
         }
         polyline(d->n_beta, x, y);
     }
@@ -102,8 +103,8 @@ static void draw_lines(const struct mmd_ctx *c)
     for (size_t j = 0; j < d->n_beta; j += kb) {
         for (size_t i = 0; i < d->n_steer; i++) {
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
-            x[i] = p->converged ? p->ay_g : NAN;
-            y[i] = p->converged ? p->cn : NAN;
+            x[i] = p->converged ? p->ay_g : (double)NAN;
+            y[i] = p->converged ? p->cn : (double)NAN;
         }
         polyline(d->n_steer, x, y);
     }
@@ -119,15 +120,15 @@ static void draw_bounds(const struct mmd_ctx *c)
         plcol0(C_FRONT);
         for (size_t j = 0; j < a->n_front; j++) {
             const struct mmd_bound *b = &a->front[j].side[s];
-            x[j] = b->reached ? b->ay_g : NAN;
-            y[j] = b->reached ? b->cn : NAN;
+            x[j] = b->reached ? b->ay_g : (double)NAN;
+            y[j] = b->reached ? b->cn : (double)NAN;
         }
         polyline(a->n_front, x, y);
         plcol0(C_REAR);
         for (size_t i = 0; i < a->n_rear; i++) {
             const struct mmd_bound *b = &a->rear[i].side[s];
-            x[i] = b->reached ? b->ay_g : NAN;
-            y[i] = b->reached ? b->cn : NAN;
+            x[i] = b->reached ? b->ay_g : (double)NAN;
+            y[i] = b->reached ? b->cn : (double)NAN;
         }
         polyline(a->n_rear, x, y);
     }
@@ -257,7 +258,7 @@ int mmd_plot_maneuver_mmd(const struct mmd_diagram *d,
     c.buf = calloc(2 * n + 2 * tr->n + 2, sizeof *c.buf);
     c.traj = c.buf + 2 * n;
     if (!c.buf) {
-        snprintf(err, errlen, "out of memory for the plot");
+        mmd_nomem_printf(err, errlen, "out of memory for the plot");
         return -1;
     }
     rc = mmd_page_emit(stem, &page, draw_mmd, &c, err, errlen);
@@ -346,7 +347,7 @@ int mmd_plot_margins(const struct mmd_trajectory *tr,
 
     c.buf = calloc(2 * tr->n + 2, sizeof *c.buf);
     if (!c.buf) {
-        snprintf(err, errlen, "out of memory for the plot");
+        mmd_nomem_printf(err, errlen, "out of memory for the plot");
         return -1;
     }
     rc = mmd_page_emit(stem, &page, draw_margins, &c, err, errlen);

@@ -58,7 +58,7 @@ static double number_at(const cJSON *o, const char *a, const char *b)
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, a);
     if (b)
         v = cJSON_GetObjectItemCaseSensitive(v, b);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+    return cJSON_IsNumber(v) ? v->valuedouble : (double)NAN;
 }
 
 static void result_clear(struct mmd_study_result *r)
@@ -161,7 +161,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     cJSON *root = cJSON_CreateObject(), *o;
 
     if (!root) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     cJSON_AddStringToObject(root, "id", c->id);

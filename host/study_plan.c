@@ -3,11 +3,13 @@
  * study-plan.json (see study.h).
  */
 #include "study.h"
+#include "log.h"
 
 #include <cjson/cJSON.h>
 #include <errno.h>
 #include <math.h>
 #include <stdint.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -154,13 +156,19 @@ static size_t split_words(const char *text, char words[][128], size_t max)
 }
 
 static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
-                   const char *fmt, const char *a, const char *b)
+                   const char *fmt, ...) __attribute__((format(printf, 4, 5)));
+
+static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
+                   const char *fmt, ...)
 {
     char where[1100];
+    va_list ap;
 
     mmd_setting_where(st, where, sizeof where);
     snprintf(err, errlen, "%s", where);
-    snprintf(err + strlen(err), errlen - strlen(err), fmt, a, b);
+    va_start(ap, fmt);
+    vsnprintf(err + strlen(err), errlen - strlen(err), fmt, ap);
+    va_end(ap);
     return -1;
 }
 
@@ -341,7 +349,7 @@ static int read_base(struct mmd_study *s, struct mmd_settings *base,
     }
     if (put_all(base, &scen) < 0 || put_all(base, &s->over) < 0) {
         mmd_settings_free(&scen);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     mmd_settings_free(&scen);
@@ -393,7 +401,7 @@ static int product_cases(struct mmd_study *s, const struct mmd_settings *base,
         continue;
     oom:
         mmd_settings_free(&own);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     return 0;
@@ -475,7 +483,7 @@ static int sensitivity_cases(struct mmd_study *s,
     }
     return 0;
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
     return -1;
 }
 
@@ -677,7 +685,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
     rc = 0;
     goto out;
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
 out:
     if (pl.handle)
         mmd_plugin_close(&pl);
@@ -745,7 +753,7 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
     return mmd_json_write(root, path, err, errlen);
 oom:
-    snprintf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory");
     return -1;
 }
 
@@ -758,7 +766,7 @@ static const char *str_of(const cJSON *o, const char *name)
 static double num_of(const cJSON *o, const char *name)
 {
     const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, name);
-    return cJSON_IsNumber(v) ? v->valuedouble : NAN;
+    return cJSON_IsNumber(v) ? v->valuedouble : (double)NAN;
 }
 
 static size_t case_of(const struct mmd_study *s, const char *id)

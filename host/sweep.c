@@ -6,6 +6,7 @@
  * workers.
  */
 #include "sweep.h"
+#include "log.h"
 
 #include <errno.h>
 #include <math.h>
@@ -829,7 +830,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     double cpu = 0.0;
 
     if (!w) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     memset(&sw, 0, sizeof sw);
@@ -865,7 +866,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             missing |= !wk->hist[h];
         }
         if (missing) {
-            snprintf(err, errlen, "out of memory");
+            mmd_nomem_printf(err, errlen, "out of memory");
             made++;
             rc = -1;
             break;
