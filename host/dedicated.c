@@ -45,14 +45,14 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
     double t0 = mmd_now();
 
     if (!x) {
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     x->how_front = calloc(a->n_front + 1, sizeof *x->how_front);
     x->how_rear = calloc(a->n_rear + 1, sizeof *x->how_rear);
     if (!x->how_front || !x->how_rear) {
         mmd_dedicated_free(x);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     if (mmd_lin_init(&l, mi, cfg, err, errlen) < 0) {

@@ -298,7 +298,7 @@ int mmd_run_diagram(struct mmd_run *run)
     /* the dedicated solves start from the sweep's states */
     if (mmd_diagram_alloc_states(&d, run->inst[0].nx) < 0) {
         mmd_diagram_free(&d);
-        mmd_log(MMD_LOG_ERROR, "out of memory for the grid");
+        mmd_nomem_log("out of memory for the grid");
         return MMD_EXIT_NOMEM;
     }
     total = d.n_steer * d.n_beta;

@@ -1,6 +1,7 @@
 /*
  * infile.c -- regular, bounded input files (see infile.h).
  */
+#include "log.h"
 #include "infile.h"
 
 #include <errno.h>
@@ -76,7 +77,7 @@ char *mmd_infile_readat(int dirfd, const char *name, const char *path,
         return NULL;
     buf = malloc(size + 2);
     if (!buf) {
-        snprintf(err, errlen, "%s: out of memory", path);
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         fclose(fp);
         return NULL;
     }

@@ -2,6 +2,7 @@
  * linearise.c -- dedicated steady solves and their derivatives with
  * respect to steer and sideslip (see linearise.h).
  */
+#include "log.h"
 #include "linearise.h"
 
 #include <math.h>
@@ -49,7 +50,7 @@ int mmd_lin_init(struct mmd_lin *l, struct mmd_instance *mi,
     l->ipiv = calloc(l->n, sizeof *l->ipiv);
     if (!l->z || !l->pt.y || !l->dz[0] || !l->work || !l->ipiv) {
         mmd_lin_free(l);
-        snprintf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     l->dz[1] = l->dz[0] + l->n;

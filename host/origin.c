@@ -1,6 +1,7 @@
 /*
  * origin.c -- metrics at AY -> 0 from the model at the origin (origin.h).
  */
+#include "log.h"
 #include "origin.h"
 
 #include <math.h>
@@ -47,7 +48,7 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
     o->h = ORIGIN_H;
     z0 = malloc(4 * l->n * sizeof *z0);
     if (!z0) {
-        snprintf(o->status, sizeof o->status, "out of memory");
+        mmd_nomem_printf(o->status, sizeof o->status, "out of memory");
         return -1;
     }
     zs = z0 + l->n;

@@ -2,6 +2,7 @@
  * trim.c -- the trim line from dedicated solves and its largest AY (see
  * trim.h).
  */
+#include "log.h"
 #include "trim.h"
 
 #include <math.h>
@@ -267,8 +268,8 @@ int mmd_trim_solve(struct mmd_lin *l, double ack, struct mmd_trim *t)
     }
     if (!mem || !t->side[0].lv || !t->side[1].lv) {
         for (int s = 0; s < 2; s++)
-            snprintf(t->side[s].status, sizeof t->side[s].status,
-                     "out of memory");
+            mmd_nomem_printf(t->side[s].status, sizeof t->side[s].status,
+                             "out of memory");
         free(mem);
         return 0;
     }
