@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "fit.h"
+#include "log.h"
 #include "plugin-api.h"
 
 #define MAX_SOLVED 96   /* points kept per line: a walk of 25/0.5 + steps */
@@ -563,7 +564,10 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
     double *pv_mem = pv.z;
     if (!gx || !gok || !ln.z || !ln.start || !pv.z || i_front < 0 ||
         i_rear < 0) {
-        /* keep the grid's boundaries */
+        /* keep the grid's boundaries; out of memory is said (exit 7), not
+         * passed off as boundaries from the grid */
+        if (i_front >= 0 && i_rear >= 0)
+            mmd_nomem_log("out of memory for the saturation-boundary solves");
         memset(how_front, MMD_BOUND_GRID, a->n_front * sizeof *how_front);
         memset(how_rear, MMD_BOUND_GRID, a->n_rear * sizeof *how_rear);
         goto out;
