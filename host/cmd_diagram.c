@@ -53,7 +53,7 @@ static void usage(FILE *out)
 "                     processes, a crash or hang costs its point only;\n"
 "                     off: threads of this process (for gdb)\n"
 "  --point-timeout S  kill a worker when no model call returned for S s\n"
-"                     (default 10); the point gets status timeout\n"
+"                     (default 10); the point gets status hung\n"
 "  --resume DIR       finish an interrupted run in DIR (its own arguments)\n"
 "  -q                 no progress line or summary\n"
 "  -v                 debug messages (the model's, CVODE's and KINSOL's, and\n"

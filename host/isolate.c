@@ -93,6 +93,19 @@ static void exit_trap(int status, void *arg)
     _exit(status);
 }
 
+pid_t mmd_worker_fork(void)
+{
+    pid_t parent = getpid(), pid;
+
+    fflush(NULL);
+    pid = fork();
+    if (pid == 0) {
+        if (prctl(PR_SET_PDEATHSIG, SIGKILL) < 0 || getppid() != parent)
+            _exit(0);   /* orphaned already, or no way to die with it */
+    }
+    return pid;
+}
+
 void mmd_worker_init(struct mmd_call_rec *rec)
 {
     struct rlimit no_core = {0, 0};
@@ -104,7 +117,6 @@ void mmd_worker_init(struct mmd_call_rec *rec)
         atomic_store(&rec->exit_status, -1);
     /* A crashing model is expected here: no core file per point. */
     setrlimit(RLIMIT_CORE, &no_core);
-    prctl(PR_SET_PDEATHSIG, SIGKILL);
     signal(SIGINT, SIG_IGN);
     signal(SIGTERM, SIG_IGN);
     /* A model's own abort() or fault must end the worker, not be caught
@@ -227,8 +239,7 @@ int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
         mmd_shared_free(box, sizeof *box);
         return -1;
     }
-    fflush(NULL);
-    pid = fork();
+    pid = mmd_worker_fork();
     if (pid < 0) {
         snprintf(buf, len, "fork: %s", strerror(errno));
         close(fds[0]);

@@ -106,10 +106,19 @@ int mmd_outputs_intact(double *y, size_t n);
 void *mmd_shared_alloc(size_t size);
 void mmd_shared_free(void *p, size_t size);
 
-/* In a fresh worker (after fork): no core files, dies with its parent,
- * leaves SIGINT and SIGTERM to the parent, and turns an exit() of the
- * model into an immediate _exit() that records the status in rec (so no
- * stdio buffer or atexit handler inherited from the parent runs twice). */
+/* fork() for a worker: stdio flushed first, and the child set to die
+ * with the thread that forked it (PR_SET_PDEATHSIG).  A parent that died
+ * between the fork and the child's prctl() would leave the child running
+ * for ever (seen: a hung model's worker ran for 74 minutes after its run
+ * was killed), so the child checks its parent after the prctl and ends
+ * itself if it was already orphaned.  The parent must keep the forking
+ * thread alive while the worker runs.  Returns fork()'s value. */
+pid_t mmd_worker_fork(void);
+
+/* In a fresh worker (after mmd_worker_fork): no core files, leaves SIGINT
+ * and SIGTERM to the parent, and turns an exit() of the model into an
+ * immediate _exit() that records the status in rec (so no stdio buffer or
+ * atexit handler inherited from the parent runs twice). */
 void mmd_worker_init(struct mmd_call_rec *rec);
 
 /* The status a worker's death gives the point it was on: crashed:SIG...,

@@ -19,6 +19,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "isolate.h"
 #include "model.h"
 #include "reserved.h"
 #include "scales.h"
@@ -1329,8 +1330,7 @@ int mmd_plugin_check(const struct mmd_plugin *pl,
                   MAP_SHARED | MAP_ANONYMOUS, -1, 0);
     if (shared != MAP_FAILED)
         memcpy(shared, rep, sizeof *rep);
-    fflush(NULL);
-    if (shared == MAP_FAILED || (pid = fork()) < 0) {
+    if (shared == MAP_FAILED || (pid = mmd_worker_fork()) < 0) {
         if (shared != MAP_FAILED)
             munmap(shared, sizeof *shared);
         run_checks(pl, settings, rep);

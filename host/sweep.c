@@ -526,8 +526,7 @@ static int spawn(struct worker *w, struct proc *pr, int phase,
         return -1;
     }
     memset(&w->rec->call, 0, sizeof w->rec->call);
-    fflush(NULL);
-    pr->pid = fork();
+    pr->pid = mmd_worker_fork();
     if (pr->pid < 0) {
         snprintf(err, errlen, "fork: %s", strerror(errno));
         return -1;

@@ -18,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/prctl.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <time.h>
@@ -216,6 +217,53 @@ Test(isolate, endless_loop_is_hung, .timeout = 60)
     remove_dir(dir);
 }
 
+
+/* A run killed outright (SIGKILL: no handler runs) takes its workers with
+ * it, whenever it is killed: before, while and after they are forked.
+ * The run is in a process group of its own, which its workers share; one
+ * second after the kill no process may be left in it.  The model hangs
+ * beyond 5 deg and the point timeout is long, so a surviving worker would
+ * spin for ever (as one did for 74 minutes before mmd_worker_fork). */
+Test(isolate, killed_run_leaves_no_worker, .timeout = 120)
+{
+    static const int delay_ms[] = {0, 1, 2, 3, 5, 8, 12, 20, 30, 50, 100, 300};
+    char dir[128];
+
+    /* Orphans come to this process, which reaps them (no zombie is left
+     * to count). */
+    cr_assert_eq(prctl(PR_SET_CHILD_SUBREAPER, 1), 0);
+    temp_dir(dir, sizeof dir, "kill");
+    for (size_t k = 0; k < sizeof delay_ms / sizeof delay_ms[0]; k++) {
+        pid_t pid = fork();
+        int st, left = 1;
+        cr_assert_geq(pid, 0);
+        if (pid == 0) {
+            setpgid(0, 0);
+            if (!freopen("/dev/null", "w", stderr))
+                _exit(126);
+            execl(MMD, "mmd", "diagram", "--model", TP "fault_hang.so",
+                  "--steer", "-2:2:2", "--beta", "-7.5:7.5:1.5", "-j", "2",
+                  "--point-timeout", "1000", "--no-plot", "-q", "-o", dir,
+                  (char *)NULL);
+            _exit(127);
+        }
+        setpgid(pid, pid); /* as the child does: no race with the kill */
+        usleep((useconds_t)delay_ms[k] * 1000);
+        kill(pid, SIGKILL);
+        cr_assert_eq(waitpid(pid, &st, 0), pid);
+        for (int t = 0; t < 100 && left; t++) {
+            usleep(10000);
+            while (waitpid(-pid, &st, WNOHANG) > 0)
+                ;
+            left = kill(-pid, 0) == 0;
+        }
+        if (left)
+            kill(-pid, SIGKILL); /* leave no spinning process behind */
+        cr_expect(!left, "a worker outlived its run killed after %d ms",
+                  delay_ms[k]);
+    }
+    remove_dir(dir);
+}
 /* A model that is slow but whose calls return is never a hang, however
  * long a point takes in all: 2 ms a call, points of ~100 calls, a point
  * timeout of 0.15 s. */
