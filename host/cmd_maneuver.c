@@ -351,10 +351,11 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
      * model (the same model, parameters and speed as the MMD's). */
     if (mmd_sweep_misconduct(d) > 0)
         mmd_log(MMD_LOG_WARNING, "boundaries from the grid only: the model "
-                "misbehaved in the MMD, and the dedicated solves would run "
-                "it in this process");
-    else if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, &an, err,
-                                 sizeof err) < 0)
+                "misbehaved in the MMD");
+    else if (mmd_dedicated_apply_isolated(run->sweep.isolate,
+                                     run->sweep.point_timeout, &run->inst[0],
+                                     &run->solver, d, &an, err,
+                                     sizeof err) != 0)
         mmd_log(MMD_LOG_WARNING, "boundaries from the grid only: %s", err);
     /* The driver's internal model from the MMD: steer per curvature of
      * path in a steady turn, from the steer gradient at the origin. */

@@ -3,7 +3,8 @@
  * solves of the model give independently of the grid: the metrics at
  * AY -> 0 (origin.h), the trim line's levels and largest AY (trim.h) and
  * the axle saturation boundaries (boundary.h).  The diagram job and the
- * manoeuvre's margins call mmd_dedicated_apply() after mmd_analyze(); the
+ * manoeuvre's margins call mmd_dedicated_apply_isolated() after
+ * mmd_analyze(); the
  * grid's own trim contour stays in the analysis (it is what the picture
  * draws).  Tools without the model (mmd plot, mmd compare) keep the
  * grid's values, and metrics.json says which were found how.
@@ -39,6 +40,20 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
                         const struct mmd_diagram *d, struct mmd_analysis *a,
                         char *err, size_t errlen);
 void mmd_dedicated_free(struct mmd_dedicated *x);
+
+/* mmd_dedicated_apply() in a worker process (isolate.h; in this process
+ * with MMD_ISOLATE_OFF), killed when no model call returned for `timeout`
+ * s: a model that crashes, exits or hangs there costs the dedicated
+ * values, not the run.  Returns 0 as mmd_dedicated_apply; -1 with err as
+ * it (or out of memory); 1 with err when the model misbehaved ("model X
+ * crashed:SIGSEGV in derivatives during the dedicated solves").  With
+ * anything but 0, a is the grid's analysis, unchanged. */
+int mmd_dedicated_apply_isolated(int isolate, double timeout,
+                                 struct mmd_instance *mi,
+                                 const struct mmd_solver_config *cfg,
+                                 const struct mmd_diagram *d,
+                                 struct mmd_analysis *a, char *err,
+                                 size_t errlen);
 
 /* Add what the dedicated solves found, and how, to metrics.json's root
  * (called by mmd_analysis_write_json when a->dedicated is set). */

@@ -258,26 +258,30 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
  * metrics.json could not be written. */
 static int analysis_phase(const struct mmd_run *run,
                           const struct mmd_diagram *d,
-                          struct mmd_analysis *an, int *have, char *err,
-                          size_t errlen)
+                          struct mmd_analysis *an, int *have,
+                          int *misconduct, char *err, size_t errlen)
 {
     char path[4200];
     double t = mmd_now();
     int rc = 0;
 
     *have = mmd_analyze(d, an, err, errlen) == 0;
+    *misconduct = 0;
     if (!*have) {
         mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
     } else {
         if (mmd_interrupted())
             ;   /* stop within a second: the grid's metrics will do */
         else if (mmd_sweep_misconduct(d) > 0)
+            /* told already; it would only be told again, or wait out
+             * another point timeout */
             mmd_log(MMD_LOG_WARNING, "metrics from the grid only: the model "
-                    "misbehaved in the sweep, and the dedicated solves would "
-                    "run it in this process");
-        else if (mmd_dedicated_apply(&run->inst[0], &run->solver, d, an, err,
-                                     errlen) < 0)
+                    "misbehaved in the sweep");
+        else if ((*misconduct = mmd_dedicated_apply_isolated(
+                      run->sweep.isolate, run->sweep.point_timeout,
+                      &run->inst[0], &run->solver, d, an, err, errlen)) != 0)
             mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);
+        *misconduct = *misconduct > 0;
         snprintf(path, sizeof path, "%s/metrics.json", run->write_dir);
         rc = mmd_analysis_write_json(d, an, path, err, errlen);
         mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
@@ -327,7 +331,7 @@ int mmd_run_diagram(struct mmd_run *run)
     struct picture_thread pth;
     struct table_writer tw;
     char err[2048];
-    int rc, have_analysis, drawing, plot_rc, picture_wanted;
+    int rc, have_analysis, drawing, plot_rc, picture_wanted, ded_misconduct;
     size_t total;
     pthread_t picture;
 
@@ -355,7 +359,8 @@ int mmd_run_diagram(struct mmd_run *run)
     }
     /* The analysis first, since the picture needs it; the picture is
      * drawn while this thread writes mmd.csv and run.json. */
-    plot_rc = analysis_phase(run, &d, &an, &have_analysis, err, sizeof err);
+    plot_rc = analysis_phase(run, &d, &an, &have_analysis, &ded_misconduct,
+                             err, sizeof err);
     picture_wanted = have_analysis && plot_rc == 0 && !run->opt.no_plot;
     pic.d = &d;
     pic.an = &an;
@@ -403,6 +408,11 @@ int mmd_run_diagram(struct mmd_run *run)
     if (stats.misconduct > 0) {
         mmd_log(MMD_LOG_ERROR, "the model misbehaved at %zu of %zu points "
                 "(see above); the rest was written", stats.misconduct, total);
+        return MMD_EXIT_MODEL;
+    }
+    if (ded_misconduct) {
+        mmd_log(MMD_LOG_ERROR, "the model misbehaved in the dedicated solves "
+                "(see above); the diagram and the grid's metrics were written");
         return MMD_EXIT_MODEL;
     }
     if ((double)stats.converged < run->min_converged * (double)total) {

@@ -13,7 +13,6 @@
 #include "boundary.h"
 #include "origin.h"
 
-#define MAX_LEVELS 400
 #define MAX_STEPS 400
 /* Arclength steps (rad in (delta, beta)) past the last level: start,
  * largest, smallest before giving up. */
@@ -129,7 +128,7 @@ static int beyond_limit(const double P[2])
 static int push_level(struct mmd_trim_side *ts, const struct cpt *c,
                       double ack)
 {
-    if (ts->n == MAX_LEVELS)
+    if (ts->n == MMD_TRIM_MAX_LEVELS)
         return -1;
     struct mmd_trim_level *lv = &ts->lv[ts->n++];
     memset(lv, 0, sizeof *lv);
@@ -179,7 +178,7 @@ static void side_solve(struct mmd_lin *l, double ack, int side,
     }
     take(l, c, origin, &S, NULL, sigma);
     /* Levels. */
-    for (int k = 1; k <= MAX_LEVELS; k++) {
+    for (int k = 1; k <= MMD_TRIM_MAX_LEVELS; k++) {
         double target = sigma * MMD_TRIM_LEVEL_G * k, g = dayds(&c->S, c->t);
         if (!(sigma * g > 0))
             break;
@@ -276,7 +275,7 @@ int mmd_trim_solve(struct mmd_lin *l, double ack, struct mmd_trim *t)
 
     memset(t, 0, sizeof *t);
     for (int s = 0; s < 2; s++) {
-        t->side[s].lv = calloc(MAX_LEVELS, sizeof *t->side[s].lv);
+        t->side[s].lv = calloc(MMD_TRIM_MAX_LEVELS, sizeof *t->side[s].lv);
         t->side[s].max_ay_g = NAN;
     }
     if (!mem || !t->side[0].lv || !t->side[1].lv) {

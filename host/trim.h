@@ -24,6 +24,8 @@
 
 #define MMD_TRIM_LEVEL_G 0.05
 #define MMD_TRIM_FOLD_TOL_RAD 1e-6
+/* Levels per side at most: 20 g at MMD_TRIM_LEVEL_G, far past any tire. */
+#define MMD_TRIM_MAX_LEVELS 400
 
 struct mmd_trim_level {
     double ay_g, delta, beta;   /* g, rad, rad                           */

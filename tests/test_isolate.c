@@ -264,6 +264,48 @@ Test(isolate, killed_run_leaves_no_worker, .timeout = 120)
     }
     remove_dir(dir);
 }
+/* A model that misbehaves only where the dedicated solves of the analysis
+ * go (past the grid: |beta| > 5 deg on a grid of +-4) costs their values,
+ * not the run: every point converges, metrics.json holds the grid's
+ * values (no dedicated_solves), one message names the model, the call and
+ * the death, and the run exits 4 after writing everything.  Crash and
+ * hang alike. */
+static void expect_dedicated_fault(const char *plugin, const char *opts,
+                                   const char *what)
+{
+    struct mmd_diagram d;
+    char dir[128], path[256], cmd[512];
+    size_t conv = 0;
+
+    cr_expect_eq(diagram(plugin, opts, dir, sizeof dir, &d), 4, "%s", out);
+    for (size_t p = 0; p < d.n_steer * d.n_beta; p++)
+        conv += (size_t)d.pt[p].converged;
+    cr_expect_eq(conv, d.n_steer * d.n_beta, "%s", out);
+    cr_expect(strstr(out, what), "expected \"%s\" in:\n%s", what, out);
+    cr_expect_eq(count(out, "during the dedicated solves"), 1, "%s", out);
+    snprintf(path, sizeof path, "%s/metrics.json", dir);
+    cr_expect_eq(access(path, R_OK), 0, "no metrics.json");
+    snprintf(cmd, sizeof cmd, "grep -q dedicated_solves %s", path);
+    cr_expect_neq(run(cmd), 0, "metrics.json claims dedicated solves");
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
+Test(isolate, crash_in_the_dedicated_solves_costs_their_values)
+{
+    expect_dedicated_fault("fault_null", "--steer -2:2:1 --beta -4:4:0.5",
+                           "model fault_null crashed:SIGSEGV in derivatives "
+                           "during the dedicated solves");
+}
+
+Test(isolate, hang_in_the_dedicated_solves_costs_their_values, .timeout = 60)
+{
+    expect_dedicated_fault("fault_hang", "--steer -2:2:1 --beta -4:4:0.5 "
+                           "--point-timeout 0.3",
+                           "model fault_hang hung in derivatives during the "
+                           "dedicated solves");
+}
+
 /* A model that is slow but whose calls return is never a hang, however
  * long a point takes in all: 2 ms a call, points of ~100 calls, a point
  * timeout of 0.15 s. */
@@ -294,6 +336,16 @@ static void expect_same_files(const char *a, const char *b)
     char cmd[512];
 
     snprintf(cmd, sizeof cmd, "cmp %s/mmd.csv %s/mmd.csv", a, b);
+    cr_expect_eq(run(cmd), 0, "%s vs %s: %s", a, b, out);
+}
+
+/* metrics.json too: the dedicated solves' values come back from their
+ * worker through shared memory exactly as computed in this process. */
+static void expect_same_metrics(const char *a, const char *b)
+{
+    char cmd[512];
+
+    snprintf(cmd, sizeof cmd, "cmp %s/metrics.json %s/metrics.json", a, b);
     cr_expect_eq(run(cmd), 0, "%s vs %s: %s", a, b, out);
 }
 
@@ -396,7 +448,7 @@ Test(isolate, a_failing_band_loses_only_the_band)
 }
 
 /* The shipped 3-DOF on a small grid: both isolation modes and 1 or 3
- * workers give the same mmd.csv, bit for bit. */
+ * workers give the same mmd.csv and metrics.json, bit for bit. */
 Test(isolate, same_result_in_both_modes_for_any_worker_count)
 {
     static const char *const modes[] = {"--isolate process -j 1",
@@ -411,8 +463,10 @@ Test(isolate, same_result_in_both_modes_for_any_worker_count)
                  "--beta -9:9:0.75 --no-plot -q -o %s %s", MMD, dirs[m],
                  modes[m]);
         cr_assert_eq(run(cmd), 0, "%s", out);
-        if (m > 0)
+        if (m > 0) {
             expect_same_files(dirs[0], dirs[m]);
+            expect_same_metrics(dirs[0], dirs[m]);
+        }
     }
     for (int m = 0; m < 4; m++)
         remove_dir(dirs[m]);
