@@ -221,12 +221,18 @@ $(BUILD)/tests/fmu/vendorcar.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h hos
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DVENDOR -DGUID='"{mmd-test-vendor-1}"' $< -o $@ -lm
 
+$(BUILD)/tests/fmu/once.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DONCE -DGUID='"{mmd-test-bicycle-1}"' $< -o $@ -lm
+
 $(BUILD)/tests/fmu/bicycle3.so: tests/fmu/bicycle_fmu3.c tests/fmu/bicycle.h host/fmi3.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DTOKEN='"{mmd-test-bicycle3-1}"' $< -o $@ -lm
 
-TESTFMU_SO := $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so $(BUILD)/tests/fmu/bicycle3.so
+TESTFMU_SO := $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so $(BUILD)/tests/fmu/bicycle3.so \
+              $(BUILD)/tests/fmu/once.so
 $(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
             $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)

@@ -534,7 +534,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     const struct mmd_setting *st;
     const char *model = "bicycle3dof";
     char model_path[4096];
-    int code = MMD_EXIT_CONFIG;
+    int code = MMD_EXIT_CONFIG, threads;
 
     memset(run, 0, sizeof *run);
     run->opt = *opt;
@@ -594,26 +594,31 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
             model = st->value;
         }
     }
-    if (!(opt->isolate && strcmp(opt->isolate, "off") == 0) &&
-        trial(run, model, &code, err, sizeof err) < 0)
+    threads = opt->isolate && strcmp(opt->isolate, "off") == 0;
+    if (!threads && trial(run, model, &code, err, sizeof err) < 0)
         goto fail;
     if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
         code = MMD_EXIT_PLUGIN;
         goto fail;
     }
-    if (run->plugin.once_per_process && run->jobs > 1) {
+    /* Threads need an instance each; worker processes each use their own
+     * copy of one (sweep.h). */
+    run->n_inst = threads ? run->jobs : 1;
+    if (run->plugin.once_per_process && run->n_inst > 1) {
         mmd_log(MMD_LOG_INFO, "%s: one instance per process "
-                "(canBeInstantiatedOnlyOncePerProcess): running on 1 thread",
+                "(canBeInstantiatedOnlyOncePerProcess), and --isolate off "
+                "runs in threads of one process: running on 1 thread (worker "
+                "processes, the default, run it in parallel)",
                 run->plugin.path);
-        run->jobs = 1;
+        run->jobs = run->n_inst = 1;
     }
-    run->inst = calloc((size_t)run->jobs, sizeof *run->inst);
+    run->inst = calloc((size_t)run->n_inst, sizeof *run->inst);
     if (!run->inst)
         goto oom;
-    for (int k = 0; k < run->jobs; k++)
+    for (int k = 0; k < run->n_inst; k++)
         if (mmd_instance_create(&run->inst[k], &run->plugin, &run->settings,
                                 mmd_host_sections, &code, err, sizeof err) < 0) {
-            run->jobs = k;
+            run->n_inst = k;
             goto fail;
         }
     if (read_host(run, err, sizeof err) < 0) {
@@ -633,10 +638,11 @@ fail:
 
 void mmd_run_free(struct mmd_run *run)
 {
-    for (int k = 0; k < run->jobs && run->inst; k++)
+    for (int k = 0; k < run->n_inst && run->inst; k++)
         mmd_instance_destroy(&run->inst[k]);
     free(run->inst);
     run->inst = NULL;
+    run->n_inst = 0;
     run->jobs = 0;
     if (run->plugin.handle)
         mmd_plugin_close(&run->plugin);
@@ -699,7 +705,13 @@ int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,
     if (run->opt.quiet)
         line.enabled = 0;
     run->sweep.quiet = run->opt.quiet;
-    rc = mmd_sweep_run(d, run->inst, run->jobs, f, &run->solver, &pr,
+    /* threads take an instance each (sweep.h) */
+    rc = mmd_sweep_run(d, run->inst,
+                       run->sweep.isolate == MMD_ISOLATE_OFF &&
+                               run->n_inst < run->jobs
+                           ? run->n_inst
+                           : run->jobs,
+                       f, &run->solver, &pr,
                        &run->sweep, stats, err, sizeof err);
     mmd_progress_end(&line);
     if (rc < 0) {

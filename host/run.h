@@ -59,8 +59,11 @@ struct mmd_run {
     struct mmd_run_options opt;
     struct mmd_settings settings;   /* vehicle < scenario < command line */
     struct mmd_plugin plugin;
-    struct mmd_instance *inst;      /* jobs of them                     */
-    int jobs;
+    struct mmd_instance *inst;      /* n_inst of them: jobs with threads
+                                       (--isolate off), else one (each
+                                       worker process has its own copy) */
+    int n_inst;
+    int jobs;                       /* workers                          */
     char name[256];                 /* scenario name, for the out dir   */
     char vehicle[256];              /* vehicle label                    */
     char vehicle_file[4096];        /* "" when the model defaults ran   */

@@ -846,7 +846,9 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     for (; made < jobs; made++) {
         struct worker *wk = &w[made];
         wk->sw = &sw;
-        if (factory(&instances[made], cfg, &wk->solver, err, errlen) < 0) {
+        struct mmd_instance *mi =
+            &instances[sw.isolate == MMD_ISOLATE_OFF ? made : 0];
+        if (factory(mi, cfg, &wk->solver, err, errlen) < 0) {
             rc = -1;
             break;
         }

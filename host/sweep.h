@@ -70,8 +70,12 @@ struct mmd_sweep_opts {
 };
 
 /* Fill d->pt for every (steer, beta) of the grid already in d, at speed
- * cfg->speed, with one instance per worker from `instances` (jobs of
- * them, all configured the same).  progress and opts may be NULL.
+ * cfg->speed, on `jobs` workers.  Threads (MMD_ISOLATE_OFF) take one
+ * instance each from `instances` (jobs of them, all configured the same);
+ * worker processes each take their own copy of instances[0], the only one
+ * read then: a model that allows one instance per process
+ * (canBeInstantiatedOnlyOncePerProcess) still runs in parallel, and setup
+ * is paid once.  progress and opts may be NULL.
  *
  * A point whose model crashed, exited, hung or failed costs that point;
  * its line tries the next point from the model's own initial state at
@@ -91,8 +95,8 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
                   struct mmd_sweep_stats *stats, char *err, size_t errlen);
 
 /* Points of d whose model crashed, exited, hung or wrote past its outputs
- * (mmd_point_status_misconduct).  The analysis' dedicated solves run the
- * model in the host process: after such a sweep they are left out. */
+ * (mmd_point_status_misconduct).  After such a sweep the analysis'
+ * dedicated solves are left out. */
 size_t mmd_sweep_misconduct(const struct mmd_diagram *d);
 
 #endif

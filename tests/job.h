@@ -37,12 +37,12 @@ static inline void run_job_with(struct job *j, const char *model,
     o.steer = steer;
     o.beta = beta;
     o.jobs = jobs;
+    o.isolate = job_isolate == MMD_ISOLATE_OFF ? "off" : "process";
     o.quiet = 1;
     for (size_t i = 0; sets && sets[i]; i++)
         cr_assert_eq(mmd_settings_put_arg(&o.cli, sets[i], err, sizeof err), 0);
     cr_assert_eq(mmd_run_prepare(&j->run, &o), MMD_EXIT_OK);
     cr_assert_eq(mmd_run_alloc_diagram(&j->run, &j->d), 0);
-    j->run.sweep.isolate = job_isolate;
     cr_assert_eq(mmd_run_sweep(&j->run, method, &j->d, &j->stats), MMD_EXIT_OK);
 }
 

@@ -285,7 +285,8 @@ Test(fmu, events_are_run_when_the_mapping_says_ignore)
 }
 
 /* canBeInstantiatedOnlyOncePerProcess: a second live instance is refused,
- * and a run asked for 2 threads runs on 1 with the same diagram. */
+ * and a run in threads (--isolate off) asked for 2 runs on 1 with the
+ * same diagram. */
 Test(fmu, once_per_process_runs_one_instance)
 {
     struct job f, t;
@@ -306,14 +307,61 @@ Test(fmu, once_per_process_runs_one_instance)
     pl.model->destroy(a);
     mmd_plugin_close(&pl);
 
+    job_isolate = MMD_ISOLATE_OFF;
     run_job_with(&f, FMU_DIR "once.fmu", NULL, "-4:4:2", "-4:4:2", "2",
                  MMD_METHOD_DYNAMIC, NULL);
     cr_assert_eq(f.run.jobs, 1);
     run_job_with(&t, TWIN, NULL, "-4:4:2", "-4:4:2", "1", MMD_METHOD_DYNAMIC,
                  NULL);
+    job_isolate = MMD_ISOLATE_PROCESS;
     same_diagram(&f.d, &t.d, 1e-9);
     free_job(&f);
     free_job(&t);
+}
+
+/* The same FMU in worker processes (the default) runs in parallel: -j 2
+ * computes in two processes, each with one instance (the FMU itself
+ * refuses a second), and gives -j 1's mmd.csv bit for bit and the native
+ * twin's diagram. */
+Test(fmu, once_per_process_runs_in_parallel_worker_processes)
+{
+    char base[] = "/tmp/mmd-fmu-once-XXXXXX", cmd[1024], pids[64],
+         one[64], two[64];
+    struct mmd_diagram a, b;
+    struct job t;
+    FILE *p;
+    int n = 0;
+
+    cr_assert_not_null(mkdtemp(base));
+    snprintf(pids, sizeof pids, "%s/pids", base);
+    snprintf(one, sizeof one, "%s/j1", base);
+    snprintf(two, sizeof two, "%s/j2", base);
+    cr_assert_eq(mkdir(pids, 0755), 0);
+    snprintf(cmd, sizeof cmd, "MMD_TEST_FMU_PIDS=%s %s diagram --model "
+             "%sonce.fmu --steer -4:4:0.5 --beta -4:4:0.5 -j 2 --no-plot -q "
+             "-o %s", pids, BUILD_DIR "/mmd", FMU_DIR, two);
+    cr_assert_eq(system(cmd), 0, "%s", cmd);
+    snprintf(cmd, sizeof cmd, "ls %s | wc -l", pids);
+    cr_assert_not_null(p = popen(cmd, "r"));
+    cr_assert_eq(fscanf(p, "%d", &n), 1);
+    pclose(p);
+    cr_expect_geq(n, 2, "the model ran in %d process(es)", n);
+    snprintf(cmd, sizeof cmd, "%s diagram --model %sonce.fmu --steer "
+             "-4:4:0.5 --beta -4:4:0.5 -j 1 --no-plot -q -o %s",
+             BUILD_DIR "/mmd", FMU_DIR, one);
+    cr_assert_eq(system(cmd), 0, "%s", cmd);
+    snprintf(cmd, sizeof cmd, "cmp %s/mmd.csv %s/mmd.csv", one, two);
+    cr_expect_eq(system(cmd), 0, "-j 1 and -j 2 differ");
+    cr_assert_eq(mmd_diagram_read(&a, one, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(mmd_diagram_read(&b, two, err, sizeof err), 0, "%s", err);
+    run_job_with(&t, TWIN, NULL, "-4:4:0.5", "-4:4:0.5", "1",
+                 MMD_METHOD_DYNAMIC, NULL);
+    same_diagram(&b, &t.d, 1e-9);
+    mmd_diagram_free(&a);
+    mmd_diagram_free(&b);
+    free_job(&t);
+    snprintf(cmd, sizeof cmd, "rm -rf %s", base);
+    cr_assert_eq(system(cmd), 0);
 }
 
 /* What the FMU's logger says reaches the host's log. */

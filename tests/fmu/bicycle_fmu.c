@@ -11,11 +11,21 @@
  *              angle in degrees, SAE signs (y right, z down), drive torque
  *              per rear wheel, lateral force per wheel, and global X, Y
  *              and heading among the states.
+ *   -DONCE     mmd's names, and canBeInstantiatedOnlyOncePerProcess kept by
+ *              the FMU itself (a second live instance in a process is
+ *              refused, as global state of generated code would need); each
+ *              process that computes derivatives creates a file named by
+ *              its pid in $MMD_TEST_FMU_PIDS, if set, so a test sees how
+ *              many processes ran the model.
  */
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef ONCE
+#include <fcntl.h>
+#include <unistd.h>
+#endif
 
 #include "bicycle.h"
 #include "fmi2.h"
@@ -140,6 +150,25 @@ EXPORT fmi2Status fmi2SetDebugLogging(fmi2Component c, fmi2Boolean on,
     return fmi2OK;
 }
 
+#ifdef ONCE
+static int live_instances;  /* in this process */
+static pid_t told_pid;      /* the process that created its pid file */
+
+static void tell_pid(void)
+{
+    const char *dir = getenv("MMD_TEST_FMU_PIDS");
+    char path[4096];
+    int fd;
+
+    if (!dir || told_pid == getpid())
+        return;
+    told_pid = getpid();
+    snprintf(path, sizeof path, "%s/%ld", dir, (long)told_pid);
+    if ((fd = open(path, O_WRONLY | O_CREAT, 0644)) >= 0)
+        close(fd);
+}
+#endif
+
 EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type,
                                      fmi2String guid, fmi2String resources,
                                      const fmi2CallbackFunctions *cb,
@@ -157,9 +186,21 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type,
                        "logStatusError", "wrong GUID %s", guid ? guid : "");
         return NULL;
     }
+#ifdef ONCE
+    if (live_instances > 0) {
+        if (cb->logger)
+            cb->logger(cb->componentEnvironment, name, fmi2Error,
+                       "logStatusError", "an instance is alive in this "
+                       "process already");
+        return NULL;
+    }
+#endif
     c = cb->allocateMemory(1, sizeof *c);
     if (!c)
         return NULL;
+#ifdef ONCE
+    live_instances++;
+#endif
     memcpy((void *)&c->cb, cb, sizeof *cb);
     c->name = name;
     c->logging = logging;
@@ -170,8 +211,12 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type,
 
 EXPORT void fmi2FreeInstance(fmi2Component c)
 {
-    if (c)
+    if (c) {
         ((struct comp *)c)->cb.freeMemory(c);
+#ifdef ONCE
+        live_instances--;
+#endif
+    }
 }
 
 EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean tol_on,
@@ -304,6 +349,9 @@ EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[],
 
     if (nx != N_STATES)
         return fmi2Error;
+#ifdef ONCE
+    tell_pid();
+#endif
     if ((s = result(k)) != fmi2OK)
         return s;
     memcpy(dx, &k->r[DX0], nx * sizeof *dx);

@@ -1,9 +1,9 @@
 #!/bin/sh
-# build.sh OUT MKFMU BICYCLE_SO VENDOR_SO BICYCLE3_SO -- the test FMUs, good and bad,
+# build.sh OUT MKFMU BICYCLE_SO VENDOR_SO BICYCLE3_SO ONCE_SO -- the test FMUs, good and bad,
 # into the folder OUT (called by the Makefile).  Each bad one is broken in
 # exactly one way; tests/test_fmu.c expects each reason.
 set -eu
-out=$1; mk=$2; bike=$3; vendor=$4; bike3=$5
+out=$1; mk=$2; bike=$3; vendor=$4; bike3=$5; once=$6
 src=$(dirname "$0")
 tmp=$out/xml
 mkdir -p "$out" "$tmp"
@@ -28,7 +28,9 @@ v dtd '1a <!DOCTYPE fmiModelDescription [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;
 v depvx 's/<Unknown index="11" dependencies="11"\/>/<Unknown index="11" dependencies="11 17"\/>/'
 v depay 's/<Unknown index="21" dependencies="11 12 13 17"\/>/<Unknown index="21" dependencies="11 12 13 17 18"\/>/'
 head -n 20 "$src/bicycle.xml" >"$tmp/badxml.xml"
-for n in once events wrongver cosim dtd badxml depvx depay; do
+# once.fmu: the flag, and a binary that keeps it (bicycle_fmu.c -DONCE).
+"$mk" "$out/once.fmu" "$(md "$tmp/once.xml")" "binaries/linux64/bicycle.so=$once"
+for n in events wrongver cosim dtd badxml depvx depay; do
   "$mk" "$out/$n.fmu" "$(md "$tmp/$n.xml")" "$B"
 done
 printf '[fmu]\nfile = events.fmu\nevents = ignore\n' >"$out/events-map.ini"
