@@ -25,6 +25,7 @@ const char *const mmd_call_names[MMD_CALL_COUNT] = {
     "destroy"};
 
 _Thread_local struct mmd_call_rec *mmd_call_now;
+atomic_ulong *mmd_heartbeat;
 
 void mmd_call_where(const struct mmd_call_rec *r, char *buf, size_t len)
 {
@@ -212,6 +213,7 @@ int mmd_interrupt_exit_code(void)
 
 struct isolated_box {
     struct mmd_call_rec rec;
+    atomic_ulong beats;     /* mmd_heartbeat, if this is the outermost */
     atomic_int returned;
     int rc;
 };
@@ -250,6 +252,8 @@ int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
     if (pid == 0) {
         close(fds[0]);
         mmd_worker_init(&box->rec);
+        if (!mmd_heartbeat)
+            mmd_heartbeat = &box->beats;
         box->rc = fn(ctx);
         fflush(NULL);
         atomic_store(&box->returned, 1);
@@ -261,7 +265,8 @@ int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
         struct pollfd p[2] = {{fds[0], POLLIN, 0},
                               {mmd_interrupt_fd(), POLLIN, 0}};
         int n = poll(p, mmd_interrupt_fd() >= 0 ? 2 : 1, 100);
-        unsigned long c = atomic_load(&box->rec.calls);
+        unsigned long c = atomic_load(&box->rec.calls) +
+                          atomic_load(&box->beats);
         if (n > 0 && (p[0].revents & (POLLHUP | POLLIN | POLLERR)))
             break;
         if (mmd_interrupted()) {

@@ -65,6 +65,13 @@ struct mmd_call_rec {
 /* The record this thread reports into, or NULL. */
 extern _Thread_local struct mmd_call_rec *mmd_call_now;
 
+/* Model calls made anywhere in this process and the workers it forks, in
+ * memory the outermost mmd_isolated_run() watches, or NULL: the watcher
+ * sees progress however the work inside is laid out (threads with call
+ * records of their own, worker processes of their own).  Increments may
+ * race; the watcher only needs the count to move. */
+extern atomic_ulong *mmd_heartbeat;
+
 /* Before a model call; mmd_call_done() after it returned. */
 static inline void mmd_call_enter(int call)
 {
@@ -79,6 +86,11 @@ static inline void mmd_call_enter(int call)
             atomic_load_explicit(&r->calls, memory_order_relaxed) + 1,
             memory_order_relaxed);
     }
+    if (mmd_heartbeat)
+        atomic_store_explicit(
+            mmd_heartbeat,
+            atomic_load_explicit(mmd_heartbeat, memory_order_relaxed) + 1,
+            memory_order_relaxed);
 }
 
 static inline void mmd_call_done(void)
@@ -142,8 +154,9 @@ int mmd_interrupt_exit_code(void);
 
 /* Run fn(ctx) in a forked worker with rec as its call record; what fn
  * must hand back it writes into memory from mmd_shared_alloc().  Waits
- * for it, killing it when no model call returned for `timeout` s (<= 0:
- * no limit) or on the run's interrupt.  Returns 0 if fn returned (its
+ * for it, killing it when no model call was made (in it, its threads or
+ * its own workers: mmd_heartbeat) for `timeout` s (<= 0: no limit) or on
+ * the run's interrupt.  Returns 0 if fn returned (its
  * return value in *fn_rc), else -1 with the death's status in buf
  * ("crashed:SIGSEGV", "exited:0", "hung", "interrupted"); rec->call
  * then tells the call it died in.  With isolate == MMD_ISOLATE_OFF, calls

@@ -134,14 +134,19 @@ struct mmd_study_result {
     double ackermann_deg_per_g;
     char limit_balance[16];    /* understeer, oversteer or ""            */
     double time_s;             /* wall time of the case                  */
-    double cpu_s;              /* its CPU time (it runs on one thread)   */
+    double cpu_s;              /* its CPU time (its process and the
+                                  the workers it reaped)                 */
     char message[512];         /* its first error, "" if none            */
 };
 
-/* Run case i into DIR/cases/ID (the diagram job in this process, on one
- * thread, pictures only if the study asks).  The case's folder ends with
- * case.json, written last.  Thread-safe.  Returns the case's exit code
- * (enum mmd_exit); *r holds the outcome. */
+/* Run case i into DIR/cases/ID: the diagram job on one thread in a
+ * process of its own, the model called there (--isolate off); if the
+ * model crashes, exits or hangs, the case again with every model call in
+ * worker processes (--isolate process), so a misbehaving model costs its
+ * own points as in `mmd diagram`, never the study.  Pictures only if the
+ * study asks.  The case's folder ends with case.json, written last.
+ * Thread-safe.  Returns the case's exit code (enum mmd_exit); *r holds the
+ * outcome. */
 int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
                        struct mmd_study_result *r);
 

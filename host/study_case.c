@@ -11,11 +11,13 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include "atomic.h"
 #include "analysis.h"
 #include "diagram.h"
+#include "isolate.h"
 #include "json.h"
 #include "log.h"
 #include "plot.h"
@@ -184,41 +186,52 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     return mmd_json_write(root, path, err, errlen);
 }
 
-int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
-                       struct mmd_study_result *r)
+/* What a case's process hands back (shared memory). */
+struct case_box {
+    struct mmd_study_result r;
+    int rc, have_metrics;
+};
+
+struct case_job {
+    const struct mmd_study *s;
+    size_t i;
+    const char *cdir;
+    const char *isolate;   /* --isolate: off or process */
+    struct case_box *box;
+};
+
+static double cpu_seconds(int who)
 {
-    const struct mmd_study_case *c = &s->cases[i];
+    struct rusage ru;
+
+    if (getrusage(who, &ru) < 0)
+        return (double)NAN;
+    return (double)(ru.ru_utime.tv_sec + ru.ru_stime.tv_sec) +
+           1e-6 * (double)(ru.ru_utime.tv_usec + ru.ru_stime.tv_usec);
+}
+
+/* The diagram job of the case into its folder, and its outcome read back
+ * from the files it wrote; in the case's own process. */
+static int case_compute(void *ctx)
+{
+    struct case_job *j = ctx;
+    const struct mmd_study *s = j->s;
+    const struct mmd_study_case *c = &s->cases[j->i];
+    struct mmd_study_result *r = &j->box->r;
     struct mmd_run_options o;
     struct mmd_run run;
-    char cdir[4200], path[4300], mc[32], err[2048], paths[4][4096];
-    int n_paths = 0, rc, have_metrics = 0;
-    double t0 = mmd_now(), c0 = mmd_thread_cpu();
-    cJSON *j;
-
-    result_clear(r);
-    snprintf(cdir, sizeof cdir, "%s/cases/%s", dir, c->id);
-    if (mmd_make_dirs(cdir, err, sizeof err) < 0) {
-        mmd_log(MMD_LOG_ERROR, "case %s: %s", c->id, err);
-        snprintf(r->status, sizeof r->status, "io_error");
-        r->exit_code = MMD_EXIT_IO;
-        return MMD_EXIT_IO;
-    }
-    /* Whatever a half-written earlier run left must not be read back. */
-    for (int k = 0; k < 3; k++) {
-        static const char *const stale[] = {"case.json", "metrics.json",
-                                            "run.json"};
-        snprintf(path, sizeof path, "%s/%s", cdir, stale[k]);
-        if (unlink(path) < 0 && errno != ENOENT)
-            mmd_log(MMD_LOG_WARNING, "unlink %s: %s", path, strerror(errno));
-    }
+    char path[4300], mc[32], paths[4][4096];
+    int n_paths = 0, rc;
+    cJSON *js;
 
     mmd_log_capture(r->message, sizeof r->message);
     mmd_run_options_init(&o);
     o.scenario = s->scenario;
-    o.out_dir = cdir;
+    o.out_dir = j->cdir;
     o.jobs = "1";
     o.quiet = 1;
     o.no_plot = 1;
+    o.isolate = j->isolate;
     snprintf(mc, sizeof mc, "%.17g", s->min_converged);
     o.min_converged = mc;
     rc = MMD_EXIT_OK;
@@ -246,30 +259,103 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     r->exit_code = rc;
     mmd_log_capture(NULL, 0);
 
-    snprintf(path, sizeof path, "%s/run.json", cdir);
-    if ((j = read_json(path))) {
-        r->points = number_at(j, "grid", "points");
-        r->converged = number_at(j, "counts", "converged");
-        cJSON_Delete(j);
+    snprintf(path, sizeof path, "%s/run.json", j->cdir);
+    if ((js = read_json(path))) {
+        r->points = number_at(js, "grid", "points");
+        r->converged = number_at(js, "counts", "converged");
+        cJSON_Delete(js);
     }
-    snprintf(path, sizeof path, "%s/metrics.json", cdir);
-    if ((j = read_json(path))) {
-        const cJSON *lb = cJSON_GetObjectItemCaseSensitive(j, "limit_balance");
-        have_metrics = 1;
+    snprintf(path, sizeof path, "%s/metrics.json", j->cdir);
+    if ((js = read_json(path))) {
+        const cJSON *lb = cJSON_GetObjectItemCaseSensitive(js, "limit_balance");
+        j->box->have_metrics = 1;
         for (int m = 0; m < MMD_SM_COUNT; m++)
-            r->metric[m] = number_at(j, mmd_study_metric_names[m], NULL);
-        r->ackermann_deg_per_g = number_at(j, "ackermann_deg_per_g", NULL);
+            r->metric[m] = number_at(js, mmd_study_metric_names[m], NULL);
+        r->ackermann_deg_per_g = number_at(js, "ackermann_deg_per_g", NULL);
         if (cJSON_IsString(lb))
             snprintf(r->limit_balance, sizeof r->limit_balance, "%s",
                      lb->valuestring);
-        cJSON_Delete(j);
+        cJSON_Delete(js);
     }
-    snprintf(r->status, sizeof r->status, "%s",
-             status_of(rc, r, s->min_converged, have_metrics));
-    if (s->pictures && have_metrics && draw_case(cdir, err, sizeof err) < 0)
+    j->box->rc = rc;
+    /* this process and the workers it reaped: the case's CPU time */
+    r->cpu_s = cpu_seconds(RUSAGE_SELF) + cpu_seconds(RUSAGE_CHILDREN);
+    return 0;
+}
+
+/* A case runs in a process of its own, first with the model called in
+ * that process (--isolate off: no worker is forked, so a case costs what
+ * its diagram does); a model that crashes, exits or hangs there costs
+ * only that process, and the case is run again with every model call in
+ * worker processes (--isolate process), where it costs its own points as
+ * in `mmd diagram`.  A case whose process dies even so is a row with the
+ * death for its status.  The picture (if the study wants it) is drawn
+ * here, case.json written last. */
+int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
+                       struct mmd_study_result *r)
+{
+    static const char *const modes[2] = {"off", "process"};
+    const struct mmd_study_case *c = &s->cases[i];
+    struct case_box *box = NULL;
+    struct case_job j;
+    char cdir[4200], path[4300], err[2048], how[64];
+    int rc = MMD_EXIT_MODEL, done = 0, fn_rc;
+    double t0 = mmd_now();
+
+    result_clear(r);
+    snprintf(cdir, sizeof cdir, "%s/cases/%s", dir, c->id);
+    if (mmd_make_dirs(cdir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "case %s: %s", c->id, err);
+        snprintf(r->status, sizeof r->status, "io_error");
+        r->exit_code = MMD_EXIT_IO;
+        return MMD_EXIT_IO;
+    }
+    /* Whatever a half-written earlier run left must not be read back. */
+    for (int k = 0; k < 3; k++) {
+        static const char *const stale[] = {"case.json", "metrics.json",
+                                            "run.json"};
+        snprintf(path, sizeof path, "%s/%s", cdir, stale[k]);
+        if (unlink(path) < 0 && errno != ENOENT)
+            mmd_log(MMD_LOG_WARNING, "unlink %s: %s", path, strerror(errno));
+    }
+    if (!(box = mmd_shared_alloc(sizeof *box))) {
+        mmd_nomem_printf(r->message, sizeof r->message, "out of memory");
+        snprintf(r->status, sizeof r->status, "model_error");
+        r->exit_code = MMD_EXIT_NOMEM;
+        return MMD_EXIT_NOMEM;
+    }
+    for (int attempt = 0; attempt < 2 && !done; attempt++) {
+        struct mmd_call_rec rec = {0};
+        /* the second try's own workers tell a hang first */
+        double timeout = attempt == 0 ? MMD_POINT_TIMEOUT_DEFAULT
+                                      : 3 * MMD_POINT_TIMEOUT_DEFAULT;
+        memset(box, 0, sizeof *box);
+        result_clear(&box->r);
+        j = (struct case_job){s, i, cdir, modes[attempt], box};
+        if (mmd_isolated_run(MMD_ISOLATE_PROCESS, timeout, &rec, case_compute,
+                             &j, &fn_rc, how, sizeof how) == 0) {
+            *r = box->r;
+            rc = box->rc;
+            done = 1;
+        } else if (attempt == 0) {
+            mmd_log(MMD_LOG_INFO, "case %s: the model %s in the case's "
+                    "process; running the case again with every model call "
+                    "in worker processes", c->id, how);
+        } else {
+            snprintf(r->status, sizeof r->status, "%.31s", how);
+            snprintf(r->message, sizeof r->message, "the case's process %s "
+                     "even with every model call in worker processes", how);
+            r->exit_code = rc = MMD_EXIT_MODEL;
+        }
+    }
+    if (done)
+        snprintf(r->status, sizeof r->status, "%s",
+                 status_of(rc, r, s->min_converged, box->have_metrics));
+    if (done && s->pictures && box->have_metrics &&
+        draw_case(cdir, err, sizeof err) < 0)
         mmd_log(MMD_LOG_WARNING, "case %s: no picture: %s", c->id, err);
+    mmd_shared_free(box, sizeof *box);
     r->time_s = mmd_now() - t0;
-    r->cpu_s = mmd_thread_cpu() - c0;
     r->found = 1;
     snprintf(path, sizeof path, "%s/case.json", cdir);
     if (write_case_json(path, c, r, err, sizeof err) < 0) {

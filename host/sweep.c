@@ -441,6 +441,7 @@ static void run_threads(struct worker *w, int jobs, int phase,
                         const struct mmd_sweep_progress *pr)
 {
     struct thread_arg a[256];
+    struct mmd_call_rec *caller = mmd_call_now;
     int started = 0;
 
     for (int k = 1; k < jobs && k < 256; k++) {
@@ -452,7 +453,7 @@ static void run_threads(struct worker *w, int jobs, int phase,
     }
     mmd_call_now = &w[0].rec->call;
     run_phase(&w[0], phase, pr);
-    mmd_call_now = NULL;
+    mmd_call_now = caller;
     for (int k = 1; k <= started; k++)
         pthread_join(w[k].thread, NULL);
 }

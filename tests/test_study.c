@@ -383,6 +383,68 @@ Test(study, a_failed_case_is_a_row, .init = make_dir, .fini = remove_dir)
     mmd_study_free(&s);
 }
 
+/* A model that crashes (beyond 5 deg of sideslip: tests/plugins/fault.h)
+ * costs each case its own points, not the case and not the study: every
+ * case is run again with every model call in worker processes and gives
+ * the diagram `mmd diagram` gives, point for point (the same mmd.csv),
+ * with the grid's metrics.  The once-per-process FMU, which refuses a
+ * second instance in a process, runs at -j 2 with every case ok: each
+ * case has a process of its own. */
+Test(study, a_misbehaving_model_costs_its_points_not_the_case,
+     .init = make_dir, .fini = remove_dir)
+{
+    struct mmd_study s;
+    struct mmd_study_result r;
+    char out[256], ref[256], cmd[1400], cwd[1024], text[2048];
+    size_t failed;
+
+    cr_assert_not_null(getcwd(cwd, sizeof cwd));
+    snprintf(text, sizeof text,
+             "[scenario]\nmodel = %s/%s\nspeed_kph = 70\n"
+             "[grid]\nsteer = -2:2:2\nbeta = -7.5:7.5:1.5\n", cwd,
+             BUILD_DIR "/tests/plugins/fault_null.so");
+    write_file("scen.ini", text);
+    write_file("f.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                        "speed_kph = 60 70 80\n");
+    run_study(&s, "f.ini", 2, NULL, NULL, &failed);
+    cr_assert_eq(s.n_cases, 3);
+    path_in(out, sizeof out, "out");
+    path_in(ref, sizeof ref, "ref");
+    for (size_t i = 0; i < s.n_cases; i++) {
+        cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
+        cr_expect_float_eq(r.points, 33, 0);
+        cr_expect_float_eq(r.converged, 21, 0, "case %zu", i); /* 12 lost */
+        cr_expect(isfinite(r.metric[MMD_SM_UNDERSTEER_GRADIENT]), "case %zu", i);
+        cr_expect_eq(r.exit_code, 4);
+    }
+    /* The 70 km/h case against mmd diagram. */
+    snprintf(cmd, sizeof cmd, "%s diagram %s/scen.ini --no-plot -q -j 1 -o %s "
+             ">/dev/null 2>&1", MMD, dir, ref);
+    cr_expect_eq(WEXITSTATUS(system(cmd)), 4);
+    for (size_t i = 0; i < s.n_cases; i++)
+        if (kph(&s.cases[i]) == 70) {
+            snprintf(cmd, sizeof cmd, "cmp %s/cases/%s/mmd.csv %s/mmd.csv", out,
+                     s.cases[i].id, ref);
+            cr_expect_eq(system(cmd), 0, "%s", cmd);
+        }
+    mmd_study_free(&s);
+
+    snprintf(text, sizeof text,
+             "[scenario]\nmodel = %s/%s\nspeed_kph = 70\n"
+             "[grid]\nsteer = -4:4:1\nbeta = -4:4:1\n", cwd,
+             BUILD_DIR "/tests/fmu/once.fmu");
+    write_file("scen.ini", text);
+    write_file("o.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                        "speed_kph = 50 60 70 80\n");
+    run_study(&s, "o.ini", 2, NULL, NULL, &failed);
+    cr_expect_eq(failed, 0);
+    for (size_t i = 0; i < s.n_cases; i++) {
+        cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
+        cr_expect_str_eq(r.status, "ok", "case %zu: %s", i, r.message);
+    }
+    mmd_study_free(&s);
+}
+
 Test(study, resume_keeps_finished_cases, .init = make_dir, .fini = remove_dir)
 {
     struct mmd_study s, s2;
