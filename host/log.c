@@ -3,6 +3,7 @@
  */
 #include "log.h"
 
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdatomic.h>
 #include <stdint.h>
@@ -120,18 +121,22 @@ void mmd_nomem_log(const char *fmt, ...)
 static _Atomic uint64_t own_seen[N_SEEN];
 static _Atomic uint64_t *seen = own_seen;
 
-void mmd_log_share(void)
+static void share_seen(void)
 {
-    _Atomic uint64_t *s;
+    _Atomic uint64_t *s = mmd_shared_alloc(N_SEEN * sizeof *s);
 
-    if (seen != own_seen)
-        return;
-    s = mmd_shared_alloc(N_SEEN * sizeof *s);
     if (!s)
         return;
     for (size_t i = 0; i < N_SEEN; i++)
         atomic_store(&s[i], atomic_load(&own_seen[i]));
     seen = s;
+}
+
+void mmd_log_share(void)
+{
+    static pthread_once_t once = PTHREAD_ONCE_INIT;
+
+    pthread_once(&once, share_seen);
 }
 
 static int first_time(const char *a, const char *b)

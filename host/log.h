@@ -38,7 +38,8 @@ void mmd_log_capture(char *buf, size_t len);
 void mmd_log_plugin(void *host_data, int level, const char *message);
 
 /* Share the once-only table of mmd_log_plugin() with processes forked
- * from now on. */
+ * from now on (a study's cases, a sweep's workers).  Thread-safe; the
+ * first call does it. */
 void mmd_log_share(void);
 
 #endif

@@ -318,6 +318,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
         if (unlink(path) < 0 && errno != ENOENT)
             mmd_log(MMD_LOG_WARNING, "unlink %s: %s", path, strerror(errno));
     }
+    mmd_log_share(); /* a model's message told once, not once a case */
     if (!(box = mmd_shared_alloc(sizeof *box))) {
         mmd_nomem_printf(r->message, sizeof r->message, "out of memory");
         snprintf(r->status, sizeof r->status, "model_error");

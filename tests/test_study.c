@@ -445,6 +445,36 @@ Test(study, a_misbehaving_model_costs_its_points_not_the_case,
     mmd_study_free(&s);
 }
 
+/* A model's message is told once per study, not once per case, though
+ * every case has a process of its own: the 14-DOF on the Big Car's tire
+ * file says at setup that the file has no combined-slip coefficients, one
+ * line per axle. */
+Test(study, a_models_message_is_told_once, .init = make_dir,
+     .fini = remove_dir)
+{
+    char cwd[1024], text[2048], cmd[1600], line[4096];
+    int front = 0, rear = 0;
+    FILE *p;
+
+    cr_assert_not_null(getcwd(cwd, sizeof cwd));
+    snprintf(text, sizeof text,
+             "[sweep]\nscenario = %s/scenarios/paper-70kph.ini\n"
+             "vary = speed_kph\nspeed_kph = 50 60 70 80\n"
+             "[scenario]\nmodel = multibody14\n"
+             "[grid]\nsteer = -1:1:1\nbeta = -1:1:1\n", cwd);
+    write_file("m.ini", text);
+    snprintf(cmd, sizeof cmd, "%s sweep %s/m.ini -j 2 -q -o %s/out 2>&1", MMD,
+             dir, dir);
+    cr_assert_not_null(p = popen(cmd, "r"));
+    while (fgets(line, sizeof line, p)) {
+        front += strstr(line, "tire.front") && strstr(line, "combined-slip");
+        rear += strstr(line, "tire.rear") && strstr(line, "combined-slip");
+    }
+    cr_expect_eq(WEXITSTATUS(pclose(p)), 0);
+    cr_expect_eq(front, 1);
+    cr_expect_eq(rear, 1);
+}
+
 Test(study, resume_keeps_finished_cases, .init = make_dir, .fini = remove_dir)
 {
     struct mmd_study s, s2;
