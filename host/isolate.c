@@ -68,12 +68,28 @@ int mmd_outputs_intact(double *y, size_t n)
     return intact;
 }
 
+/* Linux 5.14; glibc 2.36's headers do not name it yet. */
+#ifndef MADV_POPULATE_WRITE
+#define MADV_POPULATE_WRITE 23
+#endif
+
+void mmd_shared_populate(void *p, size_t size)
+{
+    /* A kernel without it says EINVAL: the pages then fault in one by one,
+     * as without the call. */
+    if (p && size)
+        madvise(p, size, MADV_POPULATE_WRITE);
+}
+
 void *mmd_shared_alloc(size_t size)
 {
     void *p = mmap(NULL, size ? size : 1, PROT_READ | PROT_WRITE,
                    MAP_SHARED | MAP_ANONYMOUS, -1, 0);
 
-    return p == MAP_FAILED ? NULL : p;
+    if (p == MAP_FAILED)
+        return NULL;
+    mmd_shared_populate(p, size);
+    return p;
 }
 
 void mmd_shared_free(void *p, size_t size)

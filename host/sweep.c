@@ -491,6 +491,7 @@ static void worker_main(struct worker *w, int phase, const struct resume *rs,
     long k;
 
     mmd_worker_init(&w->rec->call);
+    mmd_shared_populate(w->sw->map, w->sw->map_size);
     atomic_store(&w->rec->busy, 0);
     atomic_store(&w->rec->active, 0);
     if (rs) {
