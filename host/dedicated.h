@@ -20,6 +20,7 @@
 #include "model.h"
 #include "origin.h"
 #include "solver.h"
+#include "sweep.h"
 #include "trim.h"
 
 struct mmd_dedicated {
@@ -40,6 +41,24 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
                         const struct mmd_diagram *d, struct mmd_analysis *a,
                         char *err, size_t errlen);
 void mmd_dedicated_free(struct mmd_dedicated *x);
+
+/* The dedicated solves as a sweep's after-job (sweep.h), so they run in
+ * one of the sweep's worker processes instead of a fork of their own:
+ * made before the sweep with the grid's size (NULL: out of memory); the
+ * worker analyses the finished diagram itself and solves; _take() puts
+ * the values into the caller's own analysis of the same diagram and
+ * returns as mmd_dedicated_apply_isolated() below. */
+struct mmd_dedicated_job;
+struct mmd_dedicated_job *mmd_dedicated_job_new(
+    const struct mmd_solver_config *cfg, size_t n_steer, size_t n_beta);
+/* The after-job itself: mmd_sweep_opts.after, with the job as its ctx. */
+void mmd_dedicated_job_after(void *job, struct mmd_instance *mi,
+                             const struct mmd_diagram *d);
+int mmd_dedicated_job_take(struct mmd_dedicated_job *j,
+                           const struct mmd_sweep_stats *st,
+                           const char *model, struct mmd_analysis *a,
+                           char *err, size_t errlen);
+void mmd_dedicated_job_free(struct mmd_dedicated_job *j);
 
 /* mmd_dedicated_apply() in a worker process (isolate.h; in this process
  * with MMD_ISOLATE_OFF), killed when no model call returned for `timeout`

@@ -1,10 +1,11 @@
 /*
  * dedicated_worker.c -- the dedicated solves in a worker process (see
- * dedicated.h): the worker runs mmd_dedicated_apply() on its copy of the
- * analysis and hands back, through shared memory, every value that call
- * changes: the headline and side metrics, the boundary lines, and the
+ * dedicated.h): the worker runs mmd_dedicated_apply() on its own analysis
+ * of the diagram and hands back, through shared memory, every value that
+ * call changes: the headline and side metrics, the boundary lines, and the
  * struct mmd_dedicated with its arrays (how each boundary was found, the
- * trim levels).
+ * trim levels).  Two ways in: a sweep's after-job (the diagram), or a
+ * worker of its own (the manoeuvre, whose MMD may come from a folder).
  */
 #include "dedicated.h"
 
@@ -14,25 +15,26 @@
 
 #include "isolate.h"
 #include "log.h"
+#include "progress.h"
 
-/* What comes back; the arrays follow it in the same mapping. */
+enum { BOX_NOT_RUN = 0, BOX_DONE, BOX_FAILED, BOX_SKIPPED };
+
+/* What comes back, at the head of one shared mapping; the arrays follow. */
 struct box {
-    int rc;
-    char err[1024];
+    int state;                  /* BOX_*                                  */
+    char err[1024];             /* BOX_FAILED: why                        */
     struct mmd_metrics headline, side[2];
     struct mmd_dedicated x;     /* its pointers are the worker's: unused */
     size_t n_levels[2];
 };
 
-struct job {
-    struct mmd_instance *mi;
-    const struct mmd_solver_config *cfg;
-    const struct mmd_diagram *d;
-    struct mmd_analysis *a;     /* the worker's copy */
+struct mmd_dedicated_job {
     struct box *box;
+    size_t size, nf, nr;
     struct mmd_bound_line *front, *rear;
     unsigned char (*how_front)[2], (*how_rear)[2];
     struct mmd_trim_level *levels[2];
+    const struct mmd_solver_config *cfg;
 };
 
 static size_t align(size_t n)
@@ -40,38 +42,126 @@ static size_t align(size_t n)
     return (n + 63) & ~(size_t)63;
 }
 
-static int job_run(void *ctx)
+struct mmd_dedicated_job *mmd_dedicated_job_new(
+    const struct mmd_solver_config *cfg, size_t n_steer, size_t n_beta)
 {
-    struct job *j = ctx;
-    struct box *b = j->box;
-    const struct mmd_dedicated *x;
+    struct mmd_dedicated_job *j = calloc(1, sizeof *j);
+    size_t nf = n_beta, nr = n_steer, off;
+    char *m;
 
-    b->rc = mmd_dedicated_apply(j->mi, j->cfg, j->d, j->a, b->err,
-                                sizeof b->err);
-    if (b->rc < 0)
-        return 0;
-    x = j->a->dedicated;
-    b->headline = j->a->headline;
-    memcpy(b->side, j->a->side, sizeof b->side);
+    if (!j)
+        return NULL;
+    j->nf = nf;
+    j->nr = nr;
+    j->cfg = cfg;
+    j->size = align(sizeof(struct box)) +
+              align(nf * sizeof(struct mmd_bound_line)) +
+              align(nr * sizeof(struct mmd_bound_line)) +
+              align((nf + 1) * 2) + align((nr + 1) * 2) +
+              2 * align(MMD_TRIM_MAX_LEVELS * sizeof(struct mmd_trim_level));
+    if (!(m = mmd_shared_alloc(j->size))) {
+        free(j);
+        return NULL;
+    }
+    j->box = (struct box *)m;
+    off = align(sizeof(struct box));
+    j->front = (struct mmd_bound_line *)(m + off);
+    off += align(nf * sizeof *j->front);
+    j->rear = (struct mmd_bound_line *)(m + off);
+    off += align(nr * sizeof *j->rear);
+    j->how_front = (unsigned char (*)[2])(m + off);
+    off += align((nf + 1) * 2);
+    j->how_rear = (unsigned char (*)[2])(m + off);
+    off += align((nr + 1) * 2);
+    for (int s = 0; s < 2; s++) {
+        j->levels[s] = (struct mmd_trim_level *)(m + off);
+        off += align(MMD_TRIM_MAX_LEVELS * sizeof *j->levels[s]);
+    }
+    return j;
+}
+
+void mmd_dedicated_job_free(struct mmd_dedicated_job *j)
+{
+    if (!j)
+        return;
+    mmd_shared_free(j->box, j->size);
+    free(j);
+}
+
+static void fail(struct box *b, const char *msg)
+{
+    snprintf(b->err, sizeof b->err, "%s", msg);
+    b->state = BOX_FAILED;
+}
+
+/* In the worker: what mmd_dedicated_apply() put into a, into the box. */
+static void pack(struct mmd_dedicated_job *j, const struct mmd_analysis *a)
+{
+    const struct mmd_dedicated *x = a->dedicated;
+    struct box *b = j->box;
+
+    if (a->n_front != j->nf || a->n_rear != j->nr) {
+        fail(b, "the analysis' boundary lines do not match the grid");
+        return;
+    }
+    b->headline = a->headline;
+    memcpy(b->side, a->side, sizeof b->side);
     b->x = *x;
-    memcpy(j->front, j->a->front, j->a->n_front * sizeof *j->front);
-    memcpy(j->rear, j->a->rear, j->a->n_rear * sizeof *j->rear);
-    memcpy(j->how_front, x->how_front, (x->n_front + 1) * sizeof *j->how_front);
-    memcpy(j->how_rear, x->how_rear, (x->n_rear + 1) * sizeof *j->how_rear);
+    memcpy(j->front, a->front, j->nf * sizeof *j->front);
+    memcpy(j->rear, a->rear, j->nr * sizeof *j->rear);
+    memcpy(j->how_front, x->how_front, (j->nf + 1) * sizeof *j->how_front);
+    memcpy(j->how_rear, x->how_rear, (j->nr + 1) * sizeof *j->how_rear);
     for (int s = 0; s < 2; s++) {
         b->n_levels[s] = x->trim.side[s].n;
         memcpy(j->levels[s], x->trim.side[s].lv,
                x->trim.side[s].n * sizeof *j->levels[s]);
     }
-    /* In this process (--isolate off) the caller takes the result from
-     * the box like a worker's. */
-    mmd_dedicated_free(j->a->dedicated);
-    j->a->dedicated = NULL;
-    return 0;
+    b->state = BOX_DONE;
 }
 
-/* The struct mmd_dedicated of the box, with arrays of its own. */
-static struct mmd_dedicated *unpack(const struct job *j)
+/* In the worker: the solves on its analysis a of d, into the box. */
+static void solve_into_box(struct mmd_dedicated_job *j,
+                           struct mmd_instance *mi,
+                           const struct mmd_diagram *d,
+                           struct mmd_analysis *a)
+{
+    char err[1024];
+
+    if (mmd_dedicated_apply(mi, j->cfg, d, a, err, sizeof err) < 0) {
+        fail(j->box, err);
+        return;
+    }
+    pack(j, a);
+}
+
+void mmd_dedicated_job_after(void *ctx, struct mmd_instance *mi,
+                             const struct mmd_diagram *d)
+{
+    struct mmd_dedicated_job *j = ctx;
+    struct mmd_analysis a;
+    char err[1024];
+
+    /* Told already; it would only be told again, or wait out another
+     * point timeout. */
+    if (mmd_sweep_misconduct(d) > 0) {
+        j->box->state = BOX_SKIPPED;
+        return;
+    }
+    double t0 = mmd_now(), t1;
+
+    if (mmd_analyze(d, &a, err, sizeof err) < 0) {
+        fail(j->box, err);
+        return;
+    }
+    t1 = mmd_now();
+    solve_into_box(j, mi, d, &a);
+    mmd_analysis_free(&a);
+    mmd_log(MMD_LOG_DEBUG, "dedicated solves %.3f s (after the worker's own "
+            "analysis of the diagram, %.3f s)", mmd_now() - t1, t1 - t0);
+}
+
+/* The box's struct mmd_dedicated, with arrays of its own. */
+static struct mmd_dedicated *unpack(const struct mmd_dedicated_job *j)
 {
     struct mmd_dedicated *x = calloc(1, sizeof *x);
     const struct box *b = j->box;
@@ -80,8 +170,8 @@ static struct mmd_dedicated *unpack(const struct job *j)
         return NULL;
     *x = b->x;
     x->trim.side[0].lv = x->trim.side[1].lv = NULL; /* the worker's */
-    x->how_front = calloc(b->x.n_front + 1, sizeof *x->how_front);
-    x->how_rear = calloc(b->x.n_rear + 1, sizeof *x->how_rear);
+    x->how_front = calloc(j->nf + 1, sizeof *x->how_front);
+    x->how_rear = calloc(j->nr + 1, sizeof *x->how_rear);
     for (int s = 0; s < 2; s++)
         x->trim.side[s].lv = calloc(MMD_TRIM_MAX_LEVELS,
                                     sizeof *x->trim.side[s].lv);
@@ -90,12 +180,83 @@ static struct mmd_dedicated *unpack(const struct job *j)
         mmd_dedicated_free(x);
         return NULL;
     }
-    memcpy(x->how_front, j->how_front, (b->x.n_front + 1) * sizeof *x->how_front);
-    memcpy(x->how_rear, j->how_rear, (b->x.n_rear + 1) * sizeof *x->how_rear);
+    memcpy(x->how_front, j->how_front, (j->nf + 1) * sizeof *x->how_front);
+    memcpy(x->how_rear, j->how_rear, (j->nr + 1) * sizeof *x->how_rear);
     for (int s = 0; s < 2; s++)
         memcpy(x->trim.side[s].lv, j->levels[s],
                b->n_levels[s] * sizeof *x->trim.side[s].lv);
     return x;
+}
+
+/* The box into a: 0, or -1 with err (a unchanged). */
+static int take(const struct mmd_dedicated_job *j, struct mmd_analysis *a,
+                char *err, size_t errlen)
+{
+    struct mmd_dedicated *x;
+
+    switch (j->box->state) {
+    case BOX_DONE:
+        break;
+    case BOX_SKIPPED:
+        snprintf(err, errlen, "the model misbehaved in the sweep");
+        return -1;
+    case BOX_FAILED:
+        snprintf(err, errlen, "%s", j->box->err);
+        return -1;
+    default:
+        snprintf(err, errlen, "the dedicated solves did not run");
+        return -1;
+    }
+    if (a->n_front != j->nf || a->n_rear != j->nr) {
+        snprintf(err, errlen, "the analysis' boundary lines do not match "
+                 "the grid");
+        return -1;
+    }
+    if (!(x = unpack(j))) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
+    a->headline = j->box->headline;
+    memcpy(a->side, j->box->side, sizeof a->side);
+    memcpy(a->front, j->front, j->nf * sizeof *a->front);
+    memcpy(a->rear, j->rear, j->nr * sizeof *a->rear);
+    a->dedicated = x;
+    return 0;
+}
+
+int mmd_dedicated_job_take(struct mmd_dedicated_job *j,
+                           const struct mmd_sweep_stats *st,
+                           const char *model, struct mmd_analysis *a,
+                           char *err, size_t errlen)
+{
+    if (st->after_died) {
+        snprintf(err, errlen, "model %s %s %s during the dedicated solves",
+                 model, mmd_point_status_name(st->after_died),
+                 st->after_where);
+        return 1;
+    }
+    return take(j, a, err, errlen);
+}
+
+/* ---- a worker of its own ---- */
+
+struct alone {
+    struct mmd_dedicated_job *j;
+    struct mmd_instance *mi;
+    const struct mmd_diagram *d;
+    struct mmd_analysis *a;     /* the worker's copy */
+};
+
+static int alone_run(void *ctx)
+{
+    struct alone *w = ctx;
+
+    solve_into_box(w->j, w->mi, w->d, w->a);
+    /* In this process (--isolate off) the caller takes the result from
+     * the box like a worker's. */
+    mmd_dedicated_free(w->a->dedicated);
+    w->a->dedicated = NULL;
+    return 0;
 }
 
 int mmd_dedicated_apply_isolated(int isolate, double timeout,
@@ -105,67 +266,27 @@ int mmd_dedicated_apply_isolated(int isolate, double timeout,
                                  struct mmd_analysis *a, char *err,
                                  size_t errlen)
 {
-    size_t nf = a->n_front, nr = a->n_rear;
-    size_t size = align(sizeof(struct box)) +
-                  align(nf * sizeof(struct mmd_bound_line)) +
-                  align(nr * sizeof(struct mmd_bound_line)) +
-                  align((nf + 1) * 2) + align((nr + 1) * 2) +
-                  2 * align(MMD_TRIM_MAX_LEVELS * sizeof(struct mmd_trim_level));
-    char *m = mmd_shared_alloc(size), how[64], where[64];
+    struct mmd_dedicated_job *j = mmd_dedicated_job_new(cfg, d->n_steer,
+                                                        d->n_beta);
+    struct alone w = {j, mi, d, a};
     struct mmd_call_rec rec = {0};
-    struct mmd_dedicated *x;
-    struct job j;
-    size_t off;
-    int fn_rc;
+    char how[64], where[64];
+    int fn_rc, rc;
 
-    if (!m) {
+    if (!j) {
         mmd_nomem_printf(err, errlen, "out of memory (shared memory for "
                          "the dedicated solves)");
         return -1;
     }
-    j.mi = mi;
-    j.cfg = cfg;
-    j.d = d;
-    j.a = a;
-    j.box = (struct box *)m;
-    off = align(sizeof(struct box));
-    j.front = (struct mmd_bound_line *)(m + off);
-    off += align(nf * sizeof *j.front);
-    j.rear = (struct mmd_bound_line *)(m + off);
-    off += align(nr * sizeof *j.rear);
-    j.how_front = (unsigned char (*)[2])(m + off);
-    off += align((nf + 1) * 2);
-    j.how_rear = (unsigned char (*)[2])(m + off);
-    off += align((nr + 1) * 2);
-    for (int s = 0; s < 2; s++) {
-        j.levels[s] = (struct mmd_trim_level *)(m + off);
-        off += align(MMD_TRIM_MAX_LEVELS * sizeof *j.levels[s]);
-    }
-    j.box->rc = -1;
-    snprintf(j.box->err, sizeof j.box->err, "the worker gave no result");
-    if (mmd_isolated_run(isolate, timeout, &rec, job_run, &j, &fn_rc, how,
+    if (mmd_isolated_run(isolate, timeout, &rec, alone_run, &w, &fn_rc, how,
                          sizeof how) < 0) {
         mmd_call_where(&rec, where, sizeof where);
         snprintf(err, errlen, "model %s %s %s during the dedicated solves",
                  mi->m->name, how, where);
-        mmd_shared_free(m, size);
-        return 1;
+        rc = 1;
+    } else {
+        rc = take(j, a, err, errlen);
     }
-    if (j.box->rc < 0) {
-        snprintf(err, errlen, "%s", j.box->err);
-        mmd_shared_free(m, size);
-        return -1;
-    }
-    if (!(x = unpack(&j))) {
-        mmd_nomem_printf(err, errlen, "out of memory");
-        mmd_shared_free(m, size);
-        return -1;
-    }
-    a->headline = j.box->headline;
-    memcpy(a->side, j.box->side, sizeof a->side);
-    memcpy(a->front, j.front, nf * sizeof *a->front);
-    memcpy(a->rear, j.rear, nr * sizeof *a->rear);
-    a->dedicated = x;
-    mmd_shared_free(m, size);
-    return 0;
+    mmd_dedicated_job_free(j);
+    return rc;
 }

@@ -206,7 +206,8 @@ static void picture_stop(struct picture_job *pic, pthread_t thread,
 /* Sweep phase: the run's method into d; with --method both the steady
  * method too, into a diagram of its own that only crosscheck.csv keeps. */
 static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
-                       struct mmd_sweep_stats *stats)
+                       struct mmd_sweep_stats *stats,
+                       struct mmd_dedicated_job *ded)
 {
     struct mmd_diagram ds;
     struct mmd_sweep_stats sstats;
@@ -220,10 +221,14 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
     if (run->opt.resume && mmd_run_resume_keep(run, d, &keep) < 0)
         return MMD_EXIT_CONFIG;
     run->sweep.keep_line = keep;
+    /* the dedicated solves once the run's method is in (analysis_phase) */
+    run->sweep.after = ded ? mmd_dedicated_job_after : NULL;
+    run->sweep.after_ctx = ded;
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
                                                              : MMD_METHOD_DYNAMIC,
                        d, stats);
     run->sweep.keep_line = NULL;
+    run->sweep.after = NULL;
     free(keep);
     if (rc != MMD_EXIT_OK || !both || stats->interrupted)
         return rc;
@@ -258,6 +263,8 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
  * metrics.json could not be written. */
 static int analysis_phase(const struct mmd_run *run,
                           const struct mmd_diagram *d,
+                          const struct mmd_sweep_stats *stats,
+                          struct mmd_dedicated_job *ded,
                           struct mmd_analysis *an, int *have,
                           int *misconduct, char *err, size_t errlen)
 {
@@ -272,14 +279,11 @@ static int analysis_phase(const struct mmd_run *run,
     } else {
         if (mmd_interrupted())
             ;   /* stop within a second: the grid's metrics will do */
-        else if (mmd_sweep_misconduct(d) > 0)
-            /* told already; it would only be told again, or wait out
-             * another point timeout */
-            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: the model "
-                    "misbehaved in the sweep");
-        else if ((*misconduct = mmd_dedicated_apply_isolated(
-                      run->sweep.isolate, run->sweep.point_timeout,
-                      &run->inst[0], &run->solver, d, an, err, errlen)) != 0)
+        else if (!ded)
+            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: out of "
+                    "memory for the dedicated solves");
+        else if ((*misconduct = mmd_dedicated_job_take(
+                      ded, stats, d->model, an, err, errlen)) != 0)
             mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);
         *misconduct = *misconduct > 0;
         snprintf(path, sizeof path, "%s/metrics.json", run->write_dir);
@@ -332,6 +336,7 @@ int mmd_run_diagram(struct mmd_run *run)
     struct table_writer tw;
     char err[2048];
     int rc, have_analysis, drawing, plot_rc, picture_wanted, ded_misconduct;
+    struct mmd_dedicated_job *ded;
     size_t total;
     pthread_t picture;
 
@@ -350,17 +355,20 @@ int mmd_run_diagram(struct mmd_run *run)
         return MMD_EXIT_NOMEM;
     }
     total = d.n_steer * d.n_beta;
+    ded = mmd_dedicated_job_new(&run->solver, d.n_steer, d.n_beta);
     picture_start(&pic, &picture, &drawing, run->opt.no_plot, run, &pth);
-    rc = sweep_phase(run, &d, &stats);
+    rc = sweep_phase(run, &d, &stats, ded);
     if (rc != MMD_EXIT_OK) {
         picture_stop(&pic, picture, drawing);
+        mmd_dedicated_job_free(ded);
         mmd_diagram_free(&d);
         return rc;
     }
     /* The analysis first, since the picture needs it; the picture is
      * drawn while this thread writes mmd.csv and run.json. */
-    plot_rc = analysis_phase(run, &d, &an, &have_analysis, &ded_misconduct,
-                             err, sizeof err);
+    plot_rc = analysis_phase(run, &d, &stats, ded, &an, &have_analysis,
+                             &ded_misconduct, err, sizeof err);
+    mmd_dedicated_job_free(ded);
     picture_wanted = have_analysis && plot_rc == 0 && !run->opt.no_plot;
     pic.d = &d;
     pic.an = &an;
@@ -385,8 +393,9 @@ int mmd_run_diagram(struct mmd_run *run)
             snprintf(err, sizeof err, "%s", pic.err);
         }
     }
-    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, mmd.csv and run.json %.3f s",
-            stats.wall_time, tw.seconds);
+    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, then its dedicated solves %.3f s; "
+            "mmd.csv and run.json %.3f s", stats.wall_time, stats.after_time,
+            tw.seconds);
     run->wrote = tw.rc == 0;
     if (tw.rc < 0)
         snprintf(err, sizeof err, "%s", tw.err);

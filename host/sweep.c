@@ -87,6 +87,8 @@ struct sweep {
     void *map;
     size_t map_size;
     int isolate;
+    const struct mmd_sweep_opts *opts;
+    struct mmd_instance *after_mi;  /* the after-job's instance */
 };
 
 /* One walk: a delta-line (steer index `fixed`, along beta) or a seed
@@ -485,9 +487,44 @@ static void note(int fd, char c)
         ;
 }
 
+/* The next byte from the parent, or 0 at end of file. */
+static char hear(int fd)
+{
+    char c;
+    ssize_t r;
+
+    while ((r = read(fd, &c, 1)) < 0 && errno == EINTR)
+        ;
+    return r == 1 ? c : 0;
+}
+
+/* The finished diagram as the after-job sees it: the points in the shared
+ * results (kept lines of a resumed run were put there too), the states
+ * copied out of the solutions. */
+static void after_run(struct sweep *sw, struct mmd_instance *mi)
+{
+    struct mmd_diagram v = *sw->d;
+    size_t nx = sw->d->nx;
+
+    v.pt = sw->pts;
+    v.x = NULL;
+    if (sw->d->x && (v.x = malloc(sw->total * nx * sizeof *v.x)))
+        for (size_t p = 0; p < sw->total; p++)
+            memcpy(v.x + p * nx, solution(sw, p), nx * sizeof *v.x);
+    if (sw->d->x && !v.x)
+        v.nx = 0;   /* out of memory: the after-job goes without states */
+    sw->opts->after(sw->opts->after_ctx, mi, &v);
+    free(v.x);
+}
+
+/* A worker: a dead worker's walk first (rs), the walks of `phase` and
+ * after (phase 0 waits for the parent's 'G' before phase 1; phase 2 has no
+ * walks), then 'E'; with an after-job it waits: 'A' runs it, end of file
+ * ends the worker. */
 static void worker_main(struct worker *w, int phase, const struct resume *rs,
                         int wfd, int gofd)
 {
+    int gated = phase == 0;
     long k;
 
     mmd_worker_init(&w->rec->call);
@@ -499,20 +536,20 @@ static void worker_main(struct worker *w, int phase, const struct resume *rs,
         note(wfd, 'L');
     }
     for (; phase < 2; phase++) {
-        if (phase == 1 && gofd >= 0) {
-            char c;
-            ssize_t r;
-            while ((r = read(gofd, &c, 1)) < 0 && errno == EINTR)
-                ;
-            if (r != 1)
-                _exit(0);   /* the parent is gone */
-        }
+        if (phase == 1 && gated && hear(gofd) != 'G')
+            _exit(0);   /* the parent is gone */
         while ((k = take(w->sw, phase)) >= 0) {
             walk_whole(w, phase, (size_t)k);
             note(wfd, 'L');
         }
     }
     note(wfd, 'E');
+    if (w->sw->opts && w->sw->opts->after && gofd >= 0 && hear(gofd) == 'A') {
+        atomic_store(&w->rec->busy, 1);   /* watched like a point */
+        after_run(w->sw, w->sw->after_mi);
+        atomic_store(&w->rec->busy, 0);
+        note(wfd, 'F');
+    }
     _exit(0);
 }
 
@@ -522,8 +559,9 @@ static int spawn(struct worker *w, struct proc *pr, int phase,
                  const struct resume *rs, char *err, size_t errlen)
 {
     int up[2], go[2] = {-1, -1};
+    int gated = phase == 0 || (w->sw->opts && w->sw->opts->after);
 
-    if (pipe(up) < 0 || (phase == 0 && pipe(go) < 0)) {
+    if (pipe(up) < 0 || (gated && pipe(go) < 0)) {
         snprintf(err, errlen, "pipe: %s", strerror(errno));
         return -1;
     }
@@ -579,11 +617,97 @@ static int charge(struct sweep *sw, struct worker *w, struct proc *pr,
     return 1;
 }
 
+/* Live workers that have not said 'E' (walks left). */
+static int unfinished(const struct proc *pr, int jobs)
+{
+    int n = 0;
+
+    for (int k = 0; k < jobs; k++)
+        n += pr[k].pid > 0 && !pr[k].clean;
+    return n;
+}
+
+/* How long a poll waits: a quarter of the timeout, 10..200 ms. */
+static int poll_ms(double timeout)
+{
+    int ms = (int)(timeout * 250.0);
+
+    return ms > 200 ? 200 : ms < 10 ? 10 : ms;
+}
+
+/* The after-job in one worker that said 'E' (the others are let go),
+ * watched like a point.  Its death's status into *died (0: it finished)
+ * and where into where. */
+static void after_in_worker(struct worker *w, struct proc *pr, int jobs,
+                            double timeout, int *died, char *where,
+                            size_t wlen)
+{
+    int k = -1, finished = 0, wstatus = 0;
+
+    for (int q = 0; q < jobs; q++)
+        if (pr[q].pid > 0 && pr[q].clean && pr[q].gofd >= 0 && k < 0)
+            k = q;
+    for (int q = 0; q < jobs; q++)
+        if (q != k && pr[q].gofd >= 0) {
+            close(pr[q].gofd);
+            pr[q].gofd = -1;
+        }
+    if (k < 0) {   /* no worker is left to run it */
+        *died = MMD_POINT_CRASHED_OTHER;
+        snprintf(where, wlen, "before it started");
+        return;
+    }
+    memset(&w[k].rec->call, 0, sizeof w[k].rec->call);
+    note(pr[k].gofd, 'A');
+    pr[k].seen_calls = 0;
+    pr[k].quiet_since = mmd_now();
+    for (;;) {
+        struct pollfd p[2] = {{pr[k].rfd, POLLIN, 0},
+                              {mmd_interrupt_fd(), POLLIN, 0}};
+        unsigned long c;
+        char buf[64];
+        ssize_t got;
+        if (poll(p, p[1].fd >= 0 ? 2 : 1, poll_ms(timeout)) < 0 &&
+            errno != EINTR)
+            break;
+        if (mmd_interrupted()) {
+            kill(pr[k].pid, SIGKILL);
+            break;
+        }
+        if (p[0].revents & (POLLIN | POLLHUP | POLLERR)) {
+            got = read(pr[k].rfd, buf, sizeof buf);
+            for (ssize_t b = 0; b < got; b++)
+                finished |= buf[b] == 'F';
+            if (got == 0 || (got < 0 && errno != EINTR))
+                break;   /* end of file: the worker is gone */
+        }
+        c = atomic_load(&w[k].rec->call.calls);
+        if (c != pr[k].seen_calls) {
+            pr[k].seen_calls = c;
+            pr[k].quiet_since = mmd_now();
+        } else if (!pr[k].timed_out && mmd_now() - pr[k].quiet_since > timeout) {
+            pr[k].timed_out = 1;
+            kill(pr[k].pid, SIGKILL);
+        }
+    }
+    while (waitpid(pr[k].pid, &wstatus, 0) < 0 && errno == EINTR)
+        ;
+    close(pr[k].rfd);
+    close(pr[k].gofd);
+    pr[k].pid = -1;
+    pr[k].gofd = -1;
+    if (!finished && !mmd_interrupted()) {
+        *died = (int)mmd_death_status(wstatus, pr[k].timed_out);
+        mmd_call_where(&w[k].rec->call, where, wlen);
+    }
+}
+
 static int run_processes(struct sweep *sw, struct worker *w, int jobs,
                          double timeout,
                          const struct mmd_sweep_progress *prog,
-                         const struct mmd_sweep_opts *o, char *err,
-                         size_t errlen)
+                         const struct mmd_sweep_opts *o, double *after_t0,
+                         int *after_died, char *after_where,
+                         size_t after_wlen, char *err, size_t errlen)
 {
     struct proc *pr = calloc((size_t)jobs, sizeof *pr);
     struct pollfd *pfd = calloc((size_t)jobs + 1, sizeof *pfd);
@@ -607,13 +731,9 @@ static int run_processes(struct sweep *sw, struct worker *w, int jobs,
     }
     if (rc == 0 && o && o->started)
         o->started(o->started_ctx);
-    while (rc == 0 && alive > 0) {
-        int n = 0, wait_ms = (int)(timeout * 250.0);
+    while (rc == 0 && unfinished(pr, jobs) > 0) {
+        int n = 0, wait_ms = poll_ms(timeout);
         int map[257];
-        if (wait_ms > 200)
-            wait_ms = 200;
-        if (wait_ms < 10)
-            wait_ms = 10;
         /* Phase 0 done: release every worker into the delta-lines. */
         done[0] = 0;
         for (size_t c = 0; c < sw->ncol; c++)
@@ -623,8 +743,10 @@ static int run_processes(struct sweep *sw, struct worker *w, int jobs,
             for (int k = 0; k < jobs; k++)
                 if (pr[k].pid > 0 && pr[k].gofd >= 0) {
                     note(pr[k].gofd, 'G');
-                    close(pr[k].gofd);
-                    pr[k].gofd = -1;
+                    if (!(o && o->after)) {
+                        close(pr[k].gofd);
+                        pr[k].gofd = -1;
+                    }
                 }
         }
         for (int k = 0; k < jobs; k++)
@@ -711,8 +833,13 @@ static int run_processes(struct sweep *sw, struct worker *w, int jobs,
             prog->update(prog->ctx, atomic_load(&sw->sh->points_done),
                          sw->total);
     }
+    if (rc == 0 && !mmd_interrupted() && o && o->after) {
+        *after_t0 = mmd_now();
+        after_in_worker(w, pr, jobs, timeout, after_died, after_where,
+                        after_wlen);
+    }
     /* Interrupted or failed: stop every worker; their points in flight
-     * stay unfinished. */
+     * stay unfinished.  (Done: the idle workers are let go.) */
     for (int k = 0; k < jobs; k++)
         if (pr[k].pid > 0) {
             int wstatus;
@@ -827,7 +954,9 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     double timeout = opts && opts->point_timeout > 0
                          ? opts->point_timeout
                          : MMD_POINT_TIMEOUT_DEFAULT;
-    int made = 0, rc = 0, missing;
+    int made = 0, rc = 0, missing, after_died = 0;
+    double after_t0 = 0.0, t_end;
+    char after_where[64] = "";
     double cpu = 0.0;
 
     if (!w) {
@@ -840,6 +969,8 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     sw.total = total;
     sw.keep_line = opts ? opts->keep_line : NULL;
     sw.isolate = opts ? opts->isolate : MMD_ISOLATE_PROCESS;
+    sw.opts = opts;
+    sw.after_mi = &instances[0];
     for (size_t j = 1; j < d->n_beta; j++)
         if (fabs(d->beta[j]) < fabs(d->beta[sw.j0]))
             sw.j0 = j;
@@ -905,8 +1036,18 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         sw.calls = (unsigned char *)(m + off);
         sw.inside = sw.calls + align(total);
         sw.walk_done = sw.inside + align(total);
-        for (size_t p = 0; p < total; p++)
+        for (size_t p = 0; p < total; p++) {
+            /* a resumed run's kept lines, for the after-job's view */
+            if (sw.keep_line && sw.keep_line[p / d->n_beta]) {
+                sw.pts[p] = d->pt[p];
+                memcpy(sw.ys + p * d->n_out, d->pt[p].y,
+                       d->n_out * sizeof *sw.ys);
+                if (d->x)
+                    memcpy(solution(&sw, p), d->x + p * d->nx,
+                           d->nx * sizeof *sw.xs);
+            }
             sw.pts[p].y = sw.ys + p * d->n_out;
+        }
         for (int k = 0; k < jobs; k++)
             w[k].rec = &sw.rec[k];
         if (sw.isolate == MMD_ISOLATE_OFF) {
@@ -917,7 +1058,9 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             run_threads(w, jobs, 1, pr);
         } else {
             mmd_log_share();
-            rc = run_processes(&sw, w, jobs, timeout, pr, opts, err, errlen);
+            rc = run_processes(&sw, w, jobs, timeout, pr, opts, &after_t0,
+                               &after_died, after_where, sizeof after_where,
+                               err, errlen);
         }
     }
     for (int k = 0; k < jobs && sw.rec; k++)
@@ -961,9 +1104,22 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         stats->rhs_evals += d->pt[p].rhs_evals;
         stats->steps += d->pt[p].steps;
     }
+    /* In this process (threads), the after-job on the diagram itself. */
+    t_end = mmd_now();
+    if (sw.isolate == MMD_ISOLATE_OFF && opts && opts->after &&
+        !mmd_interrupted()) {
+        after_t0 = t_end;
+        opts->after(opts->after_ctx, &instances[0], d);
+        t_end = mmd_now();
+    }
+    if (after_t0 > 0.0)
+        stats->after_time = t_end - after_t0;
+    stats->after_died = after_died;
+    snprintf(stats->after_where, sizeof stats->after_where, "%s",
+             after_where);
     report(&sw, d, opts && !opts->quiet);
     mmd_shared_free(sw.map, sw.map_size);
-    stats->wall_time = mmd_now() - t0;
+    stats->wall_time = (after_t0 > 0.0 ? after_t0 : mmd_now()) - t0;
     stats->cpu_time = cpu;
     return 0;
 }

@@ -38,10 +38,17 @@ struct mmd_sweep_stats {
     int interrupted;    /* the signal that stopped the sweep, or 0      */
     size_t misconduct;  /* points whose model crashed, exited, hung or
                            wrote past its outputs                       */
-    double wall_time;   /* s */
+    double wall_time;   /* s, the points (not the after-job)            */
     double cpu_time;    /* s, CPU time of the sweep's threads */
+    double after_time;  /* s, wall time of the after-job                */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */
+    /* The after-job (mmd_sweep_opts.after): 0 if it ran to its end (or
+     * there is none), else the status of the death that stopped it
+     * (enum mmd_point_status: crashed:..., exited:..., hung) and where
+     * ("in derivatives"). */
+    int after_died;
+    char after_where[64];
 };
 
 /* Progress of a sweep: update(ctx, done, total) is called on the thread
@@ -67,6 +74,16 @@ struct mmd_sweep_opts {
      * start threads of the caller's own only after the fork. */
     void (*started)(void *ctx);
     void *started_ctx;
+    /* Work on the model once every point is in, or NULL: after(ctx, mi,
+     * d) with the finished diagram (the analysis' dedicated solves).  With
+     * worker processes it runs in one of the sweep's workers (forked while
+     * this process was small: a fork later, with the pictures' libraries
+     * loaded, cost the paper grid ~25 ms), watched like a point; what it
+     * hands back it writes into shared memory (isolate.h).  A death is in
+     * stats->after_died.  Not run after an interrupt. */
+    void (*after)(void *ctx, struct mmd_instance *mi,
+                  const struct mmd_diagram *d);
+    void *after_ctx;
 };
 
 /* Fill d->pt for every (steer, beta) of the grid already in d, at speed
