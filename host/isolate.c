@@ -75,10 +75,21 @@ int mmd_outputs_intact(double *y, size_t n)
 
 void mmd_shared_populate(void *p, size_t size)
 {
+    mmd_populate(p, size);
+}
+
+void mmd_populate(void *p, size_t size)
+{
+    long page = sysconf(_SC_PAGESIZE);
+    uintptr_t a, b;
+
+    if (!p || !size || page <= 0)
+        return;
+    a = (uintptr_t)p & ~((uintptr_t)page - 1);
+    b = ((uintptr_t)p + size + (uintptr_t)page - 1) & ~((uintptr_t)page - 1);
     /* A kernel without it says EINVAL: the pages then fault in one by one,
      * as without the call. */
-    if (p && size)
-        madvise(p, size, MADV_POPULATE_WRITE);
+    madvise((void *)a, b - a, MADV_POPULATE_WRITE);
 }
 
 void *mmd_shared_alloc(size_t size)

@@ -124,6 +124,10 @@ void *mmd_shared_alloc(size_t size);
  * page, so a paper-grid sweep's 2 MB of results cost each process 5.5 ms
  * in faults before, 0.3 ms now. */
 void mmd_shared_populate(void *p, size_t size);
+/* The same for any memory of this process about to be written all over
+ * (the pages around [p, p + size) included): fresh pages, and pages a
+ * fork left write-protected, without a fault each. */
+void mmd_populate(void *p, size_t size);
 void mmd_shared_free(void *p, size_t size);
 
 /* fork() for a worker: stdio flushed first, and the child set to die

@@ -1079,6 +1079,11 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     }
     memset(stats, 0, sizeof *stats);
     stats->interrupted = mmd_interrupted();
+    /* the diagram is written all over */
+    mmd_populate(d->pt, total * sizeof *d->pt);
+    mmd_populate(d->pt[0].y, total * d->n_out * sizeof *d->pt[0].y);
+    if (d->x)
+        mmd_populate(d->x, total * d->nx * sizeof *d->x);
     for (size_t p = 0; p < total; p++) {
         double *y = d->pt[p].y;
         if (sw.keep_line && sw.keep_line[p / d->n_beta])
