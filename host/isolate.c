@@ -14,6 +14,7 @@
 #include <sys/mman.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -158,25 +159,33 @@ void mmd_worker_init(struct mmd_call_rec *rec)
     on_exit(exit_trap, NULL);
 }
 
+static enum mmd_point_status signal_status(int sig)
+{
+    switch (sig) {
+    case SIGSEGV: return MMD_POINT_CRASHED_SIGSEGV;
+    case SIGBUS: return MMD_POINT_CRASHED_SIGBUS;
+    case SIGFPE: return MMD_POINT_CRASHED_SIGFPE;
+    case SIGILL: return MMD_POINT_CRASHED_SIGILL;
+    case SIGABRT: return MMD_POINT_CRASHED_SIGABRT;
+    case SIGKILL: return MMD_POINT_CRASHED_SIGKILL;
+    default: return MMD_POINT_CRASHED_OTHER;
+    }
+}
+
+static enum mmd_point_status exit_status(int code)
+{
+    return code == 0 ? MMD_POINT_EXITED_0
+           : code == 1 ? MMD_POINT_EXITED_1 : MMD_POINT_EXITED_OTHER;
+}
+
 enum mmd_point_status mmd_death_status(int wstatus, int timed_out)
 {
     if (timed_out)
         return MMD_POINT_HUNG;
-    if (WIFSIGNALED(wstatus)) {
-        switch (WTERMSIG(wstatus)) {
-        case SIGSEGV: return MMD_POINT_CRASHED_SIGSEGV;
-        case SIGBUS: return MMD_POINT_CRASHED_SIGBUS;
-        case SIGFPE: return MMD_POINT_CRASHED_SIGFPE;
-        case SIGILL: return MMD_POINT_CRASHED_SIGILL;
-        case SIGABRT: return MMD_POINT_CRASHED_SIGABRT;
-        case SIGKILL: return MMD_POINT_CRASHED_SIGKILL;
-        default: return MMD_POINT_CRASHED_OTHER;
-        }
-    }
+    if (WIFSIGNALED(wstatus))
+        return signal_status(WTERMSIG(wstatus));
     if (WIFEXITED(wstatus))
-        return WEXITSTATUS(wstatus) == 0   ? MMD_POINT_EXITED_0
-               : WEXITSTATUS(wstatus) == 1 ? MMD_POINT_EXITED_1
-                                           : MMD_POINT_EXITED_OTHER;
+        return exit_status(WEXITSTATUS(wstatus));
     return MMD_POINT_CRASHED_OTHER;
 }
 
@@ -234,6 +243,107 @@ int mmd_interrupt_fd(void)
 int mmd_interrupt_exit_code(void)
 {
     return 128 + interrupt_sig;
+}
+
+/* ---- the model's setup in this process ---- */
+
+#define GUARD_STACK (64 * 1024)   /* for the handler after a stack overflow */
+
+static const int guard_signals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT,
+                                    SIGALRM};
+#define N_GUARD_SIGNALS (sizeof guard_signals / sizeof guard_signals[0])
+
+static struct {
+    volatile sig_atomic_t on;
+    char prefix[1200];          /* "mmd: error: model M: "             */
+    struct mmd_call_rec rec;    /* the calls of the setup              */
+    struct mmd_call_rec *saved_rec;
+    struct sigaction old[N_GUARD_SIGNALS];
+    stack_t old_stack;
+    int registered;             /* on_exit(guard_exit) done            */
+} guard;
+static char guard_stack[GUARD_STACK];
+
+static void say(const char *s)
+{
+    ssize_t w = write(2, s, strlen(s));
+    (void)w;
+}
+
+/* Async-signal-safe: the line, then the end. */
+static void guard_die(const char *how)
+{
+    int c = atomic_load(&guard.rec.call);
+
+    say(guard.prefix);
+    say(how);
+    if (c > MMD_CALL_HOST && c < MMD_CALL_COUNT) {
+        say(atomic_load(&guard.rec.inside) ? " in " : " after ");
+        say(mmd_call_names[c]);
+    } else {
+        say(" in the host, before any model call");
+    }
+    say(" while being set up\n");
+    _exit(c == MMD_CALL_LOAD ? 3 : 4);   /* MMD_EXIT_PLUGIN, MMD_EXIT_MODEL */
+}
+
+static void guard_signal(int sig)
+{
+    guard_die(sig == SIGALRM ? mmd_point_status_name(MMD_POINT_HUNG)
+                             : mmd_point_status_name(signal_status(sig)));
+}
+
+static void guard_exit(int status, void *arg)
+{
+    (void)arg;
+    if (guard.on)
+        guard_die(mmd_point_status_name(exit_status(status)));
+}
+
+void mmd_setup_guard_begin(const char *model, double timeout)
+{
+    struct sigaction sa;
+    stack_t st = {.ss_sp = guard_stack, .ss_size = GUARD_STACK};
+    struct itimerval it = {{0, 0}, {0, 0}};
+
+    snprintf(guard.prefix, sizeof guard.prefix, "mmd: error: model %.1024s: ",
+             model);
+    memset(&guard.rec, 0, sizeof guard.rec);
+    guard.saved_rec = mmd_call_now;
+    mmd_call_now = &guard.rec;
+    if (sigaltstack(&st, &guard.old_stack) < 0)
+        guard.old_stack.ss_flags = SS_DISABLE;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = guard_signal;
+    sa.sa_flags = SA_ONSTACK;
+    sigemptyset(&sa.sa_mask);
+    for (size_t k = 0; k < N_GUARD_SIGNALS; k++)
+        sigaction(guard_signals[k], &sa, &guard.old[k]);
+    if (!guard.registered)
+        guard.registered = on_exit(guard_exit, NULL) == 0;
+    it.it_value.tv_sec = (time_t)timeout;
+    it.it_value.tv_usec = (suseconds_t)((timeout - (double)(time_t)timeout) * 1e6);
+    setitimer(ITIMER_REAL, &it, NULL);
+    guard.on = 1;
+}
+
+void mmd_setup_guard_end(void)
+{
+    struct itimerval off = {{0, 0}, {0, 0}};
+
+    if (!guard.on)
+        return;
+    guard.on = 0;
+    setitimer(ITIMER_REAL, &off, NULL);
+    for (size_t k = 0; k < N_GUARD_SIGNALS; k++)
+        sigaction(guard_signals[k], &guard.old[k], NULL);
+    if (!(guard.old_stack.ss_flags & SS_DISABLE))
+        sigaltstack(&guard.old_stack, NULL);
+    else {
+        stack_t none = {.ss_flags = SS_DISABLE};
+        sigaltstack(&none, NULL);
+    }
+    mmd_call_now = guard.saved_rec;
 }
 
 /* ---- one isolated call ---- */

@@ -162,6 +162,21 @@ int mmd_interrupt_fd(void);
 /* The exit code of an interrupted run: 128 + signal (130, 143). */
 int mmd_interrupt_exit_code(void);
 
+/* ---- The model's setup in this process ---- */
+
+/* From mmd_setup_guard_begin() to _end(), the model's load and setup run
+ * in this process (before any worker exists, so nothing is lost if they
+ * fail) under a guard: a crash (SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT,
+ * a stack overflow), an exit() or a hang (no return for `timeout` s) ends
+ * the process at once with the line
+ *   mmd: error: model M: crashed:SIGSEGV in setup while being set up
+ * and exit code 3 (MMD_EXIT_PLUGIN) if it died loading the plugin, else 4
+ * (MMD_EXIT_MODEL).  It costs nothing; a trial setup in a worker first
+ * cost ~6 ms of every run.  A process that must live on (a study's case)
+ * tries the setup in a worker instead (run.h: setup_trial). */
+void mmd_setup_guard_begin(const char *model, double timeout);
+void mmd_setup_guard_end(void);
+
 /* ---- One isolated call (plugin info/list, maneuvers) ---- */
 
 /* Run fn(ctx) in a forked worker with rec as its call record; what fn

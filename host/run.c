@@ -482,9 +482,10 @@ static int parse_jobs(const char *s)
 }
 
 /* Loading the plugin and setting up one instance, first in a worker
- * process: a model that crashes, exits or hangs there is reported (with
- * the call) instead of taking the host down.  A clean failure is left to
- * the real attempt below, which reports it in full. */
+ * process (opt->setup_trial): a model that crashes, exits or hangs there
+ * is an error this process reports (with the call) and lives on.  A
+ * clean failure is left to the real attempt below, which reports it in
+ * full. */
 struct trial_job {
     struct mmd_run *run;
     const char *model;
@@ -506,6 +507,18 @@ static int trial_run(void *ctx)
                             &code, err, sizeof err) == 0)
         mmd_instance_destroy(&mi);
     return 0;
+}
+
+/* --point-timeout, if it is a valid one (read_host checks it), for the
+ * setup guard. */
+static double guard_timeout(const struct mmd_run_options *opt)
+{
+    char *end;
+    double t = opt->point_timeout ? strtod(opt->point_timeout, &end) : 0.0;
+
+    return opt->point_timeout && !*end && t > 0 && t <= 86400
+               ? t
+               : MMD_POINT_TIMEOUT_DEFAULT;
 }
 
 static int trial(struct mmd_run *run, const char *model, int *code,
@@ -594,13 +607,20 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
             model = st->value;
         }
     }
+    /* Threads (--isolate off, for gdb): a crash ends the run. */
     threads = opt->isolate && strcmp(opt->isolate, "off") == 0;
-    if (!threads && trial(run, model, &code, err, sizeof err) < 0)
+    if (!threads && opt->setup_trial &&
+        trial(run, model, &code, err, sizeof err) < 0)
         goto fail;
+    if (!threads && !opt->setup_trial)
+        mmd_setup_guard_begin(model, guard_timeout(opt));
+    mmd_call_enter(MMD_CALL_LOAD);
     if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
+        mmd_call_done();
         code = MMD_EXIT_PLUGIN;
         goto fail;
     }
+    mmd_call_done();
     /* Threads need an instance each; worker processes each use their own
      * copy of one (sweep.h). */
     run->n_inst = threads ? run->jobs : 1;
@@ -621,6 +641,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
             run->n_inst = k;
             goto fail;
         }
+    mmd_setup_guard_end();
     if (read_host(run, err, sizeof err) < 0) {
         code = MMD_EXIT_CONFIG;
         goto fail;
@@ -630,6 +651,7 @@ oom:
     mmd_nomem_printf(err, sizeof err, "out of memory");
     code = MMD_EXIT_NOMEM;
 fail:
+    mmd_setup_guard_end();
     mmd_log(MMD_LOG_ERROR, "%s", err);
     mmd_settings_free(&scen);
     mmd_run_free(run);

@@ -33,6 +33,12 @@ struct mmd_run_options {
     const char *max_points, *max_angle; /* caps on the grid              */
     int quiet;
     int no_plot;               /* --no-plot: tables only, no pictures */
+    int setup_trial;           /* try the model's setup in a worker
+                                  first, so that a crash there is an
+                                  error this process reports and lives
+                                  on (a study's case); else a crash
+                                  there ends the process with the
+                                  message (mmd_setup_guard_begin)      */
     struct mmd_settings cli;   /* --set KEY=VALUE, in order */
     int bad_set;               /* a malformed --set was seen */
 };

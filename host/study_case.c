@@ -232,6 +232,8 @@ static int case_compute(void *ctx)
     o.quiet = 1;
     o.no_plot = 1;
     o.isolate = j->isolate;
+    /* the second try: a crash in setup becomes the case's message */
+    o.setup_trial = strcmp(j->isolate, "process") == 0;
     snprintf(mc, sizeof mc, "%.17g", s->min_converged);
     o.min_converged = mc;
     rc = MMD_EXIT_OK;

@@ -568,6 +568,42 @@ Test(isolate, plugin_crashing_on_load_is_reported_and_skipped)
               out);
 }
 
+/* A model that crashes, exits or hangs while it is set up (the test
+ * bicycle's create() calls its setup()) ends `mmd diagram` at once with
+ * exit 4 and one line naming the model, the death and the call; nothing
+ * is written, and no worker is left behind. */
+static void expect_setup_death(const char *plugin, const char *how)
+{
+    char dir[128], cmd[1024], line[512];
+    double t0 = mmd_now();
+
+    temp_dir(dir, sizeof dir, "setup");
+    remove_dir(dir);
+    snprintf(cmd, sizeof cmd, "%s diagram --model %s%s.so --point-timeout 0.5 "
+             "-o %s", MMD, TP, plugin, dir);
+    cr_expect_eq(run(cmd), 4, "%s", out);
+    snprintf(line, sizeof line, "mmd: error: model %s%s.so: %s in create "
+             "while being set up\n", TP, plugin, how);
+    cr_expect_str_eq(out, line);
+    cr_expect_neq(access(dir, F_OK), 0, "%s was written", dir);
+    cr_expect_lt(mmd_now() - t0, 10.0);
+}
+
+Test(isolate, crash_in_setup_is_told_and_ends_the_run)
+{
+    expect_setup_death("fault_setup_abort", "crashed:SIGABRT");
+}
+
+Test(isolate, exit_in_setup_is_never_a_success)
+{
+    expect_setup_death("fault_setup_exit", "exited:0");
+}
+
+Test(isolate, hang_in_setup_is_told_and_ends_the_run, .timeout = 60)
+{
+    expect_setup_death("fault_setup_hang", "hung");
+}
+
 /* A manoeuvre whose model crashes half way keeps the samples before it
  * and says why it stopped (exit 4).  (Its MMD loses the points beyond
  * 5 deg, so the analysis leaves out the dedicated solves, which would

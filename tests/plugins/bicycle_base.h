@@ -90,6 +90,10 @@ struct bicycle_forces {
 #ifndef BICYCLE_AFTER_OUTPUTS
 #define BICYCLE_AFTER_OUTPUTS(s, t, x, y) ((void)(s), 0)
 #endif
+/* ... and at the start of setup(). */
+#ifndef BICYCLE_AT_SETUP
+#define BICYCLE_AT_SETUP(s) ((void)(s))
+#endif
 
 /* Derive s->axles from s->p once s->m, l, a, b, iz are set. */
 static void axles_setup(struct bicycle *s);
@@ -161,6 +165,7 @@ static int setup(void *inst, char *err, size_t errlen)
 {
     struct bicycle *s = inst;
 
+    BICYCLE_AT_SETUP(s);
     if (!(s->p[P_A] > 0 && s->p[P_A] < s->p[P_L])) {
         say(err, errlen, "vehicle.cg_to_front = %g m must lie inside the "
                          "wheelbase %g m", s->p[P_A], s->p[P_L]);
