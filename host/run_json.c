@@ -91,6 +91,9 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
         cJSON_AddNumberToObject(o, "steps", (double)stats->steps);
         cJSON_AddNumberToObject(root, "wall_time_s", stats->wall_time);
         cJSON_AddNumberToObject(root, "cpu_time_s", stats->cpu_time);
+        /* the sweep's after-job: the analysis' dedicated solves */
+        cJSON_AddNumberToObject(root, "dedicated_solves_wall_time_s",
+                                stats->after_time);
         cJSON_AddNumberToObject(root, "threads", run->jobs);
     }
     return mmd_json_write(root, path, err, errlen);

@@ -2,13 +2,19 @@
 # bench-study.sh -- what a study costs (`mmd sweep`, tables only), on the
 # Big Car with the paper grid (7,421 points) at several speeds, best of 3:
 #
-#  1. a case against its diagram's sweep: the sum of the cases' own CPU
-#     times (case.json cpu_s: setup, sweep, analysis, mmd.csv, run.json,
-#     metrics.json, case.json, all on the case's one thread) over the sum
-#     of their sweeps' (run.json cpu_time_s), and the same in wall time
-#     (time_s over wall_time_s), from one -j 1 run; goal <= 1.10.  On
-#     bicycle3dof (8 speeds: the cheapest sweep, so the worst case) and on
-#     multibody14 (16 speeds);
+#  1. a case against its diagram: the sum of the cases' wall times
+#     (case.json time_s: the case's process, setup, sweep, dedicated
+#     solves, analysis, mmd.csv, run.json, metrics.json, case.json) over
+#     the sum of their diagrams' computation (run.json: the sweep,
+#     wall_time_s, and its dedicated solves, dedicated_solves_wall_time_s),
+#     from one -j 1 run; goal <= 1.10.  The same in CPU time (case.json
+#     cpu_s, the case's processes, over run.json cpu_time_s plus the
+#     dedicated solves), and the case over its sweep alone (what a case
+#     adds to the points: the analysis and the tables, which a plain
+#     `mmd diagram` has too).  And the study's whole -j 1 run against
+#     `mmd diagram --no-plot -j 1` run once per case, whole processes.
+#     On bicycle3dof (8 speeds: the cheapest sweep, so the worst case) and
+#     on multibody14 (16 speeds);
 #  2. the case rate at -j 2 over -j 1 (wall time, multibody14, 16 cases);
 #     goal >= 1.8;
 #  3. mpirun -np 2 mmd-mpi over mmd sweep -j 2 (wall time, the same
@@ -53,27 +59,44 @@ sum() {
   sed -n "s/.*\"$field\":[[:space:]]*\([0-9.e+-]*\).*/\1/p" "$@" |
     awk '{ s += $1 } END { print s }'
 }
-# ratios NAME: three -j 1 runs of a study; sets rc and rw (the least case /
+# ratios NAME MODEL: three -j 1 runs of a study; sets rc, rw and rs (the least case /
 # sweep ratios, CPU and wall) and w1, c1 (the least wall and CPU time).
 ratios() {
-  w1=""; c1=""; rc=""; rw=""
+  w1=""; c1=""; rc=""; rw=""; rs=""
   for k in 1 2 3; do
     timed "$out/j1" "$MMD" sweep "$out/$1.ini" -o "$out/j1" -j 1 --no-plot -q
     min w1 "$wall"
     min c1 "$cpu"
+    ded=$(sum dedicated_solves_wall_time_s "$out"/j1/cases/*/run.json)
     a=$(sum cpu_s "$out"/j1/cases/*/case.json)
     b=$(sum cpu_time_s "$out"/j1/cases/*/run.json)
-    min rc "$(awk -v a="$a" -v b="$b" 'BEGIN { print a / b }')"
+    min rc "$(awk -v a="$a" -v b="$b" -v d="$ded" 'BEGIN { print a / (b + d) }')"
     a=$(sum time_s "$out"/j1/cases/*/case.json)
     b=$(sum wall_time_s "$out"/j1/cases/*/run.json)
-    min rw "$(awk -v a="$a" -v b="$b" 'BEGIN { print a / b }')"
+    min rw "$(awk -v a="$a" -v b="$b" -v d="$ded" 'BEGIN { print a / (b + d) }')"
+    min rs "$(awk -v a="$a" -v b="$b" 'BEGIN { print a / b }')"
   done
+  # the same diagrams one `mmd diagram` process each
+  wd=""
+  for k in 1 2 3; do
+    t0=$(date +%s.%N)
+    for v in $(sed -n 's/^speed_kph = //p' "$out/$1.ini" | tr ':' ' ' |
+               awk '{ for (x = $1; x <= $2 + 1e-9; x += $3) print x }'); do
+      "$MMD" diagram scenarios/paper-70kph.ini --model "$2" --speed "$v" \
+        --no-plot -j 1 -q -o "$out/one" --min-converged 0 >/dev/null 2>&1 || true
+    done
+    t1=$(date +%s.%N)
+    min wd "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')"
+  done
+  rd=$(awk -v a="$w1" -v b="$wd" 'BEGIN { print a / b }')
 }
 
-ratios small
+ratios small bicycle3dof
 small_rc=$rc
 small_rw=$rw
-ratios big
+small_rs=$rs
+small_rd=$rd
+ratios big multibody14
 w2=""; c2=""
 for k in 1 2 3; do
   timed "$out/j2" "$MMD" sweep "$out/big.ini" -o "$out/j2" -j 2 --no-plot -q
@@ -100,8 +123,10 @@ awk -v w="$w1" -v c="$c1" -v n="$ncases" 'BEGIN { printf "| mmd sweep -j 1 | %.2
 awk -v w="$w2" -v c="$c2" -v n="$ncases" 'BEGIN { printf "| mmd sweep -j 2 | %.2f | %.2f | %.2f |\n", w, c, n / w }'
 [ -n "$wm" ] && awk -v w="$wm" -v c="$cm" -v n="$ncases" 'BEGIN { printf "| mpirun -np 2 mmd-mpi | %.2f | %.2f | %.2f |\n", w, c, n / w }'
 echo
-awk -v r="$small_rc" -v w="$small_rw" 'BEGIN { printf "case / its sweep, bicycle3dof (-j 1, 8 cases): CPU %.3f, wall %.3f (goal <= 1.10)\n", r, w }'
-awk -v r="$rc" -v w="$rw" 'BEGIN { printf "case / its sweep, multibody14 (-j 1, 16 cases): CPU %.3f, wall %.3f (goal <= 1.10)\n", r, w }'
+awk -v r="$small_rc" -v w="$small_rw" 'BEGIN { printf "case / its diagram (sweep + dedicated solves), bicycle3dof (-j 1, 8 cases): wall %.3f (goal <= 1.10), CPU %.3f\n", w, r }'
+awk -v r="$rc" -v w="$rw" 'BEGIN { printf "case / its diagram (sweep + dedicated solves), multibody14 (-j 1, 16 cases): wall %.3f (goal <= 1.10), CPU %.3f\n", w, r }'
+awk -v a="$small_rs" -v b="$rs" 'BEGIN { printf "case / its sweep alone, wall: bicycle3dof %.3f, multibody14 %.3f\n", a, b }'
+awk -v a="$small_rd" -v b="$rd" 'BEGIN { printf "study -j 1 / one mmd diagram --no-plot -j 1 per case, wall: bicycle3dof %.3f, multibody14 %.3f\n", a, b }'
 awk -v a="$w1" -v b="$w2" 'BEGIN { printf "case rate -j 2 / -j 1: %.2f (goal >= 1.8)\n", a / b }'
 [ -n "$wm" ] && awk -v a="$wm" -v b="$w2" 'BEGIN { printf "MPI 2 ranks / -j 2, wall: %.3f (goal <= 1.10)\n", a / b }'
 exit 0
