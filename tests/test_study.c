@@ -582,7 +582,8 @@ Test(study, same_table_from_threads_shards_and_mpi, .init = make_dir,
     const char *mpi_env = "LSAN_OPTIONS=detect_leaks=0 "
                           "OMPI_ALLOW_RUN_AS_ROOT=1 "
                           "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 100 "
-                          "mpirun -np 2 --oversubscribe --mca btl "
+                          "mpirun -np 2 --oversubscribe --mca pml ob1 "
+                          "--mca btl "
                           "self,vader,tcp --mca btl_tcp_if_include lo --mca "
                           "oob_tcp_if_include lo ";
     char cmd[2048];

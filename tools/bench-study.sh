@@ -18,7 +18,10 @@
 #  2. the case rate at -j 2 over -j 1 (wall time, multibody14, 16 cases);
 #     goal >= 1.8;
 #  3. mpirun -np 2 mmd-mpi over mmd sweep -j 2 (wall time, the same
-#     study, Open MPI's start-up included); goal <= 1.10.
+#     study, Open MPI's start-up included); goal <= 1.10.  With
+#     --mca pml ob1, Open MPI's own transports, as on one machine without
+#     a fabric: the default first tries UCX, which doubles MPI_Init's
+#     0.25 s here (an MPI hello world takes 0.50 s, 0.25 s with ob1).
 #
 # Wall and user+sys CPU seconds are both printed: on a shared machine the
 # CPU times are the steadier.
@@ -59,10 +62,14 @@ sum() {
   sed -n "s/.*\"$field\":[[:space:]]*\([0-9.e+-]*\).*/\1/p" "$@" |
     awk '{ s += $1 } END { print s }'
 }
-# ratios NAME MODEL: three -j 1 runs of a study; sets rc, rw and rs (the least case /
-# sweep ratios, CPU and wall) and w1, c1 (the least wall and CPU time).
+# ratios NAME MODEL [parallel]: three rounds of a study, each a -j 1 run and
+# the same diagrams one `mmd diagram` each (with "parallel": then -j 2 and
+# mpirun -np 2 too), interleaved so that a change in the machine's load
+# hits all alike; sets rc, rw, rs (the least case / diagram and case /
+# sweep ratios, CPU and wall), rd (the least study / diagrams ratio), w1,
+# c1, w2, c2, wm, cm (the least wall and CPU times).
 ratios() {
-  w1=""; c1=""; rc=""; rw=""; rs=""
+  w1=""; c1=""; rc=""; rw=""; rs=""; rd=""; w2=""; c2=""; wm=""; cm=""
   for k in 1 2 3; do
     timed "$out/j1" "$MMD" sweep "$out/$1.ini" -o "$out/j1" -j 1 --no-plot -q
     min w1 "$wall"
@@ -75,10 +82,7 @@ ratios() {
     b=$(sum wall_time_s "$out"/j1/cases/*/run.json)
     min rw "$(awk -v a="$a" -v b="$b" -v d="$ded" 'BEGIN { print a / (b + d) }')"
     min rs "$(awk -v a="$a" -v b="$b" 'BEGIN { print a / b }')"
-  done
-  # the same diagrams one `mmd diagram` process each
-  wd=""
-  for k in 1 2 3; do
+    study_wall=$wall
     t0=$(date +%s.%N)
     for v in $(sed -n 's/^speed_kph = //p' "$out/$1.ini" | tr ':' ' ' |
                awk '{ for (x = $1; x <= $2 + 1e-9; x += $3) print x }'); do
@@ -86,9 +90,20 @@ ratios() {
         --no-plot -j 1 -q -o "$out/one" --min-converged 0 >/dev/null 2>&1 || true
     done
     t1=$(date +%s.%N)
-    min wd "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')"
+    min rd "$(awk -v s="$study_wall" -v a="$t0" -v b="$t1" 'BEGIN { print s / (b - a) }')"
+    [ "${3:-}" = parallel ] || continue
+    timed "$out/j2" "$MMD" sweep "$out/$1.ini" -o "$out/j2" -j 2 --no-plot -q
+    min w2 "$wall"
+    min c2 "$cpu"
+    if [ -x "$MPI" ] && command -v mpirun >/dev/null; then
+      timed "$out/mpi" env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
+        mpirun -np 2 --oversubscribe --mca pml ob1 --mca btl self,vader,tcp \
+        --mca btl_tcp_if_include lo --mca oob_tcp_if_include lo \
+        "$MPI" "$out/$1.ini" -o "$out/mpi" --no-plot -q
+      min wm "$wall"
+      min cm "$cpu"
+    fi
   done
-  rd=$(awk -v a="$w1" -v b="$wd" 'BEGIN { print a / b }')
 }
 
 ratios small bicycle3dof
@@ -96,24 +111,7 @@ small_rc=$rc
 small_rw=$rw
 small_rs=$rs
 small_rd=$rd
-ratios big multibody14
-w2=""; c2=""
-for k in 1 2 3; do
-  timed "$out/j2" "$MMD" sweep "$out/big.ini" -o "$out/j2" -j 2 --no-plot -q
-  min w2 "$wall"
-  min c2 "$cpu"
-done
-wm=""; cm=""
-if [ -x "$MPI" ] && command -v mpirun >/dev/null; then
-  for k in 1 2 3; do
-    timed "$out/mpi" env OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 \
-      mpirun -np 2 --oversubscribe --mca btl self,vader,tcp \
-      --mca btl_tcp_if_include lo --mca oob_tcp_if_include lo \
-      "$MPI" "$out/big.ini" -o "$out/mpi" --no-plot -q
-    min wm "$wall"
-    min cm "$cpu"
-  done
-fi
+ratios big multibody14 parallel
 echo
 echo "Study: $ncases cases of the paper grid (multibody14, 45..120 km/h by 5), tables only, best of 3"
 echo
