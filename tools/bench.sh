@@ -140,7 +140,7 @@ if command -v valgrind >/dev/null && [ "${BENCH_CALLGRIND:-1}" = 1 ]; then
       de=$(tr -d '\n\t ' < "$d/metrics.json" |
            sed -n 's/.*"dedicated_solves":{[^}]*"rhs_evals":\([0-9.e+]*\).*/\1/p')
       awk -v m="$m" -v me="$meth" -v ir="$ir" -v ded="${ded:-0}" -v se="$se" -v de="${de:-0}" \
-        'BEGIN { printf "| %s | %s | %d | %d | %+.1f%% | %d | %d | %+.1f%% |\n", m, me, ir, ded,
+        'BEGIN { printf "| %s | %s | %.0f | %.0f | %+.1f%% | %.0f | %.0f | %+.1f%% |\n", m, me, ir, ded,
                  100 * ded / (ir - ded), se, de, 100 * de / se }'
     done
   done
