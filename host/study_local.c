@@ -1,12 +1,14 @@
 /*
  * study_local.c -- a study's cases on this machine: `jobs` worker threads
  * take the next case from a shared counter, each running the diagram job
- * on one thread of its own (so N workers keep N cores busy whatever the
- * grid's shape); the main thread draws the progress line.
+ * on one thread of the case's own process (mmd_study_run_case), so N
+ * workers keep N cores busy whatever the grid's shape; the main thread
+ * draws the progress line.
  *
  * The plugin is opened once here and kept open for the whole run, so each
- * case's own open of it is dlopen's reference count, not a reload; each
- * case makes its own instance, since its parameters differ.
+ * case's process inherits it loaded and its own open is dlopen's
+ * reference count, not a reload; each case makes its own instance, since
+ * its parameters differ.
  */
 #include "study.h"
 
