@@ -559,9 +559,10 @@ static int spawn(struct worker *w, struct proc *pr, int phase,
                  const struct resume *rs, char *err, size_t errlen)
 {
     int up[2], go[2] = {-1, -1};
-    int gated = phase == 0 || (w->sw->opts && w->sw->opts->after);
+    /* the parent's word: 'G' into phase 1, 'A' for the after-job */
+    int hears = phase == 0 || (w->sw->opts && w->sw->opts->after);
 
-    if (pipe(up) < 0 || (gated && pipe(go) < 0)) {
+    if (pipe(up) < 0 || (hears && pipe(go) < 0)) {
         snprintf(err, errlen, "pipe: %s", strerror(errno));
         return -1;
     }
