@@ -505,7 +505,7 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
     f->x_init = calloc(f->nxf + 1, sizeof *f->x_init);
     if (!ignored || !f->shown || !f->states || !f->x_init) {
         free(ignored);
-        errf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     if (ig) {
@@ -580,7 +580,7 @@ static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
     f->in_vr = calloc(f->md.nv + 1, sizeof *f->in_vr);
     f->in_expr = calloc(f->md.nv + 1, sizeof *f->in_expr);
     if (!f->in_vr || !f->in_expr) {
-        errf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     /* Every [inputs] line names an FMU input. */
@@ -672,7 +672,7 @@ static int build_outputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
     f->extra_ref = calloc(f->md.nv + 1, sizeof *f->extra_ref);
     f->extras = calloc(f->md.nv + 1, sizeof *f->extras);
     if (!f->extra_ref || !f->extras) {
-        errf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     for (size_t v = 0; v < f->md.nv; v++) {
@@ -706,7 +706,7 @@ static int build_outputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
             }
         pos = vlist_add(&f->out_refs, &f->md, (long)v);
         if (pos < 0) {
-            errf(err, errlen, "out of memory");
+            mmd_nomem_printf(err, errlen, "out of memory");
             return -1;
         }
         f->extra_ref[f->nextra] = (size_t)pos;
@@ -840,7 +840,7 @@ static int build_params(struct mmd_fmu *f, struct mmd_fmu_map *map,
     f->pvar = calloc(f->md.nv + 1, sizeof *f->pvar);
     if (!mapped || !f->params || !f->pvar) {
         free(mapped);
-        errf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     /* [parameters] section.key = FMU_PARAMETER: vehicle-file keys. */
@@ -1183,7 +1183,7 @@ static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
     memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
     kr = calloc(f->k_refs.n + 1, sizeof *kr);
     if (!kr) {
-        errf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     if (x_get_real(I, f->k_refs.vr, f->k_refs.n, kr) != 0) {
@@ -1260,7 +1260,7 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
     }
     if (!I || !I->p || !I->xf || !I->x0f || !I->xset || !I->dxf || !I->inv ||
         !I->inset || !I->outv || !I->velv) {
-        errf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         goto fail;
     }
     for (size_t i = 0; i < f->np; i++)
@@ -1701,7 +1701,7 @@ int mmd_fmu_open(struct mmd_fmu **out, const char *path,
 
     *out = NULL;
     if (!f) {
-        errf(err, errlen, "out of memory");
+        mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
     pthread_mutex_init(&f->lock, NULL);

@@ -189,8 +189,10 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
             return fail_at(st, err, errlen, "%s: %s", st->key,
                            "more than 100000 values");
         k->values = calloc(n, sizeof *k->values);
-        if (!k->values)
-            return fail_at(st, err, errlen, "%s%s", "out of memory", "");
+        if (!k->values) {
+            mmd_nomem_printf(err, errlen, "out of memory");
+            return -1;
+        }
         for (size_t i = 0; i < n; i++) {
             char v[64];
             snprintf(v, sizeof v, "%.12g", mmd_range_value(&r, i));
@@ -204,8 +206,10 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
     if (n == 0)
         return fail_at(st, err, errlen, "%s: %s", st->key, "no values");
     k->values = calloc(n, sizeof *k->values);
-    if (!k->values)
-        return fail_at(st, err, errlen, "%s%s", "out of memory", "");
+    if (!k->values) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
     k->numeric = 1;
     for (size_t i = 0; i < n; i++) {
         if (strlen(words[i]) >= sizeof k->values[i])
