@@ -177,8 +177,12 @@ if [ -f "$twin" ] && [ -f "$B/tests/fmu/bicycle.fmu" ]; then
       # shellcheck disable=SC2086
       ir=$(valgrind --tool=callgrind --callgrind-out-file="$out/cg" "$MMD" diagram --model "$m" $grid \
              -o "$out/fmu" 2>&1 | sed -n 's/.*Collected : \([0-9]*\).*/\1/p')
-      sw=$(callgrind_annotate --inclusive=yes "$out/cg" 2>/dev/null |
-           sed -n 's/^ *\([0-9,]*\) .*:mmd_sweep_run .*/\1/p' | head -n 1 | tr -d ,)
+      # the sweep alone: mmd_sweep_run without its after-job (the
+      # dedicated solves, which run inside it here)
+      sw=$(callgrind_annotate --inclusive=yes "$out/cg" 2>/dev/null | awk '
+           /:mmd_sweep_run / && !s { gsub(",", "", $1); s = $1 }
+           /:mmd_dedicated_job_after / && !a { gsub(",", "", $1); a = $1 }
+           END { printf "%.0f", s - a }')
       [ -z "$base" ] && base=$sw
       rel=$(awk -v a="$sw" -v b="$base" 'BEGIN { printf "%+.1f%%", 100 * (a / b - 1) }')
     fi
