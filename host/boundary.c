@@ -542,6 +542,42 @@ static int one_bound(struct line *ln, const struct mmd_diagram *d,
     return MMD_BOUND_SOLVED;
 }
 
+/* One side of one axle: every delta-line along beta for the rear
+ * (rear = 1; out and how have n_steer entries), every beta-line along
+ * steer for the front (n_beta entries).  gx, gf, gok: room for the longer
+ * of the two. */
+static void axle_lines(struct line *ln, struct prev *pv,
+                       const struct mmd_diagram *d, int rear, int side,
+                       int i_out, double *gx, double *gf, int *gok,
+                       struct mmd_bound_line *out, unsigned char (*how)[2])
+{
+    size_t n_lines = rear ? d->n_steer : d->n_beta;
+    size_t ng = rear ? d->n_beta : d->n_steer;
+
+    ln->rear = rear;
+    pv->ok = 0;
+    pv->c2_age = C2_LINES;
+    pv->wn[0] = pv->wn[1] = 0;
+    for (size_t k = 0; k < n_lines; k++) {
+        struct mmd_bound b;
+        int h;
+        for (size_t g = 0; g < ng; g++) {
+            const struct mmd_point *p =
+                rear ? mmd_diagram_at(d, k, g) : mmd_diagram_at(d, g, k);
+            gx[g] = rear ? d->beta[g] : d->steer[g];
+            gf[g] = ln->sign * p->y[i_out];
+            gok[g] = mmd_point_usable(p) && isfinite(gf[g]);
+        }
+        ln->fixed = rear ? d->steer[k] : d->beta[k];
+        h = one_bound(ln, d, gx, gf, gok, ng, (int)k, pv, &b);
+        if (!ln->newton_ok)
+            pv->ok = pv->ok2 = 0;
+        how[k][side] = (unsigned char)h;
+        if (h != MMD_BOUND_GRID)
+            out[k].side[side] = b;
+    }
+}
+
 void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
                         struct mmd_analysis *a, unsigned char (*how_front)[2],
                         unsigned char (*how_rear)[2])
@@ -576,48 +612,9 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
     l->ps.forget(l->ps.ctx);
     for (int s = 0; s < 2; s++) {
         ln.sign = s == MMD_SIDE_POS ? 1.0 : -1.0;
-        ln.rear = 1;
-        pv.ok = 0;
-        pv.c2_age = C2_LINES;
-        pv.wn[0] = pv.wn[1] = 0;
-        for (size_t i = 0; i < a->n_rear; i++) {
-            for (size_t j = 0; j < d->n_beta; j++) {
-                const struct mmd_point *p = mmd_diagram_at(d, i, j);
-                gx[j] = d->beta[j];
-                gf[j] = ln.sign * p->y[i_rear];
-                gok[j] = mmd_point_usable(p) && isfinite(gf[j]);
-            }
-            ln.fixed = d->steer[i];
-            struct mmd_bound b;
-            int how = one_bound(&ln, d, gx, gf, gok, d->n_beta, (int)i, &pv,
-                                &b);
-            if (!ln.newton_ok)
-                pv.ok = pv.ok2 = 0;
-            how_rear[i][s] = (unsigned char)how;
-            if (how != MMD_BOUND_GRID)
-                a->rear[i].side[s] = b;
-        }
-        ln.rear = 0;
-        pv.ok = 0;
-        pv.c2_age = C2_LINES;
-        pv.wn[0] = pv.wn[1] = 0;
-        for (size_t j = 0; j < a->n_front; j++) {
-            for (size_t i = 0; i < d->n_steer; i++) {
-                const struct mmd_point *p = mmd_diagram_at(d, i, j);
-                gx[i] = d->steer[i];
-                gf[i] = ln.sign * p->y[i_front];
-                gok[i] = mmd_point_usable(p) && isfinite(gf[i]);
-            }
-            ln.fixed = d->beta[j];
-            struct mmd_bound b;
-            int how = one_bound(&ln, d, gx, gf, gok, d->n_steer, (int)j, &pv,
-                                &b);
-            if (!ln.newton_ok)
-                pv.ok = pv.ok2 = 0;
-            how_front[j][s] = (unsigned char)how;
-            if (how != MMD_BOUND_GRID)
-                a->front[j].side[s] = b;
-        }
+        axle_lines(&ln, &pv, d, 1, s, i_rear, gx, gf, gok, a->rear, how_rear);
+        axle_lines(&ln, &pv, d, 0, s, i_front, gx, gf, gok, a->front,
+                   how_front);
     }
 out:
     free(gx);
