@@ -280,8 +280,8 @@ static int analysis_phase(const struct mmd_run *run,
         if (mmd_interrupted())
             ;   /* stop within a second: the grid's metrics will do */
         else if (!ded)
-            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: out of "
-                    "memory for the dedicated solves");
+            mmd_nomem_log("metrics from the grid only: out of memory for "
+                          "the dedicated solves");
         else if ((*misconduct = mmd_dedicated_job_take(
                       ded, stats, d->model, an, err, errlen)) != 0)
             mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);

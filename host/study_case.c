@@ -190,6 +190,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
 struct case_box {
     struct mmd_study_result r;
     int rc, have_metrics;
+    int nomem;   /* the case's process ran out of memory */
 };
 
 struct case_job {
@@ -280,6 +281,7 @@ static int case_compute(void *ctx)
         cJSON_Delete(js);
     }
     j->box->rc = rc;
+    j->box->nomem = mmd_nomem_seen();
     /* this process and the workers it reaped: the case's CPU time */
     r->cpu_s = cpu_seconds(RUSAGE_SELF) + cpu_seconds(RUSAGE_CHILDREN);
     return 0;
@@ -340,6 +342,8 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
             *r = box->r;
             rc = box->rc;
             done = 1;
+            if (box->nomem) /* the study exits 7 for it, as in-process */
+                mmd_nomem_log("case %s: out of memory", c->id);
         } else if (attempt == 0) {
             mmd_log(MMD_LOG_INFO, "case %s: the model %s in the case's "
                     "process; running the case again with every model call "
