@@ -402,15 +402,16 @@ int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
         struct pollfd p[2] = {{fds[0], POLLIN, 0},
                               {mmd_interrupt_fd(), POLLIN, 0}};
         int n = poll(p, mmd_interrupt_fd() >= 0 ? 2 : 1, 100);
-        unsigned long c = atomic_load(&box->rec.calls) +
-                          atomic_load(&box->beats);
+        unsigned long beats = atomic_load(&box->beats);
+        unsigned long c = atomic_load(&box->rec.calls) + beats;
+        int inside = atomic_load(&box->rec.inside) || (beats & 1);
         if (n > 0 && (p[0].revents & (POLLHUP | POLLIN | POLLERR)))
             break;
         if (mmd_interrupted()) {
             kill(pid, SIGKILL);
             break;
         }
-        if (c != seen) {
+        if (c != seen || !inside) {
             seen = c;
             quiet_since = mmd_now();
         } else if (timeout > 0 && mmd_now() - quiet_since > timeout) {

@@ -68,9 +68,22 @@ extern _Thread_local struct mmd_call_rec *mmd_call_now;
 /* Model calls made anywhere in this process and the workers it forks, in
  * memory the outermost mmd_isolated_run() watches, or NULL: the watcher
  * sees progress however the work inside is laid out (threads with call
- * records of their own, worker processes of their own).  Increments may
- * race; the watcher only needs the count to move. */
+ * records of their own, worker processes of their own).  It moves on
+ * entry and on return, so it is odd while a call runs: the watcher
+ * counts quiet time only then, and a long stretch of the host's own work
+ * (writing a big grid's mmd.csv) is never a hang.  That holds while one
+ * caller at a time calls the model, as in the work it watches (a study's
+ * case on one thread, plugin info, a manoeuvre). */
 extern atomic_ulong *mmd_heartbeat;
+
+static inline void mmd_heartbeat_tick(void)
+{
+    if (mmd_heartbeat)
+        atomic_store_explicit(
+            mmd_heartbeat,
+            atomic_load_explicit(mmd_heartbeat, memory_order_relaxed) + 1,
+            memory_order_relaxed);
+}
 
 /* Before a model call; mmd_call_done() after it returned. */
 static inline void mmd_call_enter(int call)
@@ -86,11 +99,7 @@ static inline void mmd_call_enter(int call)
             atomic_load_explicit(&r->calls, memory_order_relaxed) + 1,
             memory_order_relaxed);
     }
-    if (mmd_heartbeat)
-        atomic_store_explicit(
-            mmd_heartbeat,
-            atomic_load_explicit(mmd_heartbeat, memory_order_relaxed) + 1,
-            memory_order_relaxed);
+    mmd_heartbeat_tick();
 }
 
 static inline void mmd_call_done(void)
@@ -99,6 +108,7 @@ static inline void mmd_call_done(void)
 
     if (r)
         atomic_store_explicit(&r->inside, 0, memory_order_relaxed);
+    mmd_heartbeat_tick();
 }
 
 /* "in derivatives" while the call runs, "after outputs" once it returned
@@ -181,9 +191,9 @@ void mmd_setup_guard_end(void);
 
 /* Run fn(ctx) in a forked worker with rec as its call record; what fn
  * must hand back it writes into memory from mmd_shared_alloc().  Waits
- * for it, killing it when no model call was made (in it, its threads or
- * its own workers: mmd_heartbeat) for `timeout` s (<= 0: no limit) or on
- * the run's interrupt.  Returns 0 if fn returned (its
+ * for it, killing it when a model call (in it, its threads or its own
+ * workers: mmd_heartbeat) has not returned for `timeout` s (<= 0: no
+ * limit) or on the run's interrupt.  Returns 0 if fn returned (its
  * return value in *fn_rc), else -1 with the death's status in buf
  * ("crashed:SIGSEGV", "exited:0", "hung", "interrupted"); rec->call
  * then tells the call it died in.  With isolate == MMD_ISOLATE_OFF, calls
