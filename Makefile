@@ -36,7 +36,7 @@ HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) $(FMU_LIBS) -lpt
 MPICC   ?= mpicc
 MPI_BIN := $(if $(shell command -v $(MPICC) 2>/dev/null),$(BUILD)/mmd-mpi)
 
-HOST_SRC   := $(filter-out host/main.c host/study_mpi.c,$(wildcard host/*.c))
+HOST_SRC   := $(filter-out host/cli/main.c host/study/study_mpi.c,$(shell find host -name '*.c' | LC_ALL=C sort))
 HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
@@ -88,6 +88,7 @@ bench: deps
 clean:
 	rm -rf build build-san build-strict
 
+
 # The installed layout.  mmd finds the shipped plugins in
 # <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin
 # builds with `pkg-config --cflags mmd-plugin` and installs into its
@@ -127,17 +128,18 @@ plplot/cairo/libpng/libzip/libxml-2.0/nettle: run `make deps` (tools/install-dep
 `make run` / `make test`))
 
 # Host: everything but main.c goes into a static library the tests link.
-$(BUILD)/obj/host/%.o: host/%.c $(wildcard host/*.h) plugin-api.h
+# -MMD -MP: each object depends on the headers it includes, no more.
+$(BUILD)/obj/host/%.o: host/%.c
 	$(NEED_PKGS)@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(FMU_CFLAGS) $(WARN) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(FMU_CFLAGS) $(WARN) -MMD -MP -c $< -o $@
 
 # The template compiled into mmd, for `mmd plugin new` (host/sdk_files.h).
 $(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
 	@mkdir -p $(dir $@)
-	EMBED_HEADER=sdk_files.h EMBED_STRUCT=mmd_sdk_file EMBED_TABLE=mmd_sdk_files \
+	EMBED_HEADER=plugin/sdk_files.h EMBED_STRUCT=mmd_sdk_file EMBED_TABLE=mmd_sdk_files \
 	  tools/embed-files.sh $@ plugins/template/template.c
 
-$(BUILD)/obj/gen/sdk_files.o: $(BUILD)/gen/sdk_files.c host/sdk_files.h
+$(BUILD)/obj/gen/sdk_files.o: $(BUILD)/gen/sdk_files.c host/plugin/sdk_files.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 
@@ -145,12 +147,12 @@ $(BUILD)/libmmdhost.a: $(HOST_OBJ)
 	@mkdir -p $(dir $@)
 	rm -f $@ && ar rcs $@ $^
 
-$(BUILD)/mmd: $(BUILD)/obj/host/main.o $(BUILD)/libmmdhost.a
+$(BUILD)/mmd: $(BUILD)/obj/host/cli/main.o $(BUILD)/libmmdhost.a
 	$(CC) $(LDFLAGS) $^ -o $@ $(HOST_LIBS)
 
-$(BUILD)/obj/mpi/study_mpi.o: host/study_mpi.c $(wildcard host/*.h)
+$(BUILD)/obj/mpi/study_mpi.o: host/study/study_mpi.c
 	@mkdir -p $(dir $@)
-	$(MPICC) $(CPPFLAGS) $(CFLAGS) $(WARN) -c $< -o $@
+	$(MPICC) $(CPPFLAGS) $(CFLAGS) $(WARN) -MMD -MP -c $< -o $@
 
 $(BUILD)/mmd-mpi: $(BUILD)/obj/mpi/study_mpi.o $(BUILD)/libmmdhost.a
 	$(MPICC) $(LDFLAGS) $^ -o $@ $(HOST_LIBS)
@@ -158,9 +160,9 @@ $(BUILD)/mmd-mpi: $(BUILD)/obj/mpi/study_mpi.o $(BUILD)/libmmdhost.a
 # Plugins: position-independent, only mmd_model_get exported.
 PIC = -fPIC -fvisibility=hidden
 
-$(BUILD)/obj/plugins/%.o: plugins/%.c $(wildcard plugins/common/*.h) plugin-api.h
+$(BUILD)/obj/plugins/%.o: plugins/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) $(PIC) -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) $(PIC) -MMD -MP -c $< -o $@
 
 $(BUILD)/gen/embedded.c: $(TIRE_FILES) tools/embed-files.sh
 	@mkdir -p $(dir $@)
@@ -184,9 +186,9 @@ $(foreach p,$(PLUGINS),$(eval $(call plugin_rule,$(p))))
 
 # Tests: one Criterion binary per tests/test_*.c, linking host and plugin
 # libraries; tests/plugins/*.c are small (often broken on purpose) plugins.
-$(BUILD)/obj/tests/%.o: tests/%.c $(wildcard tests/*.h) $(wildcard host/*.h) $(wildcard plugins/common/*.h) plugin-api.h
+$(BUILD)/obj/tests/%.o: tests/%.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -Wno-missing-prototypes -DBUILD_DIR='"$(BUILD)"' -c $< -o $@
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(WARN) -Wno-missing-prototypes -DBUILD_DIR='"$(BUILD)"' -MMD -MP -c $< -o $@
 
 $(BUILD)/tests/%: $(BUILD)/obj/tests/%.o $(BUILD)/libmmdhost.a $(BUILD)/libmmdplug.a
 	@mkdir -p $(dir $@)
@@ -211,22 +213,22 @@ $(BUILD)/tests/fmu/mkfmu: tests/fmu/mkfmu.c
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(FMU_CFLAGS) $(WARN) -Wno-missing-prototypes $< -o $@ $(LDFLAGS) $(FMU_LIBS)
 
-$(BUILD)/tests/fmu/bicycle.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+$(BUILD)/tests/fmu/bicycle.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/model/fmu/fmi2.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DGUID='"{mmd-test-bicycle-1}"' $< -o $@ -lm
 
-$(BUILD)/tests/fmu/vendorcar.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+$(BUILD)/tests/fmu/vendorcar.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/model/fmu/fmi2.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DVENDOR -DGUID='"{mmd-test-vendor-1}"' $< -o $@ -lm
 
-$(BUILD)/tests/fmu/once.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/fmi2.h
+$(BUILD)/tests/fmu/once.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/model/fmu/fmi2.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DONCE -DGUID='"{mmd-test-bicycle-1}"' $< -o $@ -lm
 
-$(BUILD)/tests/fmu/bicycle3.so: tests/fmu/bicycle_fmu3.c tests/fmu/bicycle.h host/fmi3.h
+$(BUILD)/tests/fmu/bicycle3.so: tests/fmu/bicycle_fmu3.c tests/fmu/bicycle.h host/model/fmu/fmi3.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DTOKEN='"{mmd-test-bicycle3-1}"' $< -o $@ -lm
@@ -237,3 +239,6 @@ $(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
             $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	@touch $@
+
+# The headers each object included when it was last compiled (-MMD -MP).
+-include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)

@@ -8,9 +8,9 @@
 #include <criterion/criterion.h>
 #include <stdio.h>
 
-#include "isolate.h"
-#include "run.h"
-#include "status.h"
+#include "model/isolate.h"
+#include "run/run.h"
+#include "core/status.h"
 
 /* How the next run_job_with() runs its model calls (enum mmd_isolate). */
 static int job_isolate = MMD_ISOLATE_PROCESS;

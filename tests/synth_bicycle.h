@@ -18,7 +18,7 @@
 
 #include <cjson/cJSON.h>
 
-#include "diagram.h"
+#include "core/diagram.h"
 
 struct synth_car {
     double m, a, b, cf, cr, v;   /* kg, m, m, N/rad (axle), N/rad, m/s     */

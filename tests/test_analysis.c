@@ -14,8 +14,8 @@
 
 #include <cjson/cJSON.h>
 
-#include "analysis.h"
-#include "metrics_json.h"
+#include "analysis/analysis.h"
+#include "analysis/metrics_json.h"
 #include "synth_bicycle.h"
 
 

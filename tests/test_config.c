@@ -11,8 +11,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "settings.h"
-#include "status.h"
+#include "core/settings.h"
+#include "core/status.h"
 
 #define MMD BUILD_DIR "/mmd"
 

@@ -14,7 +14,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "diagram.h"
+#include "core/diagram.h"
 
 #define N_EXTRA 3
 

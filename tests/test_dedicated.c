@@ -23,11 +23,11 @@
 
 #include <cjson/cJSON.h>
 
-#include "analysis.h"
-#include "boundary.h"
-#include "dedicated.h"
+#include "analysis/analysis.h"
+#include "analysis/boundary.h"
+#include "analysis/dedicated.h"
 #include "job.h"
-#include "metrics_json.h"
+#include "analysis/metrics_json.h"
 #include "synth_bicycle.h"
 
 #define GOOD BUILD_DIR "/tests/plugins/good.so"

@@ -17,7 +17,7 @@
 #include <string.h>
 
 #include "job.h"
-#include "scales.h"
+#include "core/scales.h"
 
 #define PLUGIN BUILD_DIR "/plugins/bicycle3dof.so"
 

@@ -11,7 +11,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "diagram.h"
+#include "core/diagram.h"
 #include "synth_bicycle.h"
 
 static char dir[64];

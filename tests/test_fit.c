@@ -10,7 +10,7 @@
 
 #include <math.h>
 
-#include "fit.h"
+#include "solve/fit.h"
 
 static double poly(const double *coef, int deg, double x)
 {

@@ -14,7 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "fmt.h"
+#include "base/fmt.h"
 
 /* xorshift64*: reproducible without depending on the C library's rand. */
 static uint64_t rng = 0x9E3779B97F4A7C15u;

@@ -20,15 +20,15 @@
 #include <unistd.h>
 
 #include "fmu/bicycle.h"
-#include "fmu.h"
-#include "fmu_map.h"
-#include "fmu_unpack.h"
+#include "model/fmu/fmu.h"
+#include "model/fmu/fmu_map.h"
+#include "model/fmu/fmu_unpack.h"
 #include "job.h"
-#include "loader.h"
-#include "log.h"
-#include "maneuver.h"
-#include "model.h"
-#include "plugin_check.h"
+#include "model/loader.h"
+#include "base/log.h"
+#include "maneuver/maneuver.h"
+#include "model/model.h"
+#include "plugin/plugin_check.h"
 
 #define FMU_DIR BUILD_DIR "/tests/fmu/"
 #define BICYCLE FMU_DIR "bicycle.fmu"

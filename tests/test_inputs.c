@@ -4,7 +4,7 @@
  * file:line or the option, or (line endings) is read as meant.
  */
 #include "cli.h"
-#include "status.h"
+#include "core/status.h"
 
 TestSuite(inputs, .init = cli_setup, .fini = cli_teardown);
 

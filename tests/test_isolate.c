@@ -24,9 +24,9 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "diagram.h"
-#include "point_status.h"
-#include "progress.h"
+#include "core/diagram.h"
+#include "core/point_status.h"
+#include "base/progress.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"

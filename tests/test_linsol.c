@@ -10,8 +10,8 @@
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "linsol.h"
-#include "sundials_compat.h"
+#include "solve/linsol.h"
+#include "solve/sundials_compat.h"
 
 struct fixture {
     SUNContext ctx;

@@ -20,8 +20,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "loader.h"
-#include "plugin_info.h"
+#include "model/loader.h"
+#include "plugin/plugin_info.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"

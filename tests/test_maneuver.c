@@ -16,15 +16,15 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "analysis.h"
-#include "commands.h"
-#include "course.h"
-#include "driver.h"
-#include "loader.h"
-#include "maneuver.h"
-#include "model.h"
-#include "status.h"
-#include "sweep.h"
+#include "analysis/analysis.h"
+#include "cli/commands.h"
+#include "maneuver/course.h"
+#include "maneuver/driver.h"
+#include "model/loader.h"
+#include "maneuver/maneuver.h"
+#include "model/model.h"
+#include "core/status.h"
+#include "solve/sweep.h"
 
 #define GOOD BUILD_DIR "/tests/plugins/good.so"
 #define PEAKED BUILD_DIR "/tests/plugins/peaked.so"

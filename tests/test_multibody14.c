@@ -23,7 +23,7 @@
 #include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "loader.h"
+#include "model/loader.h"
 #include "plugin-api.h"
 
 #define PLUGIN BUILD_DIR "/plugins/multibody14.so"

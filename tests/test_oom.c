@@ -19,7 +19,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "status.h"
+#include "core/status.h"
 
 #define MMD BUILD_DIR "/mmd"
 #define FAILALLOC BUILD_DIR "/tests/failalloc.so"

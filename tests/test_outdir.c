@@ -7,10 +7,10 @@
 #include <dirent.h>
 #include <fcntl.h>
 
-#include "diagram.h"
+#include "core/diagram.h"
 
 #include "cli.h"
-#include "status.h"
+#include "core/status.h"
 
 TestSuite(outdir, .init = cli_setup, .fini = cli_teardown);
 

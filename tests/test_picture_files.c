@@ -15,8 +15,8 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "analysis.h"
-#include "plot.h"
+#include "analysis/analysis.h"
+#include "picture/plot.h"
 #include "synth_bicycle.h"
 
 #define W 1200

@@ -19,10 +19,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include "analysis.h"
-#include "commands.h"
-#include "plot.h"
-#include "status.h"
+#include "analysis/analysis.h"
+#include "cli/commands.h"
+#include "picture/plot.h"
+#include "core/status.h"
 #include "synth_bicycle.h"
 
 static char dir[64];

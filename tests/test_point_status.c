@@ -6,7 +6,7 @@
 
 #include <string.h>
 
-#include "point_status.h"
+#include "core/point_status.h"
 
 Test(point_status, every_status_has_a_unique_word_that_reads_back)
 {

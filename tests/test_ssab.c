@@ -17,9 +17,9 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "analysis.h"
-#include "commands.h"
-#include "ssab.h"
+#include "analysis/analysis.h"
+#include "cli/commands.h"
+#include "analysis/ssab.h"
 #include "synth_bicycle.h"
 
 #define PEAKED BUILD_DIR "/tests/plugins/peaked.so"

@@ -21,8 +21,8 @@
 #include <unistd.h>
 
 #include "plugin-api.h"
-#include "status.h"
-#include "study.h"
+#include "core/status.h"
+#include "study/study.h"
 
 #define MMD BUILD_DIR "/mmd"
 #define MMD_MPI BUILD_DIR "/mmd-mpi"

@@ -10,9 +10,9 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "integrator.h"
-#include "log.h"
-#include "sundials_compat.h"
+#include "solve/integrator.h"
+#include "base/log.h"
+#include "solve/sundials_compat.h"
 
 #include <cvode/cvode.h>
 #include <kinsol/kinsol.h>

@@ -28,7 +28,7 @@
 #endif
 
 #include "bicycle.h"
-#include "fmi2.h"
+#include "model/fmu/fmi2.h"
 
 #define EXPORT __attribute__((visibility("default")))
 

@@ -9,7 +9,7 @@
 #include <string.h>
 
 #include "bicycle.h"
-#include "fmi3.h"
+#include "model/fmu/fmi3.h"
 
 #define EXPORT __attribute__((visibility("default")))
 

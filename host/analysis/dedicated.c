@@ -1,0 +1,234 @@
+/*
+ * dedicated.c -- an analysis' values from dedicated steady solves (see
+ * dedicated.h).
+ */
+#include "analysis/dedicated.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "analysis/boundary.h"
+#include "solve/linearise.h"
+#include "base/log.h"
+#include "base/progress.h"
+
+
+static void apply_origin(const struct mmd_origin *o, struct mmd_analysis *a)
+{
+    if (!o->ok)
+        return;
+    mmd_metrics_from_slopes(&o->lin, a->ackermann_deg_per_g, &a->headline);
+    /* The model is smooth at the origin: the AY -> 0 limits of both sides
+     * are its derivatives there. */
+    for (int s = 0; s < 2; s++)
+        mmd_metrics_from_slopes(&o->lin, a->ackermann_deg_per_g, &a->side[s]);
+}
+
+static void apply_trim(const struct mmd_trim *t, struct mmd_analysis *a)
+{
+    for (int s = 0; s < 2; s++)
+        if (t->side[s].max_found)
+            a->side[s].max_ay_trim_g = t->side[s].max_ay_g;
+    a->headline.max_ay_trim_g = (a->side[MMD_SIDE_POS].max_ay_trim_g -
+                                 a->side[MMD_SIDE_NEG].max_ay_trim_g) / 2;
+}
+
+int mmd_dedicated_apply(struct mmd_instance *mi,
+                        const struct mmd_solver_config *cfg,
+                        const struct mmd_diagram *d, struct mmd_analysis *a,
+                        char *err, size_t errlen)
+{
+    struct mmd_dedicated *x = calloc(1, sizeof *x);
+    struct mmd_lin l;
+    double t0 = mmd_now();
+
+    if (!x) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
+    x->how_front = calloc(a->n_front + 1, sizeof *x->how_front);
+    x->how_rear = calloc(a->n_rear + 1, sizeof *x->how_rear);
+    if (!x->how_front || !x->how_rear) {
+        mmd_dedicated_free(x);
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
+    if (mmd_lin_init(&l, mi, cfg, err, errlen) < 0) {
+        mmd_dedicated_free(x);
+        return -1;
+    }
+    x->n_front = a->n_front;
+    x->n_rear = a->n_rear;
+    mmd_origin_solve(&l, &x->origin);
+    apply_origin(&x->origin, a);
+    long s0 = l.solves, e0 = l.rhs_evals;
+    mmd_trim_solve(&l, a->ackermann_deg_per_g, &x->trim);
+    apply_trim(&x->trim, a);
+    long s1 = l.solves, e1 = l.rhs_evals;
+    mmd_boundary_solve(&l, d, a, x->how_front, x->how_rear);
+    mmd_log(MMD_LOG_DEBUG, "dedicated solves: origin %ld (%ld evaluations), "
+            "trim %ld (%ld), boundaries %ld (%ld)", s0, e0, s1 - s0, e1 - e0,
+            l.solves - s1, l.rhs_evals - e1);
+    x->solves = l.solves;
+    x->failed = l.failed;
+    x->rhs_evals = l.rhs_evals;
+    mmd_lin_free(&l);
+    x->seconds = mmd_now() - t0;
+    a->dedicated = x;
+    return 0;
+}
+
+void mmd_dedicated_free(struct mmd_dedicated *x)
+{
+    if (!x)
+        return;
+    mmd_trim_free(&x->trim);
+    free(x->how_front);
+    free(x->how_rear);
+    free(x);
+}
+
+static void put_num(cJSON *o, const char *key, double v)
+{
+    if (isfinite(v))
+        cJSON_AddNumberToObject(o, key, v);
+    else
+        cJSON_AddNullToObject(o, key);
+}
+
+static void put_slopes(cJSON *o, const char *key, const struct mmd_slopes *s)
+{
+    cJSON *e = cJSON_AddObjectToObject(o, key);
+
+    put_num(e, "day_ddelta_g_per_deg", s->ay_g[MMD_P_STEER] / MMD_DEG_PER_RAD);
+    put_num(e, "day_dbeta_g_per_deg", s->ay_g[MMD_P_BETA] / MMD_DEG_PER_RAD);
+    put_num(e, "dcn_ddelta_per_deg", s->cn[MMD_P_STEER] / MMD_DEG_PER_RAD);
+    put_num(e, "dcn_dbeta_per_deg", s->cn[MMD_P_BETA] / MMD_DEG_PER_RAD);
+}
+
+static void put_origin(cJSON *root, const struct mmd_origin *o)
+{
+    cJSON *e = cJSON_AddObjectToObject(root, "origin");
+
+    cJSON_AddStringToObject(
+        e, "method",
+        o->ok ? "linearised at origin: derivatives of the steady state with "
+                "respect to steer and sideslip at (0, 0) by the implicit "
+                "function theorem on the steady-state equations KINSOL solves "
+                "(every state derivative = 0, beta = beta_ref, path speed = V); "
+                "the same for --method dynamic and steady, whose steady states "
+                "agree; cross-checked by central differences of dedicated "
+                "solves at +-h"
+              : "not computed: the values are the grid's least-squares planes");
+    cJSON_AddStringToObject(e, "status", o->status);
+    if (!o->ok)
+        return;
+    put_slopes(e, "linearised", &o->lin);
+    put_slopes(e, "central_differences", &o->fd);
+    put_num(e, "crosscheck_step_deg", o->h * MMD_DEG_PER_RAD);
+    put_num(e, "crosscheck_max_relative_difference", o->crosscheck_rel);
+    put_num(e, "control_at_constant_ay_per_deg",
+            o->control_at_constant_ay_per_deg);
+}
+
+static void put_trim(cJSON *side, const struct mmd_trim_side *t)
+{
+    static const char *const keys[] = {
+        "ay_g", "delta_deg", "beta_deg", "steer_gradient_deg_per_g",
+        "understeer_gradient_deg_per_g", "stability_index_per_g",
+        "control_per_deg"};
+    cJSON *o = cJSON_AddObjectToObject(side, "trim_solves"), *col[7];
+
+    cJSON_AddStringToObject(
+        o, "method",
+        "dedicated steady solves on CN = 0 at AY levels, Newton in (delta, "
+        "beta) with the linearised steady state's Jacobian; local metrics "
+        "from the linearisation at each level; the largest AY where the "
+        "trim line folds (d(AY)/ds = 0 along it, pseudo-arclength "
+        "continuation, Illinois bracketing)");
+    put_num(o, "level_step_g", MMD_TRIM_LEVEL_G);
+    cJSON_AddStringToObject(o, "status", t->status);
+    cJSON_AddBoolToObject(o, "max_found", t->max_found);
+    put_num(o, "max_ay_g", t->max_ay_g);
+    put_num(o, "max_delta_deg", t->max_delta * MMD_DEG_PER_RAD);
+    put_num(o, "max_beta_deg", t->max_beta * MMD_DEG_PER_RAD);
+    put_num(o, "max_dayds_g_per_rad", t->max_slope_g_per_rad);
+    for (int c = 0; c < 7; c++)
+        col[c] = cJSON_AddArrayToObject(o, keys[c]);
+    for (size_t k = 0; k < t->n; k++) {
+        const struct mmd_trim_level *lv = &t->lv[k];
+        double v[7] = {lv->ay_g, lv->delta * MMD_DEG_PER_RAD, lv->beta * MMD_DEG_PER_RAD,
+                       lv->m.steer_gradient_deg_per_g,
+                       lv->m.understeer_gradient_deg_per_g,
+                       lv->m.stability_index_per_g, lv->m.control_per_deg};
+        for (int c = 0; c < 7; c++)
+            cJSON_AddItemToArray(col[c], isfinite(v[c]) ? cJSON_CreateNumber(v[c])
+                                                        : cJSON_CreateNull());
+    }
+}
+
+/* "how" into every side of every entry of a saturation array. */
+static void put_how(cJSON *root, const char *key,
+                    const unsigned char (*how)[2], size_t n)
+{
+    cJSON *arr = cJSON_GetObjectItemCaseSensitive(root, key), *e;
+    size_t k = 0;
+
+    cJSON_ArrayForEach(e, arr)
+    {
+        if (k >= n)
+            break;
+        for (int s = 0; s < 2; s++) {
+            cJSON *o = cJSON_GetObjectItemCaseSensitive(
+                e, s == MMD_SIDE_POS ? "positive" : "negative");
+            if (o)
+                cJSON_AddStringToObject(o, "how", mmd_bound_how_name(how[k][s]));
+        }
+        k++;
+    }
+}
+
+void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
+{
+    const struct mmd_dedicated *x = a->dedicated;
+    cJSON *m = cJSON_AddObjectToObject(root, "methods");
+
+    cJSON_AddStringToObject(m, "metrics_at_origin",
+                            x->origin.ok ? "linearised at origin (see origin)"
+                                         : "grid (see slope_fit)");
+    for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
+        char key[48];
+        snprintf(key, sizeof key, "max_ay_trim_g_%s",
+                 s == MMD_SIDE_POS ? "positive" : "negative");
+        cJSON_AddStringToObject(m, key, x->trim.side[s].max_found
+                                            ? "trim solves: fold of the trim line"
+                                            : "grid's trim contour");
+    }
+    cJSON_AddStringToObject(
+        m, "saturation",
+        "dedicated steady solves along each grid line from the grid's largest "
+        "axle force, walked on past the grid if needed, the peak located by "
+        "Brent's method; followed to limit_deg of sideslip (rear) or "
+        "road-wheel steer (front); each side's \"how\" says how it was found");
+    put_num(m, "limit_deg", MMD_BOUND_LIMIT_DEG);
+    put_num(m, "peak_tolerance_deg", MMD_BOUND_XTOL_RAD * MMD_DEG_PER_RAD);
+    cJSON_AddStringToObject(m, "trim_line",
+                            "the grid's CN = 0 contour (what the picture "
+                            "draws); trim_solves of each side are the "
+                            "dedicated solves");
+    put_origin(root, &x->origin);
+    for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
+        cJSON *side = cJSON_GetObjectItemCaseSensitive(
+            root, s == MMD_SIDE_POS ? "positive" : "negative");
+        if (side)
+            put_trim(side, &x->trim.side[s]);
+    }
+    put_how(root, "front_saturation", x->how_front, x->n_front);
+    put_how(root, "rear_saturation", x->how_rear, x->n_rear);
+    cJSON *c = cJSON_AddObjectToObject(root, "dedicated_solves");
+    cJSON_AddNumberToObject(c, "solves", (double)x->solves);
+    cJSON_AddNumberToObject(c, "failed", (double)x->failed);
+    cJSON_AddNumberToObject(c, "rhs_evals", (double)x->rhs_evals);
+}

@@ -1,0 +1,111 @@
+/*
+ * atomic.c -- whole-or-nothing file output (see atomic.h).
+ */
+#include "base/atomic.h"
+
+#include <errno.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include "base/log.h"
+
+int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
+                size_t errlen)
+{
+    int fd;
+
+    if (strlen(path) >= sizeof af->path) {
+        snprintf(err, errlen, "%s: path too long", path);
+        return -1;
+    }
+    strcpy(af->path, path);
+    snprintf(af->tmp, sizeof af->tmp, "%s.tmp.XXXXXX", path);
+    fd = mkstemp(af->tmp);
+    if (fd < 0) {
+        if (errno == ENOMEM)
+            mmd_nomem_mark();
+        snprintf(err, errlen, "cannot create %s: %s", af->tmp,
+                 strerror(errno));
+        return -1;
+    }
+    fchmod(fd, 0644);
+    af->fp = fdopen(fd, "w");
+    if (!af->fp) {
+        if (errno == ENOMEM)
+            mmd_nomem_mark();
+        snprintf(err, errlen, "cannot open %s: %s", af->tmp, strerror(errno));
+        close(fd);
+        unlink(af->tmp);
+        return -1;
+    }
+    return 0;
+}
+
+int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen)
+{
+    int bad = ferror(af->fp);
+
+    bad |= fflush(af->fp) != 0;
+    bad |= fsync(fileno(af->fp)) != 0;
+    bad |= fclose(af->fp) != 0;
+    af->fp = NULL;
+    if (bad) {
+        snprintf(err, errlen, "error writing %s: %s", af->path,
+                 strerror(errno));
+        unlink(af->tmp);
+        return -1;
+    }
+    if (rename(af->tmp, af->path) != 0) {
+        snprintf(err, errlen, "cannot rename %s to %s: %s", af->tmp,
+                 af->path, strerror(errno));
+        unlink(af->tmp);
+        return -1;
+    }
+    return 0;
+}
+
+void mmd_atomic_abort(struct mmd_atomic_file *af)
+{
+    if (af->fp)
+        fclose(af->fp);
+    af->fp = NULL;
+    unlink(af->tmp);
+}
+
+int mmd_atomic_write_string(const char *path, const char *text, char *err,
+                        size_t errlen)
+{
+    struct mmd_atomic_file af;
+
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
+        return -1;
+    fputs(text, af.fp);
+    return mmd_atomic_commit(&af, err, errlen);
+}
+
+int mmd_make_dirs(const char *dir, char *err, size_t errlen)
+{
+    char buf[4096];
+    size_t n = strlen(dir);
+
+    if (n == 0 || n >= sizeof buf) {
+        snprintf(err, errlen, "bad directory name '%s'", dir);
+        return -1;
+    }
+    strcpy(buf, dir);
+    for (size_t i = 1; i <= n; i++) {
+        if (buf[i] == '/' || buf[i] == '\0') {
+            char c = buf[i];
+            buf[i] = '\0';
+            if (mkdir(buf, 0755) != 0 && errno != EEXIST) {
+                snprintf(err, errlen, "cannot create directory %s: %s", buf,
+                         strerror(errno));
+                return -1;
+            }
+            buf[i] = c;
+        }
+    }
+    return 0;
+}

@@ -1,0 +1,105 @@
+/*
+ * infile.c -- regular, bounded input files (see infile.h).
+ */
+#include "base/log.h"
+#include "base/infile.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static const char *kind_of(mode_t m)
+{
+    return S_ISDIR(m)    ? "a directory"
+           : S_ISCHR(m)  ? "a character device"
+           : S_ISBLK(m)  ? "a block device"
+           : S_ISFIFO(m) ? "a pipe"
+           : S_ISSOCK(m) ? "a socket"
+                         : "not a regular file";
+}
+
+FILE *mmd_infile_openat(int dirfd, const char *name, const char *path,
+                        size_t max_bytes, size_t *size, char *err,
+                        size_t errlen)
+{
+    int fd = openat(dirfd, name, O_RDONLY | O_CLOEXEC | O_NOCTTY);
+    FILE *fp = fd >= 0 ? fdopen(fd, "rb") : NULL;
+    struct stat st;
+
+    if (!fp) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        if (fd >= 0)
+            close(fd);
+        return NULL;
+    }
+    if (fstat(fileno(fp), &st) != 0) {
+        snprintf(err, errlen, "%s: fstat: %s", path, strerror(errno));
+        fclose(fp);
+        return NULL;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "%s: is %s, not a file", path,
+                 kind_of(st.st_mode));
+        fclose(fp);
+        return NULL;
+    }
+    if ((unsigned long long)st.st_size > max_bytes) {
+        snprintf(err, errlen, "%s: %lld bytes, more than the %zu this kind "
+                 "of file may have", path, (long long)st.st_size, max_bytes);
+        fclose(fp);
+        return NULL;
+    }
+    if (size)
+        *size = (size_t)st.st_size;
+    return fp;
+}
+
+FILE *mmd_infile_open(const char *path, size_t max_bytes, size_t *size,
+                      char *err, size_t errlen)
+{
+    return mmd_infile_openat(AT_FDCWD, path, path, max_bytes, size, err,
+                             errlen);
+}
+
+char *mmd_infile_readat(int dirfd, const char *name, const char *path,
+                        size_t max_bytes, size_t *len, char *err,
+                        size_t errlen)
+{
+    size_t size, n;
+    FILE *fp = mmd_infile_openat(dirfd, name, path, max_bytes, &size, err,
+                                 errlen);
+    char *buf;
+
+    if (!fp)
+        return NULL;
+    buf = malloc(size + 2);
+    if (!buf) {
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
+        fclose(fp);
+        return NULL;
+    }
+    /* One byte more than the size said: a file that grew is refused. */
+    n = fread(buf, 1, size + 1, fp);
+    if (ferror(fp) || n > size) {
+        snprintf(err, errlen, "%s: %s", path,
+                 ferror(fp) ? "read error" : "changed while being read");
+        free(buf);
+        fclose(fp);
+        return NULL;
+    }
+    fclose(fp);
+    buf[n] = '\0';
+    if (len)
+        *len = n;
+    return buf;
+}
+
+char *mmd_infile_read(const char *path, size_t max_bytes, size_t *len,
+                      char *err, size_t errlen)
+{
+    return mmd_infile_readat(AT_FDCWD, path, path, max_bytes, len, err,
+                             errlen);
+}

@@ -1,0 +1,56 @@
+/*
+ * main.c -- mmd: Milliken Moment Diagrams by controlled simulation of
+ * vehicle models loaded from shared objects.  Dispatches to a subcommand.
+ */
+#include <stdio.h>
+#include <string.h>
+
+#include "cli/commands.h"
+#include "base/json.h"
+#include "base/log.h"
+#include "core/status.h"
+
+static const struct {
+    const char *name;
+    int (*run)(int argc, char **argv);
+    const char *summary;
+} commands[] = {
+    {"diagram", cmd_diagram, "compute an MMD over a steer x sideslip grid"},
+    {"plugin", cmd_plugin, "model plugins: info PATH|NAME, list, check MODEL, new NAME"},
+    {"plot", cmd_plot, "redraw an MMD's pictures and metrics (plot DIR)"},
+    {"compare", cmd_compare, "compare MMDs (compare DIR_A DIR_B -o OUT)"},
+    {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},
+    {"sweep", cmd_sweep, "run a study of many MMDs (sweep STUDY.ini; sweep collect DIR)"},
+};
+
+static void usage(FILE *out)
+{
+    fprintf(out, "usage: mmd COMMAND [ARGS...]   (mmd COMMAND --help for more)\n\n");
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
+    fprintf(out,
+            "\nexit codes: 0 ok, 1 usage, 2 config/input, 3 plugin load,\n"
+            "            4 model failure, too few points converged, or a\n"
+            "              failed `plugin check`,\n"
+            "            5 output not written, 6 inputs that must agree differ,\n"
+            "            7 out of memory\n");
+}
+
+int main(int argc, char **argv)
+{
+    if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? MMD_EXIT_USAGE : MMD_EXIT_OK;
+    }
+    for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+        if (strcmp(argv[1], commands[i].name) == 0) {
+            int rc;
+            mmd_json_init();
+            rc = commands[i].run(argc - 1, argv + 1);
+            /* However the command went on, something is missing. */
+            return mmd_nomem_seen() ? MMD_EXIT_NOMEM : rc;
+        }
+    fprintf(stderr, "mmd: unknown command '%s'\n", argv[1]);
+    usage(stderr);
+    return MMD_EXIT_USAGE;
+}

@@ -1,0 +1,590 @@
+/*
+ * fmu_md.c -- modelDescription.xml of an FMI 2.0 FMU (see fmu_md.h).
+ */
+#include "model/fmu/fmu_md.h"
+
+#include <errno.h>
+#include <float.h>
+#include <libxml/parser.h>
+#include <libxml/tree.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+static void errf(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static void errf(char *err, size_t errlen, const char *fmt, ...)
+{
+    va_list ap;
+
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}
+
+static int is(const xmlNode *n, const char *name)
+{
+    return n->type == XML_ELEMENT_NODE &&
+           strcmp((const char *)n->name, name) == 0;
+}
+
+static const xmlNode *child(const xmlNode *n, const char *name)
+{
+    for (const xmlNode *c = n->children; c; c = c->next)
+        if (is(c, name))
+            return c;
+    return NULL;
+}
+
+/* An attribute as a malloc'ed string, or NULL. */
+static char *attr(const xmlNode *n, const char *name)
+{
+    xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
+    char *s = v ? strdup((const char *)v) : NULL;
+
+    xmlFree(v);
+    return s;
+}
+
+static int attr_is(const xmlNode *n, const char *name, const char *value)
+{
+    char *v = attr(n, name);
+    int eq = v && strcmp(v, value) == 0;
+
+    free(v);
+    return eq;
+}
+
+static int attr_bool(const xmlNode *n, const char *name)
+{
+    return attr_is(n, name, "true") || attr_is(n, name, "1");
+}
+
+/* A numeric attribute; *ok = 0 if present but not a number. */
+static double attr_num(const xmlNode *n, const char *name, double dflt,
+                       int *ok)
+{
+    char *v = attr(n, name), *end;
+    double x = dflt;
+
+    if (v) {
+        errno = 0;
+        x = strtod(v, &end);
+        if (end == v || *end || errno == ERANGE || !isfinite(x))
+            *ok = 0;
+    }
+    free(v);
+    return x;
+}
+
+static int parse_causality(const char *s)
+{
+    /* FMI 3.0: a structural parameter sizes arrays; mmd does not set it */
+    if (s && strcmp(s, "structuralParameter") == 0)
+        return MMD_FMU_CALCULATED;
+    static const char *const w[] = {"local", "parameter",
+                                    "calculatedParameter", "input", "output",
+                                    "independent"};
+    for (int i = 0; i < 6; i++)
+        if (s && strcmp(s, w[i]) == 0)
+            return i;
+    return s ? -1 : MMD_FMU_LOCAL;
+}
+
+static int parse_variability(const char *s)
+{
+    static const char *const w[] = {"continuous", "constant", "fixed",
+                                    "tunable", "discrete"};
+    for (int i = 0; i < 5; i++)
+        if (s && strcmp(s, w[i]) == 0)
+            return i;
+    return s ? -1 : MMD_FMU_CONTINUOUS;
+}
+
+/* The unit of a declared type: <SimpleType name=...><Real unit=.../>
+ * (FMI 2.0) or <Float64Type name=... unit=.../> (FMI 3.0). */
+static char *declared_unit(const xmlNode *root, const char *type)
+{
+    const xmlNode *td = child(root, "TypeDefinitions");
+
+    for (const xmlNode *t = td ? td->children : NULL; t; t = t->next) {
+        if (is(t, "SimpleType") && attr_is(t, "name", type)) {
+            const xmlNode *r = child(t, "Real");
+            return r ? attr(r, "unit") : NULL;
+        }
+        if (is(t, "Float64Type") && attr_is(t, "name", type))
+            return attr(t, "unit");
+    }
+    return NULL;
+}
+
+/* One variable: an FMI 2.0 <ScalarVariable> with its type element inside,
+ * or an FMI 3.0 element named for its type (<Float64 .../>). */
+static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
+                    struct mmd_fmu_var *v, char *err, size_t errlen)
+{
+    const xmlNode *t;
+    char *c = attr(sv, "causality"), *vb = attr(sv, "variability");
+    char *vr = attr(sv, "valueReference"), *end = NULL;
+    int ok = 1;
+
+    v->name = attr(sv, "name");
+    v->description = attr(sv, "description");
+    v->causality = parse_causality(c);
+    v->variability = parse_variability(vb);
+    if (vr) {
+        errno = 0;
+        unsigned long x = strtoul(vr, &end, 10);
+        v->vr = (unsigned)x;
+        ok = end != vr && !*end && errno == 0 && x <= 0xffffffffu;
+    }
+    free(c);
+    free(vb);
+    free(vr);
+    if (!v->name || !end || !ok) {
+        errf(err, errlen, "ScalarVariable %zu has %s", k,
+             !v->name ? "no name" : "no valid valueReference");
+        return -1;
+    }
+    if (v->causality < 0 || v->variability < 0) {
+        errf(err, errlen, "variable '%s': unknown %s", v->name,
+             v->causality < 0 ? "causality" : "variability");
+        return -1;
+    }
+    v->type = MMD_FMU_OTHER;
+    if (v3) {
+        t = sv;
+        if (child(sv, "Dimension"))
+            v->type = MMD_FMU_OTHER; /* an array: not exchanged */
+        else if (is(t, "Float64"))
+            v->type = MMD_FMU_REAL;
+        else if (is(t, "Int32"))
+            v->type = MMD_FMU_INTEGER;
+        else if (is(t, "Boolean"))
+            v->type = MMD_FMU_BOOLEAN;
+    } else {
+        for (t = sv->children; t; t = t->next)
+            if (t->type == XML_ELEMENT_NODE)
+                break;
+        if (t && is(t, "Real"))
+            v->type = MMD_FMU_REAL;
+        else if (t && (is(t, "Integer") || is(t, "Enumeration")))
+            v->type = MMD_FMU_INTEGER;
+        else if (t && is(t, "Boolean"))
+            v->type = MMD_FMU_BOOLEAN;
+    }
+    v->min = -DBL_MAX;
+    v->max = DBL_MAX;
+    v->nominal = 1.0;
+    if (!t || v->type == MMD_FMU_OTHER)
+        return 0;
+    v->start_text = attr(t, "start");
+    if (v->type == MMD_FMU_BOOLEAN) {
+        if (v->start_text)
+            v->start = attr_bool(t, "start");
+    } else {
+        v->start = attr_num(t, "start", 0.0, &ok);
+        v->min = attr_num(t, "min", -DBL_MAX, &ok);
+        v->max = attr_num(t, "max", DBL_MAX, &ok);
+    }
+    if (v->type == MMD_FMU_REAL) {
+        double d = attr_num(t, "derivative", -1.0, &ok);
+        v->nominal = fabs(attr_num(t, "nominal", 1.0, &ok));
+        if (!(v->nominal > 0))
+            v->nominal = 1.0;
+        v->has_deriv = d != -1.0;
+        if (v->has_deriv && !(d >= 0 && d == floor(d) && d < 4294967296.0))
+            ok = 0;
+        v->deriv_ref = v->has_deriv && ok ? (unsigned long)d : 0;
+        /* FMI 2.0 names the state by its 1-based index, FMI 3.0 by its
+         * value reference (resolved once all variables are read) */
+        v->derivative = v->has_deriv && !v3 ? (size_t)v->deriv_ref : 0;
+        if (v->has_deriv && !v3 && v->derivative == 0)
+            ok = 0;
+        v->unit = attr(t, "unit");
+        if (!v->unit) {
+            char *dt = attr(t, "declaredType");
+            if (dt)
+                v->unit = declared_unit(root, dt);
+            free(dt);
+        }
+    }
+    if (!ok) {
+        errf(err, errlen, "variable '%s': an attribute (start, min, max, "
+                          "nominal or derivative) is not a number",
+             v->name);
+        return -1;
+    }
+    return 0;
+}
+
+/* The variable with value reference vr, or -1. */
+static long find_vr(const struct mmd_fmu_md *md, unsigned long vr)
+{
+    for (size_t i = 0; i < md->nv; i++)
+        if (md->v[i].vr == vr)
+            return (long)i;
+    return -1;
+}
+
+static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
+                     size_t errlen)
+{
+    const xmlNode *mv = child(root, "ModelVariables");
+    size_t n = 0;
+
+    if (!mv) {
+        errf(err, errlen, "no <ModelVariables>");
+        return -1;
+    }
+    int v3 = md->fmi_major == 3;
+
+    /* FMI 2.0: <ScalarVariable> elements; FMI 3.0: every element. */
+    for (const xmlNode *c = mv->children; c; c = c->next)
+        n += v3 ? (size_t)(c->type == XML_ELEMENT_NODE)
+                : (size_t)is(c, "ScalarVariable");
+    md->v = calloc(n ? n : 1, sizeof *md->v);
+    if (!md->v) {
+        errf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (const xmlNode *c = mv->children; c; c = c->next)
+        if (v3 ? c->type == XML_ELEMENT_NODE : is(c, "ScalarVariable")) {
+            md->nv++;
+            if (read_var(root, c, v3, md->nv, &md->v[md->nv - 1], err,
+                         errlen) < 0)
+                return -1;
+        }
+    for (size_t i = 0; v3 && i < md->nv; i++)
+        if (md->v[i].has_deriv) {
+            long s = find_vr(md, md->v[i].deriv_ref);
+            if (s < 0) {
+                errf(err, errlen, "variable '%s': derivative=\"%lu\" is no "
+                                  "value reference",
+                     md->v[i].name, md->v[i].deriv_ref);
+                return -1;
+            }
+            md->v[i].derivative = (size_t)s + 1;
+        }
+    for (size_t i = 0; i < md->nv; i++)
+        if (md->v[i].derivative > md->nv ||
+            (md->v[i].derivative &&
+             md->v[md->v[i].derivative - 1].type != MMD_FMU_REAL)) {
+            errf(err, errlen, "variable '%s': derivative=\"%zu\" names no "
+                              "Real variable",
+                 md->v[i].name, md->v[i].derivative);
+            return -1;
+        }
+    return 0;
+}
+
+/* The dependencies attribute of an output's <ModelStructure> entry: 1-based
+ * indices (FMI 2.0) or value references (FMI 3.0), blank-separated. */
+static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
+                     char *err, size_t errlen)
+{
+    char *d = attr(u, "dependencies"), *p, *end;
+    struct mmd_fmu_var *v = &md->v[k];
+    size_t n = 0;
+
+    if (!d)
+        return 0; /* undeclared: may depend on anything */
+    for (p = d; *p; p++)
+        n += *p != ' ' && (p == d || p[-1] == ' ');
+    v->deps = calloc(n + 1, sizeof *v->deps);
+    if (!v->deps) {
+        free(d);
+        errf(err, errlen, "out of memory");
+        return -1;
+    }
+    v->has_deps = 1;
+    for (p = d;; p = end) {
+        unsigned long x;
+        long j;
+        while (*p == ' ' || *p == '\t' || *p == '\n')
+            p++;
+        if (!*p)
+            break;
+        errno = 0;
+        x = strtoul(p, &end, 10);
+        j = md->fmi_major == 3 ? find_vr(md, x)
+            : x >= 1 && x <= md->nv ? (long)x - 1 : -1;
+        if (end == p || errno || j < 0) {
+            errf(err, errlen, "output '%s': dependencies=\"%s\" names no "
+                              "variable",
+                 v->name, d);
+            free(d);
+            return -1;
+        }
+        v->deps[v->n_deps++] = (size_t)j;
+    }
+    free(d);
+    return 0;
+}
+
+/* Output dependencies: FMI 2.0 <Outputs><Unknown index=...>, FMI 3.0
+ * <Output valueReference=...>. */
+static int read_outputs(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
+                        size_t errlen)
+{
+    const xmlNode *outs = md->fmi_major == 3 ? ms : child(ms, "Outputs");
+
+    for (const xmlNode *c = outs ? outs->children : NULL; c; c = c->next) {
+        int ok = 1;
+        long k;
+        if (md->fmi_major == 3 && is(c, "Output")) {
+            double r = attr_num(c, "valueReference", -1.0, &ok);
+            k = ok && r >= 0 ? find_vr(md, (unsigned long)r) : -1;
+        } else if (md->fmi_major == 2 && is(c, "Unknown")) {
+            double i = attr_num(c, "index", 0.0, &ok);
+            k = ok && i >= 1 && i <= (double)md->nv ? (long)i - 1 : -1;
+        } else {
+            continue;
+        }
+        if (k < 0) {
+            errf(err, errlen, "an output in <ModelStructure> names no "
+                              "variable");
+            return -1;
+        }
+        if (!md->v[k].has_deps && read_deps(md, c, k, err, errlen) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+/* FMI 3.0 states: <ModelStructure><ContinuousStateDerivative
+ * valueReference=.../>, each a scalar Float64 with a derivative attribute;
+ * <EventIndicator> elements count the event indicators. */
+static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
+                        size_t errlen)
+{
+    size_t n = 0;
+
+    for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
+        n += (size_t)is(c, "ContinuousStateDerivative");
+        md->n_event_indicators += (unsigned)is(c, "EventIndicator");
+    }
+    md->state = calloc(n ? n : 1, sizeof *md->state);
+    md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
+    if (!md->state || !md->deriv) {
+        errf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
+        int ok = 1;
+        double r;
+        long k;
+        if (!is(c, "ContinuousStateDerivative"))
+            continue;
+        r = attr_num(c, "valueReference", -1.0, &ok);
+        k = ok && r >= 0 ? find_vr(md, (unsigned long)r) : -1;
+        if (k < 0 || md->v[k].derivative == 0 ||
+            md->v[k].type != MMD_FMU_REAL ||
+            md->v[md->v[k].derivative - 1].type != MMD_FMU_REAL) {
+            errf(err, errlen, "<ContinuousStateDerivative valueReference=\"%g\">"
+                              " names no scalar Float64 derivative of a "
+                              "scalar Float64 state",
+                 r);
+            return -1;
+        }
+        md->deriv[md->nx] = (size_t)k;
+        md->state[md->nx] = md->v[k].derivative - 1;
+        md->nx++;
+    }
+    return 0;
+}
+
+/* States: <ModelStructure><Derivatives><Unknown index=.../>, each the
+ * derivative of a Real variable. */
+static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
+                       size_t errlen)
+{
+    const xmlNode *ms = child(root, "ModelStructure");
+    const xmlNode *ders = ms ? child(ms, "Derivatives") : NULL;
+    size_t n = 0;
+
+    if (ms && read_outputs(md, ms, err, errlen) < 0)
+        return -1;
+    if (md->fmi_major == 3)
+        return read_states3(md, ms, err, errlen);
+    for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next)
+        n += (size_t)is(c, "Unknown");
+    md->state = calloc(n ? n : 1, sizeof *md->state);
+    md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
+    if (!md->state || !md->deriv) {
+        errf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next) {
+        int ok = 1;
+        double k;
+        if (!is(c, "Unknown"))
+            continue;
+        k = attr_num(c, "index", 0.0, &ok);
+        if (!ok || k < 1 || k > (double)md->nv || k != floor(k) ||
+            md->v[(size_t)k - 1].derivative == 0) {
+            errf(err, errlen, "<Derivatives><Unknown index> %g names no "
+                              "variable with a derivative attribute",
+                 k);
+            return -1;
+        }
+        md->deriv[md->nx] = (size_t)k - 1;
+        md->state[md->nx] = md->v[(size_t)k - 1].derivative - 1;
+        md->nx++;
+    }
+    return 0;
+}
+
+static int is_c_identifier(const char *s)
+{
+    if (!s || !((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
+                *s == '_'))
+        return 0;
+    for (; *s; s++)
+        if (!((*s >= 'a' && *s <= 'z') || (*s >= 'A' && *s <= 'Z') ||
+              (*s >= '0' && *s <= '9') || *s == '_'))
+            return 0;
+    return 1;
+}
+
+static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
+                     size_t errlen)
+{
+    const xmlNode *root = xmlDocGetRootElement(doc), *me;
+    char *ver;
+    int ok = 1;
+
+    if (!root || !is(root, "fmiModelDescription")) {
+        errf(err, errlen, "the root element is <%s>, not "
+                          "<fmiModelDescription>",
+             root ? (const char *)root->name : "(none)");
+        return -1;
+    }
+    ver = attr(root, "fmiVersion");
+    md->fmi_major = !ver ? 0 : strcmp(ver, "2.0") == 0 ? 2
+                             : strncmp(ver, "3.", 2) == 0 ? 3 : 0;
+    if (!md->fmi_major) {
+        errf(err, errlen, "fmiVersion \"%s\" is neither \"2.0\" nor \"3.0\"",
+             ver ? ver : "(missing)");
+        free(ver);
+        return -1;
+    }
+    free(ver);
+    md->model_name = attr(root, "modelName");
+    md->guid = attr(root, md->fmi_major == 3 ? "instantiationToken" : "guid");
+    md->description = attr(root, "description");
+    md->version = attr(root, "version");
+    md->generation_tool = attr(root, "generationTool");
+    {
+        double n = attr_num(root, "numberOfEventIndicators", 0.0, &ok);
+        if (!ok || n < 0 || n > 1e9 || n != floor(n)) {
+            errf(err, errlen, "numberOfEventIndicators is not a count");
+            return -1;
+        }
+        md->n_event_indicators = (unsigned)n;
+    }
+    md->has_cosimulation = child(root, "CoSimulation") != NULL;
+    if (!md->guid) {
+        errf(err, errlen, "<fmiModelDescription> has no %s",
+             md->fmi_major == 3 ? "instantiationToken" : "guid");
+        return -1;
+    }
+    me = child(root, "ModelExchange");
+    if (!me) {
+        errf(err, errlen,
+             md->has_cosimulation
+                 ? "Co-Simulation only: no <ModelExchange> element (mmd "
+                   "needs Model Exchange to hold the car at each operating "
+                   "point)"
+                 : "no <ModelExchange> element");
+        return -1;
+    }
+    md->model_identifier = attr(me, "modelIdentifier");
+    if (!is_c_identifier(md->model_identifier)) {
+        errf(err, errlen, "modelIdentifier \"%s\" is not a C identifier",
+             md->model_identifier ? md->model_identifier : "(missing)");
+        return -1;
+    }
+    md->once_per_process = attr_bool(me, "canBeInstantiatedOnlyOncePerProcess");
+    md->needs_execution_tool = attr_bool(me, "needsExecutionTool");
+    if (read_vars(md, root, err, errlen) < 0 ||
+        read_states(md, root, err, errlen) < 0)
+        return -1;
+    return 0;
+}
+
+int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
+                    size_t errlen)
+{
+    xmlParserCtxtPtr ctxt;
+    xmlDocPtr doc;
+    int rc;
+
+    memset(md, 0, sizeof *md);
+    ctxt = xmlNewParserCtxt();
+    if (!ctxt) {
+        errf(err, errlen, "xmlNewParserCtxt failed");
+        return -1;
+    }
+    /* No XML_PARSE_NOENT, XML_PARSE_DTDLOAD or XML_PARSE_DTDATTR: entities
+     * stay unexpanded and no external subset is fetched. */
+    doc = xmlCtxtReadFile(ctxt, path, NULL,
+                          XML_PARSE_NONET | XML_PARSE_NOERROR |
+                              XML_PARSE_NOWARNING);
+    if (!doc) {
+        const xmlError *e = xmlCtxtGetLastError(ctxt);
+        if (e && e->code == XML_IO_LOAD_ERROR)
+            errf(err, errlen, "no modelDescription.xml in the archive");
+        else
+            errf(err, errlen,
+                 "modelDescription.xml is not well-formed XML (line %d: %s)",
+                 e ? e->line : 0,
+                 e && e->message ? strtok(e->message, "\n") : "unknown");
+        xmlFreeParserCtxt(ctxt);
+        return -1;
+    }
+    xmlFreeParserCtxt(ctxt);
+    if (doc->intSubset || doc->extSubset) {
+        errf(err, errlen, "modelDescription.xml declares a DTD (<!DOCTYPE>): "
+                          "refused, so no entity is ever expanded");
+        xmlFreeDoc(doc);
+        return -1;
+    }
+    rc = read_root(md, doc, err, errlen);
+    xmlFreeDoc(doc);
+    if (rc < 0)
+        mmd_fmu_md_free(md);
+    return rc;
+}
+
+void mmd_fmu_md_free(struct mmd_fmu_md *md)
+{
+    for (size_t i = 0; i < md->nv && md->v; i++) {
+        free(md->v[i].name);
+        free(md->v[i].description);
+        free(md->v[i].unit);
+        free(md->v[i].start_text);
+        free(md->v[i].deps);
+    }
+    free(md->v);
+    free(md->state);
+    free(md->deriv);
+    free(md->model_name);
+    free(md->model_identifier);
+    free(md->guid);
+    free(md->description);
+    free(md->version);
+    free(md->generation_tool);
+    memset(md, 0, sizeof *md);
+}
+
+long mmd_fmu_md_find(const struct mmd_fmu_md *md, const char *name)
+{
+    for (size_t i = 0; i < md->nv; i++)
+        if (strcmp(md->v[i].name, name) == 0)
+            return (long)i;
+    return -1;
+}

@@ -1,0 +1,333 @@
+/*
+ * isolate.c -- call records, worker processes and the run's interrupt
+ * (see isolate.h).
+ */
+#include "model/isolate.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <poll.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/prctl.h>
+#include <sys/resource.h>
+#include <sys/time.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "base/progress.h"
+
+const char *const mmd_call_names[MMD_CALL_COUNT] = {
+    "host", "load", "create", "set_param", "get_param", "setup",
+    "get_constants", "initial_state", "velocities", "derivatives", "outputs",
+    "destroy"};
+
+_Thread_local struct mmd_call_rec *mmd_call_now;
+atomic_ulong *mmd_heartbeat;
+
+void mmd_call_where(const struct mmd_call_rec *r, char *buf, size_t len)
+{
+    int c = atomic_load(&r->call);
+
+    if (c <= MMD_CALL_HOST || c >= MMD_CALL_COUNT)
+        snprintf(buf, len, "in the host, before any model call");
+    else
+        snprintf(buf, len, "%s %s", atomic_load(&r->inside) ? "in" : "after",
+                 mmd_call_names[c]);
+}
+
+/* 32 doubles (256 bytes) of guard: an overrun by a few outputs, the common
+ * mistake (an extra output added to outputs() but not to the descriptor),
+ * lands in it.  The pattern is a NaN payload no computation produces. */
+#define GUARD_N 32
+#define GUARD_BITS 0x7ff4dead5afe0bad
+
+double *mmd_outputs_alloc(size_t n)
+{
+    double *y = calloc(n + GUARD_N, sizeof *y);
+    uint64_t g = GUARD_BITS;
+
+    if (y)
+        for (size_t k = 0; k < GUARD_N; k++)
+            memcpy(&y[n + k], &g, sizeof g);
+    return y;
+}
+
+int mmd_outputs_intact(double *y, size_t n)
+{
+    uint64_t g = GUARD_BITS;
+    int intact = 1;
+
+    for (size_t k = 0; k < GUARD_N; k++)
+        if (memcmp(&y[n + k], &g, sizeof g) != 0) {
+            memcpy(&y[n + k], &g, sizeof g);   /* armed for the next call */
+            intact = 0;
+        }
+    return intact;
+}
+
+static struct mmd_call_rec *exit_rec;
+
+/* exit() called by a model: record the status, skip every handler the
+ * worker inherited (they belong to the parent). */
+static void exit_trap(int status, void *arg)
+{
+    (void)arg;
+    if (exit_rec)
+        atomic_store(&exit_rec->exit_status, status);
+    _exit(status);
+}
+
+void mmd_worker_init(struct mmd_call_rec *rec)
+{
+    struct rlimit no_core = {0, 0};
+    struct sigaction dfl;
+
+    exit_rec = rec;
+    mmd_call_now = rec;
+    if (rec)
+        atomic_store(&rec->exit_status, -1);
+    /* A crashing model is expected here: no core file per point. */
+    setrlimit(RLIMIT_CORE, &no_core);
+    signal(SIGINT, SIG_IGN);
+    signal(SIGTERM, SIG_IGN);
+    /* A model's own abort() or fault must end the worker, not be caught
+     * by a handler the parent installed. */
+    memset(&dfl, 0, sizeof dfl);
+    dfl.sa_handler = SIG_DFL;
+    sigemptyset(&dfl.sa_mask);
+    for (int s = 1; s < 32; s++)
+        if (s != SIGINT && s != SIGTERM && s != SIGKILL && s != SIGSTOP)
+            sigaction(s, &dfl, NULL);
+    on_exit(exit_trap, NULL);
+}
+
+static enum mmd_point_status signal_status(int sig)
+{
+    switch (sig) {
+    case SIGSEGV: return MMD_POINT_CRASHED_SIGSEGV;
+    case SIGBUS: return MMD_POINT_CRASHED_SIGBUS;
+    case SIGFPE: return MMD_POINT_CRASHED_SIGFPE;
+    case SIGILL: return MMD_POINT_CRASHED_SIGILL;
+    case SIGABRT: return MMD_POINT_CRASHED_SIGABRT;
+    case SIGKILL: return MMD_POINT_CRASHED_SIGKILL;
+    default: return MMD_POINT_CRASHED_OTHER;
+    }
+}
+
+static enum mmd_point_status exit_status(int code)
+{
+    return code == 0 ? MMD_POINT_EXITED_0
+           : code == 1 ? MMD_POINT_EXITED_1 : MMD_POINT_EXITED_OTHER;
+}
+
+enum mmd_point_status mmd_death_status(int wstatus, int timed_out)
+{
+    if (timed_out)
+        return MMD_POINT_HUNG;
+    if (WIFSIGNALED(wstatus))
+        return signal_status(WTERMSIG(wstatus));
+    if (WIFEXITED(wstatus))
+        return exit_status(WEXITSTATUS(wstatus));
+    return MMD_POINT_CRASHED_OTHER;
+}
+
+/* ---- the model's setup in this process ---- */
+
+#define GUARD_STACK (64 * 1024)   /* for the handler after a stack overflow */
+
+static const int guard_signals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT,
+                                    SIGALRM};
+#define N_GUARD_SIGNALS (sizeof guard_signals / sizeof guard_signals[0])
+
+static struct {
+    volatile sig_atomic_t on;
+    char prefix[1200];          /* "mmd: error: model M: "             */
+    struct mmd_call_rec rec;    /* the calls of the setup              */
+    struct mmd_call_rec *saved_rec;
+    struct sigaction old[N_GUARD_SIGNALS];
+    stack_t old_stack;
+    int registered;             /* on_exit(guard_exit) done            */
+} guard;
+static char guard_stack[GUARD_STACK];
+
+static void say(const char *s)
+{
+    ssize_t w = write(2, s, strlen(s));
+    (void)w;
+}
+
+/* Async-signal-safe: the line, then the end. */
+static void guard_die(const char *how)
+{
+    int c = atomic_load(&guard.rec.call);
+
+    say(guard.prefix);
+    say(how);
+    if (c > MMD_CALL_HOST && c < MMD_CALL_COUNT) {
+        say(atomic_load(&guard.rec.inside) ? " in " : " after ");
+        say(mmd_call_names[c]);
+    } else {
+        say(" in the host, before any model call");
+    }
+    say(" while being set up\n");
+    _exit(c == MMD_CALL_LOAD ? 3 : 4);   /* MMD_EXIT_PLUGIN, MMD_EXIT_MODEL */
+}
+
+static void guard_signal(int sig)
+{
+    guard_die(sig == SIGALRM ? mmd_point_status_name(MMD_POINT_HUNG)
+                             : mmd_point_status_name(signal_status(sig)));
+}
+
+static void guard_exit(int status, void *arg)
+{
+    (void)arg;
+    if (guard.on)
+        guard_die(mmd_point_status_name(exit_status(status)));
+}
+
+void mmd_setup_guard_begin(const char *model, double timeout)
+{
+    struct sigaction sa;
+    stack_t st = {.ss_sp = guard_stack, .ss_size = GUARD_STACK};
+    struct itimerval it = {{0, 0}, {0, 0}};
+
+    snprintf(guard.prefix, sizeof guard.prefix, "mmd: error: model %.1024s: ",
+             model);
+    memset(&guard.rec, 0, sizeof guard.rec);
+    guard.saved_rec = mmd_call_now;
+    mmd_call_now = &guard.rec;
+    if (sigaltstack(&st, &guard.old_stack) < 0)
+        guard.old_stack.ss_flags = SS_DISABLE;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = guard_signal;
+    sa.sa_flags = SA_ONSTACK;
+    sigemptyset(&sa.sa_mask);
+    for (size_t k = 0; k < N_GUARD_SIGNALS; k++)
+        sigaction(guard_signals[k], &sa, &guard.old[k]);
+    if (!guard.registered)
+        guard.registered = on_exit(guard_exit, NULL) == 0;
+    it.it_value.tv_sec = (time_t)timeout;
+    it.it_value.tv_usec = (suseconds_t)((timeout - (double)(time_t)timeout) * 1e6);
+    setitimer(ITIMER_REAL, &it, NULL);
+    guard.on = 1;
+}
+
+void mmd_setup_guard_end(void)
+{
+    struct itimerval off = {{0, 0}, {0, 0}};
+
+    if (!guard.on)
+        return;
+    guard.on = 0;
+    setitimer(ITIMER_REAL, &off, NULL);
+    for (size_t k = 0; k < N_GUARD_SIGNALS; k++)
+        sigaction(guard_signals[k], &guard.old[k], NULL);
+    if (!(guard.old_stack.ss_flags & SS_DISABLE))
+        sigaltstack(&guard.old_stack, NULL);
+    else {
+        stack_t none = {.ss_flags = SS_DISABLE};
+        sigaltstack(&none, NULL);
+    }
+    mmd_call_now = guard.saved_rec;
+}
+
+/* ---- one isolated call ---- */
+
+struct isolated_box {
+    struct mmd_call_rec rec;
+    atomic_ulong beats;     /* mmd_heartbeat, if this is the outermost */
+    atomic_int returned;
+    int rc;
+};
+
+int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
+                     int (*fn)(void *ctx), void *ctx, int *fn_rc, char *buf,
+                     size_t len)
+{
+    struct isolated_box *box;
+    int fds[2], wstatus = 0, timed_out = 0, rc = -1;
+    unsigned long seen = 0;
+    double quiet_since;
+    pid_t pid;
+
+    if (isolate == MMD_ISOLATE_OFF) {
+        struct mmd_call_rec *saved = mmd_call_now;
+        mmd_call_now = rec;
+        *fn_rc = fn(ctx);
+        mmd_call_now = saved;
+        return 0;
+    }
+    box = mmd_shared_alloc(sizeof *box);
+    if (!box || pipe(fds) < 0) {
+        snprintf(buf, len, "cannot start a worker: %s", strerror(errno));
+        mmd_shared_free(box, sizeof *box);
+        return -1;
+    }
+    pid = mmd_worker_fork();
+    if (pid < 0) {
+        snprintf(buf, len, "fork: %s", strerror(errno));
+        close(fds[0]);
+        close(fds[1]);
+        mmd_shared_free(box, sizeof *box);
+        return -1;
+    }
+    if (pid == 0) {
+        close(fds[0]);
+        mmd_worker_init(&box->rec);
+        if (!mmd_heartbeat)
+            mmd_heartbeat = &box->beats;
+        box->rc = fn(ctx);
+        fflush(NULL);
+        atomic_store(&box->returned, 1);
+        _exit(0);
+    }
+    close(fds[1]);
+    quiet_since = mmd_now();
+    for (;;) {
+        struct pollfd p[2] = {{fds[0], POLLIN, 0},
+                              {mmd_interrupt_fd(), POLLIN, 0}};
+        int n = poll(p, mmd_interrupt_fd() >= 0 ? 2 : 1, 100);
+        unsigned long beats = atomic_load(&box->beats);
+        unsigned long c = atomic_load(&box->rec.calls) + beats;
+        int inside = atomic_load(&box->rec.inside) || (beats & 1);
+        if (n > 0 && (p[0].revents & (POLLHUP | POLLIN | POLLERR)))
+            break;
+        if (mmd_interrupted()) {
+            kill(pid, SIGKILL);
+            break;
+        }
+        if (c != seen || !inside) {
+            seen = c;
+            quiet_since = mmd_now();
+        } else if (timeout > 0 && mmd_now() - quiet_since > timeout) {
+            timed_out = 1;
+            kill(pid, SIGKILL);
+            break;
+        }
+    }
+    while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR)
+        ;
+    close(fds[0]);
+    if (atomic_load(&box->returned) && !timed_out) {
+        *fn_rc = box->rc;
+        rc = 0;
+    } else if (mmd_interrupted() && !timed_out) {
+        snprintf(buf, len, "interrupted");
+    } else {
+        snprintf(buf, len, "%s",
+                 mmd_point_status_name(mmd_death_status(wstatus, timed_out)));
+    }
+    if (rec) {
+        atomic_store(&rec->call, atomic_load(&box->rec.call));
+        atomic_store(&rec->inside, atomic_load(&box->rec.inside));
+        atomic_store(&rec->calls, atomic_load(&box->rec.calls));
+        atomic_store(&rec->exit_status, atomic_load(&box->rec.exit_status));
+    }
+    mmd_shared_free(box, sizeof *box);
+    return rc;
+}

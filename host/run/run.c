@@ -1,0 +1,744 @@
+/*
+ * run.c -- options, layered settings, plugin and instances for a run
+ * (see run.h); the diagram job is in diagram_job.c, run.json in
+ * run_json.c.
+ */
+#include "run/run.h"
+
+#include <ctype.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+#include "model/fmu/fmu.h"
+#include "model/isolate.h"
+#include "base/log.h"
+#include "base/progress.h"
+#include "core/status.h"
+
+/* Every host key, with what it means (shown in errors' suggestions). */
+static const char *const host_keys[] = {
+    "scenario.name",           /* label, and the default output folder    */
+    "scenario.description",    /* free text                               */
+    "scenario.model",          /* plugin path or name                     */
+    "scenario.models",         /* several models: run each, then compare  */
+    "scenario.vehicle",        /* vehicle INI, relative to the scenario   */
+    "scenario.speed_kph",      /* km/h                                    */
+    "scenario.method",         /* dynamic | steady | both                 */
+    "grid.steer",              /* road-wheel deg FROM:TO:STEP             */
+    "grid.handwheel",          /* steering-wheel deg FROM:TO:STEP         */
+    "grid.beta",               /* sideslip deg FROM:TO:STEP               */
+    "grid.max_points",         /* cap on steer x beta points (memory)     */
+    "grid.max_angle_deg",      /* plausibility cap on |beta|, |delta|     */
+    "controller.bandwidth",    /* sideslip loop triple pole, 1/s          */
+    "controller.filter_ratio", /* derivative filter / bandwidth           */
+    "controller.speed_bandwidth", /* speed loop double pole, 1/s          */
+    "controller.tol_beta_deg", /* sideslip error at convergence, deg      */
+    "controller.tol_rate",     /* scaled state rates at convergence, 1/s  */
+    "controller.tol_cn",       /* CN change over a step at convergence    */
+    "controller.t_first",      /* simulated time before the first check, s */
+    "controller.t_max",        /* simulated time limit per point, s       */
+    "controller.rtol",         /* integrator relative tolerance           */
+    "controller.rtol_transient", /* ... while the rates are > 10 tol_rate */
+    "maneuver.type",           /* lane_change | step_steer | sine_steer   */
+    "maneuver.duration_s",     /* simulated time after the settling run, s */
+    "maneuver.sample_s",       /* output interval, s                      */
+    "maneuver.settle_s",       /* straight run before t = 0, s            */
+    "maneuver.rtol",           /* integrator relative tolerance           */
+    "maneuver.handwheel_deg",  /* open loop: steering-wheel amplitude     */
+    "maneuver.start_s",        /* open loop: when the input starts, s     */
+    "maneuver.ramp_s",         /* step steer: time to full amplitude, s   */
+    "maneuver.frequency_hz",   /* sine steer: frequency, Hz               */
+    "maneuver.cycles",         /* sine steer: number of periods           */
+    "driver.preview_time_s",   /* preview distance = time x speed, s      */
+    "driver.curvature_gain_m", /* steer per path curvature (MMD's)       */
+    "driver.lag_s",            /* first-order steering lag, s             */
+    "driver.handwheel_max_deg", /* steering-wheel angle limit, deg        */
+    "driver.handwheel_rate_deg_s", /* steering-wheel rate limit, 0 = none */
+    "driver.speed_bandwidth",  /* speed loop double pole, 1/s             */
+    "course.width_m",          /* vehicle width for the cones (model's)   */
+    "course.offset_m",         /* ISO 3888-1 lateral offset, m (3.5)      */
+    "course.offset_datum",     /* right_edges | lane1_centre              */
+    "course.run_in_m",         /* straight approach before the first gate */
+    "course.run_out_m",        /* straight run after the course's end, m  */
+    "course.gate_spacing_m",   /* largest distance between cone gates, m  */
+};
+#define N_HOST_KEYS (sizeof host_keys / sizeof host_keys[0])
+
+void mmd_run_options_init(struct mmd_run_options *o)
+{
+    memset(o, 0, sizeof *o);
+}
+
+/* The shared options that take a value, and where they go. */
+static const struct {
+    const char *flag;
+    size_t off;
+} run_opts[] = {
+    {"--model", offsetof(struct mmd_run_options, model)},
+    {"--vehicle", offsetof(struct mmd_run_options, vehicle)},
+    {"-o", offsetof(struct mmd_run_options, out_dir)},
+    {"--speed", offsetof(struct mmd_run_options, speed)},
+    {"--steer", offsetof(struct mmd_run_options, steer)},
+    {"--handwheel", offsetof(struct mmd_run_options, handwheel)},
+    {"--beta", offsetof(struct mmd_run_options, beta)},
+    {"--method", offsetof(struct mmd_run_options, method)},
+    {"-j", offsetof(struct mmd_run_options, jobs)},
+    {"--min-converged", offsetof(struct mmd_run_options, min_converged)},
+    {"--isolate", offsetof(struct mmd_run_options, isolate)},
+    {"--point-timeout", offsetof(struct mmd_run_options, point_timeout)},
+    {"--max-points", offsetof(struct mmd_run_options, max_points)},
+    {"--max-angle", offsetof(struct mmd_run_options, max_angle)},
+    {"--set", 0},
+};
+
+static int option_index(const char *flag)
+{
+    for (size_t i = 0; i < sizeof run_opts / sizeof run_opts[0]; i++)
+        if (strcmp(flag, run_opts[i].flag) == 0)
+            return (int)i;
+    return -1;
+}
+
+int mmd_run_option(struct mmd_run_options *o, const char *flag,
+                   const char *value)
+{
+    int i = option_index(flag);
+    char err[256];
+
+    if (i < 0)
+        return -1;
+    if (strcmp(flag, "--set") == 0) {
+        if (mmd_settings_put_arg(&o->cli, value, err, sizeof err) < 0) {
+            fprintf(stderr, "mmd: %s\n", err);
+            o->bad_set = 1;
+        }
+        return 0;
+    }
+    *(const char **)((char *)o + run_opts[i].off) = value;
+    return 0;
+}
+
+int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
+                       void (*usage)(FILE *out),
+                       int (*own)(void *ctx, const char *flag,
+                                  const char *value),
+                       void *ctx)
+{
+    mmd_run_options_init(o);
+    o->argc = argc;
+    o->argv = argv;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+        int took = own ? own(ctx, a, v) : -1;
+
+        if (took == 0 && v) {
+            i++;
+            continue;
+        }
+        if (took == 1)
+            continue;
+        if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+            usage(stdout);
+            mmd_settings_free(&o->cli);
+            return MMD_EXIT_OK;
+        } else if (strcmp(a, "-q") == 0) {
+            o->quiet = 1;
+        } else if (strcmp(a, "--no-plot") == 0) {
+            o->no_plot = 1;
+        } else if (strcmp(a, "-v") == 0) {
+            mmd_log_set_verbosity(MMD_LOG_DEBUG);
+        } else if (a[0] != '-') {
+            if (o->scenario) {
+                fprintf(stderr, "mmd %s: more than one scenario given\n",
+                        argv[0]);
+                mmd_settings_free(&o->cli);
+                return MMD_EXIT_USAGE;
+            }
+            o->scenario = a;
+        } else if (option_index(a) < 0) {
+            fprintf(stderr, "mmd %s: unknown option %s\n", argv[0], a);
+            usage(stderr);
+            mmd_settings_free(&o->cli);
+            return MMD_EXIT_USAGE;
+        } else if (!v) {
+            fprintf(stderr, "mmd %s: %s needs a value\n", argv[0], a);
+            mmd_settings_free(&o->cli);
+            return MMD_EXIT_USAGE;
+        } else {
+            mmd_run_option(o, a, v);
+            i++;
+        }
+    }
+    return -1;
+}
+
+const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
+                                          const char *key)
+{
+    struct mmd_setting *st = mmd_settings_find(&run->settings, key);
+
+    if (st)
+        st->used = 1;
+    return st;
+}
+
+/* Every key in a host section must be a known host key. */
+static int check_host_keys(const struct mmd_settings *s, char *err,
+                           size_t errlen)
+{
+    for (size_t i = 0; i < s->n; i++) {
+        const struct mmd_setting *st = &s->v[i];
+        int known = 0;
+        char where[1100];
+
+        if (!mmd_is_host_key(st->key, mmd_host_sections))
+            continue;
+        for (size_t k = 0; k < N_HOST_KEYS && !known; k++)
+            known = strcmp(st->key, host_keys[k]) == 0;
+        if (!known) {
+            const char *near = mmd_nearest(st->key, host_keys, N_HOST_KEYS);
+            mmd_setting_where(st, where, sizeof where);
+            snprintf(err, errlen, "%sunknown key '%s'%s%s%s", where, st->key,
+                     near ? " (did you mean '" : "", near ? near : "",
+                     near ? "'?)" : "");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* Command-line options as settings, so they share the checks and the
+ * override order. */
+static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
+{
+    const struct {
+        const char *key, *value;
+    } map[] = {{"scenario.model", o->model},   {"scenario.speed_kph", o->speed},
+               {"grid.steer", o->steer},       {"grid.handwheel", o->handwheel},
+               {"grid.beta", o->beta},         {"scenario.method", o->method},
+               {"grid.max_points", o->max_points},
+               {"grid.max_angle_deg", o->max_angle}};
+
+    for (size_t i = 0; i < sizeof map / sizeof map[0]; i++) {
+        if (!map[i].value)
+            continue;
+        /* --steer replaces a scenario's handwheel grid and vice versa. */
+        if (strcmp(map[i].key, "grid.steer") == 0)
+            mmd_settings_remove(s, "grid.handwheel");
+        else if (strcmp(map[i].key, "grid.handwheel") == 0)
+            mmd_settings_remove(s, "grid.steer");
+        if (mmd_settings_put(s, map[i].key, map[i].value, "", 0) < 0)
+            return -1;
+    }
+    return 0;
+}
+
+static int read_range(const struct mmd_run *run, const char *key,
+                      const char *fallback, struct mmd_range *r, char *err,
+                      size_t errlen)
+{
+    const struct mmd_setting *st = mmd_run_setting(run, key);
+    char where[1100], e[256];
+
+    if (!st)
+        return mmd_range_parse(fallback, r, err, errlen);
+    if (mmd_range_parse(st->value, r, e, sizeof e) < 0) {
+        mmd_setting_where(st, where, sizeof where);
+        snprintf(err, errlen, "%s%s: %s", where, key, e);
+        return -1;
+    }
+    return 0;
+}
+
+static int read_number(const struct mmd_run *run, const char *key, double min,
+                       double max, double *v, char *err, size_t errlen)
+{
+    const struct mmd_setting *st = mmd_run_setting(run, key);
+
+    return st ? mmd_setting_number(st, min, max, v, err, errlen) : 0;
+}
+
+static void label_from_path(const char *path, char *out, size_t len)
+{
+    const char *base = strrchr(path, '/');
+    size_t n;
+
+    base = base ? base + 1 : path;
+    n = strcspn(base, ".");
+    snprintf(out, len, "%.*s", (int)n, base);
+    if (!mmd_run_name_ok(out))
+        snprintf(out, len, "run"); /* the folder out/<label> stays in out/ */
+}
+
+int mmd_run_name_ok(const char *name)
+{
+    if (!name[0] || name[0] == '.' || strlen(name) > 200)
+        return 0;
+    for (const char *p = name; *p; p++)
+        if (!isalnum((unsigned char)*p) && !strchr("-_.+ ", *p))
+            return 0;
+    return 1;
+}
+
+/* The largest |angle| of a range, deg. */
+static double range_extent(const struct mmd_range *r)
+{
+    return fmax(fabs(r->from), fabs(r->to));
+}
+
+/* The caps on the grid: its size (memory: the points are kept until the
+ * tables are written) and the plausibility of its angles.  Beyond 45 deg
+ * of sideslip or road-wheel steer no car is in a steady turn a tire model
+ * was fitted for (passenger-car steering locks are 35..40 deg; sideslip
+ * in a drift rarely passes 40); at 90 deg the car moves sideways, and the
+ * models' slip angles fold over. */
+#define MMD_DEFAULT_MAX_POINTS 1e7
+#define MMD_DEFAULT_MAX_ANGLE_DEG 45.0
+#define MMD_HARD_MAX_ANGLE_DEG 89.0
+
+static int check_grid(struct mmd_run *run, char *err, size_t errlen)
+{
+    const struct mmd_setting *st;
+    double max_points = MMD_DEFAULT_MAX_POINTS;
+    double max_angle = MMD_DEFAULT_MAX_ANGLE_DEG;
+    double ns, nb, bytes, worst;
+    const char *grid_key;
+    char where[1100] = "";
+
+    if (read_number(run, "grid.max_points", 1, 1e12, &max_points, err, errlen) ||
+        read_number(run, "grid.max_angle_deg", 0.1, MMD_HARD_MAX_ANGLE_DEG,
+                    &max_angle, err, errlen))
+        return -1;
+    ns = floor((run->steer_deg.to - run->steer_deg.from) / run->steer_deg.step +
+               1e-9) + 1;
+    nb = floor((run->beta_deg.to - run->beta_deg.from) / run->beta_deg.step +
+               1e-9) + 1;
+    if (ns * nb > max_points) {
+        bytes = ns * nb * (sizeof(struct mmd_point) +
+                           (double)run->inst[0].ny * sizeof(double));
+        snprintf(err, errlen, "the grid has %.0f steer x %.0f beta = %.4g "
+                 "points (%.3g GB of results), more than the cap of %.4g: "
+                 "coarsen it, or raise the cap with --max-points N (or "
+                 "grid.max_points)", ns, nb, ns * nb, bytes / 1e9, max_points);
+        return -1;
+    }
+    grid_key = mmd_run_setting(run, "grid.steer") ? "grid.steer" : "grid.handwheel";
+    worst = range_extent(&run->steer_deg);
+    if (worst > max_angle) {
+        if ((st = mmd_run_setting(run, grid_key)))
+            mmd_setting_where(st, where, sizeof where);
+        snprintf(err, errlen, "%s%s: the road-wheel steer reaches %.4g deg, "
+                 "past the plausibility limit of %.4g deg (--max-angle DEG or "
+                 "grid.max_angle_deg raises it, up to %.0f)", where, grid_key,
+                 worst, max_angle, MMD_HARD_MAX_ANGLE_DEG);
+        return -1;
+    }
+    worst = range_extent(&run->beta_deg);
+    if (worst > max_angle) {
+        if ((st = mmd_run_setting(run, "grid.beta")))
+            mmd_setting_where(st, where, sizeof where);
+        snprintf(err, errlen, "%sgrid.beta: the sideslip reaches %.4g deg, "
+                 "past the plausibility limit of %.4g deg (--max-angle DEG or "
+                 "grid.max_angle_deg raises it, up to %.0f)", where, worst,
+                 max_angle, MMD_HARD_MAX_ANGLE_DEG);
+        return -1;
+    }
+    return 0;
+}
+
+/* Host settings into run fields. */
+static int read_host(struct mmd_run *run, char *err, size_t errlen)
+{
+    const struct mmd_setting *st;
+    double kph = 70.0, tol_beta_deg;
+    struct mmd_solver_config *sc = &run->solver;
+
+    if (read_number(run, "scenario.speed_kph", 1.0, 500.0, &kph, err, errlen))
+        return -1;
+    run->speed = kph * MMD_MPS_PER_KPH;
+
+    if (mmd_run_setting(run, "grid.steer") && mmd_run_setting(run, "grid.handwheel")) {
+        st = mmd_run_setting(run, "grid.handwheel");
+        mmd_setting_where(st, err, errlen);
+        snprintf(err + strlen(err), errlen - strlen(err),
+                 "give grid.steer or grid.handwheel, not both");
+        return -1;
+    }
+    if (mmd_run_setting(run, "grid.steer")) {
+        if (read_range(run, "grid.steer", "", &run->steer_deg, err, errlen))
+            return -1;
+    } else {
+        struct mmd_range hw;
+        double ratio = run->inst[0].k.steering_ratio;
+        if (read_range(run, "grid.handwheel", "-320:320:16", &hw, err, errlen))
+            return -1;
+        run->steer_deg.from = hw.from / ratio;
+        run->steer_deg.to = hw.to / ratio;
+        run->steer_deg.step = hw.step / ratio;
+    }
+    if (read_range(run, "grid.beta", "-9:9:0.1", &run->beta_deg, err, errlen))
+        return -1;
+
+    run->method = MMD_METHOD_DYNAMIC;
+    if ((st = mmd_run_setting(run, "scenario.method"))) {
+        if (strcmp(st->value, "dynamic") == 0)
+            run->method = MMD_METHOD_DYNAMIC;
+        else if (strcmp(st->value, "steady") == 0)
+            run->method = MMD_METHOD_STEADY;
+        else if (strcmp(st->value, "both") == 0)
+            run->method = MMD_METHOD_BOTH;
+        else {
+            mmd_setting_where(st, err, errlen);
+            snprintf(err + strlen(err), errlen - strlen(err),
+                     "method '%s' is not dynamic, steady or both", st->value);
+            return -1;
+        }
+    }
+
+    mmd_solver_config_default(sc, run->speed);
+    tol_beta_deg = sc->converge.tol_beta / MMD_RAD_PER_DEG;
+    if (read_number(run, "controller.bandwidth", 0.1, 1000, &sc->tuning.bandwidth, err, errlen) ||
+        read_number(run, "controller.filter_ratio", 1, 1000, &sc->tuning.filter_ratio, err, errlen) ||
+        read_number(run, "controller.speed_bandwidth", 0.01, 1000, &sc->tuning.speed_bandwidth, err, errlen) ||
+        read_number(run, "controller.tol_beta_deg", 1e-12, 1, &tol_beta_deg, err, errlen) ||
+        read_number(run, "controller.tol_rate", 1e-12, 1, &sc->converge.tol_rate, err, errlen) ||
+        read_number(run, "controller.tol_cn", 1e-14, 1, &sc->converge.tol_cn, err, errlen) ||
+        read_number(run, "controller.t_first", 0, 100, &sc->converge.t_first, err, errlen) ||
+        read_number(run, "controller.t_max", 0.01, 1e4, &sc->converge.t_max, err, errlen) ||
+        read_number(run, "controller.rtol", 1e-12, 1e-2, &sc->rtol, err, errlen) ||
+        read_number(run, "controller.rtol_transient", 1e-12, 1e-2, &sc->rtol_transient, err, errlen))
+        return -1;
+    sc->converge.tol_beta = tol_beta_deg * MMD_RAD_PER_DEG;
+
+    run->sweep.isolate = MMD_ISOLATE_PROCESS;
+    if (run->opt.isolate) {
+        if (strcmp(run->opt.isolate, "process") == 0)
+            run->sweep.isolate = MMD_ISOLATE_PROCESS;
+        else if (strcmp(run->opt.isolate, "off") == 0)
+            run->sweep.isolate = MMD_ISOLATE_OFF;
+        else {
+            snprintf(err, errlen, "--isolate expects process or off");
+            return -1;
+        }
+    }
+    run->sweep.point_timeout = MMD_POINT_TIMEOUT_DEFAULT;
+    if (run->opt.point_timeout) {
+        char *end;
+        run->sweep.point_timeout = strtod(run->opt.point_timeout, &end);
+        if (*end || !(run->sweep.point_timeout > 0 &&
+                      run->sweep.point_timeout <= 86400)) {
+            snprintf(err, errlen, "--point-timeout expects seconds, > 0");
+            return -1;
+        }
+    }
+    if (check_grid(run, err, errlen) < 0)
+        return -1;
+
+    run->min_converged = 0.9;
+    if (run->opt.min_converged &&
+        (!mmd_parse_number(run->opt.min_converged, &run->min_converged) ||
+         !(run->min_converged >= 0 && run->min_converged <= 1))) {
+        snprintf(err, errlen, "--min-converged '%s': expects a fraction 0..1",
+                 run->opt.min_converged);
+        return -1;
+    }
+
+    if ((st = mmd_run_setting(run, "scenario.name"))) {
+        if (!mmd_run_name_ok(st->value)) {
+            mmd_setting_where(st, err, errlen);
+            snprintf(err + strlen(err), errlen - strlen(err),
+                     "scenario.name '%s' must be a plain name (letters, "
+                     "digits, space, '-_.+', not starting with '.'): "
+                     "it names the folder out/<name>", st->value);
+            return -1;
+        }
+        snprintf(run->name, sizeof run->name, "%.255s", st->value);
+    } else if (run->opt.scenario) {
+        label_from_path(run->opt.scenario, run->name, sizeof run->name);
+    } else {
+        snprintf(run->name, sizeof run->name, "bigcar-70kph");
+    }
+    if (run->opt.out_dir)
+        snprintf(run->out_dir, sizeof run->out_dir, "%s", run->opt.out_dir);
+    else
+        snprintf(run->out_dir, sizeof run->out_dir, "out/%s", run->name);
+    snprintf(run->write_dir, sizeof run->write_dir, "%s", run->out_dir);
+    return 0;
+}
+
+static int parse_jobs(const char *s)
+{
+    long n = sysconf(_SC_NPROCESSORS_ONLN);
+    char *end;
+
+    if (!s)
+        return n > 0 ? (int)(n > 64 ? 64 : n) : 1;
+    n = strtol(s, &end, 10);
+    return (*end || n < 1 || n > 256) ? -1 : (int)n;
+}
+
+/* Loading the plugin and setting up one instance, first in a worker
+ * process (opt->setup_trial): a model that crashes, exits or hangs there
+ * is an error this process reports (with the call) and lives on.  A
+ * clean failure is left to the real attempt below, which reports it in
+ * full. */
+struct trial_job {
+    struct mmd_run *run;
+    const char *model;
+};
+
+static int trial_run(void *ctx)
+{
+    struct trial_job *t = ctx;
+    struct mmd_plugin pl;
+    struct mmd_instance mi;
+    char err[2048];
+    int code;
+
+    mmd_call_enter(MMD_CALL_LOAD);
+    if (mmd_plugin_open(&pl, t->model, err, sizeof err) < 0)
+        return 0;
+    mmd_call_done();
+    if (mmd_instance_create(&mi, &pl, &t->run->settings, mmd_host_sections,
+                            &code, err, sizeof err) == 0)
+        mmd_instance_destroy(&mi);
+    return 0;
+}
+
+/* --point-timeout, if it is a valid one (read_host checks it), for the
+ * setup guard. */
+static double guard_timeout(const struct mmd_run_options *opt)
+{
+    char *end;
+    double t = opt->point_timeout ? strtod(opt->point_timeout, &end) : 0.0;
+
+    return opt->point_timeout && !*end && t > 0 && t <= 86400
+               ? t
+               : MMD_POINT_TIMEOUT_DEFAULT;
+}
+
+static int trial(struct mmd_run *run, const char *model, int *code,
+                 char *err, size_t errlen)
+{
+    struct trial_job t = {run, model};
+    struct mmd_call_rec rec = {0};
+    char how[64], where[64];
+    int fn_rc;
+
+    if (mmd_isolated_run(MMD_ISOLATE_PROCESS, MMD_POINT_TIMEOUT_DEFAULT, &rec,
+                         trial_run, &t, &fn_rc, how, sizeof how) == 0)
+        return 0;
+    mmd_call_where(&rec, where, sizeof where);
+    snprintf(err, errlen, "model %.1024s: %s %s while being set up", model, how,
+             where);
+    *code = atomic_load(&rec.call) == MMD_CALL_LOAD ? MMD_EXIT_PLUGIN
+                                                    : MMD_EXIT_MODEL;
+    return -1;
+}
+
+int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
+{
+    struct mmd_settings scen = {0};
+    char err[2048] = "";
+    const struct mmd_setting *st;
+    const char *model = "bicycle3dof";
+    char model_path[4096];
+    int code = MMD_EXIT_CONFIG, threads;
+
+    memset(run, 0, sizeof *run);
+    run->opt = *opt;
+    if (opt->bad_set)
+        return MMD_EXIT_USAGE;
+    run->jobs = parse_jobs(opt->jobs);
+    if (run->jobs < 0) {
+        fprintf(stderr, "mmd: -j expects a number of threads 1..256\n");
+        return MMD_EXIT_USAGE;
+    }
+    if (opt->scenario && mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0)
+        goto fail;
+
+    /* The vehicle file: --vehicle, else the scenario's, else none. */
+    if (opt->vehicle && strcmp(opt->vehicle, "none") == 0) {
+        /* The model's defaults, whatever the scenario names. */
+    } else if (opt->vehicle) {
+        snprintf(run->vehicle_file, sizeof run->vehicle_file, "%s", opt->vehicle);
+    } else if ((st = mmd_settings_find(&scen, "scenario.vehicle"))) {
+        mmd_setting_path(st, run->vehicle_file, sizeof run->vehicle_file);
+    }
+    if (run->vehicle_file[0]) {
+        if (mmd_settings_read_ini(&run->settings, run->vehicle_file, err, sizeof err) < 0)
+            goto fail;
+        for (size_t i = 0; i < run->settings.n; i++)
+            if (mmd_is_host_key(run->settings.v[i].key, mmd_host_sections)) {
+                mmd_setting_where(&run->settings.v[i], err, sizeof err);
+                snprintf(err + strlen(err), sizeof err - strlen(err),
+                         "'%s' belongs in a scenario file, not a vehicle file",
+                         run->settings.v[i].key);
+                goto fail;
+            }
+        label_from_path(run->vehicle_file, run->vehicle, sizeof run->vehicle);
+    } else {
+        snprintf(run->vehicle, sizeof run->vehicle, "model defaults");
+    }
+    for (size_t i = 0; i < scen.n; i++)
+        if (mmd_settings_put(&run->settings, scen.v[i].key, scen.v[i].value,
+                             scen.v[i].file, scen.v[i].line) < 0)
+            goto oom;
+    for (size_t i = 0; i < opt->cli.n; i++)
+        if (mmd_settings_put(&run->settings, opt->cli.v[i].key,
+                             opt->cli.v[i].value, "", 0) < 0)
+            goto oom;
+    if (put_options(&run->settings, opt) < 0)
+        goto oom;
+    mmd_settings_free(&scen);
+    if (check_host_keys(&run->settings, err, sizeof err) < 0)
+        goto fail;
+
+    if ((st = mmd_run_setting(run, "scenario.model"))) {
+        /* A model named by a path in a scenario is relative to it. */
+        if (strchr(st->value, '/') || mmd_fmu_is_fmu_name(st->value)) {
+            mmd_setting_path(st, model_path, sizeof model_path);
+            model = model_path;
+        } else {
+            model = st->value;
+        }
+    }
+    /* Threads (--isolate off, for gdb): a crash ends the run. */
+    threads = opt->isolate && strcmp(opt->isolate, "off") == 0;
+    if (!threads && opt->setup_trial &&
+        trial(run, model, &code, err, sizeof err) < 0)
+        goto fail;
+    if (!threads && !opt->setup_trial)
+        mmd_setup_guard_begin(model, guard_timeout(opt));
+    mmd_call_enter(MMD_CALL_LOAD);
+    if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
+        mmd_call_done();
+        code = MMD_EXIT_PLUGIN;
+        goto fail;
+    }
+    mmd_call_done();
+    /* Threads need an instance each; worker processes each use their own
+     * copy of one (sweep.h). */
+    run->n_inst = threads ? run->jobs : 1;
+    if (run->plugin.once_per_process && run->n_inst > 1) {
+        mmd_log(MMD_LOG_INFO, "%s: one instance per process "
+                "(canBeInstantiatedOnlyOncePerProcess), and --isolate off "
+                "runs in threads of one process: running on 1 thread (worker "
+                "processes, the default, run it in parallel)",
+                run->plugin.path);
+        run->jobs = run->n_inst = 1;
+    }
+    run->inst = calloc((size_t)run->n_inst, sizeof *run->inst);
+    if (!run->inst)
+        goto oom;
+    for (int k = 0; k < run->n_inst; k++)
+        if (mmd_instance_create(&run->inst[k], &run->plugin, &run->settings,
+                                mmd_host_sections, &code, err, sizeof err) < 0) {
+            run->n_inst = k;
+            goto fail;
+        }
+    mmd_setup_guard_end();
+    if (read_host(run, err, sizeof err) < 0) {
+        code = MMD_EXIT_CONFIG;
+        goto fail;
+    }
+    return MMD_EXIT_OK;
+oom:
+    mmd_nomem_printf(err, sizeof err, "out of memory");
+    code = MMD_EXIT_NOMEM;
+fail:
+    mmd_setup_guard_end();
+    mmd_log(MMD_LOG_ERROR, "%s", err);
+    mmd_settings_free(&scen);
+    mmd_run_free(run);
+    return code;
+}
+
+void mmd_run_free(struct mmd_run *run)
+{
+    for (int k = 0; k < run->n_inst && run->inst; k++)
+        mmd_instance_destroy(&run->inst[k]);
+    free(run->inst);
+    run->inst = NULL;
+    run->n_inst = 0;
+    run->jobs = 0;
+    if (run->plugin.handle)
+        mmd_plugin_close(&run->plugin);
+    mmd_settings_free(&run->settings);
+    mmd_settings_free(&run->opt.cli);
+}
+
+int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
+{
+    const struct mmd_instance *mi = &run->inst[0];
+    size_t ns = mmd_range_count(&run->steer_deg);
+    size_t nb = mmd_range_count(&run->beta_deg);
+
+    if (mmd_diagram_alloc(d, ns, nb, mi->ny) < 0)
+        return -1;
+    snprintf(d->model, sizeof d->model, "%s", mi->m->name);
+    snprintf(d->vehicle, sizeof d->vehicle, "%s", run->vehicle);
+    d->speed = run->speed;
+    d->k = mi->k;
+    for (size_t i = 0; i < ns; i++)
+        d->steer[i] = mmd_range_value(&run->steer_deg, i) * MMD_RAD_PER_DEG;
+    for (size_t j = 0; j < nb; j++)
+        d->beta[j] = mmd_range_value(&run->beta_deg, j) * MMD_RAD_PER_DEG;
+    for (size_t k = 0; k < mi->ny; k++) {
+        const char *name, *unit;
+        if (k < MMD_NUM_STD_OUTPUTS) {
+            name = mmd_std_output_names[k];
+            unit = mmd_std_output_units[k];
+        } else {
+            name = mi->m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].name;
+            unit = mi->m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].unit;
+        }
+        snprintf(d->out_name[k], sizeof d->out_name[k], "%s", name);
+        snprintf(d->out_unit[k], sizeof d->out_unit[k], "%s", unit);
+    }
+    return 0;
+}
+
+/* The sweep's progress on the terminal line (progress.h). */
+static void progress_line(void *ctx, size_t done, size_t total)
+{
+    (void)total;
+    mmd_progress_update(ctx, done);
+}
+
+int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,
+                  struct mmd_sweep_stats *stats)
+{
+    char err[1024] = "";
+    mmd_solver_factory f = mmd_dynamic_solver;
+    struct mmd_progress line;
+    struct mmd_sweep_progress pr = {progress_line, &line};
+    int rc;
+
+    snprintf(d->method, sizeof d->method, "%s",
+             method == MMD_METHOD_STEADY ? "steady" : "dynamic");
+    if (method == MMD_METHOD_STEADY)
+        f = mmd_steady_solver;
+    mmd_progress_start(&line, "mmd", d->n_steer * d->n_beta);
+    if (run->opt.quiet)
+        line.enabled = 0;
+    run->sweep.quiet = run->opt.quiet;
+    /* threads take an instance each (sweep.h) */
+    rc = mmd_sweep_run(d, run->inst,
+                       run->sweep.isolate == MMD_ISOLATE_OFF &&
+                               run->n_inst < run->jobs
+                           ? run->n_inst
+                           : run->jobs,
+                       f, &run->solver, &pr,
+                       &run->sweep, stats, err, sizeof err);
+    mmd_progress_end(&line);
+    if (rc < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_MODEL;
+    }
+    return MMD_EXIT_OK;
+}

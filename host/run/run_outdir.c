@@ -1,0 +1,41 @@
+/*
+ * run_outdir.c -- a run's output folder through mmd_outdir (see run.h,
+ * outdir.h).
+ */
+#include "base/outdir.h"
+#include "run/run.h"
+
+#include <stdio.h>
+
+#include "base/log.h"
+#include "core/status.h"
+
+int mmd_run_outdir_begin(struct mmd_run *run, struct mmd_outdir *od)
+{
+    char err[4400];
+    int busy;
+
+    if (mmd_outdir_begin(od, run->out_dir, &busy, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    snprintf(run->write_dir, sizeof run->write_dir, "%s", od->aside);
+    return MMD_EXIT_OK;
+}
+
+int mmd_run_outdir_end(struct mmd_run *run, struct mmd_outdir *od, int rc,
+                       int keep)
+{
+    char err[4400];
+
+    snprintf(run->write_dir, sizeof run->write_dir, "%s", run->out_dir);
+    if (!keep) {
+        mmd_outdir_abort(od);
+        return rc;
+    }
+    if (mmd_outdir_commit(od, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    return rc;
+}

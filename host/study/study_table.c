@@ -1,0 +1,382 @@
+/*
+ * study_table.c -- a study's outputs from its plan and its cases' folders:
+ * study.csv, study.json, sensitivity.csv (see study.h).  Every way of
+ * running a study (threads, shards, MPI) ends here, so their tables are
+ * the same by construction.
+ */
+#include "study/study.h"
+
+#include <cjson/cJSON.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "base/atomic.h"
+#include "base/json.h"
+#include "base/log.h"
+
+/* The unit each headline metric is in (its name says it). */
+static const char *const metric_unit[MMD_SM_COUNT] = {
+    "deg/g", "deg/g", "1/g", "1/deg", "g", "g", ""};
+
+static const char *value_of(const struct mmd_study_case *c, const char *key)
+{
+    const struct mmd_setting *st = mmd_settings_find(&c->set, key);
+    return st ? st->value : "";
+}
+
+static int zipped(const struct mmd_study *s, size_t a, size_t b)
+{
+    return a == b || (s->keys[a].group >= 0 &&
+                      s->keys[a].group == s->keys[b].group);
+}
+
+int mmd_study_series_key(const struct mmd_study *s, size_t kx)
+{
+    for (size_t k = 0; k < s->n_keys; k++)
+        if (!zipped(s, k, kx))
+            return (int)k;
+    return -1;
+}
+
+static const struct mmd_study *sort_study;
+static size_t sort_key;
+
+static int by_x(const void *a, const void *b)
+{
+    double xa = atof(value_of(&sort_study->cases[*(const size_t *)a],
+                              sort_study->keys[sort_key].key));
+    double xb = atof(value_of(&sort_study->cases[*(const size_t *)b],
+                              sort_study->keys[sort_key].key));
+    return (xa > xb) - (xa < xb);
+}
+
+size_t mmd_study_series(const struct mmd_study *s, size_t kx, int ky,
+                        size_t yv, size_t *idx)
+{
+    size_t n = 0;
+
+    for (size_t i = 0; i < s->n_cases; i++) {
+        const struct mmd_study_case *c = &s->cases[i];
+        int take = c->in_table;
+        for (size_t k = 0; k < s->n_keys && take; k++) {
+            if (zipped(s, k, kx))
+                continue;
+            if (ky >= 0 && zipped(s, k, (size_t)ky)) {
+                if (k == (size_t)ky)
+                    take = strcmp(value_of(c, s->keys[k].key),
+                                  s->keys[k].values[yv]) == 0;
+                continue;
+            }
+            take = strcmp(value_of(c, s->keys[k].key), s->keys[k].values[0]) == 0;
+        }
+        if (take)
+            idx[n++] = i;
+    }
+    /* Single-threaded: the tables and plots are made by one thread. */
+    sort_study = s;
+    sort_key = kx;
+    if (s->keys[kx].numeric)
+        qsort(idx, n, sizeof *idx, by_x);
+    return n;
+}
+
+int mmd_study_char_speed(size_t n, const double *v_kph, const double *k_deg_g,
+                         const double *ack_deg_g, double *v_out)
+{
+    size_t first = n;
+
+    *v_out = NAN;
+    for (size_t i = 0; i < n; i++)
+        if (isfinite(k_deg_g[i]) && isfinite(ack_deg_g[i]) && k_deg_g[i] != 0) {
+            first = i;
+            break;
+        }
+    if (first == n)
+        return 0;
+    /* f = |K| - l g / V^2 rises through 0 at the characteristic speed. */
+    for (size_t i = first; i + 1 < n; i++) {
+        double f0 = fabs(k_deg_g[i]) - ack_deg_g[i];
+        double f1 = fabs(k_deg_g[i + 1]) - ack_deg_g[i + 1];
+        if (!isfinite(f0) || !isfinite(f1) || (f0 > 0) == (f1 > 0) ||
+            (k_deg_g[i] > 0) != (k_deg_g[i + 1] > 0))
+            continue;
+        *v_out = v_kph[i] + (v_kph[i + 1] - v_kph[i]) * f0 / (f0 - f1);
+        return k_deg_g[i] > 0 ? 1 : -1;
+    }
+    /* Outside the range: sqrt(l g / |K|) with l g = ack V^2. */
+    *v_out = v_kph[first] * sqrt(ack_deg_g[first] / fabs(k_deg_g[first]));
+    return 0;
+}
+
+/* A CSV field: quoted if it holds a comma or a quote. */
+static void csv_field(FILE *fp, const char *v)
+{
+    if (!strpbrk(v, ",\"\n")) {
+        fputs(v, fp);
+        return;
+    }
+    fputc('"', fp);
+    for (; *v; v++) {
+        if (*v == '"')
+            fputc('"', fp);
+        fputc(*v, fp);
+    }
+    fputc('"', fp);
+}
+
+static double converged_fraction(const struct mmd_study_result *r)
+{
+    return r->points > 0 ? r->converged / r->points : (double)NAN;
+}
+
+/* study.csv: one row per product case in plan order; the time last, so
+ * that comparing runs can drop it (`cut -d, -f-N`). */
+static int write_csv(const struct mmd_study *s,
+                     const struct mmd_study_result *r, const char *path,
+                     char *err, size_t errlen)
+{
+    struct mmd_atomic_file af;
+
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
+        return -1;
+    fputs("id", af.fp);
+    for (size_t k = 0; k < s->n_keys; k++) {
+        fputc(',', af.fp);
+        csv_field(af.fp, s->keys[k].header);
+    }
+    for (int m = 0; m < MMD_SM_COUNT; m++)
+        fprintf(af.fp, ",%s", mmd_study_metric_names[m]);
+    fputs(",limit_balance,converged_fraction,status,time_s\n", af.fp);
+    for (size_t i = 0; i < s->n_cases; i++) {
+        const struct mmd_study_case *c = &s->cases[i];
+        if (!c->in_table)
+            continue;
+        fputs(c->id, af.fp);
+        for (size_t k = 0; k < s->n_keys; k++) {
+            fputc(',', af.fp);
+            csv_field(af.fp, value_of(c, s->keys[k].key));
+        }
+        for (int m = 0; m < MMD_SM_COUNT; m++)
+            fprintf(af.fp, ",%.10g", r[i].metric[m]);
+        fprintf(af.fp, ",%s,%.10g,%s,%.3f\n", r[i].limit_balance,
+                converged_fraction(&r[i]), r[i].status, r[i].time_s);
+    }
+    return mmd_atomic_commit(&af, err, errlen);
+}
+
+struct sens_value {
+    double f0, fm, fp, xm, xp, deriv, elast;
+};
+
+static void sens_compute(const struct mmd_study *s,
+                         const struct mmd_study_result *r, size_t k, int m,
+                         struct sens_value *v)
+{
+    const struct mmd_study_sens *z = &s->sens[k];
+
+    v->f0 = r[z->i_base].metric[m];
+    v->fm = r[z->i_minus].metric[m];
+    v->fp = r[z->i_plus].metric[m];
+    v->xm = atof(value_of(&s->cases[z->i_minus], z->key));
+    v->xp = atof(value_of(&s->cases[z->i_plus], z->key));
+    v->deriv = (v->fp - v->fm) / (v->xp - v->xm);
+    /* d ln(metric) / d ln(key), at the base point. */
+    v->elast = v->f0 != 0 ? v->deriv * z->base / v->f0 : (double)NAN;
+}
+
+int mmd_study_sensitivity(const struct mmd_study *s,
+                          const struct mmd_study_result *r, size_t k, int m,
+                          double *deriv, double *elasticity)
+{
+    struct sens_value v;
+
+    sens_compute(s, r, k, m, &v);
+    *deriv = v.deriv;
+    *elasticity = v.elast;
+    return 0;
+}
+
+static int write_sensitivity(const struct mmd_study *s,
+                             const struct mmd_study_result *r,
+                             const char *path, char *err, size_t errlen)
+{
+    struct mmd_atomic_file af;
+
+    if (mmd_atomic_open(&af, path, err, errlen) < 0)
+        return -1;
+    fputs("key,key_unit,base_value,relative_step,metric,metric_unit,"
+          "metric_base,metric_minus,metric_plus,derivative,derivative_unit,"
+          "elasticity\n", af.fp);
+    for (size_t k = 0; k < s->n_sens; k++)
+        for (int m = 0; m < MMD_SM_COUNT; m++) {
+            struct sens_value v;
+            const char *ku = s->sens[k].unit[0] ? s->sens[k].unit
+                             : strcmp(s->sens[k].name, "speed_kph") == 0 ? "km/h"
+                                                                        : "1";
+            char du[160];
+            sens_compute(s, r, k, m, &v);
+            snprintf(du, sizeof du, "(%s)/(%s)",
+                     metric_unit[m][0] ? metric_unit[m] : "1", ku);
+            csv_field(af.fp, s->sens[k].name);
+            fputc(',', af.fp);
+            csv_field(af.fp, ku);
+            fprintf(af.fp, ",%.10g,%.6g,%s,%s,%.10g,%.10g,%.10g,%.10g,",
+                    s->sens[k].base, s->sens[k].rel_step,
+                    mmd_study_metric_names[m],
+                    metric_unit[m][0] ? metric_unit[m] : "1", v.f0, v.fm, v.fp,
+                    v.deriv);
+            csv_field(af.fp, du);
+            fprintf(af.fp, ",%.10g\n", v.elast);
+        }
+    return mmd_atomic_commit(&af, err, errlen);
+}
+
+static cJSON *case_json(const struct mmd_study *s,
+                        const struct mmd_study_result *r, size_t i)
+{
+    cJSON *o = cJSON_CreateObject(), *v;
+    char folder[64];
+
+    snprintf(folder, sizeof folder, "cases/%s", s->cases[i].id);
+    cJSON_AddStringToObject(o, "id", s->cases[i].id);
+    cJSON_AddStringToObject(o, "folder", folder);
+    v = cJSON_AddObjectToObject(o, "settings");
+    for (size_t k = 0; v && k < s->cases[i].set.n; k++)
+        cJSON_AddStringToObject(v, s->cases[i].set.v[k].key,
+                                s->cases[i].set.v[k].value);
+    v = cJSON_AddObjectToObject(o, "metrics");
+    for (int m = 0; v && m < MMD_SM_COUNT; m++)
+        cJSON_AddNumberToObject(v, mmd_study_metric_names[m], r[i].metric[m]);
+    cJSON_AddStringToObject(o, "limit_balance", r[i].limit_balance);
+    cJSON_AddNumberToObject(o, "ackermann_deg_per_g", r[i].ackermann_deg_per_g);
+    cJSON_AddNumberToObject(o, "converged_fraction", converged_fraction(&r[i]));
+    cJSON_AddStringToObject(o, "status", r[i].status);
+    if (r[i].message[0])
+        cJSON_AddStringToObject(o, "message", r[i].message);
+    cJSON_AddNumberToObject(o, "time_s", r[i].time_s);
+    return o;
+}
+
+static int write_json(const struct mmd_study *s,
+                      const struct mmd_study_result *r, const char *path,
+                      char *err, size_t errlen)
+{
+    cJSON *root = cJSON_CreateObject(), *a, *o;
+    int speed = -1;
+
+    if (!root) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
+    cJSON_AddStringToObject(root, "name", s->name);
+    cJSON_AddStringToObject(root, "scenario", s->scenario);
+    a = cJSON_AddArrayToObject(root, "columns");
+    for (size_t k = 0; a && k < s->n_keys; k++) {
+        o = cJSON_CreateObject();
+        cJSON_AddStringToObject(o, "name", s->keys[k].name);
+        cJSON_AddStringToObject(o, "key", s->keys[k].key);
+        cJSON_AddStringToObject(o, "header", s->keys[k].header);
+        cJSON_AddNumberToObject(o, "values", (double)s->keys[k].n);
+        cJSON_AddItemToArray(a, o);
+        if (strcmp(s->keys[k].name, "speed_kph") == 0)
+            speed = (int)k;
+    }
+    a = cJSON_AddArrayToObject(root, "cases");
+    for (size_t i = 0; a && i < s->n_cases; i++)
+        if (s->cases[i].in_table)
+            cJSON_AddItemToArray(a, case_json(s, r, i));
+    a = cJSON_AddArrayToObject(root, "sensitivity");
+    for (size_t k = 0; a && k < s->n_sens; k++) {
+        cJSON *mo, *e;
+        o = cJSON_CreateObject();
+        cJSON_AddItemToArray(a, o);
+        cJSON_AddStringToObject(o, "key", s->sens[k].name);
+        cJSON_AddNumberToObject(o, "base_value", s->sens[k].base);
+        cJSON_AddNumberToObject(o, "relative_step", s->sens[k].rel_step);
+        cJSON_AddItemToObject(o, "base_case", case_json(s, r, s->sens[k].i_base));
+        cJSON_AddItemToObject(o, "minus_case", case_json(s, r, s->sens[k].i_minus));
+        cJSON_AddItemToObject(o, "plus_case", case_json(s, r, s->sens[k].i_plus));
+        mo = cJSON_AddObjectToObject(o, "metrics");
+        for (int m = 0; mo && m < MMD_SM_COUNT; m++) {
+            struct sens_value v;
+            sens_compute(s, r, k, m, &v);
+            e = cJSON_AddObjectToObject(mo, mmd_study_metric_names[m]);
+            cJSON_AddNumberToObject(e, "derivative", v.deriv);
+            cJSON_AddNumberToObject(e, "elasticity", v.elast);
+        }
+    }
+    if (speed >= 0) {
+        int ky = mmd_study_series_key(s, (size_t)speed);
+        size_t ny = ky >= 0 ? s->keys[ky].n : 1;
+        size_t *idx = malloc(s->n_cases * sizeof *idx);
+        double *v = malloc(3 * s->n_cases * sizeof *v);
+        a = cJSON_AddArrayToObject(root, "characteristic_speed");
+        for (size_t y = 0; idx && v && a && y < ny; y++) {
+            size_t n = mmd_study_series(s, (size_t)speed, ky, y, idx);
+            double *k = v + s->n_cases, *ack = k + s->n_cases, vc;
+            int kind;
+            for (size_t j = 0; j < n; j++) {
+                v[j] = atof(value_of(&s->cases[idx[j]], "scenario.speed_kph"));
+                k[j] = r[idx[j]].metric[MMD_SM_UNDERSTEER_GRADIENT];
+                ack[j] = r[idx[j]].ackermann_deg_per_g;
+            }
+            kind = mmd_study_char_speed(n, v, k, ack, &vc);
+            o = cJSON_CreateObject();
+            cJSON_AddItemToArray(a, o);
+            if (ky >= 0)
+                cJSON_AddStringToObject(o, s->keys[ky].name,
+                                        s->keys[ky].values[y]);
+            cJSON_AddStringToObject(o, "kind", kind > 0 ? "characteristic"
+                                               : kind < 0 ? "critical"
+                                                          : "outside the range");
+            cJSON_AddNumberToObject(o, "speed_kph", vc);
+        }
+        free(idx);
+        free(v);
+    }
+    return mmd_json_write(root, path, err, errlen);
+}
+
+int mmd_study_finish(const struct mmd_study *s, const char *dir, int plots,
+                     size_t *missing, size_t *failed, char *err,
+                     size_t errlen)
+{
+    struct mmd_study_result *r = calloc(s->n_cases ? s->n_cases : 1, sizeof *r);
+    char path[4200];
+    int rc = 0;
+
+    *missing = *failed = 0;
+    if (!r) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (size_t i = 0; i < s->n_cases; i++) {
+        if (!mmd_study_read_case(dir, s->cases[i].id, &r[i])) {
+            snprintf(r[i].status, sizeof r[i].status, "missing");
+            if (*missing < 20)
+                mmd_log(MMD_LOG_WARNING, "case %s is missing (no %s/cases/%s/"
+                        "case.json)", s->cases[i].id, dir, s->cases[i].id);
+            (*missing)++;
+        } else if (strcmp(r[i].status, "ok") != 0) {
+            (*failed)++;
+        }
+    }
+    if (*missing > 20)
+        mmd_log(MMD_LOG_WARNING, "... %zu cases missing in all", *missing);
+    snprintf(path, sizeof path, "%s/study.csv", dir);
+    if (write_csv(s, r, path, err, errlen) < 0)
+        rc = -1;
+    snprintf(path, sizeof path, "%s/study.json", dir);
+    if (rc == 0 && write_json(s, r, path, err, errlen) < 0)
+        rc = -1;
+    snprintf(path, sizeof path, "%s/sensitivity.csv", dir);
+    if (rc == 0 && s->n_sens > 0 &&
+        write_sensitivity(s, r, path, err, errlen) < 0)
+        rc = -1;
+    if (rc == 0 && plots && mmd_study_plot(s, r, dir, err, errlen) < 0)
+        rc = -1;
+    free(r);
+    return rc;
+}
