@@ -49,9 +49,9 @@ TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 TESTFMU      := $(BUILD)/tests/fmu/.built
 
-.PHONY: all tests run test check san strict bench deps clean install uninstall
+.PHONY: all tests run test check san strict bench deps clean install uninstall docs
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
-tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU) $(BUILD)/tests/failalloc.so
+tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU) $(BUILD)/tests/failalloc.so $(BUILD)/tools/layers
 
 deps:
 	@tools/install-deps
@@ -88,6 +88,14 @@ bench: deps
 clean:
 	rm -rf build build-san build-strict
 
+# The layer order of host/ (host/LAYERS), checked by test_layers and drawn
+# into docs/architecture.svg by `make docs`.
+$(BUILD)/tools/layers: tools/layers.c
+	@mkdir -p $(dir $@)
+	$(CC) -std=c11 $(CFLAGS) $(WARN) $< -o $@ $(LDFLAGS)
+
+docs: $(BUILD)/tools/layers
+	$(BUILD)/tools/layers svg > docs/architecture.svg
 
 # The installed layout.  mmd finds the shipped plugins in
 # <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin
