@@ -7,6 +7,8 @@
  *                         fault (file:line: what and why)
  *   layers svg [ROOT]     docs/architecture.svg: the folders as a stack,
  *                         top first, and the matrix of includes between them
+ *                         (no line counts: the picture changes only when
+ *                         the structure does)
  *   layers table [ROOT]   the same as a Markdown table
  *
  * A fault is: a source file in a folder LAYERS does not list; an include
@@ -381,7 +383,7 @@ static void svg(void)
         xml(dirs[i].name);
         printf("/</text>\n<text x=\"%d\" y=\"%d\" fill=\"#333333\" "
                "font-size=\"11\">", left + indent + 110, y + 12);
-        printf("%d files, %d lines</text>\n", dirs[i].files, dirs[i].lines);
+        printf("%d files</text>\n", dirs[i].files);
         printf("<text x=\"%d\" y=\"%d\" fill=\"#333333\" font-size=\"11\">",
                left + indent + 110, y + 25);
         {

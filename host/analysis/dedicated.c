@@ -13,6 +13,7 @@
 #include "solve/linearise.h"
 #include "base/log.h"
 #include "base/progress.h"
+#include "base/json.h"
 
 
 static void apply_origin(const struct mmd_origin *o, struct mmd_analysis *a)
@@ -90,22 +91,14 @@ void mmd_dedicated_free(struct mmd_dedicated *x)
     free(x);
 }
 
-static void put_num(cJSON *o, const char *key, double v)
-{
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, key, v);
-    else
-        cJSON_AddNullToObject(o, key);
-}
-
 static void put_slopes(cJSON *o, const char *key, const struct mmd_slopes *s)
 {
     cJSON *e = cJSON_AddObjectToObject(o, key);
 
-    put_num(e, "day_ddelta_g_per_deg", s->ay_g[MMD_P_STEER] / MMD_DEG_PER_RAD);
-    put_num(e, "day_dbeta_g_per_deg", s->ay_g[MMD_P_BETA] / MMD_DEG_PER_RAD);
-    put_num(e, "dcn_ddelta_per_deg", s->cn[MMD_P_STEER] / MMD_DEG_PER_RAD);
-    put_num(e, "dcn_dbeta_per_deg", s->cn[MMD_P_BETA] / MMD_DEG_PER_RAD);
+    mmd_json_num(e, "day_ddelta_g_per_deg", s->ay_g[MMD_P_STEER] / MMD_DEG_PER_RAD);
+    mmd_json_num(e, "day_dbeta_g_per_deg", s->ay_g[MMD_P_BETA] / MMD_DEG_PER_RAD);
+    mmd_json_num(e, "dcn_ddelta_per_deg", s->cn[MMD_P_STEER] / MMD_DEG_PER_RAD);
+    mmd_json_num(e, "dcn_dbeta_per_deg", s->cn[MMD_P_BETA] / MMD_DEG_PER_RAD);
 }
 
 static void put_origin(cJSON *root, const struct mmd_origin *o)
@@ -127,9 +120,9 @@ static void put_origin(cJSON *root, const struct mmd_origin *o)
         return;
     put_slopes(e, "linearised", &o->lin);
     put_slopes(e, "central_differences", &o->fd);
-    put_num(e, "crosscheck_step_deg", o->h * MMD_DEG_PER_RAD);
-    put_num(e, "crosscheck_max_relative_difference", o->crosscheck_rel);
-    put_num(e, "control_at_constant_ay_per_deg",
+    mmd_json_num(e, "crosscheck_step_deg", o->h * MMD_DEG_PER_RAD);
+    mmd_json_num(e, "crosscheck_max_relative_difference", o->crosscheck_rel);
+    mmd_json_num(e, "control_at_constant_ay_per_deg",
             o->control_at_constant_ay_per_deg);
 }
 
@@ -148,13 +141,13 @@ static void put_trim(cJSON *side, const struct mmd_trim_side *t)
         "from the linearisation at each level; the largest AY where the "
         "trim line folds (d(AY)/ds = 0 along it, pseudo-arclength "
         "continuation, Illinois bracketing)");
-    put_num(o, "level_step_g", MMD_TRIM_LEVEL_G);
+    mmd_json_num(o, "level_step_g", MMD_TRIM_LEVEL_G);
     cJSON_AddStringToObject(o, "status", t->status);
     cJSON_AddBoolToObject(o, "max_found", t->max_found);
-    put_num(o, "max_ay_g", t->max_ay_g);
-    put_num(o, "max_delta_deg", t->max_delta * MMD_DEG_PER_RAD);
-    put_num(o, "max_beta_deg", t->max_beta * MMD_DEG_PER_RAD);
-    put_num(o, "max_dayds_g_per_rad", t->max_slope_g_per_rad);
+    mmd_json_num(o, "max_ay_g", t->max_ay_g);
+    mmd_json_num(o, "max_delta_deg", t->max_delta * MMD_DEG_PER_RAD);
+    mmd_json_num(o, "max_beta_deg", t->max_beta * MMD_DEG_PER_RAD);
+    mmd_json_num(o, "max_dayds_g_per_rad", t->max_slope_g_per_rad);
     for (int c = 0; c < 7; c++)
         col[c] = cJSON_AddArrayToObject(o, keys[c]);
     for (size_t k = 0; k < t->n; k++) {
@@ -212,8 +205,8 @@ void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
         "axle force, walked on past the grid if needed, the peak located by "
         "Brent's method; followed to limit_deg of sideslip (rear) or "
         "road-wheel steer (front); each side's \"how\" says how it was found");
-    put_num(m, "limit_deg", MMD_BOUND_LIMIT_DEG);
-    put_num(m, "peak_tolerance_deg", MMD_BOUND_XTOL_RAD * MMD_DEG_PER_RAD);
+    mmd_json_num(m, "limit_deg", MMD_BOUND_LIMIT_DEG);
+    mmd_json_num(m, "peak_tolerance_deg", MMD_BOUND_XTOL_RAD * MMD_DEG_PER_RAD);
     cJSON_AddStringToObject(m, "trim_line",
                             "the grid's CN = 0 contour (what the picture "
                             "draws); trim_solves of each side are the "

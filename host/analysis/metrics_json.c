@@ -14,14 +14,6 @@
 
 
 /* A number, or null when it is not one (not computable). */
-static void put_num(cJSON *o, const char *key, double v)
-{
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, key, v);
-    else
-        cJSON_AddNullToObject(o, key);
-}
-
 static void put_balance(cJSON *o, int understeer)
 {
     if (understeer < 0)
@@ -33,13 +25,13 @@ static void put_balance(cJSON *o, int understeer)
 
 static void put_metrics(cJSON *o, const struct mmd_metrics *m)
 {
-    put_num(o, "steer_gradient_deg_per_g", m->steer_gradient_deg_per_g);
-    put_num(o, "understeer_gradient_deg_per_g", m->understeer_gradient_deg_per_g);
-    put_num(o, "stability_index_per_g", m->stability_index_per_g);
-    put_num(o, "control_per_deg", m->control_per_deg);
-    put_num(o, "max_ay_trim_g", m->max_ay_trim_g);
-    put_num(o, "max_ay_g", m->max_ay_g);
-    put_num(o, "cn_at_max_ay", m->cn_at_max_ay);
+    mmd_json_num(o, "steer_gradient_deg_per_g", m->steer_gradient_deg_per_g);
+    mmd_json_num(o, "understeer_gradient_deg_per_g", m->understeer_gradient_deg_per_g);
+    mmd_json_num(o, "stability_index_per_g", m->stability_index_per_g);
+    mmd_json_num(o, "control_per_deg", m->control_per_deg);
+    mmd_json_num(o, "max_ay_trim_g", m->max_ay_trim_g);
+    mmd_json_num(o, "max_ay_g", m->max_ay_g);
+    mmd_json_num(o, "cn_at_max_ay", m->cn_at_max_ay);
     put_balance(o, m->understeer);
     cJSON_AddNumberToObject(o, "slope_fit_points", (double)m->fit_points);
 }
@@ -90,10 +82,10 @@ static void put_bounds(cJSON *root, const char *key, const char *line_key,
             cJSON_AddBoolToObject(o, "reached", b->reached);
             if (!b->reached)
                 continue;
-            put_num(o, at_key, b->at * MMD_DEG_PER_RAD);
-            put_num(o, "ay_g", b->ay_g);
-            put_num(o, "cn", b->cn);
-            put_num(o, "force_N", b->force);
+            mmd_json_num(o, at_key, b->at * MMD_DEG_PER_RAD);
+            mmd_json_num(o, "ay_g", b->ay_g);
+            mmd_json_num(o, "cn", b->cn);
+            mmd_json_num(o, "force_N", b->force);
         }
         cJSON_AddItemToArray(arr, e);
     }
@@ -110,11 +102,11 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
     cJSON_AddStringToObject(root, "vehicle", d->vehicle);
     cJSON_AddStringToObject(root, "model", d->model);
     cJSON_AddStringToObject(root, "method", d->method);
-    put_num(root, "speed_m_s", d->speed);
-    put_num(root, "speed_kph", d->speed * MMD_KPH_PER_MPS);
+    mmd_json_num(root, "speed_m_s", d->speed);
+    mmd_json_num(root, "speed_kph", d->speed * MMD_KPH_PER_MPS);
     cJSON_AddNumberToObject(root, "points", (double)a->n_points);
     cJSON_AddNumberToObject(root, "converged", (double)a->n_converged);
-    put_num(root, "ackermann_deg_per_g", a->ackermann_deg_per_g);
+    mmd_json_num(root, "ackermann_deg_per_g", a->ackermann_deg_per_g);
     cJSON *fit = cJSON_AddObjectToObject(root, "slope_fit");
     cJSON_AddStringToObject(
         fit, "method",
@@ -123,8 +115,8 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
         "beta_half_width_deg and |delta| <= delta_half_width_deg (the grid "
         "lines through and next to the origin); per side only points with AY "
         "of that sign. Headline limit values are (positive - negative) / 2.");
-    put_num(fit, "beta_half_width_deg", a->fit_beta * MMD_DEG_PER_RAD);
-    put_num(fit, "delta_half_width_deg", a->fit_delta * MMD_DEG_PER_RAD);
+    mmd_json_num(fit, "beta_half_width_deg", a->fit_beta * MMD_DEG_PER_RAD);
+    mmd_json_num(fit, "delta_half_width_deg", a->fit_delta * MMD_DEG_PER_RAD);
     put_metrics(root, &a->headline);
     for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
         cJSON *o = cJSON_AddObjectToObject(root, s == MMD_SIDE_POS ? "positive"

@@ -3,6 +3,7 @@
  */
 #include "base/json.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -48,4 +49,12 @@ int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen)
     fputc('\n', af.fp);
     cJSON_free(text);
     return mmd_atomic_commit(&af, err, errlen);
+}
+
+void mmd_json_num(cJSON *o, const char *key, double v)
+{
+    if (isfinite(v))
+        cJSON_AddNumberToObject(o, key, v);
+    else
+        cJSON_AddNullToObject(o, key);
 }

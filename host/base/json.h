@@ -15,4 +15,8 @@ void mmd_json_init(void);
  * ending with a newline.  Returns 0, or -1 with a message. */
 int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen);
 
+/* o[key] = v, or null where v is not finite (NaN, inf: JSON has no
+ * such numbers, and a failed value is never written as one). */
+void mmd_json_num(cJSON *o, const char *key, double v);
+
 #endif

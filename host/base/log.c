@@ -175,3 +175,14 @@ void mmd_log_plugin(void *host_data, int level, const char *message)
     if (first_time(who, message))
         mmd_log(level, "%s: %s", who, message);
 }
+
+void mmd_errf(char *err, size_t errlen, const char *fmt, ...)
+{
+    va_list ap;
+
+    if (!err || errlen == 0)
+        return;
+    va_start(ap, fmt);
+    vsnprintf(err, errlen, fmt, ap);
+    va_end(ap);
+}

@@ -42,4 +42,10 @@ void mmd_log_plugin(void *host_data, int level, const char *message);
  * first call does it. */
 void mmd_log_share(void);
 
+/* Write a message into a caller's buffer err[errlen], the host's way of
+ * handing an error up ("-1 with a message"); nothing when err is NULL or
+ * errlen 0. */
+void mmd_errf(char *err, size_t errlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
 #endif

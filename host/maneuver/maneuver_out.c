@@ -47,14 +47,6 @@ int mmd_maneuver_write_csv(const struct mmd_trajectory *tr,
 }
 
 /* A number, or null when it is not finite (JSON has no NaN). */
-static void put_num(cJSON *o, const char *key, double v)
-{
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, key, v);
-    else
-        cJSON_AddNullToObject(o, key);
-}
-
 static void put_course(cJSON *root, const struct mmd_course *c,
                        const struct mmd_footprint *fp)
 {
@@ -99,8 +91,8 @@ static void put_gates(cJSON *root, const struct mmd_course *c,
         cJSON_AddNumberToObject(e, "y_left_cone_m", c->gate[g].y_left);
         cJSON_AddBoolToObject(e, "reached", res[g].crossed);
         cJSON_AddBoolToObject(e, "passed", ok);
-        put_num(e, "min_clearance_m", res[g].clearance);
-        put_num(e, "t_min_clearance_s", res[g].t_min);
+        mmd_json_num(e, "min_clearance_m", res[g].clearance);
+        mmd_json_num(e, "t_min_clearance_s", res[g].t_min);
         cJSON_AddItemToArray(arr, e);
         passed += ok;
         if (!res[g].crossed)
@@ -112,7 +104,7 @@ static void put_gates(cJSON *root, const struct mmd_course *c,
     cJSON_AddNumberToObject(root, "gates_failed", (double)c->n_gates - passed);
     cJSON_AddBoolToObject(root, "all_gates_passed",
                           (size_t)passed == c->n_gates);
-    put_num(root, "min_clearance_m", least);
+    mmd_json_num(root, "min_clearance_m", least);
 }
 
 static void put_driver(cJSON *root, const struct mmd_maneuver_config *c,
@@ -127,7 +119,7 @@ static void put_driver(cJSON *root, const struct mmd_maneuver_config *c,
                             "internal model, first-order lag");
     cJSON_AddNumberToObject(o, "preview_time_s", c->driver.preview_time);
     cJSON_AddNumberToObject(o, "preview_distance_m", d.preview);
-    put_num(o, "curvature_gain_m", c->driver.curvature_gain);
+    mmd_json_num(o, "curvature_gain_m", c->driver.curvature_gain);
     cJSON_AddNumberToObject(o, "lateral_gain_deg_m", d.ky / MMD_RAD_PER_DEG);
     cJSON_AddNumberToObject(o, "lag_s", d.lag);
     cJSON_AddNumberToObject(o, "handwheel_max_deg",

@@ -34,21 +34,6 @@ static void palette(void)
 
 static const struct mmd_page page = {1100, 800, palette};
 
-/* A polyline broken wherever a point is not finite. */
-static void polyline(size_t n, const double *x, const double *y)
-{
-    size_t k = 0;
-
-    while (k < n) {
-        size_t j = k;
-        while (j < n && isfinite(x[j]) && isfinite(y[j]))
-            j++;
-        if (j - k >= 2)
-            plline((PLINT)(j - k), x + k, y + k);
-        k = j + 1;
-    }
-}
-
 static void grow(double v, double *lo, double *hi)
 {
     if (isfinite(v)) {
@@ -97,7 +82,7 @@ static void draw_lines(const struct mmd_ctx *c)
             x[j] = p->converged ? p->ay_g : (double)NAN;
             y[j] = p->converged ? p->cn : (double)NAN;
         }
-        polyline(d->n_beta, x, y);
+        mmd_page_polyline(d->n_beta, x, y, NULL);
     }
     plcol0(C_GRID_B);
     for (size_t j = 0; j < d->n_beta; j += kb) {
@@ -106,7 +91,7 @@ static void draw_lines(const struct mmd_ctx *c)
             x[i] = p->converged ? p->ay_g : (double)NAN;
             y[i] = p->converged ? p->cn : (double)NAN;
         }
-        polyline(d->n_steer, x, y);
+        mmd_page_polyline(d->n_steer, x, y, NULL);
     }
 }
 
@@ -123,14 +108,14 @@ static void draw_bounds(const struct mmd_ctx *c)
             x[j] = b->reached ? b->ay_g : (double)NAN;
             y[j] = b->reached ? b->cn : (double)NAN;
         }
-        polyline(a->n_front, x, y);
+        mmd_page_polyline(a->n_front, x, y, NULL);
         plcol0(C_REAR);
         for (size_t i = 0; i < a->n_rear; i++) {
             const struct mmd_bound *b = &a->rear[i].side[s];
             x[i] = b->reached ? b->ay_g : (double)NAN;
             y[i] = b->reached ? b->cn : (double)NAN;
         }
-        polyline(a->n_rear, x, y);
+        mmd_page_polyline(a->n_rear, x, y, NULL);
     }
     /* The trim line proper: principal roots, in delta order. */
     plcol0(C_TRIM);
@@ -142,7 +127,7 @@ static void draw_bounds(const struct mmd_ctx *c)
                 x[n] = a->trim[k].ay_g;
                 y[n++] = 0.0;
             }
-        polyline(n, x, y);
+        mmd_page_polyline(n, x, y, NULL);
     }
     pllsty(1);
 }
@@ -226,7 +211,7 @@ static void draw_mmd(const void *ctx)
     draw_bounds(c);
     plcol0(C_TRAJ);
     plwidth(3.0);
-    polyline(tr->n, x, y);
+    mmd_page_polyline(tr->n, x, y, NULL);
     plwidth(1.0);
     if (tr->n) {
         marker(x[0], y[0], C_DARK, "\u25cb");
@@ -311,7 +296,7 @@ static void panel(const struct margin_ctx *c, int which, double ybot,
     pllsty(1);
     plcol0(colour);
     plwidth(2.5);
-    polyline(tr->n, t, v);
+    mmd_page_polyline(tr->n, t, v, NULL);
     plwidth(1.0);
     if (mm->found) {
         marker(t[mm->index], v[mm->index], C_FG, "\u25cf");

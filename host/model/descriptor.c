@@ -4,6 +4,7 @@
  */
 #include "model/descriptor.h"
 #include "core/reserved.h"
+#include "base/log.h"
 
 #include <errno.h>
 #include <math.h>
@@ -17,20 +18,6 @@
 #define MODEL_SIZE_1_0 \
     (offsetof(struct mmd_model, outputs) + \
      sizeof(((const struct mmd_model *)0)->outputs))
-
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-
-    if (!err || errlen == 0)
-        return;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
 
 /* Descriptor checks.  Each failure writes "malformed descriptor: " and
  * the field, e.g. "states[1].name 'vx' duplicates states[0]". */
@@ -301,7 +288,7 @@ int mmd_model_check_abi(const struct mmd_model *m, char *err, size_t errlen)
         return -1;
     }
     if (m->abi_major != MMD_ABI_VERSION_MAJOR) {
-        errf(err, errlen,
+        mmd_errf(err, errlen,
              "ABI major version mismatch: the model is built for ABI %u.%u, "
              "this host implements ABI %d.%d",
              (unsigned)m->abi_major, (unsigned)m->abi_minor,
@@ -309,7 +296,7 @@ int mmd_model_check_abi(const struct mmd_model *m, char *err, size_t errlen)
         return -1;
     }
     if (m->struct_size < MODEL_SIZE_1_0) {
-        errf(err, errlen,
+        mmd_errf(err, errlen,
              "descriptor struct_size %u is too small: ABI 1.0 needs at least "
              "%zu bytes",
              (unsigned)m->struct_size, (size_t)MODEL_SIZE_1_0);

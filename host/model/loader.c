@@ -22,20 +22,6 @@
 #include "base/log.h"
 #include "model/plugin_find.h"
 
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-
-    if (!err || errlen == 0)
-        return;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 /* Resolving a name to a file. */
 
 /* Split "NAME:K" into NAME and K; a spec without a numeric suffix is all
@@ -53,7 +39,7 @@ static int split_index(const char *spec, char *name, size_t namelen,
         errno = 0;
         k = strtoul(colon + 1, NULL, 10);
         if (errno == ERANGE || k > UINT32_MAX) {
-            errf(err, errlen, "plugin '%s': model index %s is too large", spec,
+            mmd_errf(err, errlen, "plugin '%s': model index %s is too large", spec,
                  colon + 1);
             return -1;
         }
@@ -61,11 +47,11 @@ static int split_index(const char *spec, char *name, size_t namelen,
         len = (size_t)(colon - spec);
     }
     if (len == 0) {
-        errf(err, errlen, "plugin '%s': empty name", spec);
+        mmd_errf(err, errlen, "plugin '%s': empty name", spec);
         return -1;
     }
     if (len >= namelen) {
-        errf(err, errlen, "plugin '%.64s...': name too long", spec);
+        mmd_errf(err, errlen, "plugin '%.64s...': name too long", spec);
         return -1;
     }
     memcpy(name, spec, len);
@@ -87,11 +73,11 @@ static int set_path(const char *file, char *out, size_t outlen, char *err,
     char real[PATH_MAX];
 
     if (!realpath(file, real)) {
-        errf(err, errlen, "%s: cannot resolve: %s", file, strerror(errno));
+        mmd_errf(err, errlen, "%s: cannot resolve: %s", file, strerror(errno));
         return -1;
     }
     if (strlen(real) >= outlen) {
-        errf(err, errlen, "%s: path longer than %zu characters", real,
+        mmd_errf(err, errlen, "%s: path longer than %zu characters", real,
              outlen - 1);
         return -1;
     }
@@ -139,11 +125,11 @@ static int resolve_path(const char *name, char *out, size_t outlen,
 
     if (snprintf(file, sizeof file, "%s%s", strchr(name, '/') ? "" : "./",
                  name) >= (int)sizeof file) {
-        errf(err, errlen, "plugin '%.64s...': path too long", name);
+        mmd_errf(err, errlen, "plugin '%.64s...': path too long", name);
         return -1;
     }
     if (stat(file, &st) != 0) {
-        errf(err, errlen, "plugin %s not found (searched: %s: %s)", name, file,
+        mmd_errf(err, errlen, "plugin %s not found (searched: %s: %s)", name, file,
              strerror(errno));
         return -1;
     }
@@ -170,7 +156,7 @@ static int resolve_name(const char *name, int explicit_index, char *out,
         if (rc > 0)
             return set_path(found, out, outlen, err, errlen);
     }
-    errf(err, errlen,
+    mmd_errf(err, errlen,
          "plugin '%s' not found: no %s.so in MMD_PLUGIN_PATH or the shipped "
          "plugins, and no model of that name in them (searched: %s)",
          name, name, s.len ? s.searched : "no directories");
@@ -192,7 +178,7 @@ static int fmu_plugin_open(struct mmd_plugin *pl, const char *path,
     if (mmd_fmu_open(&f, path, &m, err, errlen) < 0)
         return -1;
     if (mmd_model_validate(m, why, sizeof why) < 0) {
-        errf(err, errlen, "%s: %s", mmd_fmu_source(f), why);
+        mmd_errf(err, errlen, "%s: %s", mmd_fmu_source(f), why);
         mmd_fmu_close(f);
         return -1;
     }
@@ -214,7 +200,7 @@ int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
 
     memset(pl, 0, sizeof *pl);
     if (!name_or_path || !*name_or_path) {
-        errf(err, errlen, "no plugin named (give a path or a model name)");
+        mmd_errf(err, errlen, "no plugin named (give a path or a model name)");
         return -1;
     }
     if (mmd_fmu_is_fmu_name(name_or_path))
@@ -235,13 +221,13 @@ int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
         const char *d = dlerror();
         if (errno == ENOMEM) /* the loader's own allocations failed */
             mmd_nomem_mark();
-        errf(err, errlen, "%s: not a shared object that can be loaded: %s",
+        mmd_errf(err, errlen, "%s: not a shared object that can be loaded: %s",
              pl->path, d ? d : "dlopen failed");
         goto fail;
     }
     *(void **)(&get) = dlsym(h, MMD_ENTRY_SYMBOL);
     if (!get) {
-        errf(err, errlen,
+        mmd_errf(err, errlen,
              "%s: no %s symbol: a shared object, but not an mmd model plugin",
              pl->path, MMD_ENTRY_SYMBOL);
         goto fail_close;
@@ -250,18 +236,18 @@ int mmd_plugin_load(struct mmd_plugin *pl, const char *name_or_path,
     if (!m) {
         uint32_t n = mmd_plugin_model_count(h);
         if (n == 0)
-            errf(err, errlen, "%s: no model at index %u: the file holds no "
+            mmd_errf(err, errlen, "%s: no model at index %u: the file holds no "
                               "models",
                  pl->path, (unsigned)pl->index);
         else
-            errf(err, errlen,
+            mmd_errf(err, errlen,
                  "%s: no model at index %u: the file holds %u (0..%u)",
                  pl->path, (unsigned)pl->index, (unsigned)n,
                  (unsigned)(n - 1));
         goto fail_close;
     }
     if (mmd_model_check_abi(m, why, sizeof why) < 0) {
-        errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
+        mmd_errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
              why);
         goto fail_close;
     }
@@ -284,7 +270,7 @@ int mmd_plugin_open(struct mmd_plugin *pl, const char *name_or_path,
     if (mmd_plugin_load(pl, name_or_path, err, errlen) < 0)
         return -1;
     if (mmd_model_validate(pl->model, why, sizeof why) < 0) {
-        errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
+        mmd_errf(err, errlen, "%s: model %u: %s", pl->path, (unsigned)pl->index,
              why);
         mmd_plugin_close(pl);
         return -1;

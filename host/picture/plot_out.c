@@ -11,6 +11,7 @@
 #include "picture/plot_out.h"
 #include "base/log.h"
 
+#include <math.h>
 #include <plplot.h>
 #include <png.h>
 #include <pthread.h>
@@ -259,4 +260,22 @@ void mmd_page_warm_up(const struct mmd_page *page, mmd_draw_fn draw,
     rec = cx->recording_surface_create(CAIRO_CONTENT_COLOR, &area);
     plplot_pass(cx, rec, page, draw, ctx);
     cx->surface_destroy(rec);
+}
+
+void mmd_page_polyline(size_t n, const double *x, const double *y,
+                       const char *lone)
+{
+    size_t k = 0;
+
+    while (k < n) {
+        size_t j = k;
+
+        while (j < n && isfinite(x[j]) && isfinite(y[j]))
+            j++;
+        if (j - k >= 2)
+            plline((PLINT)(j - k), x + k, y + k);
+        else if (j - k == 1 && lone)
+            plstring(1, x + k, y + k, lone);
+        k = j + 1;
+    }
 }

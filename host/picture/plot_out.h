@@ -31,4 +31,10 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
 void mmd_page_warm_up(const struct mmd_page *page, mmd_draw_fn draw,
                       const void *ctx);
 
+/* The polyline x[0..n), y[0..n) in the current pen, broken wherever a
+ * point is not finite; a finite point alone between two breaks is drawn
+ * as the symbol `lone` (a UTF-8 string), or left out when it is NULL. */
+void mmd_page_polyline(size_t n, const double *x, const double *y,
+                       const char *lone);
+
 #endif

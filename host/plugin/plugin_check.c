@@ -25,6 +25,7 @@
 #include "core/scales.h"
 #include "solve/solver.h"
 #include "core/status.h"
+#include "base/json.h"
 
 
 /* The sample of the default grid: the paper's steering-wheel range
@@ -1414,14 +1415,6 @@ void mmd_check_print(const struct mmd_check_report *rep, FILE *out)
             count[MMD_CHECK_FAIL] ? "" : ": the model conforms");
 }
 
-static void put_num(cJSON *o, const char *key, double v)
-{
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, key, v);
-    else
-        cJSON_AddNullToObject(o, key);
-}
-
 cJSON *mmd_check_json(const struct mmd_check_report *rep)
 {
     static const char *const lower[] = {"pass", "warn", "fail", "skip"};
@@ -1446,9 +1439,9 @@ cJSON *mmd_check_json(const struct mmd_check_report *rep)
         fails += rep->r[k].status == MMD_CHECK_FAIL;
     }
     o = cJSON_AddObjectToObject(root, "cost_ns_per_call");
-    put_num(o, "derivatives", rep->ns_derivatives);
-    put_num(o, "outputs", rep->ns_outputs);
-    put_num(o, "velocities", rep->ns_velocities);
+    mmd_json_num(o, "derivatives", rep->ns_derivatives);
+    mmd_json_num(o, "outputs", rep->ns_outputs);
+    mmd_json_num(o, "velocities", rep->ns_velocities);
     cJSON_AddBoolToObject(root, "conforms", fails == 0);
     return root;
 }

@@ -74,22 +74,6 @@ struct chart {
     size_t n_cases;       /* the y arrays are per panel: y + p * n_cases */
 };
 
-static void polyline(size_t n, const double *x, const double *y)
-{
-    size_t k = 0;
-
-    while (k < n) {
-        size_t j = k;
-        while (j < n && isfinite(x[j]) && isfinite(y[j]))
-            j++;
-        if (j - k >= 2)
-            plline((PLINT)(j - k), x + k, y + k);
-        else if (j - k == 1)
-            plstring(1, x + k, y + k, "●");
-        k = j + 1;
-    }
-}
-
 static void range(const struct chart *c, int panel, double *x0, double *x1,
                   double *y0, double *y1)
 {
@@ -157,7 +141,7 @@ static void panel(const struct chart *c, int p, double ybot, double ytop,
         plcol0(C_SERIES + (int)(k % MAX_SERIES));
         plwidth(2.2);
         plschr(0, 0.6);
-        polyline(s->n, s->x, s->y + (size_t)p * c->n_cases);
+        mmd_page_polyline(s->n, s->x, s->y + (size_t)p * c->n_cases, "●");
         if (isfinite(s->mark) && s->mark >= x0 && s->mark <= x1) {
             double mx[2] = {s->mark, s->mark}, my[2] = {y0, y1};
             plwidth(1.4);

@@ -152,20 +152,6 @@ struct fmu_inst {
     char last_error[512];
 };
 
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-
-    if (!err || !errlen)
-        return;
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 static int ends_with(const char *s, const char *tail)
 {
     size_t n = strlen(s), t = strlen(tail);
@@ -326,7 +312,7 @@ static int expr_for(struct mmd_fmu *f, struct mmd_fmu_map *map,
         st->used = 1;
         if (mmd_lin_parse(e, st->value, resolve, &rc, why, sizeof why) < 0) {
             mmd_setting_where(st, where, sizeof where);
-            errf(err, errlen, "%s%s = %s: %s (names here are the FMU's Real "
+            mmd_errf(err, errlen, "%s%s = %s: %s (names here are the FMU's Real "
                               "variables)",
                  where, key, st->value, why);
             return -1;
@@ -413,7 +399,7 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
                                   p == have ? "" : ", ", e->d_name);
             closedir(d);
         }
-        errf(err, errlen,
+        mmd_errf(err, errlen,
              "no binary for this platform: binaries/%s/%s.so is not in "
              "the archive (binaries for: %s)",
              platform, f->md.model_identifier, have[0] ? have : "none");
@@ -422,14 +408,14 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
     f->dl = dlopen(so, RTLD_NOW | RTLD_LOCAL);
     if (!f->dl) {
         v = dlerror();
-        errf(err, errlen, "binaries/%s/%s.so cannot be loaded: %s", platform,
+        mmd_errf(err, errlen, "binaries/%s/%s.so cannot be loaded: %s", platform,
              f->md.model_identifier, v ? v : "dlopen failed");
         return -1;
     }
     for (size_t i = 0; f->v3 && i < sizeof sym3 / sizeof sym3[0]; i++) {
         *sym3[i].slot = dlsym(f->dl, sym3[i].name);
         if (!*sym3[i].slot) {
-            errf(err, errlen, "binaries/%s/%s.so does not export %s",
+            mmd_errf(err, errlen, "binaries/%s/%s.so does not export %s",
                  platform, f->md.model_identifier, sym3[i].name);
             return -1;
         }
@@ -437,7 +423,7 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
     if (f->v3) {
         v = f->fn3.getVersion();
         if (!v || strncmp(v, "3.", 2) != 0) {
-            errf(err, errlen, "fmi3GetVersion() says \"%s\", not \"3.x\"",
+            mmd_errf(err, errlen, "fmi3GetVersion() says \"%s\", not \"3.x\"",
                  v ? v : "(null)");
             return -1;
         }
@@ -446,20 +432,20 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
     for (size_t i = 0; i < sizeof sym / sizeof sym[0]; i++) {
         *sym[i].slot = dlsym(f->dl, sym[i].name);
         if (!*sym[i].slot) {
-            errf(err, errlen, "binaries/%s/%s.so does not export %s",
+            mmd_errf(err, errlen, "binaries/%s/%s.so does not export %s",
                  platform, f->md.model_identifier, sym[i].name);
             return -1;
         }
     }
     v = f->fn.getVersion();
     if (!v || strcmp(v, "2.0") != 0) {
-        errf(err, errlen, "fmi2GetVersion() says \"%s\", not \"2.0\"",
+        mmd_errf(err, errlen, "fmi2GetVersion() says \"%s\", not \"2.0\"",
              v ? v : "(null)");
         return -1;
     }
     v = f->fn.getTypesPlatform();
     if (!v || strcmp(v, "default") != 0) {
-        errf(err, errlen, "fmi2GetTypesPlatform() says \"%s\", not "
+        mmd_errf(err, errlen, "fmi2GetTypesPlatform() says \"%s\", not "
                           "\"default\"",
              v ? v : "(null)");
         return -1;
@@ -518,7 +504,7 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
             while (i < f->nxf && strcmp(f->md.v[f->md.state[i]].name, w))
                 i++;
             if (i == f->nxf) {
-                errf(err, errlen, "%s[states] ignore: '%s' is not a "
+                mmd_errf(err, errlen, "%s[states] ignore: '%s' is not a "
                                   "continuous state of the FMU",
                      where, w);
                 free(ignored);
@@ -539,7 +525,7 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
             if (mmd_lin_parse(&f->x_init[i], st->value, resolve, &rc, why,
                               sizeof why) < 0) {
                 mmd_setting_where(st, where, sizeof where);
-                errf(err, errlen, "%s%s = %s: %s (names here: %s)", where,
+                mmd_errf(err, errlen, "%s%s = %s: %s (names here: %s)", where,
                      v->name, st->value, why,
                      words_list(op_names, N_OP, nm, sizeof nm));
                 free(ignored);
@@ -563,7 +549,7 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
     }
     free(ignored);
     if (f->nx == 0) {
-        errf(err, errlen, "the FMU has no continuous states%s",
+        mmd_errf(err, errlen, "the FMU has no continuous states%s",
              f->nxf ? " left after [states] ignore" : "");
         return -1;
     }
@@ -592,7 +578,7 @@ static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
         mmd_setting_where(st, where, sizeof where);
         if (v < 0 || f->md.v[v].causality != MMD_FMU_INPUT ||
             f->md.v[v].type != MMD_FMU_REAL) {
-            errf(err, errlen, "%s[inputs] '%s' is not a Real input of the "
+            mmd_errf(err, errlen, "%s[inputs] '%s' is not a Real input of the "
                               "FMU",
                  where, st->key + 7);
             return -1;
@@ -613,7 +599,7 @@ static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
             if (mmd_lin_parse(e, st->value, resolve, &rc, why, sizeof why) <
                 0) {
                 mmd_setting_where(st, where, sizeof where);
-                errf(err, errlen, "%s%s = %s: %s (names here: %s)", where,
+                mmd_errf(err, errlen, "%s%s = %s: %s (names here: %s)", where,
                      fv->name, st->value, why,
                      words_list(input_names, MMD_NUM_INPUTS, nm, sizeof nm));
                 return -1;
@@ -628,7 +614,7 @@ static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
     }
     for (int k = 0; k < MMD_NUM_INPUTS; k++)
         if (!reached[k]) {
-            errf(err, errlen,
+            mmd_errf(err, errlen,
                  "no FMU input receives mmd's input '%s' (name an FMU input "
                  "'%s', or map one in [inputs] of a mapping file)",
                  input_names[k], input_names[k]);
@@ -646,7 +632,7 @@ static int build_outputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
         if (rc < 0)
             return -1;
         if (rc == 0) {
-            errf(err, errlen,
+            mmd_errf(err, errlen,
                  "no FMU variable gives mmd's output '%s' (name a Real "
                  "variable '%s', or map it in [outputs] of a mapping file)",
                  std_outputs[k], std_outputs[k]);
@@ -662,7 +648,7 @@ static int build_outputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
             !map->lines.v[i].used) {
             char where[1100];
             mmd_setting_where(&map->lines.v[i], where, sizeof where);
-            errf(err, errlen, "%s[outputs] '%s' is not a standard output "
+            mmd_errf(err, errlen, "%s[outputs] '%s' is not a standard output "
                               "(vx vy r ax ay mz_tire fy_front fy_rear roll)",
                  where, map->lines.v[i].key + 8);
             return -1;
@@ -739,7 +725,7 @@ static int check_dependencies(const struct mmd_fmu *f, char *err,
                     for (size_t q = 0; q < in->n; q++) {
                         if (k > MMD_OUT_R && in->ref[q] != MMD_IN_MZ_EXT)
                             continue;
-                        errf(err, errlen,
+                        mmd_errf(err, errlen,
                              "mmd's output '%s' is made of FMU variable '%s', "
                              "which depends on FMU input '%s' (fed from mmd's "
                              "'%s'): %s",
@@ -769,7 +755,7 @@ static int build_constants(struct mmd_fmu *f, struct mmd_fmu_map *map,
         if (rc < 0)
             return -1;
         if (rc == 0) {
-            errf(err, errlen,
+            mmd_errf(err, errlen,
                  "no FMU variable gives the constant '%s' (name a Real "
                  "parameter '%s', or give it in [constants] of a mapping "
                  "file, as an FMU variable or a number)",
@@ -782,7 +768,7 @@ static int build_constants(struct mmd_fmu *f, struct mmd_fmu_map *map,
             !map->lines.v[i].used) {
             char where[1100];
             mmd_setting_where(&map->lines.v[i], where, sizeof where);
-            errf(err, errlen, "%s[constants] '%s' is not one of mmd's "
+            mmd_errf(err, errlen, "%s[constants] '%s' is not one of mmd's "
                               "constants (mass wheelbase cg_to_front "
                               "yaw_inertia steering_ratio wheel_radius track "
                               "width)",
@@ -808,7 +794,7 @@ static int add_param(struct mmd_fmu *f, long v, const char *name, char *err,
     struct mmd_param *p = &f->params[f->np];
 
     if (!fv->start_text) {
-        errf(err, errlen, "parameter '%s' has no start value", fv->name);
+        mmd_errf(err, errlen, "parameter '%s' has no start value", fv->name);
         return -1;
     }
     *p = (struct mmd_param){
@@ -851,13 +837,13 @@ static int build_params(struct mmd_fmu *f, struct mmd_fmu_map *map,
         mmd_setting_where(st, where, sizeof where);
         v = mmd_fmu_md_find(&f->md, st->value);
         if (v < 0 || !settable(&f->md.v[v])) {
-            errf(err, errlen, "%s%s = %s: not a fixed or tunable parameter "
+            mmd_errf(err, errlen, "%s%s = %s: not a fixed or tunable parameter "
                               "of the FMU",
                  where, st->key + 11, st->value);
             goto fail;
         }
         if (mapped[v]) {
-            errf(err, errlen, "%sFMU parameter %s is mapped twice", where,
+            mmd_errf(err, errlen, "%sFMU parameter %s is mapped twice", where,
                  st->value);
             goto fail;
         }
@@ -1037,7 +1023,7 @@ static void log_text(struct fmu_inst *I, fmi2Status status,
     do {                                                                   \
         int rc_ = status_rc((I), (expr), (name));                          \
         if (rc_ != 0) {                                                    \
-            errf(err, errlen, "%s failed%s%s", (name),                     \
+            mmd_errf(err, errlen, "%s failed%s%s", (name),                     \
                  (I)->last_error[0] ? ": " : "", (I)->last_error);         \
             return rc_ < 0 ? -1 : 1;                                       \
         }                                                                  \
@@ -1055,7 +1041,7 @@ static void inputs_of(const struct mmd_fmu *f, const double *u, double *out)
     do {                                                                   \
         int rc_ = (expr);                                                  \
         if (rc_ != 0) {                                                    \
-            errf(err, errlen, "%s failed%s%s", (name),                     \
+            mmd_errf(err, errlen, "%s failed%s%s", (name),                     \
                  (I)->last_error[0] ? ": " : "", (I)->last_error);         \
             return rc_ < 0 ? -1 : 1;                                       \
         }                                                                  \
@@ -1127,7 +1113,7 @@ static int initialize(struct fmu_inst *I, char *err, size_t errlen)
              "fmi2ExitInitializationMode");
     while (again) {
         if (++n > MAX_EVENT_ITERATIONS) {
-            errf(err, errlen, "the event iteration after initialization did "
+            mmd_errf(err, errlen, "the event iteration after initialization did "
                               "not settle in %d rounds",
                  MAX_EVENT_ITERATIONS);
             return -1;
@@ -1148,7 +1134,7 @@ static int initialize(struct fmu_inst *I, char *err, size_t errlen)
             stop = ev.terminateSimulation;
         }
         if (stop) {
-            errf(err, errlen, "the FMU asked to terminate at initialization");
+            mmd_errf(err, errlen, "the FMU asked to terminate at initialization");
             return -1;
         }
     }
@@ -1170,7 +1156,7 @@ static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
     I->have_t = I->have_x = I->have_in = 0;
     I->last_error[0] = '\0';
     if (I->failed == 2) {
-        errf(err, errlen, "the FMU returned %sFatal before: no further "
+        mmd_errf(err, errlen, "the FMU returned %sFatal before: no further "
                           "calls",
              f->v3 ? "fmi3" : "fmi2");
         return -1;
@@ -1186,7 +1172,7 @@ static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
         return -1;
     }
     if (x_get_real(I, f->k_refs.vr, f->k_refs.n, kr) != 0) {
-        errf(err, errlen, "%s of the constants failed%s%s",
+        mmd_errf(err, errlen, "%s of the constants failed%s%s",
              f->v3 ? "fmi3GetFloat64" : "fmi2GetReal",
              I->last_error[0] ? ": " : "", I->last_error);
         free(kr);
@@ -1228,13 +1214,13 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
     size_t nxf = f->nxf + 1;
 
     if (!f) {
-        errf(err, errlen, "FMU bridge: no FMU behind this entry point");
+        mmd_errf(err, errlen, "FMU bridge: no FMU behind this entry point");
         return NULL;
     }
     pthread_mutex_lock(&f->lock);
     if (f->md.once_per_process && f->live > 0) {
         pthread_mutex_unlock(&f->lock);
-        errf(err, errlen,
+        mmd_errf(err, errlen,
              "%s: canBeInstantiatedOnlyOncePerProcess, and an instance is "
              "alive: one instance at a time (-j 1)",
              f->fmu_path);
@@ -1276,7 +1262,7 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
                                  f->uri, &I->cb, fmi2False,
                                  mmd_log_verbosity() >= MMD_LOG_DEBUG);
     if (!I->c) {
-        errf(err, errlen, "%s failed%s%s",
+        mmd_errf(err, errlen, "%s failed%s%s",
              f->v3 ? "fmi3InstantiateModelExchange" : "fmi2Instantiate",
              I->last_error[0] ? ": " : "", I->last_error);
         goto fail;
@@ -1320,13 +1306,13 @@ static int fmu_set_param(void *inst, const char *name, const char *value,
     double v;
 
     if (i < 0) {
-        errf(err, errlen, "unknown parameter '%s'", name);
+        mmd_errf(err, errlen, "unknown parameter '%s'", name);
         return -1;
     }
     p = &I->f->params[i];
     if (p->kind == MMD_PARAM_CHOICE) {
         if (strcmp(value, "true") && strcmp(value, "false")) {
-            errf(err, errlen, "%s: '%s' is not true or false", name, value);
+            mmd_errf(err, errlen, "%s: '%s' is not true or false", name, value);
             return -1;
         }
         I->p[i] = strcmp(value, "true") == 0;
@@ -1338,13 +1324,13 @@ static int fmu_set_param(void *inst, const char *name, const char *value,
         end++;
     if (end == value || *end || errno == ERANGE || !isfinite(v) ||
         v < p->min || v > p->max) {
-        errf(err, errlen, "%s: '%s' is not a number in [%g, %g]", name, value,
+        mmd_errf(err, errlen, "%s: '%s' is not a number in [%g, %g]", name, value,
              p->min, p->max);
         return -1;
     }
     if (I->f->md.v[I->f->pvar[i]].type == MMD_FMU_INTEGER &&
         (v != floor(v) || fabs(v) > 2147483647.0)) {
-        errf(err, errlen, "%s: '%s' is not an integer", name, value);
+        mmd_errf(err, errlen, "%s: '%s' is not an integer", name, value);
         return -1;
     }
     I->p[i] = v;
@@ -1578,7 +1564,7 @@ static int check_events(const struct mmd_fmu *f, char *err, size_t errlen)
 {
     if (f->md.n_event_indicators == 0 || f->events_ignore)
         return 0;
-    errf(err, errlen,
+    mmd_errf(err, errlen,
          "the FMU has %u event indicator%s (state events: switches, "
          "clutches, stops); mmd does not locate events, so it refuses the "
          "FMU unless a mapping file says [fmu] events = ignore",
@@ -1597,7 +1583,7 @@ static int check_all_used(const struct mmd_fmu_map *map, char *err,
             strncmp(map->lines.v[i].key, "inputs.", 7) != 0) {
             char where[1100];
             mmd_setting_where(&map->lines.v[i], where, sizeof where);
-            errf(err, errlen, "%s'%s' names no continuous state of the FMU",
+            mmd_errf(err, errlen, "%s'%s' names no continuous state of the FMU",
                  where, map->lines.v[i].key);
             return -1;
         }
@@ -1612,17 +1598,17 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
 
     if (mmd_fmu_unpack(f->fmu_path, f->dir, sizeof f->dir, why,
                        sizeof why) < 0) {
-        errf(err, errlen, "%s: %s", f->fmu_path, why);
+        mmd_errf(err, errlen, "%s: %s", f->fmu_path, why);
         return -1;
     }
     snprintf(md_path, sizeof md_path, "%s/modelDescription.xml", f->dir);
     if (stat(md_path, &st) != 0 || !S_ISREG(st.st_mode)) {
-        errf(err, errlen, "%s: no modelDescription.xml in the archive",
+        mmd_errf(err, errlen, "%s: no modelDescription.xml in the archive",
              f->fmu_path);
         return -1;
     }
     if (mmd_fmu_md_read(&f->md, md_path, why, sizeof why) < 0) {
-        errf(err, errlen, "%s: %s", f->fmu_path, why);
+        mmd_errf(err, errlen, "%s: %s", f->fmu_path, why);
         return -1;
     }
     f->v3 = f->md.fmi_major == 3;
@@ -1640,7 +1626,7 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         build_params(f, map, why, sizeof why) < 0 ||
         check_all_used(map, why, sizeof why) < 0 ||
         load_api(f, why, sizeof why) < 0) {
-        errf(err, errlen, "%s: %s", map ? map->path : f->fmu_path, why);
+        mmd_errf(err, errlen, "%s: %s", map ? map->path : f->fmu_path, why);
         return -1;
     }
     if (f->md.needs_execution_tool)
@@ -1686,7 +1672,7 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
 static int real_file(const char *in, char *out, char *err, size_t errlen)
 {
     if (!realpath(in, out)) {
-        errf(err, errlen, "%s: cannot open: %s", in, strerror(errno));
+        mmd_errf(err, errlen, "%s: cannot open: %s", in, strerror(errno));
         return -1;
     }
     return 0;
@@ -1706,7 +1692,7 @@ int mmd_fmu_open(struct mmd_fmu **out, const char *path,
     pthread_mutex_init(&f->lock, NULL);
     f->slot = slot_take(f);
     if (f->slot < 0) {
-        errf(err, errlen, "%s: more than %d FMUs open at once", path,
+        mmd_errf(err, errlen, "%s: more than %d FMUs open at once", path,
              MMD_FMU_OPEN_MAX);
         free(f);
         return -1;

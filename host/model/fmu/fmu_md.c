@@ -2,6 +2,7 @@
  * fmu_md.c -- modelDescription.xml of an FMI 2.0 FMU (see fmu_md.h).
  */
 #include "model/fmu/fmu_md.h"
+#include "base/log.h"
 
 #include <errno.h>
 #include <float.h>
@@ -12,18 +13,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
 
 static int is(const xmlNode *n, const char *name)
 {
@@ -145,12 +134,12 @@ static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
     free(vb);
     free(vr);
     if (!v->name || !end || !ok) {
-        errf(err, errlen, "ScalarVariable %zu has %s", k,
+        mmd_errf(err, errlen, "ScalarVariable %zu has %s", k,
              !v->name ? "no name" : "no valid valueReference");
         return -1;
     }
     if (v->causality < 0 || v->variability < 0) {
-        errf(err, errlen, "variable '%s': unknown %s", v->name,
+        mmd_errf(err, errlen, "variable '%s': unknown %s", v->name,
              v->causality < 0 ? "causality" : "variability");
         return -1;
     }
@@ -213,7 +202,7 @@ static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
         }
     }
     if (!ok) {
-        errf(err, errlen, "variable '%s': an attribute (start, min, max, "
+        mmd_errf(err, errlen, "variable '%s': an attribute (start, min, max, "
                           "nominal or derivative) is not a number",
              v->name);
         return -1;
@@ -237,7 +226,7 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     size_t n = 0;
 
     if (!mv) {
-        errf(err, errlen, "no <ModelVariables>");
+        mmd_errf(err, errlen, "no <ModelVariables>");
         return -1;
     }
     int v3 = md->fmi_major == 3;
@@ -248,7 +237,7 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
                 : (size_t)is(c, "ScalarVariable");
     md->v = calloc(n ? n : 1, sizeof *md->v);
     if (!md->v) {
-        errf(err, errlen, "out of memory");
+        mmd_errf(err, errlen, "out of memory");
         return -1;
     }
     for (const xmlNode *c = mv->children; c; c = c->next)
@@ -262,7 +251,7 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
         if (md->v[i].has_deriv) {
             long s = find_vr(md, md->v[i].deriv_ref);
             if (s < 0) {
-                errf(err, errlen, "variable '%s': derivative=\"%lu\" is no "
+                mmd_errf(err, errlen, "variable '%s': derivative=\"%lu\" is no "
                                   "value reference",
                      md->v[i].name, md->v[i].deriv_ref);
                 return -1;
@@ -273,7 +262,7 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
         if (md->v[i].derivative > md->nv ||
             (md->v[i].derivative &&
              md->v[md->v[i].derivative - 1].type != MMD_FMU_REAL)) {
-            errf(err, errlen, "variable '%s': derivative=\"%zu\" names no "
+            mmd_errf(err, errlen, "variable '%s': derivative=\"%zu\" names no "
                               "Real variable",
                  md->v[i].name, md->v[i].derivative);
             return -1;
@@ -297,7 +286,7 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
     v->deps = calloc(n + 1, sizeof *v->deps);
     if (!v->deps) {
         free(d);
-        errf(err, errlen, "out of memory");
+        mmd_errf(err, errlen, "out of memory");
         return -1;
     }
     v->has_deps = 1;
@@ -313,7 +302,7 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
         j = md->fmi_major == 3 ? find_vr(md, x)
             : x >= 1 && x <= md->nv ? (long)x - 1 : -1;
         if (end == p || errno || j < 0) {
-            errf(err, errlen, "output '%s': dependencies=\"%s\" names no "
+            mmd_errf(err, errlen, "output '%s': dependencies=\"%s\" names no "
                               "variable",
                  v->name, d);
             free(d);
@@ -345,7 +334,7 @@ static int read_outputs(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
             continue;
         }
         if (k < 0) {
-            errf(err, errlen, "an output in <ModelStructure> names no "
+            mmd_errf(err, errlen, "an output in <ModelStructure> names no "
                               "variable");
             return -1;
         }
@@ -370,7 +359,7 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
     md->state = calloc(n ? n : 1, sizeof *md->state);
     md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
     if (!md->state || !md->deriv) {
-        errf(err, errlen, "out of memory");
+        mmd_errf(err, errlen, "out of memory");
         return -1;
     }
     for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
@@ -384,7 +373,7 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
         if (k < 0 || md->v[k].derivative == 0 ||
             md->v[k].type != MMD_FMU_REAL ||
             md->v[md->v[k].derivative - 1].type != MMD_FMU_REAL) {
-            errf(err, errlen, "<ContinuousStateDerivative valueReference=\"%g\">"
+            mmd_errf(err, errlen, "<ContinuousStateDerivative valueReference=\"%g\">"
                               " names no scalar Float64 derivative of a "
                               "scalar Float64 state",
                  r);
@@ -415,7 +404,7 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     md->state = calloc(n ? n : 1, sizeof *md->state);
     md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
     if (!md->state || !md->deriv) {
-        errf(err, errlen, "out of memory");
+        mmd_errf(err, errlen, "out of memory");
         return -1;
     }
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next) {
@@ -426,7 +415,7 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
         k = attr_num(c, "index", 0.0, &ok);
         if (!ok || k < 1 || k > (double)md->nv || k != floor(k) ||
             md->v[(size_t)k - 1].derivative == 0) {
-            errf(err, errlen, "<Derivatives><Unknown index> %g names no "
+            mmd_errf(err, errlen, "<Derivatives><Unknown index> %g names no "
                               "variable with a derivative attribute",
                  k);
             return -1;
@@ -458,7 +447,7 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     int ok = 1;
 
     if (!root || !is(root, "fmiModelDescription")) {
-        errf(err, errlen, "the root element is <%s>, not "
+        mmd_errf(err, errlen, "the root element is <%s>, not "
                           "<fmiModelDescription>",
              root ? (const char *)root->name : "(none)");
         return -1;
@@ -467,7 +456,7 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     md->fmi_major = !ver ? 0 : strcmp(ver, "2.0") == 0 ? 2
                              : strncmp(ver, "3.", 2) == 0 ? 3 : 0;
     if (!md->fmi_major) {
-        errf(err, errlen, "fmiVersion \"%s\" is neither \"2.0\" nor \"3.0\"",
+        mmd_errf(err, errlen, "fmiVersion \"%s\" is neither \"2.0\" nor \"3.0\"",
              ver ? ver : "(missing)");
         free(ver);
         return -1;
@@ -481,20 +470,20 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     {
         double n = attr_num(root, "numberOfEventIndicators", 0.0, &ok);
         if (!ok || n < 0 || n > 1e9 || n != floor(n)) {
-            errf(err, errlen, "numberOfEventIndicators is not a count");
+            mmd_errf(err, errlen, "numberOfEventIndicators is not a count");
             return -1;
         }
         md->n_event_indicators = (unsigned)n;
     }
     md->has_cosimulation = child(root, "CoSimulation") != NULL;
     if (!md->guid) {
-        errf(err, errlen, "<fmiModelDescription> has no %s",
+        mmd_errf(err, errlen, "<fmiModelDescription> has no %s",
              md->fmi_major == 3 ? "instantiationToken" : "guid");
         return -1;
     }
     me = child(root, "ModelExchange");
     if (!me) {
-        errf(err, errlen,
+        mmd_errf(err, errlen,
              md->has_cosimulation
                  ? "Co-Simulation only: no <ModelExchange> element (mmd "
                    "needs Model Exchange to hold the car at each operating "
@@ -504,7 +493,7 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     }
     md->model_identifier = attr(me, "modelIdentifier");
     if (!is_c_identifier(md->model_identifier)) {
-        errf(err, errlen, "modelIdentifier \"%s\" is not a C identifier",
+        mmd_errf(err, errlen, "modelIdentifier \"%s\" is not a C identifier",
              md->model_identifier ? md->model_identifier : "(missing)");
         return -1;
     }
@@ -526,7 +515,7 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
     memset(md, 0, sizeof *md);
     ctxt = xmlNewParserCtxt();
     if (!ctxt) {
-        errf(err, errlen, "xmlNewParserCtxt failed");
+        mmd_errf(err, errlen, "xmlNewParserCtxt failed");
         return -1;
     }
     /* No XML_PARSE_NOENT, XML_PARSE_DTDLOAD or XML_PARSE_DTDATTR: entities
@@ -537,9 +526,9 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
     if (!doc) {
         const xmlError *e = xmlCtxtGetLastError(ctxt);
         if (e && e->code == XML_IO_LOAD_ERROR)
-            errf(err, errlen, "no modelDescription.xml in the archive");
+            mmd_errf(err, errlen, "no modelDescription.xml in the archive");
         else
-            errf(err, errlen,
+            mmd_errf(err, errlen,
                  "modelDescription.xml is not well-formed XML (line %d: %s)",
                  e ? e->line : 0,
                  e && e->message ? strtok(e->message, "\n") : "unknown");
@@ -548,7 +537,7 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
     }
     xmlFreeParserCtxt(ctxt);
     if (doc->intSubset || doc->extSubset) {
-        errf(err, errlen, "modelDescription.xml declares a DTD (<!DOCTYPE>): "
+        mmd_errf(err, errlen, "modelDescription.xml declares a DTD (<!DOCTYPE>): "
                           "refused, so no entity is ever expanded");
         xmlFreeDoc(doc);
         return -1;

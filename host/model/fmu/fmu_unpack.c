@@ -11,6 +11,7 @@
 /* nftw() and its FTW_* flags are X/Open. */
 #define _XOPEN_SOURCE 700
 #include "model/fmu/fmu_unpack.h"
+#include "base/log.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -26,18 +27,6 @@
 #include <unistd.h>
 #include <zip.h>
 
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-    __attribute__((format(printf, 3, 4)));
-
-static void errf(char *err, size_t errlen, const char *fmt, ...)
-{
-    va_list ap;
-
-    va_start(ap, fmt);
-    vsnprintf(err, errlen, fmt, ap);
-    va_end(ap);
-}
-
 /* The whole file, at most MMD_FMU_MAX_BYTES (an archive is never larger
  * than what it unpacks to, give or take its directory). */
 static int read_all(const char *path, unsigned char **buf, size_t *len,
@@ -48,7 +37,7 @@ static int read_all(const char *path, unsigned char **buf, size_t *len,
     unsigned char *b;
 
     if (!f) {
-        errf(err, errlen, "cannot open: %s", strerror(errno));
+        mmd_errf(err, errlen, "cannot open: %s", strerror(errno));
         return -1;
     }
     b = malloc(cap);
@@ -57,7 +46,7 @@ static int read_all(const char *path, unsigned char **buf, size_t *len,
         if (n == cap) {
             unsigned char *nb;
             if (cap >= MMD_FMU_MAX_BYTES) {
-                errf(err, errlen, "archive larger than %llu bytes: refused",
+                mmd_errf(err, errlen, "archive larger than %llu bytes: refused",
                      (unsigned long long)MMD_FMU_MAX_BYTES);
                 goto fail;
             }
@@ -71,7 +60,7 @@ static int read_all(const char *path, unsigned char **buf, size_t *len,
         n += got;
         if (got == 0) {
             if (ferror(f)) {
-                errf(err, errlen, "read failed: %s", strerror(errno));
+                mmd_errf(err, errlen, "read failed: %s", strerror(errno));
                 goto fail;
             }
             fclose(f);
@@ -80,7 +69,7 @@ static int read_all(const char *path, unsigned char **buf, size_t *len,
             return 0;
         }
     }
-    errf(err, errlen, "out of memory reading the archive");
+    mmd_errf(err, errlen, "out of memory reading the archive");
 fail:
     free(b);
     fclose(f);
@@ -108,7 +97,7 @@ static int make_dir(const char *path, char *err, size_t errlen)
         return 0;
     if (errno == EEXIST && stat(path, &st) == 0 && S_ISDIR(st.st_mode))
         return 0;
-    errf(err, errlen, "cannot create the cache folder %s: %s", path,
+    mmd_errf(err, errlen, "cannot create the cache folder %s: %s", path,
          strerror(errno));
     return -1;
 }
@@ -125,14 +114,14 @@ int mmd_fmu_cache_dir(char *dir, size_t dirlen, char *err, size_t errlen)
     else if (home && home[0] == '/')
         snprintf(base, sizeof base, "%s/.cache", home);
     else {
-        errf(err, errlen, "no cache folder: neither XDG_CACHE_HOME nor HOME "
+        mmd_errf(err, errlen, "no cache folder: neither XDG_CACHE_HOME nor HOME "
                           "is an absolute path");
         return -1;
     }
     if (make_dir(base, err, errlen) < 0)
         return -1;
     if ((size_t)snprintf(dir, dirlen, "%s/mmd", base) >= dirlen) {
-        errf(err, errlen, "cache folder name too long");
+        mmd_errf(err, errlen, "cache folder name too long");
         return -1;
     }
     if (make_dir(dir, err, errlen) < 0)
@@ -143,7 +132,7 @@ int mmd_fmu_cache_dir(char *dir, size_t dirlen, char *err, size_t errlen)
     /* Only its owner may write where the host later dlopen()s code. */
     if (lstat(dir, &st) != 0 || !S_ISDIR(st.st_mode) ||
         st.st_uid != getuid() || (st.st_mode & 022)) {
-        errf(err, errlen,
+        mmd_errf(err, errlen,
              "the cache folder %s is not a directory of this user, writable "
              "by nobody else: refused",
              dir);
@@ -240,7 +229,7 @@ static int extract_file(zip_t *za, zip_uint64_t i, const char *name,
     int fd, rc = -1;
 
     if (!zf) {
-        errf(err, errlen, "entry '%s': zip_fopen_index: %s", name,
+        mmd_errf(err, errlen, "entry '%s': zip_fopen_index: %s", name,
              zip_strerror(za));
         return -1;
     }
@@ -248,11 +237,11 @@ static int extract_file(zip_t *za, zip_uint64_t i, const char *name,
                 O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0600);
     if (fd < 0) {
         if (errno == EEXIST)
-            errf(err, errlen, "entry '%s' appears twice in the archive: "
+            mmd_errf(err, errlen, "entry '%s' appears twice in the archive: "
                               "refused",
                  name);
         else
-            errf(err, errlen, "entry '%s': openat: %s", name,
+            mmd_errf(err, errlen, "entry '%s': openat: %s", name,
                  strerror(errno));
         zip_fclose(zf);
         return -1;
@@ -260,7 +249,7 @@ static int extract_file(zip_t *za, zip_uint64_t i, const char *name,
     for (;;) {
         zip_int64_t n = zip_fread(zf, buf, sizeof buf);
         if (n < 0) {
-            errf(err, errlen, "entry '%s': zip_fread: %s", name,
+            mmd_errf(err, errlen, "entry '%s': zip_fread: %s", name,
                  zip_file_strerror(zf));
             goto out;
         }
@@ -268,14 +257,14 @@ static int extract_file(zip_t *za, zip_uint64_t i, const char *name,
             break;
         total += (zip_uint64_t)n;
         if (total > size) {
-            errf(err, errlen,
+            mmd_errf(err, errlen,
                  "entry '%s' inflates beyond its declared size of %llu "
                  "bytes: refused",
                  name, (unsigned long long)size);
             goto out;
         }
         if (write_all(fd, buf, (size_t)n) < 0) {
-            errf(err, errlen, "entry '%s': write: %s", name,
+            mmd_errf(err, errlen, "entry '%s': write: %s", name,
                  strerror(errno));
             goto out;
         }
@@ -283,7 +272,7 @@ static int extract_file(zip_t *za, zip_uint64_t i, const char *name,
     rc = 0;
 out:
     if (close(fd) != 0 && rc == 0) {
-        errf(err, errlen, "entry '%s': close: %s", name, strerror(errno));
+        mmd_errf(err, errlen, "entry '%s': close: %s", name, strerror(errno));
         rc = -1;
     }
     zip_fclose(zf);
@@ -296,7 +285,7 @@ static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
     zip_uint64_t total = 0;
 
     if (n > MMD_FMU_MAX_ENTRIES) {
-        errf(err, errlen, "%lld entries, more than the limit of %d: refused",
+        mmd_errf(err, errlen, "%lld entries, more than the limit of %d: refused",
              (long long)n, MMD_FMU_MAX_ENTRIES);
         return -1;
     }
@@ -308,17 +297,17 @@ static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
         zip_stat_t st;
 
         if (!name) {
-            errf(err, errlen, "entry %lld: zip_get_name: %s", (long long)i,
+            mmd_errf(err, errlen, "entry %lld: zip_get_name: %s", (long long)i,
                  zip_strerror(za));
             return -1;
         }
         if ((why = bad_name(name))) {
-            errf(err, errlen, "entry '%s' has %s: refused", name, why);
+            mmd_errf(err, errlen, "entry '%s' has %s: refused", name, why);
             return -1;
         }
         if (zip_file_get_external_attributes(za, (zip_uint64_t)i, 0, &os,
                                               &attr) != 0) {
-            errf(err, errlen, "entry '%s': zip_file_get_external_attributes: "
+            mmd_errf(err, errlen, "entry '%s': zip_file_get_external_attributes: "
                               "%s",
                  name, zip_strerror(za));
             return -1;
@@ -326,25 +315,25 @@ static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
         if (os == ZIP_OPSYS_UNIX) {
             unsigned type = (attr >> 16) & S_IFMT;
             if (type == S_IFLNK) {
-                errf(err, errlen, "entry '%s' is a symbolic link: refused",
+                mmd_errf(err, errlen, "entry '%s' is a symbolic link: refused",
                      name);
                 return -1;
             }
             if (type != 0 && type != S_IFREG && type != S_IFDIR) {
-                errf(err, errlen, "entry '%s' is a special file: refused",
+                mmd_errf(err, errlen, "entry '%s' is a special file: refused",
                      name);
                 return -1;
             }
         }
         if (zip_stat_index(za, (zip_uint64_t)i, 0, &st) != 0 ||
             !(st.valid & ZIP_STAT_SIZE)) {
-            errf(err, errlen, "entry '%s': zip_stat_index: %s", name,
+            mmd_errf(err, errlen, "entry '%s': zip_stat_index: %s", name,
                  zip_strerror(za));
             return -1;
         }
         total += st.size;
         if (st.size > MMD_FMU_MAX_BYTES || total > MMD_FMU_MAX_BYTES) {
-            errf(err, errlen,
+            mmd_errf(err, errlen,
                  "the archive unpacks to more than %llu bytes (a zip bomb?): "
                  "refused",
                  (unsigned long long)MMD_FMU_MAX_BYTES);
@@ -359,7 +348,7 @@ static int extract_all(zip_t *za, int root, char *err, size_t errlen)
     zip_int64_t n = zip_get_num_entries(za, 0);
 
     if (n < 0) {
-        errf(err, errlen, "zip_get_num_entries: %s", zip_strerror(za));
+        mmd_errf(err, errlen, "zip_get_num_entries: %s", zip_strerror(za));
         return -1;
     }
     if (check_entries(za, n, err, errlen) < 0)
@@ -373,12 +362,12 @@ static int extract_all(zip_t *za, int root, char *err, size_t errlen)
         if (snprintf(name, sizeof name, "%s",
                      zip_get_name(za, (zip_uint64_t)i, ZIP_FL_ENC_RAW)) >=
             (int)sizeof name) {
-            errf(err, errlen, "entry %lld: name too long", (long long)i);
+            mmd_errf(err, errlen, "entry %lld: name too long", (long long)i);
             return -1;
         }
         dirfd = parent_dir(root, name, &leaf);
         if (dirfd < 0) {
-            errf(err, errlen, "entry '%s': cannot create its folder: %s",
+            mmd_errf(err, errlen, "entry '%s': cannot create its folder: %s",
                  name, strerror(errno));
             return -1;
         }
@@ -432,7 +421,7 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
         (size_t)snprintf(tmp, sizeof tmp, "%s/.unpack-%s-XXXXXX", cache,
                          hex) >= sizeof tmp) {
         free(buf);
-        errf(err, errlen, "cache folder name too long");
+        mmd_errf(err, errlen, "cache folder name too long");
         return -1;
     }
     if (lstat(dir, &st) == 0 && S_ISDIR(st.st_mode)) {
@@ -444,7 +433,7 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
     src = zip_source_buffer_create(buf, len, 0, &ze);
     za = src ? zip_open_from_source(src, ZIP_RDONLY, &ze) : NULL;
     if (!za) {
-        errf(err, errlen, "not a zip archive (%s)", zip_error_strerror(&ze));
+        mmd_errf(err, errlen, "not a zip archive (%s)", zip_error_strerror(&ze));
         if (src)
             zip_source_free(src);
         zip_error_fini(&ze);
@@ -453,14 +442,14 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
     }
     zip_error_fini(&ze);
     if (!mkdtemp(tmp)) {
-        errf(err, errlen, "mkdtemp %s: %s", tmp, strerror(errno));
+        mmd_errf(err, errlen, "mkdtemp %s: %s", tmp, strerror(errno));
         zip_discard(za);
         free(buf);
         return -1;
     }
     root = open(tmp, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
     if (root < 0) {
-        errf(err, errlen, "open %s: %s", tmp, strerror(errno));
+        mmd_errf(err, errlen, "open %s: %s", tmp, strerror(errno));
         rc = -1;
     } else {
         rc = extract_all(za, root, err, errlen);
@@ -472,7 +461,7 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
         /* Another process unpacked the same archive first: use its. */
         if (!((errno == EEXIST || errno == ENOTEMPTY) &&
               lstat(dir, &st) == 0 && S_ISDIR(st.st_mode))) {
-            errf(err, errlen, "rename %s: %s", tmp, strerror(errno));
+            mmd_errf(err, errlen, "rename %s: %s", tmp, strerror(errno));
             rc = -1;
         }
     }
