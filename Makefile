@@ -212,7 +212,7 @@ $(BUILD)/tests/failalloc.so: tests/oom/failalloc.c
 
 $(BUILD)/tests/plugins/%.so: tests/plugins/%.c $(wildcard tests/plugins/*.h) $(wildcard tests/fmu/*.h) plugin-api.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CPPFLAGS) $(CFLAGS) -w $(PIC) -shared $< -o $@ -lm
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared $< -o $@ -lm
 
 # Test FMUs (tests/fmu/): the bicycle of tests/fmu/bicycle.h behind FMI 2.0
 # with mmd's names and with a vendor's, behind FMI 3.0 with mmd's names, and archives broken on purpose,

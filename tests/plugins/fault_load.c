@@ -10,7 +10,7 @@
 __attribute__((no_sanitize("undefined")))
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index)
 {
-    volatile const struct mmd_model *const *p = NULL;
+    const struct mmd_model *const volatile *p = NULL;
     (void)index;
     return *p;
 }
