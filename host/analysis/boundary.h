@@ -7,20 +7,22 @@
  *
  * Each line starts from the grid's largest force on it.  When the grid's
  * neighbours there are lower, they bracket the peak, and Newton on
- * dF/dx = 0 locates it: the slope from the linearised steady state
- * (linearise.h), the curvature first from the parabola through the three
- * grid values, or, when the previous line's peak lies in the bracket,
- * from that peak, whose position (extrapolated from the last two lines)
- * and state start the solve.  When the grid's largest force lies at its
- * edge, or a neighbour did not converge, the line is walked on outwards
- * (steps of MMD_BOUND_STEP_DEG doubling to 4 deg) until the force falls,
- * up to MMD_BOUND_LIMIT_DEG of sideslip (rear) or road-wheel steer
- * (front), then Newton in that bracket.  Where Newton fails, parabolic
- * steps (peak_in) take over.  "Not reached" means the force still grows
- * at the limit, or no steady state exists on the way there (how says
- * which).  Peaks are located to MMD_BOUND_XTOL_RAD.  A peak between two
- * steps of the walk is missed only if the force rises past it again
- * within the step.
+ * dF/dx = 0 locates it.  Its slope and curvature are differences of
+ * dedicated solves a small step apart (linearise.h's mmd_lin_solve):
+ * three solves an iteration, or two with the curvature of a recent line
+ * when the start was predicted from the previous lines.  Newton starts at
+ * the previous lines' peak (its position and state extrapolated from the
+ * last two lines) when that lies in the bracket, else at the vertex of
+ * the parabola through the three grid values.  When the grid's largest
+ * force lies at its edge, or a neighbour did not converge, the line is
+ * walked on outwards (steps of MMD_BOUND_STEP_DEG doubling to 4 deg)
+ * until the force falls, up to MMD_BOUND_LIMIT_DEG of sideslip (rear) or
+ * road-wheel steer (front), then Newton in that bracket.  Where Newton
+ * fails, parabolic steps (peak_in) take over.  "Not reached" means the
+ * force still grows at the limit, or no steady state exists on the way
+ * there (how says which).  Peaks are located to MMD_BOUND_XTOL_RAD.  A
+ * peak between two steps of the walk is missed only if the force rises
+ * past it again within the step.
  */
 #ifndef MMD_BOUNDARY_H
 #define MMD_BOUNDARY_H

@@ -15,11 +15,9 @@
  * mmd_shared_free(p, size). */
 void *mmd_shared_alloc(size_t size);
 /* Map every page of shared memory into this process now, writable: one
- * system call instead of a page fault per page.  A forked worker does it
- * too, since fork() leaves shared pages to fault in again.  Measured on
- * the 2-core development VM: a fault costs 11 us, populating 0.5 us a
- * page, so a paper-grid sweep's 2 MB of results cost each process 5.5 ms
- * in faults before, 0.3 ms now. */
+ * system call instead of a page fault per page (what each costs: README,
+ * Performance).  A forked worker does it too, since fork() leaves shared
+ * pages to fault in again. */
 void mmd_shared_populate(void *p, size_t size);
 /* The same for any memory of this process about to be written all over
  * (the pages around [p, p + size) included): fresh pages, and pages a
@@ -30,9 +28,9 @@ void mmd_shared_free(void *p, size_t size);
 /* fork() for a worker: stdio flushed first, and the child set to die
  * with the thread that forked it (PR_SET_PDEATHSIG).  A parent that died
  * between the fork and the child's prctl() would leave the child running
- * for ever (seen: a hung model's worker ran for 74 minutes after its run
- * was killed), so the child checks its parent after the prctl and ends
- * itself if it was already orphaned.  The parent must keep the forking
+ * for ever (a hung model's worker outliving its killed run), so the child
+ * checks its parent after the prctl and ends itself if it was already
+ * orphaned.  The parent must keep the forking
  * thread alive while the worker runs.  Returns fork()'s value. */
 pid_t mmd_worker_fork(void);
 

@@ -29,11 +29,10 @@
 enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
 
 /* Default --point-timeout, s: a worker is killed when none of its model
- * calls returned for this long.  The slowest whole point of the shipped
- * models on the paper grid (14-DOF, dynamic: 250 evaluations) took about
- * 11 ms on the loaded 2-core development machine, and a single call is a
- * small part of that; ten seconds leave three orders of magnitude for
- * slow machines and sanitizer builds. */
+ * calls returned for this long.  A single call of a shipped model is a
+ * small part of its slowest whole point on the paper grid, and ten
+ * seconds leave three orders of magnitude over that point's time for
+ * slow machines and sanitizer builds (README: Performance). */
 #define MMD_POINT_TIMEOUT_DEFAULT 10.0
 
 /* Model calls, for the messages. */
@@ -143,9 +142,10 @@ enum mmd_point_status mmd_death_status(int wstatus, int timed_out);
  * the process at once with the line
  *   mmd: error: model M: crashed:SIGSEGV in setup while being set up
  * and exit code 3 (MMD_EXIT_PLUGIN) if it died loading the plugin, else 4
- * (MMD_EXIT_MODEL).  It costs nothing; a trial setup in a worker first
- * cost ~6 ms of every run.  A process that must live on (a study's case)
- * tries the setup in a worker instead (run.h: setup_trial). */
+ * (MMD_EXIT_MODEL).  It costs nothing, where a trial setup in a worker
+ * costs a fork (README: Performance).  A process that must live on (a
+ * study's case) tries the setup in a worker instead (run.h:
+ * setup_trial). */
 void mmd_setup_guard_begin(const char *model, double timeout);
 void mmd_setup_guard_end(void);
 

@@ -2,10 +2,11 @@
  * cairo_lazy.h -- the cairo functions the pictures use, loaded on first
  * use rather than at start-up.
  *
- * Linking libcairo costs every mmd command some 4 ms before main() (it
- * brings X11, xcb, fontconfig and pixman along); only pictures need it,
- * and PLplot's cairo driver loads the same library when the first picture
- * starts, so looking the functions up then costs next to nothing.
+ * Linking libcairo costs every mmd command time before main() (it brings
+ * X11, xcb, fontconfig and pixman along; README: Performance); only
+ * pictures need it, and PLplot's cairo driver loads the same library when
+ * the first picture starts, so looking the functions up then costs next
+ * to nothing.
  */
 #ifndef MMD_CAIRO_LAZY_H
 #define MMD_CAIRO_LAZY_H

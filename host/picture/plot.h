@@ -14,10 +14,11 @@
 #include "analysis/analysis.h"
 #include "core/diagram.h"
 
-/* Load PLplot's cairo driver and the fonts now (some 30 ms on first use,
- * a few ms per thread after that), so that the first picture need not: on
- * a thread of its own while the caller computes, joined before any other
- * call here.  Does nothing if the driver is missing (the picture says so). */
+/* Load PLplot's cairo driver and the fonts now (the first use costs most,
+ * each further thread a little; README: Performance), so that the first
+ * picture need not: on a thread of its own while the caller computes,
+ * joined before any other call here.  Does nothing if the driver is
+ * missing (the picture says so). */
 void mmd_plot_warm_up(void);
 
 /* The MMD of d: beta- and delta-lines (labelled), trim line, front and rear

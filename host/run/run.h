@@ -1,11 +1,14 @@
 /*
  * run.h -- what every simulating command shares: options, the layered
- * settings, the loaded plugin, one configured model instance per thread,
+ * settings, the loaded plugin, the configured model instances (one per
+ * thread with --isolate off, else one that each worker process copies),
  * and run.json.
  *
- * Host keys live in the sections listed in mmd_host_keys (scenario, grid,
- * controller, ...); every other key goes to the model.  A host key that is
- * not in the list is an error at its file:line with the nearest valid key.
+ * Keys in the host's sections (mmd_host_sections, core/reserved.h:
+ * scenario, grid, controller, ...) are the host's; every other key goes to
+ * the model.  A key in a host section that is not one of the host's keys
+ * (the list in run.c) is an error at its file:line with the nearest valid
+ * key.
  */
 #ifndef MMD_RUN_H
 #define MMD_RUN_H

@@ -15,8 +15,10 @@
  * dR/d(beta) exact (beta enters only the sideslip equation, with -1);
  * outputs (AY, the axle forces) then by a difference of the
  * model's outputs along (dz/dp, dp).  CN = -mz_ext / (W l), so dCN/dp is
- * the tether moment's row of dz/dp.  Used by origin.c (metrics at AY -> 0),
- * trim.c (the trim line) and boundary.c (axle saturation).
+ * the tether moment's row of dz/dp.  The solves and the derivatives are
+ * used by analysis/origin.c (metrics at AY -> 0) and analysis/trim.c (the
+ * trim line); analysis/boundary.c (axle saturation) uses the solves only,
+ * its slopes being differences of solves along the line.
  */
 #ifndef MMD_LINEARISE_H
 #define MMD_LINEARISE_H

@@ -2,14 +2,15 @@
  * sweep.h -- the delta/beta generator: walks every delta-line of the grid
  * through its beta range, each point starting from an extrapolation of its
  * converged neighbours (the paper's generator "increments upon
- * convergence"), on N threads.
+ * convergence"), on N workers: processes by default, threads with
+ * --isolate off.
  *
  * First a few beta columns next to beta = 0 are solved as chains along
  * delta, each from the steer nearest zero (the model's own initial state)
  * outwards; then each delta-line takes those points as its first
  * neighbours and walks outwards in beta both ways, so the hard points near
- * the limits are reached by continuation.  No walk depends on the thread
- * that runs it or what that thread ran before, so the diagram is identical
+ * the limits are reached by continuation.  No walk depends on the worker
+ * that runs it or what that worker ran before, so the diagram is identical
  * for any N.
  */
 #ifndef MMD_SWEEP_H
@@ -39,7 +40,7 @@ struct mmd_sweep_stats {
     size_t misconduct;  /* points whose model crashed, exited, hung or
                            wrote past its outputs                       */
     double wall_time;   /* s, the points (not the after-job)            */
-    double cpu_time;    /* s, CPU time of the sweep's threads */
+    double cpu_time;    /* s, CPU time of the walks on the workers */
     double after_time;  /* s, wall time of the after-job                */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */
@@ -77,10 +78,10 @@ struct mmd_sweep_opts {
     /* Work on the model once every point is in, or NULL: after(ctx, mi,
      * d) with the finished diagram (the analysis' dedicated solves).  With
      * worker processes it runs in one of the sweep's workers (forked while
-     * this process was small: a fork later, with the pictures' libraries
-     * loaded, cost the paper grid ~25 ms), watched like a point; what it
-     * hands back it writes into shared memory (isolate.h).  A death is in
-     * stats->after_died.  Not run after an interrupt. */
+     * this process is small: a fork later, with the pictures' libraries
+     * loaded, costs more; README: Performance), watched like a point;
+     * what it hands back it writes into shared memory (isolate.h).  A
+     * death is in stats->after_died.  Not run after an interrupt. */
     void (*after)(void *ctx, struct mmd_instance *mi,
                   const struct mmd_diagram *d);
     void *after_ctx;
