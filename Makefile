@@ -141,7 +141,7 @@ $(BUILD)/obj/host/%.o: host/%.c
 	$(NEED_PKGS)@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(PLPLOT_CFLAGS) $(FMU_CFLAGS) $(WARN) -MMD -MP -c $< -o $@
 
-# The template compiled into mmd, for `mmd plugin new` (host/sdk_files.h).
+# The template compiled into mmd, for `mmd plugin new` (host/plugin/sdk_files.h).
 $(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
 	@mkdir -p $(dir $@)
 	EMBED_HEADER=plugin/sdk_files.h EMBED_STRUCT=mmd_sdk_file EMBED_TABLE=mmd_sdk_files \

@@ -1,13 +1,16 @@
 /*
- * test_fmu.c -- FMI 2.0 Model Exchange FMUs through the bridge (host/fmu.c).
+ * test_fmu.c -- Model Exchange FMUs (FMI 2.0 and 3.0) through the bridge
+ * (host/model/fmu/: fmu.c, and the archive, modelDescription.xml and
+ * mapping files it reads).
  *
  * The test FMUs (tests/fmu/, built by the Makefile) compute the bicycle of
  * tests/fmu/bicycle.h; tests/plugins/fmu_twin.c is the native plugin of the
  * same source.  An FMU with mmd's names and a vendor-style FMU (steering-
  * wheel degrees, SAE signs, per-wheel forces and drive torques, global X,
  * Y and heading states) through its mapping file, and an FMI 3.0 FMU with
- * mmd's names, must each give the twin's diagram.  Every hostile or broken archive must be refused with its
- * own reason, and nothing may be written outside the cache.
+ * mmd's names, must each give the twin's diagram.  Every hostile or broken
+ * archive must be refused with its own reason, and nothing may be written
+ * outside the cache.
  */
 #include <criterion/criterion.h>
 
