@@ -1,6 +1,7 @@
 /*
  * cli.h -- run the mmd binary as a user would, in a scratch folder of the
- * test's own, and look at what it left there.
+ * test's own, and look at what it left there; run any shell command and
+ * read any file whole, for the tests that need no scratch folder.
  */
 #ifndef MMD_TEST_CLI_H
 #define MMD_TEST_CLI_H
@@ -46,23 +47,68 @@ static inline void cli_write(const char *name, const char *text, size_t len)
 }
 #define cli_write_text(name, text) cli_write(name, text, strlen(text))
 
+/* Run a shell command as written, from the tests' working folder (the
+ * repository): its stdout, and its stderr too when both is set, into out
+ * (at most outlen - 1 bytes, NUL-terminated).  Returns the exit code, or
+ * -1 if a signal ended the command. */
+static inline int cli_pipe(const char *cmd, int both, char *out,
+                           size_t outlen)
+{
+    char full[8192];
+    size_t used = 0, n;
+    FILE *p;
+    int status;
+
+    cr_assert_lt(strlen(cmd), sizeof full - sizeof " 2>&1",
+                 "command too long: %s", cmd);
+    snprintf(full, sizeof full, "%s%s", cmd, both ? " 2>&1" : "");
+    p = popen(full, "r");
+    cr_assert_not_null(p, "%s", cmd);
+    while (used + 1 < outlen &&
+           (n = fread(out + used, 1, outlen - 1 - used, p)) > 0)
+        used += n;
+    out[used] = '\0';
+    status = pclose(p);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
 /* Run `mmd ARGS` (shell words) in the scratch folder, stderr and stdout
  * into out; returns the exit code (-1 if killed). */
 static inline int cli_run(const char *args, char *out, size_t outlen)
 {
     char cmd[4096];
-    FILE *p;
-    size_t n;
-    int status;
 
-    snprintf(cmd, sizeof cmd, "cd %s && %s/" MMD " %s 2>&1", cli_dir,
-             cli_repo, args);
-    p = popen(cmd, "r");
-    cr_assert_not_null(p);
-    n = fread(out, 1, outlen - 1, p);
-    out[n] = '\0';
-    status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    snprintf(cmd, sizeof cmd, "cd %s && %s/" MMD " %s", cli_dir, cli_repo,
+             args);
+    return cli_pipe(cmd, 1, out, outlen);
+}
+
+/* The whole of the file at path (from the tests' working folder, or
+ * absolute), NUL-terminated, in memory the caller frees; its length in
+ * *len unless len is NULL.  NULL if the file cannot be opened. */
+static inline char *cli_slurp(const char *path, size_t *len)
+{
+    FILE *f = fopen(path, "rb");
+    char *buf = NULL;
+    size_t cap = 0, n = 0, got;
+
+    if (!f)
+        return NULL;
+    do {
+        if (cap - n < 65536) {
+            cap = cap ? 2 * cap : 65536;
+            buf = realloc(buf, cap);
+            cr_assert_not_null(buf, "out of memory reading %s", path);
+        }
+        got = fread(buf + n, 1, cap - n - 1, f);
+        n += got;
+    } while (got > 0);
+    cr_assert(!ferror(f), "cannot read %s", path);
+    fclose(f);
+    buf[n] = '\0';
+    if (len)
+        *len = n;
+    return buf;
 }
 
 /* Does scratch/NAME exist? */

@@ -13,6 +13,7 @@
 
 #include "core/settings.h"
 #include "core/status.h"
+#include "cli.h"
 
 #define MMD BUILD_DIR "/mmd"
 
@@ -46,18 +47,10 @@ static void write_file(const char *name, const char *text)
 static int run_mmd(const char *args, char *out, size_t outlen)
 {
     char cmd[2048], cwd[1024];
-    FILE *p;
-    size_t n;
-    int status;
 
     cr_assert_not_null(getcwd(cwd, sizeof cwd));
-    snprintf(cmd, sizeof cmd, "cd %s && %s/" MMD " %s 2>&1", dir, cwd, args);
-    p = popen(cmd, "r");
-    cr_assert_not_null(p);
-    n = fread(out, 1, outlen - 1, p);
-    out[n] = '\0';
-    status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    snprintf(cmd, sizeof cmd, "cd %s && %s/" MMD " %s", dir, cwd, args);
+    return cli_pipe(cmd, 1, out, outlen);
 }
 
 TestSuite(config, .init = setup, .fini = teardown);

@@ -19,24 +19,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "cli.h"
+
 /* Run a shell command; its output (both streams) into out.  Returns the
  * exit status. */
 static int sh(const char *cmd, char *out, size_t len)
 {
-    char full[8192];
-    size_t used = 0, n;
-    FILE *p;
+    char full[8000];
     int st;
 
-    snprintf(full, sizeof full, "(%s) 2>&1", cmd);
-    p = popen(full, "r");
-    cr_assert_not_null(p);
-    while (used + 1 < len && (n = fread(out + used, 1, len - 1 - used, p)) > 0)
-        used += n;
-    out[used] = '\0';
-    st = pclose(p);
-    cr_assert(WIFEXITED(st), "%s did not exit normally", cmd);
-    return WEXITSTATUS(st);
+    snprintf(full, sizeof full, "(%s)", cmd);
+    st = cli_pipe(full, 1, out, len);
+    cr_assert(st >= 0, "%s did not exit normally", cmd);
+    return st;
 }
 
 static int exists(const char *dir, const char *file)

@@ -27,6 +27,7 @@
 #include "core/diagram.h"
 #include "core/point_status.h"
 #include "base/progress.h"
+#include "cli.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"
@@ -49,22 +50,12 @@ TestSuite(isolate, .init = no_sanitizer_handlers);
 /* Run a shell command, both streams into out; returns the exit status. */
 static int run(const char *cmd)
 {
-    char full[4096];
-    size_t used = 0, n;
-    FILE *p;
     int st;
 
     cr_assert_eq(access(MMD, X_OK), 0, "%s is not built", MMD);
-    snprintf(full, sizeof full, "%s 2>&1", cmd);
-    p = popen(full, "r");
-    cr_assert_not_null(p);
-    while (used + 1 < sizeof out &&
-           (n = fread(out + used, 1, sizeof out - 1 - used, p)) > 0)
-        used += n;
-    out[used] = '\0';
-    st = pclose(p);
-    cr_assert(WIFEXITED(st), "%s did not exit normally", cmd);
-    return WEXITSTATUS(st);
+    st = cli_pipe(cmd, 1, out, sizeof out);
+    cr_assert(st >= 0, "%s did not exit normally", cmd);
+    return st;
 }
 
 static void temp_dir(char *dir, size_t len, const char *tag)

@@ -19,19 +19,10 @@
  * exit code, and what it printed in out. */
 static int layers(const char *verb, const char *root, char *out, size_t len)
 {
-    char cmd[2048];
-    FILE *p;
-    size_t n;
-    int status;
+    char cmd[4096];
 
-    snprintf(cmd, sizeof cmd, "%s/%s %s %s 2>&1", cli_repo, LAYERS, verb,
-             root);
-    p = popen(cmd, "r");
-    cr_assert_not_null(p);
-    n = fread(out, 1, len - 1, p);
-    out[n] = '\0';
-    status = pclose(p);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    snprintf(cmd, sizeof cmd, "%s/%s %s %s", cli_repo, LAYERS, verb, root);
+    return cli_pipe(cmd, 1, out, len);
 }
 
 /* A copy of the repository's host/ in the scratch folder. */

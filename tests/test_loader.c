@@ -22,6 +22,7 @@
 
 #include "model/loader.h"
 #include "plugin/plugin_info.h"
+#include "cli.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"
@@ -874,21 +875,12 @@ Test(loader, shipped_plugins_export_only_the_entry)
  * exit status. */
 static int run(const char *cmd, char *out, size_t len)
 {
-    char full[2048];
-    size_t used = 0, n;
-    FILE *p;
     int st;
 
     cr_assert_eq(access(MMD, X_OK), 0, "%s is not built", MMD);
-    snprintf(full, sizeof full, "%s 2>&1", cmd);
-    p = popen(full, "r");
-    cr_assert_not_null(p);
-    while (used + 1 < len && (n = fread(out + used, 1, len - 1 - used, p)) > 0)
-        used += n;
-    out[used] = '\0';
-    st = pclose(p);
-    cr_assert(WIFEXITED(st), "%s did not exit normally", cmd);
-    return WEXITSTATUS(st);
+    st = cli_pipe(cmd, 1, out, len);
+    cr_assert(st >= 0, "%s did not exit normally", cmd);
+    return st;
 }
 
 Test(cli, info_good)

@@ -23,6 +23,7 @@
 #include "cli/commands.h"
 #include "picture/plot.h"
 #include "core/status.h"
+#include "cli.h"
 #include "synth_bicycle.h"
 
 static char dir[64];
@@ -45,32 +46,13 @@ static void remove_dir(void)
 
 TestSuite(plot, .init = make_dir, .fini = remove_dir);
 
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *fp = fopen(path, "rb");
-    char *buf;
-    long n;
-
-    cr_assert(fp, "%s missing", path);
-    fseek(fp, 0, SEEK_END);
-    n = ftell(fp);
-    rewind(fp);
-    buf = malloc((size_t)n + 1);
-    cr_assert(buf);
-    cr_assert_eq(fread(buf, 1, (size_t)n, fp), (size_t)n);
-    fclose(fp);
-    buf[n] = '\0';
-    if (len)
-        *len = (size_t)n;
-    return buf;
-}
-
 /* An SVG document; returns how many paths are stroked in colour rgb. */
 static size_t svg_strokes(const char *path, const int rgb[3])
 {
-    char *s = slurp(path, NULL);
+    char *s = cli_slurp(path, NULL);
     size_t n = 0;
 
+    cr_assert(s, "%s missing", path);
     cr_assert(strncmp(s, "<?xml", 5) == 0, "%s: no XML declaration", path);
     cr_assert(strstr(s, "<svg") && strstr(s, "</svg>"), "%s: not an SVG", path);
     for (const char *p = s; (p = strstr(p, "stroke:rgb(")) != NULL; p++) {
@@ -91,8 +73,9 @@ static void expect_png(const char *path, unsigned w, unsigned h)
 {
     static const unsigned char sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
     size_t len;
-    unsigned char *b = (unsigned char *)slurp(path, &len);
+    unsigned char *b = (unsigned char *)cli_slurp(path, &len);
 
+    cr_assert(b, "%s missing", path);
     cr_assert(len > 33 && memcmp(b, sig, 8) == 0, "%s: not a PNG", path);
     cr_expect(memcmp(b + 12, "IHDR", 4) == 0);
     unsigned pw = (unsigned)b[16] << 24 | (unsigned)b[17] << 16 | (unsigned)b[18] << 8 | b[19];

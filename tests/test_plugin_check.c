@@ -16,25 +16,20 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "cli.h"
+
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"
 
 /* Run cmd; stdout into out, the exit status returned. */
 static int run(const char *cmd, char *out, size_t len)
 {
-    size_t used = 0, n;
-    FILE *p;
     int st;
 
     cr_assert_eq(access(MMD, X_OK), 0, "%s is not built", MMD);
-    p = popen(cmd, "r");
-    cr_assert_not_null(p);
-    while (used + 1 < len && (n = fread(out + used, 1, len - 1 - used, p)) > 0)
-        used += n;
-    out[used] = '\0';
-    st = pclose(p);
-    cr_assert(WIFEXITED(st), "%s did not exit normally", cmd);
-    return WEXITSTATUS(st);
+    st = cli_pipe(cmd, 0, out, len);
+    cr_assert(st >= 0, "%s did not exit normally", cmd);
+    return st;
 }
 
 struct report {

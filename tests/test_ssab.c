@@ -20,6 +20,7 @@
 #include "analysis/analysis.h"
 #include "cli/commands.h"
 #include "analysis/ssab.h"
+#include "cli.h"
 #include "synth_bicycle.h"
 
 #define PEAKED BUILD_DIR "/tests/plugins/peaked.so"
@@ -210,23 +211,6 @@ struct run_result {
     int all_gates;
 };
 
-static char *slurp(const char *path)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf;
-    long n;
-
-    cr_assert(f, "cannot open %s", path);
-    fseek(f, 0, SEEK_END);
-    n = ftell(f);
-    fseek(f, 0, SEEK_SET);
-    buf = malloc((size_t)n + 1);
-    cr_assert(buf && fread(buf, 1, (size_t)n, f) == (size_t)n);
-    buf[n] = '\0';
-    fclose(f);
-    return buf;
-}
-
 static double json_path_num(cJSON *root, const char *a, const char *b)
 {
     cJSON *o = cJSON_GetObjectItem(cJSON_GetObjectItem(root, a), b);
@@ -249,14 +233,16 @@ static void lane_change(const char *kph, struct run_result *r)
     cr_assert(mkdtemp(dir));
     cr_assert_eq(cmd_maneuver(sizeof argv / sizeof argv[0], argv), 0);
     snprintf(path, sizeof path, "%s/ssab.json", dir);
-    text = slurp(path);
+    text = cli_slurp(path, NULL);
+    cr_assert(text, "cannot open %s", path);
     root = cJSON_Parse(text);
     r->min_stab = json_path_num(root, "stability_margin", "min_deg");
     r->min_ctrl = json_path_num(root, "control_margin", "min_deg");
     cJSON_Delete(root);
     free(text);
     snprintf(path, sizeof path, "%s/maneuver.json", dir);
-    text = slurp(path);
+    text = cli_slurp(path, NULL);
+    cr_assert(text, "cannot open %s", path);
     root = cJSON_Parse(text);
     r->all_gates = cJSON_IsTrue(cJSON_GetObjectItem(root, "all_gates_passed"));
     cJSON_Delete(root);

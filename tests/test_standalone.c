@@ -22,6 +22,8 @@
 #include <string.h>
 #include <sys/stat.h>
 
+#include "cli.h"
+
 #define MODELS_DOC "docs/models.md"
 #define MMD BUILD_DIR "/mmd"
 
@@ -243,29 +245,6 @@ static void walk(const char *dir, struct list *files)
     closedir(d);
 }
 
-static char *slurp(const char *path, size_t *len)
-{
-    FILE *f = fopen(path, "rb");
-    char *buf = NULL;
-    size_t cap = 0, n = 0, got;
-
-    if (!f)
-        return NULL; /* deleted in the working tree but still tracked */
-    do {
-        if (cap - n < 65536) {
-            cap = cap ? 2 * cap : 65536;
-            buf = realloc(buf, cap);
-            cr_assert(buf, "realloc");
-        }
-        got = fread(buf + n, 1, cap - n, f);
-        n += got;
-    } while (got > 0);
-    cr_assert(!ferror(f), "read %s: %s", path, strerror(errno));
-    fclose(f);
-    *len = n;
-    return buf;
-}
-
 static int listed(const struct list *files, const char *path)
 {
     for (size_t i = 0; i < files->n; i++)
@@ -331,7 +310,8 @@ Test(standalone, no_file_refers_outside)
     read_sections(&sections);
     for (size_t i = 0; i < files.n; i++) {
         size_t len = 0;
-        char *text = slurp(files.v[i], &len);
+        /* NULL: deleted in the working tree but still tracked */
+        char *text = cli_slurp(files.v[i], &len);
 
         if (text)
             scan(files.v[i], text, len, 0, &sections, &bad);
