@@ -306,6 +306,47 @@ Test(isolate, hang_in_the_dedicated_solves_costs_their_values, .timeout = 60)
                            "dedicated solves");
 }
 
+/* A fault only in the outputs() calls of the dedicated solves' slopes
+ * (slopes_fault.h; the steady method, whose sweep never calls outputs()
+ * that way) is told as a fault in outputs: those calls go through the
+ * call record like every other model call (model/call.h). */
+Test(isolate, crash_in_the_slopes_outputs_is_told_as_outputs)
+{
+    expect_dedicated_fault("fault_slopes_null", "--steer -2:2:1 --beta "
+                           "-4:4:0.5 --method steady",
+                           "model fault_slopes_null crashed:SIGSEGV in "
+                           "outputs during the dedicated solves");
+}
+
+Test(isolate, hang_in_the_slopes_outputs_is_told_as_outputs, .timeout = 60)
+{
+    expect_dedicated_fault("fault_slopes_hang", "--steer -2:2:1 --beta "
+                           "-4:4:0.5 --method steady --point-timeout 0.3",
+                           "model fault_slopes_hang hung in outputs during "
+                           "the dedicated solves");
+}
+
+/* No host code outside host/model/ calls a model's functions through the
+ * descriptor itself: every call goes through model/call.h, whose
+ * wrappers keep the call record, the heartbeat and the output guard.
+ * The same patterns do find the wrappers' own calls (the search works). */
+#define MODEL_CALL_RE                                                      \
+    "(->(derivatives|outputs|velocities|initial_state|set_param|"         \
+    "get_param|setup|get_constants)|(\\<m|->m|model)->(create|destroy))"   \
+    "[[:space:]]*\\("
+
+Test(isolate, model_calls_only_through_the_call_layer)
+{
+    cr_expect_eq(run("grep -rnE '" MODEL_CALL_RE "' host "
+                     "--include='*.c' --include='*.h' | grep -v '^host/model/'"),
+                 1, "model functions called outside host/model/ "
+                 "(use model/call.h):\n%s", out);
+    cr_expect_eq(run("test $(grep -cE '" MODEL_CALL_RE "' "
+                     "host/model/call.h) -ge 11"),
+                 0, "the search finds no wrapper in host/model/call.h: %s",
+                 out);
+}
+
 /* A model that is slow but whose calls return is never a hang, however
  * long a point takes in all: 2 ms a call, points of ~100 calls, a point
  * timeout of 0.15 s. */

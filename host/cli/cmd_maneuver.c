@@ -125,7 +125,7 @@ static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
     }
     for (uint32_t i = 0; i < m->n_params; i++) {
         const char *name = m->params[i].name;
-        if (m->get_param(mi->inst, name, buf, sizeof buf) != 0)
+        if (mmd_model_get_param(m, mi->inst, name, buf, sizeof buf) != 0)
             continue;
         e = cJSON_GetObjectItemCaseSensitive(params, name);
         if (!cJSON_IsString(e)) {

@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "solve/integrator.h"
-#include "model/isolate.h"
+#include "model/call.h"
 #include "core/scales.h"
 
 enum { H_PSI = 0, H_X = 1, H_Y = 2, H_ZV = 3, H_DELTA = 4, H_MAX = 5 };
@@ -175,9 +175,7 @@ int mmd_maneuver_run(struct mmd_instance *mi,
         rc = -1;
         goto done;
     }
-    mmd_call_enter(MMD_CALL_INITIAL_STATE);
-    rc = mi->m->initial_state(mi->inst, &op, X);
-    mmd_call_done();
+    rc = mmd_model_initial_state(mi, &op, X);
     if (rc != 0) {
         snprintf(err, errlen, "%s: no initial state for %.2f m/s straight",
                  mi->m->name, c->speed);

@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "model/isolate.h"
+#include "model/call.h"
 #include "base/log.h"
 #include "core/status.h"
 
@@ -91,7 +91,7 @@ static int reads_back(const struct mmd_instance *mi,
     char buf[MMD_PARAM_VALUE_MAX], where[1100], *end;
     double set = strtod(value, NULL), got;
 
-    if (mi->m->get_param(mi->inst, st->key, buf, sizeof buf) != 0)
+    if (mmd_model_get_param(mi->m, mi->inst, st->key, buf, sizeof buf) != 0)
         return 0; /* check_readable reports it */
     got = strtod(buf, &end);
     if (end != buf && got == set)
@@ -130,7 +130,8 @@ static int check_readable(const struct mmd_instance *mi, char *err,
     char buf[MMD_PARAM_VALUE_MAX];
 
     for (uint32_t i = 0; i < m->n_params; i++) {
-        int rc = m->get_param(mi->inst, m->params[i].name, buf, sizeof buf);
+        int rc = mmd_model_get_param(m, mi->inst, m->params[i].name, buf,
+                                     sizeof buf);
         if (rc != 0) {
             snprintf(err, errlen, "model %s: get_param(\"%s\") returned %d: "
                      "every parameter must read back (run `mmd plugin check "
@@ -213,9 +214,7 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     *exit_code = MMD_EXIT_PLUGIN;
 
     errno = 0;
-    mmd_call_enter(MMD_CALL_CREATE);
-    mi->inst = m->create(&mi->host, perr, sizeof perr);
-    mmd_call_done();
+    mi->inst = mmd_model_create(m, &mi->host, perr, sizeof perr);
     if (!mi->inst) {
         /* The ABI has no out-of-memory code; a failed allocation says so
          * in errno (C and POSIX: ENOMEM). */
@@ -243,9 +242,8 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
         else
             snprintf(value, sizeof value, "%s", st->value);
         perr[0] = '\0';
-        mmd_call_enter(MMD_CALL_SET_PARAM);
-        rc = m->set_param(mi->inst, st->key, value, perr, sizeof perr);
-        mmd_call_done();
+        rc = mmd_model_set_param(m, mi->inst, st->key, value, perr,
+                                 sizeof perr);
         if (rc != 0) {
             mmd_setting_where(st, where, sizeof where);
             snprintf(err, errlen, "%s%s", where,
@@ -259,9 +257,7 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
         st->used = 1;
     }
     perr[0] = '\0';
-    mmd_call_enter(MMD_CALL_SETUP);
-    rc = m->setup(mi->inst, perr, sizeof perr);
-    mmd_call_done();
+    rc = mmd_model_setup(m, mi->inst, perr, sizeof perr);
     if (rc != 0) {
         blame(settings, host_sections, m->name,
               perr[0] ? perr : "setup failed (no reason given)", err, errlen);
@@ -270,9 +266,7 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     }
     if (check_readable(mi, err, errlen) < 0)
         goto fail;
-    mmd_call_enter(MMD_CALL_GET_CONSTANTS);
-    rc = m->get_constants(mi->inst, &mi->k);
-    mmd_call_done();
+    rc = mmd_model_get_constants(m, mi->inst, &mi->k);
     if (rc != 0 || check_constants(m, &mi->k, err, errlen) < 0) {
         if (!err[0])
             snprintf(err, errlen, "model %s: get_constants failed", m->name);
@@ -280,9 +274,7 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     }
     return 0;
 fail:
-    mmd_call_enter(MMD_CALL_DESTROY);
-    m->destroy(mi->inst);
-    mmd_call_done();
+    mmd_model_destroy(m, mi->inst);
     mi->inst = NULL;
     return -1;
 }
@@ -290,9 +282,7 @@ fail:
 void mmd_instance_destroy(struct mmd_instance *mi)
 {
     if (mi->inst) {
-        mmd_call_enter(MMD_CALL_DESTROY);
-        mi->m->destroy(mi->inst);
-        mmd_call_done();
+        mmd_model_destroy(mi->m, mi->inst);
     }
     mi->inst = NULL;
 }

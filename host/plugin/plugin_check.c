@@ -19,6 +19,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "model/call.h"
 #include "model/isolate.h"
 #include "model/model.h"
 #include "core/reserved.h"
@@ -106,7 +107,7 @@ struct ctx {
     struct mmd_instance mi;
     size_t nx, ny;
     double speed, wl;     /* m/s; W l, N.m                              */
-    int (*vel)(void *, const double *, double *);
+    int has_vel;          /* the model provides velocities()           */
     struct sample pt[N_SAMPLE];
     double *mem;
 };
@@ -244,7 +245,7 @@ static int raw_create(struct ctx *c, struct raw *w, char *err, size_t errlen)
     w->host = (struct mmd_host){MMD_ABI_VERSION_MAJOR, sizeof w->host, NULL,
                                 quiet_log};
     err[0] = '\0';
-    w->inst = c->m->create(&w->host, err, errlen);
+    w->inst = mmd_model_create(c->m, &w->host, err, errlen);
     return w->inst ? 0 : -1;
 }
 
@@ -254,7 +255,8 @@ static int roundtrip(struct ctx *c, void *inst, const struct mmd_param *p,
                      const char *value, char *why, size_t whylen)
 {
     char err[1024] = "", buf[MMD_PARAM_VALUE_MAX];
-    int rc = c->m->set_param(inst, p->name, value, err, sizeof err);
+    int rc = mmd_model_set_param(c->m, inst, p->name, value, err,
+                                 sizeof err);
     double a, b;
 
     if (rc != 0) {
@@ -264,7 +266,7 @@ static int roundtrip(struct ctx *c, void *inst, const struct mmd_param *p,
         return -1;
     }
     memset(buf, 0, sizeof buf);
-    rc = c->m->get_param(inst, p->name, buf, sizeof buf);
+    rc = mmd_model_get_param(c->m, inst, p->name, buf, sizeof buf);
     if (rc != 0) {
         snprintf(why, whylen, "get_param(\"%s\") returned %d after "
                  "set_param(\"%s\"): every parameter must read back (run.json "
@@ -299,13 +301,13 @@ static int no_truncation(struct ctx *c, void *inst, const struct mmd_param *p,
     char full[MMD_PARAM_VALUE_MAX], shortbuf[MMD_PARAM_VALUE_MAX];
     size_t n;
 
-    if (c->m->get_param(inst, p->name, full, sizeof full) != 0)
+    if (mmd_model_get_param(c->m, inst, p->name, full, sizeof full) != 0)
         return 0; /* reported by the round trip */
     n = strlen(full);
     if (n == 0)
         return 0;
     memset(shortbuf, 0, sizeof shortbuf);
-    if (c->m->get_param(inst, p->name, shortbuf, n) == 0) {
+    if (mmd_model_get_param(c->m, inst, p->name, shortbuf, n) == 0) {
         snprintf(why, whylen, "get_param(\"%s\") with buflen %zu returned 0 "
                  "for the %zu-character value \"%s\" (giving \"%.*s\"): a "
                  "value that does not fit must return < 0, not be truncated",
@@ -351,7 +353,7 @@ static void check_param_roundtrip(struct ctx *c, struct mmd_check_result *r)
         const struct mmd_param *p = &m->params[i];
         char buf[MMD_PARAM_VALUE_MAX] = "", v[4][40];
         double a, b;
-        int rc = m->get_param(w.inst, p->name, buf, sizeof buf);
+        int rc = mmd_model_get_param(m, w.inst, p->name, buf, sizeof buf);
 
         /* the default, as create() left it */
         if (rc != 0) {
@@ -389,7 +391,7 @@ static void check_param_roundtrip(struct ctx *c, struct mmd_check_result *r)
         if (!why[0])
             no_truncation(c, w.inst, p, why, sizeof why);
     }
-    m->destroy(w.inst);
+    mmd_model_destroy(m, w.inst);
     if (why[0])
         say(r, MMD_CHECK_FAIL, "%s", why);
     else
@@ -403,8 +405,9 @@ static int refuses(struct ctx *c, void *inst, const char *name,
 {
     char err[1024] = "", before[MMD_PARAM_VALUE_MAX] = "",
          after[MMD_PARAM_VALUE_MAX] = "";
-    int known = c->m->get_param(inst, name, before, sizeof before) == 0;
-    int rc = c->m->set_param(inst, name, value, err, sizeof err);
+    int known =
+        mmd_model_get_param(c->m, inst, name, before, sizeof before) == 0;
+    int rc = mmd_model_set_param(c->m, inst, name, value, err, sizeof err);
 
     if (rc >= 0) {
         snprintf(why, whylen, "set_param(\"%s\", \"%s\") returned %d: a "
@@ -418,7 +421,8 @@ static int refuses(struct ctx *c, void *inst, const char *name,
                  "line", name, value);
         return -1;
     }
-    if (known && (c->m->get_param(inst, name, after, sizeof after) != 0 ||
+    if (known && (mmd_model_get_param(c->m, inst, name, after,
+                                      sizeof after) != 0 ||
                   strcmp(before, after) != 0)) {
         snprintf(why, whylen, "set_param(\"%s\", \"%s\") refused the value "
                  "but changed the parameter from \"%s\" to \"%s\"", name,
@@ -444,8 +448,8 @@ static void check_param_refusal(struct ctx *c, struct mmd_check_result *r)
     }
     refuses(c, w.inst, "no_such.parameter_xyz", "1", why, sizeof why);
     tried++;
-    if (!why[0] && m->get_param(w.inst, "no_such.parameter_xyz", buf,
-                                sizeof buf) >= 0)
+    if (!why[0] && mmd_model_get_param(m, w.inst, "no_such.parameter_xyz",
+                                       buf, sizeof buf) >= 0)
         snprintf(why, sizeof why, "get_param(\"no_such.parameter_xyz\") "
                  "returned >= 0: an unknown name must return < 0");
     for (uint32_t i = 0; i < m->n_params && !why[0]; i++) {
@@ -473,7 +477,7 @@ static void check_param_refusal(struct ctx *c, struct mmd_check_result *r)
             tried += 2;
         }
     }
-    m->destroy(w.inst);
+    mmd_model_destroy(m, w.inst);
     if (why[0])
         say(r, MMD_CHECK_FAIL, "%s", why);
     else
@@ -499,7 +503,7 @@ static void check_instance(struct ctx *c, struct mmd_check_result *r)
     c->nx = c->mi.nx;
     c->ny = c->mi.ny;
     c->wl = mmd_moment_scale(&c->mi.k);
-    c->vel = MMD_MODEL_FIELD(c->m, velocities);
+    c->has_vel = mmd_model_has_velocities(c->m);
     say(r, MMD_CHECK_PASS, "created, %zu settings applied, set up: mass %g "
         "kg, wheelbase %g m, yaw inertia %g kg.m2, steering ratio %g",
         c->settings->n, c->mi.k.mass, c->mi.k.wheelbase, c->mi.k.yaw_inertia,
@@ -554,9 +558,10 @@ static int make_sample(struct ctx *c)
                 s->u[MMD_IN_MZ_EXT] = X[nx];
                 s->u[MMD_IN_DRIVE] = X[nx + 1];
             }
-            s->rc_y = c->m->outputs(c->mi.inst, 0.0, s->x, s->u, s->y);
-            s->rc_xdot = c->m->derivatives(c->mi.inst, 0.0, s->x, s->u,
-                                           s->xdot);
+            s->rc_y = mmd_model_outputs_unguarded(&c->mi, 0.0, s->x, s->u,
+                                                  s->y);
+            s->rc_xdot = mmd_model_derivatives(&c->mi, 0.0, s->x, s->u,
+                                               s->xdot);
             s->usable = s->rc_y == 0 && s->rc_xdot == 0;
         }
     ps.destroy(ps.ctx);
@@ -610,19 +615,19 @@ static void check_buffers(struct ctx *c, struct mmd_check_result *r)
             continue;
         for (size_t i = 0; i < n + GUARD; i++)
             a[i] = s;
-        if (c->m->outputs(c->mi.inst, 0.0, p->x, p->u, a) == 0 &&
+        if (mmd_model_outputs_unguarded(&c->mi, 0.0, p->x, p->u, a) == 0 &&
             guarded(a, c->ny, &bad, &past) < 0)
             fn = "outputs", len = c->ny,
             what = past ? "" : out_name(c, (size_t)bad);
         for (size_t i = 0; !fn && i < n + GUARD; i++)
             a[i] = s;
-        if (!fn && c->m->derivatives(c->mi.inst, 0.0, p->x, p->u, a) == 0 &&
+        if (!fn && mmd_model_derivatives(&c->mi, 0.0, p->x, p->u, a) == 0 &&
             guarded(a, c->nx, &bad, &past) < 0)
             fn = "derivatives", len = c->nx,
             what = past ? "" : c->m->states[bad].name;
         for (size_t i = 0; !fn && i < n + GUARD; i++)
             a[i] = s;
-        if (!fn && c->vel && c->vel(c->mi.inst, p->x, a) == 0 &&
+        if (!fn && c->has_vel && mmd_model_velocities(&c->mi, p->x, a) == 0 &&
             guarded(a, 3, &bad, &past) < 0)
             fn = "velocities", len = 3, what = past ? "" : out_name(c, (size_t)bad);
         if (!fn)
@@ -642,7 +647,7 @@ static void check_buffers(struct ctx *c, struct mmd_check_result *r)
     free(a);
     say(r, MMD_CHECK_PASS, "outputs() writes exactly %zu entries, "
         "derivatives() %zu%s", c->ny, c->nx,
-        c->vel ? ", velocities() 3" : "");
+        c->has_vel ? ", velocities() 3" : "");
 }
 
 static void check_finite(struct ctx *c, struct mmd_check_result *r)
@@ -712,7 +717,7 @@ static void check_velocities(struct ctx *c, struct mmd_check_result *r)
     double v[3];
     char at[96];
 
-    if (!c->vel) {
+    if (!c->has_vel) {
         say(r, MMD_CHECK_PASS, "not provided: the host calls outputs() for "
             "VX, VY, R (velocities() would make each right-hand side "
             "cheaper)");
@@ -722,7 +727,7 @@ static void check_velocities(struct ctx *c, struct mmd_check_result *r)
         const struct sample *p = &c->pt[k];
         if (!p->usable)
             continue;
-        int rc = c->vel(c->mi.inst, p->x, v);
+        int rc = mmd_model_velocities(&c->mi, p->x, v);
         if (rc != 0) {
             say(r, MMD_CHECK_FAIL, "velocities() returned %d at %s where "
                 "outputs() succeeded", rc, where(p, at, sizeof at));
@@ -766,7 +771,7 @@ static void check_state_outputs(struct ctx *c, struct mmd_check_result *r)
             long i;
             for (int j = 0; j < MMD_NUM_INPUTS; j++)
                 u[j] = p->u[j] + d[q][j];
-            if (c->m->outputs(c->mi.inst, 0.0, p->x, u, y) != 0)
+            if (mmd_model_outputs_unguarded(&c->mi, 0.0, p->x, u, y) != 0)
                 continue; /* a changed input may leave the model's range */
             if ((i = first_diff(y, p->y, 3)) >= 0) {
                 say(r, MMD_CHECK_FAIL, "%s changes when %s changes (at %s: "
@@ -800,7 +805,7 @@ static void check_accel_mz_ext(struct ctx *c, struct mmd_check_result *r)
         for (int sgn = -1; sgn <= 1; sgn += 2) {
             double u[MMD_NUM_INPUTS] = {p->u[0], p->u[1], p->u[2]};
             u[MMD_IN_MZ_EXT] += sgn * MZ_PROBE_CN * c->wl;
-            if (c->m->outputs(c->mi.inst, 0.0, p->x, u, y) != 0)
+            if (mmd_model_outputs_unguarded(&c->mi, 0.0, p->x, u, y) != 0)
                 continue;
             for (int i = MMD_OUT_AX; i <= MMD_OUT_AY; i++) {
                 double tol = ACCEL_RTOL * (fabs(p->y[i]) + 1e-3 * MMD_GRAVITY);
@@ -825,24 +830,25 @@ static void check_accel_mz_ext(struct ctx *c, struct mmd_check_result *r)
 
 /* One sample point's outputs and derivatives into y and xdot; 0 if both
  * returned what the reference calls did. */
-static int call_point(const struct mmd_model *m, void *inst,
-                      const struct sample *p, double *y, double *xdot)
+static int call_point(const struct mmd_instance *mi, const struct sample *p,
+                      double *y, double *xdot)
 {
-    return m->outputs(inst, 0.0, p->x, p->u, y) == p->rc_y &&
-                   m->derivatives(inst, 0.0, p->x, p->u, xdot) == p->rc_xdot
+    return mmd_model_outputs_unguarded(mi, 0.0, p->x, p->u, y) == p->rc_y &&
+                   mmd_model_derivatives(mi, 0.0, p->x, p->u, xdot) ==
+                       p->rc_xdot
                ? 0
                : -1;
 }
 
-/* Whether point k's results on inst are the reference, bit for bit. */
-static int matches(const struct ctx *c, void *inst, int k, double *y,
-                   double *xdot)
+/* Whether point k's results on mi are the reference, bit for bit. */
+static int matches(const struct ctx *c, const struct mmd_instance *mi, int k,
+                   double *y, double *xdot)
 {
     const struct sample *p = &c->pt[k];
 
     if (!p->usable)
         return 1;
-    return call_point(c->m, inst, p, y, xdot) == 0 &&
+    return call_point(mi, p, y, xdot) == 0 &&
            same_vec(y, p->y, c->ny) && same_vec(xdot, p->xdot, c->nx);
 }
 
@@ -861,7 +867,7 @@ static void check_pure(struct ctx *c, struct mmd_check_result *r)
      * in reverse order */
     for (int k = N_SAMPLE - 1; k >= 0; k--)
         for (int rep = 0; rep < 2; rep++)
-            if (!matches(c, c->mi.inst, k, y, xdot)) {
+            if (!matches(c, &c->mi, k, y, xdot)) {
                 say(r, MMD_CHECK_FAIL, "outputs()/derivatives() at %s give a "
                     "different result when called again after other calls: "
                     "they must be pure functions of (t, x, u) and the "
@@ -877,7 +883,7 @@ static void check_pure(struct ctx *c, struct mmd_check_result *r)
         return;
     }
     for (int k = 0; k < N_SAMPLE; k++)
-        if (!matches(c, other.inst, k, y, xdot)) {
+        if (!matches(c, &other, k, y, xdot)) {
             say(r, MMD_CHECK_FAIL, "a second instance with the same "
                 "parameters gives a different result at %s: results must "
                 "depend only on the arguments and the parameters",
@@ -923,7 +929,7 @@ static void *worker_run(void *arg)
             if (!c->pt[k].usable)
                 continue;
             other = atomic_load(&w->done[1 - w->me]);
-            ok = matches(c, w->mi.inst, k, y, y + c->ny);
+            ok = matches(c, &w->mi, k, y, y + c->ny);
             overlapped += atomic_load(&w->done[1 - w->me]) != other;
             atomic_fetch_add(&w->done[w->me], 1);
             w->calls += 2;
@@ -1129,11 +1135,11 @@ static double cost_of(const struct ctx *c, int which, double *y)
             if (!p->usable)
                 continue;
             if (which == 0)
-                c->m->derivatives(c->mi.inst, 0.0, p->x, p->u, y);
+                mmd_model_derivatives(&c->mi, 0.0, p->x, p->u, y);
             else if (which == 1)
-                c->m->outputs(c->mi.inst, 0.0, p->x, p->u, y);
+                mmd_model_outputs_unguarded(&c->mi, 0.0, p->x, p->u, y);
             else
-                c->vel(c->mi.inst, p->x, y);
+                mmd_model_velocities(&c->mi, p->x, y);
             calls++;
         }
     } while ((t = now(clk) - t0) < COST_SECONDS);
@@ -1152,10 +1158,10 @@ static void check_cost(struct ctx *c, struct mmd_check_result *r)
     }
     rep->ns_derivatives = cost_of(c, 0, y);
     rep->ns_outputs = cost_of(c, 1, y);
-    rep->ns_velocities = c->vel ? cost_of(c, 2, y) : (double)NAN;
+    rep->ns_velocities = c->has_vel ? cost_of(c, 2, y) : (double)NAN;
     free(y);
     worst = fmax(rep->ns_derivatives, rep->ns_outputs);
-    if (c->vel)
+    if (c->has_vel)
         snprintf(vel, sizeof vel, ", velocities %.0f ns", rep->ns_velocities);
     say(r, worst > COST_WARN_NS ? MMD_CHECK_WARN : MMD_CHECK_PASS,
         "CPU time per call: derivatives %.0f ns, outputs %.0f ns%s%s",

@@ -7,6 +7,7 @@
 #include <cjson/cJSON.h>
 
 #include "base/json.h"
+#include "model/call.h"
 
 static cJSON *range_json(const struct mmd_range *r)
 {
@@ -49,7 +50,8 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     cJSON_AddNumberToObject(root, "speed_kph", run->speed / MMD_MPS_PER_KPH);
     o = cJSON_AddObjectToObject(root, "parameters");
     for (uint32_t i = 0; i < m->n_params; i++)
-        if (m->get_param(mi->inst, m->params[i].name, buf, sizeof buf) == 0)
+        if (mmd_model_get_param(m, mi->inst, m->params[i].name, buf,
+                                sizeof buf) == 0)
             cJSON_AddStringToObject(o, m->params[i].name, buf);
     o = cJSON_AddObjectToObject(root, "constants");
     cJSON_AddNumberToObject(o, "mass_kg", mi->k.mass);

@@ -12,7 +12,7 @@
 #include <string.h>
 
 #include "solve/integrator.h"
-#include "model/isolate.h"
+#include "model/call.h"
 #include "base/log.h"
 #include "core/scales.h"
 #include "solve/solver.h"
@@ -59,9 +59,7 @@ static int dyn_guess(void *ctx, const struct mmd_op *op,
     int rc;
 
     at.yaw_rate = near ? near->y[MMD_OUT_R] : 0.0;
-    mmd_call_enter(MMD_CALL_INITIAL_STATE);
-    rc = d->mi->m->initial_state(d->mi->inst, &at, X);
-    mmd_call_done();
+    rc = mmd_model_initial_state(d->mi, &at, X);
 
     d->c.speed = op->speed;
     d->c.beta_ref = op->beta;
@@ -154,8 +152,9 @@ static int dyn_solve(void *ctx, const struct mmd_op *op, double *X,
         }
         Xt = mmd_integrator_state(d->in);
         if ((rc = mmd_integrator_eval(d->in, t, Xt, d->u, pt->y)) != 0) {
-            pt->status = rc == -2 ? MMD_POINT_OVERWROTE_OUTPUTS
-                                  : MMD_POINT_MODEL_ERROR;
+            pt->status = rc == MMD_MODEL_OVERWROTE
+                             ? MMD_POINT_OVERWROTE_OUTPUTS
+                             : MMD_POINT_MODEL_ERROR;
             break;
         }
         b = atan2(pt->y[MMD_OUT_VY], pt->y[MMD_OUT_VX]);

@@ -12,7 +12,7 @@
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "model/isolate.h"
+#include "model/call.h"
 #include "solve/linsol.h"
 #include "base/log.h"
 #include "solve/sundials_compat.h"
@@ -36,7 +36,7 @@ struct mmd_integrator {
     SUNMatrix A;
     SUNLinearSolver LS;
     double *y, *u, zero_u[MMD_NUM_INPUTS];
-    int (*velocities)(void *, const double *, double *); /* ABI 1.1 */
+    int has_velocities;    /* the model provides velocities() (ABI 1.1) */
     double *nominal;       /* per state, for difference increments      */
     SUNMatrix J_saved;     /* the last Jacobian this integrator formed  */
     int have_jac, reuse_jac;
@@ -65,25 +65,14 @@ void mmd_integrator_tolerance(struct mmd_integrator *in, double rtol)
     in->rtol = rtol;
 }
 
-/* The model's velocities (or outputs with zero inputs) and derivatives,
- * each call reported to the call record. */
+/* The model's velocities (or outputs with zero inputs) into y, a
+ * guarded buffer (mmd_outputs_alloc). */
 static int model_velocities(struct mmd_integrator *in, double t,
                             const double *X, double *y)
 {
-    const struct mmd_model *m = in->mi->m;
-    int rc;
-
-    if (in->velocities) {
-        mmd_call_enter(MMD_CALL_VELOCITIES);
-        rc = in->velocities(in->mi->inst, X, y);
-    } else {
-        mmd_call_enter(MMD_CALL_OUTPUTS);
-        rc = m->outputs(in->mi->inst, t, X, in->zero_u, y);
-    }
-    mmd_call_done();
-    if (rc == 0 && !in->velocities && !mmd_outputs_intact(y, in->mi->ny))
-        rc = -2;
-    return rc;
+    if (in->has_velocities)
+        return mmd_model_velocities(in->mi, X, y);
+    return mmd_model_outputs(in->mi, t, X, in->zero_u, y);
 }
 
 static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
@@ -91,7 +80,6 @@ static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
     struct mmd_integrator *in = data;
     const double *X = N_VGetArrayPointer(Xv);
     double *Xdot = N_VGetArrayPointer(Xdotv);
-    const struct mmd_model *m = in->mi->m;
     int rc;
 
     in->rhs_evals++;
@@ -99,9 +87,7 @@ static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
     if (rc != 0)
         goto model_code;
     in->law.inputs(in->law.ctx, t, X + in->nx, in->y, in->u);
-    mmd_call_enter(MMD_CALL_DERIVATIVES);
-    rc = m->derivatives(in->mi->inst, t, X, in->u, Xdot);
-    mmd_call_done();
+    rc = mmd_model_derivatives(in->mi, t, X, in->u, Xdot);
     if (rc != 0)
         goto model_code;
     in->law.derivs(in->law.ctx, t, X + in->nx, in->y, in->u, Xdot + in->nx);
@@ -113,7 +99,7 @@ static int rhs(sunrealtype t, N_Vector Xv, N_Vector Xdotv, void *data)
         }
     return 0;
 model_code:
-    if (rc == -2)
+    if (rc == MMD_MODEL_OVERWROTE)
         in->failure = MMD_POINT_OVERWROTE_OUTPUTS;
     else if (rc < 0)
         in->failure = MMD_POINT_MODEL_ERROR;
@@ -185,7 +171,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     in->law = *law;
     in->nx = mi->nx;
     in->n = mi->nx + law->n;
-    in->velocities = MMD_MODEL_FIELD(mi->m, velocities);
+    in->has_velocities = mmd_model_has_velocities(mi->m);
     in->y = mmd_outputs_alloc(mi->ny);
     in->u = calloc(MMD_NUM_INPUTS, sizeof *in->u);
     if (!in->y || !in->u)
@@ -387,7 +373,6 @@ int mmd_integrator_rate(struct mmd_integrator *in, double t, double *Xdot)
 int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
                         double *u, double *y)
 {
-    const struct mmd_model *m = in->mi->m;
     int rc = model_velocities(in, t, X, in->y);
 
     if (rc != 0)
@@ -395,11 +380,7 @@ int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
     in->law.inputs(in->law.ctx, t, X + in->nx, in->y, u);
     /* Into our own guarded buffer: the caller's may be shared with the
      * parent process. */
-    mmd_call_enter(MMD_CALL_OUTPUTS);
-    rc = m->outputs(in->mi->inst, t, X, u, in->y);
-    mmd_call_done();
-    if (rc == 0 && !mmd_outputs_intact(in->y, in->mi->ny))
-        return -2;
+    rc = mmd_model_outputs(in->mi, t, X, u, in->y);
     if (rc == 0)
         memcpy(y, in->y, in->mi->ny * sizeof *y);
     return rc;

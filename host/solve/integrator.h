@@ -69,7 +69,8 @@ const double *mmd_integrator_state(const struct mmd_integrator *in);
 int mmd_integrator_rate(struct mmd_integrator *in, double t, double *Xdot);
 
 /* Inputs and outputs (with the true inputs) at state X.  Returns the
- * model's code (0 ok), or -2 if the model wrote past its outputs. */
+ * model's code (0 ok), or MMD_MODEL_OVERWROTE (model/call.h) if the model
+ * wrote past its outputs. */
 int mmd_integrator_eval(struct mmd_integrator *in, double t, const double *X,
                         double *u, double *y);
 

@@ -12,6 +12,7 @@
 
 #include "plugin-api.h"
 #include "core/point_status.h"
+#include "model/call.h"
 #include "core/scales.h"
 
 /* LAPACK: LU solve of a dense system with several right-hand sides. */
@@ -48,7 +49,8 @@ int mmd_lin_init(struct mmd_lin *l, struct mmd_instance *mi,
     l->dz[0] = calloc(2 * l->n, sizeof *l->dz[0]);
     l->work = calloc(l->n * l->n + 5 * l->n + 4 * mi->ny, sizeof *l->work);
     l->ipiv = calloc(l->n, sizeof *l->ipiv);
-    if (!l->z || !l->pt.y || !l->dz[0] || !l->work || !l->ipiv) {
+    l->y = mmd_outputs_alloc(mi->ny);
+    if (!l->z || !l->pt.y || !l->dz[0] || !l->work || !l->ipiv || !l->y) {
         mmd_lin_free(l);
         mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
@@ -66,6 +68,7 @@ void mmd_lin_free(struct mmd_lin *l)
     free(l->dz[0]);
     free(l->work);
     free(l->ipiv);
+    free(l->y);
     memset(l, 0, sizeof *l);
 }
 
@@ -97,13 +100,16 @@ int mmd_lin_solve(struct mmd_lin *l, double steer, double beta,
     return rc == 0 ? 0 : -1;
 }
 
-/* The outputs at unknowns z and steer into y. */
+/* The outputs at unknowns z and steer into y (through l->y, guarded). */
 static int outputs_at(struct mmd_lin *l, const double *z, double steer,
                       double *y)
 {
     double u[MMD_NUM_INPUTS] = {steer, z[l->nx], z[l->nx + 1]};
+    int rc = mmd_model_outputs(l->mi, 0.0, z, u, l->y);
 
-    return l->mi->m->outputs(l->mi->inst, 0.0, z, u, y);
+    if (rc == 0)
+        memcpy(y, l->y, l->mi->ny * sizeof *y);
+    return rc;
 }
 
 int mmd_lin_slopes(struct mmd_lin *l, int central, struct mmd_slopes *s)

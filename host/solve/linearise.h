@@ -52,6 +52,7 @@ struct mmd_lin {
     /* Work counts, for metrics.json: */
     long solves, failed, rhs_evals;
     double *work;                 /* scratch                             */
+    double *y;                    /* outputs, guarded (model/call.h)     */
     int *ipiv;
 };
 

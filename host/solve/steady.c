@@ -18,10 +18,9 @@
 #include <nvector/nvector_serial.h>
 #include <sunmatrix/sunmatrix_dense.h>
 
-#include "model/isolate.h"
+#include "model/call.h"
 #include "solve/linsol.h"
 #include "core/scales.h"
-#include "model/descriptor.h"
 #include "base/log.h"
 #include "solve/solver.h"
 #include "solve/sundials_compat.h"
@@ -49,7 +48,7 @@ struct steady {
     int model_failed;          /* 1 error, 2 non-finite, 3 retries, 4 overrun */
     int recoverable;
     int fresh;          /* the next solve forms its own Jacobian        */
-    int (*velocities)(void *, const double *, double *); /* ABI 1.1 */
+    int has_velocities; /* the model provides velocities() (ABI 1.1) */
 };
 
 /* F(z): state derivatives and the two constraints, all scaled to O(1) by
@@ -57,27 +56,20 @@ struct steady {
 static int residual_of(struct steady *s, const double *z, double *F)
 {
     double u[MMD_NUM_INPUTS] = {s->op.steer, z[s->nx], z[s->nx + 1]};
-    const struct mmd_model *m = s->mi->m;
     int rc;
 
     s->evals++;
-    if (s->velocities) {
-        mmd_call_enter(MMD_CALL_VELOCITIES);
-        rc = s->velocities(s->mi->inst, z, s->y);
+    if (s->has_velocities) {
+        rc = mmd_model_velocities(s->mi, z, s->y);
     } else {
-        mmd_call_enter(MMD_CALL_OUTPUTS);
-        rc = m->outputs(s->mi->inst, 0.0, z, u, s->y);
-        if (rc == 0 && !mmd_outputs_intact(s->y, s->mi->ny)) {
-            mmd_call_done();
+        rc = mmd_model_outputs(s->mi, 0.0, z, u, s->y);
+        if (rc == MMD_MODEL_OVERWROTE) {
             s->model_failed = 4;
             return -1;
         }
     }
-    if (rc == 0) {
-        mmd_call_enter(MMD_CALL_DERIVATIVES);
-        rc = m->derivatives(s->mi->inst, 0.0, z, u, F);
-    }
-    mmd_call_done();
+    if (rc == 0)
+        rc = mmd_model_derivatives(s->mi, 0.0, z, u, F);
     if (rc < 0) {
         s->model_failed = 1;
         return -1;
@@ -153,9 +145,7 @@ static int st_guess(void *ctx, const struct mmd_op *op,
     X[s->nx] = near ? near->mz_ext : 0.0;
     X[s->nx + 1] = near ? near->drive : 0.0;
     s->fresh = 1;
-    mmd_call_enter(MMD_CALL_INITIAL_STATE);
-    rc = s->mi->m->initial_state(s->mi->inst, &at, X);
-    mmd_call_done();
+    rc = mmd_model_initial_state(s->mi, &at, X);
     return rc;
 }
 
@@ -325,12 +315,11 @@ static int st_solve(void *ctx, const struct mmd_op *op, double *X,
          * parent process. */
         double u[MMD_NUM_INPUTS] = {op->steer, z[s->nx], z[s->nx + 1]};
         int rc;
-        mmd_call_enter(MMD_CALL_OUTPUTS);
-        rc = s->mi->m->outputs(s->mi->inst, 0.0, z, u, s->y);
-        mmd_call_done();
-        if (rc != 0 || !mmd_outputs_intact(s->y, s->mi->ny)) {
-            pt->status = rc != 0 ? MMD_POINT_MODEL_ERROR
-                                 : MMD_POINT_OVERWROTE_OUTPUTS;
+        rc = mmd_model_outputs(s->mi, 0.0, z, u, s->y);
+        if (rc != 0) {
+            pt->status = rc == MMD_MODEL_OVERWROTE
+                             ? MMD_POINT_OVERWROTE_OUTPUTS
+                             : MMD_POINT_MODEL_ERROR;
             return -1;
         }
         memcpy(pt->y, s->y, s->mi->ny * sizeof *pt->y);
@@ -378,7 +367,7 @@ int mmd_steady_solver(struct mmd_instance *mi,
     s->nx = mi->nx;
     s->n = mi->nx + 2;
     s->op.speed = cfg->speed;
-    s->velocities = MMD_MODEL_FIELD(mi->m, velocities);
+    s->has_velocities = mmd_model_has_velocities(mi->m);
     s->fresh = 1;
     s->wl = mmd_moment_scale(&mi->k);
     s->wr = mmd_torque_scale(&mi->k);
