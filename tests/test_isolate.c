@@ -27,6 +27,7 @@
 #include "core/diagram.h"
 #include "core/point_status.h"
 #include "base/progress.h"
+#include "model/call.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"
@@ -345,6 +346,82 @@ Test(isolate, model_calls_only_through_the_call_layer)
                      "host/model/call.h) -ge 11"),
                  0, "the search finds no wrapper in host/model/call.h: %s",
                  out);
+}
+
+/* A stand-in model for the wrappers of model/call.h: outputs() writes
+ * one entry past its outputs when `overrun` is set. */
+static int overrun;
+
+static int stub_outputs(void *inst, double t, const double *x,
+                        const double *u, double *y)
+{
+    size_t n = MMD_NUM_STD_OUTPUTS + (overrun ? 1 : 0);
+
+    (void)inst;
+    (void)t;
+    (void)x;
+    (void)u;
+    for (size_t k = 0; k < n; k++)
+        y[k] = 1.0;
+    return 0;
+}
+
+static int stub_derivatives(void *inst, double t, const double *x,
+                            const double *u, double *xdot)
+{
+    (void)inst;
+    (void)t;
+    (void)u;
+    xdot[0] = x[0];
+    return 3;   /* the model's own status comes back as it is */
+}
+
+/* Each wrapper enters the call record, leaves it and moves the heartbeat
+ * twice (odd only while the call runs); mmd_model_outputs() tells a write
+ * past the outputs. */
+Test(isolate, a_wrapped_call_is_recorded_and_guarded)
+{
+    struct mmd_model m;
+    struct mmd_instance mi;
+    struct mmd_call_rec rec = {0};
+    atomic_ulong beats = 0;
+    double x[1] = {2.0}, xdot[1], u[MMD_NUM_INPUTS] = {0};
+    double *y = mmd_outputs_alloc(MMD_NUM_STD_OUTPUTS);
+
+    cr_assert_not_null(y);
+    memset(&m, 0, sizeof m);
+    m.struct_size = sizeof m;
+    m.outputs = stub_outputs;
+    m.derivatives = stub_derivatives;
+    memset(&mi, 0, sizeof mi);
+    mi.m = &m;
+    mi.nx = 1;
+    mi.ny = MMD_NUM_STD_OUTPUTS;
+    mmd_call_now = &rec;
+    mmd_heartbeat = &beats;
+
+    cr_expect_eq(mmd_model_derivatives(&mi, 0.0, x, u, xdot), 3);
+    cr_expect_eq(xdot[0], 2.0);
+    cr_expect_eq(atomic_load(&rec.call), MMD_CALL_DERIVATIVES);
+    cr_expect_eq(atomic_load(&rec.inside), 0);
+    cr_expect_eq(atomic_load(&rec.calls), 1);
+    cr_expect_eq(atomic_load(&beats), 2);
+
+    overrun = 0;
+    cr_expect_eq(mmd_model_outputs(&mi, 0.0, x, u, y), 0);
+    overrun = 1;
+    cr_expect_eq(mmd_model_outputs(&mi, 0.0, x, u, y), MMD_MODEL_OVERWROTE);
+    overrun = 0;
+    cr_expect_eq(mmd_model_outputs(&mi, 0.0, x, u, y), 0,
+                 "the guard is armed again after an overrun");
+    cr_expect_eq(atomic_load(&rec.call), MMD_CALL_OUTPUTS);
+    cr_expect_eq(atomic_load(&rec.inside), 0);
+    cr_expect_eq(atomic_load(&rec.calls), 4);
+    cr_expect_eq(atomic_load(&beats), 8);
+
+    mmd_call_now = NULL;
+    mmd_heartbeat = NULL;
+    free(y);
 }
 
 /* A model that is slow but whose calls return is never a hang, however
