@@ -27,6 +27,7 @@
 #include "core/diagram.h"
 #include "core/point_status.h"
 #include "base/progress.h"
+#include "model/call.h"
 #include "cli.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
@@ -295,6 +296,123 @@ Test(isolate, hang_in_the_dedicated_solves_costs_their_values, .timeout = 60)
                            "--point-timeout 0.3",
                            "model fault_hang hung in derivatives during the "
                            "dedicated solves");
+}
+
+/* A fault only in the outputs() calls of the dedicated solves' slopes
+ * (slopes_fault.h; the steady method, whose sweep never calls outputs()
+ * that way) is told as a fault in outputs: those calls go through the
+ * call record like every other model call (model/call.h). */
+Test(isolate, crash_in_the_slopes_outputs_is_told_as_outputs)
+{
+    expect_dedicated_fault("fault_slopes_null", "--steer -2:2:1 --beta "
+                           "-4:4:0.5 --method steady",
+                           "model fault_slopes_null crashed:SIGSEGV in "
+                           "outputs during the dedicated solves");
+}
+
+Test(isolate, hang_in_the_slopes_outputs_is_told_as_outputs, .timeout = 60)
+{
+    expect_dedicated_fault("fault_slopes_hang", "--steer -2:2:1 --beta "
+                           "-4:4:0.5 --method steady --point-timeout 0.3",
+                           "model fault_slopes_hang hung in outputs during "
+                           "the dedicated solves");
+}
+
+/* No host code outside host/model/ calls a model's functions through the
+ * descriptor itself: every call goes through model/call.h, whose
+ * wrappers keep the call record, the heartbeat and the output guard.
+ * The same patterns do find the wrappers' own calls (the search works). */
+#define MODEL_CALL_RE                                                      \
+    "(->(derivatives|outputs|velocities|initial_state|set_param|"         \
+    "get_param|setup|get_constants)|(\\<m|->m|model)->(create|destroy))"   \
+    "[[:space:]]*\\("
+
+Test(isolate, model_calls_only_through_the_call_layer)
+{
+    cr_expect_eq(run("grep -rnE '" MODEL_CALL_RE "' host "
+                     "--include='*.c' --include='*.h' | grep -v '^host/model/'"),
+                 1, "model functions called outside host/model/ "
+                 "(use model/call.h):\n%s", out);
+    cr_expect_eq(run("test $(grep -cE '" MODEL_CALL_RE "' "
+                     "host/model/call.h) -ge 11"),
+                 0, "the search finds no wrapper in host/model/call.h: %s",
+                 out);
+}
+
+/* A stand-in model for the wrappers of model/call.h: outputs() writes
+ * one entry past its outputs when `overrun` is set. */
+static int overrun;
+
+static int stub_outputs(void *inst, double t, const double *x,
+                        const double *u, double *y)
+{
+    size_t n = MMD_NUM_STD_OUTPUTS + (overrun ? 1 : 0);
+
+    (void)inst;
+    (void)t;
+    (void)x;
+    (void)u;
+    for (size_t k = 0; k < n; k++)
+        y[k] = 1.0;
+    return 0;
+}
+
+static int stub_derivatives(void *inst, double t, const double *x,
+                            const double *u, double *xdot)
+{
+    (void)inst;
+    (void)t;
+    (void)u;
+    xdot[0] = x[0];
+    return 3;   /* the model's own status comes back as it is */
+}
+
+/* Each wrapper enters the call record, leaves it and moves the heartbeat
+ * twice (odd only while the call runs); mmd_model_outputs() tells a write
+ * past the outputs. */
+Test(isolate, a_wrapped_call_is_recorded_and_guarded)
+{
+    struct mmd_model m;
+    struct mmd_instance mi;
+    struct mmd_call_rec rec = {0};
+    atomic_ulong beats = 0;
+    double x[1] = {2.0}, xdot[1], u[MMD_NUM_INPUTS] = {0};
+    double *y = mmd_outputs_alloc(MMD_NUM_STD_OUTPUTS);
+
+    cr_assert_not_null(y);
+    memset(&m, 0, sizeof m);
+    m.struct_size = sizeof m;
+    m.outputs = stub_outputs;
+    m.derivatives = stub_derivatives;
+    memset(&mi, 0, sizeof mi);
+    mi.m = &m;
+    mi.nx = 1;
+    mi.ny = MMD_NUM_STD_OUTPUTS;
+    mmd_call_now = &rec;
+    mmd_heartbeat = &beats;
+
+    cr_expect_eq(mmd_model_derivatives(&mi, 0.0, x, u, xdot), 3);
+    cr_expect_eq(xdot[0], 2.0);
+    cr_expect_eq(atomic_load(&rec.call), MMD_CALL_DERIVATIVES);
+    cr_expect_eq(atomic_load(&rec.inside), 0);
+    cr_expect_eq(atomic_load(&rec.calls), 1);
+    cr_expect_eq(atomic_load(&beats), 2);
+
+    overrun = 0;
+    cr_expect_eq(mmd_model_outputs(&mi, 0.0, x, u, y), 0);
+    overrun = 1;
+    cr_expect_eq(mmd_model_outputs(&mi, 0.0, x, u, y), MMD_MODEL_OVERWROTE);
+    overrun = 0;
+    cr_expect_eq(mmd_model_outputs(&mi, 0.0, x, u, y), 0,
+                 "the guard is armed again after an overrun");
+    cr_expect_eq(atomic_load(&rec.call), MMD_CALL_OUTPUTS);
+    cr_expect_eq(atomic_load(&rec.inside), 0);
+    cr_expect_eq(atomic_load(&rec.calls), 4);
+    cr_expect_eq(atomic_load(&beats), 8);
+
+    mmd_call_now = NULL;
+    mmd_heartbeat = NULL;
+    free(y);
 }
 
 /* A model that is slow but whose calls return is never a hang, however
