@@ -74,6 +74,24 @@ Test(config, unknown_host_key_names_file_line_and_suggests)
     cr_expect(strstr(out, "did you mean 'grid.beta'"), "%s", out);
 }
 
+/* The [maneuver], [driver] and [course] keys are listed beside their
+ * reader (maneuver/); run/'s check knows them and suggests from them. */
+Test(config, maneuver_keys_are_known_and_suggested)
+{
+    char out[4096];
+
+    write_file("m.ini", "[scenario]\nspeed_kph = 70\n[grid]\nbeta = -1:1:1\n"
+               "steer = -1:1:1\n[driver]\nlag_s = 0.1\n[course]\n"
+               "offset_m = 3.5\n[maneuver]\ntype = step_steer\n");
+    cr_assert_eq(run_mmd("diagram m.ini -q --no-plot -o o", out, sizeof out),
+                 MMD_EXIT_OK, "%s", out);
+    write_file("s.ini", "[scenario]\nspeed_kph = 70\n[driver]\nlagg_s = 1\n");
+    cr_assert_eq(run_mmd("diagram s.ini -q -o o", out, sizeof out),
+                 MMD_EXIT_CONFIG, "%s", out);
+    cr_expect(strstr(out, "s.ini:4:"), "%s", out);
+    cr_expect(strstr(out, "did you mean 'driver.lag_s'"), "%s", out);
+}
+
 Test(config, unknown_model_key_suggests_the_parameter)
 {
     char out[4096];

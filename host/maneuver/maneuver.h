@@ -70,6 +70,11 @@ int mmd_maneuver_configure(const struct mmd_settings *settings, double width,
                            struct mmd_maneuver_config *c, char *err,
                            size_t errlen);
 
+/* Every [maneuver], [driver] and [course] key mmd_maneuver_configure()
+ * reads, each with what it means in a comment beside it; NULL-terminated.
+ * A key of those sections that is not here is an error (run.h). */
+extern const char *const mmd_maneuver_keys[];
+
 /* "lane_change" / "step_steer" / "sine_steer"; -1 if none. */
 int mmd_maneuver_type_parse(const char *name);
 const char *mmd_maneuver_type_name(int type);

@@ -1,13 +1,39 @@
 /*
  * maneuver_config.c -- a manoeuvre's settings: the defaults of each type
  * and the scenario's [maneuver], [driver] and [course] keys over them (see
- * maneuver.h; the keys are listed with their meaning in run.c).
+ * maneuver.h), and the list of those keys.
  */
 #include <stdio.h>
 #include <string.h>
 
 #include "maneuver/maneuver.h"
 #include "core/settings.h"
+
+const char *const mmd_maneuver_keys[] = {
+    "maneuver.type",           /* lane_change | step_steer | sine_steer   */
+    "maneuver.duration_s",     /* simulated time after the settling run, s */
+    "maneuver.sample_s",       /* output interval, s                      */
+    "maneuver.settle_s",       /* straight run before t = 0, s            */
+    "maneuver.rtol",           /* integrator relative tolerance           */
+    "maneuver.handwheel_deg",  /* open loop: steering-wheel amplitude     */
+    "maneuver.start_s",        /* open loop: when the input starts, s     */
+    "maneuver.ramp_s",         /* step steer: time to full amplitude, s   */
+    "maneuver.frequency_hz",   /* sine steer: frequency, Hz               */
+    "maneuver.cycles",         /* sine steer: number of periods           */
+    "driver.preview_time_s",   /* preview distance = time x speed, s      */
+    "driver.curvature_gain_m", /* steer per path curvature (MMD's)       */
+    "driver.lag_s",            /* first-order steering lag, s             */
+    "driver.handwheel_max_deg", /* steering-wheel angle limit, deg        */
+    "driver.handwheel_rate_deg_s", /* steering-wheel rate limit, 0 = none */
+    "driver.speed_bandwidth",  /* speed loop double pole, 1/s             */
+    "course.width_m",          /* vehicle width for the cones (model's)   */
+    "course.offset_m",         /* ISO 3888-1 lateral offset, m (3.5)      */
+    "course.offset_datum",     /* right_edges | lane1_centre              */
+    "course.run_in_m",         /* straight approach before the first gate */
+    "course.run_out_m",        /* straight run after the course's end, m  */
+    "course.gate_spacing_m",   /* largest distance between cone gates, m  */
+    NULL,
+};
 
 /* Long enough to settle after a step (yaw and sideslip time constants are
  * a few tenths of a second), to see the free response after a sine, and to

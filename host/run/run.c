@@ -12,14 +12,16 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "maneuver/maneuver.h" /* mmd_maneuver_keys */
 #include "model/fmu/fmu.h"
 #include "model/isolate.h"
 #include "base/log.h"
 #include "base/progress.h"
 #include "core/status.h"
 
-/* Every host key, with what it means (shown in errors' suggestions). */
-static const char *const host_keys[] = {
+/* The host keys run/ reads itself, with what they mean; the other host
+ * sections' keys are listed beside their readers (host_key_tables). */
+static const char *const run_keys[] = {
     "scenario.name",           /* label, and the default output folder    */
     "scenario.description",    /* free text                               */
     "scenario.model",          /* plugin path or name                     */
@@ -42,30 +44,13 @@ static const char *const host_keys[] = {
     "controller.t_max",        /* simulated time limit per point, s       */
     "controller.rtol",         /* integrator relative tolerance           */
     "controller.rtol_transient", /* ... while the rates are > 10 tol_rate */
-    "maneuver.type",           /* lane_change | step_steer | sine_steer   */
-    "maneuver.duration_s",     /* simulated time after the settling run, s */
-    "maneuver.sample_s",       /* output interval, s                      */
-    "maneuver.settle_s",       /* straight run before t = 0, s            */
-    "maneuver.rtol",           /* integrator relative tolerance           */
-    "maneuver.handwheel_deg",  /* open loop: steering-wheel amplitude     */
-    "maneuver.start_s",        /* open loop: when the input starts, s     */
-    "maneuver.ramp_s",         /* step steer: time to full amplitude, s   */
-    "maneuver.frequency_hz",   /* sine steer: frequency, Hz               */
-    "maneuver.cycles",         /* sine steer: number of periods           */
-    "driver.preview_time_s",   /* preview distance = time x speed, s      */
-    "driver.curvature_gain_m", /* steer per path curvature (MMD's)       */
-    "driver.lag_s",            /* first-order steering lag, s             */
-    "driver.handwheel_max_deg", /* steering-wheel angle limit, deg        */
-    "driver.handwheel_rate_deg_s", /* steering-wheel rate limit, 0 = none */
-    "driver.speed_bandwidth",  /* speed loop double pole, 1/s             */
-    "course.width_m",          /* vehicle width for the cones (model's)   */
-    "course.offset_m",         /* ISO 3888-1 lateral offset, m (3.5)      */
-    "course.offset_datum",     /* right_edges | lane1_centre              */
-    "course.run_in_m",         /* straight approach before the first gate */
-    "course.run_out_m",        /* straight run after the course's end, m  */
-    "course.gate_spacing_m",   /* largest distance between cone gates, m  */
+    NULL,
 };
-#define N_HOST_KEYS (sizeof host_keys / sizeof host_keys[0])
+
+/* Every host key's table, NULL-terminated each: run/'s own and those of
+ * the layers below that read a host section. */
+static const char *const *const host_key_tables[] = {run_keys,
+                                                     mmd_maneuver_keys};
 
 void mmd_run_options_init(struct mmd_run_options *o)
 {
@@ -186,29 +171,58 @@ const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
     return st;
 }
 
-/* Every key in a host section must be a known host key. */
+/* Every host key, from host_key_tables, into one malloc'd list; *n is
+ * its length.  NULL when out of memory. */
+static const char **all_host_keys(size_t *n)
+{
+    const size_t n_tables = sizeof host_key_tables / sizeof host_key_tables[0];
+    const char **all;
+
+    *n = 0;
+    for (size_t t = 0; t < n_tables; t++)
+        for (const char *const *k = host_key_tables[t]; *k; k++)
+            (*n)++;
+    all = malloc(*n * sizeof *all);
+    if (!all)
+        return NULL;
+    *n = 0;
+    for (size_t t = 0; t < n_tables; t++)
+        for (const char *const *k = host_key_tables[t]; *k; k++)
+            all[(*n)++] = *k;
+    return all;
+}
+
+/* Every key in a host section must be a known host key.  Returns 0, -1
+ * with err, or -2 when out of memory. */
 static int check_host_keys(const struct mmd_settings *s, char *err,
                            size_t errlen)
 {
-    for (size_t i = 0; i < s->n; i++) {
+    size_t n_keys;
+    const char **keys = all_host_keys(&n_keys);
+    int rc = 0;
+
+    if (!keys)
+        return -2;
+    for (size_t i = 0; i < s->n && rc == 0; i++) {
         const struct mmd_setting *st = &s->v[i];
         int known = 0;
         char where[1100];
 
         if (!mmd_is_host_key(st->key, mmd_host_sections))
             continue;
-        for (size_t k = 0; k < N_HOST_KEYS && !known; k++)
-            known = strcmp(st->key, host_keys[k]) == 0;
+        for (size_t k = 0; k < n_keys && !known; k++)
+            known = strcmp(st->key, keys[k]) == 0;
         if (!known) {
-            const char *near = mmd_nearest(st->key, host_keys, N_HOST_KEYS);
+            const char *near = mmd_nearest(st->key, keys, n_keys);
             mmd_setting_where(st, where, sizeof where);
             snprintf(err, errlen, "%sunknown key '%s'%s%s%s", where, st->key,
                      near ? " (did you mean '" : "", near ? near : "",
                      near ? "'?)" : "");
-            return -1;
+            rc = -1;
         }
     }
-    return 0;
+    free(keys);
+    return rc;
 }
 
 /* Command-line options as settings, so they share the checks and the
@@ -595,8 +609,12 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     if (put_options(&run->settings, opt) < 0)
         goto oom;
     mmd_settings_free(&scen);
-    if (check_host_keys(&run->settings, err, sizeof err) < 0)
+    switch (check_host_keys(&run->settings, err, sizeof err)) {
+    case -1:
         goto fail;
+    case -2:
+        goto oom;
+    }
 
     if ((st = mmd_run_setting(run, "scenario.model"))) {
         /* A model named by a path in a scenario is relative to it. */

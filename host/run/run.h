@@ -3,9 +3,11 @@
  * settings, the loaded plugin, one configured model instance per thread,
  * and run.json.
  *
- * Host keys live in the sections listed in mmd_host_keys (scenario, grid,
- * controller, ...); every other key goes to the model.  A host key that is
- * not in the list is an error at its file:line with the nearest valid key.
+ * Host keys live in the sections listed in mmd_host_sections (scenario,
+ * grid, controller, ...; core/reserved.h); every other key goes to the
+ * model.  Each section's keys are listed beside the code that reads them
+ * (run.c's own, mmd_maneuver_keys); a host key in none of the lists is an
+ * error at its file:line with the nearest valid key.
  */
 #ifndef MMD_RUN_H
 #define MMD_RUN_H
