@@ -1,8 +1,10 @@
 /*
- * diagram_job.c -- `mmd diagram`'s job once the run is prepared: the sweep
- * (one method or both), crosscheck.csv, the analysis, the picture on a
- * thread of its own (which loads the plotting libraries during the sweep)
- * while the main thread writes mmd.csv and run.json, the summary.
+ * diagram_job.c -- `mmd diagram`'s job once the run is prepared, read top
+ * down in mmd_run_diagram(): prepare, the sweep (one method or both, and
+ * crosscheck.csv), the dedicated solves, the analysis and metrics.json,
+ * the outputs (mmd.csv, run.json) while the picture is drawn on a thread
+ * of its own (which loads the plotting libraries during the sweep), the
+ * summary and the exit code.
  */
 #include "run/run.h"
 
@@ -221,7 +223,7 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
     if (run->opt.resume && mmd_run_resume_keep(run, d, &keep) < 0)
         return MMD_EXIT_CONFIG;
     run->sweep.keep_line = keep;
-    /* the dedicated solves once the run's method is in (analysis_phase) */
+    /* the dedicated solves once the run's method is in (dedicated_phase) */
     run->sweep.after = ded ? mmd_dedicated_job_after : NULL;
     run->sweep.after_ctx = ded;
     rc = mmd_run_sweep(run, run->method == MMD_METHOD_STEADY ? MMD_METHOD_STEADY
@@ -258,40 +260,140 @@ static int sweep_phase(struct mmd_run *run, struct mmd_diagram *d,
     return rc;
 }
 
-/* Analysis phase: the analysis and metrics.json.  Sets *have when there
- * is an analysis (then *an must be freed); returns 0, or -1 with err when
- * metrics.json could not be written. */
-static int analysis_phase(const struct mmd_run *run,
-                          const struct mmd_diagram *d,
-                          const struct mmd_sweep_stats *stats,
-                          struct mmd_dedicated_job *ded,
-                          struct mmd_analysis *an, int *have,
-                          int *misconduct, char *err, size_t errlen)
-{
-    char path[4200];
-    double t = mmd_now();
-    int rc = 0;
+/* A diagram run's state from phase to phase (mmd_run_diagram). */
+struct diagram_job {
+    struct mmd_run *run;
+    struct mmd_diagram d;
+    struct mmd_sweep_stats stats;
+    struct mmd_dedicated_job *ded;  /* NULL: out of memory for it        */
+    struct mmd_analysis an;
+    int have_analysis;              /* an is set (and must be freed)     */
+    int ded_misconduct;             /* the model misbehaved in them      */
+    double t_analysis;              /* when the analysis began           */
+    int out_rc;                     /* 0, or -1 with err: metrics.json or
+                                       the pictures could not be written */
+    char err[2048];
+    struct picture_job pic;
+    struct picture_thread pth;
+    pthread_t picture;
+    int drawing;                    /* the picture's thread is running   */
+    int picture_wanted;
+    struct table_writer tw;
+};
 
-    *have = mmd_analyze(d, an, err, errlen) == 0;
-    *misconduct = 0;
-    if (!*have) {
-        mmd_log(MMD_LOG_WARNING, "no analysis: %s", err);
-    } else {
+/* Prepare phase: the output folder, the grid (with room for the states
+ * the dedicated solves start from), the dedicated-solve job, and the
+ * picture's thread, which the sweep starts.  Returns an enum mmd_exit
+ * code; on failure nothing is left to free. */
+static int prepare_phase(struct diagram_job *j, struct mmd_run *run)
+{
+    j->run = run;
+    j->pic.state = PIC_WAIT;
+    j->pic.rc = 0;
+    if (mmd_make_dirs(run->write_dir, j->err, sizeof j->err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", j->err);
+        return MMD_EXIT_IO;
+    }
+    if (mmd_run_alloc_diagram(run, &j->d) < 0) {
+        mmd_nomem_log("out of memory for the grid");
+        return MMD_EXIT_NOMEM;
+    }
+    if (mmd_diagram_alloc_states(&j->d, run->inst[0].nx) < 0) {
+        mmd_diagram_free(&j->d);
+        mmd_nomem_log("out of memory for the grid");
+        return MMD_EXIT_NOMEM;
+    }
+    j->ded = mmd_dedicated_job_new(&run->solver, j->d.n_steer, j->d.n_beta);
+    picture_start(&j->pic, &j->picture, &j->drawing, run->opt.no_plot, run,
+                  &j->pth);
+    return MMD_EXIT_OK;
+}
+
+/* Analysis phase: what the grid says (analysis.h). */
+static void analysis_phase(struct diagram_job *j)
+{
+    j->t_analysis = mmd_now();
+    j->have_analysis = mmd_analyze(&j->d, &j->an, j->err, sizeof j->err) == 0;
+    if (!j->have_analysis)
+        mmd_log(MMD_LOG_WARNING, "no analysis: %s", j->err);
+}
+
+/* Dedicated-solve phase: the values the sweep's after-job solved for
+ * into the analysis (dedicated.h), or the grid's own when they are
+ * missing; the job is freed. */
+static void dedicated_phase(struct diagram_job *j)
+{
+    if (j->have_analysis) {
         if (mmd_interrupted())
             ;   /* stop within a second: the grid's metrics will do */
-        else if (!ded)
+        else if (!j->ded)
             mmd_nomem_log("metrics from the grid only: out of memory for "
                           "the dedicated solves");
-        else if ((*misconduct = mmd_dedicated_job_take(
-                      ded, stats, d->model, an, err, errlen)) != 0)
-            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s", err);
-        *misconduct = *misconduct > 0;
-        snprintf(path, sizeof path, "%s/metrics.json", run->write_dir);
-        rc = mmd_analysis_write_json(d, an, path, err, errlen);
-        mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
-                mmd_now() - t);
+        else if ((j->ded_misconduct = mmd_dedicated_job_take(
+                      j->ded, &j->stats, j->d.model, &j->an, j->err,
+                      sizeof j->err)) != 0)
+            mmd_log(MMD_LOG_WARNING, "metrics from the grid only: %s",
+                    j->err);
+        j->ded_misconduct = j->ded_misconduct > 0;
     }
-    return rc;
+    mmd_dedicated_job_free(j->ded);
+    j->ded = NULL;
+}
+
+/* Metrics phase: metrics.json from the analysis. */
+static void metrics_phase(struct diagram_job *j)
+{
+    char path[4200];
+
+    if (!j->have_analysis)
+        return;
+    snprintf(path, sizeof path, "%s/metrics.json", j->run->write_dir);
+    j->out_rc = mmd_analysis_write_json(&j->d, &j->an, path, j->err,
+                                        sizeof j->err);
+    mmd_log(MMD_LOG_DEBUG, "analysis and metrics.json %.3f s",
+            mmd_now() - j->t_analysis);
+}
+
+/* Picture phase, its start: the picture's thread draws mmd.svg and
+ * mmd.png (or quits) while this thread writes the tables. */
+static void pictures_begin(struct diagram_job *j)
+{
+    j->picture_wanted = j->have_analysis && j->out_rc == 0 &&
+                        !j->run->opt.no_plot;
+    j->pic.d = &j->d;
+    j->pic.an = &j->an;
+    snprintf(j->pic.stem, sizeof j->pic.stem, "%s/mmd", j->run->write_dir);
+    if (j->drawing)
+        picture_tell(&j->pic, j->picture_wanted ? PIC_DRAW : PIC_QUIT);
+}
+
+/* Output phase: mmd.csv and run.json. */
+static void outputs_phase(struct diagram_job *j)
+{
+    j->tw.run = j->run;
+    j->tw.d = &j->d;
+    j->tw.stats = &j->stats;
+    j->tw.method = j->run->method == MMD_METHOD_BOTH ? "both" : j->d.method;
+    j->tw.err[0] = '\0';
+    write_tables(&j->tw);
+}
+
+/* Picture phase, its end: the thread's pictures joined (or drawn here
+ * when there is no thread). */
+static void pictures_end(struct diagram_job *j)
+{
+    if (j->drawing)
+        pthread_join(j->picture, NULL);
+    else if (j->picture_wanted)
+        picture_draw(&j->pic);
+    picture_stop(&j->pic, j->picture, 0);
+    if (j->picture_wanted) {
+        mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", j->pic.seconds);
+        if (j->pic.rc < 0) {
+            j->out_rc = -1;
+            snprintf(j->err, sizeof j->err, "%s", j->pic.err);
+        }
+    }
 }
 
 /* Summary phase: what converged, why the rest did not, the headline. */
@@ -326,109 +428,82 @@ static void summary_phase(const struct mmd_run *run,
                 an->headline.stability_index_per_g);
 }
 
-int mmd_run_diagram(struct mmd_run *run)
+/* Verdict: the exit code of a run whose files are written. */
+static int verdict(const struct diagram_job *j)
 {
-    struct mmd_diagram d;
-    struct mmd_sweep_stats stats;
-    struct mmd_analysis an;
-    struct picture_job pic = {.state = PIC_WAIT, .rc = 0};
-    struct picture_thread pth;
-    struct table_writer tw;
-    char err[2048];
-    int rc, have_analysis, drawing, plot_rc, picture_wanted, ded_misconduct;
-    struct mmd_dedicated_job *ded;
-    size_t total;
-    pthread_t picture;
+    const struct mmd_sweep_stats *stats = &j->stats;
+    size_t total = j->d.n_steer * j->d.n_beta;
 
-    if (mmd_make_dirs(run->write_dir, err, sizeof err) < 0) {
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        return MMD_EXIT_IO;
-    }
-    if (mmd_run_alloc_diagram(run, &d) < 0) {
-        mmd_nomem_log("out of memory for the grid");
-        return MMD_EXIT_NOMEM;
-    }
-    /* the dedicated solves start from the sweep's states */
-    if (mmd_diagram_alloc_states(&d, run->inst[0].nx) < 0) {
-        mmd_diagram_free(&d);
-        mmd_nomem_log("out of memory for the grid");
-        return MMD_EXIT_NOMEM;
-    }
-    total = d.n_steer * d.n_beta;
-    ded = mmd_dedicated_job_new(&run->solver, d.n_steer, d.n_beta);
-    picture_start(&pic, &picture, &drawing, run->opt.no_plot, run, &pth);
-    rc = sweep_phase(run, &d, &stats, ded);
-    if (rc != MMD_EXIT_OK) {
-        picture_stop(&pic, picture, drawing);
-        mmd_dedicated_job_free(ded);
-        mmd_diagram_free(&d);
-        return rc;
-    }
-    /* The analysis first, since the picture needs it; the picture is
-     * drawn while this thread writes mmd.csv and run.json. */
-    plot_rc = analysis_phase(run, &d, &stats, ded, &an, &have_analysis,
-                             &ded_misconduct, err, sizeof err);
-    mmd_dedicated_job_free(ded);
-    picture_wanted = have_analysis && plot_rc == 0 && !run->opt.no_plot;
-    pic.d = &d;
-    pic.an = &an;
-    snprintf(pic.stem, sizeof pic.stem, "%s/mmd", run->write_dir);
-    if (drawing)
-        picture_tell(&pic, picture_wanted ? PIC_DRAW : PIC_QUIT);
-    tw.run = run;
-    tw.d = &d;
-    tw.stats = &stats;
-    tw.method = run->method == MMD_METHOD_BOTH ? "both" : d.method;
-    tw.err[0] = '\0';
-    write_tables(&tw);
-    if (drawing)
-        pthread_join(picture, NULL);
-    else if (picture_wanted)
-        picture_draw(&pic);
-    picture_stop(&pic, picture, 0);
-    if (picture_wanted) {
-        mmd_log(MMD_LOG_DEBUG, "mmd.svg and mmd.png %.3f s", pic.seconds);
-        if (pic.rc < 0) {
-            plot_rc = -1;
-            snprintf(err, sizeof err, "%s", pic.err);
-        }
-    }
-    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, then its dedicated solves %.3f s; "
-            "mmd.csv and run.json %.3f s", stats.wall_time, stats.after_time,
-            tw.seconds);
-    run->wrote = tw.rc == 0;
-    if (tw.rc < 0)
-        snprintf(err, sizeof err, "%s", tw.err);
-    if (tw.rc < 0 || plot_rc < 0) {
-        if (have_analysis)
-            mmd_analysis_free(&an);
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        mmd_diagram_free(&d);
-        return MMD_EXIT_IO;
-    }
-    summary_phase(run, &d, &stats, &an, have_analysis);
-    if (have_analysis)
-        mmd_analysis_free(&an);
-    mmd_diagram_free(&d);
-    if (stats.interrupted || mmd_interrupted())
+    if (stats->interrupted || mmd_interrupted())
         return mmd_interrupt_exit_code();
     /* A model that crashed, exited, hung or overran its outputs failed,
      * however many points converged (exit() is never a success). */
-    if (stats.misconduct > 0) {
+    if (stats->misconduct > 0) {
         mmd_log(MMD_LOG_ERROR, "the model misbehaved at %zu of %zu points "
-                "(see above); the rest was written", stats.misconduct, total);
+                "(see above); the rest was written", stats->misconduct, total);
         return MMD_EXIT_MODEL;
     }
-    if (ded_misconduct) {
+    if (j->ded_misconduct) {
         mmd_log(MMD_LOG_ERROR, "the model misbehaved in the dedicated solves "
                 "(see above); the diagram and the grid's metrics were written");
         return MMD_EXIT_MODEL;
     }
-    if ((double)stats.converged < run->min_converged * (double)total) {
+    if ((double)stats->converged < j->run->min_converged * (double)total) {
         mmd_log(MMD_LOG_ERROR,
                 "only %zu of %zu points converged (minimum %.0f%%)",
-                stats.converged, total, 100.0 * run->min_converged);
+                stats->converged, total, 100.0 * j->run->min_converged);
         return MMD_EXIT_MODEL;
     }
     return MMD_EXIT_OK;
+}
+
+/* A diagram run, phase by phase. */
+int mmd_run_diagram(struct mmd_run *run)
+{
+    struct diagram_job j = {0};
+    int rc;
+
+    /* prepare: the folder, the grid, the dedicated-solve job, the picture */
+    if ((rc = prepare_phase(&j, run)) != MMD_EXIT_OK)
+        return rc;
+    /* sweep: every point (the dedicated solves run as its after-job) */
+    rc = sweep_phase(run, &j.d, &j.stats, j.ded);
+    if (rc != MMD_EXIT_OK) {
+        picture_stop(&j.pic, j.picture, j.drawing);
+        mmd_dedicated_job_free(j.ded);
+        mmd_diagram_free(&j.d);
+        return rc;
+    }
+    /* analysis: what the grid says */
+    analysis_phase(&j);
+    /* dedicated solves: their values into the analysis */
+    dedicated_phase(&j);
+    /* metrics: metrics.json */
+    metrics_phase(&j);
+    /* pictures: drawn on their thread while the outputs are written */
+    pictures_begin(&j);
+    /* outputs: mmd.csv and run.json */
+    outputs_phase(&j);
+    /* pictures: waited for */
+    pictures_end(&j);
+    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, then its dedicated solves %.3f s; "
+            "mmd.csv and run.json %.3f s", j.stats.wall_time,
+            j.stats.after_time, j.tw.seconds);
+    run->wrote = j.tw.rc == 0;
+    if (j.tw.rc < 0)
+        snprintf(j.err, sizeof j.err, "%s", j.tw.err);
+    if (j.tw.rc < 0 || j.out_rc < 0) {
+        if (j.have_analysis)
+            mmd_analysis_free(&j.an);
+        mmd_log(MMD_LOG_ERROR, "%s", j.err);
+        mmd_diagram_free(&j.d);
+        return MMD_EXIT_IO;
+    }
+    /* summary: what converged, the headline */
+    summary_phase(run, &j.d, &j.stats, &j.an, j.have_analysis);
+    rc = verdict(&j);
+    if (j.have_analysis)
+        mmd_analysis_free(&j.an);
+    mmd_diagram_free(&j.d);
+    return rc;
 }
