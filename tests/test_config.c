@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "core/settings.h"
+#include "core/limits.h"
 #include "core/status.h"
 
 #define MMD BUILD_DIR "/mmd"
@@ -72,6 +73,17 @@ Test(config, unknown_host_key_names_file_line_and_suggests)
     cr_expect(strstr(out, "s.ini:4:"), "%s", out);
     cr_expect(strstr(out, "grid.bta"), "%s", out);
     cr_expect(strstr(out, "did you mean 'grid.beta'"), "%s", out);
+}
+
+/* -j takes 1..MMD_JOBS_MAX workers, and the message tells the limit. */
+Test(config, jobs_limit_is_told_and_kept)
+{
+    char out[4096], cmd[128], want[64];
+
+    snprintf(cmd, sizeof cmd, "diagram -q --no-plot -o o -j %d", MMD_JOBS_MAX + 1);
+    cr_assert_eq(run_mmd(cmd, out, sizeof out), MMD_EXIT_USAGE, "%s", out);
+    snprintf(want, sizeof want, "1..%d", MMD_JOBS_MAX);
+    cr_expect(strstr(out, want), "%s", out);
 }
 
 /* The [maneuver], [driver] and [course] keys are listed beside their

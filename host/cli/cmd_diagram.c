@@ -6,6 +6,7 @@
  * the dedicated options.  The scenario's host sections ([scenario], [grid],
  * [controller]) configure the run itself.
  */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -17,6 +18,7 @@
 #include "model/isolate.h"
 #include "base/log.h"
 #include "run/run.h"
+#include "core/limits.h"
 #include "core/status.h"
 #include "solve/sweep.h"
 
@@ -28,10 +30,10 @@ static void usage(FILE *out)
 "Compute a Milliken Moment Diagram by controlled simulation: every\n"
 "(steer, sideslip) point of the grid is held by a simulated tether (PID on\n"
 "sideslip driving an external yaw moment) and a speed hold until steady.\n"
-"With no scenario: the paper's Big Car at 70 km/h, steering wheel\n"
-"-320..320 deg by 16, sideslip -9..9 deg by 0.1 (7,421 points).\n"
+"With no scenario: the paper's Big Car at %.0f km/h, steering wheel\n"
+"-%.0f..%.0f deg by %.0f, sideslip -%.0f..%.0f deg by %.1f (%.0f points).\n"
 "\n"
-"  --model M          plugin path or name (default bicycle3dof); a scenario\n"
+"  --model M          plugin path or name (default %s); a scenario\n"
 "                     with [scenario] models = A B runs each into DIR/<model>/\n"
 "                     and compares them in DIR (the fidelity comparison)\n"
 "  --vehicle FILE     vehicle INI (default: the scenario's, else the model's\n"
@@ -45,9 +47,9 @@ static void usage(FILE *out)
 "  --method M         dynamic (default), steady or both\n"
 "  -j N               threads (default: all cores; output is the same)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
-"  --min-converged F  exit 4 if fewer than this fraction converge (0.9)\n"
-"  --max-points N     refuse grids of more points (default 10000000)\n"
-"  --max-angle DEG    refuse |beta| or |road-wheel steer| beyond (45, < 90)\n"
+"  --min-converged F  exit 4 if fewer than this fraction converge (%.1f)\n"
+"  --max-points N     refuse grids of more points (default %.0f)\n"
+"  --max-angle DEG    refuse |beta| or |road-wheel steer| beyond (%.0f, <= %.0f)\n"
 "  --no-plot          tables only (draw later with mmd plot DIR)\n"
 "  --isolate MODE     process (default): every model call in worker\n"
 "                     processes, a crash or hang costs its point only;\n"
@@ -64,7 +66,17 @@ static void usage(FILE *out)
 "too few points converged, 5 output not written or the folder in use by\n"
 "another run, 7 out of memory, 130/143 interrupted by SIGINT/SIGTERM (what\n"
 "was finished is written; --resume DIR goes on).  DIR holds one complete\n"
-"run: written aside, switched in whole.\n");
+"run: written aside, switched in whole.\n",
+            MMD_DEFAULT_SPEED_KPH, MMD_DEFAULT_HANDWHEEL_MAX_DEG,
+            MMD_DEFAULT_HANDWHEEL_MAX_DEG, MMD_DEFAULT_HANDWHEEL_STEP_DEG,
+            MMD_DEFAULT_BETA_MAX_DEG, MMD_DEFAULT_BETA_MAX_DEG,
+            MMD_DEFAULT_BETA_STEP_DEG,
+            (2 * MMD_DEFAULT_HANDWHEEL_MAX_DEG / MMD_DEFAULT_HANDWHEEL_STEP_DEG +
+             1) * floor(2 * MMD_DEFAULT_BETA_MAX_DEG / MMD_DEFAULT_BETA_STEP_DEG +
+                        1.5),
+            MMD_DEFAULT_MODEL, MMD_DEFAULT_MIN_CONVERGED,
+            MMD_DEFAULT_MAX_POINTS, MMD_DEFAULT_MAX_ANGLE_DEG,
+            MMD_HARD_MAX_ANGLE_DEG);
 }
 
 /* A scenario whose [scenario] models key names several models (the

@@ -25,6 +25,7 @@
 #include "base/atomic.h"
 #include "cli/commands.h"
 #include "core/diagram.h"
+#include "core/limits.h"
 #include "model/isolate.h"
 #include "base/infile.h"
 #include "base/log.h"
@@ -47,7 +48,7 @@ static void usage(FILE *out)
 "[maneuver] type = lane_change (ISO 3888-1 with a preview driver, default),\n"
 "step_steer or sine_steer (open loop); see the scenarios/ folder.\n"
 "\n"
-"  --model M          plugin path or name (default bicycle3dof)\n"
+"  --model M          plugin path or name (default %s)\n"
 "  --vehicle FILE     vehicle INI (default: the scenario's, else the model's\n"
 "                     own defaults, the Big Car for the shipped models;\n"
 "                     none: the model's defaults whatever the scenario says)\n"
@@ -72,7 +73,8 @@ static void usage(FILE *out)
 "DIR/mmd-with-trajectory.svg/png, DIR/margins.svg/png and, when computed,\n"
 "the MMD in DIR/mmd/.  Exit codes: 0 ok (also when a cone was hit: see\n"
 "maneuver.json), 1 usage, 2 config, 3 plugin load, 4 model failure,\n"
-"5 output not written or DIR in use by another run, 6 --mmd does not match.\n");
+"5 output not written or DIR in use by another run, 6 --mmd does not match.\n",
+            MMD_DEFAULT_MODEL);
 }
 
 /* Two values of a parameter are the same when their strings are, or, for

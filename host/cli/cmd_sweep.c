@@ -14,6 +14,7 @@
 #include "cli/commands.h"
 #include "base/log.h"
 #include "base/progress.h"
+#include "core/limits.h"
 #include "core/status.h"
 #include "study/study.h"
 
@@ -70,7 +71,7 @@ static int parse_shard(const char *v, int *i, int *n)
 static int default_jobs(void)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
-    return n > 0 ? (int)(n > 256 ? 256 : n) : 1;
+    return n > 0 ? (int)(n > MMD_JOBS_MAX ? MMD_JOBS_MAX : n) : 1;
 }
 
 static int collect(int argc, char **argv)
@@ -247,8 +248,9 @@ int cmd_sweep(int argc, char **argv)
             mmd_log_set_verbosity(MMD_LOG_DEBUG);
         } else if (strcmp(a, "-j") == 0 && v) {
             jobs = (int)strtol(v, &end, 10);
-            if (*end || jobs < 1 || jobs > 256) {
-                fprintf(stderr, "mmd sweep: -j expects 1..256\n");
+            if (*end || jobs < 1 || jobs > MMD_JOBS_MAX) {
+                fprintf(stderr, "mmd sweep: -j expects 1..%d\n",
+                        MMD_JOBS_MAX);
                 return MMD_EXIT_USAGE;
             }
             k++;

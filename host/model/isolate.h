@@ -28,13 +28,8 @@
 
 enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
 
-/* Default --point-timeout, s: a worker is killed when none of its model
- * calls returned for this long.  The slowest whole point of the shipped
- * models on the paper grid (14-DOF, dynamic: 250 evaluations) took about
- * 11 ms on the loaded 2-core development machine, and a single call is a
- * small part of that; ten seconds leave three orders of magnitude for
- * slow machines and sanitizer builds. */
-#define MMD_POINT_TIMEOUT_DEFAULT 10.0
+/* Default --point-timeout: MMD_POINT_TIMEOUT_DEFAULT (core/limits.h). */
+#include "core/limits.h"
 
 /* Model calls, for the messages. */
 enum mmd_call {

@@ -19,6 +19,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "core/limits.h"
 #include "model/isolate.h"
 #include "model/model.h"
 #include "core/reserved.h"
@@ -29,14 +30,13 @@
 
 
 /* The sample of the default grid: the paper's steering-wheel range
- * -320..320 deg and sideslip -9..9 deg (run.c's defaults), 5 x 5, at the
- * default 70 km/h. */
+ * and sideslip extents of core/limits.h, 5 x 5, at the default speed. */
 #define N_STEER 5
 #define N_BETA 5
 #define N_SAMPLE (N_STEER * N_BETA)
-#define HANDWHEEL_MAX_DEG 320.0
-#define BETA_MAX_DEG 9.0
-#define SPEED_KPH 70.0
+#define HANDWHEEL_MAX_DEG MMD_DEFAULT_HANDWHEEL_MAX_DEG
+#define BETA_MAX_DEG MMD_DEFAULT_BETA_MAX_DEG
+#define SPEED_KPH MMD_DEFAULT_SPEED_KPH
 
 /* Entries past the end of each array the model writes, to catch writes
  * beyond it. */
@@ -691,20 +691,22 @@ static void check_finite(struct ctx *c, struct mmd_check_result *r)
     }
     if (usable == 0) {
         say(r, MMD_CHECK_FAIL, "no point of the %d sampled from the default "
-            "grid could be computed (at 70 km/h)%s", N_SAMPLE, "");
+            "grid could be computed (at %.0f km/h)%s", N_SAMPLE, SPEED_KPH,
+            "");
         return;
     }
     c->sample_ok = 1;
     if (positive)
-        say(r, MMD_CHECK_PASS, "%d points of the default grid at 70 km/h (%d "
-            "at their steady state): outputs and derivatives finite at the %d "
-            "computable; %d returned > 0 (out of the model's range, left out "
-            "of the probes), first: %s", N_SAMPLE, steady, usable, positive,
+        say(r, MMD_CHECK_PASS, "%d points of the default grid at %.0f km/h "
+            "(%d at their steady state): outputs and derivatives finite at "
+            "the %d computable; %d returned > 0 (out of the model's range, "
+            "left out of the probes), first: %s", N_SAMPLE, SPEED_KPH, steady,
+            usable, positive,
             first);
     else
-        say(r, MMD_CHECK_PASS, "%d points of the default grid at 70 km/h (%d "
-            "at their steady state, the rest at the initial state): outputs "
-            "and derivatives finite", N_SAMPLE, steady);
+        say(r, MMD_CHECK_PASS, "%d points of the default grid at %.0f km/h "
+            "(%d at their steady state, the rest at the initial state): "
+            "outputs and derivatives finite", N_SAMPLE, SPEED_KPH, steady);
 }
 
 static void check_velocities(struct ctx *c, struct mmd_check_result *r)

@@ -16,6 +16,7 @@
 #include "model/fmu/fmu.h"
 #include "model/isolate.h"
 #include "base/log.h"
+#include "core/limits.h"
 #include "core/status.h"
 
 /* The host keys run/ reads itself, with what they mean; the other host
@@ -250,15 +251,23 @@ static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
     return 0;
 }
 
+/* The range `key`, or the fallback when it is not set (a key given
+ * without a fallback must be set). */
 static int read_range(const struct mmd_run *run, const char *key,
-                      const char *fallback, struct mmd_range *r, char *err,
-                      size_t errlen)
+                      const struct mmd_range *fallback, struct mmd_range *r,
+                      char *err, size_t errlen)
 {
     const struct mmd_setting *st = mmd_run_setting(run, key);
     char where[1100], e[256];
 
-    if (!st)
-        return mmd_range_parse(fallback, r, err, errlen);
+    if (!st && fallback) {
+        *r = *fallback;
+        return 0;
+    }
+    if (!st) {
+        snprintf(err, errlen, "%s: not set", key);
+        return -1;
+    }
     if (mmd_range_parse(st->value, r, e, sizeof e) < 0) {
         mmd_setting_where(st, where, sizeof where);
         snprintf(err, errlen, "%s%s: %s", where, key, e);
@@ -303,16 +312,8 @@ static double range_extent(const struct mmd_range *r)
     return fmax(fabs(r->from), fabs(r->to));
 }
 
-/* The caps on the grid: its size (memory: the points are kept until the
- * tables are written) and the plausibility of its angles.  Beyond 45 deg
- * of sideslip or road-wheel steer no car is in a steady turn a tire model
- * was fitted for (passenger-car steering locks are 35..40 deg; sideslip
- * in a drift rarely passes 40); at 90 deg the car moves sideways, and the
- * models' slip angles fold over. */
-#define MMD_DEFAULT_MAX_POINTS 1e7
-#define MMD_DEFAULT_MAX_ANGLE_DEG 45.0
-#define MMD_HARD_MAX_ANGLE_DEG 89.0
-
+/* The caps on the grid (core/limits.h): its size and the plausibility of
+ * its angles. */
 static int check_grid(struct mmd_run *run, char *err, size_t errlen)
 {
     const struct mmd_setting *st;
@@ -363,11 +364,19 @@ static int check_grid(struct mmd_run *run, char *err, size_t errlen)
     return 0;
 }
 
+/* The default grid's ranges, deg (core/limits.h). */
+static const struct mmd_range default_handwheel = {
+    -MMD_DEFAULT_HANDWHEEL_MAX_DEG, MMD_DEFAULT_HANDWHEEL_MAX_DEG,
+    MMD_DEFAULT_HANDWHEEL_STEP_DEG};
+static const struct mmd_range default_beta = {
+    -MMD_DEFAULT_BETA_MAX_DEG, MMD_DEFAULT_BETA_MAX_DEG,
+    MMD_DEFAULT_BETA_STEP_DEG};
+
 /* Host settings into run fields. */
 static int read_host(struct mmd_run *run, char *err, size_t errlen)
 {
     const struct mmd_setting *st;
-    double kph = 70.0, tol_beta_deg;
+    double kph = MMD_DEFAULT_SPEED_KPH, tol_beta_deg;
     struct mmd_solver_config *sc = &run->solver;
 
     if (read_number(run, "scenario.speed_kph", 1.0, 500.0, &kph, err, errlen))
@@ -382,18 +391,20 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         return -1;
     }
     if (mmd_run_setting(run, "grid.steer")) {
-        if (read_range(run, "grid.steer", "", &run->steer_deg, err, errlen))
+        if (read_range(run, "grid.steer", NULL, &run->steer_deg, err, errlen))
             return -1;
     } else {
         struct mmd_range hw;
         double ratio = run->inst[0].k.steering_ratio;
-        if (read_range(run, "grid.handwheel", "-320:320:16", &hw, err, errlen))
+        if (read_range(run, "grid.handwheel", &default_handwheel, &hw, err,
+                       errlen))
             return -1;
         run->steer_deg.from = hw.from / ratio;
         run->steer_deg.to = hw.to / ratio;
         run->steer_deg.step = hw.step / ratio;
     }
-    if (read_range(run, "grid.beta", "-9:9:0.1", &run->beta_deg, err, errlen))
+    if (read_range(run, "grid.beta", &default_beta, &run->beta_deg, err,
+                   errlen))
         return -1;
 
     run->method = MMD_METHOD_DYNAMIC;
@@ -451,7 +462,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     if (check_grid(run, err, errlen) < 0)
         return -1;
 
-    run->min_converged = 0.9;
+    run->min_converged = MMD_DEFAULT_MIN_CONVERGED;
     if (run->opt.min_converged &&
         (!mmd_parse_number(run->opt.min_converged, &run->min_converged) ||
          !(run->min_converged >= 0 && run->min_converged <= 1))) {
@@ -473,7 +484,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     } else if (run->opt.scenario) {
         label_from_path(run->opt.scenario, run->name, sizeof run->name);
     } else {
-        snprintf(run->name, sizeof run->name, "bigcar-70kph");
+        snprintf(run->name, sizeof run->name, MMD_DEFAULT_RUN_NAME);
     }
     if (run->opt.out_dir)
         snprintf(run->out_dir, sizeof run->out_dir, "%s", run->opt.out_dir);
@@ -489,9 +500,11 @@ static int parse_jobs(const char *s)
     char *end;
 
     if (!s)
-        return n > 0 ? (int)(n > 64 ? 64 : n) : 1;
+        return n > 0 ? (int)(n > MMD_JOBS_DEFAULT_MAX ? MMD_JOBS_DEFAULT_MAX
+                                                      : n)
+                     : 1;
     n = strtol(s, &end, 10);
-    return (*end || n < 1 || n > 256) ? -1 : (int)n;
+    return (*end || n < 1 || n > MMD_JOBS_MAX) ? -1 : (int)n;
 }
 
 /* Loading the plugin and setting up one instance, first in a worker
@@ -558,7 +571,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     struct mmd_settings scen = {0};
     char err[2048] = "";
     const struct mmd_setting *st;
-    const char *model = "bicycle3dof";
+    const char *model = MMD_DEFAULT_MODEL;
     char model_path[4096];
     int code = MMD_EXIT_CONFIG, threads;
 
@@ -568,7 +581,8 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
         return MMD_EXIT_USAGE;
     run->jobs = parse_jobs(opt->jobs);
     if (run->jobs < 0) {
-        fprintf(stderr, "mmd: -j expects a number of threads 1..256\n");
+        fprintf(stderr, "mmd: -j expects a number of threads 1..%d\n",
+                MMD_JOBS_MAX);
         return MMD_EXIT_USAGE;
     }
     if (opt->scenario && mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0)

@@ -20,6 +20,7 @@
 #include <unistd.h>
 
 #include "solve/fit.h"
+#include "core/limits.h"
 #include "model/isolate.h"
 #include "base/log.h"
 #include "base/progress.h"
@@ -442,11 +443,11 @@ static void *thread_main(void *arg)
 static void run_threads(struct worker *w, int jobs, int phase,
                         const struct mmd_sweep_progress *pr)
 {
-    struct thread_arg a[256];
+    struct thread_arg a[MMD_JOBS_MAX];
     struct mmd_call_rec *caller = mmd_call_now;
     int started = 0;
 
-    for (int k = 1; k < jobs && k < 256; k++) {
+    for (int k = 1; k < jobs && k < MMD_JOBS_MAX; k++) {
         a[k].w = &w[k];
         a[k].phase = phase;
         if (pthread_create(&w[k].thread, NULL, thread_main, &a[k]) != 0)

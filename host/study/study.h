@@ -44,9 +44,8 @@
 
 #include <stddef.h>
 
+#include "core/limits.h" /* MMD_STUDY_MAX_KEYS */
 #include "core/settings.h"
-
-#define MMD_STUDY_MAX_KEYS 16
 
 /* One varied key (a column of study.csv). */
 struct mmd_study_key {

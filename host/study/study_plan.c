@@ -425,8 +425,8 @@ static int sensitivity_cases(struct mmd_study *s,
     struct mmd_settings none = {0};
 
     if (n > MMD_STUDY_MAX_KEYS)
-        return fail_at(list, err, errlen, "more than %s sensitivity keys%s",
-                       "16", "");
+        return fail_at(list, err, errlen, "more than %d sensitivity keys%s",
+                       MMD_STUDY_MAX_KEYS, "");
     if ((st = mmd_settings_find(all, "sweep.sensitivity_step")) &&
         mmd_setting_number(st, 1e-6, 0.5, &h, err, errlen) < 0)
         return -1;
@@ -452,7 +452,7 @@ static int sensitivity_cases(struct mmd_study *s,
                                "sensitivity key %s: its value '%s' is not a "
                                "number", words[k], bv->value);
         } else if (strcmp(z->key, "scenario.speed_kph") == 0) {
-            z->base = 70.0; /* run.c's default speed */
+            z->base = MMD_DEFAULT_SPEED_KPH;
         } else if (p && p->kind == MMD_PARAM_REAL && p->default_value) {
             parse_number(p->default_value, &z->base);
         } else {
@@ -497,14 +497,14 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
     struct mmd_settings all = {0}, base = {0};
     struct mmd_plugin pl = {0};
     const struct mmd_setting *st, *vary;
-    char words[MMD_STUDY_MAX_KEYS + 1][128], model[4096] = "bicycle3dof";
+    char words[MMD_STUDY_MAX_KEYS + 1][128], model[4096] = MMD_DEFAULT_MODEL;
     size_t n;
     int rc = -1;
 
     memset(s, 0, sizeof *s);
     *code = MMD_EXIT_CONFIG;
     snprintf(s->file, sizeof s->file, "%s", path);
-    s->min_converged = 0.9;
+    s->min_converged = MMD_DEFAULT_MIN_CONVERGED;
     if (mmd_settings_read_ini(&all, path, err, errlen) < 0)
         goto out;
 
@@ -583,7 +583,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
     if (vary) {
         n = split_words(vary->value, words, MMD_STUDY_MAX_KEYS + 1);
         if (n > MMD_STUDY_MAX_KEYS) {
-            fail_at(vary, err, errlen, "more than %s varied keys%s", "16", "");
+            fail_at(vary, err, errlen, "more than %d varied keys%s", MMD_STUDY_MAX_KEYS, "");
             goto out;
         }
         for (size_t k = 0; k < n; k++) {

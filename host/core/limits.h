@@ -1,0 +1,55 @@
+/*
+ * limits.h -- the host's defaults and limits, each named once: what a run
+ * gets when nothing says otherwise, and the caps the host keeps to.
+ * Messages that tell a limit print the constant.
+ */
+#ifndef MMD_LIMITS_H
+#define MMD_LIMITS_H
+
+/* The model a run loads when neither --model nor scenario.model names
+ * one, and the name of such a run (its folder out/<name>). */
+#define MMD_DEFAULT_MODEL "bicycle3dof"
+#define MMD_DEFAULT_RUN_NAME "bigcar-70kph"
+
+/* The speed of a run without scenario.speed_kph or --speed, km/h. */
+#define MMD_DEFAULT_SPEED_KPH 70.0
+
+/* The default grid (the paper's Big Car): the steering wheel over
+ * -MAX..MAX deg in STEP deg, the sideslip over -MAX..MAX deg in STEP deg.
+ * `plugin check` samples the same extents. */
+#define MMD_DEFAULT_HANDWHEEL_MAX_DEG 320.0
+#define MMD_DEFAULT_HANDWHEEL_STEP_DEG 16.0
+#define MMD_DEFAULT_BETA_MAX_DEG 9.0
+#define MMD_DEFAULT_BETA_STEP_DEG 0.1
+
+/* The caps on the grid: its size in points (memory: the points are kept
+ * until the tables are written) and the plausibility of its angles, deg.
+ * Beyond 45 deg of sideslip or road-wheel steer no car is in a steady
+ * turn a tire model was fitted for (passenger-car steering locks are
+ * 35..40 deg; sideslip in a drift rarely passes 40); at 90 deg the car
+ * moves sideways, and the models' slip angles fold over, so the cap
+ * itself can be raised to HARD_MAX at most. */
+#define MMD_DEFAULT_MAX_POINTS 1e7
+#define MMD_DEFAULT_MAX_ANGLE_DEG 45.0
+#define MMD_HARD_MAX_ANGLE_DEG 89.0
+
+/* The fraction of a grid's points (0..1) that must converge for a run to
+ * succeed, without --min-converged or a study's min_converged. */
+#define MMD_DEFAULT_MIN_CONVERGED 0.9
+
+/* Workers (-j): without -j one per online processor, up to
+ * MMD_JOBS_DEFAULT_MAX for a run; -j takes 1..MMD_JOBS_MAX, and the
+ * sweep's per-thread arrays are MMD_JOBS_MAX long. */
+#define MMD_JOBS_DEFAULT_MAX 64
+#define MMD_JOBS_MAX 256
+
+/* Default --point-timeout, s: a worker is killed when none of its model
+ * calls returned for this long.  A single call of the shipped models
+ * takes milliseconds; ten seconds leave orders of magnitude for slow
+ * machines and sanitizer builds. */
+#define MMD_POINT_TIMEOUT_DEFAULT 10.0
+
+/* A study's varied keys, and its sensitivity keys, at most. */
+#define MMD_STUDY_MAX_KEYS 16
+
+#endif
