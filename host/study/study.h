@@ -169,20 +169,15 @@ int mmd_study_finish(const struct mmd_study *s, const char *dir, int plots,
                      size_t *missing, size_t *failed, char *err,
                      size_t errlen);
 
+/* Reading the table along its keys (study_series.c), for the tables and
+ * the plots. */
+
 /* d(metric m)/d(sensitivity key k) at the base point by central
  * differences, and the elasticity d ln(metric) / d ln(key) (NaN where
  * the metric is 0 or missing).  Returns 0. */
 int mmd_study_sensitivity(const struct mmd_study *s,
                           const struct mmd_study_result *r, size_t k, int m,
                           double *deriv, double *elasticity);
-
-/* Plots (study_plot.c): every metric against every numeric varied key
- * (one line per value of the next varied key), the speed plot with the
- * characteristic or critical speed, and a tornado per metric.  r[i] is
- * the result of case i.  Returns 0, or -1 with a message. */
-int mmd_study_plot(const struct mmd_study *s,
-                   const struct mmd_study_result *r, const char *dir,
-                   char *err, size_t errlen);
 
 /* The table's cases along varied key kx, in increasing value of kx, with
  * key ky (-1: none) at its value yv and every other key at its first
@@ -203,6 +198,14 @@ int mmd_study_series_key(const struct mmd_study *s, size_t kx);
  * the first speed with a finite K, or NaN). */
 int mmd_study_char_speed(size_t n, const double *v_kph, const double *k_deg_g,
                          const double *ack_deg_g, double *v_out);
+
+/* Plots (study_plot.c): every metric against every numeric varied key
+ * (one line per value of the next varied key), the speed plot with the
+ * characteristic or critical speed, and a tornado per metric.  r[i] is
+ * the result of case i.  Returns 0, or -1 with a message. */
+int mmd_study_plot(const struct mmd_study *s,
+                   const struct mmd_study_result *r, const char *dir,
+                   char *err, size_t errlen);
 
 /* ---- running many cases ------------------------------------------------ */
 

@@ -1,6 +1,6 @@
 /*
  * study_table.c -- a study's outputs from its plan and its cases' folders:
- * study.csv, study.json, sensitivity.csv (see study.h).  Every way of
+ * study.csv, study.json, sensitivity.csv, then the plots (see study.h).  Every way of
  * running a study (threads, shards, MPI) ends here, so their tables are
  * the same by construction.
  */
@@ -24,90 +24,6 @@ static const char *value_of(const struct mmd_study_case *c, const char *key)
 {
     const struct mmd_setting *st = mmd_settings_find(&c->set, key);
     return st ? st->value : "";
-}
-
-static int zipped(const struct mmd_study *s, size_t a, size_t b)
-{
-    return a == b || (s->keys[a].group >= 0 &&
-                      s->keys[a].group == s->keys[b].group);
-}
-
-int mmd_study_series_key(const struct mmd_study *s, size_t kx)
-{
-    for (size_t k = 0; k < s->n_keys; k++)
-        if (!zipped(s, k, kx))
-            return (int)k;
-    return -1;
-}
-
-static const struct mmd_study *sort_study;
-static size_t sort_key;
-
-static int by_x(const void *a, const void *b)
-{
-    double xa = atof(value_of(&sort_study->cases[*(const size_t *)a],
-                              sort_study->keys[sort_key].key));
-    double xb = atof(value_of(&sort_study->cases[*(const size_t *)b],
-                              sort_study->keys[sort_key].key));
-    return (xa > xb) - (xa < xb);
-}
-
-size_t mmd_study_series(const struct mmd_study *s, size_t kx, int ky,
-                        size_t yv, size_t *idx)
-{
-    size_t n = 0;
-
-    for (size_t i = 0; i < s->n_cases; i++) {
-        const struct mmd_study_case *c = &s->cases[i];
-        int take = c->in_table;
-        for (size_t k = 0; k < s->n_keys && take; k++) {
-            if (zipped(s, k, kx))
-                continue;
-            if (ky >= 0 && zipped(s, k, (size_t)ky)) {
-                if (k == (size_t)ky)
-                    take = strcmp(value_of(c, s->keys[k].key),
-                                  s->keys[k].values[yv]) == 0;
-                continue;
-            }
-            take = strcmp(value_of(c, s->keys[k].key), s->keys[k].values[0]) == 0;
-        }
-        if (take)
-            idx[n++] = i;
-    }
-    /* Single-threaded: the tables and plots are made by one thread. */
-    sort_study = s;
-    sort_key = kx;
-    if (s->keys[kx].numeric)
-        qsort(idx, n, sizeof *idx, by_x);
-    return n;
-}
-
-int mmd_study_char_speed(size_t n, const double *v_kph, const double *k_deg_g,
-                         const double *ack_deg_g, double *v_out)
-{
-    size_t first = n;
-
-    *v_out = NAN;
-    for (size_t i = 0; i < n; i++)
-        if (isfinite(k_deg_g[i]) && isfinite(ack_deg_g[i]) && k_deg_g[i] != 0) {
-            first = i;
-            break;
-        }
-    if (first == n)
-        return 0;
-    /* f = |K| - l g / V^2 rises through 0 at the characteristic speed. */
-    for (size_t i = first; i + 1 < n; i++) {
-        double f0 = fabs(k_deg_g[i]) - ack_deg_g[i];
-        double f1 = fabs(k_deg_g[i + 1]) - ack_deg_g[i + 1];
-        if (!isfinite(f0) || !isfinite(f1) || (f0 > 0) == (f1 > 0) ||
-            (k_deg_g[i] > 0) != (k_deg_g[i + 1] > 0))
-            continue;
-        *v_out = v_kph[i] + (v_kph[i + 1] - v_kph[i]) * f0 / (f0 - f1);
-        return k_deg_g[i] > 0 ? 1 : -1;
-    }
-    /* Outside the range: sqrt(l g / |K|) with l g = ack V^2. */
-    *v_out = v_kph[first] * sqrt(ack_deg_g[first] / fabs(k_deg_g[first]));
-    return 0;
 }
 
 /* A CSV field: quoted if it holds a comma or a quote. */
@@ -167,9 +83,11 @@ static int write_csv(const struct mmd_study *s,
 }
 
 struct sens_value {
-    double f0, fm, fp, xm, xp, deriv, elast;
+    double f0, fm, fp, deriv, elast;
 };
 
+/* Sensitivity key k's metric m: its values at the base, minus and plus
+ * cases, and the derivative and elasticity (study_series.c). */
 static void sens_compute(const struct mmd_study *s,
                          const struct mmd_study_result *r, size_t k, int m,
                          struct sens_value *v)
@@ -179,23 +97,7 @@ static void sens_compute(const struct mmd_study *s,
     v->f0 = r[z->i_base].metric[m];
     v->fm = r[z->i_minus].metric[m];
     v->fp = r[z->i_plus].metric[m];
-    v->xm = atof(value_of(&s->cases[z->i_minus], z->key));
-    v->xp = atof(value_of(&s->cases[z->i_plus], z->key));
-    v->deriv = (v->fp - v->fm) / (v->xp - v->xm);
-    /* d ln(metric) / d ln(key), at the base point. */
-    v->elast = v->f0 != 0 ? v->deriv * z->base / v->f0 : (double)NAN;
-}
-
-int mmd_study_sensitivity(const struct mmd_study *s,
-                          const struct mmd_study_result *r, size_t k, int m,
-                          double *deriv, double *elasticity)
-{
-    struct sens_value v;
-
-    sens_compute(s, r, k, m, &v);
-    *deriv = v.deriv;
-    *elasticity = v.elast;
-    return 0;
+    mmd_study_sensitivity(s, r, k, m, &v->deriv, &v->elast);
 }
 
 static int write_sensitivity(const struct mmd_study *s,
