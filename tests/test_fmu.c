@@ -530,3 +530,34 @@ Test(fmu, plugin_check_passes, .timeout = 60)
         mmd_plugin_close(&pl);
     }
 }
+
+/* `mmd plugin list` lists the .fmu files on the search path with the
+ * model name `plugin info` gives, and one that does not open with its
+ * error, as a broken .so; the .so files on the path (the build's
+ * plugins/) are listed too. */
+Test(fmu, plugin_list_lists_fmus)
+{
+    char dir[] = "/tmp/mmd-fmu-list-XXXXXX", cmd[4096], out[16384];
+    char want[4200];
+    size_t len;
+    FILE *p;
+
+    cr_assert_not_null(mkdtemp(dir));
+    snprintf(cmd, sizeof cmd, "cp %sbicycle.fmu %snotzip.fmu %s/", FMU_DIR,
+             FMU_DIR, dir);
+    cr_assert_eq(system(cmd), 0, "%s", cmd);
+    snprintf(cmd, sizeof cmd, "MMD_PLUGIN_PATH=%s %s plugin list 2>&1", dir,
+             BUILD_DIR "/mmd");
+    cr_assert_not_null(p = popen(cmd, "r"));
+    len = fread(out, 1, sizeof out - 1, p);
+    out[len] = '\0';
+    cr_expect_eq(pclose(p), 0, "%s", out);
+    snprintf(want, sizeof want, "%s/bicycle.fmu\n", dir);
+    cr_expect(strstr(out, "bicycle           fmu.bicycle") && strstr(out, want),
+              "%s", out);
+    snprintf(want, sizeof want, "%s/notzip.fmu: not a zip archive", dir);
+    cr_expect(strstr(out, want), "%s", out);
+    cr_expect(strstr(out, "org.mmd.bicycle3dof"), "%s", out);
+    snprintf(cmd, sizeof cmd, "rm -r %s", dir);
+    cr_assert_eq(system(cmd), 0);
+}

@@ -2,7 +2,8 @@
  * cmd_plugin.c -- `mmd plugin`: inspect vehicle-model plugins.
  *
  *   mmd plugin info PATH|NAME[:K]   the descriptor of one model
- *   mmd plugin list                 every model on the search path
+ *   mmd plugin list                 every model on the search path (.so
+ *                                   and .fmu files)
  *   mmd plugin check MODEL [--vehicle F] [--set K=V]... [--json]
  *                                   the conformance report (plugin_check.h)
  *   mmd plugin new NAME [-o DIR]    a ready plugin folder (plugin_new.c)
@@ -10,7 +11,6 @@
  * Load failures exit with MMD_EXIT_PLUGIN and the loader's message, so a
  * vendor can check a new .so with `mmd plugin info ./my.so` before use.
  */
-#include <dirent.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -199,7 +199,8 @@ static void print_row(const struct mmd_plugin *pl, FILE *f)
             pl->model->version, file);
 }
 
-/* One row per model of the file.  A model that does not load is reported
+/* One row per model of the file (a .so, or an .fmu: its one model, named
+ * as `plugin info` names it).  A model that does not load is reported
  * on stderr and skipped; if model 0 fails, the file's count is unknown and
  * the whole file is reported as one error. */
 static int list_models(const char *file, FILE *f, int *models)
@@ -212,7 +213,7 @@ static int list_models(const char *file, FILE *f, int *models)
         mmd_log(MMD_LOG_WARNING, "%s", err);
         return 0;
     }
-    n = mmd_plugin_model_count(pl.handle);
+    n = pl.fmu ? 1 : mmd_plugin_model_count(pl.handle); /* an FMU: one */
     print_row(&pl, f);
     (*models)++;
     mmd_plugin_close(&pl);
@@ -240,37 +241,21 @@ static void list_file(const char *file, struct listing *ls)
                 file, how, where);
 }
 
-static int is_so(const struct dirent *d)
+/* The search path's directories, for the message of an empty list. */
+static int note_dir(const char *dir, void *ctx)
 {
-    size_t n = strlen(d->d_name);
-
-    return d->d_name[0] != '.' && n > 3 &&
-           strcmp(d->d_name + n - 3, ".so") == 0;
-}
-
-static int list_dir(const char *dir, void *ctx)
-{
-    struct dirent **names;
-    char file[FILE_MAX];
     struct listing *ls = ctx;
-    int n = scandir(dir, &names, is_so, alphasort);
     int w = snprintf(ls->searched + ls->len, sizeof ls->searched - ls->len,
                      "%s%s", ls->len ? ", " : "", dir);
 
     if (w > 0 && (size_t)w < sizeof ls->searched - ls->len)
         ls->len += (size_t)w;
-    /* A directory on the path that does not exist just holds nothing. */
-    for (int i = 0; i < n; i++) {
-        if (snprintf(file, sizeof file, "%s/%s", dir, names[i]->d_name) <
-            (int)sizeof file)
-            list_file(file, ls);
-        else
-            mmd_log(MMD_LOG_WARNING, "%s/%s: path too long, skipped", dir,
-                    names[i]->d_name);
-        free(names[i]);
-    }
-    if (n >= 0)
-        free(names);
+    return 0;
+}
+
+static int list_one(const char *file, void *ctx)
+{
+    list_file(file, ctx);
     return 0;
 }
 
@@ -279,7 +264,8 @@ static int list(void)
     struct listing ls = {0};
 
     printf("%-16s  %-28s  %-8s  %s\n", "NAME", "ID", "VERSION", "FILE");
-    mmd_plugin_dirs_each(list_dir, &ls);
+    mmd_plugin_dirs_each(note_dir, &ls);
+    mmd_plugin_model_files_each(list_one, &ls);
     if (ls.models == 0)
         mmd_log(MMD_LOG_WARNING, "no plugins found (searched: %s)",
                 ls.len ? ls.searched : "no directories");

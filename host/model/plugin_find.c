@@ -91,6 +91,7 @@ uint32_t mmd_plugin_model_count(void *handle)
 struct files_ctx {
     int (*fn)(const char *file, void *ctx);
     void *ctx;
+    int (*filter)(const struct dirent *d);
 };
 
 static int is_so(const struct dirent *d)
@@ -101,12 +102,20 @@ static int is_so(const struct dirent *d)
            strcmp(d->d_name + n - 3, ".so") == 0;
 }
 
+static int is_so_or_fmu(const struct dirent *d)
+{
+    size_t n = strlen(d->d_name);
+
+    return is_so(d) || (d->d_name[0] != '.' && n > 4 &&
+                        strcmp(d->d_name + n - 4, ".fmu") == 0);
+}
+
 static int files_in_dir(const char *dir, void *ctx)
 {
     struct files_ctx *fc = ctx;
     struct dirent **names;
     char file[DIR_MAX];
-    int n = scandir(dir, &names, is_so, alphasort), rc = 0;
+    int n = scandir(dir, &names, fc->filter, alphasort), rc = 0;
 
     /* A directory on the path that does not exist just holds nothing. */
     for (int i = 0; i < n; i++) {
@@ -122,7 +131,15 @@ static int files_in_dir(const char *dir, void *ctx)
 
 int mmd_plugin_files_each(int (*fn)(const char *file, void *ctx), void *ctx)
 {
-    struct files_ctx fc = {fn, ctx};
+    struct files_ctx fc = {fn, ctx, is_so};
+
+    return mmd_plugin_dirs_each(files_in_dir, &fc);
+}
+
+int mmd_plugin_model_files_each(int (*fn)(const char *file, void *ctx),
+                                void *ctx)
+{
+    struct files_ctx fc = {fn, ctx, is_so_or_fmu};
 
     return mmd_plugin_dirs_each(files_in_dir, &fc);
 }

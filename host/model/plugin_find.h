@@ -27,6 +27,11 @@ int mmd_plugin_dirs_each(int (*fn)(const char *dir, void *ctx), void *ctx);
  * at the first non-zero return of fn and returns it; returns 0 otherwise. */
 int mmd_plugin_files_each(int (*fn)(const char *file, void *ctx), void *ctx);
 
+/* As mmd_plugin_files_each(), for the "*.so" and the "*.fmu" files (not
+ * hidden) alike: every model file on the search path. */
+int mmd_plugin_model_files_each(int (*fn)(const char *file, void *ctx),
+                                void *ctx);
+
 /* Find the model whose descriptor name is `name` in the plugin files on
  * the search path (for `--model NAME` when no NAME.so exists).  Returns 1
  * with its file in path (canonical) and its number in *index; 0 if no model
