@@ -457,6 +457,31 @@ static int verdict(const struct diagram_job *j)
     return MMD_EXIT_OK;
 }
 
+/* What the outputs and pictures phases left: 0, or MMD_EXIT_IO with the
+ * message printed when a file could not be written. */
+static int outputs_written(struct diagram_job *j)
+{
+    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, then its dedicated solves %.3f s; "
+            "mmd.csv and run.json %.3f s", j->stats.wall_time,
+            j->stats.after_time, j->tw.seconds);
+    j->run->wrote = j->tw.rc == 0;
+    if (j->tw.rc < 0)
+        snprintf(j->err, sizeof j->err, "%s", j->tw.err);
+    if (j->tw.rc < 0 || j->out_rc < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", j->err);
+        return MMD_EXIT_IO;
+    }
+    return 0;
+}
+
+static void job_free(struct diagram_job *j)
+{
+    if (j->have_analysis)
+        mmd_analysis_free(&j->an);
+    mmd_dedicated_job_free(j->ded);
+    mmd_diagram_free(&j->d);
+}
+
 /* A diagram run, phase by phase. */
 int mmd_run_diagram(struct mmd_run *run)
 {
@@ -470,8 +495,7 @@ int mmd_run_diagram(struct mmd_run *run)
     rc = sweep_phase(run, &j.d, &j.stats, j.ded);
     if (rc != MMD_EXIT_OK) {
         picture_stop(&j.pic, j.picture, j.drawing);
-        mmd_dedicated_job_free(j.ded);
-        mmd_diagram_free(&j.d);
+        job_free(&j);
         return rc;
     }
     /* analysis: what the grid says */
@@ -486,24 +510,13 @@ int mmd_run_diagram(struct mmd_run *run)
     outputs_phase(&j);
     /* pictures: waited for */
     pictures_end(&j);
-    mmd_log(MMD_LOG_DEBUG, "sweep %.3f s, then its dedicated solves %.3f s; "
-            "mmd.csv and run.json %.3f s", j.stats.wall_time,
-            j.stats.after_time, j.tw.seconds);
-    run->wrote = j.tw.rc == 0;
-    if (j.tw.rc < 0)
-        snprintf(j.err, sizeof j.err, "%s", j.tw.err);
-    if (j.tw.rc < 0 || j.out_rc < 0) {
-        if (j.have_analysis)
-            mmd_analysis_free(&j.an);
-        mmd_log(MMD_LOG_ERROR, "%s", j.err);
-        mmd_diagram_free(&j.d);
-        return MMD_EXIT_IO;
+    /* every file written, or the error */
+    if ((rc = outputs_written(&j)) == 0) {
+        /* summary: what converged, the headline */
+        summary_phase(run, &j.d, &j.stats, &j.an, j.have_analysis);
+        /* verdict: the exit code */
+        rc = verdict(&j);
     }
-    /* summary: what converged, the headline */
-    summary_phase(run, &j.d, &j.stats, &j.an, j.have_analysis);
-    rc = verdict(&j);
-    if (j.have_analysis)
-        mmd_analysis_free(&j.an);
-    mmd_diagram_free(&j.d);
+    job_free(&j);
     return rc;
 }
