@@ -5,7 +5,6 @@
  */
 #include "run/run.h"
 
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -294,16 +293,6 @@ static void label_from_path(const char *path, char *out, size_t len)
     snprintf(out, len, "%.*s", (int)n, base);
     if (!mmd_run_name_ok(out))
         snprintf(out, len, "run"); /* the folder out/<label> stays in out/ */
-}
-
-int mmd_run_name_ok(const char *name)
-{
-    if (!name[0] || name[0] == '.' || strlen(name) > 200)
-        return 0;
-    for (const char *p = name; *p; p++)
-        if (!isalnum((unsigned char)*p) && !strchr("-_.+ ", *p))
-            return 0;
-    return 1;
 }
 
 /* The largest |angle| of a range, deg. */

@@ -1,14 +1,26 @@
 /*
- * run_outdir.c -- a run's output folder through mmd_outdir (see run.h,
- * outdir.h).
+ * run_outdir.c -- a run's output folder: the names it may have, and the
+ * folder through mmd_outdir (see run.h, outdir.h).
  */
 #include "base/outdir.h"
 #include "run/run.h"
 
+#include <ctype.h>
 #include <stdio.h>
+#include <string.h>
 
 #include "base/log.h"
 #include "core/status.h"
+
+int mmd_run_name_ok(const char *name)
+{
+    if (!name[0] || name[0] == '.' || strlen(name) > 200)
+        return 0;
+    for (const char *p = name; *p; p++)
+        if (!isalnum((unsigned char)*p) && !strchr("-_.+ ", *p))
+            return 0;
+    return 1;
+}
 
 int mmd_run_outdir_begin(struct mmd_run *run, struct mmd_outdir *od)
 {
