@@ -52,4 +52,8 @@
 /* A study's varied keys, and its sensitivity keys, at most. */
 #define MMD_STUDY_MAX_KEYS 16
 
+/* The values a study key lists one by one (not FROM:TO:STEP) that are
+ * read, at most; the rest of the list is not. */
+#define MMD_STUDY_MAX_LISTED_VALUES 256
+
 #endif

@@ -20,9 +20,9 @@
  *   buffers         outputs(), derivatives() and velocities() write every
  *                   entry of their arrays and nothing past them
  *   finite          outputs and derivatives succeed and are finite over a
- *                   sample of the default grid (5 x 5 of the paper's
- *                   steering-wheel -320..320 deg by sideslip -9..9 deg, at
- *                   70 km/h), at the steady states where they are found and
+ *                   sample of the default grid (5 x 5 over the default
+ *                   grid's extents at its speed, core/limits.h),
+ *                   at the steady states where they are found and
  *                   else at the model's initial states
  *   velocities      velocities(), if provided, equals outputs()' VX, VY, R
  *   state_outputs   VX, VY, R do not depend on u (probed: steer, tether and

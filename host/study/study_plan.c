@@ -176,7 +176,7 @@ static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
 static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
                        char *err, size_t errlen)
 {
-    char words[256][128], e[256];
+    char words[MMD_STUDY_MAX_LISTED_VALUES][128], e[256];
     size_t n;
     double x;
 
@@ -202,7 +202,7 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
         k->numeric = 1;
         return 0;
     }
-    n = split_words(st->value, words, 256);
+    n = split_words(st->value, words, MMD_STUDY_MAX_LISTED_VALUES);
     if (n == 0)
         return fail_at(st, err, errlen, "%s: %s", st->key, "no values");
     k->values = calloc(n, sizeof *k->values);
