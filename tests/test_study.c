@@ -676,3 +676,42 @@ Test(study, plots_are_written, .init = make_dir, .fini = remove_dir)
         cr_expect_gt(st.st_size, 1000, "%s", path);
     }
 }
+
+/* The symbols `nm ARGS OBJ` prints in its last column, one per line,
+ * into buf; returns 0. */
+static int nm_symbols(const char *args, const char *obj, char *buf,
+                      size_t len)
+{
+    char cmd[1024];
+    size_t n;
+    FILE *p;
+
+    snprintf(cmd, sizeof cmd, "nm %s %s | awk '{print \"\\n\" $NF \"\\n\"}'",
+             args, obj);
+    p = popen(cmd, "r");
+    if (!p)
+        return -1;
+    n = fread(buf, 1, len - 1, p);
+    buf[n] = '\0';
+    return pclose(p) == 0 ? 0 : -1;
+}
+
+/* The plots read the table through study_series.c, never through the
+ * file that writes the tables (which calls the plots): no circle. */
+Test(study, plots_do_not_call_the_table_writer)
+{
+    static char used[1 << 16], defined[1 << 16];
+    char want[160];
+
+    cr_assert_eq(nm_symbols("-u", BUILD_DIR "/obj/host/study/study_plot.o",
+                            used, sizeof used), 0);
+    cr_assert_eq(nm_symbols("--defined-only -g",
+                            BUILD_DIR "/obj/host/study/study_table.o",
+                            defined, sizeof defined), 0);
+    cr_assert(strstr(defined, "\nmmd_study_finish\n"), "%s", defined);
+    for (char *s = strtok(defined, "\n"); s; s = strtok(NULL, "\n")) {
+        snprintf(want, sizeof want, "\n%s\n", s);
+        cr_expect(!strstr(used, want), "study_plot.c calls %s of study_table.c",
+                  s);
+    }
+}
