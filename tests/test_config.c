@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "core/settings.h"
+#include "core/limits.h"
 #include "core/status.h"
 #include "cli.h"
 
@@ -65,6 +66,35 @@ Test(config, unknown_host_key_names_file_line_and_suggests)
     cr_expect(strstr(out, "s.ini:4:"), "%s", out);
     cr_expect(strstr(out, "grid.bta"), "%s", out);
     cr_expect(strstr(out, "did you mean 'grid.beta'"), "%s", out);
+}
+
+/* -j takes 1..MMD_JOBS_MAX workers, and the message tells the limit. */
+Test(config, jobs_limit_is_told_and_kept)
+{
+    char out[4096], cmd[128], want[64];
+
+    snprintf(cmd, sizeof cmd, "diagram -q --no-plot -o o -j %d", MMD_JOBS_MAX + 1);
+    cr_assert_eq(run_mmd(cmd, out, sizeof out), MMD_EXIT_USAGE, "%s", out);
+    snprintf(want, sizeof want, "1..%d", MMD_JOBS_MAX);
+    cr_expect(strstr(out, want), "%s", out);
+}
+
+/* The [maneuver], [driver] and [course] keys are listed beside their
+ * reader (maneuver/); run/'s check knows them and suggests from them. */
+Test(config, maneuver_keys_are_known_and_suggested)
+{
+    char out[4096];
+
+    write_file("m.ini", "[scenario]\nspeed_kph = 70\n[grid]\nbeta = -1:1:1\n"
+               "steer = -1:1:1\n[driver]\nlag_s = 0.1\n[course]\n"
+               "offset_m = 3.5\n[maneuver]\ntype = step_steer\n");
+    cr_assert_eq(run_mmd("diagram m.ini -q --no-plot -o o", out, sizeof out),
+                 MMD_EXIT_OK, "%s", out);
+    write_file("s.ini", "[scenario]\nspeed_kph = 70\n[driver]\nlagg_s = 1\n");
+    cr_assert_eq(run_mmd("diagram s.ini -q -o o", out, sizeof out),
+                 MMD_EXIT_CONFIG, "%s", out);
+    cr_expect(strstr(out, "s.ini:4:"), "%s", out);
+    cr_expect(strstr(out, "did you mean 'driver.lag_s'"), "%s", out);
 }
 
 Test(config, unknown_model_key_suggests_the_parameter)

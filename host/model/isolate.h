@@ -29,12 +29,8 @@
 
 enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
 
-/* Default --point-timeout, s: a worker is killed when none of its model
- * calls returned for this long.  A single call of a shipped model is a
- * small part of its slowest whole point on the paper grid, and ten
- * seconds leave three orders of magnitude over that point's time for
- * slow machines and sanitizer builds (README: Performance). */
-#define MMD_POINT_TIMEOUT_DEFAULT 10.0
+/* Default --point-timeout: MMD_POINT_TIMEOUT_DEFAULT (core/limits.h). */
+#include "core/limits.h"
 
 /* In a fresh worker (after mmd_worker_fork): no core files, leaves SIGINT
  * and SIGTERM to the parent, and turns an exit() of the model into an

@@ -15,6 +15,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "core/limits.h"
 #include "core/reserved.h"
 #include "core/scales.h"
 #include "model/call.h"
@@ -22,14 +23,13 @@
 #include "plugin/plugin_check.h"
 
 /* The sample of the default grid: the paper's steering-wheel range
- * -320..320 deg and sideslip -9..9 deg (run.c's defaults), 5 x 5, at the
- * default 70 km/h. */
+ * and sideslip extents of core/limits.h, 5 x 5, at the default speed. */
 #define N_STEER 5
 #define N_BETA 5
 #define N_SAMPLE (N_STEER * N_BETA)
-#define HANDWHEEL_MAX_DEG 320.0
-#define BETA_MAX_DEG 9.0
-#define SPEED_KPH 70.0
+#define HANDWHEEL_MAX_DEG MMD_DEFAULT_HANDWHEEL_MAX_DEG
+#define BETA_MAX_DEG MMD_DEFAULT_BETA_MAX_DEG
+#define SPEED_KPH MMD_DEFAULT_SPEED_KPH
 
 /* The tether moment probe: 0.1 W l, a CN of 0.1 (a fifth of a typical
  * diagram's range). */

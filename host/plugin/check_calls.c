@@ -155,20 +155,21 @@ void mmd_plugin_check_finite(struct check_ctx *c, struct mmd_check_result *r)
     }
     if (usable == 0) {
         say(r, MMD_CHECK_FAIL, "no point of the %d sampled from the default "
-            "grid could be computed (at 70 km/h)%s", N_SAMPLE, "");
+            "grid could be computed (at %.0f km/h)%s", N_SAMPLE, SPEED_KPH,
+            "");
         return;
     }
     c->sample_ok = 1;
     if (positive)
-        say(r, MMD_CHECK_PASS, "%d points of the default grid at 70 km/h (%d "
-            "at their steady state): outputs and derivatives finite at the %d "
-            "computable; %d returned > 0 (out of the model's range, left out "
-            "of the probes), first: %s", N_SAMPLE, steady, usable, positive,
-            first);
+        say(r, MMD_CHECK_PASS, "%d points of the default grid at %.0f km/h "
+            "(%d at their steady state): outputs and derivatives finite at "
+            "the %d computable; %d returned > 0 (out of the model's range, "
+            "left out of the probes), first: %s", N_SAMPLE, SPEED_KPH, steady,
+            usable, positive, first);
     else
-        say(r, MMD_CHECK_PASS, "%d points of the default grid at 70 km/h (%d "
-            "at their steady state, the rest at the initial state): outputs "
-            "and derivatives finite", N_SAMPLE, steady);
+        say(r, MMD_CHECK_PASS, "%d points of the default grid at %.0f km/h "
+            "(%d at their steady state, the rest at the initial state): "
+            "outputs and derivatives finite", N_SAMPLE, SPEED_KPH, steady);
 }
 
 void mmd_plugin_check_velocities(struct check_ctx *c,

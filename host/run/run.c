@@ -1,25 +1,26 @@
 /*
  * run.c -- options, layered settings, plugin and instances for a run
- * (see run.h); the diagram job is in diagram_job.c, run.json in
- * run_json.c.
+ * (see run.h); the run's grid and its sweep are in run_sweep.c, the
+ * diagram job in diagram_job.c, run.json in run_json.c.
  */
 #include "run/run.h"
 
-#include <ctype.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
+#include "maneuver/maneuver.h" /* mmd_maneuver_keys */
 #include "model/fmu/fmu.h"
 #include "model/isolate.h"
 #include "base/log.h"
-#include "base/progress.h"
+#include "core/limits.h"
 #include "core/status.h"
 
-/* Every host key, with what it means (shown in errors' suggestions). */
-static const char *const host_keys[] = {
+/* The host keys run/ reads itself, with what they mean; the other host
+ * sections' keys are listed beside their readers (host_key_tables). */
+static const char *const run_keys[] = {
     "scenario.name",           /* label, and the default output folder    */
     "scenario.description",    /* free text                               */
     "scenario.model",          /* plugin path or name                     */
@@ -42,30 +43,13 @@ static const char *const host_keys[] = {
     "controller.t_max",        /* simulated time limit per point, s       */
     "controller.rtol",         /* integrator relative tolerance           */
     "controller.rtol_transient", /* ... while the rates are > 10 tol_rate */
-    "maneuver.type",           /* lane_change | step_steer | sine_steer   */
-    "maneuver.duration_s",     /* simulated time after the settling run, s */
-    "maneuver.sample_s",       /* output interval, s                      */
-    "maneuver.settle_s",       /* straight run before t = 0, s            */
-    "maneuver.rtol",           /* integrator relative tolerance           */
-    "maneuver.handwheel_deg",  /* open loop: steering-wheel amplitude     */
-    "maneuver.start_s",        /* open loop: when the input starts, s     */
-    "maneuver.ramp_s",         /* step steer: time to full amplitude, s   */
-    "maneuver.frequency_hz",   /* sine steer: frequency, Hz               */
-    "maneuver.cycles",         /* sine steer: number of periods           */
-    "driver.preview_time_s",   /* preview distance = time x speed, s      */
-    "driver.curvature_gain_m", /* steer per path curvature (MMD's)       */
-    "driver.lag_s",            /* first-order steering lag, s             */
-    "driver.handwheel_max_deg", /* steering-wheel angle limit, deg        */
-    "driver.handwheel_rate_deg_s", /* steering-wheel rate limit, 0 = none */
-    "driver.speed_bandwidth",  /* speed loop double pole, 1/s             */
-    "course.width_m",          /* vehicle width for the cones (model's)   */
-    "course.offset_m",         /* ISO 3888-1 lateral offset, m (3.5)      */
-    "course.offset_datum",     /* right_edges | lane1_centre              */
-    "course.run_in_m",         /* straight approach before the first gate */
-    "course.run_out_m",        /* straight run after the course's end, m  */
-    "course.gate_spacing_m",   /* largest distance between cone gates, m  */
+    NULL,
 };
-#define N_HOST_KEYS (sizeof host_keys / sizeof host_keys[0])
+
+/* Every host key's table, NULL-terminated each: run/'s own and those of
+ * the layers below that read a host section. */
+static const char *const *const host_key_tables[] = {run_keys,
+                                                     mmd_maneuver_keys};
 
 void mmd_run_options_init(struct mmd_run_options *o)
 {
@@ -186,29 +170,58 @@ const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
     return st;
 }
 
-/* Every key in a host section must be a known host key. */
+/* Every host key, from host_key_tables, into one malloc'd list; *n is
+ * its length.  NULL when out of memory. */
+static const char **all_host_keys(size_t *n)
+{
+    const size_t n_tables = sizeof host_key_tables / sizeof host_key_tables[0];
+    const char **all;
+
+    *n = 0;
+    for (size_t t = 0; t < n_tables; t++)
+        for (const char *const *k = host_key_tables[t]; *k; k++)
+            (*n)++;
+    all = malloc(*n * sizeof *all);
+    if (!all)
+        return NULL;
+    *n = 0;
+    for (size_t t = 0; t < n_tables; t++)
+        for (const char *const *k = host_key_tables[t]; *k; k++)
+            all[(*n)++] = *k;
+    return all;
+}
+
+/* Every key in a host section must be a known host key.  Returns 0, -1
+ * with err, or -2 when out of memory. */
 static int check_host_keys(const struct mmd_settings *s, char *err,
                            size_t errlen)
 {
-    for (size_t i = 0; i < s->n; i++) {
+    size_t n_keys;
+    const char **keys = all_host_keys(&n_keys);
+    int rc = 0;
+
+    if (!keys)
+        return -2;
+    for (size_t i = 0; i < s->n && rc == 0; i++) {
         const struct mmd_setting *st = &s->v[i];
         int known = 0;
         char where[1100];
 
         if (!mmd_is_host_key(st->key, mmd_host_sections))
             continue;
-        for (size_t k = 0; k < N_HOST_KEYS && !known; k++)
-            known = strcmp(st->key, host_keys[k]) == 0;
+        for (size_t k = 0; k < n_keys && !known; k++)
+            known = strcmp(st->key, keys[k]) == 0;
         if (!known) {
-            const char *near = mmd_nearest(st->key, host_keys, N_HOST_KEYS);
+            const char *near = mmd_nearest(st->key, keys, n_keys);
             mmd_setting_where(st, where, sizeof where);
             snprintf(err, errlen, "%sunknown key '%s'%s%s%s", where, st->key,
                      near ? " (did you mean '" : "", near ? near : "",
                      near ? "'?)" : "");
-            return -1;
+            rc = -1;
         }
     }
-    return 0;
+    free(keys);
+    return rc;
 }
 
 /* Command-line options as settings, so they share the checks and the
@@ -237,15 +250,23 @@ static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
     return 0;
 }
 
+/* The range `key`, or the fallback when it is not set (a key given
+ * without a fallback must be set). */
 static int read_range(const struct mmd_run *run, const char *key,
-                      const char *fallback, struct mmd_range *r, char *err,
-                      size_t errlen)
+                      const struct mmd_range *fallback, struct mmd_range *r,
+                      char *err, size_t errlen)
 {
     const struct mmd_setting *st = mmd_run_setting(run, key);
     char where[1100], e[256];
 
-    if (!st)
-        return mmd_range_parse(fallback, r, err, errlen);
+    if (!st && fallback) {
+        *r = *fallback;
+        return 0;
+    }
+    if (!st) {
+        snprintf(err, errlen, "%s: not set", key);
+        return -1;
+    }
     if (mmd_range_parse(st->value, r, e, sizeof e) < 0) {
         mmd_setting_where(st, where, sizeof where);
         snprintf(err, errlen, "%s%s: %s", where, key, e);
@@ -274,32 +295,14 @@ static void label_from_path(const char *path, char *out, size_t len)
         snprintf(out, len, "run"); /* the folder out/<label> stays in out/ */
 }
 
-int mmd_run_name_ok(const char *name)
-{
-    if (!name[0] || name[0] == '.' || strlen(name) > 200)
-        return 0;
-    for (const char *p = name; *p; p++)
-        if (!isalnum((unsigned char)*p) && !strchr("-_.+ ", *p))
-            return 0;
-    return 1;
-}
-
 /* The largest |angle| of a range, deg. */
 static double range_extent(const struct mmd_range *r)
 {
     return fmax(fabs(r->from), fabs(r->to));
 }
 
-/* The caps on the grid: its size (memory: the points are kept until the
- * tables are written) and the plausibility of its angles.  Beyond 45 deg
- * of sideslip or road-wheel steer no car is in a steady turn a tire model
- * was fitted for (passenger-car steering locks are 35..40 deg; sideslip
- * in a drift rarely passes 40); at 90 deg the car moves sideways, and the
- * models' slip angles fold over. */
-#define MMD_DEFAULT_MAX_POINTS 1e7
-#define MMD_DEFAULT_MAX_ANGLE_DEG 45.0
-#define MMD_HARD_MAX_ANGLE_DEG 89.0
-
+/* The caps on the grid (core/limits.h): its size and the plausibility of
+ * its angles. */
 static int check_grid(struct mmd_run *run, char *err, size_t errlen)
 {
     const struct mmd_setting *st;
@@ -350,11 +353,19 @@ static int check_grid(struct mmd_run *run, char *err, size_t errlen)
     return 0;
 }
 
+/* The default grid's ranges, deg (core/limits.h). */
+static const struct mmd_range default_handwheel = {
+    -MMD_DEFAULT_HANDWHEEL_MAX_DEG, MMD_DEFAULT_HANDWHEEL_MAX_DEG,
+    MMD_DEFAULT_HANDWHEEL_STEP_DEG};
+static const struct mmd_range default_beta = {
+    -MMD_DEFAULT_BETA_MAX_DEG, MMD_DEFAULT_BETA_MAX_DEG,
+    MMD_DEFAULT_BETA_STEP_DEG};
+
 /* Host settings into run fields. */
 static int read_host(struct mmd_run *run, char *err, size_t errlen)
 {
     const struct mmd_setting *st;
-    double kph = 70.0, tol_beta_deg;
+    double kph = MMD_DEFAULT_SPEED_KPH, tol_beta_deg;
     struct mmd_solver_config *sc = &run->solver;
 
     if (read_number(run, "scenario.speed_kph", 1.0, 500.0, &kph, err, errlen))
@@ -369,18 +380,20 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         return -1;
     }
     if (mmd_run_setting(run, "grid.steer")) {
-        if (read_range(run, "grid.steer", "", &run->steer_deg, err, errlen))
+        if (read_range(run, "grid.steer", NULL, &run->steer_deg, err, errlen))
             return -1;
     } else {
         struct mmd_range hw;
         double ratio = run->inst[0].k.steering_ratio;
-        if (read_range(run, "grid.handwheel", "-320:320:16", &hw, err, errlen))
+        if (read_range(run, "grid.handwheel", &default_handwheel, &hw, err,
+                       errlen))
             return -1;
         run->steer_deg.from = hw.from / ratio;
         run->steer_deg.to = hw.to / ratio;
         run->steer_deg.step = hw.step / ratio;
     }
-    if (read_range(run, "grid.beta", "-9:9:0.1", &run->beta_deg, err, errlen))
+    if (read_range(run, "grid.beta", &default_beta, &run->beta_deg, err,
+                   errlen))
         return -1;
 
     run->method = MMD_METHOD_DYNAMIC;
@@ -438,7 +451,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     if (check_grid(run, err, errlen) < 0)
         return -1;
 
-    run->min_converged = 0.9;
+    run->min_converged = MMD_DEFAULT_MIN_CONVERGED;
     if (run->opt.min_converged &&
         (!mmd_parse_number(run->opt.min_converged, &run->min_converged) ||
          !(run->min_converged >= 0 && run->min_converged <= 1))) {
@@ -460,7 +473,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     } else if (run->opt.scenario) {
         label_from_path(run->opt.scenario, run->name, sizeof run->name);
     } else {
-        snprintf(run->name, sizeof run->name, "bigcar-70kph");
+        snprintf(run->name, sizeof run->name, MMD_DEFAULT_RUN_NAME);
     }
     if (run->opt.out_dir)
         snprintf(run->out_dir, sizeof run->out_dir, "%s", run->opt.out_dir);
@@ -476,9 +489,11 @@ static int parse_jobs(const char *s)
     char *end;
 
     if (!s)
-        return n > 0 ? (int)(n > 64 ? 64 : n) : 1;
+        return n > 0 ? (int)(n > MMD_JOBS_DEFAULT_MAX ? MMD_JOBS_DEFAULT_MAX
+                                                      : n)
+                     : 1;
     n = strtol(s, &end, 10);
-    return (*end || n < 1 || n > 256) ? -1 : (int)n;
+    return (*end || n < 1 || n > MMD_JOBS_MAX) ? -1 : (int)n;
 }
 
 /* Loading the plugin and setting up one instance, first in a worker
@@ -545,7 +560,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     struct mmd_settings scen = {0};
     char err[2048] = "";
     const struct mmd_setting *st;
-    const char *model = "bicycle3dof";
+    const char *model = MMD_DEFAULT_MODEL;
     char model_path[4096];
     int code = MMD_EXIT_CONFIG, threads;
 
@@ -555,7 +570,8 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
         return MMD_EXIT_USAGE;
     run->jobs = parse_jobs(opt->jobs);
     if (run->jobs < 0) {
-        fprintf(stderr, "mmd: -j expects a number of threads 1..256\n");
+        fprintf(stderr, "mmd: -j expects a number of threads 1..%d\n",
+                MMD_JOBS_MAX);
         return MMD_EXIT_USAGE;
     }
     if (opt->scenario && mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0)
@@ -595,8 +611,12 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     if (put_options(&run->settings, opt) < 0)
         goto oom;
     mmd_settings_free(&scen);
-    if (check_host_keys(&run->settings, err, sizeof err) < 0)
+    switch (check_host_keys(&run->settings, err, sizeof err)) {
+    case -1:
         goto fail;
+    case -2:
+        goto oom;
+    }
 
     if ((st = mmd_run_setting(run, "scenario.model"))) {
         /* A model named by a path in a scenario is relative to it. */
@@ -670,75 +690,4 @@ void mmd_run_free(struct mmd_run *run)
         mmd_plugin_close(&run->plugin);
     mmd_settings_free(&run->settings);
     mmd_settings_free(&run->opt.cli);
-}
-
-int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
-{
-    const struct mmd_instance *mi = &run->inst[0];
-    size_t ns = mmd_range_count(&run->steer_deg);
-    size_t nb = mmd_range_count(&run->beta_deg);
-
-    if (mmd_diagram_alloc(d, ns, nb, mi->ny) < 0)
-        return -1;
-    snprintf(d->model, sizeof d->model, "%s", mi->m->name);
-    snprintf(d->vehicle, sizeof d->vehicle, "%s", run->vehicle);
-    d->speed = run->speed;
-    d->k = mi->k;
-    for (size_t i = 0; i < ns; i++)
-        d->steer[i] = mmd_range_value(&run->steer_deg, i) * MMD_RAD_PER_DEG;
-    for (size_t j = 0; j < nb; j++)
-        d->beta[j] = mmd_range_value(&run->beta_deg, j) * MMD_RAD_PER_DEG;
-    for (size_t k = 0; k < mi->ny; k++) {
-        const char *name, *unit;
-        if (k < MMD_NUM_STD_OUTPUTS) {
-            name = mmd_std_output_names[k];
-            unit = mmd_std_output_units[k];
-        } else {
-            name = mi->m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].name;
-            unit = mi->m->extra_outputs[k - MMD_NUM_STD_OUTPUTS].unit;
-        }
-        snprintf(d->out_name[k], sizeof d->out_name[k], "%s", name);
-        snprintf(d->out_unit[k], sizeof d->out_unit[k], "%s", unit);
-    }
-    return 0;
-}
-
-/* The sweep's progress on the terminal line (progress.h). */
-static void progress_line(void *ctx, size_t done, size_t total)
-{
-    (void)total;
-    mmd_progress_update(ctx, done);
-}
-
-int mmd_run_sweep(struct mmd_run *run, int method, struct mmd_diagram *d,
-                  struct mmd_sweep_stats *stats)
-{
-    char err[1024] = "";
-    mmd_solver_factory f = mmd_dynamic_solver;
-    struct mmd_progress line;
-    struct mmd_sweep_progress pr = {progress_line, &line};
-    int rc;
-
-    snprintf(d->method, sizeof d->method, "%s",
-             method == MMD_METHOD_STEADY ? "steady" : "dynamic");
-    if (method == MMD_METHOD_STEADY)
-        f = mmd_steady_solver;
-    mmd_progress_start(&line, "mmd", d->n_steer * d->n_beta);
-    if (run->opt.quiet)
-        line.enabled = 0;
-    run->sweep.quiet = run->opt.quiet;
-    /* threads take an instance each (sweep.h) */
-    rc = mmd_sweep_run(d, run->inst,
-                       run->sweep.isolate == MMD_ISOLATE_OFF &&
-                               run->n_inst < run->jobs
-                           ? run->n_inst
-                           : run->jobs,
-                       f, &run->solver, &pr,
-                       &run->sweep, stats, err, sizeof err);
-    mmd_progress_end(&line);
-    if (rc < 0) {
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        return MMD_EXIT_MODEL;
-    }
-    return MMD_EXIT_OK;
 }

@@ -4,11 +4,11 @@
  * thread with --isolate off, else one that each worker process copies),
  * and run.json.
  *
- * Keys in the host's sections (mmd_host_sections, core/reserved.h:
- * scenario, grid, controller, ...) are the host's; every other key goes to
- * the model.  A key in a host section that is not one of the host's keys
- * (the list in run.c) is an error at its file:line with the nearest valid
- * key.
+ * Host keys live in the sections listed in mmd_host_sections (scenario,
+ * grid, controller, ...; core/reserved.h); every other key goes to the
+ * model.  Each section's keys are listed beside the code that reads them
+ * (run.c's own, mmd_maneuver_keys); a host key in none of the lists is an
+ * error at its file:line with the nearest valid key.
  */
 #ifndef MMD_RUN_H
 #define MMD_RUN_H
