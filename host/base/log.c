@@ -79,10 +79,20 @@ void mmd_log(int level, const char *fmt, ...)
 }
 
 static int nomem; /* set once, from any thread, read at exit */
+static int *nomem_shared;
 
 void mmd_nomem_mark(void)
 {
+    int *flag = __atomic_load_n(&nomem_shared, __ATOMIC_RELAXED);
+
     __atomic_store_n(&nomem, 1, __ATOMIC_RELAXED);
+    if (flag)
+        __atomic_store_n(flag, 1, __ATOMIC_RELAXED);
+}
+
+void mmd_nomem_share(int *flag)
+{
+    __atomic_store_n(&nomem_shared, flag, __ATOMIC_RELAXED);
 }
 
 int mmd_nomem_seen(void)

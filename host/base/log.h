@@ -27,6 +27,9 @@ void mmd_nomem_log(const char *fmt, ...)
 /* Remember it without a message (one was given already). */
 void mmd_nomem_mark(void);
 int mmd_nomem_seen(void);
+/* An int that mmd_nomem_mark() sets to 1 as well from now on, or NULL:
+ * a worker's mark in memory shared with its parent (model/watch.h). */
+void mmd_nomem_share(int *flag);
 
 /* Keep the calling thread's first error message (its text without the
  * "mmd: error: " prefix) in buf from now on, as well as printing it;

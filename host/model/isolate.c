@@ -5,20 +5,16 @@
 #include "model/isolate.h"
 
 #include <errno.h>
-#include <fcntl.h>
-#include <poll.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
-#include <sys/prctl.h>
 #include <sys/resource.h>
 #include <sys/time.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include "base/progress.h"
+#include "model/watch.h"
 
 const char *const mmd_call_names[MMD_CALL_COUNT] = {
     "host", "load", "create", "set_param", "get_param", "setup",
@@ -238,23 +234,10 @@ void mmd_setup_guard_end(void)
 
 /* ---- one isolated call ---- */
 
-struct isolated_box {
-    struct mmd_call_rec rec;
-    atomic_ulong beats;     /* mmd_heartbeat, if this is the outermost */
-    atomic_int returned;
-    int rc;
-};
-
 int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
                      int (*fn)(void *ctx), void *ctx, int *fn_rc, char *buf,
                      size_t len)
 {
-    struct isolated_box *box;
-    int fds[2], wstatus = 0, timed_out = 0, rc = -1;
-    unsigned long seen = 0;
-    double quiet_since;
-    pid_t pid;
-
     if (isolate == MMD_ISOLATE_OFF) {
         struct mmd_call_rec *saved = mmd_call_now;
         mmd_call_now = rec;
@@ -262,72 +245,5 @@ int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
         mmd_call_now = saved;
         return 0;
     }
-    box = mmd_shared_alloc(sizeof *box);
-    if (!box || pipe(fds) < 0) {
-        snprintf(buf, len, "cannot start a worker: %s", strerror(errno));
-        mmd_shared_free(box, sizeof *box);
-        return -1;
-    }
-    pid = mmd_worker_fork();
-    if (pid < 0) {
-        snprintf(buf, len, "fork: %s", strerror(errno));
-        close(fds[0]);
-        close(fds[1]);
-        mmd_shared_free(box, sizeof *box);
-        return -1;
-    }
-    if (pid == 0) {
-        close(fds[0]);
-        mmd_worker_init(&box->rec);
-        if (!mmd_heartbeat)
-            mmd_heartbeat = &box->beats;
-        box->rc = fn(ctx);
-        fflush(NULL);
-        atomic_store(&box->returned, 1);
-        _exit(0);
-    }
-    close(fds[1]);
-    quiet_since = mmd_now();
-    for (;;) {
-        struct pollfd p[2] = {{fds[0], POLLIN, 0},
-                              {mmd_interrupt_fd(), POLLIN, 0}};
-        int n = poll(p, mmd_interrupt_fd() >= 0 ? 2 : 1, 100);
-        unsigned long beats = atomic_load(&box->beats);
-        unsigned long c = atomic_load(&box->rec.calls) + beats;
-        int inside = atomic_load(&box->rec.inside) || (beats & 1);
-        if (n > 0 && (p[0].revents & (POLLHUP | POLLIN | POLLERR)))
-            break;
-        if (mmd_interrupted()) {
-            kill(pid, SIGKILL);
-            break;
-        }
-        if (c != seen || !inside) {
-            seen = c;
-            quiet_since = mmd_now();
-        } else if (timeout > 0 && mmd_now() - quiet_since > timeout) {
-            timed_out = 1;
-            kill(pid, SIGKILL);
-            break;
-        }
-    }
-    while (waitpid(pid, &wstatus, 0) < 0 && errno == EINTR)
-        ;
-    close(fds[0]);
-    if (atomic_load(&box->returned) && !timed_out) {
-        *fn_rc = box->rc;
-        rc = 0;
-    } else if (mmd_interrupted() && !timed_out) {
-        snprintf(buf, len, "interrupted");
-    } else {
-        snprintf(buf, len, "%s",
-                 mmd_point_status_name(mmd_death_status(wstatus, timed_out)));
-    }
-    if (rec) {
-        atomic_store(&rec->call, atomic_load(&box->rec.call));
-        atomic_store(&rec->inside, atomic_load(&box->rec.inside));
-        atomic_store(&rec->calls, atomic_load(&box->rec.calls));
-        atomic_store(&rec->exit_status, atomic_load(&box->rec.exit_status));
-    }
-    mmd_shared_free(box, sizeof *box);
-    return rc;
+    return mmd_watch_run(timeout, rec, fn, ctx, fn_rc, NULL, buf, len);
 }

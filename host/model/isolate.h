@@ -158,8 +158,9 @@ void mmd_setup_guard_end(void);
  * limit) or on the run's interrupt.  Returns 0 if fn returned (its
  * return value in *fn_rc), else -1 with the death's status in buf
  * ("crashed:SIGSEGV", "exited:0", "hung", "interrupted"); rec->call
- * then tells the call it died in.  With isolate == MMD_ISOLATE_OFF, calls
- * fn in this process. */
+ * then tells the call it died in.  The worker is a watched one
+ * (model/watch.h: mmd_watch_run), so its out-of-memory mark becomes this
+ * process's.  With isolate == MMD_ISOLATE_OFF, calls fn in this process. */
 int mmd_isolated_run(int isolate, double timeout, struct mmd_call_rec *rec,
                      int (*fn)(void *ctx), void *ctx, int *fn_rc, char *buf,
                      size_t len);
