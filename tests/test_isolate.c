@@ -26,11 +26,11 @@
 
 #include "core/diagram.h"
 #include "core/point_status.h"
+#include "core/scales.h"
 #include "base/progress.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
 #define MMD BUILD_DIR "/mmd"
-#define DEG (M_PI / 180.0)
 #define GRID "--steer -2:2:2 --beta -7.5:7.5:1.5"
 
 static char out[1 << 16];
@@ -121,16 +121,16 @@ static void expect_lost_beyond_5(const struct mmd_diagram *d,
         for (size_t j = 0; j < d->n_beta; j++) {
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
             const struct mmd_point *g = mmd_diagram_at(good, i, j);
-            if (fabs(d->beta[j]) > 5.0 * DEG) {
+            if (fabs(d->beta[j]) > 5.0 * MMD_RAD_PER_DEG) {
                 cr_expect_str_eq(mmd_point_status_name(p->status), status, "delta %g beta %g",
-                                 d->steer[i] / DEG, d->beta[j] / DEG);
+                                 d->steer[i] / MMD_RAD_PER_DEG, d->beta[j] / MMD_RAD_PER_DEG);
                 cr_expect_eq(p->converged, 0);
                 lost++;
             } else {
                 cr_expect_str_eq(mmd_point_status_name(p->status), "ok", "delta %g beta %g",
-                                 d->steer[i] / DEG, d->beta[j] / DEG);
+                                 d->steer[i] / MMD_RAD_PER_DEG, d->beta[j] / MMD_RAD_PER_DEG);
                 cr_expect_lt(fabs(p->cn - g->cn), 1e-6, "delta %g beta %g",
-                             d->steer[i] / DEG, d->beta[j] / DEG);
+                             d->steer[i] / MMD_RAD_PER_DEG, d->beta[j] / MMD_RAD_PER_DEG);
                 cr_expect_lt(fabs(p->ay_g - g->ay_g), 1e-6);
             }
         }
@@ -203,9 +203,9 @@ Test(isolate, endless_loop_is_hung, .timeout = 60)
                  4, "%s", out);
     for (size_t j = 0; j < d.n_beta; j++) {
         const struct mmd_point *p = mmd_diagram_at(&d, 0, j);
-        int beyond = fabs(d.beta[j]) > 5.0 * DEG;
+        int beyond = fabs(d.beta[j]) > 5.0 * MMD_RAD_PER_DEG;
         cr_expect_str_eq(mmd_point_status_name(p->status), beyond ? "hung" : "ok", "beta %g",
-                         d.beta[j] / DEG);
+                         d.beta[j] / MMD_RAD_PER_DEG);
         lost += (size_t)beyond;
     }
     cr_expect_eq(lost, 4);
@@ -429,11 +429,11 @@ Test(isolate, a_failing_band_loses_only_the_band)
     for (size_t i = 0; i < d.n_steer; i++)
         for (size_t j = 0; j < d.n_beta; j++) {
             const struct mmd_point *p = mmd_diagram_at(&d, i, j);
-            double b = fabs(d.beta[j]) / DEG;
+            double b = fabs(d.beta[j]) / MMD_RAD_PER_DEG;
             int in_band = b > 5.0 && b < 5.5;
             cr_expect_str_eq(mmd_point_status_name(p->status), in_band ? "model_error" : "ok",
-                             "delta %g beta %g", d.steer[i] / DEG,
-                             d.beta[j] / DEG);
+                             "delta %g beta %g", d.steer[i] / MMD_RAD_PER_DEG,
+                             d.beta[j] / MMD_RAD_PER_DEG);
             lost += (size_t)in_band;
         }
     cr_expect_eq(lost, 6);

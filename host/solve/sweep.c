@@ -1,33 +1,27 @@
 /*
- * sweep.c -- the delta/beta generator on a pool of workers (see sweep.h):
- * threads of this process (--isolate off) or forked worker processes
- * (default).  Both run the same walks into the same shared result slots,
- * so the diagram is the same bit for bit either way and for any number of
- * workers.
+ * sweep.c -- the delta/beta generator (see sweep.h): the walk along a
+ * line -- warm starts extrapolated from the converged neighbours, the
+ * seed columns' chains along delta, continuation along beta both ways,
+ * recovery after a failed point -- and the public entry, which lays out
+ * the work and reads the results back.  The pool of workers that runs
+ * the walks is pool.c.
  */
 #include "solve/sweep.h"
-#include "base/log.h"
 
 #include <errno.h>
 #include <math.h>
-#include <poll.h>
-#include <pthread.h>
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
+#include "solve/pool.h"
 #include "solve/fit.h"
 #include "model/isolate.h"
+#include "core/scales.h"
 #include "base/log.h"
 #include "base/progress.h"
 
-#define DEG (M_PI / 180.0)
-
-/* Most converged neighbours a solver may ask to extrapolate from. */
-#define NHIST MMD_FIT_MAX
 /* Beta columns solved first, each as a chain along delta from the steer
  * nearest zero: the first points of every delta-line then start from
  * their delta-neighbours instead of the model's guess (a cold start and
@@ -44,87 +38,6 @@
  * grid's 0.1 deg: 0.8 deg), while a model that fails everywhere past some
  * point costs at most this many points' work per side of a line. */
 #define GIVE_UP 8
-/* Times a worker may die outside any point before the sweep gives up (a
- * worker that cannot even start would be replaced for ever). */
-#define MAX_STRAY_DEATHS 8
-
-/* What a worker does now, in memory shared with the parent. */
-struct wrec {
-    struct mmd_call_rec call;
-    atomic_int busy;    /* a point is in flight at the cursor below      */
-    atomic_int active;  /* a line is being walked                        */
-    int phase;          /* 0: seed columns, 1: delta-lines               */
-    int dir;            /* +1 outwards up, -1 down                       */
-    size_t line;
-    long k;             /* point along the line                         */
-    int failed_run;     /* failed points in a row before k               */
-    double cpu_s;       /* CPU time of the walks run in this slot, s     */
-};
-
-/* The sweep's shared state: dispensers, counters, results. */
-struct shared {
-    atomic_size_t next[2];   /* next walk to hand out, per phase       */
-    atomic_size_t points_done;
-};
-
-struct sweep {
-    struct mmd_diagram *d;
-    double speed;       /* m/s, of every operating point                  */
-    const struct mmd_sweep_progress *progress;
-    const unsigned char *keep_line;
-    size_t j0;          /* the beta nearest zero                          */
-    size_t ncol;        /* seed columns j0 .. j0 + ncol - 1                */
-    size_t n;           /* solution length                                 */
-    size_t total;
-    struct shared *sh;
-    struct wrec *rec;        /* one per worker                         */
-    struct mmd_point *pts;   /* total results, y into ys               */
-    double *ys;              /* total * n_out                          */
-    double *xs;              /* total * n: converged solutions         */
-    unsigned char *calls;    /* total: the call a dead worker was in   */
-    unsigned char *inside;   /* total: ... and whether it had returned */
-    unsigned char *walk_done; /* ncol seed columns, then n_steer lines  */
-    void *map;
-    size_t map_size;
-    int isolate;
-    const struct mmd_sweep_opts *opts;
-    struct mmd_instance *after_mi;  /* the after-job's instance */
-};
-
-/* One walk: a delta-line (steer index `fixed`, along beta) or a seed
- * column (beta index `fixed`, along delta). */
-struct line {
-    int along_steer;
-    size_t fixed;
-};
-
-struct worker {
-    struct sweep *sw;
-    struct wrec *rec;
-    struct mmd_point_solver solver;
-    double *hist[NHIST]; /* solver.history last converged solutions on this
-                          * line, newest first, at abscissae hx */
-    double hx[NHIST];
-    int nh;
-    double *X;
-    pthread_t thread;
-};
-
-static size_t line_len(const struct sweep *sw, struct line l)
-{
-    return l.along_steer ? sw->d->n_steer : sw->d->n_beta;
-}
-
-static double line_x(const struct sweep *sw, struct line l, size_t k)
-{
-    return l.along_steer ? sw->d->steer[k] : sw->d->beta[k];
-}
-
-static size_t line_index(const struct sweep *sw, struct line l, size_t k)
-{
-    return l.along_steer ? k * sw->d->n_beta + l.fixed
-                         : l.fixed * sw->d->n_beta + k;
-}
 
 /* The point nearest zero: every walk starts there. */
 static size_t line_start(const struct sweep *sw, struct line l)
@@ -135,27 +48,6 @@ static size_t line_start(const struct sweep *sw, struct line l)
         if (fabs(line_x(sw, l, k)) < fabs(line_x(sw, l, k0)))
             k0 = k;
     return k0;
-}
-
-static struct line line_of(const struct sweep *sw, int phase, size_t k)
-{
-    struct line l = {phase == 0, phase == 0 ? sw->j0 + k : k};
-    return l;
-}
-
-static size_t phase_count(const struct sweep *sw, int phase)
-{
-    return phase == 0 ? sw->ncol : sw->d->n_steer;
-}
-
-static double *solution(const struct sweep *sw, size_t p)
-{
-    return sw->xs + p * sw->n;
-}
-
-static int is_seed_column(const struct sweep *sw, size_t j)
-{
-    return j >= sw->j0 && j < sw->j0 + sw->ncol;
 }
 
 /* Start vector at x from the converged neighbours on this line (see
@@ -226,12 +118,6 @@ static long far_side(const struct sweep *sw, struct line l, int dir, long k)
             return (long)p;
     }
     return -1;
-}
-
-static void count_point(struct sweep *sw, struct line l, size_t j)
-{
-    if (l.along_steer || !is_seed_column(sw, j))
-        atomic_fetch_add(&sw->sh->points_done, 1);
 }
 
 /* Solve point k of line l, walking in direction dir.  *recovering: the
@@ -358,8 +244,8 @@ static void rebuild_history(struct worker *w, struct line l, int dir, long k)
  * walk a dead worker left at (dir, k).  The downward walk is seeded with
  * the leading converged points of the upward one.  The solver starts
  * afresh, so a walk does not depend on what its worker solved before. */
-static void walk(struct worker *w, int phase, size_t index, int dir, long k,
-                 int recovering, int failed_run)
+void mmd_sweep_walk(struct worker *w, int phase, size_t index, int dir,
+                    long k, int recovering, int failed_run)
 {
     struct sweep *sw = w->sw;
     struct line l = line_of(sw, phase, index);
@@ -386,489 +272,17 @@ out:
     atomic_store(&w->rec->active, 0);
 }
 
-static void walk_whole(struct worker *w, int phase, size_t index)
+void mmd_sweep_walk_whole(struct worker *w, int phase, size_t index)
 {
     struct line l = line_of(w->sw, phase, index);
 
-    walk(w, phase, index, +1, (long)line_start(w->sw, l), 0, 0);
-}
-
-/* The next walk of a phase to hand out, or -1. */
-static long take(struct sweep *sw, int phase)
-{
-    for (;;) {
-        size_t k = atomic_fetch_add(&sw->sh->next[phase], 1);
-        if (k >= phase_count(sw, phase))
-            return -1;
-        if (phase == 1 && sw->keep_line && sw->keep_line[k])
-            continue;
-        return (long)k;
-    }
-}
-
-/* ------------------------------------------------------------------ */
-/* Threads (--isolate off) */
-
-struct thread_arg {
-    struct worker *w;
-    int phase;
-};
-
-static void run_phase(struct worker *w, int phase,
-                      const struct mmd_sweep_progress *pr)
-{
-    long k;
-
-    while (!mmd_interrupted() && (k = take(w->sw, phase)) >= 0) {
-        walk_whole(w, phase, (size_t)k);
-        if (pr)
-            if (pr->update)
-                pr->update(pr->ctx, atomic_load(&w->sw->sh->points_done),
-                           w->sw->total);
-    }
-}
-
-static void *thread_main(void *arg)
-{
-    struct thread_arg *a = arg;
-
-    mmd_call_now = &a->w->rec->call;
-    run_phase(a->w, a->phase, NULL);
-    return NULL;
-}
-
-/* One phase on `jobs` threads, this one included; it redraws the
- * progress line between its walks. */
-static void run_threads(struct worker *w, int jobs, int phase,
-                        const struct mmd_sweep_progress *pr)
-{
-    struct thread_arg a[256];
-    struct mmd_call_rec *caller = mmd_call_now;
-    int started = 0;
-
-    for (int k = 1; k < jobs && k < 256; k++) {
-        a[k].w = &w[k];
-        a[k].phase = phase;
-        if (pthread_create(&w[k].thread, NULL, thread_main, &a[k]) != 0)
-            break;
-        started = k;
-    }
-    mmd_call_now = &w[0].rec->call;
-    run_phase(&w[0], phase, pr);
-    mmd_call_now = caller;
-    for (int k = 1; k <= started; k++)
-        pthread_join(w[k].thread, NULL);
-}
-
-/* ------------------------------------------------------------------ */
-/* Worker processes (--isolate process) */
-
-struct proc {
-    pid_t pid;
-    int rfd;          /* from the worker: 'L' per finished walk, 'E' at
-                         its end; end of file when it died             */
-    int gofd;         /* to the worker: released into phase 1, or -1     */
-    int clean;        /* said 'E'                                        */
-    int timed_out;
-    unsigned long seen_calls;
-    double quiet_since;
-};
-
-struct resume {
-    int phase, dir;
-    size_t line;
-    long k;
-    int failed_run;
-};
-
-static void note(int fd, char c)
-{
-    while (write(fd, &c, 1) < 0 && errno == EINTR)
-        ;
-}
-
-/* The next byte from the parent, or 0 at end of file. */
-static char hear(int fd)
-{
-    char c;
-    ssize_t r;
-
-    while ((r = read(fd, &c, 1)) < 0 && errno == EINTR)
-        ;
-    return r == 1 ? c : 0;
-}
-
-/* The finished diagram as the after-job sees it: the points in the shared
- * results (kept lines of a resumed run were put there too), the states
- * copied out of the solutions. */
-static void after_run(struct sweep *sw, struct mmd_instance *mi)
-{
-    struct mmd_diagram v = *sw->d;
-    size_t nx = sw->d->nx;
-
-    v.pt = sw->pts;
-    v.x = NULL;
-    if (sw->d->x && (v.x = malloc(sw->total * nx * sizeof *v.x)))
-        for (size_t p = 0; p < sw->total; p++)
-            memcpy(v.x + p * nx, solution(sw, p), nx * sizeof *v.x);
-    if (sw->d->x && !v.x)
-        v.nx = 0;   /* out of memory: the after-job goes without states */
-    sw->opts->after(sw->opts->after_ctx, mi, &v);
-    free(v.x);
-}
-
-/* A worker: a dead worker's walk first (rs), the walks of `phase` and
- * after (phase 0 waits for the parent's 'G' before phase 1; phase 2 has no
- * walks), then 'E'; with an after-job it waits: 'A' runs it, end of file
- * ends the worker. */
-static void worker_main(struct worker *w, int phase, const struct resume *rs,
-                        int wfd, int gofd)
-{
-    int gated = phase == 0;
-    long k;
-
-    mmd_worker_init(&w->rec->call);
-    mmd_shared_populate(w->sw->map, w->sw->map_size);
-    atomic_store(&w->rec->busy, 0);
-    atomic_store(&w->rec->active, 0);
-    if (rs) {
-        walk(w, rs->phase, rs->line, rs->dir, rs->k, 1, rs->failed_run);
-        note(wfd, 'L');
-    }
-    for (; phase < 2; phase++) {
-        if (phase == 1 && gated && hear(gofd) != 'G')
-            _exit(0);   /* the parent is gone */
-        while ((k = take(w->sw, phase)) >= 0) {
-            walk_whole(w, phase, (size_t)k);
-            note(wfd, 'L');
-        }
-    }
-    note(wfd, 'E');
-    if (w->sw->opts && w->sw->opts->after && gofd >= 0 && hear(gofd) == 'A') {
-        atomic_store(&w->rec->busy, 1);   /* watched like a point */
-        after_run(w->sw, w->sw->after_mi);
-        atomic_store(&w->rec->busy, 0);
-        note(wfd, 'F');
-    }
-    _exit(0);
-}
-
-/* Fork worker slot k: in `phase` (waiting for the release into phase 1
- * if 0), first finishing a dead worker's walk if rs. */
-static int spawn(struct worker *w, struct proc *pr, int phase,
-                 const struct resume *rs, char *err, size_t errlen)
-{
-    int up[2], go[2] = {-1, -1};
-    /* the parent's word: 'G' into phase 1, 'A' for the after-job */
-    int hears = phase == 0 || (w->sw->opts && w->sw->opts->after);
-
-    if (pipe(up) < 0 || (hears && pipe(go) < 0)) {
-        snprintf(err, errlen, "pipe: %s", strerror(errno));
-        return -1;
-    }
-    memset(&w->rec->call, 0, sizeof w->rec->call);
-    pr->pid = mmd_worker_fork();
-    if (pr->pid < 0) {
-        snprintf(err, errlen, "fork: %s", strerror(errno));
-        return -1;
-    }
-    if (pr->pid == 0) {
-        close(up[0]);
-        if (go[1] >= 0)
-            close(go[1]);
-        worker_main(w, phase, rs, up[1], go[0]);
-    }
-    close(up[1]);
-    if (go[0] >= 0)
-        close(go[0]);
-    pr->rfd = up[0];
-    pr->gofd = go[1];
-    pr->clean = pr->timed_out = 0;
-    pr->seen_calls = 0;
-    pr->quiet_since = mmd_now();
-    return 0;
-}
-
-/* A worker died: charge the point it was on, and say where its walk goes
- * on.  Returns 1 if a walk must be resumed (in *rs). */
-static int charge(struct sweep *sw, struct worker *w, struct proc *pr,
-                  int wstatus, struct resume *rs)
-{
-    struct wrec *r = w->rec;
-
-    if (!atomic_load(&r->active))
-        return 0;
-    rs->phase = r->phase;
-    rs->line = r->line;
-    rs->dir = r->dir;
-    rs->failed_run = r->failed_run;
-    rs->k = r->k;
-    if (atomic_load(&r->busy)) {
-        struct line l = line_of(sw, r->phase, r->line);
-        size_t p = line_index(sw, l, (size_t)r->k);
-        struct mmd_point *pt = &sw->pts[p];
-        pt->status = mmd_death_status(wstatus, pr->timed_out);
-        pt->converged = 0;
-        sw->calls[p] = (unsigned char)atomic_load(&r->call.call);
-        sw->inside[p] = (unsigned char)atomic_load(&r->call.inside);
-        count_point(sw, l, l.along_steer ? l.fixed : (size_t)r->k);
-        rs->failed_run++;
-    }
-    rs->k += rs->dir;
-    return 1;
-}
-
-/* Live workers that have not said 'E' (walks left). */
-static int unfinished(const struct proc *pr, int jobs)
-{
-    int n = 0;
-
-    for (int k = 0; k < jobs; k++)
-        n += pr[k].pid > 0 && !pr[k].clean;
-    return n;
-}
-
-/* How long a poll waits: a quarter of the timeout, 10..200 ms. */
-static int poll_ms(double timeout)
-{
-    int ms = (int)(timeout * 250.0);
-
-    return ms > 200 ? 200 : ms < 10 ? 10 : ms;
-}
-
-/* The after-job in one worker that said 'E' (the others are let go),
- * watched like a point.  Its death's status into *died (0: it finished)
- * and where into where. */
-static void after_in_worker(struct worker *w, struct proc *pr, int jobs,
-                            double timeout, int *died, char *where,
-                            size_t wlen)
-{
-    int k = -1, finished = 0, wstatus = 0;
-
-    for (int q = 0; q < jobs; q++)
-        if (pr[q].pid > 0 && pr[q].clean && pr[q].gofd >= 0 && k < 0)
-            k = q;
-    for (int q = 0; q < jobs; q++)
-        if (q != k && pr[q].gofd >= 0) {
-            close(pr[q].gofd);
-            pr[q].gofd = -1;
-        }
-    if (k < 0) {   /* no worker is left to run it */
-        *died = MMD_POINT_CRASHED_OTHER;
-        snprintf(where, wlen, "before it started");
-        return;
-    }
-    memset(&w[k].rec->call, 0, sizeof w[k].rec->call);
-    note(pr[k].gofd, 'A');
-    pr[k].seen_calls = 0;
-    pr[k].quiet_since = mmd_now();
-    for (;;) {
-        struct pollfd p[2] = {{pr[k].rfd, POLLIN, 0},
-                              {mmd_interrupt_fd(), POLLIN, 0}};
-        unsigned long c;
-        char buf[64];
-        ssize_t got;
-        if (poll(p, p[1].fd >= 0 ? 2 : 1, poll_ms(timeout)) < 0 &&
-            errno != EINTR)
-            break;
-        if (mmd_interrupted()) {
-            kill(pr[k].pid, SIGKILL);
-            break;
-        }
-        if (p[0].revents & (POLLIN | POLLHUP | POLLERR)) {
-            got = read(pr[k].rfd, buf, sizeof buf);
-            for (ssize_t b = 0; b < got; b++)
-                finished |= buf[b] == 'F';
-            if (got == 0 || (got < 0 && errno != EINTR))
-                break;   /* end of file: the worker is gone */
-        }
-        c = atomic_load(&w[k].rec->call.calls);
-        if (c != pr[k].seen_calls) {
-            pr[k].seen_calls = c;
-            pr[k].quiet_since = mmd_now();
-        } else if (!pr[k].timed_out && mmd_now() - pr[k].quiet_since > timeout) {
-            pr[k].timed_out = 1;
-            kill(pr[k].pid, SIGKILL);
-        }
-    }
-    while (waitpid(pr[k].pid, &wstatus, 0) < 0 && errno == EINTR)
-        ;
-    close(pr[k].rfd);
-    close(pr[k].gofd);
-    pr[k].pid = -1;
-    pr[k].gofd = -1;
-    if (!finished && !mmd_interrupted()) {
-        *died = (int)mmd_death_status(wstatus, pr[k].timed_out);
-        mmd_call_where(&w[k].rec->call, where, wlen);
-    }
-}
-
-static int run_processes(struct sweep *sw, struct worker *w, int jobs,
-                         double timeout,
-                         const struct mmd_sweep_progress *prog,
-                         const struct mmd_sweep_opts *o, double *after_t0,
-                         int *after_died, char *after_where,
-                         size_t after_wlen, char *err, size_t errlen)
-{
-    struct proc *pr = calloc((size_t)jobs, sizeof *pr);
-    struct pollfd *pfd = calloc((size_t)jobs + 1, sizeof *pfd);
-    size_t done[1], need[1];
-    int phase = 0, alive = 0, stray = 0, rc = 0;
-
-    if (!pr || !pfd) {
-        free(pr);
-        free(pfd);
-        snprintf(err, errlen, "out of memory");
-        return -1;
-    }
-    need[0] = sw->ncol;
-    for (int k = 0; k < jobs; k++) {
-        pr[k].pid = -1;
-        if (spawn(&w[k], &pr[k], 0, NULL, err, errlen) < 0) {
-            rc = -1;
-            break;
-        }
-        alive++;
-    }
-    if (rc == 0 && o && o->started)
-        o->started(o->started_ctx);
-    while (rc == 0 && unfinished(pr, jobs) > 0) {
-        int n = 0, wait_ms = poll_ms(timeout);
-        int map[257];
-        /* Phase 0 done: release every worker into the delta-lines. */
-        done[0] = 0;
-        for (size_t c = 0; c < sw->ncol; c++)
-            done[0] += sw->walk_done[c];
-        if (phase == 0 && done[0] >= need[0]) {
-            phase = 1;
-            for (int k = 0; k < jobs; k++)
-                if (pr[k].pid > 0 && pr[k].gofd >= 0) {
-                    note(pr[k].gofd, 'G');
-                    if (!(o && o->after)) {
-                        close(pr[k].gofd);
-                        pr[k].gofd = -1;
-                    }
-                }
-        }
-        for (int k = 0; k < jobs; k++)
-            if (pr[k].pid > 0) {
-                pfd[n].fd = pr[k].rfd;
-                pfd[n].events = POLLIN;
-                map[n++] = k;
-            }
-        pfd[n].fd = mmd_interrupt_fd();
-        pfd[n].events = POLLIN;
-        if (poll(pfd, (nfds_t)n + (pfd[n].fd >= 0), wait_ms) < 0 &&
-            errno != EINTR) {
-            snprintf(err, errlen, "poll: %s", strerror(errno));
-            rc = -1;
-            break;
-        }
-        if (mmd_interrupted())
-            break;
-        for (int q = 0; q < n; q++) {
-            int k = map[q], wstatus = 0;
-            char buf[64];
-            ssize_t got = 0;
-            struct resume rs;
-            if (!(pfd[q].revents & (POLLIN | POLLHUP | POLLERR)))
-                continue;
-            if (pfd[q].revents & POLLIN) {
-                got = read(pr[k].rfd, buf, sizeof buf);
-                for (ssize_t b = 0; b < got; b++)
-                    if (buf[b] == 'E')
-                        pr[k].clean = 1;
-            }
-            if (got > 0 || (got < 0 && errno == EINTR))
-                continue;
-            /* End of file: the worker is gone. */
-            while (waitpid(pr[k].pid, &wstatus, 0) < 0 && errno == EINTR)
-                ;
-            close(pr[k].rfd);
-            if (pr[k].gofd >= 0)
-                close(pr[k].gofd);
-            pr[k].pid = -1;
-            pr[k].gofd = -1;
-            alive--;
-            if (pr[k].clean && WIFEXITED(wstatus) &&
-                WEXITSTATUS(wstatus) == 0)
-                continue;
-            if (charge(sw, &w[k], &pr[k], wstatus, &rs)) {
-                if (spawn(&w[k], &pr[k], phase, &rs, err, errlen) < 0) {
-                    rc = -1;
-                    break;
-                }
-            } else {
-                const char *how = mmd_point_status_name(
-                    mmd_death_status(wstatus, pr[k].timed_out));
-                if (++stray > MAX_STRAY_DEATHS) {
-                    snprintf(err, errlen, "model %s: workers die outside any "
-                             "point (%s %s)", sw->d->model, how,
-                             "while starting");
-                    rc = -1;
-                    break;
-                }
-                if (spawn(&w[k], &pr[k], phase, NULL, err, errlen) < 0) {
-                    rc = -1;
-                    break;
-                }
-            }
-            alive++;
-        }
-        /* No returning model call for `timeout` s: kill; the death is
-         * charged as a timeout. */
-        for (int k = 0; k < jobs; k++) {
-            unsigned long c;
-            if (pr[k].pid <= 0 || pr[k].timed_out)
-                continue;
-            c = atomic_load(&w[k].rec->call.calls);
-            if (c != pr[k].seen_calls || !atomic_load(&w[k].rec->busy)) {
-                pr[k].seen_calls = c;
-                pr[k].quiet_since = mmd_now();
-            } else if (mmd_now() - pr[k].quiet_since > timeout) {
-                pr[k].timed_out = 1;
-                kill(pr[k].pid, SIGKILL);
-            }
-        }
-        if (prog && prog->update)
-            prog->update(prog->ctx, atomic_load(&sw->sh->points_done),
-                         sw->total);
-    }
-    if (rc == 0 && !mmd_interrupted() && o && o->after) {
-        *after_t0 = mmd_now();
-        after_in_worker(w, pr, jobs, timeout, after_died, after_where,
-                        after_wlen);
-    }
-    /* Interrupted or failed: stop every worker; their points in flight
-     * stay unfinished.  (Done: the idle workers are let go.) */
-    for (int k = 0; k < jobs; k++)
-        if (pr[k].pid > 0) {
-            int wstatus;
-            kill(pr[k].pid, SIGKILL);
-            while (waitpid(pr[k].pid, &wstatus, 0) < 0 && errno == EINTR)
-                ;
-            close(pr[k].rfd);
-            if (pr[k].gofd >= 0)
-                close(pr[k].gofd);
-            if (atomic_load(&w[k].rec->busy)) {
-                struct wrec *r = w[k].rec;
-                struct line l = line_of(sw, r->phase, r->line);
-                sw->pts[line_index(sw, l, (size_t)r->k)].status =
-                    MMD_POINT_NONE;
-                sw->pts[line_index(sw, l, (size_t)r->k)].converged = 0;
-            }
-        }
-    free(pr);
-    free(pfd);
-    return rc;
+    mmd_sweep_walk(w, phase, index, +1, (long)line_start(w->sw, l), 0, 0);
 }
 
 /* ------------------------------------------------------------------ */
 
-/* The statuses that say a model misbehaved (rather than a point that did
- * not settle): told once per kind even with -q. */
-/* The statuses told even with -q: the model misbehaved (rather than a
- * point that did not settle). */
+/* The statuses told once per kind even with -q: the model misbehaved
+ * (rather than a point that did not settle). */
 static int is_told(int s)
 {
     return mmd_point_status_misconduct(s) || s == MMD_POINT_MODEL_ERROR ||
@@ -929,14 +343,11 @@ static void report(const struct sweep *sw, const struct mmd_diagram *d,
                 "model %s %s%s (%s) at %zu point%s, first at delta %.4g deg, "
                 "beta %.4g deg, %.1f km/h", d->model, describe((int)s), where,
                 mmd_point_status_name((int)s), count[s],
-                count[s] == 1 ? "" : "s", d->steer[p / d->n_beta] / DEG,
-                d->beta[p % d->n_beta] / DEG, d->speed * 3.6);
+                count[s] == 1 ? "" : "s",
+                d->steer[p / d->n_beta] / MMD_RAD_PER_DEG,
+                d->beta[p % d->n_beta] / MMD_RAD_PER_DEG,
+                d->speed * MMD_KPH_PER_MPS);
     }
-}
-
-static size_t align(size_t n)
-{
-    return (n + 63) & ~(size_t)63;
 }
 
 int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
@@ -950,7 +361,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     const struct mmd_sweep_progress *pr = progress ? progress : &none;
     struct sweep sw;
     struct worker *w = calloc((size_t)jobs, sizeof *w);
-    size_t total = d->n_steer * d->n_beta, off;
+    size_t total = d->n_steer * d->n_beta;
     double t0 = mmd_now();
     double timeout = opts && opts->point_timeout > 0
                          ? opts->point_timeout
@@ -1008,35 +419,10 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         }
     }
     if (rc == 0) {
-        /* Everything a worker hands back, in one shared mapping. */
         sw.n = w[0].solver.n;
-        sw.map_size = align(sizeof *sw.sh) + align((size_t)jobs * sizeof *sw.rec) +
-                      align(total * sizeof *sw.pts) +
-                      align(total * d->n_out * sizeof *sw.ys) +
-                      align(total * sw.n * sizeof *sw.xs) + 2 * align(total) +
-                      align(sw.ncol + d->n_steer);
-        sw.map = mmd_shared_alloc(sw.map_size);
-        if (!sw.map) {
-            snprintf(err, errlen, "cannot map %zu bytes of shared memory: %s",
-                     sw.map_size, strerror(errno));
-            rc = -1;
-        }
+        rc = mmd_pool_map(&sw, jobs, err, errlen);
     }
     if (rc == 0) {
-        char *m = sw.map;
-        sw.sh = (struct shared *)m;
-        off = align(sizeof *sw.sh);
-        sw.rec = (struct wrec *)(m + off);
-        off += align((size_t)jobs * sizeof *sw.rec);
-        sw.pts = (struct mmd_point *)(m + off);
-        off += align(total * sizeof *sw.pts);
-        sw.ys = (double *)(m + off);
-        off += align(total * d->n_out * sizeof *sw.ys);
-        sw.xs = (double *)(m + off);
-        off += align(total * sw.n * sizeof *sw.xs);
-        sw.calls = (unsigned char *)(m + off);
-        sw.inside = sw.calls + align(total);
-        sw.walk_done = sw.inside + align(total);
         for (size_t p = 0; p < total; p++) {
             /* a resumed run's kept lines, for the after-job's view */
             if (sw.keep_line && sw.keep_line[p / d->n_beta]) {
@@ -1054,14 +440,14 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         if (sw.isolate == MMD_ISOLATE_OFF) {
             if (opts && opts->started)
                 opts->started(opts->started_ctx);
-            run_threads(w, jobs, 0, pr);
+            mmd_pool_run_threads(w, jobs, 0, pr);
             atomic_store(&sw.sh->next[1], 0);
-            run_threads(w, jobs, 1, pr);
+            mmd_pool_run_threads(w, jobs, 1, pr);
         } else {
             mmd_log_share();
-            rc = run_processes(&sw, w, jobs, timeout, pr, opts, &after_t0,
-                               &after_died, after_where, sizeof after_where,
-                               err, errlen);
+            rc = mmd_pool_run_processes(&sw, w, jobs, timeout, pr, opts,
+                                        &after_t0, &after_died, after_where,
+                                        sizeof after_where, err, errlen);
         }
     }
     for (int k = 0; k < jobs && sw.rec; k++)
@@ -1138,3 +524,4 @@ size_t mmd_sweep_misconduct(const struct mmd_diagram *d)
         n += (size_t)mmd_point_status_misconduct(d->pt[p].status);
     return n;
 }
+

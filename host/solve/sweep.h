@@ -2,14 +2,15 @@
  * sweep.h -- the delta/beta generator: walks every delta-line of the grid
  * through its beta range, each point starting from an extrapolation of its
  * converged neighbours (the paper's generator "increments upon
- * convergence"), on N threads.
+ * convergence"), on a pool of N workers: forked worker processes, or
+ * threads of this process with --isolate off.
  *
  * First a few beta columns next to beta = 0 are solved as chains along
  * delta, each from the steer nearest zero (the model's own initial state)
  * outwards; then each delta-line takes those points as its first
  * neighbours and walks outwards in beta both ways, so the hard points near
- * the limits are reached by continuation.  No walk depends on the thread
- * that runs it or what that thread ran before, so the diagram is identical
+ * the limits are reached by continuation.  No walk depends on the worker
+ * that runs it or what that worker ran before, so the diagram is identical
  * for any N.
  */
 #ifndef MMD_SWEEP_H
@@ -39,7 +40,8 @@ struct mmd_sweep_stats {
     size_t misconduct;  /* points whose model crashed, exited, hung or
                            wrote past its outputs                       */
     double wall_time;   /* s, the points (not the after-job)            */
-    double cpu_time;    /* s, CPU time of the sweep's threads */
+    double cpu_time;    /* s, CPU time of the sweep's walks, summed over
+                           its workers                                  */
     double after_time;  /* s, wall time of the after-job                */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */
@@ -63,7 +65,8 @@ struct mmd_sweep_progress {
 /* How a sweep runs (all zero: in worker processes, default timeout). */
 struct mmd_sweep_opts {
     int isolate;            /* enum mmd_isolate (isolate.h)               */
-    double point_timeout;   /* s without a returning model call; <= 0:
+    double point_timeout;   /* s a model call may run before its worker
+                               is killed as hung (model/watch.h); <= 0:
                                MMD_POINT_TIMEOUT_DEFAULT                 */
     int quiet;              /* tell only the kinds of misbehaviour, not
                                every kind of failed point                */

@@ -1,0 +1,164 @@
+/*
+ * pool.h -- inside the sweep (sweep.h): the state its two halves share.
+ * sweep.c walks a line (warm starts along beta, the chains along delta)
+ * and holds the public entry; pool.c runs the walks on a pool of workers
+ * (threads of this process, or watched worker processes replaced when
+ * they die) into results in shared memory.  Not for use outside solve/.
+ */
+#ifndef MMD_SOLVE_POOL_H
+#define MMD_SOLVE_POOL_H
+
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stddef.h>
+
+#include "solve/fit.h"
+#include "solve/sweep.h"
+#include "model/watch.h"
+
+/* Most converged neighbours a solver may ask to extrapolate from. */
+#define NHIST MMD_FIT_MAX
+
+/* What a worker does now, in memory shared with the parent. */
+struct wrec {
+    struct mmd_watch_rec watch; /* its model calls, its out-of-memory mark */
+    atomic_int busy;    /* a point is in flight at the cursor below      */
+    atomic_int active;  /* a line is being walked                        */
+    int phase;          /* 0: seed columns, 1: delta-lines               */
+    int dir;            /* +1 outwards up, -1 down                       */
+    size_t line;
+    long k;             /* point along the line                         */
+    int failed_run;     /* failed points in a row before k               */
+    double cpu_s;       /* CPU time of the walks run in this slot, s     */
+};
+
+/* The sweep's shared state: dispensers, counters, results. */
+struct shared {
+    atomic_size_t next[2];   /* next walk to hand out, per phase       */
+    atomic_size_t points_done;
+};
+
+struct sweep {
+    struct mmd_diagram *d;
+    double speed;       /* m/s, of every operating point                  */
+    const struct mmd_sweep_progress *progress;
+    const unsigned char *keep_line;
+    size_t j0;          /* the beta nearest zero                          */
+    size_t ncol;        /* seed columns j0 .. j0 + ncol - 1                */
+    size_t n;           /* solution length                                 */
+    size_t total;
+    struct shared *sh;
+    struct wrec *rec;        /* one per worker                         */
+    struct mmd_point *pts;   /* total results, y into ys               */
+    double *ys;              /* total * n_out                          */
+    double *xs;              /* total * n: converged solutions         */
+    unsigned char *calls;    /* total: the call a dead worker was in   */
+    unsigned char *inside;   /* total: ... and whether it had returned */
+    unsigned char *walk_done; /* ncol seed columns, then n_steer lines  */
+    void *map;
+    size_t map_size;
+    int isolate;
+    const struct mmd_sweep_opts *opts;
+    struct mmd_instance *after_mi;  /* the after-job's instance */
+};
+
+/* One walk: a delta-line (steer index `fixed`, along beta) or a seed
+ * column (beta index `fixed`, along delta). */
+struct line {
+    int along_steer;
+    size_t fixed;
+};
+
+struct worker {
+    struct sweep *sw;
+    struct wrec *rec;
+    struct mmd_point_solver solver;
+    double *hist[NHIST]; /* solver.history last converged solutions on this
+                          * line, newest first, at abscissae hx */
+    double hx[NHIST];
+    int nh;
+    double *X;
+    pthread_t thread;
+};
+
+static inline size_t line_len(const struct sweep *sw, struct line l)
+{
+    return l.along_steer ? sw->d->n_steer : sw->d->n_beta;
+}
+
+static inline double line_x(const struct sweep *sw, struct line l, size_t k)
+{
+    return l.along_steer ? sw->d->steer[k] : sw->d->beta[k];
+}
+
+static inline size_t line_index(const struct sweep *sw, struct line l,
+                                size_t k)
+{
+    return l.along_steer ? k * sw->d->n_beta + l.fixed
+                         : l.fixed * sw->d->n_beta + k;
+}
+
+static inline struct line line_of(const struct sweep *sw, int phase,
+                                  size_t k)
+{
+    struct line l = {phase == 0, phase == 0 ? sw->j0 + k : k};
+    return l;
+}
+
+static inline size_t phase_count(const struct sweep *sw, int phase)
+{
+    return phase == 0 ? sw->ncol : sw->d->n_steer;
+}
+
+static inline double *solution(const struct sweep *sw, size_t p)
+{
+    return sw->xs + p * sw->n;
+}
+
+static inline int is_seed_column(const struct sweep *sw, size_t j)
+{
+    return j >= sw->j0 && j < sw->j0 + sw->ncol;
+}
+
+/* A point of line l (at beta index j, if a delta-line) is finished; the
+ * seed columns' points are counted by the delta-lines that take them. */
+static inline void count_point(struct sweep *sw, struct line l, size_t j)
+{
+    if (l.along_steer || !is_seed_column(sw, j))
+        atomic_fetch_add(&sw->sh->points_done, 1);
+}
+
+/* ---- sweep.c: the walks ---- */
+
+/* From the point nearest zero outwards, up then down; or the rest of a
+ * walk a dead worker left at (dir, k) (recovering: the point before it
+ * failed or died; failed_run: failed points in a row before it). */
+void mmd_sweep_walk(struct worker *w, int phase, size_t index, int dir,
+                    long k, int recovering, int failed_run);
+/* A whole walk, from the point nearest zero. */
+void mmd_sweep_walk_whole(struct worker *w, int phase, size_t index);
+
+/* ---- pool.c: the workers ---- */
+
+/* The shared results of sw for `jobs` workers (sw->d, total, n and ncol
+ * set): sw->map and the pointers into it.  0, or -1 with err. */
+int mmd_pool_map(struct sweep *sw, int jobs, char *err, size_t errlen);
+
+/* One phase (0: seed columns, 1: delta-lines) on `jobs` threads, this
+ * one included; it redraws the progress line between its walks. */
+void mmd_pool_run_threads(struct worker *w, int jobs, int phase,
+                          const struct mmd_sweep_progress *pr);
+
+/* Both phases and the after-job (o->after) on `jobs` watched worker
+ * processes, each killed when a model call has not returned for
+ * `timeout` s and replaced, its walk resumed after the point it died on.
+ * The after-job's start time into *after_t0, its death into *after_died
+ * and *after_where.  0, or -1 with err. */
+int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
+                           double timeout,
+                           const struct mmd_sweep_progress *prog,
+                           const struct mmd_sweep_opts *o, double *after_t0,
+                           int *after_died, char *after_where,
+                           size_t after_wlen, char *err, size_t errlen);
+
+#endif
