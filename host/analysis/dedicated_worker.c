@@ -22,7 +22,6 @@ enum { BOX_NOT_RUN = 0, BOX_DONE, BOX_FAILED, BOX_SKIPPED };
 /* What comes back, at the head of one shared mapping; the arrays follow. */
 struct box {
     int state;                  /* BOX_*                                  */
-    int nomem;                  /* the worker ran out of memory           */
     char err[1024];             /* BOX_FAILED: why                        */
     struct mmd_metrics headline, side[2];
     struct mmd_dedicated x;     /* its pointers are the worker's: unused */
@@ -132,8 +131,6 @@ static void solve_into_box(struct mmd_dedicated_job *j,
         fail(j->box, err);
     else
         pack(j, a);
-    /* told in the caller's process, which exits 7 for it */
-    j->box->nomem = mmd_nomem_seen();
 }
 
 void mmd_dedicated_job_after(void *ctx, struct mmd_instance *mi,
@@ -153,7 +150,6 @@ void mmd_dedicated_job_after(void *ctx, struct mmd_instance *mi,
 
     if (mmd_analyze(d, &a, err, sizeof err) < 0) {
         fail(j->box, err);
-        j->box->nomem = mmd_nomem_seen();
         return;
     }
     t1 = mmd_now();
@@ -204,10 +200,9 @@ static int take(const struct mmd_dedicated_job *j, struct mmd_analysis *a,
         snprintf(err, errlen, "the model misbehaved in the sweep");
         return -1;
     case BOX_FAILED:
-        if (j->box->nomem)
-            mmd_nomem_printf(err, errlen, "%s", j->box->err);
-        else
-            snprintf(err, errlen, "%s", j->box->err);
+        /* out of memory in the worker was marked in this process when
+         * the worker was reaped (model/watch.h) */
+        snprintf(err, errlen, "%s", j->box->err);
         return -1;
     default:
         snprintf(err, errlen, "the dedicated solves did not run");

@@ -79,11 +79,11 @@ enum {
 };
 
 /* Fork a worker reporting into rec (shared memory; NULL: the watch makes
- * one of its own, freed by mmd_watch_reap, which sets w->rec to NULL).  Returns as fork() does: the
- * worker's pid in the parent, 0 in the worker -- set up by
- * mmd_worker_init(), its end of the pipe to the parent in *wfd and (with
- * MMD_WATCH_TALK) of the pipe from it in *rfd, either may be NULL -- or -1
- * with a message in err. */
+ * one of its own, freed by mmd_watch_reap, which then sets w->rec to
+ * NULL).  Returns as fork() does: the worker's pid in the parent, 0 in
+ * the worker -- set up by mmd_worker_init(), its end of the pipe to the
+ * parent in *wfd and (with MMD_WATCH_TALK) of the pipe from it in *rfd,
+ * either may be NULL -- or -1 with a message in err. */
 pid_t mmd_watch_fork(struct mmd_watch *w, struct mmd_watch_rec *rec,
                      int flags, int *wfd, int *rfd, char *err,
                      size_t errlen);

@@ -21,6 +21,7 @@
 
 #include "model/isolate.h"
 #include "model/model.h"
+#include "model/watch.h"
 #include "core/reserved.h"
 #include "core/scales.h"
 #include "solve/solver.h"
@@ -1283,12 +1284,12 @@ static void run_checks(const struct mmd_plugin *pl,
 
 /* The check process ended before the report was complete: the check that
  * was running fails with how it ended, the rest are skipped. */
-static void died(struct mmd_check_report *rep, int status)
+static void died(struct mmd_check_report *rep, int status, int hung)
 {
     char how[128];
     size_t k = rep->n;
 
-    if (WIFSIGNALED(status) && WTERMSIG(status) == SIGALRM)
+    if (hung)
         snprintf(how, sizeof how, "did not finish within %d s",
                  CHECK_TIMEOUT_S);
     else if (WIFSIGNALED(status))
@@ -1317,38 +1318,40 @@ int mmd_plugin_check(const struct mmd_plugin *pl,
                      struct mmd_check_report *rep)
 {
     struct mmd_check_report *shared;
-    int fails = 0, status = 0;
-    pid_t pid;
+    struct mmd_watch w;
+    int fails = 0;
+    pid_t pid = -1;
 
     identity(rep, pl->path);
     say(add(rep, "load", "the file serves an ABI 1.x model"), MMD_CHECK_PASS,
         "model %u of %s: ABI %u.%u, descriptor %u bytes", (unsigned)pl->index,
         pl->path, (unsigned)pl->model->abi_major,
         (unsigned)pl->model->abi_minor, (unsigned)pl->model->struct_size);
-    /* The checks run in a child process, so a model that crashes or hangs
-     * is reported, not fatal; where fork() is refused, in this one. */
-    shared = mmap(NULL, sizeof *shared, PROT_READ | PROT_WRITE,
-                  MAP_SHARED | MAP_ANONYMOUS, -1, 0);
-    if (shared != MAP_FAILED)
+    /* The checks run in a watched worker (model/watch.h), so a model that
+     * crashes or hangs is reported, not fatal; where none can be started,
+     * in this process.  The checks call the model directly, so the whole
+     * check counts as one model call: hung after CHECK_TIMEOUT_S s
+     * without a recorded call (mmd_instance_*). */
+    shared = mmd_shared_alloc(sizeof *shared);
+    if (shared) {
         memcpy(shared, rep, sizeof *rep);
-    if (shared == MAP_FAILED || (pid = mmd_worker_fork()) < 0) {
-        if (shared != MAP_FAILED)
-            munmap(shared, sizeof *shared);
+        pid = mmd_watch_fork(&w, NULL, MMD_WATCH_ONE_CALL, NULL, NULL, NULL,
+                             0);
+    }
+    if (pid < 0) {
+        mmd_shared_free(shared, sizeof *shared);
         run_checks(pl, settings, rep);
     } else {
         if (pid == 0) {
-            alarm(CHECK_TIMEOUT_S);
             run_checks(pl, settings, shared);
-            fflush(NULL);
-            _exit(0);
+            mmd_watch_return(w.rec);
         }
-        while (waitpid(pid, &status, 0) < 0 && errno == EINTR)
-            ;
+        mmd_watch_wait(&w, CHECK_TIMEOUT_S);
         memcpy(rep, shared, sizeof *rep);
-        munmap(shared, sizeof *shared);
-        if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 ||
+        mmd_shared_free(shared, sizeof *shared);
+        if (w.end != MMD_WATCH_RETURNED ||
             (rep->n > 0 && rep->r[rep->n - 1].status == RUNNING))
-            died(rep, status);
+            died(rep, w.wstatus, w.end == MMD_WATCH_HUNG);
     }
     for (size_t k = 0; k < rep->n; k++)
         fails += rep->r[k].status == MMD_CHECK_FAIL;

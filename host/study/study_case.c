@@ -18,6 +18,7 @@
 #include "analysis/analysis.h"
 #include "core/diagram.h"
 #include "model/isolate.h"
+#include "model/watch.h"
 #include "base/json.h"
 #include "base/log.h"
 #include "picture/plot.h"
@@ -190,7 +191,6 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
 struct case_box {
     struct mmd_study_result r;
     int rc, have_metrics;
-    int nomem;   /* the case's process ran out of memory */
 };
 
 struct case_job {
@@ -281,7 +281,6 @@ static int case_compute(void *ctx)
         cJSON_Delete(js);
     }
     j->box->rc = rc;
-    j->box->nomem = mmd_nomem_seen();
     /* this process and the workers it reaped: the case's CPU time */
     r->cpu_s = cpu_seconds(RUSAGE_SELF) + cpu_seconds(RUSAGE_CHILDREN);
     return 0;
@@ -303,7 +302,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     struct case_box *box = NULL;
     struct case_job j;
     char cdir[4200], path[4300], err[2048], how[64];
-    int rc = MMD_EXIT_MODEL, done = 0, fn_rc;
+    int rc = MMD_EXIT_MODEL, done = 0, fn_rc, nomem;
     double t0 = mmd_now();
 
     result_clear(r);
@@ -337,12 +336,12 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
         memset(box, 0, sizeof *box);
         result_clear(&box->r);
         j = (struct case_job){s, i, cdir, modes[attempt], box};
-        if (mmd_isolated_run(MMD_ISOLATE_PROCESS, timeout, &rec, case_compute,
-                             &j, &fn_rc, how, sizeof how) == 0) {
+        if (mmd_watch_run(timeout, &rec, case_compute, &j, &fn_rc, &nomem,
+                          how, sizeof how) == 0) {
             *r = box->r;
             rc = box->rc;
             done = 1;
-            if (box->nomem) /* the study exits 7 for it, as in-process */
+            if (nomem) /* the study exits 7 for it, as in-process */
                 mmd_nomem_log("case %s: out of memory", c->id);
         } else if (attempt == 0) {
             mmd_log(MMD_LOG_INFO, "case %s: the model %s in the case's "
