@@ -9,7 +9,10 @@
  * MMD_EXIT_NOMEM with a message saying so -- never another code, a
  * signal, a sanitizer report or an output silently short of something.
  * The run: a 3 x 3 grid (tables only, one thread, so the allocations come
- * in the same order every time), with each solver.
+ * in the same order every time), with each solver.  Then the same with
+ * the Nth allocation of every worker process failing
+ * (MMD_FAIL_ALLOC_WORKERS): out of memory in a worker must reach mmd's
+ * own process, which exits MMD_EXIT_NOMEM.
  */
 #include <criterion/criterion.h>
 
@@ -46,9 +49,11 @@ static void remove_dir(void)
 
 TestSuite(oom, .init = make_dir, .fini = remove_dir, .timeout = 600);
 
-/* Run with allocation n failing (0: none); the exit code (or 128 + signal)
- * and whether stderr says "out of memory" or "Cannot allocate memory". */
-static int run(const char *method, long n, int *said, char *log, size_t len)
+/* Run with allocation n failing (0: none) -- of mmd's own process, or of
+ * each of its workers if `workers`; the exit code (or 128 + signal) and
+ * whether stderr says "out of memory" or "Cannot allocate memory". */
+static int run_in(int workers, const char *method, long n, int *said,
+                  char *log, size_t len)
 {
     char cmd[1024], path[300];
     int st;
@@ -57,10 +62,11 @@ static int run(const char *method, long n, int *said, char *log, size_t len)
 
     snprintf(path, sizeof path, "%s/stderr", dir);
     snprintf(cmd, sizeof cmd,
-             "MMD_FAIL_ALLOC=%ld MMD_FAIL_ALLOC_COUNT=%s/count " ENV MMD
+             "%sMMD_FAIL_ALLOC=%ld MMD_FAIL_ALLOC_COUNT=%s/count " ENV MMD
              " diagram --steer -5:5:5 --beta -2:2:2 --method %s --no-plot "
              "-j 1 -q -o %s/out 2>%s",
-             n, dir, method, dir, path);
+             workers ? "MMD_FAIL_ALLOC_WORKERS=1 " : "", n, dir, method, dir,
+             path);
     st = system(cmd);
     fp = fopen(path, "r");
     got = fp ? fread(log, 1, len - 1, fp) : 0;
@@ -73,6 +79,11 @@ static int run(const char *method, long n, int *said, char *log, size_t len)
     if (WIFSIGNALED(st))
         return 128 + WTERMSIG(st);
     return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+static int run(const char *method, long n, int *said, char *log, size_t len)
+{
+    return run_in(0, method, n, said, log, len);
 }
 
 static long count_allocations(const char *method)
@@ -185,4 +196,46 @@ Test(oom, dynamic_method)
 Test(oom, steady_method)
 {
     walk("steady");
+}
+
+/* Every allocation of the workers in turn (they make few: the sweep's
+ * worker runs the dedicated solves after the points); the most one worker
+ * made is the count.  A failure there that costs an output must make mmd
+ * exit MMD_EXIT_NOMEM, as it would in mmd's own process. */
+Test(oom, in_a_sweep_worker)
+{
+    char path[300], log[4096], cmd[700];
+    long total = 0, nomem = 0, bad = 0;
+    int said;
+    FILE *fp;
+
+    cr_assert_eq(run_in(1, "dynamic", 0, &said, log, sizeof log),
+                 MMD_EXIT_OK, "%s", log);
+    snprintf(path, sizeof path, "%s/count", dir);
+    fp = fopen(path, "r");
+    cr_assert_not_null(fp, "the interposer wrote no count");
+    cr_assert_eq(fscanf(fp, "%ld", &total), 1);
+    fclose(fp);
+    cr_assert_gt(total, 0, "no allocation in a worker counted");
+    snprintf(cmd, sizeof cmd, "rm -rf %s/ref && mv %s/out %s/ref", dir, dir,
+             dir);
+    cr_assert_eq(system(cmd), 0);
+    for (long n = 1; n <= total; n++) {
+        int rc;
+        snprintf(cmd, sizeof cmd, "rm -rf %s/out", dir);
+        (void)system(cmd);
+        rc = run_in(1, "dynamic", n, &said, log, sizeof log);
+        if (rc == MMD_EXIT_NOMEM && said) {
+            nomem++;
+        } else if (rc != MMD_EXIT_OK || strstr(log, "ERROR: AddressSanitizer") ||
+                   strstr(log, "runtime error") || !same_outputs()) {
+            cr_log_error("allocation %ld of %ld in each worker failing: exit "
+                         "%d%s\n%s", n, total, rc,
+                         rc == MMD_EXIT_NOMEM ? " without saying why" : "",
+                         log);
+            bad++;
+        }
+    }
+    cr_expect_eq(bad, 0, "%ld runs did not end cleanly (above)", bad);
+    cr_expect_gt(nomem, 0, "no failed allocation in a worker reached mmd");
 }

@@ -168,8 +168,12 @@ static void after_run(struct sweep *sw, struct mmd_instance *mi)
     if (sw->d->x && (v.x = malloc(sw->total * nx * sizeof *v.x)))
         for (size_t p = 0; p < sw->total; p++)
             memcpy(v.x + p * nx, solution(sw, p), nx * sizeof *v.x);
-    if (sw->d->x && !v.x)
-        v.nx = 0;   /* out of memory: the after-job goes without states */
+    if (sw->d->x && !v.x) {
+        /* the after-job goes without states; the run exits 7 for it */
+        v.nx = 0;
+        mmd_nomem_log("out of memory for the sweep's states: the work "
+                      "after the sweep starts without them");
+    }
     sw->opts->after(sw->opts->after_ctx, mi, &v);
     free(v.x);
 }

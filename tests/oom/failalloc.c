@@ -5,6 +5,10 @@
  *
  *   MMD_FAIL_ALLOC=N        fail the Nth call (1-based); 0 or unset: none
  *   MMD_FAIL_ALLOC_COUNT=F  at exit, write the number of calls counted to F
+ *   MMD_FAIL_ALLOC_WORKERS=1  count and fail only in the processes mmd
+ *                           forks (its workers), each from its fork on:
+ *                           the Nth call of every worker fails; the count
+ *                           written is the most calls one worker made
  *
  * Calls before main (the dynamic loader, library constructors) are neither
  * counted nor failed: a program cannot handle those.  Nor are those made
@@ -20,10 +24,12 @@
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <errno.h>
+#include <pthread.h>
 #include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 static void *(*real_malloc)(size_t);
 static void *(*real_calloc)(size_t, size_t);
@@ -33,6 +39,8 @@ static void (*real_free)(void *);
 static long target;          /* the call to fail, 0: none             */
 static long calls;           /* counted calls so far                  */
 static int armed;            /* main() has started                    */
+static int workers_only;     /* MMD_FAIL_ALLOC_WORKERS                */
+static long *worker_most;    /* shared: the most calls of one worker  */
 static int resolving;
 
 static _Alignas(16) char arena[1 << 16];
@@ -85,6 +93,8 @@ static int fail_now(const void *caller)
     if (!armed || exempt(caller))
         return 0;
     k = __atomic_add_fetch(&calls, 1, __ATOMIC_RELAXED);
+    if (worker_most && __atomic_load_n(worker_most, __ATOMIC_RELAXED) < k)
+        __atomic_store_n(worker_most, k, __ATOMIC_RELAXED);
     if (k == target) {
         errno = ENOMEM;
         return 1;
@@ -136,12 +146,28 @@ void free(void *p)
 
 static int (*real_main)(int, char **, char **);
 
+/* In a worker (MMD_FAIL_ALLOC_WORKERS): its own count from the fork. */
+static void worker_forked(void)
+{
+    __atomic_store_n(&calls, 0, __ATOMIC_RELAXED);
+    armed = 1;
+}
+
 static int counted_main(int argc, char **argv, char **env)
 {
     const char *t = getenv("MMD_FAIL_ALLOC");
+    const char *w = getenv("MMD_FAIL_ALLOC_WORKERS");
 
     target = t ? atol(t) : 0;
-    armed = 1;
+    workers_only = w && atoi(w) == 1;
+    if (workers_only) {
+        void *m = mmap(NULL, sizeof *worker_most, PROT_READ | PROT_WRITE,
+                       MAP_SHARED | MAP_ANONYMOUS, -1, 0);
+        worker_most = m == MAP_FAILED ? NULL : m;
+        pthread_atfork(NULL, NULL, worker_forked);
+    } else {
+        armed = 1;
+    }
     return real_main(argc, argv, env);
 }
 
@@ -153,7 +179,8 @@ static void write_count(void)
     armed = 0;
     if (!path || !(fp = fopen(path, "w")))
         return;
-    fprintf(fp, "%ld\n", calls);
+    fprintf(fp, "%ld\n", workers_only ? worker_most ? *worker_most : 0
+                                       : calls);
     fclose(fp);
 }
 
