@@ -167,8 +167,10 @@ enum mmd_watch_end mmd_watch_wait(struct mmd_watch *w, double timeout)
     while (w->pid > 0) {
         char buf[64];
         ssize_t got;
-        if (mmd_watch_poll(w, 1, ms, timeout) < 0)
+        if (mmd_watch_poll(w, 1, ms, timeout) < 0) {
+            mmd_watch_kill(w);   /* it could no longer be watched */
             break;
+        }
         if (mmd_interrupted()) {
             w->interrupted = 1;
             mmd_watch_kill(w);

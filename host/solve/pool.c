@@ -299,8 +299,10 @@ static void after_in_worker(struct worker *w, struct mmd_watch *wt,
     for (;;) {
         char buf[64];
         ssize_t got;
-        if (mmd_watch_poll(&wt[k], 1, wait_ms, timeout) < 0)
+        if (mmd_watch_poll(&wt[k], 1, wait_ms, timeout) < 0) {
+            mmd_watch_kill(&wt[k]);   /* it could no longer be watched */
             break;
+        }
         if (mmd_interrupted()) {
             mmd_watch_kill(&wt[k]);
             break;

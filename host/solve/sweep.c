@@ -8,7 +8,6 @@
  */
 #include "solve/sweep.h"
 
-#include <errno.h>
 #include <math.h>
 #include <stdatomic.h>
 #include <stdio.h>
