@@ -2,8 +2,8 @@
  * sweep.h -- the delta/beta generator: walks every delta-line of the grid
  * through its beta range, each point starting from an extrapolation of its
  * converged neighbours (the paper's generator "increments upon
- * convergence"), on N workers: processes by default, threads with
- * --isolate off.
+ * convergence"), on a pool of N workers: forked worker processes, or
+ * threads of this process with --isolate off.
  *
  * First a few beta columns next to beta = 0 are solved as chains along
  * delta, each from the steer nearest zero (the model's own initial state)
@@ -40,7 +40,8 @@ struct mmd_sweep_stats {
     size_t misconduct;  /* points whose model crashed, exited, hung or
                            wrote past its outputs                       */
     double wall_time;   /* s, the points (not the after-job)            */
-    double cpu_time;    /* s, CPU time of the walks on the workers */
+    double cpu_time;    /* s, CPU time of the sweep's walks, summed over
+                           its workers                                  */
     double after_time;  /* s, wall time of the after-job                */
     long rhs_evals;     /* summed over points */
     long steps;         /* summed over points */
@@ -64,7 +65,8 @@ struct mmd_sweep_progress {
 /* How a sweep runs (all zero: in worker processes, default timeout). */
 struct mmd_sweep_opts {
     int isolate;            /* enum mmd_isolate (isolate.h)               */
-    double point_timeout;   /* s without a returning model call; <= 0:
+    double point_timeout;   /* s a model call may run before its worker
+                               is killed as hung (model/watch.h); <= 0:
                                MMD_POINT_TIMEOUT_DEFAULT                 */
     int quiet;              /* tell only the kinds of misbehaviour, not
                                every kind of failed point                */
@@ -78,10 +80,10 @@ struct mmd_sweep_opts {
     /* Work on the model once every point is in, or NULL: after(ctx, mi,
      * d) with the finished diagram (the analysis' dedicated solves).  With
      * worker processes it runs in one of the sweep's workers (forked while
-     * this process is small: a fork later, with the pictures' libraries
-     * loaded, costs more; README: Performance), watched like a point;
-     * what it hands back it writes into shared memory (isolate.h).  A
-     * death is in stats->after_died.  Not run after an interrupt. */
+     * this process was small: a fork later, with the pictures' libraries
+     * loaded, cost the paper grid ~25 ms), watched like a point; what it
+     * hands back it writes into shared memory (isolate.h).  A death is in
+     * stats->after_died.  Not run after an interrupt. */
     void (*after)(void *ctx, struct mmd_instance *mi,
                   const struct mmd_diagram *d);
     void *after_ctx;
