@@ -481,27 +481,27 @@ Test(fmu, mapping_errors_name_file_and_line)
 Test(fmu, expressions)
 {
     static const char *const w[] = {"steer", "mz_ext", "drive"};
-    struct mmd_lin e;
+    struct mmd_map_expr e;
     char why[256];
     double v[3] = {0.1, 200, -30};
 
-    cr_assert_eq(mmd_lin_parse(&e, "-57.29577951308232 * 16 * steer + 2 - "
-                                   "mz_ext / 4 + drive*0.5",
-                               resolve_words, (void *)w, why, sizeof why),
+    cr_assert_eq(mmd_map_expr_parse(&e, "-57.29577951308232 * 16 * steer + 2 - "
+                                        "mz_ext / 4 + drive*0.5",
+                                    resolve_words, (void *)w, why, sizeof why),
                  0, "%s", why);
-    cr_assert_float_eq(mmd_lin_eval(&e, v),
+    cr_assert_float_eq(mmd_map_expr_eval(&e, v),
                        -57.29577951308232 * 16 * 0.1 + 2 - 50 - 15, 1e-12);
-    cr_assert_eq(mmd_lin_parse(&e, "steer +", resolve_words, (void *)w, why,
-                               sizeof why), -1);
-    cr_assert_eq(mmd_lin_parse(&e, "steer / 0", resolve_words, (void *)w, why,
-                               sizeof why), -1);
+    cr_assert_eq(mmd_map_expr_parse(&e, "steer +", resolve_words, (void *)w,
+                                    why, sizeof why), -1);
+    cr_assert_eq(mmd_map_expr_parse(&e, "steer / 0", resolve_words, (void *)w,
+                                    why, sizeof why), -1);
     cr_assert(strstr(why, "division by zero"), "%s", why);
-    cr_assert_eq(mmd_lin_parse(&e, "3 / steer", resolve_words, (void *)w, why,
-                               sizeof why), -1);
-    cr_assert_eq(mmd_lin_parse(&e, "0", resolve_words, (void *)w, why,
-                               sizeof why), 0);
+    cr_assert_eq(mmd_map_expr_parse(&e, "3 / steer", resolve_words, (void *)w,
+                                    why, sizeof why), -1);
+    cr_assert_eq(mmd_map_expr_parse(&e, "0", resolve_words, (void *)w,
+                                    why, sizeof why), 0);
     cr_assert_eq(e.n, 0);
-    cr_assert_eq(mmd_lin_eval(&e, v), 0.0);
+    cr_assert_eq(mmd_map_expr_eval(&e, v), 0.0);
 }
 
 /* `mmd plugin check` finds nothing wrong with the FMUs through the bridge

@@ -110,18 +110,18 @@ struct mmd_fmu {
     /* states: shown[i] indexes the FMU's continuous states */
     size_t nxf, nx, *shown;
     struct mmd_var *states;
-    struct mmd_lin *x_init; /* nxf, over op_names; n == 0 && offset NAN:
+    struct mmd_map_expr *x_init; /* nxf, over op_names; n == 0 && offset NAN:
                                keep the FMU's own initial value           */
 
     /* inputs: FMU input j = in_expr[j] over the standard inputs */
     size_t nin;
     fmi2ValueReference *in_vr;
-    struct mmd_lin *in_expr;
+    struct mmd_map_expr *in_expr;
 
     /* outputs over out_refs, velocities over vel_refs, constants over
      * k_refs */
     struct vlist out_refs, vel_refs, k_refs;
-    struct mmd_lin out[MMD_NUM_STD_OUTPUTS], vel[3], k[N_K];
+    struct mmd_map_expr out[MMD_NUM_STD_OUTPUTS], vel[3], k[N_K];
     size_t nextra;
     size_t *extra_ref;       /* position in out_refs */
     struct mmd_var *extras;
@@ -302,7 +302,7 @@ static struct mmd_setting *map_line(struct mmd_fmu_map *map,
  * parsed, 0 if neither exists, -1 on an error. */
 static int expr_for(struct mmd_fmu *f, struct mmd_fmu_map *map,
                     const char *section, const char *key, struct vlist *list,
-                    struct mmd_lin *e, char *err, size_t errlen)
+                    struct mmd_map_expr *e, char *err, size_t errlen)
 {
     struct mmd_setting *st = map_line(map, section, key);
     struct resolve_ctx rc = {f, list, NULL, 0};
@@ -310,7 +310,8 @@ static int expr_for(struct mmd_fmu *f, struct mmd_fmu_map *map,
 
     if (st) {
         st->used = 1;
-        if (mmd_lin_parse(e, st->value, resolve, &rc, why, sizeof why) < 0) {
+        if (mmd_map_expr_parse(e, st->value, resolve, &rc, why,
+                               sizeof why) < 0) {
             mmd_setting_where(st, where, sizeof where);
             mmd_errf(err, errlen, "%s%s = %s: %s (names here are the FMU's Real "
                               "variables)",
@@ -319,7 +320,7 @@ static int expr_for(struct mmd_fmu *f, struct mmd_fmu_map *map,
         }
         return 1;
     }
-    if (mmd_lin_parse(e, key, resolve, &rc, why, sizeof why) == 0)
+    if (mmd_map_expr_parse(e, key, resolve, &rc, why, sizeof why) == 0)
         return 1;
     return 0;
 }
@@ -522,8 +523,8 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
         f->x_init[i].offset = NAN; /* the FMU's own initial value */
         if (st) {
             st->used = 1;
-            if (mmd_lin_parse(&f->x_init[i], st->value, resolve, &rc, why,
-                              sizeof why) < 0) {
+            if (mmd_map_expr_parse(&f->x_init[i], st->value, resolve, &rc,
+                                   why, sizeof why) < 0) {
                 mmd_setting_where(st, where, sizeof where);
                 mmd_errf(err, errlen, "%s%s = %s: %s (names here: %s)", where,
                      v->name, st->value, why,
@@ -533,10 +534,10 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
             }
         } else {
             /* An FMU with mmd's names: vx, vy, r from the operating point. */
-            if (mmd_lin_parse(&f->x_init[i], v->name, resolve, &rc, why,
-                              sizeof why) < 0 ||
+            if (mmd_map_expr_parse(&f->x_init[i], v->name, resolve, &rc,
+                                   why, sizeof why) < 0 ||
                 f->x_init[i].ref[0] > OP_R)
-                f->x_init[i] = (struct mmd_lin){.offset = NAN};
+                f->x_init[i] = (struct mmd_map_expr){.offset = NAN};
         }
         if (ignored[i])
             continue;
@@ -588,7 +589,7 @@ static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
         const struct mmd_fmu_var *fv = &f->md.v[v];
         struct resolve_ctx rc = {f, NULL, input_names, MMD_NUM_INPUTS};
         struct mmd_setting *st;
-        struct mmd_lin *e = &f->in_expr[f->nin];
+        struct mmd_map_expr *e = &f->in_expr[f->nin];
         char why[512];
 
         if (fv->causality != MMD_FMU_INPUT || fv->type != MMD_FMU_REAL)
@@ -596,16 +597,16 @@ static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
         st = map_line(map, "inputs", fv->name);
         if (st) {
             st->used = 1;
-            if (mmd_lin_parse(e, st->value, resolve, &rc, why, sizeof why) <
-                0) {
+            if (mmd_map_expr_parse(e, st->value, resolve, &rc, why,
+                                   sizeof why) < 0) {
                 mmd_setting_where(st, where, sizeof where);
                 mmd_errf(err, errlen, "%s%s = %s: %s (names here: %s)", where,
                      fv->name, st->value, why,
                      words_list(input_names, MMD_NUM_INPUTS, nm, sizeof nm));
                 return -1;
             }
-        } else if (mmd_lin_parse(e, fv->name, resolve, &rc, why,
-                                 sizeof why) < 0) {
+        } else if (mmd_map_expr_parse(e, fv->name, resolve, &rc, why,
+                                      sizeof why) < 0) {
             continue; /* an input mmd does not drive keeps its start value */
         }
         for (size_t t = 0; t < e->n; t++)
@@ -711,7 +712,7 @@ static int check_dependencies(const struct mmd_fmu *f, char *err,
                               size_t errlen)
 {
     for (int k = 0; k <= MMD_OUT_AY; k++) {
-        const struct mmd_lin *e = &f->out[k];
+        const struct mmd_map_expr *e = &f->out[k];
         for (size_t t = 0; t < e->n; t++) {
             const struct mmd_fmu_var *v = &f->md.v[f->out_refs.var[e->ref[t]]];
             for (size_t d = 0; v->has_deps && d < v->n_deps; d++) {
@@ -719,7 +720,7 @@ static int check_dependencies(const struct mmd_fmu *f, char *err,
                 for (size_t j = 0; dep->causality == MMD_FMU_INPUT &&
                                    dep->type == MMD_FMU_REAL && j < f->nin;
                      j++) {
-                    const struct mmd_lin *in = &f->in_expr[j];
+                    const struct mmd_map_expr *in = &f->in_expr[j];
                     if (f->in_vr[j] != dep->vr)
                         continue;
                     for (size_t q = 0; q < in->n; q++) {
@@ -1033,7 +1034,7 @@ static void log_text(struct fmu_inst *I, fmi2Status status,
 static void inputs_of(const struct mmd_fmu *f, const double *u, double *out)
 {
     for (size_t j = 0; j < f->nin; j++)
-        out[j] = mmd_lin_eval(&f->in_expr[j], u);
+        out[j] = mmd_map_expr_eval(&f->in_expr[j], u);
 }
 
 /* A call that returned rc != 0 fails the set-up with its name. */
@@ -1179,7 +1180,7 @@ static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
         return -1;
     }
     for (int k = 0; k < N_K; k++)
-        kv[k] = mmd_lin_eval(&f->k[k], kr);
+        kv[k] = mmd_map_expr_eval(&f->k[k], kr);
     free(kr);
     I->k = (struct mmd_constants){kv[K_MASS],  kv[K_WHEELBASE], kv[K_CG],
                                   kv[K_IZ],    kv[K_RATIO],     kv[K_RADIUS],
@@ -1388,8 +1389,9 @@ static int fmu_initial_state(void *inst, const struct mmd_op *op, double *x0)
     ov[OP_BETA] = op->beta;
     ov[OP_STEER] = op->steer;
     for (size_t i = 0; i < f->nx; i++) {
-        const struct mmd_lin *e = &f->x_init[f->shown[i]];
-        x0[i] = isnan(e->offset) ? I->x0f[f->shown[i]] : mmd_lin_eval(e, ov);
+        const struct mmd_map_expr *e = &f->x_init[f->shown[i]];
+        x0[i] = isnan(e->offset) ? I->x0f[f->shown[i]]
+                                 : mmd_map_expr_eval(e, ov);
     }
     return 0;
 }
@@ -1489,7 +1491,7 @@ static int fmu_outputs(void *inst, double t, const double *x,
     if (rc != 0)
         return rc;
     for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++)
-        y[k] = mmd_lin_eval(&f->out[k], I->outv);
+        y[k] = mmd_map_expr_eval(&f->out[k], I->outv);
     for (size_t j = 0; j < f->nextra; j++)
         y[MMD_NUM_STD_OUTPUTS + j] = I->outv[f->extra_ref[j]];
     return 0;
@@ -1509,7 +1511,7 @@ static int fmu_velocities(void *inst, const double *x, double *v)
     if (rc != 0)
         return rc;
     for (int k = 0; k < 3; k++)
-        v[k] = mmd_lin_eval(&f->vel[k], I->velv);
+        v[k] = mmd_map_expr_eval(&f->vel[k], I->velv);
     return 0;
 }
 

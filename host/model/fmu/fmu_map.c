@@ -56,8 +56,9 @@ static const char *factor(const char *p, double *num, char *name,
     return p + n;
 }
 
-int mmd_lin_parse(struct mmd_lin *e, const char *text, mmd_lin_resolve fn,
-                  void *ctx, char *err, size_t errlen)
+int mmd_map_expr_parse(struct mmd_map_expr *e, const char *text,
+                       mmd_map_resolve_fn fn, void *ctx, char *err,
+                       size_t errlen)
 {
     const char *p = skip(text);
     double sign = 1.0;
@@ -113,9 +114,9 @@ int mmd_lin_parse(struct mmd_lin *e, const char *text, mmd_lin_resolve fn,
                 snprintf(err, errlen, "unknown name '%s'", term_name);
                 return -1;
             }
-            if (e->n == MMD_LIN_MAX_TERMS) {
+            if (e->n == MMD_MAP_EXPR_MAX_TERMS) {
                 snprintf(err, errlen, "more than %d terms",
-                         MMD_LIN_MAX_TERMS);
+                         MMD_MAP_EXPR_MAX_TERMS);
                 return -1;
             }
             e->c[e->n] = c;

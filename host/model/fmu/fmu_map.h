@@ -26,25 +26,27 @@
 
 #include "core/settings.h"
 
-#define MMD_LIN_MAX_TERMS 16
+#define MMD_MAP_EXPR_MAX_TERMS 16
 
 /* sum_i c[i] * value(ref[i]) + offset */
-struct mmd_lin {
+struct mmd_map_expr {
     size_t n;
-    double c[MMD_LIN_MAX_TERMS];
-    long ref[MMD_LIN_MAX_TERMS];
+    double c[MMD_MAP_EXPR_MAX_TERMS];
+    long ref[MMD_MAP_EXPR_MAX_TERMS];
     double offset;
 };
 
 /* Resolve a name to an index >= 0, or -1 if unknown. */
-typedef long (*mmd_lin_resolve)(void *ctx, const char *name);
+typedef long (*mmd_map_resolve_fn)(void *ctx, const char *name);
 
 /* Parse `text`.  Returns 0, or -1 with the reason (the unknown name, the
  * character where the syntax fails) in err. */
-int mmd_lin_parse(struct mmd_lin *e, const char *text, mmd_lin_resolve fn,
-                  void *ctx, char *err, size_t errlen);
+int mmd_map_expr_parse(struct mmd_map_expr *e, const char *text,
+                       mmd_map_resolve_fn fn, void *ctx, char *err,
+                       size_t errlen);
 
-static inline double mmd_lin_eval(const struct mmd_lin *e, const double *v)
+static inline double mmd_map_expr_eval(const struct mmd_map_expr *e,
+                                       const double *v)
 {
     double s = e->offset;
 
