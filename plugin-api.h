@@ -139,7 +139,7 @@ extern "C" {
 #endif
 
 #define MMD_ABI_VERSION_MAJOR 1
-#define MMD_ABI_VERSION_MINOR 1
+#define MMD_ABI_VERSION_MINOR 2
 
 #if defined(_WIN32)
 #define MMD_EXPORT __declspec(dllexport)
@@ -331,10 +331,12 @@ struct mmd_model {
 
     /* [main-thread] Make an instance with every parameter at its default.
      * On failure return NULL and write a message into err (errlen bytes,
-     * errlen > 0). */
+     * errlen > 0).  May be NULL in an ABI 1.2 descriptor that fills
+     * create2 (below) instead; one of the two must be there. */
     void *(*create)(const struct mmd_host *host, char *err, size_t errlen);
     /* [main-thread] Free everything the instance holds.  Called exactly
-     * once for every instance create() returned, whatever failed since. */
+     * once for every instance create() (or create2()) returned, whatever
+     * failed since. */
     void (*destroy)(void *instance);
 
     /* [main-thread] Set a parameter by name from its string value.
@@ -394,6 +396,17 @@ struct mmd_model {
      * its control inputs; without this function it calls outputs().
      * Returns as derivatives(). */
     int (*velocities)(void *instance, const double *x, double *v);
+
+    /* ---- Added in ABI 1.2 ---- */
+
+    /* [main-thread] Optional, may be NULL: create() with the descriptor
+     * it is called through, `self` (the pointer mmd_model_get returned),
+     * so one function can serve descriptors made at run time, each
+     * recovering its own data from `self`.  When it is present the host
+     * calls it instead of create(); a plugin that fills both makes them
+     * do the same.  Returns as create(). */
+    void *(*create2)(const struct mmd_model *self, const struct mmd_host *host,
+                     char *err, size_t errlen);
 };
 
 /* [any-thread] The one symbol a plugin exports. */

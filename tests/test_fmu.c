@@ -284,6 +284,39 @@ Test(fmu, events_are_run_when_the_mapping_says_ignore)
     mmd_plugin_close(&pl);
 }
 
+/* Each open FMU has its own descriptor, and create2 finds its FMU from
+ * it: twenty open at once each make an instance, which sets up and
+ * computes, and the descriptors have no create() at all. */
+Test(fmu, twenty_open_at_once)
+{
+    enum { N = 20 };
+    struct mmd_plugin pl[N];
+    void *inst[N];
+    double x[3] = {20, 0.1, 0.2}, u[3] = {0.01, 0, 0}, xd[N][3];
+
+    for (int k = 0; k < N; k++) {
+        cr_assert_eq(mmd_plugin_open(&pl[k], BICYCLE, err, sizeof err), 0,
+                     "FMU %d: %s", k, err);
+        cr_assert_null(pl[k].model->create);
+        for (int j = 0; j < k; j++)
+            cr_assert_neq(pl[k].model, pl[j].model);
+    }
+    for (int k = 0; k < N; k++) {
+        inst[k] = mmd_model_create(pl[k].model, NULL, err, sizeof err);
+        cr_assert_not_null(inst[k], "FMU %d: %s", k, err);
+        cr_assert_eq(pl[k].model->setup(inst[k], err, sizeof err), 0,
+                     "FMU %d: %s", k, err);
+    }
+    for (int k = 0; k < N; k++) {
+        cr_assert_eq(pl[k].model->derivatives(inst[k], 0, x, u, xd[k]), 0);
+        cr_expect_eq(memcmp(xd[k], xd[0], sizeof xd[0]), 0, "FMU %d", k);
+    }
+    for (int k = 0; k < N; k++) {
+        pl[k].model->destroy(inst[k]);
+        mmd_plugin_close(&pl[k]);
+    }
+}
+
 /* canBeInstantiatedOnlyOncePerProcess: a second live instance is refused,
  * and a run in threads (--isolate off) asked for 2 runs on 1 with the
  * same diagram. */
@@ -296,13 +329,13 @@ Test(fmu, once_per_process_runs_one_instance)
     cr_assert_eq(mmd_plugin_open(&pl, FMU_DIR "once.fmu", err, sizeof err), 0,
                  "%s", err);
     cr_assert(pl.once_per_process);
-    a = pl.model->create(NULL, err, sizeof err);
+    a = mmd_model_create(pl.model, NULL, err, sizeof err);
     cr_assert_not_null(a, "%s", err);
-    b = pl.model->create(NULL, err, sizeof err);
+    b = mmd_model_create(pl.model, NULL, err, sizeof err);
     cr_assert_null(b);
     cr_assert(strstr(err, "canBeInstantiatedOnlyOncePerProcess"), "%s", err);
     pl.model->destroy(a);
-    a = pl.model->create(NULL, err, sizeof err);
+    a = mmd_model_create(pl.model, NULL, err, sizeof err);
     cr_assert_not_null(a, "%s", err);
     pl.model->destroy(a);
     mmd_plugin_close(&pl);
@@ -387,7 +420,7 @@ static void status_codes_and_logger(const char *file, const char *failed)
     void *inst;
 
     cr_assert_eq(mmd_plugin_open(&pl, file, err, sizeof err), 0, "%s", err);
-    inst = pl.model->create(&host, err, sizeof err);
+    inst = mmd_model_create(pl.model, &host, err, sizeof err);
     cr_assert_not_null(inst, "%s", err);
     cr_assert_eq(pl.model->setup(inst, err, sizeof err), 0, "%s", err);
     cr_assert_eq(pl.model->derivatives(inst, 0, x, u, xd), 0);

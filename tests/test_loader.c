@@ -21,6 +21,7 @@
 #include <unistd.h>
 
 #include "model/loader.h"
+#include "model/model.h"
 #include "plugin/plugin_info.h"
 
 #define TP BUILD_DIR "/tests/plugins/"
@@ -528,6 +529,82 @@ Test(validate, minor_version_fields_read_only_when_covered)
     d.struct_size = (uint32_t)sizeof d;
     cr_expect_eq(MMD_MODEL_FIELD(&d, velocities), poison_velocities);
     mmd_plugin_close(&f.pl);
+}
+
+static void *poison_create2(const struct mmd_model *self,
+                            const struct mmd_host *host, char *why,
+                            size_t whylen)
+{
+    (void)self; (void)host;
+    snprintf(why, whylen, "poison create2");
+    return NULL;
+}
+
+/* A 1.1 descriptor ends before create2: mmd_model_create calls create()
+ * and never what lies past struct_size; a 1.2 one with create2 gets it
+ * called instead, and may then leave create NULL. */
+Test(validate, create2_read_only_when_covered)
+{
+    struct fixture f;
+    struct mmd_model d;
+    void *inst;
+
+    fixture_open(&f);
+    d = f.d;
+    d.abi_minor = 1;
+    d.create2 = poison_create2;
+    d.struct_size = (uint32_t)offsetof(struct mmd_model, create2);
+    cr_expect_eq(mmd_model_validate(&d, err, sizeof err), 0, "%s", err);
+    cr_expect_null(MMD_MODEL_FIELD(&d, create2));
+    inst = mmd_model_create(&d, NULL, err, sizeof err);
+    cr_assert_not_null(inst, "%s", err);
+    d.destroy(inst);
+
+    d.struct_size = (uint32_t)sizeof d;
+    err[0] = '\0';
+    cr_expect_null(mmd_model_create(&d, NULL, err, sizeof err));
+    cr_expect_str_eq(err, "poison create2");
+    d.create = NULL;
+    cr_expect_eq(mmd_model_validate(&d, err, sizeof err), 0, "%s", err);
+    d.create2 = NULL;
+    expect_invalid(&d, "function pointer create is NULL");
+    mmd_plugin_close(&f.pl);
+}
+
+/* Full instances of the plugins of each way to create: create2 alone
+ * (ABI 1.2, create NULL), and an ABI 1.1 plugin whose bytes past
+ * struct_size hold a create2 that fails. */
+static void instance_of(const char *file, uint32_t minor)
+{
+    static const char *const host_sections[] = {"scenario", NULL};
+    struct mmd_settings none = {0};
+    struct mmd_plugin pl;
+    struct mmd_instance mi;
+    int code;
+
+    open_ok(&pl, file);
+    cr_expect_eq(pl.model->abi_minor, minor);
+    cr_assert_eq(mmd_instance_create(&mi, &pl, &none, host_sections, &code,
+                                     err, sizeof err), 0, "%s: %s", file, err);
+    cr_expect_float_eq(mi.k.mass, 1000, 1e-12);
+    mmd_instance_destroy(&mi);
+    mmd_plugin_close(&pl);
+}
+
+Test(loader, plugin_with_create2_only)
+{
+    struct mmd_plugin pl;
+
+    instance_of(TP "create2_only.so", MMD_ABI_VERSION_MINOR);
+    open_ok(&pl, TP "create2_only.so");
+    cr_expect_null(pl.model->create);
+    cr_expect_not_null(MMD_MODEL_FIELD(pl.model, create2));
+    mmd_plugin_close(&pl);
+}
+
+Test(loader, abi_1_1_plugin_creates_with_create)
+{
+    instance_of(TP "abi_1_1.so", 1);
 }
 
 Test(validate, function_pointers)

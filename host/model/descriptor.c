@@ -262,7 +262,7 @@ static int check_functions(const struct mmd_model *m, char *err,
         const char *name;
         int present;
     } fn[] = {
-        {"create", m->create != NULL},
+        {"create", m->create != NULL || MMD_MODEL_FIELD(m, create2) != NULL},
         {"destroy", m->destroy != NULL},
         {"set_param", m->set_param != NULL},
         {"get_param", m->get_param != NULL},
@@ -279,6 +279,17 @@ static int check_functions(const struct mmd_model *m, char *err,
             return -1;
         }
     return 0;
+}
+
+void *mmd_model_create(const struct mmd_model *m, const struct mmd_host *host,
+                       char *err, size_t errlen)
+{
+    void *(*create2)(const struct mmd_model *, const struct mmd_host *,
+                     char *, size_t) = MMD_MODEL_FIELD(m, create2);
+
+    if (create2)
+        return create2(m, host, err, errlen);
+    return m->create(host, err, errlen);
 }
 
 int mmd_model_check_abi(const struct mmd_model *m, char *err, size_t errlen)

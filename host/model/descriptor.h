@@ -19,8 +19,8 @@ int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen);
 /* The layout checks: ABI major, struct_size large enough for ABI 1.0,
  * non-empty id/name, n_states > 0, names valid and unique within states,
  * params and outputs, nominal > 0 and finite, every function pointer
- * present, every default accepted by the parameter's own range or choices.
- * Returns 0 or -1 with a message. */
+ * present (create or create2), every default accepted by the parameter's
+ * own range or choices.  Returns 0 or -1 with a message. */
 int mmd_model_validate_layout(const struct mmd_model *m, char *err,
                               size_t errlen);
 
@@ -32,5 +32,11 @@ int mmd_model_check_abi(const struct mmd_model *m, char *err, size_t errlen);
  * descriptor is too old to have it (struct_size does not cover it). */
 #define MMD_MODEL_FIELD(m, field)                                          \
     (MMD_STRUCT_HAS(m, struct mmd_model, field) ? (m)->field : NULL)
+
+/* A new instance of the model `m` describes: create2(m, ...) when the
+ * descriptor has it (ABI 1.2) and it is not NULL, else create(...).
+ * Returns as they do. */
+void *mmd_model_create(const struct mmd_model *m, const struct mmd_host *host,
+                       char *err, size_t errlen);
 
 #endif

@@ -214,7 +214,7 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
 
     errno = 0;
     mmd_call_enter(MMD_CALL_CREATE);
-    mi->inst = m->create(&mi->host, perr, sizeof perr);
+    mi->inst = mmd_model_create(m, &mi->host, perr, sizeof perr);
     mmd_call_done();
     if (!mi->inst) {
         /* The ABI has no out-of-memory code; a failed allocation says so

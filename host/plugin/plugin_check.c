@@ -244,7 +244,7 @@ static int raw_create(struct ctx *c, struct raw *w, char *err, size_t errlen)
     w->host = (struct mmd_host){MMD_ABI_VERSION_MAJOR, sizeof w->host, NULL,
                                 quiet_log};
     err[0] = '\0';
-    w->inst = c->m->create(&w->host, err, errlen);
+    w->inst = mmd_model_create(c->m, &w->host, err, errlen);
     return w->inst ? 0 : -1;
 }
 

@@ -18,6 +18,9 @@
  *                      model accepts no parameter even then, as the
  *                      loader must refuse it before any set_param())
  *   RM_DERIVATIVES     the derivatives function pointer (the model's own)
+ *   RM_ABI_MINOR       ABI minor version (MMD_ABI_VERSION_MINOR)
+ *   RM_CREATE          the create function pointer (the model's own)
+ *   RM_CREATE2         the create2 function pointer (NULL)
  *
  * Meant to be included once, by one .c file per plugin: it defines the
  * plugin's static functions, its descriptor and its entry point.
@@ -38,6 +41,12 @@
 #endif
 #ifndef RM_STRUCT_SIZE
 #define RM_STRUCT_SIZE sizeof(struct mmd_model)
+#endif
+#ifndef RM_ABI_MINOR
+#define RM_ABI_MINOR MMD_ABI_VERSION_MINOR
+#endif
+#ifndef RM_CREATE2
+#define RM_CREATE2 NULL
 #endif
 #ifndef RM_STATE_NAME
 #define RM_STATE_NAME "vx"
@@ -69,6 +78,7 @@ static const struct mmd_param params[] = {RM_PARAMS};
 
 static const struct mmd_model model;
 
+#ifndef RM_CREATE
 static void *create(const struct mmd_host *host, char *err, size_t errlen)
 {
     void *s = calloc(1, 1);
@@ -78,6 +88,8 @@ static void *create(const struct mmd_host *host, char *err, size_t errlen)
         snprintf(err, errlen, "out of memory");
     return s;
 }
+#define RM_CREATE create
+#endif
 
 static void destroy(void *inst)
 {
@@ -154,12 +166,12 @@ static int outputs(void *inst, double t, const double *x, const double *u,
 }
 
 static const struct mmd_model model = {
-    RM_ABI_MAJOR, MMD_ABI_VERSION_MINOR, RM_STRUCT_SIZE,
+    RM_ABI_MAJOR, RM_ABI_MINOR, RM_STRUCT_SIZE,
     RM_ID, RM_NAME, "1.0",
     "Rolling mass (test plugin, broken on purpose).",
     RM_N_STATES, states, RM_PARAM_LIST, 0, NULL,
-    create, destroy, set_param, get_param, setup, get_constants,
-    initial_state, RM_DERIVATIVES, outputs,
+    RM_CREATE, destroy, set_param, get_param, setup, get_constants,
+    initial_state, RM_DERIVATIVES, outputs, NULL, RM_CREATE2,
 };
 
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index)

@@ -17,6 +17,8 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -94,7 +96,6 @@ struct vlist {
 };
 
 struct mmd_fmu {
-    int slot;
     char fmu_path[PATH_MAX], map_path[PATH_MAX], dir[PATH_MAX];
     char uri[3 * PATH_MAX + 16]; /* resources folder as a file:// URI */
     char name[64], id[96];
@@ -1215,7 +1216,7 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
     size_t nxf = f->nxf + 1;
 
     if (!f) {
-        mmd_errf(err, errlen, "FMU bridge: no FMU behind this entry point");
+        mmd_errf(err, errlen, "FMU bridge: no FMU behind this descriptor");
         return NULL;
     }
     pthread_mutex_lock(&f->lock);
@@ -1516,48 +1517,19 @@ static int fmu_velocities(void *inst, const double *x, double *v)
 }
 
 /* ------------------------------------------------------------------ */
-/* The entry points create() is reached through: the ABI's create() has no
- * context argument, so open FMU number k is reached through create_k. */
+/* create2(): each open FMU's descriptor lives inside its struct mmd_fmu,
+ * so the descriptor the host calls through leads back to its FMU. */
 
-static pthread_mutex_t slot_lock = PTHREAD_MUTEX_INITIALIZER;
-static struct mmd_fmu *slot_fmu[MMD_FMU_OPEN_MAX];
-
-static struct mmd_fmu *slot_get(int k)
+static void *fmu_create2(const struct mmd_model *self,
+                         const struct mmd_host *host, char *err,
+                         size_t errlen)
 {
-    struct mmd_fmu *f;
+    struct mmd_fmu *f =
+        self ? (struct mmd_fmu *)((uintptr_t)self -
+                                  offsetof(struct mmd_fmu, model))
+             : NULL;
 
-    pthread_mutex_lock(&slot_lock);
-    f = slot_fmu[k];
-    pthread_mutex_unlock(&slot_lock);
-    return f;
-}
-
-#define SLOT(k)                                                            \
-    static void *create_##k(const struct mmd_host *h, char *e, size_t n)   \
-    {                                                                      \
-        return fmu_create(slot_get(k), h, e, n);                           \
-    }
-SLOT(0) SLOT(1) SLOT(2) SLOT(3) SLOT(4) SLOT(5) SLOT(6) SLOT(7)
-SLOT(8) SLOT(9) SLOT(10) SLOT(11) SLOT(12) SLOT(13) SLOT(14) SLOT(15)
-#undef SLOT
-
-static void *(*const slot_create[MMD_FMU_OPEN_MAX])(const struct mmd_host *,
-                                                     char *, size_t) = {
-    create_0,  create_1,  create_2,  create_3, create_4,  create_5,
-    create_6,  create_7,  create_8,  create_9, create_10, create_11,
-    create_12, create_13, create_14, create_15};
-
-static int slot_take(struct mmd_fmu *f)
-{
-    int k;
-
-    pthread_mutex_lock(&slot_lock);
-    for (k = 0; k < MMD_FMU_OPEN_MAX && slot_fmu[k]; k++)
-        ;
-    if (k < MMD_FMU_OPEN_MAX)
-        slot_fmu[k] = f;
-    pthread_mutex_unlock(&slot_lock);
-    return k < MMD_FMU_OPEN_MAX ? k : -1;
+    return fmu_create(f, host, err, errlen);
 }
 
 /* ------------------------------------------------------------------ */
@@ -1656,7 +1628,7 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         .params = f->params,
         .n_extra_outputs = (uint32_t)f->nextra,
         .extra_outputs = f->extras,
-        .create = slot_create[f->slot],
+        .create = NULL,
         .destroy = fmu_destroy,
         .set_param = fmu_set_param,
         .get_param = fmu_get_param,
@@ -1666,6 +1638,7 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         .derivatives = fmu_derivatives,
         .outputs = fmu_outputs,
         .velocities = fmu_velocities,
+        .create2 = fmu_create2,
     };
     return 0;
 }
@@ -1692,13 +1665,6 @@ int mmd_fmu_open(struct mmd_fmu **out, const char *path,
         return -1;
     }
     pthread_mutex_init(&f->lock, NULL);
-    f->slot = slot_take(f);
-    if (f->slot < 0) {
-        mmd_errf(err, errlen, "%s: more than %d FMUs open at once", path,
-             MMD_FMU_OPEN_MAX);
-        free(f);
-        return -1;
-    }
     if (ends_with(path, ".ini")) {
         if (real_file(path, f->map_path, err, errlen) < 0 ||
             mmd_fmu_map_read(&map, f->map_path, err, errlen) < 0) {
@@ -1730,10 +1696,6 @@ void mmd_fmu_close(struct mmd_fmu *f)
         return;
     if (f->dl)
         dlclose(f->dl);
-    pthread_mutex_lock(&slot_lock);
-    if (f->slot >= 0 && slot_fmu[f->slot] == f)
-        slot_fmu[f->slot] = NULL;
-    pthread_mutex_unlock(&slot_lock);
     mmd_fmu_md_free(&f->md);
     free(f->shown);
     free(f->states);

@@ -4,7 +4,7 @@
  * The bridge presents an FMU as an ordinary struct mmd_model, so every
  * command that takes a plugin takes an FMU (docs/fmu.md):
  *
- *   create        fmi2Instantiate (Model Exchange)
+ *   create2       fmi2Instantiate (Model Exchange)
  *   set_param     remembered; applied by setup
  *   setup         fmi2SetupExperiment, the parameters, initialization mode
  *                 with the inputs at zero, event iteration, continuous-time
@@ -30,9 +30,8 @@
  *
  * A name ending in ".fmu" is an FMU whose variables use mmd's names; a
  * name ending in ".ini" is a mapping file (fmu_map.h) that names its FMU.
- * At most MMD_FMU_OPEN_MAX FMUs are open at once in one process (the
- * ABI's create() carries no context, so each open FMU takes one of a fixed
- * set of entry points).
+ * Each open FMU has its own descriptor, and its create2() (ABI 1.2)
+ * finds the FMU from it: any number of FMUs may be open at once.
  */
 #ifndef MMD_FMU_H
 #define MMD_FMU_H
@@ -41,8 +40,6 @@
 #include <stdio.h>
 
 #include "plugin-api.h"
-
-#define MMD_FMU_OPEN_MAX 16
 
 struct mmd_fmu;
 
