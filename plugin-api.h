@@ -93,8 +93,9 @@
  *   1. dlopen()s the file and calls mmd_model_get(0), (1), ... until it
  *      returns NULL [any-thread]; reads the descriptor, which must stay valid and
  *      unchanged until dlclose().
- *   2. create() one instance per worker thread it will run (one when it
- *      runs without workers; `mmd plugin check` makes a few more), then
+ *   2. create() (or create2(), when the descriptor has it) one instance
+ *      per worker thread it will run (one when it runs without workers;
+ *      `mmd plugin check` makes a few more), then
  *      set_param() for each setting, setup(), get_param() of every
  *      parameter (recorded in run.json) and get_constants(), all on the
  *      main thread.  set_param() and setup() may be repeated later on the
