@@ -23,6 +23,7 @@
 #include <unistd.h>
 
 #include "fmu/bicycle.h"
+#include "model/call.h"
 #include "model/fmu/fmu.h"
 #include "model/fmu/fmu_map.h"
 #include "model/fmu/fmu_unpack.h"
@@ -287,6 +288,39 @@ Test(fmu, events_are_run_when_the_mapping_says_ignore)
     mmd_plugin_close(&pl);
 }
 
+/* Each open FMU has its own descriptor, and create2 finds its FMU from
+ * it: twenty open at once each make an instance, which sets up and
+ * computes, and the descriptors have no create() at all. */
+Test(fmu, twenty_open_at_once)
+{
+    enum { N = 20 };
+    struct mmd_plugin pl[N];
+    void *inst[N];
+    double x[3] = {20, 0.1, 0.2}, u[3] = {0.01, 0, 0}, xd[N][3];
+
+    for (int k = 0; k < N; k++) {
+        cr_assert_eq(mmd_plugin_open(&pl[k], BICYCLE, err, sizeof err), 0,
+                     "FMU %d: %s", k, err);
+        cr_assert_null(pl[k].model->create);
+        for (int j = 0; j < k; j++)
+            cr_assert_neq(pl[k].model, pl[j].model);
+    }
+    for (int k = 0; k < N; k++) {
+        inst[k] = mmd_model_create(pl[k].model, NULL, err, sizeof err);
+        cr_assert_not_null(inst[k], "FMU %d: %s", k, err);
+        cr_assert_eq(pl[k].model->setup(inst[k], err, sizeof err), 0,
+                     "FMU %d: %s", k, err);
+    }
+    for (int k = 0; k < N; k++) {
+        cr_assert_eq(pl[k].model->derivatives(inst[k], 0, x, u, xd[k]), 0);
+        cr_expect_eq(memcmp(xd[k], xd[0], sizeof xd[0]), 0, "FMU %d", k);
+    }
+    for (int k = 0; k < N; k++) {
+        pl[k].model->destroy(inst[k]);
+        mmd_plugin_close(&pl[k]);
+    }
+}
+
 /* canBeInstantiatedOnlyOncePerProcess: a second live instance is refused,
  * and a run in threads (--isolate off) asked for 2 runs on 1 with the
  * same diagram. */
@@ -299,13 +333,13 @@ Test(fmu, once_per_process_runs_one_instance)
     cr_assert_eq(mmd_plugin_open(&pl, FMU_DIR "once.fmu", err, sizeof err), 0,
                  "%s", err);
     cr_assert(pl.once_per_process);
-    a = pl.model->create(NULL, err, sizeof err);
+    a = mmd_model_create(pl.model, NULL, err, sizeof err);
     cr_assert_not_null(a, "%s", err);
-    b = pl.model->create(NULL, err, sizeof err);
+    b = mmd_model_create(pl.model, NULL, err, sizeof err);
     cr_assert_null(b);
     cr_assert(strstr(err, "canBeInstantiatedOnlyOncePerProcess"), "%s", err);
     pl.model->destroy(a);
-    a = pl.model->create(NULL, err, sizeof err);
+    a = mmd_model_create(pl.model, NULL, err, sizeof err);
     cr_assert_not_null(a, "%s", err);
     pl.model->destroy(a);
     mmd_plugin_close(&pl);
@@ -390,7 +424,7 @@ static void status_codes_and_logger(const char *file, const char *failed)
     void *inst;
 
     cr_assert_eq(mmd_plugin_open(&pl, file, err, sizeof err), 0, "%s", err);
-    inst = pl.model->create(&host, err, sizeof err);
+    inst = mmd_model_create(pl.model, &host, err, sizeof err);
     cr_assert_not_null(inst, "%s", err);
     cr_assert_eq(pl.model->setup(inst, err, sizeof err), 0, "%s", err);
     cr_assert_eq(pl.model->derivatives(inst, 0, x, u, xd), 0);
@@ -484,27 +518,27 @@ Test(fmu, mapping_errors_name_file_and_line)
 Test(fmu, expressions)
 {
     static const char *const w[] = {"steer", "mz_ext", "drive"};
-    struct mmd_lin e;
+    struct mmd_map_expr e;
     char why[256];
     double v[3] = {0.1, 200, -30};
 
-    cr_assert_eq(mmd_lin_parse(&e, "-57.29577951308232 * 16 * steer + 2 - "
-                                   "mz_ext / 4 + drive*0.5",
-                               resolve_words, (void *)w, why, sizeof why),
+    cr_assert_eq(mmd_map_expr_parse(&e, "-57.29577951308232 * 16 * steer + 2 - "
+                                        "mz_ext / 4 + drive*0.5",
+                                    resolve_words, (void *)w, why, sizeof why),
                  0, "%s", why);
-    cr_assert_float_eq(mmd_lin_eval(&e, v),
+    cr_assert_float_eq(mmd_map_expr_eval(&e, v),
                        -57.29577951308232 * 16 * 0.1 + 2 - 50 - 15, 1e-12);
-    cr_assert_eq(mmd_lin_parse(&e, "steer +", resolve_words, (void *)w, why,
-                               sizeof why), -1);
-    cr_assert_eq(mmd_lin_parse(&e, "steer / 0", resolve_words, (void *)w, why,
-                               sizeof why), -1);
+    cr_assert_eq(mmd_map_expr_parse(&e, "steer +", resolve_words, (void *)w,
+                                    why, sizeof why), -1);
+    cr_assert_eq(mmd_map_expr_parse(&e, "steer / 0", resolve_words, (void *)w,
+                                    why, sizeof why), -1);
     cr_assert(strstr(why, "division by zero"), "%s", why);
-    cr_assert_eq(mmd_lin_parse(&e, "3 / steer", resolve_words, (void *)w, why,
-                               sizeof why), -1);
-    cr_assert_eq(mmd_lin_parse(&e, "0", resolve_words, (void *)w, why,
-                               sizeof why), 0);
+    cr_assert_eq(mmd_map_expr_parse(&e, "3 / steer", resolve_words, (void *)w,
+                                    why, sizeof why), -1);
+    cr_assert_eq(mmd_map_expr_parse(&e, "0", resolve_words, (void *)w,
+                                    why, sizeof why), 0);
     cr_assert_eq(e.n, 0);
-    cr_assert_eq(mmd_lin_eval(&e, v), 0.0);
+    cr_assert_eq(mmd_map_expr_eval(&e, v), 0.0);
 }
 
 /* `mmd plugin check` finds nothing wrong with the FMUs through the bridge

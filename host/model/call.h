@@ -119,14 +119,19 @@ int mmd_outputs_intact(double *y, size_t n);
 
 /* ---- The model's functions, as plugin-api.h declares them ---- */
 
+/* A new instance of the model `m` describes: create2(m, ...) when the
+ * descriptor has it (ABI 1.2) and it is not NULL, else create(...). */
 static inline void *mmd_model_create(const struct mmd_model *m,
                                      const struct mmd_host *host, char *err,
                                      size_t errlen)
 {
+    void *(*create2)(const struct mmd_model *, const struct mmd_host *,
+                     char *, size_t) = MMD_MODEL_FIELD(m, create2);
     void *inst;
 
     mmd_call_enter(MMD_CALL_CREATE);
-    inst = m->create(host, err, errlen);
+    inst = create2 ? create2(m, host, err, errlen)
+                   : m->create(host, err, errlen);
     mmd_call_done();
     return inst;
 }

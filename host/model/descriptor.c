@@ -262,7 +262,7 @@ static int check_functions(const struct mmd_model *m, char *err,
         const char *name;
         int present;
     } fn[] = {
-        {"create", m->create != NULL},
+        {"create", m->create != NULL || MMD_MODEL_FIELD(m, create2) != NULL},
         {"destroy", m->destroy != NULL},
         {"set_param", m->set_param != NULL},
         {"get_param", m->get_param != NULL},

@@ -19,8 +19,8 @@ int mmd_model_validate(const struct mmd_model *m, char *err, size_t errlen);
 /* The layout checks: ABI major, struct_size large enough for ABI 1.0,
  * non-empty id/name, n_states > 0, names valid and unique within states,
  * params and outputs, nominal > 0 and finite, every function pointer
- * present, every default accepted by the parameter's own range or choices.
- * Returns 0 or -1 with a message. */
+ * present (create or create2), every default accepted by the parameter's
+ * own range or choices.  Returns 0 or -1 with a message. */
 int mmd_model_validate_layout(const struct mmd_model *m, char *err,
                               size_t errlen);
 
