@@ -1,0 +1,172 @@
+/*
+ * num.c -- numbers out of text (see num.h).
+ *
+ * The grammar is checked here, character by character, so that what is
+ * refused does not depend on the C library's strtod (which also takes
+ * hexadecimal, "inf", "nan(...)" and leading white space); strtod then
+ * converts the checked text, under the C locale of this thread only
+ * (uselocale), so a decimal point is '.' even where the process's locale
+ * says ','.
+ */
+#include "base/num.h"
+
+#include <errno.h>
+#include <limits.h>
+#include <locale.h>
+#include <math.h>
+#include <pthread.h>
+#include <stdlib.h>
+#include <strings.h>
+
+static locale_t c_locale;
+static pthread_once_t c_locale_once = PTHREAD_ONCE_INIT;
+
+static void make_c_locale(void)
+{
+    c_locale = newlocale(LC_NUMERIC_MASK, "C", (locale_t)0);
+}
+
+static int is_digit(char c)
+{
+    return c >= '0' && c <= '9';
+}
+
+static int is_blank(char c)
+{
+    return c == ' ' || c == '\t';
+}
+
+/* The end of a decimal number starting at p, or p if there is none. */
+static const char *scan_decimal(const char *p)
+{
+    const char *q = p;
+    int digits = 0;
+
+    if (*q == '+' || *q == '-')
+        q++;
+    while (is_digit(*q))
+        q++, digits++;
+    if (*q == '.') {
+        q++;
+        while (is_digit(*q))
+            q++, digits++;
+    }
+    if (!digits)
+        return p;
+    if (*q == 'e' || *q == 'E') {
+        const char *x = q + 1;
+        if (*x == '+' || *x == '-')
+            x++;
+        if (!is_digit(*x))
+            return p; /* "1e" or "1e+": not a number, not "1" */
+        while (is_digit(*x))
+            x++;
+        q = x;
+    }
+    return q;
+}
+
+/* The end of nan, inf or infinity (signed, any case) at p, or p. */
+static const char *scan_nonfinite(const char *p, double *v)
+{
+    const char *q = p + (*p == '+' || *p == '-');
+    double sign = *p == '-' ? -1.0 : 1.0;
+
+    if (strncasecmp(q, "infinity", 8) == 0) {
+        *v = sign * HUGE_VAL;
+        return q + 8;
+    }
+    if (strncasecmp(q, "inf", 3) == 0) {
+        *v = sign * HUGE_VAL;
+        return q + 3;
+    }
+    if (strncasecmp(q, "nan", 3) == 0) {
+        *v = sign * (double)NAN;
+        return q + 3;
+    }
+    return p;
+}
+
+/* strtod of text already checked to be a decimal number, in the C
+ * locale.  Returns -1 on overflow. */
+static int convert(const char *s, double *v)
+{
+    locale_t old = (locale_t)0;
+    double x;
+    char *end;
+    int e;
+
+    pthread_once(&c_locale_once, make_c_locale);
+    if (c_locale)
+        old = uselocale(c_locale);
+    errno = 0;
+    x = strtod(s, &end);
+    e = errno;
+    if (c_locale)
+        uselocale(old);
+    if (e == ERANGE && isinf(x))
+        return -1;
+    *v = x;
+    return 0;
+}
+
+int mmd_num_parse_as(const char *s, unsigned how, double *v)
+{
+    const char *p = s, *end;
+    double x = 0.0;
+    int finite = 1;
+
+    if (!s)
+        return -1;
+    if (how & MMD_NUM_BLANKS)
+        while (is_blank(*p))
+            p++;
+    end = scan_decimal(p);
+    if (end == p && (how & MMD_NUM_NONFINITE)) {
+        end = scan_nonfinite(p, &x);
+        finite = 0;
+    }
+    if (end == p)
+        return -1;
+    {
+        const char *t = end;
+        if (how & MMD_NUM_BLANKS)
+            while (is_blank(*t))
+                t++;
+        if (*t != '\0')
+            return -1;
+    }
+    if (finite && convert(p, &x) < 0)
+        return -1;
+    *v = x;
+    return 0;
+}
+
+int mmd_num_parse(const char *s, double *v)
+{
+    return mmd_num_parse_as(s, 0, v);
+}
+
+int mmd_num_parse_long(const char *s, long lo, long hi, long *v)
+{
+    const char *p = s;
+    long x;
+    char *end;
+
+    if (!s)
+        return -1;
+    if (*p == '+' || *p == '-')
+        p++;
+    if (!is_digit(*p))
+        return -1;
+    while (is_digit(*p))
+        p++;
+    if (*p != '\0')
+        return -1;
+    errno = 0;
+    x = strtol(s, &end, 10);
+    if (errno == ERANGE || *end != '\0' || x < lo || x > hi)
+        return -1;
+    *v = x;
+    return 0;
+}
