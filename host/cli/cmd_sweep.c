@@ -13,6 +13,7 @@
 #include "base/atomic.h"
 #include "cli/commands.h"
 #include "base/log.h"
+#include "base/num.h"
 #include "base/progress.h"
 #include "core/status.h"
 #include "study/study.h"
@@ -54,13 +55,16 @@ static void usage(FILE *out)
 
 static int parse_shard(const char *v, int *i, int *n)
 {
-    char *end;
-    long a = strtol(v, &end, 10), b;
+    char head[32];
+    const char *slash = strchr(v, '/');
+    long a, b;
 
-    if (end == v || *end != '/')
+    if (!slash || (size_t)(slash - v) >= sizeof head)
         return -1;
-    b = strtol(end + 1, &end, 10);
-    if (*end || b < 1 || b > 1000000 || a < 0 || a >= b)
+    memcpy(head, v, (size_t)(slash - v));
+    head[slash - v] = '\0';
+    if (mmd_num_parse_long(slash + 1, 1, 1000000, &b) < 0 ||
+        mmd_num_parse_long(head, 0, b - 1, &a) < 0)
         return -1;
     *i = (int)a;
     *n = (int)b;
@@ -231,7 +235,7 @@ int cmd_sweep(int argc, char **argv)
     ro.shards = 1;
     for (int k = 1; k < argc; k++) {
         const char *a = argv[k], *v = k + 1 < argc ? argv[k + 1] : NULL;
-        char *end;
+        long n;
         if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
             usage(stdout);
             return MMD_EXIT_OK;
@@ -246,18 +250,18 @@ int cmd_sweep(int argc, char **argv)
         } else if (strcmp(a, "-v") == 0) {
             mmd_log_set_verbosity(MMD_LOG_DEBUG);
         } else if (strcmp(a, "-j") == 0 && v) {
-            jobs = (int)strtol(v, &end, 10);
-            if (*end || jobs < 1 || jobs > 256) {
+            if (mmd_num_parse_long(v, 1, 256, &n) < 0) {
                 fprintf(stderr, "mmd sweep: -j expects 1..256\n");
                 return MMD_EXIT_USAGE;
             }
+            jobs = (int)n;
             k++;
         } else if (strcmp(a, "--tasks") == 0 && v) {
-            tasks = (int)strtol(v, &end, 10);
-            if (*end || tasks < 1 || tasks > 1000000) {
+            if (mmd_num_parse_long(v, 1, 1000000, &n) < 0) {
                 fprintf(stderr, "mmd sweep: --tasks expects a count\n");
                 return MMD_EXIT_USAGE;
             }
+            tasks = (int)n;
             k++;
         } else if (strcmp(a, "-o") == 0 && v) {
             out = v;

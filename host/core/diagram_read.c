@@ -15,6 +15,7 @@
 
 #include <errno.h>
 #include <fcntl.h>
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -24,6 +25,7 @@
 #include <cjson/cJSON.h>
 
 #include "base/infile.h"
+#include "base/num.h"
 
 /* Longest CSV field a writer makes, with room to spare: %.12g of a
  * negative number with a three-digit exponent is 19 characters. */
@@ -195,13 +197,10 @@ static size_t split(char *s, char **f, size_t max)
     }
 }
 
+/* A number as mmd.csv writes it: nan and inf for what has no value. */
 static int to_double(const char *s, double *v)
 {
-    char *end;
-
-    errno = 0;
-    *v = strtod(s, &end);
-    return end == s || *end != '\0' ? -1 : 0;
+    return mmd_num_parse_as(s, MMD_NUM_NONFINITE, v);
 }
 
 /* The CSV's fixed (non-output) columns. */
@@ -267,7 +266,6 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
                                    C_TIME};
     double *dst[] = {&rw->delta, &rw->beta, &rw->ay_g, &rw->cn, &rw->mz_ext,
                      &rw->drive, &rw->sim_time};
-    char *end;
 
     for (size_t c = 0; c < sizeof num / sizeof num[0]; c++)
         if (to_double(f[col[num[c]]], dst[c]) < 0) {
@@ -287,8 +285,8 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
         return -1;
     }
     rw->converged = cv[0] == '1';
-    rw->rhs_evals = strtol(f[col[C_EVALS]], &end, 10);
-    if (end == f[col[C_EVALS]] || *end != '\0') {
+    if (mmd_num_parse_long(f[col[C_EVALS]], LONG_MIN, LONG_MAX,
+                           &rw->rhs_evals) < 0) {
         snprintf(err, errlen, "%s:%ld: rhs_evals '%s' is not an integer", path,
                  line, f[col[C_EVALS]]);
         return -1;

@@ -13,6 +13,7 @@
 #include <string.h>
 
 #include "base/infile.h"
+#include "base/num.h"
 
 void mmd_settings_free(struct mmd_settings *s)
 {
@@ -285,19 +286,6 @@ const char *mmd_nearest(const char *word, const char *const *candidates,
     return bd <= limit ? best : NULL;
 }
 
-int mmd_parse_number(const char *s, double *out)
-{
-    char *end;
-
-    errno = 0;
-    *out = strtod(s, &end);
-    if (end == s)
-        return 0; /* nothing but blanks, or no number at all */
-    while (*end == ' ' || *end == '\t')
-        end++;
-    return *end == '\0' && errno != ERANGE && isfinite(*out);
-}
-
 /* The longest range text: "FROM:TO:STEP" in any sane notation fits. */
 #define RANGE_TEXT_MAX 127
 
@@ -330,7 +318,7 @@ int mmd_range_parse(const char *text, struct mmd_range *r, char *err,
         return -1;
     }
     for (int k = 0; k < n; k++)
-        if (!mmd_parse_number(p[k], &v[k])) {
+        if (mmd_num_parse_as(p[k], MMD_NUM_BLANKS, &v[k]) < 0) {
             snprintf(err, errlen, "'%s': '%s' is not a number (expected "
                      "FROM:TO:STEP or one value)", text, p[k]);
             return -1;
@@ -377,7 +365,7 @@ int mmd_setting_number(const struct mmd_setting *st, double min, double max,
     char where[1100];
 
     mmd_setting_where(st, where, sizeof where);
-    if (!mmd_parse_number(st->value, out)) {
+    if (mmd_num_parse_as(st->value, MMD_NUM_BLANKS, out) < 0) {
         snprintf(err, errlen, "%s%s: '%s' is not a number", where, st->key,
                  st->value);
         return -1;

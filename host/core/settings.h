@@ -71,10 +71,6 @@ int mmd_range_parse(const char *text, struct mmd_range *r, char *err,
 size_t mmd_range_count(const struct mmd_range *r);
 double mmd_range_value(const struct mmd_range *r, size_t i);
 
-/* A finite number with optional blanks around it (not blanks alone).
- * Returns 1 if `s` is one, else 0. */
-int mmd_parse_number(const char *s, double *out);
-
 /* A number, with the setting's origin in the message on failure. */
 int mmd_setting_number(const struct mmd_setting *st, double min, double max,
                        double *out, char *err, size_t errlen);

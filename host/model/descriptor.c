@@ -5,6 +5,7 @@
 #include "model/descriptor.h"
 #include "core/reserved.h"
 #include "base/log.h"
+#include "base/num.h"
 
 #include <errno.h>
 #include <math.h>
@@ -136,19 +137,6 @@ static int check_vars(const char *list, const struct mmd_var *v, uint32_t n,
     return 0;
 }
 
-/* Parse a REAL value the way plugins/common/params.c does: a whole finite
- * number, trailing blanks allowed. */
-static int parse_real(const char *s, double *v)
-{
-    char *end;
-
-    errno = 0;
-    *v = strtod(s, &end);
-    while (*end == ' ' || *end == '\t')
-        end++;
-    return end != s && *end == '\0' && errno != ERANGE && isfinite(*v);
-}
-
 /* Whether `word` is one of the '|'-separated `choices`. */
 static int is_choice(const char *choices, const char *word)
 {
@@ -193,7 +181,7 @@ static int check_param(const struct mmd_param *p, uint32_t i, char *err,
                       (unsigned)i, p->name, p->min, p->max);
             return -1;
         }
-        if (!parse_real(p->default_value, &v)) {
+        if (mmd_num_parse_as(p->default_value, MMD_NUM_BLANKS, &v) < 0) {
             malformed(err, errlen,
                       "params[%u] '%s': default_value '%s' is not a number",
                       (unsigned)i, p->name, p->default_value);

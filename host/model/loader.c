@@ -20,6 +20,7 @@
 
 #include "model/fmu/fmu.h"
 #include "base/log.h"
+#include "base/num.h"
 #include "model/plugin_find.h"
 
 /* Resolving a name to a file. */
@@ -35,10 +36,11 @@ static int split_index(const char *spec, char *name, size_t namelen,
     *index = 0;
     if (colon && colon[1] && strspn(colon + 1, "0123456789") ==
                                  strlen(colon + 1)) {
-        unsigned long k;
-        errno = 0;
-        k = strtoul(colon + 1, NULL, 10);
-        if (errno == ERANGE || k > UINT32_MAX) {
+        long k;
+        if (mmd_num_parse_long(colon + 1, 0,
+                               UINT32_MAX <= LONG_MAX ? (long)UINT32_MAX
+                                                      : LONG_MAX,
+                               &k) < 0) {
             mmd_errf(err, errlen, "plugin '%s': model index %s is too large", spec,
                  colon + 1);
             return -1;

@@ -13,6 +13,7 @@
 
 #include "model/isolate.h"
 #include "base/log.h"
+#include "base/num.h"
 #include "core/status.h"
 
 
@@ -88,15 +89,21 @@ static int reads_back(const struct mmd_instance *mi,
                       const struct mmd_setting *st, const char *value,
                       char *err, size_t errlen)
 {
-    char buf[MMD_PARAM_VALUE_MAX], where[1100], *end;
-    double set = strtod(value, NULL), got;
+    char buf[MMD_PARAM_VALUE_MAX], where[1100];
+    double set, got;
 
+    mmd_setting_where(st, where, sizeof where);
+    /* A model may take more than a number (inf, hexadecimal): mmd does
+     * not, as run.json and the studies could not read it back. */
+    if (mmd_num_parse_as(value, MMD_NUM_BLANKS, &set) < 0) {
+        snprintf(err, errlen, "%s%s: '%s' is not a number", where, st->key,
+                 value);
+        return -1;
+    }
     if (mi->m->get_param(mi->inst, st->key, buf, sizeof buf) != 0)
         return 0; /* check_readable reports it */
-    got = strtod(buf, &end);
-    if (end != buf && got == set)
+    if (mmd_num_parse_as(buf, MMD_NUM_BLANKS, &got) == 0 && got == set)
         return 0;
-    mmd_setting_where(st, where, sizeof where);
     snprintf(err, errlen, "%smodel %s: %s = %s reads back as \"%.64s\" "
              "(get_param): run.json would record another value than the one "
              "that ran (run `mmd plugin check %s`)", where, mi->m->name,

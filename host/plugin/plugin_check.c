@@ -26,6 +26,7 @@
 #include "solve/solver.h"
 #include "core/status.h"
 #include "base/json.h"
+#include "base/num.h"
 
 
 /* The sample of the default grid: the paper's steering-wheel range
@@ -179,18 +180,6 @@ static void quiet_log(void *host_data, int level, const char *message)
     (void)message;
 }
 
-/* A parameter value as a number, the way the loader reads defaults. */
-static int parse_number(const char *s, double *v)
-{
-    char *end;
-
-    errno = 0;
-    *v = strtod(s, &end);
-    while (*end == ' ' || *end == '\t')
-        end++;
-    return end != s && *end == '\0' && errno != ERANGE;
-}
-
 /* ------------------------------------------------------------------ */
 /* The loader's checks */
 
@@ -277,7 +266,8 @@ static int roundtrip(struct ctx *c, void *inst, const struct mmd_param *p,
         return -1;
     }
     if (p->kind == MMD_PARAM_REAL) {
-        if (!parse_number(buf, &b) || !parse_number(value, &a) ||
+        if (mmd_num_parse_as(buf, MMD_NUM_BLANKS, &b) < 0 ||
+            mmd_num_parse_as(value, MMD_NUM_BLANKS, &a) < 0 ||
             !same_bits(a, b)) {
             snprintf(why, whylen, "%s: set %s, get_param() gives \"%.200s\": "
                      "print with \"%%.17g\" so the value reads back as the "
@@ -361,7 +351,9 @@ static void check_param_roundtrip(struct ctx *c, struct mmd_check_result *r)
             break;
         }
         if (p->kind == MMD_PARAM_REAL
-                ? !(parse_number(buf, &a) && parse_number(p->default_value, &b) &&
+                ? !(mmd_num_parse_as(buf, MMD_NUM_BLANKS, &a) == 0 &&
+                    mmd_num_parse_as(p->default_value, MMD_NUM_BLANKS,
+                                     &b) == 0 &&
                     a == b)
                 : strcmp(buf, p->default_value) != 0) {
             snprintf(why, sizeof why, "%s: after create() get_param() gives "

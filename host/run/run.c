@@ -15,6 +15,7 @@
 #include "model/fmu/fmu.h"
 #include "model/isolate.h"
 #include "base/log.h"
+#include "base/num.h"
 #include "base/progress.h"
 #include "core/status.h"
 
@@ -427,10 +428,10 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     }
     run->sweep.point_timeout = MMD_POINT_TIMEOUT_DEFAULT;
     if (run->opt.point_timeout) {
-        char *end;
-        run->sweep.point_timeout = strtod(run->opt.point_timeout, &end);
-        if (*end || !(run->sweep.point_timeout > 0 &&
-                      run->sweep.point_timeout <= 86400)) {
+        if (mmd_num_parse(run->opt.point_timeout,
+                          &run->sweep.point_timeout) < 0 ||
+            !(run->sweep.point_timeout > 0 &&
+              run->sweep.point_timeout <= 86400)) {
             snprintf(err, errlen, "--point-timeout expects seconds, > 0");
             return -1;
         }
@@ -440,7 +441,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
 
     run->min_converged = 0.9;
     if (run->opt.min_converged &&
-        (!mmd_parse_number(run->opt.min_converged, &run->min_converged) ||
+        (mmd_num_parse(run->opt.min_converged, &run->min_converged) < 0 ||
          !(run->min_converged >= 0 && run->min_converged <= 1))) {
         snprintf(err, errlen, "--min-converged '%s': expects a fraction 0..1",
                  run->opt.min_converged);
@@ -473,12 +474,10 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
 static int parse_jobs(const char *s)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
-    char *end;
 
     if (!s)
         return n > 0 ? (int)(n > 64 ? 64 : n) : 1;
-    n = strtol(s, &end, 10);
-    return (*end || n < 1 || n > 256) ? -1 : (int)n;
+    return mmd_num_parse_long(s, 1, 256, &n) < 0 ? -1 : (int)n;
 }
 
 /* Loading the plugin and setting up one instance, first in a worker
@@ -513,10 +512,10 @@ static int trial_run(void *ctx)
  * setup guard. */
 static double guard_timeout(const struct mmd_run_options *opt)
 {
-    char *end;
-    double t = opt->point_timeout ? strtod(opt->point_timeout, &end) : 0.0;
+    double t;
 
-    return opt->point_timeout && !*end && t > 0 && t <= 86400
+    return opt->point_timeout && mmd_num_parse(opt->point_timeout, &t) == 0 &&
+                   t > 0 && t <= 86400
                ? t
                : MMD_POINT_TIMEOUT_DEFAULT;
 }

@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "base/json.h"
+#include "base/num.h"
 #include "model/loader.h"
 #include "model/model.h"
 #include "core/reserved.h"
@@ -44,20 +45,11 @@ void mmd_study_free(struct mmd_study *s)
     memset(s, 0, sizeof *s);
 }
 
-static int parse_number(const char *v, double *out)
-{
-    char *end;
-
-    errno = 0;
-    *out = strtod(v, &end);
-    return end != v && *end == '\0' && errno != ERANGE && isfinite(*out);
-}
-
 void mmd_study_canonical(const char *value, char *out, size_t len)
 {
     double x;
 
-    if (parse_number(value, &x))
+    if (mmd_num_parse(value, &x) == 0)
         snprintf(out, len, "%.12g", x == 0 ? 0.0 : x);
     else
         snprintf(out, len, "%s", value);
@@ -216,7 +208,7 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
             return fail_at(st, err, errlen, "%s: value '%s' too long",
                            st->key, words[i]);
         mmd_study_canonical(words[i], k->values[i], sizeof k->values[i]);
-        k->numeric &= parse_number(words[i], &x);
+        k->numeric &= mmd_num_parse(words[i], &x) == 0;
         for (size_t j = 0; j < i; j++)
             if (strcmp(k->values[j], k->values[i]) == 0)
                 return fail_at(st, err, errlen, "%s: '%s' given twice",
@@ -447,14 +439,14 @@ static int sensitivity_cases(struct mmd_study *s,
         /* The base value: the files' or the model's default. */
         p = param_of(pl, z->key);
         if ((bv = mmd_settings_find(base, z->key))) {
-            if (!parse_number(bv->value, &z->base))
+            if (mmd_num_parse(bv->value, &z->base) < 0)
                 return fail_at(list, err, errlen,
                                "sensitivity key %s: its value '%s' is not a "
                                "number", words[k], bv->value);
         } else if (strcmp(z->key, "scenario.speed_kph") == 0) {
             z->base = 70.0; /* run.c's default speed */
         } else if (p && p->kind == MMD_PARAM_REAL && p->default_value) {
-            parse_number(p->default_value, &z->base);
+            mmd_num_parse_as(p->default_value, MMD_NUM_BLANKS, &z->base);
         } else {
             return fail_at(list, err, errlen,
                            "sensitivity key %s is not a number the scenario "

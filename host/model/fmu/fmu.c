@@ -28,6 +28,7 @@
 #include "model/fmu/fmu_md.h"
 #include "model/fmu/fmu_unpack.h"
 #include "base/log.h"
+#include "base/num.h"
 
 /* The operating-point quantities an initial state may use ([states]). */
 enum { OP_VX, OP_VY, OP_R, OP_SPEED, OP_BETA, OP_STEER, N_OP };
@@ -1302,7 +1303,6 @@ static int fmu_set_param(void *inst, const char *name, const char *value,
     struct fmu_inst *I = inst;
     long i = param_index(I->f, name);
     const struct mmd_param *p;
-    char *end;
     double v;
 
     if (i < 0) {
@@ -1318,11 +1318,7 @@ static int fmu_set_param(void *inst, const char *name, const char *value,
         I->p[i] = strcmp(value, "true") == 0;
         return 0;
     }
-    errno = 0;
-    v = strtod(value, &end);
-    while (*end == ' ' || *end == '\t')
-        end++;
-    if (end == value || *end || errno == ERANGE || !isfinite(v) ||
+    if (mmd_num_parse_as(value, MMD_NUM_BLANKS, &v) < 0 ||
         v < p->min || v > p->max) {
         mmd_errf(err, errlen, "%s: '%s' is not a number in [%g, %g]", name, value,
              p->min, p->max);

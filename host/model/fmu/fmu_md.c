@@ -3,6 +3,7 @@
  */
 #include "model/fmu/fmu_md.h"
 #include "base/log.h"
+#include "base/num.h"
 
 #include <errno.h>
 #include <float.h>
@@ -56,15 +57,11 @@ static int attr_bool(const xmlNode *n, const char *name)
 static double attr_num(const xmlNode *n, const char *name, double dflt,
                        int *ok)
 {
-    char *v = attr(n, name), *end;
+    char *v = attr(n, name);
     double x = dflt;
 
-    if (v) {
-        errno = 0;
-        x = strtod(v, &end);
-        if (end == v || *end || errno == ERANGE || !isfinite(x))
-            *ok = 0;
-    }
+    if (v && mmd_num_parse_as(v, MMD_NUM_BLANKS, &x) < 0)
+        *ok = 0;
     free(v);
     return x;
 }
