@@ -241,3 +241,99 @@ Test(inputs, result_readers_refuse_devices_and_oversized_files)
     cr_expect_eq(cli_run("plot i", out, sizeof out), MMD_EXIT_CONFIG, "%s", out);
     cr_expect(strstr(out, "i/run.json: is a directory"), "%s", out);
 }
+
+/* A number is decimal, finite and the whole value: inf, nan, hexadecimal
+ * and a decimal comma are errors wherever a number is read. */
+Test(inputs, non_numbers_are_refused_everywhere)
+{
+    char out[8192];
+
+    expect_config_error("diagram " ONE " -o o --speed inf",
+                        "scenario.speed_kph: 'inf' is not a number");
+    expect_config_error("diagram " ONE " -o o --speed 0x46",
+                        "scenario.speed_kph: '0x46' is not a number");
+    expect_config_error("diagram " ONE " -o o --speed 70,5",
+                        "scenario.speed_kph: '70,5' is not a number");
+    expect_config_error("diagram --steer 0 -q -o o --beta -1:nan:1",
+                        "'-1:nan:1': 'nan' is not a number");
+    expect_config_error("diagram " ONE " -o o --min-converged nan",
+                        "--min-converged 'nan': expects a fraction");
+    cli_write_text("s.ini", "[scenario]\nspeed_kph = 1e400\n");
+    expect_config_error("diagram s.ini " ONE " -o o",
+                        "s.ini:2: scenario.speed_kph: '1e400' is not a number");
+    expect_config_error("diagram " ONE " -o o --point-timeout inf",
+                        "--point-timeout expects seconds");
+    cr_expect_eq(cli_run("sweep -j 4294967297 s.ini -o s", out, sizeof out),
+                 MMD_EXIT_USAGE, "%s", out);
+    cr_expect(strstr(out, "-j expects 1..256"), "%s", out);
+    cr_expect(!cli_exists("o"));
+}
+
+/* mmd's output under a time limit: SIGTERM after 20 s, SIGKILL 5 s
+ * later (timeout(1) then says 124 or 137, never mmd's own codes). */
+static int run_bounded(const char *args, char *out, size_t outlen)
+{
+    char path[600];
+    FILE *f;
+    size_t n = 0;
+    int rc = cli_sh("timeout -k 5 20 %s/" MMD " %s > bounded.out 2>&1",
+                    cli_repo, args);
+
+    snprintf(path, sizeof path, "%s/bounded.out", cli_dir);
+    if ((f = fopen(path, "r"))) {
+        n = fread(out, 1, outlen - 1, f);
+        fclose(f);
+    }
+    out[n] = '\0';
+    return rc;
+}
+
+static void expect_refused_at_once(const char *args, const char *needle)
+{
+    char out[8192];
+    int rc = run_bounded(args, out, sizeof out);
+
+    cr_expect_neq(rc, 124, "mmd %s hung (ended by SIGTERM): %s", args, out);
+    cr_expect_neq(rc, 137, "mmd %s hung through SIGTERM: %s", args, out);
+    cr_expect_eq(rc, MMD_EXIT_CONFIG, "mmd %s: %d: %s", args, rc, out);
+    cr_expect(strstr(out, needle), "mmd %s: '%s' not in: %s", args, needle,
+              out);
+}
+
+/* A named pipe with no writer once blocked mmd in open() for good (the
+ * restarted open outlived SIGTERM): every file a user names is refused at
+ * once if it is not a regular file. */
+Test(inputs, a_fifo_is_refused_at_once, .timeout = 120)
+{
+    cr_assert_eq(cli_sh("mkfifo fifo.ini fifo.tir && "
+                        "mkdir -p somedir res && mkfifo res/run.json"), 0);
+    expect_refused_at_once("diagram --vehicle fifo.ini " ONE " -o o",
+                           "fifo.ini: is a FIFO, not a regular file");
+    expect_refused_at_once("diagram fifo.ini " ONE " -o o",
+                           "fifo.ini: is a FIFO, not a regular file");
+    expect_refused_at_once("diagram --vehicle somedir " ONE " -o o",
+                           "somedir: is a directory, not a regular file");
+    cli_write_text("car.ini", "[tire.front]\nmodel = mf\nfile = fifo.tir\n");
+    expect_refused_at_once("diagram --vehicle car.ini " ONE " -o o",
+                           "car.ini:3: tire.front: fifo.tir: not a regular "
+                           "file");
+    expect_refused_at_once("sweep fifo.ini -q -o s",
+                           "fifo.ini: is a FIFO, not a regular file");
+    expect_refused_at_once("plot res", "res/run.json: is a FIFO, not a "
+                                       "regular file");
+    cr_expect(!cli_exists("o"));
+    cr_expect(!cli_exists("s"));
+}
+
+Test(inputs, a_fifo_for_an_fmu_is_refused_at_once, .timeout = 60)
+{
+    char out[8192];
+    int rc;
+
+    cr_assert_eq(cli_sh("mkfifo fifo.fmu"), 0);
+    rc = run_bounded("diagram --model ./fifo.fmu " ONE " -o o", out,
+                     sizeof out);
+    cr_expect_eq(rc, MMD_EXIT_PLUGIN, "%d: %s", rc, out);
+    cr_expect(strstr(out, "fifo.fmu: the archive: is a FIFO, not a regular "
+                          "file"), "%s", out);
+}

@@ -16,44 +16,63 @@ static const char *kind_of(mode_t m)
     return S_ISDIR(m)    ? "a directory"
            : S_ISCHR(m)  ? "a character device"
            : S_ISBLK(m)  ? "a block device"
-           : S_ISFIFO(m) ? "a pipe"
+           : S_ISFIFO(m) ? "a FIFO"
            : S_ISSOCK(m) ? "a socket"
-                         : "not a regular file";
+                         : "something other";
+}
+
+/* The descriptor is opened without blocking, so a FIFO with no writer
+ * (where a plain open() waits for one, and SIGTERM's SA_RESTART would
+ * restart the wait) or a device returns at once, and is then refused on
+ * what fstat() says of that very descriptor: no window in which the path
+ * could be swapped between the check and the read. */
+int mmd_infile_fd(int dirfd, const char *name, const char *path,
+                  size_t max_bytes, size_t *size, char *err, size_t errlen)
+{
+    int fd = openat(dirfd, name, O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+    struct stat st;
+
+    if (fd < 0) {
+        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        return -1;
+    }
+    if (fstat(fd, &st) != 0) {
+        snprintf(err, errlen, "%s: fstat: %s", path, strerror(errno));
+        close(fd);
+        return -1;
+    }
+    if (!S_ISREG(st.st_mode)) {
+        snprintf(err, errlen, "%s: is %s, not a regular file", path,
+                 kind_of(st.st_mode));
+        close(fd);
+        return -1;
+    }
+    if ((unsigned long long)st.st_size > max_bytes) {
+        snprintf(err, errlen, "%s: %lld bytes, more than the %zu this kind "
+                 "of file may have", path, (long long)st.st_size, max_bytes);
+        close(fd);
+        return -1;
+    }
+    /* A regular file never blocks; reads go on as with a plain open(). */
+    fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+    if (size)
+        *size = (size_t)st.st_size;
+    return fd;
 }
 
 FILE *mmd_infile_openat(int dirfd, const char *name, const char *path,
                         size_t max_bytes, size_t *size, char *err,
                         size_t errlen)
 {
-    int fd = openat(dirfd, name, O_RDONLY | O_CLOEXEC | O_NOCTTY);
-    FILE *fp = fd >= 0 ? fdopen(fd, "rb") : NULL;
-    struct stat st;
+    int fd = mmd_infile_fd(dirfd, name, path, max_bytes, size, err, errlen);
+    FILE *fp;
 
-    if (!fp) {
+    if (fd < 0)
+        return NULL;
+    if (!(fp = fdopen(fd, "rb"))) {
         snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
-        if (fd >= 0)
-            close(fd);
-        return NULL;
+        close(fd);
     }
-    if (fstat(fileno(fp), &st) != 0) {
-        snprintf(err, errlen, "%s: fstat: %s", path, strerror(errno));
-        fclose(fp);
-        return NULL;
-    }
-    if (!S_ISREG(st.st_mode)) {
-        snprintf(err, errlen, "%s: is %s, not a file", path,
-                 kind_of(st.st_mode));
-        fclose(fp);
-        return NULL;
-    }
-    if ((unsigned long long)st.st_size > max_bytes) {
-        snprintf(err, errlen, "%s: %lld bytes, more than the %zu this kind "
-                 "of file may have", path, (long long)st.st_size, max_bytes);
-        fclose(fp);
-        return NULL;
-    }
-    if (size)
-        *size = (size_t)st.st_size;
     return fp;
 }
 

@@ -1,7 +1,8 @@
 /*
  * infile.h -- opening an input file the way every reader of mmd must: a
- * regular file (not a directory, a device or a pipe, which read as empty
- * or without end) of at most a given size, checked before reading, with a
+ * regular file (not a directory, a device or a FIFO, which read as empty
+ * or without end, or block in open() waiting for a writer) of at most a
+ * given size, checked on the open descriptor before reading, with a
  * message naming the file.
  */
 #ifndef MMD_INFILE_H
@@ -14,6 +15,14 @@
 #define MMD_INI_MAX_BYTES (1u << 20)
 /* Largest run.json: a few kB plus one line per model parameter. */
 #define MMD_JSON_MAX_BYTES (16u << 20)
+
+/* The descriptor of `name` (relative to dirfd, AT_FDCWD for none; `path`
+ * in messages) open for reading if it is a regular file of at most
+ * max_bytes, or -1 with "path: reason" in err ("x: is a FIFO, not a
+ * regular file").  Never blocks: a FIFO or a device is refused without
+ * waiting for a writer.  *size gets the size (may be NULL). */
+int mmd_infile_fd(int dirfd, const char *name, const char *path,
+                  size_t max_bytes, size_t *size, char *err, size_t errlen);
 
 /* Open `path` for reading if it is a regular file of at most max_bytes.
  * Returns the stream, or NULL with "path: reason" in err. *size gets the

@@ -104,6 +104,10 @@ void mmd_interrupt_install(void)
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_interrupt;
     sigemptyset(&sa.sa_mask);
+    /* SA_RESTART: the interrupted run still waits for its workers and
+     * writes what it has, through calls an EINTR would cut short.  No
+     * read of a user's file can block meanwhile: base/infile opens
+     * without blocking and refuses what is not a regular file. */
     sa.sa_flags = SA_RESTART;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);

@@ -23,28 +23,23 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/infile.h"
 #include "base/log.h"
 #include "core/status.h"
 
 int mmd_run_resume_args(const char *dir, int *argc, char ***argv)
 {
-    char path[4200], *text = NULL;
-    FILE *f;
-    long n;
-    cJSON *root = NULL, *cl, *it;
+    char path[4200], err[4400], *text;
+    cJSON *root, *cl, *it;
     int k = 1;
 
     snprintf(path, sizeof path, "%s/run.json", dir);
-    f = fopen(path, "rb");
-    if (!f) {
-        mmd_log(MMD_LOG_ERROR, "--resume: cannot read %s", path);
+    text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err, sizeof err);
+    if (!text) {
+        mmd_log(MMD_LOG_ERROR, "--resume: %s", err);
         return -1;
     }
-    if (fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) > 0 &&
-        fseek(f, 0, SEEK_SET) == 0 && (text = calloc((size_t)n + 1, 1)) &&
-        fread(text, 1, (size_t)n, f) == (size_t)n)
-        root = cJSON_Parse(text);
-    fclose(f);
+    root = cJSON_Parse(text);
     free(text);
     cl = root ? cJSON_GetObjectItem(root, "command_line") : NULL;
     if (!cJSON_IsArray(cl)) {

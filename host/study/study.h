@@ -47,6 +47,8 @@
 #include "core/settings.h"
 
 #define MMD_STUDY_MAX_KEYS 16
+/* Largest study-plan.json: up to a million cases, each with its settings. */
+#define MMD_STUDY_PLAN_MAX_BYTES (1u << 30)
 
 /* One varied key (a column of study.csv). */
 struct mmd_study_key {

@@ -18,6 +18,7 @@
 #include "analysis/analysis.h"
 #include "core/diagram.h"
 #include "model/isolate.h"
+#include "base/infile.h"
 #include "base/json.h"
 #include "base/log.h"
 #include "picture/plot.h"
@@ -35,23 +36,15 @@ const char *const mmd_study_metric_names[MMD_SM_COUNT] = {
 /* PLplot keeps global state: one case draws at a time. */
 static pthread_mutex_t picture_lock = PTHREAD_MUTEX_INITIALIZER;
 
+/* A JSON file a case wrote, or NULL (missing, unreadable, not JSON). */
 static cJSON *read_json(const char *path)
 {
-    FILE *fp = fopen(path, "rb");
-    char *text = NULL;
-    long len;
-    cJSON *j = NULL;
+    char err[64];
+    char *text = mmd_infile_read(path, MMD_JSON_MAX_BYTES, NULL, err,
+                                 sizeof err);
+    cJSON *j = text ? cJSON_Parse(text) : NULL;
 
-    if (!fp)
-        return NULL;
-    if (fseek(fp, 0, SEEK_END) == 0 && (len = ftell(fp)) >= 0 &&
-        fseek(fp, 0, SEEK_SET) == 0 && (text = malloc((size_t)len + 1)) &&
-        fread(text, 1, (size_t)len, fp) == (size_t)len) {
-        text[len] = '\0';
-        j = cJSON_Parse(text);
-    }
     free(text);
-    fclose(fp);
     return j;
 }
 

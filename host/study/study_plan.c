@@ -14,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/infile.h"
 #include "base/json.h"
 #include "base/num.h"
 #include "model/loader.h"
@@ -776,35 +777,26 @@ static size_t case_of(const struct mmd_study *s, const char *id)
 int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
                         size_t errlen)
 {
-    char path[4200], *text = NULL;
-    FILE *fp;
-    long len;
-    cJSON *root = NULL, *e;
+    char path[4200], *text;
+    cJSON *root, *e;
     const cJSON *a;
 
     memset(s, 0, sizeof *s);
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
-    if (!(fp = fopen(path, "rb"))) {
-        snprintf(err, errlen, "%s: cannot open: %s (not a study folder?)",
-                 path, strerror(errno));
-        return -1;
-    }
-    if (fseek(fp, 0, SEEK_END) == 0 && (len = ftell(fp)) >= 0 &&
-        fseek(fp, 0, SEEK_SET) == 0 && (text = malloc((size_t)len + 1))) {
-        if (fread(text, 1, (size_t)len, fp) != (size_t)len) {
-            free(text);
-            text = NULL;
-        } else {
-            text[len] = '\0';
+    if (!(text = mmd_infile_read(path, MMD_STUDY_PLAN_MAX_BYTES, NULL, err,
+                                 errlen))) {
+        if (errno == ENOENT) {
+            size_t n = strlen(err);
+            snprintf(err + n, errlen - n, " (not a study folder?)");
         }
-    }
-    fclose(fp);
-    if (!text || !(root = cJSON_Parse(text))) {
-        snprintf(err, errlen, "%s: cannot read or not JSON", path);
-        free(text);
         return -1;
     }
+    root = cJSON_Parse(text);
     free(text);
+    if (!root) {
+        snprintf(err, errlen, "%s: not JSON", path);
+        return -1;
+    }
     snprintf(s->file, sizeof s->file, "%.4095s", path);
     snprintf(s->name, sizeof s->name, "%s", str_of(root, "name"));
     snprintf(s->scenario, sizeof s->scenario, "%s", str_of(root, "scenario"));

@@ -7,12 +7,14 @@
  * table compiled into the plugin ("builtin:NAME.tir", embedded.h).
  */
 #include <errno.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "embedded.h"
 #include "params.h"
@@ -257,16 +259,21 @@ static int load_builtin(struct tire_mf *mf, const char *path, char *err,
 static char *read_file(const char *path, size_t *len, char *err,
                        size_t errlen)
 {
-    FILE *f = fopen(path, "rb");
+    /* Opened without blocking: a FIFO with no writer would wait in open()
+     * for one, where even SIGTERM cannot end the run. */
+    int fd = open(path, O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK);
+    FILE *f = fd >= 0 ? fdopen(fd, "rb") : NULL;
     char *buf = NULL;
     size_t cap = 0, n = 0;
     struct stat st;
 
     if (!f) {
         param_errf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        if (fd >= 0)
+            close(fd);
         return NULL;
     }
-    /* A directory reads as empty, a device or a pipe without end. */
+    /* A directory reads as empty, a device or a FIFO without end. */
     if (fstat(fileno(f), &st) != 0 || !S_ISREG(st.st_mode)) {
         param_errf(err, errlen, "%s: not a regular file", path);
         fclose(f);

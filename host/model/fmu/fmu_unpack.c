@@ -12,6 +12,7 @@
 #define _XOPEN_SOURCE 700
 #include "model/fmu/fmu_unpack.h"
 #include "base/log.h"
+#include "base/infile.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -32,48 +33,12 @@
 static int read_all(const char *path, unsigned char **buf, size_t *len,
                     char *err, size_t errlen)
 {
-    FILE *f = fopen(path, "rb");
-    size_t cap = 1 << 16, n = 0;
-    unsigned char *b;
+    char *text = mmd_infile_readat(AT_FDCWD, path, "the archive",
+                                   (size_t)MMD_FMU_MAX_BYTES, len, err,
+                                   errlen);
 
-    if (!f) {
-        mmd_errf(err, errlen, "cannot open: %s", strerror(errno));
-        return -1;
-    }
-    b = malloc(cap);
-    while (b) {
-        size_t got;
-        if (n == cap) {
-            unsigned char *nb;
-            if (cap >= MMD_FMU_MAX_BYTES) {
-                mmd_errf(err, errlen, "archive larger than %llu bytes: refused",
-                     (unsigned long long)MMD_FMU_MAX_BYTES);
-                goto fail;
-            }
-            nb = realloc(b, cap * 2);
-            if (!nb)
-                break;
-            b = nb;
-            cap *= 2;
-        }
-        got = fread(b + n, 1, cap - n, f);
-        n += got;
-        if (got == 0) {
-            if (ferror(f)) {
-                mmd_errf(err, errlen, "read failed: %s", strerror(errno));
-                goto fail;
-            }
-            fclose(f);
-            *buf = b;
-            *len = n;
-            return 0;
-        }
-    }
-    mmd_errf(err, errlen, "out of memory reading the archive");
-fail:
-    free(b);
-    fclose(f);
-    return -1;
+    *buf = (unsigned char *)text;
+    return text ? 0 : -1;
 }
 
 static void sha256_hex(const unsigned char *buf, size_t len, char *hex)
