@@ -347,6 +347,31 @@ Test(study, bad_study_files_say_where, .init = make_dir, .fini = remove_dir)
     }
 }
 
+/* A scenario or vehicle file that fails to read part-way: the error at
+ * its line, and what was read before it freed (the sanitizer build
+ * fails this test on a leak). */
+Test(study, a_broken_base_file_says_where, .init = make_dir,
+     .fini = remove_dir)
+{
+    char path[256], err[4400];
+    struct mmd_study s;
+    int code;
+
+    write_file("scen.ini", "[scenario]\nspeed_kph = 80\nname = x\nbroken\n");
+    write_file("st.ini", "[sweep]\nscenario = scen.ini\nvary = speed_kph\n"
+                         "speed_kph = 60 70\n");
+    path_in(path, sizeof path, "st.ini");
+    cr_expect_eq(mmd_study_load(&s, path, &code, err, sizeof err), -1);
+    cr_expect_eq(code, MMD_EXIT_CONFIG);
+    cr_expect(strstr(err, "scen.ini:4: syntax error"), "%s", err);
+
+    write_file("car.ini", "[vehicle]\nsprung_mass = 1500\nbroken\n");
+    write_file("scen.ini", "[scenario]\nspeed_kph = 80\nvehicle = car.ini\n");
+    cr_expect_eq(mmd_study_load(&s, path, &code, err, sizeof err), -1);
+    cr_expect_eq(code, MMD_EXIT_CONFIG);
+    cr_expect(strstr(err, "car.ini:3: syntax error"), "%s", err);
+}
+
 Test(study, a_failed_case_is_a_row, .init = make_dir, .fini = remove_dir)
 {
     struct mmd_study s;

@@ -1,0 +1,33 @@
+/*
+ * study_plan.h -- between reading a study file (study_file.c) and
+ * expanding it into cases (study_plan.c); inside study/ only.
+ */
+#ifndef MMD_STUDY_PLAN_H
+#define MMD_STUDY_PLAN_H
+
+#include <stddef.h>
+
+#include "core/settings.h"
+#include "study/study.h"
+
+/* The settings under every case's own values into *base (empty on
+ * entry): the vehicle file < s->scenario < the study's overrides
+ * (s->over), grid.steer and grid.handwheel replacing each other as on
+ * the command line.  Returns 0, or -1 with a message. */
+int mmd_study_plan_base(struct mmd_study *s, struct mmd_settings *base,
+                        char *err, size_t errlen);
+
+/* A case for every combination of the varied keys' values (a zip group
+ * one dimension), the last key fastest, each in the table.  Returns 0,
+ * or -1 with a message (out of memory, more than a million cases). */
+int mmd_study_plan_product(struct mmd_study *s,
+                           const struct mmd_settings *base, char *err,
+                           size_t errlen);
+
+/* The base, minus and plus cases of sensitivity key *z (its key, base
+ * value and relative step filled in), their indices into z; a case
+ * already planned is shared.  Returns 0, or -1 out of memory. */
+int mmd_study_plan_sens(struct mmd_study *s, const struct mmd_settings *base,
+                        struct mmd_study_sens *z);
+
+#endif
