@@ -4,6 +4,7 @@
  */
 #include <criterion/criterion.h>
 
+#include <errno.h>
 #include <float.h>
 #include <limits.h>
 #include <locale.h>
@@ -202,4 +203,21 @@ Test(num, integers)
     cr_expect_eq(mmd_num_parse_long("-99999999999999999999999", LONG_MIN,
                                     LONG_MAX, &v), -1);
     cr_expect_eq(v, 42);
+}
+
+/* A caller may look at errno after reading a number (outdir's lock). */
+Test(num, errno_is_left_alone)
+{
+    double v;
+    long n;
+
+    errno = EWOULDBLOCK;
+    mmd_num_parse("1e400", &v);
+    cr_expect_eq(errno, EWOULDBLOCK);
+    mmd_num_parse("1.5", &v);
+    cr_expect_eq(errno, EWOULDBLOCK);
+    mmd_num_parse_long("99999999999999999999999", 0, 10, &n);
+    cr_expect_eq(errno, EWOULDBLOCK);
+    mmd_num_parse_long("5", 0, 10, &n);
+    cr_expect_eq(errno, EWOULDBLOCK);
 }

@@ -701,3 +701,19 @@ Test(study, plots_are_written, .init = make_dir, .fini = remove_dir)
         cr_expect_gt(st.st_size, 1000, "%s", path);
     }
 }
+
+Test(study, a_case_value_as_a_number)
+{
+    struct mmd_study_case c = {0};
+
+    cr_assert_eq(mmd_settings_put(&c.set, "scenario.speed_kph", "80", "x", 1),
+                 0);
+    cr_assert_eq(mmd_settings_put(&c.set, "scenario.model", "good", "x", 2),
+                 0);
+    cr_assert_eq(mmd_settings_put(&c.set, "vehicle.mass", "inf", "x", 3), 0);
+    cr_expect_eq(mmd_study_case_number(&c, "scenario.speed_kph"), 80.0);
+    cr_expect(isnan(mmd_study_case_number(&c, "scenario.model")));
+    cr_expect(isnan(mmd_study_case_number(&c, "vehicle.mass")));
+    cr_expect(isnan(mmd_study_case_number(&c, "vehicle.width")));
+    mmd_settings_free(&c.set);
+}

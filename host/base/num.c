@@ -94,7 +94,7 @@ static int convert(const char *s, double *v)
     locale_t old = (locale_t)0;
     double x;
     char *end;
-    int e;
+    int e, saved = errno;
 
     pthread_once(&c_locale_once, make_c_locale);
     if (c_locale)
@@ -104,6 +104,7 @@ static int convert(const char *s, double *v)
     e = errno;
     if (c_locale)
         uselocale(old);
+    errno = saved;
     if (e == ERANGE && isinf(x))
         return -1;
     *v = x;
@@ -152,6 +153,7 @@ int mmd_num_parse_long(const char *s, long lo, long hi, long *v)
     const char *p = s;
     long x;
     char *end;
+    int saved, e;
 
     if (!s)
         return -1;
@@ -163,9 +165,12 @@ int mmd_num_parse_long(const char *s, long lo, long hi, long *v)
         p++;
     if (*p != '\0')
         return -1;
+    saved = errno;
     errno = 0;
     x = strtol(s, &end, 10);
-    if (errno == ERANGE || *end != '\0' || x < lo || x > hi)
+    e = errno;
+    errno = saved;
+    if (e == ERANGE || *end != '\0' || x < lo || x > hi)
         return -1;
     *v = x;
     return 0;

@@ -9,7 +9,7 @@
  * sign, digits).  Hexadecimal, "inf", "nan", a decimal comma, blanks and
  * anything trailing are refused, as is a magnitude beyond the largest
  * double ("1e400"); one below the smallest reads as the nearest double
- * (possibly 0).  "-0" is -0.0.
+ * (possibly 0).  "-0" is -0.0.  errno is left as it was.
  */
 #ifndef MMD_NUM_H
 #define MMD_NUM_H

@@ -18,6 +18,7 @@
 #include <unistd.h>
 
 #include "base/atomic.h"
+#include "base/num.h"
 
 #define NEW_TAG ".mmd-new-"
 #define OLD_TAG ".mmd-old-"
@@ -93,11 +94,13 @@ static long lock_owner(int fd)
 {
     char buf[32] = "";
     ssize_t n = pread(fd, buf, sizeof buf - 1, 0);
+    long pid;
 
     if (n <= 0)
         return 0;
     buf[n] = '\0';
-    return strtol(buf, NULL, 10);
+    buf[strcspn(buf, "\n")] = '\0'; /* "%ld\n" as the lock's owner wrote it */
+    return mmd_num_parse_long(buf, 1, LONG_MAX, &pid) == 0 ? pid : 0;
 }
 
 /* An existing output folder may be replaced if it is empty or holds what

@@ -104,6 +104,10 @@ void mmd_study_free(struct mmd_study *s);
  * written. */
 void mmd_study_canonical(const char *value, char *out, size_t len);
 
+/* Case c's value of `key` as a number (mmd_num_parse), NaN where the
+ * case does not set it or sets it to something else. */
+double mmd_study_case_number(const struct mmd_study_case *c, const char *key);
+
 /* The 16-hex-digit id of a full setting list (see above); keys that only
  * label a run (scenario.name, scenario.description) are left out. */
 void mmd_study_id(const struct mmd_settings *full, char id[17]);

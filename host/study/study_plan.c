@@ -42,6 +42,14 @@ void mmd_study_canonical(const char *value, char *out, size_t len)
         snprintf(out, len, "%s", value);
 }
 
+double mmd_study_case_number(const struct mmd_study_case *c, const char *key)
+{
+    const struct mmd_setting *st = mmd_settings_find(&c->set, key);
+    double x;
+
+    return st && mmd_num_parse(st->value, &x) == 0 ? x : (double)NAN;
+}
+
 /* Keys that label a run without changing it. */
 static int label_key(const char *key)
 {

@@ -243,12 +243,6 @@ static void draw_tornado(const void *ctx)
 
 /* ---- the pictures ---------------------------------------------------- */
 
-static const char *value_of(const struct mmd_study_case *c, const char *key)
-{
-    const struct mmd_setting *st = mmd_settings_find(&c->set, key);
-    return st ? st->value : "";
-}
-
 /* The lines against key kx: per value of the series key, the metrics of
  * the panels.  Returns the number of series; bufs are allocated. */
 static size_t make_series(const struct mmd_study *s,
@@ -273,7 +267,8 @@ static size_t make_series(const struct mmd_study *s,
             break;
         }
         for (size_t j = 0; j < n; j++) {
-            se->x[j] = atof(value_of(&s->cases[idx[j]], s->keys[kx].key));
+            se->x[j] = mmd_study_case_number(&s->cases[idx[j]],
+                                             s->keys[kx].key);
             for (int p = 0; p < panels; p++)
                 se->y[(size_t)p * s->n_cases + j] = r[idx[j]].metric[metric[p]];
         }

@@ -45,10 +45,11 @@ static size_t sort_key;
 
 static int by_x(const void *a, const void *b)
 {
-    double xa = atof(value_of(&sort_study->cases[*(const size_t *)a],
-                              sort_study->keys[sort_key].key));
-    double xb = atof(value_of(&sort_study->cases[*(const size_t *)b],
-                              sort_study->keys[sort_key].key));
+    const char *key = sort_study->keys[sort_key].key;
+    double xa = mmd_study_case_number(
+        &sort_study->cases[*(const size_t *)a], key);
+    double xb = mmd_study_case_number(
+        &sort_study->cases[*(const size_t *)b], key);
     return (xa > xb) - (xa < xb);
 }
 
@@ -179,8 +180,8 @@ static void sens_compute(const struct mmd_study *s,
     v->f0 = r[z->i_base].metric[m];
     v->fm = r[z->i_minus].metric[m];
     v->fp = r[z->i_plus].metric[m];
-    v->xm = atof(value_of(&s->cases[z->i_minus], z->key));
-    v->xp = atof(value_of(&s->cases[z->i_plus], z->key));
+    v->xm = mmd_study_case_number(&s->cases[z->i_minus], z->key);
+    v->xp = mmd_study_case_number(&s->cases[z->i_plus], z->key);
     v->deriv = (v->fp - v->fm) / (v->xp - v->xm);
     /* d ln(metric) / d ln(key), at the base point. */
     v->elast = v->f0 != 0 ? v->deriv * z->base / v->f0 : (double)NAN;
@@ -318,7 +319,8 @@ static int write_json(const struct mmd_study *s,
             double *k = v + s->n_cases, *ack = k + s->n_cases, vc;
             int kind;
             for (size_t j = 0; j < n; j++) {
-                v[j] = atof(value_of(&s->cases[idx[j]], "scenario.speed_kph"));
+                v[j] = mmd_study_case_number(&s->cases[idx[j]],
+                                             "scenario.speed_kph");
                 k[j] = r[idx[j]].metric[MMD_SM_UNDERSTEER_GRADIENT];
                 ack[j] = r[idx[j]].ackermann_deg_per_g;
             }
