@@ -504,6 +504,23 @@ Test(fmu, expressions)
     cr_assert_eq(mmd_lin_eval(&e, v), 0.0);
 }
 
+/* Numbers in an expression are decimal and finite, as everywhere. */
+Test(fmu, expression_numbers_are_decimal)
+{
+    static const char *const w[] = {"steer", "mz_ext", "drive"};
+    struct mmd_lin e;
+    char why[256];
+    double v[3] = {0.1, 200, -30};
+
+    cr_assert_eq(mmd_lin_parse(&e, "2.5e1 * steer + .5", resolve_words,
+                               (void *)w, why, sizeof why), 0, "%s", why);
+    cr_assert_float_eq(mmd_lin_eval(&e, v), 2.5 + 0.5, 1e-12);
+    cr_expect_eq(mmd_lin_parse(&e, "0x10 * steer", resolve_words, (void *)w,
+                               why, sizeof why), -1);
+    cr_expect_eq(mmd_lin_parse(&e, "1e400 * steer", resolve_words, (void *)w,
+                               why, sizeof why), -1);
+}
+
 /* `mmd plugin check` finds nothing wrong with the FMUs through the bridge
  * (two instances on two threads, purity, buffers, the output rules). */
 Test(fmu, plugin_check_passes, .timeout = 60)

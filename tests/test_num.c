@@ -221,3 +221,62 @@ Test(num, errno_is_left_alone)
     mmd_num_parse_long("5", 0, 10, &n);
     cr_expect_eq(errno, EWOULDBLOCK);
 }
+
+Test(num, scan_reads_the_number_at_the_start)
+{
+    static const struct {
+        const char *text;
+        double want;
+        size_t len;
+    } ok[] = {
+        {"2.5*x", 2.5, 3},   {"1e3 + y", 1e3, 3}, {"0x10", 0.0, 1},
+        {"7", 7.0, 1},       {".5x", 0.5, 2},     {"1e+", 1.0, 1},
+        {"3e-2)", 3e-2, 4},  {"-4 y", -4.0, 2},   {"1,5", 1.0, 1},
+    };
+    double v;
+
+    for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++) {
+        const char *end = mmd_num_scan(ok[i].text, &v);
+        cr_assert_not_null(end, "'%s'", ok[i].text);
+        cr_expect_eq(v, ok[i].want, "'%s': %.17g", ok[i].text, v);
+        cr_expect_eq((size_t)(end - ok[i].text), ok[i].len, "'%s'",
+                     ok[i].text);
+    }
+    v = 42.0;
+    cr_expect_null(mmd_num_scan("", &v));
+    cr_expect_null(mmd_num_scan("x1", &v));
+    cr_expect_null(mmd_num_scan(" 1", &v));
+    cr_expect_null(mmd_num_scan("inf", &v));
+    cr_expect_null(mmd_num_scan(".", &v));
+    cr_expect_null(mmd_num_scan("1e400*x", &v));
+    cr_expect_eq(v, 42.0);
+}
+
+/* A number longer than any buffer: read whole, followed or not. */
+Test(num, long_numbers)
+{
+    char text[3000];
+    double v = 0.0;
+
+    memset(text, '0', sizeof text);
+    text[0] = '0';
+    text[1] = '.';
+    text[2998] = '5';
+    text[2999] = '\0';
+    cr_expect_eq(mmd_num_parse(text, &v), 0);
+    cr_expect_eq(v, 0.0); /* 5e-2997: below the smallest double */
+    text[1] = '0';
+    memcpy(text + 2990, "123456789", 9);
+    text[2999] = '\0';
+    cr_expect_eq(mmd_num_parse(text, &v), 0);
+    cr_expect_eq(v, 123456789.0);
+    text[2999] = '*';
+    {
+        char buf[3002];
+        memcpy(buf, text, 3000);
+        buf[3000] = 'x';
+        buf[3001] = '\0';
+        cr_expect_eq(mmd_num_scan(buf, &v), buf + 2999);
+        cr_expect_eq(v, 123456789.0);
+    }
+}

@@ -16,6 +16,7 @@
 #include <math.h>
 #include <pthread.h>
 #include <stdlib.h>
+#include <string.h>
 #include <strings.h>
 
 static locale_t c_locale;
@@ -58,7 +59,7 @@ static const char *scan_decimal(const char *p)
         if (*x == '+' || *x == '-')
             x++;
         if (!is_digit(*x))
-            return p; /* "1e" or "1e+": not a number, not "1" */
+            return q; /* "1e" or "1e+": the number is "1" */
         while (is_digit(*x))
             x++;
         q = x;
@@ -87,23 +88,37 @@ static const char *scan_nonfinite(const char *p, double *v)
     return p;
 }
 
-/* strtod of text already checked to be a decimal number, in the C
- * locale.  Returns -1 on overflow. */
-static int convert(const char *s, double *v)
+/* strtod of the n characters at s, already checked to be a decimal
+ * number, in the C locale.  They are copied out where more follows:
+ * strtod would read "0x10" on, where the number is "0".  Returns -1 on
+ * overflow (or no memory for a copy). */
+static int convert(const char *s, size_t n, double *v)
 {
     locale_t old = (locale_t)0;
+    char small[128], *copy = NULL;
+    const char *text = s;
     double x;
     char *end;
     int e, saved = errno;
 
+    if (s[n] != '\0') {
+        copy = n < sizeof small ? small : malloc(n + 1);
+        if (!copy)
+            return -1;
+        memcpy(copy, s, n);
+        copy[n] = '\0';
+        text = copy;
+    }
     pthread_once(&c_locale_once, make_c_locale);
     if (c_locale)
         old = uselocale(c_locale);
     errno = 0;
-    x = strtod(s, &end);
+    x = strtod(text, &end);
     e = errno;
     if (c_locale)
         uselocale(old);
+    if (copy != small)
+        free(copy);
     errno = saved;
     if (e == ERANGE && isinf(x))
         return -1;
@@ -137,10 +152,21 @@ int mmd_num_parse_as(const char *s, unsigned how, double *v)
         if (*t != '\0')
             return -1;
     }
-    if (finite && convert(p, &x) < 0)
+    if (finite && convert(p, (size_t)(end - p), &x) < 0)
         return -1;
     *v = x;
     return 0;
+}
+
+const char *mmd_num_scan(const char *s, double *v)
+{
+    const char *end = s ? scan_decimal(s) : s;
+    double x;
+
+    if (!s || end == s || convert(s, (size_t)(end - s), &x) < 0)
+        return NULL;
+    *v = x;
+    return end;
 }
 
 int mmd_num_parse(const char *s, double *v)

@@ -25,6 +25,12 @@ int mmd_num_parse(const char *s, double *v);
 /* The same with the MMD_NUM_* allowances in `how`. */
 int mmd_num_parse_as(const char *s, unsigned how, double *v);
 
+/* The number (finite, the same notation) at the start of s, for a reader
+ * of numbers inside longer text: the end of it, or NULL if s does not
+ * start with one (*v untouched).  "2.5*x" gives 2.5 and "*x", "0x10"
+ * gives 0 and "x10". */
+const char *mmd_num_scan(const char *s, double *v);
+
 /* A decimal integer (optional sign, digits, nothing else) in [lo, hi]
  * into *v.  Returns 0, or -1 (*v untouched). */
 int mmd_num_parse_long(const char *s, long lo, long hi, long *v);

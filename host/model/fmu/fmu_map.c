@@ -5,6 +5,7 @@
  * names, which no Debian library parses more simply than these lines).
  */
 #include "model/fmu/fmu_map.h"
+#include "base/num.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -35,10 +36,8 @@ static const char *factor(const char *p, double *num, char *name,
 {
     p = skip(p);
     if (isdigit((unsigned char)*p) || *p == '.') {
-        char *end;
-        errno = 0;
-        *num = strtod(p, &end);
-        if (end == p || errno == ERANGE || !isfinite(*num))
+        const char *end = mmd_num_scan(p, num);
+        if (!end)
             return NULL;
         *is_name = 0;
         return end;
