@@ -22,6 +22,7 @@
 #include "fmu/bicycle.h"
 #include "model/fmu/fmu.h"
 #include "model/fmu/fmu_map.h"
+#include "model/fmu/fmu_md.h"
 #include "model/fmu/fmu_unpack.h"
 #include "job.h"
 #include "model/loader.h"
@@ -519,6 +520,47 @@ Test(fmu, expression_numbers_are_decimal)
                                why, sizeof why), -1);
     cr_expect_eq(mmd_lin_parse(&e, "1e400 * steer", resolve_words, (void *)w,
                                why, sizeof why), -1);
+}
+
+/* tests/fmu/bicycle.xml with `from` replaced by `to`, read: 0 or -1 with
+ * the message in why. */
+static int md_with(const char *from, const char *to, char *why, size_t len)
+{
+    char cmd[512], path[] = "/tmp/mmd-md-XXXXXX";
+    struct mmd_fmu_md md;
+    int fd = mkstemp(path), rc;
+
+    cr_assert(fd >= 0);
+    close(fd);
+    snprintf(cmd, sizeof cmd, "sed 's/%s/%s/' tests/fmu/bicycle.xml > %s",
+             from, to, path);
+    cr_assert_eq(system(cmd), 0);
+    memset(&md, 0, sizeof md);
+    rc = mmd_fmu_md_read(&md, path, why, len);
+    if (rc == 0)
+        mmd_fmu_md_free(&md);
+    unlink(path);
+    return rc;
+}
+
+/* Value references and dependencies are decimal integers of 32 bits. */
+Test(fmu, model_description_integers_are_decimal)
+{
+    char why[512];
+
+    cr_expect_eq(md_with("x", "x", why, sizeof why), 0, "%s", why);
+    cr_expect_eq(md_with("valueReference=\"0\"", "valueReference=\"0x0\"",
+                         why, sizeof why), -1);
+    cr_expect(strstr(why, "no valid valueReference"), "%s", why);
+    cr_expect_eq(md_with("valueReference=\"0\"",
+                         "valueReference=\"4294967296\"", why, sizeof why),
+                 -1);
+    cr_expect(strstr(why, "no valid valueReference"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"11x\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "names no variable"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\" 11  12 \"",
+                         why, sizeof why), 0, "%s", why);
 }
 
 /* `mmd plugin check` finds nothing wrong with the FMUs through the bridge

@@ -280,3 +280,26 @@ Test(num, long_numbers)
         cr_expect_eq(v, 123456789.0);
     }
 }
+
+Test(num, scan_long)
+{
+    const char *t = "12 34", *u = "-3x", *end;
+    long v = 0;
+
+    end = mmd_num_scan_long(t, 0, 100, &v);
+    cr_assert_eq(end, t + 2);
+    cr_expect_eq(v, 12);
+    end = mmd_num_scan_long(u, -5, 5, &v);
+    cr_assert_eq(end, u + 2);
+    cr_expect_eq(v, -3);
+    v = 42;
+    cr_expect_null(mmd_num_scan_long(" 1", 0, 10, &v));
+    cr_expect_null(mmd_num_scan_long("x1", 0, 10, &v));
+    cr_expect_null(mmd_num_scan_long("-", 0, 10, &v));
+    cr_expect_null(mmd_num_scan_long("11 ", 0, 10, &v));
+    cr_expect_null(mmd_num_scan_long("4294967296", 0, MMD_NUM_U32_MAX, &v));
+    cr_expect_eq(v, 42);
+    cr_expect_not_null(mmd_num_scan_long("4294967295", 0, MMD_NUM_U32_MAX,
+                                         &v));
+    cr_expect_eq(v, 4294967295L);
+}

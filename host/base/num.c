@@ -174,7 +174,7 @@ int mmd_num_parse(const char *s, double *v)
     return mmd_num_parse_as(s, 0, v);
 }
 
-int mmd_num_parse_long(const char *s, long lo, long hi, long *v)
+const char *mmd_num_scan_long(const char *s, long lo, long hi, long *v)
 {
     const char *p = s;
     long x;
@@ -182,21 +182,29 @@ int mmd_num_parse_long(const char *s, long lo, long hi, long *v)
     int saved, e;
 
     if (!s)
-        return -1;
+        return NULL;
     if (*p == '+' || *p == '-')
         p++;
     if (!is_digit(*p))
-        return -1;
-    while (is_digit(*p))
-        p++;
-    if (*p != '\0')
-        return -1;
+        return NULL;
     saved = errno;
     errno = 0;
-    x = strtol(s, &end, 10);
+    x = strtol(s, &end, 10); /* decimal digits after the sign: no blanks, no
+                              * 0x, and it stops where they stop */
     e = errno;
     errno = saved;
-    if (e == ERANGE || *end != '\0' || x < lo || x > hi)
+    if (e == ERANGE || x < lo || x > hi)
+        return NULL;
+    *v = x;
+    return end;
+}
+
+int mmd_num_parse_long(const char *s, long lo, long hi, long *v)
+{
+    long x;
+    const char *end = mmd_num_scan_long(s, lo, hi, &x);
+
+    if (!end || *end != '\0')
         return -1;
     *v = x;
     return 0;

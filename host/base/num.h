@@ -14,6 +14,9 @@
 #ifndef MMD_NUM_H
 #define MMD_NUM_H
 
+#include <limits.h>
+#include <stdint.h>
+
 /* How mmd_num_parse_as() reads, or'ed together. */
 #define MMD_NUM_BLANKS 1u    /* spaces and tabs before and after allowed */
 #define MMD_NUM_NONFINITE 2u /* also nan, inf, infinity (any case, signed),
@@ -34,5 +37,12 @@ const char *mmd_num_scan(const char *s, double *v);
 /* A decimal integer (optional sign, digits, nothing else) in [lo, hi]
  * into *v.  Returns 0, or -1 (*v untouched). */
 int mmd_num_parse_long(const char *s, long lo, long hi, long *v);
+
+/* The decimal integer in [lo, hi] at the start of s: the end of it, or
+ * NULL (*v untouched). */
+const char *mmd_num_scan_long(const char *s, long lo, long hi, long *v);
+
+/* The largest value reference, index or count of 32 bits a long holds. */
+#define MMD_NUM_U32_MAX (UINT32_MAX <= LONG_MAX ? (long)UINT32_MAX : LONG_MAX)
 
 #endif

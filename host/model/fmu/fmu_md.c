@@ -114,23 +114,20 @@ static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
 {
     const xmlNode *t;
     char *c = attr(sv, "causality"), *vb = attr(sv, "variability");
-    char *vr = attr(sv, "valueReference"), *end = NULL;
+    char *vr = attr(sv, "valueReference");
+    long x = -1;
     int ok = 1;
 
     v->name = attr(sv, "name");
     v->description = attr(sv, "description");
     v->causality = parse_causality(c);
     v->variability = parse_variability(vb);
-    if (vr) {
-        errno = 0;
-        unsigned long x = strtoul(vr, &end, 10);
+    if (vr && mmd_num_parse_long(vr, 0, MMD_NUM_U32_MAX, &x) == 0)
         v->vr = (unsigned)x;
-        ok = end != vr && !*end && errno == 0 && x <= 0xffffffffu;
-    }
     free(c);
     free(vb);
     free(vr);
-    if (!v->name || !end || !ok) {
+    if (!v->name || x < 0) {
         mmd_errf(err, errlen, "ScalarVariable %zu has %s", k,
              !v->name ? "no name" : "no valid valueReference");
         return -1;
@@ -272,7 +269,8 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
 static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
                      char *err, size_t errlen)
 {
-    char *d = attr(u, "dependencies"), *p, *end;
+    char *d = attr(u, "dependencies");
+    const char *p, *end;
     struct mmd_fmu_var *v = &md->v[k];
     size_t n = 0;
 
@@ -288,17 +286,15 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
     }
     v->has_deps = 1;
     for (p = d;; p = end) {
-        unsigned long x;
-        long j;
+        long x = 0, j = -1;
         while (*p == ' ' || *p == '\t' || *p == '\n')
             p++;
         if (!*p)
             break;
-        errno = 0;
-        x = strtoul(p, &end, 10);
-        j = md->fmi_major == 3 ? find_vr(md, x)
-            : x >= 1 && x <= md->nv ? (long)x - 1 : -1;
-        if (end == p || errno || j < 0) {
+        if ((end = mmd_num_scan_long(p, 0, MMD_NUM_U32_MAX, &x)))
+            j = md->fmi_major == 3 ? find_vr(md, (unsigned long)x)
+                : x >= 1 && (size_t)x <= md->nv ? x - 1 : -1;
+        if (!end || j < 0) {
             mmd_errf(err, errlen, "output '%s': dependencies=\"%s\" names no "
                               "variable",
                  v->name, d);
