@@ -604,6 +604,74 @@ Test(isolate, hang_in_setup_is_told_and_ends_the_run, .timeout = 60)
     expect_setup_death("fault_setup_hang", "hung");
 }
 
+/* A model that waits in setup on a file the user named (a FIFO with no
+ * writer: a plain open() blocks, and the run's SA_RESTART handler would
+ * restart it) still ends on SIGTERM, at once: exit 143, one line, nothing
+ * written.  The point timeout of 60 s keeps the hang guard out of it. */
+Test(isolate, sigterm_ends_a_setup_waiting_on_a_fifo, .timeout = 60)
+{
+    char dir[128], fifo[160], errf[160], line[512], wchan[64] = "";
+    double t_kill, t_end = 0;
+    pid_t pid;
+    int st = 0, ended = 0;
+    FILE *f;
+    size_t n;
+
+    temp_dir(dir, sizeof dir, "fifo");
+    snprintf(fifo, sizeof fifo, "%s.fifo", dir);
+    snprintf(errf, sizeof errf, "%s.err", dir);
+    remove_dir(dir);
+    cr_assert_eq(mkfifo(fifo, 0600), 0);
+    pid = fork();
+    cr_assert_geq(pid, 0);
+    if (pid == 0) {
+        setenv("MMD_TEST_FIFO", fifo, 1);
+        if (!freopen(errf, "w", stderr))
+            _exit(126);
+        execl(MMD, "mmd", "diagram", "--model", TP "fifo_setup.so",
+              "--point-timeout", "60", "--steer", "0", "--beta", "0", "-q",
+              "--no-plot", "-o", dir, (char *)NULL);
+        _exit(127);
+    }
+    /* Until it waits in the FIFO's open (or 5 s). */
+    for (int k = 0; k < 500 && !strstr(wchan, "fifo"); k++) {
+        char path[64];
+        snprintf(path, sizeof path, "/proc/%d/wchan", (int)pid);
+        if ((f = fopen(path, "r"))) {
+            n = fread(wchan, 1, sizeof wchan - 1, f);
+            wchan[n] = '\0';
+            fclose(f);
+        }
+        usleep(10000);
+    }
+    t_kill = mmd_now();
+    kill(pid, SIGTERM);
+    while (!ended && mmd_now() - t_kill < 10.0) {
+        ended = waitpid(pid, &st, WNOHANG) == pid;
+        if (!ended)
+            usleep(10000);
+    }
+    t_end = mmd_now();
+    if (!ended) {
+        kill(pid, SIGKILL);
+        waitpid(pid, &st, 0);
+    }
+    f = fopen(errf, "r");
+    n = f ? fread(line, 1, sizeof line - 1, f) : 0;
+    line[n] = '\0';
+    if (f)
+        fclose(f);
+    unlink(fifo);
+    unlink(errf);
+    cr_assert(ended, "mmd lived on 10 s after SIGTERM: %s", line);
+    cr_expect_lt(t_end - t_kill, 2.0);
+    cr_assert(WIFEXITED(st));
+    cr_expect_eq(WEXITSTATUS(st), 143, "%s", line);
+    cr_expect(strstr(line, "fifo_setup.so: interrupted in create while being "
+                           "set up"), "%s", line);
+    cr_expect_neq(access(dir, F_OK), 0, "%s was written", dir);
+}
+
 /* A manoeuvre whose model crashes half way keeps the samples before it
  * and says why it stopped (exit 4).  (Its MMD loses the points beyond
  * 5 deg, so the analysis leaves out the dedicated solves, which would

@@ -139,8 +139,11 @@ enum mmd_point_status mmd_death_status(int wstatus, int timed_out)
 
 #define GUARD_STACK (64 * 1024)   /* for the handler after a stack overflow */
 
+/* SIGINT and SIGTERM too: nothing is computed yet, so the run ends at
+ * once, even where the model waits in a restarted call (open() of a FIFO
+ * the user named, which SA_RESTART of the run's own handler restarts). */
 static const int guard_signals[] = {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT,
-                                    SIGALRM};
+                                    SIGALRM, SIGINT, SIGTERM};
 #define N_GUARD_SIGNALS (sizeof guard_signals / sizeof guard_signals[0])
 
 static struct {
@@ -160,8 +163,9 @@ static void say(const char *s)
     (void)w;
 }
 
-/* Async-signal-safe: the line, then the end. */
-static void guard_die(const char *how)
+/* Async-signal-safe: the line, then the end (exit code `code`, or by
+ * the call: 3 loading the plugin, else 4). */
+static void guard_die(const char *how, int code)
 {
     int c = atomic_load(&guard.rec.call);
 
@@ -174,20 +178,24 @@ static void guard_die(const char *how)
         say(" in the host, before any model call");
     }
     say(" while being set up\n");
-    _exit(c == MMD_CALL_LOAD ? 3 : 4);   /* MMD_EXIT_PLUGIN, MMD_EXIT_MODEL */
+    _exit(code ? code
+               : c == MMD_CALL_LOAD ? 3 : 4); /* MMD_EXIT_PLUGIN, _MODEL */
 }
 
 static void guard_signal(int sig)
 {
+    if (sig == SIGINT || sig == SIGTERM)
+        guard_die(mmd_point_status_name(MMD_POINT_INTERRUPTED), 128 + sig);
     guard_die(sig == SIGALRM ? mmd_point_status_name(MMD_POINT_HUNG)
-                             : mmd_point_status_name(signal_status(sig)));
+                             : mmd_point_status_name(signal_status(sig)),
+              0);
 }
 
 static void guard_exit(int status, void *arg)
 {
     (void)arg;
     if (guard.on)
-        guard_die(mmd_point_status_name(exit_status(status)));
+        guard_die(mmd_point_status_name(exit_status(status)), 0);
 }
 
 void mmd_setup_guard_begin(const char *model, double timeout)

@@ -143,7 +143,8 @@ enum mmd_point_status mmd_death_status(int wstatus, int timed_out);
  * the process at once with the line
  *   mmd: error: model M: crashed:SIGSEGV in setup while being set up
  * and exit code 3 (MMD_EXIT_PLUGIN) if it died loading the plugin, else 4
- * (MMD_EXIT_MODEL).  It costs nothing; a trial setup in a worker first
+ * (MMD_EXIT_MODEL); SIGINT or SIGTERM ends it the same way ("interrupted",
+ * exit 130 or 143), as there is nothing to save yet.  It costs nothing; a trial setup in a worker first
  * cost ~6 ms of every run.  A process that must live on (a study's case)
  * tries the setup in a worker instead (run.h: setup_trial). */
 void mmd_setup_guard_begin(const char *model, double timeout);
