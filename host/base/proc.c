@@ -106,8 +106,11 @@ void mmd_interrupt_install(void)
     sigemptyset(&sa.sa_mask);
     /* SA_RESTART: the interrupted run still waits for its workers and
      * writes what it has, through calls an EINTR would cut short.  No
-     * read of a user's file can block meanwhile: base/infile opens
-     * without blocking and refuses what is not a regular file. */
+     * restarted call keeps the run from ending: base/infile opens a
+     * user's file without blocking and refuses what is not a regular
+     * file, the model's setup in this process ends on the signal itself
+     * (model/isolate.h), and its later calls run in workers the run
+     * kills on the interrupt. */
     sa.sa_flags = SA_RESTART;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
