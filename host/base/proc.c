@@ -108,9 +108,8 @@ void mmd_interrupt_install(void)
      * writes what it has, through calls an EINTR would cut short.  No
      * restarted call keeps the run from ending: base/infile opens a
      * user's file without blocking and refuses what is not a regular
-     * file, the model's setup in this process ends on the signal itself
-     * (model/isolate.h), and its later calls run in workers the run
-     * kills on the interrupt. */
+     * file, and the model's setup in this process, where a model reads
+     * its own files, ends on the signal itself (model/isolate.h). */
     sa.sa_flags = SA_RESTART;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
