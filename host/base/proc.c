@@ -104,6 +104,12 @@ void mmd_interrupt_install(void)
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_interrupt;
     sigemptyset(&sa.sa_mask);
+    /* SA_RESTART: the interrupted run still waits for its workers and
+     * writes what it has, through calls an EINTR would cut short.  No
+     * restarted call keeps the run from ending: base/infile opens a
+     * user's file without blocking and refuses what is not a regular
+     * file, and the model's setup in this process, where a model reads
+     * its own files, ends on the signal itself (model/isolate.h). */
     sa.sa_flags = SA_RESTART;
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);

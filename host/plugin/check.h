@@ -21,6 +21,7 @@
 #include "model/call.h"
 #include "model/model.h"
 #include "plugin/plugin_check.h"
+#include "base/num.h"
 
 /* The sample of the default grid: the paper's steering-wheel range
  * and sideslip extents of core/limits.h, 5 x 5, at the default speed. */
@@ -119,18 +120,6 @@ static inline double now(clockid_t clock)
 
     clock_gettime(clock, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
-}
-
-/* A parameter value as a number, the way the loader reads defaults. */
-static inline int parse_number(const char *s, double *v)
-{
-    char *end;
-
-    errno = 0;
-    *v = strtod(s, &end);
-    while (*end == ' ' || *end == '\t')
-        end++;
-    return end != s && *end == '\0' && errno != ERANGE;
 }
 
 /* ---- The checks, one function each (plugin_check.h says what each

@@ -63,7 +63,8 @@ static int roundtrip(struct check_ctx *c, void *inst,
         return -1;
     }
     if (p->kind == MMD_PARAM_REAL) {
-        if (!parse_number(buf, &b) || !parse_number(value, &a) ||
+        if (mmd_num_parse_as(buf, MMD_NUM_BLANKS, &b) < 0 ||
+            mmd_num_parse_as(value, MMD_NUM_BLANKS, &a) < 0 ||
             !same_bits(a, b)) {
             snprintf(why, whylen, "%s: set %s, get_param() gives \"%.200s\": "
                      "print with \"%%.17g\" so the value reads back as the "
@@ -148,7 +149,9 @@ void mmd_plugin_check_param_roundtrip(struct check_ctx *c,
             break;
         }
         if (p->kind == MMD_PARAM_REAL
-                ? !(parse_number(buf, &a) && parse_number(p->default_value, &b) &&
+                ? !(mmd_num_parse_as(buf, MMD_NUM_BLANKS, &a) == 0 &&
+                    mmd_num_parse_as(p->default_value, MMD_NUM_BLANKS,
+                                     &b) == 0 &&
                     a == b)
                 : strcmp(buf, p->default_value) != 0) {
             snprintf(why, sizeof why, "%s: after create() get_param() gives "

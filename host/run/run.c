@@ -16,6 +16,8 @@
 #include "model/isolate.h"
 #include "base/log.h"
 #include "core/limits.h"
+#include "base/num.h"
+#include "base/progress.h"
 #include "core/status.h"
 
 /* The host keys run/ reads itself, with what they mean; the other host
@@ -440,10 +442,10 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     }
     run->sweep.point_timeout = MMD_POINT_TIMEOUT_DEFAULT;
     if (run->opt.point_timeout) {
-        char *end;
-        run->sweep.point_timeout = strtod(run->opt.point_timeout, &end);
-        if (*end || !(run->sweep.point_timeout > 0 &&
-                      run->sweep.point_timeout <= 86400)) {
+        if (mmd_num_parse(run->opt.point_timeout,
+                          &run->sweep.point_timeout) < 0 ||
+            !(run->sweep.point_timeout > 0 &&
+              run->sweep.point_timeout <= 86400)) {
             snprintf(err, errlen, "--point-timeout expects seconds, > 0");
             return -1;
         }
@@ -453,7 +455,7 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
 
     run->min_converged = MMD_DEFAULT_MIN_CONVERGED;
     if (run->opt.min_converged &&
-        (!mmd_parse_number(run->opt.min_converged, &run->min_converged) ||
+        (mmd_num_parse(run->opt.min_converged, &run->min_converged) < 0 ||
          !(run->min_converged >= 0 && run->min_converged <= 1))) {
         snprintf(err, errlen, "--min-converged '%s': expects a fraction 0..1",
                  run->opt.min_converged);
@@ -486,14 +488,12 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
 static int parse_jobs(const char *s)
 {
     long n = sysconf(_SC_NPROCESSORS_ONLN);
-    char *end;
 
     if (!s)
         return n > 0 ? (int)(n > MMD_JOBS_DEFAULT_MAX ? MMD_JOBS_DEFAULT_MAX
                                                       : n)
                      : 1;
-    n = strtol(s, &end, 10);
-    return (*end || n < 1 || n > MMD_JOBS_MAX) ? -1 : (int)n;
+    return mmd_num_parse_long(s, 1, MMD_JOBS_MAX, &n) < 0 ? -1 : (int)n;
 }
 
 /* Loading the plugin and setting up one instance, first in a worker
@@ -528,10 +528,10 @@ static int trial_run(void *ctx)
  * setup guard. */
 static double guard_timeout(const struct mmd_run_options *opt)
 {
-    char *end;
-    double t = opt->point_timeout ? strtod(opt->point_timeout, &end) : 0.0;
+    double t;
 
-    return opt->point_timeout && !*end && t > 0 && t <= 86400
+    return opt->point_timeout && mmd_num_parse(opt->point_timeout, &t) == 0 &&
+                   t > 0 && t <= 86400
                ? t
                : MMD_POINT_TIMEOUT_DEFAULT;
 }

@@ -47,6 +47,9 @@
 #include "core/limits.h" /* MMD_STUDY_MAX_KEYS */
 #include "core/settings.h"
 
+/* Largest study-plan.json: up to a million cases, each with its settings. */
+#define MMD_STUDY_PLAN_MAX_BYTES (1u << 30)
+
 /* One varied key (a column of study.csv). */
 struct mmd_study_key {
     char name[128];     /* as in the study file: speed_kph, suspension.x */
@@ -100,6 +103,10 @@ void mmd_study_free(struct mmd_study *s);
 /* The canonical form of a value: a number as %.12g, anything else as
  * written. */
 void mmd_study_canonical(const char *value, char *out, size_t len);
+
+/* Case c's value of `key` as a number (mmd_num_parse), NaN where the
+ * case does not set it or sets it to something else. */
+double mmd_study_case_number(const struct mmd_study_case *c, const char *key);
 
 /* The 16-hex-digit id of a full setting list (see above); keys that only
  * label a run (scenario.name, scenario.description) are left out. */

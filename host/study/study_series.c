@@ -35,10 +35,8 @@ static size_t sort_key;
 
 static int by_x(const void *a, const void *b)
 {
-    double xa = atof(value_of(&sort_study->cases[*(const size_t *)a],
-                              sort_study->keys[sort_key].key));
-    double xb = atof(value_of(&sort_study->cases[*(const size_t *)b],
-                              sort_study->keys[sort_key].key));
+    double xa = mmd_study_case_number(&sort_study->cases[*(const size_t *)a], sort_study->keys[sort_key].key);
+    double xb = mmd_study_case_number(&sort_study->cases[*(const size_t *)b], sort_study->keys[sort_key].key);
     return (xa > xb) - (xa < xb);
 }
 
@@ -108,8 +106,8 @@ int mmd_study_sensitivity(const struct mmd_study *s,
     double f0 = r[z->i_base].metric[m];
     double fm = r[z->i_minus].metric[m];
     double fp = r[z->i_plus].metric[m];
-    double xm = atof(value_of(&s->cases[z->i_minus], z->key));
-    double xp = atof(value_of(&s->cases[z->i_plus], z->key));
+    double xm = mmd_study_case_number(&s->cases[z->i_minus], z->key);
+    double xp = mmd_study_case_number(&s->cases[z->i_plus], z->key);
 
     *deriv = (fp - fm) / (xp - xm);
     /* d ln(metric) / d ln(key), at the base point. */

@@ -220,7 +220,8 @@ static int write_json(const struct mmd_study *s,
             double *k = v + s->n_cases, *ack = k + s->n_cases, vc;
             int kind;
             for (size_t j = 0; j < n; j++) {
-                v[j] = atof(value_of(&s->cases[idx[j]], "scenario.speed_kph"));
+                v[j] = mmd_study_case_number(&s->cases[idx[j]],
+                                             "scenario.speed_kph");
                 k[j] = r[idx[j]].metric[MMD_SM_UNDERSTEER_GRADIENT];
                 ack[j] = r[idx[j]].ackermann_deg_per_g;
             }
