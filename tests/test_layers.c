@@ -159,3 +159,22 @@ Test(layers, the_picture_in_docs_is_current)
     cr_assert_str_eq(kept, now,
                      "docs/architecture.svg is stale: run make docs");
 }
+
+/* One allocation path: no host file but base/mem.c calls the C library's
+ * allocators itself, so that a failure always marks the run out of
+ * memory (base/mem.h). */
+Test(layers, every_allocation_goes_through_base_mem)
+{
+    static char out[1 << 16];
+    char cmd[2048];
+
+    snprintf(cmd, sizeof cmd,
+             "cd %s/host && grep -rnE "
+             "'(^|[^a-zA-Z0-9_.>])(malloc|calloc|realloc|strdup|strndup)\\(' "
+             "--include='*.c' --include='*.h' . | grep -v '^./base/mem.c:' "
+             "| grep -vE '^[^:]+:[0-9]+: *(/\\*|//|\\*( |$|/))'",
+             cli_repo);
+    cli_pipe(cmd, 0, out, sizeof out);
+    cr_assert_str_empty(out, "allocations outside base/mem.h's mmd_x*:\n%s",
+                        out);
+}

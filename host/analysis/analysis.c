@@ -16,6 +16,7 @@
 #include <string.h>
 
 #include "analysis/dedicated.h"
+#include "base/mem.h"
 
 int mmd_point_usable(const struct mmd_point *p)
 {
@@ -54,7 +55,7 @@ static int push_trim(struct mmd_analysis *a, size_t *cap,
 {
     if (a->n_trim == *cap) {
         size_t nc = *cap ? 2 * *cap : 64;
-        struct mmd_trim_point *t = realloc(a->trim, nc * sizeof *t);
+        struct mmd_trim_point *t = mmd_xrealloc(a->trim, nc * sizeof *t);
         if (!t)
             return -1;
         a->trim = t;
@@ -262,10 +263,10 @@ static int trace_curve(const struct mmd_diagram *d, struct mmd_analysis *a)
     }
     if (best == SIZE_MAX)
         return 0;
-    seg = malloc(d->n_steer * (nb - 1) * sizeof *seg);
-    fw = malloc(2 * a->n_trim * sizeof *fw);
-    gf = malloc(2 * a->n_trim * sizeof *gf);
-    a->curve = malloc(a->n_trim * sizeof *a->curve);
+    seg = mmd_xmalloc(d->n_steer * (nb - 1) * sizeof *seg);
+    fw = mmd_xmalloc(2 * a->n_trim * sizeof *fw);
+    gf = mmd_xmalloc(2 * a->n_trim * sizeof *gf);
+    a->curve = mmd_xmalloc(a->n_trim * sizeof *a->curve);
     if (!seg || !fw || !gf || !a->curve)
         goto done;
     bw = fw + a->n_trim;
@@ -394,11 +395,11 @@ static int find_bounds(const struct mmd_diagram *d, struct mmd_analysis *a,
                        int i_front, int i_rear)
 {
     size_t nmax = d->n_steer > d->n_beta ? d->n_steer : d->n_beta;
-    double *x = malloc(4 * nmax * sizeof *x);
-    int *ok = malloc(nmax * sizeof *ok);
+    double *x = mmd_xmalloc(4 * nmax * sizeof *x);
+    int *ok = mmd_xmalloc(nmax * sizeof *ok);
 
-    a->front = calloc(d->n_beta ? d->n_beta : 1, sizeof *a->front);
-    a->rear = calloc(d->n_steer ? d->n_steer : 1, sizeof *a->rear);
+    a->front = mmd_xcalloc(d->n_beta ? d->n_beta : 1, sizeof *a->front);
+    a->rear = mmd_xcalloc(d->n_steer ? d->n_steer : 1, sizeof *a->rear);
     if (!x || !ok || !a->front || !a->rear) {
         free(x);
         free(ok);

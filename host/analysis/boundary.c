@@ -12,6 +12,7 @@
 #include "solve/fit.h"
 #include "base/log.h"
 #include "plugin-api.h"
+#include "base/mem.h"
 
 #define MAX_SOLVED 96   /* points kept per line: a walk of 25/0.5 + steps */
 #define WALK_MAX 64     /* stations of a walk remembered for the next line */
@@ -586,14 +587,14 @@ void mmd_boundary_solve(struct mmd_lin *l, const struct mmd_diagram *d,
     int i_front = mmd_diagram_output(d, "fy_front");
     int i_rear = mmd_diagram_output(d, "fy_rear");
     struct line ln = {.l = l};
-    double *gx = malloc(2 * nmax * sizeof *gx), *gf = gx ? gx + nmax : NULL;
-    int *gok = malloc(nmax * sizeof *gok);
+    double *gx = mmd_xmalloc(2 * nmax * sizeof *gx), *gf = gx ? gx + nmax : NULL;
+    int *gok = mmd_xmalloc(nmax * sizeof *gok);
 
     struct prev pv = {0};
 
-    ln.z = malloc(MAX_SOLVED * l->n * sizeof *ln.z);
-    ln.start = malloc(l->n * sizeof *ln.start);
-    pv.z = calloc((2 + 2 * WALK_MAX) * l->n, sizeof *pv.z);
+    ln.z = mmd_xmalloc(MAX_SOLVED * l->n * sizeof *ln.z);
+    ln.start = mmd_xmalloc(l->n * sizeof *ln.start);
+    pv.z = mmd_xcalloc((2 + 2 * WALK_MAX) * l->n, sizeof *pv.z);
     pv.z2 = pv.z ? pv.z + l->n : NULL;
     pv.wz[0] = pv.z ? pv.z2 + l->n : NULL;
     pv.wz[1] = pv.z ? pv.wz[0] + WALK_MAX * l->n : NULL;

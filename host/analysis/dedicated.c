@@ -14,6 +14,7 @@
 #include "base/log.h"
 #include "base/progress.h"
 #include "base/json.h"
+#include "base/mem.h"
 
 
 static void apply_origin(const struct mmd_origin *o, struct mmd_analysis *a)
@@ -41,7 +42,7 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
                         const struct mmd_diagram *d, struct mmd_analysis *a,
                         char *err, size_t errlen)
 {
-    struct mmd_dedicated *x = calloc(1, sizeof *x);
+    struct mmd_dedicated *x = mmd_xcalloc(1, sizeof *x);
     struct mmd_lin l;
     double t0 = mmd_now();
 
@@ -49,8 +50,8 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
         mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
-    x->how_front = calloc(a->n_front + 1, sizeof *x->how_front);
-    x->how_rear = calloc(a->n_rear + 1, sizeof *x->how_rear);
+    x->how_front = mmd_xcalloc(a->n_front + 1, sizeof *x->how_front);
+    x->how_rear = mmd_xcalloc(a->n_rear + 1, sizeof *x->how_rear);
     if (!x->how_front || !x->how_rear) {
         mmd_dedicated_free(x);
         mmd_nomem_printf(err, errlen, "out of memory");

@@ -16,6 +16,7 @@
 #include "model/isolate.h"
 #include "base/log.h"
 #include "base/progress.h"
+#include "base/mem.h"
 
 enum { BOX_NOT_RUN = 0, BOX_DONE, BOX_FAILED, BOX_SKIPPED };
 
@@ -45,7 +46,7 @@ static size_t align(size_t n)
 struct mmd_dedicated_job *mmd_dedicated_job_new(
     const struct mmd_solver_config *cfg, size_t n_steer, size_t n_beta)
 {
-    struct mmd_dedicated_job *j = calloc(1, sizeof *j);
+    struct mmd_dedicated_job *j = mmd_xcalloc(1, sizeof *j);
     size_t nf = n_beta, nr = n_steer, off;
     char *m;
 
@@ -162,17 +163,17 @@ void mmd_dedicated_job_after(void *ctx, struct mmd_instance *mi,
 /* The box's struct mmd_dedicated, with arrays of its own. */
 static struct mmd_dedicated *unpack(const struct mmd_dedicated_job *j)
 {
-    struct mmd_dedicated *x = calloc(1, sizeof *x);
+    struct mmd_dedicated *x = mmd_xcalloc(1, sizeof *x);
     const struct box *b = j->box;
 
     if (!x)
         return NULL;
     *x = b->x;
     x->trim.side[0].lv = x->trim.side[1].lv = NULL; /* the worker's */
-    x->how_front = calloc(j->nf + 1, sizeof *x->how_front);
-    x->how_rear = calloc(j->nr + 1, sizeof *x->how_rear);
+    x->how_front = mmd_xcalloc(j->nf + 1, sizeof *x->how_front);
+    x->how_rear = mmd_xcalloc(j->nr + 1, sizeof *x->how_rear);
     for (int s = 0; s < 2; s++)
-        x->trim.side[s].lv = calloc(MMD_TRIM_MAX_LEVELS,
+        x->trim.side[s].lv = mmd_xcalloc(MMD_TRIM_MAX_LEVELS,
                                     sizeof *x->trim.side[s].lv);
     if (!x->how_front || !x->how_rear || !x->trim.side[0].lv ||
         !x->trim.side[1].lv) {

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "core/point_status.h"
+#include "base/mem.h"
 
 
 /* The cross-check's step: 5e-5 rad (0.003 deg).  The central
@@ -46,7 +47,7 @@ int mmd_origin_solve(struct mmd_lin *l, struct mmd_origin *o)
 
     memset(o, 0, sizeof *o);
     o->h = ORIGIN_H;
-    z0 = malloc(4 * l->n * sizeof *z0);
+    z0 = mmd_xmalloc(4 * l->n * sizeof *z0);
     if (!z0) {
         mmd_nomem_printf(o->status, sizeof o->status, "out of memory");
         return -1;

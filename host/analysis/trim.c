@@ -12,6 +12,7 @@
 
 #include "analysis/boundary.h"
 #include "analysis/origin.h"
+#include "base/mem.h"
 
 #define MAX_STEPS 400
 /* Arclength steps (rad in (delta, beta)) past the last level: start,
@@ -271,11 +272,11 @@ static void side_solve(struct mmd_lin *l, double ack, int side,
 int mmd_trim_solve(struct mmd_lin *l, double ack, struct mmd_trim *t)
 {
     struct cpt pts[3];
-    double *mem = calloc(3 * 3 * l->n + l->n, sizeof *mem);
+    double *mem = mmd_xcalloc(3 * 3 * l->n + l->n, sizeof *mem);
 
     memset(t, 0, sizeof *t);
     for (int s = 0; s < 2; s++) {
-        t->side[s].lv = calloc(MMD_TRIM_MAX_LEVELS, sizeof *t->side[s].lv);
+        t->side[s].lv = mmd_xcalloc(MMD_TRIM_MAX_LEVELS, sizeof *t->side[s].lv);
         t->side[s].max_ay_g = NAN;
     }
     if (!mem || !t->side[0].lv || !t->side[1].lv) {

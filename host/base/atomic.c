@@ -4,6 +4,7 @@
 #include "base/atomic.h"
 
 #include <errno.h>
+#include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
@@ -21,6 +22,7 @@ int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
         return -1;
     }
     strcpy(af->path, path);
+    af->failed = 0;
     snprintf(af->tmp, sizeof af->tmp, "%s.tmp.XXXXXX", path);
     fd = mkstemp(af->tmp);
     if (fd < 0) {
@@ -43,6 +45,19 @@ int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
     return 0;
 }
 
+void mmd_atomic_printf(struct mmd_atomic_file *af, const char *fmt, ...)
+{
+    va_list ap;
+    int n;
+
+    errno = 0;
+    va_start(ap, fmt);
+    n = vfprintf(af->fp, fmt, ap);
+    va_end(ap);
+    if (n < 0 && !af->failed)
+        af->failed = errno ? errno : EIO;
+}
+
 int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen)
 {
     int bad = ferror(af->fp);
@@ -51,6 +66,16 @@ int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen)
     bad |= fsync(fileno(af->fp)) != 0;
     bad |= fclose(af->fp) != 0;
     af->fp = NULL;
+    if (af->failed) {
+        if (af->failed == ENOMEM)
+            mmd_nomem_printf(err, errlen, "out of memory writing %s",
+                             af->path);
+        else
+            snprintf(err, errlen, "error writing %s: %s", af->path,
+                     strerror(af->failed));
+        unlink(af->tmp);
+        return -1;
+    }
     if (bad) {
         snprintf(err, errlen, "error writing %s: %s", af->path,
                  strerror(errno));

@@ -13,6 +13,7 @@
 
 struct mmd_atomic_file {
     FILE *fp;
+    int failed;       /* errno of a failed mmd_atomic_printf, or 0 */
     char tmp[4200];
     char path[4096];
 };
@@ -20,6 +21,11 @@ struct mmd_atomic_file {
 /* Open a temporary for `path`.  Returns 0, or -1 with a message. */
 int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
                 size_t errlen);
+/* fprintf into the file.  printf may allocate, and a failure it reports
+ * only in its return value (out of memory, a format it cannot convert):
+ * that is kept, and the commit then fails (ENOMEM: out of memory). */
+void mmd_atomic_printf(struct mmd_atomic_file *af, const char *fmt, ...)
+    __attribute__((format(printf, 2, 3)));
 /* Flush, fsync, close and rename into place.  Returns 0, or -1 with a
  * message (the temporary is removed). */
 int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen);

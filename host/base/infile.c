@@ -3,6 +3,7 @@
  */
 #include "base/log.h"
 #include "base/infile.h"
+#include "base/mem.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -70,7 +71,13 @@ FILE *mmd_infile_openat(int dirfd, const char *name, const char *path,
     if (fd < 0)
         return NULL;
     if (!(fp = fdopen(fd, "rb"))) {
-        snprintf(err, errlen, "%s: cannot open: %s", path, strerror(errno));
+        /* fdopen's only failure here is its buffer's allocation */
+        if (errno == ENOMEM)
+            mmd_nomem_printf(err, errlen, "%s: out of memory opening it",
+                             path);
+        else
+            snprintf(err, errlen, "%s: cannot open: %s", path,
+                     strerror(errno));
         close(fd);
     }
     return fp;
@@ -94,7 +101,7 @@ char *mmd_infile_readat(int dirfd, const char *name, const char *path,
 
     if (!fp)
         return NULL;
-    buf = malloc(size + 2);
+    buf = mmd_xmalloc(size + 2);
     if (!buf) {
         mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         fclose(fp);

@@ -9,6 +9,7 @@
 
 #include "base/atomic.h"
 #include "base/log.h"
+#include "base/mem.h"
 
 /* cJSON drops an item whose allocation failed (cJSON_Add* return NULL),
  * so a document built call by call would be written with keys missing:
@@ -16,7 +17,7 @@
  * for the whole run (log.h). */
 static void *json_malloc(size_t n)
 {
-    void *p = malloc(n);
+    void *p = mmd_xmalloc(n);
 
     if (!p)
         mmd_nomem_log("out of memory building a JSON document");

@@ -9,6 +9,7 @@
  * says ','.
  */
 #include "base/num.h"
+#include "base/mem.h"
 
 #include <errno.h>
 #include <limits.h>
@@ -102,7 +103,7 @@ static int convert(const char *s, size_t n, double *v)
     int e, saved = errno;
 
     if (s[n] != '\0') {
-        copy = n < sizeof small ? small : malloc(n + 1);
+        copy = n < sizeof small ? small : mmd_xmalloc(n + 1);
         if (!copy)
             return -1;
         memcpy(copy, s, n);

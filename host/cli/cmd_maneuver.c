@@ -36,6 +36,7 @@
 #include "run/run.h"
 #include "analysis/ssab.h"
 #include "core/status.h"
+#include "base/mem.h"
 
 
 static void usage(FILE *out)
@@ -377,7 +378,7 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
     if (rc > 0)
         mmd_log(MMD_LOG_ERROR, "%s: the manoeuvre stopped: %s",
                 run->inst[0].m->name, tr.failure);
-    m = calloc(tr.n ? tr.n : 1, sizeof *m);
+    m = mmd_xcalloc(tr.n ? tr.n : 1, sizeof *m);
     if (!m) {
         mmd_nomem_log("out of memory for the margins");
         mmd_trajectory_free(&tr);

@@ -25,6 +25,7 @@
 #include "plugin/plugin_new.h"
 #include "core/settings.h"
 #include "core/status.h"
+#include "base/mem.h"
 
 #define FILE_MAX 4096 /* a plugin file name, as in struct mmd_plugin */
 
@@ -276,7 +277,7 @@ static int list(void)
 static int check(int argc, char **argv)
 {
     struct mmd_settings settings = {0};
-    struct mmd_check_report *rep = calloc(1, sizeof *rep);
+    struct mmd_check_report *rep = mmd_xcalloc(1, sizeof *rep);
     struct mmd_plugin pl;
     const char *spec = NULL, *vehicle = NULL;
     char err[2048];

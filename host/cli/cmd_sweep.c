@@ -184,7 +184,7 @@ static int write_sbatch(const struct mmd_study *s, const char *study_file,
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
     }
-    fprintf(af.fp,
+    mmd_atomic_printf(&af,
             "#!/bin/sh\n"
             "# Slurm array for the study %s: %zu cases in %d tasks, task I\n"
             "# running cases i with i mod %d = I.  Submit: sbatch %s\n"
@@ -204,7 +204,7 @@ static int write_sbatch(const struct mmd_study *s, const char *study_file,
     sh_quote(af.fp, afile);
     fputs("\nDIR=", af.fp);
     sh_quote(af.fp, adir);
-    fprintf(af.fp,
+    mmd_atomic_printf(&af,
             "\n\"$MMD\" sweep \"$STUDY\" -o \"$DIR\" -q --resume --no-plot "
             "-j \"${SLURM_CPUS_PER_TASK:-1}\" \\\n"
             "    --shard \"$SLURM_ARRAY_TASK_ID/%d\" || true\n"

@@ -48,7 +48,13 @@ int main(int argc, char **argv)
             mmd_json_init();
             rc = commands[i].run(argc - 1, argv + 1);
             /* However the command went on, something is missing. */
-            return mmd_nomem_seen() ? MMD_EXIT_NOMEM : rc;
+            if (mmd_nomem_seen()) {
+                if (rc != MMD_EXIT_NOMEM)
+                    fprintf(stderr, "mmd: error: out of memory: what this "
+                                    "run wrote is incomplete\n");
+                return MMD_EXIT_NOMEM;
+            }
+            return rc;
         }
     fprintf(stderr, "mmd: unknown command '%s'\n", argv[1]);
     usage(stderr);

@@ -11,6 +11,7 @@
 #include "base/atomic.h"
 #include "base/fmt.h"
 #include "core/reserved.h"
+#include "base/mem.h"
 
 int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
                       size_t n_out)
@@ -22,12 +23,12 @@ int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
     d->n_steer = n_steer;
     d->n_beta = n_beta;
     d->n_out = n_out;
-    d->steer = calloc(n_steer ? n_steer : 1, sizeof *d->steer);
-    d->beta = calloc(n_beta ? n_beta : 1, sizeof *d->beta);
-    d->out_name = calloc(n_out ? n_out : 1, sizeof *d->out_name);
-    d->out_unit = calloc(n_out ? n_out : 1, sizeof *d->out_unit);
-    d->pt = calloc(n ? n : 1, sizeof *d->pt);
-    y = calloc(ny > 0 ? ny : 1, sizeof *y);
+    d->steer = mmd_xcalloc(n_steer ? n_steer : 1, sizeof *d->steer);
+    d->beta = mmd_xcalloc(n_beta ? n_beta : 1, sizeof *d->beta);
+    d->out_name = mmd_xcalloc(n_out ? n_out : 1, sizeof *d->out_name);
+    d->out_unit = mmd_xcalloc(n_out ? n_out : 1, sizeof *d->out_unit);
+    d->pt = mmd_xcalloc(n ? n : 1, sizeof *d->pt);
+    y = mmd_xcalloc(ny > 0 ? ny : 1, sizeof *y);
     if (!d->steer || !d->beta || !d->out_name || !d->out_unit || !d->pt || !y) {
         free(y);
         mmd_diagram_free(d);
@@ -55,7 +56,7 @@ int mmd_diagram_alloc_states(struct mmd_diagram *d, size_t nx)
 {
     free(d->x);
     d->nx = nx;
-    d->x = calloc(d->n_steer * d->n_beta * nx + 1, sizeof *d->x);
+    d->x = mmd_xcalloc(d->n_steer * d->n_beta * nx + 1, sizeof *d->x);
     return d->x ? 0 : -1;
 }
 
@@ -118,8 +119,8 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
     char name[96], *buf;
     size_t row_max = ROW_MAX(d->n_out);
 
-    factor = malloc((d->n_out ? d->n_out : 1) * sizeof *factor);
-    buf = malloc(CHUNK + row_max);
+    factor = mmd_xmalloc((d->n_out ? d->n_out : 1) * sizeof *factor);
+    buf = mmd_xmalloc(CHUNK + row_max);
     if (!factor || !buf) {
         free(factor);
         free(buf);
@@ -132,14 +133,14 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
         return -1;
     }
     for (const char *const *c = mmd_csv_lead_columns; *c; c++)
-        fprintf(af.fp, "%s%s", c == mmd_csv_lead_columns ? "" : ",", *c);
+        mmd_atomic_printf(&af, "%s%s", c == mmd_csv_lead_columns ? "" : ",", *c);
     for (size_t k = 0; k < d->n_out; k++) {
         factor[k] = mmd_column_name(d->out_name[k], d->out_unit[k], name,
                                     sizeof name);
-        fprintf(af.fp, ",%s", name);
+        mmd_atomic_printf(&af, ",%s", name);
         if (k + 1 == MMD_NUM_STD_OUTPUTS)
             for (const char *const *c = mmd_csv_host_columns; *c; c++)
-                fprintf(af.fp, ",%s", *c);
+                mmd_atomic_printf(&af, ",%s", *c);
     }
     fputc('\n', af.fp);
     struct row r = {buf};

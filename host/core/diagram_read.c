@@ -26,6 +26,7 @@
 
 #include "base/infile.h"
 #include "base/num.h"
+#include "base/mem.h"
 
 /* Longest CSV field a writer makes, with room to spare: %.12g of a
  * negative number with a three-digit exponent is 19 characters. */
@@ -137,8 +138,8 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
                  "%d standard ones", path, r->n_out, MMD_NUM_STD_OUTPUTS);
         return -1;
     }
-    r->name = calloc(r->n_out, sizeof *r->name);
-    r->unit = calloc(r->n_out, sizeof *r->unit);
+    r->name = mmd_xcalloc(r->n_out, sizeof *r->name);
+    r->unit = mmd_xcalloc(r->n_out, sizeof *r->unit);
     if (!r->name || !r->unit) {
         mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         return -1;
@@ -338,9 +339,9 @@ static int read_csv(struct table *t, const struct run_info *r, int dirfd,
 
     if (!fp)
         return -1;
-    f = malloc(max_f * sizeof *f);
-    out_col = malloc(r->n_out * sizeof *out_col);
-    factor = malloc(r->n_out * sizeof *factor);
+    f = mmd_xmalloc(max_f * sizeof *f);
+    out_col = mmd_xmalloc(r->n_out * sizeof *out_col);
+    factor = mmd_xmalloc(r->n_out * sizeof *factor);
     if (!f || !out_col || !factor) {
         mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         goto done;
@@ -385,10 +386,10 @@ static int read_csv(struct table *t, const struct run_info *r, int dirfd,
         }
         if (t->n == t->cap) {
             size_t nc = t->cap ? 2 * t->cap : 1024;
-            struct row *nr = realloc(t->rows, nc * sizeof *nr);
+            struct row *nr = mmd_xrealloc(t->rows, nc * sizeof *nr);
             if (nr)
                 t->rows = nr;
-            double *ny = nr ? realloc(t->y, nc * r->n_out * sizeof *ny) : NULL;
+            double *ny = nr ? mmd_xrealloc(t->y, nc * r->n_out * sizeof *ny) : NULL;
             if (!ny) {
                 mmd_nomem_printf(err, errlen, "%s: out of memory", path);
                 goto done;
@@ -449,7 +450,7 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
                      const struct run_info *r, const char *path, char *err,
                      size_t errlen)
 {
-    double *v = malloc(3 * t->n * sizeof *v), *ud, *ub;
+    double *v = mmd_xmalloc(3 * t->n * sizeof *v), *ud, *ub;
     unsigned char *seen = NULL;
     size_t ns, nb;
     int rc = -1;
@@ -471,7 +472,7 @@ static int fill_grid(struct mmd_diagram *d, const struct table *t,
                  "x %zu beta values", path, t->n, ns, nb);
         goto done;
     }
-    seen = calloc(t->n ? t->n : 1, 1);
+    seen = mmd_xcalloc(t->n ? t->n : 1, 1);
     if (!seen || mmd_diagram_alloc(d, ns, nb, r->n_out) < 0) {
         mmd_nomem_printf(err, errlen, "%s: out of memory", path);
         goto done;

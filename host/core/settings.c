@@ -14,6 +14,7 @@
 
 #include "base/infile.h"
 #include "base/num.h"
+#include "base/mem.h"
 
 void mmd_settings_free(struct mmd_settings *s)
 {
@@ -52,7 +53,7 @@ int mmd_settings_put(struct mmd_settings *s, const char *key,
     if (!st) {
         if (s->n == s->cap) {
             size_t cap = s->cap ? 2 * s->cap : 64;
-            struct mmd_setting *v = realloc(s->v, cap * sizeof *v);
+            struct mmd_setting *v = mmd_xrealloc(s->v, cap * sizeof *v);
             if (!v)
                 return -1;
             s->v = v;

@@ -14,6 +14,7 @@
 #include "solve/integrator.h"
 #include "model/call.h"
 #include "core/scales.h"
+#include "base/mem.h"
 
 enum { H_PSI = 0, H_X = 1, H_Y = 2, H_ZV = 3, H_DELTA = 4, H_MAX = 5 };
 
@@ -92,7 +93,7 @@ static int push(struct mmd_trajectory *tr, const struct mmd_sample *s)
         return -1;
     if (tr->n == tr->cap) {
         size_t cap = tr->cap ? 2 * tr->cap : 1024;
-        struct mmd_sample *p = realloc(tr->s, cap * sizeof *p);
+        struct mmd_sample *p = mmd_xrealloc(tr->s, cap * sizeof *p);
         if (!p)
             return -1;
         tr->s = p;
@@ -168,8 +169,8 @@ int mmd_maneuver_run(struct mmd_instance *mi,
     in = mmd_integrator_create(mi, &law, c->rtol, err, errlen);
     if (!in)
         return -1;
-    X = calloc(mi->nx + H_MAX, sizeof *X);
-    y = calloc(mi->ny, sizeof *y);
+    X = mmd_xcalloc(mi->nx + H_MAX, sizeof *X);
+    y = mmd_xcalloc(mi->ny, sizeof *y);
     if (!X || !y) {
         mmd_nomem_printf(err, errlen, "out of memory");
         rc = -1;

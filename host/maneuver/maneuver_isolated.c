@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "model/isolate.h"
+#include "base/mem.h"
 
 struct box {
     struct mmd_trajectory tr;
@@ -78,7 +79,7 @@ int mmd_maneuver_run_isolated(int isolate, double timeout,
         rc = 1;
     }
     if (rc >= 0 && box->tr.n > 0) {
-        tr->s = malloc(box->tr.n * sizeof *tr->s);
+        tr->s = mmd_xmalloc(box->tr.n * sizeof *tr->s);
         if (!tr->s) {
             snprintf(err, errlen, "out of memory for the trajectory");
             rc = -1;

@@ -19,14 +19,14 @@ int mmd_maneuver_write_csv(const struct mmd_trajectory *tr,
 
     if (mmd_atomic_open(&af, path, err, errlen) < 0)
         return -1;
-    fprintf(af.fp,
+    mmd_atomic_printf(&af,
             "t_s,x_m,y_m,heading_deg,vx_m_s,beta_deg,r_deg_s,delta_deg,"
             "handwheel_deg,ay_g,cn,fy_front_N,fy_rear_N,speed_m_s,"
             "drive_torque_N_m,margin_side,stability_margin_deg,"
             "stability_status,control_margin_deg,control_status\n");
     for (size_t k = 0; k < tr->n; k++) {
         const struct mmd_sample *s = &tr->s[k];
-        fprintf(af.fp,
+        mmd_atomic_printf(&af,
                 "%.4f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.5f,%.6f,%.7f,"
                 "%.3f,%.3f,%.6f,%.4f",
                 s->t, s->x, s->y, s->psi / MMD_RAD_PER_DEG, s->vx, s->beta / MMD_RAD_PER_DEG,
@@ -34,19 +34,18 @@ int mmd_maneuver_write_csv(const struct mmd_trajectory *tr,
                 s->ay / MMD_GRAVITY, s->cn, s->fy_front, s->fy_rear, s->speed,
                 s->drive);
         if (m)
-            fprintf(af.fp, ",%s,%.5f,%s,%.5f,%s\n",
+            mmd_atomic_printf(&af, ",%s,%.5f,%s,%.5f,%s\n",
                     m[k].side == MMD_SIDE_POS ? "pos" : "neg",
                     m[k].stability / MMD_RAD_PER_DEG,
                     mmd_margin_status_name(m[k].stability_status),
                     m[k].control / MMD_RAD_PER_DEG,
                     mmd_margin_status_name(m[k].control_status));
         else
-            fprintf(af.fp, ",,nan,,nan,\n");
+            mmd_atomic_printf(&af, ",,nan,,nan,\n");
     }
     return mmd_atomic_commit(&af, err, errlen);
 }
 
-/* A number, or null when it is not finite (JSON has no NaN). */
 static void put_course(cJSON *root, const struct mmd_course *c,
                        const struct mmd_footprint *fp)
 {

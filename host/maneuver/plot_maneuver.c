@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "picture/plot_out.h"
+#include "base/mem.h"
 
 
 enum { C_BG, C_FG, C_GRID_D, C_GRID_B, C_FRONT, C_REAR, C_TRIM, C_TRAJ,
@@ -240,7 +241,7 @@ int mmd_plot_maneuver_mmd(const struct mmd_diagram *d,
         n = a->n_front;
     if (a->n_rear > n)
         n = a->n_rear;
-    c.buf = calloc(2 * n + 2 * tr->n + 2, sizeof *c.buf);
+    c.buf = mmd_xcalloc(2 * n + 2 * tr->n + 2, sizeof *c.buf);
     c.traj = c.buf + 2 * n;
     if (!c.buf) {
         mmd_nomem_printf(err, errlen, "out of memory for the plot");
@@ -330,7 +331,7 @@ int mmd_plot_margins(const struct mmd_trajectory *tr,
     struct margin_ctx c = {tr, m, s, title, NULL};
     int rc;
 
-    c.buf = calloc(2 * tr->n + 2, sizeof *c.buf);
+    c.buf = mmd_xcalloc(2 * tr->n + 2, sizeof *c.buf);
     if (!c.buf) {
         mmd_nomem_printf(err, errlen, "out of memory for the plot");
         return -1;

@@ -3,6 +3,7 @@
  * (see call.h).
  */
 #include "model/call.h"
+#include "base/mem.h"
 
 #include <stdint.h>
 #include <stdio.h>
@@ -36,7 +37,7 @@ void mmd_call_where(const struct mmd_call_rec *r, char *buf, size_t len)
 
 double *mmd_outputs_alloc(size_t n)
 {
-    double *y = calloc(n + GUARD_N, sizeof *y);
+    double *y = mmd_xcalloc(n + GUARD_N, sizeof *y);
     uint64_t g = GUARD_BITS;
 
     if (y)

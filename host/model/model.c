@@ -15,6 +15,7 @@
 #include "base/log.h"
 #include "base/num.h"
 #include "core/status.h"
+#include "base/mem.h"
 
 
 
@@ -31,7 +32,7 @@ static void unknown_param(const struct mmd_model *m,
                           const struct mmd_setting *st, char *err,
                           size_t errlen)
 {
-    const char **names = malloc((m->n_params + 1) * sizeof *names);
+    const char **names = mmd_xmalloc((m->n_params + 1) * sizeof *names);
     const char *near = NULL;
     char where[1100];
 

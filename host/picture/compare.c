@@ -113,27 +113,27 @@ static int write_csv(const struct entry *e, size_t n, const char *path,
     fputc('\n', af.fp);
     fputs("speed_kph,km/h", af.fp);
     for (size_t k = 0; k < n; k++)
-        fprintf(af.fp, ",%.6g", e[k].d.speed * MMD_KPH_PER_MPS);
+        mmd_atomic_printf(&af, ",%.6g", e[k].d.speed * MMD_KPH_PER_MPS);
     for (size_t k = 1; k < n; k++)
-        fprintf(af.fp, ",%.6g", (e[k].d.speed - e[0].d.speed) * MMD_KPH_PER_MPS);
+        mmd_atomic_printf(&af, ",%.6g", (e[k].d.speed - e[0].d.speed) * MMD_KPH_PER_MPS);
     fputc('\n', af.fp);
     for (int part = 0; part < 3; part++) {
         for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
-            fprintf(af.fp, "%s%s,%s", part_prefix[part], rows[r].name, rows[r].unit);
+            mmd_atomic_printf(&af, "%s%s,%s", part_prefix[part], rows[r].name, rows[r].unit);
             for (size_t k = 0; k < n; k++) {
                 if (rows[r].off == SIZE_MAX) {
-                    fprintf(af.fp, ",%s", balance(&e[k].a, part));
+                    mmd_atomic_printf(&af, ",%s", balance(&e[k].a, part));
                     continue;
                 }
                 num(buf, sizeof buf, metric(&e[k].a, part, &rows[r]));
-                fprintf(af.fp, ",%s", buf);
+                mmd_atomic_printf(&af, ",%s", buf);
             }
             for (size_t k = 1; k < n; k++) {
                 buf[0] = '\0';
                 if (rows[r].off != SIZE_MAX)
                     num(buf, sizeof buf, metric(&e[k].a, part, &rows[r]) -
                                              metric(&e[0].a, part, &rows[r]));
-                fprintf(af.fp, ",%s", buf);
+                mmd_atomic_printf(&af, ",%s", buf);
             }
             fputc('\n', af.fp);
         }
@@ -169,7 +169,7 @@ static int write_md(const struct entry *e, size_t n, const char *path,
         md_text(af.fp, e[k].d.vehicle);
         fputs(", model ", af.fp);
         md_text(af.fp, e[k].d.model);
-        fprintf(af.fp, ", %.1f km/h, %s; %zu of %zu points converged)\n",
+        mmd_atomic_printf(&af, ", %.1f km/h, %s; %zu of %zu points converged)\n",
                 e[k].d.speed * MMD_KPH_PER_MPS, e[k].d.method, e[k].a.n_converged,
                 e[k].a.n_points);
     }
@@ -195,27 +195,27 @@ static int write_md(const struct entry *e, size_t n, const char *path,
     fputc('\n', af.fp);
     for (int part = 0; part < 3; part++) {
         for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
-            fprintf(af.fp, "| %s%s | %s |", part_prefix[part], rows[r].name,
+            mmd_atomic_printf(&af, "| %s%s | %s |", part_prefix[part], rows[r].name,
                     rows[r].unit);
             for (size_t k = 0; k < n; k++) {
                 if (rows[r].off == SIZE_MAX) {
                     const char *b = balance(&e[k].a, part);
-                    fprintf(af.fp, " %s |", b[0] ? b : "n/a");
+                    mmd_atomic_printf(&af, " %s |", b[0] ? b : "n/a");
                     continue;
                 }
                 num(buf, sizeof buf, metric(&e[k].a, part, &rows[r]));
-                fprintf(af.fp, " %s |", buf[0] ? buf : "n/a");
+                mmd_atomic_printf(&af, " %s |", buf[0] ? buf : "n/a");
             }
             for (size_t k = 1; k < n; k++) {
                 if (rows[r].off == SIZE_MAX) {
-                    fprintf(af.fp, " %s |", strcmp(balance(&e[k].a, part),
+                    mmd_atomic_printf(&af, " %s |", strcmp(balance(&e[k].a, part),
                                                    balance(&e[0].a, part))
                                                 ? "differs" : "same");
                     continue;
                 }
                 num(buf, sizeof buf, metric(&e[k].a, part, &rows[r]) -
                                          metric(&e[0].a, part, &rows[r]));
-                fprintf(af.fp, " %s |", buf[0] ? buf : "n/a");
+                mmd_atomic_printf(&af, " %s |", buf[0] ? buf : "n/a");
             }
             fputc('\n', af.fp);
         }

@@ -16,6 +16,7 @@
 #include <plplot.h>
 
 #include "picture/plot_out.h"
+#include "base/mem.h"
 
 
 /* At most this many delta- or beta-lines are drawn (fewer per diagram
@@ -119,8 +120,8 @@ static int pick_lines(struct lines *l, const double *v, size_t n,
                       size_t max_drawn)
 {
     l->n = n;
-    l->draw = calloc(n ? n : 1, 1);
-    l->label = calloc(n ? n : 1, 1);
+    l->draw = mmd_xcalloc(n ? n : 1, 1);
+    l->label = mmd_xcalloc(n ? n : 1, 1);
     if (!l->draw || !l->label)
         return -1;
     l->draw_step = n > 1 ? round_step(v, n, spacing(v, n), max_drawn) : 0;
@@ -553,10 +554,10 @@ static void render_single(const void *ctx)
 
 static int alloc_scratch(struct scratch *sc, size_t n)
 {
-    sc->x = malloc(n * sizeof *sc->x);
-    sc->y = malloc(n * sizeof *sc->y);
-    sc->placed = malloc(4 * n * sizeof *sc->placed);
-    sc->ends = malloc(2 * n * sizeof *sc->ends);
+    sc->x = mmd_xmalloc(n * sizeof *sc->x);
+    sc->y = mmd_xmalloc(n * sizeof *sc->y);
+    sc->placed = mmd_xmalloc(4 * n * sizeof *sc->placed);
+    sc->ends = mmd_xmalloc(2 * n * sizeof *sc->ends);
     return sc->x && sc->y && sc->placed && sc->ends ? 0 : -1;
 }
 

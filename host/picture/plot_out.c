@@ -23,6 +23,7 @@
 
 #include "base/atomic.h"
 #include "picture/cairo_lazy.h"
+#include "base/mem.h"
 
 static int have_device(const char *name)
 {
@@ -84,7 +85,7 @@ static int write_png(const struct mmd_cairo *cx, FILE *fp, cairo_surface_t *rec,
     const int stride = cx->format_stride_for_width(CAIRO_FORMAT_RGB24, width);
     const uint32_t one = 1;
     unsigned char little;
-    unsigned char *band = malloc((size_t)stride * BAND_ROWS);
+    unsigned char *band = mmd_xmalloc((size_t)stride * BAND_ROWS);
     png_structp png = band ? png_create_write_struct(PNG_LIBPNG_VER_STRING,
                                                      NULL, NULL, NULL)
                            : NULL;
@@ -195,7 +196,7 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
                  "plplot-driver-cairo)");
         return -1;
     }
-    job = calloc(1, sizeof *job);
+    job = mmd_xcalloc(1, sizeof *job);
     if (!job) {
         mmd_nomem_printf(err, errlen, "out of memory for the plot");
         return -1;

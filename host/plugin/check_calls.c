@@ -5,6 +5,7 @@
  * the initial state and the nominals.
  */
 #include "plugin/check.h"
+#include "base/mem.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -57,7 +58,7 @@ static int guarded(const double *a, size_t n, long *bad, int *past)
 void mmd_plugin_check_buffers(struct check_ctx *c, struct mmd_check_result *r)
 {
     size_t n = c->ny > c->nx ? c->ny : c->nx;
-    double *a = malloc((n + GUARD) * sizeof *a), s = sentinel();
+    double *a = mmd_xmalloc((n + GUARD) * sizeof *a), s = sentinel();
     char at[96];
     long bad = 0;
     int past = 0;
@@ -209,7 +210,7 @@ void mmd_plugin_check_velocities(struct check_ctx *c,
 void mmd_plugin_check_state_outputs(struct check_ctx *c,
                                     struct mmd_check_result *r)
 {
-    double *y = malloc(c->ny * sizeof *y);
+    double *y = mmd_xmalloc(c->ny * sizeof *y);
     char at[96];
 
     if (!y) {
@@ -254,7 +255,7 @@ void mmd_plugin_check_state_outputs(struct check_ctx *c,
 void mmd_plugin_check_accel_mz_ext(struct check_ctx *c,
                                    struct mmd_check_result *r)
 {
-    double *y = malloc(c->ny * sizeof *y);
+    double *y = mmd_xmalloc(c->ny * sizeof *y);
     char at[96];
 
     if (!y) {

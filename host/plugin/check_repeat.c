@@ -10,6 +10,7 @@
 #include <stdatomic.h>
 
 #include "core/status.h"
+#include "base/mem.h"
 
 /* Cost per call above which the check warns: 100 us makes a 7,421-point
  * diagram (about 10^5 calls) take over 10 s per thread. */
@@ -54,7 +55,7 @@ static int matches(const struct check_ctx *c, const struct mmd_instance *mi,
 void mmd_plugin_check_pure(struct check_ctx *c, struct mmd_check_result *r)
 {
     struct mmd_instance other;
-    double *y = malloc((c->ny + c->nx) * sizeof *y), *xdot = y + c->ny;
+    double *y = mmd_xmalloc((c->ny + c->nx) * sizeof *y), *xdot = y + c->ny;
     char err[2048], at[96];
     int code;
 
@@ -113,7 +114,7 @@ static void *worker_run(void *arg)
 {
     struct worker *w = arg;
     const struct check_ctx *c = w->c;
-    double *y = malloc((c->ny + c->nx) * sizeof *y), t0;
+    double *y = mmd_xmalloc((c->ny + c->nx) * sizeof *y), t0;
 
     w->first = -1;
     pthread_barrier_wait(w->start);
@@ -251,7 +252,7 @@ static double cost_of(const struct check_ctx *c, int which, double *y)
 
 void mmd_plugin_check_cost(struct check_ctx *c, struct mmd_check_result *r)
 {
-    double *y = malloc((c->ny + c->nx) * sizeof *y), worst;
+    double *y = mmd_xmalloc((c->ny + c->nx) * sizeof *y), worst;
     struct mmd_check_report *rep = c->rep;
     char vel[64] = "";
 

@@ -6,6 +6,7 @@
 
 #include "core/status.h"
 #include "solve/solver.h"
+#include "base/mem.h"
 
 void mmd_plugin_check_instance(struct check_ctx *c, struct mmd_check_result *r)
 {
@@ -42,7 +43,7 @@ int mmd_plugin_check_sample(struct check_ctx *c)
     double *X;
 
     c->speed = SPEED_KPH * MMD_MPS_PER_KPH;
-    c->mem = calloc(N_SAMPLE * per + ny, sizeof *c->mem);
+    c->mem = mmd_xcalloc(N_SAMPLE * per + ny, sizeof *c->mem);
     if (!c->mem)
         return -1;
     mmd_solver_config_default(&cfg, c->speed);

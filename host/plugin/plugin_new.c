@@ -14,6 +14,7 @@
 
 #include "base/atomic.h"
 #include "plugin/sdk_files.h"
+#include "base/mem.h"
 
 const struct mmd_sdk_file *mmd_sdk_file(const char *name)
 {
@@ -76,7 +77,7 @@ static char *rename_template(const char *text, const struct edit *e,
             len++;
             p++;
         }
-    out = q = malloc(len);
+    out = q = mmd_xmalloc(len);
     if (!out) {
         mmd_nomem_printf(err, errlen, "out of memory");
         return NULL;
@@ -173,7 +174,7 @@ int mmd_plugin_new(const char *name, const char *dir, char *err,
     text = rename_template(t->data, e, 4, err, errlen);
     if (!text)
         return -1;
-    make = malloc(sizeof makefile_fmt + 16 * 64);
+    make = mmd_xmalloc(sizeof makefile_fmt + 16 * 64);
     if (!make) {
         free(text);
         mmd_nomem_printf(err, errlen, "out of memory");

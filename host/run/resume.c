@@ -26,6 +26,7 @@
 #include "base/infile.h"
 #include "base/log.h"
 #include "core/status.h"
+#include "base/mem.h"
 
 int mmd_run_resume_args(const char *dir, int *argc, char ***argv)
 {
@@ -48,15 +49,15 @@ int mmd_run_resume_args(const char *dir, int *argc, char ***argv)
         cJSON_Delete(root);
         return -1;
     }
-    *argv = calloc((size_t)cJSON_GetArraySize(cl) + 4, sizeof **argv);
+    *argv = mmd_xcalloc((size_t)cJSON_GetArraySize(cl) + 4, sizeof **argv);
     if (!*argv) {
         cJSON_Delete(root);
         return -1;
     }
-    (*argv)[0] = strdup("diagram");
+    (*argv)[0] = mmd_xstrdup("diagram");
     cJSON_ArrayForEach(it, cl)
         if (cJSON_IsString(it))
-            (*argv)[k++] = strdup(it->valuestring);
+            (*argv)[k++] = mmd_xstrdup(it->valuestring);
     *argc = k;
     cJSON_Delete(root);
     return 0;
@@ -81,7 +82,7 @@ int mmd_run_resume_keep(const struct mmd_run *run, struct mmd_diagram *d,
         mmd_diagram_free(&old);
         return -1;
     }
-    *keep = calloc(d->n_steer, 1);
+    *keep = mmd_xcalloc(d->n_steer, 1);
     if (!*keep) {
         mmd_diagram_free(&old);
         return -1;

@@ -19,6 +19,7 @@
 #include "base/num.h"
 #include "base/progress.h"
 #include "core/status.h"
+#include "base/mem.h"
 
 /* The host keys run/ reads itself, with what they mean; the other host
  * sections' keys are listed beside their readers (host_key_tables). */
@@ -183,7 +184,7 @@ static const char **all_host_keys(size_t *n)
     for (size_t t = 0; t < n_tables; t++)
         for (const char *const *k = host_key_tables[t]; *k; k++)
             (*n)++;
-    all = malloc(*n * sizeof *all);
+    all = mmd_xmalloc(*n * sizeof *all);
     if (!all)
         return NULL;
     *n = 0;
@@ -652,7 +653,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
                 run->plugin.path);
         run->jobs = run->n_inst = 1;
     }
-    run->inst = calloc((size_t)run->n_inst, sizeof *run->inst);
+    run->inst = mmd_xcalloc((size_t)run->n_inst, sizeof *run->inst);
     if (!run->inst)
         goto oom;
     for (int k = 0; k < run->n_inst; k++)

@@ -16,6 +16,7 @@
 #include "base/log.h"
 #include "core/scales.h"
 #include "solve/solver.h"
+#include "base/mem.h"
 
 /* Steps per point before it is given up: a converging point takes tens,
  * a cold start a few hundred. */
@@ -204,7 +205,7 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
                        const struct mmd_solver_config *cfg,
                        struct mmd_point_solver *s, char *err, size_t errlen)
 {
-    struct dynamic *d = calloc(1, sizeof *d);
+    struct dynamic *d = mmd_xcalloc(1, sizeof *d);
     struct mmd_law law;
     size_t n = mi->nx + CTRL_NUM_STATES;
 
@@ -216,8 +217,8 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
     mmd_controller_gains(&d->c, &cfg->tuning, &mi->k);
     d->c.speed = cfg->speed;
     mmd_controller_nominals(&d->c, &mi->k, d->nominal);
-    d->rate = calloc(n, sizeof *d->rate);
-    d->nom = calloc(n, sizeof *d->nom);
+    d->rate = mmd_xcalloc(n, sizeof *d->rate);
+    d->nom = mmd_xcalloc(n, sizeof *d->nom);
     if (!d->rate || !d->nom)
         goto oom;
     for (size_t i = 0; i < mi->nx; i++)

@@ -16,6 +16,7 @@
 #include "solve/linsol.h"
 #include "base/log.h"
 #include "solve/sundials_compat.h"
+#include "base/mem.h"
 
 /* Recoverable failures (a return > 0 or a non-finite value) a run may
  * have before it is given up: CVODE answers each by cutting the step and
@@ -160,7 +161,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
                                              double rtol, char *err,
                                              size_t errlen)
 {
-    struct mmd_integrator *in = calloc(1, sizeof *in);
+    struct mmd_integrator *in = mmd_xcalloc(1, sizeof *in);
     int flag;
 
     if (!in) {
@@ -173,7 +174,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     in->n = mi->nx + law->n;
     in->has_velocities = mmd_model_has_velocities(mi->m);
     in->y = mmd_outputs_alloc(mi->ny);
-    in->u = calloc(MMD_NUM_INPUTS, sizeof *in->u);
+    in->u = mmd_xcalloc(MMD_NUM_INPUTS, sizeof *in->u);
     if (!in->y || !in->u)
         goto oom;
     if (mmd_sun_context(&in->ctx, err, errlen) < 0)
@@ -182,7 +183,7 @@ struct mmd_integrator *mmd_integrator_create(struct mmd_instance *mi,
     in->dky = N_VNew_Serial((sunindextype)in->n, in->ctx);
     if (!in->X || !in->dky)
         goto oom;
-    in->nominal = calloc(in->n, sizeof *in->nominal);
+    in->nominal = mmd_xcalloc(in->n, sizeof *in->nominal);
     if (!in->nominal)
         goto oom;
     for (size_t i = 0; i < in->nx; i++)

@@ -14,6 +14,7 @@
 #include "core/point_status.h"
 #include "model/call.h"
 #include "core/scales.h"
+#include "base/mem.h"
 
 /* LAPACK: LU solve of a dense system with several right-hand sides. */
 void dgesv_(const int *n, const int *nrhs, double *a, const int *lda,
@@ -44,11 +45,11 @@ int mmd_lin_init(struct mmd_lin *l, struct mmd_instance *mi,
     l->n = l->ps.n;
     l->nx = mi->nx;
     l->wl = mmd_moment_scale(&mi->k);
-    l->z = calloc(l->n, sizeof *l->z);
-    l->pt.y = calloc(mi->ny, sizeof *l->pt.y);
-    l->dz[0] = calloc(2 * l->n, sizeof *l->dz[0]);
-    l->work = calloc(l->n * l->n + 5 * l->n + 4 * mi->ny, sizeof *l->work);
-    l->ipiv = calloc(l->n, sizeof *l->ipiv);
+    l->z = mmd_xcalloc(l->n, sizeof *l->z);
+    l->pt.y = mmd_xcalloc(mi->ny, sizeof *l->pt.y);
+    l->dz[0] = mmd_xcalloc(2 * l->n, sizeof *l->dz[0]);
+    l->work = mmd_xcalloc(l->n * l->n + 5 * l->n + 4 * mi->ny, sizeof *l->work);
+    l->ipiv = mmd_xcalloc(l->n, sizeof *l->ipiv);
     l->y = mmd_outputs_alloc(mi->ny);
     if (!l->z || !l->pt.y || !l->dz[0] || !l->work || !l->ipiv || !l->y) {
         mmd_lin_free(l);

@@ -10,6 +10,7 @@
  * wants it), so CVODE and KINSOL form and scale it as before.
  */
 #include "solve/linsol.h"
+#include "base/mem.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -127,9 +128,9 @@ SUNLinearSolver mmd_linsol_lapack(size_t n, SUNContext ctx)
     S->ops->solve = lu_solve;
     S->ops->lastflag = lu_last_flag;
     S->ops->free = lu_free;
-    lu = calloc(1, sizeof *lu);
+    lu = mmd_xcalloc(1, sizeof *lu);
     S->content = lu;
-    if (!lu || !(lu->pivots = calloc(n ? n : 1, sizeof *lu->pivots))) {
+    if (!lu || !(lu->pivots = mmd_xcalloc(n ? n : 1, sizeof *lu->pivots))) {
         lu_free(S);
         return NULL;
     }

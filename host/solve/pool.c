@@ -18,6 +18,7 @@
 #include "core/limits.h"
 #include "base/log.h"
 #include "base/progress.h"
+#include "base/mem.h"
 
 /* Times a worker may die outside any point before the sweep gives up (a
  * worker that cannot even start would be replaced for ever). */
@@ -167,7 +168,7 @@ static void after_run(struct sweep *sw, struct mmd_instance *mi)
 
     v.pt = sw->pts;
     v.x = NULL;
-    if (sw->d->x && (v.x = malloc(sw->total * nx * sizeof *v.x)))
+    if (sw->d->x && (v.x = mmd_xmalloc(sw->total * nx * sizeof *v.x)))
         for (size_t p = 0; p < sw->total; p++)
             memcpy(v.x + p * nx, solution(sw, p), nx * sizeof *v.x);
     if (sw->d->x && !v.x) {
@@ -331,8 +332,8 @@ int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
                            int *after_died, char *after_where,
                            size_t after_wlen, char *err, size_t errlen)
 {
-    struct mmd_watch *wt = calloc((size_t)jobs, sizeof *wt);
-    int *clean = calloc((size_t)jobs, sizeof *clean);  /* said 'E' */
+    struct mmd_watch *wt = mmd_xcalloc((size_t)jobs, sizeof *wt);
+    int *clean = mmd_xcalloc((size_t)jobs, sizeof *clean);  /* said 'E' */
     int phase = 0, stray = 0, rc = 0, wait_ms = mmd_watch_poll_ms(timeout);
 
     if (!wt || !clean || jobs > MMD_WATCH_MAX) {

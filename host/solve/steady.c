@@ -24,6 +24,7 @@
 #include "base/log.h"
 #include "solve/solver.h"
 #include "solve/sundials_compat.h"
+#include "base/mem.h"
 
 /* Recoverable failures (a return > 0 or a non-finite residual) a point
  * may have before it is given up; KINSOL's line search answers each by a
@@ -358,7 +359,7 @@ int mmd_steady_solver(struct mmd_instance *mi,
                       const struct mmd_solver_config *cfg,
                       struct mmd_point_solver *ps, char *err, size_t errlen)
 {
-    struct steady *s = calloc(1, sizeof *s);
+    struct steady *s = mmd_xcalloc(1, sizeof *s);
     double *us, *fs;
 
     if (!s)

@@ -20,6 +20,7 @@
 #include "core/scales.h"
 #include "base/log.h"
 #include "base/progress.h"
+#include "base/mem.h"
 
 /* Beta columns solved first, each as a chain along delta from the steer
  * nearest zero: the first points of every delta-line then start from
@@ -359,7 +360,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
     static const struct mmd_sweep_progress none = {NULL, NULL};
     const struct mmd_sweep_progress *pr = progress ? progress : &none;
     struct sweep sw;
-    struct worker *w = calloc((size_t)jobs, sizeof *w);
+    struct worker *w = mmd_xcalloc((size_t)jobs, sizeof *w);
     size_t total = d->n_steer * d->n_beta;
     double t0 = mmd_now();
     double timeout = opts && opts->point_timeout > 0
@@ -396,7 +397,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
             rc = -1;
             break;
         }
-        wk->X = calloc(wk->solver.n, sizeof *wk->X);
+        wk->X = mmd_xcalloc(wk->solver.n, sizeof *wk->X);
         if (wk->solver.history < 1 || wk->solver.history > NHIST ||
             wk->solver.degree < 0) {
             snprintf(err, errlen, "solver asks for a warm start from %d "
@@ -407,7 +408,7 @@ int mmd_sweep_run(struct mmd_diagram *d, struct mmd_instance *instances,
         }
         missing = !wk->X;
         for (int h = 0; h < wk->solver.history; h++) {
-            wk->hist[h] = calloc(wk->solver.n, sizeof *wk->hist[h]);
+            wk->hist[h] = mmd_xcalloc(wk->solver.n, sizeof *wk->hist[h]);
             missing |= !wk->hist[h];
         }
         if (missing) {

@@ -20,6 +20,7 @@
 #include "core/reserved.h"
 #include "core/status.h"
 #include "core/limits.h"
+#include "base/mem.h"
 
 /* The relative central-difference step when the study gives none: 5% of
  * the value.  The limit metrics move with the grid's points (max AY is
@@ -90,7 +91,7 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
         if (n > 100000)
             return fail_at(st, err, errlen, "%s: %s", st->key,
                            "more than 100000 values");
-        k->values = calloc(n, sizeof *k->values);
+        k->values = mmd_xcalloc(n, sizeof *k->values);
         if (!k->values) {
             mmd_nomem_printf(err, errlen, "out of memory");
             return -1;
@@ -107,7 +108,7 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
     n = split_words(st->value, words, MMD_STUDY_MAX_LISTED_VALUES);
     if (n == 0)
         return fail_at(st, err, errlen, "%s: %s", st->key, "no values");
-    k->values = calloc(n, sizeof *k->values);
+    k->values = mmd_xcalloc(n, sizeof *k->values);
     if (!k->values) {
         mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
@@ -189,7 +190,7 @@ static int check_model_key(const struct mmd_plugin *pl, const char *key,
 
     if (!m || mmd_is_host_key(key, mmd_host_sections) || param_of(pl, key))
         return 0;
-    names = malloc((m->n_params + 1) * sizeof *names);
+    names = mmd_xmalloc((m->n_params + 1) * sizeof *names);
     if (names) {
         for (uint32_t i = 0; i < m->n_params; i++)
             names[i] = m->params[i].name;

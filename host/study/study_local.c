@@ -23,6 +23,7 @@
 #include "base/log.h"
 #include "base/progress.h"
 #include "core/status.h"
+#include "base/mem.h"
 
 struct pool {
     const struct mmd_study *s;
@@ -60,8 +61,8 @@ int mmd_study_run_local(const struct mmd_study *s, const char *dir,
     char perr[1024];
 
     *ran = *kept = 0;
-    p.todo = malloc((s->n_cases ? s->n_cases : 1) * sizeof *p.todo);
-    th = calloc((size_t)jobs, sizeof *th);
+    p.todo = mmd_xmalloc((s->n_cases ? s->n_cases : 1) * sizeof *p.todo);
+    th = mmd_xcalloc((size_t)jobs, sizeof *th);
     if (!p.todo || !th) {
         free(p.todo);
         free(th);

@@ -29,6 +29,7 @@
 #include "base/progress.h"
 #include "core/status.h"
 #include "study/study.h"
+#include "base/mem.h"
 
 enum { TAG_ASK = 1, TAG_CASE = 2 };
 
@@ -91,7 +92,7 @@ static int run_master(const struct mmd_study *s, const char *dir, int ranks,
     size_t done = 0;
 
     pthread_mutex_init(&m.mu, NULL);
-    m.todo = malloc((s->n_cases ? s->n_cases : 1) * sizeof *m.todo);
+    m.todo = mmd_xmalloc((s->n_cases ? s->n_cases : 1) * sizeof *m.todo);
     if (!m.todo) {
         mmd_nomem_log("out of memory");
         MPI_Abort(MPI_COMM_WORLD, MMD_EXIT_IO);

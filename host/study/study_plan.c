@@ -20,6 +20,7 @@
 #include "base/infile.h"
 #include "base/json.h"
 #include "base/num.h"
+#include "base/mem.h"
 
 void mmd_study_free(struct mmd_study *s)
 {
@@ -76,7 +77,7 @@ static uint64_t fnv1a(uint64_t h, const char *p)
 
 void mmd_study_id(const struct mmd_settings *full, char id[17])
 {
-    const struct mmd_setting **v = malloc((full->n + 1) * sizeof *v);
+    const struct mmd_setting **v = mmd_xmalloc((full->n + 1) * sizeof *v);
     uint64_t h = fnv1a(1469598103934665603ull, "mmd study case 1\n");
     size_t n = 0;
     char canon[1100];
@@ -140,7 +141,7 @@ static size_t add_case(struct mmd_study *s, const struct mmd_settings *base,
         }
     if (s->n_cases % 64 == 0) {
         struct mmd_study_case *c =
-            realloc(s->cases, (s->n_cases + 64) * sizeof *c);
+            mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
         if (!c)
             return (size_t)-1;
         s->cases = c;
@@ -369,7 +370,7 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
         const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
         struct mmd_study_case *c;
         if (s->n_cases % 64 == 0) {
-            c = realloc(s->cases, (s->n_cases + 64) * sizeof *c);
+            c = mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
             if (!c)
                 goto bad;
             s->cases = c;
@@ -398,7 +399,7 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
         k->numeric = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "numeric"));
         k->group = (int)num_of(e, "zip_group");
         k->n = (size_t)cJSON_GetArraySize(vals);
-        k->values = calloc(k->n ? k->n : 1, sizeof *k->values);
+        k->values = mmd_xcalloc(k->n ? k->n : 1, sizeof *k->values);
         if (!k->values)
             goto bad;
         cJSON_ArrayForEach(v, vals)

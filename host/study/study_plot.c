@@ -21,6 +21,7 @@
 
 #include "base/atomic.h"
 #include "picture/plot_out.h"
+#include "base/mem.h"
 
 /* Lines drawn per plot: the palette's strong colours. */
 #define MAX_SERIES 8
@@ -259,8 +260,8 @@ static size_t make_series(const struct mmd_study *s,
         if (n == 0)
             continue;
         se->n = n;
-        se->x = calloc(n, sizeof *se->x);
-        se->y = calloc((size_t)panels * s->n_cases, sizeof *se->y);
+        se->x = mmd_xcalloc(n, sizeof *se->x);
+        se->y = mmd_xcalloc((size_t)panels * s->n_cases, sizeof *se->y);
         if (!se->x || !se->y) {
             free(se->x);
             free(se->y);
@@ -280,7 +281,7 @@ static size_t make_series(const struct mmd_study *s,
         se->mark = NAN;
         se->note[0] = '\0';
         if (with_mark) {
-            double *k = malloc(2 * n * sizeof *k), vc;
+            double *k = mmd_xmalloc(2 * n * sizeof *k), vc;
             int kind;
             if (k) {
                 for (size_t j = 0; j < n; j++) {
@@ -327,7 +328,7 @@ int mmd_study_plot(const struct mmd_study *s,
 {
     char pdir[4200], stem[4400], title[512], xlabel[256];
     struct series se[MAX_SERIES];
-    size_t *idx = malloc((s->n_cases ? s->n_cases : 1) * sizeof *idx);
+    size_t *idx = mmd_xmalloc((s->n_cases ? s->n_cases : 1) * sizeof *idx);
     int rc = 0;
 
     snprintf(pdir, sizeof pdir, "%s/plots", dir);

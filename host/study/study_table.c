@@ -15,6 +15,7 @@
 #include "base/atomic.h"
 #include "base/json.h"
 #include "base/log.h"
+#include "base/mem.h"
 
 /* The unit each headline metric is in (its name says it). */
 static const char *const metric_unit[MMD_SM_COUNT] = {
@@ -63,7 +64,7 @@ static int write_csv(const struct mmd_study *s,
         csv_field(af.fp, s->keys[k].header);
     }
     for (int m = 0; m < MMD_SM_COUNT; m++)
-        fprintf(af.fp, ",%s", mmd_study_metric_names[m]);
+        mmd_atomic_printf(&af, ",%s", mmd_study_metric_names[m]);
     fputs(",limit_balance,converged_fraction,status,time_s\n", af.fp);
     for (size_t i = 0; i < s->n_cases; i++) {
         const struct mmd_study_case *c = &s->cases[i];
@@ -75,8 +76,8 @@ static int write_csv(const struct mmd_study *s,
             csv_field(af.fp, value_of(c, s->keys[k].key));
         }
         for (int m = 0; m < MMD_SM_COUNT; m++)
-            fprintf(af.fp, ",%.10g", r[i].metric[m]);
-        fprintf(af.fp, ",%s,%.10g,%s,%.3f\n", r[i].limit_balance,
+            mmd_atomic_printf(&af, ",%.10g", r[i].metric[m]);
+        mmd_atomic_printf(&af, ",%s,%.10g,%s,%.3f\n", r[i].limit_balance,
                 converged_fraction(&r[i]), r[i].status, r[i].time_s);
     }
     return mmd_atomic_commit(&af, err, errlen);
@@ -124,13 +125,13 @@ static int write_sensitivity(const struct mmd_study *s,
             csv_field(af.fp, s->sens[k].name);
             fputc(',', af.fp);
             csv_field(af.fp, ku);
-            fprintf(af.fp, ",%.10g,%.6g,%s,%s,%.10g,%.10g,%.10g,%.10g,",
+            mmd_atomic_printf(&af, ",%.10g,%.6g,%s,%s,%.10g,%.10g,%.10g,%.10g,",
                     s->sens[k].base, s->sens[k].rel_step,
                     mmd_study_metric_names[m],
                     metric_unit[m][0] ? metric_unit[m] : "1", v.f0, v.fm, v.fp,
                     v.deriv);
             csv_field(af.fp, du);
-            fprintf(af.fp, ",%.10g\n", v.elast);
+            mmd_atomic_printf(&af, ",%.10g\n", v.elast);
         }
     return mmd_atomic_commit(&af, err, errlen);
 }
@@ -212,8 +213,8 @@ static int write_json(const struct mmd_study *s,
     if (speed >= 0) {
         int ky = mmd_study_series_key(s, (size_t)speed);
         size_t ny = ky >= 0 ? s->keys[ky].n : 1;
-        size_t *idx = malloc(s->n_cases * sizeof *idx);
-        double *v = malloc(3 * s->n_cases * sizeof *v);
+        size_t *idx = mmd_xmalloc(s->n_cases * sizeof *idx);
+        double *v = mmd_xmalloc(3 * s->n_cases * sizeof *v);
         a = cJSON_AddArrayToObject(root, "characteristic_speed");
         for (size_t y = 0; idx && v && a && y < ny; y++) {
             size_t n = mmd_study_series(s, (size_t)speed, ky, y, idx);
@@ -246,7 +247,7 @@ int mmd_study_finish(const struct mmd_study *s, const char *dir, int plots,
                      size_t *missing, size_t *failed, char *err,
                      size_t errlen)
 {
-    struct mmd_study_result *r = calloc(s->n_cases ? s->n_cases : 1, sizeof *r);
+    struct mmd_study_result *r = mmd_xcalloc(s->n_cases ? s->n_cases : 1, sizeof *r);
     char path[4200];
     int rc = 0;
 

@@ -11,6 +11,7 @@
 
 #include "model/fmu/fmi3.h"
 #include "base/log.h"
+#include "base/mem.h"
 
 /* The FMI 3.0 functions the bridge calls. */
 struct mmd_fmi_binary {
@@ -35,7 +36,7 @@ struct mmd_fmi_binary {
 static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
                 char *why, size_t whylen)
 {
-    struct mmd_fmi_binary *b = calloc(1, sizeof *b);
+    struct mmd_fmi_binary *b = mmd_xcalloc(1, sizeof *b);
     const char *v;
 
     *out = NULL;

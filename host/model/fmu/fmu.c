@@ -24,6 +24,7 @@
 #include "model/fmu/fmu_md.h"
 #include "model/fmu/fmu_unpack.h"
 #include "base/log.h"
+#include "base/mem.h"
 
 static int ends_with(const char *s, const char *tail)
 {
@@ -154,7 +155,7 @@ int mmd_fmu_open(struct mmd_fmu **out, const char *path,
                  const struct mmd_model **model, char *err, size_t errlen)
 {
     struct mmd_fmu_map map, *mp = NULL;
-    struct mmd_fmu *f = calloc(1, sizeof *f);
+    struct mmd_fmu *f = mmd_xcalloc(1, sizeof *f);
 
     *out = NULL;
     if (!f) {

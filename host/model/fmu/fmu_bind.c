@@ -15,6 +15,7 @@
 #include <string.h>
 
 #include "base/log.h"
+#include "base/mem.h"
 
 static const char *const op_names[N_OP] = {"vx", "vy", "r", "speed", "beta",
                                            "steer"};
@@ -31,7 +32,7 @@ static char *keep(struct mmd_fmu *f, char *s)
 {
     if (s && f->nstrings == f->cap_strings) {
         size_t cap = f->cap_strings ? 2 * f->cap_strings : 64;
-        char **v = realloc(f->strings, cap * sizeof *v);
+        char **v = mmd_xrealloc(f->strings, cap * sizeof *v);
         if (!v) {
             free(s);
             return NULL;
@@ -53,7 +54,7 @@ char *mmd_fmu_keepf(struct mmd_fmu *f, const char *fmt, ...)
     va_start(ap, fmt);
     n = vsnprintf(NULL, 0, fmt, ap);
     va_end(ap);
-    s = n >= 0 ? malloc((size_t)n + 1) : NULL;
+    s = n >= 0 ? mmd_xmalloc((size_t)n + 1) : NULL;
     if (s) {
         va_start(ap, fmt);
         vsnprintf(s, (size_t)n + 1, fmt, ap);
@@ -93,12 +94,12 @@ static long vlist_add(struct vlist *l, const struct mmd_fmu_md *md, long var)
             return (long)i;
     if (l->n == l->cap) {
         size_t cap = l->cap ? 2 * l->cap : 16;
-        long *v = realloc(l->var, cap * sizeof *v);
+        long *v = mmd_xrealloc(l->var, cap * sizeof *v);
         fmi2ValueReference *r;
         if (!v)
             return -1;
         l->var = v;
-        r = realloc(l->vr, cap * sizeof *r);
+        r = mmd_xrealloc(l->vr, cap * sizeof *r);
         if (!r)
             return -1;
         l->vr = r;
@@ -191,13 +192,13 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
                         char *err, size_t errlen)
 {
     struct mmd_setting *ig = map_line(map, "states", "ignore");
-    int *ignored = calloc(f->md.nx + 1, sizeof *ignored);
+    int *ignored = mmd_xcalloc(f->md.nx + 1, sizeof *ignored);
     char where[1100] = "";
 
     f->nxf = f->md.nx;
-    f->shown = calloc(f->nxf + 1, sizeof *f->shown);
-    f->states = calloc(f->nxf + 1, sizeof *f->states);
-    f->x_init = calloc(f->nxf + 1, sizeof *f->x_init);
+    f->shown = mmd_xcalloc(f->nxf + 1, sizeof *f->shown);
+    f->states = mmd_xcalloc(f->nxf + 1, sizeof *f->states);
+    f->x_init = mmd_xcalloc(f->nxf + 1, sizeof *f->x_init);
     if (!ignored || !f->shown || !f->states || !f->x_init) {
         free(ignored);
         mmd_nomem_printf(err, errlen, "out of memory");
@@ -252,8 +253,8 @@ static int build_states(struct mmd_fmu *f, struct mmd_fmu_map *map,
             continue;
         mmd_name(v->name, nm, sizeof nm);
         f->states[f->nx] = (struct mmd_var){
-            keep(f, strdup(nm)), keep(f, strdup(v->unit ? v->unit : "")),
-            keep(f, strdup(v->description ? v->description : "")),
+            keep(f, mmd_xstrdup(nm)), keep(f, mmd_xstrdup(v->unit ? v->unit : "")),
+            keep(f, mmd_xstrdup(v->description ? v->description : "")),
             v->nominal};
         f->shown[f->nx++] = i;
     }
@@ -272,8 +273,8 @@ static int build_inputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
     int reached[MMD_NUM_INPUTS] = {0};
     char where[1100], nm[128];
 
-    f->in_vr = calloc(f->md.nv + 1, sizeof *f->in_vr);
-    f->in_expr = calloc(f->md.nv + 1, sizeof *f->in_expr);
+    f->in_vr = mmd_xcalloc(f->md.nv + 1, sizeof *f->in_vr);
+    f->in_expr = mmd_xcalloc(f->md.nv + 1, sizeof *f->in_expr);
     if (!f->in_vr || !f->in_expr) {
         mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
@@ -364,8 +365,8 @@ static int build_outputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
             return -1;
         }
     /* Every other FMU output is an extra output. */
-    f->extra_ref = calloc(f->md.nv + 1, sizeof *f->extra_ref);
-    f->extras = calloc(f->md.nv + 1, sizeof *f->extras);
+    f->extra_ref = mmd_xcalloc(f->md.nv + 1, sizeof *f->extra_ref);
+    f->extras = mmd_xcalloc(f->md.nv + 1, sizeof *f->extras);
     if (!f->extra_ref || !f->extras) {
         mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
@@ -406,8 +407,8 @@ static int build_outputs(struct mmd_fmu *f, struct mmd_fmu_map *map,
         }
         f->extra_ref[f->nextra] = (size_t)pos;
         f->extras[f->nextra++] = (struct mmd_var){
-            keep(f, strdup(nm)), keep(f, strdup(fv->unit ? fv->unit : "")),
-            keep(f, strdup(fv->description ? fv->description : "")),
+            keep(f, mmd_xstrdup(nm)), keep(f, mmd_xstrdup(fv->unit ? fv->unit : "")),
+            keep(f, mmd_xstrdup(fv->description ? fv->description : "")),
             fv->nominal};
     }
     return 0;
@@ -508,7 +509,7 @@ static int add_param(struct mmd_fmu *f, long v, const char *name, char *err,
         return -1;
     }
     *p = (struct mmd_param){
-        keep(f, strdup(name)), keep(f, strdup(fv->unit ? fv->unit : "")),
+        keep(f, mmd_xstrdup(name)), keep(f, mmd_xstrdup(fv->unit ? fv->unit : "")),
         NULL, fv->min, fv->max, NULL, MMD_PARAM_REAL, 0u,
         mmd_fmu_keepf(f, "FMU %s %s%s%s", fv->variability == MMD_FMU_FIXED
                                       ? "fixed parameter" : "parameter",
@@ -519,7 +520,12 @@ static int add_param(struct mmd_fmu *f, long v, const char *name, char *err,
         p->choices = "false|true";
         p->default_value = fv->start ? "true" : "false";
     } else {
-        p->default_value = keep(f, strdup(fv->start_text));
+        p->default_value = keep(f, mmd_xstrdup(fv->start_text));
+    }
+    if (!p->name || !p->unit || !p->doc || !p->default_value) {
+        mmd_nomem_printf(err, errlen, "out of memory describing parameter "
+                                      "'%s'", fv->name);
+        return -1;
     }
     f->pvar[f->np++] = v;
     return 0;
@@ -528,11 +534,11 @@ static int add_param(struct mmd_fmu *f, long v, const char *name, char *err,
 static int build_params(struct mmd_fmu *f, struct mmd_fmu_map *map,
                         char *err, size_t errlen)
 {
-    int *mapped = calloc(f->md.nv + 1, sizeof *mapped);
+    int *mapped = mmd_xcalloc(f->md.nv + 1, sizeof *mapped);
     char where[1100], nm[256];
 
-    f->params = calloc(f->md.nv + 1, sizeof *f->params);
-    f->pvar = calloc(f->md.nv + 1, sizeof *f->pvar);
+    f->params = mmd_xcalloc(f->md.nv + 1, sizeof *f->params);
+    f->pvar = mmd_xcalloc(f->md.nv + 1, sizeof *f->pvar);
     if (!mapped || !f->params || !f->pvar) {
         free(mapped);
         mmd_nomem_printf(err, errlen, "out of memory");

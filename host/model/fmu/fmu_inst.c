@@ -16,6 +16,7 @@
 
 #include "base/log.h"
 #include "base/num.h"
+#include "base/mem.h"
 
 struct fmu_inst {
     struct mmd_fmu *f;
@@ -226,7 +227,7 @@ static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
     if (f->nxf)
         TRY(I, x_get_states(I, I->x0f, f->nxf), MMD_FMI_GET_STATES);
     memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
-    kr = calloc(f->k_refs.n + 1, sizeof *kr);
+    kr = mmd_xcalloc(f->k_refs.n + 1, sizeof *kr);
     if (!kr) {
         mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
@@ -288,19 +289,19 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
     f->live++;
     pthread_mutex_unlock(&f->lock);
 
-    I = calloc(1, sizeof *I);
+    I = mmd_xcalloc(1, sizeof *I);
     if (I) {
         I->f = f;
         I->host = host;
-        I->p = calloc(f->np + 1, sizeof *I->p);
-        I->xf = calloc(nxf, sizeof *I->xf);
-        I->x0f = calloc(nxf, sizeof *I->x0f);
-        I->xset = calloc(nxf, sizeof *I->xset);
-        I->dxf = calloc(nxf, sizeof *I->dxf);
-        I->inv = calloc(f->nin + 1, sizeof *I->inv);
-        I->inset = calloc(f->nin + 1, sizeof *I->inset);
-        I->outv = calloc(f->out_refs.n + 1, sizeof *I->outv);
-        I->velv = calloc(f->vel_refs.n + 1, sizeof *I->velv);
+        I->p = mmd_xcalloc(f->np + 1, sizeof *I->p);
+        I->xf = mmd_xcalloc(nxf, sizeof *I->xf);
+        I->x0f = mmd_xcalloc(nxf, sizeof *I->x0f);
+        I->xset = mmd_xcalloc(nxf, sizeof *I->xset);
+        I->dxf = mmd_xcalloc(nxf, sizeof *I->dxf);
+        I->inv = mmd_xcalloc(f->nin + 1, sizeof *I->inv);
+        I->inset = mmd_xcalloc(f->nin + 1, sizeof *I->inset);
+        I->outv = mmd_xcalloc(f->out_refs.n + 1, sizeof *I->outv);
+        I->velv = mmd_xcalloc(f->vel_refs.n + 1, sizeof *I->velv);
     }
     if (!I || !I->p || !I->xf || !I->x0f || !I->xset || !I->dxf || !I->inv ||
         !I->inset || !I->outv || !I->velv) {

@@ -4,12 +4,15 @@
 #include "model/fmu/fmu_md.h"
 #include "base/log.h"
 #include "base/num.h"
+#include "base/mem.h"
 
 #include <errno.h>
 #include <float.h>
 #include <libxml/parser.h>
+#include <libxml/xmlmemory.h>
 #include <libxml/tree.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -33,7 +36,7 @@ static const xmlNode *child(const xmlNode *n, const char *name)
 static char *attr(const xmlNode *n, const char *name)
 {
     xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
-    char *s = v ? strdup((const char *)v) : NULL;
+    char *s = v ? mmd_xstrdup((const char *)v) : NULL;
 
     xmlFree(v);
     return s;
@@ -229,7 +232,7 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     for (const xmlNode *c = mv->children; c; c = c->next)
         n += v3 ? (size_t)(c->type == XML_ELEMENT_NODE)
                 : (size_t)is(c, "ScalarVariable");
-    md->v = calloc(n ? n : 1, sizeof *md->v);
+    md->v = mmd_xcalloc(n ? n : 1, sizeof *md->v);
     if (!md->v) {
         mmd_errf(err, errlen, "out of memory");
         return -1;
@@ -278,7 +281,7 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
         return 0; /* undeclared: may depend on anything */
     for (p = d; *p; p++)
         n += *p != ' ' && (p == d || p[-1] == ' ');
-    v->deps = calloc(n + 1, sizeof *v->deps);
+    v->deps = mmd_xcalloc(n + 1, sizeof *v->deps);
     if (!v->deps) {
         free(d);
         mmd_errf(err, errlen, "out of memory");
@@ -349,8 +352,8 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
         n += (size_t)is(c, "ContinuousStateDerivative");
         md->n_event_indicators += (unsigned)is(c, "EventIndicator");
     }
-    md->state = calloc(n ? n : 1, sizeof *md->state);
-    md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
+    md->state = mmd_xcalloc(n ? n : 1, sizeof *md->state);
+    md->deriv = mmd_xcalloc(n ? n : 1, sizeof *md->deriv);
     if (!md->state || !md->deriv) {
         mmd_errf(err, errlen, "out of memory");
         return -1;
@@ -394,8 +397,8 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
         return read_states3(md, ms, err, errlen);
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next)
         n += (size_t)is(c, "Unknown");
-    md->state = calloc(n ? n : 1, sizeof *md->state);
-    md->deriv = calloc(n ? n : 1, sizeof *md->deriv);
+    md->state = mmd_xcalloc(n ? n : 1, sizeof *md->state);
+    md->deriv = mmd_xcalloc(n ? n : 1, sizeof *md->deriv);
     if (!md->state || !md->deriv) {
         mmd_errf(err, errlen, "out of memory");
         return -1;
@@ -498,6 +501,16 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     return 0;
 }
 
+/* libxml2 allocates through the host's allocation path (mem.h), so a
+ * failure inside the parser marks the run out of memory.  The functions
+ * are libc's underneath: memory from before the switch frees alike. */
+static pthread_once_t xml_mem_once = PTHREAD_ONCE_INIT;
+
+static void xml_mem_setup(void)
+{
+    xmlMemSetup(free, mmd_xmalloc, mmd_xrealloc, mmd_xstrdup);
+}
+
 int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
                     size_t errlen)
 {
@@ -506,9 +519,10 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
     int rc;
 
     memset(md, 0, sizeof *md);
+    pthread_once(&xml_mem_once, xml_mem_setup);
     ctxt = xmlNewParserCtxt();
     if (!ctxt) {
-        mmd_errf(err, errlen, "xmlNewParserCtxt failed");
+        mmd_nomem_printf(err, errlen, "out of memory reading %s", path);
         return -1;
     }
     /* No XML_PARSE_NOENT, XML_PARSE_DTDLOAD or XML_PARSE_DTDATTR: entities
@@ -518,7 +532,10 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
                               XML_PARSE_NOWARNING);
     if (!doc) {
         const xmlError *e = xmlCtxtGetLastError(ctxt);
-        if (e && e->code == XML_IO_LOAD_ERROR)
+        if (mmd_nomem_seen() || (e && e->code == XML_ERR_NO_MEMORY))
+            mmd_nomem_printf(err, errlen, "out of memory reading "
+                                          "modelDescription.xml");
+        else if (e && e->code == XML_IO_LOAD_ERROR)
             mmd_errf(err, errlen, "no modelDescription.xml in the archive");
         else
             mmd_errf(err, errlen,

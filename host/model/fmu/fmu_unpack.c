@@ -398,7 +398,11 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
     src = zip_source_buffer_create(buf, len, 0, &ze);
     za = src ? zip_open_from_source(src, ZIP_RDONLY, &ze) : NULL;
     if (!za) {
-        mmd_errf(err, errlen, "not a zip archive (%s)", zip_error_strerror(&ze));
+        if (zip_error_code_zip(&ze) == ZIP_ER_MEMORY)
+            mmd_nomem_printf(err, errlen, "out of memory opening the archive");
+        else
+            mmd_errf(err, errlen, "not a zip archive (%s)",
+                     zip_error_strerror(&ze));
         if (src)
             zip_source_free(src);
         zip_error_fini(&ze);
