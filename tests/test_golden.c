@@ -25,19 +25,45 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "cli.h"
-
 #define MMD BUILD_DIR "/mmd"
 #define GOLDEN "tests/golden"
 
 #define COL_RTOL 1e-8
 #define MET_RTOL 1e-8
 
+static char *slurp(const char *path)
+{
+    FILE *fp = fopen(path, "rb");
+    char *buf;
+    long n;
+
+    if (!fp)
+        return NULL;
+    fseek(fp, 0, SEEK_END);
+    n = ftell(fp);
+    fseek(fp, 0, SEEK_SET);
+    buf = malloc((size_t)n + 1);
+    if (buf && fread(buf, 1, (size_t)n, fp) != (size_t)n) {
+        free(buf);
+        buf = NULL;
+    }
+    if (buf)
+        buf[n] = '\0';
+    fclose(fp);
+    return buf;
+}
+
 /* The first line a shell command prints, without its newline. */
 static void first_line(const char *cmd, char *out, size_t len)
 {
-    (void)cli_pipe(cmd, 0, out, len);
+    FILE *p = popen(cmd, "r");
+
+    out[0] = '\0';
+    cr_assert(p, "%s", cmd);
+    if (!fgets(out, (int)len, p))
+        out[0] = '\0';
     out[strcspn(out, "\n")] = '\0';
+    pclose(p);
 }
 
 /* One model's paper grid into a fresh folder; returns the folder. */
@@ -92,7 +118,7 @@ static int number(const char *s, double *v)
 /* The same summary tools/golden-update computes with awk, in row order. */
 static int summarize(const char *csv, struct column *c)
 {
-    char *text = cli_slurp(csv, NULL), *save = NULL, *line;
+    char *text = slurp(csv), *save = NULL, *line;
     int nc = 0;
 
     cr_assert_not_null(text, "%s", csv);
@@ -150,7 +176,7 @@ static void compare_columns(const char *model, const char *csv)
     int nc = summarize(csv, c), bad = 0, seen = 0;
 
     snprintf(path, sizeof path, GOLDEN "/%s/columns.txt", model);
-    gold = cli_slurp(path, NULL);
+    gold = slurp(path);
     cr_assert_not_null(gold, "%s missing: run tools/golden-update", path);
     for (char *l = strtok_r(gold, "\n", &save); l; l = strtok_r(NULL, "\n", &save)) {
         char kind[8], name[64], word[64];
@@ -271,8 +297,8 @@ static void compare_metrics(const char *model, const char *dir)
 
     snprintf(path, sizeof path, "%s/metrics.json", dir);
     snprintf(gpath, sizeof gpath, GOLDEN "/%s/metrics.json", model);
-    got_text = cli_slurp(path, NULL);
-    want_text = cli_slurp(gpath, NULL);
+    got_text = slurp(path);
+    want_text = slurp(gpath);
     cr_assert_not_null(got_text, "%s", path);
     cr_assert_not_null(want_text, "%s missing: run tools/golden-update", gpath);
     got = cJSON_Parse(got_text);
@@ -294,7 +320,7 @@ static void compare_hash(const char *model, const char *dir)
     char *p;
 
     first_line("tools/golden-update --platform", here, sizeof here);
-    p = cli_slurp(GOLDEN "/platform", NULL);
+    p = slurp(GOLDEN "/platform");
     cr_assert_not_null(p, GOLDEN "/platform missing: run tools/golden-update");
     snprintf(there, sizeof there, "%.*s", (int)strcspn(p, "\n"), p);
     free(p);
@@ -306,7 +332,7 @@ static void compare_hash(const char *model, const char *dir)
     snprintf(cmd, sizeof cmd, "cd %s && sha256sum mmd.csv", dir);
     first_line(cmd, got, sizeof got);
     snprintf(path, sizeof path, GOLDEN "/%s/mmd.csv.sha256", model);
-    p = cli_slurp(path, NULL);
+    p = slurp(path);
     cr_assert_not_null(p, "%s missing: run tools/golden-update", path);
     snprintf(want, sizeof want, "%.*s", (int)strcspn(p, "\n"), p);
     free(p);
