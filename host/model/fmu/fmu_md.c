@@ -2,6 +2,7 @@
  * fmu_md.c -- modelDescription.xml of an FMI 2.0 FMU (see fmu_md.h).
  */
 #include "model/fmu/fmu_md.h"
+#include "base/infile.h"
 #include "base/log.h"
 #include "base/num.h"
 #include "base/mem.h"
@@ -17,6 +18,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 static int is(const xmlNode *n, const char *name)
 {
@@ -501,6 +503,10 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     return 0;
 }
 
+/* The largest modelDescription.xml read: far beyond any real FMU's
+ * (tens of kB to a few MB), well within libxml2's int sizes. */
+#define MMD_FMU_MD_MAX_BYTES (64u << 20)
+
 /* libxml2 allocates through the host's allocation path (mem.h), so a
  * failure inside the parser marks the run out of memory.  The functions
  * are libc's underneath: memory from before the switch frees alike. */
@@ -514,6 +520,8 @@ static void xml_mem_setup(void)
 int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
                     size_t errlen)
 {
+    char why[1200], *text;
+    size_t len;
     xmlParserCtxtPtr ctxt;
     xmlDocPtr doc;
     int rc;
@@ -527,16 +535,33 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
     }
     /* No XML_PARSE_NOENT, XML_PARSE_DTDLOAD or XML_PARSE_DTDATTR: entities
      * stay unexpanded and no external subset is fetched. */
-    doc = xmlCtxtReadFile(ctxt, path, NULL,
-                          XML_PARSE_NONET | XML_PARSE_NOERROR |
-                              XML_PARSE_NOWARNING);
+    /* Read whole through the host's reader (bounded, regular files only,
+     * its failures told as ours), then parsed from memory: libxml2 does
+     * no file I/O of its own. */
+    if (access(path, F_OK) != 0 && errno == ENOENT) {
+        mmd_errf(err, errlen, "no modelDescription.xml in the archive");
+        xmlFreeParserCtxt(ctxt);
+        return -1;
+    }
+    text = mmd_infile_read(path, MMD_FMU_MD_MAX_BYTES, &len, why, sizeof why);
+    if (!text) {
+        if (mmd_nomem_seen())
+            mmd_nomem_printf(err, errlen, "out of memory reading "
+                                          "modelDescription.xml");
+        else
+            mmd_errf(err, errlen, "%s", why);
+        xmlFreeParserCtxt(ctxt);
+        return -1;
+    }
+    doc = xmlCtxtReadMemory(ctxt, text, (int)len, path, NULL,
+                            XML_PARSE_NONET | XML_PARSE_NOERROR |
+                                XML_PARSE_NOWARNING);
+    free(text);
     if (!doc) {
         const xmlError *e = xmlCtxtGetLastError(ctxt);
         if (mmd_nomem_seen() || (e && e->code == XML_ERR_NO_MEMORY))
             mmd_nomem_printf(err, errlen, "out of memory reading "
                                           "modelDescription.xml");
-        else if (e && e->code == XML_IO_LOAD_ERROR)
-            mmd_errf(err, errlen, "no modelDescription.xml in the archive");
         else
             mmd_errf(err, errlen,
                  "modelDescription.xml is not well-formed XML (line %d: %s)",
