@@ -5,7 +5,8 @@
 #   make run        install missing Debian packages, build, draw the default MMD
 #   make test       install missing packages, build, run every test
 #   make san        the same tests under AddressSanitizer + UBSan (build-san/)
-#   make bench      time the paper grid (tools/bench.sh)
+#   make bench      time the paper grid (tools/bench.sh); BASE=REV make bench:
+#                   paired ratios against REV (tools/bench-base.sh)
 #   make install    mmd, the shipped plugins and the plugin kit under PREFIX
 #                   (default /usr/local; DESTDIR= for staging); make uninstall
 #
@@ -81,9 +82,13 @@ STRICT_WARN = -Wconversion -Wcast-qual -Wwrite-strings -Wundef \
 strict: deps
 	@$(MAKE) --no-print-directory BUILD=build-strict WARN="$(WARN) $(STRICT_WARN)" all
 
+# BASE=REV make bench: this build against REV, built in a temporary
+# worktree, in paired interleaved runs (tools/bench-base.sh), instead of the
+# tables of tools/bench.sh.
 bench: deps
 	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
-	@BUILD=$(BUILD) tools/bench.sh
+	@if [ -n "$(BASE)" ]; then BUILD=$(BUILD) BASE=$(BASE) tools/bench-base.sh; \
+	 else BUILD=$(BUILD) tools/bench.sh; fi
 
 clean:
 	rm -rf build build-san build-strict
