@@ -44,6 +44,7 @@ static void base_params(struct tire_params *t, int model)
     t->vertical_damping = 0.0;
     t->rolling_resistance = 0.01;
     t->mu_scale = 1.0;
+    t->scale = (struct tire_scale){1, 1, 1, 1, 1, 1, 1, 1, 1};
 }
 
 static void setup_mf(struct tire_params *t, const char *file,
@@ -791,4 +792,88 @@ Test(tire_setup, overrides_and_scales)
     tire_forces(&t, TIRE_RIGHT, 0.0, 0.1, 0.1, 0.0, &fx, &fy);
     cr_expect(fx == 0.0 && fy == 0.0);
     cr_expect_eq(tire_fy_pure(&t, TIRE_RIGHT, -10.0, 0.1, 0.0), 0.0);
+}
+
+/* ---- The MF scaling factors as vehicle parameters -------------------- */
+
+#include "vehicle_model.h"
+
+/* Kya of the Sedan file (MF 5.2, gamma = 0), transcribed here from
+ * docs/models.md §1.2 with the file's PKY1, PKY2, FNOMIN, LFZO and LKY:
+ * PKY1 Fz0' sin(2 atan(Fz / (PKY2 Fz0'))) LKY. */
+static double sedan_kya(double fz)
+{
+    double fz0 = 4850.0 * 0.81;
+
+    return fabs(-21.92 * fz0 * sin(2.0 * atan(fz / (2.0012 * fz0))) * 1.0);
+}
+
+/* A shared-vehicle instance (the 3-DOF's table) with `n` settings, set
+ * up; its accepted parameters and derived values are returned. */
+static struct vehicle_model *scaled_car(const char *const (*kv)[2], size_t n)
+{
+    char err[1600] = "";
+    struct vehicle_model *v = vehicle_model_create(
+        sizeof *v, NULL, "test", VEHICLE_USER_14DOF, 0, err, sizeof err);
+    struct vehicle_params p;
+    struct vehicle_derived d;
+
+    cr_assert_not_null(v, "%s", err);
+    for (size_t i = 0; i < n; i++)
+        cr_assert_eq(vehicle_model_set_param(v, kv[i][0], kv[i][1], err,
+                                             sizeof err), 0, "%s", err);
+    cr_assert_eq(vehicle_model_prepare(v, &p, &d, err, sizeof err), 0, "%s",
+                 err);
+    vehicle_model_accept(v, &p, &d);
+    return v;
+}
+
+Test(tire_scale, lky_scales_the_front_cornering_stiffness_at_the_static_load)
+{
+    static const char *const lky[][2] = {{"tire.front.scale.lky", "1.3"}};
+    struct vehicle_model *v;
+    /* the Big Car's static loads, from its Table 3 values */
+    double m = 1527 + 100 + 80, L = 2.69, a = 1.014, b = L - a;
+    double fz_front = m * MMD_GRAVITY * b / (2 * L);
+    double fz_rear = m * MMD_GRAVITY * a / (2 * L);
+
+    /* the transcription reproduces MFeval's Kya rows first */
+    for (size_t i = 0; i < sizeof sedan_rows / sizeof sedan_rows[0]; i++)
+        if (sedan_rows[i].gamma == 0.0)
+            expect_rel(sedan_kya(sedan_rows[i].fz), fabs(sedan_rows[i].kya),
+                       REL, "transcribed Kya");
+    v = scaled_car(lky, 1);
+    expect_rel(v->d.fz_static[0], fz_front, 1e-12, "front static load");
+    expect_rel(tire_cornering_stiffness(&v->p.tire[0], fz_front),
+               1.3 * sedan_kya(fz_front), REL, "front Kya at LKY 1.3");
+    expect_rel(tire_cornering_stiffness(&v->p.tire[1], fz_rear),
+               sedan_kya(fz_rear), REL, "rear Kya untouched");
+    vehicle_model_destroy(v);
+}
+
+Test(tire_scale, lmuy_scales_the_peak_friction_and_every_factor_arrives)
+{
+    static const char *const kv[][2] = {
+        {"tire.front.scale.lmuy", "0.8"}, {"tire.front.scale.lcy", "1.1"},
+        {"tire.front.scale.ley", "0.5"},  {"tire.front.scale.lhy", "0"},
+        {"tire.front.scale.lvy", "2"},    {"tire.front.scale.lkx", "1.2"},
+        {"tire.front.scale.lmux", "0.9"}, {"tire.front.scale.lcx", "1.05"},
+        {"tire.front.mu_scale", "0.5"}};
+    struct vehicle_model *v = scaled_car(kv, sizeof kv / sizeof kv[0]);
+    const struct tire_mf *f = &v->p.tire[0].mf, *r = &v->p.tire[1].mf;
+
+    for (size_t i = 0; i < sizeof sedan_rows / sizeof sedan_rows[0]; i++)
+        expect_rel(tire_mu_y(&v->p.tire[0], sedan_rows[i].fz),
+                   0.8 * 0.5 * sedan_rows[i].muy, REL, "front muy");
+    /* the Sedan file's own factors are all 1 but LFZO */
+    cr_expect_eq(f->lcy, 1.1);
+    cr_expect_eq(f->ley, 0.5);
+    cr_expect_eq(f->lhy, 0.0);
+    cr_expect_eq(f->lvy, 2.0);
+    cr_expect_eq(f->lkx, 1.2);
+    cr_expect_eq(f->lmux, 0.9);
+    cr_expect_eq(f->lcx, 1.05);
+    cr_expect_eq(r->lcy, 1.0);
+    cr_expect_eq(r->lmuy, 1.0);
+    vehicle_model_destroy(v);
 }

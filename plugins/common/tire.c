@@ -119,6 +119,15 @@ int tire_setup(struct tire_params *t, char *err, size_t errlen,
     if (tire_mf_load(&t->mf, t->file, err, errlen) < 0 ||
         check_mf(t, err, errlen) < 0)
         return -1;
+    t->mf.lky *= t->scale.lky;
+    t->mf.lmuy *= t->scale.lmuy;
+    t->mf.lcy *= t->scale.lcy;
+    t->mf.ley *= t->scale.ley;
+    t->mf.lhy *= t->scale.lhy;
+    t->mf.lvy *= t->scale.lvy;
+    t->mf.lkx *= t->scale.lkx;
+    t->mf.lmux *= t->scale.lmux;
+    t->mf.lcx *= t->scale.lcx;
     if (!t->pure_slip_only && (!t->mf.has_combined_x || !t->mf.has_combined_y)) {
         int nx = !t->mf.has_combined_x, ny = !t->mf.has_combined_y;
         warnf(warn, warn_ctx, "%s has no combined-slip coefficients for %s "

@@ -129,6 +129,11 @@ struct tire_params {
     double mu_scale;              /* multiplies the friction (LMUX, LMUY)   */
     double pressure;              /* Pa, MF 6.1 only; 0 = file's INFLPRES   */
     char file[1024];              /* .tir path, or "builtin:NAME.tir"       */
+    /* mf: multipliers of the file's scaling factors (1 = as the file);
+     * tire_setup() folds them into mf (LMUX and LMUY times mu_scale too). */
+    struct tire_scale {
+        double lky, lmuy, lcy, ley, lhy, lvy, lkx, lmux, lcx;
+    } scale;
     int pure_slip_only;           /* set by a model that never calls
                                      tire_forces(): no combined-slip warning */
     /* filled by tire_setup(): */

@@ -48,7 +48,25 @@
     X(PK_REAL, S ".mu_scale", "", "1", 0.01, 5, NULL, IGN_NONE,               \
       tire[A].mu_scale, "multiplies the tire friction; 1 = as the file")      \
     X(PK_REAL, S ".pressure", "Pa", "0", 0, 1e7, NULL, IGN_NONE,              \
-      tire[A].pressure, "MF 6.1 inflation pressure; 0 = the file's INFLPRES")
+      tire[A].pressure, "MF 6.1 inflation pressure; 0 = the file's INFLPRES") \
+    X(PK_REAL, S ".scale.lky", "", "1", 0.01, 100, NULL, IGN_NONE, \
+      tire[A].scale.lky, "mf: multiplies the file's LKY, Fy cornering stiffness (Kya)") \
+    X(PK_REAL, S ".scale.lmuy", "", "1", 0.01, 100, NULL, IGN_NONE, \
+      tire[A].scale.lmuy, "mf: multiplies the file's LMUY, Fy peak friction (muy)") \
+    X(PK_REAL, S ".scale.lcy", "", "1", 0.01, 100, NULL, IGN_NONE, \
+      tire[A].scale.lcy, "mf: multiplies the file's LCY, Fy shape factor (Cy)") \
+    X(PK_REAL, S ".scale.ley", "", "1", 0, 100, NULL, IGN_NONE, \
+      tire[A].scale.ley, "mf: multiplies the file's LEY, Fy curvature factor (Ey)") \
+    X(PK_REAL, S ".scale.lhy", "", "1", 0, 100, NULL, IGN_NONE, \
+      tire[A].scale.lhy, "mf: multiplies the file's LHY, Fy horizontal shift (SHy)") \
+    X(PK_REAL, S ".scale.lvy", "", "1", 0, 100, NULL, IGN_NONE, \
+      tire[A].scale.lvy, "mf: multiplies the file's LVY, Fy vertical shift (SVy)") \
+    X(PK_REAL, S ".scale.lkx", "", "1", 0.01, 100, NULL, IGN_3DOF, \
+      tire[A].scale.lkx, "mf: multiplies the file's LKX, Fx slip stiffness (Kxk)") \
+    X(PK_REAL, S ".scale.lmux", "", "1", 0.01, 100, NULL, IGN_3DOF, \
+      tire[A].scale.lmux, "mf: multiplies the file's LMUX, Fx peak friction (mux)") \
+    X(PK_REAL, S ".scale.lcx", "", "1", 0.01, 100, NULL, IGN_3DOF, \
+      tire[A].scale.lcx, "mf: multiplies the file's LCX, Fx shape factor (Cx)")
 
 /* X(kind, name, unit, default, min, max, choices, ignored-by, field, doc) */
 #define VEHICLE_PARAMS(X)                                                     \

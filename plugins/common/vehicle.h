@@ -82,7 +82,7 @@ const struct param_table *vehicle_param_table(enum vehicle_user user);
 
 /* The same tables' parameter arrays, for a plugin's static descriptor
  * (n_params, params must be constant expressions there). */
-#define VEHICLE_N_PARAMS 47
+#define VEHICLE_N_PARAMS 65
 extern const struct mmd_param vehicle_params_3dof[VEHICLE_N_PARAMS];
 extern const struct mmd_param vehicle_params_14dof[VEHICLE_N_PARAMS];
 
