@@ -12,7 +12,9 @@
  *     delta-line, inside the grid and past it; the linear bicycle's axle
  *     forces grow to the limit on every line: "not reached";
  *   - the largest trim AY against dense scans of CN = 0 across the
- *     delta-lines near the fold.
+ *     delta-lines near the fold;
+ *   - LKY = 1.3 on the front: K of both models moves as the steady
+ *     bicycle's linearisation, written here, predicts.
  */
 #include <criterion/criterion.h>
 
@@ -299,4 +301,137 @@ Test(trim, largest_trim_ay_is_the_fold_of_dense_scans, .timeout = 60)
               ay_max, scan);
     cr_expect(scan <= ay_max + 1e-6, "a scan went past the fold: %.6f > %.6f",
               scan, ay_max);
+}
+
+/* ---- LKY on the front moves K as the bicycle's linearisation says ---- */
+
+#include "tire.h"
+#include "vehicle.h"
+
+/* The headline K (deg/g) of model on the Big Car, with sets, from the
+ * dedicated origin solve on a small steady grid. */
+static double k_of(const char *model, const char *const *sets)
+{
+    struct job j;
+    struct mmd_analysis a;
+    char err[256] = "";
+    double k;
+
+    run_job_with(&j, model, "vehicles/bigcar.ini", "-1:1:1", "-0.5:0.5:0.5",
+                 "1", MMD_METHOD_STEADY, sets);
+    cr_assert_eq(mmd_analyze(&j.d, &a, err, sizeof err), 0, "%s", err);
+    cr_assert_eq(mmd_diagram_alloc_states(&j.d, j.run.inst[0].nx), 0);
+    cr_assert_eq(mmd_dedicated_apply(&j.run.inst[0], &j.run.solver, &j.d, &a,
+                                     err, sizeof err), 0, "%s", err);
+    cr_assert(a.dedicated && a.dedicated->origin.ok);
+    k = a.headline.understeer_gradient_deg_per_g;
+    done(&j, &a);
+    return k;
+}
+
+/* One Sedan tire (the Big Car's default) with LKY times lky. */
+static void sedan(struct tire_params *t, double lky)
+{
+    char err[1400];
+
+    memset(t, 0, sizeof *t);
+    t->model = TIRE_MF;
+    t->vertical_stiffness = 220000;
+    t->mu_scale = 1;
+    t->pure_slip_only = 1;
+    t->scale = (struct tire_scale){lky, 1, 1, 1, 1, 1, 1, 1, 1};
+    snprintf(t->file, sizeof t->file, "vehicles/tires/Sedan_Pac02Tire.tir");
+    cr_assert_eq(tire_setup(t, err, sizeof err, NULL, NULL), 0, "%s", err);
+}
+
+/* An axle of two Sedan tires (left and right, mirrored) at static load
+ * fz each, linearised at alpha = 0, AY = 0: Fy_axle = -c alpha + g ay,
+ * with c the summed slopes and g the first-order effect of the lateral
+ * load transfer (lambda N per m/s2 onto the right tire in a left turn)
+ * on the file's offsets, which no longer cancel between the sides.  By
+ * central differences of the tire module (checked against MFeval in
+ * test_tire). */
+static void axle_lin(double fz, double lambda, double lky, double *c,
+                     double *g)
+{
+    struct tire_params t;
+    double h = 1e-6, hz = 1e-2;
+
+    sedan(&t, lky);
+    *c = 0;
+    for (int side = -1; side <= 1; side += 2)
+        *c += -(tire_fy_pure(&t, side, fz, h, 0) -
+                tire_fy_pure(&t, side, fz, -h, 0)) / (2 * h);
+    *g = lambda *
+         ((tire_fy_pure(&t, TIRE_RIGHT, fz + hz, 0, 0) -
+           tire_fy_pure(&t, TIRE_RIGHT, fz - hz, 0, 0)) -
+          (tire_fy_pure(&t, TIRE_LEFT, fz + hz, 0, 0) -
+           tire_fy_pure(&t, TIRE_LEFT, fz - hz, 0, 0))) / (2 * hz);
+}
+
+/* The steady bicycle's K, deg/g: delta = L ay/V^2 - alpha_f + alpha_r,
+ * the axle forces m ay b/L and m ay a/L from the two balances. */
+static double k_bicycle(double lky_front)
+{
+    struct vehicle_params p;
+    struct vehicle_derived d;
+    char err[256] = "";
+    struct tire_params t;
+    double cf, gf, cr, gr, m, L, n_d, k0, k, v = 70 / MMD_KPH_PER_MPS;
+
+    cr_assert_eq(param_defaults(vehicle_param_table(VEHICLE_USER_3DOF), &p,
+                                err, sizeof err), 0, "%s", err);
+    cr_assert_eq(vehicle_derive(&p, &d, err, sizeof err), 0, "%s", err);
+    m = d.mass;
+    L = d.a + d.b;
+    axle_lin(d.fz_static[0], d.load_transfer[0], lky_front, &cf, &gf);
+    axle_lin(d.fz_static[1], d.load_transfer[1], 1.0, &cr, &gr);
+    sedan(&t, lky_front);
+    /* The front tires' offsets at alpha = 0 (equal and opposite) turn
+     * with the steer: their body-x parts, at +-T/2, make a yaw moment
+     * n_d delta, n_d = T Fy_left(0). */
+    n_d = p.track_front * tire_fy_pure(&t, TIRE_LEFT, d.fz_static[0], 0, 0);
+    k0 = (m * d.b / L - gf) / cf - (m * d.a / L - gr) / cr;
+    /* a Fy_f - b Fy_r + n_d delta = 0 with Fy_f + Fy_r = m ay gives
+     * delta (1 + n_d/L (1/cf + 1/cr)) = ay (L/V^2 + k0) */
+    k = (L / (v * v) + k0) / (1 + n_d / L * (1 / cf + 1 / cr)) -
+        L / (v * v);
+    return k * MMD_GRAVITY * MMD_DEG_PER_RAD;
+}
+
+Test(origin, front_lky_moves_k_as_the_bicycle_linearisation_predicts,
+     .timeout = 120)
+{
+    /* Without rolling resistance and with an open differential, the
+     * models at AY -> 0 are the steady bicycle of k_bicycle(); the
+     * vehicle's load transfer comes from vehicle_derive (test_vehicle
+     * checks it against docs/models.md §4). */
+    static const char *const base[] = {
+        "tire.front.rolling_resistance=0", "tire.rear.rolling_resistance=0",
+        "driveline.diff_coupling=0", NULL};
+    static const char *const scaled[] = {
+        "tire.front.rolling_resistance=0", "tire.rear.rolling_resistance=0",
+        "driveline.diff_coupling=0", "tire.front.scale.lky=1.3", NULL};
+    static const char *const models[] = {"bicycle3dof", "multibody14"};
+    double k_pred = k_bicycle(1.0), k13_pred = k_bicycle(1.3);
+
+    for (int i = 0; i < 2; i++) {
+        char path[256];
+        double k1, k13;
+
+        snprintf(path, sizeof path, BUILD_DIR "/plugins/%s.so", models[i]);
+        k1 = k_of(path, base);
+        k13 = k_of(path, scaled);
+        cr_expect(fabs((k13 - k1) - (k13_pred - k_pred)) < 1e-4,
+                  "%s: K %.9g -> %.9g deg/g moved %.9g, predicted %.9g "
+                  "(%.9g -> %.9g)", models[i], k1, k13, k13 - k1,
+                  k13_pred - k_pred, k_pred, k13_pred);
+        if (i == 0) /* the 3-DOF is that bicycle, not only its move */
+            cr_expect(fabs(k1 - k_pred) < 1e-4 && fabs(k13 - k13_pred) < 1e-4,
+                      "bicycle3dof: K %.9g, %.9g; predicted %.9g, %.9g", k1,
+                      k13, k_pred, k13_pred);
+        cr_log_info("%s: K %.9g -> %.9g deg/g moved %.9g, predicted %.9g "
+                  "(%.9g -> %.9g)", models[i], k1, k13, k13 - k1,
+                  k13_pred - k_pred, k_pred, k13_pred);
+    }
 }
