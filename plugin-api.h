@@ -140,7 +140,7 @@ extern "C" {
 #endif
 
 #define MMD_ABI_VERSION_MAJOR 1
-#define MMD_ABI_VERSION_MINOR 2
+#define MMD_ABI_VERSION_MINOR 3
 
 #if defined(_WIN32)
 #define MMD_EXPORT __declspec(dllexport)
@@ -271,7 +271,9 @@ enum mmd_param_kind {
 
 /* Parameter flags. */
 #define MMD_PARAM_UNUSED 1u /* accepted so one vehicle file can serve several
-                               models, but has no effect in this one        */
+                               models, but has no effect in this one: the
+                               host refuses it from the command line or a
+                               scenario (a vehicle file may carry it)     */
 
 struct mmd_param {
     const char *name;          /* "section.key", e.g. "vehicle.wheelbase"    */
@@ -408,6 +410,23 @@ struct mmd_model {
      * do the same.  Returns as create(). */
     void *(*create2)(const struct mmd_model *self, const struct mmd_host *host,
                      char *err, size_t errlen);
+
+    /* ---- Added in ABI 1.3 ---- */
+
+    /* [main-thread] Optional, may be NULL: whether parameter `name` has
+     * no effect under the values the last successful setup() accepted,
+     * where MMD_PARAM_UNUSED (which says "never") cannot tell: a linear
+     * tire's cornering stiffness while the tire model is mf, say.
+     * Returns 1 when it has none, with one sentence in why (whylen bytes)
+     * naming what would have an effect ("the MF tire takes its cornering
+     * stiffness from the .tir file; scale it with
+     * tire.front.scale.lky"); 0 when it has an effect or the model cannot
+     * tell; < 0 for an unknown name.  The host asks after setup() about
+     * each parameter the command line or a scenario set, and refuses the
+     * run when one has no effect; values from a vehicle file, which
+     * several models share, are not asked about. */
+    int (*param_inert)(void *instance, const char *name, char *why,
+                       size_t whylen);
 };
 
 /* [any-thread] The one symbol a plugin exports. */

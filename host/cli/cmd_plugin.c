@@ -323,6 +323,7 @@ static int check(int argc, char **argv)
             code = MMD_EXIT_CONFIG;
             goto out;
         }
+        mmd_settings_mark_vehicle(&file);
         /* the file first, so --set overrides it */
         for (size_t k = 0; k < settings.n; k++)
             mmd_settings_put(&file, settings.v[k].key, settings.v[k].value,

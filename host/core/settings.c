@@ -66,7 +66,14 @@ int mmd_settings_put(struct mmd_settings *s, const char *key,
     strcpy(st->file, file);
     st->line = line;
     st->used = 0;
+    st->vehicle = 0;
     return 0;
+}
+
+void mmd_settings_mark_vehicle(struct mmd_settings *s)
+{
+    for (size_t i = 0; i < s->n; i++)
+        s->v[i].vehicle = 1;
 }
 
 struct ini_ctx {

@@ -18,6 +18,9 @@ struct mmd_setting {
     char file[1024];   /* "" for the command line                */
     int line;          /* 0 for the command line                 */
     int used;          /* set once something consumed the value  */
+    int vehicle;       /* from a vehicle file (mmd_settings_mark_vehicle),
+                          which several models share: its keys may be
+                          ones this model does not use              */
 };
 
 struct mmd_settings {
@@ -30,6 +33,10 @@ void mmd_settings_free(struct mmd_settings *s);
 /* Add or replace.  Returns 0 or -1 (too long, out of memory). */
 int mmd_settings_put(struct mmd_settings *s, const char *key,
                      const char *value, const char *file, int line);
+
+/* Mark every setting now in s as a vehicle file's (a later put of the
+ * same key clears the mark). */
+void mmd_settings_mark_vehicle(struct mmd_settings *s);
 
 /* Drop a key if present. */
 void mmd_settings_remove(struct mmd_settings *s, const char *key);

@@ -36,6 +36,7 @@ enum mmd_call {
     MMD_CALL_DERIVATIVES,
     MMD_CALL_OUTPUTS,
     MMD_CALL_DESTROY,
+    MMD_CALL_PARAM_INERT,
     MMD_CALL_COUNT
 };
 extern const char *const mmd_call_names[MMD_CALL_COUNT];
@@ -185,6 +186,24 @@ static inline int mmd_model_get_constants(const struct mmd_model *m,
 
     mmd_call_enter(MMD_CALL_GET_CONSTANTS);
     rc = m->get_constants(inst, k);
+    mmd_call_done();
+    return rc;
+}
+
+/* param_inert() when the descriptor has it (ABI 1.3) and it is not
+ * NULL, else 0 (the model does not say). */
+static inline int mmd_model_param_inert(const struct mmd_model *m,
+                                        void *inst, const char *name,
+                                        char *why, size_t whylen)
+{
+    int (*fn)(void *, const char *, char *, size_t) =
+        MMD_MODEL_FIELD(m, param_inert);
+    int rc;
+
+    if (!fn)
+        return 0;
+    mmd_call_enter(MMD_CALL_PARAM_INERT);
+    rc = fn(inst, name, why, whylen);
     mmd_call_done();
     return rc;
 }

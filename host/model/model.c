@@ -200,6 +200,45 @@ static void blame(const struct mmd_settings *s, const char *const *host_sections
              others[0] ? "; also " : "", others, others[0] ? "" : "");
 }
 
+/* A setting of the command line or a scenario that has no effect in this
+ * model, as its UNUSED flag or its param_inert() says, is an error
+ * naming what would have one; a vehicle file's is not (several models
+ * share the file).  0, or -1 with the message. */
+static int check_inert(const struct mmd_instance *mi,
+                       const struct mmd_settings *s,
+                       const char *const *host_sections, char *err,
+                       size_t errlen)
+{
+    const struct mmd_model *m = mi->m;
+
+    for (size_t i = 0; i < s->n; i++) {
+        const struct mmd_setting *st = &s->v[i];
+        const struct mmd_param *p;
+        char why[1024] = "", where[1100];
+
+        if (st->vehicle || mmd_is_host_key(st->key, host_sections) ||
+            !(p = find_param(m, st->key)))
+            continue;
+        mmd_setting_where(st, where, sizeof where);
+        if (p->flags & MMD_PARAM_UNUSED) {
+            mmd_errf(err, errlen, "%s%s has no effect in model %s (`mmd "
+                     "plugin info %s` marks it UNUSED): remove it, or run a "
+                     "model that uses it (a vehicle file, which several "
+                     "models share, may carry it)", where, st->key, m->name,
+                     m->name);
+            return -1;
+        }
+        if (mmd_model_param_inert(m, mi->inst, st->key, why, sizeof why) ==
+            1) {
+            mmd_errf(err, errlen, "%s%s has no effect in model %s: %s",
+                     where, st->key, m->name,
+                     why[0] ? why : "the model says so (no reason given)");
+            return -1;
+        }
+    }
+    return 0;
+}
+
 int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
                         struct mmd_settings *settings,
                         const char *const *host_sections, int *exit_code,
@@ -274,6 +313,10 @@ int mmd_instance_create(struct mmd_instance *mi, const struct mmd_plugin *pl,
     }
     if (check_readable(mi, err, errlen) < 0)
         goto fail;
+    if (check_inert(mi, settings, host_sections, err, errlen) < 0) {
+        *exit_code = MMD_EXIT_CONFIG;
+        goto fail;
+    }
     rc = mmd_model_get_constants(m, mi->inst, &mi->k);
     if (rc != 0 || check_constants(m, &mi->k, err, errlen) < 0) {
         if (!err[0])

@@ -589,6 +589,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
     if (run->vehicle_file[0]) {
         if (mmd_settings_read_ini(&run->settings, run->vehicle_file, err, sizeof err) < 0)
             goto fail;
+        mmd_settings_mark_vehicle(&run->settings);
         for (size_t i = 0; i < run->settings.n; i++)
             if (mmd_is_host_key(run->settings.v[i].key, mmd_host_sections)) {
                 mmd_setting_where(&run->settings.v[i], err, sizeof err);

@@ -473,6 +473,7 @@ static const struct mmd_model bicycle3dof = {
     .derivatives = bike_derivatives,
     .outputs = bike_outputs,
     .velocities = bike_velocities,
+    .param_inert = vehicle_model_param_inert,
 };
 
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index)

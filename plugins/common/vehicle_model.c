@@ -7,6 +7,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "params.h"
 #include "tire.h"
@@ -113,6 +114,75 @@ void vehicle_model_accept(struct vehicle_model *v,
     v->p = *p;
     v->d = *d;
     v->ready = 1;
+}
+
+int vehicle_model_param_inert(void *instance, const char *name, char *why,
+                              size_t whylen)
+{
+    static const char *const section[2] = {"tire.front", "tire.rear"};
+    static const char *const model_name[3] = {"linear", "pacejka89", "mf"};
+    const struct vehicle_model *v = instance;
+    const struct tire_params *t = NULL;
+    const char *key = NULL, *sec = NULL;
+    size_t n;
+    int model;
+
+    if (param_find(vehicle_param_table(v->user), name) < 0)
+        return -1;
+    if (!v->ready)
+        return 0;
+    for (int i = 0; i < 2 && !key; i++) {
+        n = strlen(section[i]);
+        if (strncmp(name, section[i], n) == 0 && name[n] == '.') {
+            key = name + n + 1;
+            sec = section[i];
+            t = &v->p.tire[i];
+        }
+    }
+    if (!key || !t)
+        return 0;
+    model = t->model;
+    if (model != TIRE_MF && (strcmp(key, "file") == 0 ||
+                             strcmp(key, "pressure") == 0 ||
+                             strncmp(key, "scale.", 6) == 0)) {
+        param_errf(why, whylen, "only the MF tire reads it, and %s.model is "
+                   "%s: set %s.model = mf to use it", sec, model_name[model],
+                   sec);
+        return 1;
+    }
+    if (model == TIRE_MF && strcmp(key, "cornering_stiffness") == 0) {
+        param_errf(why, whylen, "the MF tire takes its cornering stiffness "
+                   "from the .tir file; scale it with %s.scale.lky (or set "
+                   "%s.model = linear)", sec, sec);
+        return 1;
+    }
+    if (model == TIRE_MF && strcmp(key, "longitudinal_stiffness") == 0) {
+        param_errf(why, whylen, "the MF tire takes its slip stiffness from "
+                   "the .tir file; scale it with %s.scale.lkx (or set "
+                   "%s.model = linear)", sec, sec);
+        return 1;
+    }
+    if (model == TIRE_PACEJKA89 &&
+        (strcmp(key, "cornering_stiffness") == 0 ||
+         strcmp(key, "longitudinal_stiffness") == 0)) {
+        param_errf(why, whylen, "the pacejka89 tire has its own stiffnesses "
+                   "(docs/models.md §1.1): set %s.model = linear to use it, "
+                   "or mf with %s.scale.lky and scale.lkx to scale a .tir "
+                   "file's", sec, sec);
+        return 1;
+    }
+    if (model == TIRE_LINEAR && strcmp(key, "mu_scale") == 0) {
+        param_errf(why, whylen, "the linear tire has no friction limit: set "
+                   "%s.model = pacejka89 or mf to use it", sec);
+        return 1;
+    }
+    if (model == TIRE_MF && strcmp(key, "pressure") == 0 &&
+        t->mf.fittyp < 61) {
+        param_errf(why, whylen, "%s is MF 5.2, which has no pressure terms: "
+                   "pressure needs an MF 6.1 file (%s.file)", t->file, sec);
+        return 1;
+    }
+    return 0;
 }
 
 int vehicle_model_get_constants(void *instance, struct mmd_constants *c)

@@ -54,6 +54,13 @@ void vehicle_model_accept(struct vehicle_model *v,
 
 int vehicle_model_get_constants(void *instance, struct mmd_constants *c);
 
+/* plugin-api.h's param_inert(): the tire keys the chosen tire model does
+ * not read (the linear stiffnesses under mf or pacejka89, the file, the
+ * pressure and the MF scaling factors under linear or pacejka89, mu_scale
+ * under linear).  The flags of the table cover the rest. */
+int vehicle_model_param_inert(void *instance, const char *name, char *why,
+                              size_t whylen);
+
 /* A message to the host's log (dropped when the host gave none). */
 void vehicle_model_log(const struct vehicle_model *v, int level,
                        const char *fmt, ...)

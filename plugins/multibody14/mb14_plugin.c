@@ -159,6 +159,7 @@ static const struct mmd_model multibody14 = {
     .derivatives = mb_derivatives,
     .outputs = mb_outputs,
     .velocities = mb_velocities,
+    .param_inert = vehicle_model_param_inert,
 };
 
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index)
