@@ -176,12 +176,25 @@ static int first_time(const char *a, const char *b)
     return fresh;
 }
 
+static _Thread_local char model_last[MMD_LOG_MODEL_LAST_MAX];
+
+const char *mmd_log_model_last(void)
+{
+    return model_last;
+}
+
+void mmd_log_model_clear(void)
+{
+    model_last[0] = '\0';
+}
+
 void mmd_log_plugin(void *host_data, int level, const char *message)
 {
     const char *who = host_data ? (const char *)host_data : "plugin";
 
     if (!message)
         message = "(null)";
+    snprintf(model_last, sizeof model_last, "%s", message);
     if (first_time(who, message))
         mmd_log(level, "%s: %s", who, message);
 }

@@ -48,6 +48,14 @@ void mmd_log_share(void);
 /* Write a message into a caller's buffer err[errlen], the host's way of
  * handing an error up ("-1 with a message"); nothing when err is NULL or
  * errlen 0. */
+#define MMD_LOG_MODEL_LAST_MAX 320
+
+/* The last message a model logged (mmd_log_plugin) on this thread since
+ * mmd_log_model_clear(), at any level, or "": the sweep keeps it with
+ * the point that failed. */
+const char *mmd_log_model_last(void);
+void mmd_log_model_clear(void);
+
 void mmd_errf(char *err, size_t errlen, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)));
 

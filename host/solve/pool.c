@@ -52,6 +52,7 @@ int mmd_pool_map(struct sweep *sw, int jobs, char *err, size_t errlen)
     sw->sh = (struct shared *)m;
     off = align(sizeof *sw->sh);
     sw->rec = (struct wrec *)(m + off);
+    sw->n_rec = jobs;
     off += align((size_t)jobs * sizeof *sw->rec);
     sw->pts = (struct mmd_point *)(m + off);
     off += align(total * sizeof *sw->pts);

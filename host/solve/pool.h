@@ -15,6 +15,8 @@
 #include "solve/fit.h"
 #include "solve/sweep.h"
 #include "model/watch.h"
+#include "base/log.h"
+#include "core/point_status.h"
 
 /* Most converged neighbours a solver may ask to extrapolate from. */
 #define NHIST MMD_FIT_MAX
@@ -30,6 +32,13 @@ struct wrec {
     long k;             /* point along the line                         */
     int failed_run;     /* failed points in a row before k               */
     double cpu_s;       /* CPU time of the walks run in this slot, s     */
+    /* Per point status: the model's last message at the earliest failed
+     * point of that status this slot solved (point index + 1, 0: none),
+     * for the sweep's report. */
+    struct {
+        atomic_size_t p1;
+        char msg[MMD_LOG_MODEL_LAST_MAX];
+    } why[MMD_POINT_NUM_STATUSES];
 };
 
 /* The sweep's shared state: dispensers, counters, results. */
@@ -49,6 +58,7 @@ struct sweep {
     size_t total;
     struct shared *sh;
     struct wrec *rec;        /* one per worker                         */
+    int n_rec;
     struct mmd_point *pts;   /* total results, y into ys               */
     double *ys;              /* total * n_out                          */
     double *xs;              /* total * n: converged solutions         */

@@ -120,6 +120,23 @@ static long far_side(const struct sweep *sw, struct line l, int dir, long k)
     return -1;
 }
 
+/* The model's last message, with failed point p of status s, if it is
+ * the earliest such point this worker's slot has seen. */
+static void keep_why(struct worker *w, size_t p, int s)
+{
+    const char *msg = mmd_log_model_last();
+    size_t cur;
+
+    if (!msg[0] || s < 0 || s >= MMD_POINT_NUM_STATUSES)
+        return;
+    cur = atomic_load(&w->rec->why[s].p1);
+    if (cur != 0 && cur <= p + 1)
+        return;
+    atomic_store(&w->rec->why[s].p1, 0); /* torn while written: none */
+    snprintf(w->rec->why[s].msg, sizeof w->rec->why[s].msg, "%s", msg);
+    atomic_store(&w->rec->why[s].p1, p + 1);
+}
+
 /* Solve point k of line l, walking in direction dir.  *recovering: the
  * point before failed (or the walk was resumed after a worker died), so
  * this one starts afresh: from the model's own initial state, then from
@@ -149,6 +166,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     w->rec->k = k;
     w->rec->failed_run = *failed_run;
     atomic_store(&w->rec->busy, 1);
+    mmd_log_model_clear();
     if (!*recovering) {
         if (w->nh > 0)
             extrapolate(w, x, s->n);
@@ -175,6 +193,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
         pt->converged = 0;
         *recovering = 1;
         (*failed_run)++;
+        keep_why(w, p, pt->status);
     }
     atomic_store(&w->rec->busy, 0);
     count_point(sw, l, j);
@@ -331,22 +350,31 @@ static void report(const struct sweep *sw, const struct mmd_diagram *d,
     }
     for (size_t r = 0; r < nk; r++) {
         enum mmd_point_status s = order[r];
-        size_t p = first[s];
-        char where[64] = "";
+        size_t p = first[s], best = 0;
+        char where[64] = "", why[MMD_LOG_MODEL_LAST_MAX + 32] = "";
         if (!all && !is_told((int)s))
             continue;
+        /* the model's own word, at the earliest point that has one */
+        for (int k = 0; k < sw->n_rec; k++) {
+            size_t p1 = atomic_load(&sw->rec[k].why[s].p1);
+            if (p1 != 0 && (best == 0 || p1 < best)) {
+                best = p1;
+                snprintf(why, sizeof why, "; the model says: %s",
+                         sw->rec[k].why[s].msg);
+            }
+        }
         if (sw->calls[p] != MMD_CALL_HOST && sw->calls[p] < MMD_CALL_COUNT)
             snprintf(where, sizeof where, " %s %s",
                      sw->inside[p] ? "in" : "after",
                      mmd_call_names[sw->calls[p]]);
         mmd_log(MMD_LOG_WARNING,
                 "model %s %s%s (%s) at %zu point%s, first at delta %.4g deg, "
-                "beta %.4g deg, %.1f km/h", d->model, describe((int)s), where,
-                mmd_point_status_name((int)s), count[s],
+                "beta %.4g deg, %.1f km/h%s", d->model, describe((int)s),
+                where, mmd_point_status_name((int)s), count[s],
                 count[s] == 1 ? "" : "s",
                 d->steer[p / d->n_beta] / MMD_RAD_PER_DEG,
                 d->beta[p % d->n_beta] / MMD_RAD_PER_DEG,
-                d->speed * MMD_KPH_PER_MPS);
+                d->speed * MMD_KPH_PER_MPS, why);
     }
 }
 

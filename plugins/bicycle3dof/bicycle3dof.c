@@ -311,10 +311,30 @@ static int evaluate(const struct bike *b, const double *x, const double *u,
 
     rc = solve_loads(b, &s, e);
     if (rc != 0) {
-        vehicle_model_log(&b->v, MMD_LOG_DEBUG,
-                 "load transfer did not converge at vx %g, vy %g, r %g, "
-                 "steer %g",
-                 vx, vy, r, delta);
+        static const char *const wheel[N_WHEELS] = {
+            "front-left", "front-right", "rear-left", "rear-right"};
+        int lifted = -1;
+
+        for (int i = N_WHEELS - 1; i >= 0; i--)
+            if (!(e->fz[i] > 0.0))
+                lifted = i;
+        if (lifted >= 0)
+            /* A tire whose force does not fall with its load (linear)
+             * jumps to 0 as its wheel lifts: the loop has no solution. */
+            vehicle_model_log(&b->v, MMD_LOG_DEBUG,
+                     "wheel lift: the load transfer takes all the load off "
+                     "the %s wheel and does not converge%s, "
+                     "at vx %g, vy %g, r %g, steer %g", wheel[lifted],
+                     b->v.p.tire[lifted / 2].model == TIRE_LINEAR
+                         ? " (a linear tire has no friction limit: its "
+                           "force stays whole down to zero load)"
+                         : "",
+                     vx, vy, r, delta);
+        else
+            vehicle_model_log(&b->v, MMD_LOG_DEBUG,
+                     "load transfer did not converge at vx %g, vy %g, r %g, "
+                     "steer %g",
+                     vx, vy, r, delta);
         return rc;
     }
     if (b->v.p.drag_area > 0.0)
