@@ -99,3 +99,43 @@ Test(effect, a_vehicle_file_may_carry_keys_another_choice_uses)
     cr_assert_eq(cli_run("diagram " TINY " --set tire.front.scale.lky=1.3",
                          out, sizeof out), MMD_EXIT_OK, "%s", out);
 }
+
+/* The README's linear-front-tire example runs (exit 0, every point);
+ * over the paper's steer range the same car lifts a wheel, and the
+ * model's own words say so without -v, once per kind with the count. */
+Test(effect, readme_linear_example_runs_and_wheel_lift_is_told)
+{
+    char out[16384], args[2200], *readme, *line, *end;
+    int n_warn = 0;
+
+    readme = cli_slurp("README.md", NULL);
+    cr_assert_not_null(readme);
+    line = strstr(readme, "build/mmd diagram --vehicle vehicles/bigcar.ini "
+                          "--set tire.front.model=linear");
+    cr_assert_not_null(line, "the README example is gone");
+    end = strchr(line, '\n');
+    cr_assert_not_null(end);
+    *end = '\0';
+    snprintf(args, sizeof args, "cd %s && %s -o %s/o --no-plot", cli_repo,
+             line, cli_dir);
+    free(readme);
+    cr_assert_eq(cli_pipe(args, 1, out, sizeof out), MMD_EXIT_OK, "%s", out);
+    cr_expect(strstr(out, "points converged") && !strstr(out, "warning"),
+              "%s", out);
+
+    snprintf(args, sizeof args, "diagram --vehicle %s/vehicles/bigcar.ini "
+             "--set tire.front.model=linear --beta -4:4:0.5 --no-plot -o o2",
+             cli_repo);
+    cr_assert_eq(cli_run(args, out, sizeof out), MMD_EXIT_MODEL, "%s", out);
+    cr_expect(strstr(out, "returned an error (model_error) at "), "%s", out);
+    cr_expect(strstr(out, "the model says: wheel lift: "), "%s", out);
+    cr_expect(strstr(out, "a linear tire has no friction limit"), "%s", out);
+    for (const char *p = out; (p = strstr(p, "(model_error) at ")); p++)
+        n_warn++;
+    cr_expect_eq(n_warn, 1, "told once: %s", out);
+    cr_expect(!strstr(out, "debug:"), "%s", out);
+    /* the same in threads of mmd itself */
+    strcat(args, " --isolate off");
+    cr_assert_eq(cli_run(args, out, sizeof out), MMD_EXIT_MODEL, "%s", out);
+    cr_expect(strstr(out, "the model says: wheel lift: "), "%s", out);
+}
