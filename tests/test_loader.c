@@ -1018,3 +1018,34 @@ Test(cli, list_shows_models_and_reports_broken_files)
     cr_expect(strstr(out, "warning") && strstr(out, "bad_default.so"), "%s",
               out);
 }
+
+static int poison_param_inert(void *inst, const char *name, char *why,
+                              size_t whylen)
+{
+    (void)inst; (void)name;
+    snprintf(why, whylen, "poison param_inert");
+    return 1;
+}
+
+/* A 1.2 descriptor ends before param_inert (ABI 1.3): the host never
+ * asks it, so every parameter counts as having an effect; a 1.3 one is
+ * asked. */
+Test(validate, param_inert_read_only_when_covered)
+{
+    struct fixture f;
+    struct mmd_model d;
+    char why[64] = "";
+
+    fixture_open(&f);
+    d = f.d;
+    d.abi_minor = 2;
+    d.param_inert = poison_param_inert;
+    d.struct_size = (uint32_t)offsetof(struct mmd_model, param_inert);
+    cr_expect_eq(mmd_model_validate(&d, err, sizeof err), 0, "%s", err);
+    cr_expect_eq(mmd_model_param_inert(&d, NULL, "x", why, sizeof why), 0);
+    cr_expect_str_empty(why);
+    d.struct_size = (uint32_t)sizeof d;
+    cr_expect_eq(mmd_model_param_inert(&d, NULL, "x", why, sizeof why), 1);
+    cr_expect_str_eq(why, "poison param_inert");
+    mmd_plugin_close(&f.pl);
+}

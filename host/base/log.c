@@ -194,7 +194,9 @@ void mmd_log_plugin(void *host_data, int level, const char *message)
 
     if (!message)
         message = "(null)";
-    snprintf(model_last, sizeof model_last, "%s", message);
+    /* what stderr does not show already (a debug message without -v) */
+    if (level > MMD_LOG_WARNING && level > verbosity)
+        snprintf(model_last, sizeof model_last, "%s", message);
     if (first_time(who, message))
         mmd_log(level, "%s: %s", who, message);
 }

@@ -51,8 +51,9 @@ void mmd_log_share(void);
 #define MMD_LOG_MODEL_LAST_MAX 320
 
 /* The last message a model logged (mmd_log_plugin) on this thread since
- * mmd_log_model_clear(), at any level, or "": the sweep keeps it with
- * the point that failed. */
+ * mmd_log_model_clear() at a level the verbosity does not print (info,
+ * debug), or "": the sweep keeps it with the point that failed and says
+ * it once in its report.  Errors and warnings are printed as they come. */
 const char *mmd_log_model_last(void);
 void mmd_log_model_clear(void);
 
