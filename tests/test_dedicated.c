@@ -300,3 +300,73 @@ Test(trim, largest_trim_ay_is_the_fold_of_dense_scans, .timeout = 60)
     cr_expect(scan <= ay_max + 1e-6, "a scan went past the fold: %.6f > %.6f",
               scan, ay_max);
 }
+
+#define MB14 BUILD_DIR "/plugins/multibody14.so"
+
+/* The largest AY of each side from a coarse and a fine grid: the same
+ * point of the model within 1e-4 g, located, and never below the largest
+ * trim AY (the trim line is a curve of the reachable set). */
+Test(maxay, same_from_a_coarse_and_a_fine_grid_and_not_below_trim,
+     .timeout = 120)
+{
+    static const char *const models[2] = {BIKE, MB14};
+    static const char *const grids[2][2] = {{"-5:5:1", "-5:5:0.5"},
+                                            {"-10:10:0.5", "-12:12:0.25"}};
+
+    for (int m = 0; m < 2; m++) {
+        double ay[2][2];
+        for (int g = 0; g < 2; g++) {
+            struct job j;
+            struct mmd_analysis a;
+            run_at(&j, &a, models[m], "70", grids[g][0], grids[g][1], 1);
+            for (int s = 0; s < 2; s++) {
+                const struct mmd_maxay_side *o = &a.dedicated->maxay.side[s];
+                const struct mmd_trim_side *t = &a.dedicated->trim.side[s];
+                double sigma = s == MMD_SIDE_POS ? 1.0 : -1.0;
+                cr_assert(o->found, "%s grid %d side %d: %s", models[m], g, s,
+                          o->how);
+                cr_assert(t->max_found, "%s", t->status);
+                cr_expect_geq(sigma * o->ay_g, sigma * t->max_ay_g,
+                              "%s grid %d side %d: max AY %.9f below trim %.9f",
+                              models[m], g, s, o->ay_g, t->max_ay_g);
+                /* what metrics.json's side and headline say */
+                cr_expect_eq(a.side[s].max_ay_g, o->ay_g);
+                ay[g][s] = o->ay_g;
+            }
+            cr_expect_eq(a.headline.max_ay_g,
+                         (ay[g][MMD_SIDE_POS] - ay[g][MMD_SIDE_NEG]) / 2);
+            done(&j, &a);
+        }
+        for (int s = 0; s < 2; s++)
+            cr_expect(fabs(ay[0][s] - ay[1][s]) < 1e-4,
+                      "%s side %d: coarse %.9f g, fine %.9f g", models[m], s,
+                      ay[0][s], ay[1][s]);
+    }
+}
+
+/* Independent: steady solves on a dense patch round the located maximum
+ * (0.02 deg apart): none lies above it, and the best is within 1e-4 g. */
+Test(maxay, no_point_of_a_dense_patch_lies_beyond_it, .timeout = 120)
+{
+    struct job j;
+    struct mmd_analysis a;
+    char steer[64], beta[64];
+
+    run_at(&j, &a, BIKE, "70", "-4:4:2", "-4:4:1", 1);
+    const struct mmd_maxay_side *o = &a.dedicated->maxay.side[MMD_SIDE_POS];
+    cr_assert(o->found, "%s", o->how);
+    double ay = o->ay_g, d0 = o->delta / MMD_RAD_PER_DEG,
+           b0 = o->beta / MMD_RAD_PER_DEG;
+    done(&j, &a);
+    snprintf(steer, sizeof steer, "%.4f:%.4f:0.02", d0 - 0.2, d0 + 0.2);
+    snprintf(beta, sizeof beta, "%.4f:%.4f:0.02", b0 - 0.2, b0 + 0.2);
+    run_at(&j, &a, BIKE, "70", steer, beta, 0);
+    double scan = -1;
+    for (size_t k = 0; k < j.d.n_steer * j.d.n_beta; k++)
+        if (j.d.pt[k].converged)
+            scan = fmax(scan, j.d.pt[k].ay_g);
+    done(&j, &a);
+    cr_expect(scan <= ay + 1e-9, "a scan point beyond the maximum: %.9f > %.9f",
+              scan, ay);
+    cr_expect(ay - scan < 1e-4, "maximum %.9f g, dense patch %.9f g", ay, scan);
+}

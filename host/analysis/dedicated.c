@@ -37,6 +37,24 @@ static void apply_trim(const struct mmd_trim *t, struct mmd_analysis *a)
                                  a->side[MMD_SIDE_NEG].max_ay_trim_g) / 2;
 }
 
+static void apply_maxay(const struct mmd_maxay *m, struct mmd_analysis *a)
+{
+    for (int s = 0; s < 2; s++) {
+        const struct mmd_maxay_side *o = &m->side[s];
+        double sigma = s == MMD_SIDE_POS ? 1.0 : -1.0;
+        if (!o->found)
+            continue;
+        a->side[s].max_ay_g = o->ay_g;
+        a->side[s].cn_at_max_ay = o->cn;
+        a->side[s].understeer = sigma * o->cn < 0;
+    }
+    const struct mmd_metrics *p = &a->side[MMD_SIDE_POS], *n = &a->side[MMD_SIDE_NEG];
+    a->headline.max_ay_g = (p->max_ay_g - n->max_ay_g) / 2;
+    a->headline.cn_at_max_ay = (p->cn_at_max_ay - n->cn_at_max_ay) / 2;
+    a->headline.understeer = isfinite(a->headline.cn_at_max_ay)
+        ? a->headline.cn_at_max_ay < 0 : -1;
+}
+
 int mmd_dedicated_apply(struct mmd_instance *mi,
                         const struct mmd_solver_config *cfg,
                         const struct mmd_diagram *d, struct mmd_analysis *a,
@@ -69,10 +87,14 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
     mmd_trim_solve(&l, a->ackermann_deg_per_g, &x->trim);
     apply_trim(&x->trim, a);
     long s1 = l.solves, e1 = l.rhs_evals;
+    mmd_maxay_solve(&l, d, &x->trim, &x->maxay);
+    apply_maxay(&x->maxay, a);
+    long s2 = l.solves, e2 = l.rhs_evals;
     mmd_boundary_solve(&l, d, a, x->how_front, x->how_rear);
     mmd_log(MMD_LOG_DEBUG, "dedicated solves: origin %ld (%ld evaluations), "
-            "trim %ld (%ld), boundaries %ld (%ld)", s0, e0, s1 - s0, e1 - e0,
-            l.solves - s1, l.rhs_evals - e1);
+            "trim %ld (%ld), max AY %ld (%ld), boundaries %ld (%ld)", s0, e0,
+            s1 - s0, e1 - e0, s2 - s1, e2 - e1, l.solves - s2,
+            l.rhs_evals - e2);
     x->solves = l.solves;
     x->failed = l.failed;
     x->rhs_evals = l.rhs_evals;
@@ -163,6 +185,29 @@ static void put_trim(cJSON *side, const struct mmd_trim_side *t)
     }
 }
 
+static void put_maxay(cJSON *side, const struct mmd_maxay_side *m)
+{
+    cJSON *o = cJSON_AddObjectToObject(side, "max_ay_solve");
+
+    cJSON_AddStringToObject(
+        o, "method",
+        "dedicated steady solves: the largest AY of this side over every "
+        "(delta, beta) within limit_deg, where the gradient of AY vanishes "
+        "(trust-region Newton on the linearised steady state's gradient, "
+        "Hessian by differences of gradients), started from the trim line's "
+        "fold and from the grid's outermost point, the larger kept");
+    cJSON_AddStringToObject(o, "how", m->how);
+    cJSON_AddBoolToObject(o, "found", m->found);
+    if (m->found)
+        cJSON_AddStringToObject(o, "start", m->start);
+    mmd_json_num(o, "ay_g", m->ay_g);
+    mmd_json_num(o, "cn", m->cn);
+    mmd_json_num(o, "delta_deg", m->delta * MMD_DEG_PER_RAD);
+    mmd_json_num(o, "beta_deg", m->beta * MMD_DEG_PER_RAD);
+    mmd_json_num(o, "gradient_g_per_rad", m->grad_g_per_rad);
+    cJSON_AddNumberToObject(o, "iterations", m->iterations);
+}
+
 /* "how" into every side of every entry of a saturation array. */
 static void put_how(cJSON *root, const char *key,
                     const unsigned char (*how)[2], size_t n)
@@ -199,6 +244,12 @@ void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
         cJSON_AddStringToObject(m, key, x->trim.side[s].max_found
                                             ? "trim solves: fold of the trim line"
                                             : "grid's trim contour");
+        snprintf(key, sizeof key, "max_ay_g_%s",
+                 s == MMD_SIDE_POS ? "positive" : "negative");
+        cJSON_AddStringToObject(m, key, x->maxay.side[s].found
+                                            ? "max AY solves: the outermost "
+                                              "steady state (see max_ay_solve)"
+                                            : "grid's outermost converged point");
     }
     cJSON_AddStringToObject(
         m, "saturation",
@@ -216,8 +267,10 @@ void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
     for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
         cJSON *side = cJSON_GetObjectItemCaseSensitive(
             root, s == MMD_SIDE_POS ? "positive" : "negative");
-        if (side)
+        if (side) {
             put_trim(side, &x->trim.side[s]);
+            put_maxay(side, &x->maxay.side[s]);
+        }
     }
     put_how(root, "front_saturation", x->how_front, x->n_front);
     put_how(root, "rear_saturation", x->how_rear, x->n_rear);

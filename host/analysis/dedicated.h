@@ -1,8 +1,9 @@
 /*
  * dedicated.h -- the values of an MMD's analysis that dedicated steady
  * solves of the model give independently of the grid: the metrics at
- * AY -> 0 (origin.h), the trim line's levels and largest AY (trim.h) and
- * the axle saturation boundaries (boundary.h).  The diagram job and the
+ * AY -> 0 (origin.h), the trim line's levels and largest AY (trim.h),
+ * the largest AY of each side (maxay.h) and the axle saturation
+ * boundaries (boundary.h).  The diagram job and the
  * manoeuvre's margins call mmd_dedicated_apply_isolated() after
  * mmd_analyze(); the
  * grid's own trim contour stays in the analysis (it is what the picture
@@ -17,6 +18,7 @@
 #include <cjson/cJSON.h>
 
 #include "analysis/analysis.h"
+#include "analysis/maxay.h"
 #include "model/model.h"
 #include "analysis/origin.h"
 #include "solve/solver.h"
@@ -26,6 +28,7 @@
 struct mmd_dedicated {
     struct mmd_origin origin;
     struct mmd_trim trim;
+    struct mmd_maxay maxay;
     size_t n_front, n_rear;
     unsigned char (*how_front)[2], (*how_rear)[2];  /* enum mmd_bound_how */
     long solves, failed, rhs_evals;   /* the dedicated solves' work       */
