@@ -283,8 +283,8 @@ Test(plot, compare_two_diagrams)
             cr_expect(strcmp(f[2], "understeer") == 0 || strcmp(f[2], "oversteer") == 0);
     }
     fclose(fp);
-    /* speed, then 8 metrics for the headline and each side. */
-    cr_expect_eq(rows, 1 + 3 * 8);
+    /* speed, source, then 8 metrics for the headline and each side. */
+    cr_expect_eq(rows, 2 + 3 * 8);
     cr_expect_eq(checked, 2);
     /* Less front grip: less lateral acceleration. */
     cr_expect(an[1].headline.max_ay_g < an[0].headline.max_ay_g);

@@ -127,9 +127,14 @@ struct mmd_analysis {
     struct mmd_metrics headline;
     struct mmd_metrics side[2];   /* [enum mmd_side]                     */
 
-    /* NULL: every value above is the grid's.  Else the values dedicated
+    /* NULL: no dedicated solve ran here.  Else the values dedicated
      * solves of the model replaced, and how (dedicated.h). */
     struct mmd_dedicated *dedicated;
+    /* 1: the metrics and boundaries above are the model's: from the
+     * dedicated solves (dedicated set), or read from a metrics.json that
+     * the run with the model wrote (mmd_analysis_read, metrics_json.h);
+     * 0: the grid's alone. */
+    int from_model;
 };
 
 /* 1 if the analysis (and a picture) uses the point: converged, with

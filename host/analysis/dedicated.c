@@ -101,6 +101,7 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
     mmd_lin_free(&l);
     x->seconds = mmd_now() - t0;
     a->dedicated = x;
+    a->from_model = 1;
     return 0;
 }
 

@@ -223,6 +223,7 @@ static int take(const struct mmd_dedicated_job *j, struct mmd_analysis *a,
     memcpy(a->front, j->front, j->nf * sizeof *a->front);
     memcpy(a->rear, j->rear, j->nr * sizeof *a->rear);
     a->dedicated = x;
+    a->from_model = 1;
     return 0;
 }
 

@@ -91,6 +91,59 @@ static void put_bounds(cJSON *root, const char *key, const char *line_key,
     }
 }
 
+/* How every value was found when only the grid was there. */
+static void put_grid_methods(cJSON *root, const struct mmd_analysis *a)
+{
+    cJSON *m = cJSON_AddObjectToObject(root, "methods");
+
+    cJSON_AddStringToObject(m, "metrics_at_origin",
+                            "grid: least-squares planes (see slope_fit)");
+    for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
+        const char *side = s == MMD_SIDE_POS ? "positive" : "negative";
+        char key[48];
+        snprintf(key, sizeof key, "max_ay_trim_g_%s", side);
+        cJSON_AddStringToObject(m, key, "grid's trim contour");
+        snprintf(key, sizeof key, "max_ay_g_%s", side);
+        cJSON_AddStringToObject(m, key, "grid's outermost converged point");
+    }
+    cJSON_AddStringToObject(m, "saturation",
+                            "grid: the parabola through each grid line's "
+                            "largest axle force and its two neighbours");
+    cJSON_AddStringToObject(m, "trim_line", "the grid's CN = 0 contour");
+    static const char *const keys[2] = {"front_saturation", "rear_saturation"};
+    for (int k = 0; k < 2; k++) {
+        cJSON *e, *arr = cJSON_GetObjectItemCaseSensitive(root, keys[k]);
+        cJSON_ArrayForEach(e, arr)
+        {
+            cJSON *o;
+            cJSON_ArrayForEach(o, e)
+                if (cJSON_IsObject(o))
+                    cJSON_AddStringToObject(o, "how", "grid");
+        }
+    }
+    (void)a;
+}
+
+void mmd_analysis_put_grid_fit(cJSON *root, const struct mmd_analysis *g)
+{
+    cJSON_DeleteItemFromObjectCaseSensitive(root, "grid_fit");
+    cJSON *o = cJSON_AddObjectToObject(root, "grid_fit");
+
+    cJSON_AddStringToObject(
+        o, "how",
+        "the grid alone (mmd plot --refit), beside the model's values, never "
+        "instead of them: metrics at AY -> 0 from least-squares planes over "
+        "the grid lines through and next to the origin, trim maximum from the "
+        "grid's trim contour, max AY the grid's outermost converged point");
+    mmd_json_num(o, "beta_half_width_deg", g->fit_beta * MMD_DEG_PER_RAD);
+    mmd_json_num(o, "delta_half_width_deg", g->fit_delta * MMD_DEG_PER_RAD);
+    put_metrics(o, &g->headline);
+    for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--)
+        put_metrics(cJSON_AddObjectToObject(o, s == MMD_SIDE_POS ? "positive"
+                                                                 : "negative"),
+                    &g->side[s]);
+}
+
 int mmd_analysis_write_json(const struct mmd_diagram *d,
                             const struct mmd_analysis *a, const char *path,
                             char *err, size_t errlen)
@@ -139,8 +192,11 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
                a->n_front);
     put_bounds(root, "rear_saturation", "delta_deg", "beta_deg", a->rear,
                a->n_rear);
+    cJSON_AddStringToObject(root, "source", a->dedicated ? "model" : "grid");
     if (a->dedicated)
         mmd_dedicated_put_json(root, a);
+    else
+        put_grid_methods(root, a);
     return mmd_json_write(root, path, err, errlen);
 oom:
     mmd_nomem_printf(err, errlen, "%s: out of memory", path);

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "analysis/analysis.h"
+#include "analysis/metrics_json.h"
 #include "base/atomic.h"
 #include "core/diagram.h"
 #include "base/log.h"
@@ -68,6 +69,12 @@ static const char *balance(const struct mmd_analysis *a, int part)
     return u < 0 ? "" : u ? "understeer" : "oversteer";
 }
 
+/* Where a diagram's values come from: its metrics.json's source. */
+static const char *source(const struct mmd_analysis *a)
+{
+    return a->from_model ? "model" : "grid";
+}
+
 /* A CSV field, quoted when it needs to be (RFC 4180). */
 static void csv_field(FILE *fp, const char *s)
 {
@@ -116,6 +123,12 @@ static int write_csv(const struct entry *e, size_t n, const char *path,
         mmd_atomic_printf(&af, ",%.6g", e[k].d.speed * MMD_KPH_PER_MPS);
     for (size_t k = 1; k < n; k++)
         mmd_atomic_printf(&af, ",%.6g", (e[k].d.speed - e[0].d.speed) * MMD_KPH_PER_MPS);
+    fputc('\n', af.fp);
+    fputs("source,", af.fp);
+    for (size_t k = 0; k < n; k++)
+        mmd_atomic_printf(&af, ",%s", source(&e[k].a));
+    for (size_t k = 1; k < n; k++)
+        fputc(',', af.fp);
     fputc('\n', af.fp);
     for (int part = 0; part < 3; part++) {
         for (size_t r = 0; r < sizeof rows / sizeof rows[0]; r++) {
@@ -169,13 +182,18 @@ static int write_md(const struct entry *e, size_t n, const char *path,
         md_text(af.fp, e[k].d.vehicle);
         fputs(", model ", af.fp);
         md_text(af.fp, e[k].d.model);
-        mmd_atomic_printf(&af, ", %.1f km/h, %s; %zu of %zu points converged)\n",
+        mmd_atomic_printf(&af, ", %.1f km/h, %s; %zu of %zu points converged; "
+                "metrics %s)\n",
                 e[k].d.speed * MMD_KPH_PER_MPS, e[k].d.method, e[k].a.n_converged,
-                e[k].a.n_points);
+                e[k].a.n_points,
+                e[k].a.from_model ? "from the model (its metrics.json)"
+                                  : "from the grid only (its metrics.json says "
+                                    "source grid, or it has none)");
     }
-    fputs("\nHeadline values are the symmetric ones (slopes fitted at AY -> 0 over "
-          "both sides, limits as (positive - negative) / 2); positive.* is AY > 0, "
-          "negative.* AY < 0 (signed). Differences are from the first diagram.\n\n"
+    fputs("\nThe values are each folder's metrics.json, written by the run that "
+          "had the model (its `methods` say how each was found); headline limits "
+          "are (positive - negative) / 2; positive.* is AY > 0, negative.* AY < 0 "
+          "(signed). Differences are from the first diagram.\n\n"
           "| metric | unit |", af.fp);
     for (size_t k = 0; k < n; k++) {
         fputc(' ', af.fp);
@@ -258,14 +276,14 @@ static int compare_entries(struct entry *e, size_t n, const char *out,
     const struct mmd_analysis *ap[MMD_COMPARE_MAX];
     const char *labels[MMD_COMPARE_MAX];
 
+    /* Each folder's own metrics.json: the values of the run that had the
+     * model, the same that run printed. */
     for (size_t k = 0; k < n; k++) {
-        if (mmd_diagram_read(&e[k].d, e[k].dir, err, sizeof err) < 0) {
+        int rc = mmd_analysis_read(e[k].dir, &e[k].d, &e[k].a, NULL, err,
+                                   sizeof err);
+        if (rc != MMD_EXIT_OK) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
-            return MMD_EXIT_CONFIG;
-        }
-        if (mmd_analyze(&e[k].d, &e[k].a, err, sizeof err) < 0) {
-            mmd_log(MMD_LOG_ERROR, "%s: %s", e[k].shown, err);
-            return MMD_EXIT_MODEL;
+            return rc;
         }
     }
     name_entries(e, n);

@@ -16,6 +16,7 @@
 
 #include "base/atomic.h"
 #include "analysis/analysis.h"
+#include "analysis/metrics_json.h"
 #include "core/diagram.h"
 #include "model/isolate.h"
 #include "model/watch.h"
@@ -128,24 +129,22 @@ static const char *status_of(int rc, const struct mmd_study_result *r,
     }
 }
 
-/* DIR/mmd.svg and mmd.png from the case's own mmd.csv, one case at a
- * time (PLplot). */
+/* DIR/mmd.svg and mmd.png from the case's own mmd.csv and metrics.json
+ * (the boundaries the case's model found), one case at a time (PLplot). */
 static int draw_case(const char *cdir, char *err, size_t errlen)
 {
     struct mmd_diagram d;
     struct mmd_analysis a;
     char stem[4300];
-    int rc = -1;
+    int rc;
 
     snprintf(stem, sizeof stem, "%s/mmd", cdir);
-    if (mmd_diagram_read(&d, cdir, err, errlen) < 0)
+    if (mmd_analysis_read(cdir, &d, &a, NULL, err, errlen) != MMD_EXIT_OK)
         return -1;
-    if (mmd_analyze(&d, &a, err, errlen) == 0) {
-        pthread_mutex_lock(&picture_lock);
-        rc = mmd_plot_diagram(&d, &a, stem, err, errlen);
-        pthread_mutex_unlock(&picture_lock);
-        mmd_analysis_free(&a);
-    }
+    pthread_mutex_lock(&picture_lock);
+    rc = mmd_plot_diagram(&d, &a, stem, err, errlen);
+    pthread_mutex_unlock(&picture_lock);
+    mmd_analysis_free(&a);
     mmd_diagram_free(&d);
     return rc;
 }
