@@ -370,3 +370,29 @@ Test(maxay, no_point_of_a_dense_patch_lies_beyond_it, .timeout = 120)
               scan, ay);
     cr_expect(ay - scan < 1e-4, "maximum %.9f g, dense patch %.9f g", ay, scan);
 }
+
+/* Linear tires: AY grows with steer and sideslip up to the limit, so
+ * there is no maximum within it: at_limit, and the grid's value stays. */
+Test(maxay, linear_tires_have_none_within_the_limits, .timeout = 60)
+{
+    struct job j;
+    struct mmd_analysis a;
+    char err[256] = "";
+
+    run_at(&j, &a, GOOD, "70", "-4:4:2", "-4:4:2", 0);
+    double grid[2] = {a.side[0].max_ay_g, a.side[1].max_ay_g};
+    cr_assert_eq(mmd_dedicated_apply(&j.run.inst[0], &j.run.solver, &j.d, &a,
+                                     err, sizeof err), 0, "%s", err);
+    for (int s = 0; s < 2; s++) {
+        const struct mmd_maxay_side *o = &a.dedicated->maxay.side[s];
+        double lim = MMD_BOUND_LIMIT_DEG * MMD_RAD_PER_DEG;
+        cr_expect(o->found && o->at_limit, "side %d: %s", s, o->how);
+        cr_expect(fabs(fabs(o->delta) - lim) < 1e-12 ||
+                      fabs(fabs(o->beta) - lim) < 1e-12,
+                  "side %d: at %.4f, %.4f deg", s, o->delta / MMD_RAD_PER_DEG,
+                  o->beta / MMD_RAD_PER_DEG);
+        cr_expect(fabs(o->ay_g) > fabs(grid[s]));
+        cr_expect_eq(a.side[s].max_ay_g, grid[s]);
+    }
+    done(&j, &a);
+}

@@ -42,7 +42,7 @@ static void apply_maxay(const struct mmd_maxay *m, struct mmd_analysis *a)
     for (int s = 0; s < 2; s++) {
         const struct mmd_maxay_side *o = &m->side[s];
         double sigma = s == MMD_SIDE_POS ? 1.0 : -1.0;
-        if (!o->found)
+        if (!o->found || o->at_limit)
             continue;
         a->side[s].max_ay_g = o->ay_g;
         a->side[s].cn_at_max_ay = o->cn;
@@ -247,10 +247,16 @@ void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
                                             : "grid's trim contour");
         snprintf(key, sizeof key, "max_ay_g_%s",
                  s == MMD_SIDE_POS ? "positive" : "negative");
-        cJSON_AddStringToObject(m, key, x->maxay.side[s].found
-                                            ? "max AY solves: the outermost "
-                                              "steady state (see max_ay_solve)"
-                                            : "grid's outermost converged point");
+        const struct mmd_maxay_side *mx = &x->maxay.side[s];
+        cJSON_AddStringToObject(
+            m, key, mx->found && !mx->at_limit
+                        ? "max AY solves: the outermost steady state (see "
+                          "max_ay_solve)"
+                    : mx->at_limit
+                        ? "grid's outermost converged point (AY still grows "
+                          "at limit_deg: no maximum within it, see "
+                          "max_ay_solve)"
+                        : "grid's outermost converged point (see max_ay_solve)");
     }
     cJSON_AddStringToObject(
         m, "saturation",

@@ -238,6 +238,7 @@ static void ascend(struct mmd_lin *l, double sigma, struct mpt *c,
     if (o->found && !(sigma * c->ay > sigma * o->ay_g + 1e-12))
         return;
     o->found = 1;
+    o->at_limit = strcmp(how, "at_limit") == 0;
     snprintf(o->how, sizeof o->how, "%s", how);
     snprintf(o->start, sizeof o->start, "%s", start);
     o->ay_g = c->ay;

@@ -13,7 +13,8 @@
  * differences of gradients 1e-4 rad apart) inside a trust region, which
  * falls back to steepest ascent where the Hessian is not negative
  * definite; every accepted step raises AY.  A coordinate that reaches the
- * limit with AY still growing outwards is held there.  The ascent starts
+ * limit with AY still growing outwards is held there (at_limit).  The
+ * ascent starts
  * from two places, the trim line's fold (trim.h, grid-independent) and the
  * grid's outermost converged point, and the larger result is kept.
  */
@@ -30,6 +31,10 @@
 
 struct mmd_maxay_side {
     int found;          /* 1: located (how "solved" or "at_limit")        */
+    int at_limit;       /* 1: found at the limit, AY still growing there:
+                           the side has no maximum within the limits, and
+                           the analysis keeps the grid's value (as trim.h
+                           does for a trim line that does not fold)      */
     char how[80];       /* "solved", "at_limit" (AY still grows at the
                            limit; the largest there), or why not found   */
     char start[16];     /* the start that gave it: "trim_fold" or "grid" */

@@ -29,7 +29,8 @@
  * ay_g}]; front_saturation[{beta_deg, positive, negative}] and
  * rear_saturation[{delta_deg, positive, negative}], each side
  * {reached: false} or {reached: true, delta_deg or beta_deg, ay_g, cn,
- * force_N}.  "source" is "model" when the dedicated solves ran (their
+ * force_N}.  With the dedicated solves (dedicated.h) each side also holds
+ * trim_solves and max_ay_solve.  "source" is "model" when the dedicated solves ran (their
  * methods, and how each value was found, under "methods"), "grid" when
  * the values are the grid's alone (methods then says "grid" for each). */
 int mmd_analysis_write_json(const struct mmd_diagram *d,
