@@ -4,8 +4,9 @@
  * each side, trim max AY) read the same wherever they are shown, on both
  * shipped models, on a small grid:
  *   - the console summary of `mmd diagram` and its metrics.json;
- *   - `mmd plot DIR` keeps metrics.json byte for byte, and `--refit` adds
- *     grid_fit beside the model's values without changing one;
+ *   - `mmd plot DIR` keeps metrics.json byte for byte and draws the run's
+ *     own picture (the model's boundaries), and `--refit` adds grid_fit
+ *     beside the model's values without changing one;
  *   - `mmd compare` (compare.csv, compare.md) shows metrics.json's values;
  *   - `mmd sweep` over the same scenario: study.csv and each case's
  *     metrics.json hold the diagram's values.
@@ -135,10 +136,18 @@ Test(agreement, headline_values_across_diagram_plot_compare_sweep,
 
         /* plot: metrics.json untouched; --refit adds grid_fit only */
         cr_assert_eq(cli_sh("cp d/%s/metrics.json before.json", models[m]), 0);
+        /* the picture as the run with the model drew it (cairo numbers
+         * its surfaces per process) */
+        cr_assert_eq(cli_sh("sed 's/surface[0-9]*/surface/g' d/%s/mmd.svg > "
+                            "run.svg", models[m]), 0);
         snprintf(args, sizeof args, "plot d/%s", models[m]);
         cr_assert_eq(cli_run(args, out, sizeof out), 0, "%s", out);
         cr_expect_eq(cli_sh("cmp -s before.json d/%s/metrics.json", models[m]), 0,
                      "%s: mmd plot rewrote metrics.json", models[m]);
+        /* and plot draws the same boundaries: the same picture */
+        cr_expect_eq(cli_sh("sed 's/surface[0-9]*/surface/g' d/%s/mmd.svg | "
+                            "cmp -s - run.svg", models[m]), 0,
+                     "%s: mmd plot drew another picture than the run", models[m]);
         snprintf(args, sizeof args, "plot d/%s --refit -o re/%s", models[m],
                  models[m]);
         cr_assert_eq(cli_run(args, out, sizeof out), 0, "%s", out);
