@@ -201,18 +201,23 @@ Test(agreement, headline_values_across_diagram_plot_compare_sweep,
     snprintf(path, sizeof path, "%s/st/study.csv", cli_dir);
     csv = cli_slurp(path, NULL);
     cr_assert(csv);
+    cr_assert(strstr(csv, ",cn_at_max_ay,positive.max_ay_g,negative.max_ay_g,"),
+              "study.csv's header: %.300s", csv);
     int found = 0;
     for (const char *l = strchr(csv, '\n'); l && l[1]; l = strchr(l + 1, '\n')) {
         char id[64], model[64];
-        double s[7];
-        if (sscanf(l + 1, "%63[^,],%63[^,],%lf,%lf,%lf,%lf,%lf,%lf,%lf", id, model,
-                   &s[0], &s[1], &s[2], &s[3], &s[4], &s[5], &s[6]) != 9)
+        double s[9];
+        /* id, model, the 7 headline metrics, positive. and negative.max_ay_g */
+        if (sscanf(l + 1, "%63[^,],%63[^,],%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf",
+                   id, model, &s[0], &s[1], &s[2], &s[3], &s[4], &s[5], &s[6],
+                   &s[7], &s[8]) != 11)
             continue;
         int m = strcmp(model, models[0]) == 0 ? 0 : 1;
         cr_assert_str_eq(model, models[m]);
-        static const int at[6] = {SG, K, SI, CTL, TRIM, AY};
-        for (int k = 0; k < 6; k++)
-            same_printed(s[k], v[m][at[k]], 10, rows[at[k]]);
+        static const int at[9] = {SG, K, SI, CTL, TRIM, AY, -1, AY_POS, AY_NEG};
+        for (int k = 0; k < 9; k++)
+            if (at[k] >= 0)
+                same_printed(s[k], v[m][at[k]], 10, rows[at[k]]);
         snprintf(path, sizeof path, "st/cases/%s/metrics.json", id);
         cJSON *j = json_at(path);
         double c[NV];

@@ -128,6 +128,9 @@ enum mmd_study_metric {
 };
 /* metrics.json's names for them (headline values). */
 extern const char *const mmd_study_metric_names[MMD_SM_COUNT];
+/* The sides' max AY beside them in case.json, study.json and study.csv
+ * ([enum mmd_side]: "negative.max_ay_g", "positive.max_ay_g"). */
+extern const char *const mmd_study_side_max_ay_names[2];
 
 struct mmd_study_result {
     int found;                 /* the case folder has a case.json        */
@@ -137,6 +140,9 @@ struct mmd_study_result {
     int exit_code;             /* of the diagram job                     */
     double points, converged;  /* counts (NaN if unknown)                */
     double metric[MMD_SM_COUNT];
+    double max_ay_side[2];     /* metrics.json's positive.max_ay_g and
+                                  negative.max_ay_g (g, signed): [0] AY < 0,
+                                  [1] AY > 0, as enum mmd_side           */
     double ackermann_deg_per_g;
     char limit_balance[16];    /* understeer, oversteer or ""            */
     double time_s;             /* wall time of the case                  */

@@ -65,7 +65,12 @@ static void result_clear(struct mmd_study_result *r)
     r->time_s = r->cpu_s = NAN;
     for (int m = 0; m < MMD_SM_COUNT; m++)
         r->metric[m] = NAN;
+    r->max_ay_side[0] = r->max_ay_side[1] = NAN;
 }
+
+/* case.json's (and study.json's) names of the sides' max AY. */
+const char *const mmd_study_side_max_ay_names[2] = {"negative.max_ay_g",
+                                                    "positive.max_ay_g"};
 
 /* Options that run.c reads from its own fields rather than --set (so
  * that grid.steer replaces a scenario's grid.handwheel, as --steer does). */
@@ -171,6 +176,9 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     o = cJSON_AddObjectToObject(root, "metrics");
     for (int m = 0; o && m < MMD_SM_COUNT; m++)
         cJSON_AddNumberToObject(o, mmd_study_metric_names[m], r->metric[m]);
+    for (int s = 0; o && s < 2; s++)
+        cJSON_AddNumberToObject(o, mmd_study_side_max_ay_names[s],
+                                r->max_ay_side[s]);
     cJSON_AddStringToObject(root, "limit_balance", r->limit_balance);
     cJSON_AddNumberToObject(root, "ackermann_deg_per_g",
                             r->ackermann_deg_per_g);
@@ -266,6 +274,8 @@ static int case_compute(void *ctx)
         j->box->have_metrics = 1;
         for (int m = 0; m < MMD_SM_COUNT; m++)
             r->metric[m] = number_at(js, mmd_study_metric_names[m], NULL);
+        r->max_ay_side[1] = number_at(js, "positive", "max_ay_g");
+        r->max_ay_side[0] = number_at(js, "negative", "max_ay_g");
         r->ackermann_deg_per_g = number_at(js, "ackermann_deg_per_g", NULL);
         if (cJSON_IsString(lb))
             snprintf(r->limit_balance, sizeof r->limit_balance, "%s",
@@ -393,6 +403,8 @@ int mmd_study_read_case(const char *dir, const char *id,
     m = cJSON_GetObjectItemCaseSensitive(j, "metrics");
     for (int k = 0; k < MMD_SM_COUNT; k++)
         r->metric[k] = number_at(m, mmd_study_metric_names[k], NULL);
+    for (int s = 0; s < 2; s++)
+        r->max_ay_side[s] = number_at(m, mmd_study_side_max_ay_names[s], NULL);
     v = cJSON_GetObjectItemCaseSensitive(j, "limit_balance");
     if (cJSON_IsString(v))
         snprintf(r->limit_balance, sizeof r->limit_balance, "%s",

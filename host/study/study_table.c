@@ -65,6 +65,8 @@ static int write_csv(const struct mmd_study *s,
     }
     for (int m = 0; m < MMD_SM_COUNT; m++)
         mmd_atomic_printf(&af, ",%s", mmd_study_metric_names[m]);
+    mmd_atomic_printf(&af, ",%s,%s", mmd_study_side_max_ay_names[1],
+                      mmd_study_side_max_ay_names[0]);
     fputs(",limit_balance,converged_fraction,status,time_s\n", af.fp);
     for (size_t i = 0; i < s->n_cases; i++) {
         const struct mmd_study_case *c = &s->cases[i];
@@ -77,6 +79,8 @@ static int write_csv(const struct mmd_study *s,
         }
         for (int m = 0; m < MMD_SM_COUNT; m++)
             mmd_atomic_printf(&af, ",%.10g", r[i].metric[m]);
+        mmd_atomic_printf(&af, ",%.10g,%.10g", r[i].max_ay_side[1],
+                          r[i].max_ay_side[0]);
         mmd_atomic_printf(&af, ",%s,%.10g,%s,%.3f\n", r[i].limit_balance,
                 converged_fraction(&r[i]), r[i].status, r[i].time_s);
     }
@@ -152,6 +156,9 @@ static cJSON *case_json(const struct mmd_study *s,
     v = cJSON_AddObjectToObject(o, "metrics");
     for (int m = 0; v && m < MMD_SM_COUNT; m++)
         cJSON_AddNumberToObject(v, mmd_study_metric_names[m], r[i].metric[m]);
+    for (int k = 0; v && k < 2; k++)
+        cJSON_AddNumberToObject(v, mmd_study_side_max_ay_names[k],
+                                r[i].max_ay_side[k]);
     cJSON_AddStringToObject(o, "limit_balance", r[i].limit_balance);
     cJSON_AddNumberToObject(o, "ackermann_deg_per_g", r[i].ackermann_deg_per_g);
     cJSON_AddNumberToObject(o, "converged_fraction", converged_fraction(&r[i]));
