@@ -14,8 +14,10 @@ static void usage(FILE *out)
     fprintf(out,
             "usage: mmd compare DIR_A DIR_B [DIR...] -o OUT [--allow-speed-mismatch]\n"
             "                   [--no-plot]\n\n"
-            "Compare 2 to %d MMDs computed by mmd diagram (each DIR holds mmd.csv\n"
-            "and run.json).  Writes OUT/compare.svg/.png (all diagrams),\n"
+            "Compare 2 to %d MMDs computed by mmd diagram (each DIR holds mmd.csv,\n"
+            "run.json and metrics.json, whose values the tables show; a DIR without\n"
+            "metrics.json shows the grid's, marked \"grid\").  Writes\n"
+            "OUT/compare.svg/.png (all diagrams),\n"
             "OUT/compare-zoom.svg/.png (the maximum-AY region), OUT/compare.md and\n"
             "OUT/compare.csv (metrics side by side, differences from DIR_A).\n"
             "Diagrams at different speeds are refused (exit 6) unless\n"

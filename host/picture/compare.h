@@ -13,8 +13,9 @@
  * own). */
 #define MMD_COMPARE_MAX 8
 
-/* Compare the diagrams in dirs[0..n-1] (each holds mmd.csv and run.json)
- * into out, whole (written aside and switched in, outdir.h; exit
+/* Compare the diagrams in dirs[0..n-1] (each holds mmd.csv and run.json,
+ * and metrics.json, whose values the tables show: metrics_json.h's
+ * mmd_analysis_read) into out, whole (written aside and switched in, outdir.h; exit
  * MMD_EXIT_IO when another run holds it); plots = 0 writes the tables only.  Diagrams at different
  * speeds are refused (MMD_EXIT_MISMATCH) unless allow_speed_mismatch: an
  * MMD describes one speed.  Returns an enum mmd_exit code, the message
