@@ -16,6 +16,7 @@
 
 #include "base/atomic.h"
 #include "analysis/analysis.h"
+#include "analysis/metrics_json.h"
 #include "core/diagram.h"
 #include "model/isolate.h"
 #include "model/watch.h"
@@ -64,7 +65,12 @@ static void result_clear(struct mmd_study_result *r)
     r->time_s = r->cpu_s = NAN;
     for (int m = 0; m < MMD_SM_COUNT; m++)
         r->metric[m] = NAN;
+    r->max_ay_side[0] = r->max_ay_side[1] = NAN;
 }
+
+/* case.json's (and study.json's) names of the sides' max AY. */
+const char *const mmd_study_side_max_ay_names[2] = {"negative.max_ay_g",
+                                                    "positive.max_ay_g"};
 
 /* Options that run.c reads from its own fields rather than --set (so
  * that grid.steer replaces a scenario's grid.handwheel, as --steer does). */
@@ -128,24 +134,22 @@ static const char *status_of(int rc, const struct mmd_study_result *r,
     }
 }
 
-/* DIR/mmd.svg and mmd.png from the case's own mmd.csv, one case at a
- * time (PLplot). */
+/* DIR/mmd.svg and mmd.png from the case's own mmd.csv and metrics.json
+ * (the boundaries the case's model found), one case at a time (PLplot). */
 static int draw_case(const char *cdir, char *err, size_t errlen)
 {
     struct mmd_diagram d;
     struct mmd_analysis a;
     char stem[4300];
-    int rc = -1;
+    int rc;
 
     snprintf(stem, sizeof stem, "%s/mmd", cdir);
-    if (mmd_diagram_read(&d, cdir, err, errlen) < 0)
+    if (mmd_analysis_read(cdir, &d, &a, NULL, err, errlen) != MMD_EXIT_OK)
         return -1;
-    if (mmd_analyze(&d, &a, err, errlen) == 0) {
-        pthread_mutex_lock(&picture_lock);
-        rc = mmd_plot_diagram(&d, &a, stem, err, errlen);
-        pthread_mutex_unlock(&picture_lock);
-        mmd_analysis_free(&a);
-    }
+    pthread_mutex_lock(&picture_lock);
+    rc = mmd_plot_diagram(&d, &a, stem, err, errlen);
+    pthread_mutex_unlock(&picture_lock);
+    mmd_analysis_free(&a);
     mmd_diagram_free(&d);
     return rc;
 }
@@ -172,6 +176,9 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     o = cJSON_AddObjectToObject(root, "metrics");
     for (int m = 0; o && m < MMD_SM_COUNT; m++)
         cJSON_AddNumberToObject(o, mmd_study_metric_names[m], r->metric[m]);
+    for (int s = 0; o && s < 2; s++)
+        cJSON_AddNumberToObject(o, mmd_study_side_max_ay_names[s],
+                                r->max_ay_side[s]);
     cJSON_AddStringToObject(root, "limit_balance", r->limit_balance);
     cJSON_AddNumberToObject(root, "ackermann_deg_per_g",
                             r->ackermann_deg_per_g);
@@ -267,6 +274,8 @@ static int case_compute(void *ctx)
         j->box->have_metrics = 1;
         for (int m = 0; m < MMD_SM_COUNT; m++)
             r->metric[m] = number_at(js, mmd_study_metric_names[m], NULL);
+        r->max_ay_side[1] = number_at(js, "positive", "max_ay_g");
+        r->max_ay_side[0] = number_at(js, "negative", "max_ay_g");
         r->ackermann_deg_per_g = number_at(js, "ackermann_deg_per_g", NULL);
         if (cJSON_IsString(lb))
             snprintf(r->limit_balance, sizeof r->limit_balance, "%s",
@@ -394,6 +403,8 @@ int mmd_study_read_case(const char *dir, const char *id,
     m = cJSON_GetObjectItemCaseSensitive(j, "metrics");
     for (int k = 0; k < MMD_SM_COUNT; k++)
         r->metric[k] = number_at(m, mmd_study_metric_names[k], NULL);
+    for (int s = 0; s < 2; s++)
+        r->max_ay_side[s] = number_at(m, mmd_study_side_max_ay_names[s], NULL);
     v = cJSON_GetObjectItemCaseSensitive(j, "limit_balance");
     if (cJSON_IsString(v))
         snprintf(r->limit_balance, sizeof r->limit_balance, "%s",
