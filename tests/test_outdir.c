@@ -2,7 +2,8 @@
  * test_outdir.c -- an output folder always holds one complete run: no
  * stale files of an earlier run, the old set kept whole when a run fails,
  * runs out of disk or is killed, no temporaries left, one run at a time
- * (exit 5 for the second), nested folders switched with their parent.
+ * (exit 5 for the second) and no lock file left beside it, nested folders
+ * switched with their parent.
  */
 #include <dirent.h>
 #include <fcntl.h>
@@ -11,6 +12,7 @@
 
 #include "cli.h"
 #include "core/status.h"
+#include "run/run.h"
 
 TestSuite(outdir, .init = cli_setup, .fini = cli_teardown);
 
@@ -35,7 +37,7 @@ static int leftovers(const char *dir, char *names, size_t len)
         return 0;
     while ((e = readdir(d)))
         if (strstr(e->d_name, ".mmd-new-") || strstr(e->d_name, ".mmd-old-") ||
-            strstr(e->d_name, ".tmp.")) {
+            strstr(e->d_name, ".tmp.") || strstr(e->d_name, ".mmd-lock")) {
             n++;
             strncat(names, e->d_name, len - strlen(names) - 2);
             strcat(names, " ");
@@ -254,6 +256,75 @@ Test(outdir, nested_folders_switch_with_their_parent)
                          out, sizeof out), MMD_EXIT_OK, "%s", out);
     expect_one_run("f/bicycle3dof", 15);
     expect_one_run("f/multibody14", 15);
+}
+
+/* A multi-model scenario names each model's folder by the model's
+ * descriptor name, whatever path named the model: a relative path with
+ * "..", an absolute path and a symbolic link of another name all land in
+ * out/<name>/, two models of one name in name and name-2, and nothing is
+ * written outside out/. */
+Test(outdir, model_folders_are_named_by_the_model_inside_the_folder)
+{
+    char out[8192], names[1024], listing[4096];
+
+    cr_assert_eq(cli_sh("mkdir -p lib sc && cp %s/" BUILD_DIR "/plugins/"
+                        "bicycle3dof.so lib/vendor.so && ln -s %s/" BUILD_DIR
+                        "/tests/plugins/peaked.so lib/link.so && "
+                        "printf '[scenario]\nmodels = ../lib/vendor.so "
+                        "bicycle3dof %s/lib/link.so\n' > sc/s.ini && "
+                        "touch .before && sleep 0.01",
+                        cli_repo, cli_repo, cli_dir), 0);
+    cr_assert_eq(cli_run("diagram sc/s.ini " SMALL " --no-plot -o out", out,
+                         sizeof out), MMD_EXIT_OK, "%s", out);
+    expect_one_run("out/bicycle3dof", 9);
+    expect_one_run("out/bicycle3dof-2", 9);
+    expect_one_run("out/peaked", 9);
+    cr_expect(cli_exists("out/compare.csv"));
+    cr_expect(!cli_exists("lib/vendor.so/mmd.csv") && !cli_exists("out/lib"));
+    /* Nothing new outside out/ (and no lock file beside it). */
+    cr_assert_eq(cli_pipe(strcat(strcat(strcpy((char[4200]){0}, "cd "),
+                                        cli_dir),
+                                 " && find . -mindepth 1 -newer .before "
+                                 "-not -path './out' -not -path './out/*'"),
+                          1, listing, sizeof listing), 0);
+    cr_expect_str_eq(listing, "", "written outside out/: %s", listing);
+    cr_expect_eq(leftovers(".", names, sizeof names), 0, "left: %s", names);
+}
+
+/* The folder name is one plain component whatever the name holds. */
+Test(outdir, a_model_folder_name_is_one_safe_component)
+{
+    const char *taken[] = {"car", "car-2"};
+    char f[128];
+
+    mmd_run_model_folder("../../etc", NULL, 0, f, sizeof f);
+    cr_expect_str_eq(f, "_._.._etc");
+    mmd_run_model_folder("/abs/car", NULL, 0, f, sizeof f);
+    cr_expect_str_eq(f, "_abs_car");
+    mmd_run_model_folder(".hidden", NULL, 0, f, sizeof f);
+    cr_expect_str_eq(f, "_hidden");
+    mmd_run_model_folder("Vendor Car 2.0", NULL, 0, f, sizeof f);
+    cr_expect_str_eq(f, "Vendor_Car_2.0");
+    mmd_run_model_folder("", NULL, 0, f, sizeof f);
+    cr_expect_str_eq(f, "model");
+    mmd_run_model_folder("car", taken, 1, f, sizeof f);
+    cr_expect_str_eq(f, "car-2");
+    mmd_run_model_folder("car", taken, 2, f, sizeof f);
+    cr_expect_str_eq(f, "car-3");
+}
+
+/* -o naming a symbolic link to a folder is refused (it is not a folder
+ * mmd can replace whole), and the folder it points to is left as it was. */
+Test(outdir, an_output_folder_that_is_a_link_is_refused)
+{
+    char out[8192];
+
+    cr_assert_eq(cli_sh("mkdir elsewhere && echo keep > elsewhere/k.txt && "
+                        "ln -s elsewhere o"), 0);
+    cr_expect_eq(cli_run("diagram " SMALL " --no-plot -o o", out, sizeof out),
+                 MMD_EXIT_IO, "%s", out);
+    cr_expect(strstr(out, "not a folder"), "%s", out);
+    cr_expect(cli_exists("elsewhere/k.txt") && !cli_exists("elsewhere/mmd.csv"));
 }
 
 /* A manoeuvre's DIR/mmd/ is part of its set; --mmd DIR/mmd -o DIR keeps

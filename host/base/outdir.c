@@ -163,30 +163,53 @@ int mmd_outdir_begin(struct mmd_outdir *o, const char *path, int *busy,
     if (strcmp(o->parent, ".") != 0 && strcmp(o->parent, "/") != 0 &&
         mmd_make_dirs(o->parent, err, errlen) < 0)
         return -1;
-    snprintf(lock, sizeof lock, "%s/.%s" LOCK_TAG, o->parent, o->base);
-    o->lock_fd = open(lock, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (o->lock_fd < 0) {
-        snprintf(err, errlen, "cannot create the lock file %s: %s", lock,
-                 strerror(errno));
+    if ((size_t)snprintf(o->lock, sizeof o->lock, "%s/.%s" LOCK_TAG,
+                         o->parent, o->base) >= sizeof o->lock) {
+        snprintf(err, errlen, "%s: path too long", o->path);
         return -1;
     }
-    if (flock(o->lock_fd, LOCK_EX | LOCK_NB) != 0) {
-        long other = errno == EWOULDBLOCK ? lock_owner(o->lock_fd) : 0;
-        if (errno == EWOULDBLOCK) {
-            *busy = 1;
-            snprintf(err, errlen, "%s is being written by another mmd run "
-                     "(pid %ld): not writing into it at the same time",
-                     o->path, other);
-        } else {
-            snprintf(err, errlen, "flock %s: %s", lock, strerror(errno));
+    /* The lock file is removed when the run ends (abort), while it is
+     * held: a run that opened it before that and gets the lock after
+     * finds that the path no longer names the file it holds, and opens
+     * the path again. */
+    for (int tries = 0;; tries++) {
+        struct stat held, named;
+
+        o->lock_fd = open(o->lock, O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+        if (o->lock_fd < 0) {
+            snprintf(err, errlen, "cannot create the lock file %s: %s",
+                     o->lock, strerror(errno));
+            return -1;
         }
+        if (flock(o->lock_fd, LOCK_EX | LOCK_NB) != 0) {
+            int e = errno;
+            long other = e == EWOULDBLOCK ? lock_owner(o->lock_fd) : 0;
+            if (e == EWOULDBLOCK) {
+                *busy = 1;
+                snprintf(err, errlen, "%s is being written by another mmd "
+                         "run (pid %ld): not writing into it at the same time",
+                         o->path, other);
+            } else {
+                snprintf(err, errlen, "flock %s: %s", o->lock, strerror(e));
+            }
+            close(o->lock_fd);
+            o->lock_fd = -1;
+            return -1;
+        }
+        if (fstat(o->lock_fd, &held) == 0 && stat(o->lock, &named) == 0 &&
+            held.st_dev == named.st_dev && held.st_ino == named.st_ino)
+            break;
         close(o->lock_fd);
         o->lock_fd = -1;
-        return -1;
+        if (tries >= 100) {
+            snprintf(err, errlen, "the lock file %s keeps being replaced",
+                     o->lock);
+            return -1;
+        }
     }
     n = snprintf(pid, sizeof pid, "%ld\n", (long)getpid());
     if (ftruncate(o->lock_fd, 0) != 0 || pwrite(o->lock_fd, pid, (size_t)n, 0) != n) {
-        snprintf(err, errlen, "cannot write the lock file %s: %s", lock,
+        snprintf(err, errlen, "cannot write the lock file %s: %s", o->lock,
                  strerror(errno));
         mmd_outdir_abort(o);
         return -1;
@@ -379,7 +402,9 @@ void mmd_outdir_abort(struct mmd_outdir *o)
     if (o->aside[0] && lstat(o->aside, &st) == 0)
         remove_tree(o->aside);
     o->aside[0] = '\0';
-    if (o->lock_fd >= 0)
+    if (o->lock_fd >= 0) {
+        unlink(o->lock); /* still held: nobody else has it */
         close(o->lock_fd);
+    }
     o->lock_fd = -1;
 }

@@ -14,7 +14,9 @@
  *
  * One run at a time per folder: begin takes an exclusive flock(2) on the
  * lock file ".NAME.mmd-lock" beside it, which the kernel releases when the
- * process ends however it ends.  Under that lock every ".NAME.mmd-new-*"
+ * process ends however it ends; commit and abort delete the file while
+ * they hold it (a run killed outright leaves it, and the next run into
+ * NAME deletes it).  Under that lock every ".NAME.mmd-new-*"
  * and ".NAME.mmd-old-*" left by a run that died is deleted.  An existing
  * NAME is replaced only if it is empty or an mmd output (run.json, mmd.csv
  * or compare.csv in it), so -o never deletes a folder of someone else's.
@@ -35,6 +37,7 @@ struct mmd_outdir {
     char aside[4096];  /* where this run writes: begin() made it        */
     char parent[4096]; /* the folder that holds both                    */
     char base[256];    /* path's last component                         */
+    char lock[4400];   /* the lock file beside it                       */
     int lock_fd;       /* -1 when not held                              */
 };
 

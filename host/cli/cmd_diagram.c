@@ -15,6 +15,7 @@
 #include "picture/compare.h"
 #include "base/outdir.h"
 #include "core/diagram.h"
+#include "model/fmu/fmu.h"
 #include "model/isolate.h"
 #include "base/log.h"
 #include "run/run.h"
@@ -80,8 +81,9 @@ static void usage(FILE *out)
 }
 
 /* A scenario whose [scenario] models key names several models (the
- * fidelity comparison) runs the same grid on each into DIR/<model>/ and
- * then compares them into DIR.  Returns an exit code, or -1 when the
+ * fidelity comparison) runs the same grid on each into DIR/<model>/ (the
+ * model's descriptor name, made a safe folder name) and then compares
+ * them into DIR.  Returns an exit code, or -1 when the
  * scenario names no such list (a single run follows).  opt stays the
  * caller's: each model's run gets a copy of its --set list. */
 static int several_models(const struct mmd_run_options *opt)
@@ -92,6 +94,8 @@ static int several_models(const struct mmd_run_options *opt)
     char shown[MMD_COMPARE_MAX][4200], *save = NULL;
     const char *models[MMD_COMPARE_MAX], *dir_list[MMD_COMPARE_MAX];
     const char *shown_list[MMD_COMPARE_MAX];
+    char folders[MMD_COMPARE_MAX][128], paths[MMD_COMPARE_MAX][2048];
+    const char *folder_list[MMD_COMPARE_MAX];
     struct mmd_outdir od;
     int n = 0, worst = MMD_EXIT_OK, busy;
 
@@ -112,6 +116,14 @@ static int several_models(const struct mmd_run_options *opt)
                     err, MMD_COMPARE_MAX, MMD_COMPARE_MAX);
             mmd_settings_free(&scen);
             return MMD_EXIT_CONFIG;
+        }
+        /* A model named by a path is relative to the scenario, as
+         * scenario.model is. */
+        if (strchr(w, '/') || mmd_fmu_is_fmu_name(w)) {
+            struct mmd_setting one = *list;
+            snprintf(one.value, sizeof one.value, "%s", w);
+            mmd_setting_path(&one, paths[n], sizeof paths[n]);
+            w = paths[n];
         }
         models[n++] = w;
     }
@@ -158,25 +170,32 @@ static int several_models(const struct mmd_run_options *opt)
                 mmd_outdir_abort(&od);
                 return MMD_EXIT_NOMEM;
             }
-        snprintf(shown[k], sizeof shown[k], "%s/%s", base, models[k]);
-        if ((size_t)snprintf(dirs[k], sizeof dirs[k], "%s/%s", od.aside,
-                             models[k]) >= sizeof dirs[k]) {
-            mmd_log(MMD_LOG_ERROR, "%s: path too long", shown[k]);
-            mmd_settings_free(&o.cli);
-            mmd_settings_free(&scen);
-            mmd_outdir_abort(&od);
-            return MMD_EXIT_IO;
-        }
-        dir_list[k] = dirs[k];
-        shown_list[k] = shown[k];
         o.model = models[k];
-        o.out_dir = shown[k];
+        o.out_dir = base;
         rc = mmd_run_prepare(&run, &o); /* run owns o.cli from here */
         if (rc != MMD_EXIT_OK) {
             mmd_settings_free(&scen);
             mmd_outdir_abort(&od);
             return rc;
         }
+        /* Named by the model, not by the path that named it: a path
+         * (../lib/vendor.so) would lead out of the folder. */
+        mmd_run_model_folder(run.plugin.model->name, folder_list, k,
+                             folders[k], sizeof folders[k]);
+        folder_list[k] = folders[k];
+        snprintf(shown[k], sizeof shown[k], "%s/%s", base, folders[k]);
+        if ((size_t)snprintf(dirs[k], sizeof dirs[k], "%s/%s", od.aside,
+                             folders[k]) >= sizeof dirs[k] ||
+            (size_t)snprintf(run.out_dir, sizeof run.out_dir, "%s",
+                             shown[k]) >= sizeof run.out_dir) {
+            mmd_log(MMD_LOG_ERROR, "%s: path too long", shown[k]);
+            mmd_run_free(&run);
+            mmd_settings_free(&scen);
+            mmd_outdir_abort(&od);
+            return MMD_EXIT_IO;
+        }
+        dir_list[k] = dirs[k];
+        shown_list[k] = shown[k];
         memcpy(run.write_dir, dirs[k], sizeof run.write_dir);
         rc = mmd_run_diagram(&run);
         /* Exit 4 with the tables written is a complete, poor, diagram. */

@@ -100,6 +100,14 @@ void mmd_run_free(struct mmd_run *run);
  * [A-Za-z0-9 _.+-], not starting with '.'.  Returns 1 or 0. */
 int mmd_run_name_ok(const char *name);
 
+/* The folder of one model's diagram inside a multi-model run's folder:
+ * the model's descriptor name (never the path that named the model) with
+ * every character outside [A-Za-z0-9._-] made '_' and a leading '.' made
+ * '_', so it is one plain component; "-2", "-3", ... appended when one of
+ * the n names in taken[] has it already.  Into out (len bytes). */
+void mmd_run_model_folder(const char *model_name, const char *const *taken,
+                          int n, char *out, size_t len);
+
 /* Host setting by key, or NULL. */
 const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
                                           const char *key);

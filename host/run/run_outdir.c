@@ -22,6 +22,31 @@ int mmd_run_name_ok(const char *name)
     return 1;
 }
 
+void mmd_run_model_folder(const char *model_name, const char *const *taken,
+                          int n, char *out, size_t len)
+{
+    char base[128];
+    size_t k = 0;
+
+    for (const char *p = model_name; *p && k + 1 < sizeof base; p++)
+        base[k++] = isalnum((unsigned char)*p) || strchr("._-", *p) ? *p : '_';
+    base[k] = '\0';
+    if (!base[0])
+        snprintf(base, sizeof base, "model");
+    if (base[0] == '.')
+        base[0] = '_';
+    snprintf(out, len, "%s", base);
+    for (int suffix = 2;; suffix++) {
+        int clash = 0;
+
+        for (int i = 0; i < n && !clash; i++)
+            clash = strcmp(taken[i], out) == 0;
+        if (!clash)
+            return;
+        snprintf(out, len, "%s-%d", base, suffix);
+    }
+}
+
 int mmd_run_outdir_begin(struct mmd_run *run, struct mmd_outdir *od)
 {
     char err[4400];
