@@ -98,7 +98,8 @@ docs: $(BUILD)/tools/layers
 	$(BUILD)/tools/layers svg > docs/architecture.svg
 
 # The installed layout.  mmd finds the shipped plugins in
-# <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH); a vendor's plugin
+# <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH) and the shipped
+# scenarios and vehicle files by name in <dir of mmd>/../share/mmd; a vendor's plugin
 # builds with `pkg-config --cflags mmd-plugin` and installs into its
 # plugindir variable.
 PREFIX  ?= /usr/local
@@ -109,6 +110,10 @@ I_PLUG   = $(DESTDIR)$(PREFIX)/lib/mmd/plugins
 I_INC    = $(DESTDIR)$(PREFIX)/include/mmd
 I_PC     = $(DESTDIR)$(PREFIX)/lib/pkgconfig
 I_TMPL   = $(DESTDIR)$(PREFIX)/share/mmd/template
+I_DATA   = $(DESTDIR)$(PREFIX)/share/mmd
+DATA_VEH  := $(wildcard vehicles/*.ini) vehicles/README.md
+DATA_TIRE := $(wildcard vehicles/tires/*)
+DATA_SCEN := $(wildcard scenarios/*.ini)
 
 install: all
 	install -d $(I_BIN) $(I_PLUG) $(I_INC) $(I_PC) $(I_TMPL)
@@ -116,6 +121,10 @@ install: all
 	install -m 755 $(PLUGIN_SO) $(I_PLUG)/
 	install -m 644 plugin-api.h $(I_INC)/plugin-api.h
 	install -m 644 plugins/template/template.c $(I_TMPL)/template.c
+	install -d $(I_DATA)/vehicles/tires $(I_DATA)/scenarios
+	install -m 644 $(DATA_VEH) $(I_DATA)/vehicles/
+	install -m 644 $(DATA_TIRE) $(I_DATA)/vehicles/tires/
+	install -m 644 $(DATA_SCEN) $(I_DATA)/scenarios/
 	printf '%s\n' 'prefix=$(PREFIX)' 'includedir=$${prefix}/include/mmd' \
 	  'plugindir=$${prefix}/lib/mmd/plugins' \
 	  'templatedir=$${prefix}/share/mmd/template' '' \
@@ -125,8 +134,10 @@ install: all
 
 uninstall:
 	rm -f $(I_BIN)/mmd $(I_BIN)/mmd-mpi $(PLUGINS:%=$(I_PLUG)/%.so) $(I_INC)/plugin-api.h \
-	  $(I_PC)/mmd-plugin.pc $(I_TMPL)/template.c
+	  $(I_PC)/mmd-plugin.pc $(I_TMPL)/template.c \
+	  $(DATA_VEH:%=$(I_DATA)/%) $(DATA_TIRE:%=$(I_DATA)/%) $(DATA_SCEN:%=$(I_DATA)/%)
 	-rmdir $(I_PLUG) $(DESTDIR)$(PREFIX)/lib/mmd $(I_INC) $(I_TMPL) \
+	  $(I_DATA)/vehicles/tires $(I_DATA)/vehicles $(I_DATA)/scenarios \
 	  $(DESTDIR)$(PREFIX)/share/mmd 2>/dev/null
 
 # A plain `make` before the packages are there stops here with what to do,

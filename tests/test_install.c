@@ -2,8 +2,9 @@
  * test_install.c -- the plugin kit as a vendor meets it: `make install`
  * into a temporary PREFIX, `mmd plugin new`, an out-of-tree build through
  * `pkg-config mmd-plugin` (PKG_CONFIG_PATH to the temporary prefix),
- * `mmd plugin check` on the result, a small diagram with it, the shipped
- * plugins found by the installed mmd without MMD_PLUGIN_PATH, and
+ * `mmd plugin check` on the result, a small diagram with it, driven by the
+ * shipped vehicle file too, the shipped plugins, scenarios and vehicle
+ * files found by the installed mmd without MMD_PLUGIN_PATH, and
  * `make uninstall` leaving nothing behind.
  *
  * Runs make in the repository (the working directory of `make test`) on
@@ -73,7 +74,12 @@ Test(install, kit_builds_checks_and_runs_a_new_plugin, .timeout = 240)
                               "lib/mmd/plugins/multibody14.so",
                               "include/mmd/plugin-api.h",
                               "lib/pkgconfig/mmd-plugin.pc",
-                              "share/mmd/template/template.c"};
+                              "share/mmd/template/template.c",
+                              "share/mmd/vehicles/bigcar.ini",
+                              "share/mmd/vehicles/tires/Sedan_Pac02Tire.tir",
+                              "share/mmd/scenarios/paper-70kph.ini",
+                              "share/mmd/scenarios/fidelity-70kph.ini",
+                              "share/mmd/scenarios/study-speed-bigcar.ini"};
         for (size_t i = 0; i < sizeof want / sizeof *want; i++)
             cr_expect(exists(usr, want[i]), "not installed: %s", want[i]);
     }
@@ -102,12 +108,30 @@ Test(install, kit_builds_checks_and_runs_a_new_plugin, .timeout = 240)
                   strstr(out, "/usr/lib/mmd/plugins/multibody14.so"),
               "%s", out);
 
-    /* a new plugin, built out of tree with the kit alone */
+    /* ... and its shipped scenarios and vehicle files by name, whose
+     * relative paths (the scenario's vehicle, the vehicle's tire file)
+     * resolve within share/mmd */
+    snprintf(cmd, sizeof cmd, "cd %s && mkdir -p elsewhere && cd elsewhere && "
+             "env -u MMD_PLUGIN_PATH ../usr/bin/mmd diagram paper-70kph "
+             "--steer -1:1:1 --beta -1:1:1 --no-plot -q -o s && grep "
+             "-F 'share/mmd/scenarios/../vehicles/bigcar.ini' s/run.json && env -u "
+             "MMD_PLUGIN_PATH ../usr/bin/mmd diagram --vehicle bigcar --model "
+             "multibody14 --steer -1:1:1 --beta -1:1:1 --no-plot -q -o v && "
+             "grep -c ',ok,' v/mmd.csv", pfx);
+    cr_expect_eq(sh(cmd, out, sizeof out), 0, "%s\n%s", cmd, out);
+    cr_expect(strstr(out, "\n9\n"), "%s", out);
+
+    /* a new plugin, built out of tree with the kit alone, as plugin new
+     * says */
     snprintf(cmd, sizeof cmd,
              "cd %s && usr/bin/mmd plugin new tirelag -o vendor/tirelag && "
              "PKG_CONFIG_PATH=%s/usr/lib/pkgconfig %s -C vendor/tirelag",
              pfx, pfx, make);
     cr_assert_eq(sh(cmd, out, sizeof out), 0, "%s\n%s", cmd, out);
+    cr_expect(strstr(out, "pkg-config --cflags mmd-plugin") &&
+                  strstr(out, "PKG_CONFIG_PATH=PREFIX/lib/pkgconfig") &&
+                  strstr(out, "make -C vendor/tirelag install"),
+              "%s", out);
     {
         char work[128];
         snprintf(work, sizeof work, "%s/vendor/tirelag", pfx);
@@ -150,6 +174,16 @@ Test(install, kit_builds_checks_and_runs_a_new_plugin, .timeout = 240)
     cr_expect(strstr(out, ",alpha_front_deg,alpha_rear_deg\n25\n"), "%s",
               out);
     cr_expect(strstr(out, "lib/mmd/plugins/tirelag.so"), "%s", out);
+
+    /* the shipped vehicle file drives the new plugin (its parameter names
+     * are the shipped models'), found by name */
+    snprintf(cmd, sizeof cmd,
+             "cd %s && env -u MMD_PLUGIN_PATH usr/bin/mmd diagram --model "
+             "tirelag --vehicle bigcar --steer -2:2:1 --beta -2:2:1 -o outv "
+             "--no-plot -q && grep -c ',ok,' outv/mmd.csv && grep "
+             "'\"vehicle.sprung_mass\"' outv/run.json", pfx);
+    cr_expect_eq(sh(cmd, out, sizeof out), 0, "%s\n%s", cmd, out);
+    cr_expect(strstr(out, "25\n"), "%s", out);
 
     /* uninstall removes what install wrote (the vendor's plugin stays) */
     snprintf(cmd, sizeof cmd, "%s uninstall BUILD=%s PREFIX=%s/usr", make,

@@ -156,7 +156,7 @@ Test(check, vehicle_and_set, .timeout = 60)
 
     expect_conforms("bicycle3dof --vehicle vehicles/bigcar.ini --set "
                     "tire.front.model=linear");
-    check("template --set vehicle.mass=1500.5", &r);
+    check("template --set vehicle.sprung_mass=1320.5", &r); /* + 180 unsprung */
     cr_expect_eq(r.code, 0, "%s", r.fails);
     cr_expect(strstr(message(&r, "instance"), "mass 1500.5 kg"), "%s",
               message(&r, "instance"));

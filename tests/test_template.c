@@ -2,7 +2,10 @@
  * test_template.c -- the vendor template plugin, loaded with dlopen: its
  * small-angle linear bicycle has the closed-form steady turn of Gillespie
  * ch. 6 (docs/models.md §3.1) as an exact equilibrium, and it
- * follows the ABI's parameter and export rules.
+ * follows the ABI's parameter and export rules.  Its parameter names are
+ * the shipped models', so vehicles/bigcar.ini drives it: every key of that
+ * file is one of its parameters, and the diagram it draws from the file
+ * is the closed form with the file's values.
  */
 #include <criterion/criterion.h>
 #include <dlfcn.h>
@@ -12,6 +15,7 @@
 #include <string.h>
 
 #include "plugin-api.h"
+#include "cli.h"
 
 #define PLUGIN BUILD_DIR "/plugins/template.so"
 
@@ -51,7 +55,8 @@ Test(template, steady_turn_is_the_closed_form)
 
     open_model();
     cr_assert_leq(MMD_NUM_STD_OUTPUTS + model->n_extra_outputs, 64);
-    m = getd("vehicle.mass");
+    m = getd("vehicle.sprung_mass") + getd("vehicle.unsprung_mass_front") +
+        getd("vehicle.unsprung_mass_rear");
     L = getd("vehicle.wheelbase");
     a = getd("vehicle.cg_to_front_axle");
     b = L - a;
@@ -87,22 +92,23 @@ Test(template, parameters)
     cr_expect_lt(model->set_param(inst, "vehicle.nope", "1", err, sizeof err),
                  0);
     cr_expect(strstr(err, "vehicle.nope"), "%s", err);
-    cr_expect_lt(model->set_param(inst, "vehicle.mass", "-1", err,
+    cr_expect_lt(model->set_param(inst, "vehicle.sprung_mass", "-1", err,
                                   sizeof err),
                  0);
-    cr_expect(strstr(err, "vehicle.mass"), "%s", err);
-    cr_expect_eq(model->set_param(inst, "vehicle.mass", "1500.25", err,
+    cr_expect(strstr(err, "vehicle.sprung_mass"), "%s", err);
+    cr_expect_eq(model->set_param(inst, "vehicle.sprung_mass", "1320.25", err,
                                   sizeof err),
                  0);
-    cr_expect_eq(model->get_param(inst, "vehicle.mass", buf, sizeof buf), 0);
-    cr_expect_eq(strtod(buf, NULL), 1500.25);
+    cr_expect_eq(model->get_param(inst, "vehicle.sprung_mass", buf,
+                                  sizeof buf), 0);
+    cr_expect_eq(strtod(buf, NULL), 1320.25);
     cr_expect_eq(model->set_param(inst, "vehicle.cg_to_front_axle", "3", err,
                                   sizeof err),
                  0);
     cr_expect_lt(model->setup(inst, err, sizeof err), 0);
     cr_expect(strstr(err, "vehicle.cg_to_front_axle"), "%s", err);
     cr_expect_eq(model->get_constants(inst, &c), 0);
-    cr_expect_eq(c.mass, 1500.25);
+    cr_expect_eq(c.mass, 1320.25 + 100 + 80); /* and the unsprung masses */
 }
 
 Test(template, exports_only_the_entry_point)
@@ -119,4 +125,93 @@ Test(template, exports_only_the_entry_point)
         }
     cr_expect_eq(pclose(p), 0);
     cr_expect_eq(n, 1);
+}
+
+/* Every key of vehicles/bigcar.ini is a parameter of the template (those
+ * it has no use for flagged MMD_PARAM_UNUSED), so the shipped vehicle
+ * file drives a new plugin; the ones it uses are the file's. */
+Test(template, every_key_of_the_shipped_vehicle_file_is_a_parameter)
+{
+    char *ini = cli_slurp("vehicles/bigcar.ini", NULL), section[64] = "";
+    char err[256], *save = NULL;
+    const char *used[] = {"vehicle.sprung_mass", "vehicle.wheelbase",
+                          "tire.front.cornering_stiffness",
+                          "vehicle.track_rear"};
+    int keys = 0;
+
+    cr_assert_not_null(ini);
+    open_model();
+    for (char *line = strtok_r(ini, "\n", &save); line;
+         line = strtok_r(NULL, "\n", &save)) {
+        char key[128], value[1200], name[200];
+        const struct mmd_param *p = NULL;
+
+        if (line[0] == ';' || line[0] == '\0')
+            continue;
+        if (sscanf(line, "[%63[^]]]", section) == 1)
+            continue;
+        cr_assert_eq(sscanf(line, "%127s = %1199s", key, value), 2, "%s", line);
+        snprintf(name, sizeof name, "%s.%s", section, key);
+        for (uint32_t i = 0; i < model->n_params; i++)
+            if (strcmp(model->params[i].name, name) == 0)
+                p = &model->params[i];
+        cr_expect_not_null(p, "bigcar.ini's %s is no parameter of the "
+                           "template", name);
+        cr_expect_eq(model->set_param(inst, name, value, err, sizeof err), 0,
+                     "%s = %s: %s", name, value, err);
+        keys++;
+        for (size_t k = 0; p && k < sizeof used / sizeof *used; k++)
+            if (strcmp(name, used[k]) == 0)
+                cr_expect_eq(p->flags & MMD_PARAM_UNUSED, 0u, "%s", name);
+    }
+    cr_expect_geq(keys, 40);
+    free(ini);
+}
+
+/* mmd diagram --model template --vehicle vehicles/bigcar.ini: every
+ * converged point is the linear bicycle with the file's mass (sprung +
+ * unsprung), CG, wheelbase and cornering stiffnesses. */
+Test(template, the_shipped_vehicle_file_drives_it)
+{
+    char out[16384], args[2400], *csv, *row, *save = NULL;
+    /* vehicles/bigcar.ini, read by hand here */
+    const double m = 1527.0 + 100.0 + 80.0, L = 2.69, a = 1.014, b = L - a;
+    const double Cf = 2.0 * 79345.0, Cr = 2.0 * 59545.0, g = MMD_GRAVITY;
+    const double V = 70.0 / 3.6;
+    int checked = 0;
+
+    cli_setup();
+    snprintf(args, sizeof args, "diagram --model %s/" BUILD_DIR
+             "/plugins/template.so --vehicle %s/vehicles/bigcar.ini --steer "
+             "1:1:1 --beta -1:1:1 --no-plot -q -o o", cli_repo, cli_repo);
+    cr_assert_eq(cli_run(args, out, sizeof out), 0, "%s", out);
+    csv = cli_slurp(strcat(strcpy((char[600]){0}, cli_dir), "/o/mmd.csv"),
+                    NULL);
+    cr_assert_not_null(csv);
+    /* every point's AY and CN are the linear axle forces of its own
+     * (delta, vx, vy, r), with the file's mass, CG and stiffnesses */
+    strtok_r(csv, "\n", &save);
+    while ((row = strtok_r(NULL, "\n", &save))) {
+        double delta, hw, beta, ay, cn, conv, vx, vy, r;
+        if (sscanf(row, "%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf,%lf", &delta, &hw,
+                   &beta, &ay, &cn, &conv, &vx, &vy, &r) != 9)
+            continue;
+        cr_assert_eq(conv, 1.0, "%s", row);
+        {
+            double d = delta * MMD_RAD_PER_DEG, rr = r * MMD_RAD_PER_DEG;
+            double af = (vy + a * rr) / vx - d, ar = (vy - b * rr) / vx;
+            double fyf = -Cf * af, fyr = -Cr * ar;
+            double ay_cf = (fyf + fyr) / m / g;
+            double cn_cf = (a * fyf - b * fyr) / (m * g * L);
+            cr_expect(fabs(ay - ay_cf) < 1e-6, "AY %.9g, closed form %.9g",
+                      ay, ay_cf);
+            cr_expect(fabs(cn - cn_cf) < 1e-6, "CN %.9g, closed form %.9g",
+                      cn, cn_cf);
+            cr_expect(fabs(vx * vx + vy * vy - V * V) < 1e-6 * V * V);
+        }
+        checked++;
+    }
+    cr_expect_eq(checked, 3);
+    free(csv);
+    cli_teardown();
 }

@@ -390,9 +390,20 @@ static int new_plugin(int argc, char **argv)
         mmd_log(MMD_LOG_ERROR, "plugin new: %s", err);
         return strstr(err, "must match") ? MMD_EXIT_USAGE : MMD_EXIT_IO;
     }
-    printf("wrote %s/%s.c and %s/Makefile: `make -C %s && mmd plugin check "
-           "%s/%s.so`\n", dir ? dir : name, name, dir ? dir : name,
-           dir ? dir : name, dir ? dir : name, name);
+    {
+        const char *d = dir ? dir : name;
+        printf("wrote %s/%s.c and %s/Makefile.\n"
+               "It builds against the installed plugin kit (mmd's `make "
+               "install`: plugin-api.h and mmd-plugin.pc; the Makefile runs "
+               "cc $(pkg-config --cflags mmd-plugin); for another PREFIX than "
+               "/usr/local set PKG_CONFIG_PATH=PREFIX/lib/pkgconfig):\n"
+               "  make -C %s && mmd plugin check %s/%s.so\n"
+               "  make -C %s install    # into pkg-config's plugindir, then "
+               "--model %s\n"
+               "  mmd diagram --model %s --vehicle vehicles/bigcar.ini    # "
+               "the shipped vehicle files drive it\n",
+               d, name, d, d, d, name, d, name, name);
+    }
     return finish_output();
 }
 

@@ -17,6 +17,7 @@
 #include "base/progress.h"
 #include "core/limits.h"
 #include "core/status.h"
+#include "base/datadir.h"
 #include "study/study.h"
 
 /* Slurm's default MaxArraySize is 1001: at most 1000 array tasks unless
@@ -223,6 +224,7 @@ static int write_sbatch(const struct mmd_study *s, const char *study_file,
 int cmd_sweep(int argc, char **argv)
 {
     const char *file = NULL, *out = NULL;
+    static char file_path[4096];
     int jobs = default_jobs(), no_plot = 0, quiet = 0, sbatch = 0, tasks = 0;
     struct mmd_study_run_opts ro = {0};
     struct mmd_study s;
@@ -287,6 +289,8 @@ int cmd_sweep(int argc, char **argv)
         usage(stderr);
         return MMD_EXIT_USAGE;
     }
+    /* a shipped study may be named by its name (base/datadir.h) */
+    file = mmd_datadir_find("scenarios", file, file_path, sizeof file_path);
     if (mmd_study_load(&s, file, &code, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return code;

@@ -3,6 +3,7 @@
  * plugin_find.h).
  */
 #include "model/plugin_find.h"
+#include "base/datadir.h"
 #include "base/log.h"
 
 #include <dirent.h>
@@ -22,19 +23,7 @@
 /* The directory holding the running executable, or "" if unknown. */
 static void exe_dir(char *buf, size_t buflen)
 {
-    ssize_t n = readlink("/proc/self/exe", buf, buflen - 1);
-    char *slash;
-
-    if (n <= 0 || (size_t)n >= buflen - 1) {
-        buf[0] = '\0';
-        return;
-    }
-    buf[n] = '\0';
-    slash = strrchr(buf, '/');
-    if (slash)
-        *slash = '\0';
-    else
-        buf[0] = '\0';
+    mmd_datadir_exe_dir(buf, buflen);
 }
 
 int mmd_plugin_dirs_each(int (*fn)(const char *dir, void *ctx), void *ctx)

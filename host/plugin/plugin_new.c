@@ -140,7 +140,7 @@ int mmd_plugin_new(const char *name, const char *dir, char *err,
         {"template.c", ""},
         {"\"org.mmd.template\"", ""},
         {".name = \"template\"", ""},
-        {".version = \"1.1.0\"", ".version = \"0.1.0\""},
+        {".version = \"1.2.0\"", ".version = \"0.1.0\""},
     };
     struct stat st;
     int rc;

@@ -14,6 +14,7 @@
 #include "maneuver/maneuver.h" /* mmd_maneuver_keys */
 #include "model/fmu/fmu.h"
 #include "model/isolate.h"
+#include "base/datadir.h"
 #include "base/log.h"
 #include "core/limits.h"
 #include "base/num.h"
@@ -160,6 +161,14 @@ int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
             i++;
         }
     }
+    /* A shipped scenario or vehicle file may be named by its name. */
+    if (o->scenario)
+        o->scenario = mmd_datadir_find("scenarios", o->scenario,
+                                       o->scenario_path,
+                                       sizeof o->scenario_path);
+    if (o->vehicle && strcmp(o->vehicle, "none") != 0)
+        o->vehicle = mmd_datadir_find("vehicles", o->vehicle, o->vehicle_path,
+                                      sizeof o->vehicle_path);
     return -1;
 }
 

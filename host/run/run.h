@@ -44,6 +44,8 @@ struct mmd_run_options {
                                   message (mmd_setup_guard_begin)      */
     struct mmd_settings cli;   /* --set KEY=VALUE, in order */
     int bad_set;               /* a malformed --set was seen */
+    char scenario_path[4096];  /* a shipped scenario or vehicle file */
+    char vehicle_path[4096];   /* named by name (base/datadir.h)     */
 };
 
 void mmd_run_options_init(struct mmd_run_options *o);
