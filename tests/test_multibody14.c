@@ -17,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
@@ -821,4 +822,71 @@ Test(multibody14, standing_start_accelerates_smoothly)
               "a straight start stays straight: vy %g r %g", y[MMD_OUT_VY],
               y[MMD_OUT_R]);
     close_model(&b);
+}
+
+/* The friction-ellipse fallback: nothing said for the shipped default
+ * tire (built in, or the same bytes as vehicles/tires/), said once per run
+ * about the user's own .tir file, naming both axles when they share it. */
+static const char *repo_dir(void)
+{
+    static char dir[1024];
+
+    cr_assert_not_null(getcwd(dir, sizeof dir));
+    return dir;
+}
+
+static int mmd_stderr(const char *args, char *out, size_t len)
+{
+    char cmd[2048];
+    FILE *p;
+    size_t n;
+
+    snprintf(cmd, sizeof cmd, "cd /tmp && %s/" BUILD_DIR "/mmd diagram "
+             "--model multibody14 --steer -1:1:1 --beta -1:1:1 --no-plot "
+             "-j 2 %s 2>&1 >/dev/null", repo_dir(), args);
+    p = popen(cmd, "r");
+    cr_assert_not_null(p);
+    n = fread(out, 1, len - 1, p);
+    out[n] = '\0';
+    return pclose(p);
+}
+
+static int count(const char *s, const char *word)
+{
+    int n = 0;
+
+    for (const char *p = s; (p = strstr(p, word)); p += strlen(word))
+        n++;
+    return n;
+}
+
+Test(multibody14, tire_fallback_warning_is_about_the_users_file_once)
+{
+    char out[8192], dir[] = "/tmp/mmd-tirewarn-XXXXXX", args[1024], cmd[1200];
+    const char *cwd = repo_dir();
+
+    cr_assert_not_null(mkdtemp(dir));
+    cr_assert_not_null(cwd);
+    /* the model's default (builtin:) and the shipped file by path */
+    snprintf(args, sizeof args, "-o %s/a", dir);
+    cr_assert_eq(mmd_stderr(args, out, sizeof out), 0, "%s", out);
+    cr_expect_eq(count(out, "friction"), 0, "%s", out);
+    snprintf(args, sizeof args, "--vehicle %s/vehicles/bigcar.ini -o %s/b",
+             cwd, dir);
+    cr_assert_eq(mmd_stderr(args, out, sizeof out), 0, "%s", out);
+    cr_expect_eq(count(out, "friction"), 0, "%s", out);
+    /* the user's copy with one byte more: once, about that file */
+    snprintf(cmd, sizeof cmd, "cp %s/vehicles/tires/Sedan_Pac02Tire.tir "
+             "%s/my.tir && echo >> %s/my.tir", cwd, dir, dir);
+    cr_assert_eq(system(cmd), 0);
+    snprintf(args, sizeof args, "--set tire.front.file=%s/my.tir --set "
+             "tire.rear.file=%s/my.tir -o %s/c", dir, dir, dir);
+    cr_assert_eq(mmd_stderr(args, out, sizeof out), 0, "%s", out);
+    cr_expect_eq(count(out, "friction ellipse"), 1, "%s", out);
+    cr_expect(strstr(out, "tire.front and tire.rear: your tire file ") &&
+                  strstr(out, "my.tir has no combined-slip coefficients"),
+              "%s", out);
+    cr_expect(!strstr(out, "tire.h"), "a source file named: %s", out);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+    cr_expect_eq(system(cmd), 0);
 }

@@ -119,11 +119,16 @@ int tire_setup(struct tire_params *t, char *err, size_t errlen,
     if (tire_mf_load(&t->mf, t->file, err, errlen) < 0 ||
         check_mf(t, err, errlen) < 0)
         return -1;
-    if (!t->pure_slip_only && (!t->mf.has_combined_x || !t->mf.has_combined_y)) {
+    /* A shipped file's gaps are documented (docs/models.md §5), not
+     * warned about at every run. */
+    if (!t->pure_slip_only && !t->mf.shipped &&
+        (!t->mf.has_combined_x || !t->mf.has_combined_y)) {
         int nx = !t->mf.has_combined_x, ny = !t->mf.has_combined_y;
-        warnf(warn, warn_ctx, "%s has no combined-slip coefficients for %s "
-              "(%s): combined slip uses the friction-ellipse fallback of "
-              "tire.h", t->file, nx && ny ? "Fx and Fy" : nx ? "Fx" : "Fy",
+        warnf(warn, warn_ctx, "your tire file %s has no combined-slip "
+              "coefficients for %s (%s): where this tire slips both ways "
+              "at once, its forces are combined by a friction ellipse "
+              "instead (docs/models.md §5)",
+              t->file, nx && ny ? "Fx and Fy" : nx ? "Fx" : "Fy",
               nx && ny ? "RBX1, RBY1" : nx ? "RBX1" : "RBY1");
     }
     if (t->pressure > 0.0 && t->mf.fittyp < 61)

@@ -73,6 +73,8 @@ struct tire_mf {
     int side;             /* enum tire_side of the file (TYRESIDE)   */
     int has_combined_y;   /* file has RBY1 (else combined Fy falls back) */
     int has_combined_x;   /* file has RBX1                           */
+    int shipped;          /* a file mmd ships (builtin:, or the same
+                             bytes as one): its gaps are documented   */
     double fnomin, unloaded_radius, vertical_stiffness, vertical_damping;
     double nompres, inflpres;
     /* scaling */

@@ -243,8 +243,11 @@ static int load_builtin(struct tire_mf *mf, const char *path, char *err,
     size_t used = 0;
 
     for (const struct embedded_file *e = embedded_files; e->name; e++) {
-        if (strcmp(e->name, base) == 0)
-            return tire_mf_parse(mf, e->data, e->size, path, err, errlen);
+        if (strcmp(e->name, base) == 0) {
+            int rc = tire_mf_parse(mf, e->data, e->size, path, err, errlen);
+            mf->shipped = 1;
+            return rc;
+        }
         used += (size_t)snprintf(have + used, sizeof have - used, "%s%s",
                                  used ? ", " : "", e->name);
         if (used >= sizeof have)
@@ -327,6 +330,9 @@ int tire_mf_load(struct tire_mf *mf, const char *path, char *err,
     if (!text)
         return -1;
     rc = tire_mf_parse(mf, text, len, path, err, errlen);
+    for (const struct embedded_file *e = embedded_files; e->name; e++)
+        if (e->size == len && memcmp(e->data, text, len) == 0)
+            mf->shipped = 1;
     free(text);
     return rc;
 }

@@ -7,6 +7,7 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "params.h"
 #include "tire.h"
@@ -70,17 +71,19 @@ void vehicle_model_log(const struct vehicle_model *v, int level,
     v->host->log(v->host->host_data, level, msg);
 }
 
-/* Where tire_setup() warnings go: the host's log, naming the axle. */
+/* Where tire_setup() warnings go: kept per axle, then told once each,
+ * naming both axles when they say the same (one file on both). */
 struct warn_ctx {
-    const struct vehicle_model *v;
-    const char *section;
+    char msg[2][1400];
+    int n;
 };
 
 static void tire_warning(void *ctx, const char *msg)
 {
-    const struct warn_ctx *w = ctx;
+    struct warn_ctx *w = ctx;
 
-    vehicle_model_log(w->v, MMD_LOG_WARNING, "%s: %s", w->section, msg);
+    if (w->n < 2)
+        snprintf(w->msg[w->n++], sizeof w->msg[0], "%s", msg);
 }
 
 int vehicle_model_prepare(const struct vehicle_model *v,
@@ -92,17 +95,30 @@ int vehicle_model_prepare(const struct vehicle_model *v,
     *p = v->pending;
     if (vehicle_derive(p, d, err, errlen) < 0)
         return -1;
+    struct warn_ctx w[2];
+    int same;
+
+    memset(w, 0, sizeof w);
+
     for (int i = 0; i < 2; i++) {
-        struct warn_ctx w = {v, section[i]};
         char msg[1400];
 
         if (v->pure_slip_only)
             p->tire[i].pure_slip_only = 1;
-        if (tire_setup(&p->tire[i], msg, sizeof msg, tire_warning, &w) < 0) {
+        if (tire_setup(&p->tire[i], msg, sizeof msg, tire_warning, &w[i]) <
+            0) {
             param_errf(err, errlen, "%s: %s", section[i], msg);
             return -1;
         }
     }
+    same = w[0].n == w[1].n;
+    for (int k = 0; same && k < w[0].n; k++)
+        same = strcmp(w[0].msg[k], w[1].msg[k]) == 0;
+    for (int i = 0; i < (same ? 1 : 2); i++)
+        for (int k = 0; k < w[i].n; k++)
+            vehicle_model_log(v, MMD_LOG_WARNING, "%s: %s",
+                              same ? "tire.front and tire.rear" : section[i],
+                              w[i].msg[k]);
     return 0;
 }
 
