@@ -471,13 +471,13 @@ Test(study, a_misbehaving_model_costs_its_points_not_the_case,
 }
 
 /* A model's message is told once per study, not once per case, though
- * every case has a process of its own: the 14-DOF on the Big Car's tire
- * file says at setup that the file has no combined-slip coefficients, one
- * line per axle. */
+ * every case has a process of its own: the 14-DOF on a user's tire file
+ * without combined-slip coefficients says so at setup, one line for both
+ * axles (they share the file). */
 Test(study, a_models_message_is_told_once, .init = make_dir,
      .fini = remove_dir)
 {
-    char cwd[1024], text[2048], cmd[1600], line[4096];
+    char cwd[1024], text[4096], cmd[3000], line[4096];
     int front = 0, rear = 0;
     FILE *p;
 
@@ -486,8 +486,15 @@ Test(study, a_models_message_is_told_once, .init = make_dir,
              "[sweep]\nscenario = %s/scenarios/paper-70kph.ini\n"
              "vary = speed_kph\nspeed_kph = 50 60 70 80\n"
              "[scenario]\nmodel = multibody14\n"
-             "[grid]\nsteer = -1:1:1\nbeta = -1:1:1\n", cwd);
+             "[grid]\nsteer = -1:1:1\nbeta = -1:1:1\n"
+             "[tire.front]\nfile = %s/my.tir\n[tire.rear]\nfile = %s/my.tir\n",
+             cwd, dir, dir);
     write_file("m.ini", text);
+    /* a user's tire file without combined-slip coefficients (the
+     * shipped one's gap is documented, not warned about) */
+    snprintf(cmd, sizeof cmd, "cp %s/vehicles/tires/Sedan_Pac02Tire.tir "
+             "%s/my.tir && echo >> %s/my.tir", cwd, dir, dir);
+    cr_assert_eq(system(cmd), 0);
     snprintf(cmd, sizeof cmd, "%s sweep %s/m.ini -j 2 -q -o %s/out 2>&1", MMD,
              dir, dir);
     cr_assert_not_null(p = popen(cmd, "r"));
@@ -496,6 +503,7 @@ Test(study, a_models_message_is_told_once, .init = make_dir,
         rear += strstr(line, "tire.rear") && strstr(line, "combined-slip");
     }
     cr_expect_eq(WEXITSTATUS(pclose(p)), 0);
+    /* one line for both axles (they share the file), once per study */
     cr_expect_eq(front, 1);
     cr_expect_eq(rear, 1);
 }

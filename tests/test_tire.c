@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "plugin-api.h"
 #include "tire.h"
@@ -32,6 +33,18 @@ static void collect(void *ctx, const char *msg)
     struct warnings *w = ctx;
     w->n++;
     snprintf(w->last, sizeof w->last, "%s", msg);
+}
+
+/* A user's copy of a shipped file (one byte more: a last blank line), so
+ * it is no shipped file; its path into buf. */
+static const char *user_copy(const char *path, char *buf, size_t n)
+{
+    char cmd[2400];
+
+    snprintf(buf, n, "/tmp/mmd-test-tire-%ld.tir", (long)getpid());
+    snprintf(cmd, sizeof cmd, "cp '%s' '%s' && echo >> '%s'", path, buf, buf);
+    cr_assert_eq(system(cmd), 0, "%s", cmd);
+    return buf;
 }
 
 static void base_params(struct tire_params *t, int model)
@@ -522,11 +535,24 @@ Test(tire_combined, ellipse_fallback_bounded)
     struct warnings w = { 0 };
     const double fz = 5000.0;
 
-    /* Sedan: no RBX/RBY, warns; Dx, Dy from the file by hand. */
+    /* Sedan: no RBX/RBY; as shipped it says nothing (docs/models.md
+     * documents it), a user's copy of it warns once, about the file;
+     * Dx, Dy from the file by hand. */
+    {
+        struct tire_params u;
+        char copy[256];
+
+        setup_mf(&u, user_copy(SEDAN, copy, sizeof copy), 0.0, &w);
+        cr_expect_eq(w.n, 1, "one warning");
+        cr_expect(strstr(w.last, "combined") && strstr(w.last, "RBY1") &&
+                      strstr(w.last, "your tire file") &&
+                      strstr(w.last, copy) && !strstr(w.last, "tire.h"),
+                  "%s", w.last);
+        remove(copy);
+        w.n = 0;
+    }
     setup_mf(&t, SEDAN, 0.0, &w);
-    cr_expect_eq(w.n, 1, "one warning");
-    cr_expect(strstr(w.last, "combined") && strstr(w.last, "RBY1"), "%s",
-              w.last);
+    cr_expect_eq(w.n, 0, "the shipped file: no warning (%s)", w.last);
     double dfz = (fz - 4850.0 * 0.81) / (4850.0 * 0.81);
     check_fallback(&t, fz, (1.1739 - 0.16395 * dfz) * fz,
                    (1.0489 - 0.18033 * dfz) * fz);
@@ -679,6 +705,9 @@ Test(tire_parser, shipped_files_crlf_and_builtin)
                  err);
     cr_assert_eq(tire_mf_load(&emb, "builtin:Sedan_Pac02Tire.tir", err,
                               sizeof err), 0, "%s", err);
+    /* the file on disk is the shipped one, the LF copy in memory not */
+    cr_expect(disk.shipped && emb.shipped && !mem.shipped);
+    mem.shipped = disk.shipped;
     cr_expect(memcmp(&disk, &mem, sizeof disk) == 0, "CRLF = LF");
     cr_expect(memcmp(&disk, &emb, sizeof disk) == 0, "disk = builtin");
     free(text);
@@ -764,7 +793,8 @@ Test(tire_setup, overrides_and_scales)
 
     /* MF 5.2 has no pressure terms: warned and ignored. */
     setup_mf(&t2, SEDAN, 250000.0, &w);
-    cr_expect_eq(w.n, 2, "combined + pressure warnings");
+    cr_expect_eq(w.n, 1, "the pressure warning (the shipped file's missing "
+                 "combined slip is documented, not warned about)");
     cr_expect(strstr(w.last, "pressure") != NULL, "%s", w.last);
     cr_expect_eq(tire_fy_pure(&t2, TIRE_LEFT, 4000, 0.05, 0),
                  tire_fy_pure(&t, TIRE_LEFT, 4000, 0.05, 0));
