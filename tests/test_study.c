@@ -330,6 +330,13 @@ Test(study, bad_study_files_say_where, .init = make_dir, .fini = remove_dir)
         {"[sweep]\nscenario = scen.ini\n[vehicle]\nyaw_inertia = 2000\n"
          "cg_to_frnt = 1\n",
          "bad.ini:5: unknown key 'vehicle.cg_to_frnt' for model good"},
+        /* the name is the folder out/<name>: no way out of out/ */
+        {"[sweep]\nname = ../../x\nscenario = scen.ini\nvary = speed_kph\n"
+         "speed_kph = 60\n",
+         "bad.ini:2: sweep.name '../../x' must be a plain name"},
+        {"[sweep]\nname = /tmp/x\nscenario = scen.ini\nvary = speed_kph\n"
+         "speed_kph = 60\n",
+         "bad.ini:2: sweep.name '/tmp/x' must be a plain name"},
     };
     char path[256], err[4400];
     struct mmd_study s;

@@ -17,6 +17,7 @@
 #include "base/num.h"
 #include "model/loader.h"
 #include "model/model.h"
+#include "run/run.h"
 #include "core/reserved.h"
 #include "core/status.h"
 #include "core/limits.h"
@@ -324,12 +325,25 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
         goto out;
     }
     mmd_setting_path(st, s->scenario, sizeof s->scenario);
-    if ((st = mmd_settings_find(&all, "sweep.name")))
+    if ((st = mmd_settings_find(&all, "sweep.name"))) {
+        /* it names the folder out/<name>: one plain component */
+        if (!mmd_run_name_ok(st->value)) {
+            fail_at(st, err, errlen, "sweep.name '%s' must be a plain name "
+                    "(letters, digits, space, '-_.+', not starting with "
+                    "'.'): it names the folder out/<name>", st->value);
+            goto out;
+        }
         snprintf(s->name, sizeof s->name, "%.255s", st->value);
-    else {
+    } else {
         const char *b = strrchr(path, '/');
         b = b ? b + 1 : path;
         snprintf(s->name, sizeof s->name, "%.*s", (int)strcspn(b, "."), b);
+        if (!mmd_run_name_ok(s->name)) {
+            snprintf(err, errlen, "%s: the file's name gives no plain "
+                     "folder name for out/<name>: give [sweep] name = NAME",
+                     path);
+            goto out;
+        }
     }
     if ((st = mmd_settings_find(&all, "sweep.min_converged")) &&
         mmd_setting_number(st, 0, 1, &s->min_converged, err, errlen) < 0)
