@@ -44,6 +44,8 @@ struct mmd_run_options {
                                   message (mmd_setup_guard_begin)      */
     struct mmd_settings cli;   /* --set KEY=VALUE, in order */
     int bad_set;               /* a malformed --set was seen */
+    char scenario_path[4096];  /* a shipped scenario or vehicle file */
+    char vehicle_path[4096];   /* named by name (base/datadir.h)     */
 };
 
 void mmd_run_options_init(struct mmd_run_options *o);
@@ -99,6 +101,14 @@ void mmd_run_free(struct mmd_run *run);
 /* A scenario name that is a safe single folder name under out/:
  * [A-Za-z0-9 _.+-], not starting with '.'.  Returns 1 or 0. */
 int mmd_run_name_ok(const char *name);
+
+/* The folder of one model's diagram inside a multi-model run's folder:
+ * the model's descriptor name (never the path that named the model) with
+ * every character outside [A-Za-z0-9._-] made '_' and a leading '.' made
+ * '_', so it is one plain component; "-2", "-3", ... appended when one of
+ * the n names in taken[] has it already.  Into out (len bytes). */
+void mmd_run_model_folder(const char *model_name, const char *const *taken,
+                          int n, char *out, size_t len);
 
 /* Host setting by key, or NULL. */
 const struct mmd_setting *mmd_run_setting(const struct mmd_run *run,
