@@ -31,9 +31,9 @@ enum { P_MS, P_MUF, P_MUR, P_L, P_A, P_IZ, P_CF, P_CR, P_RATIO, P_RADIUS,
        P_HU, P_KSF, P_KSR, P_CSF, P_CSR, P_ARBF, P_ARBR, P_RCF, P_RCR,
        P_DRIVE_F, P_IW, P_DIFF, P_CDA, P_RHO,
        P_TF_MODEL, P_TF_FILE, P_TF_CX, P_TF_KZ, P_TF_CZ, P_TF_RR, P_TF_MU,
-       P_TF_P,
-       P_TR_MODEL, P_TR_FILE, P_TR_CX, P_TR_KZ, P_TR_CZ, P_TR_RR, P_TR_MU,
-       P_TR_P, N_PARAMS };
+       P_TF_P, P_TF_SCALE,
+       P_TR_MODEL = P_TF_SCALE + 9, P_TR_FILE, P_TR_CX, P_TR_KZ, P_TR_CZ,
+       P_TR_RR, P_TR_MU, P_TR_P, P_TR_SCALE, N_PARAMS = P_TR_SCALE + 9 };
 
 #define REAL(name_, unit_, def, lo, hi, doc_)                            \
     {.name = name_, .unit = unit_, .default_value = def, .min = lo,       \
@@ -48,6 +48,18 @@ enum { P_MS, P_MUF, P_MUR, P_L, P_A, P_IZ, P_CF, P_CR, P_RATIO, P_RADIUS,
      .choices = "linear|pacejka89|mf", .kind = MMD_PARAM_CHOICE,         \
      .flags = MMD_PARAM_UNUSED,                                          \
      .doc = "shared vehicle-file key: this model's tires are linear"}
+/* The Magic Formula scaling factors the shipped models take. */
+#define UNUSED_SCALE(name_) UNUSED(name_, "", "1", 0.01, 100)
+#define UNUSED_SCALES(first, axle)                                       \
+    [first] = UNUSED_SCALE("tire." axle ".scale.lky"),                  \
+    [first + 1] = UNUSED_SCALE("tire." axle ".scale.lmuy"),             \
+    [first + 2] = UNUSED_SCALE("tire." axle ".scale.lcy"),              \
+    [first + 3] = UNUSED_SCALE("tire." axle ".scale.ley"),              \
+    [first + 4] = UNUSED_SCALE("tire." axle ".scale.lhy"),              \
+    [first + 5] = UNUSED_SCALE("tire." axle ".scale.lvy"),              \
+    [first + 6] = UNUSED_SCALE("tire." axle ".scale.lkx"),              \
+    [first + 7] = UNUSED_SCALE("tire." axle ".scale.lmux"),             \
+    [first + 8] = UNUSED_SCALE("tire." axle ".scale.lcx")
 #define UNUSED_FILE(name_)                                               \
     {.name = name_, .unit = "", .default_value = "",                     \
      .kind = MMD_PARAM_PATH, .flags = MMD_PARAM_UNUSED,                  \
@@ -109,6 +121,7 @@ static const struct mmd_param params[N_PARAMS] = {
     [P_TF_RR] = UNUSED("tire.front.rolling_resistance", "", "0.01", 0, 0.1),
     [P_TF_MU] = UNUSED("tire.front.mu_scale", "", "1", 0.01, 5),
     [P_TF_P] = UNUSED("tire.front.pressure", "Pa", "0", 0, 1e7),
+    UNUSED_SCALES(P_TF_SCALE, "front"),
     [P_TR_MODEL] = UNUSED_TIRE_MODEL("tire.rear.model"),
     [P_TR_FILE] = UNUSED_FILE("tire.rear.file"),
     [P_TR_CX] = UNUSED("tire.rear.longitudinal_stiffness", "N", "67220", 1,
@@ -119,6 +132,7 @@ static const struct mmd_param params[N_PARAMS] = {
     [P_TR_RR] = UNUSED("tire.rear.rolling_resistance", "", "0.01", 0, 0.1),
     [P_TR_MU] = UNUSED("tire.rear.mu_scale", "", "1", 0.01, 5),
     [P_TR_P] = UNUSED("tire.rear.pressure", "Pa", "0", 0, 1e7),
+    UNUSED_SCALES(P_TR_SCALE, "rear"),
 };
 
 /* nominal: a typical magnitude, > 0 (the host's tolerances scale by it) */
