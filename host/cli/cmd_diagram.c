@@ -96,7 +96,8 @@ static int several_models(const struct mmd_run_options *opt)
     int n = 0, worst = MMD_EXIT_OK, busy;
 
     if (!opt->scenario ||
-        mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0 ||
+        mmd_settings_read_kind(&scen, opt->scenario, "scenario", err,
+                               sizeof err) < 0 ||
         !(list = mmd_settings_find(&scen, "scenario.models"))) {
         mmd_settings_free(&scen);
         return -1;
@@ -215,6 +216,8 @@ static int own_flag(void *ctx, const char *flag, const char *value)
     return 0;
 }
 
+static const char *const own_names[] = {"--resume", NULL};
+
 int cmd_diagram(int argc, char **argv)
 {
     struct mmd_run run;
@@ -225,7 +228,8 @@ int cmd_diagram(int argc, char **argv)
     char **rargv = NULL;
 
     mmd_interrupt_install();
-    rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &resume);
+    rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &resume,
+                            own_names);
     if (rc >= 0)
         return rc;
     if (resume) {
@@ -233,7 +237,7 @@ int cmd_diagram(int argc, char **argv)
         mmd_settings_free(&opt.cli);
         if (mmd_run_resume_args(resume, &rargc, &rargv) < 0)
             return MMD_EXIT_USAGE;
-        rc = mmd_run_parse_args(&opt, rargc, rargv, usage, NULL, NULL);
+        rc = mmd_run_parse_args(&opt, rargc, rargv, usage, NULL, NULL, NULL);
         if (rc >= 0)
             goto done;
         opt.out_dir = resume;

@@ -426,6 +426,8 @@ static int own_flag(void *ctx, const char *flag, const char *value)
     return -1;
 }
 
+static const char *const own_names[] = {"--mmd", "--force", NULL};
+
 int cmd_maneuver(int argc, char **argv)
 {
     struct mmd_run run;
@@ -439,7 +441,8 @@ int cmd_maneuver(int argc, char **argv)
     int force = 0, forced, rc;
 
     mmd_interrupt_install();
-    rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &flags);
+    rc = mmd_run_parse_args(&opt, argc, argv, usage, own_flag, &flags,
+                            own_names);
     if (rc >= 0)
         return rc;
     force = flags.force;

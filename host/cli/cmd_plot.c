@@ -14,6 +14,7 @@
 #include "base/log.h"
 #include "base/outdir.h"
 #include "picture/plot.h"
+#include "core/args.h"
 #include "core/status.h"
 
 static void usage(FILE *out)
@@ -58,16 +59,22 @@ int cmd_plot(int argc, char **argv)
             return MMD_EXIT_OK;
         } else if (strcmp(argv[k], "-o") == 0 && k + 1 < argc) {
             stem = argv[++k];
-        } else if (argv[k][0] != '-' && !dir) {
+        } else if (argv[k][0] == '-') {
+            static const char *const known[] = {"-o", "--help", "-h"};
+            mmd_args_unknown("plot", argv[k], known,
+                             sizeof known / sizeof known[0]);
+            return MMD_EXIT_USAGE;
+        } else if (!dir) {
             dir = argv[k];
         } else {
-            fprintf(stderr, "mmd plot: unexpected argument '%s'\n", argv[k]);
-            usage(stderr);
+            mmd_log(MMD_LOG_ERROR, "'%s': plot redraws one diagram folder "
+                    "(already given '%s')", argv[k], dir);
             return MMD_EXIT_USAGE;
         }
     }
     if (!dir) {
-        usage(stderr);
+        mmd_log(MMD_LOG_ERROR, "which diagram folder? (mmd plot DIR; mmd plot "
+                "--help)");
         return MMD_EXIT_USAGE;
     }
     if (stem) {

@@ -24,6 +24,7 @@
 #include "plugin/plugin_info.h"
 #include "plugin/plugin_new.h"
 #include "core/settings.h"
+#include "core/args.h"
 #include "core/status.h"
 #include "base/mem.h"
 
@@ -299,25 +300,31 @@ static int check(int argc, char **argv)
                 code = MMD_EXIT_USAGE;
                 goto out;
             }
-        } else if (argv[i][0] != '-' && !spec) {
+        } else if (argv[i][0] == '-') {
+            static const char *const known[] = {"--json", "--vehicle",
+                                                "--set", "--help", "-h"};
+            mmd_args_unknown("plugin", argv[i], known,
+                             sizeof known / sizeof known[0]);
+            code = MMD_EXIT_USAGE;
+            goto out;
+        } else if (!spec) {
             spec = argv[i];
         } else {
-            mmd_log(MMD_LOG_ERROR, "plugin check: unexpected argument '%s'",
-                    argv[i]);
-            usage(stderr);
+            mmd_log(MMD_LOG_ERROR, "'%s': plugin check checks one model "
+                    "(already given '%s')", argv[i], spec);
             code = MMD_EXIT_USAGE;
             goto out;
         }
     }
     if (!spec) {
-        mmd_log(MMD_LOG_ERROR, "plugin check: give a PATH or NAME");
-        usage(stderr);
+        mmd_log(MMD_LOG_ERROR, "plugin check: give a PATH or NAME (mmd "
+                "plugin list names them)");
         code = MMD_EXIT_USAGE;
         goto out;
     }
     if (vehicle) {
         struct mmd_settings file = {0};
-        if (mmd_settings_read_ini(&file, vehicle, err, sizeof err) < 0) {
+        if (mmd_settings_read_kind(&file, vehicle, "vehicle", err, sizeof err) < 0) {
             mmd_log(MMD_LOG_ERROR, "%s", err);
             mmd_settings_free(&file);
             code = MMD_EXIT_CONFIG;
@@ -372,18 +379,22 @@ static int new_plugin(int argc, char **argv)
     for (int i = 2; i < argc; i++) {
         if (strcmp(argv[i], "-o") == 0 && i + 1 < argc) {
             dir = argv[++i];
-        } else if (argv[i][0] != '-' && !name) {
+        } else if (argv[i][0] == '-') {
+            static const char *const known[] = {"-o", "--help", "-h"};
+            mmd_args_unknown("plugin", argv[i], known,
+                             sizeof known / sizeof known[0]);
+            return MMD_EXIT_USAGE;
+        } else if (!name) {
             name = argv[i];
         } else {
-            mmd_log(MMD_LOG_ERROR, "plugin new: unexpected argument '%s'",
-                    argv[i]);
-            usage(stderr);
+            mmd_log(MMD_LOG_ERROR, "'%s': plugin new makes one plugin "
+                    "(already given '%s')", argv[i], name);
             return MMD_EXIT_USAGE;
         }
     }
     if (!name) {
-        mmd_log(MMD_LOG_ERROR, "plugin new: give the plugin's NAME");
-        usage(stderr);
+        mmd_log(MMD_LOG_ERROR, "plugin new: give the plugin's NAME (mmd "
+                "plugin new NAME [-o DIR])");
         return MMD_EXIT_USAGE;
     }
     if (mmd_plugin_new(name, dir, err, sizeof err) < 0) {
@@ -418,8 +429,17 @@ int cmd_plugin(int argc, char **argv)
         mmd_log(MMD_LOG_ERROR, "plugin info: give exactly one PATH or NAME");
     else if (strcmp(argv[1], "list") == 0)
         mmd_log(MMD_LOG_ERROR, "plugin list: takes no arguments");
-    else
-        mmd_log(MMD_LOG_ERROR, "plugin: unknown subcommand '%s'", argv[1]);
+    else {
+        static const char *const subs[] = {"info", "list", "check", "new"};
+        const char *near = mmd_nearest(argv[1], subs, 4);
+        if (near)
+            mmd_log(MMD_LOG_ERROR, "plugin: unknown subcommand '%s'; did you "
+                    "mean '%s'? (mmd plugin --help)", argv[1], near);
+        else
+            mmd_log(MMD_LOG_ERROR, "plugin: unknown subcommand '%s' (mmd "
+                    "plugin --help)", argv[1]);
+        return MMD_EXIT_USAGE;
+    }
     usage(stderr);
     return MMD_EXIT_USAGE;
 }

@@ -16,6 +16,7 @@
 #include "base/num.h"
 #include "base/progress.h"
 #include "core/limits.h"
+#include "core/args.h"
 #include "core/status.h"
 #include "study/study.h"
 
@@ -96,16 +97,22 @@ static int collect(int argc, char **argv)
         else if (strcmp(argv[k], "--help") == 0 || strcmp(argv[k], "-h") == 0) {
             usage(stdout);
             return MMD_EXIT_OK;
-        } else if (argv[k][0] != '-' && !dir)
+        } else if (argv[k][0] == '-') {
+            static const char *const known[] = {"--no-plot", "--if-complete",
+                                                "-q", "--help", "-h"};
+            mmd_args_unknown("sweep collect", argv[k], known,
+                             sizeof known / sizeof known[0]);
+            return MMD_EXIT_USAGE;
+        } else if (!dir) {
             dir = argv[k];
-        else {
-            fprintf(stderr, "mmd sweep collect: unexpected argument '%s'\n",
-                    argv[k]);
+        } else {
+            mmd_log(MMD_LOG_ERROR, "'%s': sweep collect takes one study "
+                    "folder (already given '%s')", argv[k], dir);
             return MMD_EXIT_USAGE;
         }
     }
     if (!dir) {
-        fprintf(stderr, "mmd sweep collect: which study folder?\n");
+        mmd_log(MMD_LOG_ERROR, "which study folder? (mmd sweep collect DIR)");
         return MMD_EXIT_USAGE;
     }
     if (mmd_study_read_plan(&s, dir, err, sizeof err) < 0) {
@@ -252,14 +259,16 @@ int cmd_sweep(int argc, char **argv)
             mmd_log_set_verbosity(MMD_LOG_DEBUG);
         } else if (strcmp(a, "-j") == 0 && v) {
             if (mmd_num_parse_long(v, 1, MMD_JOBS_MAX, &n) < 0) {
-                fprintf(stderr, "mmd sweep: -j expects 1..%d\n", MMD_JOBS_MAX);
+                mmd_log(MMD_LOG_ERROR, "-j expects 1..%d workers, got "
+                        "'%s'", MMD_JOBS_MAX, v);
                 return MMD_EXIT_USAGE;
             }
             jobs = (int)n;
             k++;
         } else if (strcmp(a, "--tasks") == 0 && v) {
             if (mmd_num_parse_long(v, 1, 1000000, &n) < 0) {
-                fprintf(stderr, "mmd sweep: --tasks expects a count\n");
+                mmd_log(MMD_LOG_ERROR, "--tasks '%s': expects a count "
+                        "1..1000000", v);
                 return MMD_EXIT_USAGE;
             }
             tasks = (int)n;
@@ -269,22 +278,34 @@ int cmd_sweep(int argc, char **argv)
             k++;
         } else if (strcmp(a, "--shard") == 0 && v) {
             if (parse_shard(v, &ro.shard, &ro.shards) < 0) {
-                fprintf(stderr, "mmd sweep: --shard expects I/N with "
-                        "0 <= I < N, got '%s'\n", v);
+                mmd_log(MMD_LOG_ERROR, "--shard '%s': expects I/N with "
+                        "0 <= I < N", v);
                 return MMD_EXIT_USAGE;
             }
             k++;
-        } else if (a[0] != '-' && !file) {
+        } else if (a[0] == '-') {
+            static const char *const known[] = {
+                "--help", "-h", "--no-plot", "--resume", "--sbatch", "-q",
+                "-v", "-j", "--jobs", "--tasks", "-o", "--shard"};
+            if ((strcmp(a, "-j") == 0 || strcmp(a, "--tasks") == 0 ||
+                 strcmp(a, "-o") == 0 || strcmp(a, "--shard") == 0) && !v)
+                mmd_log(MMD_LOG_ERROR, "%s needs a value (mmd sweep --help "
+                        "lists the options)", a);
+            else
+                mmd_args_unknown("sweep", a, known,
+                                 sizeof known / sizeof known[0]);
+            return MMD_EXIT_USAGE;
+        } else if (!file) {
             file = a;
         } else {
-            fprintf(stderr, "mmd sweep: unexpected argument '%s'\n", a);
-            usage(stderr);
+            mmd_log(MMD_LOG_ERROR, "'%s': sweep runs one study file (already "
+                    "given '%s')", a, file);
             return MMD_EXIT_USAGE;
         }
     }
     if (!file) {
-        fprintf(stderr, "mmd sweep: which study file?\n");
-        usage(stderr);
+        mmd_log(MMD_LOG_ERROR, "which study file? (mmd sweep STUDY.ini; mmd "
+                "sweep --help)");
         return MMD_EXIT_USAGE;
     }
     if (mmd_study_load(&s, file, &code, err, sizeof err) < 0) {

@@ -8,6 +8,8 @@
 #include "cli/commands.h"
 #include "base/json.h"
 #include "base/log.h"
+#include "core/args.h"
+#include "core/settings.h"
 #include "core/status.h"
 
 static const struct {
@@ -44,19 +46,40 @@ int main(int argc, char **argv)
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(argv[1], commands[i].name) == 0) {
-            int rc;
+            char err[1024];
+            char **args;
+            int n_args, rc;
+
             mmd_json_init();
-            rc = commands[i].run(argc - 1, argv + 1);
+            args = mmd_args_normalise(argc, argv, 2, &n_args, err, sizeof err);
+            if (!args && err[0]) {
+                mmd_log(MMD_LOG_ERROR, "%s", err);
+                return MMD_EXIT_USAGE;
+            }
+            rc = args ? commands[i].run(n_args - 1, args + 1) : MMD_EXIT_NOMEM;
+            mmd_args_free(args, n_args);
             /* However the command went on, something is missing. */
-            if (mmd_nomem_seen()) {
-                if (rc != MMD_EXIT_NOMEM)
-                    fprintf(stderr, "mmd: error: out of memory: what this "
-                                    "run wrote is incomplete\n");
+            if (mmd_nomem_seen() || !args) {
+                if (rc != MMD_EXIT_NOMEM || !args)
+                    mmd_log(MMD_LOG_ERROR, "out of memory: what this run "
+                            "wrote is incomplete");
                 return MMD_EXIT_NOMEM;
             }
             return rc;
         }
-    fprintf(stderr, "mmd: unknown command '%s'\n", argv[1]);
-    usage(stderr);
+    {
+        const char *names[sizeof commands / sizeof commands[0]];
+        const char *near;
+
+        for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
+            names[i] = commands[i].name;
+        near = mmd_nearest(argv[1], names, sizeof names / sizeof names[0]);
+        if (near)
+            mmd_log(MMD_LOG_ERROR, "unknown command '%s'; did you mean '%s'? "
+                    "(mmd --help lists the commands)", argv[1], near);
+        else
+            mmd_log(MMD_LOG_ERROR, "unknown command '%s' (mmd --help lists "
+                    "the commands)", argv[1]);
+    }
     return MMD_EXIT_USAGE;
 }

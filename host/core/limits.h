@@ -14,6 +14,17 @@
 /* The speed of a run without scenario.speed_kph or --speed, km/h. */
 #define MMD_DEFAULT_SPEED_KPH 70.0
 
+/* The slowest speed of a run, as the radius of a 1 g turn in wheelbases:
+ * a run below sqrt(MMD_MIN_SPEED_RADIUS_WHEELBASES * wheelbase * g) is
+ * refused.  At that speed a 1 g turn has a radius of one wheelbase, its
+ * kinematic (Ackermann) steer is 45 deg (the default cap on road-wheel
+ * steer, MMD_DEFAULT_MAX_ANGLE_DEG) and the yaw rate's share of the
+ * slip angles, wheelbase * AY / V^2, is one radian per g: below it a
+ * diagram's steer range cannot reach the tires' limit, its AY shrinks as
+ * V^2 and its stability index grows as 1/V^2 without saying anything of
+ * the car (about 18 km/h for the Big Car's 2.7 m). */
+#define MMD_MIN_SPEED_RADIUS_WHEELBASES 1.0
+
 /* The default grid (the paper's Big Car): the steering wheel over
  * -MAX..MAX deg in STEP deg, the sideslip over -MAX..MAX deg in STEP deg.
  * `plugin check` samples the same extents. */

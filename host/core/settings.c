@@ -11,6 +11,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <strings.h>
 
 #include "base/infile.h"
 #include "base/num.h"
@@ -206,6 +207,31 @@ int mmd_settings_read_ini(struct mmd_settings *s, const char *path,
     return 0;
 }
 
+int mmd_settings_read_kind(struct mmd_settings *s, const char *path,
+                           const char *kind, char *err, size_t errlen)
+{
+    size_t n = strlen(path), lead = strlen(path);
+    char *why;
+    long line;
+
+    if (mmd_settings_read_ini(s, path, err, errlen) == 0)
+        return 0;
+    /* "path:LINE: reason" is an error on a line */
+    if (strncmp(err, path, n) != 0 || err[n] != ':' ||
+        (n >= 4 && strcasecmp(path + n - 4, ".ini") == 0))
+        return -1;
+    line = strtol(err + lead + 1, &why, 10);
+    if (why == err + lead + 1 || strncmp(why, ": ", 2) != 0)
+        return -1;
+    why = mmd_xstrdup(why + 2);
+    if (!why)
+        return -1;
+    snprintf(err, errlen, "%s: not a %s file (an INI file of [section] and "
+             "key = value lines; line %ld: %s)", path, kind, line, why);
+    free(why);
+    return -1;
+}
+
 int mmd_settings_put_arg(struct mmd_settings *s, const char *arg, char *err,
                          size_t errlen)
 {
@@ -287,6 +313,32 @@ const char *mmd_nearest(const char *word, const char *const *candidates,
     return bd <= limit ? best : NULL;
 }
 
+/* Does the step divide TO - FROM (to rounding), so that the last value
+ * is TO? */
+static int range_fits(const struct mmd_range *r)
+{
+    double q = (r->to - r->from) / r->step, k = round(q);
+
+    return fabs(q - k) <= 1e-9 * fmax(1.0, k);
+}
+
+/* The step that divides the range into n steps, in the fewest digits
+ * that still fit when read back. */
+static void fitting_step(const struct mmd_range *r, double n, char *buf,
+                         size_t len)
+{
+    double step = (r->to - r->from) / n;
+
+    for (int prec = 4; prec <= 17; prec++) {
+        struct mmd_range t = *r;
+
+        snprintf(buf, len, "%.*g", prec, step);
+        if (mmd_num_parse(buf, &t.step) == 0 && t.step > 0 && range_fits(&t) &&
+            fabs((t.to - t.from) / t.step - n) < 0.5)
+            return;
+    }
+}
+
 /* The longest range text: "FROM:TO:STEP" in any sane notation fits. */
 #define RANGE_TEXT_MAX 127
 
@@ -341,13 +393,32 @@ int mmd_range_parse(const char *text, struct mmd_range *r, char *err,
     r->from = v[0];
     r->to = v[1];
     r->step = v[2];
+    if (!range_fits(r)) {
+        char lo[64], hi[64];
+        double span = v[1] - v[0], q = span / v[2];
+        double n_lo = floor(q), n_hi = n_lo + 1;
+
+        fitting_step(r, n_hi, hi, sizeof hi);
+        if (n_lo < 1) {
+            snprintf(err, errlen, "'%s': %.15g does not divide %.15g; the "
+                     "step that fits: %s (1 step)", text, v[2], span, hi);
+        } else {
+            fitting_step(r, n_lo, lo, sizeof lo);
+            snprintf(err, errlen, "'%s': %.15g does not divide %.15g; steps "
+                     "that fit: %s (%.0f steps) or %s (%.0f steps)", text,
+                     v[2], span, hi, n_hi, lo, n_lo);
+        }
+        return -1;
+    }
     return 0;
 }
 
 size_t mmd_range_count(const struct mmd_range *r)
 {
-    /* Tolerate rounding: -9:9:0.1 has 181 values. */
-    return (size_t)floor((r->to - r->from) / r->step + 1e-9) + 1;
+    /* Tolerate rounding as range_fits() does: -9:9:0.1 has 181 values. */
+    double q = (r->to - r->from) / r->step;
+
+    return (size_t)floor(q + 1e-9 * fmax(1.0, q)) + 1;
 }
 
 double mmd_range_value(const struct mmd_range *r, size_t i)

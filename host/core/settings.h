@@ -42,6 +42,14 @@ void mmd_settings_remove(struct mmd_settings *s, const char *key);
 int mmd_settings_read_ini(struct mmd_settings *s, const char *path,
                           char *err, size_t errlen);
 
+/* mmd_settings_read_ini() for a file of a kind ("scenario", "vehicle",
+ * "study"): a file whose name does not end in .ini and fails on a line is
+ * told as "PATH: not a KIND file (an INI file of [section] and key = value
+ * lines; line N: reason)", since it is most likely another file given in
+ * its place (mmd diagram README.md). */
+int mmd_settings_read_kind(struct mmd_settings *s, const char *path,
+                           const char *kind, char *err, size_t errlen);
+
 /* Parse "KEY=VALUE" from the command line. */
 int mmd_settings_put_arg(struct mmd_settings *s, const char *arg, char *err,
                          size_t errlen);

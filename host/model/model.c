@@ -14,6 +14,8 @@
 #include "model/call.h"
 #include "base/log.h"
 #include "base/num.h"
+#include "core/reserved.h"
+#include "core/settings.h"
 #include "core/status.h"
 #include "base/mem.h"
 
@@ -28,6 +30,63 @@ static const struct mmd_param *find_param(const struct mmd_model *m,
     return NULL;
 }
 
+/* A key whose [section] is neither the host's nor one of the model's,
+ * near one of those: "unknown section [grd] (did you mean [grid]?)" into
+ * err, and 1.  0 when the section is known, or near none. */
+static int unknown_section(const struct mmd_model *m,
+                           const struct mmd_setting *st, const char *where,
+                           char *err, size_t errlen)
+{
+    const char *last = strrchr(st->key, '.');
+    size_t n_host = 0, n = 0, len = last ? (size_t)(last - st->key) : 0;
+    char sect[128], (*names)[128];
+    const char **list;
+    const char *near = NULL;
+
+    if (!last || len >= sizeof sect)
+        return 0;
+    snprintf(sect, sizeof sect, "%.*s", (int)len, st->key);
+    while (mmd_host_sections[n_host])
+        n_host++;
+    names = mmd_xcalloc(n_host + m->n_params + 1, sizeof *names);
+    list = mmd_xcalloc(n_host + m->n_params + 1, sizeof *list);
+    if (!names || !list) {
+        free(names);
+        free(list);
+        return 0;
+    }
+    for (size_t i = 0; i < n_host; i++)
+        snprintf(names[n++], sizeof names[0], "%s", mmd_host_sections[i]);
+    for (uint32_t i = 0; i < m->n_params; i++) {
+        /* "tire.front.model" is in [tire.front] */
+        const char *name = m->params[i].name, *dot = strrchr(name, '.');
+        size_t k;
+
+        if (!dot || (size_t)(dot - name) >= sizeof names[0])
+            continue;
+        snprintf(names[n], sizeof names[0], "%.*s", (int)(dot - name), name);
+        for (k = 0; k < n && strcmp(names[k], names[n]) != 0; k++)
+            ;
+        if (k == n)
+            n++;
+    }
+    for (size_t i = 0; i < n; i++) {
+        list[i] = names[i];
+        if (strncmp(st->key, names[i], strlen(names[i])) == 0 &&
+            st->key[strlen(names[i])] == '.') {
+            n = 0; /* the key's section (or one of its parents) is known */
+            break;
+        }
+    }
+    near = n ? mmd_nearest(sect, list, n) : NULL;
+    if (near)
+        snprintf(err, errlen, "%sunknown section [%s] for key '%s' (did you "
+                 "mean [%s]?)", where, sect, st->key, near);
+    free(names);
+    free(list);
+    return near != NULL;
+}
+
 static void unknown_param(const struct mmd_model *m,
                           const struct mmd_setting *st, char *err,
                           size_t errlen)
@@ -36,12 +95,16 @@ static void unknown_param(const struct mmd_model *m,
     const char *near = NULL;
     char where[1100];
 
+    mmd_setting_where(st, where, sizeof where);
+    if (unknown_section(m, st, where, err, errlen)) {
+        free(names);
+        return;
+    }
     if (names) {
         for (uint32_t i = 0; i < m->n_params; i++)
             names[i] = m->params[i].name;
         near = mmd_nearest(st->key, names, m->n_params);
     }
-    mmd_setting_where(st, where, sizeof where);
     if (near)
         snprintf(err, errlen,
                  "%sunknown key '%s' for model %s (did you mean '%s'?)", where,

@@ -15,6 +15,7 @@
 #include "model/fmu/fmu.h"
 #include "model/isolate.h"
 #include "base/log.h"
+#include "core/args.h"
 #include "core/limits.h"
 #include "base/num.h"
 #include "base/progress.h"
@@ -99,7 +100,7 @@ int mmd_run_option(struct mmd_run_options *o, const char *flag,
         return -1;
     if (strcmp(flag, "--set") == 0) {
         if (mmd_settings_put_arg(&o->cli, value, err, sizeof err) < 0) {
-            fprintf(stderr, "mmd: %s\n", err);
+            mmd_log(MMD_LOG_ERROR, "%s", err);
             o->bad_set = 1;
         }
         return 0;
@@ -108,11 +109,31 @@ int mmd_run_option(struct mmd_run_options *o, const char *flag,
     return 0;
 }
 
+/* An unknown option, with the nearest of the shared, the common and the
+ * command's own. */
+static void unknown_option(const char *cmd, const char *arg,
+                           const char *const *own_names)
+{
+    static const char *const common[] = {"--help", "-h", "-q", "-v",
+                                         "--no-plot", "--jobs"};
+    const char *known[sizeof run_opts / sizeof run_opts[0] +
+                      sizeof common / sizeof common[0] + 16];
+    size_t n = 0;
+
+    for (size_t i = 0; i < sizeof run_opts / sizeof run_opts[0]; i++)
+        known[n++] = run_opts[i].flag;
+    for (size_t i = 0; i < sizeof common / sizeof common[0]; i++)
+        known[n++] = common[i];
+    for (size_t i = 0; own_names && own_names[i] && i < 16; i++)
+        known[n++] = own_names[i];
+    mmd_args_unknown(cmd, arg, known, n);
+}
+
 int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
                        void (*usage)(FILE *out),
                        int (*own)(void *ctx, const char *flag,
                                   const char *value),
-                       void *ctx)
+                       void *ctx, const char *const *own_names)
 {
     mmd_run_options_init(o);
     o->argc = argc;
@@ -140,19 +161,19 @@ int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
             mmd_log_set_verbosity(MMD_LOG_DEBUG);
         } else if (a[0] != '-') {
             if (o->scenario) {
-                fprintf(stderr, "mmd %s: more than one scenario given\n",
-                        argv[0]);
+                mmd_log(MMD_LOG_ERROR, "more than one scenario given ('%s' "
+                        "and '%s'): one run takes one", o->scenario, a);
                 mmd_settings_free(&o->cli);
                 return MMD_EXIT_USAGE;
             }
             o->scenario = a;
         } else if (option_index(a) < 0) {
-            fprintf(stderr, "mmd %s: unknown option %s\n", argv[0], a);
-            usage(stderr);
+            unknown_option(argv[0], a, own_names);
             mmd_settings_free(&o->cli);
             return MMD_EXIT_USAGE;
         } else if (!v) {
-            fprintf(stderr, "mmd %s: %s needs a value\n", argv[0], a);
+            mmd_log(MMD_LOG_ERROR, "%s needs a value (mmd %s --help lists "
+                    "the options)", a, argv[0]);
             mmd_settings_free(&o->cli);
             return MMD_EXIT_USAGE;
         } else {
@@ -227,6 +248,49 @@ static int check_host_keys(const struct mmd_settings *s, char *err,
     return rc;
 }
 
+/* Drop key if a file set it (not the command line). */
+static void remove_from_file(struct mmd_settings *s, const char *key)
+{
+    const struct mmd_setting *st = mmd_settings_find(s, key);
+
+    if (st && st->file[0])
+        mmd_settings_remove(s, key);
+}
+
+/* The option that sets a host key from the command line, or NULL. */
+static const char *key_flag(const char *key)
+{
+    static const struct {
+        const char *key, *flag;
+    } flags[] = {{"scenario.model", "--model"},
+                 {"scenario.speed_kph", "--speed"},
+                 {"grid.steer", "--steer"},
+                 {"grid.handwheel", "--handwheel"},
+                 {"grid.beta", "--beta"},
+                 {"scenario.method", "--method"},
+                 {"grid.max_points", "--max-points"},
+                 {"grid.max_angle_deg", "--max-angle"}};
+
+    for (size_t i = 0; i < sizeof flags / sizeof flags[0]; i++)
+        if (strcmp(key, flags[i].key) == 0)
+            return flags[i].flag;
+    return NULL;
+}
+
+/* Where a setting came from, for the start of a message about it:
+ * "file:line: ", the option that set it ("--beta: ") or "command line: "
+ * (--set). */
+static void setting_origin(const struct mmd_setting *st, char *buf,
+                           size_t len)
+{
+    const char *flag = key_flag(st->key);
+
+    if (!st->file[0] && flag)
+        snprintf(buf, len, "%s: ", flag);
+    else
+        mmd_setting_where(st, buf, len);
+}
+
 /* Command-line options as settings, so they share the checks and the
  * override order. */
 static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
@@ -242,11 +306,12 @@ static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
     for (size_t i = 0; i < sizeof map / sizeof map[0]; i++) {
         if (!map[i].value)
             continue;
-        /* --steer replaces a scenario's handwheel grid and vice versa. */
+        /* --steer replaces a file's handwheel grid and vice versa; the
+         * two given on the command line are refused as in a file. */
         if (strcmp(map[i].key, "grid.steer") == 0)
-            mmd_settings_remove(s, "grid.handwheel");
+            remove_from_file(s, "grid.handwheel");
         else if (strcmp(map[i].key, "grid.handwheel") == 0)
-            mmd_settings_remove(s, "grid.steer");
+            remove_from_file(s, "grid.steer");
         if (mmd_settings_put(s, map[i].key, map[i].value, "", 0) < 0)
             return -1;
     }
@@ -271,7 +336,7 @@ static int read_range(const struct mmd_run *run, const char *key,
         return -1;
     }
     if (mmd_range_parse(st->value, r, e, sizeof e) < 0) {
-        mmd_setting_where(st, where, sizeof where);
+        setting_origin(st, where, sizeof where);
         snprintf(err, errlen, "%s%s: %s", where, key, e);
         return -1;
     }
@@ -374,12 +439,33 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
     if (read_number(run, "scenario.speed_kph", 1.0, 500.0, &kph, err, errlen))
         return -1;
     run->speed = kph * MMD_MPS_PER_KPH;
+    {
+        double l = run->inst[0].k.wheelbase;
+        double v_min = sqrt(MMD_MIN_SPEED_RADIUS_WHEELBASES * l * MMD_GRAVITY);
+
+        if (run->speed < v_min) {
+            char who[1100] = "";
+
+            st = mmd_run_setting(run, "scenario.speed_kph");
+            if (st)
+                setting_origin(st, who, sizeof who);
+            snprintf(err, errlen, "%sscenario.speed_kph: %.4g km/h is below the slowest speed "
+                     "for this car, %.1f km/h (where a 1 g turn's radius is "
+                     "its wheelbase, %.3g m: slower, the diagram cannot reach "
+                     "the tires' limit)", who, kph,
+                     ceil(v_min / MMD_MPS_PER_KPH * 10) / 10, l);
+            return -1;
+        }
+    }
 
     if (mmd_run_setting(run, "grid.steer") && mmd_run_setting(run, "grid.handwheel")) {
+        char who[1100];
+
         st = mmd_run_setting(run, "grid.handwheel");
-        mmd_setting_where(st, err, errlen);
-        snprintf(err + strlen(err), errlen - strlen(err),
-                 "give grid.steer or grid.handwheel, not both");
+        setting_origin(st, who, sizeof who);
+        snprintf(err, errlen, "%sgive grid.steer (--steer, road-wheel deg) "
+                 "or grid.handwheel (--handwheel, steering-wheel deg), not "
+                 "both", who);
         return -1;
     }
     if (mmd_run_setting(run, "grid.steer")) {
@@ -571,11 +657,12 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
         return MMD_EXIT_USAGE;
     run->jobs = parse_jobs(opt->jobs);
     if (run->jobs < 0) {
-        fprintf(stderr, "mmd: -j expects a number of threads 1..%d\n",
-                MMD_JOBS_MAX);
+        mmd_log(MMD_LOG_ERROR, "-j expects 1..%d workers, got '%s'",
+                MMD_JOBS_MAX, opt->jobs);
         return MMD_EXIT_USAGE;
     }
-    if (opt->scenario && mmd_settings_read_ini(&scen, opt->scenario, err, sizeof err) < 0)
+    if (opt->scenario && mmd_settings_read_kind(&scen, opt->scenario, "scenario", err,
+                                                  sizeof err) < 0)
         goto fail;
 
     /* The vehicle file: --vehicle, else the scenario's, else none. */
@@ -587,7 +674,8 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
         mmd_setting_path(st, run->vehicle_file, sizeof run->vehicle_file);
     }
     if (run->vehicle_file[0]) {
-        if (mmd_settings_read_ini(&run->settings, run->vehicle_file, err, sizeof err) < 0)
+        if (mmd_settings_read_kind(&run->settings, run->vehicle_file,
+                                   "vehicle", err, sizeof err) < 0)
             goto fail;
         for (size_t i = 0; i < run->settings.n; i++)
             if (mmd_is_host_key(run->settings.v[i].key, mmd_host_sections)) {

@@ -56,13 +56,15 @@ int mmd_run_option(struct mmd_run_options *o, const char *flag,
  * mmd_run_option(), and the command's own flags through `own` (may be
  * NULL), which is asked first and returns 0 if it took the flag and its
  * value, 1 if it took the flag alone, -1 if the flag is not its own.
+ * own_names lists those flags (NULL-terminated, or NULL), for the
+ * nearest one to an unknown option.
  * Returns -1 to go on, or the exit code to return now (after --help, or a
  * usage error already reported); o->cli is freed when it returns one. */
 int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
                        void (*usage)(FILE *out),
                        int (*own)(void *ctx, const char *flag,
                                   const char *value),
-                       void *ctx);
+                       void *ctx, const char *const *own_names);
 
 struct mmd_run {
     struct mmd_run_options opt;

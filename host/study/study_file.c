@@ -284,7 +284,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
     *code = MMD_EXIT_CONFIG;
     snprintf(s->file, sizeof s->file, "%s", path);
     s->min_converged = MMD_DEFAULT_MIN_CONVERGED;
-    if (mmd_settings_read_ini(&all, path, err, errlen) < 0)
+    if (mmd_settings_read_kind(&all, path, "study", err, errlen) < 0)
         goto out;
 
     /* [sweep] keys, the values of varied keys, everything else an

@@ -182,7 +182,7 @@ int main(int argc, char **argv)
 
     if (MPI_Init_thread(&argc, &argv, MPI_THREAD_FUNNELED, &provided) !=
         MPI_SUCCESS) {
-        fprintf(stderr, "mmd-mpi: MPI_Init_thread failed\n");
+        mmd_log(MMD_LOG_ERROR, "mmd-mpi: MPI_Init_thread failed");
         return MMD_EXIT_IO;
     }
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
@@ -208,8 +208,8 @@ int main(int argc, char **argv)
             file = argv[k];
         else {
             if (rank == 0) {
-                fprintf(stderr, "mmd-mpi: unexpected argument '%s'\n", argv[k]);
-                usage(stderr);
+                mmd_log(MMD_LOG_ERROR, "mmd-mpi: unexpected argument '%s' "
+                        "(mmd-mpi --help lists the options)", argv[k]);
             }
             MPI_Finalize();
             return MMD_EXIT_USAGE;

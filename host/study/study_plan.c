@@ -163,12 +163,12 @@ int mmd_study_plan_base(struct mmd_study *s, struct mmd_settings *base,
     char vehicle[4096] = "";
     int rc = -1;
 
-    if (mmd_settings_read_ini(&scen, s->scenario, err, errlen) < 0)
+    if (mmd_settings_read_kind(&scen, s->scenario, "scenario", err, errlen) < 0)
         goto out; /* what it read before the error is freed too */
     if ((st = mmd_settings_find(&s->over, "scenario.vehicle")) ||
         (st = mmd_settings_find(&scen, "scenario.vehicle")))
         mmd_setting_path(st, vehicle, sizeof vehicle);
-    if (vehicle[0] && mmd_settings_read_ini(base, vehicle, err, errlen) < 0)
+    if (vehicle[0] && mmd_settings_read_kind(base, vehicle, "vehicle", err, errlen) < 0)
         goto out;
     if (put_all(base, &scen) < 0 || put_all(base, &s->over) < 0) {
         mmd_nomem_printf(err, errlen, "out of memory");
