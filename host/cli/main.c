@@ -57,7 +57,8 @@ int main(int argc, char **argv)
                 return MMD_EXIT_USAGE;
             }
             rc = args ? commands[i].run(n_args - 1, args + 1) : MMD_EXIT_NOMEM;
-            mmd_args_free(args, n_args);
+            if (args != argv)
+                mmd_args_free(args, n_args);
             /* However the command went on, something is missing. */
             if (mmd_nomem_seen() || !args) {
                 if (rc != MMD_EXIT_NOMEM || !args)

@@ -29,11 +29,22 @@ static int push(char **v, int *n, const char *s, size_t len)
 char **mmd_args_normalise(int argc, char **argv, int first, int *out_argc,
                           char *err, size_t errlen)
 {
-    /* Each argument becomes at most two. */
-    char **v = mmd_xcalloc(2 * (size_t)argc + 1, sizeof *v);
-    int n = 0;
+    char **v;
+    int n = 0, same = 1;
 
     mmd_errf(err, errlen, "%s", "");
+    for (int i = first; i < argc && same; i++)
+        same = !(strncmp(argv[i], "--", 2) == 0 && argv[i][2] &&
+                 strchr(argv[i], '=')) &&
+               strcmp(argv[i], "--jobs") != 0 &&
+               !(short_with_value(argv[i]) && argv[i][2]);
+    if (same) {
+        /* Already in the spaced form: argv itself, nothing allocated. */
+        *out_argc = argc;
+        return argv;
+    }
+    /* Each argument becomes at most two. */
+    v = mmd_xcalloc(2 * (size_t)argc + 1, sizeof *v);
     if (!v)
         return NULL;
     for (int i = 0; i < argc; i++) {

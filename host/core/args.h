@@ -13,7 +13,8 @@
 
 /* argv[first..argc-1] in the spaced form, into a new argv (*out_argc
  * entries and a NULL, in memory mmd_args_free() releases; argv[0..first-1]
- * kept as they are).  NULL with the reason in err when an argument is
+ * kept as they are), or argv itself when it is in that form already
+ * (nothing to free).  NULL with the reason in err when an argument is
  * malformed (-j=2), or out of memory (err empty). */
 char **mmd_args_normalise(int argc, char **argv, int first, int *out_argc,
                           char *err, size_t errlen);
