@@ -309,3 +309,23 @@ Test(cli, not_a_scenario_file)
                  MMD_EXIT_CONFIG, "%s", out);
     expect_error(out, "s.ini:3: syntax error");
 }
+
+/* mmd-mpi, the MPI farm of mmd sweep, reads its options the same way. */
+Test(cli, mmd_mpi_reads_the_same_grammar)
+{
+    char out[8192];
+    const char *env = "LSAN_OPTIONS=detect_leaks=0 OMPI_ALLOW_RUN_AS_ROOT=1 "
+                      "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 timeout 60 ";
+    char cmd[2400];
+
+    cr_assert_eq(access(BUILD_DIR "/mmd-mpi", X_OK), 0,
+                 BUILD_DIR "/mmd-mpi is not built (mpicc?)");
+    snprintf(cmd, sizeof cmd, "cd %s && %s%s/" BUILD_DIR "/mmd-mpi s.ini "
+             "--no-plt", cli_dir, env, cli_repo);
+    cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), MMD_EXIT_USAGE, "%s", out);
+    expect_error(out, "unknown option --no-plt; did you mean --no-plot?");
+    snprintf(cmd, sizeof cmd, "cd %s && %s%s/" BUILD_DIR "/mmd-mpi s.ini "
+             "-o=x", cli_dir, env, cli_repo);
+    cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), MMD_EXIT_USAGE, "%s", out);
+    expect_error(out, "-o=x: a short option takes its value as -o x or -ox");
+}

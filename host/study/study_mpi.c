@@ -26,6 +26,7 @@
 
 #include "base/atomic.h"
 #include "base/log.h"
+#include "core/args.h"
 #include "base/progress.h"
 #include "core/status.h"
 #include "study/study.h"
@@ -188,6 +189,22 @@ int main(int argc, char **argv)
     MPI_Comm_rank(MPI_COMM_WORLD, &rank);
     MPI_Comm_size(MPI_COMM_WORLD, &ranks);
     t0 = MPI_Wtime();
+    /* mmd's grammar: -oDIR, --jobs ... as in mmd sweep (core/args.h); the
+     * rewritten argv lives as long as the process */
+    {
+        static char **args;
+        int n_args;
+
+        args = mmd_args_normalise(argc, argv, 1, &n_args, err, sizeof err);
+        if (!args) {
+            if (rank == 0)
+                mmd_log(MMD_LOG_ERROR, "%s", err[0] ? err : "out of memory");
+            MPI_Finalize();
+            return err[0] ? MMD_EXIT_USAGE : MMD_EXIT_NOMEM;
+        }
+        argc = n_args;
+        argv = args;
+    }
     for (int k = 1; k < argc; k++) {
         if (strcmp(argv[k], "-o") == 0 && k + 1 < argc)
             out = argv[++k];
@@ -204,13 +221,20 @@ int main(int argc, char **argv)
                 usage(stdout);
             MPI_Finalize();
             return MMD_EXIT_OK;
-        } else if (argv[k][0] != '-' && !file)
+        } else if (argv[k][0] == '-') {
+            static const char *const known[] = {"-o", "--no-plot", "--resume",
+                                                "-q", "-v", "--help", "-h"};
+            if (rank == 0)
+                mmd_args_unknown("sweep", argv[k], known,
+                                 sizeof known / sizeof known[0]);
+            MPI_Finalize();
+            return MMD_EXIT_USAGE;
+        } else if (!file) {
             file = argv[k];
-        else {
-            if (rank == 0) {
-                mmd_log(MMD_LOG_ERROR, "mmd-mpi: unexpected argument '%s' "
-                        "(mmd-mpi --help lists the options)", argv[k]);
-            }
+        } else {
+            if (rank == 0)
+                mmd_log(MMD_LOG_ERROR, "mmd-mpi: '%s': one study file "
+                        "(already given '%s')", argv[k], file);
             MPI_Finalize();
             return MMD_EXIT_USAGE;
         }
