@@ -18,6 +18,7 @@
 #include "base/log.h"
 #include "base/outdir.h"
 #include "picture/plot.h"
+#include "core/args.h"
 #include "core/status.h"
 
 static void usage(FILE *out)
@@ -96,16 +97,23 @@ int cmd_plot(int argc, char **argv)
             stem = argv[++k];
         } else if (strcmp(argv[k], "--refit") == 0) {
             refit = 1;
-        } else if (argv[k][0] != '-' && !dir) {
+        } else if (argv[k][0] == '-') {
+            static const char *const known[] = {"-o", "--refit", "--help",
+                                                "-h"};
+            mmd_args_unknown("plot", argv[k], known,
+                             sizeof known / sizeof known[0]);
+            return MMD_EXIT_USAGE;
+        } else if (!dir) {
             dir = argv[k];
         } else {
-            fprintf(stderr, "mmd plot: unexpected argument '%s'\n", argv[k]);
-            usage(stderr);
+            mmd_log(MMD_LOG_ERROR, "'%s': plot redraws one diagram folder "
+                    "(already given '%s')", argv[k], dir);
             return MMD_EXIT_USAGE;
         }
     }
     if (!dir) {
-        usage(stderr);
+        mmd_log(MMD_LOG_ERROR, "which diagram folder? (mmd plot DIR; mmd plot "
+                "--help)");
         return MMD_EXIT_USAGE;
     }
     if (stem) {
