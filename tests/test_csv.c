@@ -2,7 +2,8 @@
  * test_csv.c -- DIR/mmd.csv cell by cell: the header of diagram.h, and
  * every number as the C library's "%.10g" ("%.6g" for sim_time_s) prints
  * the in-memory value, angles converted to degrees, also for values of
- * every scale, -0, inf and nan; the file is replaced atomically.
+ * every scale, -0, inf and nan; a point that did not converge has its
+ * result cells empty; the file is replaced atomically.
  */
 #include <criterion/criterion.h>
 
@@ -76,14 +77,26 @@ static void expected_row(const struct mmd_diagram *d, size_t i, size_t j,
     size_t n = 0;
 
 #define ADD(...) n += (size_t)snprintf(buf + n, len - n, __VA_ARGS__)
-    ADD("%.10g,%.10g,%.10g,%.10g,%.10g,%d", d->steer[i] * deg,
-        d->steer[i] * deg * d->k.steering_ratio, d->beta[j] * deg, p->ay_g,
-        p->cn, p->converged);
+    char ay[64] = "", cn[64] = "", mz[64] = "", dr[64] = "";
+
+    /* a point that did not converge has empty result cells */
+    if (p->converged) {
+        snprintf(ay, sizeof ay, "%.10g", p->ay_g);
+        snprintf(cn, sizeof cn, "%.10g", p->cn);
+        snprintf(mz, sizeof mz, "%.10g", p->mz_ext);
+        snprintf(dr, sizeof dr, "%.10g", p->drive);
+    }
+    ADD("%.10g,%.10g,%.10g,%s,%s,%d", d->steer[i] * deg,
+        d->steer[i] * deg * d->k.steering_ratio, d->beta[j] * deg, ay, cn,
+        p->converged);
     for (size_t k = 0; k < d->n_out; k++) {
         int angle = strncmp(d->out_unit[k], "rad", 3) == 0;
-        ADD(",%.10g", angle ? p->y[k] * deg : p->y[k]);
+        if (p->converged)
+            ADD(",%.10g", angle ? p->y[k] * deg : p->y[k]);
+        else
+            ADD(",");
         if (k + 1 == MMD_NUM_STD_OUTPUTS)
-            ADD(",%.10g,%.10g,%.6g,%ld,%s", p->mz_ext, p->drive, p->sim_time,
+            ADD(",%s,%s,%.6g,%ld,%s", mz, dr, p->sim_time,
                 p->rhs_evals,
                 /* the CSV's words, spelled out here */
                 p->status == MMD_POINT_OK ? "ok"

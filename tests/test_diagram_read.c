@@ -83,10 +83,17 @@ Test(read, round_trip_through_the_csv_writer)
             cr_expect_eq(q->converged, p->converged);
             cr_expect_eq(q->status, p->status);
             cr_expect_eq(q->rhs_evals, p->rhs_evals);
-            if (isnan(p->ay_g))
-                cr_expect(isnan(q->ay_g));
-            else
-                close_to(q->ay_g, p->ay_g, "ay_g");
+            if (!p->converged) {
+                /* a failed point's results are empty cells: NaN here */
+                cr_expect(isnan(q->ay_g) && isnan(q->cn) && isnan(q->mz_ext) &&
+                          isnan(q->drive), "failed point %zu,%zu", i, j);
+                for (size_t k = 0; k < d.n_out; k++)
+                    cr_expect(isnan(q->y[k]), "failed point %zu,%zu: %s", i,
+                              j, d.out_name[k]);
+                close_to(q->sim_time, p->sim_time, "sim_time");
+                continue;
+            }
+            close_to(q->ay_g, p->ay_g, "ay_g");
             close_to(q->cn, p->cn, "cn");
             close_to(q->mz_ext, p->mz_ext, "mz_ext");
             /* r is written in deg/s and must come back in rad/s. */

@@ -85,6 +85,12 @@ static void put_g(struct row *r, double v, int prec)
     *r->p++ = ',';
 }
 
+/* An empty cell: a value the point does not have. */
+static void put_none(struct row *r)
+{
+    *r->p++ = ',';
+}
+
 static void put_long(struct row *r, long v)
 {
     char t[24];
@@ -147,17 +153,21 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
     for (size_t i = 0; i < d->n_steer; i++) {
         for (size_t j = 0; j < d->n_beta; j++) {
             const struct mmd_point *p = mmd_diagram_at(d, i, j);
+            /* A point that did not converge has no result: its result
+             * cells are empty (never 0); converged, status, sim_time_s and
+             * rhs_evals say what became of it. */
+            int ok = p->converged != 0;
             put_g(&r, d->steer[i] * deg, 10);
             put_g(&r, d->steer[i] * deg * d->k.steering_ratio, 10);
             put_g(&r, d->beta[j] * deg, 10);
-            put_g(&r, p->ay_g, 10);
-            put_g(&r, p->cn, 10);
+            ok ? put_g(&r, p->ay_g, 10) : put_none(&r);
+            ok ? put_g(&r, p->cn, 10) : put_none(&r);
             put_long(&r, p->converged);
             for (size_t k = 0; k < d->n_out; k++) {
-                put_g(&r, p->y[k] * factor[k], 10);
+                ok ? put_g(&r, p->y[k] * factor[k], 10) : put_none(&r);
                 if (k + 1 == MMD_NUM_STD_OUTPUTS) {
-                    put_g(&r, p->mz_ext, 10);
-                    put_g(&r, p->drive, 10);
+                    ok ? put_g(&r, p->mz_ext, 10) : put_none(&r);
+                    ok ? put_g(&r, p->drive, 10) : put_none(&r);
                     put_g(&r, p->sim_time, 6);
                     put_long(&r, p->rhs_evals);
                     put_str(&r, mmd_point_status_name(p->status));

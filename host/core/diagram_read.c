@@ -204,6 +204,17 @@ static int to_double(const char *s, double *v)
     return mmd_num_parse_as(s, MMD_NUM_NONFINITE, v);
 }
 
+/* A result cell: empty where the point has no result (a point that did
+ * not converge), read as NaN. */
+static int to_result(const char *s, double *v)
+{
+    if (s[0] == '\0') {
+        *v = NAN;
+        return 0;
+    }
+    return to_double(s, v);
+}
+
 /* The CSV's fixed (non-output) columns. */
 enum col {
     C_DELTA, C_BETA, C_AY, C_CN, C_CONV, C_MZ, C_DRIVE, C_TIME, C_EVALS,
@@ -263,13 +274,14 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
                      double *y, const char *path, long line, char *err,
                      size_t errlen)
 {
-    static const enum col num[] = {C_DELTA, C_BETA, C_AY, C_CN, C_MZ, C_DRIVE,
-                                   C_TIME};
-    double *dst[] = {&rw->delta, &rw->beta, &rw->ay_g, &rw->cn, &rw->mz_ext,
-                     &rw->drive, &rw->sim_time};
+    static const enum col num[] = {C_DELTA, C_BETA, C_TIME, C_AY, C_CN, C_MZ,
+                                   C_DRIVE};
+    double *dst[] = {&rw->delta, &rw->beta, &rw->sim_time, &rw->ay_g, &rw->cn,
+                     &rw->mz_ext, &rw->drive};
+    const size_t n_input = 3; /* the rest are results, empty when failed */
 
     for (size_t c = 0; c < sizeof num / sizeof num[0]; c++)
-        if (to_double(f[col[num[c]]], dst[c]) < 0) {
+        if ((c < n_input ? to_double : to_result)(f[col[num[c]]], dst[c]) < 0) {
             snprintf(err, errlen, "%s:%ld: %s '%s' is not a number", path, line,
                      col_name[num[c]], f[col[num[c]]]);
             return -1;
@@ -301,7 +313,7 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
         return -1;
     }
     for (size_t k = 0; k < n_out; k++) {
-        if (to_double(f[out_col[k]], &y[k]) < 0) {
+        if (to_result(f[out_col[k]], &y[k]) < 0) {
             snprintf(err, errlen, "%s:%ld: output column %zu '%s' is not a "
                      "number", path, line, out_col[k] + 1, f[out_col[k]]);
             return -1;
