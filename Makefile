@@ -37,7 +37,8 @@ MPICC   ?= mpicc
 MPI_BIN := $(if $(shell command -v $(MPICC) 2>/dev/null),$(BUILD)/mmd-mpi)
 
 HOST_SRC   := $(filter-out host/cli/main.c host/study/study_mpi.c,$(shell find host -name '*.c' | LC_ALL=C sort))
-HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o
+HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o \
+              $(BUILD)/obj/gen/version.o
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
 PLUGINS    := $(filter-out common,$(notdir $(wildcard plugins/*)))
@@ -49,7 +50,12 @@ TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 TESTFMU      := $(BUILD)/tests/fmu/.built
 
-.PHONY: all tests run test check san strict bench deps clean install uninstall docs
+# The version of this build (mmd --version, run.json): `git describe` of the
+# checkout, else the VERSION file of a source tree without git.
+MMD_VERSION := $(or $(shell test -e .git && git describe --always --dirty 2>/dev/null),\
+                    $(shell cat VERSION 2>/dev/null),unknown)
+
+.PHONY: all tests run test check san strict bench deps clean install uninstall docs FORCE
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
 tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU) $(BUILD)/tests/failalloc.so $(BUILD)/tools/layers
 
@@ -148,6 +154,17 @@ $(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
 	  tools/embed-files.sh $@ plugins/template/template.c
 
 $(BUILD)/obj/gen/sdk_files.o: $(BUILD)/gen/sdk_files.c host/plugin/sdk_files.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+# base/version.h's mmd_version(), rewritten only when the version changed.
+$(BUILD)/gen/version.c: FORCE
+	@mkdir -p $(dir $@)
+	@printf '%s\n' '#include "base/version.h"' \
+	  'const char *mmd_version(void) { return "$(MMD_VERSION)"; }' > $@.tmp
+	@if cmp -s $@.tmp $@; then rm -f $@.tmp; else mv $@.tmp $@; fi
+
+$(BUILD)/obj/gen/version.o: $(BUILD)/gen/version.c host/base/version.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 

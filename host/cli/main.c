@@ -8,6 +8,7 @@
 #include "cli/commands.h"
 #include "base/json.h"
 #include "base/log.h"
+#include "base/version.h"
 #include "core/status.h"
 
 static const struct {
@@ -25,7 +26,8 @@ static const struct {
 
 static void usage(FILE *out)
 {
-    fprintf(out, "usage: mmd COMMAND [ARGS...]   (mmd COMMAND --help for more)\n\n");
+    fprintf(out, "usage: mmd COMMAND [ARGS...]   (mmd COMMAND --help for more)\n"
+                 "       mmd --version\n\n");
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         fprintf(out, "  %-10s %s\n", commands[i].name, commands[i].summary);
     fprintf(out,
@@ -41,6 +43,10 @@ int main(int argc, char **argv)
     if (argc < 2 || strcmp(argv[1], "--help") == 0 || strcmp(argv[1], "-h") == 0) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? MMD_EXIT_USAGE : MMD_EXIT_OK;
+    }
+    if (strcmp(argv[1], "--version") == 0) {
+        printf("mmd %s\n", mmd_version());
+        return MMD_EXIT_OK;
     }
     for (size_t i = 0; i < sizeof commands / sizeof commands[0]; i++)
         if (strcmp(argv[1], commands[i].name) == 0) {
