@@ -1,3 +1,4 @@
+#define _GNU_SOURCE
 /*
  * test_tables.c -- the tables a run writes say only what is true: a failed
  * point's result cells in mmd.csv are empty (never 0), and the readers of
@@ -6,6 +7,7 @@
 #include "cli.h"
 
 #include <math.h>
+#include <time.h>
 
 #define TP BUILD_DIR "/tests/plugins/"
 
@@ -141,4 +143,135 @@ Test(tables, a_crashed_point_has_empty_result_cells)
     cr_assert_eq(rc, 0, "%s", out);
     rc = cli_run("compare crash good -o both --no-plot", out, sizeof out);
     cr_expect_eq(rc, 0, "%s", out);
+}
+
+/* mmd --version: "mmd VERSION", VERSION being what `git describe` says of
+ * this checkout (the build's), else the VERSION file. */
+Test(tables, version_is_the_checkouts)
+{
+    char out[4096], want[512] = "", cmd[1200];
+    int rc = cli_run("--version", out, sizeof out);
+
+    cr_assert_eq(rc, 0, "%s", out);
+    snprintf(cmd, sizeof cmd, "cd %s && if [ -e .git ]; then git describe "
+             "--always --dirty; else cat VERSION; fi", cli_repo);
+    cr_assert_eq(cli_pipe(cmd, 0, want, sizeof want), 0);
+    cr_assert_gt(strlen(want), 1);
+    char line[600];
+    snprintf(line, sizeof line, "mmd %s", want);
+    cr_expect_str_eq(out, line);
+    /* and it is in the usage */
+    cli_run("--help", out, sizeof out);
+    cr_expect(strstr(out, "mmd --version"), "%s", out);
+}
+
+/* The value of "key": in the JSON text, as written (up to , or newline). */
+static void json_value(const char *text, const char *key, char *buf,
+                       size_t len)
+{
+    char pat[128];
+    const char *p;
+    size_t n;
+
+    snprintf(pat, sizeof pat, "\"%s\":", key);
+    p = strstr(text, pat);
+    cr_assert_not_null(p, "no %s in run.json", key);
+    p += strlen(pat);
+    p += strspn(p, " \t");
+    n = strcspn(p, ",\n}");
+    cr_assert_lt(n, len);
+    memcpy(buf, p, n);
+    buf[n] = '\0';
+}
+
+/* run.json: numbers as JSON numbers in their shortest form, the unit of
+ * each output as in mmd.csv, the version, the model file's SHA-256 (as
+ * sha256sum computes it), the start time in UTC and the host. */
+Test(tables, run_json_says_what_ran_in_plain_numbers)
+{
+    char out[1 << 16], v[256], want[600], cmd[1200], host[256];
+    char path[512], *text, *csv;
+    time_t before = time(NULL), after;
+    struct tm tm;
+    int rc = cli_run("diagram --steer -2:2:2 --beta -2:2:1 -o r --no-plot -q "
+                     "--set vehicle.cg_height=0.542", out, sizeof out);
+
+    after = time(NULL);
+    cr_assert_eq(rc, 0, "%s", out);
+    snprintf(path, sizeof path, "%s/r/run.json", cli_dir);
+    text = cli_slurp(path, NULL);
+    cr_assert_not_null(text);
+    /* a real parameter is a number, and the shortest that reads back */
+    json_value(text, "vehicle.cg_height", v, sizeof v);
+    cr_expect_str_eq(v, "0.542");
+    json_value(text, "speed_kph", v, sizeof v);
+    cr_expect_str_eq(v, "70");
+    json_value(text, "vehicle.sprung_mass", v, sizeof v);
+    cr_expect_str_eq(v, "1527");
+    /* a choice stays a string */
+    json_value(text, "tire.front.model", v, sizeof v);
+    cr_expect_str_eq(v, "\"mf\"");
+    /* no number anywhere is a string of digits */
+    for (const char *p = strstr(text, "\"parameters\""); p && *p != '}'; p++)
+        if (p[0] == ':' && p[1] == '\t' && p[2] == '"')
+            cr_expect(!(p[3] >= '0' && p[3] <= '9') && p[3] != '-',
+                      "a number as a string: %.40s", p);
+    /* r as in the CSV: its column r_deg_s, in deg/s */
+    cr_expect(strstr(text, "\"name\":\t\"r\",\n\t\t\t\"column\":\t\"r_deg_s\",\n"
+                           "\t\t\t\"unit\":\t\"deg/s\""), "%s", text);
+    snprintf(path, sizeof path, "%s/r/mmd.csv", cli_dir);
+    csv = cli_slurp(path, NULL);
+    cr_assert_not_null(csv);
+    cr_expect(strstr(csv, ",r_deg_s,"));
+    free(csv);
+    /* the version, as mmd --version says it */
+    cli_run("--version", out, sizeof out);
+    out[strcspn(out, "\n")] = '\0';
+    json_value(text, "mmd_version", v, sizeof v);
+    snprintf(want, sizeof want, "\"%.200s\"", out + 4);
+    cr_expect_str_eq(v, want);
+    /* the model file's hash */
+    json_value(text, "path", v, sizeof v);
+    snprintf(cmd, sizeof cmd, "sha256sum %s | cut -c1-64", v);
+    cr_assert_eq(cli_pipe(cmd, 0, want, sizeof want), 0);
+    want[strcspn(want, "\n")] = '\0';
+    cr_assert_eq(strlen(want), 64);
+    json_value(text, "sha256", v, sizeof v);
+    cr_expect(strlen(v) == 66 && strncmp(v + 1, want, 64) == 0, "%s vs %s", v,
+              want);
+    /* the start, ISO 8601 in UTC, within the run */
+    json_value(text, "started_utc", v, sizeof v);
+    memset(&tm, 0, sizeof tm);
+    cr_assert_not_null(strptime(v, "\"%Y-%m-%dT%H:%M:%SZ\"", &tm), "%s", v);
+    time_t t = timegm(&tm);
+    cr_expect(t >= before - 1 && t <= after + 1, "%s", v);
+    /* the host */
+    cr_assert_eq(gethostname(host, sizeof host), 0);
+    json_value(text, "host", v, sizeof v);
+    snprintf(want, sizeof want, "\"%.255s\"", host);
+    cr_expect_str_eq(v, want);
+    free(text);
+}
+
+/* A run.json with numbers serves mmd plot, --resume and maneuver --mmd. */
+Test(tables, the_readers_of_run_json_take_numbers)
+{
+    char out[1 << 16], cmd[2048];
+    int rc = cli_run("diagram --steer -2:2:2 --beta -2:2:1 -o r --no-plot -q",
+                     out, sizeof out);
+
+    cr_assert_eq(rc, 0, "%s", out);
+    rc = cli_run("plot r", out, sizeof out);
+    cr_expect_eq(rc, 0, "%s", out);
+    rc = cli_run("diagram --resume r -q", out, sizeof out);
+    cr_expect_eq(rc, 0, "%s", out);
+    /* a manoeuvre's own MMD (m1/mmd/), taken again by a second one */
+    snprintf(cmd, sizeof cmd, "maneuver %s/scenarios/step-steer-70kph.ini "
+             "--steer -2:2:2 --beta -2:2:1 -o m1 --no-plot -q", cli_repo);
+    rc = cli_run(cmd, out, sizeof out);
+    cr_assert_eq(rc, 0, "%s", out);
+    snprintf(cmd, sizeof cmd, "maneuver %s/scenarios/step-steer-70kph.ini "
+             "--mmd m1/mmd -o m2 --no-plot -q", cli_repo);
+    rc = cli_run(cmd, out, sizeof out);
+    cr_expect_eq(rc, 0, "--mmd of a matching run: %s", out);
 }

@@ -6,10 +6,12 @@
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
+#include <string.h>
 
 #include "base/atomic.h"
 #include "base/log.h"
 #include "base/mem.h"
+#include "base/num.h"
 
 /* cJSON drops an item whose allocation failed (cJSON_Add* return NULL),
  * so a document built call by call would be written with keys missing:
@@ -52,10 +54,31 @@ int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen)
     return mmd_atomic_commit(&af, err, errlen);
 }
 
+cJSON *mmd_json_number(double v)
+{
+    char buf[40];
+
+    if (!isfinite(v))
+        return cJSON_CreateNull();
+    /* the fewest digits that read back as v (at most 17 do) */
+    for (int prec = 1; prec <= 17; prec++) {
+        double back;
+        const char *e;
+        long exp10;
+        snprintf(buf, sizeof buf, "%.*g", prec, v);
+        if (mmd_num_parse(buf, &back) < 0 || back != v)
+            continue;
+        /* 70 rather than 7e+01: an exponent below 17 is written out */
+        e = strchr(buf, 'e');
+        if (e && mmd_num_parse_long(e + 1, -400, 400, &exp10) == 0 &&
+            exp10 > 0 && exp10 < 17)
+            snprintf(buf, sizeof buf, "%.*g", (int)exp10 + 1, v);
+        break;
+    }
+    return cJSON_CreateRaw(buf);
+}
+
 void mmd_json_num(cJSON *o, const char *key, double v)
 {
-    if (isfinite(v))
-        cJSON_AddNumberToObject(o, key, v);
-    else
-        cJSON_AddNullToObject(o, key);
+    cJSON_AddItemToObject(o, key, mmd_json_number(v));
 }

@@ -16,7 +16,13 @@ void mmd_json_init(void);
 int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen);
 
 /* o[key] = v, or null where v is not finite (NaN, inf: JSON has no
- * such numbers, and a failed value is never written as one). */
+ * such numbers, and a failed value is never written as one).  v is
+ * written in its shortest form that reads back as the same double
+ * ("0.542", not "0.54200000000000004"). */
 void mmd_json_num(cJSON *o, const char *key, double v);
+
+/* The same as an item of its own (for an array); NULL when out of
+ * memory, as cJSON's constructors. */
+cJSON *mmd_json_number(double v);
 
 #endif

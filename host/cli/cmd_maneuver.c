@@ -27,8 +27,10 @@
 #include "core/diagram.h"
 #include "core/limits.h"
 #include "model/isolate.h"
+#include "base/fmt.h"
 #include "base/infile.h"
 #include "base/log.h"
+#include "base/num.h"
 #include "maneuver/maneuver.h"
 #include "maneuver/maneuver_out.h"
 #include "base/outdir.h"
@@ -131,7 +133,17 @@ static int mismatches(const struct mmd_run *run, const struct mmd_diagram *d,
         if (mmd_model_get_param(m, mi->inst, name, buf, sizeof buf) != 0)
             continue;
         e = cJSON_GetObjectItemCaseSensitive(params, name);
-        if (!cJSON_IsString(e)) {
+        if (cJSON_IsNumber(e)) {
+            /* a real parameter: the same double as this run's */
+            double v;
+            char was[64];
+            if (mmd_num_parse(buf, &v) < 0 || v != e->valuedouble) {
+                mmd_fmt_g(was, e->valuedouble, 15);
+                mmd_log(MMD_LOG_ERROR, "--mmd %s: parameter %s = %s, this "
+                        "run %s", dir, name, was, buf);
+                bad++;
+            }
+        } else if (!cJSON_IsString(e)) {
             mmd_log(MMD_LOG_ERROR, "--mmd %s: parameter %s missing (this run "
                     "%s)", dir, name, buf);
             bad++;

@@ -27,6 +27,7 @@
 #include "base/infile.h"
 #include "base/num.h"
 #include "base/mem.h"
+#include "core/reserved.h"
 
 /* Longest CSV field a writer makes, with room to spare: %.12g of a
  * negative number with a three-digit exponent is 19 characters. */
@@ -147,8 +148,12 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
     cJSON_ArrayForEach(o, outs) {
         char where[4300];
         snprintf(where, sizeof where, "%s: outputs[%zu]", path, n);
+        /* "model_unit" is the unit in memory; a run.json without it
+         * (older) has that unit in "unit" */
         if (json_str(o, "name", r->name[n], sizeof r->name[n], where, err, errlen) ||
-            json_str(o, "unit", r->unit[n], sizeof r->unit[n], where, err, errlen))
+            json_str(o, cJSON_GetObjectItemCaseSensitive(o, "model_unit")
+                            ? "model_unit" : "unit",
+                     r->unit[n], sizeof r->unit[n], where, err, errlen))
             return -1;
         n++;
     }
@@ -360,8 +365,7 @@ static int read_csv(struct table *t, const struct run_info *r, int dirfd,
     }
     /* The writer shows rad as deg (rad/s as deg/s); undo that. */
     for (size_t k = 0; k < r->n_out; k++)
-        factor[k] = strcmp(r->unit[k], "rad") == 0 ||
-                    strcmp(r->unit[k], "rad/s") == 0 ? MMD_DEG_PER_RAD : 1.0;
+        mmd_column_unit(r->unit[k], &factor[k]);
     while ((got = getline(&line, &lcap, fp)) >= 0) {
         size_t len = strlen(line), nf;
         ln++;

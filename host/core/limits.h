@@ -56,4 +56,9 @@
  * read, at most; the rest of the list is not. */
 #define MMD_STUDY_MAX_LISTED_VALUES 256
 
+/* The largest model file (shared object or FMU) whose SHA-256 run.json
+ * records; it is read in pieces, so the cap is only against a file
+ * without end. */
+#define MMD_MODEL_FILE_MAX_BYTES (1ull << 32)
+
 #endif

@@ -24,12 +24,9 @@ const char *const mmd_csv_host_columns[] = {
     "mz_ext_N_m", "drive_torque_N_m", "sim_time_s", "rhs_evals", "status",
     NULL};
 
-double mmd_column_name(const char *name, const char *unit, char *buf,
-                       size_t len)
+const char *mmd_column_unit(const char *unit, double *factor)
 {
-    char u[32];
     double f = 1.0;
-    size_t k = 0;
 
     if (strcmp(unit, "rad") == 0) {
         unit = "deg";
@@ -38,6 +35,19 @@ double mmd_column_name(const char *name, const char *unit, char *buf,
         unit = "deg/s";
         f = MMD_DEG_PER_RAD;
     }
+    if (factor)
+        *factor = f;
+    return unit;
+}
+
+double mmd_column_name(const char *name, const char *unit, char *buf,
+                       size_t len)
+{
+    char u[32];
+    double f;
+    size_t k = 0;
+
+    unit = mmd_column_unit(unit, &f);
     for (const char *p = unit; *p && k + 1 < sizeof u; p++)
         u[k++] = (*p == '/' || *p == '.' || *p == ' ') ? '_' : *p;
     u[k] = '\0';

@@ -29,6 +29,11 @@ extern const char *const mmd_host_sections[];
 double mmd_column_name(const char *name, const char *unit, char *buf,
                        size_t len);
 
+/* The unit an output of SI unit `unit` has in the CSV files ("deg" for
+ * "rad", "deg/s" for "rad/s", else `unit`), and in *factor (may be NULL)
+ * the factor from the one to the other. */
+const char *mmd_column_unit(const char *unit, double *factor);
+
 /* The host's own columns of mmd.csv before the standard outputs and after
  * them, each a NULL-terminated list. */
 extern const char *const mmd_csv_lead_columns[];

@@ -9,6 +9,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include <unistd.h>
 
 #include "maneuver/maneuver.h" /* mmd_maneuver_keys */
@@ -567,6 +568,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
 
     memset(run, 0, sizeof *run);
     run->opt = *opt;
+    run->started = time(NULL);
     if (opt->bad_set)
         return MMD_EXIT_USAGE;
     run->jobs = parse_jobs(opt->jobs);

@@ -15,6 +15,7 @@
 
 #include <stddef.h>
 #include <stdio.h>
+#include <time.h>
 
 #include "core/diagram.h"
 #include "model/loader.h"
@@ -80,6 +81,7 @@ struct mmd_run {
     char write_dir[4096];           /* where files go: out_dir, or the
                                      * aside folder of an mmd_outdir    */
     int wrote;                      /* the diagram's tables were written */
+    time_t started;                 /* when mmd_run_prepare() began     */
     double speed;                   /* m/s                              */
     struct mmd_range steer_deg;     /* road wheel                       */
     struct mmd_range beta_deg;

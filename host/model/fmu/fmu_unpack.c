@@ -5,7 +5,7 @@
  * The archive is read into memory once: the bytes hashed are the bytes
  * unpacked, whatever happens to the file meanwhile.  libzip reads it
  * (opened without ZIP_CHECKCONS, which refuses valid archives of common
- * tools); nettle hashes it.  Names are checked by hand because no library
+ * tools); base/sha256 hashes it.  Names are checked by hand because no library
  * states the rules an FMU's names must follow here.
  */
 /* nftw() and its FTW_* flags are X/Open. */
@@ -13,12 +13,12 @@
 #include "model/fmu/fmu_unpack.h"
 #include "base/log.h"
 #include "base/infile.h"
+#include "base/sha256.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <ftw.h>
 #include <limits.h>
-#include <nettle/sha2.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -39,18 +39,6 @@ static int read_all(const char *path, unsigned char **buf, size_t *len,
 
     *buf = (unsigned char *)text;
     return text ? 0 : -1;
-}
-
-static void sha256_hex(const unsigned char *buf, size_t len, char *hex)
-{
-    struct sha256_ctx ctx;
-    uint8_t d[SHA256_DIGEST_SIZE];
-
-    sha256_init(&ctx);
-    sha256_update(&ctx, len, buf);
-    sha256_digest(&ctx, sizeof d, d);
-    for (size_t i = 0; i < sizeof d; i++)
-        sprintf(hex + 2 * i, "%02x", d[i]);
 }
 
 /* mkdir that accepts an existing directory. */
@@ -366,7 +354,7 @@ static void remove_tree(const char *dir)
 int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
                    size_t errlen)
 {
-    char cache[PATH_MAX], hex[2 * SHA256_DIGEST_SIZE + 1], tmp[PATH_MAX];
+    char cache[PATH_MAX], hex[MMD_SHA256_HEX], tmp[PATH_MAX];
     unsigned char *buf;
     size_t len;
     zip_error_t ze;
@@ -377,7 +365,7 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
 
     if (read_all(fmu, &buf, &len, err, errlen) < 0)
         return -1;
-    sha256_hex(buf, len, hex);
+    mmd_sha256_hex(buf, len, hex);
     if (mmd_fmu_cache_dir(cache, sizeof cache, err, errlen) < 0) {
         free(buf);
         return -1;
