@@ -27,9 +27,35 @@ static inline void cli_setup(void)
     cr_assert_not_null(getcwd(cli_repo, sizeof cli_repo));
 }
 
+/* Check every run.json, metrics.json, maneuver.json and study.json under
+ * dir against docs/schema/ (tools/validate-json, run from the repository):
+ * a file that is not valid fails the test, with the file and the path in
+ * it.  A folder without such files passes. */
+static inline void cli_validate_json(const char *dir)
+{
+    char cmd[1200], out[16384];
+    size_t used = 0, n;
+    FILE *p;
+    int status;
+
+    snprintf(cmd, sizeof cmd, "%s/tools/validate-json --any %s 2>&1",
+             cli_repo[0] ? cli_repo : ".", dir);
+    p = popen(cmd, "r");
+    cr_assert_not_null(p, "%s", cmd);
+    while (used + 1 < sizeof out &&
+           (n = fread(out + used, 1, sizeof out - 1 - used, p)) > 0)
+        used += n;
+    out[used] = '\0';
+    status = pclose(p);
+    cr_expect(WIFEXITED(status) && WEXITSTATUS(status) == 0,
+              "a file written does not follow its schema (docs/schema/):\n%s",
+              out);
+}
+
 static inline void cli_teardown(void)
 {
     char cmd[256];
+    cli_validate_json(cli_dir);
     snprintf(cmd, sizeof cmd, "rm -rf %s", cli_dir);
     cr_assert_eq(system(cmd), 0);
 }

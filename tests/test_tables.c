@@ -275,3 +275,62 @@ Test(tables, the_readers_of_run_json_take_numbers)
     rc = cli_run(cmd, out, sizeof out);
     cr_expect_eq(rc, 0, "--mmd of a matching run: %s", out);
 }
+
+/* The schemas can fail: a run.json, a metrics.json and a maneuver.json
+ * with one thing wrong each are refused, the message naming the file and
+ * the place in it. */
+Test(tables, an_invalid_file_is_named_with_the_place_in_it)
+{
+    char out[1 << 16], cmd[2048];
+    int rc = cli_run("diagram --steer -2:2:2 --beta -2:2:1 -o r --no-plot -q",
+                     out, sizeof out);
+
+    cr_assert_eq(rc, 0, "%s", out);
+    snprintf(cmd, sizeof cmd, "%s/tools/validate-json %s/r", cli_repo, cli_dir);
+    cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), 0, "%s", out);
+    /* a number as a string, deep in the file */
+    cr_assert_eq(cli_sh("mkdir bad && sed 's/cg_height\":\\t0.542/"
+                        "cg_height\":\\t\"0.542\"/' r/run.json > "
+                        "bad/run.json && ! cmp -s r/run.json bad/run.json"), 0);
+    snprintf(cmd, sizeof cmd, "%s/tools/validate-json %s/bad/run.json",
+             cli_repo, cli_dir);
+    cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), 1, "%s", out);
+    cr_expect(strstr(out, "bad/run.json: .parameters.vehicle.cg_height: "
+                          "'0.542' is not valid"), "%s", out);
+    /* a headline metric missing */
+    cr_assert_eq(cli_sh("grep -v '^\t\"max_ay_g\"' r/metrics.json > "
+                        "bad/metrics.json"), 0);
+    snprintf(cmd, sizeof cmd, "%s/tools/validate-json %s/bad/metrics.json",
+             cli_repo, cli_dir);
+    cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), 1, "%s", out);
+    cr_expect(strstr(out, "bad/metrics.json: (top): 'max_ay_g' is a required "
+                          "property"), "%s", out);
+    /* an output without its CSV unit */
+    cr_assert_eq(cli_sh("sed '0,/\"unit\":\t\"m\\/s\",/{//d}' r/run.json > "
+                        "bad2.json && mkdir bad2 && mv bad2.json bad2/run.json"),
+                 0);
+    snprintf(cmd, sizeof cmd, "%s/tools/validate-json %s/bad2", cli_repo,
+             cli_dir);
+    cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), 1, "%s", out);
+    cr_expect(strstr(out, "bad2/run.json: .outputs[0]: 'unit' is a required "
+                          "property"), "%s", out);
+    cli_sh("rm -rf bad bad2"); /* not left for the teardown's check */
+}
+
+/* A small study: its study.json and every case's files follow their
+ * schemas (checked by the teardown, as after every test here). */
+Test(tables, a_study_writes_valid_json)
+{
+    char out[1 << 16], cmd[2048];
+    int rc;
+
+    cli_write_text("scen.ini", "[scenario]\nspeed_kph = 70\n[grid]\n"
+                               "steer = -2:2:2\nbeta = -2:2:1\n");
+    cli_write_text("study.ini", "[sweep]\nname = s\nscenario = scen.ini\n"
+                                "vary = speed_kph\nspeed_kph = 60:80:20\n");
+    rc = cli_run("sweep study.ini -o st -q", out, sizeof out);
+    cr_assert_eq(rc, 0, "%s", out);
+    cr_assert(cli_exists("st/study.json"), "%s", out);
+    snprintf(cmd, sizeof cmd, "%s/tools/validate-json %s/st", cli_repo, cli_dir);
+    cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), 0, "%s", out);
+}
