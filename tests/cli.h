@@ -52,10 +52,22 @@ static inline void cli_validate_json(const char *dir)
               out);
 }
 
+/* A suite whose scratch folder holds only what mmd wrote (no input
+ * broken on purpose) sets up with cli_setup_checked: its teardown then
+ * validates every JSON file there. */
+static int cli_json_checked;
+
+static inline void cli_setup_checked(void)
+{
+    cli_setup();
+    cli_json_checked = 1;
+}
+
 static inline void cli_teardown(void)
 {
     char cmd[256];
-    cli_validate_json(cli_dir);
+    if (cli_json_checked)
+        cli_validate_json(cli_dir);
     snprintf(cmd, sizeof cmd, "rm -rf %s", cli_dir);
     cr_assert_eq(system(cmd), 0);
 }

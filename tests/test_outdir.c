@@ -12,7 +12,7 @@
 #include "cli.h"
 #include "core/status.h"
 
-TestSuite(outdir, .init = cli_setup, .fini = cli_teardown);
+TestSuite(outdir, .init = cli_setup_checked, .fini = cli_teardown);
 
 #define SMALL "--steer -1:1:1 --beta -1:1:1 -q -j 1"     /* 9 points     */
 #define OTHER "--steer -2:2:1 --beta -2:2:1 -q -j 1"     /* 25 points    */

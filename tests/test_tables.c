@@ -22,7 +22,7 @@ static int diagram_of(const char *name, const char *args, char *out,
     return cli_run(cmd, out, outlen);
 }
 
-TestSuite(tables, .init = cli_setup, .fini = cli_teardown);
+TestSuite(tables, .init = cli_setup_checked, .fini = cli_teardown);
 
 /* The columns of mmd.csv that are not a point's result: the grid point,
  * and what became of it. */
@@ -240,7 +240,7 @@ Test(tables, run_json_says_what_ran_in_plain_numbers)
     cr_expect(strlen(v) == 66 && strncmp(v + 1, want, 64) == 0, "%s vs %s", v,
               want);
     /* the start, ISO 8601 in UTC, within the run */
-    json_value(text, "started_utc", v, sizeof v);
+    json_value(text, "start_time_utc", v, sizeof v);
     memset(&tm, 0, sizeof tm);
     cr_assert_not_null(strptime(v, "\"%Y-%m-%dT%H:%M:%SZ\"", &tm), "%s", v);
     time_t t = timegm(&tm);
@@ -333,4 +333,36 @@ Test(tables, a_study_writes_valid_json)
     cr_assert(cli_exists("st/study.json"), "%s", out);
     snprintf(cmd, sizeof cmd, "%s/tools/validate-json %s/st", cli_repo, cli_dir);
     cr_expect_eq(cli_pipe(cmd, 1, out, sizeof out), 0, "%s", out);
+}
+
+/* crosscheck.csv (--method both): a method's CN and AY are empty where it
+ * did not converge, the differences where either did not; never 0. */
+Test(tables, crosscheck_leaves_what_failed_empty)
+{
+    char out[1 << 16], path[512], *text, *line, *save = NULL, *f[16];
+    size_t rows = 0, failed = 0;
+    int rc = diagram_of("fault_band", "--steer -2:2:2 --beta -7.2:7.2:0.4 "
+                        "--method both -o x --no-plot -q", out, sizeof out);
+
+    cr_assert_eq(rc, 0, "%s", out);
+    snprintf(path, sizeof path, "%s/x/crosscheck.csv", cli_dir);
+    text = cli_slurp(path, NULL);
+    cr_assert_not_null(text);
+    line = strtok_r(text, "\n", &save);
+    cr_assert_str_eq(line, "delta_deg,beta_deg,cn_dynamic,cn_steady,dcn,"
+                           "ay_dynamic_g,ay_steady_g,day_g,converged_dynamic,"
+                           "converged_steady");
+    while ((line = strtok_r(NULL, "\n", &save))) {
+        cr_assert_eq(fields(line, f, 16), 10);
+        int a = strcmp(f[8], "1") == 0, b = strcmp(f[9], "1") == 0;
+        const int have[8] = {1, 1, a, b, a && b, a, b, a && b};
+        rows++;
+        failed += !(a && b);
+        for (int k = 0; k < 8; k++)
+            cr_expect_eq(f[k][0] != '\0', have[k], "row %zu, column %d: '%s'",
+                         rows, k + 1, f[k]);
+    }
+    cr_expect_eq(rows, 3 * 37);
+    cr_expect_gt(failed, 0, "no failed point: the test shows nothing");
+    free(text);
 }

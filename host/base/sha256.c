@@ -4,9 +4,11 @@
 #include "base/sha256.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <string.h>
+#include <unistd.h>
 
 #include <nettle/sha2.h>
 
@@ -40,27 +42,31 @@ int mmd_sha256_file(const char *path, size_t max_bytes,
 {
     struct sha256_ctx ctx;
     unsigned char buf[65536];
-    size_t n, total = 0;
-    FILE *fp = mmd_infile_open(path, max_bytes, NULL, err, errlen);
+    size_t total = 0;
+    ssize_t n;
+    /* a descriptor and read(): nothing here allocates */
+    int fd = mmd_infile_fd(AT_FDCWD, path, path, max_bytes, NULL, err, errlen);
 
-    if (!fp)
+    if (fd < 0)
         return -1;
     sha256_init(&ctx);
-    while ((n = fread(buf, 1, sizeof buf, fp)) > 0) {
-        total += n;
+    while ((n = read(fd, buf, sizeof buf)) != 0) {
+        if (n < 0) {
+            if (errno == EINTR)
+                continue;
+            mmd_errf(err, errlen, "%s: %s", path, strerror(errno));
+            close(fd);
+            return -1;
+        }
+        total += (size_t)n;
         if (total > max_bytes) {
-            fclose(fp);
+            close(fd);
             mmd_errf(err, errlen, "%s: larger than %zu bytes", path, max_bytes);
             return -1;
         }
-        sha256_update(&ctx, n, buf);
+        sha256_update(&ctx, (size_t)n, buf);
     }
-    if (ferror(fp)) {
-        mmd_errf(err, errlen, "%s: %s", path, strerror(errno));
-        fclose(fp);
-        return -1;
-    }
-    fclose(fp);
+    close(fd);
     to_hex(&ctx, hex);
     return 0;
 }

@@ -144,9 +144,14 @@ static int write_crosscheck(const struct mmd_diagram *dyn,
             const double v[8] = {dyn->steer[i] / MMD_RAD_PER_DEG, dyn->beta[j] / MMD_RAD_PER_DEG,
                                  a->cn, b->cn, dcn, a->ay_g, b->ay_g, day};
             static const int prec[8] = {10, 10, 12, 12, 6, 12, 12, 6};
+            /* a method's values where it did not converge, and the
+             * differences where one did not, are empty cells */
+            const int have[8] = {1, 1, a->converged, b->converged, ok,
+                                 a->converged, b->converged, ok};
             char row[8 * (MMD_FMT_G_MAX + 1) + 32], *p = row;
             for (int k = 0; k < 8; k++) {
-                p += mmd_fmt_g(p, v[k], prec[k]);
+                if (have[k])
+                    p += mmd_fmt_g(p, v[k], prec[k]);
                 *p++ = ',';
             }
             p += snprintf(p, 32, "%d,%d\n", a->converged, b->converged);

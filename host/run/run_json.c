@@ -51,7 +51,7 @@ static void add_provenance(cJSON *root, const struct mmd_run *run)
     cJSON_AddStringToObject(root, "mmd_version", mmd_version());
     if (gmtime_r(&run->started, &tm))
         strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", &tm);
-    cJSON_AddStringToObject(root, "started_utc", when);
+    cJSON_AddStringToObject(root, "start_time_utc", when);
     if (gethostname(host, sizeof host - 1) < 0)
         host[0] = '\0';
     host[sizeof host - 1] = '\0';
