@@ -16,13 +16,21 @@
  * dimensionless values.  status is "ok" or a one-word reason
  * (point_status.h).
  *
- * DIR/run.json records what ran (see run_json.c): at least
+ * A point that did not converge has its result cells (ay_g, cn, the
+ * outputs, mz_ext_N_m, drive_torque_N_m) empty; the reader takes them as
+ * NaN.
+ *
+ * DIR/run.json records what ran (see run_json.c and
+ * docs/schema/run.schema.json): at least
  *   model.name, model.id, model.version, model.path, vehicle,
- *   parameters{name: value-string}, speed_m_s, speed_kph, method,
+ *   parameters{name: number for a real parameter, else string},
+ *   speed_m_s, speed_kph, method,
  *   constants{mass_kg, wheelbase_m, cg_to_front_m, yaw_inertia_kg_m2,
  *             steering_ratio, wheel_radius_m, track_m, width_m},
  *   grid{steer_deg{from,to,step}, beta_deg{from,to,step}, points},
- *   outputs[{name, unit}] (every output, std first, as the model declares),
+ *   outputs[{name, column, unit, model_unit}] (every output, std first:
+ *   unit as in the CSV, model_unit as the model declares it; a file
+ *   without model_unit has the model's unit in unit),
  *   counts{converged, failed}, wall_time_s.
  */
 #ifndef MMD_DIAGRAM_H
