@@ -27,6 +27,7 @@
 #include "base/infile.h"
 #include "base/num.h"
 #include "base/mem.h"
+#include "core/reserved.h"
 
 /* Longest CSV field a writer makes, with room to spare: %.12g of a
  * negative number with a three-digit exponent is 19 characters. */
@@ -147,8 +148,12 @@ static int parse_run(const cJSON *root, struct run_info *r, const char *path,
     cJSON_ArrayForEach(o, outs) {
         char where[4300];
         snprintf(where, sizeof where, "%s: outputs[%zu]", path, n);
+        /* "model_unit" is the unit in memory; a run.json without it
+         * (older) has that unit in "unit" */
         if (json_str(o, "name", r->name[n], sizeof r->name[n], where, err, errlen) ||
-            json_str(o, "unit", r->unit[n], sizeof r->unit[n], where, err, errlen))
+            json_str(o, cJSON_GetObjectItemCaseSensitive(o, "model_unit")
+                            ? "model_unit" : "unit",
+                     r->unit[n], sizeof r->unit[n], where, err, errlen))
             return -1;
         n++;
     }
@@ -202,6 +207,17 @@ static size_t split(char *s, char **f, size_t max)
 static int to_double(const char *s, double *v)
 {
     return mmd_num_parse_as(s, MMD_NUM_NONFINITE, v);
+}
+
+/* A result cell: empty where the point has no result (a point that did
+ * not converge), read as NaN. */
+static int to_result(const char *s, double *v)
+{
+    if (s[0] == '\0') {
+        *v = NAN;
+        return 0;
+    }
+    return to_double(s, v);
 }
 
 /* The CSV's fixed (non-output) columns. */
@@ -263,13 +279,14 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
                      double *y, const char *path, long line, char *err,
                      size_t errlen)
 {
-    static const enum col num[] = {C_DELTA, C_BETA, C_AY, C_CN, C_MZ, C_DRIVE,
-                                   C_TIME};
-    double *dst[] = {&rw->delta, &rw->beta, &rw->ay_g, &rw->cn, &rw->mz_ext,
-                     &rw->drive, &rw->sim_time};
+    static const enum col num[] = {C_DELTA, C_BETA, C_TIME, C_AY, C_CN, C_MZ,
+                                   C_DRIVE};
+    double *dst[] = {&rw->delta, &rw->beta, &rw->sim_time, &rw->ay_g, &rw->cn,
+                     &rw->mz_ext, &rw->drive};
+    const size_t n_input = 3; /* the rest are results, empty when failed */
 
     for (size_t c = 0; c < sizeof num / sizeof num[0]; c++)
-        if (to_double(f[col[num[c]]], dst[c]) < 0) {
+        if ((c < n_input ? to_double : to_result)(f[col[num[c]]], dst[c]) < 0) {
             snprintf(err, errlen, "%s:%ld: %s '%s' is not a number", path, line,
                      col_name[num[c]], f[col[num[c]]]);
             return -1;
@@ -301,7 +318,7 @@ static int parse_row(char **f, const size_t *col, const size_t *out_col,
         return -1;
     }
     for (size_t k = 0; k < n_out; k++) {
-        if (to_double(f[out_col[k]], &y[k]) < 0) {
+        if (to_result(f[out_col[k]], &y[k]) < 0) {
             snprintf(err, errlen, "%s:%ld: output column %zu '%s' is not a "
                      "number", path, line, out_col[k] + 1, f[out_col[k]]);
             return -1;
@@ -348,8 +365,7 @@ static int read_csv(struct table *t, const struct run_info *r, int dirfd,
     }
     /* The writer shows rad as deg (rad/s as deg/s); undo that. */
     for (size_t k = 0; k < r->n_out; k++)
-        factor[k] = strcmp(r->unit[k], "rad") == 0 ||
-                    strcmp(r->unit[k], "rad/s") == 0 ? MMD_DEG_PER_RAD : 1.0;
+        mmd_column_unit(r->unit[k], &factor[k]);
     while ((got = getline(&line, &lcap, fp)) >= 0) {
         size_t len = strlen(line), nf;
         ln++;
