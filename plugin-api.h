@@ -140,7 +140,7 @@ extern "C" {
 #endif
 
 #define MMD_ABI_VERSION_MAJOR 1
-#define MMD_ABI_VERSION_MINOR 2
+#define MMD_ABI_VERSION_MINOR 3
 
 #if defined(_WIN32)
 #define MMD_EXPORT __declspec(dllexport)
@@ -408,7 +408,42 @@ struct mmd_model {
      * do the same.  Returns as create(). */
     void *(*create2)(const struct mmd_model *self, const struct mmd_host *host,
                      char *err, size_t errlen);
+
+    /* ---- Added in ABI 1.3 ---- */
+
+    /* A model that brings its own solver (a co-simulation FMU) fills
+     * step(); the host then never integrates it: the dynamic method sets
+     * the inputs, steps the model by the communication step and runs its
+     * loops on the outputs sampled there.  Such a model has no
+     * derivatives() the host could use (they may return < 0), so the
+     * steady method and everything built on it refuse it.  A model without
+     * step() leaves these members zero/NULL. */
+    double step_size;     /* the communication step the model proposes, s;
+                             0: none (the host takes 1 ms)                  */
+    uint32_t step_flags;  /* MMD_STEP_* below                               */
+    /* [worker] Restart the model's own simulation at time t from the
+     * state x (n_states entries, as initial_state() or step() gave them),
+     * as closely as the model can set its state; with kept != 0 (only
+     * when MMD_STEP_CAN_KEEP), from the state the last step_keep() kept,
+     * which it then writes into x.  y gets the outputs there (vx, vy and r
+     * are what the host's loops read before the first step).  Returns as
+     * derivatives(). */
+    int (*step_start)(void *instance, double t, double *x, int kept,
+                      double *y);
+    /* [worker] Hold the inputs u and advance by h (> 0); then x gets the
+     * state reached (n_states) and y the outputs there (as outputs()).
+     * Returns as derivatives(): > 0 the step was refused (the host may
+     * retry the point with a shorter step), < 0 the point is lost. */
+    int (*step)(void *instance, double h, const double *u, double *x,
+                double *y);
+    /* [worker] Optional (MMD_STEP_CAN_KEEP): keep the current state, for a
+     * later step_start(..., kept = 1).  Returns 0 or < 0. */
+    int (*step_keep)(void *instance);
 };
+
+/* step_flags */
+#define MMD_STEP_FIXED 1u     /* takes no step but step_size               */
+#define MMD_STEP_CAN_KEEP 2u  /* step_keep() and step_start(kept) work     */
 
 /* [any-thread] The one symbol a plugin exports. */
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index);

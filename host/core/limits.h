@@ -56,4 +56,11 @@
  * read, at most; the rest of the list is not. */
 #define MMD_STUDY_MAX_LISTED_VALUES 256
 
+/* The communication step of a model that steps itself (a co-simulation
+ * FMU) without --comm-step and without a step of its own (an FMU's
+ * DefaultExperiment stepSize), s; and the range --comm-step accepts. */
+#define MMD_COMM_STEP_DEFAULT 1e-3
+#define MMD_COMM_STEP_MIN 1e-6
+#define MMD_COMM_STEP_MAX 0.1
+
 #endif

@@ -13,7 +13,7 @@
 const char *const mmd_call_names[MMD_CALL_COUNT] = {
     "host", "load", "create", "set_param", "get_param", "setup",
     "get_constants", "initial_state", "velocities", "derivatives", "outputs",
-    "destroy"};
+    "destroy", "step_start", "step", "step_keep"};
 
 _Thread_local struct mmd_call_rec *mmd_call_now;
 atomic_ulong *mmd_heartbeat;

@@ -36,6 +36,9 @@ enum mmd_call {
     MMD_CALL_DERIVATIVES,
     MMD_CALL_OUTPUTS,
     MMD_CALL_DESTROY,
+    MMD_CALL_STEP_START,
+    MMD_CALL_STEP,
+    MMD_CALL_STEP_KEEP,
     MMD_CALL_COUNT
 };
 extern const char *const mmd_call_names[MMD_CALL_COUNT];
@@ -259,6 +262,61 @@ static inline int mmd_model_velocities(const struct mmd_instance *mi,
 
     mmd_call_enter(MMD_CALL_VELOCITIES);
     rc = mi->m->velocities(mi->inst, x, v);
+    mmd_call_done();
+    return rc;
+}
+
+/* Whether the model steps itself (ABI 1.3 step(), a co-simulation FMU):
+ * the dynamic method then drives it by steps, and nothing may ask it
+ * for derivatives. */
+static inline int mmd_model_steps(const struct mmd_model *m)
+{
+    return MMD_MODEL_FIELD(m, step) != NULL;
+}
+
+/* Whether a stepping model can keep its state (MMD_STEP_CAN_KEEP). */
+static inline int mmd_model_can_keep(const struct mmd_model *m)
+{
+    return mmd_model_steps(m) && MMD_MODEL_FIELD(m, step_keep) != NULL &&
+           (m->step_flags & MMD_STEP_CAN_KEEP);
+}
+
+/* step_start() with y from mmd_outputs_alloc(mi->ny). */
+static inline int mmd_model_step_start(const struct mmd_instance *mi,
+                                       double t, double *x, int kept,
+                                       double *y)
+{
+    int rc;
+
+    mmd_call_enter(MMD_CALL_STEP_START);
+    rc = mi->m->step_start(mi->inst, t, x, kept, y);
+    mmd_call_done();
+    if (rc == 0 && !mmd_outputs_intact(y, mi->ny))
+        return MMD_MODEL_OVERWROTE;
+    return rc;
+}
+
+/* step() with y from mmd_outputs_alloc(mi->ny): the model's status, or
+ * MMD_MODEL_OVERWROTE as for mmd_model_outputs(). */
+static inline int mmd_model_step(const struct mmd_instance *mi, double h,
+                                 const double *u, double *x, double *y)
+{
+    int rc;
+
+    mmd_call_enter(MMD_CALL_STEP);
+    rc = mi->m->step(mi->inst, h, u, x, y);
+    mmd_call_done();
+    if (rc == 0 && !mmd_outputs_intact(y, mi->ny))
+        return MMD_MODEL_OVERWROTE;
+    return rc;
+}
+
+static inline int mmd_model_step_keep(const struct mmd_instance *mi)
+{
+    int rc;
+
+    mmd_call_enter(MMD_CALL_STEP_KEEP);
+    rc = mi->m->step_keep(mi->inst);
     mmd_call_done();
     return rc;
 }

@@ -20,6 +20,7 @@
 #include "analysis/metrics_json.h"
 #include "base/atomic.h"
 #include "base/fmt.h"
+#include "model/call.h"
 #include "model/isolate.h"
 #include "base/log.h"
 #include "picture/plot.h"
@@ -265,7 +266,8 @@ struct diagram_job {
     struct mmd_run *run;
     struct mmd_diagram d;
     struct mmd_sweep_stats stats;
-    struct mmd_dedicated_job *ded;  /* NULL: out of memory for it        */
+    struct mmd_dedicated_job *ded;  /* NULL: out of memory for it, or    */
+    int ded_none;                   /* ... none: the model steps itself  */
     struct mmd_analysis an;
     int have_analysis;              /* an is set (and must be freed)     */
     int ded_misconduct;             /* the model misbehaved in them      */
@@ -303,7 +305,12 @@ static int prepare_phase(struct diagram_job *j, struct mmd_run *run)
         mmd_nomem_log("out of memory for the grid");
         return MMD_EXIT_NOMEM;
     }
-    j->ded = mmd_dedicated_job_new(&run->solver, j->d.n_steer, j->d.n_beta);
+    /* The dedicated solves are the steady method's, which a model that
+     * steps itself cannot run: its metrics are the grid's. */
+    j->ded_none = mmd_model_steps(run->inst[0].m);
+    j->ded = j->ded_none ? NULL
+                         : mmd_dedicated_job_new(&run->solver, j->d.n_steer,
+                                                 j->d.n_beta);
     picture_start(&j->pic, &j->picture, &j->drawing, run->opt.no_plot, run,
                   &j->pth);
     return MMD_EXIT_OK;
@@ -326,6 +333,10 @@ static void dedicated_phase(struct diagram_job *j)
     if (j->have_analysis) {
         if (mmd_interrupted())
             ;   /* stop within a second: the grid's metrics will do */
+        else if (j->ded_none)
+            mmd_log(MMD_LOG_INFO, "metrics from the grid: the dedicated "
+                    "solves are the steady method's, which a model that "
+                    "steps itself (a Co-Simulation FMU) cannot run");
         else if (!j->ded)
             mmd_nomem_log("metrics from the grid only: out of memory for "
                           "the dedicated solves");

@@ -12,6 +12,7 @@
 #include <unistd.h>
 
 #include "maneuver/maneuver.h" /* mmd_maneuver_keys */
+#include "model/call.h"
 #include "model/fmu/fmu.h"
 #include "model/isolate.h"
 #include "base/log.h"
@@ -76,6 +77,8 @@ static const struct {
     {"--min-converged", offsetof(struct mmd_run_options, min_converged)},
     {"--isolate", offsetof(struct mmd_run_options, isolate)},
     {"--point-timeout", offsetof(struct mmd_run_options, point_timeout)},
+    {"--fmu-interface", offsetof(struct mmd_run_options, fmu_interface)},
+    {"--comm-step", offsetof(struct mmd_run_options, comm_step)},
     {"--max-points", offsetof(struct mmd_run_options, max_points)},
     {"--max-angle", offsetof(struct mmd_run_options, max_angle)},
     {"--set", 0},
@@ -415,7 +418,35 @@ static int read_host(struct mmd_run *run, char *err, size_t errlen)
         }
     }
 
+    if (mmd_model_steps(run->inst[0].m) && run->method != MMD_METHOD_DYNAMIC) {
+        snprintf(err, errlen,
+                 "--method %s: model %s steps itself (a Co-Simulation FMU), "
+                 "and the steady method needs a Model Exchange FMU or a "
+                 "plugin; the dynamic method (--method dynamic, the "
+                 "default) runs it",
+                 run->method == MMD_METHOD_STEADY ? "steady" : "both",
+                 run->inst[0].m->name);
+        return -1;
+    }
+
     mmd_solver_config_default(sc, run->speed);
+    if (run->opt.comm_step) {
+        if (!mmd_model_steps(run->inst[0].m)) {
+            snprintf(err, errlen, "--comm-step: model %s is integrated by "
+                     "mmd (it is not a Co-Simulation FMU), so it has no "
+                     "communication step; leave the option out",
+                     run->inst[0].m->name);
+            return -1;
+        }
+        if (mmd_num_parse(run->opt.comm_step, &sc->comm_step) < 0 ||
+            !(sc->comm_step >= MMD_COMM_STEP_MIN &&
+              sc->comm_step <= MMD_COMM_STEP_MAX)) {
+            snprintf(err, errlen, "--comm-step '%s': expects seconds in "
+                     "[%g, %g]", run->opt.comm_step, MMD_COMM_STEP_MIN,
+                     MMD_COMM_STEP_MAX);
+            return -1;
+        }
+    }
     tol_beta_deg = sc->converge.tol_beta / MMD_RAD_PER_DEG;
     if (read_number(run, "controller.bandwidth", 0.1, 1000, &sc->tuning.bandwidth, err, errlen) ||
         read_number(run, "controller.filter_ratio", 1, 1000, &sc->tuning.filter_ratio, err, errlen) ||
@@ -635,6 +666,25 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
         goto fail;
     if (!threads && !opt->setup_trial)
         mmd_setup_guard_begin(model, guard_timeout(opt));
+    if (opt->fmu_interface) {
+        int iface = strcmp(opt->fmu_interface, "me") == 0   ? MMD_FMU_IFACE_ME
+                    : strcmp(opt->fmu_interface, "cs") == 0 ? MMD_FMU_IFACE_CS
+                                                            : -1;
+        if (iface < 0) {
+            snprintf(err, sizeof err, "--fmu-interface '%s': expects me "
+                     "(Model Exchange) or cs (Co-Simulation)",
+                     opt->fmu_interface);
+            code = MMD_EXIT_USAGE;
+            goto fail;
+        }
+        if (!mmd_fmu_is_fmu_name(model)) {
+            snprintf(err, sizeof err, "--fmu-interface: model %.200s is not an "
+                     "FMU; leave the option out", model);
+            code = MMD_EXIT_CONFIG;
+            goto fail;
+        }
+        mmd_fmu_set_interface(iface);
+    }
     mmd_call_enter(MMD_CALL_LOAD);
     if (mmd_plugin_open(&run->plugin, model, err, sizeof err) < 0) {
         mmd_call_done();

@@ -30,6 +30,8 @@ struct mmd_run_options {
     const char *jobs, *min_converged;
     const char *isolate;       /* --isolate process|off               */
     const char *point_timeout; /* --point-timeout S                   */
+    const char *fmu_interface; /* --fmu-interface me|cs               */
+    const char *comm_step;     /* --comm-step S                       */
     const char *resume;        /* --resume DIR (diagram)              */
     int argc;                  /* the command's arguments as given    */
     char **argv;               /* (argv[0] = the command), for run.json */

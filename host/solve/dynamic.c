@@ -205,10 +205,13 @@ int mmd_dynamic_solver(struct mmd_instance *mi,
                        const struct mmd_solver_config *cfg,
                        struct mmd_point_solver *s, char *err, size_t errlen)
 {
-    struct dynamic *d = mmd_xcalloc(1, sizeof *d);
+    struct dynamic *d;
     struct mmd_law law;
     size_t n = mi->nx + CTRL_NUM_STATES;
 
+    if (mmd_model_steps(mi->m))
+        return mmd_stepping_solver(mi, cfg, s, err, errlen);
+    d = mmd_xcalloc(1, sizeof *d);
     if (!d)
         goto oom;
     d->mi = mi;

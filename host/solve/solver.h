@@ -31,6 +31,8 @@ struct mmd_solver_config {
     struct mmd_converge converge;
     double rtol;                          /* integrator tolerance       */
     double rtol_transient;                /* ... until nearly settled   */
+    double comm_step;  /* a stepping model's communication step, s; 0: the
+                          model's own, else MMD_COMM_STEP_DEFAULT         */
 };
 
 /* The defaults at speed (m/s). */
@@ -74,6 +76,15 @@ struct mmd_point_solver {
 int mmd_dynamic_solver(struct mmd_instance *mi,
                        const struct mmd_solver_config *cfg,
                        struct mmd_point_solver *s, char *err, size_t errlen);
+
+/* The controlled simulation of a model that steps itself (stepping.c;
+ * mmd_dynamic_solver hands such a model to it). */
+int mmd_stepping_solver(struct mmd_instance *mi,
+                        const struct mmd_solver_config *cfg,
+                        struct mmd_point_solver *s, char *err, size_t errlen);
+/* The communication step a stepping model gets: `asked` (> 0), else its
+ * own step_size, else MMD_COMM_STEP_DEFAULT. */
+double mmd_stepping_comm_step(const struct mmd_model *m, double asked);
 
 /* The direct steady-state solve with KINSOL (steady.c). */
 int mmd_steady_solver(struct mmd_instance *mi,

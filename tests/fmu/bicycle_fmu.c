@@ -43,6 +43,7 @@ enum { P0 = 0, X0 = 10, DX0 = 16, IN_SWA = 22, IN_MZ = 23, IN_TRL = 24,
 
 struct comp {
     fmi2CallbackFunctions cb;
+    int cosim;
     fmi2String name;
     int logging;
     int dirty;
@@ -178,8 +179,14 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type,
     struct comp *c;
 
     (void)visible;
+#ifdef COSIM
+    if ((type != fmi2ModelExchange && type != fmi2CoSimulation) || !cb ||
+        !cb->allocateMemory)
+        return NULL;
+#else
     if (type != fmi2ModelExchange || !cb || !cb->allocateMemory)
         return NULL;
+#endif
     if (!guid || strcmp(guid, GUID) != 0) {
         if (cb->logger)
             cb->logger(cb->componentEnvironment, name, fmi2Error,
@@ -204,6 +211,7 @@ EXPORT fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type,
     memcpy((void *)&c->cb, cb, sizeof *cb);
     c->name = name;
     c->logging = logging;
+    c->cosim = type == fmi2CoSimulation;
     defaults(c);
     say(c, fmi2OK, "instantiated, resources at %s", resources);
     return c;
@@ -357,3 +365,111 @@ EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[],
     memcpy(dx, &k->r[DX0], nx * sizeof *dx);
     return fmi2OK;
 }
+
+#ifdef COSIM
+/* The internal step, s. */
+#define H_INTERNAL 1e-3
+
+static int rhs(struct comp *k, const double *x, double *xd)
+{
+    double y[9];
+
+    return bike_eval(&k->r[P0], x, &k->r[IN_STEER], y, xd);
+}
+
+EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
+                             fmi2Boolean no_set_state)
+{
+    struct comp *k = c;
+    double n = ceil(h / H_INTERNAL - 1e-9), dt;
+    fmi2Status s;
+
+    (void)no_set_state;
+    if (!k->cosim || !(h > 0.0))
+        return fmi2Error;
+#ifdef FIXED
+    if (fabs(h - H_INTERNAL) > 1e-12) {
+        say(k, fmi2Error, "fixed communication step %g s only, not %g s",
+            H_INTERNAL, h);
+        return fmi2Error;
+    }
+#endif
+#ifdef BAND
+    {
+        double b = atan2(k->r[X0 + 1], k->r[X0]) * (180.0 / M_PI);
+        if (b >= 2.0 && b <= 3.0) {
+            say(k, fmi2Discard, "sideslip %g deg inside the band", b);
+            return fmi2Discard;
+        }
+    }
+#endif
+    dt = h / n;
+    for (long i = 0; i < (long)n; i++) {
+        double *x = &k->r[X0], k1[3], k2[3], k3[3], k4[3], xs[3];
+        int rc = rhs(k, x, k1);
+        for (int j = 0; j < 3 && rc == 0; j++)
+            xs[j] = x[j] + 0.5 * dt * k1[j];
+        if (rc == 0)
+            rc = rhs(k, xs, k2);
+        for (int j = 0; j < 3 && rc == 0; j++)
+            xs[j] = x[j] + 0.5 * dt * k2[j];
+        if (rc == 0)
+            rc = rhs(k, xs, k3);
+        for (int j = 0; j < 3 && rc == 0; j++)
+            xs[j] = x[j] + dt * k3[j];
+        if (rc == 0)
+            rc = rhs(k, xs, k4);
+        if (rc != 0) {
+            k->dirty = 1;
+            return rc < 0 ? fmi2Error : fmi2Discard;
+        }
+        for (int j = 0; j < 3; j++)
+            x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+    k->t = t + h;
+    k->dirty = 1;
+    s = result(k);
+    return s;
+}
+
+EXPORT fmi2Status fmi2CancelStep(fmi2Component c)
+{
+    (void)c;
+    return fmi2Error;
+}
+
+#ifndef NOSTATE
+EXPORT fmi2Status fmi2GetFMUstate(fmi2Component c, fmi2FMUstate *state)
+{
+    struct comp *k = c;
+
+    if (!*state && !(*state = k->cb.allocateMemory(1, sizeof *k)))
+        return fmi2Error;
+    memcpy(*state, k, sizeof *k);
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2SetFMUstate(fmi2Component c, fmi2FMUstate state)
+{
+    struct comp *k = c;
+    int logging = k->logging;
+
+    if (!state)
+        return fmi2Error;
+    memcpy(k, state, sizeof *k);
+    k->logging = logging;
+    return fmi2OK;
+}
+
+EXPORT fmi2Status fmi2FreeFMUstate(fmi2Component c, fmi2FMUstate *state)
+{
+    struct comp *k = c;
+
+    if (state && *state) {
+        k->cb.freeMemory(*state);
+        *state = NULL;
+    }
+    return fmi2OK;
+}
+#endif
+#endif

@@ -1,9 +1,11 @@
 #!/bin/sh
-# build.sh OUT MKFMU BICYCLE_SO VENDOR_SO BICYCLE3_SO ONCE_SO -- the test FMUs, good and bad,
+# build.sh OUT MKFMU BICYCLE_SO VENDOR_SO BICYCLE3_SO ONCE_SO CS_SO CS_NOSTATE_SO
+#   CS_FIXED_SO CS_BAND_SO -- the test FMUs, good and bad,
 # into the folder OUT (called by the Makefile).  Each bad one is broken in
 # exactly one way; tests/test_fmu.c expects each reason.
 set -eu
 out=$1; mk=$2; bike=$3; vendor=$4; bike3=$5; once=$6
+cs=$7; cs_nostate=$8; cs_fixed=$9; shift 9; cs_band=$1
 src=$(dirname "$0")
 tmp=$out/xml
 mkdir -p "$out" "$tmp"
@@ -28,6 +30,26 @@ v dtd '1a <!DOCTYPE fmiModelDescription [<!ENTITY a "aaaaaaaaaa"><!ENTITY b "&a;
 v depvx 's/<Unknown index="11" dependencies="11"\/>/<Unknown index="11" dependencies="11 17"\/>/'
 v depay 's/<Unknown index="21" dependencies="11 12 13 17"\/>/<Unknown index="21" dependencies="11 12 13 17 18"\/>/'
 head -n 20 "$src/bicycle.xml" >"$tmp/badxml.xml"
+
+# Co-Simulation: the bicycle stepping itself (bicycle_fmu.c -DCOSIM), as
+# Co-Simulation only (with and without the FMU state, with a fixed step,
+# with a Discard band), and with both interfaces.  The DefaultExperiment
+# step is 1 ms, or 10 ms (cs10: the FMU's own step stays 1 ms).
+ME='<ModelExchange modelIdentifier="bicycle"\/>'
+CSA='modelIdentifier="bicyclecs" canHandleVariableCommunicationStepSize="true"'
+DE1='<DefaultExperiment stepSize="0.001"\/>'
+v cs "s/$ME/<CoSimulation $CSA canGetAndSetFMUstate=\"true\"\/>$DE1/"
+v cs10 "s/$ME/<CoSimulation $CSA canGetAndSetFMUstate=\"true\"\/><DefaultExperiment stepSize=\"0.01\"\/>/"
+v csnostate "s/$ME/<CoSimulation $CSA\/>$DE1/"
+v csfixed "s/$ME/<CoSimulation modelIdentifier=\"bicyclecs\" canGetAndSetFMUstate=\"true\"\/>$DE1/"
+v dual "s/$ME/<ModelExchange modelIdentifier=\"bicyclecs\"\/><CoSimulation $CSA canGetAndSetFMUstate=\"true\"\/>$DE1/"
+C="binaries/linux64/bicyclecs.so"
+"$mk" "$out/cs.fmu" "$(md "$tmp/cs.xml")" "$C=$cs"
+"$mk" "$out/cs10.fmu" "$(md "$tmp/cs10.xml")" "$C=$cs"
+"$mk" "$out/dual.fmu" "$(md "$tmp/dual.xml")" "$C=$cs"
+"$mk" "$out/csnostate.fmu" "$(md "$tmp/csnostate.xml")" "$C=$cs_nostate"
+"$mk" "$out/csfixed.fmu" "$(md "$tmp/csfixed.xml")" "$C=$cs_fixed"
+"$mk" "$out/csband.fmu" "$(md "$tmp/cs.xml")" "$C=$cs_band"
 # once.fmu: the flag, and a binary that keeps it (bicycle_fmu.c -DONCE).
 "$mk" "$out/once.fmu" "$(md "$tmp/once.xml")" "binaries/linux64/bicycle.so=$once"
 for n in events wrongver cosim dtd badxml depvx depay; do

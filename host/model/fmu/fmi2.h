@@ -121,4 +121,14 @@ typedef fmi2Status fmi2GetDerivativesTYPE(fmi2Component c,
 typedef fmi2Status fmi2GetContinuousStatesTYPE(fmi2Component c, fmi2Real x[],
                                                size_t nx);
 
+/* Co-Simulation functions (and the FMU state, common to both). */
+typedef fmi2Status fmi2DoStepTYPE(fmi2Component c,
+                                  fmi2Real currentCommunicationPoint,
+                                  fmi2Real communicationStepSize,
+                                  fmi2Boolean noSetFMUStatePriorToCurrentPoint);
+typedef fmi2Status fmi2GetFMUstateTYPE(fmi2Component c, fmi2FMUstate *state);
+typedef fmi2Status fmi2SetFMUstateTYPE(fmi2Component c, fmi2FMUstate state);
+typedef fmi2Status fmi2FreeFMUstateTYPE(fmi2Component c,
+                                        fmi2FMUstate *state);
+
 #endif

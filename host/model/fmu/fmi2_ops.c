@@ -1,6 +1,6 @@
 /*
- * fmi2_ops.c -- FMI 2.0 Model Exchange behind struct mmd_fmi_ops
- * (fmi_ops.h).
+ * fmi2_ops.c -- FMI 2.0 Model Exchange and Co-Simulation behind struct
+ * mmd_fmi_ops (fmi_ops.h).
  */
 #include "model/fmu/fmi_ops.h"
 
@@ -35,10 +35,14 @@ struct mmd_fmi_binary {
     fmi2SetContinuousStatesTYPE *setContinuousStates;
     fmi2GetDerivativesTYPE *getDerivatives;
     fmi2GetContinuousStatesTYPE *getContinuousStates;
+    fmi2DoStepTYPE *doStep;
+    fmi2GetFMUstateTYPE *getFMUstate;
+    fmi2SetFMUstateTYPE *setFMUstate;
+    fmi2FreeFMUstateTYPE *freeFMUstate;
 };
 
 static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
-                char *why, size_t whylen)
+                int cosim, int can_state, char *why, size_t whylen)
 {
     struct mmd_fmi_binary *b = mmd_xcalloc(1, sizeof *b);
     const char *v;
@@ -51,6 +55,7 @@ static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
     const struct {
         const char *name;
         void **slot;
+        int need;   /* 0 both, 1 ME, 2 CS, 3 CS with the FMU state */
     } sym[] = {
         {"fmi2GetTypesPlatform", (void **)&b->getTypesPlatform},
         {"fmi2GetVersion", (void **)&b->getVersion},
@@ -66,16 +71,26 @@ static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
         {"fmi2SetReal", (void **)&b->setReal},
         {"fmi2SetInteger", (void **)&b->setInteger},
         {"fmi2SetBoolean", (void **)&b->setBoolean},
-        {"fmi2NewDiscreteStates", (void **)&b->newDiscreteStates},
+        {"fmi2NewDiscreteStates", (void **)&b->newDiscreteStates, 1},
         {"fmi2EnterContinuousTimeMode",
-         (void **)&b->enterContinuousTimeMode},
-        {"fmi2SetTime", (void **)&b->setTime},
-        {"fmi2SetContinuousStates", (void **)&b->setContinuousStates},
-        {"fmi2GetDerivatives", (void **)&b->getDerivatives},
-        {"fmi2GetContinuousStates", (void **)&b->getContinuousStates},
+         (void **)&b->enterContinuousTimeMode, 1},
+        {"fmi2SetTime", (void **)&b->setTime, 1},
+        {"fmi2SetContinuousStates", (void **)&b->setContinuousStates, 1},
+        {"fmi2GetDerivatives", (void **)&b->getDerivatives, 1},
+        {"fmi2GetContinuousStates", (void **)&b->getContinuousStates, 1},
+        {"fmi2DoStep", (void **)&b->doStep, 2},
+        {"fmi2GetFMUstate", (void **)&b->getFMUstate, 3},
+        {"fmi2SetFMUstate", (void **)&b->setFMUstate, 3},
+        {"fmi2FreeFMUstate", (void **)&b->freeFMUstate, 3},
     };
 
     for (size_t i = 0; i < sizeof sym / sizeof sym[0]; i++) {
+        int need = sym[i].need == 0 ||
+                   (sym[i].need == 1 && !cosim) ||
+                   (sym[i].need == 2 && cosim) ||
+                   (sym[i].need == 3 && cosim && can_state);
+        if (!need)
+            continue;
         *sym[i].slot = dlsym(dl, sym[i].name);
         if (!*sym[i].slot) {
             mmd_errf(why, whylen, "%s does not export %s", so, sym[i].name);
@@ -148,7 +163,10 @@ static int instantiate(struct mmd_fmi_instance *in, const char *name,
     memcpy((void *)&in->cb,
            &(fmi2CallbackFunctions){logger, calloc, free, NULL, in},
            sizeof in->cb);
-    in->c = in->bin->instantiate(name, fmi2ModelExchange, token, resources,
+    in->c = in->bin->instantiate(name,
+                                 in->cosim ? fmi2CoSimulation
+                                           : fmi2ModelExchange,
+                                 token, resources,
                                  &in->cb, fmi2False,
                                  debug_logging ? fmi2True : fmi2False);
     return in->c ? 0 : -1;
@@ -156,6 +174,9 @@ static int instantiate(struct mmd_fmi_instance *in, const char *name,
 
 static void free_instance(struct mmd_fmi_instance *in)
 {
+    if (in->c && in->state && in->bin->freeFMUstate)
+        in->bin->freeFMUstate(in->c, &in->state);
+    in->state = NULL;
     if (in->c)
         in->bin->freeInstance(in->c);
     in->c = NULL;
@@ -249,6 +270,22 @@ static fmi2Status set_boolean(struct mmd_fmi_instance *in, unsigned vr,
     return in->bin->setBoolean(in->c, &vr, 1, &x);
 }
 
+static fmi2Status do_step(struct mmd_fmi_instance *in, double t, double h)
+{
+    return in->bin->doStep(in->c, t, h, fmi2False);
+}
+
+/* fmi2GetFMUstate overwrites the state it is given, or makes one. */
+static fmi2Status get_state(struct mmd_fmi_instance *in)
+{
+    return in->bin->getFMUstate(in->c, &in->state);
+}
+
+static fmi2Status set_state(struct mmd_fmi_instance *in)
+{
+    return in->bin->setFMUstate(in->c, in->state);
+}
+
 const struct mmd_fmi_ops mmd_fmi2_ops = {
     .major = 2,
     .prefix = "fmi2",
@@ -270,6 +307,9 @@ const struct mmd_fmi_ops mmd_fmi2_ops = {
         [MMD_FMI_GET_REALS] = "fmi2GetReal",
         [MMD_FMI_SET_INTEGER] = "fmi2SetInteger",
         [MMD_FMI_SET_BOOLEAN] = "fmi2SetBoolean",
+        [MMD_FMI_DO_STEP] = "fmi2DoStep",
+        [MMD_FMI_GET_STATE] = "fmi2GetFMUstate",
+        [MMD_FMI_SET_STATE] = "fmi2SetFMUstate",
     },
     .bind = bind,
     .unbind = unbind,
@@ -290,4 +330,7 @@ const struct mmd_fmi_ops mmd_fmi2_ops = {
     .set_integer = set_integer,
     .get_reals = get_reals,
     .set_boolean = set_boolean,
+    .do_step = do_step,
+    .get_state = get_state,
+    .set_state = set_state,
 };

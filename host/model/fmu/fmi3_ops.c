@@ -34,12 +34,20 @@ struct mmd_fmi_binary {
 };
 
 static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
-                char *why, size_t whylen)
+                int cosim, int can_state, char *why, size_t whylen)
 {
-    struct mmd_fmi_binary *b = mmd_xcalloc(1, sizeof *b);
+    struct mmd_fmi_binary *b;
     const char *v;
 
+    (void)can_state;
     *out = NULL;
+    if (cosim) {
+        mmd_errf(why, whylen, "FMI 3.0 Co-Simulation is not supported: "
+                 "export the FMU for Model Exchange, or as FMI 2.0 "
+                 "Co-Simulation");
+        return -1;
+    }
+    b = mmd_xcalloc(1, sizeof *b);
     if (!b) {
         mmd_nomem_printf(why, whylen, "out of memory");
         return -1;

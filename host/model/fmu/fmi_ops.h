@@ -35,6 +35,9 @@ enum mmd_fmi_call {
     MMD_FMI_GET_REALS,
     MMD_FMI_SET_INTEGER,
     MMD_FMI_SET_BOOLEAN,
+    MMD_FMI_DO_STEP,
+    MMD_FMI_GET_STATE,
+    MMD_FMI_SET_STATE,
     MMD_FMI_N_CALLS
 };
 
@@ -54,6 +57,8 @@ struct mmd_fmi_instance {
     mmd_fmi_log_fn *log;
     void *log_ctx;
     fmi2CallbackFunctions cb; /* FMI 2.0's callbacks, alive as long as c */
+    int cosim;                /* instantiated for Co-Simulation          */
+    void *state;              /* the FMU state get_state kept, or NULL   */
 };
 
 struct mmd_fmi_ops {
@@ -65,10 +70,11 @@ struct mmd_fmi_ops {
     const char *name[MMD_FMI_N_CALLS];
 
     /* Look the functions up in the dlopen handle `dl` and check the
-     * version the binary reports.  Returns 0, or -1 with the reason in
-     * why (`so` names the binary in it). */
+     * version the binary reports: the Model Exchange functions, or with
+     * cosim the Co-Simulation ones (and the FMU state's with can_state).
+     * Returns 0, or -1 with the reason in why (`so` names the binary). */
     int (*bind)(struct mmd_fmi_binary **out, void *dl, const char *so,
-                char *why, size_t whylen);
+                int cosim, int can_state, char *why, size_t whylen);
     void (*unbind)(struct mmd_fmi_binary *bin);
 
     /* The resources folder of the FMU unpacked in `dir`, as the version
@@ -107,6 +113,12 @@ struct mmd_fmi_ops {
                               int v);
     fmi2Status (*set_boolean)(struct mmd_fmi_instance *in, unsigned vr,
                               int v);
+
+    /* Co-Simulation (NULL where the version's table has none): one step
+     * from t by h; the FMU state kept into in->state, and back. */
+    fmi2Status (*do_step)(struct mmd_fmi_instance *in, double t, double h);
+    fmi2Status (*get_state)(struct mmd_fmi_instance *in);
+    fmi2Status (*set_state)(struct mmd_fmi_instance *in);
 };
 
 extern const struct mmd_fmi_ops mmd_fmi2_ops;

@@ -26,6 +26,36 @@
 #include "base/log.h"
 #include "base/mem.h"
 
+/* The interface an FMU with both runs as (mmd_fmu_set_interface). */
+static int fmu_interface = MMD_FMU_IFACE_AUTO;
+
+void mmd_fmu_set_interface(int iface)
+{
+    fmu_interface = iface;
+}
+
+/* The interface element this FMU is run through, or -1 with the reason. */
+static int choose_interface(struct mmd_fmu *f, char *err, size_t errlen)
+{
+    const struct mmd_fmu_md *md = &f->md;
+
+    if (fmu_interface == MMD_FMU_IFACE_ME && !md->has_me) {
+        mmd_errf(err, errlen, "--fmu-interface me: the FMU is Co-Simulation "
+                              "only (no <ModelExchange> element); leave the "
+                              "option out to run it as Co-Simulation");
+        return -1;
+    }
+    if (fmu_interface == MMD_FMU_IFACE_CS && !md->has_cs) {
+        mmd_errf(err, errlen, "--fmu-interface cs: the FMU is Model Exchange "
+                              "only (no <CoSimulation> element); leave the "
+                              "option out to run it as Model Exchange");
+        return -1;
+    }
+    mmd_fmu_md_use(&f->md,
+                   fmu_interface == MMD_FMU_IFACE_CS || !md->has_me);
+    return 0;
+}
+
 static int ends_with(const char *s, const char *tail)
 {
     size_t n = strlen(s), t = strlen(tail);
@@ -76,7 +106,8 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
     }
     snprintf(label, sizeof label, "binaries/%s/%s.so", platform,
              f->md.model_identifier);
-    return f->ops->bind(&f->bin, f->dl, label, err, errlen);
+    return f->ops->bind(&f->bin, f->dl, label, f->md.cosim,
+                        f->md.cs_can_state, err, errlen);
 }
 
 static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
@@ -100,6 +131,10 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         mmd_errf(err, errlen, "%s: %s", f->fmu_path, why);
         return -1;
     }
+    if (choose_interface(f, why, sizeof why) < 0) {
+        mmd_errf(err, errlen, "%s: %s", f->fmu_path, why);
+        return -1;
+    }
     f->ops = f->md.fmi_major == 3 ? &mmd_fmi3_ops : &mmd_fmi2_ops;
     f->events_ignore = map && map->events_ignore;
     f->ops->resource_location(f->dir, f->uri, sizeof f->uri);
@@ -116,9 +151,10 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
                                  "modelling tool installed to run",
                 f->fmu_path);
     f->description = mmd_fmu_keepf(
-        f, "%s%sFMI %d.0 Model Exchange FMU %s (model %s%s%s)",
+        f, "%s%sFMI %d.0 %s FMU %s (model %s%s%s)",
         f->md.description ? f->md.description : "",
-        f->md.description ? " -- " : "", f->md.fmi_major, f->fmu_path,
+        f->md.description ? " -- " : "", f->md.fmi_major,
+        f->md.cosim ? "Co-Simulation" : "Model Exchange", f->fmu_path,
         f->md.model_name ? f->md.model_name : f->md.model_identifier,
         f->md.generation_tool ? ", made by " : "",
         f->md.generation_tool ? f->md.generation_tool : "");
@@ -137,7 +173,13 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         .n_extra_outputs = (uint32_t)f->nextra,
         .extra_outputs = f->extras,
     };
-    mmd_fmu_inst_functions(&f->model);
+    mmd_fmu_inst_functions(&f->model, f->md.cosim);
+    if (f->md.cosim) {
+        f->model.step_size = f->md.step_size;
+        f->model.step_flags =
+            (f->md.cs_variable_step ? 0u : MMD_STEP_FIXED) |
+            (f->md.cs_can_state ? MMD_STEP_CAN_KEEP : 0u);
+    }
     return 0;
 }
 
@@ -236,8 +278,10 @@ int mmd_fmu_once_per_process(const struct mmd_fmu *f)
 
 void mmd_fmu_print_info(const struct mmd_fmu *f, FILE *out)
 {
-    fprintf(out, "FMU          FMI %d.0 Model Exchange, %s %s%s\n",
-            f->md.fmi_major, f->ops->token_name,
+    fprintf(out, "FMU          FMI %d.0 %s, %s %s%s\n",
+            f->md.fmi_major,
+            f->md.cosim ? "Co-Simulation" : "Model Exchange",
+            f->ops->token_name,
             f->md.guid,
             f->md.once_per_process ? ", one instance per process" : "");
     if (f->map_path[0])
@@ -256,7 +300,18 @@ void mmd_fmu_print_info(const struct mmd_fmu *f, FILE *out)
         fprintf(out, ")");
     }
     fprintf(out, "\nevents       %u indicators%s\n", f->md.n_event_indicators,
-            f->md.n_event_indicators ? " (ignored)" : "");
+            f->md.n_event_indicators
+                ? (f->md.cosim ? " (the FMU's own)" : " (ignored)") : "");
+    if (f->md.cosim)
+        fprintf(out, "stepping     communication step %g s%s; %s; %s\n",
+                f->md.step_size > 0 ? f->md.step_size : 1e-3,
+                f->md.step_size > 0 ? " (DefaultExperiment)"
+                                    : " (mmd's default)",
+                f->md.cs_variable_step ? "variable steps"
+                                       : "one step size throughout",
+                f->md.cs_can_state ? "each point starts from its "
+                                     "neighbour's kept FMU state"
+                                   : "each point restarts the FMU");
 }
 
 const char *mmd_fmu_source(const struct mmd_fmu *f)

@@ -66,4 +66,11 @@ int mmd_fmu_once_per_process(const struct mmd_fmu *f);
 /* The FMU's own facts for `mmd plugin info`. */
 void mmd_fmu_print_info(const struct mmd_fmu *f, FILE *out);
 
+/* Which interface an FMU is run through: AUTO (the default) takes Model
+ * Exchange where the FMU has it, else Co-Simulation; ME and CS force one
+ * (--fmu-interface), and an FMU without it is refused.  Set before the
+ * FMU is opened; it holds for the process. */
+enum { MMD_FMU_IFACE_AUTO = 0, MMD_FMU_IFACE_ME = 1, MMD_FMU_IFACE_CS = 2 };
+void mmd_fmu_set_interface(int iface);
+
 #endif

@@ -593,7 +593,8 @@ fail:
 
 static int check_events(const struct mmd_fmu *f, char *err, size_t errlen)
 {
-    if (f->md.n_event_indicators == 0 || f->events_ignore)
+    /* A Co-Simulation FMU locates its own events inside doStep. */
+    if (f->md.n_event_indicators == 0 || f->events_ignore || f->md.cosim)
         return 0;
     mmd_errf(err, errlen,
          "the FMU has %u event indicator%s (state events: switches, "

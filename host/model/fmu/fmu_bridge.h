@@ -85,7 +85,8 @@ int mmd_fmu_bind(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
 char *mmd_fmu_keepf(struct mmd_fmu *f, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 
-/* The descriptor's functions (create2 ... velocities) into m. */
-void mmd_fmu_inst_functions(struct mmd_model *m);
+/* The descriptor's functions (create2 ... velocities, and for cosim the
+ * stepping ones) into m. */
+void mmd_fmu_inst_functions(struct mmd_model *m, int cosim);
 
 #endif

@@ -25,6 +25,10 @@ struct fmu_inst {
     double *p;               /* parameter values (np)          */
     double *xf, *x0f, *xset, *dxf, *inv, *inset, *outv, *velv;
     double tset;
+    unsigned *svr;           /* value references of the FMU's states */
+    double tcs;              /* Co-Simulation: the FMU's time        */
+    double tkept;            /* ... when its state was kept          */
+    int kept;                /* an FMU state is kept                 */
     int have_t, have_x, have_in;
     int ready;               /* set up: continuous-time mode    */
     int failed;              /* 1 after an Error, 2 after a Fatal  */
@@ -175,7 +179,8 @@ static int set_params(struct fmu_inst *I, char *err, size_t errlen)
 
 /* Instantiated -> initialization mode (parameters before, inputs at zero
  * inside) -> event mode -> continuous-time mode. */
-static int initialize(struct fmu_inst *I, char *err, size_t errlen)
+static int initialize(struct fmu_inst *I, const double *xstart, char *err,
+                      size_t errlen)
 {
     struct mmd_fmu *f = I->f;
     double u0[MMD_NUM_INPUTS] = {0};
@@ -185,11 +190,20 @@ static int initialize(struct fmu_inst *I, char *err, size_t errlen)
         CALL(I, OPS(I)->setup_experiment(&I->fi), MMD_FMI_SETUP_EXPERIMENT);
     if (set_params(I, err, errlen) != 0)
         return -1;
+    /* A Co-Simulation restart from a state: the states' start values
+     * (settable before initialization where their initial is exact or
+     * approx, as a state's start value is). */
+    if (xstart && f->nxf)
+        TRY(I, x_set_real(I, I->svr, f->nxf, xstart), MMD_FMI_SET_REALS);
     CALL(I, OPS(I)->enter_init(&I->fi), MMD_FMI_ENTER_INIT);
     inputs_of(f, u0, I->inv);
     if (f->nin)
         TRY(I, x_set_real(I, f->in_vr, f->nin, I->inv), MMD_FMI_SET_REALS);
     CALL(I, OPS(I)->exit_init(&I->fi), MMD_FMI_EXIT_INIT);
+    if (f->md.cosim) {   /* stepping mode: the FMU handles its events */
+        I->tcs = 0.0;
+        return 0;
+    }
     while (again) {
         if (++n > MAX_EVENT_ITERATIONS) {
             mmd_errf(err, errlen, "the event iteration after initialization did "
@@ -208,7 +222,8 @@ static int initialize(struct fmu_inst *I, char *err, size_t errlen)
     return 0;
 }
 
-static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
+static int do_setup(struct fmu_inst *I, const double *xstart, char *err,
+                    size_t errlen)
 {
     struct mmd_fmu *f = I->f;
     double kv[N_K], *kr;
@@ -222,11 +237,15 @@ static int do_setup(struct fmu_inst *I, char *err, size_t errlen)
              f->ops->prefix);
         return -1;
     }
-    if (initialize(I, err, errlen) != 0)
+    if (initialize(I, xstart, err, errlen) != 0)
         return -1;
-    if (f->nxf)
+    if (f->nxf && f->md.cosim)
+        TRY(I, x_get_real(I, I->svr, f->nxf, xstart ? I->xf : I->x0f),
+            MMD_FMI_GET_REALS);
+    else if (f->nxf)
         TRY(I, x_get_states(I, I->x0f, f->nxf), MMD_FMI_GET_STATES);
-    memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
+    if (!xstart)
+        memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
     kr = mmd_xcalloc(f->k_refs.n + 1, sizeof *kr);
     if (!kr) {
         mmd_nomem_printf(err, errlen, "out of memory");
@@ -263,6 +282,7 @@ static void inst_free(struct fmu_inst *I)
     free(I->inset);
     free(I->outv);
     free(I->velv);
+    free(I->svr);
     free(I);
 }
 
@@ -302,9 +322,10 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
         I->inset = mmd_xcalloc(f->nin + 1, sizeof *I->inset);
         I->outv = mmd_xcalloc(f->out_refs.n + 1, sizeof *I->outv);
         I->velv = mmd_xcalloc(f->vel_refs.n + 1, sizeof *I->velv);
+        I->svr = mmd_xcalloc(nxf, sizeof *I->svr);
     }
     if (!I || !I->p || !I->xf || !I->x0f || !I->xset || !I->dxf || !I->inv ||
-        !I->inset || !I->outv || !I->velv) {
+        !I->inset || !I->outv || !I->velv || !I->svr) {
         mmd_nomem_printf(err, errlen, "out of memory");
         goto fail;
     }
@@ -314,6 +335,9 @@ static void *fmu_create(struct mmd_fmu *f, const struct mmd_host *host,
     I->fi.bin = f->bin;
     I->fi.log = log_text;
     I->fi.log_ctx = I;
+    I->fi.cosim = f->md.cosim;
+    for (size_t i = 0; i < f->nxf; i++)
+        I->svr[i] = f->md.v[f->md.state[i]].vr;
     if (f->ops->instantiate(&I->fi, f->name, f->md.guid, f->uri,
                             mmd_log_verbosity() >= MMD_LOG_DEBUG) != 0) {
         mmd_errf(err, errlen, "%s failed%s%s", NAME(I, MMD_FMI_INSTANTIATE),
@@ -410,7 +434,8 @@ static int fmu_setup(void *inst, char *err, size_t errlen)
         I->last_error[0] = '\0';
         TRY(I, x_reset(I), MMD_FMI_RESET);
     }
-    return do_setup(I, err, errlen) == 0 ? 0 : -1;
+    I->kept = 0;
+    return do_setup(I, NULL, err, errlen) == 0 ? 0 : -1;
 }
 
 static int fmu_get_constants(void *inst, struct mmd_constants *c)
@@ -454,7 +479,7 @@ static int usable(struct fmu_inst *I)
         return -1;
     I->last_error[0] = '\0';
     if (x_reset(I) != 0 ||
-        do_setup(I, err, sizeof err) != 0) {
+        do_setup(I, NULL, err, sizeof err) != 0) {
         if (I->host && I->host->log)
             I->host->log(I->host->host_data, MMD_LOG_ERROR, err);
         return -1;
@@ -563,6 +588,126 @@ static int fmu_velocities(void *inst, const double *x, double *v)
 }
 
 /* ------------------------------------------------------------------ */
+/* Co-Simulation: the FMU steps itself (plugin-api.h, ABI 1.3 step()). */
+
+static void tell(struct fmu_inst *I, int level, const char *msg)
+{
+    if (I->host && I->host->log)
+        I->host->log(I->host->host_data, level, msg);
+}
+
+/* The shown states and the outputs, read after a step or a start. */
+static int cs_read(struct fmu_inst *I, double *x, double *y)
+{
+    const struct mmd_fmu *f = I->f;
+    int rc;
+
+    if (f->nxf && (rc = x_get_real(I, I->svr, f->nxf, I->xf)) != 0)
+        return rc;
+    for (size_t i = 0; i < f->nx; i++)
+        x[i] = I->xf[f->shown[i]];
+    rc = x_get_real(I, f->out_refs.vr, f->out_refs.n, I->outv);
+    if (rc != 0)
+        return rc;
+    for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++)
+        y[k] = mmd_map_expr_eval(&f->out[k], I->outv);
+    for (size_t j = 0; j < f->nextra; j++)
+        y[MMD_NUM_STD_OUTPUTS + j] = I->outv[f->extra_ref[j]];
+    return 0;
+}
+
+static int fmu_step_start(void *inst, double t, double *x, int kept,
+                          double *y)
+{
+    struct fmu_inst *I = inst;
+    const struct mmd_fmu *f = I->f;
+    char err[512];
+    int rc;
+
+    (void)t;
+    if (I->failed == 2)
+        return -1;
+    I->have_in = 0;
+    if (kept && I->kept && I->ready) {
+        rc = status_rc(I, OPS(I)->set_state(&I->fi),
+                       NAME(I, MMD_FMI_SET_STATE));
+        if (rc != 0)
+            return rc;
+        I->tcs = I->tkept;
+        return cs_read(I, x, y);
+    }
+    /* A restart: reset, and the set-up again with the states from x
+     * (the ones mmd does not see at their initial values). */
+    memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
+    for (size_t i = 0; i < f->nx; i++)
+        I->xf[f->shown[i]] = x[i];
+    I->last_error[0] = '\0';
+    if ((rc = x_reset(I)) != 0)
+        return rc;
+    if (do_setup(I, I->xf, err, sizeof err) != 0) {
+        tell(I, MMD_LOG_ERROR, err);
+        return -1;
+    }
+    return cs_read(I, x, y);
+}
+
+static int fmu_step(void *inst, double h, const double *u, double *x,
+                    double *y)
+{
+    struct fmu_inst *I = inst;
+    int rc;
+
+    if (!I->ready)
+        return -1;
+    if ((rc = push_inputs(I, u)) != 0)
+        return rc;
+    rc = status_rc(I, OPS(I)->do_step(&I->fi, I->tcs, h),
+                   NAME(I, MMD_FMI_DO_STEP));
+    if (rc != 0)
+        return rc;
+    I->tcs += h;
+    return cs_read(I, x, y);
+}
+
+static int fmu_step_keep(void *inst)
+{
+    struct fmu_inst *I = inst;
+    int rc;
+
+    if (!I->ready)
+        return -1;
+    rc = status_rc(I, OPS(I)->get_state(&I->fi), NAME(I, MMD_FMI_GET_STATE));
+    I->kept = rc == 0;
+    I->tkept = I->tcs;
+    return rc == 0 ? 0 : -1;
+}
+
+/* What a Co-Simulation FMU cannot do: it has no derivatives to give. */
+static int cs_none(struct fmu_inst *I, const char *what)
+{
+    char msg[200];
+
+    snprintf(msg, sizeof msg, "a Co-Simulation FMU has no %s: it can only "
+                              "be stepped (the dynamic method)", what);
+    tell(I, MMD_LOG_ERROR, msg);
+    return -1;
+}
+
+static int cs_derivatives(void *inst, double t, const double *x,
+                          const double *u, double *xdot)
+{
+    (void)t, (void)x, (void)u, (void)xdot;
+    return cs_none(inst, "derivatives");
+}
+
+static int cs_outputs(void *inst, double t, const double *x, const double *u,
+                      double *y)
+{
+    (void)t, (void)x, (void)u, (void)y;
+    return cs_none(inst, "outputs at a state of mmd's choosing");
+}
+
+/* ------------------------------------------------------------------ */
 /* create2(): each open FMU's descriptor lives inside its struct mmd_fmu,
  * so the descriptor the host calls through leads back to its FMU. */
 
@@ -578,7 +723,7 @@ static void *fmu_create2(const struct mmd_model *self,
     return fmu_create(f, host, err, errlen);
 }
 
-void mmd_fmu_inst_functions(struct mmd_model *m)
+void mmd_fmu_inst_functions(struct mmd_model *m, int cosim)
 {
     m->create = NULL;
     m->destroy = fmu_destroy;
@@ -591,4 +736,12 @@ void mmd_fmu_inst_functions(struct mmd_model *m)
     m->outputs = fmu_outputs;
     m->velocities = fmu_velocities;
     m->create2 = fmu_create2;
+    if (cosim) {
+        m->derivatives = cs_derivatives;
+        m->outputs = cs_outputs;
+        m->velocities = NULL;
+        m->step_start = fmu_step_start;
+        m->step = fmu_step;
+        m->step_keep = fmu_step_keep;
+    }
 }

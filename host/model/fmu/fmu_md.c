@@ -437,10 +437,38 @@ static int is_c_identifier(const char *s)
     return 1;
 }
 
+/* One interface element's attributes (nothing for NULL). */
+static int read_interface(struct mmd_fmu_iface *fi, const xmlNode *e,
+                          char *err, size_t errlen)
+{
+    if (!e)
+        return 0;
+    fi->model_identifier = attr(e, "modelIdentifier");
+    if (!is_c_identifier(fi->model_identifier)) {
+        mmd_errf(err, errlen, "modelIdentifier \"%s\" is not a C identifier",
+             fi->model_identifier ? fi->model_identifier : "(missing)");
+        return -1;
+    }
+    fi->once_per_process =
+        attr_bool(e, "canBeInstantiatedOnlyOncePerProcess");
+    fi->needs_execution_tool = attr_bool(e, "needsExecutionTool");
+    return 0;
+}
+
+void mmd_fmu_md_use(struct mmd_fmu_md *md, int cosim)
+{
+    const struct mmd_fmu_iface *fi = cosim ? &md->cs : &md->me;
+
+    md->cosim = cosim;
+    md->model_identifier = fi->model_identifier;
+    md->once_per_process = fi->once_per_process;
+    md->needs_execution_tool = fi->needs_execution_tool;
+}
+
 static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
                      size_t errlen)
 {
-    const xmlNode *root = xmlDocGetRootElement(doc), *me;
+    const xmlNode *root = xmlDocGetRootElement(doc), *me, *cs;
     char *ver;
     int ok = 1;
 
@@ -473,30 +501,43 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
         }
         md->n_event_indicators = (unsigned)n;
     }
-    md->has_cosimulation = child(root, "CoSimulation") != NULL;
     if (!md->guid) {
         mmd_errf(err, errlen, "<fmiModelDescription> has no %s",
              md->fmi_major == 3 ? "instantiationToken" : "guid");
         return -1;
     }
     me = child(root, "ModelExchange");
-    if (!me) {
-        mmd_errf(err, errlen,
-             md->has_cosimulation
-                 ? "Co-Simulation only: no <ModelExchange> element (mmd "
-                   "needs Model Exchange to hold the car at each operating "
-                   "point)"
-                 : "no <ModelExchange> element");
+    cs = child(root, "CoSimulation");
+    if (!me && !cs) {
+        mmd_errf(err, errlen, "neither a <ModelExchange> nor a <CoSimulation> "
+                              "element");
         return -1;
     }
-    md->model_identifier = attr(me, "modelIdentifier");
-    if (!is_c_identifier(md->model_identifier)) {
-        mmd_errf(err, errlen, "modelIdentifier \"%s\" is not a C identifier",
-             md->model_identifier ? md->model_identifier : "(missing)");
+    md->has_me = me != NULL;
+    md->has_cs = cs != NULL;
+    /* An FMU with both runs as Model Exchange unless told otherwise
+     * (mmd_fmu_md_use); these are Model Exchange's until then. */
+    if (read_interface(&md->me, me, err, errlen) < 0 ||
+        read_interface(&md->cs, cs, err, errlen) < 0)
         return -1;
+    if (cs) {
+        md->cs_can_state = attr_bool(cs, "canGetAndSetFMUstate") ||
+                           attr_bool(cs, "canGetAndSetFMUState");
+        md->cs_variable_step =
+            attr_bool(cs, "canHandleVariableCommunicationStepSize");
+        md->cs_serialize = attr_bool(cs, "canSerializeFMUstate") ||
+                           attr_bool(cs, "canSerializeFMUState");
     }
-    md->once_per_process = attr_bool(me, "canBeInstantiatedOnlyOncePerProcess");
-    md->needs_execution_tool = attr_bool(me, "needsExecutionTool");
+    {
+        const xmlNode *de = child(root, "DefaultExperiment");
+        md->step_size = de ? attr_num(de, "stepSize", 0.0, &ok) : 0.0;
+        if (!ok || !(md->step_size >= 0.0) || !isfinite(md->step_size)) {
+            mmd_errf(err, errlen, "<DefaultExperiment> stepSize is not a "
+                                  "number >= 0");
+            return -1;
+        }
+    }
+    mmd_fmu_md_use(md, !me);
     if (read_vars(md, root, err, errlen) < 0 ||
         read_states(md, root, err, errlen) < 0)
         return -1;
@@ -597,7 +638,8 @@ void mmd_fmu_md_free(struct mmd_fmu_md *md)
     free(md->state);
     free(md->deriv);
     free(md->model_name);
-    free(md->model_identifier);
+    free(md->me.model_identifier);
+    free(md->cs.model_identifier);
     free(md->guid);
     free(md->description);
     free(md->version);

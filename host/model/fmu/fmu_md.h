@@ -37,13 +37,29 @@ struct mmd_fmu_var {
     size_t *deps, n_deps;
 };
 
-struct mmd_fmu_md {
-    int fmi_major;              /* 2 or 3                               */
-    char *model_name, *model_identifier, *guid, *description, *version;
-    char *generation_tool;      /* guid: instantiationToken in FMI 3.0  */
+/* What an interface element (<ModelExchange>, <CoSimulation>) says. */
+struct mmd_fmu_iface {
+    char *model_identifier;     /* NULL when the element is absent      */
     int once_per_process;       /* canBeInstantiatedOnlyOncePerProcess */
     int needs_execution_tool;
-    int has_cosimulation;       /* informative                          */
+};
+
+struct mmd_fmu_md {
+    int fmi_major;              /* 2 or 3                               */
+    char *model_name, *guid, *description, *version;
+    char *generation_tool;      /* guid: instantiationToken in FMI 3.0  */
+    int has_me, has_cs;         /* which interface elements there are   */
+    struct mmd_fmu_iface me, cs;
+    int cs_can_state;           /* canGetAndSetFMUstate                 */
+    int cs_variable_step;       /* canHandleVariableCommunicationStepSize */
+    int cs_serialize;           /* canSerializeFMUstate                 */
+    double step_size;           /* DefaultExperiment stepSize, s; 0 none */
+    /* The interface in use (mmd_fmu_md_use) and its element's values;
+     * model_identifier points into me or cs. */
+    int cosim;
+    const char *model_identifier;
+    int once_per_process;
+    int needs_execution_tool;
     unsigned n_event_indicators;
     struct mmd_fmu_var *v;
     size_t nv;
@@ -55,13 +71,18 @@ struct mmd_fmu_md {
 
 /* Read and check `path`.  Refused with a distinct reason: not well-formed
  * XML (with the line), a DTD, another root element, an fmiVersion other
- * than 2.0 or 3.0, no <ModelExchange> (Co-Simulation only named as such),
+ * than 2.0 or 3.0, neither <ModelExchange> nor <CoSimulation>,
  * an FMI 3.0 array variable, a modelIdentifier that is not a C identifier,
  * variables without name or valueReference, a derivative or state index
  * out of range.  Returns 0 or -1 with the reason in err. */
 int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
                     size_t errlen);
 void mmd_fmu_md_free(struct mmd_fmu_md *md);
+
+/* Use the Co-Simulation interface (cosim != 0) or Model Exchange: the
+ * model_identifier and flags become that element's.  The reader starts
+ * with Model Exchange where the FMU has it. */
+void mmd_fmu_md_use(struct mmd_fmu_md *md, int cosim);
 
 /* The variable named `name`, or -1. */
 long mmd_fmu_md_find(const struct mmd_fmu_md *md, const char *name);
