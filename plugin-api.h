@@ -444,6 +444,8 @@ struct mmd_model {
 /* step_flags */
 #define MMD_STEP_FIXED 1u     /* takes no step but step_size               */
 #define MMD_STEP_CAN_KEEP 2u  /* step_keep() and step_start(kept) work     */
+#define MMD_STEP_SETS_STATE 4u /* step_start() from x sets the whole state:
+                                  a start from x is exact                  */
 
 /* [any-thread] The one symbol a plugin exports. */
 MMD_EXPORT const struct mmd_model *mmd_model_get(uint32_t index);

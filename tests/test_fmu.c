@@ -207,7 +207,7 @@ Test(fmu, broken_fmus_are_refused_each_with_its_reason)
     refused(FMU_DIR "nobinary3.fmu",
             "no binary for this platform: binaries/x86_64-linux/bicycle3.so "
             "is not in the archive (binaries for: linux64)");
-    refused(FMU_DIR "cosim.fmu", "Co-Simulation only");
+    refused(FMU_DIR "cosim.fmu", "does not export fmi2DoStep");
     refused(FMU_DIR "nobinary.fmu",
             "no binary for this platform: binaries/linux64/bicycle.so is not "
             "in the archive (binaries for: win64)");

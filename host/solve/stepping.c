@@ -16,11 +16,15 @@
  * by less than tol_cn over each of the last two windows.
  *
  * The state carried from point to point is X = [the model's reported
- * state | the loops' states].  A model that can keep its state
- * (MMD_STEP_CAN_KEEP) starts each point from the state the last converged
- * point of this walk kept; otherwise, and after forget() (a new line) or a
- * guess, it restarts from the reported state X holds (extrapolated from the
- * neighbours by the sweep), as closely as it can set it.
+ * state | the loops' states], which the sweep extrapolates from the
+ * converged neighbours.  A model whose start from x sets its whole state
+ * (MMD_STEP_SETS_STATE) restarts each point from that extrapolated X: the
+ * warm start that settles soonest (on the test bicycle, 0.4 s simulated
+ * a point against 1.8 s from the neighbour's own state).  Otherwise a
+ * model that can keep its state (MMD_STEP_CAN_KEEP) starts each point
+ * from the state the last converged point of this walk kept, with the
+ * loops as they were there; and after forget() (a new line) or a guess,
+ * or without either, it restarts from X as closely as it can set it.
  *
  * A step the model refuses (> 0, an FMU's Discard) fails the try; the
  * point is tried again from its start with half the step, at most
@@ -52,6 +56,7 @@ struct stepping {
     double *Xc;      /* n: X at the last check */
     double *y;       /* outputs, guarded */
     double *y_end;   /* the outputs the step() call fills */
+    double *Xkept;   /* n: X where the kept state was kept */
     double u[MMD_NUM_INPUTS];
     double wl, h;
     int fixed;
@@ -104,7 +109,7 @@ static int try_point(struct stepping *d, const struct mmd_op *op, double h,
     if (per_check < 1)
         per_check = 1;
     memcpy(X, X0, n * sizeof *X);
-    rc = mmd_model_step_start(mi, 0.0, X, d->kept && d->can_keep, d->y);
+    rc = mmd_model_step_start(mi, 0.0, X, d->kept, d->y);
     pt->rhs_evals++;
     if (rc != 0) {
         pt->status = rc > 0 ? MMD_POINT_MODEL_RETRIES : model_status(rc);
@@ -180,7 +185,11 @@ static int stp_solve(void *ctx, const struct mmd_op *op, double *X,
         pt->status = MMD_POINT_MODEL_ERROR;
         return -1;
     }
-    memcpy(X0, X, n * sizeof *X0);
+    /* From a kept state, the loops start where they were at it too: the
+     * neighbour's converged X, consistent with the FMU's state (an
+     * extrapolated tether moment on the neighbour's state starts a
+     * transient that takes longer to settle). */
+    memcpy(X0, d->kept ? d->Xkept : X, n * sizeof *X0);
     for (int k = 0; k <= HALVINGS; k++, h *= 0.5) {
         r = try_point(d, op, h, X0, X, pt);
         if (r != 2 || d->fixed)
@@ -195,6 +204,8 @@ static int stp_solve(void *ctx, const struct mmd_op *op, double *X,
     }
     memcpy(pt->y, d->y, mi->ny * sizeof *pt->y);
     d->kept = d->can_keep && mmd_model_step_keep(mi) == 0;
+    if (d->kept)
+        memcpy(d->Xkept, X, n * sizeof *X);
     mmd_point_accept(pt, d->u[MMD_IN_MZ_EXT], d->u[MMD_IN_DRIVE], d->wl);
     return 0;
 }
@@ -209,6 +220,7 @@ static void stp_destroy(void *ctx)
     free(d->Xc);
     free(d->y);
     free(d->y_end);
+    free(d->Xkept);
     free(d);
 }
 
@@ -235,14 +247,9 @@ int mmd_stepping_solver(struct mmd_instance *mi,
     d->wl = mmd_moment_scale(&mi->k);
     d->h = mmd_stepping_comm_step(mi->m, cfg->comm_step);
     d->fixed = (mi->m->step_flags & MMD_STEP_FIXED) != 0;
-    d->can_keep = mmd_model_can_keep(mi->m);
-    if (d->fixed && d->h != mi->m->step_size) {
-        mmd_errf(err, errlen, "model %s takes only its own step of %g s, not "
-                 "%g s: leave --comm-step out",
-                 mi->m->name, mi->m->step_size, d->h);
-        stp_destroy(d);
-        return -1;
-    }
+    /* the kept state only where a start from x would not be exact */
+    d->can_keep = mmd_model_can_keep(mi->m) &&
+                  !(mi->m->step_flags & MMD_STEP_SETS_STATE);
     mmd_controller_gains(&d->c, &cfg->tuning, &mi->k);
     d->c.speed = cfg->speed;
     mmd_controller_nominals(&d->c, &mi->k, d->nominal);
@@ -250,7 +257,8 @@ int mmd_stepping_solver(struct mmd_instance *mi,
     d->Xc = mmd_xcalloc(n, sizeof *d->Xc);
     d->y = mmd_outputs_alloc(mi->ny);
     d->y_end = mmd_outputs_alloc(mi->ny);
-    if (!d->nom || !d->Xc || !d->y || !d->y_end)
+    d->Xkept = mmd_xcalloc(n, sizeof *d->Xkept);
+    if (!d->nom || !d->Xc || !d->y || !d->y_end || !d->Xkept)
         goto oom;
     for (size_t i = 0; i < mi->nx; i++)
         d->nom[i] = mi->m->states[i].nominal;

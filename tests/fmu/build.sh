@@ -40,6 +40,12 @@ CSA='modelIdentifier="bicyclecs" canHandleVariableCommunicationStepSize="true"'
 DE1='<DefaultExperiment stepSize="0.001"\/>'
 v cs "s/$ME/<CoSimulation $CSA canGetAndSetFMUstate=\"true\"\/>$DE1/"
 v cs10 "s/$ME/<CoSimulation $CSA canGetAndSetFMUstate=\"true\"\/><DefaultExperiment stepSize=\"0.01\"\/>/"
+# cskeep: vy has no start value, so a restart cannot set the whole state
+# and the kept FMU state is what warm-starts a point.
+sed -e "s/$ME/<CoSimulation $CSA canGetAndSetFMUstate=\"true\"\/>$DE1/" \
+    -e 's/<Real start="0" unit="m\/s" nominal="1"\/>/<Real unit="m\/s" nominal="1"\/>/' \
+    -e 's/name="vy" valueReference="11" causality="output" variability="continuous" initial="exact"/name="vy" valueReference="11" causality="output" variability="continuous"/' \
+    "$src/bicycle.xml" >"$tmp/cskeep.xml"
 v csnostate "s/$ME/<CoSimulation $CSA\/>$DE1/"
 v csfixed "s/$ME/<CoSimulation modelIdentifier=\"bicyclecs\" canGetAndSetFMUstate=\"true\"\/>$DE1/"
 v dual "s/$ME/<ModelExchange modelIdentifier=\"bicyclecs\"\/><CoSimulation $CSA canGetAndSetFMUstate=\"true\"\/>$DE1/"
@@ -47,6 +53,7 @@ C="binaries/linux64/bicyclecs.so"
 "$mk" "$out/cs.fmu" "$(md "$tmp/cs.xml")" "$C=$cs"
 "$mk" "$out/cs10.fmu" "$(md "$tmp/cs10.xml")" "$C=$cs"
 "$mk" "$out/dual.fmu" "$(md "$tmp/dual.xml")" "$C=$cs"
+"$mk" "$out/cskeep.fmu" "$(md "$tmp/cskeep.xml")" "$C=$cs"
 "$mk" "$out/csnostate.fmu" "$(md "$tmp/csnostate.xml")" "$C=$cs_nostate"
 "$mk" "$out/csfixed.fmu" "$(md "$tmp/csfixed.xml")" "$C=$cs_fixed"
 "$mk" "$out/csband.fmu" "$(md "$tmp/cs.xml")" "$C=$cs_band"

@@ -110,6 +110,19 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
                         f->md.cs_can_state, err, errlen);
 }
 
+/* Whether a Co-Simulation restart from mmd's state vector sets the FMU's
+ * whole state, as far as its modelDescription.xml tells: it lists its
+ * continuous states, mmd sees every one, and each has a start value. */
+static int sets_whole_state(const struct mmd_fmu *f)
+{
+    if (f->nxf == 0 || f->nx != f->nxf)
+        return 0;
+    for (size_t i = 0; i < f->nxf; i++)
+        if (!f->md.v[f->md.state[i]].start_text)
+            return 0;
+    return 1;
+}
+
 static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
                  size_t errlen)
 {
@@ -178,7 +191,8 @@ static int build(struct mmd_fmu *f, struct mmd_fmu_map *map, char *err,
         f->model.step_size = f->md.step_size;
         f->model.step_flags =
             (f->md.cs_variable_step ? 0u : MMD_STEP_FIXED) |
-            (f->md.cs_can_state ? MMD_STEP_CAN_KEEP : 0u);
+            (f->md.cs_can_state ? MMD_STEP_CAN_KEEP : 0u) |
+            (sets_whole_state(f) ? MMD_STEP_SETS_STATE : 0u);
     }
     return 0;
 }
@@ -309,9 +323,13 @@ void mmd_fmu_print_info(const struct mmd_fmu *f, FILE *out)
                                     : " (mmd's default)",
                 f->md.cs_variable_step ? "variable steps"
                                        : "one step size throughout",
-                f->md.cs_can_state ? "each point starts from its "
-                                     "neighbour's kept FMU state"
-                                   : "each point restarts the FMU");
+                f->model.step_flags & MMD_STEP_SETS_STATE
+                    ? "each point restarts the FMU from the state "
+                      "extrapolated from its neighbours"
+                : f->md.cs_can_state ? "each point starts from its "
+                                       "neighbour's kept FMU state"
+                                     : "each point restarts the FMU from "
+                                       "the states it can set");
 }
 
 const char *mmd_fmu_source(const struct mmd_fmu *f)

@@ -190,11 +190,14 @@ static int initialize(struct fmu_inst *I, const double *xstart, char *err,
         CALL(I, OPS(I)->setup_experiment(&I->fi), MMD_FMI_SETUP_EXPERIMENT);
     if (set_params(I, err, errlen) != 0)
         return -1;
-    /* A Co-Simulation restart from a state: the states' start values
-     * (settable before initialization where their initial is exact or
-     * approx, as a state's start value is). */
-    if (xstart && f->nxf)
-        TRY(I, x_set_real(I, I->svr, f->nxf, xstart), MMD_FMI_SET_REALS);
+    /* A Co-Simulation restart from a state: the start values of the
+     * states that have one (settable before initialization, as a start
+     * value with initial exact or approx is); the others start where the
+     * FMU starts them. */
+    for (size_t i = 0; xstart && i < f->nxf; i++)
+        if (f->md.v[f->md.state[i]].start_text)
+            TRY(I, x_set_real(I, &I->svr[i], 1, &xstart[i]),
+                MMD_FMI_SET_REALS);
     CALL(I, OPS(I)->enter_init(&I->fi), MMD_FMI_ENTER_INIT);
     inputs_of(f, u0, I->inv);
     if (f->nin)

@@ -1,0 +1,334 @@
+/*
+ * test_cosim.c -- Co-Simulation FMUs run by the dynamic method: the test
+ * bicycle stepping itself (tests/fmu/bicycle_fmu.c -DCOSIM, its own RK4 at
+ * 1 ms) against the same equations as Model Exchange (the dual FMU's other
+ * interface) and as a native plugin (tests/plugins/fmu_twin.so), on the
+ * paper's grid; the refusals with their exit codes; a fixed-step FMU; a
+ * Discard band.
+ *
+ * Every run goes through the mmd binary as a user's would, into folders of
+ * its own under a scratch folder; FMUs unpack into the build's cache.
+ */
+#include <cjson/cJSON.h>
+#include <criterion/criterion.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+
+#include "core/diagram.h"
+#include "core/point_status.h"
+
+#define MMDBIN BUILD_DIR "/mmd"
+#define FMU_DIR BUILD_DIR "/tests/fmu/"
+#define TWIN BUILD_DIR "/tests/plugins/fmu_twin.so"
+#define CACHE BUILD_DIR "/tests/fmu-cache"
+
+static char scratch[] = "/tmp/mmd-cosim-XXXXXX";
+
+static void setup(void)
+{
+    char abs[4096];
+
+    mkdir(CACHE, 0700);
+    cr_assert(realpath(CACHE, abs));
+    cr_assert_eq(setenv("XDG_CACHE_HOME", abs, 1), 0);
+    cr_assert_not_null(mkdtemp(scratch));
+}
+
+static void teardown(void)
+{
+    char cmd[256];
+
+    snprintf(cmd, sizeof cmd, "rm -rf %s", scratch);
+    cr_assert_eq(system(cmd), 0);
+}
+
+TestSuite(cosim, .init = setup, .fini = teardown, .timeout = 600);
+
+/* `mmd ARGS` with stderr and stdout into out; the exit code. */
+static int run(char *out, size_t outlen, const char *fmt, ...)
+    __attribute__((format(printf, 3, 4)));
+
+static int run(char *out, size_t outlen, const char *fmt, ...)
+{
+    char args[3000], cmd[4096];
+    size_t used = 0, n;
+    va_list ap;
+    FILE *p;
+    int st;
+
+    va_start(ap, fmt);
+    vsnprintf(args, sizeof args, fmt, ap);
+    va_end(ap);
+    snprintf(cmd, sizeof cmd, "%s %s 2>&1", MMDBIN, args);
+    cr_assert_not_null(p = popen(cmd, "r"));
+    while (used + 1 < outlen && (n = fread(out + used, 1, outlen - 1 - used, p)) > 0)
+        used += n;
+    out[used] = '\0';
+    st = pclose(p);
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+/* The paper's grid (the default) of `model` and its options into
+ * scratch/name, read back. */
+static void paper_grid(struct mmd_diagram *d, const char *name,
+                       const char *model)
+{
+    char out[8192], dir[512], err[1024];
+
+    snprintf(dir, sizeof dir, "%s/%s", scratch, name);
+    cr_assert_eq(run(out, sizeof out, "diagram --model %s -j 2 --no-plot -q "
+                     "-o %s", model, dir), 0, "%s: %s", name, out);
+    cr_assert_eq(mmd_diagram_read(d, dir, err, sizeof err), 0, "%s", err);
+}
+
+/* |dAY| <= 1e-4 g and |dCN| <= 1e-4 where both converged, the same
+ * points converged. */
+static void agree(const struct mmd_diagram *a, const struct mmd_diagram *b,
+                  const char *what)
+{
+    double day = 0, dcn = 0;
+    size_t both = 0;
+
+    cr_assert_eq(a->n_steer, b->n_steer);
+    cr_assert_eq(a->n_beta, b->n_beta);
+    for (size_t k = 0; k < a->n_steer * a->n_beta; k++) {
+        const struct mmd_point *p = &a->pt[k], *q = &b->pt[k];
+        cr_expect_eq(p->converged, q->converged, "%s: point %zu converged "
+                     "%d against %d", what, k, q->converged, p->converged);
+        if (!p->converged || !q->converged)
+            continue;
+        both++;
+        day = fmax(day, fabs(p->ay_g - q->ay_g));
+        dcn = fmax(dcn, fabs(p->cn - q->cn));
+    }
+    cr_expect_gt(both, 0);
+    cr_expect_leq(day, 1e-4, "%s: |dAY| %g g", what, day);
+    cr_expect_leq(dcn, 1e-4, "%s: |dCN| %g", what, dcn);
+}
+
+/* Table 1's headline metrics of two runs within 0.1%. */
+static void metrics_agree(const char *ref, const char *other)
+{
+    static const char *const key[] = {
+        "steer_gradient_deg_per_g", "understeer_gradient_deg_per_g",
+        "stability_index_per_g",    "control_per_deg",
+        "max_ay_trim_g",            "max_ay_g",
+        "cn_at_max_ay"};
+    char path[600];
+    char *ta, *tb;
+    cJSON *a, *b;
+    FILE *f;
+    long n;
+
+    snprintf(path, sizeof path, "%s/%s/metrics.json", scratch, ref);
+    cr_assert_not_null(f = fopen(path, "rb"), "%s", path);
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    rewind(f);
+    ta = calloc(1, (size_t)n + 1);
+    cr_assert_eq(fread(ta, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    snprintf(path, sizeof path, "%s/%s/metrics.json", scratch, other);
+    cr_assert_not_null(f = fopen(path, "rb"), "%s", path);
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    rewind(f);
+    tb = calloc(1, (size_t)n + 1);
+    cr_assert_eq(fread(tb, 1, (size_t)n, f), (size_t)n);
+    fclose(f);
+    cr_assert_not_null(a = cJSON_Parse(ta));
+    cr_assert_not_null(b = cJSON_Parse(tb));
+    for (size_t i = 0; i < sizeof key / sizeof key[0]; i++) {
+        static const char *const side[] = {NULL, "positive", "negative"};
+        for (int s = 0; s < 3; s++) {
+            const cJSON *oa = side[s] ? cJSON_GetObjectItem(a, side[s]) : a;
+            const cJSON *ob = side[s] ? cJSON_GetObjectItem(b, side[s]) : b;
+            const cJSON *va = cJSON_GetObjectItem(oa, key[i]);
+            const cJSON *vb = cJSON_GetObjectItem(ob, key[i]);
+            cr_assert(cJSON_IsNumber(va) && cJSON_IsNumber(vb), "%s %s",
+                      side[s] ? side[s] : "", key[i]);
+            cr_expect_leq(fabs(vb->valuedouble - va->valuedouble),
+                          1e-3 * fabs(va->valuedouble),
+                          "%s: %s %s %.9g against %.9g", other,
+                          side[s] ? side[s] : "", key[i], vb->valuedouble,
+                          va->valuedouble);
+        }
+    }
+    cJSON_Delete(a);
+    cJSON_Delete(b);
+    free(ta);
+    free(tb);
+}
+
+Test(cosim, paper_grid_agrees_with_its_model_exchange_twin_and_the_native_plugin)
+{
+    struct mmd_diagram nat, me, cs;
+
+    paper_grid(&nat, "native", TWIN);
+    paper_grid(&me, "me", FMU_DIR "dual.fmu --fmu-interface me");
+    paper_grid(&cs, "cs", FMU_DIR "dual.fmu --fmu-interface cs");
+    agree(&nat, &cs, "Co-Simulation against the native plugin");
+    agree(&me, &cs, "Co-Simulation against Model Exchange");
+    metrics_agree("native", "cs");
+    metrics_agree("me", "cs");
+    cr_expect_eq(strcmp(cs.method, "dynamic"), 0);
+    mmd_diagram_free(&nat);
+    mmd_diagram_free(&me);
+    mmd_diagram_free(&cs);
+}
+
+/* The same with each warm start: the kept FMU state (cskeep: vy has no
+ * start value, so a restart could not set it), a restart without the FMU
+ * state functions, and a DefaultExperiment step of 10 ms. */
+Test(cosim, every_warm_start_and_a_10_ms_step_agree_with_the_native_plugin)
+{
+    struct mmd_diagram nat, d;
+    static const char *const fmu[] = {"cskeep", "csnostate", "cs10"};
+    char out[4096];
+
+    cr_assert_eq(run(out, sizeof out, "plugin info " FMU_DIR "cskeep.fmu"), 0,
+                 "%s", out);
+    cr_expect(strstr(out, "each point starts from its neighbour's kept FMU "
+                          "state"), "%s", out);
+    cr_assert_eq(run(out, sizeof out, "plugin info " FMU_DIR "csnostate.fmu"),
+                 0, "%s", out);
+    cr_expect(strstr(out, "each point restarts the FMU"), "%s", out);
+    paper_grid(&nat, "native", TWIN);
+    for (size_t i = 0; i < 3; i++) {
+        char model[256];
+        snprintf(model, sizeof model, FMU_DIR "%s.fmu", fmu[i]);
+        paper_grid(&d, fmu[i], model);
+        agree(&nat, &d, fmu[i]);
+        metrics_agree("native", fmu[i]);
+        mmd_diagram_free(&d);
+    }
+    mmd_diagram_free(&nat);
+}
+
+#define SMALL "--steer -4:4:1 --beta -4:4:0.5 -j 2 --no-plot -q"
+
+Test(cosim, what_a_co_simulation_model_cannot_do_is_refused_with_its_exit_code)
+{
+    char out[4096];
+
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cs.fmu "
+                     "--method steady " SMALL " -o %s/a", scratch), 2, "%s", out);
+    cr_expect(strstr(out, "the steady method needs a Model Exchange FMU or a "
+                          "plugin; the dynamic method"), "%s", out);
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cs.fmu "
+                     "--method both " SMALL " -o %s/a", scratch), 2, "%s", out);
+    cr_expect(strstr(out, "--method both"), "%s", out);
+    /* the interface an FMU does not have */
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cs.fmu "
+                     "--fmu-interface me " SMALL " -o %s/a", scratch), 3, "%s",
+                 out);
+    cr_expect(strstr(out, "Co-Simulation only"), "%s", out);
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "bicycle.fmu "
+                     "--fmu-interface cs " SMALL " -o %s/a", scratch), 3, "%s",
+                 out);
+    cr_expect(strstr(out, "Model Exchange only"), "%s", out);
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "dual.fmu "
+                     "--fmu-interface xx " SMALL " -o %s/a", scratch), 1, "%s",
+                 out);
+    /* settings that would do nothing */
+    cr_expect_eq(run(out, sizeof out, "diagram --model " TWIN " --fmu-interface"
+                     " cs " SMALL " -o %s/a", scratch), 2, "%s", out);
+    cr_expect(strstr(out, "is not an FMU"), "%s", out);
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "dual.fmu "
+                     "--comm-step 0.002 " SMALL " -o %s/a", scratch), 2, "%s",
+                 out);
+    cr_expect(strstr(out, "has no communication step"), "%s", out);
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cs.fmu "
+                     "--comm-step 1 " SMALL " -o %s/a", scratch), 2, "%s", out);
+    /* an ME-only binary behind a CoSimulation element */
+    cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cosim.fmu "
+                     SMALL " -o %s/a", scratch), 3, "%s", out);
+    cr_expect(strstr(out, "does not export fmi2DoStep"), "%s", out);
+    cr_expect(!strstr(out, "mmd: bicycle"), "a diagram was made: %s", out);
+}
+
+/* csfixed takes 1 ms steps only (it says no variable steps, and its
+ * doStep refuses others with fmi2Error): at its own step every point
+ * converges, at another every point fails with the FMU's reason. */
+Test(cosim, a_fixed_step_fmu_runs_at_its_step_and_its_refusal_of_another_is_told)
+{
+    char out[8192], dir[512], err[1024];
+    struct mmd_diagram d;
+    size_t n;
+
+    snprintf(dir, sizeof dir, "%s/fixed", scratch);
+    cr_assert_eq(run(out, sizeof out, "diagram --model " FMU_DIR "csfixed.fmu "
+                     SMALL " -o %s", dir), 0, "%s", out);
+    cr_assert_eq(mmd_diagram_read(&d, dir, err, sizeof err), 0, "%s", err);
+    n = d.n_steer * d.n_beta;
+    for (size_t k = 0; k < n; k++)
+        cr_expect(d.pt[k].converged, "point %zu", k);
+    mmd_diagram_free(&d);
+    snprintf(dir, sizeof dir, "%s/fixed2", scratch);
+    cr_expect_neq(run(out, sizeof out, "diagram --model " FMU_DIR
+                      "csfixed.fmu --comm-step 0.002 " SMALL " -o %s", dir), 0,
+                  "%s", out);
+    cr_expect(strstr(out, "fixed communication step 0.001 s only, not 0.002 s"),
+              "%s", out);
+    cr_assert_eq(mmd_diagram_read(&d, dir, err, sizeof err), 0, "%s", err);
+    n = 0;
+    for (size_t k = 0; k < d.n_steer * d.n_beta; k++) {
+        cr_expect(!d.pt[k].converged &&
+                      (d.pt[k].status == MMD_POINT_MODEL_ERROR ||
+                       d.pt[k].status == MMD_POINT_ABANDONED),
+                  "point %zu: %s", k, mmd_point_status_name(d.pt[k].status));
+        n += d.pt[k].status == MMD_POINT_MODEL_ERROR;
+    }
+    cr_expect_gt(n, 0);
+    mmd_diagram_free(&d);
+}
+
+/* csband returns fmi2Discard from doStep while the sideslip is in
+ * [2, 3] deg: those points fail (tried at half the step, a bounded number
+ * of times), every other point converges as the native plugin's does. */
+Test(cosim, a_discard_band_costs_only_its_points)
+{
+    char out[8192], dir[512], err[1024];
+    struct mmd_diagram d, nat;
+    size_t lost = 0;
+
+    snprintf(dir, sizeof dir, "%s/band", scratch);
+    cr_assert_eq(run(out, sizeof out, "diagram --model " FMU_DIR "csband.fmu "
+                     "--steer -4:4:1 --beta -4:6:0.25 -j 2 --no-plot -q "
+                     "--min-converged 0.5 -o %s", dir), 0, "%s", out);
+    cr_assert_eq(mmd_diagram_read(&d, dir, err, sizeof err), 0, "%s", err);
+    snprintf(dir, sizeof dir, "%s/bandnat", scratch);
+    cr_assert_eq(run(out, sizeof out, "diagram --model " TWIN " --steer -4:4:1 "
+                     "--beta -4:6:0.25 -j 2 --no-plot -q -o %s", dir), 0, "%s",
+                 out);
+    cr_assert_eq(mmd_diagram_read(&nat, dir, err, sizeof err), 0, "%s", err);
+    for (size_t i = 0; i < d.n_steer; i++)
+        for (size_t j = 0; j < d.n_beta; j++) {
+            const struct mmd_point *p = mmd_diagram_at(&d, i, j);
+            const struct mmd_point *q = mmd_diagram_at(&nat, i, j);
+            double b = d.beta[j] * 180.0 / M_PI;
+            /* on the band's edges the FMU's own sideslip decides */
+            if (fabs(b - 2.0) < 1e-9 || fabs(b - 3.0) < 1e-9)
+                continue;
+            if (b > 2.0 && b < 3.0) {
+                cr_expect(!p->converged && p->status == MMD_POINT_MODEL_RETRIES,
+                          "beta %g: %s", b, mmd_point_status_name(p->status));
+                lost++;
+                continue;
+            }
+            cr_expect(p->converged, "beta %g deg, steer %zu: %s", b, i,
+                      mmd_point_status_name(p->status));
+            if (p->converged && q->converged) {
+                cr_expect_leq(fabs(p->ay_g - q->ay_g), 1e-4);
+                cr_expect_leq(fabs(p->cn - q->cn), 1e-4);
+            }
+        }
+    cr_expect_eq(lost, 3 * d.n_steer);
+    mmd_diagram_free(&d);
+    mmd_diagram_free(&nat);
+}
