@@ -332,3 +332,31 @@ Test(cosim, a_discard_band_costs_only_its_points)
     mmd_diagram_free(&d);
     mmd_diagram_free(&nat);
 }
+
+/* plugin check runs what applies to a model that steps itself and skips
+ * the rest with the reason; and skips the step check on a model mmd
+ * integrates. */
+Test(cosim, plugin_check_runs_the_checks_that_apply_and_skips_the_rest)
+{
+    static const char *const me_only[] = {
+        "buffers", "finite", "velocities", "state_outputs", "accel_mz_ext",
+        "pure", "thread_safe", "initial_state", "nominals", "cost"};
+    char out[16384], line[64];
+
+    cr_assert_eq(run(out, sizeof out, "plugin check " FMU_DIR "cs.fmu"), 0,
+                 "%s", out);
+    cr_expect(strstr(out, "PASS  step             200 steps of 0.001 s"),
+              "%s", out);
+    cr_expect(strstr(out, "repeat bit for bit"), "%s", out);
+    for (size_t i = 0; i < sizeof me_only / sizeof me_only[0]; i++) {
+        snprintf(line, sizeof line, "SKIP  %-17s", me_only[i]);
+        cr_expect(strstr(out, line), "%s not skipped: %s", me_only[i], out);
+    }
+    cr_expect(strstr(out, "not run: the model steps itself (a Co-Simulation "
+                          "FMU), so it has no outputs"), "%s", out);
+    cr_expect(strstr(out, "the model conforms"), "%s", out);
+    cr_assert_eq(run(out, sizeof out, "plugin check " FMU_DIR "dual.fmu"), 0,
+                 "%s", out);
+    cr_expect(strstr(out, "SKIP  step             not run: the model is "
+                          "integrated by mmd"), "%s", out);
+}

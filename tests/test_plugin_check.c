@@ -113,7 +113,7 @@ static void expect_conforms(const char *args)
     cr_expect_eq(r.code, 0, "%s: exit %d, failing: %s", args, r.code,
                  r.fails);
     cr_expect_str_eq(r.fails, "", "%s", args);
-    cr_expect_eq(r.n_checks, 17, "%s", args);
+    cr_expect_eq(r.n_checks, 18, "%s", args);
     cr_expect(cJSON_IsTrue(cJSON_GetObjectItem(r.root, "conforms")));
     cr_expect(cJSON_IsNumber(cJSON_GetObjectItem(
         cJSON_GetObjectItem(r.root, "cost_ns_per_call"), "derivatives")));
@@ -226,7 +226,7 @@ Test(check, old_template_with_extra_output_fails, .timeout = 60)
     check(TP "template_extra.so", &r);
     cr_expect(strstr(message(&r, "cost"), "not run"), "%s",
               message(&r, "cost"));
-    cr_expect_eq(r.n_checks, 17);
+    cr_expect_eq(r.n_checks, 18);
     cJSON_Delete(r.root);
 }
 

@@ -168,4 +168,7 @@ void mmd_plugin_check_thread_safe(struct check_ctx *c,
                                   struct mmd_check_result *r);
 void mmd_plugin_check_cost(struct check_ctx *c, struct mmd_check_result *r);
 
+/* check_step.c: a model that steps itself */
+void mmd_plugin_check_step(struct check_ctx *c, struct mmd_check_result *r);
+
 #endif

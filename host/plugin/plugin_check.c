@@ -36,11 +36,16 @@
 /* The table of checks */
 
 enum need { NEED_NONE, NEED_LAYOUT, NEED_INSTANCE, NEED_SAMPLE };
+/* Which models a check applies to: all, those mmd integrates (their
+ * outputs and derivatives at states of its choosing), those that step
+ * themselves (ABI 1.3 step(): a Co-Simulation FMU). */
+enum kind { ALL, INTEGRATED, STEPPING };
 
 static const struct {
     const char *name, *what;
     enum need need;
     void (*run)(struct check_ctx *c, struct mmd_check_result *r);
+    enum kind kind;
 } checks[] = {
     {"descriptor", "layout the loader checks", NEED_NONE,
      mmd_plugin_check_descriptor},
@@ -55,23 +60,26 @@ static const struct {
     {"instance", "create, settings, setup, constants", NEED_LAYOUT,
      mmd_plugin_check_instance},
     {"buffers", "arrays written exactly", NEED_INSTANCE,
-     mmd_plugin_check_buffers},
+     mmd_plugin_check_buffers, INTEGRATED},
     {"finite", "finite over the default grid", NEED_INSTANCE,
-     mmd_plugin_check_finite},
+     mmd_plugin_check_finite, INTEGRATED},
     {"velocities", "velocities() equals outputs()", NEED_SAMPLE,
-     mmd_plugin_check_velocities},
+     mmd_plugin_check_velocities, INTEGRATED},
     {"state_outputs", "VX, VY, R independent of u", NEED_SAMPLE,
-     mmd_plugin_check_state_outputs},
+     mmd_plugin_check_state_outputs, INTEGRATED},
     {"accel_mz_ext", "AX, AY independent of the tether", NEED_SAMPLE,
-     mmd_plugin_check_accel_mz_ext},
-    {"pure", "same call, same result", NEED_SAMPLE, mmd_plugin_check_pure},
+     mmd_plugin_check_accel_mz_ext, INTEGRATED},
+    {"pure", "same call, same result", NEED_SAMPLE, mmd_plugin_check_pure, INTEGRATED},
     {"thread_safe", "two threads, serial results", NEED_SAMPLE,
-     mmd_plugin_check_thread_safe},
+     mmd_plugin_check_thread_safe, INTEGRATED},
     {"initial_state", "initial_state() near steady", NEED_INSTANCE,
-     mmd_plugin_check_initial_state},
+     mmd_plugin_check_initial_state, INTEGRATED},
     {"nominals", "nominals vs magnitudes", NEED_SAMPLE,
-     mmd_plugin_check_nominals},
-    {"cost", "CPU time per call", NEED_SAMPLE, mmd_plugin_check_cost},
+     mmd_plugin_check_nominals, INTEGRATED},
+    {"cost", "CPU time per call", NEED_SAMPLE, mmd_plugin_check_cost,
+     INTEGRATED},
+    {"step", "steps finite, kept state repeats", NEED_INSTANCE,
+     mmd_plugin_check_step, STEPPING},
 };
 #define N_CHECKS (sizeof checks / sizeof checks[0])
 
@@ -117,6 +125,17 @@ static void run_checks(const struct mmd_plugin *pl,
         struct mmd_check_result *r = add(rep, checks[k].name, checks[k].what);
         const char *missing = NULL;
         r->status = RUNNING;
+        if (c.layout_ok && checks[k].kind != ALL &&
+            (checks[k].kind == STEPPING) != mmd_model_steps(c.m)) {
+            say(r, MMD_CHECK_SKIP, "%s",
+                checks[k].kind == STEPPING
+                    ? "not run: the model is integrated by mmd (it has no "
+                      "step())"
+                    : "not run: the model steps itself (a Co-Simulation "
+                      "FMU), so it has no outputs or derivatives at a "
+                      "state of mmd's choosing");
+            continue;
+        }
         switch (checks[k].need) {
         case NEED_SAMPLE:
             if (!c.sample_ok)
@@ -134,7 +153,7 @@ static void run_checks(const struct mmd_plugin *pl,
             break;
         }
         if (!missing && checks[k].need >= NEED_INSTANCE && !c.mem &&
-            mmd_plugin_check_sample(&c) < 0) {
+            checks[k].kind != STEPPING && mmd_plugin_check_sample(&c) < 0) {
             say(r, MMD_CHECK_FAIL, "could not set up the probes (out of "
                 "memory or no steady solver)");
             continue;
