@@ -256,7 +256,8 @@ $(BUILD)/tests/fmu/bicyclecs_%.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h h
 TESTFMU_SO := $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so $(BUILD)/tests/fmu/bicycle3.so \
               $(BUILD)/tests/fmu/once.so $(BUILD)/tests/fmu/bicyclecs.so \
               $(BUILD)/tests/fmu/bicyclecs_nostate.so $(BUILD)/tests/fmu/bicyclecs_fixed.so \
-              $(BUILD)/tests/fmu/bicyclecs_band.so
+              $(BUILD)/tests/fmu/bicyclecs_band.so $(BUILD)/tests/fmu/bicyclecs_crashband.so \
+              $(BUILD)/tests/fmu/bicyclecs_hangband.so
 $(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
             $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)

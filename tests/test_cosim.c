@@ -360,3 +360,49 @@ Test(cosim, plugin_check_runs_the_checks_that_apply_and_skips_the_rest)
     cr_expect(strstr(out, "SKIP  step             not run: the model is "
                           "integrated by mmd"), "%s", out);
 }
+
+/* A crash and a hang inside fmi2DoStep (sideslip in [2, 3] deg) cost
+ * their points only, as a plugin's do: the worker is replaced, the rest
+ * of each line converges, the run exits 4 after writing everything and
+ * names the call. */
+static void fault_band(const char *fmu, const char *opts,
+                       enum mmd_point_status want, const char *told)
+{
+    char out[8192], dir[512], err[1024], model[256];
+    struct mmd_diagram d;
+    size_t lost = 0;
+
+    snprintf(dir, sizeof dir, "%s/%s", scratch, fmu);
+    snprintf(model, sizeof model, FMU_DIR "%s.fmu", fmu);
+    cr_assert_eq(run(out, sizeof out, "diagram --model %s --steer -2:2:2 "
+                     "--beta 1:4:0.5 -j 2 --no-plot -q --min-converged 0.5 %s "
+                     "-o %s", model, opts, dir), 4, "%s", out);
+    cr_expect(strstr(out, told), "%s", out);
+    cr_assert_eq(mmd_diagram_read(&d, dir, err, sizeof err), 0, "%s", err);
+    for (size_t i = 0; i < d.n_steer; i++)
+        for (size_t j = 0; j < d.n_beta; j++) {
+            const struct mmd_point *p = mmd_diagram_at(&d, i, j);
+            double b = d.beta[j] * 180.0 / M_PI;
+            if (b > 2.0 + 1e-9 && b < 3.0 - 1e-9) {
+                cr_expect_eq(p->status, want, "beta %g: %s", b,
+                             mmd_point_status_name(p->status));
+                lost++;
+            } else if (b < 2.0 - 1e-9 || b > 3.0 + 1e-9) {
+                cr_expect(p->converged, "beta %g: %s", b,
+                          mmd_point_status_name(p->status));
+            }
+        }
+    cr_expect_eq(lost, d.n_steer);
+    mmd_diagram_free(&d);
+}
+
+Test(cosim, a_crash_in_do_step_costs_only_its_points)
+{
+    fault_band("cscrash", "", MMD_POINT_CRASHED_SIGSEGV,
+               "crashed in step (crashed:SIGSEGV)");
+}
+
+Test(cosim, a_hang_in_do_step_costs_only_its_points)
+{
+    fault_band("cshang", "--point-timeout 0.5", MMD_POINT_HUNG, "hung");
+}

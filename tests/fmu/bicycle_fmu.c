@@ -24,8 +24,9 @@
 #include <string.h>
 #ifdef ONCE
 #include <fcntl.h>
-#include <unistd.h>
 #endif
+#include <stdint.h>
+#include <unistd.h>
 
 #include "bicycle.h"
 #include "model/fmu/fmi2.h"
@@ -394,10 +395,18 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
         return fmi2Error;
     }
 #endif
-#ifdef BAND
+#if defined(BAND) || defined(CRASHBAND) || defined(HANGBAND)
     {
         double b = atan2(k->r[X0 + 1], k->r[X0]) * (180.0 / M_PI);
         if (b >= 2.0 && b <= 3.0) {
+#if defined(CRASHBAND)
+            /* NULL, which the compiler cannot see */
+            volatile int *nowhere = (volatile int *)(uintptr_t)(k->t * 0.0);
+            *nowhere = 1;
+#elif defined(HANGBAND)
+            for (;;)
+                sleep(1);
+#endif
             say(k, fmi2Discard, "sideslip %g deg inside the band", b);
             return fmi2Discard;
         }
