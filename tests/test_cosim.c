@@ -245,6 +245,20 @@ Test(cosim, what_a_co_simulation_model_cannot_do_is_refused_with_its_exit_code)
     cr_expect(strstr(out, "has no communication step"), "%s", out);
     cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cs.fmu "
                      "--comm-step 1 " SMALL " -o %s/a", scratch), 2, "%s", out);
+    /* a manoeuvre is integrated with the model's derivatives */
+    {
+        char ini[600];
+        FILE *f;
+        snprintf(ini, sizeof ini, "%s/step.ini", scratch);
+        cr_assert_not_null(f = fopen(ini, "w"));
+        fputs("[maneuver]\ntype = step_steer\n", f);
+        fclose(f);
+        cr_expect_eq(run(out, sizeof out, "maneuver %s --model " FMU_DIR
+                         "cs.fmu --no-plot -o %s/m", ini, scratch), 2, "%s",
+                     out);
+        cr_expect(strstr(out, "mmd maneuver needs a Model Exchange FMU or a "
+                              "plugin"), "%s", out);
+    }
     /* an ME-only binary behind a CoSimulation element */
     cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cosim.fmu "
                      SMALL " -o %s/a", scratch), 3, "%s", out);

@@ -33,6 +33,7 @@
 #include "maneuver/maneuver_out.h"
 #include "base/outdir.h"
 #include "maneuver/plot_maneuver.h"
+#include "model/call.h"
 #include "run/run.h"
 #include "analysis/ssab.h"
 #include "core/status.h"
@@ -447,6 +448,14 @@ int cmd_maneuver(int argc, char **argv)
     rc = mmd_run_prepare(&run, &opt);
     if (rc != MMD_EXIT_OK)
         return rc;
+    if (mmd_model_steps(run.inst[0].m)) {
+        /* the manoeuvre is integrated with the model's derivatives */
+        mmd_log(MMD_LOG_ERROR, "model %s steps itself (a Co-Simulation FMU): "
+                "mmd maneuver needs a Model Exchange FMU or a plugin today "
+                "(mmd diagram runs it)", run.inst[0].m->name);
+        mmd_run_free(&run);
+        return MMD_EXIT_CONFIG;
+    }
     if (mmd_maneuver_configure(&run.settings, run.inst[0].k.width, run.speed,
                                run.solver.rtol, &cfg, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
