@@ -241,6 +241,11 @@ $(BUILD)/tests/fmu/bicycle3.so: tests/fmu/bicycle_fmu3.c tests/fmu/bicycle.h hos
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DTOKEN='"{mmd-test-bicycle3-1}"' $< -o $@ -lm
 
+$(BUILD)/tests/fmu/bicycle3cs.so: tests/fmu/bicycle_fmu3.c tests/fmu/bicycle.h host/model/fmu/fmi3.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DCOSIM -DTOKEN='"{mmd-test-bicycle3-1}"' $< -o $@ -lm
+
 # Co-Simulation (and both interfaces): bicycle_fmu.c -DCOSIM, with the
 # variants without the FMU state, with a fixed step, with a Discard band.
 $(BUILD)/tests/fmu/bicyclecs.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/model/fmu/fmi2.h
@@ -257,7 +262,7 @@ TESTFMU_SO := $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so $(BU
               $(BUILD)/tests/fmu/once.so $(BUILD)/tests/fmu/bicyclecs.so \
               $(BUILD)/tests/fmu/bicyclecs_nostate.so $(BUILD)/tests/fmu/bicyclecs_fixed.so \
               $(BUILD)/tests/fmu/bicyclecs_band.so $(BUILD)/tests/fmu/bicyclecs_crashband.so \
-              $(BUILD)/tests/fmu/bicyclecs_hangband.so
+              $(BUILD)/tests/fmu/bicyclecs_hangband.so $(BUILD)/tests/fmu/bicycle3cs.so
 $(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
             $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)

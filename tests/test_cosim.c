@@ -210,6 +210,19 @@ Test(cosim, every_warm_start_and_a_10_ms_step_agree_with_the_native_plugin)
     mmd_diagram_free(&nat);
 }
 
+/* FMI 3.0 Co-Simulation: the same bicycle (bicycle_fmu3.c -DCOSIM). */
+Test(cosim, fmi3_co_simulation_agrees_with_the_native_plugin)
+{
+    struct mmd_diagram nat, d;
+
+    paper_grid(&nat, "native", TWIN);
+    paper_grid(&d, "cs3", FMU_DIR "cs3.fmu");
+    agree(&nat, &d, "FMI 3.0 Co-Simulation");
+    metrics_agree("native", "cs3");
+    mmd_diagram_free(&nat);
+    mmd_diagram_free(&d);
+}
+
 #define SMALL "--steer -4:4:1 --beta -4:4:0.5 -j 2 --no-plot -q"
 
 Test(cosim, what_a_co_simulation_model_cannot_do_is_refused_with_its_exit_code)

@@ -220,3 +220,100 @@ EXPORT fmi3Status fmi3GetContinuousStateDerivatives(fmi3Instance c,
     memcpy(dx, &k->r[DX0], nx * sizeof *dx);
     return fmi3OK;
 }
+
+#ifdef COSIM
+/* -DCOSIM: Co-Simulation too, the bicycle integrated by its own classical
+ * Runge-Kutta at a fixed internal step of 1 ms (a communication step that
+ * is not a multiple of it is cut into equal substeps below 1 ms), and the
+ * FMU state as a copy of the instance. */
+#define H_INTERNAL 1e-3
+
+EXPORT fmi3Instance fmi3InstantiateCoSimulation(
+    fmi3String name, fmi3String token, fmi3String resources, fmi3Boolean vis,
+    fmi3Boolean logging, fmi3Boolean event_mode, fmi3Boolean early,
+    const fmi3ValueReference req[], size_t nreq, fmi3InstanceEnvironment env,
+    fmi3LogMessageCallback log, fmi3IntermediateUpdateCallback update)
+{
+    (void)req;
+    (void)update;
+    if (event_mode || early || nreq)
+        return NULL;
+    return fmi3InstantiateModelExchange(name, token, resources, vis, logging,
+                                        env, log);
+}
+
+static int rhs(struct comp *k, const double *x, double *xd)
+{
+    double y[9];
+
+    return bike_eval(&k->r[P0], x, &k->r[IN0], y, xd);
+}
+
+EXPORT fmi3Status fmi3DoStep(fmi3Instance c, fmi3Float64 t, fmi3Float64 h,
+                             fmi3Boolean no_set_state, fmi3Boolean *event,
+                             fmi3Boolean *stop, fmi3Boolean *early,
+                             fmi3Float64 *last)
+{
+    struct comp *k = c;
+    double n = ceil(h / H_INTERNAL - 1e-9), dt;
+
+    (void)no_set_state;
+    *event = *stop = *early = false;
+    *last = t;
+    if (!(h > 0.0))
+        return fmi3Error;
+    dt = h / n;
+    for (long i = 0; i < (long)n; i++) {
+        double *x = &k->r[X0], k1[3], k2[3], k3[3], k4[3], xs[3];
+        int rc = rhs(k, x, k1);
+        for (int j = 0; j < 3 && rc == 0; j++)
+            xs[j] = x[j] + 0.5 * dt * k1[j];
+        if (rc == 0)
+            rc = rhs(k, xs, k2);
+        for (int j = 0; j < 3 && rc == 0; j++)
+            xs[j] = x[j] + 0.5 * dt * k2[j];
+        if (rc == 0)
+            rc = rhs(k, xs, k3);
+        for (int j = 0; j < 3 && rc == 0; j++)
+            xs[j] = x[j] + dt * k3[j];
+        if (rc == 0)
+            rc = rhs(k, xs, k4);
+        if (rc != 0) {
+            k->dirty = 1;
+            return rc < 0 ? fmi3Error : fmi3Discard;
+        }
+        for (int j = 0; j < 3; j++)
+            x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+    k->t = t + h;
+    *last = k->t;
+    k->dirty = 1;
+    return result(k);
+}
+
+EXPORT fmi3Status fmi3GetFMUState(fmi3Instance c, fmi3FMUState *state)
+{
+    if (!*state && !(*state = malloc(sizeof(struct comp))))
+        return fmi3Error;
+    memcpy(*state, c, sizeof(struct comp));
+    return fmi3OK;
+}
+
+EXPORT fmi3Status fmi3SetFMUState(fmi3Instance c, fmi3FMUState state)
+{
+    if (!state)
+        return fmi3Error;
+    memcpy(c, state, sizeof(struct comp));
+    return fmi3OK;
+}
+
+EXPORT fmi3Status fmi3FreeFMUState(fmi3Instance c, fmi3FMUState *state)
+{
+    (void)c;
+    if (state) {
+        free(*state);
+        *state = NULL;
+    }
+    return fmi3OK;
+}
+#endif

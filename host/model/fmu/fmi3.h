@@ -1,8 +1,9 @@
 /*
- * fmi3.h -- the C types and functions of FMI 3.0 Model Exchange that mmd's
- * FMU bridge uses, written for this project from the standard's text (FMI
- * 3.0 specification, section 2.2 "Application Programming Interface" and
- * chapter 3 "FMI for Model Exchange").
+ * fmi3.h -- the C types and functions of FMI 3.0 Model Exchange and
+ * Co-Simulation that mmd's FMU bridge uses, written for this project from
+ * the standard's text (FMI 3.0 specification, section 2.2 "Application
+ * Programming Interface", chapter 3 "FMI for Model Exchange" and chapter 4
+ * "FMI for Co-Simulation").
  *
  * A shared-library FMU exports the functions under these plain names; the
  * host looks each up with dlsym.  Only Float64, Int32 and Boolean values
@@ -80,5 +81,38 @@ typedef fmi3Status fmi3GetContinuousStateDerivativesTYPE(
     fmi3Instance instance, fmi3Float64 derivatives[], size_t nx);
 typedef fmi3Status fmi3GetContinuousStatesTYPE(fmi3Instance instance,
                                                fmi3Float64 x[], size_t nx);
+
+/* Co-Simulation (chapter 4 "FMI for Co-Simulation"), and the FMU state. */
+typedef void *fmi3FMUState;
+typedef void (*fmi3IntermediateUpdateCallback)(
+    fmi3InstanceEnvironment instanceEnvironment,
+    fmi3Float64 intermediateUpdateTime,
+    fmi3Boolean intermediateVariableSetRequested,
+    fmi3Boolean intermediateVariableGetAllowed,
+    fmi3Boolean intermediateStepFinished, fmi3Boolean canReturnEarly,
+    fmi3Boolean *earlyReturnRequested, fmi3Float64 *earlyReturnTime);
+typedef fmi3Instance fmi3InstantiateCoSimulationTYPE(
+    fmi3String instanceName, fmi3String instantiationToken,
+    fmi3String resourcePath, fmi3Boolean visible, fmi3Boolean loggingOn,
+    fmi3Boolean eventModeUsed, fmi3Boolean earlyReturnAllowed,
+    const fmi3ValueReference requiredIntermediateVariables[],
+    size_t nRequiredIntermediateVariables,
+    fmi3InstanceEnvironment instanceEnvironment,
+    fmi3LogMessageCallback logMessage,
+    fmi3IntermediateUpdateCallback intermediateUpdate);
+typedef fmi3Status fmi3DoStepTYPE(fmi3Instance instance,
+                                  fmi3Float64 currentCommunicationPoint,
+                                  fmi3Float64 communicationStepSize,
+                                  fmi3Boolean noSetFMUStatePriorToCurrentPoint,
+                                  fmi3Boolean *eventHandlingNeeded,
+                                  fmi3Boolean *terminateSimulation,
+                                  fmi3Boolean *earlyReturn,
+                                  fmi3Float64 *lastSuccessfulTime);
+typedef fmi3Status fmi3GetFMUStateTYPE(fmi3Instance instance,
+                                       fmi3FMUState *FMUState);
+typedef fmi3Status fmi3SetFMUStateTYPE(fmi3Instance instance,
+                                       fmi3FMUState FMUState);
+typedef fmi3Status fmi3FreeFMUStateTYPE(fmi3Instance instance,
+                                        fmi3FMUState *FMUState);
 
 #endif

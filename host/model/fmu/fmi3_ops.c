@@ -1,6 +1,8 @@
 /*
- * fmi3_ops.c -- FMI 3.0 Model Exchange behind struct mmd_fmi_ops
- * (fmi_ops.h).  Its status values are FMI 2.0's first five.
+ * fmi3_ops.c -- FMI 3.0 Model Exchange and Co-Simulation behind struct
+ * mmd_fmi_ops (fmi_ops.h).  Its status values are FMI 2.0's first five.
+ * Co-Simulation is instantiated without event mode and without early
+ * return, so after initialization the FMU is in step mode throughout.
  */
 #include "model/fmu/fmi_ops.h"
 
@@ -17,6 +19,11 @@
 struct mmd_fmi_binary {
     fmi3GetVersionTYPE *getVersion;
     fmi3InstantiateModelExchangeTYPE *instantiate;
+    fmi3InstantiateCoSimulationTYPE *instantiateCS;
+    fmi3DoStepTYPE *doStep;
+    fmi3GetFMUStateTYPE *getFMUState;
+    fmi3SetFMUStateTYPE *setFMUState;
+    fmi3FreeFMUStateTYPE *freeFMUState;
     fmi3FreeInstanceTYPE *freeInstance;
     fmi3EnterInitializationModeTYPE *enterInitializationMode;
     fmi3ExitInitializationModeTYPE *exitInitializationMode;
@@ -39,14 +46,7 @@ static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
     struct mmd_fmi_binary *b;
     const char *v;
 
-    (void)can_state;
     *out = NULL;
-    if (cosim) {
-        mmd_errf(why, whylen, "FMI 3.0 Co-Simulation is not supported: "
-                 "export the FMU for Model Exchange, or as FMI 2.0 "
-                 "Co-Simulation");
-        return -1;
-    }
     b = mmd_xcalloc(1, sizeof *b);
     if (!b) {
         mmd_nomem_printf(why, whylen, "out of memory");
@@ -55,9 +55,10 @@ static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
     const struct {
         const char *name;
         void **slot;
+        int need;   /* 0 both, 1 ME, 2 CS, 3 CS with the FMU state */
     } sym[] = {
         {"fmi3GetVersion", (void **)&b->getVersion},
-        {"fmi3InstantiateModelExchange", (void **)&b->instantiate},
+        {"fmi3InstantiateModelExchange", (void **)&b->instantiate, 1},
         {"fmi3FreeInstance", (void **)&b->freeInstance},
         {"fmi3EnterInitializationMode",
          (void **)&b->enterInitializationMode},
@@ -67,16 +68,27 @@ static int bind(struct mmd_fmi_binary **out, void *dl, const char *so,
         {"fmi3SetFloat64", (void **)&b->setFloat64},
         {"fmi3SetInt32", (void **)&b->setInt32},
         {"fmi3SetBoolean", (void **)&b->setBoolean},
-        {"fmi3UpdateDiscreteStates", (void **)&b->updateDiscreteStates},
+        {"fmi3UpdateDiscreteStates", (void **)&b->updateDiscreteStates, 1},
         {"fmi3EnterContinuousTimeMode",
-         (void **)&b->enterContinuousTimeMode},
-        {"fmi3SetTime", (void **)&b->setTime},
-        {"fmi3SetContinuousStates", (void **)&b->setContinuousStates},
-        {"fmi3GetContinuousStateDerivatives", (void **)&b->getDerivatives},
-        {"fmi3GetContinuousStates", (void **)&b->getContinuousStates},
+         (void **)&b->enterContinuousTimeMode, 1},
+        {"fmi3SetTime", (void **)&b->setTime, 1},
+        {"fmi3SetContinuousStates", (void **)&b->setContinuousStates, 1},
+        {"fmi3GetContinuousStateDerivatives", (void **)&b->getDerivatives, 1},
+        {"fmi3GetContinuousStates", (void **)&b->getContinuousStates, 1},
+        {"fmi3InstantiateCoSimulation", (void **)&b->instantiateCS, 2},
+        {"fmi3DoStep", (void **)&b->doStep, 2},
+        {"fmi3GetFMUState", (void **)&b->getFMUState, 3},
+        {"fmi3SetFMUState", (void **)&b->setFMUState, 3},
+        {"fmi3FreeFMUState", (void **)&b->freeFMUState, 3},
     };
 
     for (size_t i = 0; i < sizeof sym / sizeof sym[0]; i++) {
+        int need = sym[i].need == 0 ||
+                   (sym[i].need == 1 && !cosim) ||
+                   (sym[i].need == 2 && cosim) ||
+                   (sym[i].need == 3 && cosim && can_state);
+        if (!need)
+            continue;
         *sym[i].slot = dlsym(dl, sym[i].name);
         if (!*sym[i].slot) {
             mmd_errf(why, whylen, "%s does not export %s", so, sym[i].name);
@@ -120,13 +132,21 @@ static int instantiate(struct mmd_fmi_instance *in, const char *name,
                        const char *token, const char *resources,
                        int debug_logging)
 {
-    in->c = in->bin->instantiate(name, token, resources, false,
-                                 debug_logging != 0, in, logger);
+    if (in->cosim)
+        in->c = in->bin->instantiateCS(name, token, resources, false,
+                                       debug_logging != 0, false, false,
+                                       NULL, 0, in, logger, NULL);
+    else
+        in->c = in->bin->instantiate(name, token, resources, false,
+                                     debug_logging != 0, in, logger);
     return in->c ? 0 : -1;
 }
 
 static void free_instance(struct mmd_fmi_instance *in)
 {
+    if (in->c && in->state && in->bin->freeFMUState)
+        in->bin->freeFMUState(in->c, &in->state);
+    in->state = NULL;
     if (in->c)
         in->bin->freeInstance(in->c);
     in->c = NULL;
@@ -219,6 +239,30 @@ static fmi2Status set_boolean(struct mmd_fmi_instance *in, unsigned vr,
     return (fmi2Status)in->bin->setBoolean(in->c, &r, 1, &x, 1);
 }
 
+/* One step in step mode: an FMU that asks for event handling or to
+ * terminate, or returns early, has not taken the step mmd asked for. */
+static fmi2Status do_step(struct mmd_fmi_instance *in, double t, double h)
+{
+    fmi3Boolean event = false, stop = false, early = false;
+    fmi3Float64 last = t;
+    fmi3Status s = in->bin->doStep(in->c, t, h, false, &event, &stop,
+                                   &early, &last);
+
+    if (s <= fmi3Warning && (stop || early))
+        return fmi2Error;
+    return (fmi2Status)s;
+}
+
+static fmi2Status get_state(struct mmd_fmi_instance *in)
+{
+    return (fmi2Status)in->bin->getFMUState(in->c, &in->state);
+}
+
+static fmi2Status set_state(struct mmd_fmi_instance *in)
+{
+    return (fmi2Status)in->bin->setFMUState(in->c, in->state);
+}
+
 const struct mmd_fmi_ops mmd_fmi3_ops = {
     .major = 3,
     .prefix = "fmi3",
@@ -240,6 +284,9 @@ const struct mmd_fmi_ops mmd_fmi3_ops = {
         [MMD_FMI_GET_REALS] = "fmi3GetFloat64",
         [MMD_FMI_SET_INTEGER] = "fmi3SetInt32",
         [MMD_FMI_SET_BOOLEAN] = "fmi3SetBoolean",
+        [MMD_FMI_DO_STEP] = "fmi3DoStep",
+        [MMD_FMI_GET_STATE] = "fmi3GetFMUState",
+        [MMD_FMI_SET_STATE] = "fmi3SetFMUState",
     },
     .bind = bind,
     .unbind = unbind,
@@ -260,4 +307,7 @@ const struct mmd_fmi_ops mmd_fmi3_ops = {
     .get_reals = get_reals,
     .set_integer = set_integer,
     .set_boolean = set_boolean,
+    .do_step = do_step,
+    .get_state = get_state,
+    .set_state = set_state,
 };
