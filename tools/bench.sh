@@ -189,5 +189,46 @@ if [ -f "$twin" ] && [ -f "$B/tests/fmu/bicycle.fmu" ]; then
     printf "| %s | %.3f | %s | %s | %s |\n" "$(basename "$m")" "$best" "$ir" "$sw" "$rel"
   done
 fi
+# Co-Simulation: the same bicycle stepping itself (its own RK4 at 1 ms)
+# against its Model Exchange twin (one binary, --fmu-interface), on the
+# paper grid, -j 2, whole process (wall time and CPU of mmd and its
+# workers, best of BENCH_CS_RUNS, default 3), with the simulated time a
+# point took (mean of mmd.csv's sim_time_s) and the FMU's steps per point.
+# cs10: DefaultExperiment 10 ms; cskeep: warm starts from the kept FMU
+# state; csnostate: no FMU state functions.  The goal: CS with the FMU
+# state at most 5x the Model Exchange twin.
+if [ -f "$B/tests/fmu/dual.fmu" ] && [ -f "$B/tests/fmu/cs10.fmu" ]; then
+  XDG_CACHE_HOME=$out/cache
+  export XDG_CACHE_HOME
+  echo
+  echo "| bicycle as | whole process s | CPU s | vs ME twin (CPU) | simulated s/point | FMU steps/point |"
+  echo "|---|---|---|---|---|---|"
+  cpu_me=""
+  for spec in "me:$B/tests/fmu/dual.fmu --fmu-interface me" \
+              "cs10:$B/tests/fmu/cs10.fmu" "cs:$B/tests/fmu/cs.fmu" \
+              "csnostate:$B/tests/fmu/csnostate.fmu" "cskeep:$B/tests/fmu/cskeep.fmu"; do
+    name=${spec%%:*}
+    model=${spec#*:}
+    best=""; cpu=""
+    k=0
+    while [ "$k" -lt "${BENCH_CS_RUNS:-3}" ]; do
+      k=$((k + 1))
+      t0=$(date +%s.%N)
+      # shellcheck disable=SC2086
+      /usr/bin/time -o "$out/cs-time" -f "%U %S" "$MMD" diagram --model $model -j 2 \
+        --no-plot -q --min-converged 0 -o "$out/cs" >/dev/null 2>&1 || true
+      c=$(tail -n 1 "$out/cs-time" | awk '{ print $1 + $2 }')
+      t1=$(date +%s.%N)
+      min best "$(awk -v a="$t0" -v b="$t1" 'BEGIN { print b - a }')"
+      min cpu "$c"
+    done
+    [ -z "$cpu_me" ] && cpu_me=$cpu
+    awk -F, -v n="$name" -v w="$best" -v c="$cpu" -v m="$cpu_me" '
+      NR == 1 { for (i = 1; i <= NF; i++) { if ($i == "sim_time_s") s = i; if ($i == "rhs_evals") e = i }; next }
+      { st += $s; ev += $e; p++ }
+      END { printf "| %s | %.2f | %.2f | %.1fx | %.3f | %s |\n", n, w, c, c / m, st / p,
+                   n == "me" ? "(CVODE)" : sprintf("%.0f", ev / p) }' "$out/cs/mmd.csv"
+  done
+fi
 # Studies (mmd sweep): a case against its sweep, -j 2 against -j 1, MPI.
 BUILD="$B" tools/bench-study.sh
