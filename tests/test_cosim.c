@@ -433,3 +433,45 @@ Test(cosim, a_hang_in_do_step_costs_only_its_points)
 {
     fault_band("cshang", "--point-timeout 0.5", MMD_POINT_HUNG, "hung");
 }
+
+/* The communication step: the FMU's DefaultExperiment stepSize, or
+ * --comm-step; run.json records the one a run took, and the points
+ * converge to the native plugin's at either. */
+Test(cosim, the_communication_step_is_the_fmus_or_the_one_asked_for)
+{
+    static const struct {
+        const char *fmu, *opt, *want;
+    } c[] = {{"cs10", "", "\"comm_step_s\":\t0.01"},
+             {"cs", "", "\"comm_step_s\":\t0.001"},
+             {"cs10", "--comm-step 0.002", "\"comm_step_s\":\t0.002"}};
+    char out[8192], dir[512], err[1024], path[600], *json;
+    struct mmd_diagram d, nat;
+    long n;
+    FILE *f;
+
+    snprintf(dir, sizeof dir, "%s/stepnat", scratch);
+    cr_assert_eq(run(out, sizeof out, "diagram --model " TWIN " " SMALL
+                     " -o %s", dir), 0, "%s", out);
+    cr_assert_eq(mmd_diagram_read(&nat, dir, err, sizeof err), 0, "%s", err);
+    for (size_t i = 0; i < sizeof c / sizeof c[0]; i++) {
+        snprintf(dir, sizeof dir, "%s/step%zu", scratch, i);
+        cr_assert_eq(run(out, sizeof out, "diagram --model " FMU_DIR "%s.fmu "
+                         "%s " SMALL " -o %s", c[i].fmu, c[i].opt, dir), 0,
+                     "%s", out);
+        snprintf(path, sizeof path, "%s/run.json", dir);
+        cr_assert_not_null(f = fopen(path, "rb"));
+        fseek(f, 0, SEEK_END);
+        n = ftell(f);
+        rewind(f);
+        json = calloc(1, (size_t)n + 1);
+        cr_assert_eq(fread(json, 1, (size_t)n, f), (size_t)n);
+        fclose(f);
+        cr_expect(strstr(json, c[i].want), "%s %s: no %s in run.json",
+                  c[i].fmu, c[i].opt, c[i].want);
+        free(json);
+        cr_assert_eq(mmd_diagram_read(&d, dir, err, sizeof err), 0, "%s", err);
+        agree(&nat, &d, c[i].fmu);
+        mmd_diagram_free(&d);
+    }
+    mmd_diagram_free(&nat);
+}

@@ -72,6 +72,11 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     cJSON_AddNumberToObject(o, "t_max_s", run->solver.converge.t_max);
     cJSON_AddNumberToObject(o, "rtol", run->solver.rtol);
     cJSON_AddNumberToObject(o, "rtol_transient", run->solver.rtol_transient);
+    /* a model that steps itself: the communication step it ran at */
+    if (mmd_model_steps(mi->m))
+        cJSON_AddNumberToObject(o, "comm_step_s",
+                                mmd_stepping_comm_step(mi->m,
+                                                       run->solver.comm_step));
     if (d) {
         o = cJSON_AddObjectToObject(root, "grid");
         cJSON_AddItemToObject(o, "steer_deg", range_json(&run->steer_deg));

@@ -57,6 +57,7 @@ struct stepping {
     double *y;       /* outputs, guarded */
     double *y_end;   /* the outputs the step() call fills */
     double *Xkept;   /* n: X where the kept state was kept */
+    double *X0;      /* n: where the point's tries start */
     double u[MMD_NUM_INPUTS];
     double wl, h;
     int fixed;
@@ -173,7 +174,7 @@ static int stp_solve(void *ctx, const struct mmd_op *op, double *X,
     struct stepping *d = ctx;
     const struct mmd_instance *mi = d->mi;
     size_t n = mi->nx + CTRL_NUM_STATES;
-    double *X0 = mmd_xmalloc(n * sizeof *X0), h = d->h;
+    double *X0 = d->X0, h = d->h;
     int r = 0;
 
     d->c.speed = op->speed;
@@ -181,10 +182,6 @@ static int stp_solve(void *ctx, const struct mmd_op *op, double *X,
     d->c.steer = op->steer;
     pt->rhs_evals = pt->steps = 0;
     pt->sim_time = 0.0;
-    if (!X0) {
-        pt->status = MMD_POINT_MODEL_ERROR;
-        return -1;
-    }
     /* From a kept state, the loops start where they were at it too: the
      * neighbour's converged X, consistent with the FMU's state (an
      * extrapolated tether moment on the neighbour's state starts a
@@ -197,7 +194,6 @@ static int stp_solve(void *ctx, const struct mmd_op *op, double *X,
     }
     if (r != 1)
         memcpy(X, X0, n * sizeof *X);
-    free(X0);
     if (r != 1) {
         d->kept = 0;
         return -1;
@@ -221,6 +217,7 @@ static void stp_destroy(void *ctx)
     free(d->y);
     free(d->y_end);
     free(d->Xkept);
+    free(d->X0);
     free(d);
 }
 
@@ -258,7 +255,8 @@ int mmd_stepping_solver(struct mmd_instance *mi,
     d->y = mmd_outputs_alloc(mi->ny);
     d->y_end = mmd_outputs_alloc(mi->ny);
     d->Xkept = mmd_xcalloc(n, sizeof *d->Xkept);
-    if (!d->nom || !d->Xc || !d->y || !d->y_end || !d->Xkept)
+    d->X0 = mmd_xcalloc(n, sizeof *d->X0);
+    if (!d->nom || !d->Xc || !d->y || !d->y_end || !d->Xkept || !d->X0)
         goto oom;
     for (size_t i = 0; i < mi->nx; i++)
         d->nom[i] = mi->m->states[i].nominal;
