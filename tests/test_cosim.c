@@ -258,20 +258,6 @@ Test(cosim, what_a_co_simulation_model_cannot_do_is_refused_with_its_exit_code)
     cr_expect(strstr(out, "has no communication step"), "%s", out);
     cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cs.fmu "
                      "--comm-step 1 " SMALL " -o %s/a", scratch), 2, "%s", out);
-    /* a manoeuvre is integrated with the model's derivatives */
-    {
-        char ini[600];
-        FILE *f;
-        snprintf(ini, sizeof ini, "%s/step.ini", scratch);
-        cr_assert_not_null(f = fopen(ini, "w"));
-        fputs("[maneuver]\ntype = step_steer\n", f);
-        fclose(f);
-        cr_expect_eq(run(out, sizeof out, "maneuver %s --model " FMU_DIR
-                         "cs.fmu --no-plot -o %s/m", ini, scratch), 2, "%s",
-                     out);
-        cr_expect(strstr(out, "mmd maneuver needs a Model Exchange FMU or a "
-                              "plugin"), "%s", out);
-    }
     /* an ME-only binary behind a CoSimulation element */
     cr_expect_eq(run(out, sizeof out, "diagram --model " FMU_DIR "cosim.fmu "
                      SMALL " -o %s/a", scratch), 3, "%s", out);
@@ -474,4 +460,64 @@ Test(cosim, the_communication_step_is_the_fmus_or_the_one_asked_for)
         mmd_diagram_free(&d);
     }
     mmd_diagram_free(&nat);
+}
+
+/* A step-steer manoeuvre on the Co-Simulation bicycle follows the native
+ * plugin's: once the step has settled (t >= 1.5 s; the step is at 0.5 s)
+ * to 1e-4 g of AY and 1e-3 deg/s of yaw rate; during it, within what
+ * holding the steer over one 1 ms communication step costs. */
+Test(cosim, a_step_steer_maneuver_follows_the_native_one)
+{
+    char out[8192], ini[600], path[2][700], line[2][4096];
+    FILE *f[2];
+    double worst_late_ay = 0, worst_late_r = 0, worst_ay = 0;
+    size_t rows = 0;
+
+    snprintf(ini, sizeof ini, "%s/step.ini", scratch);
+    cr_assert_not_null(f[0] = fopen(ini, "w"));
+    fputs("[maneuver]\ntype = step_steer\n", f[0]);
+    fclose(f[0]);
+    cr_assert_eq(run(out, sizeof out, "maneuver %s --model " FMU_DIR "cs.fmu "
+                     "--no-plot -q -o %s/mcs", ini, scratch), 0, "%s", out);
+    cr_assert_eq(run(out, sizeof out, "maneuver %s --model " TWIN " --no-plot "
+                     "-q -o %s/mnat", ini, scratch), 0, "%s", out);
+    snprintf(path[0], sizeof path[0], "%s/mnat/trajectory.csv", scratch);
+    snprintf(path[1], sizeof path[1], "%s/mcs/trajectory.csv", scratch);
+    for (int k = 0; k < 2; k++) {
+        cr_assert_not_null(f[k] = fopen(path[k], "r"), "%s", path[k]);
+        cr_assert_not_null(fgets(line[k], sizeof line[k], f[k]));
+    }
+    /* t_s,x_m,y_m,heading_deg,vx_m_s,beta_deg,r_deg_s,delta_deg,
+     * handwheel_deg,ay_g,... */
+    cr_assert(strncmp(line[1], "t_s,x_m,y_m,heading_deg,vx_m_s,beta_deg,"
+                               "r_deg_s,delta_deg,handwheel_deg,ay_g,", 60) == 0,
+              "%s", line[1]);
+    while (fgets(line[0], sizeof line[0], f[0])) {
+        double v[2][10];
+        cr_assert_not_null(fgets(line[1], sizeof line[1], f[1]),
+                           "the Co-Simulation trajectory is shorter");
+        for (int k = 0; k < 2; k++) {
+            char *p = line[k];
+            for (int c = 0; c < 10; c++) {
+                v[k][c] = strtod(p, &p);
+                if (*p == ',')
+                    p++;
+            }
+        }
+        cr_expect_eq(v[0][0], v[1][0], "sample times %g and %g", v[0][0],
+                     v[1][0]);
+        worst_ay = fmax(worst_ay, fabs(v[0][9] - v[1][9]));
+        if (v[0][0] >= 1.5) {
+            worst_late_ay = fmax(worst_late_ay, fabs(v[0][9] - v[1][9]));
+            worst_late_r = fmax(worst_late_r, fabs(v[0][6] - v[1][6]));
+        }
+        rows++;
+    }
+    cr_expect_gt(rows, 100);
+    cr_expect_leq(worst_late_ay, 1e-4, "AY after the step: %g g", worst_late_ay);
+    cr_expect_leq(worst_late_r, 1e-3, "r after the step: %g deg/s",
+                  worst_late_r);
+    cr_expect_leq(worst_ay, 1e-2, "AY during the step: %g g", worst_ay);
+    fclose(f[0]);
+    fclose(f[1]);
 }

@@ -356,6 +356,10 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
     if (mmd_sweep_misconduct(d) > 0)
         mmd_log(MMD_LOG_WARNING, "boundaries from the grid only: the model "
                 "misbehaved in the MMD");
+    else if (mmd_model_steps(run->inst[0].m))
+        mmd_log(MMD_LOG_INFO, "boundaries from the grid: the dedicated "
+                "solves are the steady method's, which a model that steps "
+                "itself (a Co-Simulation FMU) cannot run");
     else if (mmd_dedicated_apply_isolated(run->sweep.isolate,
                                      run->sweep.point_timeout, &run->inst[0],
                                      &run->solver, d, &an, err,
@@ -448,20 +452,13 @@ int cmd_maneuver(int argc, char **argv)
     rc = mmd_run_prepare(&run, &opt);
     if (rc != MMD_EXIT_OK)
         return rc;
-    if (mmd_model_steps(run.inst[0].m)) {
-        /* the manoeuvre is integrated with the model's derivatives */
-        mmd_log(MMD_LOG_ERROR, "model %s steps itself (a Co-Simulation FMU): "
-                "mmd maneuver needs a Model Exchange FMU or a plugin today "
-                "(mmd diagram runs it)", run.inst[0].m->name);
-        mmd_run_free(&run);
-        return MMD_EXIT_CONFIG;
-    }
     if (mmd_maneuver_configure(&run.settings, run.inst[0].k.width, run.speed,
                                run.solver.rtol, &cfg, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_run_free(&run);
         return MMD_EXIT_CONFIG;
     }
+    cfg.comm_step = run.solver.comm_step;
     /* The whole set, DIR/mmd/ included, is written aside and switched in
      * together; an --mmd inside DIR is carried over into it. */
     rc = mmd_run_outdir_begin(&run, &od);

@@ -12,6 +12,7 @@
 #include <string.h>
 
 #include "solve/integrator.h"
+#include "solve/solver.h"
 #include "model/call.h"
 #include "core/scales.h"
 #include "base/mem.h"
@@ -131,6 +132,97 @@ static int record(struct mmd_integrator *in, struct mmd_instance *mi,
     return 0;
 }
 
+/* The sample at time t from the sampled outputs y, the inputs u held
+ * over the step that reached them, and the host states xh. */
+static void sample_of(const struct mmd_instance *mi, double t, double wl,
+                      const double *xh, const double *u, const double *y,
+                      struct mmd_sample *s)
+{
+    s->t = t;
+    s->x = xh[H_X];
+    s->y = xh[H_Y];
+    s->psi = xh[H_PSI];
+    s->vx = y[MMD_OUT_VX];
+    s->vy = y[MMD_OUT_VY];
+    s->r = y[MMD_OUT_R];
+    s->beta = atan2(s->vy, s->vx);
+    s->speed = hypot(s->vx, s->vy);
+    s->delta = u[MMD_IN_STEER];
+    s->handwheel = s->delta * mi->k.steering_ratio;
+    s->ay = y[MMD_OUT_AY];
+    s->cn = y[MMD_OUT_MZ_TIRE] / wl;
+    s->fy_front = y[MMD_OUT_FY_FRONT];
+    s->fy_rear = y[MMD_OUT_FY_REAR];
+    s->drive = u[MMD_IN_DRIVE];
+}
+
+/* The manoeuvre on a model that steps itself (a Co-Simulation FMU): the
+ * driver's inputs from the outputs sampled at each communication point,
+ * held over the step; the host states advance by the step (explicit
+ * Euler); a sample is recorded at the first communication point at or
+ * after each sample time. */
+static int run_stepping(struct mmd_instance *mi,
+                        const struct mmd_maneuver_config *c,
+                        struct law_ctx *l, struct mmd_trajectory *tr,
+                        double x_stop, double *X, char *err, size_t errlen)
+{
+    double h = mmd_stepping_comm_step(mi->m, c->comm_step);
+    double wl = mmd_moment_scale(&mi->k), t = -c->settle;
+    double u[MMD_NUM_INPUTS] = {0}, xh_dot[H_MAX] = {0}, *xh = X + mi->nx;
+    double *y = mmd_outputs_alloc(mi->ny), *y1 = mmd_outputs_alloc(mi->ny);
+    size_t nh = l->closed ? H_MAX : H_DELTA;
+    int rc = 0;
+
+    if (!y || !y1) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        rc = -1;
+        goto out;
+    }
+    if (mmd_model_step_start(mi, t, X, 0, y) != 0) {
+        snprintf(tr->failure, sizeof tr->failure,
+                 "model_error (step_start) at t = %.3f s", t);
+        rc = 1;
+        goto out;
+    }
+    law_inputs(l, t, xh, y, u);
+    for (long k = 0;; k++) {
+        double tk = (double)k * c->sample;
+        struct mmd_sample s;
+        if (tk > c->duration + 1e-9 * c->sample)
+            break;
+        while (t < tk - 1e-9 * h) {
+            int r;
+            law_inputs(l, t, xh, y, u);
+            law_derivs(l, t, xh, y, u, xh_dot);
+            if ((r = mmd_model_step(mi, h, u, X, y1)) != 0) {
+                snprintf(tr->failure, sizeof tr->failure, "%s at t = %.3f s",
+                         r > 0 ? "model_retries (step refused)"
+                         : r == MMD_MODEL_OVERWROTE ? "overwrote_outputs"
+                                                    : "model_error (step)",
+                         t);
+                rc = 1;
+                goto out;
+            }
+            for (size_t i = 0; i < nh; i++)
+                xh[i] += h * xh_dot[i];
+            memcpy(y, y1, mi->ny * sizeof *y);
+            t += h;
+        }
+        sample_of(mi, t, wl, xh, u, y, &s);
+        if (push(tr, &s) < 0) {
+            mmd_nomem_printf(err, errlen, "out of memory for the trajectory");
+            rc = -1;
+            break;
+        }
+        if (s.x >= x_stop)
+            break;
+    }
+out:
+    free(y);
+    free(y1);
+    return rc;
+}
+
 int mmd_maneuver_run(struct mmd_instance *mi,
                      const struct mmd_maneuver_config *c,
                      struct mmd_trajectory *tr, char *err, size_t errlen)
@@ -166,8 +258,10 @@ int mmd_maneuver_run(struct mmd_instance *mi,
     law.inputs = law_inputs;
     law.derivs = law_derivs;
 
-    in = mmd_integrator_create(mi, &law, c->rtol, err, errlen);
-    if (!in)
+    in = mmd_model_steps(mi->m)
+             ? NULL
+             : mmd_integrator_create(mi, &law, c->rtol, err, errlen);
+    if (!in && !mmd_model_steps(mi->m))
         return -1;
     X = mmd_xcalloc(mi->nx + H_MAX, sizeof *X);
     y = mmd_xcalloc(mi->ny, sizeof *y);
@@ -187,6 +281,10 @@ int mmd_maneuver_run(struct mmd_instance *mi,
         X[mi->nx + H_X] = -c->run_in - c->speed * c->settle;
         X[mi->nx + H_Y] = mmd_course_path(&c->course, X[mi->nx + H_X], NULL);
         x_stop = c->course.x_end + c->run_out;
+    }
+    if (!in) {
+        rc = run_stepping(mi, c, &l, tr, x_stop, X, err, errlen);
+        goto done;
     }
     if (mmd_integrator_reset(in, t, X, 0, 0.0) < 0) {
         snprintf(err, errlen, "cannot start the integrator");

@@ -44,6 +44,8 @@ struct mmd_maneuver_config {
     double sample;          /* output interval, s                        */
     double settle;          /* unrecorded straight run before t = 0, s   */
     double rtol;            /* integrator relative tolerance             */
+    double comm_step;       /* a model that steps itself: its step, s
+                               (0: its own, mmd_stepping_comm_step)      */
     /* open loop */
     double handwheel;       /* amplitude, rad (steering wheel)           */
     double start;           /* s                                         */
