@@ -35,6 +35,7 @@
 #include "maneuver/maneuver_out.h"
 #include "base/outdir.h"
 #include "maneuver/plot_maneuver.h"
+#include "model/call.h"
 #include "run/run.h"
 #include "analysis/ssab.h"
 #include "core/status.h"
@@ -367,6 +368,10 @@ static int simulate(struct mmd_run *run, struct mmd_maneuver_config *cfg,
     if (mmd_sweep_misconduct(d) > 0)
         mmd_log(MMD_LOG_WARNING, "boundaries from the grid only: the model "
                 "misbehaved in the MMD");
+    else if (mmd_model_steps(run->inst[0].m))
+        mmd_log(MMD_LOG_INFO, "boundaries from the grid: the dedicated "
+                "solves are the steady method's, which a model that steps "
+                "itself (a Co-Simulation FMU) cannot run");
     else if (mmd_dedicated_apply_isolated(run->sweep.isolate,
                                      run->sweep.point_timeout, &run->inst[0],
                                      &run->solver, d, &an, err,
@@ -468,6 +473,7 @@ int cmd_maneuver(int argc, char **argv)
         mmd_run_free(&run);
         return MMD_EXIT_CONFIG;
     }
+    cfg.comm_step = run.solver.comm_step;
     /* The whole set, DIR/mmd/ included, is written aside and switched in
      * together; an --mmd inside DIR is carried over into it. */
     rc = mmd_run_outdir_begin(&run, &od);

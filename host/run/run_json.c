@@ -119,6 +119,10 @@ int mmd_run_write_json(const struct mmd_run *run, const char *method,
     mmd_json_num(o, "t_max_s", run->solver.converge.t_max);
     mmd_json_num(o, "rtol", run->solver.rtol);
     mmd_json_num(o, "rtol_transient", run->solver.rtol_transient);
+    /* a model that steps itself: the communication step it ran at */
+    if (mmd_model_steps(mi->m))
+        mmd_json_num(o, "comm_step_s",
+                     mmd_stepping_comm_step(mi->m, run->solver.comm_step));
     if (d) {
         o = cJSON_AddObjectToObject(root, "grid");
         cJSON_AddItemToObject(o, "steer_deg", range_json(&run->steer_deg));
