@@ -559,18 +559,17 @@ Test(fmu, expression_numbers_are_decimal)
                                why, sizeof why), -1);
 }
 
-/* tests/fmu/bicycle.xml with `from` replaced by `to`, read: 0 or -1 with
+/* tests/fmu/`xml` through the sed expression `expr`, read: 0 or -1 with
  * the message in why. */
-static int md_with(const char *from, const char *to, char *why, size_t len)
+static int md_sed(const char *xml, const char *expr, char *why, size_t len)
 {
-    char cmd[512], path[] = "/tmp/mmd-md-XXXXXX";
+    char cmd[1024], path[] = "/tmp/mmd-md-XXXXXX";
     struct mmd_fmu_md md;
     int fd = mkstemp(path), rc;
 
     cr_assert(fd >= 0);
     close(fd);
-    snprintf(cmd, sizeof cmd, "sed 's/%s/%s/' tests/fmu/bicycle.xml > %s",
-             from, to, path);
+    snprintf(cmd, sizeof cmd, "sed '%s' tests/fmu/%s > %s", expr, xml, path);
     cr_assert_eq(system(cmd), 0);
     memset(&md, 0, sizeof md);
     rc = mmd_fmu_md_read(&md, path, why, len);
@@ -578,6 +577,15 @@ static int md_with(const char *from, const char *to, char *why, size_t len)
         mmd_fmu_md_free(&md);
     unlink(path);
     return rc;
+}
+
+/* tests/fmu/bicycle.xml with `from` replaced by `to`, read. */
+static int md_with(const char *from, const char *to, char *why, size_t len)
+{
+    char expr[512];
+
+    snprintf(expr, sizeof expr, "s/%s/%s/", from, to);
+    return md_sed("bicycle.xml", expr, why, len);
 }
 
 /* Value references and dependencies are decimal integers of 32 bits. */
@@ -595,9 +603,118 @@ Test(fmu, model_description_integers_are_decimal)
     cr_expect(strstr(why, "no valid valueReference"), "%s", why);
     cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"11x\"", why,
                          sizeof why), -1);
-    cr_expect(strstr(why, "names no variable"), "%s", why);
+    cr_expect(strstr(why, "is not a list of unsigned integers"), "%s", why);
     cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\" 11  12 \"",
                          why, sizeof why), 0, "%s", why);
+}
+
+/* A dependency list is unsigned integers separated by blanks (spaces,
+ * tabs, line ends), nothing else: "11+11" once overran the list. */
+Test(fmu, dependencies_are_blank_separated_unsigned_integers)
+{
+    char why[512];
+
+    cr_expect_eq(md_with("dependencies=\"11\"",
+                         "dependencies=\"11+11+11+11+11+11+11+11\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "is not a list of unsigned integers separated by "
+                          "blanks"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"+11\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "is not a list of unsigned integers"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"11,12\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "is not a list of unsigned integers"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"99\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "names no variable (99)"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"11\t12\"",
+                         why, sizeof why), 0, "%s", why);
+}
+
+/* A value reference, index or derivative is an unsigned 32-bit integer:
+ * "1e300" was once taken as 0 and "10.5" as 10. */
+Test(fmu, value_references_are_integers_in_range)
+{
+    char why[512];
+
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/valueReference=\"16\"/valueReference=\"1e300\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "'steer': no valid valueReference: \"1e300\" is "
+                          "not an unsigned 32-bit integer"), "%s", why);
+    cr_expect_eq(md_with("valueReference=\"16\"", "valueReference=\"10.5\"",
+                         why, sizeof why), -1);
+    cr_expect(strstr(why, "\"10.5\" is not an unsigned 32-bit integer"), "%s",
+              why);
+    cr_expect_eq(md_with("valueReference=\"16\"", "valueReference=\"-1\"",
+                         why, sizeof why), -1);
+    cr_expect(strstr(why, "no valid valueReference"), "%s", why);
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/<Output valueReference=\"10\"/<Output "
+                        "valueReference=\"1e300\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "an output in <ModelStructure> names no variable"),
+              "%s", why);
+    cr_expect_eq(md_with("<Unknown index=\"11\"", "<Unknown index=\"11.5\"",
+                         why, sizeof why), -1);
+    cr_expect(strstr(why, "names no variable"), "%s", why);
+}
+
+/* References are unique (FMI 3.0), or per base type with no input among
+ * aliases (FMI 2.0); the message names the two variables. */
+Test(fmu, shared_value_references_are_named)
+{
+    char why[512];
+
+    /* the input steer given the output vx's reference */
+    cr_expect_eq(md_with("name=\"steer\" valueReference=\"16\"",
+                         "name=\"steer\" valueReference=\"10\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "variables 'vx' and 'steer' share valueReference "
+                          "10, and steer is an input"), "%s", why);
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/name=\"steer\" valueReference=\"16\"/name=\"steer\""
+                        " valueReference=\"10\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "variables 'vx' and 'steer' share valueReference 10"),
+              "%s", why);
+    /* every reference 0: told as that, not as a dependency problem */
+    cr_expect_eq(md_sed("bicycle.xml",
+                        "s/valueReference=\"[0-9]*\"/valueReference=\"0\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "share valueReference 0"), "%s", why);
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/valueReference=\"[0-9]*\"/valueReference=\"0\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "share valueReference 0"), "%s", why);
+    /* FMI 2.0: references are per type, aliases of one type are fine */
+    cr_expect_eq(md_with("name=\"fy_rear\" valueReference=\"23\"",
+                         "name=\"fy_rear\" valueReference=\"22\"", why,
+                         sizeof why), 0, "%s", why);
+}
+
+/* An attribute beyond the XML reader's limit is told as that, not as the
+ * error that follows from it. */
+Test(fmu, an_attribute_too_long_is_told_by_its_size)
+{
+    char path[] = "/tmp/mmd-md-XXXXXX", why[512], x[1024];
+    struct mmd_fmu_md md;
+    int fd = mkstemp(path);
+    FILE *f = fdopen(fd, "w");
+
+    cr_assert(f);
+    fputs("<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" "
+          "guid=\"x\" description=\"", f);
+    memset(x, 'x', sizeof x);
+    for (int i = 0; i < 20 << 10; i++) /* 20 MiB */
+        cr_assert_eq(fwrite(x, 1, sizeof x, f), sizeof x);
+    fputs("\"/>\n", f);
+    cr_assert_eq(fclose(f), 0);
+    cr_expect_eq(mmd_fmu_md_read(&md, path, why, sizeof why), -1);
+    unlink(path);
+    cr_expect(strstr(why, "a value longer than 10000000 bytes"), "%s", why);
+    cr_expect(!strstr(why, "Extra content"), "%s", why);
 }
 
 /* `mmd plugin check` finds nothing wrong with the FMUs through the bridge

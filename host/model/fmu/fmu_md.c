@@ -10,6 +10,7 @@
 #include <errno.h>
 #include <float.h>
 #include <libxml/parser.h>
+#include <libxml/parserInternals.h>
 #include <libxml/xmlmemory.h>
 #include <libxml/tree.h>
 #include <math.h>
@@ -71,6 +72,21 @@ static double attr_num(const xmlNode *n, const char *name, double dflt,
     return x;
 }
 
+/* An unsigned 32-bit integer attribute (a value reference or an index):
+ * 1 and *x set, 0 if absent, -1 if present but not such an integer. */
+static int attr_u32(const xmlNode *n, const char *name, long *x)
+{
+    char *v = attr(n, name);
+    int rc = !v ? 0
+             : v[0] >= '0' && v[0] <= '9' &&
+                     mmd_num_parse_long(v, 0, MMD_NUM_U32_MAX, x) == 0
+                 ? 1
+                 : -1;
+
+    free(v);
+    return rc;
+}
+
 static int parse_causality(const char *s)
 {
     /* FMI 3.0: a structural parameter sizes arrays; mmd does not set it */
@@ -127,16 +143,22 @@ static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
     v->description = attr(sv, "description");
     v->causality = parse_causality(c);
     v->variability = parse_variability(vb);
-    if (vr && mmd_num_parse_long(vr, 0, MMD_NUM_U32_MAX, &x) == 0)
-        v->vr = (unsigned)x;
     free(c);
     free(vb);
-    free(vr);
-    if (!v->name || x < 0) {
-        mmd_errf(err, errlen, "ScalarVariable %zu has %s", k,
-             !v->name ? "no name" : "no valid valueReference");
+    if (!v->name || attr_u32(sv, "valueReference", &x) <= 0) {
+        if (!v->name || !vr)
+            mmd_errf(err, errlen, "ScalarVariable %zu has %s", k,
+                     !v->name ? "no name" : "no valueReference");
+        else
+            mmd_errf(err, errlen, "variable '%s': no valid valueReference: "
+                                  "\"%.40s\" is not an unsigned 32-bit "
+                                  "integer",
+                     v->name, vr);
+        free(vr);
         return -1;
     }
+    free(vr);
+    v->vr = (unsigned)x;
     if (v->causality < 0 || v->variability < 0) {
         mmd_errf(err, errlen, "variable '%s': unknown %s", v->name,
              v->causality < 0 ? "causality" : "variability");
@@ -179,14 +201,15 @@ static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
         v->max = attr_num(t, "max", DBL_MAX, &ok);
     }
     if (v->type == MMD_FMU_REAL) {
-        double d = attr_num(t, "derivative", -1.0, &ok);
+        long d = 0;
+        int has = attr_u32(t, "derivative", &d);
         v->nominal = fabs(attr_num(t, "nominal", 1.0, &ok));
         if (!(v->nominal > 0))
             v->nominal = 1.0;
-        v->has_deriv = d != -1.0;
-        if (v->has_deriv && !(d >= 0 && d == floor(d) && d < 4294967296.0))
+        v->has_deriv = has != 0;
+        if (has < 0)
             ok = 0;
-        v->deriv_ref = v->has_deriv && ok ? (unsigned long)d : 0;
+        v->deriv_ref = has > 0 ? (unsigned long)d : 0;
         /* FMI 2.0 names the state by its 1-based index, FMI 3.0 by its
          * value reference (resolved once all variables are read) */
         v->derivative = v->has_deriv && !v3 ? (size_t)v->deriv_ref : 0;
@@ -218,6 +241,64 @@ static long find_vr(const struct mmd_fmu_md *md, unsigned long vr)
     return -1;
 }
 
+struct vr_key {
+    unsigned long vr;
+    int type;
+    size_t i;
+};
+
+/* By value reference, then by type (FMI 2.0's aliases share both). */
+static int by_vr(const void *a, const void *b)
+{
+    const struct vr_key *x = a, *y = b;
+
+    if (x->vr != y->vr)
+        return x->vr < y->vr ? -1 : 1;
+    if (x->type != y->type)
+        return x->type < y->type ? -1 : 1;
+    return x->i < y->i ? -1 : x->i > y->i;
+}
+
+/* Value references are unique: FMI 3.0 gives every variable its own; in
+ * FMI 2.0 they are unique per base type, variables of one type that share
+ * one being aliases of each other, which an input may not be (setting it
+ * would set the other). */
+static int unique_vrs(const struct mmd_fmu_md *md, char *err, size_t errlen)
+{
+    struct vr_key *ix = mmd_xcalloc(md->nv ? md->nv : 1, sizeof *ix);
+    int rc = 0;
+
+    if (!ix) {
+        mmd_errf(err, errlen, "out of memory");
+        return -1;
+    }
+    for (size_t i = 0; i < md->nv; i++)
+        ix[i] = (struct vr_key){md->v[i].vr, md->v[i].type, i};
+    qsort(ix, md->nv, sizeof *ix, by_vr);
+    for (size_t i = 1; i < md->nv && rc == 0; i++) {
+        const struct mmd_fmu_var *a = &md->v[ix[i - 1].i], *b = &md->v[ix[i].i];
+        if (a->vr != b->vr || (md->fmi_major == 2 && a->type != b->type))
+            continue;
+        if (md->fmi_major == 3) {
+            mmd_errf(err, errlen, "variables '%s' and '%s' share "
+                                  "valueReference %u: refused (FMI 3.0 "
+                                  "gives each variable its own)",
+                     a->name, b->name, a->vr);
+            rc = -1;
+        } else if (a->causality == MMD_FMU_INPUT ||
+                   b->causality == MMD_FMU_INPUT) {
+            mmd_errf(err, errlen, "variables '%s' and '%s' share "
+                                  "valueReference %u, and %s is an input: "
+                                  "refused (an input has no alias)",
+                     a->name, b->name, a->vr,
+                     a->causality == MMD_FMU_INPUT ? a->name : b->name);
+            rc = -1;
+        }
+    }
+    free(ix);
+    return rc;
+}
+
 static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
                      size_t errlen)
 {
@@ -246,6 +327,8 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
                          errlen) < 0)
                 return -1;
         }
+    if (unique_vrs(md, err, errlen) < 0)
+        return -1;
     for (size_t i = 0; v3 && i < md->nv; i++)
         if (md->v[i].has_deriv) {
             long s = find_vr(md, md->v[i].deriv_ref);
@@ -269,8 +352,15 @@ static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     return 0;
 }
 
+/* XML's blanks, the separators of a list attribute. */
+static int is_blank(char c)
+{
+    return c == ' ' || c == '\t' || c == '\n' || c == '\r';
+}
+
 /* The dependencies attribute of an output's <ModelStructure> entry: 1-based
- * indices (FMI 2.0) or value references (FMI 3.0), blank-separated. */
+ * indices (FMI 2.0) or value references (FMI 3.0), a list of unsigned
+ * decimal integers separated by blanks; any other byte is refused. */
 static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
                      char *err, size_t errlen)
 {
@@ -282,7 +372,7 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
     if (!d)
         return 0; /* undeclared: may depend on anything */
     for (p = d; *p; p++)
-        n += *p != ' ' && (p == d || p[-1] == ' ');
+        n += !is_blank(*p) && (p == d || is_blank(p[-1]));
     v->deps = mmd_xcalloc(n + 1, sizeof *v->deps);
     if (!v->deps) {
         free(d);
@@ -292,17 +382,27 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
     v->has_deps = 1;
     for (p = d;; p = end) {
         long x = 0, j = -1;
-        while (*p == ' ' || *p == '\t' || *p == '\n')
+        while (is_blank(*p))
             p++;
         if (!*p)
             break;
-        if ((end = mmd_num_scan_long(p, 0, MMD_NUM_U32_MAX, &x)))
-            j = md->fmi_major == 3 ? find_vr(md, (unsigned long)x)
-                : x >= 1 && (size_t)x <= md->nv ? x - 1 : -1;
-        if (!end || j < 0) {
-            mmd_errf(err, errlen, "output '%s': dependencies=\"%s\" names no "
-                              "variable",
+        end = *p >= '0' && *p <= '9'
+                  ? mmd_num_scan_long(p, 0, MMD_NUM_U32_MAX, &x)
+                  : NULL;
+        if (!end || (*end && !is_blank(*end))) {
+            mmd_errf(err, errlen, "output '%s': dependencies=\"%.200s\" is not "
+                              "a list of unsigned integers separated by "
+                              "blanks",
                  v->name, d);
+            free(d);
+            return -1;
+        }
+        j = md->fmi_major == 3 ? find_vr(md, (unsigned long)x)
+            : x >= 1 && (size_t)x <= md->nv ? x - 1 : -1;
+        if (j < 0) {
+            mmd_errf(err, errlen, "output '%s': dependencies=\"%.200s\" names "
+                              "no variable (%ld)",
+                 v->name, d, x);
             free(d);
             return -1;
         }
@@ -320,14 +420,13 @@ static int read_outputs(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
     const xmlNode *outs = md->fmi_major == 3 ? ms : child(ms, "Outputs");
 
     for (const xmlNode *c = outs ? outs->children : NULL; c; c = c->next) {
-        int ok = 1;
-        long k;
+        long k, r = 0;
         if (md->fmi_major == 3 && is(c, "Output")) {
-            double r = attr_num(c, "valueReference", -1.0, &ok);
-            k = ok && r >= 0 ? find_vr(md, (unsigned long)r) : -1;
+            k = attr_u32(c, "valueReference", &r) > 0
+                    ? find_vr(md, (unsigned long)r) : -1;
         } else if (md->fmi_major == 2 && is(c, "Unknown")) {
-            double i = attr_num(c, "index", 0.0, &ok);
-            k = ok && i >= 1 && i <= (double)md->nv ? (long)i - 1 : -1;
+            k = attr_u32(c, "index", &r) > 0 && r >= 1 && (size_t)r <= md->nv
+                    ? r - 1 : -1;
         } else {
             continue;
         }
@@ -361,17 +460,15 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
         return -1;
     }
     for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
-        int ok = 1;
-        double r;
-        long k;
+        long r = -1, k;
         if (!is(c, "ContinuousStateDerivative"))
             continue;
-        r = attr_num(c, "valueReference", -1.0, &ok);
-        k = ok && r >= 0 ? find_vr(md, (unsigned long)r) : -1;
+        k = attr_u32(c, "valueReference", &r) > 0
+                ? find_vr(md, (unsigned long)r) : -1;
         if (k < 0 || md->v[k].derivative == 0 ||
             md->v[k].type != MMD_FMU_REAL ||
             md->v[md->v[k].derivative - 1].type != MMD_FMU_REAL) {
-            mmd_errf(err, errlen, "<ContinuousStateDerivative valueReference=\"%g\">"
+            mmd_errf(err, errlen, "<ContinuousStateDerivative valueReference=\"%ld\">"
                               " names no scalar Float64 derivative of a "
                               "scalar Float64 state",
                  r);
@@ -406,14 +503,12 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
         return -1;
     }
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next) {
-        int ok = 1;
-        double k;
+        long k = 0;
         if (!is(c, "Unknown"))
             continue;
-        k = attr_num(c, "index", 0.0, &ok);
-        if (!ok || k < 1 || k > (double)md->nv || k != floor(k) ||
+        if (attr_u32(c, "index", &k) <= 0 || k < 1 || (size_t)k > md->nv ||
             md->v[(size_t)k - 1].derivative == 0) {
-            mmd_errf(err, errlen, "<Derivatives><Unknown index> %g names no "
+            mmd_errf(err, errlen, "<Derivatives><Unknown index> %ld names no "
                               "variable with a derivative attribute",
                  k);
             return -1;
@@ -517,6 +612,26 @@ static void xml_mem_setup(void)
     xmlMemSetup(free, mmd_xmalloc, mmd_xrealloc, mmd_xstrdup);
 }
 
+/* The parser's first error: later ones follow from it ("Extra content at
+ * the end of the document" after an attribute too long to read). */
+struct first_error {
+    int seen, line, code;
+    char message[200];
+};
+
+static void keep_first_error(void *ctx, xmlErrorPtr e)
+{
+    struct first_error *f = ((xmlParserCtxtPtr)ctx)->_private;
+
+    if (!f || f->seen++ || !e)
+        return;
+    f->line = e->line;
+    f->code = e->code;
+    snprintf(f->message, sizeof f->message, "%s",
+             e->message ? e->message : "unknown");
+    f->message[strcspn(f->message, "\n")] = '\0';
+}
+
 int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
                     size_t errlen)
 {
@@ -526,6 +641,8 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
     xmlDocPtr doc;
     int rc;
 
+    struct first_error first = {0};
+
     memset(md, 0, sizeof *md);
     pthread_once(&xml_mem_once, xml_mem_setup);
     ctxt = xmlNewParserCtxt();
@@ -533,6 +650,8 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
         mmd_nomem_printf(err, errlen, "out of memory reading %s", path);
         return -1;
     }
+    ctxt->_private = &first;
+    ctxt->sax->serror = keep_first_error;
     /* No XML_PARSE_NOENT, XML_PARSE_DTDLOAD or XML_PARSE_DTDATTR: entities
      * stay unexpanded and no external subset is fetched. */
     /* Read whole through the host's reader (bounded, regular files only,
@@ -562,6 +681,17 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
         if (mmd_nomem_seen() || (e && e->code == XML_ERR_NO_MEMORY))
             mmd_nomem_printf(err, errlen, "out of memory reading "
                                           "modelDescription.xml");
+        else if (first.seen && strstr(first.message, "length too long"))
+            mmd_errf(err, errlen,
+                     "modelDescription.xml is not well-formed XML (line %d: "
+                     "a value longer than %d bytes, the XML reader's limit: "
+                     "%s)",
+                     first.line, XML_MAX_TEXT_LENGTH, first.message);
+        else if (first.seen)
+            mmd_errf(err, errlen,
+                     "modelDescription.xml is not well-formed XML (line %d: "
+                     "%s)",
+                     first.line, first.message);
         else
             mmd_errf(err, errlen,
                  "modelDescription.xml is not well-formed XML (line %d: %s)",
