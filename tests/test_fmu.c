@@ -516,6 +516,39 @@ Test(fmu, mapping_errors_name_file_and_line)
     bad_map("psidot = -r", "psidot = -yaw", "unknown name 'yaw'", 1);
 }
 
+/* A coefficient or constant is finite: 1e200 * 1e200 was once taken, and
+ * every point then failed with nothing naming the line. */
+Test(fmu, mapping_coefficients_are_finite)
+{
+    bad_map("T_RR = 0.5 * drive", "T_RR = 1e200 * 1e200 * drive",
+            "a coefficient beyond the largest number", 1);
+    bad_map("T_RR = 0.5 * drive", "T_RR = 0.5 * drive + 1e308 + 1e308",
+            "a constant beyond the largest number", 1);
+}
+
+/* Stack bytes left as an earlier call wrote them. */
+static __attribute__((noinline)) void dirty_stack(void)
+{
+    volatile unsigned char junk[1 << 20];
+
+    for (size_t i = 0; i < sizeof junk; i++)
+        junk[i] = 0x5a;
+}
+
+/* A mapping file that does not resolve is refused with its name, and
+ * nothing is freed that was never set up (realpath fails after writing
+ * part of its buffer). */
+Test(fmu, a_missing_mapping_file_is_refused)
+{
+    struct mmd_plugin pl;
+
+    dirty_stack();
+    cr_assert_eq(mmd_plugin_open(&pl, "/nonexistent/mmd/x.ini", err,
+                                 sizeof err), -1);
+    cr_expect(strstr(err, "/nonexistent/mmd/x.ini: cannot open: No such "
+                          "file or directory"), "%s", err);
+}
+
 Test(fmu, expressions)
 {
     static const char *const w[] = {"steer", "mz_ext", "drive"};

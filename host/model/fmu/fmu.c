@@ -154,7 +154,7 @@ static int real_file(const char *in, char *out, char *err, size_t errlen)
 int mmd_fmu_open(struct mmd_fmu **out, const char *path,
                  const struct mmd_model **model, char *err, size_t errlen)
 {
-    struct mmd_fmu_map map, *mp = NULL;
+    struct mmd_fmu_map map = {0}, *mp = NULL;
     struct mmd_fmu *f = mmd_xcalloc(1, sizeof *f);
 
     *out = NULL;
@@ -166,8 +166,9 @@ int mmd_fmu_open(struct mmd_fmu **out, const char *path,
     if (ends_with(path, ".ini")) {
         if (real_file(path, f->map_path, err, errlen) < 0 ||
             mmd_fmu_map_read(&map, f->map_path, err, errlen) < 0) {
-            if (f->map_path[0])
-                mmd_fmu_map_free(&map);
+            /* zeroed, or as far as mmd_fmu_map_read got: freed alike
+             * (realpath may have written map_path before failing) */
+            mmd_fmu_map_free(&map);
             mmd_fmu_close(f);
             return -1;
         }

@@ -9,6 +9,7 @@
 
 #include <ctype.h>
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -101,6 +102,12 @@ int mmd_map_expr_parse(struct mmd_map_expr *e, const char *text,
             } else {
                 c *= num;
             }
+            if (!isfinite(c)) {
+                snprintf(err, errlen, "a coefficient beyond the largest "
+                                      "number (%g) at '%.40s'",
+                         DBL_MAX, skip(text));
+                return -1;
+            }
             p = skip(q);
             if (*p != '*' && *p != '/')
                 break;
@@ -122,6 +129,12 @@ int mmd_map_expr_parse(struct mmd_map_expr *e, const char *text,
             e->ref[e->n++] = ref;
         } else {
             e->offset += c;
+            if (!isfinite(e->offset)) {
+                snprintf(err, errlen, "a constant beyond the largest number "
+                                      "(%g) at '%.40s'",
+                         DBL_MAX, skip(text));
+                return -1;
+            }
         }
         if (!*p)
             return 0;
