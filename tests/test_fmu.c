@@ -15,6 +15,8 @@
 #include <criterion/criterion.h>
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -242,6 +244,12 @@ Test(fmu, hostile_archives_are_refused_before_anything_is_written)
     refused(FMU_DIR "drive.fmu", "has a drive letter");
     refused(FMU_DIR "symlink.fmu", "'resources' is a symbolic link");
     refused(FMU_DIR "bomb.fmu", "unpacks to more than 268435456 bytes");
+    refused(FMU_DIR "deep.fmu", "has more than 32 path components");
+    refused(FMU_DIR "longname.fmu", "has a name longer than 1024 bytes");
+    /* 400 entries that imply 12,000 folders: removed once refused */
+    refused(FMU_DIR "dirbomb.fmu", "the archive unpacks to more than 10000 "
+                                   "files and folders (the folders its names "
+                                   "imply count)");
     /* nothing escaped, no half-unpacked folder is left behind */
     cr_assert_neq(stat("/tmp/mmd-fmu-escaped.txt", &st), 0);
     snprintf(path, sizeof path, "%s/mmd/escaped.txt", own);
@@ -252,9 +260,63 @@ Test(fmu, hostile_archives_are_refused_before_anything_is_written)
     cr_assert((d = opendir(path)));
     for (struct dirent *e; (e = readdir(d));)
         cr_expect(e->d_name[0] == '.' && (!e->d_name[1] ||
-                                          !strcmp(e->d_name, "..")),
+                                          !strcmp(e->d_name, "..") ||
+                                          !strcmp(e->d_name, ".unpack.lock")),
                   "left in the cache: %s", e->d_name);
     closedir(d);
+}
+
+/* A folder `levels` deep below dir/name, each level "aaaa": its path is
+ * longer than PATH_MAX once levels > 820. */
+static void deep_tree(const char *dir, const char *name, int levels)
+{
+    int fd = open(dir, O_RDONLY | O_DIRECTORY);
+
+    cr_assert_geq(fd, 0);
+    cr_assert_eq(mkdirat(fd, name, 0700), 0);
+    for (int i = 0, next; i <= levels; i++) {
+        next = openat(fd, i ? "aaaa" : name, O_RDONLY | O_DIRECTORY);
+        cr_assert_geq(next, 0);
+        close(fd);
+        fd = next;
+        cr_assert_eq(mkdirat(fd, "aaaa", 0700), 0);
+        close(openat(fd, "f", O_WRONLY | O_CREAT, 0600));
+    }
+    close(fd);
+}
+
+/* A temporary folder left by an unpack that was killed (a load timeout)
+ * is removed by the next unpack, however deep it is; one whose unpack is
+ * under way (it holds the cache's lock) is not. */
+Test(fmu, a_killed_unpack_is_cleaned_up_by_the_next)
+{
+    char own[4096], cache[4200], dir[4300], path[4400];
+    struct stat st;
+    int lock;
+
+    cr_assert(realpath(CACHE, own));
+    strcat(own, "/stale-XXXXXX");
+    cr_assert(mkdtemp(own));
+    cr_assert_eq(setenv("XDG_CACHE_HOME", own, 1), 0);
+    cr_assert_eq(mmd_fmu_cache_dir(cache, sizeof cache, err, sizeof err), 0,
+                 "%s", err);
+    deep_tree(cache, ".unpack-dead-000000", 1500);
+
+    /* an unpack under way elsewhere: nothing is swept */
+    snprintf(path, sizeof path, "%s/.unpack.lock", cache);
+    lock = open(path, O_RDWR | O_CREAT, 0600);
+    cr_assert_geq(lock, 0);
+    cr_assert_eq(flock(lock, LOCK_SH), 0);
+    cr_assert_eq(mmd_fmu_unpack(BICYCLE, dir, sizeof dir, err, sizeof err), 0,
+                 "%s", err);
+    snprintf(path, sizeof path, "%s/.unpack-dead-000000", cache);
+    cr_expect_eq(stat(path, &st), 0, "swept while another unpack held the lock");
+    close(lock);
+
+    /* none under way: the next unpack removes it */
+    cr_assert_eq(mmd_fmu_unpack(FMU_DIR "bicycle3.fmu", dir, sizeof dir, err,
+                                sizeof err), 0, "%s", err);
+    cr_expect_neq(stat(path, &st), 0, "a killed unpack's folder is left");
 }
 
 Test(fmu, the_cache_is_private_and_reused)

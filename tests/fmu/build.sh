@@ -47,3 +47,36 @@ printf '[fmu]\nfile = events.fmu\nevents = ignore\n' >"$out/events-map.ini"
 # 300 MiB of zeros: above the 256 MiB limit, about 300 KB deflated.
 "$mk" "$out/bomb.fmu" "$(md "$src/bicycle.xml")" "$B" "resources/zeros.bin%314572800"
 cp "$src/bicycle.xml" "$out/notzip.fmu"
+
+# Hostile modelDescription.xml (tests/test_hostile.c): a dependency list
+# with '+' (once overran the list), references that are no integers or
+# are shared, an attribute beyond the XML reader's limit.
+v depplus 's/dependencies="11"/dependencies="11+11+11+11+11+11+11+11+11+11"/'
+v vrshared 's/name="steer" valueReference="16"/name="steer" valueReference="10"/'
+v vrzero 's/valueReference="[0-9]*"/valueReference="0"/'
+sed 's/name="steer" valueReference="16"/name="steer" valueReference="1e300"/' \
+  "$src/bicycle3.xml" >"$tmp/vr1e300.xml"
+{ sed -n 1p "$src/bicycle.xml"
+  printf '<fmiModelDescription fmiVersion="2.0" guid="x" description="'
+  head -c 20971520 /dev/zero | tr '\0' x
+  printf '"/>\n'; } >"$tmp/bigattr.xml"
+for n in depplus vrshared vrzero bigattr; do
+  "$mk" "$out/$n.fmu" "$(md "$tmp/$n.xml")" "$B"
+done
+"$mk" "$out/vr1e300.fmu" "$(md "$tmp/vr1e300.xml")" \
+  "binaries/x86_64-linux/bicycle3.so=$bike3"
+sed 's/^T_RR = 0.5 \* drive$/T_RR = 1e200 * 1e200 * drive/' \
+  "$src/vendor-map.ini" >"$out/infcoef-map.ini"
+
+# Hostile trees: a name of 40 components, one of 4,000 bytes given twice,
+# and a folder bomb: 400 entries that imply 12,000 folders (the folders
+# count against the 10,000 entries).
+deep=$(printf 'a/%.0s' $(seq 40))
+long=$(printf 'b%.0s' $(seq 4000))
+"$mk" "$out/deep.fmu" "$(md "$src/bicycle.xml")" "$B" "resources/$deep"
+"$mk" "$out/longname.fmu" "$(md "$src/bicycle.xml")" "$B" \
+  "resources/$long=$src/bicycle.xml" "resources/$long=$src/bicycle.xml"
+set -- "$(md "$src/bicycle.xml")" "$B"
+chain=$(printf 'd/%.0s' $(seq 30))
+for i in $(seq 400); do set -- "$@" "resources/$i/$chain"; done
+"$mk" "$out/dirbomb.fmu" "$@"

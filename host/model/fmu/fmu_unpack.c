@@ -8,15 +8,13 @@
  * tools); nettle hashes it.  Names are checked by hand because no library
  * states the rules an FMU's names must follow here.
  */
-/* nftw() and its FTW_* flags are X/Open. */
-#define _XOPEN_SOURCE 700
 #include "model/fmu/fmu_unpack.h"
 #include "base/log.h"
 #include "base/infile.h"
 
 #include <errno.h>
 #include <fcntl.h>
-#include <ftw.h>
+#include <dirent.h>
 #include <limits.h>
 #include <nettle/sha2.h>
 #include <stdarg.h>
@@ -24,6 +22,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 #include <zip.h>
@@ -106,6 +105,9 @@ int mmd_fmu_cache_dir(char *dir, size_t dirlen, char *err, size_t errlen)
     return 0;
 }
 
+#define MMD_STR_(x) #x
+#define MMD_STR(x) MMD_STR_(x)
+
 /* An entry name that stays inside the folder: relative, '/'-separated,
  * no empty, "." or ".." component, no backslash, no control character,
  * no drive letter.  Directories end in '/'. */
@@ -113,8 +115,12 @@ static const char *bad_name(const char *name)
 {
     size_t n = strlen(name);
 
+    size_t depth = 0;
+
     if (n == 0)
         return "an empty name";
+    if (n > MMD_FMU_MAX_NAME)
+        return "a name longer than " MMD_STR(MMD_FMU_MAX_NAME) " bytes";
     if (name[0] == '/')
         return "an absolute path";
     if (strchr(name, '\\'))
@@ -131,6 +137,8 @@ static const char *bad_name(const char *name)
             return "an empty or '.' path component";
         if (len == 2 && p[0] == '.' && p[1] == '.')
             return "a '..' path component";
+        if (++depth > MMD_FMU_MAX_DEPTH)
+            return "more than " MMD_STR(MMD_FMU_MAX_DEPTH) " path components";
         p += len;
         if (*p == '/')
             p++;
@@ -140,9 +148,11 @@ static const char *bad_name(const char *name)
 
 /* Descend into (creating) directory `name` below dirfd; returns an fd or
  * -1.  O_NOFOLLOW: a component that is a symlink fails. */
-static int enter_dir(int dirfd, const char *name)
+static int enter_dir(int dirfd, const char *name, size_t *made)
 {
-    if (mkdirat(dirfd, name, 0700) != 0 && errno != EEXIST)
+    if (mkdirat(dirfd, name, 0700) == 0)
+        ++*made;
+    else if (errno != EEXIST)
         return -1;
     return openat(dirfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW |
                                    O_CLOEXEC);
@@ -150,7 +160,7 @@ static int enter_dir(int dirfd, const char *name)
 
 /* Create the parent folders of `name` below root; returns the fd of the
  * innermost and points *leaf at the last component ("" for a folder). */
-static int parent_dir(int root, char *name, char **leaf)
+static int parent_dir(int root, char *name, char **leaf, size_t *made)
 {
     int fd = dup(root);
     char *p = name;
@@ -158,7 +168,7 @@ static int parent_dir(int root, char *name, char **leaf)
     for (char *slash; fd >= 0 && (slash = strchr(p, '/'));) {
         int next;
         *slash = '\0';
-        next = enter_dir(fd, p);
+        next = enter_dir(fd, p, made);
         *slash = '/';
         close(fd);
         fd = next;
@@ -267,7 +277,8 @@ static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
             return -1;
         }
         if ((why = bad_name(name))) {
-            mmd_errf(err, errlen, "entry '%s' has %s: refused", name, why);
+            mmd_errf(err, errlen, "entry '%.200s%s' has %s: refused", name,
+                     strlen(name) > 200 ? "..." : "", why);
             return -1;
         }
         if (zip_file_get_external_attributes(za, (zip_uint64_t)i, 0, &os,
@@ -311,6 +322,7 @@ static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
 static int extract_all(zip_t *za, int root, char *err, size_t errlen)
 {
     zip_int64_t n = zip_get_num_entries(za, 0);
+    size_t made = 0, files = 0; /* folders created, files */
 
     if (n < 0) {
         mmd_errf(err, errlen, "zip_get_num_entries: %s", zip_strerror(za));
@@ -330,10 +342,19 @@ static int extract_all(zip_t *za, int root, char *err, size_t errlen)
             mmd_errf(err, errlen, "entry %lld: name too long", (long long)i);
             return -1;
         }
-        dirfd = parent_dir(root, name, &leaf);
+        dirfd = parent_dir(root, name, &leaf, &made);
         if (dirfd < 0) {
             mmd_errf(err, errlen, "entry '%s': cannot create its folder: %s",
                  name, strerror(errno));
+            return -1;
+        }
+        files += *leaf != '\0';
+        if (made + files > MMD_FMU_MAX_ENTRIES) {
+            close(dirfd);
+            mmd_errf(err, errlen, "the archive unpacks to more than %d files "
+                                  "and folders (the folders its names imply "
+                                  "count): refused",
+                     MMD_FMU_MAX_ENTRIES);
             return -1;
         }
         if (*leaf)
@@ -346,21 +367,147 @@ static int extract_all(zip_t *za, int root, char *err, size_t errlen)
     return 0;
 }
 
-static int remove_one(const char *path, const struct stat *st, int flag,
-                      struct FTW *ftw)
+/* The name in folder `parent` of the folder open as `fd`, into name. */
+static int name_in(int parent, int fd, char *name, size_t len)
 {
-    (void)st;
-    (void)flag;
-    (void)ftw;
-    remove(path);
-    return 0;
+    struct stat want, st;
+    struct dirent *e;
+    DIR *d;
+    int found = -1, pfd = dup(parent);
+
+    if (pfd < 0 || fstat(fd, &want) != 0 || !(d = fdopendir(pfd))) {
+        if (pfd >= 0)
+            close(pfd);
+        return -1;
+    }
+    rewinddir(d); /* the offset is shared with `parent` */
+    while (found < 0 && (e = readdir(d)))
+        if (strcmp(e->d_name, ".") && strcmp(e->d_name, "..") &&
+            fstatat(parent, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 &&
+            st.st_ino == want.st_ino && st.st_dev == want.st_dev &&
+            strlen(e->d_name) < len) {
+            strcpy(name, e->d_name);
+            found = 0;
+        }
+    closedir(d);
+    return found;
 }
 
-/* A temporary folder that is given up: remove it and everything in it
- * (nftw with FTW_PHYS never follows a link). */
+/* Remove what folder `fd` holds and, on the way back up, the folders
+ * themselves, up to and not including `top`: descending into one folder
+ * at a time and back through "..", with two descriptors open whatever the
+ * depth and no path ever formed, so no depth or name length stops it
+ * (nftw stops at PATH_MAX).  Links are removed, never followed.  Closes
+ * fd. */
+static void empty_tree(int fd, const struct stat *top)
+{
+    char name[NAME_MAX + 1];
+
+    while (fd >= 0) {
+        struct dirent *e;
+        struct stat st;
+        int sub = -1, dfd = dup(fd);
+        DIR *d = dfd >= 0 ? fdopendir(dfd) : NULL;
+
+        if (!d) {
+            if (dfd >= 0)
+                close(dfd);
+            break;
+        }
+        rewinddir(d); /* the offset is shared with fd's earlier reads */
+        while (sub < 0 && (e = readdir(d))) {
+            if (!strcmp(e->d_name, ".") || !strcmp(e->d_name, ".."))
+                continue;
+            if (fstatat(fd, e->d_name, &st, AT_SYMLINK_NOFOLLOW) == 0 &&
+                S_ISDIR(st.st_mode)) {
+                if (unlinkat(fd, e->d_name, AT_REMOVEDIR) != 0)
+                    sub = openat(fd, e->d_name, O_RDONLY | O_DIRECTORY |
+                                                    O_NOFOLLOW | O_CLOEXEC);
+            } else {
+                unlinkat(fd, e->d_name, 0);
+            }
+        }
+        closedir(d);
+        if (sub >= 0) { /* down into a folder that is not empty */
+            close(fd);
+            fd = sub;
+            continue;
+        }
+        /* empty: up, removing it, unless it is the top */
+        if (fstat(fd, &st) != 0 ||
+            (st.st_ino == top->st_ino && st.st_dev == top->st_dev))
+            break;
+        sub = openat(fd, "..", O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (sub < 0 || name_in(sub, fd, name, sizeof name) < 0 ||
+            unlinkat(sub, name, AT_REMOVEDIR) != 0) {
+            if (sub >= 0)
+                close(sub);
+            break;
+        }
+        close(fd);
+        fd = sub;
+    }
+    if (fd >= 0)
+        close(fd);
+}
+
+/* Remove folder `name` of folder `at` and everything in it. */
+static void remove_tree_at(int at, const char *name)
+{
+    int fd = openat(at, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW |
+                                  O_CLOEXEC);
+    struct stat top;
+
+    if (fd < 0)
+        return;
+    if (fstat(fd, &top) == 0)
+        empty_tree(fd, &top);
+    else
+        close(fd);
+    unlinkat(at, name, AT_REMOVEDIR);
+}
+
+/* A temporary folder that is given up: remove it and everything in it. */
 static void remove_tree(const char *dir)
 {
-    nftw(dir, remove_one, 16, FTW_DEPTH | FTW_PHYS);
+    remove_tree_at(AT_FDCWD, dir);
+}
+
+/* The cache's lock: every unpack holds it shared while its temporary
+ * folder exists; one that gets it exclusive knows no unpack is under way,
+ * so every .unpack-* folder is left by a process that died (killed by a
+ * load timeout, say) and is removed.  Returns the lock's descriptor (held
+ * shared), or -1 if it cannot be opened (unpacking goes on unlocked, and
+ * nothing is swept). */
+static int lock_and_sweep(const char *cache)
+{
+    char path[PATH_MAX];
+    int fd, cfd;
+
+    if ((size_t)snprintf(path, sizeof path, "%s/.unpack.lock", cache) >=
+        sizeof path)
+        return -1;
+    fd = open(path, O_RDWR | O_CREAT | O_NOFOLLOW | O_CLOEXEC, 0600);
+    if (fd < 0)
+        return -1;
+    if (flock(fd, LOCK_EX | LOCK_NB) == 0 &&
+        (cfd = open(cache, O_RDONLY | O_DIRECTORY | O_NOFOLLOW |
+                               O_CLOEXEC)) >= 0) {
+        int dfd = dup(cfd);
+        DIR *d = dfd >= 0 ? fdopendir(dfd) : NULL;
+        struct dirent *e;
+        if (!d && dfd >= 0)
+            close(dfd);
+        while (d && (e = readdir(d)))
+            if (strncmp(e->d_name, ".unpack-", 8) == 0)
+                remove_tree_at(cfd, e->d_name);
+        if (d)
+            closedir(d);
+        close(cfd);
+    }
+    while (flock(fd, LOCK_SH) != 0 && errno == EINTR)
+        ;
+    return fd;
 }
 
 int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
@@ -373,7 +520,7 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
     zip_source_t *src;
     zip_t *za;
     struct stat st;
-    int root, rc;
+    int root, rc, lock;
 
     if (read_all(fmu, &buf, &len, err, errlen) < 0)
         return -1;
@@ -410,10 +557,13 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
         return -1;
     }
     zip_error_fini(&ze);
+    lock = lock_and_sweep(cache);
     if (!mkdtemp(tmp)) {
         mmd_errf(err, errlen, "mkdtemp %s: %s", tmp, strerror(errno));
         zip_discard(za);
         free(buf);
+        if (lock >= 0)
+            close(lock);
         return -1;
     }
     root = open(tmp, O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC);
@@ -436,5 +586,7 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
     }
     if (rc < 0 || lstat(tmp, &st) == 0)
         remove_tree(tmp);
+    if (lock >= 0)
+        close(lock);
     return rc;
 }

@@ -10,11 +10,16 @@
  * complete; an archive already in the cache is not unpacked again.
  *
  * Refused, before anything is written: more than MMD_FMU_MAX_ENTRIES
- * entries, a declared total size above MMD_FMU_MAX_BYTES, entry names that
+ * entries, a declared total size above MMD_FMU_MAX_BYTES, entry names
+ * deeper than MMD_FMU_MAX_DEPTH or longer than MMD_FMU_MAX_NAME, names that
  * are absolute, contain "..", ".", empty components, backslashes, control
  * characters or a drive letter, symbolic links and other special files.
- * While writing: an entry that inflates beyond its declared size, a CRC
- * error, two entries of the same name.  Files are created with
+ * While writing: more than MMD_FMU_MAX_ENTRIES files and folders (the
+ * folders names imply count), an entry that inflates beyond its declared
+ * size, a CRC error, two entries of the same name.  A refused archive's
+ * temporary folder is removed; one left by a process that was killed
+ * meanwhile is removed by the next unpack that finds no other unpacking
+ * under way (each holds a shared lock on the cache's .unpack.lock).  Files are created with
  * openat(O_CREAT | O_EXCL | O_NOFOLLOW) below the folder's own descriptor,
  * so no name can lead outside it.
  */
@@ -30,6 +35,14 @@
 /* A generated FMU holds tens of files (sources, binaries, resources);
  * 10,000 bounds the work of one with millions of empty entries. */
 #define MMD_FMU_MAX_ENTRIES 10000
+/* Folders count as entries, the ones an entry's name implies as well as
+ * the ones listed: files and folders together are at most
+ * MMD_FMU_MAX_ENTRIES.  A name has at most MMD_FMU_MAX_DEPTH components
+ * and MMD_FMU_MAX_NAME bytes (an FMU's deepest is some five levels:
+ * resources/tires/front/left.tir), so every path below the cache folder
+ * is short and a few hundred entries cannot make 200,000 folders. */
+#define MMD_FMU_MAX_DEPTH 32
+#define MMD_FMU_MAX_NAME 1024
 
 /* Unpack `fmu` (a file name) and write the unpacked folder into dir.
  * Returns 0, or -1 with a reason (without the file name, which the caller
