@@ -11,6 +11,7 @@
 #include "model/fmu/fmu_unpack.h"
 #include "base/log.h"
 #include "base/infile.h"
+#include "base/mem.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -148,11 +149,9 @@ static const char *bad_name(const char *name)
 
 /* Descend into (creating) directory `name` below dirfd; returns an fd or
  * -1.  O_NOFOLLOW: a component that is a symlink fails. */
-static int enter_dir(int dirfd, const char *name, size_t *made)
+static int enter_dir(int dirfd, const char *name)
 {
-    if (mkdirat(dirfd, name, 0700) == 0)
-        ++*made;
-    else if (errno != EEXIST)
+    if (mkdirat(dirfd, name, 0700) != 0 && errno != EEXIST)
         return -1;
     return openat(dirfd, name, O_RDONLY | O_DIRECTORY | O_NOFOLLOW |
                                    O_CLOEXEC);
@@ -160,7 +159,7 @@ static int enter_dir(int dirfd, const char *name, size_t *made)
 
 /* Create the parent folders of `name` below root; returns the fd of the
  * innermost and points *leaf at the last component ("" for a folder). */
-static int parent_dir(int root, char *name, char **leaf, size_t *made)
+static int parent_dir(int root, char *name, char **leaf)
 {
     int fd = dup(root);
     char *p = name;
@@ -168,7 +167,7 @@ static int parent_dir(int root, char *name, char **leaf, size_t *made)
     for (char *slash; fd >= 0 && (slash = strchr(p, '/'));) {
         int next;
         *slash = '\0';
-        next = enter_dir(fd, p, made);
+        next = enter_dir(fd, p);
         *slash = '/';
         close(fd);
         fd = next;
@@ -254,16 +253,78 @@ out:
     return rc;
 }
 
+/* The files and folders an archive unpacks to, the folders its names
+ * imply counted once each: a set of the folders' names (their FNV-1a
+ * hashes; a collision could only undercount by one), kept below
+ * MMD_FMU_MAX_ENTRIES members. */
+#define TREE_SLOTS 32768 /* a power of two above 2 * MMD_FMU_MAX_ENTRIES */
+
+struct tree_count {
+    uint64_t *slot;
+    size_t n; /* files and distinct folders so far */
+};
+
+/* Count the folder name[0..len) once; 0, or -1 past the cap. */
+static int count_dir(struct tree_count *t, const char *name, size_t len)
+{
+    uint64_t h = 1469598103934665603ull;
+    size_t i;
+
+    for (size_t k = 0; k < len; k++)
+        h = (h ^ (unsigned char)name[k]) * 1099511628211ull;
+    h += !h;
+    for (i = (size_t)h & (TREE_SLOTS - 1); t->slot[i] && t->slot[i] != h;
+         i = (i + 1) & (TREE_SLOTS - 1))
+        ;
+    if (t->slot[i])
+        return 0;
+    t->slot[i] = h;
+    return ++t->n > MMD_FMU_MAX_ENTRIES ? -1 : 0;
+}
+
+/* Count an entry: its folders (every prefix ending in '/'), and itself
+ * if it is a file. */
+static int count_entry(struct tree_count *t, const char *name)
+{
+    size_t len = strlen(name);
+
+    for (size_t k = 0; k < len; k++)
+        if (name[k] == '/' && count_dir(t, name, k) < 0)
+            return -1;
+    if (len && name[len - 1] != '/' && ++t->n > MMD_FMU_MAX_ENTRIES)
+        return -1;
+    return 0;
+}
+
+static int check_each(zip_t *za, zip_int64_t n, struct tree_count *tree,
+                      char *err, size_t errlen);
+
 /* Check every entry (names, kinds, count, sizes) before writing any. */
 static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
 {
-    zip_uint64_t total = 0;
+    struct tree_count tree = {0};
+    int rc;
 
     if (n > MMD_FMU_MAX_ENTRIES) {
         mmd_errf(err, errlen, "%lld entries, more than the limit of %d: refused",
              (long long)n, MMD_FMU_MAX_ENTRIES);
         return -1;
     }
+    tree.slot = mmd_xcalloc(TREE_SLOTS, sizeof *tree.slot);
+    if (!tree.slot) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
+    rc = check_each(za, n, &tree, err, errlen);
+    free(tree.slot);
+    return rc;
+}
+
+static int check_each(zip_t *za, zip_int64_t n, struct tree_count *tree,
+                      char *err, size_t errlen)
+{
+    zip_uint64_t total = 0;
+
     for (zip_int64_t i = 0; i < n; i++) {
         const char *name = zip_get_name(za, (zip_uint64_t)i, ZIP_FL_ENC_RAW);
         const char *why;
@@ -279,6 +340,13 @@ static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
         if ((why = bad_name(name))) {
             mmd_errf(err, errlen, "entry '%.200s%s' has %s: refused", name,
                      strlen(name) > 200 ? "..." : "", why);
+            return -1;
+        }
+        if (count_entry(tree, name) < 0) {
+            mmd_errf(err, errlen, "the archive unpacks to more than %d files "
+                                  "and folders (the folders its names imply "
+                                  "count): refused",
+                     MMD_FMU_MAX_ENTRIES);
             return -1;
         }
         if (zip_file_get_external_attributes(za, (zip_uint64_t)i, 0, &os,
@@ -322,7 +390,6 @@ static int check_entries(zip_t *za, zip_int64_t n, char *err, size_t errlen)
 static int extract_all(zip_t *za, int root, char *err, size_t errlen)
 {
     zip_int64_t n = zip_get_num_entries(za, 0);
-    size_t made = 0, files = 0; /* folders created, files */
 
     if (n < 0) {
         mmd_errf(err, errlen, "zip_get_num_entries: %s", zip_strerror(za));
@@ -342,19 +409,10 @@ static int extract_all(zip_t *za, int root, char *err, size_t errlen)
             mmd_errf(err, errlen, "entry %lld: name too long", (long long)i);
             return -1;
         }
-        dirfd = parent_dir(root, name, &leaf, &made);
+        dirfd = parent_dir(root, name, &leaf);
         if (dirfd < 0) {
             mmd_errf(err, errlen, "entry '%s': cannot create its folder: %s",
                  name, strerror(errno));
-            return -1;
-        }
-        files += *leaf != '\0';
-        if (made + files > MMD_FMU_MAX_ENTRIES) {
-            close(dirfd);
-            mmd_errf(err, errlen, "the archive unpacks to more than %d files "
-                                  "and folders (the folders its names imply "
-                                  "count): refused",
-                     MMD_FMU_MAX_ENTRIES);
             return -1;
         }
         if (*leaf)

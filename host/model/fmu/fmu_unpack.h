@@ -10,13 +10,13 @@
  * complete; an archive already in the cache is not unpacked again.
  *
  * Refused, before anything is written: more than MMD_FMU_MAX_ENTRIES
- * entries, a declared total size above MMD_FMU_MAX_BYTES, entry names
+ * entries, or files and folders (the folders names imply count, each
+ * once), a declared total size above MMD_FMU_MAX_BYTES, entry names
  * deeper than MMD_FMU_MAX_DEPTH or longer than MMD_FMU_MAX_NAME, names that
  * are absolute, contain "..", ".", empty components, backslashes, control
  * characters or a drive letter, symbolic links and other special files.
- * While writing: more than MMD_FMU_MAX_ENTRIES files and folders (the
- * folders names imply count), an entry that inflates beyond its declared
- * size, a CRC error, two entries of the same name.  A refused archive's
+ * While writing: an entry that inflates beyond its declared size, a CRC
+ * error, two entries of the same name.  A refused archive's
  * temporary folder is removed; one left by a process that was killed
  * meanwhile is removed by the next unpack that finds no other unpacking
  * under way (each holds a shared lock on the cache's .unpack.lock).  Files are created with
