@@ -157,7 +157,8 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
                        struct mmd_study_result *r);
 
 /* DIR/cases/ID/case.json, if complete: returns 1 and fills *r; 0 when
- * there is none (or it is unreadable, or of another id). */
+ * there is none (or it is unreadable, of another id, or lacks the id,
+ * the status or an exit code in [0, 255]: its schema). */
 int mmd_study_read_case(const char *dir, const char *id,
                         struct mmd_study_result *r);
 

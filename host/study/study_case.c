@@ -377,15 +377,21 @@ int mmd_study_read_case(const char *dir, const char *id,
     snprintf(path, sizeof path, "%s/cases/%s/case.json", dir, id);
     if (!(j = read_json(path)))
         return 0;
+    /* Its schema before any of it is used: the id, the status and the exit
+     * code are there; anything else is read where it is of its kind. */
     v = cJSON_GetObjectItemCaseSensitive(j, "id");
-    if (!cJSON_IsString(v) || strcmp(v->valuestring, id) != 0) {
+    m = cJSON_GetObjectItemCaseSensitive(j, "exit_code");
+    if (!cJSON_IsString(v) || strcmp(v->valuestring, id) != 0 ||
+        !cJSON_IsString(cJSON_GetObjectItemCaseSensitive(j, "status")) ||
+        !cJSON_IsNumber(m) || !(m->valuedouble >= 0 &&
+                                m->valuedouble <= 255) ||
+        m->valuedouble != floor(m->valuedouble)) {
         cJSON_Delete(j);
         return 0;
     }
     v = cJSON_GetObjectItemCaseSensitive(j, "status");
-    snprintf(r->status, sizeof r->status, "%s",
-             cJSON_IsString(v) ? v->valuestring : "?");
-    r->exit_code = (int)number_at(j, "exit_code", NULL);
+    snprintf(r->status, sizeof r->status, "%s", v->valuestring);
+    r->exit_code = (int)m->valuedouble;
     v = cJSON_GetObjectItemCaseSensitive(j, "message");
     if (cJSON_IsString(v))
         snprintf(r->message, sizeof r->message, "%s", v->valuestring);

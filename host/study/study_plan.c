@@ -338,10 +338,172 @@ static size_t case_of(const struct mmd_study *s, const char *id)
     return (size_t)-1;
 }
 
+/* ---- study-plan.json's schema ---------------------------------------- */
+
+/* Member `name` of object o is of the kind `is` tells; *what says where
+ * it fails otherwise. */
+static int member_is(const cJSON *o, const char *name,
+                     cJSON_bool (*is)(const cJSON *), const char *kind,
+                     const char *at, char *what, size_t len)
+{
+    if (is(cJSON_GetObjectItemCaseSensitive(o, name)))
+        return 0;
+    snprintf(what, len, "%s%s%s is missing or not %s", at, *at ? "." : "",
+             name, kind);
+    return -1;
+}
+
+static cJSON_bool is_bool(const cJSON *v)
+{
+    return cJSON_IsBool(v);
+}
+
+/* A number that is an integer in [lo, hi]. */
+static int integer_in(const cJSON *o, const char *name, double lo, double hi,
+                      const char *at, char *what, size_t len)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, name);
+
+    if (cJSON_IsNumber(v) && v->valuedouble >= lo && v->valuedouble <= hi &&
+        v->valuedouble == floor(v->valuedouble))
+        return 0;
+    snprintf(what, len, "%s.%s is missing or not an integer in [%g, %g]", at,
+             name, lo, hi);
+    return -1;
+}
+
+/* Every member of `o` is a string of fewer than `max` bytes, named by
+ * fewer than `key_max` bytes. */
+static int strings_only(const cJSON *o, size_t key_max, size_t max,
+                        const char *at, char *what, size_t len)
+{
+    const cJSON *v;
+
+    cJSON_ArrayForEach(v, o) {
+        if (!cJSON_IsString(v) || (key_max && (!v->string ||
+                                               strlen(v->string) >= key_max)) ||
+            strlen(v->valuestring) >= max) {
+            snprintf(what, len, "%s holds %s", at,
+                     !cJSON_IsString(v) ? "a value that is not a string"
+                                        : "a name or value too long");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* The plan as mmd_study_write_plan() writes it, checked before any of it
+ * is used; 0, or -1 with what is wrong in `what`. */
+static int check_plan(const cJSON *root, char *what, size_t len)
+{
+    const struct mmd_setting *none = NULL;
+    const struct mmd_study_key *no_key = NULL;
+    const cJSON *a, *e;
+    char at[64];
+    size_t i;
+
+    if (!cJSON_IsObject(root)) {
+        snprintf(what, len, "not a JSON object");
+        return -1;
+    }
+    if (member_is(root, "name", cJSON_IsString, "a string", "", what, len) ||
+        member_is(root, "scenario", cJSON_IsString, "a string", "", what,
+                  len) ||
+        member_is(root, "cases", cJSON_IsArray, "an array", "", what, len) ||
+        member_is(root, "columns", cJSON_IsArray, "an array", "", what, len) ||
+        member_is(root, "sensitivity", cJSON_IsArray, "an array", "", what,
+                  len))
+        return -1;
+    e = cJSON_GetObjectItemCaseSensitive(root, "min_converged");
+    if (!cJSON_IsNumber(e) || !(e->valuedouble >= 0 && e->valuedouble <= 1)) {
+        snprintf(what, len, "min_converged is missing or not a number in "
+                            "[0, 1]");
+        return -1;
+    }
+    i = 0;
+    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(root, "cases")) {
+        const cJSON *id = cJSON_GetObjectItemCaseSensitive(e, "id");
+        snprintf(at, sizeof at, "cases[%zu]", i++);
+        if (!cJSON_IsObject(e)) {
+            snprintf(what, len, "%s is not an object", at);
+            return -1;
+        }
+        if (!cJSON_IsString(id) || strlen(id->valuestring) != 16 ||
+            strspn(id->valuestring, "0123456789abcdef") != 16) {
+            snprintf(what, len, "%s.id is missing or not 16 hex digits", at);
+            return -1;
+        }
+        if (member_is(e, "in_table", is_bool, "true or false", at, what,
+                      len) ||
+            member_is(e, "settings", cJSON_IsObject, "an object", at, what,
+                      len))
+            return -1;
+        snprintf(at + strlen(at), sizeof at - strlen(at), ".settings");
+        if (strings_only(cJSON_GetObjectItemCaseSensitive(e, "settings"),
+                         sizeof none->key, sizeof none->value, at, what,
+                         len) < 0)
+            return -1;
+    }
+    i = 0;
+    a = cJSON_GetObjectItemCaseSensitive(root, "columns");
+    if (cJSON_GetArraySize(a) > MMD_STUDY_MAX_KEYS) {
+        snprintf(what, len, "more than %d columns", MMD_STUDY_MAX_KEYS);
+        return -1;
+    }
+    cJSON_ArrayForEach(e, a) {
+        snprintf(at, sizeof at, "columns[%zu]", i++);
+        if (!cJSON_IsObject(e)) {
+            snprintf(what, len, "%s is not an object", at);
+            return -1;
+        }
+        if (member_is(e, "name", cJSON_IsString, "a string", at, what, len) ||
+            member_is(e, "key", cJSON_IsString, "a string", at, what, len) ||
+            member_is(e, "header", cJSON_IsString, "a string", at, what,
+                      len) ||
+            member_is(e, "unit", cJSON_IsString, "a string", at, what, len) ||
+            member_is(e, "numeric", is_bool, "true or false", at, what,
+                      len) ||
+            integer_in(e, "zip_group", -1, MMD_STUDY_MAX_KEYS, at, what,
+                       len) ||
+            member_is(e, "values", cJSON_IsArray, "an array", at, what, len))
+            return -1;
+        snprintf(at + strlen(at), sizeof at - strlen(at), ".values");
+        if (strings_only(cJSON_GetObjectItemCaseSensitive(e, "values"), 0,
+                         sizeof no_key->values[0], at, what, len) < 0)
+            return -1;
+    }
+    i = 0;
+    a = cJSON_GetObjectItemCaseSensitive(root, "sensitivity");
+    if (cJSON_GetArraySize(a) > MMD_STUDY_MAX_KEYS) {
+        snprintf(what, len, "more than %d sensitivity entries",
+                 MMD_STUDY_MAX_KEYS);
+        return -1;
+    }
+    cJSON_ArrayForEach(e, a) {
+        static const char *const text[] = {"name", "key", "header", "unit",
+                                           "base_case", "minus_case",
+                                           "plus_case"};
+        snprintf(at, sizeof at, "sensitivity[%zu]", i++);
+        if (!cJSON_IsObject(e)) {
+            snprintf(what, len, "%s is not an object", at);
+            return -1;
+        }
+        for (size_t t = 0; t < sizeof text / sizeof text[0]; t++)
+            if (member_is(e, text[t], cJSON_IsString, "a string", at, what,
+                          len))
+                return -1;
+        if (member_is(e, "base", cJSON_IsNumber, "a number", at, what, len) ||
+            member_is(e, "relative_step", cJSON_IsNumber, "a number", at,
+                      what, len))
+            return -1;
+    }
+    return 0;
+}
+
 int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
                         size_t errlen)
 {
-    char path[4200], *text;
+    char path[4200], *text, what[200];
     cJSON *root, *e;
     const cJSON *a;
 
@@ -359,6 +521,11 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
     free(text);
     if (!root) {
         snprintf(err, errlen, "%s: not JSON", path);
+        return -1;
+    }
+    if (check_plan(root, what, sizeof what) < 0) {
+        snprintf(err, errlen, "%s: not a study plan: %s", path, what);
+        cJSON_Delete(root);
         return -1;
     }
     snprintf(s->file, sizeof s->file, "%.4095s", path);
