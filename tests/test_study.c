@@ -114,10 +114,9 @@ static void run_study(struct mmd_study *s, const char *file, int jobs,
 
 static double kph(const struct mmd_study_case *c)
 {
-    const struct mmd_setting *st = mmd_settings_find(&c->set,
-                                                     "scenario.speed_kph");
-    cr_assert_not_null(st);
-    return atof(st->value);
+    const char *v = mmd_study_case_value(c, "scenario.speed_kph");
+    cr_assert_not_null(v);
+    return atof(v);
 }
 
 Test(study, speed_sweep_matches_the_linear_bicycle, .init = make_dir,
@@ -291,9 +290,9 @@ Test(study, product_and_zip, .init = make_dir, .fini = remove_dir)
     /* 3 speeds x 2 (mass, inertia) pairs, the last key fastest. */
     cr_assert_eq(s.n_cases, 6);
     for (size_t i = 0; i < 6; i++) {
-        const char *m = mmd_settings_find(&s.cases[i].set, "vehicle.mass")->value;
-        const char *iz =
-            mmd_settings_find(&s.cases[i].set, "vehicle.yaw_inertia")->value;
+        const char *m = mmd_study_case_value(&s.cases[i], "vehicle.mass");
+        const char *iz = mmd_study_case_value(&s.cases[i], "vehicle.yaw_inertia");
+        cr_assert(m && iz);
         cr_expect_float_eq(kph(&s.cases[i]), 60.0 + 20.0 * (double)(i / 2), 1e-9);
         cr_expect_str_eq(m, i % 2 ? "1700" : "1500");
         cr_expect_str_eq(iz, i % 2 ? "2900" : "2500");
@@ -744,15 +743,18 @@ Test(study, plots_do_not_call_the_table_writer)
 Test(study, a_case_value_as_a_number)
 {
     struct mmd_study_case c = {0};
+    struct mmd_settings own = {0};
 
-    cr_assert_eq(mmd_settings_put(&c.set, "scenario.speed_kph", "80", "x", 1),
+    cr_assert_eq(mmd_settings_put(&own, "scenario.speed_kph", "80", "x", 1),
                  0);
-    cr_assert_eq(mmd_settings_put(&c.set, "scenario.model", "good", "x", 2),
+    cr_assert_eq(mmd_settings_put(&own, "scenario.model", "good", "x", 2),
                  0);
-    cr_assert_eq(mmd_settings_put(&c.set, "vehicle.mass", "inf", "x", 3), 0);
+    cr_assert_eq(mmd_settings_put(&own, "vehicle.mass", "inf", "x", 3), 0);
+    cr_assert_eq(mmd_study_case_set(&c, &own), 0);
+    mmd_settings_free(&own);
     cr_expect_eq(mmd_study_case_number(&c, "scenario.speed_kph"), 80.0);
     cr_expect(isnan(mmd_study_case_number(&c, "scenario.model")));
     cr_expect(isnan(mmd_study_case_number(&c, "vehicle.mass")));
     cr_expect(isnan(mmd_study_case_number(&c, "vehicle.width")));
-    mmd_settings_free(&c.set);
+    mmd_study_case_free(&c);
 }

@@ -70,11 +70,33 @@ struct mmd_study_sens {
     size_t i_base, i_minus, i_plus; /* cases                             */
 };
 
+struct mmd_study;
+
+/* A case holds its own values only (the base under every case is the
+ * study's), packed in one allocation: kv[2k] is the k-th key, kv[2k + 1]
+ * its value, the strings following the pointers.  A case of three varied
+ * keys takes about 250 bytes, not a settings list's 2.2 kB a key. */
 struct mmd_study_case {
     char id[17];
     int in_table;            /* a row of study.csv (a product case)      */
-    struct mmd_settings set; /* its own values: key = value              */
+    size_t n;                /* its own values                           */
+    const char **kv;         /* key, value, key, value, ...              */
 };
+
+/* Set case c's own values to those of `own` (what was there is freed).
+ * Returns 0, or -1 out of memory (c unchanged). */
+int mmd_study_case_set(struct mmd_study_case *c, const struct mmd_settings *own);
+void mmd_study_case_free(struct mmd_study_case *c);
+
+/* Case c's value of `key`, or NULL where it does not set it. */
+const char *mmd_study_case_value(const struct mmd_study_case *c,
+                                 const char *key);
+
+/* Case c's k-th own value as a setting, set where the study file (or, for
+ * a plan read back, nowhere: file "") sets it. */
+void mmd_study_case_setting(const struct mmd_study *s,
+                            const struct mmd_study_case *c, size_t k,
+                            struct mmd_setting *out);
 
 struct mmd_study {
     char file[4096];         /* the study file                            */
@@ -90,6 +112,9 @@ struct mmd_study {
     struct mmd_study_sens sens[MMD_STUDY_MAX_KEYS];
     size_t n_cases;
     struct mmd_study_case *cases;
+    int cases_from_plan;     /* read back from study-plan.json            */
+    size_t *by_id;           /* while planning: case indices + 1 by id    */
+    size_t by_id_cap;        /* slots (a power of two), 0 for none        */
 };
 
 /* Read a study file and build its cases.  Returns 0, or -1 with

@@ -22,6 +22,7 @@
 #include "base/infile.h"
 #include "base/json.h"
 #include "base/log.h"
+#include "base/mem.h"
 #include "picture/plot.h"
 #include "base/outdir.h"
 #include "base/progress.h"
@@ -162,8 +163,8 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     }
     cJSON_AddStringToObject(root, "id", c->id);
     o = cJSON_AddObjectToObject(root, "settings");
-    for (size_t k = 0; o && k < c->set.n; k++)
-        cJSON_AddStringToObject(o, c->set.v[k].key, c->set.v[k].value);
+    for (size_t k = 0; o && k < c->n; k++)
+        cJSON_AddStringToObject(o, c->kv[2 * k], c->kv[2 * k + 1]);
     cJSON_AddStringToObject(root, "status", r->status);
     cJSON_AddStringToObject(root, "message", r->message);
     cJSON_AddNumberToObject(root, "exit_code", r->exit_code);
@@ -215,6 +216,7 @@ static int case_compute(void *ctx)
     struct mmd_run_options o;
     struct mmd_run run;
     char path[4300], mc[32], paths[4][4096];
+    struct mmd_setting *own;
     int n_paths = 0, rc;
     cJSON *js;
 
@@ -234,9 +236,15 @@ static int case_compute(void *ctx)
     for (size_t k = 0; k < s->over.n && rc == MMD_EXIT_OK; k++)
         if (put_option(&o, &s->over.v[k], paths, &n_paths) < 0)
             rc = MMD_EXIT_CONFIG;
-    for (size_t k = 0; k < c->set.n && rc == MMD_EXIT_OK; k++)
-        if (put_option(&o, &c->set.v[k], paths, &n_paths) < 0)
+    /* the case's values as settings, kept while o points into them */
+    own = mmd_xcalloc(c->n ? c->n : 1, sizeof *own);
+    if (!own)
+        rc = MMD_EXIT_NOMEM;
+    for (size_t k = 0; k < c->n && rc == MMD_EXIT_OK; k++) {
+        mmd_study_case_setting(s, c, k, &own[k]);
+        if (put_option(&o, &own[k], paths, &n_paths) < 0)
             rc = MMD_EXIT_CONFIG;
+    }
     if (rc == MMD_EXIT_OK)
         rc = mmd_run_prepare(&run, &o); /* takes o.cli */
     else
@@ -252,6 +260,7 @@ static int case_compute(void *ctx)
         }
         mmd_run_free(&run);
     }
+    free(own);
     r->exit_code = rc;
     mmd_log_capture(NULL, 0);
 

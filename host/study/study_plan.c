@@ -27,10 +27,88 @@ void mmd_study_free(struct mmd_study *s)
     for (size_t k = 0; k < s->n_keys; k++)
         free(s->keys[k].values);
     for (size_t i = 0; i < s->n_cases; i++)
-        mmd_settings_free(&s->cases[i].set);
+        mmd_study_case_free(&s->cases[i]);
     free(s->cases);
+    free(s->by_id);
     mmd_settings_free(&s->over);
     memset(s, 0, sizeof *s);
+}
+
+/* ---- a case's own values ---------------------------------------------- */
+
+/* Pack n pairs (keys[i], values[i]) into one allocation. */
+static const char **pack(size_t n, const char *const *keys,
+                         const char *const *values)
+{
+    size_t bytes = 2 * n * sizeof(char *);
+    const char **kv;
+    char *p;
+
+    for (size_t i = 0; i < n; i++)
+        bytes += strlen(keys[i]) + strlen(values[i]) + 2;
+    kv = mmd_xmalloc(bytes ? bytes : 1);
+    if (!kv)
+        return NULL;
+    p = (char *)(kv + 2 * n);
+    for (size_t i = 0; i < n; i++) {
+        size_t a = strlen(keys[i]) + 1, b = strlen(values[i]) + 1;
+        kv[2 * i] = memcpy(p, keys[i], a);
+        kv[2 * i + 1] = memcpy(p + a, values[i], b);
+        p += a + b;
+    }
+    return kv;
+}
+
+int mmd_study_case_set(struct mmd_study_case *c, const struct mmd_settings *own)
+{
+    const char **keys = mmd_xmalloc((own->n + 1) * sizeof *keys),
+               **values = mmd_xmalloc((own->n + 1) * sizeof *values), **kv;
+
+    if (!keys || !values) {
+        free(keys);
+        free(values);
+        return -1;
+    }
+    for (size_t i = 0; i < own->n; i++) {
+        keys[i] = own->v[i].key;
+        values[i] = own->v[i].value;
+    }
+    kv = pack(own->n, keys, values);
+    free(keys);
+    free(values);
+    if (!kv)
+        return -1;
+    free((void *)c->kv);
+    c->kv = kv;
+    c->n = own->n;
+    return 0;
+}
+
+void mmd_study_case_free(struct mmd_study_case *c)
+{
+    free((void *)c->kv);
+    c->kv = NULL;
+    c->n = 0;
+}
+
+const char *mmd_study_case_value(const struct mmd_study_case *c,
+                                 const char *key)
+{
+    for (size_t i = 0; i < c->n; i++)
+        if (strcmp(c->kv[2 * i], key) == 0)
+            return c->kv[2 * i + 1];
+    return NULL;
+}
+
+void mmd_study_case_setting(const struct mmd_study *s,
+                            const struct mmd_study_case *c, size_t k,
+                            struct mmd_setting *out)
+{
+    memset(out, 0, sizeof *out);
+    snprintf(out->key, sizeof out->key, "%s", c->kv[2 * k]);
+    snprintf(out->value, sizeof out->value, "%s", c->kv[2 * k + 1]);
+    snprintf(out->file, sizeof out->file, "%.1023s",
+             s->cases_from_plan ? "" : s->file);
 }
 
 void mmd_study_canonical(const char *value, char *out, size_t len)
@@ -45,10 +123,10 @@ void mmd_study_canonical(const char *value, char *out, size_t len)
 
 double mmd_study_case_number(const struct mmd_study_case *c, const char *key)
 {
-    const struct mmd_setting *st = mmd_settings_find(&c->set, key);
+    const char *v = mmd_study_case_value(c, key);
     double x;
 
-    return st && mmd_num_parse(st->value, &x) == 0 ? x : (double)NAN;
+    return v && mmd_num_parse(v, &x) == 0 ? x : (double)NAN;
 }
 
 /* Keys that label a run without changing it. */
@@ -120,36 +198,85 @@ static int put_all(struct mmd_settings *dst, const struct mmd_settings *src)
     return 0;
 }
 
-/* Add a case (or find the same one); returns its index or (size_t)-1. */
+/* The slot of id in the study's table of cases by id: its case's, or
+ * the empty one where it would go. */
+static size_t id_slot(const struct mmd_study *s, const char *id)
+{
+    size_t i = (size_t)strtoull(id + 8, NULL, 16) & (s->by_id_cap - 1);
+
+    while (s->by_id[i] && strcmp(s->cases[s->by_id[i] - 1].id, id) != 0)
+        i = (i + 1) & (s->by_id_cap - 1);
+    return i;
+}
+
+/* Room for one more case in the table by id, kept at most half full. */
+static int id_room(struct mmd_study *s)
+{
+    size_t cap = s->by_id_cap ? s->by_id_cap : 256;
+    size_t *old = s->by_id, old_cap = s->by_id_cap;
+
+    if (2 * (s->n_cases + 1) <= s->by_id_cap)
+        return 0;
+    while (2 * (s->n_cases + 1) > cap)
+        cap *= 2;
+    s->by_id = mmd_xcalloc(cap, sizeof *s->by_id);
+    if (!s->by_id) {
+        s->by_id = old;
+        return -1;
+    }
+    s->by_id_cap = cap;
+    for (size_t i = 0; i < old_cap; i++)
+        if (old[i])
+            s->by_id[id_slot(s, s->cases[old[i] - 1].id)] = old[i];
+    free(old);
+    return 0;
+}
+
+/* Add a case (or find the same one, by its id in a hash table: a study of
+ * N cases costs N look-ups, not N^2 / 2 comparisons); returns its index or
+ * (size_t)-1.  `own` is freed. */
 static size_t add_case(struct mmd_study *s, const struct mmd_settings *base,
                        struct mmd_settings *own, int in_table)
 {
     struct mmd_settings full = {0};
     char id[17];
+    size_t slot;
 
     if (put_all(&full, base) < 0 || put_all(&full, own) < 0) {
         mmd_settings_free(&full);
+        mmd_settings_free(own);
         return (size_t)-1;
     }
     mmd_study_id(&full, id);
     mmd_settings_free(&full);
-    for (size_t i = 0; i < s->n_cases; i++)
-        if (strcmp(s->cases[i].id, id) == 0) {
-            s->cases[i].in_table |= in_table;
-            mmd_settings_free(own);
-            return i;
-        }
+    if (id_room(s) < 0) {
+        mmd_settings_free(own);
+        return (size_t)-1;
+    }
+    slot = id_slot(s, id);
+    if (s->by_id[slot]) {
+        s->cases[s->by_id[slot] - 1].in_table |= in_table;
+        mmd_settings_free(own);
+        return s->by_id[slot] - 1;
+    }
     if (s->n_cases % 64 == 0) {
         struct mmd_study_case *c =
             mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
-        if (!c)
+        if (!c) {
+            mmd_settings_free(own);
             return (size_t)-1;
+        }
         s->cases = c;
     }
+    memset(&s->cases[s->n_cases], 0, sizeof s->cases[0]);
     memcpy(s->cases[s->n_cases].id, id, 17);
     s->cases[s->n_cases].in_table = in_table;
-    s->cases[s->n_cases].set = *own;
-    memset(own, 0, sizeof *own);
+    if (mmd_study_case_set(&s->cases[s->n_cases], own) < 0) {
+        mmd_settings_free(own);
+        return (size_t)-1;
+    }
+    mmd_settings_free(own);
+    s->by_id[slot] = s->n_cases + 1;
     return s->n_cases++;
 }
 
@@ -308,8 +435,8 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
         cJSON_AddStringToObject(o, "id", c->id);
         cJSON_AddBoolToObject(o, "in_table", c->in_table);
         v = cJSON_AddObjectToObject(o, "settings");
-        for (size_t k = 0; v && k < c->set.n; k++)
-            cJSON_AddStringToObject(v, c->set.v[k].key, c->set.v[k].value);
+        for (size_t k = 0; v && k < c->n; k++)
+            cJSON_AddStringToObject(v, c->kv[2 * k], c->kv[2 * k + 1]);
     }
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
     return mmd_json_write(root, path, err, errlen);
@@ -533,23 +660,41 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
     snprintf(s->scenario, sizeof s->scenario, "%s", str_of(root, "scenario"));
     s->min_converged = num_of(root, "min_converged");
     a = cJSON_GetObjectItemCaseSensitive(root, "cases");
+    s->cases_from_plan = 1;
     cJSON_ArrayForEach(e, a) {
         const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
+        size_t n = (size_t)cJSON_GetArraySize(set), k = 0;
+        const char **keys = mmd_xmalloc((n + 1) * sizeof *keys),
+                   **values = mmd_xmalloc((n + 1) * sizeof *values);
         struct mmd_study_case *c;
+        if (!keys || !values) {
+            free(keys);
+            free(values);
+            goto bad;
+        }
+        cJSON_ArrayForEach(kv, set) { /* strings, checked above */
+            keys[k] = kv->string;
+            values[k++] = kv->valuestring;
+        }
         if (s->n_cases % 64 == 0) {
             c = mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
-            if (!c)
+            if (!c) {
+                free(keys);
+                free(values);
                 goto bad;
+            }
             s->cases = c;
         }
         c = &s->cases[s->n_cases++];
         memset(c, 0, sizeof *c);
         snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));
         c->in_table = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "in_table"));
-        cJSON_ArrayForEach(kv, set)
-            if (!cJSON_IsString(kv) ||
-                mmd_settings_put(&c->set, kv->string, kv->valuestring, "", 0) < 0)
-                goto bad;
+        c->kv = pack(k, keys, values);
+        c->n = k;
+        free(keys);
+        free(values);
+        if (!c->kv)
+            goto bad;
     }
     a = cJSON_GetObjectItemCaseSensitive(root, "columns");
     cJSON_ArrayForEach(e, a) {

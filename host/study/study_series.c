@@ -12,8 +12,8 @@
 
 static const char *value_of(const struct mmd_study_case *c, const char *key)
 {
-    const struct mmd_setting *st = mmd_settings_find(&c->set, key);
-    return st ? st->value : "";
+    const char *v = mmd_study_case_value(c, key);
+    return v ? v : "";
 }
 
 static int zipped(const struct mmd_study *s, size_t a, size_t b)

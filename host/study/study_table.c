@@ -23,8 +23,8 @@ static const char *const metric_unit[MMD_SM_COUNT] = {
 
 static const char *value_of(const struct mmd_study_case *c, const char *key)
 {
-    const struct mmd_setting *st = mmd_settings_find(&c->set, key);
-    return st ? st->value : "";
+    const char *v = mmd_study_case_value(c, key);
+    return v ? v : "";
 }
 
 /* A CSV field: quoted if it holds a comma or a quote. */
@@ -146,9 +146,9 @@ static cJSON *case_json(const struct mmd_study *s,
     cJSON_AddStringToObject(o, "id", s->cases[i].id);
     cJSON_AddStringToObject(o, "folder", folder);
     v = cJSON_AddObjectToObject(o, "settings");
-    for (size_t k = 0; v && k < s->cases[i].set.n; k++)
-        cJSON_AddStringToObject(v, s->cases[i].set.v[k].key,
-                                s->cases[i].set.v[k].value);
+    for (size_t k = 0; v && k < s->cases[i].n; k++)
+        cJSON_AddStringToObject(v, s->cases[i].kv[2 * k],
+                                s->cases[i].kv[2 * k + 1]);
     v = cJSON_AddObjectToObject(o, "metrics");
     for (int m = 0; v && m < MMD_SM_COUNT; m++)
         cJSON_AddNumberToObject(v, mmd_study_metric_names[m], r[i].metric[m]);
