@@ -758,3 +758,69 @@ Test(study, a_case_value_as_a_number)
     cr_expect(isnan(mmd_study_case_number(&c, "vehicle.width")));
     mmd_study_case_free(&c);
 }
+
+/* The peak resident memory of this process (VmHWM), in kB. */
+static long peak_kb(void)
+{
+    char line[256];
+    long kb = -1;
+    FILE *f = fopen("/proc/self/status", "r");
+
+    cr_assert_not_null(f);
+    while (fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %ld kB", &kb) == 1)
+            break;
+    fclose(f);
+    return kb;
+}
+
+/* A study of 100,000 cases plans (its cases made, duplicates found, the
+ * plan written) in bounded memory and time: under 100 MB above what the
+ * process held before (about 1 kB a case at most; a case's settings once
+ * took 118 kB, 12 GB for this study), and every case is in the plan. */
+Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
+     .fini = remove_dir, .timeout = 60)
+{
+    char path[256], out[256], err[4400];
+    struct mmd_study s, back;
+    long before, after;
+    FILE *f;
+    int code;
+
+    write_scenario(GOOD);
+    /* 100 speeds x 1000 (mass, inertia) pairs */
+    write_file("big.ini", "[sweep]\nscenario = scen.ini\n"
+                          "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
+                          "zip = vehicle.mass vehicle.yaw_inertia\n"
+                          "speed_kph = 1:100:1\n"
+                          "vehicle.mass = 1000:1999:1\n"
+                          "vehicle.yaw_inertia = 2000:2999:1\n");
+    path_in(path, sizeof path, "big.ini");
+    path_in(out, sizeof out, "out");
+    /* the peak from here on (writing 5 to clear_refs resets it) */
+    f = fopen("/proc/self/clear_refs", "w");
+    if (f) {
+        fputs("5", f);
+        fclose(f);
+    }
+    before = peak_kb();
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0, "%s",
+                 err);
+    cr_assert_eq(mkdir(out, 0755), 0);
+    cr_assert_eq(mmd_study_write_plan(&s, out, err, sizeof err), 0, "%s", err);
+    after = peak_kb();
+    cr_expect_eq(s.n_cases, 100000);
+    cr_expect_lt(after - before, 100 * 1024,
+                 "planning 100,000 cases took %ld kB at its peak",
+                 after - before);
+    cr_assert_eq(mmd_study_read_plan(&back, out, err, sizeof err), 0, "%s",
+                 err);
+    cr_expect_eq(back.n_cases, 100000);
+    cr_expect_str_eq(back.cases[99999].id, s.cases[99999].id);
+    cr_expect_str_eq(mmd_study_case_value(&back.cases[12345],
+                                          "vehicle.yaw_inertia"),
+                     mmd_study_case_value(&s.cases[12345],
+                                          "vehicle.yaw_inertia"));
+    mmd_study_free(&s);
+    mmd_study_free(&back);
+}

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/atomic.h"
 #include "base/infile.h"
 #include "base/json.h"
 #include "base/num.h"
@@ -390,7 +391,8 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
                          char *err, size_t errlen)
 {
     cJSON *root = cJSON_CreateObject(), *a, *o, *v;
-    char path[4200];
+    struct mmd_atomic_file af;
+    char path[4200], *text;
 
     if (!root)
         goto oom;
@@ -427,21 +429,43 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
         cJSON_AddStringToObject(o, "minus_case", s->cases[z->i_minus].id);
         cJSON_AddStringToObject(o, "plus_case", s->cases[z->i_plus].id);
     }
-    a = cJSON_AddArrayToObject(root, "cases");
-    for (size_t i = 0; a && i < s->n_cases; i++) {
+    /* The cases are written as a stream, one line each, each made and
+     * printed alone: the plan of a million cases is never one tree (a
+     * tree and its text took about 1 kB a case). */
+    snprintf(path, sizeof path, "%s/study-plan.json", dir);
+    text = !mmd_nomem_seen() ? cJSON_PrintUnformatted(root) : NULL;
+    cJSON_Delete(root);
+    if (!text)
+        goto oom;
+    if (mmd_atomic_open(&af, path, err, errlen) < 0) {
+        cJSON_free(text);
+        return -1;
+    }
+    text[strlen(text) - 1] = '\0'; /* the closing brace, written last */
+    mmd_atomic_printf(&af, "%s,\"cases\":[", text);
+    cJSON_free(text);
+    for (size_t i = 0; i < s->n_cases; i++) {
         const struct mmd_study_case *c = &s->cases[i];
         o = cJSON_CreateObject();
-        cJSON_AddItemToArray(a, o);
         cJSON_AddStringToObject(o, "id", c->id);
         cJSON_AddBoolToObject(o, "in_table", c->in_table);
         v = cJSON_AddObjectToObject(o, "settings");
         for (size_t k = 0; v && k < c->n; k++)
             cJSON_AddStringToObject(v, c->kv[2 * k], c->kv[2 * k + 1]);
+        text = o && !mmd_nomem_seen() ? cJSON_PrintUnformatted(o) : NULL;
+        cJSON_Delete(o);
+        if (!text) {
+            mmd_atomic_abort(&af);
+            goto oom;
+        }
+        mmd_atomic_printf(&af, "%s\n%s", i ? "," : "", text);
+        cJSON_free(text);
     }
-    snprintf(path, sizeof path, "%s/study-plan.json", dir);
-    return mmd_json_write(root, path, err, errlen);
+    mmd_atomic_printf(&af, "\n]}\n");
+    return mmd_atomic_commit(&af, err, errlen);
 oom:
-    mmd_nomem_printf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory writing %s/study-plan.json",
+                     dir);
     return -1;
 }
 
