@@ -144,6 +144,15 @@ Test(hostile, study_plans)
             "cases[0].settings holds a value that is not a string");
     plan_is("[1, 2]");
     refused("sweep collect st", MMD_EXIT_CONFIG, "not a JSON object");
+    /* cut in the middle of its cases, or followed by more */
+    plan_is("{\"name\":\"st\",\"cases\":[" CASE ",{\"id\":");
+    refused("sweep collect st", MMD_EXIT_CONFIG, "not a study plan: not JSON "
+                                                 "(at byte");
+    plan_is(PLAN(CASE, COL) "{}");
+    refused("sweep collect st", MMD_EXIT_CONFIG, "not a study plan: not JSON "
+                                                 "(at byte");
+    plan_is("{\"name\":\"st\",\"cases\":[],\"cases\":[]}");
+    refused("sweep collect st", MMD_EXIT_CONFIG, "cases given twice");
     plan_is(PLAN(CASE, COL));
     cli_write_text("st/study-plan.json",
                    "{\"name\":\"st\",\"scenario\":\"s\",\"cases\":[],"

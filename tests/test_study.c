@@ -775,9 +775,10 @@ static long peak_kb(void)
 }
 
 /* A study of 100,000 cases plans (its cases made, duplicates found, the
- * plan written) in bounded memory and time: under 100 MB above what the
- * process held before (about 1 kB a case at most; a case's settings once
- * took 118 kB, 12 GB for this study), and every case is in the plan. */
+ * plan written) and is read back (--resume, collect) in bounded memory
+ * and time: each under 100 MB above what the process held before (about
+ * 1 kB a case at most; a case's settings once took 118 kB, 12 GB for this
+ * study, and reading the plan 1 kB a case), and every case is in it. */
 Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
      .fini = remove_dir, .timeout = 60)
 {
@@ -813,8 +814,22 @@ Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
     cr_expect_lt(after - before, 100 * 1024,
                  "planning 100,000 cases took %ld kB at its peak",
                  after - before);
+    /* read back as a stream too: the text and the cases, no whole tree */
+    mmd_study_free(&s);
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0, "%s",
+                 err);
+    f = fopen("/proc/self/clear_refs", "w");
+    if (f) {
+        fputs("5", f);
+        fclose(f);
+    }
+    before = peak_kb();
     cr_assert_eq(mmd_study_read_plan(&back, out, err, sizeof err), 0, "%s",
                  err);
+    after = peak_kb();
+    cr_expect_lt(after - before, 100 * 1024,
+                 "reading the plan of 100,000 cases took %ld kB at its peak",
+                 after - before);
     cr_expect_eq(back.n_cases, 100000);
     cr_expect_str_eq(back.cases[99999].id, s.cases[99999].id);
     cr_expect_str_eq(mmd_study_case_value(&back.cases[12345],

@@ -543,11 +543,37 @@ static int strings_only(const cJSON *o, size_t key_max, size_t max,
     return 0;
 }
 
-/* The plan as mmd_study_write_plan() writes it, checked before any of it
- * is used; 0, or -1 with what is wrong in `what`. */
-static int check_plan(const cJSON *root, char *what, size_t len)
+/* One element of the plan's cases, cases[i]: 0, or -1 with what is
+ * wrong. */
+static int check_case(const cJSON *e, size_t i, char *what, size_t len)
 {
     const struct mmd_setting *none = NULL;
+    const cJSON *id = cJSON_GetObjectItemCaseSensitive(e, "id");
+    char at[64];
+
+    snprintf(at, sizeof at, "cases[%zu]", i);
+    if (!cJSON_IsObject(e)) {
+        snprintf(what, len, "%s is not an object", at);
+        return -1;
+    }
+    if (!cJSON_IsString(id) || strlen(id->valuestring) != 16 ||
+        strspn(id->valuestring, "0123456789abcdef") != 16) {
+        snprintf(what, len, "%s.id is missing or not 16 hex digits", at);
+        return -1;
+    }
+    if (member_is(e, "in_table", is_bool, "true or false", at, what, len) ||
+        member_is(e, "settings", cJSON_IsObject, "an object", at, what, len))
+        return -1;
+    snprintf(at + strlen(at), sizeof at - strlen(at), ".settings");
+    return strings_only(cJSON_GetObjectItemCaseSensitive(e, "settings"),
+                        sizeof none->key, sizeof none->value, at, what, len);
+}
+
+/* The plan as mmd_study_write_plan() writes it but its cases (each
+ * checked by check_case() as it is read), checked before any of it is
+ * used; 0, or -1 with what is wrong in `what`. */
+static int check_plan(const cJSON *root, char *what, size_t len)
+{
     const struct mmd_study_key *no_key = NULL;
     const cJSON *a, *e;
     char at[64];
@@ -560,7 +586,6 @@ static int check_plan(const cJSON *root, char *what, size_t len)
     if (member_is(root, "name", cJSON_IsString, "a string", "", what, len) ||
         member_is(root, "scenario", cJSON_IsString, "a string", "", what,
                   len) ||
-        member_is(root, "cases", cJSON_IsArray, "an array", "", what, len) ||
         member_is(root, "columns", cJSON_IsArray, "an array", "", what, len) ||
         member_is(root, "sensitivity", cJSON_IsArray, "an array", "", what,
                   len))
@@ -570,30 +595,6 @@ static int check_plan(const cJSON *root, char *what, size_t len)
         snprintf(what, len, "min_converged is missing or not a number in "
                             "[0, 1]");
         return -1;
-    }
-    i = 0;
-    cJSON_ArrayForEach(e, cJSON_GetObjectItemCaseSensitive(root, "cases")) {
-        const cJSON *id = cJSON_GetObjectItemCaseSensitive(e, "id");
-        snprintf(at, sizeof at, "cases[%zu]", i++);
-        if (!cJSON_IsObject(e)) {
-            snprintf(what, len, "%s is not an object", at);
-            return -1;
-        }
-        if (!cJSON_IsString(id) || strlen(id->valuestring) != 16 ||
-            strspn(id->valuestring, "0123456789abcdef") != 16) {
-            snprintf(what, len, "%s.id is missing or not 16 hex digits", at);
-            return -1;
-        }
-        if (member_is(e, "in_table", is_bool, "true or false", at, what,
-                      len) ||
-            member_is(e, "settings", cJSON_IsObject, "an object", at, what,
-                      len))
-            return -1;
-        snprintf(at + strlen(at), sizeof at - strlen(at), ".settings");
-        if (strings_only(cJSON_GetObjectItemCaseSensitive(e, "settings"),
-                         sizeof none->key, sizeof none->value, at, what,
-                         len) < 0)
-            return -1;
     }
     i = 0;
     a = cJSON_GetObjectItemCaseSensitive(root, "columns");
@@ -651,16 +652,149 @@ static int check_plan(const cJSON *root, char *what, size_t len)
     return 0;
 }
 
+/* Case e (checked) as the study's next case: 0, or -1 out of memory. */
+static int plan_case(struct mmd_study *s, const cJSON *e)
+{
+    const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
+    size_t n = (size_t)cJSON_GetArraySize(set), k = 0;
+    const char **keys = mmd_xmalloc((n + 1) * sizeof *keys),
+               **values = mmd_xmalloc((n + 1) * sizeof *values);
+    struct mmd_study_case *c = NULL;
+    int rc = -1;
+
+    if (!keys || !values)
+        goto out;
+    cJSON_ArrayForEach(kv, set) {
+        keys[k] = kv->string;
+        values[k++] = kv->valuestring;
+    }
+    if (s->n_cases % 64 == 0) {
+        c = mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
+        if (!c)
+            goto out;
+        s->cases = c;
+    }
+    c = &s->cases[s->n_cases];
+    memset(c, 0, sizeof *c);
+    snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));
+    c->in_table = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "in_table"));
+    if ((c->kv = pack(k, keys, values))) {
+        c->n = k;
+        s->n_cases++;
+        rc = 0;
+    }
+out:
+    free(keys);
+    free(values);
+    return rc;
+}
+
+static const char *blanks(const char *p, const char *end)
+{
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r'))
+        p++;
+    return p;
+}
+
+/* The plan's text: its members but "cases" into a tree (small), its cases
+ * one at a time, each checked and kept as a case of s, its tree freed
+ * (the whole plan as one tree took about 1 kB a case).  Returns the tree
+ * of the other members, or NULL with what is wrong in `what`. */
+static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
+                         char *what, size_t wlen)
+{
+    const char *p = blanks(text, text + len), *end = text + len, *q;
+    cJSON *head = cJSON_CreateObject(), *key = NULL, *v;
+    int seen_cases = 0;
+
+    if (!head) {
+        snprintf(what, wlen, "out of memory");
+        return NULL;
+    }
+    if (p == end || *p != '{') {
+        snprintf(what, wlen, "not a JSON object");
+        goto bad;
+    }
+    p = blanks(p + 1, end);
+    while (p < end && *p != '}') {
+        key = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
+        if (!cJSON_IsString(key))
+            goto not_json;
+        p = blanks(q, end);
+        if (p == end || *p != ':')
+            goto not_json;
+        p = blanks(p + 1, end);
+        if (strcmp(key->valuestring, "cases") == 0) {
+            size_t i = 0;
+            if (seen_cases++ || p == end || *p != '[') {
+                snprintf(what, wlen, seen_cases > 1 ? "cases given twice"
+                                                    : "cases is not an array");
+                goto bad;
+            }
+            p = blanks(p + 1, end);
+            while (p < end && *p != ']') {
+                cJSON *e = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q,
+                                                     0);
+                if (!e)
+                    goto not_json;
+                if (check_case(e, i++, what, wlen) < 0 ||
+                    plan_case(s, e) < 0) {
+                    if (mmd_nomem_seen())
+                        snprintf(what, wlen, "out of memory");
+                    cJSON_Delete(e);
+                    goto bad;
+                }
+                cJSON_Delete(e);
+                p = blanks(q, end);
+                if (p < end && *p == ',')
+                    p = blanks(p + 1, end);
+                else if (p == end || *p != ']')
+                    goto not_json;
+            }
+            if (p == end)
+                goto not_json;
+            p++;
+        } else {
+            v = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
+            if (!v)
+                goto not_json;
+            cJSON_AddItemToObject(head, key->valuestring, v);
+            p = q;
+        }
+        cJSON_Delete(key);
+        key = NULL;
+        p = blanks(p, end);
+        if (p < end && *p == ',')
+            p = blanks(p + 1, end);
+        else if (p == end || *p != '}')
+            goto not_json;
+    }
+    if (p == end || blanks(p + 1, end) != end)
+        goto not_json;
+    if (!seen_cases) {
+        snprintf(what, wlen, "cases is missing or not an array");
+        goto bad;
+    }
+    return head;
+not_json:
+    snprintf(what, wlen, "not JSON (at byte %zu)", (size_t)(p - text));
+bad:
+    cJSON_Delete(key);
+    cJSON_Delete(head);
+    return NULL;
+}
+
 int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
                         size_t errlen)
 {
     char path[4200], *text, what[200];
+    size_t len;
     cJSON *root, *e;
     const cJSON *a;
 
     memset(s, 0, sizeof *s);
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
-    if (!(text = mmd_infile_read(path, MMD_STUDY_PLAN_MAX_BYTES, NULL, err,
+    if (!(text = mmd_infile_read(path, MMD_STUDY_PLAN_MAX_BYTES, &len, err,
                                  errlen))) {
         if (errno == ENOENT) {
             size_t n = strlen(err);
@@ -668,58 +802,22 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
         }
         return -1;
     }
-    root = cJSON_Parse(text);
+    s->cases_from_plan = 1;
+    root = parse_plan(s, text, len, what, sizeof what);
     free(text);
-    if (!root) {
-        snprintf(err, errlen, "%s: not JSON", path);
-        return -1;
-    }
-    if (check_plan(root, what, sizeof what) < 0) {
-        snprintf(err, errlen, "%s: not a study plan: %s", path, what);
+    if (!root || check_plan(root, what, sizeof what) < 0) {
+        if (mmd_nomem_seen())
+            mmd_nomem_printf(err, errlen, "%s: out of memory", path);
+        else
+            snprintf(err, errlen, "%s: not a study plan: %s", path, what);
         cJSON_Delete(root);
+        mmd_study_free(s);
         return -1;
     }
     snprintf(s->file, sizeof s->file, "%.4095s", path);
     snprintf(s->name, sizeof s->name, "%s", str_of(root, "name"));
     snprintf(s->scenario, sizeof s->scenario, "%s", str_of(root, "scenario"));
     s->min_converged = num_of(root, "min_converged");
-    a = cJSON_GetObjectItemCaseSensitive(root, "cases");
-    s->cases_from_plan = 1;
-    cJSON_ArrayForEach(e, a) {
-        const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
-        size_t n = (size_t)cJSON_GetArraySize(set), k = 0;
-        const char **keys = mmd_xmalloc((n + 1) * sizeof *keys),
-                   **values = mmd_xmalloc((n + 1) * sizeof *values);
-        struct mmd_study_case *c;
-        if (!keys || !values) {
-            free(keys);
-            free(values);
-            goto bad;
-        }
-        cJSON_ArrayForEach(kv, set) { /* strings, checked above */
-            keys[k] = kv->string;
-            values[k++] = kv->valuestring;
-        }
-        if (s->n_cases % 64 == 0) {
-            c = mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
-            if (!c) {
-                free(keys);
-                free(values);
-                goto bad;
-            }
-            s->cases = c;
-        }
-        c = &s->cases[s->n_cases++];
-        memset(c, 0, sizeof *c);
-        snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));
-        c->in_table = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "in_table"));
-        c->kv = pack(k, keys, values);
-        c->n = k;
-        free(keys);
-        free(values);
-        if (!c->kv)
-            goto bad;
-    }
     a = cJSON_GetObjectItemCaseSensitive(root, "columns");
     cJSON_ArrayForEach(e, a) {
         struct mmd_study_key *k = &s->keys[s->n_keys];
