@@ -15,6 +15,8 @@
 #include <criterion/criterion.h>
 
 #include <dirent.h>
+#include <fcntl.h>
+#include <sys/file.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -242,6 +244,12 @@ Test(fmu, hostile_archives_are_refused_before_anything_is_written)
     refused(FMU_DIR "drive.fmu", "has a drive letter");
     refused(FMU_DIR "symlink.fmu", "'resources' is a symbolic link");
     refused(FMU_DIR "bomb.fmu", "unpacks to more than 268435456 bytes");
+    refused(FMU_DIR "deep.fmu", "has more than 32 path components");
+    refused(FMU_DIR "longname.fmu", "has a name longer than 1024 bytes");
+    /* 400 entries that imply 12,000 folders: removed once refused */
+    refused(FMU_DIR "dirbomb.fmu", "the archive unpacks to more than 10000 "
+                                   "files and folders (the folders its names "
+                                   "imply count)");
     /* nothing escaped, no half-unpacked folder is left behind */
     cr_assert_neq(stat("/tmp/mmd-fmu-escaped.txt", &st), 0);
     snprintf(path, sizeof path, "%s/mmd/escaped.txt", own);
@@ -252,9 +260,63 @@ Test(fmu, hostile_archives_are_refused_before_anything_is_written)
     cr_assert((d = opendir(path)));
     for (struct dirent *e; (e = readdir(d));)
         cr_expect(e->d_name[0] == '.' && (!e->d_name[1] ||
-                                          !strcmp(e->d_name, "..")),
+                                          !strcmp(e->d_name, "..") ||
+                                          !strcmp(e->d_name, ".unpack.lock")),
                   "left in the cache: %s", e->d_name);
     closedir(d);
+}
+
+/* A folder `levels` deep below dir/name, each level "aaaa": its path is
+ * longer than PATH_MAX once levels > 820. */
+static void deep_tree(const char *dir, const char *name, int levels)
+{
+    int fd = open(dir, O_RDONLY | O_DIRECTORY);
+
+    cr_assert_geq(fd, 0);
+    cr_assert_eq(mkdirat(fd, name, 0700), 0);
+    for (int i = 0, next; i <= levels; i++) {
+        next = openat(fd, i ? "aaaa" : name, O_RDONLY | O_DIRECTORY);
+        cr_assert_geq(next, 0);
+        close(fd);
+        fd = next;
+        cr_assert_eq(mkdirat(fd, "aaaa", 0700), 0);
+        close(openat(fd, "f", O_WRONLY | O_CREAT, 0600));
+    }
+    close(fd);
+}
+
+/* A temporary folder left by an unpack that was killed (a load timeout)
+ * is removed by the next unpack, however deep it is; one whose unpack is
+ * under way (it holds the cache's lock) is not. */
+Test(fmu, a_killed_unpack_is_cleaned_up_by_the_next)
+{
+    char own[4096], cache[4200], dir[4300], path[4400];
+    struct stat st;
+    int lock;
+
+    cr_assert(realpath(CACHE, own));
+    strcat(own, "/stale-XXXXXX");
+    cr_assert(mkdtemp(own));
+    cr_assert_eq(setenv("XDG_CACHE_HOME", own, 1), 0);
+    cr_assert_eq(mmd_fmu_cache_dir(cache, sizeof cache, err, sizeof err), 0,
+                 "%s", err);
+    deep_tree(cache, ".unpack-dead-000000", 1500);
+
+    /* an unpack under way elsewhere: nothing is swept */
+    snprintf(path, sizeof path, "%s/.unpack.lock", cache);
+    lock = open(path, O_RDWR | O_CREAT, 0600);
+    cr_assert_geq(lock, 0);
+    cr_assert_eq(flock(lock, LOCK_SH), 0);
+    cr_assert_eq(mmd_fmu_unpack(BICYCLE, dir, sizeof dir, err, sizeof err), 0,
+                 "%s", err);
+    snprintf(path, sizeof path, "%s/.unpack-dead-000000", cache);
+    cr_expect_eq(stat(path, &st), 0, "swept while another unpack held the lock");
+    close(lock);
+
+    /* none under way: the next unpack removes it */
+    cr_assert_eq(mmd_fmu_unpack(FMU_DIR "bicycle3.fmu", dir, sizeof dir, err,
+                                sizeof err), 0, "%s", err);
+    cr_expect_neq(stat(path, &st), 0, "a killed unpack's folder is left");
 }
 
 Test(fmu, the_cache_is_private_and_reused)
@@ -516,6 +578,39 @@ Test(fmu, mapping_errors_name_file_and_line)
     bad_map("psidot = -r", "psidot = -yaw", "unknown name 'yaw'", 1);
 }
 
+/* A coefficient or constant is finite: 1e200 * 1e200 was once taken, and
+ * every point then failed with nothing naming the line. */
+Test(fmu, mapping_coefficients_are_finite)
+{
+    bad_map("T_RR = 0.5 * drive", "T_RR = 1e200 * 1e200 * drive",
+            "a coefficient beyond the largest number", 1);
+    bad_map("T_RR = 0.5 * drive", "T_RR = 0.5 * drive + 1e308 + 1e308",
+            "a constant beyond the largest number", 1);
+}
+
+/* Stack bytes left as an earlier call wrote them. */
+static __attribute__((noinline)) void dirty_stack(void)
+{
+    volatile unsigned char junk[1 << 20];
+
+    for (size_t i = 0; i < sizeof junk; i++)
+        junk[i] = 0x5a;
+}
+
+/* A mapping file that does not resolve is refused with its name, and
+ * nothing is freed that was never set up (realpath fails after writing
+ * part of its buffer). */
+Test(fmu, a_missing_mapping_file_is_refused)
+{
+    struct mmd_plugin pl;
+
+    dirty_stack();
+    cr_assert_eq(mmd_plugin_open(&pl, "/nonexistent/mmd/x.ini", err,
+                                 sizeof err), -1);
+    cr_expect(strstr(err, "/nonexistent/mmd/x.ini: cannot open: No such "
+                          "file or directory"), "%s", err);
+}
+
 Test(fmu, expressions)
 {
     static const char *const w[] = {"steer", "mz_ext", "drive"};
@@ -559,18 +654,17 @@ Test(fmu, expression_numbers_are_decimal)
                                why, sizeof why), -1);
 }
 
-/* tests/fmu/bicycle.xml with `from` replaced by `to`, read: 0 or -1 with
+/* tests/fmu/`xml` through the sed expression `expr`, read: 0 or -1 with
  * the message in why. */
-static int md_with(const char *from, const char *to, char *why, size_t len)
+static int md_sed(const char *xml, const char *expr, char *why, size_t len)
 {
-    char cmd[512], path[] = "/tmp/mmd-md-XXXXXX";
+    char cmd[1024], path[] = "/tmp/mmd-md-XXXXXX";
     struct mmd_fmu_md md;
     int fd = mkstemp(path), rc;
 
     cr_assert(fd >= 0);
     close(fd);
-    snprintf(cmd, sizeof cmd, "sed 's/%s/%s/' tests/fmu/bicycle.xml > %s",
-             from, to, path);
+    snprintf(cmd, sizeof cmd, "sed '%s' tests/fmu/%s > %s", expr, xml, path);
     cr_assert_eq(system(cmd), 0);
     memset(&md, 0, sizeof md);
     rc = mmd_fmu_md_read(&md, path, why, len);
@@ -578,6 +672,15 @@ static int md_with(const char *from, const char *to, char *why, size_t len)
         mmd_fmu_md_free(&md);
     unlink(path);
     return rc;
+}
+
+/* tests/fmu/bicycle.xml with `from` replaced by `to`, read. */
+static int md_with(const char *from, const char *to, char *why, size_t len)
+{
+    char expr[512];
+
+    snprintf(expr, sizeof expr, "s/%s/%s/", from, to);
+    return md_sed("bicycle.xml", expr, why, len);
 }
 
 /* Value references and dependencies are decimal integers of 32 bits. */
@@ -595,9 +698,118 @@ Test(fmu, model_description_integers_are_decimal)
     cr_expect(strstr(why, "no valid valueReference"), "%s", why);
     cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"11x\"", why,
                          sizeof why), -1);
-    cr_expect(strstr(why, "names no variable"), "%s", why);
+    cr_expect(strstr(why, "is not a list of unsigned integers"), "%s", why);
     cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\" 11  12 \"",
                          why, sizeof why), 0, "%s", why);
+}
+
+/* A dependency list is unsigned integers separated by blanks (spaces,
+ * tabs, line ends), nothing else: "11+11" once overran the list. */
+Test(fmu, dependencies_are_blank_separated_unsigned_integers)
+{
+    char why[512];
+
+    cr_expect_eq(md_with("dependencies=\"11\"",
+                         "dependencies=\"11+11+11+11+11+11+11+11\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "is not a list of unsigned integers separated by "
+                          "blanks"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"+11\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "is not a list of unsigned integers"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"11,12\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "is not a list of unsigned integers"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"99\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "names no variable (99)"), "%s", why);
+    cr_expect_eq(md_with("dependencies=\"11\"", "dependencies=\"11\t12\"",
+                         why, sizeof why), 0, "%s", why);
+}
+
+/* A value reference, index or derivative is an unsigned 32-bit integer:
+ * "1e300" was once taken as 0 and "10.5" as 10. */
+Test(fmu, value_references_are_integers_in_range)
+{
+    char why[512];
+
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/valueReference=\"16\"/valueReference=\"1e300\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "'steer': no valid valueReference: \"1e300\" is "
+                          "not an unsigned 32-bit integer"), "%s", why);
+    cr_expect_eq(md_with("valueReference=\"16\"", "valueReference=\"10.5\"",
+                         why, sizeof why), -1);
+    cr_expect(strstr(why, "\"10.5\" is not an unsigned 32-bit integer"), "%s",
+              why);
+    cr_expect_eq(md_with("valueReference=\"16\"", "valueReference=\"-1\"",
+                         why, sizeof why), -1);
+    cr_expect(strstr(why, "no valid valueReference"), "%s", why);
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/<Output valueReference=\"10\"/<Output "
+                        "valueReference=\"1e300\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "an output in <ModelStructure> names no variable"),
+              "%s", why);
+    cr_expect_eq(md_with("<Unknown index=\"11\"", "<Unknown index=\"11.5\"",
+                         why, sizeof why), -1);
+    cr_expect(strstr(why, "names no variable"), "%s", why);
+}
+
+/* References are unique (FMI 3.0), or per base type with no input among
+ * aliases (FMI 2.0); the message names the two variables. */
+Test(fmu, shared_value_references_are_named)
+{
+    char why[512];
+
+    /* the input steer given the output vx's reference */
+    cr_expect_eq(md_with("name=\"steer\" valueReference=\"16\"",
+                         "name=\"steer\" valueReference=\"10\"", why,
+                         sizeof why), -1);
+    cr_expect(strstr(why, "variables 'vx' and 'steer' share valueReference "
+                          "10, and steer is an input"), "%s", why);
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/name=\"steer\" valueReference=\"16\"/name=\"steer\""
+                        " valueReference=\"10\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "variables 'vx' and 'steer' share valueReference 10"),
+              "%s", why);
+    /* every reference 0: told as that, not as a dependency problem */
+    cr_expect_eq(md_sed("bicycle.xml",
+                        "s/valueReference=\"[0-9]*\"/valueReference=\"0\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "share valueReference 0"), "%s", why);
+    cr_expect_eq(md_sed("bicycle3.xml",
+                        "s/valueReference=\"[0-9]*\"/valueReference=\"0\"/",
+                        why, sizeof why), -1);
+    cr_expect(strstr(why, "share valueReference 0"), "%s", why);
+    /* FMI 2.0: references are per type, aliases of one type are fine */
+    cr_expect_eq(md_with("name=\"fy_rear\" valueReference=\"23\"",
+                         "name=\"fy_rear\" valueReference=\"22\"", why,
+                         sizeof why), 0, "%s", why);
+}
+
+/* An attribute beyond the XML reader's limit is told as that, not as the
+ * error that follows from it. */
+Test(fmu, an_attribute_too_long_is_told_by_its_size)
+{
+    char path[] = "/tmp/mmd-md-XXXXXX", why[512], x[1024];
+    struct mmd_fmu_md md;
+    int fd = mkstemp(path);
+    FILE *f = fdopen(fd, "w");
+
+    cr_assert(f);
+    fputs("<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\" "
+          "guid=\"x\" description=\"", f);
+    memset(x, 'x', sizeof x);
+    for (int i = 0; i < 20 << 10; i++) /* 20 MiB */
+        cr_assert_eq(fwrite(x, 1, sizeof x, f), sizeof x);
+    fputs("\"/>\n", f);
+    cr_assert_eq(fclose(f), 0);
+    cr_expect_eq(mmd_fmu_md_read(&md, path, why, sizeof why), -1);
+    unlink(path);
+    cr_expect(strstr(why, "a value longer than 10000000 bytes"), "%s", why);
+    cr_expect(!strstr(why, "Extra content"), "%s", why);
 }
 
 /* `mmd plugin check` finds nothing wrong with the FMUs through the bridge

@@ -114,10 +114,9 @@ static void run_study(struct mmd_study *s, const char *file, int jobs,
 
 static double kph(const struct mmd_study_case *c)
 {
-    const struct mmd_setting *st = mmd_settings_find(&c->set,
-                                                     "scenario.speed_kph");
-    cr_assert_not_null(st);
-    return atof(st->value);
+    const char *v = mmd_study_case_value(c, "scenario.speed_kph");
+    cr_assert_not_null(v);
+    return atof(v);
 }
 
 Test(study, speed_sweep_matches_the_linear_bicycle, .init = make_dir,
@@ -291,9 +290,9 @@ Test(study, product_and_zip, .init = make_dir, .fini = remove_dir)
     /* 3 speeds x 2 (mass, inertia) pairs, the last key fastest. */
     cr_assert_eq(s.n_cases, 6);
     for (size_t i = 0; i < 6; i++) {
-        const char *m = mmd_settings_find(&s.cases[i].set, "vehicle.mass")->value;
-        const char *iz =
-            mmd_settings_find(&s.cases[i].set, "vehicle.yaw_inertia")->value;
+        const char *m = mmd_study_case_value(&s.cases[i], "vehicle.mass");
+        const char *iz = mmd_study_case_value(&s.cases[i], "vehicle.yaw_inertia");
+        cr_assert(m && iz);
         cr_expect_float_eq(kph(&s.cases[i]), 60.0 + 20.0 * (double)(i / 2), 1e-9);
         cr_expect_str_eq(m, i % 2 ? "1700" : "1500");
         cr_expect_str_eq(iz, i % 2 ? "2900" : "2500");
@@ -759,15 +758,99 @@ Test(study, plots_do_not_call_the_table_writer)
 Test(study, a_case_value_as_a_number)
 {
     struct mmd_study_case c = {0};
+    struct mmd_settings own = {0};
 
-    cr_assert_eq(mmd_settings_put(&c.set, "scenario.speed_kph", "80", "x", 1),
+    cr_assert_eq(mmd_settings_put(&own, "scenario.speed_kph", "80", "x", 1),
                  0);
-    cr_assert_eq(mmd_settings_put(&c.set, "scenario.model", "good", "x", 2),
+    cr_assert_eq(mmd_settings_put(&own, "scenario.model", "good", "x", 2),
                  0);
-    cr_assert_eq(mmd_settings_put(&c.set, "vehicle.mass", "inf", "x", 3), 0);
+    cr_assert_eq(mmd_settings_put(&own, "vehicle.mass", "inf", "x", 3), 0);
+    cr_assert_eq(mmd_study_case_set(&c, &own), 0);
+    mmd_settings_free(&own);
     cr_expect_eq(mmd_study_case_number(&c, "scenario.speed_kph"), 80.0);
     cr_expect(isnan(mmd_study_case_number(&c, "scenario.model")));
     cr_expect(isnan(mmd_study_case_number(&c, "vehicle.mass")));
     cr_expect(isnan(mmd_study_case_number(&c, "vehicle.width")));
-    mmd_settings_free(&c.set);
+    mmd_study_case_free(&c);
+}
+
+/* The peak resident memory of this process (VmHWM), in kB. */
+static long peak_kb(void)
+{
+    char line[256];
+    long kb = -1;
+    FILE *f = fopen("/proc/self/status", "r");
+
+    cr_assert_not_null(f);
+    while (fgets(line, sizeof line, f))
+        if (sscanf(line, "VmHWM: %ld kB", &kb) == 1)
+            break;
+    fclose(f);
+    return kb;
+}
+
+/* A study of 100,000 cases plans (its cases made, duplicates found, the
+ * plan written) and is read back (--resume, collect) in bounded memory
+ * and time: each under 100 MB above what the process held before (about
+ * 1 kB a case at most; a case's settings once took 118 kB, 12 GB for this
+ * study, and reading the plan 1 kB a case), and every case is in it. */
+Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
+     .fini = remove_dir, .timeout = 60)
+{
+    char path[256], out[256], err[4400];
+    struct mmd_study s, back;
+    long before, after;
+    FILE *f;
+    int code;
+
+    write_scenario(GOOD);
+    /* 100 speeds x 1000 (mass, inertia) pairs */
+    write_file("big.ini", "[sweep]\nscenario = scen.ini\n"
+                          "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
+                          "zip = vehicle.mass vehicle.yaw_inertia\n"
+                          "speed_kph = 1:100:1\n"
+                          "vehicle.mass = 1000:1999:1\n"
+                          "vehicle.yaw_inertia = 2000:2999:1\n");
+    path_in(path, sizeof path, "big.ini");
+    path_in(out, sizeof out, "out");
+    /* the peak from here on (writing 5 to clear_refs resets it) */
+    f = fopen("/proc/self/clear_refs", "w");
+    if (f) {
+        fputs("5", f);
+        fclose(f);
+    }
+    before = peak_kb();
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0, "%s",
+                 err);
+    cr_assert_eq(mkdir(out, 0755), 0);
+    cr_assert_eq(mmd_study_write_plan(&s, out, err, sizeof err), 0, "%s", err);
+    after = peak_kb();
+    cr_expect_eq(s.n_cases, 100000);
+    cr_expect_lt(after - before, 100 * 1024,
+                 "planning 100,000 cases took %ld kB at its peak",
+                 after - before);
+    /* read back as a stream too: the text and the cases, no whole tree */
+    mmd_study_free(&s);
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0, "%s",
+                 err);
+    f = fopen("/proc/self/clear_refs", "w");
+    if (f) {
+        fputs("5", f);
+        fclose(f);
+    }
+    before = peak_kb();
+    cr_assert_eq(mmd_study_read_plan(&back, out, err, sizeof err), 0, "%s",
+                 err);
+    after = peak_kb();
+    cr_expect_lt(after - before, 100 * 1024,
+                 "reading the plan of 100,000 cases took %ld kB at its peak",
+                 after - before);
+    cr_expect_eq(back.n_cases, 100000);
+    cr_expect_str_eq(back.cases[99999].id, s.cases[99999].id);
+    cr_expect_str_eq(mmd_study_case_value(&back.cases[12345],
+                                          "vehicle.yaw_inertia"),
+                     mmd_study_case_value(&s.cases[12345],
+                                          "vehicle.yaw_inertia"));
+    mmd_study_free(&s);
+    mmd_study_free(&back);
 }

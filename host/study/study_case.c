@@ -23,6 +23,7 @@
 #include "base/infile.h"
 #include "base/json.h"
 #include "base/log.h"
+#include "base/mem.h"
 #include "picture/plot.h"
 #include "base/outdir.h"
 #include "base/progress.h"
@@ -166,8 +167,8 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     }
     cJSON_AddStringToObject(root, "id", c->id);
     o = cJSON_AddObjectToObject(root, "settings");
-    for (size_t k = 0; o && k < c->set.n; k++)
-        cJSON_AddStringToObject(o, c->set.v[k].key, c->set.v[k].value);
+    for (size_t k = 0; o && k < c->n; k++)
+        cJSON_AddStringToObject(o, c->kv[2 * k], c->kv[2 * k + 1]);
     cJSON_AddStringToObject(root, "status", r->status);
     cJSON_AddStringToObject(root, "message", r->message);
     cJSON_AddNumberToObject(root, "exit_code", r->exit_code);
@@ -222,6 +223,7 @@ static int case_compute(void *ctx)
     struct mmd_run_options o;
     struct mmd_run run;
     char path[4300], mc[32], paths[4][4096];
+    struct mmd_setting *own;
     int n_paths = 0, rc;
     cJSON *js;
 
@@ -241,9 +243,15 @@ static int case_compute(void *ctx)
     for (size_t k = 0; k < s->over.n && rc == MMD_EXIT_OK; k++)
         if (put_option(&o, &s->over.v[k], paths, &n_paths) < 0)
             rc = MMD_EXIT_CONFIG;
-    for (size_t k = 0; k < c->set.n && rc == MMD_EXIT_OK; k++)
-        if (put_option(&o, &c->set.v[k], paths, &n_paths) < 0)
+    /* the case's values as settings, kept while o points into them */
+    own = mmd_xcalloc(c->n ? c->n : 1, sizeof *own);
+    if (!own)
+        rc = MMD_EXIT_NOMEM;
+    for (size_t k = 0; k < c->n && rc == MMD_EXIT_OK; k++) {
+        mmd_study_case_setting(s, c, k, &own[k]);
+        if (put_option(&o, &own[k], paths, &n_paths) < 0)
             rc = MMD_EXIT_CONFIG;
+    }
     if (rc == MMD_EXIT_OK)
         rc = mmd_run_prepare(&run, &o); /* takes o.cli */
     else
@@ -259,6 +267,7 @@ static int case_compute(void *ctx)
         }
         mmd_run_free(&run);
     }
+    free(own);
     r->exit_code = rc;
     mmd_log_capture(NULL, 0);
 
@@ -386,15 +395,21 @@ int mmd_study_read_case(const char *dir, const char *id,
     snprintf(path, sizeof path, "%s/cases/%s/case.json", dir, id);
     if (!(j = read_json(path)))
         return 0;
+    /* Its schema before any of it is used: the id, the status and the exit
+     * code are there; anything else is read where it is of its kind. */
     v = cJSON_GetObjectItemCaseSensitive(j, "id");
-    if (!cJSON_IsString(v) || strcmp(v->valuestring, id) != 0) {
+    m = cJSON_GetObjectItemCaseSensitive(j, "exit_code");
+    if (!cJSON_IsString(v) || strcmp(v->valuestring, id) != 0 ||
+        !cJSON_IsString(cJSON_GetObjectItemCaseSensitive(j, "status")) ||
+        !cJSON_IsNumber(m) || !(m->valuedouble >= 0 &&
+                                m->valuedouble <= 255) ||
+        m->valuedouble != floor(m->valuedouble)) {
         cJSON_Delete(j);
         return 0;
     }
     v = cJSON_GetObjectItemCaseSensitive(j, "status");
-    snprintf(r->status, sizeof r->status, "%s",
-             cJSON_IsString(v) ? v->valuestring : "?");
-    r->exit_code = (int)number_at(j, "exit_code", NULL);
+    snprintf(r->status, sizeof r->status, "%s", v->valuestring);
+    r->exit_code = (int)m->valuedouble;
     v = cJSON_GetObjectItemCaseSensitive(j, "message");
     if (cJSON_IsString(v))
         snprintf(r->message, sizeof r->message, "%s", v->valuestring);

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "base/atomic.h"
 #include "base/infile.h"
 #include "base/json.h"
 #include "base/num.h"
@@ -27,10 +28,88 @@ void mmd_study_free(struct mmd_study *s)
     for (size_t k = 0; k < s->n_keys; k++)
         free(s->keys[k].values);
     for (size_t i = 0; i < s->n_cases; i++)
-        mmd_settings_free(&s->cases[i].set);
+        mmd_study_case_free(&s->cases[i]);
     free(s->cases);
+    free(s->by_id);
     mmd_settings_free(&s->over);
     memset(s, 0, sizeof *s);
+}
+
+/* ---- a case's own values ---------------------------------------------- */
+
+/* Pack n pairs (keys[i], values[i]) into one allocation. */
+static const char **pack(size_t n, const char *const *keys,
+                         const char *const *values)
+{
+    size_t bytes = 2 * n * sizeof(char *);
+    const char **kv;
+    char *p;
+
+    for (size_t i = 0; i < n; i++)
+        bytes += strlen(keys[i]) + strlen(values[i]) + 2;
+    kv = mmd_xmalloc(bytes ? bytes : 1);
+    if (!kv)
+        return NULL;
+    p = (char *)(kv + 2 * n);
+    for (size_t i = 0; i < n; i++) {
+        size_t a = strlen(keys[i]) + 1, b = strlen(values[i]) + 1;
+        kv[2 * i] = memcpy(p, keys[i], a);
+        kv[2 * i + 1] = memcpy(p + a, values[i], b);
+        p += a + b;
+    }
+    return kv;
+}
+
+int mmd_study_case_set(struct mmd_study_case *c, const struct mmd_settings *own)
+{
+    const char **keys = mmd_xmalloc((own->n + 1) * sizeof *keys),
+               **values = mmd_xmalloc((own->n + 1) * sizeof *values), **kv;
+
+    if (!keys || !values) {
+        free(keys);
+        free(values);
+        return -1;
+    }
+    for (size_t i = 0; i < own->n; i++) {
+        keys[i] = own->v[i].key;
+        values[i] = own->v[i].value;
+    }
+    kv = pack(own->n, keys, values);
+    free(keys);
+    free(values);
+    if (!kv)
+        return -1;
+    free((void *)c->kv);
+    c->kv = kv;
+    c->n = own->n;
+    return 0;
+}
+
+void mmd_study_case_free(struct mmd_study_case *c)
+{
+    free((void *)c->kv);
+    c->kv = NULL;
+    c->n = 0;
+}
+
+const char *mmd_study_case_value(const struct mmd_study_case *c,
+                                 const char *key)
+{
+    for (size_t i = 0; i < c->n; i++)
+        if (strcmp(c->kv[2 * i], key) == 0)
+            return c->kv[2 * i + 1];
+    return NULL;
+}
+
+void mmd_study_case_setting(const struct mmd_study *s,
+                            const struct mmd_study_case *c, size_t k,
+                            struct mmd_setting *out)
+{
+    memset(out, 0, sizeof *out);
+    snprintf(out->key, sizeof out->key, "%s", c->kv[2 * k]);
+    snprintf(out->value, sizeof out->value, "%s", c->kv[2 * k + 1]);
+    snprintf(out->file, sizeof out->file, "%.1023s",
+             s->cases_from_plan ? "" : s->file);
 }
 
 void mmd_study_canonical(const char *value, char *out, size_t len)
@@ -45,10 +124,10 @@ void mmd_study_canonical(const char *value, char *out, size_t len)
 
 double mmd_study_case_number(const struct mmd_study_case *c, const char *key)
 {
-    const struct mmd_setting *st = mmd_settings_find(&c->set, key);
+    const char *v = mmd_study_case_value(c, key);
     double x;
 
-    return st && mmd_num_parse(st->value, &x) == 0 ? x : (double)NAN;
+    return v && mmd_num_parse(v, &x) == 0 ? x : (double)NAN;
 }
 
 /* Keys that label a run without changing it. */
@@ -120,36 +199,85 @@ static int put_all(struct mmd_settings *dst, const struct mmd_settings *src)
     return 0;
 }
 
-/* Add a case (or find the same one); returns its index or (size_t)-1. */
+/* The slot of id in the study's table of cases by id: its case's, or
+ * the empty one where it would go. */
+static size_t id_slot(const struct mmd_study *s, const char *id)
+{
+    size_t i = (size_t)strtoull(id + 8, NULL, 16) & (s->by_id_cap - 1);
+
+    while (s->by_id[i] && strcmp(s->cases[s->by_id[i] - 1].id, id) != 0)
+        i = (i + 1) & (s->by_id_cap - 1);
+    return i;
+}
+
+/* Room for one more case in the table by id, kept at most half full. */
+static int id_room(struct mmd_study *s)
+{
+    size_t cap = s->by_id_cap ? s->by_id_cap : 256;
+    size_t *old = s->by_id, old_cap = s->by_id_cap;
+
+    if (2 * (s->n_cases + 1) <= s->by_id_cap)
+        return 0;
+    while (2 * (s->n_cases + 1) > cap)
+        cap *= 2;
+    s->by_id = mmd_xcalloc(cap, sizeof *s->by_id);
+    if (!s->by_id) {
+        s->by_id = old;
+        return -1;
+    }
+    s->by_id_cap = cap;
+    for (size_t i = 0; i < old_cap; i++)
+        if (old[i])
+            s->by_id[id_slot(s, s->cases[old[i] - 1].id)] = old[i];
+    free(old);
+    return 0;
+}
+
+/* Add a case (or find the same one, by its id in a hash table: a study of
+ * N cases costs N look-ups, not N^2 / 2 comparisons); returns its index or
+ * (size_t)-1.  `own` is freed. */
 static size_t add_case(struct mmd_study *s, const struct mmd_settings *base,
                        struct mmd_settings *own, int in_table)
 {
     struct mmd_settings full = {0};
     char id[17];
+    size_t slot;
 
     if (put_all(&full, base) < 0 || put_all(&full, own) < 0) {
         mmd_settings_free(&full);
+        mmd_settings_free(own);
         return (size_t)-1;
     }
     mmd_study_id(&full, id);
     mmd_settings_free(&full);
-    for (size_t i = 0; i < s->n_cases; i++)
-        if (strcmp(s->cases[i].id, id) == 0) {
-            s->cases[i].in_table |= in_table;
-            mmd_settings_free(own);
-            return i;
-        }
+    if (id_room(s) < 0) {
+        mmd_settings_free(own);
+        return (size_t)-1;
+    }
+    slot = id_slot(s, id);
+    if (s->by_id[slot]) {
+        s->cases[s->by_id[slot] - 1].in_table |= in_table;
+        mmd_settings_free(own);
+        return s->by_id[slot] - 1;
+    }
     if (s->n_cases % 64 == 0) {
         struct mmd_study_case *c =
             mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
-        if (!c)
+        if (!c) {
+            mmd_settings_free(own);
             return (size_t)-1;
+        }
         s->cases = c;
     }
+    memset(&s->cases[s->n_cases], 0, sizeof s->cases[0]);
     memcpy(s->cases[s->n_cases].id, id, 17);
     s->cases[s->n_cases].in_table = in_table;
-    s->cases[s->n_cases].set = *own;
-    memset(own, 0, sizeof *own);
+    if (mmd_study_case_set(&s->cases[s->n_cases], own) < 0) {
+        mmd_settings_free(own);
+        return (size_t)-1;
+    }
+    mmd_settings_free(own);
+    s->by_id[slot] = s->n_cases + 1;
     return s->n_cases++;
 }
 
@@ -263,7 +391,8 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
                          char *err, size_t errlen)
 {
     cJSON *root = cJSON_CreateObject(), *a, *o, *v;
-    char path[4200];
+    struct mmd_atomic_file af;
+    char path[4200], *text;
 
     if (!root)
         goto oom;
@@ -300,21 +429,43 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
         cJSON_AddStringToObject(o, "minus_case", s->cases[z->i_minus].id);
         cJSON_AddStringToObject(o, "plus_case", s->cases[z->i_plus].id);
     }
-    a = cJSON_AddArrayToObject(root, "cases");
-    for (size_t i = 0; a && i < s->n_cases; i++) {
+    /* The cases are written as a stream, one line each, each made and
+     * printed alone: the plan of a million cases is never one tree (a
+     * tree and its text took about 1 kB a case). */
+    snprintf(path, sizeof path, "%s/study-plan.json", dir);
+    text = !mmd_nomem_seen() ? cJSON_PrintUnformatted(root) : NULL;
+    cJSON_Delete(root);
+    if (!text)
+        goto oom;
+    if (mmd_atomic_open(&af, path, err, errlen) < 0) {
+        cJSON_free(text);
+        return -1;
+    }
+    text[strlen(text) - 1] = '\0'; /* the closing brace, written last */
+    mmd_atomic_printf(&af, "%s,\"cases\":[", text);
+    cJSON_free(text);
+    for (size_t i = 0; i < s->n_cases; i++) {
         const struct mmd_study_case *c = &s->cases[i];
         o = cJSON_CreateObject();
-        cJSON_AddItemToArray(a, o);
         cJSON_AddStringToObject(o, "id", c->id);
         cJSON_AddBoolToObject(o, "in_table", c->in_table);
         v = cJSON_AddObjectToObject(o, "settings");
-        for (size_t k = 0; v && k < c->set.n; k++)
-            cJSON_AddStringToObject(v, c->set.v[k].key, c->set.v[k].value);
+        for (size_t k = 0; v && k < c->n; k++)
+            cJSON_AddStringToObject(v, c->kv[2 * k], c->kv[2 * k + 1]);
+        text = o && !mmd_nomem_seen() ? cJSON_PrintUnformatted(o) : NULL;
+        cJSON_Delete(o);
+        if (!text) {
+            mmd_atomic_abort(&af);
+            goto oom;
+        }
+        mmd_atomic_printf(&af, "%s\n%s", i ? "," : "", text);
+        cJSON_free(text);
     }
-    snprintf(path, sizeof path, "%s/study-plan.json", dir);
-    return mmd_json_write(root, path, err, errlen);
+    mmd_atomic_printf(&af, "\n]}\n");
+    return mmd_atomic_commit(&af, err, errlen);
 oom:
-    mmd_nomem_printf(err, errlen, "out of memory");
+    mmd_nomem_printf(err, errlen, "out of memory writing %s/study-plan.json",
+                     dir);
     return -1;
 }
 
@@ -338,16 +489,312 @@ static size_t case_of(const struct mmd_study *s, const char *id)
     return (size_t)-1;
 }
 
+/* ---- study-plan.json's schema ---------------------------------------- */
+
+/* Member `name` of object o is of the kind `is` tells; *what says where
+ * it fails otherwise. */
+static int member_is(const cJSON *o, const char *name,
+                     cJSON_bool (*is)(const cJSON *), const char *kind,
+                     const char *at, char *what, size_t len)
+{
+    if (is(cJSON_GetObjectItemCaseSensitive(o, name)))
+        return 0;
+    snprintf(what, len, "%s%s%s is missing or not %s", at, *at ? "." : "",
+             name, kind);
+    return -1;
+}
+
+static cJSON_bool is_bool(const cJSON *v)
+{
+    return cJSON_IsBool(v);
+}
+
+/* A number that is an integer in [lo, hi]. */
+static int integer_in(const cJSON *o, const char *name, double lo, double hi,
+                      const char *at, char *what, size_t len)
+{
+    const cJSON *v = cJSON_GetObjectItemCaseSensitive(o, name);
+
+    if (cJSON_IsNumber(v) && v->valuedouble >= lo && v->valuedouble <= hi &&
+        v->valuedouble == floor(v->valuedouble))
+        return 0;
+    snprintf(what, len, "%s.%s is missing or not an integer in [%g, %g]", at,
+             name, lo, hi);
+    return -1;
+}
+
+/* Every member of `o` is a string of fewer than `max` bytes, named by
+ * fewer than `key_max` bytes. */
+static int strings_only(const cJSON *o, size_t key_max, size_t max,
+                        const char *at, char *what, size_t len)
+{
+    const cJSON *v;
+
+    cJSON_ArrayForEach(v, o) {
+        if (!cJSON_IsString(v) || (key_max && (!v->string ||
+                                               strlen(v->string) >= key_max)) ||
+            strlen(v->valuestring) >= max) {
+            snprintf(what, len, "%s holds %s", at,
+                     !cJSON_IsString(v) ? "a value that is not a string"
+                                        : "a name or value too long");
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* One element of the plan's cases, cases[i]: 0, or -1 with what is
+ * wrong. */
+static int check_case(const cJSON *e, size_t i, char *what, size_t len)
+{
+    const struct mmd_setting *none = NULL;
+    const cJSON *id = cJSON_GetObjectItemCaseSensitive(e, "id");
+    char at[64];
+
+    snprintf(at, sizeof at, "cases[%zu]", i);
+    if (!cJSON_IsObject(e)) {
+        snprintf(what, len, "%s is not an object", at);
+        return -1;
+    }
+    if (!cJSON_IsString(id) || strlen(id->valuestring) != 16 ||
+        strspn(id->valuestring, "0123456789abcdef") != 16) {
+        snprintf(what, len, "%s.id is missing or not 16 hex digits", at);
+        return -1;
+    }
+    if (member_is(e, "in_table", is_bool, "true or false", at, what, len) ||
+        member_is(e, "settings", cJSON_IsObject, "an object", at, what, len))
+        return -1;
+    snprintf(at + strlen(at), sizeof at - strlen(at), ".settings");
+    return strings_only(cJSON_GetObjectItemCaseSensitive(e, "settings"),
+                        sizeof none->key, sizeof none->value, at, what, len);
+}
+
+/* The plan as mmd_study_write_plan() writes it but its cases (each
+ * checked by check_case() as it is read), checked before any of it is
+ * used; 0, or -1 with what is wrong in `what`. */
+static int check_plan(const cJSON *root, char *what, size_t len)
+{
+    const struct mmd_study_key *no_key = NULL;
+    const cJSON *a, *e;
+    char at[64];
+    size_t i;
+
+    if (!cJSON_IsObject(root)) {
+        snprintf(what, len, "not a JSON object");
+        return -1;
+    }
+    if (member_is(root, "name", cJSON_IsString, "a string", "", what, len) ||
+        member_is(root, "scenario", cJSON_IsString, "a string", "", what,
+                  len) ||
+        member_is(root, "columns", cJSON_IsArray, "an array", "", what, len) ||
+        member_is(root, "sensitivity", cJSON_IsArray, "an array", "", what,
+                  len))
+        return -1;
+    e = cJSON_GetObjectItemCaseSensitive(root, "min_converged");
+    if (!cJSON_IsNumber(e) || !(e->valuedouble >= 0 && e->valuedouble <= 1)) {
+        snprintf(what, len, "min_converged is missing or not a number in "
+                            "[0, 1]");
+        return -1;
+    }
+    i = 0;
+    a = cJSON_GetObjectItemCaseSensitive(root, "columns");
+    if (cJSON_GetArraySize(a) > MMD_STUDY_MAX_KEYS) {
+        snprintf(what, len, "more than %d columns", MMD_STUDY_MAX_KEYS);
+        return -1;
+    }
+    cJSON_ArrayForEach(e, a) {
+        snprintf(at, sizeof at, "columns[%zu]", i++);
+        if (!cJSON_IsObject(e)) {
+            snprintf(what, len, "%s is not an object", at);
+            return -1;
+        }
+        if (member_is(e, "name", cJSON_IsString, "a string", at, what, len) ||
+            member_is(e, "key", cJSON_IsString, "a string", at, what, len) ||
+            member_is(e, "header", cJSON_IsString, "a string", at, what,
+                      len) ||
+            member_is(e, "unit", cJSON_IsString, "a string", at, what, len) ||
+            member_is(e, "numeric", is_bool, "true or false", at, what,
+                      len) ||
+            integer_in(e, "zip_group", -1, MMD_STUDY_MAX_KEYS, at, what,
+                       len) ||
+            member_is(e, "values", cJSON_IsArray, "an array", at, what, len))
+            return -1;
+        snprintf(at + strlen(at), sizeof at - strlen(at), ".values");
+        if (strings_only(cJSON_GetObjectItemCaseSensitive(e, "values"), 0,
+                         sizeof no_key->values[0], at, what, len) < 0)
+            return -1;
+    }
+    i = 0;
+    a = cJSON_GetObjectItemCaseSensitive(root, "sensitivity");
+    if (cJSON_GetArraySize(a) > MMD_STUDY_MAX_KEYS) {
+        snprintf(what, len, "more than %d sensitivity entries",
+                 MMD_STUDY_MAX_KEYS);
+        return -1;
+    }
+    cJSON_ArrayForEach(e, a) {
+        static const char *const text[] = {"name", "key", "header", "unit",
+                                           "base_case", "minus_case",
+                                           "plus_case"};
+        snprintf(at, sizeof at, "sensitivity[%zu]", i++);
+        if (!cJSON_IsObject(e)) {
+            snprintf(what, len, "%s is not an object", at);
+            return -1;
+        }
+        for (size_t t = 0; t < sizeof text / sizeof text[0]; t++)
+            if (member_is(e, text[t], cJSON_IsString, "a string", at, what,
+                          len))
+                return -1;
+        if (member_is(e, "base", cJSON_IsNumber, "a number", at, what, len) ||
+            member_is(e, "relative_step", cJSON_IsNumber, "a number", at,
+                      what, len))
+            return -1;
+    }
+    return 0;
+}
+
+/* Case e (checked) as the study's next case: 0, or -1 out of memory. */
+static int plan_case(struct mmd_study *s, const cJSON *e)
+{
+    const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
+    size_t n = (size_t)cJSON_GetArraySize(set), k = 0;
+    const char **keys = mmd_xmalloc((n + 1) * sizeof *keys),
+               **values = mmd_xmalloc((n + 1) * sizeof *values);
+    struct mmd_study_case *c = NULL;
+    int rc = -1;
+
+    if (!keys || !values)
+        goto out;
+    cJSON_ArrayForEach(kv, set) {
+        keys[k] = kv->string;
+        values[k++] = kv->valuestring;
+    }
+    if (s->n_cases % 64 == 0) {
+        c = mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
+        if (!c)
+            goto out;
+        s->cases = c;
+    }
+    c = &s->cases[s->n_cases];
+    memset(c, 0, sizeof *c);
+    snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));
+    c->in_table = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "in_table"));
+    if ((c->kv = pack(k, keys, values))) {
+        c->n = k;
+        s->n_cases++;
+        rc = 0;
+    }
+out:
+    free(keys);
+    free(values);
+    return rc;
+}
+
+static const char *blanks(const char *p, const char *end)
+{
+    while (p < end && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r'))
+        p++;
+    return p;
+}
+
+/* The plan's text: its members but "cases" into a tree (small), its cases
+ * one at a time, each checked and kept as a case of s, its tree freed
+ * (the whole plan as one tree took about 1 kB a case).  Returns the tree
+ * of the other members, or NULL with what is wrong in `what`. */
+static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
+                         char *what, size_t wlen)
+{
+    const char *p = blanks(text, text + len), *end = text + len, *q;
+    cJSON *head = cJSON_CreateObject(), *key = NULL, *v;
+    int seen_cases = 0;
+
+    if (!head) {
+        snprintf(what, wlen, "out of memory");
+        return NULL;
+    }
+    if (p == end || *p != '{') {
+        snprintf(what, wlen, "not a JSON object");
+        goto bad;
+    }
+    p = blanks(p + 1, end);
+    while (p < end && *p != '}') {
+        key = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
+        if (!cJSON_IsString(key))
+            goto not_json;
+        p = blanks(q, end);
+        if (p == end || *p != ':')
+            goto not_json;
+        p = blanks(p + 1, end);
+        if (strcmp(key->valuestring, "cases") == 0) {
+            size_t i = 0;
+            if (seen_cases++ || p == end || *p != '[') {
+                snprintf(what, wlen, seen_cases > 1 ? "cases given twice"
+                                                    : "cases is not an array");
+                goto bad;
+            }
+            p = blanks(p + 1, end);
+            while (p < end && *p != ']') {
+                cJSON *e = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q,
+                                                     0);
+                if (!e)
+                    goto not_json;
+                if (check_case(e, i++, what, wlen) < 0 ||
+                    plan_case(s, e) < 0) {
+                    if (mmd_nomem_seen())
+                        snprintf(what, wlen, "out of memory");
+                    cJSON_Delete(e);
+                    goto bad;
+                }
+                cJSON_Delete(e);
+                p = blanks(q, end);
+                if (p < end && *p == ',')
+                    p = blanks(p + 1, end);
+                else if (p == end || *p != ']')
+                    goto not_json;
+            }
+            if (p == end)
+                goto not_json;
+            p++;
+        } else {
+            v = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
+            if (!v)
+                goto not_json;
+            cJSON_AddItemToObject(head, key->valuestring, v);
+            p = q;
+        }
+        cJSON_Delete(key);
+        key = NULL;
+        p = blanks(p, end);
+        if (p < end && *p == ',')
+            p = blanks(p + 1, end);
+        else if (p == end || *p != '}')
+            goto not_json;
+    }
+    if (p == end || blanks(p + 1, end) != end)
+        goto not_json;
+    if (!seen_cases) {
+        snprintf(what, wlen, "cases is missing or not an array");
+        goto bad;
+    }
+    return head;
+not_json:
+    snprintf(what, wlen, "not JSON (at byte %zu)", (size_t)(p - text));
+bad:
+    cJSON_Delete(key);
+    cJSON_Delete(head);
+    return NULL;
+}
+
 int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
                         size_t errlen)
 {
-    char path[4200], *text;
+    char path[4200], *text, what[200];
+    size_t len;
     cJSON *root, *e;
     const cJSON *a;
 
     memset(s, 0, sizeof *s);
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
-    if (!(text = mmd_infile_read(path, MMD_STUDY_PLAN_MAX_BYTES, NULL, err,
+    if (!(text = mmd_infile_read(path, MMD_STUDY_PLAN_MAX_BYTES, &len, err,
                                  errlen))) {
         if (errno == ENOENT) {
             size_t n = strlen(err);
@@ -355,35 +802,22 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
         }
         return -1;
     }
-    root = cJSON_Parse(text);
+    s->cases_from_plan = 1;
+    root = parse_plan(s, text, len, what, sizeof what);
     free(text);
-    if (!root) {
-        snprintf(err, errlen, "%s: not JSON", path);
+    if (!root || check_plan(root, what, sizeof what) < 0) {
+        if (mmd_nomem_seen())
+            mmd_nomem_printf(err, errlen, "%s: out of memory", path);
+        else
+            snprintf(err, errlen, "%s: not a study plan: %s", path, what);
+        cJSON_Delete(root);
+        mmd_study_free(s);
         return -1;
     }
     snprintf(s->file, sizeof s->file, "%.4095s", path);
     snprintf(s->name, sizeof s->name, "%s", str_of(root, "name"));
     snprintf(s->scenario, sizeof s->scenario, "%s", str_of(root, "scenario"));
     s->min_converged = num_of(root, "min_converged");
-    a = cJSON_GetObjectItemCaseSensitive(root, "cases");
-    cJSON_ArrayForEach(e, a) {
-        const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
-        struct mmd_study_case *c;
-        if (s->n_cases % 64 == 0) {
-            c = mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
-            if (!c)
-                goto bad;
-            s->cases = c;
-        }
-        c = &s->cases[s->n_cases++];
-        memset(c, 0, sizeof *c);
-        snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));
-        c->in_table = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "in_table"));
-        cJSON_ArrayForEach(kv, set)
-            if (!cJSON_IsString(kv) ||
-                mmd_settings_put(&c->set, kv->string, kv->valuestring, "", 0) < 0)
-                goto bad;
-    }
     a = cJSON_GetObjectItemCaseSensitive(root, "columns");
     cJSON_ArrayForEach(e, a) {
         struct mmd_study_key *k = &s->keys[s->n_keys];
