@@ -6,6 +6,11 @@
 #   make test       install missing packages, build, run every test
 #   make san        the same tests under AddressSanitizer + UBSan (build-san/)
 #   make bench      time the paper grid (tools/bench.sh)
+#   make fuzz       each libFuzzer harness of tests/fuzz/ for FUZZ_SECONDS
+#                   (default 60; FUZZ=name ... for some), clang, ASan + UBSan
+#   make fuzz-regress  replay tests/fuzz/regress/ and the seed corpora
+#   make fuzz-cov   line coverage of the seed corpora and the corpora the
+#                   fuzz runs grew (llvm-cov), per file
 #   make install    mmd, the shipped plugins and the plugin kit under PREFIX
 #                   (default /usr/local; DESTDIR= for staging); make uninstall
 #
@@ -49,7 +54,8 @@ TESTPLUG_SRC := $(wildcard tests/plugins/*.c)
 TESTPLUG_SO  := $(TESTPLUG_SRC:tests/plugins/%.c=$(BUILD)/tests/plugins/%.so)
 TESTFMU      := $(BUILD)/tests/fmu/.built
 
-.PHONY: all tests run test check san strict bench deps clean install uninstall docs
+.PHONY: all tests run test check san strict bench deps clean install uninstall docs \
+        fuzz fuzz-build fuzz-bins fuzz-regress fuzz-cov
 all: $(BUILD)/mmd $(PLUGIN_SO) $(MPI_BIN)
 tests: all $(TEST_BIN) $(TESTPLUG_SO) $(TESTFMU) $(BUILD)/tests/failalloc.so $(BUILD)/tools/layers
 
@@ -86,7 +92,7 @@ bench: deps
 	@BUILD=$(BUILD) tools/bench.sh
 
 clean:
-	rm -rf build build-san build-strict
+	rm -rf build build-san build-strict build-fuzz build-fuzz-cov
 
 # The layer order of host/ (host/LAYERS), checked by test_layers and drawn
 # into docs/architecture.svg by `make docs`.
@@ -247,6 +253,54 @@ $(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
             $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	@touch $@
+
+# Fuzzing (tests/fuzz/, tools/fuzz): each tests/fuzz/fuzz_NAME.c is a
+# libFuzzer harness.  The host and plugins/common are compiled again by
+# clang into build-fuzz/ with ASan, UBSan (every report fatal) and the
+# fuzzer's coverage; the plugin and the test FMUs the harnesses read are
+# built plainly into build-fuzz/plain/ (never instrumented: they are the
+# fixed surroundings, not the target).  build-fuzz-cov/ is the same with
+# clang's source coverage instead, for `make fuzz-cov`.
+FUZZ_CC      ?= clang
+FUZZ_SECONDS ?= 60
+FUZZ_BUILD   ?= build-fuzz
+FUZZ_NAMES   := $(patsubst tests/fuzz/fuzz_%.c,%,$(wildcard tests/fuzz/fuzz_*.c))
+FUZZ        ?= $(FUZZ_NAMES)
+FUZZ_SAN     = -fsanitize=address,undefined -fno-sanitize-recover=all \
+               -fno-omit-frame-pointer
+FUZZ_INSTR  ?= $(FUZZ_SAN) -fsanitize=fuzzer-no-link
+FUZZ_LINK   ?= $(FUZZ_SAN) -fsanitize=fuzzer
+# The FMU harnesses stub the FMU binary's dlopen (tests/fuzz/fuzz_fmu.h).
+FUZZ_WRAP    = $(if $(filter fmu_archive fmu_map,$(1)),-Wl$(comma)--wrap=dlopen)
+comma       := ,
+
+fuzz-build: deps
+	@$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD)/plain \
+	  $(FUZZ_BUILD)/plain/plugins/bicycle3dof.so $(FUZZ_BUILD)/plain/tests/fmu/.built
+	@$(MAKE) --no-print-directory BUILD=$(FUZZ_BUILD) CC=$(FUZZ_CC) \
+	  CFLAGS="-O1 -g $(FUZZ_INSTR)" fuzz-bins
+
+fuzz-bins: $(FUZZ_NAMES:%=$(BUILD)/fuzz/fuzz_%)
+
+$(BUILD)/fuzz/fuzz_%: tests/fuzz/fuzz_%.c $(wildcard tests/fuzz/*.h) $(BUILD)/libmmdhost.a $(BUILD)/libmmdplug.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) -O1 -g $(FUZZ_LINK) $(FMU_CFLAGS) $(WARN) -Wno-missing-prototypes \
+	  -DFUZZ_PLUGIN='"$(CURDIR)/$(BUILD)/plain/plugins/bicycle3dof.so"' \
+	  -DFUZZ_FMU_DIR='"$(CURDIR)/$(BUILD)/plain/tests/fmu"' \
+	  $< $(BUILD)/libmmdhost.a $(BUILD)/libmmdplug.a -o $@ \
+	  $(call FUZZ_WRAP,$*) $(HOST_LIBS) -ldl
+
+fuzz: fuzz-build
+	@FUZZ_BUILD=$(FUZZ_BUILD) tools/fuzz run $(FUZZ_SECONDS) $(FUZZ)
+
+fuzz-regress: fuzz-build
+	@FUZZ_BUILD=$(FUZZ_BUILD) tools/fuzz regress $(FUZZ)
+
+fuzz-cov:
+	@$(MAKE) --no-print-directory FUZZ_BUILD=build-fuzz-cov \
+	  FUZZ_INSTR="-fprofile-instr-generate -fcoverage-mapping" \
+	  FUZZ_LINK="-fprofile-instr-generate -fcoverage-mapping -fsanitize=fuzzer" fuzz-build
+	@FUZZ_BUILD=build-fuzz-cov tools/fuzz cov $(FUZZ)
 
 # The headers each object included when it was last compiled (-MMD -MP).
 -include $(shell find $(BUILD)/obj -name '*.d' 2>/dev/null)
