@@ -19,6 +19,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/stat.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include "base/log.h"
@@ -37,10 +38,22 @@ static inline int fuzz_rm_one(const char *path, const struct stat *st, int flag,
     return unlink(path), 0;
 }
 
-/* Remove path and everything below it (never following a link). */
+/* Remove path and everything below it (never following a link); a tree
+ * nftw() cannot walk (paths beyond PATH_MAX, which a hostile archive may
+ * leave) goes to rm -rf. */
 static inline void fuzz_rm_tree(const char *path)
 {
+    pid_t pid;
+
     nftw(path, fuzz_rm_one, 32, FTW_DEPTH | FTW_PHYS);
+    if (access(path, F_OK) != 0)
+        return;
+    if ((pid = fork()) == 0) {
+        execlp("rm", "rm", "-rf", "--", path, (char *)NULL);
+        _exit(127);
+    }
+    if (pid > 0)
+        waitpid(pid, NULL, 0);
 }
 
 static inline void fuzz_cleanup(void)
