@@ -53,7 +53,7 @@ int mmd_settings_put(struct mmd_settings *s, const char *key,
         return -1;
     if (!st) {
         if (s->n == s->cap) {
-            size_t cap = s->cap ? 2 * s->cap : 64;
+            size_t cap = s->cap ? 2 * s->cap : 8;
             struct mmd_setting *v = mmd_xrealloc(s->v, cap * sizeof *v);
             if (!v)
                 return -1;

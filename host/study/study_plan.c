@@ -233,6 +233,23 @@ static int id_room(struct mmd_study *s)
     return 0;
 }
 
+/* Room for one more case in s->cases: the room doubles at each power of
+ * two from 64 on, so appending n cases copies O(n) of them, not O(n^2).
+ * Returns 0, or -1 out of memory. */
+static int case_room(struct mmd_study *s)
+{
+    size_t n = s->n_cases;
+    struct mmd_study_case *c;
+
+    if (n >= 64 ? (n & (n - 1)) != 0 : n != 0)
+        return 0;
+    c = mmd_xrealloc(s->cases, (n ? 2 * n : 64) * sizeof *c);
+    if (!c)
+        return -1;
+    s->cases = c;
+    return 0;
+}
+
 /* Add a case (or find the same one, by its id in a hash table: a study of
  * N cases costs N look-ups, not N^2 / 2 comparisons); returns its index or
  * (size_t)-1.  `own` is freed. */
@@ -260,14 +277,9 @@ static size_t add_case(struct mmd_study *s, const struct mmd_settings *base,
         mmd_settings_free(own);
         return s->by_id[slot] - 1;
     }
-    if (s->n_cases % 64 == 0) {
-        struct mmd_study_case *c =
-            mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
-        if (!c) {
-            mmd_settings_free(own);
-            return (size_t)-1;
-        }
-        s->cases = c;
+    if (case_room(s) < 0) {
+        mmd_settings_free(own);
+        return (size_t)-1;
     }
     memset(&s->cases[s->n_cases], 0, sizeof s->cases[0]);
     memcpy(s->cases[s->n_cases].id, id, 17);
@@ -668,12 +680,8 @@ static int plan_case(struct mmd_study *s, const cJSON *e)
         keys[k] = kv->string;
         values[k++] = kv->valuestring;
     }
-    if (s->n_cases % 64 == 0) {
-        c = mmd_xrealloc(s->cases, (s->n_cases + 64) * sizeof *c);
-        if (!c)
-            goto out;
-        s->cases = c;
-    }
+    if (case_room(s) < 0)
+        goto out;
     c = &s->cases[s->n_cases];
     memset(c, 0, sizeof *c);
     snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));

@@ -104,6 +104,9 @@ static inline void fuzz_fmu_check(const char *const *inputs)
         if (e->d_name[0] == '.' &&
             (!e->d_name[1] || (e->d_name[1] == '.' && !e->d_name[2])))
             continue;
+        /* the cache's lock, which every unpack holds while it works */
+        if (strcmp(e->d_name, ".unpack.lock") == 0)
+            continue;
         if (n != 64 || e->d_name[n]) {
             fprintf(stderr, "fuzz: %s/%s left in the cache\n", path,
                     e->d_name);

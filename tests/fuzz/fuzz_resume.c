@@ -23,7 +23,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     snprintf(path, sizeof path, "%s/run.json", dir);
     fuzz_write(path, data, size);
     if (mmd_run_resume_args(dir, &argc, &argv) == 0) {
-        if (mmd_run_parse_args(&opt, argc, argv, usage, NULL, NULL) < 0)
+        if (mmd_run_parse_args(&opt, argc, argv, usage, NULL, NULL, NULL) < 0)
             mmd_settings_free(&opt.cli);
         for (int i = 0; i < argc; i++)
             free(argv[i]);
