@@ -1,6 +1,7 @@
 /*
- * study_plan.h -- between reading a study file (study_file.c) and
- * expanding it into cases (study_plan.c); inside study/ only.
+ * study_plan.h -- between reading a study file (study_file.c), expanding
+ * it into cases (study_plan.c) and the plan on disk (study_planfile.c);
+ * inside study/ only.
  */
 #ifndef MMD_STUDY_PLAN_H
 #define MMD_STUDY_PLAN_H
@@ -29,5 +30,15 @@ int mmd_study_plan_product(struct mmd_study *s,
  * already planned is shared.  Returns 0, or -1 out of memory. */
 int mmd_study_plan_sens(struct mmd_study *s, const struct mmd_settings *base,
                         struct mmd_study_sens *z);
+
+/* n pairs (keys[i], values[i]) packed into one allocation, a case's own
+ * values (struct mmd_study_case.kv), or NULL out of memory. */
+const char **mmd_study_pack(size_t n, const char *const *keys,
+                            const char *const *values);
+
+/* Room for one more case in s->cases: the room doubles at each power of
+ * two from 64 on, so appending n cases copies O(n) of them, not O(n^2).
+ * Returns 0, or -1 out of memory. */
+int mmd_study_case_room(struct mmd_study *s);
 
 #endif
