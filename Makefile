@@ -292,6 +292,11 @@ $(BUILD)/tests/fmu/bicyclecs.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h hos
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
 	  -DCOSIM -DGUID='"{mmd-test-bicycle-1}"' $< -o $@ -lm
 
+$(BUILD)/tests/fmu/vendorcarcs.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/model/fmu/fmi2.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
+	  -DVENDOR -DCOSIM -DGUID='"{mmd-test-vendor-1}"' $< -o $@ -lm
+
 $(BUILD)/tests/fmu/bicyclecs_%.so: tests/fmu/bicycle_fmu.c tests/fmu/bicycle.h host/model/fmu/fmi2.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) $(WARN) -Wno-missing-prototypes $(PIC) -shared \
@@ -301,7 +306,8 @@ TESTFMU_SO := $(BUILD)/tests/fmu/bicycle.so $(BUILD)/tests/fmu/vendorcar.so $(BU
               $(BUILD)/tests/fmu/once.so $(BUILD)/tests/fmu/bicyclecs.so \
               $(BUILD)/tests/fmu/bicyclecs_nostate.so $(BUILD)/tests/fmu/bicyclecs_fixed.so \
               $(BUILD)/tests/fmu/bicyclecs_band.so $(BUILD)/tests/fmu/bicyclecs_crashband.so \
-              $(BUILD)/tests/fmu/bicyclecs_hangband.so $(BUILD)/tests/fmu/bicycle3cs.so
+              $(BUILD)/tests/fmu/bicyclecs_hangband.so $(BUILD)/tests/fmu/bicycle3cs.so \
+              $(BUILD)/tests/fmu/vendorcarcs.so
 $(TESTFMU): tests/fmu/build.sh $(wildcard tests/fmu/*.xml tests/fmu/*.ini) \
             $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)
 	tests/fmu/build.sh $(BUILD)/tests/fmu $(BUILD)/tests/fmu/mkfmu $(TESTFMU_SO)

@@ -86,10 +86,10 @@ static void paper_grid(struct mmd_diagram *d, const char *name,
     cr_assert_eq(mmd_diagram_read(d, dir, err, sizeof err), 0, "%s", err);
 }
 
-/* |dAY| <= 1e-4 g and |dCN| <= 1e-4 where both converged, the same
- * points converged. */
-static void agree(const struct mmd_diagram *a, const struct mmd_diagram *b,
-                  const char *what)
+/* |dAY| <= tol g and |dCN| <= tol where both converged, the same points
+ * converged. */
+static void agree_to(const struct mmd_diagram *a, const struct mmd_diagram *b,
+                     const char *what, double tol)
 {
     double day = 0, dcn = 0;
     size_t both = 0;
@@ -107,8 +107,45 @@ static void agree(const struct mmd_diagram *a, const struct mmd_diagram *b,
         dcn = fmax(dcn, fabs(p->cn - q->cn));
     }
     cr_expect_gt(both, 0);
-    cr_expect_leq(day, 1e-4, "%s: |dAY| %g g", what, day);
-    cr_expect_leq(dcn, 1e-4, "%s: |dCN| %g", what, dcn);
+    cr_expect_leq(day, tol, "%s: |dAY| %g g", what, day);
+    cr_expect_leq(dcn, tol, "%s: |dCN| %g", what, dcn);
+}
+
+/* To 1e-4, the tolerance of the paper's grid. */
+static void agree(const struct mmd_diagram *a, const struct mmd_diagram *b,
+                  const char *what)
+{
+    agree_to(a, b, what, 1e-4);
+}
+
+/* The whole of scratch/name (NUL-terminated, to be freed). */
+static char *slurp(const char *name)
+{
+    char path[700];
+    char *t;
+    FILE *f;
+    long n;
+
+    snprintf(path, sizeof path, "%s/%s", scratch, name);
+    cr_assert_not_null(f = fopen(path, "rb"), "%s", path);
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    rewind(f);
+    cr_assert_not_null(t = calloc(1, (size_t)n + 1));
+    cr_assert_eq(fread(t, 1, (size_t)n, f), (size_t)n, "%s", path);
+    fclose(f);
+    return t;
+}
+
+static void write_scratch(const char *name, const char *text)
+{
+    char path[700];
+    FILE *f;
+
+    snprintf(path, sizeof path, "%s/%s", scratch, name);
+    cr_assert_not_null(f = fopen(path, "w"), "%s", path);
+    fputs(text, f);
+    fclose(f);
 }
 
 /* Table 1's headline metrics of two runs within 0.1%. */
@@ -520,4 +557,32 @@ Test(cosim, a_step_steer_maneuver_follows_the_native_one)
     cr_expect_leq(worst_ay, 1e-2, "AY during the step: %g g", worst_ay);
     fclose(f[0]);
     fclose(f[1]);
+}
+
+/* A vendor's names through its mapping file, as Co-Simulation:
+ * vendorcarcs.fmu (bicycle_fmu.c -DVENDOR -DCOSIM: its own RK4 at 1 ms over
+ * all six of its states) through vendorcs-map.ini (vendor-map.ini but for
+ * that FMU) gives the diagram of the mmd-named cs.fmu.  The mapping ignores
+ * X, Y and psi, and each point still restarts from the extrapolated state
+ * (the ignored states at their initial values).  Not bit for bit in
+ * principle: the mapping's SWA = -916.73... * steer and the FMU's way back
+ * to radians, and lf + lr for the wheelbase, each round; 1e-9. */
+Test(cosim, a_vendor_fmu_through_its_mapping_file_gives_the_mmd_named_diagram)
+{
+    struct mmd_diagram cs, v;
+    char out[4096];
+
+    cr_assert_eq(run(out, sizeof out, "plugin info " FMU_DIR
+                     "vendorcs-map.ini"), 0, "%s", out);
+    cr_expect(strstr(out, "FMI 2.0 Co-Simulation"), "%s", out);
+    cr_expect(strstr(out, "ignored: X Y psi"), "%s", out);
+    cr_expect(strstr(out, "each point restarts the FMU from the state "
+                          "extrapolated from its neighbours"), "%s", out);
+    paper_grid(&cs, "cs", FMU_DIR "cs.fmu");
+    paper_grid(&v, "vendor", FMU_DIR "vendorcs-map.ini");
+    cr_expect_eq(strcmp(v.method, "dynamic"), 0, "%s", v.method);
+    agree_to(&cs, &v, "the vendor's names through the mapping", 1e-9);
+    metrics_agree("cs", "vendor");
+    mmd_diagram_free(&cs);
+    mmd_diagram_free(&v);
 }

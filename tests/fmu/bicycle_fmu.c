@@ -10,7 +10,8 @@
  *   -DVENDOR   a vendor's names and conventions (vendor.xml): steering-wheel
  *              angle in degrees, SAE signs (y right, z down), drive torque
  *              per rear wheel, lateral force per wheel, and global X, Y
- *              and heading among the states.
+ *              and heading among the states; with -DCOSIM, as
+ *              Co-Simulation too (vendorcarcs.so: RK4 over all six states).
  *   -DONCE     mmd's names, and canBeInstantiatedOnlyOncePerProcess kept by
  *              the FMU itself (a second live instance in a process is
  *              refused, as global state of generated code would need); each
@@ -371,12 +372,37 @@ EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[],
 /* The internal step, s. */
 #define H_INTERNAL 1e-3
 
+#ifndef VENDOR
 static int rhs(struct comp *k, const double *x, double *xd)
 {
     double y[9];
 
     return bike_eval(&k->r[P0], x, &k->r[IN_STEER], y, xd);
 }
+#else
+/* The vendor's six states (u, vy and r SAE, X, Y, psi), as evaluate(). */
+static int rhs(struct comp *k, const double *x, double *xd)
+{
+    const double *r = k->r;
+    double p[BIKE_NP] = {r[0], r[1] + r[2], r[1], r[3], r[4],
+                         r[5], r[6],        r[7], r[8], r[9]};
+    double xm[3] = {x[0], -x[1], -x[2]};
+    double u[3] = {-r[IN_SWA] * (M_PI / 180.0) / r[6], -r[IN_MZ],
+                   r[IN_TRL] + r[IN_TRR]};
+    double y[9], d[3];
+    int rc = bike_eval(p, xm, u, y, d);
+
+    if (rc != 0)
+        return rc;
+    xd[0] = d[0];
+    xd[1] = -d[1];
+    xd[2] = -d[2];
+    xd[3] = x[0] * cos(x[5]) - x[1] * sin(x[5]);
+    xd[4] = x[0] * sin(x[5]) + x[1] * cos(x[5]);
+    xd[5] = x[2];
+    return 0;
+}
+#endif
 
 EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
                              fmi2Boolean no_set_state)
@@ -414,17 +440,17 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
 #endif
     dt = h / n;
     for (long i = 0; i < (long)n; i++) {
-        double *x = &k->r[X0], k1[3], k2[3], k3[3], k4[3], xs[3];
+        double *x = &k->r[X0], k1[N_STATES], k2[N_STATES], k3[N_STATES], k4[N_STATES], xs[N_STATES];
         int rc = rhs(k, x, k1);
-        for (int j = 0; j < 3 && rc == 0; j++)
+        for (int j = 0; j < N_STATES && rc == 0; j++)
             xs[j] = x[j] + 0.5 * dt * k1[j];
         if (rc == 0)
             rc = rhs(k, xs, k2);
-        for (int j = 0; j < 3 && rc == 0; j++)
+        for (int j = 0; j < N_STATES && rc == 0; j++)
             xs[j] = x[j] + 0.5 * dt * k2[j];
         if (rc == 0)
             rc = rhs(k, xs, k3);
-        for (int j = 0; j < 3 && rc == 0; j++)
+        for (int j = 0; j < N_STATES && rc == 0; j++)
             xs[j] = x[j] + dt * k3[j];
         if (rc == 0)
             rc = rhs(k, xs, k4);
@@ -432,7 +458,7 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
             k->dirty = 1;
             return rc < 0 ? fmi2Error : fmi2Discard;
         }
-        for (int j = 0; j < 3; j++)
+        for (int j = 0; j < N_STATES; j++)
             x[j] += dt / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
     }
     k->t = t + h;

@@ -1,11 +1,11 @@
 #!/bin/sh
 # build.sh OUT MKFMU BICYCLE_SO VENDOR_SO BICYCLE3_SO ONCE_SO CS_SO CS_NOSTATE_SO
-#   CS_FIXED_SO CS_BAND_SO CS_CRASH_SO CS_HANG_SO CS3_SO -- the test FMUs, good and bad,
+#   CS_FIXED_SO CS_BAND_SO CS_CRASH_SO CS_HANG_SO CS3_SO VENDOR_CS_SO -- the test FMUs, good and bad,
 # into the folder OUT (called by the Makefile).  Each bad one is broken in
 # exactly one way; tests/test_fmu.c expects each reason.
 set -eu
 out=$1; mk=$2; bike=$3; vendor=$4; bike3=$5; once=$6
-cs=$7; cs_nostate=$8; cs_fixed=$9; shift 9; cs_band=$1; cs_crash=$2; cs_hang=$3; cs3=$4
+cs=$7; cs_nostate=$8; cs_fixed=$9; shift 9; cs_band=$1; cs_crash=$2; cs_hang=$3; cs3=$4; vendor_cs=$5
 src=$(dirname "$0")
 tmp=$out/xml
 mkdir -p "$out" "$tmp"
@@ -59,6 +59,14 @@ C="binaries/linux64/bicyclecs.so"
 "$mk" "$out/csband.fmu" "$(md "$tmp/cs.xml")" "$C=$cs_band"
 "$mk" "$out/cscrash.fmu" "$(md "$tmp/cs.xml")" "$C=$cs_crash"
 "$mk" "$out/cshang.fmu" "$(md "$tmp/cs.xml")" "$C=$cs_hang"
+# The vendor's names as Co-Simulation (bicycle_fmu.c -DVENDOR -DCOSIM),
+# through a mapping file that is vendor-map.ini but for its FMU.
+sed "s/<ModelExchange modelIdentifier=\"vendorcar\"\/>/<CoSimulation modelIdentifier=\"vendorcarcs\" canHandleVariableCommunicationStepSize=\"true\" canGetAndSetFMUstate=\"true\"\/>$DE1/" \
+  "$src/vendor.xml" >"$tmp/vendorcs.xml"
+"$mk" "$out/vendorcarcs.fmu" "$(md "$tmp/vendorcs.xml")" \
+  "binaries/linux64/vendorcarcs.so=$vendor_cs"
+sed -e 's/^file = vendorcar.fmu$/file = vendorcarcs.fmu/' -e 's/^name = vendorcar$/name = vendorcarcs/' \
+  "$src/vendor-map.ini" >"$out/vendorcs-map.ini"
 # FMI 3.0 Co-Simulation: bicycle_fmu3.c -DCOSIM, Co-Simulation only.
 sed 's/<ModelExchange modelIdentifier="bicycle3"\/>/<CoSimulation modelIdentifier="bicycle3cs" canHandleVariableCommunicationStepSize="true" canGetAndSetFMUState="true"\/><DefaultExperiment stepSize="0.001"\/>/' \
   "$src/bicycle3.xml" >"$tmp/cs3.xml"

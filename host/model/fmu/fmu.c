@@ -112,13 +112,15 @@ static int load_api(struct mmd_fmu *f, char *err, size_t errlen)
 
 /* Whether a Co-Simulation restart from mmd's state vector sets the FMU's
  * whole state, as far as its modelDescription.xml tells: it lists its
- * continuous states, mmd sees every one, and each has a start value. */
+ * continuous states, and each one mmd sees has a start value.  The states
+ * a mapping ignores (global X, Y, heading) restart at their initial values,
+ * where the mapping holds them; nothing of the turn depends on them. */
 static int sets_whole_state(const struct mmd_fmu *f)
 {
-    if (f->nxf == 0 || f->nx != f->nxf)
+    if (f->nxf == 0 || f->nx == 0)
         return 0;
-    for (size_t i = 0; i < f->nxf; i++)
-        if (!f->md.v[f->md.state[i]].start_text)
+    for (size_t i = 0; i < f->nx; i++)
+        if (!f->md.v[f->md.state[f->shown[i]]].start_text)
             return 0;
     return 1;
 }
