@@ -586,3 +586,105 @@ Test(cosim, a_vendor_fmu_through_its_mapping_file_gives_the_mmd_named_diagram)
     mmd_diagram_free(&cs);
     mmd_diagram_free(&v);
 }
+
+/* `mmd compare` of a Co-Simulation run against its Model Exchange twin's
+ * folder: compare.csv's headline metrics, whole and on each side, within
+ * the paper grid's 0.1%, its difference column with them, and the same
+ * limit balance. */
+Test(cosim, compare_shows_a_co_simulation_run_agrees_with_its_twin)
+{
+    static const char *const key[] = {
+        "steer_gradient_deg_per_g", "understeer_gradient_deg_per_g",
+        "stability_index_per_g",    "control_per_deg",
+        "max_ay_trim_g",            "max_ay_g",
+        "cn_at_max_ay"};
+    static const char *const side[] = {"", "positive.", "negative."};
+    struct mmd_diagram me, cs;
+    char out[8192];
+    char *csv;
+    size_t seen = 0;
+
+    paper_grid(&me, "me", FMU_DIR "dual.fmu --fmu-interface me");
+    paper_grid(&cs, "cs", FMU_DIR "dual.fmu --fmu-interface cs");
+    cr_assert_eq(run(out, sizeof out, "compare %s/me %s/cs -o %s/cmp "
+                     "--no-plot", scratch, scratch, scratch), 0, "%s", out);
+    csv = slurp("cmp/compare.csv");
+    cr_assert(strncmp(csv, "metric,unit,me,cs,cs-me\n", 24) == 0, "%s", csv);
+    for (size_t s = 0; s < 3; s++) {
+        char row[128], *at, a[64], b[64];
+        double va, vb, d;
+        snprintf(row, sizeof row, "\n%slimit_balance,,", side[s]);
+        cr_assert_not_null(at = strstr(csv, row), "no row %s", row + 1);
+        cr_assert_eq(sscanf(at + strlen(row), "%63[^,],%63[^,\n]", a, b), 2);
+        cr_expect_str_eq(a, b, "%slimit_balance", side[s]);
+        for (size_t i = 0; i < sizeof key / sizeof key[0]; i++) {
+            snprintf(row, sizeof row, "\n%s%s,", side[s], key[i]);
+            cr_assert_not_null(at = strstr(csv, row), "no row %s", row + 1);
+            at = strchr(at + strlen(row), ',');   /* past the unit */
+            cr_assert_eq(sscanf(at, ",%lf,%lf,%lf", &va, &vb, &d), 3,
+                         "%s%s", side[s], key[i]);
+            cr_expect_leq(fabs(vb - va), 1e-3 * fabs(va), "%s%s: %.9g "
+                          "against %.9g", side[s], key[i], vb, va);
+            cr_expect_leq(fabs(d), 1e-3 * fabs(va), "%s%s: difference %g",
+                          side[s], key[i], d);
+            seen++;
+        }
+    }
+    cr_expect_eq(seen, 21);
+    free(csv);
+    mmd_diagram_free(&me);
+    mmd_diagram_free(&cs);
+}
+
+/* `mmd sweep` over two speeds on a Co-Simulation FMU: every case ok, and
+ * each case's mmd.csv the one `mmd diagram` writes at its speed. */
+Test(cosim, a_speed_sweep_gives_each_speeds_diagram)
+{
+    static const char *const kph[] = {"60", "90"};
+    char out[8192], text[5000], name[700], fmu[4096];
+    char *study;
+    size_t found = 0;
+
+    cr_assert_not_null(realpath(FMU_DIR "cs10.fmu", fmu));
+    snprintf(text, sizeof text, "[scenario]\nmodel = %s\nspeed_kph = 70\n"
+             "[grid]\nsteer = -2:2:1\nbeta = -2:2:1\n", fmu);
+    write_scratch("scen.ini", text);
+    write_scratch("study.ini", "[sweep]\nscenario = scen.ini\n"
+                               "vary = speed_kph\nspeed_kph = 60 90\n");
+    cr_assert_eq(run(out, sizeof out, "sweep %s/study.ini -o %s/st -q -j 2",
+                     scratch, scratch), 0, "%s", out);
+    study = slurp("st/study.csv");
+    for (size_t k = 0; k < 2; k++) {
+        char *a, *b, id[64], *line;
+        cr_assert_eq(run(out, sizeof out, "diagram %s/scen.ini --speed %s "
+                         "-j 2 --no-plot -q -o %s/d%s", scratch, kph[k],
+                         scratch, kph[k]), 0, "%s", out);
+        /* study.csv: id,speed_kph,... with its status among the cells */
+        for (line = strchr(study, '\n'); line && line[1]; line = strchr(line + 1, '\n')) {
+            char v[32];
+            if (sscanf(line + 1, "%63[^,],%31[^,]", id, v) == 2 &&
+                strcmp(v, kph[k]) == 0)
+                break;
+        }
+        cr_assert(line && line[1], "no case at %s km/h in\n%s", kph[k], study);
+        {
+            char *end = strchr(line + 1, '\n');
+            if (end)
+                *end = '\0';
+            cr_expect(strstr(line + 1, ",ok,"), "%s", line + 1);
+            if (end)
+                *end = '\n';
+        }
+        snprintf(name, sizeof name, "st/cases/%s/mmd.csv", id);
+        a = slurp(name);
+        snprintf(name, sizeof name, "d%s/mmd.csv", kph[k]);
+        b = slurp(name);
+        cr_expect(strcmp(a, b) == 0, "case %s (%s km/h): mmd.csv differs "
+                  "from the diagram's", id, kph[k]);
+        free(a);
+        free(b);
+        found++;
+    }
+    cr_expect_eq(found, 2);
+    free(study);
+}
