@@ -86,10 +86,10 @@ static void paper_grid(struct mmd_diagram *d, const char *name,
     cr_assert_eq(mmd_diagram_read(d, dir, err, sizeof err), 0, "%s", err);
 }
 
-/* |dAY| <= 1e-4 g and |dCN| <= 1e-4 where both converged, the same
- * points converged. */
-static void agree(const struct mmd_diagram *a, const struct mmd_diagram *b,
-                  const char *what)
+/* |dAY| <= tol g and |dCN| <= tol where both converged, the same points
+ * converged. */
+static void agree_to(const struct mmd_diagram *a, const struct mmd_diagram *b,
+                     const char *what, double tol)
 {
     double day = 0, dcn = 0;
     size_t both = 0;
@@ -107,8 +107,45 @@ static void agree(const struct mmd_diagram *a, const struct mmd_diagram *b,
         dcn = fmax(dcn, fabs(p->cn - q->cn));
     }
     cr_expect_gt(both, 0);
-    cr_expect_leq(day, 1e-4, "%s: |dAY| %g g", what, day);
-    cr_expect_leq(dcn, 1e-4, "%s: |dCN| %g", what, dcn);
+    cr_expect_leq(day, tol, "%s: |dAY| %g g", what, day);
+    cr_expect_leq(dcn, tol, "%s: |dCN| %g", what, dcn);
+}
+
+/* To 1e-4, the tolerance of the paper's grid. */
+static void agree(const struct mmd_diagram *a, const struct mmd_diagram *b,
+                  const char *what)
+{
+    agree_to(a, b, what, 1e-4);
+}
+
+/* The whole of scratch/name (NUL-terminated, to be freed). */
+static char *slurp(const char *name)
+{
+    char path[700];
+    char *t;
+    FILE *f;
+    long n;
+
+    snprintf(path, sizeof path, "%s/%s", scratch, name);
+    cr_assert_not_null(f = fopen(path, "rb"), "%s", path);
+    fseek(f, 0, SEEK_END);
+    n = ftell(f);
+    rewind(f);
+    cr_assert_not_null(t = calloc(1, (size_t)n + 1));
+    cr_assert_eq(fread(t, 1, (size_t)n, f), (size_t)n, "%s", path);
+    fclose(f);
+    return t;
+}
+
+static void write_scratch(const char *name, const char *text)
+{
+    char path[700];
+    FILE *f;
+
+    snprintf(path, sizeof path, "%s/%s", scratch, name);
+    cr_assert_not_null(f = fopen(path, "w"), "%s", path);
+    fputs(text, f);
+    fclose(f);
 }
 
 /* Table 1's headline metrics of two runs within 0.1%. */
@@ -520,4 +557,134 @@ Test(cosim, a_step_steer_maneuver_follows_the_native_one)
     cr_expect_leq(worst_ay, 1e-2, "AY during the step: %g g", worst_ay);
     fclose(f[0]);
     fclose(f[1]);
+}
+
+/* A vendor's names through its mapping file, as Co-Simulation:
+ * vendorcarcs.fmu (bicycle_fmu.c -DVENDOR -DCOSIM: its own RK4 at 1 ms over
+ * all six of its states) through vendorcs-map.ini (vendor-map.ini but for
+ * that FMU) gives the diagram of the mmd-named cs.fmu.  The mapping ignores
+ * X, Y and psi, and each point still restarts from the extrapolated state
+ * (the ignored states at their initial values).  Not bit for bit in
+ * principle: the mapping's SWA = -916.73... * steer and the FMU's way back
+ * to radians, and lf + lr for the wheelbase, each round; 1e-9. */
+Test(cosim, a_vendor_fmu_through_its_mapping_file_gives_the_mmd_named_diagram)
+{
+    struct mmd_diagram cs, v;
+    char out[4096];
+
+    cr_assert_eq(run(out, sizeof out, "plugin info " FMU_DIR
+                     "vendorcs-map.ini"), 0, "%s", out);
+    cr_expect(strstr(out, "FMI 2.0 Co-Simulation"), "%s", out);
+    cr_expect(strstr(out, "ignored: X Y psi"), "%s", out);
+    cr_expect(strstr(out, "each point restarts the FMU from the state "
+                          "extrapolated from its neighbours"), "%s", out);
+    paper_grid(&cs, "cs", FMU_DIR "cs.fmu");
+    paper_grid(&v, "vendor", FMU_DIR "vendorcs-map.ini");
+    cr_expect_eq(strcmp(v.method, "dynamic"), 0, "%s", v.method);
+    agree_to(&cs, &v, "the vendor's names through the mapping", 1e-9);
+    metrics_agree("cs", "vendor");
+    mmd_diagram_free(&cs);
+    mmd_diagram_free(&v);
+}
+
+/* `mmd compare` of a Co-Simulation run against its Model Exchange twin's
+ * folder: compare.csv's headline metrics, whole and on each side, within
+ * the paper grid's 0.1%, its difference column with them, and the same
+ * limit balance. */
+Test(cosim, compare_shows_a_co_simulation_run_agrees_with_its_twin)
+{
+    static const char *const key[] = {
+        "steer_gradient_deg_per_g", "understeer_gradient_deg_per_g",
+        "stability_index_per_g",    "control_per_deg",
+        "max_ay_trim_g",            "max_ay_g",
+        "cn_at_max_ay"};
+    static const char *const side[] = {"", "positive.", "negative."};
+    struct mmd_diagram me, cs;
+    char out[8192];
+    char *csv;
+    size_t seen = 0;
+
+    paper_grid(&me, "me", FMU_DIR "dual.fmu --fmu-interface me");
+    paper_grid(&cs, "cs", FMU_DIR "dual.fmu --fmu-interface cs");
+    cr_assert_eq(run(out, sizeof out, "compare %s/me %s/cs -o %s/cmp "
+                     "--no-plot", scratch, scratch, scratch), 0, "%s", out);
+    csv = slurp("cmp/compare.csv");
+    cr_assert(strncmp(csv, "metric,unit,me,cs,cs-me\n", 24) == 0, "%s", csv);
+    for (size_t s = 0; s < 3; s++) {
+        char row[128], *at, a[64], b[64];
+        double va, vb, d;
+        snprintf(row, sizeof row, "\n%slimit_balance,,", side[s]);
+        cr_assert_not_null(at = strstr(csv, row), "no row %s", row + 1);
+        cr_assert_eq(sscanf(at + strlen(row), "%63[^,],%63[^,\n]", a, b), 2);
+        cr_expect_str_eq(a, b, "%slimit_balance", side[s]);
+        for (size_t i = 0; i < sizeof key / sizeof key[0]; i++) {
+            snprintf(row, sizeof row, "\n%s%s,", side[s], key[i]);
+            cr_assert_not_null(at = strstr(csv, row), "no row %s", row + 1);
+            at = strchr(at + strlen(row), ',');   /* past the unit */
+            cr_assert_eq(sscanf(at, ",%lf,%lf,%lf", &va, &vb, &d), 3,
+                         "%s%s", side[s], key[i]);
+            cr_expect_leq(fabs(vb - va), 1e-3 * fabs(va), "%s%s: %.9g "
+                          "against %.9g", side[s], key[i], vb, va);
+            cr_expect_leq(fabs(d), 1e-3 * fabs(va), "%s%s: difference %g",
+                          side[s], key[i], d);
+            seen++;
+        }
+    }
+    cr_expect_eq(seen, 21);
+    free(csv);
+    mmd_diagram_free(&me);
+    mmd_diagram_free(&cs);
+}
+
+/* `mmd sweep` over two speeds on a Co-Simulation FMU: every case ok, and
+ * each case's mmd.csv the one `mmd diagram` writes at its speed. */
+Test(cosim, a_speed_sweep_gives_each_speeds_diagram)
+{
+    static const char *const kph[] = {"60", "90"};
+    char out[8192], text[5000], name[700], fmu[4096];
+    char *study;
+    size_t found = 0;
+
+    cr_assert_not_null(realpath(FMU_DIR "cs10.fmu", fmu));
+    snprintf(text, sizeof text, "[scenario]\nmodel = %s\nspeed_kph = 70\n"
+             "[grid]\nsteer = -2:2:1\nbeta = -2:2:1\n", fmu);
+    write_scratch("scen.ini", text);
+    write_scratch("study.ini", "[sweep]\nscenario = scen.ini\n"
+                               "vary = speed_kph\nspeed_kph = 60 90\n");
+    cr_assert_eq(run(out, sizeof out, "sweep %s/study.ini -o %s/st -q -j 2",
+                     scratch, scratch), 0, "%s", out);
+    study = slurp("st/study.csv");
+    for (size_t k = 0; k < 2; k++) {
+        char *a, *b, id[64], *line;
+        cr_assert_eq(run(out, sizeof out, "diagram %s/scen.ini --speed %s "
+                         "-j 2 --no-plot -q -o %s/d%s", scratch, kph[k],
+                         scratch, kph[k]), 0, "%s", out);
+        /* study.csv: id,speed_kph,... with its status among the cells */
+        for (line = strchr(study, '\n'); line && line[1]; line = strchr(line + 1, '\n')) {
+            char v[32];
+            if (sscanf(line + 1, "%63[^,],%31[^,]", id, v) == 2 &&
+                strcmp(v, kph[k]) == 0)
+                break;
+        }
+        cr_assert(line && line[1], "no case at %s km/h in\n%s", kph[k], study);
+        {
+            char *end = strchr(line + 1, '\n');
+            if (end)
+                *end = '\0';
+            cr_expect(strstr(line + 1, ",ok,"), "%s", line + 1);
+            if (end)
+                *end = '\n';
+        }
+        snprintf(name, sizeof name, "st/cases/%s/mmd.csv", id);
+        a = slurp(name);
+        snprintf(name, sizeof name, "d%s/mmd.csv", kph[k]);
+        b = slurp(name);
+        cr_expect(strcmp(a, b) == 0, "case %s (%s km/h): mmd.csv differs "
+                  "from the diagram's", id, kph[k]);
+        free(a);
+        free(b);
+        found++;
+    }
+    cr_expect_eq(found, 2);
+    free(study);
 }
