@@ -5,6 +5,7 @@
  * holds the value.
  */
 #include "model/fmu/fmu_bridge.h"
+#include "model/fmu/fmu_inst.h"
 
 #include <errno.h>
 #include <math.h>
@@ -18,25 +19,8 @@
 #include "base/num.h"
 #include "base/mem.h"
 
-struct fmu_inst {
-    struct mmd_fmu *f;
-    const struct mmd_host *host;
-    struct mmd_fmi_instance fi;
-    double *p;               /* parameter values (np)          */
-    double *xf, *x0f, *xset, *dxf, *inv, *inset, *outv, *velv;
-    double tset;
-    unsigned *svr;           /* value references of the FMU's states */
-    double tcs;              /* Co-Simulation: the FMU's time        */
-    double tkept;            /* ... when its state was kept          */
-    int kept;                /* an FMU state is kept                 */
-    int have_t, have_x, have_in;
-    int ready;               /* set up: continuous-time mode    */
-    int failed;              /* 1 after an Error, 2 after a Fatal  */
-    struct mmd_constants k;
-    char last_error[512];
-};
 
-static int status_rc(struct fmu_inst *I, fmi2Status s, const char *call)
+int mmd_fmu_inst_status(struct fmu_inst *I, fmi2Status s, const char *call)
 {
     char msg[700];
 
@@ -56,52 +40,50 @@ static int status_rc(struct fmu_inst *I, fmi2Status s, const char *call)
 }
 
 /* The calls an instance makes, named in the version's own words. */
-#define NAME(I, call) ((I)->f->ops->name[call])
-#define OPS(I) ((I)->f->ops)
 
 static int x_set_time(struct fmu_inst *I, double t)
 {
-    return status_rc(I, OPS(I)->set_time(&I->fi, t),
+    return mmd_fmu_inst_status(I, OPS(I)->set_time(&I->fi, t),
                      NAME(I, MMD_FMI_SET_TIME));
 }
 
 static int x_set_states(struct fmu_inst *I, const double *x, size_t n)
 {
-    return status_rc(I, OPS(I)->set_states(&I->fi, x, n),
+    return mmd_fmu_inst_status(I, OPS(I)->set_states(&I->fi, x, n),
                      NAME(I, MMD_FMI_SET_STATES));
 }
 
 static int x_get_states(struct fmu_inst *I, double *x, size_t n)
 {
-    return status_rc(I, OPS(I)->get_states(&I->fi, x, n),
+    return mmd_fmu_inst_status(I, OPS(I)->get_states(&I->fi, x, n),
                      NAME(I, MMD_FMI_GET_STATES));
 }
 
 static int x_get_derivatives(struct fmu_inst *I, double *dx, size_t n)
 {
-    return status_rc(I, OPS(I)->get_derivatives(&I->fi, dx, n),
+    return mmd_fmu_inst_status(I, OPS(I)->get_derivatives(&I->fi, dx, n),
                      NAME(I, MMD_FMI_GET_DERIVATIVES));
 }
 
 static int x_set_real(struct fmu_inst *I, const unsigned *vr, size_t n,
                       const double *v)
 {
-    return status_rc(I, OPS(I)->set_reals(&I->fi, vr, n, v),
+    return mmd_fmu_inst_status(I, OPS(I)->set_reals(&I->fi, vr, n, v),
                      NAME(I, MMD_FMI_SET_REALS));
 }
 
-static int x_get_real(struct fmu_inst *I, const unsigned *vr, size_t n,
-                      double *v)
+int mmd_fmu_inst_get_real(struct fmu_inst *I, const unsigned *vr, size_t n,
+                          double *v)
 {
     if (n == 0)
         return 0;
-    return status_rc(I, OPS(I)->get_reals(&I->fi, vr, n, v),
+    return mmd_fmu_inst_status(I, OPS(I)->get_reals(&I->fi, vr, n, v),
                      NAME(I, MMD_FMI_GET_REALS));
 }
 
-static int x_reset(struct fmu_inst *I)
+int mmd_fmu_inst_reset(struct fmu_inst *I)
 {
-    return status_rc(I, OPS(I)->reset(&I->fi), NAME(I, MMD_FMI_RESET));
+    return mmd_fmu_inst_status(I, OPS(I)->reset(&I->fi), NAME(I, MMD_FMI_RESET));
 }
 
 /* The FMU's log (struct mmd_fmi_instance's log, ctx the instance). */
@@ -128,7 +110,7 @@ static void log_text(void *ctx, fmi2Status status, const char *category,
 #define CALL(I, expr, call)                                                \
     do {                                                                   \
         const char *name_ = NAME(I, call);                                 \
-        int rc_ = status_rc((I), (expr), name_);                           \
+        int rc_ = mmd_fmu_inst_status((I), (expr), name_);                           \
         if (rc_ != 0) {                                                    \
             mmd_errf(err, errlen, "%s failed%s%s", name_,                  \
                      (I)->last_error[0] ? ": " : "", (I)->last_error);     \
@@ -225,8 +207,8 @@ static int initialize(struct fmu_inst *I, const double *xstart, char *err,
     return 0;
 }
 
-static int do_setup(struct fmu_inst *I, const double *xstart, char *err,
-                    size_t errlen)
+int mmd_fmu_inst_setup(struct fmu_inst *I, const double *xstart, char *err,
+                       size_t errlen)
 {
     struct mmd_fmu *f = I->f;
     double kv[N_K], *kr;
@@ -243,7 +225,7 @@ static int do_setup(struct fmu_inst *I, const double *xstart, char *err,
     if (initialize(I, xstart, err, errlen) != 0)
         return -1;
     if (f->nxf && f->md.cosim)
-        TRY(I, x_get_real(I, I->svr, f->nxf, xstart ? I->xf : I->x0f),
+        TRY(I, mmd_fmu_inst_get_real(I, I->svr, f->nxf, xstart ? I->xf : I->x0f),
             MMD_FMI_GET_REALS);
     else if (f->nxf)
         TRY(I, x_get_states(I, I->x0f, f->nxf), MMD_FMI_GET_STATES);
@@ -254,7 +236,7 @@ static int do_setup(struct fmu_inst *I, const double *xstart, char *err,
         mmd_nomem_printf(err, errlen, "out of memory");
         return -1;
     }
-    if (x_get_real(I, f->k_refs.vr, f->k_refs.n, kr) != 0) {
+    if (mmd_fmu_inst_get_real(I, f->k_refs.vr, f->k_refs.n, kr) != 0) {
         mmd_errf(err, errlen, "%s of the constants failed%s%s",
              NAME(I, MMD_FMI_GET_REALS),
              I->last_error[0] ? ": " : "", I->last_error);
@@ -435,10 +417,10 @@ static int fmu_setup(void *inst, char *err, size_t errlen)
 
     if (I->ready || I->failed == 1) {
         I->last_error[0] = '\0';
-        TRY(I, x_reset(I), MMD_FMI_RESET);
+        TRY(I, mmd_fmu_inst_reset(I), MMD_FMI_RESET);
     }
     I->kept = 0;
-    return do_setup(I, NULL, err, errlen) == 0 ? 0 : -1;
+    return mmd_fmu_inst_setup(I, NULL, err, errlen) == 0 ? 0 : -1;
 }
 
 static int fmu_get_constants(void *inst, struct mmd_constants *c)
@@ -481,8 +463,8 @@ static int usable(struct fmu_inst *I)
     if (I->failed == 2)
         return -1;
     I->last_error[0] = '\0';
-    if (x_reset(I) != 0 ||
-        do_setup(I, NULL, err, sizeof err) != 0) {
+    if (mmd_fmu_inst_reset(I) != 0 ||
+        mmd_fmu_inst_setup(I, NULL, err, sizeof err) != 0) {
         if (I->host && I->host->log)
             I->host->log(I->host->host_data, MMD_LOG_ERROR, err);
         return -1;
@@ -515,7 +497,7 @@ static int push_states(struct fmu_inst *I, double t, const double *x)
     return 0;
 }
 
-static int push_inputs(struct fmu_inst *I, const double *u)
+int mmd_fmu_inst_push_inputs(struct fmu_inst *I, const double *u)
 {
     const struct mmd_fmu *f = I->f;
     int rc;
@@ -541,7 +523,7 @@ static int fmu_derivatives(void *inst, double t, const double *x,
 
     if (usable(I) < 0)
         return -1;
-    if ((rc = push_states(I, t, x)) != 0 || (rc = push_inputs(I, u)) != 0)
+    if ((rc = push_states(I, t, x)) != 0 || (rc = mmd_fmu_inst_push_inputs(I, u)) != 0)
         return rc;
     rc = x_get_derivatives(I, I->dxf, f->nxf);
     if (rc != 0)
@@ -560,9 +542,9 @@ static int fmu_outputs(void *inst, double t, const double *x,
 
     if (usable(I) < 0)
         return -1;
-    if ((rc = push_states(I, t, x)) != 0 || (rc = push_inputs(I, u)) != 0)
+    if ((rc = push_states(I, t, x)) != 0 || (rc = mmd_fmu_inst_push_inputs(I, u)) != 0)
         return rc;
-    rc = x_get_real(I, f->out_refs.vr, f->out_refs.n, I->outv);
+    rc = mmd_fmu_inst_get_real(I, f->out_refs.vr, f->out_refs.n, I->outv);
     if (rc != 0)
         return rc;
     for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++)
@@ -582,132 +564,12 @@ static int fmu_velocities(void *inst, const double *x, double *v)
         return -1;
     if ((rc = push_states(I, I->have_t ? I->tset : 0.0, x)) != 0)
         return rc;
-    rc = x_get_real(I, f->vel_refs.vr, f->vel_refs.n, I->velv);
+    rc = mmd_fmu_inst_get_real(I, f->vel_refs.vr, f->vel_refs.n, I->velv);
     if (rc != 0)
         return rc;
     for (int k = 0; k < 3; k++)
         v[k] = mmd_map_expr_eval(&f->vel[k], I->velv);
     return 0;
-}
-
-/* ------------------------------------------------------------------ */
-/* Co-Simulation: the FMU steps itself (plugin-api.h, ABI 1.3 step()). */
-
-static void tell(struct fmu_inst *I, int level, const char *msg)
-{
-    if (I->host && I->host->log)
-        I->host->log(I->host->host_data, level, msg);
-}
-
-/* The shown states and the outputs, read after a step or a start. */
-static int cs_read(struct fmu_inst *I, double *x, double *y)
-{
-    const struct mmd_fmu *f = I->f;
-    int rc;
-
-    if (f->nxf && (rc = x_get_real(I, I->svr, f->nxf, I->xf)) != 0)
-        return rc;
-    for (size_t i = 0; i < f->nx; i++)
-        x[i] = I->xf[f->shown[i]];
-    rc = x_get_real(I, f->out_refs.vr, f->out_refs.n, I->outv);
-    if (rc != 0)
-        return rc;
-    for (int k = 0; k < MMD_NUM_STD_OUTPUTS; k++)
-        y[k] = mmd_map_expr_eval(&f->out[k], I->outv);
-    for (size_t j = 0; j < f->nextra; j++)
-        y[MMD_NUM_STD_OUTPUTS + j] = I->outv[f->extra_ref[j]];
-    return 0;
-}
-
-static int fmu_step_start(void *inst, double t, double *x, int kept,
-                          double *y)
-{
-    struct fmu_inst *I = inst;
-    const struct mmd_fmu *f = I->f;
-    char err[512];
-    int rc;
-
-    (void)t;
-    if (I->failed == 2)
-        return -1;
-    I->have_in = 0;
-    if (kept && I->kept && I->ready) {
-        rc = status_rc(I, OPS(I)->set_state(&I->fi),
-                       NAME(I, MMD_FMI_SET_STATE));
-        if (rc != 0)
-            return rc;
-        I->tcs = I->tkept;
-        return cs_read(I, x, y);
-    }
-    /* A restart: reset, and the set-up again with the states from x
-     * (the ones mmd does not see at their initial values). */
-    memcpy(I->xf, I->x0f, f->nxf * sizeof *I->xf);
-    for (size_t i = 0; i < f->nx; i++)
-        I->xf[f->shown[i]] = x[i];
-    I->last_error[0] = '\0';
-    if ((rc = x_reset(I)) != 0)
-        return rc;
-    if (do_setup(I, I->xf, err, sizeof err) != 0) {
-        tell(I, MMD_LOG_ERROR, err);
-        return -1;
-    }
-    return cs_read(I, x, y);
-}
-
-static int fmu_step(void *inst, double h, const double *u, double *x,
-                    double *y)
-{
-    struct fmu_inst *I = inst;
-    int rc;
-
-    if (!I->ready)
-        return -1;
-    if ((rc = push_inputs(I, u)) != 0)
-        return rc;
-    rc = status_rc(I, OPS(I)->do_step(&I->fi, I->tcs, h),
-                   NAME(I, MMD_FMI_DO_STEP));
-    if (rc != 0)
-        return rc;
-    I->tcs += h;
-    return cs_read(I, x, y);
-}
-
-static int fmu_step_keep(void *inst)
-{
-    struct fmu_inst *I = inst;
-    int rc;
-
-    if (!I->ready)
-        return -1;
-    rc = status_rc(I, OPS(I)->get_state(&I->fi), NAME(I, MMD_FMI_GET_STATE));
-    I->kept = rc == 0;
-    I->tkept = I->tcs;
-    return rc == 0 ? 0 : -1;
-}
-
-/* What a Co-Simulation FMU cannot do: it has no derivatives to give. */
-static int cs_none(struct fmu_inst *I, const char *what)
-{
-    char msg[200];
-
-    snprintf(msg, sizeof msg, "a Co-Simulation FMU has no %s: it can only "
-                              "be stepped (the dynamic method)", what);
-    tell(I, MMD_LOG_ERROR, msg);
-    return -1;
-}
-
-static int cs_derivatives(void *inst, double t, const double *x,
-                          const double *u, double *xdot)
-{
-    (void)t, (void)x, (void)u, (void)xdot;
-    return cs_none(inst, "derivatives");
-}
-
-static int cs_outputs(void *inst, double t, const double *x, const double *u,
-                      double *y)
-{
-    (void)t, (void)x, (void)u, (void)y;
-    return cs_none(inst, "outputs at a state of mmd's choosing");
 }
 
 /* ------------------------------------------------------------------ */
@@ -740,11 +602,11 @@ void mmd_fmu_inst_functions(struct mmd_model *m, int cosim)
     m->velocities = fmu_velocities;
     m->create2 = fmu_create2;
     if (cosim) {
-        m->derivatives = cs_derivatives;
-        m->outputs = cs_outputs;
+        m->derivatives = mmd_fmu_cs_derivatives;
+        m->outputs = mmd_fmu_cs_outputs;
         m->velocities = NULL;
-        m->step_start = fmu_step_start;
-        m->step = fmu_step;
-        m->step_keep = fmu_step_keep;
+        m->step_start = mmd_fmu_cs_step_start;
+        m->step = mmd_fmu_cs_step;
+        m->step_keep = mmd_fmu_cs_step_keep;
     }
 }
