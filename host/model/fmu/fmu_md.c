@@ -1,7 +1,10 @@
 /*
- * fmu_md.c -- modelDescription.xml of an FMI 2.0 FMU (see fmu_md.h).
+ * fmu_md.c -- modelDescription.xml of an FMI 2.0 or 3.0 FMU (see fmu_md.h):
+ * the document read and checked, its interfaces and model structure; its
+ * variables are read in fmu_vars.c.
  */
 #include "model/fmu/fmu_md.h"
+#include "model/fmu/fmu_xml.h"
 #include "base/infile.h"
 #include "base/log.h"
 #include "base/num.h"
@@ -21,337 +24,6 @@
 #include <string.h>
 #include <unistd.h>
 
-static int is(const xmlNode *n, const char *name)
-{
-    return n->type == XML_ELEMENT_NODE &&
-           strcmp((const char *)n->name, name) == 0;
-}
-
-static const xmlNode *child(const xmlNode *n, const char *name)
-{
-    for (const xmlNode *c = n->children; c; c = c->next)
-        if (is(c, name))
-            return c;
-    return NULL;
-}
-
-/* An attribute as a malloc'ed string, or NULL. */
-static char *attr(const xmlNode *n, const char *name)
-{
-    xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
-    char *s = v ? mmd_xstrdup((const char *)v) : NULL;
-
-    xmlFree(v);
-    return s;
-}
-
-static int attr_is(const xmlNode *n, const char *name, const char *value)
-{
-    char *v = attr(n, name);
-    int eq = v && strcmp(v, value) == 0;
-
-    free(v);
-    return eq;
-}
-
-static int attr_bool(const xmlNode *n, const char *name)
-{
-    return attr_is(n, name, "true") || attr_is(n, name, "1");
-}
-
-/* A numeric attribute; *ok = 0 if present but not a number. */
-static double attr_num(const xmlNode *n, const char *name, double dflt,
-                       int *ok)
-{
-    char *v = attr(n, name);
-    double x = dflt;
-
-    if (v && mmd_num_parse_as(v, MMD_NUM_BLANKS, &x) < 0)
-        *ok = 0;
-    free(v);
-    return x;
-}
-
-/* An unsigned 32-bit integer attribute (a value reference or an index):
- * 1 and *x set, 0 if absent, -1 if present but not such an integer. */
-static int attr_u32(const xmlNode *n, const char *name, long *x)
-{
-    char *v = attr(n, name);
-    int rc = !v ? 0
-             : v[0] >= '0' && v[0] <= '9' &&
-                     mmd_num_parse_long(v, 0, MMD_NUM_U32_MAX, x) == 0
-                 ? 1
-                 : -1;
-
-    free(v);
-    return rc;
-}
-
-static int parse_causality(const char *s)
-{
-    /* FMI 3.0: a structural parameter sizes arrays; mmd does not set it */
-    if (s && strcmp(s, "structuralParameter") == 0)
-        return MMD_FMU_CALCULATED;
-    static const char *const w[] = {"local", "parameter",
-                                    "calculatedParameter", "input", "output",
-                                    "independent"};
-    for (int i = 0; i < 6; i++)
-        if (s && strcmp(s, w[i]) == 0)
-            return i;
-    return s ? -1 : MMD_FMU_LOCAL;
-}
-
-static int parse_variability(const char *s)
-{
-    static const char *const w[] = {"continuous", "constant", "fixed",
-                                    "tunable", "discrete"};
-    for (int i = 0; i < 5; i++)
-        if (s && strcmp(s, w[i]) == 0)
-            return i;
-    return s ? -1 : MMD_FMU_CONTINUOUS;
-}
-
-/* The unit of a declared type: <SimpleType name=...><Real unit=.../>
- * (FMI 2.0) or <Float64Type name=... unit=.../> (FMI 3.0). */
-static char *declared_unit(const xmlNode *root, const char *type)
-{
-    const xmlNode *td = child(root, "TypeDefinitions");
-
-    for (const xmlNode *t = td ? td->children : NULL; t; t = t->next) {
-        if (is(t, "SimpleType") && attr_is(t, "name", type)) {
-            const xmlNode *r = child(t, "Real");
-            return r ? attr(r, "unit") : NULL;
-        }
-        if (is(t, "Float64Type") && attr_is(t, "name", type))
-            return attr(t, "unit");
-    }
-    return NULL;
-}
-
-/* One variable: an FMI 2.0 <ScalarVariable> with its type element inside,
- * or an FMI 3.0 element named for its type (<Float64 .../>). */
-static int read_var(const xmlNode *root, const xmlNode *sv, int v3, size_t k,
-                    struct mmd_fmu_var *v, char *err, size_t errlen)
-{
-    const xmlNode *t;
-    char *c = attr(sv, "causality"), *vb = attr(sv, "variability");
-    char *vr = attr(sv, "valueReference");
-    long x = -1;
-    int ok = 1;
-
-    v->name = attr(sv, "name");
-    v->description = attr(sv, "description");
-    v->causality = parse_causality(c);
-    v->variability = parse_variability(vb);
-    free(c);
-    free(vb);
-    if (!v->name || attr_u32(sv, "valueReference", &x) <= 0) {
-        if (!v->name || !vr)
-            mmd_errf(err, errlen, "ScalarVariable %zu has %s", k,
-                     !v->name ? "no name" : "no valueReference");
-        else
-            mmd_errf(err, errlen, "variable '%s': no valid valueReference: "
-                                  "\"%.40s\" is not an unsigned 32-bit "
-                                  "integer",
-                     v->name, vr);
-        free(vr);
-        return -1;
-    }
-    free(vr);
-    v->vr = (unsigned)x;
-    if (v->causality < 0 || v->variability < 0) {
-        mmd_errf(err, errlen, "variable '%s': unknown %s", v->name,
-             v->causality < 0 ? "causality" : "variability");
-        return -1;
-    }
-    v->type = MMD_FMU_OTHER;
-    if (v3) {
-        t = sv;
-        if (child(sv, "Dimension"))
-            v->type = MMD_FMU_OTHER; /* an array: not exchanged */
-        else if (is(t, "Float64"))
-            v->type = MMD_FMU_REAL;
-        else if (is(t, "Int32"))
-            v->type = MMD_FMU_INTEGER;
-        else if (is(t, "Boolean"))
-            v->type = MMD_FMU_BOOLEAN;
-    } else {
-        for (t = sv->children; t; t = t->next)
-            if (t->type == XML_ELEMENT_NODE)
-                break;
-        if (t && is(t, "Real"))
-            v->type = MMD_FMU_REAL;
-        else if (t && (is(t, "Integer") || is(t, "Enumeration")))
-            v->type = MMD_FMU_INTEGER;
-        else if (t && is(t, "Boolean"))
-            v->type = MMD_FMU_BOOLEAN;
-    }
-    v->min = -DBL_MAX;
-    v->max = DBL_MAX;
-    v->nominal = 1.0;
-    if (!t || v->type == MMD_FMU_OTHER)
-        return 0;
-    v->start_text = attr(t, "start");
-    if (v->type == MMD_FMU_BOOLEAN) {
-        if (v->start_text)
-            v->start = attr_bool(t, "start");
-    } else {
-        v->start = attr_num(t, "start", 0.0, &ok);
-        v->min = attr_num(t, "min", -DBL_MAX, &ok);
-        v->max = attr_num(t, "max", DBL_MAX, &ok);
-    }
-    if (v->type == MMD_FMU_REAL) {
-        long d = 0;
-        int has = attr_u32(t, "derivative", &d);
-        v->nominal = fabs(attr_num(t, "nominal", 1.0, &ok));
-        if (!(v->nominal > 0))
-            v->nominal = 1.0;
-        v->has_deriv = has != 0;
-        if (has < 0)
-            ok = 0;
-        v->deriv_ref = has > 0 ? (unsigned long)d : 0;
-        /* FMI 2.0 names the state by its 1-based index, FMI 3.0 by its
-         * value reference (resolved once all variables are read) */
-        v->derivative = v->has_deriv && !v3 ? (size_t)v->deriv_ref : 0;
-        if (v->has_deriv && !v3 && v->derivative == 0)
-            ok = 0;
-        v->unit = attr(t, "unit");
-        if (!v->unit) {
-            char *dt = attr(t, "declaredType");
-            if (dt)
-                v->unit = declared_unit(root, dt);
-            free(dt);
-        }
-    }
-    if (!ok) {
-        mmd_errf(err, errlen, "variable '%s': an attribute (start, min, max, "
-                          "nominal or derivative) is not a number",
-             v->name);
-        return -1;
-    }
-    return 0;
-}
-
-/* The variable with value reference vr, or -1. */
-static long find_vr(const struct mmd_fmu_md *md, unsigned long vr)
-{
-    for (size_t i = 0; i < md->nv; i++)
-        if (md->v[i].vr == vr)
-            return (long)i;
-    return -1;
-}
-
-struct vr_key {
-    unsigned long vr;
-    int type;
-    size_t i;
-};
-
-/* By value reference, then by type (FMI 2.0's aliases share both). */
-static int by_vr(const void *a, const void *b)
-{
-    const struct vr_key *x = a, *y = b;
-
-    if (x->vr != y->vr)
-        return x->vr < y->vr ? -1 : 1;
-    if (x->type != y->type)
-        return x->type < y->type ? -1 : 1;
-    return x->i < y->i ? -1 : x->i > y->i;
-}
-
-/* Value references are unique: FMI 3.0 gives every variable its own; in
- * FMI 2.0 they are unique per base type, variables of one type that share
- * one being aliases of each other, which an input may not be (setting it
- * would set the other). */
-static int unique_vrs(const struct mmd_fmu_md *md, char *err, size_t errlen)
-{
-    struct vr_key *ix = mmd_xcalloc(md->nv ? md->nv : 1, sizeof *ix);
-    int rc = 0;
-
-    if (!ix) {
-        mmd_errf(err, errlen, "out of memory");
-        return -1;
-    }
-    for (size_t i = 0; i < md->nv; i++)
-        ix[i] = (struct vr_key){md->v[i].vr, md->v[i].type, i};
-    qsort(ix, md->nv, sizeof *ix, by_vr);
-    for (size_t i = 1; i < md->nv && rc == 0; i++) {
-        const struct mmd_fmu_var *a = &md->v[ix[i - 1].i], *b = &md->v[ix[i].i];
-        if (a->vr != b->vr || (md->fmi_major == 2 && a->type != b->type))
-            continue;
-        if (md->fmi_major == 3) {
-            mmd_errf(err, errlen, "variables '%s' and '%s' share "
-                                  "valueReference %u: refused (FMI 3.0 "
-                                  "gives each variable its own)",
-                     a->name, b->name, a->vr);
-            rc = -1;
-        } else if (a->causality == MMD_FMU_INPUT ||
-                   b->causality == MMD_FMU_INPUT) {
-            mmd_errf(err, errlen, "variables '%s' and '%s' share "
-                                  "valueReference %u, and %s is an input: "
-                                  "refused (an input has no alias)",
-                     a->name, b->name, a->vr,
-                     a->causality == MMD_FMU_INPUT ? a->name : b->name);
-            rc = -1;
-        }
-    }
-    free(ix);
-    return rc;
-}
-
-static int read_vars(struct mmd_fmu_md *md, const xmlNode *root, char *err,
-                     size_t errlen)
-{
-    const xmlNode *mv = child(root, "ModelVariables");
-    size_t n = 0;
-
-    if (!mv) {
-        mmd_errf(err, errlen, "no <ModelVariables>");
-        return -1;
-    }
-    int v3 = md->fmi_major == 3;
-
-    /* FMI 2.0: <ScalarVariable> elements; FMI 3.0: every element. */
-    for (const xmlNode *c = mv->children; c; c = c->next)
-        n += v3 ? (size_t)(c->type == XML_ELEMENT_NODE)
-                : (size_t)is(c, "ScalarVariable");
-    md->v = mmd_xcalloc(n ? n : 1, sizeof *md->v);
-    if (!md->v) {
-        mmd_errf(err, errlen, "out of memory");
-        return -1;
-    }
-    for (const xmlNode *c = mv->children; c; c = c->next)
-        if (v3 ? c->type == XML_ELEMENT_NODE : is(c, "ScalarVariable")) {
-            md->nv++;
-            if (read_var(root, c, v3, md->nv, &md->v[md->nv - 1], err,
-                         errlen) < 0)
-                return -1;
-        }
-    if (unique_vrs(md, err, errlen) < 0)
-        return -1;
-    for (size_t i = 0; v3 && i < md->nv; i++)
-        if (md->v[i].has_deriv) {
-            long s = find_vr(md, md->v[i].deriv_ref);
-            if (s < 0) {
-                mmd_errf(err, errlen, "variable '%s': derivative=\"%lu\" is no "
-                                  "value reference",
-                     md->v[i].name, md->v[i].deriv_ref);
-                return -1;
-            }
-            md->v[i].derivative = (size_t)s + 1;
-        }
-    for (size_t i = 0; i < md->nv; i++)
-        if (md->v[i].derivative > md->nv ||
-            (md->v[i].derivative &&
-             md->v[md->v[i].derivative - 1].type != MMD_FMU_REAL)) {
-            mmd_errf(err, errlen, "variable '%s': derivative=\"%zu\" names no "
-                              "Real variable",
-                 md->v[i].name, md->v[i].derivative);
-            return -1;
-        }
-    return 0;
-}
-
 /* XML's blanks, the separators of a list attribute. */
 static int is_blank(char c)
 {
@@ -364,7 +36,7 @@ static int is_blank(char c)
 static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
                      char *err, size_t errlen)
 {
-    char *d = attr(u, "dependencies");
+    char *d = mmd_xml_attr(u, "dependencies");
     const char *p, *end;
     struct mmd_fmu_var *v = &md->v[k];
     size_t n = 0;
@@ -397,7 +69,7 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
             free(d);
             return -1;
         }
-        j = md->fmi_major == 3 ? find_vr(md, (unsigned long)x)
+        j = md->fmi_major == 3 ? mmd_fmu_md_find_vr(md, (unsigned long)x)
             : x >= 1 && (size_t)x <= md->nv ? x - 1 : -1;
         if (j < 0) {
             mmd_errf(err, errlen, "output '%s': dependencies=\"%.200s\" names "
@@ -417,15 +89,15 @@ static int read_deps(struct mmd_fmu_md *md, const xmlNode *u, long k,
 static int read_outputs(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
                         size_t errlen)
 {
-    const xmlNode *outs = md->fmi_major == 3 ? ms : child(ms, "Outputs");
+    const xmlNode *outs = md->fmi_major == 3 ? ms : mmd_xml_child(ms, "Outputs");
 
     for (const xmlNode *c = outs ? outs->children : NULL; c; c = c->next) {
         long k, r = 0;
-        if (md->fmi_major == 3 && is(c, "Output")) {
-            k = attr_u32(c, "valueReference", &r) > 0
-                    ? find_vr(md, (unsigned long)r) : -1;
-        } else if (md->fmi_major == 2 && is(c, "Unknown")) {
-            k = attr_u32(c, "index", &r) > 0 && r >= 1 && (size_t)r <= md->nv
+        if (md->fmi_major == 3 && mmd_xml_is(c, "Output")) {
+            k = mmd_xml_attr_u32(c, "valueReference", &r) > 0
+                    ? mmd_fmu_md_find_vr(md, (unsigned long)r) : -1;
+        } else if (md->fmi_major == 2 && mmd_xml_is(c, "Unknown")) {
+            k = mmd_xml_attr_u32(c, "index", &r) > 0 && r >= 1 && (size_t)r <= md->nv
                     ? r - 1 : -1;
         } else {
             continue;
@@ -450,8 +122,8 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
     size_t n = 0;
 
     for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
-        n += (size_t)is(c, "ContinuousStateDerivative");
-        md->n_event_indicators += (unsigned)is(c, "EventIndicator");
+        n += (size_t)mmd_xml_is(c, "ContinuousStateDerivative");
+        md->n_event_indicators += (unsigned)mmd_xml_is(c, "EventIndicator");
     }
     md->state = mmd_xcalloc(n ? n : 1, sizeof *md->state);
     md->deriv = mmd_xcalloc(n ? n : 1, sizeof *md->deriv);
@@ -461,10 +133,10 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
     }
     for (const xmlNode *c = ms ? ms->children : NULL; c; c = c->next) {
         long r = -1, k;
-        if (!is(c, "ContinuousStateDerivative"))
+        if (!mmd_xml_is(c, "ContinuousStateDerivative"))
             continue;
-        k = attr_u32(c, "valueReference", &r) > 0
-                ? find_vr(md, (unsigned long)r) : -1;
+        k = mmd_xml_attr_u32(c, "valueReference", &r) > 0
+                ? mmd_fmu_md_find_vr(md, (unsigned long)r) : -1;
         if (k < 0 || md->v[k].derivative == 0 ||
             md->v[k].type != MMD_FMU_REAL ||
             md->v[md->v[k].derivative - 1].type != MMD_FMU_REAL) {
@@ -486,8 +158,8 @@ static int read_states3(struct mmd_fmu_md *md, const xmlNode *ms, char *err,
 static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
                        size_t errlen)
 {
-    const xmlNode *ms = child(root, "ModelStructure");
-    const xmlNode *ders = ms ? child(ms, "Derivatives") : NULL;
+    const xmlNode *ms = mmd_xml_child(root, "ModelStructure");
+    const xmlNode *ders = ms ? mmd_xml_child(ms, "Derivatives") : NULL;
     size_t n = 0;
 
     if (ms && read_outputs(md, ms, err, errlen) < 0)
@@ -495,7 +167,7 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     if (md->fmi_major == 3)
         return read_states3(md, ms, err, errlen);
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next)
-        n += (size_t)is(c, "Unknown");
+        n += (size_t)mmd_xml_is(c, "Unknown");
     md->state = mmd_xcalloc(n ? n : 1, sizeof *md->state);
     md->deriv = mmd_xcalloc(n ? n : 1, sizeof *md->deriv);
     if (!md->state || !md->deriv) {
@@ -504,9 +176,9 @@ static int read_states(struct mmd_fmu_md *md, const xmlNode *root, char *err,
     }
     for (const xmlNode *c = ders ? ders->children : NULL; c; c = c->next) {
         long k = 0;
-        if (!is(c, "Unknown"))
+        if (!mmd_xml_is(c, "Unknown"))
             continue;
-        if (attr_u32(c, "index", &k) <= 0 || k < 1 || (size_t)k > md->nv ||
+        if (mmd_xml_attr_u32(c, "index", &k) <= 0 || k < 1 || (size_t)k > md->nv ||
             md->v[(size_t)k - 1].derivative == 0) {
             mmd_errf(err, errlen, "<Derivatives><Unknown index> %ld names no "
                               "variable with a derivative attribute",
@@ -538,15 +210,15 @@ static int read_interface(struct mmd_fmu_iface *fi, const xmlNode *e,
 {
     if (!e)
         return 0;
-    fi->model_identifier = attr(e, "modelIdentifier");
+    fi->model_identifier = mmd_xml_attr(e, "modelIdentifier");
     if (!is_c_identifier(fi->model_identifier)) {
         mmd_errf(err, errlen, "modelIdentifier \"%s\" is not a C identifier",
              fi->model_identifier ? fi->model_identifier : "(missing)");
         return -1;
     }
     fi->once_per_process =
-        attr_bool(e, "canBeInstantiatedOnlyOncePerProcess");
-    fi->needs_execution_tool = attr_bool(e, "needsExecutionTool");
+        mmd_xml_attr_bool(e, "canBeInstantiatedOnlyOncePerProcess");
+    fi->needs_execution_tool = mmd_xml_attr_bool(e, "needsExecutionTool");
     return 0;
 }
 
@@ -567,13 +239,13 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
     char *ver;
     int ok = 1;
 
-    if (!root || !is(root, "fmiModelDescription")) {
+    if (!root || !mmd_xml_is(root, "fmiModelDescription")) {
         mmd_errf(err, errlen, "the root element is <%s>, not "
                           "<fmiModelDescription>",
              root ? (const char *)root->name : "(none)");
         return -1;
     }
-    ver = attr(root, "fmiVersion");
+    ver = mmd_xml_attr(root, "fmiVersion");
     md->fmi_major = !ver ? 0 : strcmp(ver, "2.0") == 0 ? 2
                              : strncmp(ver, "3.", 2) == 0 ? 3 : 0;
     if (!md->fmi_major) {
@@ -583,13 +255,13 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
         return -1;
     }
     free(ver);
-    md->model_name = attr(root, "modelName");
-    md->guid = attr(root, md->fmi_major == 3 ? "instantiationToken" : "guid");
-    md->description = attr(root, "description");
-    md->version = attr(root, "version");
-    md->generation_tool = attr(root, "generationTool");
+    md->model_name = mmd_xml_attr(root, "modelName");
+    md->guid = mmd_xml_attr(root, md->fmi_major == 3 ? "instantiationToken" : "guid");
+    md->description = mmd_xml_attr(root, "description");
+    md->version = mmd_xml_attr(root, "version");
+    md->generation_tool = mmd_xml_attr(root, "generationTool");
     {
-        double n = attr_num(root, "numberOfEventIndicators", 0.0, &ok);
+        double n = mmd_xml_attr_num(root, "numberOfEventIndicators", 0.0, &ok);
         if (!ok || n < 0 || n > 1e9 || n != floor(n)) {
             mmd_errf(err, errlen, "numberOfEventIndicators is not a count");
             return -1;
@@ -601,8 +273,8 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
              md->fmi_major == 3 ? "instantiationToken" : "guid");
         return -1;
     }
-    me = child(root, "ModelExchange");
-    cs = child(root, "CoSimulation");
+    me = mmd_xml_child(root, "ModelExchange");
+    cs = mmd_xml_child(root, "CoSimulation");
     if (!me && !cs) {
         mmd_errf(err, errlen, "neither a <ModelExchange> nor a <CoSimulation> "
                               "element");
@@ -616,16 +288,16 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
         read_interface(&md->cs, cs, err, errlen) < 0)
         return -1;
     if (cs) {
-        md->cs_can_state = attr_bool(cs, "canGetAndSetFMUstate") ||
-                           attr_bool(cs, "canGetAndSetFMUState");
+        md->cs_can_state = mmd_xml_attr_bool(cs, "canGetAndSetFMUstate") ||
+                           mmd_xml_attr_bool(cs, "canGetAndSetFMUState");
         md->cs_variable_step =
-            attr_bool(cs, "canHandleVariableCommunicationStepSize");
-        md->cs_serialize = attr_bool(cs, "canSerializeFMUstate") ||
-                           attr_bool(cs, "canSerializeFMUState");
+            mmd_xml_attr_bool(cs, "canHandleVariableCommunicationStepSize");
+        md->cs_serialize = mmd_xml_attr_bool(cs, "canSerializeFMUstate") ||
+                           mmd_xml_attr_bool(cs, "canSerializeFMUState");
     }
     {
-        const xmlNode *de = child(root, "DefaultExperiment");
-        md->step_size = de ? attr_num(de, "stepSize", 0.0, &ok) : 0.0;
+        const xmlNode *de = mmd_xml_child(root, "DefaultExperiment");
+        md->step_size = de ? mmd_xml_attr_num(de, "stepSize", 0.0, &ok) : 0.0;
         if (!ok || !(md->step_size >= 0.0) || !isfinite(md->step_size)) {
             mmd_errf(err, errlen, "<DefaultExperiment> stepSize is not a "
                                   "number >= 0");
@@ -633,7 +305,7 @@ static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
         }
     }
     mmd_fmu_md_use(md, !me);
-    if (read_vars(md, root, err, errlen) < 0 ||
+    if (mmd_fmu_md_read_vars(md, root, err, errlen) < 0 ||
         read_states(md, root, err, errlen) < 0)
         return -1;
     return 0;
