@@ -15,59 +15,49 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "json_check.h"
+
 #define MMD BUILD_DIR "/mmd"
 
 /* The scratch folder (absolute) and the repository (the tests' cwd). */
 static char cli_dir[] = "/tmp/mmd-cli-XXXXXX";
 static char cli_repo[1024];
+static int cli_json_unchecked;
 
 static inline void cli_setup(void)
 {
+    cli_json_unchecked = 0;
     cr_assert_not_null(mkdtemp(cli_dir));
     cr_assert_not_null(getcwd(cli_repo, sizeof cli_repo));
 }
 
 /* Check every run.json, metrics.json, maneuver.json and study.json under
- * dir against docs/schema/ (tools/validate-json, run from the repository):
- * a file that is not valid fails the test, with the file and the path in
- * it.  A folder without such files passes. */
+ * dir against docs/schema/ (json_check.h). */
 static inline void cli_validate_json(const char *dir)
 {
-    char cmd[1200], out[16384];
-    size_t used = 0, n;
-    FILE *p;
-    int status;
-
-    snprintf(cmd, sizeof cmd, "%s/tools/validate-json --any %s 2>&1",
-             cli_repo[0] ? cli_repo : ".", dir);
-    p = popen(cmd, "r");
-    cr_assert_not_null(p, "%s", cmd);
-    while (used + 1 < sizeof out &&
-           (n = fread(out + used, 1, sizeof out - 1 - used, p)) > 0)
-        used += n;
-    out[used] = '\0';
-    status = pclose(p);
-    cr_expect(WIFEXITED(status) && WEXITSTATUS(status) == 0,
-              "a file written does not follow its schema (docs/schema/):\n%s",
-              out);
+    (void)json_check_dir_from(cli_repo, dir);
 }
 
-/* A suite whose scratch folder holds only what mmd wrote (no input
- * broken on purpose) sets up with cli_setup_checked: its teardown then
- * validates every JSON file there. */
-static int cli_json_checked;
+/* cli_setup's teardown validates every JSON file in the scratch folder.
+ * A suite that plants broken mmd files there on purpose sets up with
+ * cli_setup_unchecked instead, and says why. */
+static inline void cli_setup_unchecked(void)
+{
+    cli_setup();
+    cli_json_unchecked = 1;
+}
 
+/* The default now; kept for the suites that asked for it by name. */
 static inline void cli_setup_checked(void)
 {
     cli_setup();
-    cli_json_checked = 1;
 }
 
 static inline void cli_teardown(void)
 {
     char cmd[256];
-    if (cli_json_checked)
-        cli_validate_json(cli_dir);
+    if (!cli_json_unchecked)
+        json_check_teardown_from(cli_repo, cli_dir);
     snprintf(cmd, sizeof cmd, "rm -rf %s", cli_dir);
     cr_assert_eq(system(cmd), 0);
 }
