@@ -237,6 +237,8 @@ Test(inputs, result_readers_refuse_devices_and_oversized_files)
     cr_assert_eq(cli_sh("cp -r d h && truncate -s 100M h/run.json"), 0);
     cr_expect_eq(cli_run("plot h", out, sizeof out), MMD_EXIT_CONFIG, "%s", out);
     cr_expect(strstr(out, "h/run.json: 104857600 bytes"), "%s", out);
+    /* h/run.json was padded past its cap here, not by mmd: not checked */
+    cr_assert_eq(cli_sh("rm -r h"), 0);
     cr_assert_eq(cli_sh("mkdir -p i/run.json"), 0);
     cr_expect_eq(cli_run("plot i", out, sizeof out), MMD_EXIT_CONFIG, "%s", out);
     cr_expect(strstr(out, "i/run.json: is a directory"), "%s", out);
