@@ -17,6 +17,7 @@
 #include "analysis/analysis.h"
 #include "analysis/metrics_json.h"
 #include "synth_bicycle.h"
+#include "json_check.h"
 
 
 static void near(double got, double want, double rel, const char *what)
@@ -522,6 +523,7 @@ Test(json, metrics_file_has_table1_keys)
     cr_expect_eq(cJSON_GetArraySize(cJSON_GetObjectItem(root, "rear_saturation")),
                  (int)d.n_steer);
     cJSON_Delete(root);
+    json_check_dir(dir);
     unlink(path);
     rmdir(dir);
     mmd_analysis_free(&a);
@@ -550,6 +552,7 @@ Test(json, unknown_values_are_null)
     cr_expect(cJSON_IsNumber(cJSON_GetObjectItem(cJSON_GetObjectItem(root, "negative"),
                                                  "max_ay_g")));
     cJSON_Delete(root);
+    json_check_dir(dir);
     unlink(path);
     rmdir(dir);
     mmd_analysis_free(&a);

@@ -28,6 +28,7 @@ static void setup(void)
 static void teardown(void)
 {
     char cmd[256];
+    json_check_teardown(dir);
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     cr_assert_eq(system(cmd), 0);
 }

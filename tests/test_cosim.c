@@ -21,6 +21,7 @@
 
 #include "core/diagram.h"
 #include "core/point_status.h"
+#include "json_check.h"
 
 #define MMDBIN BUILD_DIR "/mmd"
 #define FMU_DIR BUILD_DIR "/tests/fmu/"
@@ -43,6 +44,7 @@ static void teardown(void)
 {
     char cmd[256];
 
+    json_check_teardown(scratch);
     snprintf(cmd, sizeof cmd, "rm -rf %s", scratch);
     cr_assert_eq(system(cmd), 0);
 }

@@ -31,6 +31,7 @@
 #include "job.h"
 #include "analysis/metrics_json.h"
 #include "synth_bicycle.h"
+#include "json_check.h"
 
 #define GOOD BUILD_DIR "/tests/plugins/good.so"
 #define BIKE BUILD_DIR "/plugins/bicycle3dof.so"
@@ -247,6 +248,7 @@ Test(boundary, linear_axles_are_not_saturated_up_to_the_limit, .timeout = 60)
     }
     cr_expect_eq(n, (int)a.n_rear);
     cJSON_Delete(root);
+    json_check_dir(dir);
     remove(path);
     rmdir(dir);
     for (int s = 0; s < 2; s++) {

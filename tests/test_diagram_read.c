@@ -29,6 +29,7 @@ static void remove_dir(void)
     cr_expect_eq(system(cmd), 0);
 }
 
+/* Not schema-checked: the reader's inputs are hand-made, most broken on purpose. */
 TestSuite(read, .init = make_dir, .fini = remove_dir);
 
 /* A small peaked diagram with two failed points, written to dir. */

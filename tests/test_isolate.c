@@ -69,6 +69,7 @@ static void remove_dir(const char *dir)
 {
     char cmd[512];
 
+    json_check_dir(dir);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     cr_assert_eq(system(cmd), 0);
 }

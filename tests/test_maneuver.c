@@ -25,6 +25,7 @@
 #include "model/model.h"
 #include "core/status.h"
 #include "solve/sweep.h"
+#include "json_check.h"
 
 #define GOOD BUILD_DIR "/tests/plugins/good.so"
 #define PEAKED BUILD_DIR "/tests/plugins/peaked.so"
@@ -351,6 +352,7 @@ static void remove_dir(const char *dir)
 {
     char cmd[512];
 
+    json_check_dir(dir);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     cr_expect_eq(system(cmd), 0, "%s", cmd);
 }

@@ -26,6 +26,7 @@
 
 #include "model/loader.h"
 #include "plugin-api.h"
+#include "json_check.h"
 
 #define PLUGIN BUILD_DIR "/plugins/multibody14.so"
 #define G MMD_GRAVITY
@@ -887,6 +888,7 @@ Test(multibody14, tire_fallback_warning_is_about_the_users_file_once)
                   strstr(out, "my.tir has no combined-slip coefficients"),
               "%s", out);
     cr_expect(!strstr(out, "tire.h"), "a source file named: %s", out);
+    json_check_dir(dir);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     cr_expect_eq(system(cmd), 0);
 }

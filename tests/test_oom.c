@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "core/status.h"
+#include "json_check.h"
 
 #define MMD BUILD_DIR "/mmd"
 #define FAILALLOC BUILD_DIR "/tests/failalloc.so"
@@ -46,6 +47,7 @@ static void remove_dir(void)
 {
     char cmd[256];
 
+    json_check_teardown(dir);
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     (void)system(cmd);
 }

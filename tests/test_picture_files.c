@@ -18,6 +18,7 @@
 #include "analysis/analysis.h"
 #include "picture/plot.h"
 #include "synth_bicycle.h"
+#include "json_check.h"
 
 #define W 1200
 #define H 900
@@ -33,6 +34,7 @@ static void make_dir(void)
 static void remove_dir(void)
 {
     char cmd[128];
+    json_check_teardown(dir);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     cr_expect_eq(system(cmd), 0);
 }

@@ -44,6 +44,8 @@ static void remove_dir(void)
     cr_expect_eq(system(cmd), 0);
 }
 
+/* Not schema-checked: its result folders hold synth_write_dir's hand-made
+ * minimal run.json (tests/synth_bicycle.h), not one mmd wrote. */
 TestSuite(plot, .init = make_dir, .fini = remove_dir);
 
 /* An SVG document; returns how many paths are stroked in colour rgb. */

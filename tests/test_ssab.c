@@ -201,6 +201,7 @@ static void remove_dir(const char *dir)
 {
     char cmd[512];
 
+    json_check_dir(dir);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
     cr_expect_eq(system(cmd), 0, "%s", cmd);
 }

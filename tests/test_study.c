@@ -23,6 +23,7 @@
 #include "plugin-api.h"
 #include "core/status.h"
 #include "study/study.h"
+#include "json_check.h"
 
 #define MMD BUILD_DIR "/mmd"
 #define MMD_MPI BUILD_DIR "/mmd-mpi"
@@ -53,6 +54,7 @@ static void make_dir(void)
 static void remove_dir(void)
 {
     char cmd[128];
+    json_check_teardown(dir);
     snprintf(cmd, sizeof cmd, "rm -rf %s", dir);
     cr_expect_eq(system(cmd), 0);
 }
