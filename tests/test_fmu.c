@@ -36,6 +36,7 @@
 #include "maneuver/maneuver.h"
 #include "model/model.h"
 #include "plugin/plugin_check.h"
+#include "json_check.h"
 
 #define FMU_DIR BUILD_DIR "/tests/fmu/"
 #define BICYCLE FMU_DIR "bicycle.fmu"
@@ -460,6 +461,7 @@ Test(fmu, once_per_process_runs_in_parallel_worker_processes)
     mmd_diagram_free(&a);
     mmd_diagram_free(&b);
     free_job(&t);
+    json_check_dir(base);
     snprintf(cmd, sizeof cmd, "rm -rf %s", base);
     cr_assert_eq(system(cmd), 0);
 }

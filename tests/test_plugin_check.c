@@ -335,6 +335,7 @@ Test(host, refuses_what_the_check_finds_fatal, .timeout = 60)
     cr_expect_eq(diagram(TP "get_param_lossy.so", "--set vehicle.mass=1500.5",
                          out, sizeof out),
                  0, "%s", out);
+    json_check_dir(outdir);
     snprintf(cmd, sizeof cmd, "rm -rf '%s'", outdir);
     run(cmd, out, sizeof out);
 }
