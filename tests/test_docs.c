@@ -69,7 +69,9 @@ static void block_folder(char *dir, size_t len, int k)
     snprintf(dir, len, "%s/block%d", cli_dir, k);
     snprintf(cmd, sizeof cmd,
              "mkdir -p %1$s/bin %1$s/pc %1$s/plugins && cd %1$s && "
-             "ln -s %2$s/build build && ln -s %2$s/scenarios scenarios && "
+             /* build/ is this test's own build (build-san under make san),
+              * so that mmd and the test FMUs it loads are built alike */
+             "ln -s %2$s/" BUILD_DIR " build && ln -s %2$s/scenarios scenarios && "
              "ln -s %2$s/vehicles vehicles && "
              "ln -s %2$s/" BUILD_DIR "/mmd bin/mmd && "
              "ln -s %2$s/" BUILD_DIR "/tests/fmu/bicycle.fmu car.fmu && "

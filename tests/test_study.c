@@ -828,7 +828,13 @@ Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
     cr_assert_eq(mmd_study_write_plan(&s, out, err, sizeof err), 0, "%s", err);
     after = peak_kb();
     cr_expect_eq(s.n_cases, 100000);
-    cr_expect_lt(after - before, 100 * 1024,
+    /* 100 MB with the C library's allocator; under make san, whose
+     * allocator keeps up to 256 MB of freed memory in quarantine and pads
+     * every block, the peak says nothing of mmd's own use, and only a
+     * bound against runaway growth (118 kB a case, 12 GB at 10^5 cases,
+     * before the cases were packed) is checked */
+    cr_expect_lt(after - before,
+                 (strstr(BUILD_DIR, "san") ? 800 : 100) * 1024,
                  "planning 100,000 cases took %ld kB at its peak",
                  after - before);
     /* read back as a stream too: the text and the cases, no whole tree */
@@ -844,7 +850,8 @@ Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
     cr_assert_eq(mmd_study_read_plan(&back, out, err, sizeof err), 0, "%s",
                  err);
     after = peak_kb();
-    cr_expect_lt(after - before, 100 * 1024,
+    cr_expect_lt(after - before,
+                 (strstr(BUILD_DIR, "san") ? 800 : 100) * 1024,
                  "reading the plan of 100,000 cases took %ld kB at its peak",
                  after - before);
     cr_expect_eq(back.n_cases, 100000);

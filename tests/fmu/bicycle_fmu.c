@@ -372,6 +372,18 @@ EXPORT fmi2Status fmi2GetDerivatives(fmi2Component c, fmi2Real dx[],
 /* The internal step, s. */
 #define H_INTERNAL 1e-3
 
+#if defined(CRASHBAND)
+/* A store through NULL, which the compiler cannot see.  Not instrumented
+ * (make san): the crash must reach the host as the SIGSEGV it is, not as
+ * the sanitizer's report and abort. */
+__attribute__((no_sanitize("undefined"))) static void crash_here(double t)
+{
+    volatile int *nowhere = (volatile int *)(uintptr_t)(t * 0.0);
+
+    *nowhere = 1;
+}
+#endif
+
 #ifndef VENDOR
 static int rhs(struct comp *k, const double *x, double *xd)
 {
@@ -426,9 +438,7 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h,
         double b = atan2(k->r[X0 + 1], k->r[X0]) * (180.0 / M_PI);
         if (b >= 2.0 && b <= 3.0) {
 #if defined(CRASHBAND)
-            /* NULL, which the compiler cannot see */
-            volatile int *nowhere = (volatile int *)(uintptr_t)(k->t * 0.0);
-            *nowhere = 1;
+            crash_here(k->t);
 #elif defined(HANGBAND)
             for (;;)
                 sleep(1);
