@@ -146,15 +146,18 @@ Test(tables, a_crashed_point_has_empty_result_cells)
 }
 
 /* mmd --version: "mmd VERSION", VERSION being what `git describe` says of
- * this checkout (the build's), else the VERSION file. */
+ * this checkout (the build's) where git is installed, else the VERSION
+ * file. */
 Test(tables, version_is_the_checkouts)
 {
     char out[4096], want[512] = "", cmd[1200];
     int rc = cli_run("--version", out, sizeof out);
 
     cr_assert_eq(rc, 0, "%s", out);
-    snprintf(cmd, sizeof cmd, "cd %s && if [ -e .git ]; then git describe "
-             "--always --dirty; else cat VERSION; fi", cli_repo);
+    /* the Makefile's rule: git's word where git is there to say it (a
+     * fresh machine may have a checkout but no git), else the file's */
+    snprintf(cmd, sizeof cmd, "cd %s && { { [ -e .git ] && git describe "
+             "--always --dirty 2>/dev/null; } || cat VERSION; }", cli_repo);
     cr_assert_eq(cli_pipe(cmd, 0, want, sizeof want), 0);
     cr_assert_gt(strlen(want), 1);
     char line[600];
