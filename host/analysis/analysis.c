@@ -18,11 +18,6 @@
 #include "analysis/dedicated.h"
 #include "base/mem.h"
 
-int mmd_point_usable(const struct mmd_point *p)
-{
-    return p->converged && isfinite(p->ay_g) && isfinite(p->cn);
-}
-
 /* The quadratic through (x[k], f[k]), k = 0..2, and its slope, at t. */
 static double quad_value(const double x[3], const double f[3], double t)
 {

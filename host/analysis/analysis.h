@@ -137,9 +137,6 @@ struct mmd_analysis {
     int from_model;
 };
 
-/* 1 if the analysis (and a picture) uses the point: converged, with
- * finite AY and CN. */
-int mmd_point_usable(const struct mmd_point *p);
 
 /* Analyse a diagram.  Returns 0, or -1 with a message (no converged point,
  * no fy_front/fy_rear output, out of memory); *a is then empty and safe to

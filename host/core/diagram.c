@@ -4,6 +4,7 @@
 #include "core/diagram.h"
 #include "base/log.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -184,4 +185,9 @@ int mmd_diagram_write_csv(const struct mmd_diagram *d, const char *path,
     free(factor);
     free(buf);
     return mmd_atomic_commit(&af, err, errlen);
+}
+
+int mmd_point_usable(const struct mmd_point *p)
+{
+    return p->converged && isfinite(p->ay_g) && isfinite(p->cn);
 }

@@ -107,4 +107,8 @@ int mmd_diagram_read(struct mmd_diagram *d, const char *dir, char *err,
 int mmd_diagram_readat(struct mmd_diagram *d, int dirfd, const char *dir,
                        char *err, size_t errlen);
 
+/* 1 if the analysis and the pictures use the point: converged, with
+ * finite AY and CN. */
+int mmd_point_usable(const struct mmd_point *p);
+
 #endif

@@ -1,6 +1,6 @@
 /*
- * isolate.c -- call records, worker processes and the run's interrupt
- * (see isolate.h).
+ * isolate.c -- the model's setup under a guard, and one isolated call
+ * (see isolate.h); workers themselves are watch.c's.
  */
 #include "model/isolate.h"
 
@@ -15,72 +15,6 @@
 #include <unistd.h>
 
 #include "model/watch.h"
-
-static struct mmd_call_rec *exit_rec;
-
-/* exit() called by a model: record the status, skip every handler the
- * worker inherited (they belong to the parent). */
-static void exit_trap(int status, void *arg)
-{
-    (void)arg;
-    if (exit_rec)
-        atomic_store(&exit_rec->exit_status, status);
-    _exit(status);
-}
-
-void mmd_worker_init(struct mmd_call_rec *rec)
-{
-    struct rlimit no_core = {0, 0};
-    struct sigaction dfl;
-
-    exit_rec = rec;
-    mmd_call_now = rec;
-    if (rec)
-        atomic_store(&rec->exit_status, -1);
-    /* A crashing model is expected here: no core file per point. */
-    setrlimit(RLIMIT_CORE, &no_core);
-    signal(SIGINT, SIG_IGN);
-    signal(SIGTERM, SIG_IGN);
-    /* A model's own abort() or fault must end the worker, not be caught
-     * by a handler the parent installed. */
-    memset(&dfl, 0, sizeof dfl);
-    dfl.sa_handler = SIG_DFL;
-    sigemptyset(&dfl.sa_mask);
-    for (int s = 1; s < 32; s++)
-        if (s != SIGINT && s != SIGTERM && s != SIGKILL && s != SIGSTOP)
-            sigaction(s, &dfl, NULL);
-    on_exit(exit_trap, NULL);
-}
-
-static enum mmd_point_status signal_status(int sig)
-{
-    switch (sig) {
-    case SIGSEGV: return MMD_POINT_CRASHED_SIGSEGV;
-    case SIGBUS: return MMD_POINT_CRASHED_SIGBUS;
-    case SIGFPE: return MMD_POINT_CRASHED_SIGFPE;
-    case SIGILL: return MMD_POINT_CRASHED_SIGILL;
-    case SIGABRT: return MMD_POINT_CRASHED_SIGABRT;
-    case SIGKILL: return MMD_POINT_CRASHED_SIGKILL;
-    default: return MMD_POINT_CRASHED_OTHER;
-    }
-}
-
-static enum mmd_point_status exit_status(int code)
-{
-    return code == 0 ? MMD_POINT_EXITED_0
-           : code == 1 ? MMD_POINT_EXITED_1 : MMD_POINT_EXITED_OTHER;
-}
-
-enum mmd_point_status mmd_death_status(int wstatus, int timed_out)
-{
-    if (timed_out)
-        return MMD_POINT_HUNG;
-    if (WIFSIGNALED(wstatus))
-        return signal_status(WTERMSIG(wstatus));
-    if (WIFEXITED(wstatus))
-        return exit_status(WEXITSTATUS(wstatus));
-    return MMD_POINT_CRASHED_OTHER;
-}
 
 /* ---- the model's setup in this process ---- */
 
@@ -134,7 +68,7 @@ static void guard_signal(int sig)
     if (sig == SIGINT || sig == SIGTERM)
         guard_die(mmd_point_status_name(MMD_POINT_INTERRUPTED), 128 + sig);
     guard_die(sig == SIGALRM ? mmd_point_status_name(MMD_POINT_HUNG)
-                             : mmd_point_status_name(signal_status(sig)),
+                             : mmd_point_status_name(mmd_signal_status(sig)),
               0);
 }
 
@@ -142,7 +76,7 @@ static void guard_exit(int status, void *arg)
 {
     (void)arg;
     if (guard.on)
-        guard_die(mmd_point_status_name(exit_status(status)), 0);
+        guard_die(mmd_point_status_name(mmd_exit_status(status)), 0);
 }
 
 void mmd_setup_guard_begin(const char *model, double timeout)

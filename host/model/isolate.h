@@ -32,16 +32,6 @@ enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
 /* Default --point-timeout: MMD_POINT_TIMEOUT_DEFAULT (core/limits.h). */
 #include "core/limits.h"
 
-/* In a fresh worker (after mmd_worker_fork): no core files, leaves SIGINT
- * and SIGTERM to the parent, and turns an exit() of the model into an
- * immediate _exit() that records the status in rec (so no stdio buffer or
- * atexit handler inherited from the parent runs twice). */
-void mmd_worker_init(struct mmd_call_rec *rec);
-
-/* The status a worker's death gives the point it was on: crashed:SIG...,
- * exited:N or hung (killed for no progress). */
-enum mmd_point_status mmd_death_status(int wstatus, int timed_out);
-
 /* ---- The model's setup in this process ---- */
 
 /* From mmd_setup_guard_begin() to _end(), the model's load and setup run

@@ -128,4 +128,19 @@ int mmd_watch_run(double timeout, struct mmd_call_rec *rec,
                   int (*fn)(void *ctx), void *ctx, int *fn_rc, int *nomem,
                   char *buf, size_t len);
 
+/* In a fresh worker (after mmd_worker_fork): no core files, leaves SIGINT
+ * and SIGTERM to the parent, and turns an exit() of the model into an
+ * immediate _exit() that records the status in rec (so no stdio buffer or
+ * atexit handler inherited from the parent runs twice). */
+void mmd_worker_init(struct mmd_call_rec *rec);
+
+/* The status a worker's death gives the point it was on: crashed:SIG...,
+ * exited:N or hung (killed for no progress). */
+enum mmd_point_status mmd_death_status(int wstatus, int timed_out);
+
+/* The status of a death by signal sig (crashed:SIGSEGV, ...), and of an
+ * exit() with code (exited:0, exited:1, exited:N). */
+enum mmd_point_status mmd_signal_status(int sig);
+enum mmd_point_status mmd_exit_status(int code);
+
 #endif
