@@ -125,7 +125,7 @@ Test(picture, png_decodes_white_page_with_the_line_colours)
         for (int x = 0; x < W; x += W - 1)
             cr_expect(near(rgb + 3 * ((size_t)y * W + x), 255, 255, 255),
                       "corner %d,%d not white", x, y);
-    static const int delta_rgb[3] = {0, 90, 181}, beta_rgb[3] = {210, 60, 40};
+    static const int delta_rgb[3] = {0, 114, 178}, beta_rgb[3] = {213, 94, 0};
     for (size_t k = 0; k < (size_t)W * H; k++) {
         delta += on_line(rgb + 3 * k, delta_rgb);
         beta += on_line(rgb + 3 * k, beta_rgb);

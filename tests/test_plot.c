@@ -5,7 +5,7 @@
  *
  * Series are counted by stroke colour in the SVG, as cairo writes it
  * ("stroke:rgb(R%,G%,B%)", one path per polyline); the colours are
- * plot.c's: delta-lines (0, 90, 181), beta-lines (210, 60, 40), and in
+ * picture/style.c's: delta-lines (0, 114, 178), beta-lines (213, 94, 0), and in
  * comparisons the light beta-line shade of the first Okabe-Ito colour,
  * (0, 114, 178) taken 55 % towards white.
  */
@@ -119,7 +119,7 @@ static void sample(struct mmd_diagram *d, double front_grip)
         d->pt[(k * 277) % (d->n_steer * d->n_beta)].converged = 0;
 }
 
-static const int delta_rgb[3] = {0, 90, 181}, beta_rgb[3] = {210, 60, 40};
+static const int delta_rgb[3] = {0, 114, 178}, beta_rgb[3] = {213, 94, 0};
 
 Test(plot, diagram_svg_and_png)
 {

@@ -16,6 +16,7 @@
 #include <plplot.h>
 
 #include "picture/plot_out.h"
+#include "picture/style.h"
 #include "base/mem.h"
 
 
@@ -26,39 +27,38 @@
 #define MAX_LABELS 11
 #define MAX_COMPARE 8
 
-/* Width x height in pixels (PNG) or points (SVG). */
-#define PAGE_W 1200
-#define PAGE_H 900
+#define PAGE_W MMD_STYLE_PAGE_W
+#define PAGE_H MMD_STYLE_PAGE_H
 
 enum colour {
     C_WHITE, C_BLACK, C_DELTA, C_BETA, C_GRID, C_FRONT, C_REAR, C_NOTE,
     C_AXIS, C_WARN, C_SERIES /* MAX_COMPARE strong colours, then as many light ones */
 };
 
-/* Okabe-Ito colours (colour-blind safe), strong then light for beta-lines. */
-static const unsigned char series_rgb[MAX_COMPARE][3] = {
-    {0, 114, 178}, {213, 94, 0}, {0, 158, 115}, {204, 121, 167},
-    {230, 159, 0}, {86, 180, 233}, {0, 0, 0}, {120, 120, 120}};
+static void set_role(int idx, enum mmd_style_role role)
+{
+    struct mmd_style_rgb c = mmd_style_colour(role);
+    plscol0(idx, c.r, c.g, c.b);
+}
 
 static void set_colours(void)
 {
     plscmap0n(C_SERIES + 2 * MAX_COMPARE);
     plscol0(C_WHITE, 255, 255, 255);
-    plscol0(C_BLACK, 0, 0, 0);
-    plscol0(C_DELTA, 0, 90, 181);
-    plscol0(C_BETA, 210, 60, 40);
-    plscol0(C_GRID, 225, 225, 225);
-    plscol0(C_FRONT, 0, 150, 60);
-    plscol0(C_REAR, 150, 0, 170);
-    plscol0(C_NOTE, 70, 70, 70);
-    plscol0(C_AXIS, 150, 150, 150);
-    plscol0(C_WARN, 170, 0, 0);
+    set_role(C_BLACK, MMD_STYLE_INK);
+    set_role(C_DELTA, MMD_STYLE_DELTA);
+    set_role(C_BETA, MMD_STYLE_BETA);
+    set_role(C_GRID, MMD_STYLE_GRID);
+    set_role(C_FRONT, MMD_STYLE_FRONT);
+    set_role(C_REAR, MMD_STYLE_REAR);
+    set_role(C_NOTE, MMD_STYLE_NOTE);
+    set_role(C_AXIS, MMD_STYLE_AXIS);
+    set_role(C_WARN, MMD_STYLE_WARN);
     for (int k = 0; k < MAX_COMPARE; k++) {
-        const unsigned char *c = series_rgb[k];
-        plscol0(C_SERIES + k, c[0], c[1], c[2]);
-        /* Light: 55 % of the way to white. */
-        plscol0(C_SERIES + MAX_COMPARE + k, c[0] + (255 - c[0]) * 55 / 100,
-                c[1] + (255 - c[1]) * 55 / 100, c[2] + (255 - c[2]) * 55 / 100);
+        struct mmd_style_rgb c = mmd_style_series((size_t)k);
+        struct mmd_style_rgb l = mmd_style_light(c, 0.55);
+        plscol0(C_SERIES + k, c.r, c.g, c.b);
+        plscol0(C_SERIES + MAX_COMPARE + k, l.r, l.g, l.b);
     }
 }
 
@@ -420,8 +420,8 @@ static void frame(const struct view *v, const char *title, const char *note,
     plschr(0, 0.9);
     plbox("bcfnst", 0, 0, "bcfnstv", 0, 0);
     plschr(0, 1.0);
-    plmtex("b", 2.6, 0.5, 0.5, "AY [g]");
-    plmtex("l", 4.2, 0.5, 0.5, "CN");
+    plmtex("b", 2.6, 0.5, 0.5, MMD_WORD_AY);
+    plmtex("l", 4.2, 0.5, 0.5, MMD_WORD_CN);
     plschr(0, 1.15);
     plmtex("t", 3.3, 0.5, 0.5, title);
     plschr(0, 0.75);
