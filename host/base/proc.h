@@ -15,8 +15,8 @@
  * mmd_shared_free(p, size). */
 void *mmd_shared_alloc(size_t size);
 /* Map every page of shared memory into this process now, writable: one
- * system call instead of a page fault per page (what each costs: README,
- * Performance).  A forked worker does it too, since fork() leaves shared
+ * system call instead of a page fault per page (what each costs:
+ * docs/performance.md).  A forked worker does it too, since fork() leaves shared
  * pages to fault in again. */
 void mmd_shared_populate(void *p, size_t size);
 /* The same for any memory of this process about to be written all over

@@ -1,6 +1,6 @@
 /*
  * status.h -- the exit codes of mmd, which scripts may rely on.
- * Documented in `mmd --help` and the README; never renumber.
+ * Documented in `mmd --help` and docs/commands.md; never renumber.
  */
 #ifndef MMD_STATUS_H
 #define MMD_STATUS_H

@@ -43,7 +43,7 @@ enum mmd_isolate { MMD_ISOLATE_PROCESS = 0, MMD_ISOLATE_OFF = 1 };
  * and exit code 3 (MMD_EXIT_PLUGIN) if it died loading the plugin, else 4
  * (MMD_EXIT_MODEL); SIGINT or SIGTERM ends it the same way ("interrupted",
  * exit 130 or 143), as there is nothing to save yet.  It costs nothing,
- * where a trial setup in a worker costs a fork (README: Performance).  A
+ * where a trial setup in a worker costs a fork (docs/performance.md).  A
  * process that must live on (a study's case) tries the setup in a worker
  * instead (run.h: setup_trial). */
 void mmd_setup_guard_begin(const char *model, double timeout);
