@@ -640,6 +640,22 @@ oom:
     return -1;
 }
 
+void mmd_analysis_init_empty(const struct mmd_diagram *d,
+                             struct mmd_analysis *a)
+{
+    memset(a, 0, sizeof *a);
+    a->ackermann_deg_per_g = d->speed > 0
+        ? MMD_DEG_PER_RAD * d->k.wheelbase * MMD_GRAVITY / (d->speed * d->speed) : (double)NAN;
+    a->fit_beta = a->fit_delta = NAN;
+    for (int k = 0; k < 3; k++) {
+        struct mmd_metrics *m = k == 2 ? &a->headline : &a->side[k];
+        m->steer_gradient_deg_per_g = m->understeer_gradient_deg_per_g =
+            m->stability_index_per_g = m->control_per_deg = NAN;
+        m->max_ay_trim_g = m->max_ay_g = m->cn_at_max_ay = NAN;
+        m->understeer = -1;
+    }
+}
+
 void mmd_analysis_free(struct mmd_analysis *a)
 {
     free(a->trim);

@@ -145,6 +145,13 @@ int mmd_analyze(const struct mmd_diagram *d, struct mmd_analysis *a,
                 char *err, size_t errlen);
 void mmd_analysis_free(struct mmd_analysis *a);
 
+/* The analysis of a diagram without points (mmd metrics: the dedicated
+ * solves alone): no trim contour, no boundary lines, every metric NaN
+ * (limit balance unknown), the Ackermann gradient from d's speed and
+ * wheelbase. */
+void mmd_analysis_init_empty(const struct mmd_diagram *d,
+                             struct mmd_analysis *a);
+
 /* The front boundary's delta on an arbitrary beta, and the rear
  * boundary's beta on an arbitrary delta, linearly interpolated between the
  * two grid lines around it (fields of *out likewise).  Returns 0 when

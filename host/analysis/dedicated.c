@@ -60,6 +60,15 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
                         const struct mmd_diagram *d, struct mmd_analysis *a,
                         char *err, size_t errlen)
 {
+    return mmd_dedicated_apply_what(mi, cfg, d, a, MMD_DED_ALL, err, errlen);
+}
+
+int mmd_dedicated_apply_what(struct mmd_instance *mi,
+                             const struct mmd_solver_config *cfg,
+                             const struct mmd_diagram *d,
+                             struct mmd_analysis *a, unsigned what,
+                             char *err, size_t errlen)
+{
     struct mmd_dedicated *x = mmd_xcalloc(1, sizeof *x);
     struct mmd_lin l;
     double t0 = mmd_now();
@@ -81,16 +90,38 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
     }
     x->n_front = a->n_front;
     x->n_rear = a->n_rear;
-    mmd_origin_solve(&l, &x->origin);
-    apply_origin(&x->origin, a);
+    if (what & MMD_DED_MAXAY)
+        what |= MMD_DED_TRIM;   /* its start: the trim line's fold */
+    x->what = what;
+    if (what & MMD_DED_ORIGIN) {
+        mmd_origin_solve(&l, &x->origin);
+        apply_origin(&x->origin, a);
+    } else {
+        snprintf(x->origin.status, sizeof x->origin.status, "not asked");
+    }
     long s0 = l.solves, e0 = l.rhs_evals;
-    mmd_trim_solve(&l, a->ackermann_deg_per_g, &x->trim);
-    apply_trim(&x->trim, a);
+    if (what & MMD_DED_TRIM) {
+        mmd_trim_solve(&l, a->ackermann_deg_per_g, &x->trim);
+        apply_trim(&x->trim, a);
+    } else {
+        for (int s = 0; s < 2; s++)
+            snprintf(x->trim.side[s].status, sizeof x->trim.side[s].status,
+                     "not asked");
+    }
     long s1 = l.solves, e1 = l.rhs_evals;
-    mmd_maxay_solve(&l, d, &x->trim, &x->maxay);
-    apply_maxay(&x->maxay, a);
+    if (what & MMD_DED_MAXAY) {
+        mmd_maxay_solve(&l, d, &x->trim, &x->maxay);
+        apply_maxay(&x->maxay, a);
+    } else {
+        for (int s = 0; s < 2; s++) {
+            struct mmd_maxay_side *o = &x->maxay.side[s];
+            o->ay_g = o->cn = o->delta = o->beta = o->grad_g_per_rad = NAN;
+            snprintf(o->how, sizeof o->how, "not asked");
+        }
+    }
     long s2 = l.solves, e2 = l.rhs_evals;
-    mmd_boundary_solve(&l, d, a, x->how_front, x->how_rear);
+    if (what & MMD_DED_BOUNDS)
+        mmd_boundary_solve(&l, d, a, x->how_front, x->how_rear);
     mmd_log(MMD_LOG_DEBUG, "dedicated solves: origin %ld (%ld evaluations), "
             "trim %ld (%ld), max AY %ld (%ld), boundaries %ld (%ld)", s0, e0,
             s1 - s0, e1 - e0, s2 - s1, e2 - e1, l.solves - s2,
@@ -230,6 +261,17 @@ static void put_how(cJSON *root, const char *key,
     }
 }
 
+/* What a value that the solves did not give holds: the grid's where
+ * there is a grid, nothing (null) where there is none (mmd metrics). */
+static const char *fallback(const struct mmd_analysis *a, unsigned what,
+                            unsigned bit, const char *grid)
+{
+    if (a->n_points > 0)
+        return grid;
+    return what & bit ? "not found (null): no grid to fall back on"
+                      : "not asked (null): not in --only";
+}
+
 void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
 {
     const struct mmd_dedicated *x = a->dedicated;
@@ -237,14 +279,16 @@ void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
 
     cJSON_AddStringToObject(m, "metrics_at_origin",
                             x->origin.ok ? "linearised at origin (see origin)"
-                                         : "grid (see slope_fit)");
+                                         : fallback(a, x->what, MMD_DED_ORIGIN,
+                                                    "grid (see slope_fit)"));
     for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
         char key[48];
         snprintf(key, sizeof key, "max_ay_trim_g_%s",
                  s == MMD_SIDE_POS ? "positive" : "negative");
         cJSON_AddStringToObject(m, key, x->trim.side[s].max_found
                                             ? "trim solves: fold of the trim line"
-                                            : "grid's trim contour");
+                                            : fallback(a, x->what, MMD_DED_TRIM,
+                                                       "grid's trim contour"));
         snprintf(key, sizeof key, "max_ay_g_%s",
                  s == MMD_SIDE_POS ? "positive" : "negative");
         const struct mmd_maxay_side *mx = &x->maxay.side[s];
@@ -253,23 +297,34 @@ void mmd_dedicated_put_json(cJSON *root, const struct mmd_analysis *a)
                         ? "max AY solves: the outermost steady state (see "
                           "max_ay_solve)"
                     : mx->at_limit
-                        ? "grid's outermost converged point (AY still grows "
-                          "at limit_deg: no maximum within it, see "
-                          "max_ay_solve)"
-                        : "grid's outermost converged point (see max_ay_solve)");
+                        ? fallback(a, x->what, MMD_DED_MAXAY,
+                                   "grid's outermost converged point (AY "
+                                   "still grows at limit_deg: no maximum "
+                                   "within it, see max_ay_solve)")
+                        : fallback(a, x->what, MMD_DED_MAXAY,
+                                   "grid's outermost converged point (see "
+                                   "max_ay_solve)"));
     }
     cJSON_AddStringToObject(
         m, "saturation",
-        "dedicated steady solves along each grid line from the grid's largest "
-        "axle force, walked on past the grid if needed, the peak located by "
-        "Brent's method; followed to limit_deg of sideslip (rear) or "
-        "road-wheel steer (front); each side's \"how\" says how it was found");
+        a->n_points == 0
+            ? "not computed: the saturation boundaries are found along the "
+              "grid's lines, and this run had no grid (mmd diagram finds them)"
+            : "dedicated steady solves along each grid line from the grid's "
+              "largest axle force, walked on past the grid if needed, the "
+              "peak located by Brent's method; followed to limit_deg of "
+              "sideslip (rear) or road-wheel steer (front); each side's "
+              "\"how\" says how it was found");
     mmd_json_num(m, "limit_deg", MMD_BOUND_LIMIT_DEG);
     mmd_json_num(m, "peak_tolerance_deg", MMD_BOUND_XTOL_RAD * MMD_DEG_PER_RAD);
     cJSON_AddStringToObject(m, "trim_line",
-                            "the grid's CN = 0 contour (what the picture "
-                            "draws); trim_solves of each side are the "
-                            "dedicated solves");
+                            a->n_points == 0
+                                ? "no grid, so no CN = 0 contour; "
+                                  "trim_solves of each side are the "
+                                  "dedicated solves"
+                                : "the grid's CN = 0 contour (what the "
+                                  "picture draws); trim_solves of each side "
+                                  "are the dedicated solves");
     put_origin(root, &x->origin);
     for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
         cJSON *side = cJSON_GetObjectItemCaseSensitive(

@@ -33,6 +33,7 @@ struct mmd_dedicated {
     unsigned char (*how_front)[2], (*how_rear)[2];  /* enum mmd_bound_how */
     long solves, failed, rhs_evals;   /* the dedicated solves' work       */
     double seconds;
+    unsigned what;                    /* the solves that ran (MMD_DED_*)  */
 };
 
 /* Solve on mi (its steady solver, cfg's speed) and put the results into
@@ -43,6 +44,25 @@ int mmd_dedicated_apply(struct mmd_instance *mi,
                         const struct mmd_solver_config *cfg,
                         const struct mmd_diagram *d, struct mmd_analysis *a,
                         char *err, size_t errlen);
+
+/* Which dedicated solves to run (mmd_dedicated_apply runs them all).
+ * MMD_DED_MAXAY starts from the trim line's fold, so it brings
+ * MMD_DED_TRIM with it; MMD_DED_BOUNDS follows the grid's lines and does
+ * nothing on a diagram without points.  A value whose solves did not run
+ * keeps what a holds (NaN in an analysis of mmd_analysis_init_empty), and
+ * its status or how says "not asked". */
+enum {
+    MMD_DED_ORIGIN = 1, /* K, steer gradient, stability index, control */
+    MMD_DED_TRIM = 2,   /* the trim line's largest AY                   */
+    MMD_DED_MAXAY = 4,  /* max AY, CN there, the limit balance          */
+    MMD_DED_BOUNDS = 8, /* the axle saturation boundaries               */
+    MMD_DED_ALL = 15
+};
+int mmd_dedicated_apply_what(struct mmd_instance *mi,
+                             const struct mmd_solver_config *cfg,
+                             const struct mmd_diagram *d,
+                             struct mmd_analysis *a, unsigned what,
+                             char *err, size_t errlen);
 void mmd_dedicated_free(struct mmd_dedicated *x);
 
 /* The dedicated solves as a sweep's after-job (sweep.h), so they run in
@@ -76,6 +96,13 @@ int mmd_dedicated_apply_isolated(int isolate, double timeout,
                                  const struct mmd_diagram *d,
                                  struct mmd_analysis *a, char *err,
                                  size_t errlen);
+/* The same with a choice of solves (MMD_DED_*). */
+int mmd_dedicated_apply_isolated_what(int isolate, double timeout,
+                                      struct mmd_instance *mi,
+                                      const struct mmd_solver_config *cfg,
+                                      const struct mmd_diagram *d,
+                                      struct mmd_analysis *a, unsigned what,
+                                      char *err, size_t errlen);
 
 /* Add what the dedicated solves found, and how, to metrics.json's root
  * (called by mmd_analysis_write_json when a->dedicated is set). */

@@ -36,6 +36,7 @@ struct mmd_dedicated_job {
     unsigned char (*how_front)[2], (*how_rear)[2];
     struct mmd_trim_level *levels[2];
     const struct mmd_solver_config *cfg;
+    unsigned what;              /* MMD_DED_*                              */
 };
 
 static size_t align(size_t n)
@@ -55,6 +56,7 @@ struct mmd_dedicated_job *mmd_dedicated_job_new(
     j->nf = nf;
     j->nr = nr;
     j->cfg = cfg;
+    j->what = MMD_DED_ALL;
     j->size = align(sizeof(struct box)) +
               align(nf * sizeof(struct mmd_bound_line)) +
               align(nr * sizeof(struct mmd_bound_line)) +
@@ -108,8 +110,10 @@ static void pack(struct mmd_dedicated_job *j, const struct mmd_analysis *a)
     b->headline = a->headline;
     memcpy(b->side, a->side, sizeof b->side);
     b->x = *x;
-    memcpy(j->front, a->front, j->nf * sizeof *j->front);
-    memcpy(j->rear, a->rear, j->nr * sizeof *j->rear);
+    if (j->nf)
+        memcpy(j->front, a->front, j->nf * sizeof *j->front);
+    if (j->nr)
+        memcpy(j->rear, a->rear, j->nr * sizeof *j->rear);
     memcpy(j->how_front, x->how_front, (j->nf + 1) * sizeof *j->how_front);
     memcpy(j->how_rear, x->how_rear, (j->nr + 1) * sizeof *j->how_rear);
     for (int s = 0; s < 2; s++) {
@@ -128,7 +132,8 @@ static void solve_into_box(struct mmd_dedicated_job *j,
 {
     char err[1024];
 
-    if (mmd_dedicated_apply(mi, j->cfg, d, a, err, sizeof err) < 0)
+    if (mmd_dedicated_apply_what(mi, j->cfg, d, a, j->what, err,
+                                 sizeof err) < 0)
         fail(j->box, err);
     else
         pack(j, a);
@@ -220,8 +225,10 @@ static int take(const struct mmd_dedicated_job *j, struct mmd_analysis *a,
     }
     a->headline = j->box->headline;
     memcpy(a->side, j->box->side, sizeof a->side);
-    memcpy(a->front, j->front, j->nf * sizeof *a->front);
-    memcpy(a->rear, j->rear, j->nr * sizeof *a->rear);
+    if (j->nf)
+        memcpy(a->front, j->front, j->nf * sizeof *a->front);
+    if (j->nr)
+        memcpy(a->rear, j->rear, j->nr * sizeof *a->rear);
     a->dedicated = x;
     a->from_model = 1;
     return 0;
@@ -269,6 +276,17 @@ int mmd_dedicated_apply_isolated(int isolate, double timeout,
                                  struct mmd_analysis *a, char *err,
                                  size_t errlen)
 {
+    return mmd_dedicated_apply_isolated_what(isolate, timeout, mi, cfg, d, a,
+                                             MMD_DED_ALL, err, errlen);
+}
+
+int mmd_dedicated_apply_isolated_what(int isolate, double timeout,
+                                      struct mmd_instance *mi,
+                                      const struct mmd_solver_config *cfg,
+                                      const struct mmd_diagram *d,
+                                      struct mmd_analysis *a, unsigned what,
+                                      char *err, size_t errlen)
+{
     struct mmd_dedicated_job *j = mmd_dedicated_job_new(cfg, d->n_steer,
                                                         d->n_beta);
     struct alone w = {j, mi, d, a};
@@ -281,6 +299,7 @@ int mmd_dedicated_apply_isolated(int isolate, double timeout,
                          "the dedicated solves)");
         return -1;
     }
+    j->what = what;
     if (mmd_isolated_run(isolate, timeout, &rec, alone_run, &w, &fn_rc, how,
                          sizeof how) < 0) {
         mmd_call_where(&rec, where, sizeof where);

@@ -123,6 +123,20 @@ static int grid_near(struct mmd_lin *l, const struct mmd_diagram *d,
     return eval(l, G, zs, c);
 }
 
+/* A solved point to march to P from: the grid's nearest converged point
+ * (grid_near), or, on a diagram without points (mmd metrics), the steady
+ * state at the origin solved from the model's own initial state.  0 or
+ * -1. */
+static int start_near(struct mmd_lin *l, const struct mmd_diagram *d,
+                      const double P[2], struct mpt *c, double *zs)
+{
+    static const double O[2] = {0, 0};
+
+    if (d->n_steer * d->n_beta > 0)
+        return grid_near(l, d, P, c, zs);
+    return eval(l, O, NULL, c);
+}
+
 /* Which coordinates are free: not held at the limit by a gradient
  * pointing outwards. */
 static void free_coords(const struct mpt *c, const double g[2], int fr[2])
@@ -295,11 +309,12 @@ void mmd_maxay_solve(struct mmd_lin *l, const struct mmd_diagram *d,
         double sigma = s == MMD_SIDE_POS ? 1.0 : -1.0, P[2];
         struct mmd_maxay_side *o = &m->side[s];
         const struct mmd_trim_side *ts = &t->side[s];
-        /* the trim line's fold, reached from the grid point nearest it */
+        /* the trim line's fold, reached from the grid point nearest it
+         * (from the origin without a grid) */
         if (ts->max_found) {
             P[0] = ts->max_delta;
             P[1] = ts->max_beta;
-            if (grid_near(l, d, P, &pts[0], zs) == 0 &&
+            if (start_near(l, d, P, &pts[0], zs) == 0 &&
                 march(l, &pts[0], P, &pts[1], zs) == 0)
                 ascend(l, sigma, &pts[0], &pts[1], &pts[2], zs, "trim_fold", o);
         }

@@ -160,7 +160,9 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
     cJSON_AddNumberToObject(root, "points", (double)a->n_points);
     cJSON_AddNumberToObject(root, "converged", (double)a->n_converged);
     mmd_json_num(root, "ackermann_deg_per_g", a->ackermann_deg_per_g);
-    cJSON *fit = cJSON_AddObjectToObject(root, "slope_fit");
+    /* no grid (mmd metrics): no plane fit either */
+    cJSON *fit = a->n_points ? cJSON_AddObjectToObject(root, "slope_fit")
+                             : cJSON_CreateObject();
     cJSON_AddStringToObject(
         fit, "method",
         "AY -> 0 slopes from least-squares planes AY(beta, delta) and "
@@ -170,6 +172,8 @@ int mmd_analysis_write_json(const struct mmd_diagram *d,
         "of that sign. Headline limit values are (positive - negative) / 2.");
     mmd_json_num(fit, "beta_half_width_deg", a->fit_beta * MMD_DEG_PER_RAD);
     mmd_json_num(fit, "delta_half_width_deg", a->fit_delta * MMD_DEG_PER_RAD);
+    if (!a->n_points)
+        cJSON_Delete(fit);
     put_metrics(root, &a->headline);
     for (int s = MMD_SIDE_POS; s >= MMD_SIDE_NEG; s--) {
         cJSON *o = cJSON_AddObjectToObject(root, s == MMD_SIDE_POS ? "positive"

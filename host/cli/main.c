@@ -19,11 +19,13 @@ static const struct {
     const char *summary;
 } commands[] = {
     {"diagram", cmd_diagram, "compute an MMD over a steer x sideslip grid"},
+    {"metrics", cmd_metrics, "the headline metrics alone, from dedicated solves (no grid)"},
     {"plugin", cmd_plugin, "model plugins: info PATH|NAME, list, check MODEL, new NAME"},
     {"plot", cmd_plot, "redraw an MMD's pictures and metrics (plot DIR)"},
     {"compare", cmd_compare, "compare MMDs (compare DIR_A DIR_B -o OUT)"},
     {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},
     {"sweep", cmd_sweep, "run a study of many MMDs (sweep STUDY.ini; sweep collect DIR)"},
+    {"optimize", cmd_optimize, "tune design variables for target metrics (optimize STUDY.ini)"},
 };
 
 static void usage(FILE *out)

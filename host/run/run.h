@@ -139,6 +139,35 @@ int mmd_run_diagram(struct mmd_run *run);
 /* Allocate d for the run's grid and fill the header fields (model,
  * vehicle, speed, constants, outputs). */
 int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d);
+/* The same without points (the grid's header alone: mmd metrics). */
+int mmd_run_alloc_header(const struct mmd_run *run, struct mmd_diagram *d);
+
+/* ---- mmd metrics: the headline from the dedicated solves alone ------ */
+
+/* --only's names and what each asks (MMD_DED_* of analysis/dedicated.h):
+ * K (the understeer and steer gradients), SI (stability index), control
+ * (origin), max_ay_trim (trim), max_ay (max AY, CN there, limit balance). */
+#define MMD_METRICS_ONLY_NAMES "K, SI, control, max_ay_trim, max_ay"
+/* Parse a comma list into *what.  Returns 0, or -1 with a message naming
+ * the unknown word and the nearest known one. */
+int mmd_run_metrics_only(const char *list, unsigned *what, char *err,
+                         size_t errlen);
+
+struct mmd_analysis;
+/* The dedicated solves `what` on the run's model at its speed, isolated
+ * as the diagram's (--isolate): d gets the diagram's header (no points),
+ * a the values (mmd_analysis_free it; a->dedicated NULL when they did
+ * not run).  Returns an enum mmd_exit code: MMD_EXIT_MODEL with err
+ * when the model misbehaved ("model X crashed:SIGSEGV in derivatives
+ * during the dedicated solves at 100 km/h") or no value asked for was
+ * found; MMD_EXIT_NOMEM. */
+int mmd_run_metrics_compute(struct mmd_run *run, unsigned what,
+                            struct mmd_diagram *d, struct mmd_analysis *a,
+                            char *err, size_t errlen);
+
+/* mmd metrics' job: the values into run->write_dir/metrics.json and
+ * run.json, the headline on stderr.  Returns an enum mmd_exit code. */
+int mmd_run_metrics(struct mmd_run *run, unsigned what);
 
 /* --resume DIR: the interrupted run's arguments from DIR/run.json, as a
  * command's argv (argv[0] "diagram"; strings the caller may keep).

@@ -11,11 +11,10 @@
 #include "core/status.h"
 #include "model/isolate.h"
 
-int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
+static int alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d,
+                         size_t ns, size_t nb)
 {
     const struct mmd_instance *mi = &run->inst[0];
-    size_t ns = mmd_range_count(&run->steer_deg);
-    size_t nb = mmd_range_count(&run->beta_deg);
 
     if (mmd_diagram_alloc(d, ns, nb, mi->ny) < 0)
         return -1;
@@ -40,6 +39,17 @@ int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
         snprintf(d->out_unit[k], sizeof d->out_unit[k], "%s", unit);
     }
     return 0;
+}
+
+int mmd_run_alloc_diagram(const struct mmd_run *run, struct mmd_diagram *d)
+{
+    return alloc_diagram(run, d, mmd_range_count(&run->steer_deg),
+                         mmd_range_count(&run->beta_deg));
+}
+
+int mmd_run_alloc_header(const struct mmd_run *run, struct mmd_diagram *d)
+{
+    return alloc_diagram(run, d, 0, 0);
 }
 
 /* The sweep's progress on the terminal line (progress.h). */
