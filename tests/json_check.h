@@ -16,13 +16,14 @@
 #include <sys/wait.h>
 
 /* Is name one of the files a schema is for (run.json, metrics.json,
- * OUTSTEM-metrics.json, maneuver.json, study.json)? */
+ * OUTSTEM-metrics.json, maneuver.json, study.json, optimum.json)? */
 static inline int json_check_named(const char *name)
 {
     size_t n = strlen(name), m = strlen("-metrics.json");
 
     return !strcmp(name, "run.json") || !strcmp(name, "metrics.json") ||
            !strcmp(name, "maneuver.json") || !strcmp(name, "study.json") ||
+           !strcmp(name, "optimum.json") ||
            (n > m && !strcmp(name + n - m, "-metrics.json"));
 }
 

@@ -119,7 +119,8 @@ static int replaceable(const char *path)
         empty = 0;
         ours |= strcmp(e->d_name, "run.json") == 0 ||
                 strcmp(e->d_name, "mmd.csv") == 0 ||
-                strcmp(e->d_name, "compare.csv") == 0;
+                strcmp(e->d_name, "compare.csv") == 0 ||
+                strcmp(e->d_name, "optimum.json") == 0;
     }
     closedir(d);
     return empty || ours;
@@ -222,7 +223,7 @@ int mmd_outdir_begin(struct mmd_outdir *o, const char *path, int *busy,
         }
         if (!replaceable(o->path)) {
             snprintf(err, errlen, "%s is a folder with files that no mmd run "
-                     "wrote (no run.json, mmd.csv or compare.csv): not "
+                     "wrote (no run.json, mmd.csv, compare.csv or optimum.json): not "
                      "replacing it; choose another -o", o->path);
             mmd_outdir_abort(o);
             return -1;

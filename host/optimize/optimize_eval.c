@@ -196,6 +196,10 @@ void mmd_opt_evaluate(const struct mmd_opt *o, const double *x,
         return;
     }
     memset(b, 0, sizeof *b);
+    /* what the evaluation does not find stays NaN, never 0 */
+    for (size_t s = 0; s < MMD_OPT_MAX_SPEEDS; s++)
+        for (int m = 0; m < MMD_OM_COUNT; m++)
+            b->m[s][m] = NAN;
     slot_take();
     t0 = mmd_now();
     int died = mmd_isolated_run(MMD_ISOLATE_PROCESS, MMD_POINT_TIMEOUT_DEFAULT,

@@ -19,6 +19,7 @@
 #include "base/progress.h"
 #include "core/status.h"
 #include "model/call.h"
+#include "model/isolate.h"
 
 static const char *const only_names[] = {"K", "SI", "control", "max_ay_trim",
                                          "max_ay"};
@@ -92,9 +93,16 @@ int mmd_run_metrics_compute(struct mmd_run *run, unsigned what,
                  run->inst[0].m->name);
         return MMD_EXIT_MODEL;
     }
-    rc = mmd_dedicated_apply_isolated_what(
-        run->sweep.isolate, run->sweep.point_timeout, &run->inst[0],
-        &run->solver, d, a, what, err, errlen);
+    /* In this process (--isolate off, or a process that is the isolation
+     * already: an evaluation of mmd optimize) the solves run here, their
+     * calls recorded where this process records its own. */
+    if (run->sweep.isolate == MMD_ISOLATE_OFF)
+        rc = mmd_dedicated_apply_what(&run->inst[0], &run->solver, d, a, what,
+                                      err, errlen);
+    else
+        rc = mmd_dedicated_apply_isolated_what(
+            run->sweep.isolate, run->sweep.point_timeout, &run->inst[0],
+            &run->solver, d, a, what, err, errlen);
     if (rc > 0) {
         /* the call is named; the operating point too */
         size_t n = strlen(err);
