@@ -144,7 +144,8 @@ Test(cli, ranges_that_fit_parse_and_end_at_the_end)
                           "7.05882353 (17 steps)"), "%s", err);
 }
 
-/* Every FROM:TO:STEP the shipped scenarios give still parses. */
+/* Every FROM:TO:STEP the shipped scenarios give still parses (the shipped
+ * optimisation's LO:HI bounds are its own: test_optimize runs it). */
 Test(cli, shipped_scenario_ranges_fit)
 {
     DIR *d = opendir("scenarios");
@@ -167,6 +168,10 @@ Test(cli, shipped_scenario_ranges_fit)
             const char *v = s.v[i].value;
 
             if (!strchr(v, ':') || strspn(v, "0123456789.-+:eE ") != strlen(v))
+                continue;
+            /* an optimisation's [variables] are LO:HI bounds, which
+             * optimize_file.c reads (test_optimize), not ranges */
+            if (strncmp(s.v[i].key, "variables.", 10) == 0)
                 continue;
             ranges++;
             cr_expect_eq(mmd_range_parse(v, &r, err, sizeof err), 0,

@@ -14,6 +14,8 @@
  *     and the run exits 4;
  *   - --resume: an optimisation cut short and resumed ends where an
  *     uninterrupted one does, reusing the evaluations it had;
+ *   - the shipped example converges (NLopt's tolerance reached) within
+ *     200 evaluations onto its targets, its constraint satisfied;
  *   - the file's errors: file:line with a suggestion.
  */
 #include <criterion/criterion.h>
@@ -319,4 +321,25 @@ Test(optimize, file_errors_name_the_line_and_a_fix)
                           "parameter") &&
                   strstr(out, "did you mean 'vehicle.cg_to_front_axle'"),
               "%s", out);
+}
+
+Test(optimize, the_shipped_example_converges_within_200_evaluations,
+     .timeout = 120)
+{
+    char cmd[2048];
+
+    snprintf(cmd, sizeof cmd, "optimize %s/scenarios/optimize-bigcar-balance.ini "
+             "-o ex -q -j 2 --no-diagrams --no-plot", cli_repo);
+    cr_assert_eq(cli_run(cmd, out, sizeof out), 0, "%s", out);
+    cJSON *j = json_at("ex/optimum.json");
+    const char *res = cJSON_GetObjectItemCaseSensitive(j, "result")->valuestring;
+    double n = cJSON_GetObjectItemCaseSensitive(j, "evaluations")->valuedouble;
+    cr_expect(strcmp(res, "XTOL_REACHED") == 0 ||
+                  strcmp(res, "FTOL_REACHED") == 0, "result %s", res);
+    cr_expect_leq(n, 200);
+    /* the file's targets and bound */
+    cr_expect(fabs(opt_metric(j, "understeer_gradient_deg_per_g") - 1.0) < 1e-3);
+    cr_expect(fabs(opt_metric(j, "stability_index_per_g") + 0.25) < 1e-4);
+    cr_expect_geq(opt_metric(j, "max_ay_g"), 0.92 - 1e-6);
+    cJSON_Delete(j);
 }

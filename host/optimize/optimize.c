@@ -34,6 +34,7 @@
 #include "base/proc.h"
 #include "base/progress.h"
 #include "core/status.h"
+#include "model/loader.h"
 #include "picture/compare.h"
 #include "run/run.h"
 
@@ -87,13 +88,21 @@ static void score(const struct mmd_opt *o, struct mmd_opt_eval *e)
         double m = e->m[t->speed][t->metric];
         /* g(x) <= 0: bound - m for >=, m - bound for <= */
         e->c[k] = t->sense > 0 ? t->value - m : m - t->value;
-        if (!isfinite(e->c[k]))
-            e->c[k] = o->penalty;
+        if (!isfinite(e->c[k]) && ok) {
+            snprintf(e->status, sizeof e->status, "no_value");
+            snprintf(e->message, sizeof e->message, "%s at %g km/h, which "
+                     "a constraint needs, was not found (the dedicated "
+                     "solves did not converge or found no maximum)",
+                     mmd_opt_metric_names[t->metric],
+                     o->speed_kph[t->speed]);
+            ok = 0;
+        }
         if (!(e->c[k] <= t->tol))
             e->feasible = 0;
     }
-    /* A metric the objective needs was not found: no convergence, said
-     * so, and the step is penalised, never a silent number. */
+    /* A metric the objective or a constraint needs was not found: no
+     * convergence, said so, and the step is penalised, never a silent
+     * number. */
     if (ok && !isfinite(e->f)) {
         snprintf(e->status, sizeof e->status, "no_value");
         snprintf(e->message, sizeof e->message, "a metric the objective "
@@ -280,6 +289,14 @@ static void check_stop(struct start *st)
         nlopt_force_stop(st->nl);
 }
 
+/* A forward difference is taken only between two evaluations that
+ * succeeded: with a failed one (the penalty) that slope is 0, the
+ * failure said in the history. */
+static int usable(const struct mmd_opt_eval *a, const struct mmd_opt_eval *b)
+{
+    return strcmp(a->status, "ok") == 0 && strcmp(b->status, "ok") == 0;
+}
+
 static double obj_cb(unsigned n, const double *x, double *grad, void *data)
 {
     struct start *st = data;
@@ -292,7 +309,9 @@ static double obj_cb(unsigned n, const double *x, double *grad, void *data)
         return HUGE_VAL;
     }
     for (unsigned k = 0; grad && k < n; k++)
-        grad[k] = (r[k + 1]->f - r[0]->f) / (r[k + 1]->x[k] - x[k]);
+        grad[k] = usable(r[0], r[k + 1])
+                      ? (r[k + 1]->f - r[0]->f) / (r[k + 1]->x[k] - x[k])
+                      : 0.0;
     return r[0]->f;
 }
 
@@ -313,8 +332,10 @@ static void con_cb(unsigned m, double *res, unsigned n, const double *x,
     for (unsigned i = 0; i < m; i++) {
         res[i] = r[0]->c[i];
         for (unsigned k = 0; grad && k < n; k++)
-            grad[i * n + k] = (r[k + 1]->c[i] - r[0]->c[i]) /
-                              (r[k + 1]->x[k] - x[k]);
+            grad[i * n + k] = usable(r[0], r[k + 1])
+                                  ? (r[k + 1]->c[i] - r[0]->c[i]) /
+                                        (r[k + 1]->x[k] - x[k])
+                                  : 0.0;
     }
 }
 
@@ -704,6 +725,12 @@ int mmd_opt_run(struct mmd_opt *o, const struct mmd_opt_run_opts *ro)
         mmd_log(MMD_LOG_INFO, "--resume: %zu evaluations from %s/history.csv",
                 h.n, base);
     mmd_opt_slots(jobs);
+    /* The model stays loaded for the whole run, so each evaluation's
+     * process inherits it and its own open is dlopen's reference count,
+     * not a reload (as a study's cases). */
+    struct mmd_plugin pl = {0};
+    if (mmd_plugin_open(&pl, o->model, err, sizeof err) < 0)
+        pl.handle = NULL; /* an evaluation will report it */
     mmd_progress_start_unit(&h.pr, "mmd optimize", "evaluations",
                             (size_t)o->max_eval);
     if (ro->quiet)
@@ -714,6 +741,8 @@ int mmd_opt_run(struct mmd_opt *o, const struct mmd_opt_run_opts *ro)
     if (!st) {
         fclose(h.csv);
         mmd_outdir_abort(&od);
+        if (pl.handle)
+            mmd_plugin_close(&pl);
         mmd_nomem_log("out of memory");
         return MMD_EXIT_NOMEM;
     }
@@ -847,6 +876,8 @@ int mmd_opt_run(struct mmd_opt *o, const struct mmd_opt_run_opts *ro)
     }
     if (rc == MMD_EXIT_OK && h.stop)
         rc = mmd_interrupt_exit_code();
+    if (pl.handle)
+        mmd_plugin_close(&pl);
     free(st);
     for (size_t k = 0; k < h.n; k++)
         free(h.e[k]);
