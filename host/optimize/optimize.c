@@ -464,13 +464,13 @@ static int resume_read(struct hist *h, const char *dir, char *err,
         e.start = (int)strtol(cell[c++], NULL, 10);
         e.gradient = strcmp(cell[c++], "gradient") == 0;
         for (size_t k = 0; k < o->n_var; k++)
-            e.x[k] = mmd_num_parse(cell[c++], &v) == 0 ? v : NAN;
+            e.x[k] = mmd_num_parse(cell[c++], &v) == 0 ? v : (double)NAN;
         for (size_t s = 0; s < o->n_speed; s++)
             for (int m = 0; m < MMD_OM_COUNT; m++)
-                e.m[s][m] = mmd_num_parse(cell[c++], &v) == 0 ? v : NAN;
+                e.m[s][m] = mmd_num_parse(cell[c++], &v) == 0 ? v : (double)NAN;
         c += 1 + o->n_con + 1; /* objective, constraints, feasible: again */
         snprintf(e.status, sizeof e.status, "%s", cell[c++]);
-        e.time_s = mmd_num_parse(cell[c++], &v) == 0 ? v : NAN;
+        e.time_s = mmd_num_parse(cell[c++], &v) == 0 ? v : (double)NAN;
         snprintf(e.message, sizeof e.message, "%s", cell[c]);
         e.resumed = 1;
         /* an evaluation cut off by the interrupt is done again */
