@@ -29,7 +29,9 @@ static void load(void)
         ENTRY(surface_finish), ENTRY(surface_flush), ENTRY(surface_status),
         ENTRY(format_stride_for_width), ENTRY(image_surface_create_for_data),
         ENTRY(recording_surface_create), ENTRY(svg_surface_create_for_stream),
-        ENTRY(tee_surface_create), ENTRY(tee_surface_add)};
+        ENTRY(tee_surface_create), ENTRY(tee_surface_add),
+        ENTRY(image_surface_create), ENTRY(select_font_face),
+        ENTRY(set_font_size), ENTRY(text_extents)};
     void *lib = dlopen(LIBCAIRO, RTLD_NOW | RTLD_LOCAL);
 
     if (!lib) {

@@ -33,6 +33,10 @@ struct mmd_cairo {
     __typeof__(cairo_svg_surface_create_for_stream) *svg_surface_create_for_stream;
     __typeof__(cairo_tee_surface_create) *tee_surface_create;
     __typeof__(cairo_tee_surface_add) *tee_surface_add;
+    __typeof__(cairo_image_surface_create) *image_surface_create;
+    __typeof__(cairo_select_font_face) *select_font_face;
+    __typeof__(cairo_set_font_size) *set_font_size;
+    __typeof__(cairo_text_extents) *text_extents;
 };
 
 /* The functions, libcairo loaded on the first call (from any thread).

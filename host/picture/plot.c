@@ -1,9 +1,13 @@
 /*
- * plot.c -- MMD pictures with PLplot (see plot.h); plot_out.c takes them
- * to their files.
+ * plot.c -- MMD pictures with PLplot (see plot.h), drawn through canvas.h
+ * in the style module's colours and words; plot_out.c takes them to their
+ * files.
  *
- * cmap0 is redefined whole (entry 15 is white by default, which hides text
- * on a white page).
+ * Every label is placed where its measured box is free (place.h): tip
+ * labels try both ends of their line at growing distances and are left
+ * out when no spot is free; saturation markers are thinned to one per
+ * marker width; boundaries are drawn inside the frame and end in an
+ * arrowhead where they run on beyond it.
  */
 #include "picture/plot.h"
 #include "base/log.h"
@@ -15,6 +19,7 @@
 
 #include <plplot.h>
 
+#include "picture/canvas.h"
 #include "picture/plot_out.h"
 #include "picture/style.h"
 #include "base/mem.h"
@@ -30,39 +35,7 @@
 #define PAGE_W MMD_STYLE_PAGE_W
 #define PAGE_H MMD_STYLE_PAGE_H
 
-enum colour {
-    C_WHITE, C_BLACK, C_DELTA, C_BETA, C_GRID, C_FRONT, C_REAR, C_NOTE,
-    C_AXIS, C_WARN, C_SERIES /* MAX_COMPARE strong colours, then as many light ones */
-};
-
-static void set_role(int idx, enum mmd_style_role role)
-{
-    struct mmd_style_rgb c = mmd_style_colour(role);
-    plscol0(idx, c.r, c.g, c.b);
-}
-
-static void set_colours(void)
-{
-    plscmap0n(C_SERIES + 2 * MAX_COMPARE);
-    plscol0(C_WHITE, 255, 255, 255);
-    set_role(C_BLACK, MMD_STYLE_INK);
-    set_role(C_DELTA, MMD_STYLE_DELTA);
-    set_role(C_BETA, MMD_STYLE_BETA);
-    set_role(C_GRID, MMD_STYLE_GRID);
-    set_role(C_FRONT, MMD_STYLE_FRONT);
-    set_role(C_REAR, MMD_STYLE_REAR);
-    set_role(C_NOTE, MMD_STYLE_NOTE);
-    set_role(C_AXIS, MMD_STYLE_AXIS);
-    set_role(C_WARN, MMD_STYLE_WARN);
-    for (int k = 0; k < MAX_COMPARE; k++) {
-        struct mmd_style_rgb c = mmd_style_series((size_t)k);
-        struct mmd_style_rgb l = mmd_style_light(c, 0.55);
-        plscol0(C_SERIES + k, c.r, c.g, c.b);
-        plscol0(C_SERIES + MAX_COMPARE + k, l.r, l.g, l.b);
-    }
-}
-
-static const struct mmd_page page = {PAGE_W, PAGE_H, set_colours};
+static const struct mmd_page page = {PAGE_W, PAGE_H, NULL};
 
 /* ---- which lines to draw and label ----------------------------------- */
 
@@ -228,9 +201,9 @@ struct end {
 
 /* Work arrays, allocated once per picture so that drawing cannot fail:
  * x, y for polylines (n each), ends for the line ends of one family
- * (2 n), placed for label anchors of both families (4 n). */
+ * (2 n), kept for the positions of the markers of one family (4 n). */
 struct scratch {
-    double *x, *y, *placed;
+    double *x, *y, *kept;
     struct end *ends;
 };
 
@@ -258,16 +231,25 @@ static void line_ends(const struct mmd_diagram *d, int delta_line, size_t idx,
     }
 }
 
-/* Label the lines marked in l at one of their ends each: the end farther
- * from the same end of the other labelled lines, since lines bunch at the
- * end where an axle saturates; the text sits outward from the diagram.
- * placed[] holds the *np anchors (x, y pairs) of labels already drawn; a
- * label too close to one is left out. */
-static void label_lines(const struct mmd_diagram *d, const struct lines *l,
-                        int delta_line, const struct view *v, struct end *e,
-                        double *placed, size_t *np)
+/* The plot area of the axes, as a box labels must stay inside. */
+static struct mmd_place_box area_box(const struct mmd_canvas_axes *ax)
 {
+    return (struct mmd_place_box){ax->px0 + 2, ax->py0 + 2, ax->px1 - 2,
+                                  ax->py1 - 2, MMD_PLACE_TEXT};
+}
+
+/* Label the lines marked in l at one of their ends: first the end farther
+ * from the same end of the other labelled lines (lines bunch where an axle
+ * saturates), then the other, each at growing distances outward from the
+ * diagram, the first spot whose box is free (place.h); a label with no
+ * free spot is left out. */
+static void label_lines(const struct mmd_diagram *d, const struct lines *l,
+                        int delta_line, const struct view *v,
+                        const struct mmd_canvas_axes *ax, struct end *e)
+{
+    static const double dist[] = {7, 14, 24, 36, 50};
     double w = v->x1 - v->x0, h = v->y1 - v->y0;
+    struct mmd_place_box within = area_box(ax);
     char txt[48], num[24];
 
     for (size_t k = 0; k < l->n; k++)
@@ -275,6 +257,7 @@ static void label_lines(const struct mmd_diagram *d, const struct lines *l,
             line_ends(d, delta_line, k, v, e + 2 * k);
     for (size_t k = 0; k < l->n; k++) {
         double sep[2] = {INFINITY, INFINITY};
+        int done = 0;
         if (!l->label[k] || !e[2 * k].ok)
             continue;
         for (size_t o = 0; o < l->n; o++)
@@ -282,33 +265,26 @@ static void label_lines(const struct mmd_diagram *d, const struct lines *l,
                 sep[s] = fmin(sep[s],
                               hypot((e[2 * k + (size_t)s].x - e[2 * o + (size_t)s].x) / w,
                                     (e[2 * k + (size_t)s].y - e[2 * o + (size_t)s].y) / h));
-        const struct end *t = &e[2 * k + (sep[1] >= sep[0])];
-        double px = t->x + 0.025 * t->ux * w;
-        double py = t->y + 0.025 * t->uy * h - (t->uy < -0.35 ? 0.012 * h : 0);
-        double just = t->ux > 0.35 ? 0.0 : t->ux < -0.35 ? 1.0 : 0.5;
-        px = fmin(fmax(px, v->x0 + 0.01 * w), v->x1 - 0.01 * w);
-        py = fmin(fmax(py, v->y0 + 0.02 * h), v->y1 - 0.03 * h);
-        if (px > v->x1 - 0.06 * w)
-            just = 1.0;
-        else if (px < v->x0 + 0.06 * w)
-            just = 0.0;
-        /* Where lines bunch, one label stands for its neighbours. */
-        int crowded = 0;
-        for (size_t q = 0; q < *np && !crowded; q++)
-            crowded = fabs(px - placed[2 * q]) < 0.05 * w &&
-                      fabs(py - placed[2 * q + 1]) < 0.025 * h;
-        if (crowded)
-            continue;
-        placed[2 * *np] = px;
-        placed[2 * (*np)++ + 1] = py;
         fmt_deg(num, sizeof num, (delta_line ? d->steer[k] : d->beta[k]) * MMD_DEG_PER_RAD);
         snprintf(txt, sizeof txt, "%s%s°", delta_line ? "δ " : "β ", num);
-        plptex(px, py, 1.0, 0.0, just, txt);
+        int first = sep[1] >= sep[0];
+        for (int pass = 0; pass < 2 && !done; pass++) {
+            const struct end *t = &e[2 * k + (size_t)(pass ? !first : first)];
+            double px, py, ux = t->ux * (ax->px1 - ax->px0),
+                           uy = -t->uy * (ax->py1 - ax->py0), len = hypot(ux, uy);
+            mmd_canvas_to_page(t->x, t->y, &px, &py);
+            ux = len > 0 ? ux / len : 0;
+            uy = len > 0 ? uy / len : -1;
+            double just = ux > 0.35 ? 0.0 : ux < -0.35 ? 1.0 : 0.5;
+            for (size_t q = 0; q < sizeof dist / sizeof dist[0] && !done; q++)
+                done = mmd_canvas_text_try(px + dist[q] * ux, py + dist[q] * uy,
+                                           just, 0.62, txt, &within);
+        }
     }
 }
 
 struct style {
-    int col_delta, col_beta, col_label_delta, col_label_beta;
+    struct mmd_style_rgb delta, beta;
     double width;
     int labels;
 };
@@ -317,36 +293,44 @@ static void draw_grid(const struct mmd_diagram *d, const struct lines *ld,
                       const struct lines *lb, const struct style *st,
                       const struct scratch *sc, const struct view *v)
 {
-    plwidth(st->width);
-    plcol0(st->col_beta);
+    /* PLplot dashes in software (a path per dash): the families differ
+     * in colour and weight instead, which grey-scale keeps. */
+    plwidth(0.7 * st->width);
+    mmd_canvas_pen(st->beta);
     for (size_t j = 0; j < d->n_beta; j++)
         if (lb->draw[j])
             draw_line(d, 0, j, sc->x, sc->y);
-    plcol0(st->col_delta);
+    plwidth(1.2 * st->width);
+    mmd_canvas_pen(st->delta);
     for (size_t i = 0; i < d->n_steer; i++)
         if (ld->draw[i])
             draw_line(d, 1, i, sc->x, sc->y);
-    if (!st->labels)
-        return;
-    size_t np = 0;
-    plschr(0, 0.62);
-    /* delta-lines first: where labels collide theirs are kept. */
-    plcol0(st->col_label_delta);
-    label_lines(d, ld, 1, v, sc->ends, sc->placed, &np);
-    plcol0(st->col_label_beta);
-    label_lines(d, lb, 0, v, sc->ends, sc->placed, &np);
-    plschr(0, 1.0);
+    (void)v;
+}
+
+/* The tip labels, after every mark is down: delta-lines first, so that
+ * where labels compete theirs are kept. */
+static void draw_labels(const struct mmd_diagram *d, const struct lines *ld,
+                        const struct lines *lb, const struct style *st,
+                        const struct scratch *sc, const struct view *v,
+                        const struct mmd_canvas_axes *ax)
+{
+    mmd_canvas_pen(st->delta);
+    label_lines(d, ld, 1, v, ax, sc->ends);
+    mmd_canvas_pen(st->beta);
+    label_lines(d, lb, 0, v, ax, sc->ends);
 }
 
 /* The trim line lies on CN = 0; drawn through the curve's points, broken
  * where the curve crossed failed points. */
-static void draw_trim(const struct mmd_analysis *a, int col, double width,
-                      double *x, double *y)
+static void draw_trim(const struct mmd_analysis *a, struct mmd_style_rgb c,
+                      double width, int lsty, double *x, double *y)
 {
     size_t m = 0;
 
-    plcol0(col);
+    mmd_canvas_pen(c);
     plwidth(width);
+    pllsty(lsty);
     for (size_t k = 0; k <= a->n_curve; k++) {
         const struct mmd_trim_point *t = k < a->n_curve ? &a->trim[a->curve[k]] : NULL;
         if (!t || t->after_gap) {
@@ -359,17 +343,30 @@ static void draw_trim(const struct mmd_analysis *a, int col, double width,
             y[m++] = 0;
         }
     }
+    pllsty(1);
 }
 
-/* One side of one boundary: a dashed line joining neighbouring lines that
- * both reached it, and a marker on every reached line (on every k-th when
- * there are more than MAX_DRAWN lines, so the markers stay apart). */
-static void draw_bound(const struct mmd_bound_line *l, size_t n, int side,
-                       const char *glyph, double *x, double *y)
+static int in_view(const struct view *v, double x, double y)
 {
-    size_t m = 0, stride = (n + MAX_DRAWN - 1) / MAX_DRAWN;
+    return x >= v->x0 && x <= v->x1 && y >= v->y0 && y <= v->y1;
+}
 
-    pllsty(2);
+/* Markers of one family at least this far apart, pixels. */
+#define MARK_SEP 10.0
+
+/* One side of one boundary: a line joining neighbouring lines that both
+ * reached it (PLplot clips it to the frame), an arrowhead where it runs
+ * on beyond the frame, and a marker on the reached lines inside the
+ * frame, thinned so that no two of one family (kept[], *nk pairs) lie
+ * closer than MARK_SEP. */
+static void draw_bound(const struct mmd_bound_line *l, size_t n, int side,
+                       const char *glyph, int lsty, const struct view *v,
+                       const struct scratch *sc, size_t *nk)
+{
+    size_t m = 0;
+    double *x = sc->x, *y = sc->y;
+
+    pllsty(lsty);
     for (size_t k = 0; k <= n; k++) {
         const struct mmd_bound *b = k < n ? &l[k].side[side] : NULL;
         if (b && b->reached) {
@@ -382,114 +379,105 @@ static void draw_bound(const struct mmd_bound_line *l, size_t n, int side,
         m = 0;
     }
     pllsty(1);
-    for (size_t k = 0; k < n; k += stride) {
+    for (size_t k = 0; k + 1 < n; k++) {
+        const struct mmd_bound *a = &l[k].side[side], *b = &l[k + 1].side[side];
+        if (!a->reached || !b->reached)
+            continue;
+        int ia = in_view(v, a->ay_g, a->cn), ib = in_view(v, b->ay_g, b->cn);
+        if (ia == ib)
+            continue;
+        const struct mmd_bound *in = ia ? a : b, *out = ia ? b : a;
+        double px, py, qx, qy;
+        mmd_canvas_to_page(in->ay_g, in->cn, &px, &py);
+        mmd_canvas_to_page(out->ay_g, out->cn, &qx, &qy);
+        mmd_canvas_arrowhead(px, py, qx - px, qy - py, 10);
+    }
+    for (size_t k = 0; k < n; k++) {
         const struct mmd_bound *b = &l[k].side[side];
-        if (b->reached)
-            plstring(1, &b->ay_g, &b->cn, glyph);
+        double px, py;
+        int near = 0;
+        if (!b->reached || !in_view(v, b->ay_g, b->cn))
+            continue;
+        mmd_canvas_to_page(b->ay_g, b->cn, &px, &py);
+        for (size_t q = 0; q < *nk && !near; q++)
+            near = hypot(px - sc->kept[2 * q], py - sc->kept[2 * q + 1]) < MARK_SEP;
+        if (near)
+            continue;
+        sc->kept[2 * *nk] = px;
+        sc->kept[2 * (*nk)++ + 1] = py;
+        mmd_canvas_mark(b->ay_g, b->cn, glyph, 0.45);
     }
 }
 
-static void draw_bounds(const struct mmd_analysis *a, int col_front,
-                        int col_rear, double *x, double *y)
+#define LSTY_FRONT 3
+#define LSTY_REAR 4
+
+static void draw_bounds(const struct mmd_analysis *a, struct mmd_style_rgb front,
+                        struct mmd_style_rgb rear, const struct view *v,
+                        const struct scratch *sc)
 {
+    size_t nk = 0;
+
     plwidth(1.5);
-    plschr(0, 0.45);
-    plcol0(col_front);
+    mmd_canvas_pen(front);
     for (int s = 0; s < 2; s++)
-        draw_bound(a->front, a->n_front, s, "▲", x, y);
-    plcol0(col_rear);
+        draw_bound(a->front, a->n_front, s, "▲", LSTY_FRONT, v, sc, &nk);
+    nk = 0;
+    mmd_canvas_pen(rear);
     for (int s = 0; s < 2; s++)
-        draw_bound(a->rear, a->n_rear, s, "■", x, y);
-    plschr(0, 1.0);
+        draw_bound(a->rear, a->n_rear, s, "■", LSTY_REAR, v, sc, &nk);
+    plwidth(1.0);
 }
 
-/* Axes, grid, title and up to two note lines (note2 may be ""). */
-static void frame(const struct view *v, const char *title, const char *note,
-                  const char *note2)
+/* Whether a boundary runs on beyond the view (an arrowhead is drawn). */
+static int leaves_view(const struct mmd_analysis *a, const struct view *v)
 {
-    plvpor(0.085, 0.975, 0.14, 0.875);
-    plwind(v->x0, v->x1, v->y0, v->y1);
-    plcol0(C_GRID);
-    plwidth(0.8);
-    plbox("g", 0, 0, "g", 0, 0);
-    plcol0(C_AXIS);
-    plwidth(1.2);
-    plbox("a", 0, 0, "a", 0, 0);
-    plcol0(C_BLACK);
-    plwidth(1.0);
-    plschr(0, 0.9);
-    plbox("bcfnst", 0, 0, "bcfnstv", 0, 0);
-    plschr(0, 1.0);
-    plmtex("b", 2.6, 0.5, 0.5, MMD_WORD_AY);
-    plmtex("l", 4.2, 0.5, 0.5, MMD_WORD_CN);
-    plschr(0, 1.15);
-    plmtex("t", 3.3, 0.5, 0.5, title);
-    plschr(0, 0.75);
-    plcol0(C_NOTE);
-    plmtex("t", 2.0, 0.5, 0.5, note);
-    plcol0(C_WARN);
-    plmtex("t", 0.8, 0.5, 0.5, note2);
-    plcol0(C_BLACK);
-    plschr(0, 1.0);
+    for (int s = 0; s < 2; s++) {
+        for (size_t k = 0; k < a->n_front; k++)
+            if (a->front[k].side[s].reached &&
+                !in_view(v, a->front[k].side[s].ay_g, a->front[k].side[s].cn))
+                return 1;
+        for (size_t k = 0; k < a->n_rear; k++)
+            if (a->rear[k].side[s].reached &&
+                !in_view(v, a->rear[k].side[s].ay_g, a->rear[k].side[s].cn))
+                return 1;
+    }
+    return 0;
 }
 
-/* A legend strip under the frame: n entries side by side, each a line
- * sample (style lsty, width lw) with an optional glyph, then its text.
- * PLplot cannot measure text, so widths are estimated from the character
- * count (DejaVu Sans averages about 0.6 of the character height) and the
- * text shrinks until the strip holds every entry. */
-static void legend(int n, const char *const *text, const int *col,
-                   const int *lsty, const double *lw, const char *const *glyph)
+/* The page: title and note lines at the top, the legend at the bottom,
+ * the axes between them (left room for the tick labels as measured). */
+static void layout(const struct view *v, const char *title, const char *note,
+                   const char *note2, size_t nk,
+                   const struct mmd_canvas_key *keys, struct mmd_canvas_axes *ax)
 {
-    PLFLT sx0, sx1, sy0, sy1, vx0, vx1, vy0, vy1, def, ht;
-    double chars[MAX_COMPARE], total = 0, scale = 0.75, strip, sample = 12, gap;
+    const double W = PAGE_W, H = PAGE_H;
+    double y;
 
-    plvpor(0.085, 0.975, 0.015, 0.055);
-    plwind(0, 1, 0, 1);
-    plgspa(&sx0, &sx1, &sy0, &sy1);
-    plgvpd(&vx0, &vx1, &vy0, &vy1);
-    strip = (vx1 - vx0) * (sx1 - sx0); /* mm */
-    for (int k = 0; k < n; k++) {
-        chars[k] = 0;
-        for (const char *c = text[k]; *c; c++)
-            chars[k] += ((unsigned char)*c & 0xC0) != 0x80;
-        total += chars[k];
+    mmd_canvas_role(MMD_STYLE_INK);
+    y = mmd_canvas_line(10, 0.5 * W, 0.5, 1.15, 10, W - 10, title);
+    mmd_canvas_role(MMD_STYLE_NOTE);
+    y = mmd_canvas_line(y + 4, 0.5 * W, 0.5, 0.75, 10, W - 10, note);
+    if (note2[0]) {
+        mmd_canvas_role(MMD_STYLE_WARN);
+        y = mmd_canvas_line(y + 3, 0.5 * W, 0.5, 0.75, 10, W - 10, note2);
     }
-    for (;; scale *= 0.9) {
-        plschr(0, scale);
-        plgchr(&def, &ht);
-        gap = 2.5 * ht;
-        if (n * (sample + gap) + 0.6 * ht * total <= strip || scale < 0.3)
-            break;
-    }
-    /* Spread what is left over evenly between the entries. */
-    double spare = (strip - n * (sample + gap) - 0.6 * ht * total) / n, x0 = 0;
-    for (int k = 0; k < n; k++) {
-        double x[2] = {x0, x0 + sample / strip}, y[2] = {0.5, 0.5};
-        double xm = 0.5 * (x[0] + x[1]);
-        plcol0(col[k]);
-        plwidth(lw[k]);
-        pllsty(lsty[k]);
-        plline(2, x, y);
-        pllsty(1);
-        if (glyph[k][0]) {
-            plschr(0, 0.5);
-            plstring(1, &xm, &y[0], glyph[k]);
-            plschr(0, scale);
-        }
-        plcol0(C_BLACK);
-        plptex(x[1] + 0.4 * gap / strip, 0.5, 1.0, 0.0, 0.0, text[k]);
-        x0 += (sample + gap + 0.6 * ht * chars[k] + (spare > 0 ? spare : 0)) / strip;
-    }
-    plschr(0, 1.0);
-    plwidth(1.0);
+    double ly = mmd_canvas_legend(nk, keys, 20, W - 20, H - 10, 0.72, 0);
+    *ax = (struct mmd_canvas_axes){0, y + 14, W - 28, 0, v->x0, v->x1,
+                                   v->y0, v->y1, 1, 0.9};
+    ax->py1 = ly - 14 - (8 + 1.4 * mmd_canvas_char_px(0.9) + 6 +
+                         1.8 * mmd_canvas_char_px(0.99));
+    ax->px0 = 10 + mmd_canvas_left_room(ax);
+    mmd_canvas_axes(ax, MMD_WORD_AY, MMD_WORD_CN);
+    mmd_canvas_legend(nk, keys, 20, W - 20, H - 10, 0.72, 1);
+    mmd_canvas_area(ax);
 }
 
 /* Text at every size the pictures use, with the characters they use:
  * shaping and glyph outlines are cached per font size. */
 static void warm_text(const void *ctx)
 {
-    static const double size[] = {0.45, 0.5, 0.62, 0.75, 0.9, 1.0, 1.15, 1.4};
+    static const double size[] = {0.45, 0.5, 0.62, 0.72, 0.75, 0.9, 0.99, 1.0, 1.15, 1.4};
     (void)ctx;
     plvpor(0.0, 1.0, 0.0, 1.0);
     plwind(0, 1, 0, 1);
@@ -520,12 +508,14 @@ static void render_single(const void *ctx)
     const struct single *s = ctx;
     const struct mmd_diagram *d = s->d;
     struct view v;
+    struct mmd_canvas_axes ax;
     char title[512], note[512], dl[32], bl[32], ds[24], bs[24], fails[128] = "";
-    struct style st = {C_DELTA, C_BETA, C_DELTA, C_BETA, 1.0, 1};
+    struct style st = {mmd_style_colour(MMD_STYLE_DELTA),
+                       mmd_style_colour(MMD_STYLE_BETA), 1.0, 1};
     size_t nf = s->a->n_points - s->a->n_converged;
 
     full_view(&d, 1, &v);
-    snprintf(title, sizeof title, "MMD — %s, model %s, %.0f km/h (%s)",
+    snprintf(title, sizeof title, "MMD — %s, %s, %.0f km/h (%s)",
              d->vehicle, d->model, d->speed * MMD_KPH_PER_MPS, d->method);
     fmt_deg(ds, sizeof ds, s->ld.draw_step);
     fmt_deg(bs, sizeof bs, s->lb.draw_step);
@@ -538,34 +528,34 @@ static void render_single(const void *ctx)
              "ratio %.3g) %s; β-lines: constant sideslip %s", d->k.steering_ratio,
              s->ld.draw_step > 0 ? dl : "(a selection)",
              s->lb.draw_step > 0 ? bl : "(a selection)");
-    frame(&v, title, note, fails);
+    struct mmd_canvas_key keys[6] = {
+        {MMD_WORD_DELTA_LINES, st.delta, 1, 1.2, ""},
+        {MMD_WORD_BETA_LINES, st.beta, 1, 0.7, ""},
+        {MMD_WORD_TRIM, mmd_style_colour(MMD_STYLE_TRIM), 1, 3.5, ""},
+        {MMD_WORD_FRONT, mmd_style_colour(MMD_STYLE_FRONT), LSTY_FRONT, 1.5, "▲"},
+        {MMD_WORD_REAR, mmd_style_colour(MMD_STYLE_REAR), LSTY_REAR, 1.5, "■"},
+        {"› boundary runs on beyond the frame", mmd_style_colour(MMD_STYLE_INK), 1, 0, ""}};
+    layout(&v, title, note, fails, leaves_view(s->a, &v) ? 6 : 5, keys, &ax);
     draw_grid(d, &s->ld, &s->lb, &st, &s->sc, &v);
-    draw_bounds(s->a, C_FRONT, C_REAR, s->sc.x, s->sc.y);
-    draw_trim(s->a, C_BLACK, 3.5, s->sc.x, s->sc.y);
-
-    const char *text[] = {"δ-lines", "β-lines", "trim line (CN = 0)",
-                          "front axle saturation", "rear axle saturation"};
-    const int col[] = {C_DELTA, C_BETA, C_BLACK, C_FRONT, C_REAR};
-    const int lsty[] = {1, 1, 1, 2, 2};
-    const double lw[] = {1.0, 1.0, 3.5, 1.5, 1.5};
-    const char *glyph[] = {"", "", "", "▲", "■"};
-    legend(5, text, col, lsty, lw, glyph);
+    draw_bounds(s->a, keys[3].c, keys[4].c, &v, &s->sc);
+    draw_trim(s->a, keys[2].c, 3.5, 1, s->sc.x, s->sc.y);
+    draw_labels(d, &s->ld, &s->lb, &st, &s->sc, &v, &ax);
 }
 
 static int alloc_scratch(struct scratch *sc, size_t n)
 {
     sc->x = mmd_xmalloc(n * sizeof *sc->x);
     sc->y = mmd_xmalloc(n * sizeof *sc->y);
-    sc->placed = mmd_xmalloc(4 * n * sizeof *sc->placed);
+    sc->kept = mmd_xmalloc(4 * n * sizeof *sc->kept);
     sc->ends = mmd_xmalloc(2 * n * sizeof *sc->ends);
-    return sc->x && sc->y && sc->placed && sc->ends ? 0 : -1;
+    return sc->x && sc->y && sc->kept && sc->ends ? 0 : -1;
 }
 
 static void free_scratch(struct scratch *sc)
 {
     free(sc->x);
     free(sc->y);
-    free(sc->placed);
+    free(sc->kept);
     free(sc->ends);
 }
 
@@ -640,15 +630,23 @@ static void zoom_view(struct multi *m)
     m->zoom = (struct view){x1 - w, x1, cy - 0.5 * h, cy + 0.5 * h};
 }
 
+/* The trim line of series k: solid, dashed, dotted ... (pllsty), so that
+ * lines lying on one another on CN = 0 stay apart; thinner on top. */
+static int trim_lsty(size_t k)
+{
+    static const int s[] = {1, 2, 3, 4, 5, 6, 7, 8};
+    return s[k % 8];
+}
+
 static void render_multi(const void *ctx)
 {
     const struct multi *m = ctx;
     const struct view *v = m->zoomed ? &m->zoom : &m->full;
+    struct mmd_canvas_axes ax;
     char title[512], note[256], fails[1024] = "";
-    const char *text[MAX_COMPARE], *glyph[MAX_COMPARE];
-    int col[MAX_COMPARE], lsty[MAX_COMPARE];
-    double lw[MAX_COMPARE];
-    size_t len = 0;
+    struct mmd_canvas_key keys[MAX_COMPARE + 4];
+    size_t len = 0, nk = 0;
+    struct mmd_style_rgb ink = mmd_style_colour(MMD_STYLE_INK);
 
     int same = 1;
     for (size_t k = 1; k < m->n; k++)
@@ -659,8 +657,9 @@ static void render_multi(const void *ctx)
     else
         snprintf(title, sizeof title, "MMD comparison, different speeds%s",
                  m->zoomed ? " — maximum-AY region" : "");
-    snprintf(note, sizeof note, "δ-lines dark, β-lines light, trim line thick; "
-             "▲ front, ■ rear axle saturation");
+    snprintf(note, sizeof note, "each diagram in its colour: %s dark, %s light "
+             "and thin; its trim line (CN = 0) in the line style of its "
+             "legend entry", "δ-lines", "β-lines");
     for (size_t k = 0; k < m->n; k++) {
         size_t nf = m->a[k]->n_points - m->a[k]->n_converged;
         if (nf && len < sizeof fails)
@@ -668,38 +667,41 @@ static void render_multi(const void *ctx)
                                     "%s%s: %zu points did not converge",
                                     len ? "; " : "", m->labels[k], nf);
     }
-    frame(v, title, note, fails);
+    for (size_t k = 0; k < m->n; k++)
+        keys[nk++] = (struct mmd_canvas_key){m->labels[k], mmd_style_series(k),
+                                             trim_lsty(k), 3.0, ""};
+    keys[nk++] = (struct mmd_canvas_key){MMD_WORD_FRONT, ink, 0, 0, "▲"};
+    keys[nk++] = (struct mmd_canvas_key){MMD_WORD_REAR, ink, 0, 0, "■"};
+    keys[nk++] = (struct mmd_canvas_key){MMD_WORD_MAXAY " (ringed)", ink, 0, 0, "○"};
+    int leaves = 0;
+    for (size_t k = 0; k < m->n; k++)
+        leaves |= leaves_view(m->a[k], v);
+    if (leaves)
+        keys[nk++] = (struct mmd_canvas_key){"› boundary runs on beyond the frame",
+                                             ink, 0, 0, ""};
+    layout(v, title, note, fails, nk, keys, &ax);
     for (size_t k = 0; k < m->n; k++) {
-        int strong = C_SERIES + (int)k, light = C_SERIES + MAX_COMPARE + (int)k;
-        struct style st = {strong, light, strong, light, m->zoomed ? 1.4 : 1.0, 0};
+        struct mmd_style_rgb strong = mmd_style_series(k);
+        struct style st = {strong, mmd_style_light(strong, 0.55),
+                           m->zoomed ? 1.4 : 1.0, 0};
         draw_grid(m->d[k], &m->ld[k], &m->lb[k], &st, &m->sc, v);
     }
     for (size_t k = 0; k < m->n; k++) {
-        int strong = C_SERIES + (int)k;
-        draw_bounds(m->a[k], strong, strong, m->sc.x, m->sc.y);
-        /* Trim lines share CN = 0: the later ones thinner, on top. */
-        draw_trim(m->a[k], strong, 3.0 + 2.5 * (double)(m->n - 1 - k), m->sc.x,
+        struct mmd_style_rgb strong = mmd_style_series(k);
+        draw_bounds(m->a[k], strong, strong, v, &m->sc);
+    }
+    for (size_t k = 0; k < m->n; k++)
+        draw_trim(m->a[k], mmd_style_series(k),
+                  3.0 + 2.0 * (double)(m->n - 1 - k), trim_lsty(k), m->sc.x,
                   m->sc.y);
-        text[k] = m->labels[k];
-        col[k] = strong;
-        lsty[k] = 1;
-        lw[k] = 3.0;
-        glyph[k] = "";
+    /* The outermost points, ringed. */
+    for (size_t k = 0; k < m->n; k++) {
+        const struct mmd_metrics *p = &m->a[k]->side[MMD_SIDE_POS];
+        if (!isfinite(p->max_ay_g) || !in_view(v, p->max_ay_g, p->cn_at_max_ay))
+            continue;
+        mmd_canvas_pen(mmd_style_series(k));
+        mmd_canvas_mark(p->max_ay_g, p->cn_at_max_ay, "○", 1.4);
     }
-    if (m->zoomed) {
-        /* The outermost points, ringed. */
-        plschr(0, 1.4);
-        for (size_t k = 0; k < m->n; k++) {
-            const struct mmd_metrics *p = &m->a[k]->side[MMD_SIDE_POS];
-            double x = p->max_ay_g, y = p->cn_at_max_ay;
-            if (!isfinite(x))
-                continue;
-            plcol0(C_SERIES + (int)k);
-            plstring(1, &x, &y, "○");
-        }
-        plschr(0, 1.0);
-    }
-    legend((int)m->n, text, col, lsty, lw, glyph);
 }
 
 int mmd_plot_compare(size_t n, const struct mmd_diagram *const *d,

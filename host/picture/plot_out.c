@@ -23,6 +23,7 @@
 
 #include "base/atomic.h"
 #include "picture/cairo_lazy.h"
+#include "picture/canvas.h"
 #include "base/mem.h"
 
 static int have_device(const char *name)
@@ -57,10 +58,14 @@ static void plplot_pass(const struct mmd_cairo *cx, cairo_surface_t *target,
     plsdev("extcairo");
     plsetopt("geometry", geo);
     plsetopt("drvopt", "set_background=1");
-    page->colours();
+    plscmap0n(16);
+    plscol0(0, 255, 255, 255);
+    if (page->colours)
+        page->colours();
     plinit();
     pl_cmd(PLESC_DEVINIT, cr);
     plsfont(PL_FCI_SANS, PL_FCI_UPRIGHT, PL_FCI_MEDIUM);
+    mmd_canvas_begin(page->width, page->height);
     pladv(0);
     draw(ctx);
     plend();
@@ -77,10 +82,11 @@ static void plplot_pass(const struct mmd_cairo *cx, cairo_surface_t *target,
  * from cairo's RGB24 rows (B, G, R, unused on little-endian machines:
  * libpng reorders and drops the filler), at zlib level 1 without row
  * filters, on these flat colours the fastest and the smallest of the
- * cheap settings.  Returns 0 or -1 with a message. */
+ * cheap settings; boxes (place.h's list, or NULL) goes into a zTXt chunk
+ * "mmd-boxes".  Returns 0 or -1 with a message. */
 static int write_png(const struct mmd_cairo *cx, FILE *fp, cairo_surface_t *rec,
-                     int width, int height, const char *path, char *err,
-                     size_t errlen)
+                     int width, int height, char *boxes, const char *path,
+                     char *err, size_t errlen)
 {
     const int stride = cx->format_stride_for_width(CAIRO_FORMAT_RGB24, width);
     const uint32_t one = 1;
@@ -111,6 +117,14 @@ static int write_png(const struct mmd_cairo *cx, FILE *fp, cairo_surface_t *rec,
                  PNG_COLOR_TYPE_RGB,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
+    if (boxes) {
+        png_text t = {0};
+        t.compression = PNG_TEXT_COMPRESSION_zTXt;
+        t.key = (png_charp) "mmd-boxes";
+        t.text = boxes;
+        t.text_length = strlen(boxes);
+        png_set_text(png, info, &t, 1);
+    }
     png_write_info(png, info);
     png_set_filler(png, 0, little ? PNG_FILLER_AFTER : PNG_FILLER_BEFORE);
     if (little)
@@ -149,6 +163,7 @@ struct png_job {
     const struct mmd_cairo *cx;
     cairo_surface_t *rec;
     int width, height;
+    char *boxes; /* the place list (place.h), or NULL */
     char path[4096];
     int rc;
     char err[4200];
@@ -163,8 +178,8 @@ static void *png_job_run(void *arg)
     j->rc = mmd_atomic_open(&af, j->path, j->err, sizeof j->err);
     if (j->rc < 0)
         return NULL;
-    if (write_png(cx, af.fp, j->rec, j->width, j->height, j->path, j->err,
-                  sizeof j->err) < 0) {
+    if (write_png(cx, af.fp, j->rec, j->width, j->height, j->boxes, j->path,
+                  j->err, sizeof j->err) < 0) {
         mmd_atomic_abort(&af);
         j->rc = -1;
     } else {
@@ -222,6 +237,12 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
     cx->tee_surface_add(tee, svg);
     plplot_pass(cx, tee, page, draw, ctx);
     cx->surface_destroy(tee);
+    {
+        size_t n = mmd_place_format(NULL, 0) + 1;
+        job->boxes = mmd_xmalloc(n);
+        if (job->boxes)
+            mmd_place_format(job->boxes, n);
+    }
 
     threaded = pthread_create(&thread, NULL, png_job_run, job) == 0;
     /* cairo writes the whole SVG document here. */
@@ -244,6 +265,7 @@ int mmd_page_emit(const char *stem, const struct mmd_page *page,
         rc = -1;
     }
     cx->surface_destroy(job->rec);
+    free(job->boxes);
     free(job);
     return rc;
 }

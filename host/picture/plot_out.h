@@ -12,8 +12,10 @@
 /* Draws the picture with PLplot calls, between plinit() and plend(). */
 typedef void (*mmd_draw_fn)(const void *ctx);
 
-/* A page: width x height in pixels (PNG) or points (SVG), and the colour
- * map the drawing uses, set before plinit(). */
+/* A page: width x height in pixels (PNG) or points (SVG), and, when not
+ * NULL, a colour map set before plinit() (cmap0 has 16 entries, 0 white;
+ * canvas.h's pen is entry 15).  The place list (place.h) of the drawing
+ * goes into the PNG. */
 struct mmd_page {
     int width, height;
     void (*colours)(void);

@@ -18,11 +18,11 @@ enum mmd_style_role {
     MMD_STYLE_WARN,       /* failed points, warnings */
     MMD_STYLE_GRID,       /* grid lines */
     MMD_STYLE_AXIS,       /* the AY = 0 and CN = 0 axes */
-    MMD_STYLE_DELTA,      /* delta-lines (road-wheel steer), solid */
-    MMD_STYLE_BETA,       /* beta-lines (sideslip), dashed */
+    MMD_STYLE_DELTA,      /* delta-lines (road-wheel steer), solid, heavier */
+    MMD_STYLE_BETA,       /* beta-lines (sideslip), solid, thinner */
     MMD_STYLE_TRIM,       /* the trim line (CN = 0), solid, heavy */
-    MMD_STYLE_FRONT,      /* front saturation: triangles, dotted line */
-    MMD_STYLE_REAR,       /* rear saturation: squares, dash-dot line */
+    MMD_STYLE_FRONT,      /* front saturation: triangles, long dashes */
+    MMD_STYLE_REAR,       /* rear saturation: squares, long-short dashes */
     MMD_STYLE_MAXAY,      /* the maximum-AY point: ring */
     MMD_STYLE_PATH,       /* a maneuver's trajectory or the vehicle's track */
     MMD_STYLE_CONE,       /* ISO 3888 cones */
