@@ -307,6 +307,11 @@ static int write_outputs(const struct mmd_run *run, const struct outputs *o)
                               sizeof err));
     snprintf(path, sizeof path, "%s/margins", dir);
     TRY(mmd_plot_margins(o->tr, o->m, o->sum, title, path, err, sizeof err));
+    if (lc) {
+        snprintf(path, sizeof path, "%s/course", dir);
+        TRY(mmd_plot_course(o->tr, &o->cfg->course, o->fp, o->gates, title,
+                            path, err, sizeof err));
+    }
 #undef TRY
     return MMD_EXIT_OK;
 }

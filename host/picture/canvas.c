@@ -321,7 +321,7 @@ void mmd_canvas_axes(const struct mmd_canvas_axes *a, const char *xlabel,
     mmd_canvas_area(a);
     mmd_canvas_role(MMD_STYLE_GRID);
     plwidth(0.8);
-    plbox("g", xs, 0, "g", ys, 0);
+    plbox("g", xs, 0, a->no_y ? "" : "g", ys, 0);
     if (a->zero) {
         mmd_canvas_role(MMD_STYLE_AXIS);
         plwidth(1.2);
@@ -329,7 +329,7 @@ void mmd_canvas_axes(const struct mmd_canvas_axes *a, const char *xlabel,
     }
     mmd_canvas_role(MMD_STYLE_INK);
     plwidth(1.0);
-    plbox("bcst", xs, 0, "bcst", ys, 0);
+    plbox("bcst", xs, 0, a->no_y ? "bc" : "bcst", ys, 0);
     double low = a->py1;
     for (double v = ceil(a->x0 / xs) * xs; v <= a->x1 + 1e-9 * xs; v += xs) {
         double px, py;
@@ -339,7 +339,8 @@ void mmd_canvas_axes(const struct mmd_canvas_axes *a, const char *xlabel,
         b = mmd_place_list()[mmd_place_count() ? mmd_place_count() - 1 : 0];
         low = fmax(low, b.y1);
     }
-    for (double v = ceil(a->y0 / ys) * ys; v <= a->y1 + 1e-9 * ys; v += ys) {
+    for (double v = ceil(a->y0 / ys) * ys; !a->no_y && v <= a->y1 + 1e-9 * ys;
+         v += ys) {
         double px, py;
         mmd_canvas_to_page(a->x0, v, &px, &py);
         fmt_tick(t, sizeof t, v, ys);
@@ -351,9 +352,17 @@ void mmd_canvas_axes(const struct mmd_canvas_axes *a, const char *xlabel,
     if (xlabel && *xlabel)
         mmd_canvas_text(0.5 * (a->px0 + a->px1), low + 6 + 0.8 * tht, 0.5, 0,
                         1.1 * a->scale, xlabel);
-    if (ylabel && *ylabel)
+    if (ylabel && *ylabel) {
+        /* Shrunk to the frame's height if need be. */
+        double s = 1.1 * a->scale;
+        for (; s > 0.3; s *= 0.93) {
+            b = mmd_canvas_text_box(0, 0.5 * (a->py0 + a->py1), 0.5, 1, s, ylabel);
+            if (b.y1 - b.y0 <= a->py1 - a->py0)
+                break;
+        }
         mmd_canvas_text(a->px0 - 8 - widest - 6 - 0.8 * tht,
-                        0.5 * (a->py0 + a->py1), 0.5, 1, 1.1 * a->scale, ylabel);
+                        0.5 * (a->py0 + a->py1), 0.5, 1, s, ylabel);
+    }
     mmd_canvas_area(a);
 }
 

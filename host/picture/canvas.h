@@ -82,6 +82,7 @@ struct mmd_canvas_axes {
     double x0, x1, y0, y1;
     int zero;
     double scale; /* of the tick labels; the titles are 1.1 times */
+    int no_y;     /* no y ticks, labels or grid (a bar chart's) */
 };
 void mmd_canvas_axes(const struct mmd_canvas_axes *a, const char *xlabel,
                      const char *ylabel);

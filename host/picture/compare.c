@@ -44,7 +44,7 @@ struct entry {
     const char *dir;   /* where it is read from  */
     const char *shown; /* as the user named it   */
     char name[128];   /* column name: the folder's last component   */
-    char legend[512]; /* picture legend: name, vehicle, model       */
+    char legend[512]; /* picture legend: name, and what differs     */
     struct mmd_diagram d;
     struct mmd_analysis a;
 };
@@ -262,8 +262,29 @@ static void name_entries(struct entry *e, size_t n)
                 strcpy(e[k].name, tmp);
                 break;
             }
-        snprintf(e[k].legend, sizeof e[k].legend, "%s: %s, %s, %.0f km/h",
-                 e[k].name, e[k].d.vehicle, e[k].d.model, e[k].d.speed * MMD_KPH_PER_MPS);
+    }
+    /* The legend says of each what tells it apart: its name, then the
+     * model, vehicle and speed where they differ between the diagrams
+     * (the title gives a common speed). */
+    int models = 0, vehicles = 0, speeds = 0;
+    for (size_t k = 1; k < n; k++) {
+        models |= strcmp(e[k].d.model, e[0].d.model) != 0;
+        vehicles |= strcmp(e[k].d.vehicle, e[0].d.vehicle) != 0;
+        speeds |= fabs(e[k].d.speed - e[0].d.speed) > 1e-3 * e[0].d.speed;
+    }
+    for (size_t k = 0; k < n; k++) {
+        size_t len = (size_t)snprintf(e[k].legend, sizeof e[k].legend, "%s",
+                                      e[k].name);
+        if (models && strcmp(e[k].d.model, e[k].name) && len < sizeof e[k].legend)
+            len += (size_t)snprintf(e[k].legend + len, sizeof e[k].legend - len,
+                                    "%s%s", len ? ": " : "", e[k].d.model);
+        if (vehicles && strcmp(e[k].d.vehicle, e[k].name) && len < sizeof e[k].legend)
+            len += (size_t)snprintf(e[k].legend + len, sizeof e[k].legend - len,
+                                    "%s%s", models ? ", " : ": ", e[k].d.vehicle);
+        if (speeds && len < sizeof e[k].legend)
+            snprintf(e[k].legend + len, sizeof e[k].legend - len, "%s%.0f km/h",
+                     models || vehicles ? ", " : ": ",
+                     e[k].d.speed * MMD_KPH_PER_MPS);
     }
 }
 

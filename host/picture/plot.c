@@ -324,13 +324,12 @@ static void draw_labels(const struct mmd_diagram *d, const struct lines *ld,
 /* The trim line lies on CN = 0; drawn through the curve's points, broken
  * where the curve crossed failed points. */
 static void draw_trim(const struct mmd_analysis *a, struct mmd_style_rgb c,
-                      double width, int lsty, double *x, double *y)
+                      double width, double dy, double *x, double *y)
 {
     size_t m = 0;
 
     mmd_canvas_pen(c);
     plwidth(width);
-    pllsty(lsty);
     for (size_t k = 0; k <= a->n_curve; k++) {
         const struct mmd_trim_point *t = k < a->n_curve ? &a->trim[a->curve[k]] : NULL;
         if (!t || t->after_gap) {
@@ -340,10 +339,10 @@ static void draw_trim(const struct mmd_analysis *a, struct mmd_style_rgb c,
         }
         if (t) {
             x[m] = t->ay_g;
-            y[m++] = 0;
+            y[m++] = dy;
         }
     }
-    pllsty(1);
+    plwidth(1.0);
 }
 
 static int in_view(const struct view *v, double x, double y)
@@ -515,8 +514,8 @@ static void render_single(const void *ctx)
     size_t nf = s->a->n_points - s->a->n_converged;
 
     full_view(&d, 1, &v);
-    snprintf(title, sizeof title, "MMD — %s, %s, %.0f km/h (%s)",
-             d->vehicle, d->model, d->speed * MMD_KPH_PER_MPS, d->method);
+    snprintf(title, sizeof title, "MMD of %s at %.0f km/h (%s) — %s", d->model,
+             d->speed * MMD_KPH_PER_MPS, d->method, d->vehicle);
     fmt_deg(ds, sizeof ds, s->ld.draw_step);
     fmt_deg(bs, sizeof bs, s->lb.draw_step);
     snprintf(dl, sizeof dl, "every %s°", ds);
@@ -538,7 +537,7 @@ static void render_single(const void *ctx)
     layout(&v, title, note, fails, leaves_view(s->a, &v) ? 6 : 5, keys, &ax);
     draw_grid(d, &s->ld, &s->lb, &st, &s->sc, &v);
     draw_bounds(s->a, keys[3].c, keys[4].c, &v, &s->sc);
-    draw_trim(s->a, keys[2].c, 3.5, 1, s->sc.x, s->sc.y);
+    draw_trim(s->a, keys[2].c, 3.5, 0, s->sc.x, s->sc.y);
     draw_labels(d, &s->ld, &s->lb, &st, &s->sc, &v, &ax);
 }
 
@@ -630,13 +629,9 @@ static void zoom_view(struct multi *m)
     m->zoom = (struct view){x1 - w, x1, cy - 0.5 * h, cy + 0.5 * h};
 }
 
-/* The trim line of series k: solid, dashed, dotted ... (pllsty), so that
- * lines lying on one another on CN = 0 stay apart; thinner on top. */
-static int trim_lsty(size_t k)
-{
-    static const int s[] = {1, 2, 3, 4, 5, 6, 7, 8};
-    return s[k % 8];
-}
+/* Trim lines all lie on CN = 0: series k's is drawn this many pixels
+ * from its neighbour's, so that each stays visible. */
+#define TRIM_APART 5.0
 
 static void render_multi(const void *ctx)
 {
@@ -657,9 +652,9 @@ static void render_multi(const void *ctx)
     else
         snprintf(title, sizeof title, "MMD comparison, different speeds%s",
                  m->zoomed ? " — maximum-AY region" : "");
-    snprintf(note, sizeof note, "each diagram in its colour: %s dark, %s light "
-             "and thin; its trim line (CN = 0) in the line style of its "
-             "legend entry", "δ-lines", "β-lines");
+    snprintf(note, sizeof note, "each diagram in its colour: δ-lines dark, "
+             "β-lines light and thin; the trim lines, all at CN = 0, drawn "
+             "%.0f px apart", TRIM_APART);
     for (size_t k = 0; k < m->n; k++) {
         size_t nf = m->a[k]->n_points - m->a[k]->n_converged;
         if (nf && len < sizeof fails)
@@ -669,7 +664,7 @@ static void render_multi(const void *ctx)
     }
     for (size_t k = 0; k < m->n; k++)
         keys[nk++] = (struct mmd_canvas_key){m->labels[k], mmd_style_series(k),
-                                             trim_lsty(k), 3.0, ""};
+                                             1, 3.0, ""};
     keys[nk++] = (struct mmd_canvas_key){MMD_WORD_FRONT, ink, 0, 0, "▲"};
     keys[nk++] = (struct mmd_canvas_key){MMD_WORD_REAR, ink, 0, 0, "■"};
     keys[nk++] = (struct mmd_canvas_key){MMD_WORD_MAXAY " (ringed)", ink, 0, 0, "○"};
@@ -690,10 +685,11 @@ static void render_multi(const void *ctx)
         struct mmd_style_rgb strong = mmd_style_series(k);
         draw_bounds(m->a[k], strong, strong, v, &m->sc);
     }
+    double per_px = (v->y1 - v->y0) / (ax.py1 - ax.py0);
     for (size_t k = 0; k < m->n; k++)
-        draw_trim(m->a[k], mmd_style_series(k),
-                  3.0 + 2.0 * (double)(m->n - 1 - k), trim_lsty(k), m->sc.x,
-                  m->sc.y);
+        draw_trim(m->a[k], mmd_style_series(k), 3.0,
+                  ((double)k - 0.5 * (double)(m->n - 1)) * TRIM_APART * per_px,
+                  m->sc.x, m->sc.y);
     /* The outermost points, ringed. */
     for (size_t k = 0; k < m->n; k++) {
         const struct mmd_metrics *p = &m->a[k]->side[MMD_SIDE_POS];

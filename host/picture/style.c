@@ -19,8 +19,8 @@ static const struct mmd_style_rgb roles[MMD_STYLE_N_ROLES] = {
     [MMD_STYLE_FRONT] = {0, 158, 115},
     [MMD_STYLE_REAR] = {204, 121, 167},
     [MMD_STYLE_MAXAY] = {230, 159, 0},
-    [MMD_STYLE_PATH] = {0, 0, 0},
-    [MMD_STYLE_CONE] = {230, 159, 0},
+    [MMD_STYLE_PATH] = {230, 159, 0},
+    [MMD_STYLE_CONE] = {0, 0, 0},
 };
 
 static const char *const role_names[MMD_STYLE_N_ROLES] = {

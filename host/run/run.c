@@ -165,6 +165,29 @@ static void setting_origin(const struct mmd_setting *st, char *buf,
         mmd_setting_where(st, buf, len);
 }
 
+/* The vehicle label (run.json's "vehicle", which every picture and
+ * message shows) names what the run changed from the vehicle: the vehicle
+ * file's stem or "model defaults", then every model key a scenario file
+ * or --set gave, "KEY = VALUE", in the order given, as far as it fits. */
+static void label_changes(struct mmd_run *run)
+{
+    size_t len = strlen(run->vehicle);
+
+    for (size_t i = 0; i < run->settings.n; i++) {
+        const struct mmd_setting *s = &run->settings.v[i];
+        if (s->vehicle || mmd_is_host_key(s->key, mmd_host_sections))
+            continue;
+        int w = snprintf(run->vehicle + len, sizeof run->vehicle - len,
+                         ", %s = %s", s->key, s->value);
+        if (w < 0 || (size_t)w >= sizeof run->vehicle - len) {
+            run->vehicle[len] = '\0'; /* no half a setting */
+            snprintf(run->vehicle + len, sizeof run->vehicle - len, ", ...");
+            return;
+        }
+        len += (size_t)w;
+    }
+}
+
 /* Command-line options as settings, so they share the checks and the
  * override order. */
 static int put_options(struct mmd_settings *s, const struct mmd_run_options *o)
@@ -603,6 +626,7 @@ int mmd_run_prepare(struct mmd_run *run, const struct mmd_run_options *opt)
             goto oom;
     if (put_options(&run->settings, opt) < 0)
         goto oom;
+    label_changes(run);
     mmd_settings_free(&scen);
     switch (check_host_keys(&run->settings, err, sizeof err)) {
     case -1:

@@ -1,7 +1,8 @@
 /*
  * study_plot.c -- a study's pictures (see study.h), in DIR/plots/, each as
- * STEM.svg and STEM.png through plot_out.c, in the diagrams' style
- * (white page, light grid, Okabe-Ito series colours):
+ * STEM.svg and STEM.png through plot_out.c, drawn through canvas.h in the
+ * style module's colours (series: Okabe-Ito), every point marked, the
+ * legend in rows under the plot:
  *
  *   METRIC-vs-KEY      every headline metric against every numeric varied
  *                      key, one line per value of the next varied key
@@ -20,35 +21,21 @@
 #include <string.h>
 
 #include "base/atomic.h"
+#include "picture/canvas.h"
 #include "picture/plot_out.h"
+#include "picture/style.h"
 #include "base/mem.h"
 
-/* Lines drawn per plot: the palette's strong colours. */
-#define MAX_SERIES 8
+/* Lines drawn per plot: the style module's series colours. */
+#define MAX_SERIES MMD_STYLE_N_SERIES
 
-enum { C_WHITE, C_BLACK, C_GRID, C_AXIS, C_NOTE, C_POS, C_NEG, C_SERIES };
+/* The y axis spans at least this fraction of the largest |value|, so that
+ * flat data looks flat (a 1e-4 wiggle is not blown up to the full
+ * height). */
+#define MIN_SPAN_FRACTION 0.1
 
-static const unsigned char series_rgb[MAX_SERIES][3] = {
-    {0, 114, 178}, {213, 94, 0}, {0, 158, 115}, {204, 121, 167},
-    {230, 159, 0}, {86, 180, 233}, {0, 0, 0}, {120, 120, 120}};
-
-static void palette(void)
-{
-    plscmap0n(C_SERIES + MAX_SERIES);
-    plscol0(C_WHITE, 255, 255, 255);
-    plscol0(C_BLACK, 0, 0, 0);
-    plscol0(C_GRID, 225, 225, 225);
-    plscol0(C_AXIS, 150, 150, 150);
-    plscol0(C_NOTE, 70, 70, 70);
-    plscol0(C_POS, 0, 114, 178);
-    plscol0(C_NEG, 213, 94, 0);
-    for (int k = 0; k < MAX_SERIES; k++)
-        plscol0(C_SERIES + k, series_rgb[k][0], series_rgb[k][1],
-                series_rgb[k][2]);
-}
-
-static const struct mmd_page page = {1100, 800, palette};
-static const struct mmd_page tall = {1100, 1200, palette};
+static const struct mmd_page page = {MMD_STYLE_PAGE_W, MMD_STYLE_PAGE_H, NULL};
+static const struct mmd_page tall = {MMD_STYLE_PAGE_W, 1200, NULL};
 
 static const char *const metric_label[MMD_SM_COUNT] = {
     "steer gradient [deg/g]", "understeer gradient [deg/g]",
@@ -101,11 +88,19 @@ static void range(const struct chart *c, int panel, double *x0, double *x1,
     if (*x1 - *x0 < 1e-12) {
         *x0 -= 0.5;
         *x1 += 0.5;
+    } else { /* the end points' markers inside the frame */
+        double m = 0.04 * (*x1 - *x0);
+        *x0 -= m;
+        *x1 += m;
     }
-    if (*y1 - *y0 < 1e-12 * fmax(1, fabs(*y0))) {
-        double h = fmax(0.05 * fabs(*y0), 1e-6);
-        *y0 -= h;
-        *y1 += h;
+    double big = fmax(fabs(*y0), fabs(*y1));
+    if (*y1 - *y0 < MIN_SPAN_FRACTION * big) {
+        double mid = 0.5 * (*y0 + *y1), h = 0.5 * MIN_SPAN_FRACTION * big;
+        *y0 = mid - h;
+        *y1 = mid + h;
+    } else if (*y1 - *y0 < 1e-12) {
+        *y0 -= 0.5;
+        *y1 += 0.5;
     } else {
         double m = 0.06 * (*y1 - *y0);
         *y0 -= m;
@@ -113,38 +108,42 @@ static void range(const struct chart *c, int panel, double *x0, double *x1,
     }
 }
 
-static void panel(const struct chart *c, int p, double ybot, double ytop,
+/* The series' legend entries, a line with a marker each. */
+static size_t chart_keys(const struct chart *c, struct mmd_canvas_key *k,
+                         char (*text)[200])
+{
+    size_t n = 0;
+    for (size_t s = 0; s < c->n_series && n < MAX_SERIES; s++) {
+        snprintf(text[n], 200, "%s%s%s", c->s[s].label,
+                 c->s[s].note[0] ? "; " : "", c->s[s].note);
+        k[n] = (struct mmd_canvas_key){text[n], mmd_style_series(s), 1, 2.2, "●"};
+        n++;
+    }
+    return n;
+}
+
+static void panel(const struct chart *c, int p, double top, double bottom,
                   int last)
 {
-    double x0, x1, y0, y1;
+    const double W = mmd_canvas_w();
+    struct mmd_canvas_axes ax = {0, top, W - 28, 0, 0, 0, 0, 0, 0, 0.9};
 
-    range(c, p, &x0, &x1, &y0, &y1);
-    plvpor(0.11, 0.70, ybot, ytop);
-    plwind(x0, x1, y0, y1);
-    plsyax(5, 0); /* plain numbers down to 1e-4, no "x10^n" label */
-    plcol0(C_GRID);
-    plwidth(0.8);
-    plbox("g", 0, 0, "g", 0, 0);
-    plcol0(C_BLACK);
-    plwidth(1.0);
-    plschr(0, 0.85);
-    plbox("bcnst", 0, 0, "bcnstv", 0, 0);
-    plschr(0, 0.95);
-    if (last)
-        plmtex("b", 2.8, 0.5, 0.5, c->xlabel);
-    plmtex("l", 5.0, 0.5, 0.5, c->ylabel[p]);
-    if (p == 0) {
-        plschr(0, 1.0);
-        plmtex("t", 2.2, 0.5, 0.5, c->title);
-    }
+    range(c, p, &ax.x0, &ax.x1, &ax.y0, &ax.y1);
+    ax.py1 = bottom - (8 + 1.4 * mmd_canvas_char_px(0.9) + 6 +
+                       1.8 * mmd_canvas_char_px(0.99));
+    ax.px0 = 10 + mmd_canvas_left_room(&ax);
+    mmd_canvas_axes(&ax, last ? c->xlabel : "", c->ylabel[p]);
     for (size_t k = 0; k < c->n_series; k++) {
         const struct series *s = &c->s[k];
-        plcol0(C_SERIES + (int)(k % MAX_SERIES));
+        const double *y = s->y + (size_t)p * c->n_cases;
+        mmd_canvas_pen(mmd_style_series(k));
         plwidth(2.2);
-        plschr(0, 0.6);
-        mmd_page_polyline(s->n, s->x, s->y + (size_t)p * c->n_cases, "●");
-        if (isfinite(s->mark) && s->mark >= x0 && s->mark <= x1) {
-            double mx[2] = {s->mark, s->mark}, my[2] = {y0, y1};
+        mmd_page_polyline(s->n, s->x, y, NULL);
+        for (size_t i = 0; i < s->n; i++)
+            if (isfinite(s->x[i]) && isfinite(y[i]))
+                mmd_canvas_mark(s->x[i], y[i], "●", 0.6);
+        if (isfinite(s->mark) && s->mark >= ax.x0 && s->mark <= ax.x1) {
+            double mx[2] = {s->mark, s->mark}, my[2] = {ax.y0, ax.y1};
             plwidth(1.4);
             pllsty(2);
             plline(2, mx, my);
@@ -152,32 +151,28 @@ static void panel(const struct chart *c, int p, double ybot, double ytop,
         }
     }
     plwidth(1.0);
-    /* The legend: a column right of the first panel, two lines a line. */
-    if (p == 0)
-        for (size_t k = 0; k < c->n_series; k++) {
-            /* Line spacing as a fraction of the panel's height. */
-            double line = c->panels == 1 ? 0.032 : 0.085;
-            double fy = 1.0 - 2.6 * line * (double)k;
-            plcol0(C_SERIES + (int)(k % MAX_SERIES));
-            plschr(0, 0.65);
-            plmtex("rv", 1.0, fy, 0.0, c->s[k].label);
-            plmtex("rv", 1.0, fy - line, 0.0, c->s[k].note);
-        }
-    plschr(0, 1.0);
 }
 
+/* Title, the panels stacked, the legend in rows under them: the plot
+ * takes the page's width. */
 static void draw_chart(const void *ctx)
 {
     const struct chart *c = ctx;
+    const double W = mmd_canvas_w(), H = mmd_canvas_h();
+    struct mmd_canvas_key keys[MAX_SERIES];
+    char text[MAX_SERIES][200];
+    size_t nk = chart_keys(c, keys, text);
+    double y, ly;
 
-    pladv(0);
-    if (c->panels == 1) {
-        panel(c, 0, 0.12, 0.86, 1);
-        return;
+    mmd_canvas_role(MMD_STYLE_INK);
+    y = mmd_canvas_line(10, 0.5 * W, 0.5, 1.05, 10, W - 10, c->title) + 10;
+    ly = mmd_canvas_legend(nk, keys, 20, W - 20, H - 10, 0.72, 0) - 10;
+    for (int p = 0; p < c->panels; p++) {
+        double h = (ly - y) / c->panels;
+        panel(c, p, y + (double)p * h + (p ? 6 : 0), y + (double)(p + 1) * h,
+              p == c->panels - 1);
     }
-    panel(c, 0, 0.68, 0.92, 0);
-    panel(c, 1, 0.38, 0.63, 0);
-    panel(c, 2, 0.08, 0.33, 1);
+    mmd_canvas_legend(nk, keys, 20, W - 20, H - 10, 0.72, 1);
 }
 
 /* ---- tornado --------------------------------------------------------- */
@@ -192,54 +187,57 @@ struct tornado {
 static void draw_tornado(const void *ctx)
 {
     const struct tornado *t = ctx;
-    double lim = 0;
+    const double W = mmd_canvas_w(), H = mmd_canvas_h();
+    double lim = 0, widest = 0, y;
     char v[64];
 
-    for (size_t k = 0; k < t->n; k++)
+    for (size_t k = 0; k < t->n; k++) {
+        struct mmd_place_box b = mmd_canvas_text_box(0, 0, 1, 0, 0.8, t->name[k]);
+        widest = fmax(widest, b.x1 - b.x0);
         if (isfinite(t->e[k]))
             lim = fmax(lim, fabs(t->e[k]));
+    }
     if (!(lim > 0))
         lim = 1;
     lim *= 1.35; /* room for the value beside the longest bar */
-    pladv(0);
-    plvpor(0.28, 0.95, 0.12, 0.88);
-    plwind(-lim, lim, -0.5, (double)t->n - 0.5);
-    plcol0(C_GRID);
-    plwidth(0.8);
-    plbox("g", 0, 0, "", 0, 0);
-    plcol0(C_BLACK);
-    plwidth(1.0);
-    plschr(0, 0.85);
-    plbox("bcnst", 0, 0, "bc", 0, 0);
-    plschr(0, 0.95);
-    plmtex("b", 2.8, 0.5, 0.5,
-           "elasticity d ln(metric) / d ln(key) at the base point");
-    plschr(0, 1.1);
-    plmtex("t", 1.5, 0.5, 0.5, t->title);
+    mmd_canvas_role(MMD_STYLE_INK);
+    y = mmd_canvas_line(10, 0.5 * W, 0.5, 1.05, 10, W - 10, t->title) + 14;
+    struct mmd_canvas_axes ax = {20 + widest + 12, y, W - 28, 0, -lim, lim,
+                                 -0.5, (double)t->n - 0.5, 0, 0.85};
+    ax.py1 = H - 10 - (8 + 1.4 * mmd_canvas_char_px(0.85) + 6 +
+                       1.8 * mmd_canvas_char_px(0.94));
+    /* x ticks and labels by the canvas (its y labels would be numbers). */
+    {
+        struct mmd_canvas_axes xa = ax;
+        xa.no_y = 1;
+        mmd_canvas_axes(&xa, "elasticity d ln(metric) / d ln(key) at the base point", NULL);
+    }
     for (size_t k = 0; k < t->n; k++) {
-        double y = (double)(t->n - 1 - k), h = 0.32;
+        double yy = (double)(t->n - 1 - k), h = 0.32, px, py;
         double bx[4] = {0, t->e[k], t->e[k], 0};
-        double by[4] = {y - h, y - h, y + h, y + h};
-        plschr(0, 0.8);
-        plcol0(C_BLACK);
-        plmtex("lv", 0.8, (y + 0.5) / (double)t->n, 1.0, t->name[k]);
+        double by[4] = {yy - h, yy - h, yy + h, yy + h};
+        mmd_canvas_to_page(-lim, yy, &px, &py);
+        mmd_canvas_role(MMD_STYLE_INK);
+        mmd_canvas_text(ax.px0 - 8, py, 1, 0, 0.8, t->name[k]);
         if (!isfinite(t->e[k])) {
-            plcol0(C_NOTE);
-            plptex(0, y, 1, 0, 0.5, "no value");
+            mmd_canvas_to_page(0, yy, &px, &py);
+            mmd_canvas_role(MMD_STYLE_NOTE);
+            mmd_canvas_text(px, py, 0.5, 0, 0.8, "no value");
             continue;
         }
-        plcol0(t->e[k] >= 0 ? C_POS : C_NEG);
+        mmd_canvas_pen(mmd_style_series(t->e[k] >= 0 ? 0 : 1));
         plfill(4, bx, by);
         snprintf(v, sizeof v, "%+.3g", t->e[k]);
-        plcol0(C_BLACK);
-        plptex(t->e[k], y, 1, 0, t->e[k] >= 0 ? -0.05 : 1.05, v);
+        mmd_canvas_to_page(t->e[k], yy, &px, &py);
+        mmd_canvas_role(MMD_STYLE_INK);
+        mmd_canvas_text(px + (t->e[k] >= 0 ? 6 : -6), py, t->e[k] >= 0 ? 0 : 1,
+                        0, 0.8, v);
     }
     {
         double zx[2] = {0, 0}, zy[2] = {-0.5, (double)t->n - 0.5};
-        plcol0(C_AXIS);
+        mmd_canvas_role(MMD_STYLE_AXIS);
         plline(2, zx, zy);
     }
-    plschr(0, 1.0);
 }
 
 /* ---- the pictures ---------------------------------------------------- */
