@@ -12,6 +12,8 @@
 #   make fuzz-regress  replay tests/fuzz/regress/ and the seed corpora
 #   make fuzz-cov   line coverage of the seed corpora and the corpora the
 #                   fuzz runs grew (llvm-cov), per file
+#   make docs       docs/architecture.svg and every picture of docs/ from the
+#                   current code (tools/docs-pictures)
 #   make install    mmd, the shipped plugins and the plugin kit under PREFIX
 #                   (default /usr/local; DESTDIR= for staging); make uninstall
 #
@@ -106,13 +108,16 @@ clean:
 	rm -rf build build-san build-strict build-fuzz build-fuzz-cov
 
 # The layer order of host/ (host/LAYERS), checked by test_layers and drawn
-# into docs/architecture.svg by `make docs`.
+# into docs/architecture.svg by `make docs`, which also draws every picture
+# of docs/ from the current code (tools/docs-pictures; test_docs_pictures
+# fails when one is stale).
 $(BUILD)/tools/layers: tools/layers.c
 	@mkdir -p $(dir $@)
 	$(CC) -std=c11 $(CFLAGS) $(WARN) $< -o $@ $(LDFLAGS)
 
-docs: $(BUILD)/tools/layers
+docs: $(BUILD)/tools/layers all
 	$(BUILD)/tools/layers svg > docs/architecture.svg
+	tools/docs-pictures $(BUILD)
 
 # The installed layout.  mmd finds the shipped plugins in
 # <dir of mmd>/../lib/mmd/plugins (after MMD_PLUGIN_PATH) and the shipped

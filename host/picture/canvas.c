@@ -300,7 +300,8 @@ double mmd_canvas_left_room(const struct mmd_canvas_axes *a)
         b = mmd_canvas_text_box(0, 0, 1, 0, a->scale, t);
         widest = fmax(widest, b.x1 - b.x0);
     }
-    return 8 + widest + 8 + 1.6 * mmd_canvas_char_px(1.1 * a->scale);
+    return 8 + widest + 8 +
+           1.6 * mmd_canvas_char_px(a->title_scale > 0 ? a->title_scale : 1.1 * a->scale);
 }
 
 void mmd_canvas_area(const struct mmd_canvas_axes *a)
@@ -348,13 +349,14 @@ void mmd_canvas_axes(const struct mmd_canvas_axes *a, const char *xlabel,
         widest = fmax(widest, b.x1 - b.x0);
         mmd_canvas_text(a->px0 - 8, py, 1, 0, a->scale, t);
     }
-    double tht = mmd_canvas_char_px(1.1 * a->scale);
+    double ts = a->title_scale > 0 ? a->title_scale : 1.1 * a->scale;
+    double tht = mmd_canvas_char_px(ts);
     if (xlabel && *xlabel)
         mmd_canvas_text(0.5 * (a->px0 + a->px1), low + 6 + 0.8 * tht, 0.5, 0,
-                        1.1 * a->scale, xlabel);
+                        ts, xlabel);
     if (ylabel && *ylabel) {
         /* Shrunk to the frame's height if need be. */
-        double s = 1.1 * a->scale;
+        double s = ts;
         for (; s > 0.3; s *= 0.93) {
             b = mmd_canvas_text_box(0, 0.5 * (a->py0 + a->py1), 0.5, 1, s, ylabel);
             if (b.y1 - b.y0 <= a->py1 - a->py0)
@@ -419,6 +421,8 @@ double mmd_canvas_legend(size_t n, const struct mmd_canvas_key *k,
             plschr(0, 1.0);
             mmd_place_add(&b);
         }
+        if (k[i].arrow)
+            mmd_canvas_arrowhead(x + SAMPLE, y, 1, 0, 10);
         mmd_canvas_role(MMD_STYLE_INK);
         restore(&sv);
         mmd_canvas_text(x + SAMPLE + gap, y, 0, 0, scale, k[i].text);

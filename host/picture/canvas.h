@@ -75,7 +75,8 @@ void mmd_canvas_arrowhead(double px, double py, double dx, double dy,
 /* Axes on the plot area (page pixels px0 < px1, py0 < py1) for the world
  * range x0..x1, y0..y1: light grid, the zero axes when zero != 0, a box
  * with ticks on round steps, tick labels and the axis titles (xlabel
- * under, ylabel left, reading upwards; NULL for none).  Leaves PLplot's
+ * under, ylabel left, reading upwards and shrunk to the frame's height if
+ * need be; NULL for none).  Leaves PLplot's
  * viewport and window on the plot area. */
 struct mmd_canvas_axes {
     double px0, py0, px1, py1;
@@ -83,6 +84,7 @@ struct mmd_canvas_axes {
     int zero;
     double scale; /* of the tick labels; the titles are 1.1 times */
     int no_y;     /* no y ticks, labels or grid (a bar chart's) */
+    double title_scale; /* of the axis titles; 0: 1.1 times scale */
 };
 void mmd_canvas_axes(const struct mmd_canvas_axes *a, const char *xlabel,
                      const char *ylabel);
@@ -96,13 +98,14 @@ void mmd_canvas_area(const struct mmd_canvas_axes *a);
 double mmd_canvas_left_room(const struct mmd_canvas_axes *a);
 
 /* A legend entry: a line sample (width 0: none) in colour c and style
- * lsty, an optional glyph (a marker) on it, then the text. */
+ * lsty, an optional glyph (a marker) or arrowhead on it, then the text. */
 struct mmd_canvas_key {
     const char *text;
     struct mmd_style_rgb c;
     int lsty;
     double width;
     const char *glyph;
+    int arrow; /* an arrowhead at the sample's right end */
 };
 
 /* The legend in rows between x_lo and x_hi, its last row's bottom at

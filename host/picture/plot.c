@@ -533,7 +533,7 @@ static void render_single(const void *ctx)
         {MMD_WORD_TRIM, mmd_style_colour(MMD_STYLE_TRIM), 1, 3.5, ""},
         {MMD_WORD_FRONT, mmd_style_colour(MMD_STYLE_FRONT), LSTY_FRONT, 1.5, "▲"},
         {MMD_WORD_REAR, mmd_style_colour(MMD_STYLE_REAR), LSTY_REAR, 1.5, "■"},
-        {"› boundary runs on beyond the frame", mmd_style_colour(MMD_STYLE_INK), 1, 0, ""}};
+        {"boundary runs on beyond the frame", mmd_style_colour(MMD_STYLE_INK), 1, 1.0, "", 1}};
     layout(&v, title, note, fails, leaves_view(s->a, &v) ? 6 : 5, keys, &ax);
     draw_grid(d, &s->ld, &s->lb, &st, &s->sc, &v);
     draw_bounds(s->a, keys[3].c, keys[4].c, &v, &s->sc);
@@ -672,8 +672,8 @@ static void render_multi(const void *ctx)
     for (size_t k = 0; k < m->n; k++)
         leaves |= leaves_view(m->a[k], v);
     if (leaves)
-        keys[nk++] = (struct mmd_canvas_key){"› boundary runs on beyond the frame",
-                                             ink, 0, 0, ""};
+        keys[nk++] = (struct mmd_canvas_key){"boundary runs on beyond the frame",
+                                             ink, 1, 1.0, "", 1};
     layout(v, title, note, fails, nk, keys, &ax);
     for (size_t k = 0; k < m->n; k++) {
         struct mmd_style_rgb strong = mmd_style_series(k);

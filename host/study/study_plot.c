@@ -126,7 +126,8 @@ static void panel(const struct chart *c, int p, double top, double bottom,
                   int last)
 {
     const double W = mmd_canvas_w();
-    struct mmd_canvas_axes ax = {0, top, W - 28, 0, 0, 0, 0, 0, 0, 0.9};
+    struct mmd_canvas_axes ax = {0, top, W - 28, 0, 0, 0, 0, 0, 0, 0.9, 0,
+                                 c->panels > 1 ? 0.72 : 0};
 
     range(c, p, &ax.x0, &ax.x1, &ax.y0, &ax.y1);
     ax.py1 = bottom - (8 + 1.4 * mmd_canvas_char_px(0.9) + 6 +
@@ -141,7 +142,7 @@ static void panel(const struct chart *c, int p, double top, double bottom,
         mmd_page_polyline(s->n, s->x, y, NULL);
         for (size_t i = 0; i < s->n; i++)
             if (isfinite(s->x[i]) && isfinite(y[i]))
-                mmd_canvas_mark(s->x[i], y[i], "●", 0.6);
+                mmd_canvas_mark(s->x[i], y[i], "●", 0.45);
         if (isfinite(s->mark) && s->mark >= ax.x0 && s->mark <= ax.x1) {
             double mx[2] = {s->mark, s->mark}, my[2] = {ax.y0, ax.y1};
             plwidth(1.4);
