@@ -24,7 +24,7 @@
 static void usage(FILE *out)
 {
     fprintf(out,
-            "usage: mmd plot DIR [-o OUTSTEM] [--refit]\n\n"
+            "usage: mmd plot DIR [-o OUTSTEM] [--refit] [--handwheel-labels]\n\n"
             "Redraw the MMD in DIR (DIR/mmd.csv, DIR/run.json and DIR/metrics.json,\n"
             "as written by mmd diagram): DIR/mmd.svg and DIR/mmd.png, with the\n"
             "boundaries and metrics of DIR/metrics.json, which is kept as it is.\n"
@@ -32,7 +32,9 @@ static void usage(FILE *out)
             "  -o OUTSTEM   write OUTSTEM.svg, OUTSTEM.png and OUTSTEM-metrics.json\n"
             "               (metrics.json's values) instead (folders are created)\n"
             "  --refit      add the grid's own values to metrics.json as grid_fit,\n"
-            "               beside the model's (never instead of them)\n");
+            "               beside the model's (never instead of them)\n"
+            "  --handwheel-labels  label the delta-lines by steering-wheel angle\n"
+            "               (road-wheel steer times the steering ratio)\n");
 }
 
 /* Create the folder part of a path, if it has one. */
@@ -88,6 +90,7 @@ int cmd_plot(int argc, char **argv)
     struct mmd_outdir od = {.lock_fd = -1};
     cJSON *json = NULL;
     int rc = MMD_EXIT_IO, busy, refit = 0;
+    struct mmd_plot_opts po = {0};
 
     for (int k = 1; k < argc; k++) {
         if (strcmp(argv[k], "-h") == 0 || strcmp(argv[k], "--help") == 0) {
@@ -97,9 +100,11 @@ int cmd_plot(int argc, char **argv)
             stem = argv[++k];
         } else if (strcmp(argv[k], "--refit") == 0) {
             refit = 1;
+        } else if (strcmp(argv[k], "--handwheel-labels") == 0) {
+            po.handwheel_labels = 1;
         } else if (argv[k][0] == '-') {
             static const char *const known[] = {"-o", "--refit", "--help",
-                                                "-h"};
+                                                "-h", "--handwheel-labels"};
             mmd_args_unknown("plot", argv[k], known,
                              sizeof known / sizeof known[0]);
             return MMD_EXIT_USAGE;
@@ -148,7 +153,7 @@ int cmd_plot(int argc, char **argv)
     if (parent &&
         write_metrics(&d, &a, json, !stem, refit, json_path, err,
                       sizeof err) == 0 &&
-        mmd_plot_diagram(&d, &a, pic, err, sizeof err) == 0 &&
+        mmd_plot_diagram_opts(&d, &a, &po, pic, err, sizeof err) == 0 &&
         (stem || mmd_outdir_commit(&od, err, sizeof err) == 0)) {
         const char *what = !had ? "the grid's metrics (the folder had no "
                                   "metrics.json)"

@@ -244,7 +244,7 @@ static struct mmd_place_box area_box(const struct mmd_canvas_axes *ax)
  * diagram, the first spot whose box is free (place.h); a label with no
  * free spot is left out. */
 static void label_lines(const struct mmd_diagram *d, const struct lines *l,
-                        int delta_line, const struct view *v,
+                        int delta_line, int handwheel, const struct view *v,
                         const struct mmd_canvas_axes *ax, struct end *e)
 {
     static const double dist[] = {7, 14, 24, 36, 50};
@@ -265,8 +265,11 @@ static void label_lines(const struct mmd_diagram *d, const struct lines *l,
                 sep[s] = fmin(sep[s],
                               hypot((e[2 * k + (size_t)s].x - e[2 * o + (size_t)s].x) / w,
                                     (e[2 * k + (size_t)s].y - e[2 * o + (size_t)s].y) / h));
-        fmt_deg(num, sizeof num, (delta_line ? d->steer[k] : d->beta[k]) * MMD_DEG_PER_RAD);
-        snprintf(txt, sizeof txt, "%s%s°", delta_line ? "δ " : "β ", num);
+        double ratio = delta_line && handwheel ? d->k.steering_ratio : 1.0;
+        fmt_deg(num, sizeof num,
+                (delta_line ? d->steer[k] : d->beta[k]) * ratio * MMD_DEG_PER_RAD);
+        snprintf(txt, sizeof txt, "%s%s°",
+                 !delta_line ? "β " : handwheel ? "SW " : "δ ", num);
         int first = sep[1] >= sep[0];
         for (int pass = 0; pass < 2 && !done; pass++) {
             const struct end *t = &e[2 * k + (size_t)(pass ? !first : first)];
@@ -287,6 +290,7 @@ struct style {
     struct mmd_style_rgb delta, beta;
     double width;
     int labels;
+    int handwheel; /* delta-line labels in steering-wheel degrees */
 };
 
 static void draw_grid(const struct mmd_diagram *d, const struct lines *ld,
@@ -316,9 +320,9 @@ static void draw_labels(const struct mmd_diagram *d, const struct lines *ld,
                         const struct mmd_canvas_axes *ax)
 {
     mmd_canvas_pen(st->delta);
-    label_lines(d, ld, 1, v, ax, sc->ends);
+    label_lines(d, ld, 1, st->handwheel, v, ax, sc->ends);
     mmd_canvas_pen(st->beta);
-    label_lines(d, lb, 0, v, ax, sc->ends);
+    label_lines(d, lb, 0, 0, v, ax, sc->ends);
 }
 
 /* The trim line lies on CN = 0; drawn through the curve's points, broken
@@ -498,6 +502,7 @@ void mmd_plot_warm_up(void)
 struct single {
     const struct mmd_diagram *d;
     const struct mmd_analysis *a;
+    int handwheel;
     struct lines ld, lb;
     struct scratch sc;
 };
@@ -510,7 +515,7 @@ static void render_single(const void *ctx)
     struct mmd_canvas_axes ax;
     char title[512], note[512], dl[32], bl[32], ds[24], bs[24], fails[128] = "";
     struct style st = {mmd_style_colour(MMD_STYLE_DELTA),
-                       mmd_style_colour(MMD_STYLE_BETA), 1.0, 1};
+                       mmd_style_colour(MMD_STYLE_BETA), 1.0, 1, s->handwheel};
     size_t nf = s->a->n_points - s->a->n_converged;
 
     full_view(&d, 1, &v);
@@ -524,8 +529,9 @@ static void render_single(const void *ctx)
         snprintf(fails, sizeof fails, "%zu of %zu points did not converge "
                  "and are left out", nf, d->n_steer * d->n_beta);
     snprintf(note, sizeof note, "δ-lines: constant road-wheel steer (steering "
-             "ratio %.3g) %s; β-lines: constant sideslip %s", d->k.steering_ratio,
+             "ratio %.3g) %s%s; β-lines: constant sideslip %s", d->k.steering_ratio,
              s->ld.draw_step > 0 ? dl : "(a selection)",
+             s->handwheel ? ", labelled SW: steering-wheel angle" : "",
              s->lb.draw_step > 0 ? bl : "(a selection)");
     struct mmd_canvas_key keys[6] = {
         {MMD_WORD_DELTA_LINES, st.delta, 1, 1.2, ""},
@@ -577,7 +583,15 @@ static size_t longest(const struct mmd_diagram *const *d,
 int mmd_plot_diagram(const struct mmd_diagram *d, const struct mmd_analysis *a,
                      const char *stem, char *err, size_t errlen)
 {
-    struct single s = {.d = d, .a = a};
+    return mmd_plot_diagram_opts(d, a, NULL, stem, err, errlen);
+}
+
+int mmd_plot_diagram_opts(const struct mmd_diagram *d,
+                          const struct mmd_analysis *a,
+                          const struct mmd_plot_opts *o, const char *stem,
+                          char *err, size_t errlen)
+{
+    struct single s = {.d = d, .a = a, .handwheel = o && o->handwheel_labels};
     int rc = -1;
 
     if (pick_lines(&s.ld, d->steer, d->n_steer, MAX_DRAWN) < 0 ||

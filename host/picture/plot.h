@@ -1,5 +1,5 @@
 /*
- * plot.h -- pictures of MMDs (PLplot, cairo driver): one diagram with its
+ * plot.h -- pictures of MMDs (PLplot, cairo driver, through canvas.h): one diagram with its
  * trim line and saturation boundaries, and several diagrams compared.
  *
  * Each picture is written as STEM.svg and STEM.png, each atomically (drawn
@@ -26,6 +26,17 @@ void mmd_plot_warm_up(void);
  * note.  Returns 0, or -1 with a message. */
 int mmd_plot_diagram(const struct mmd_diagram *d, const struct mmd_analysis *a,
                      const char *stem, char *err, size_t errlen);
+
+/* How an MMD is drawn beyond the defaults. */
+struct mmd_plot_opts {
+    int handwheel_labels; /* delta-lines labelled by steering-wheel angle */
+};
+
+/* mmd_plot_diagram() with o (NULL: the defaults). */
+int mmd_plot_diagram_opts(const struct mmd_diagram *d,
+                          const struct mmd_analysis *a,
+                          const struct mmd_plot_opts *o, const char *stem,
+                          char *err, size_t errlen);
 
 /* n >= 1 diagrams on one plot in distinct colours with a legend of
  * labels[] (STEM), and a zoom on the maximum-AY region (ZOOM_STEM).

@@ -122,17 +122,28 @@ static size_t chart_keys(const struct chart *c, struct mmd_canvas_key *k,
     return n;
 }
 
-static void panel(const struct chart *c, int p, double top, double bottom,
-                  int last)
+/* The axes of panel p between top and bottom (page pixels), its left
+ * edge at px0 (0: as its own tick labels need). */
+static struct mmd_canvas_axes panel_axes(const struct chart *c, int p,
+                                         double top, double bottom, double px0)
 {
     const double W = mmd_canvas_w();
-    struct mmd_canvas_axes ax = {0, top, W - 28, 0, 0, 0, 0, 0, 0, 0.9, 0,
-                                 c->panels > 1 ? 0.72 : 0};
+    int many = c->panels > 1;
+    struct mmd_canvas_axes ax = {0, top, W - 28, 0, 0, 0, 0, 0, 0,
+                                 many ? 0.8 : 0.9, 0, many ? 0.8 : 0};
 
     range(c, p, &ax.x0, &ax.x1, &ax.y0, &ax.y1);
-    ax.py1 = bottom - (8 + 1.4 * mmd_canvas_char_px(0.9) + 6 +
-                       1.8 * mmd_canvas_char_px(0.99));
-    ax.px0 = 10 + mmd_canvas_left_room(&ax);
+    ax.py1 = bottom - (8 + 1.4 * mmd_canvas_char_px(ax.scale) + 6 +
+                       1.8 * mmd_canvas_char_px(1.1 * ax.scale));
+    ax.px0 = px0 > 0 ? px0 : 10 + mmd_canvas_left_room(&ax);
+    return ax;
+}
+
+static void panel(const struct chart *c, int p, const struct mmd_canvas_axes *a,
+                  int last)
+{
+    struct mmd_canvas_axes ax = *a;
+
     mmd_canvas_axes(&ax, last ? c->xlabel : "", c->ylabel[p]);
     for (size_t k = 0; k < c->n_series; k++) {
         const struct series *s = &c->s[k];
@@ -154,24 +165,30 @@ static void panel(const struct chart *c, int p, double top, double bottom,
     plwidth(1.0);
 }
 
-/* Title, the panels stacked, the legend in rows under them: the plot
- * takes the page's width. */
+/* Title, the panels stacked (their frames starting at one x), the legend
+ * in rows under them: the plot takes the page's width. */
 static void draw_chart(const void *ctx)
 {
     const struct chart *c = ctx;
     const double W = mmd_canvas_w(), H = mmd_canvas_h();
     struct mmd_canvas_key keys[MAX_SERIES];
+    struct mmd_canvas_axes ax[3];
     char text[MAX_SERIES][200];
     size_t nk = chart_keys(c, keys, text);
-    double y, ly;
+    double y, ly, px0 = 0;
 
     mmd_canvas_role(MMD_STYLE_INK);
     y = mmd_canvas_line(10, 0.5 * W, 0.5, 1.05, 10, W - 10, c->title) + 10;
     ly = mmd_canvas_legend(nk, keys, 20, W - 20, H - 10, 0.72, 0) - 10;
+    double h = (ly - y) / c->panels;
     for (int p = 0; p < c->panels; p++) {
-        double h = (ly - y) / c->panels;
-        panel(c, p, y + (double)p * h + (p ? 6 : 0), y + (double)(p + 1) * h,
-              p == c->panels - 1);
+        ax[p] = panel_axes(c, p, y + (double)p * h + (p ? 6 : 0),
+                           y + (double)(p + 1) * h, 0);
+        px0 = fmax(px0, ax[p].px0);
+    }
+    for (int p = 0; p < c->panels; p++) {
+        ax[p].px0 = px0;
+        panel(c, p, &ax[p], p == c->panels - 1);
     }
     mmd_canvas_legend(nk, keys, 20, W - 20, H - 10, 0.72, 1);
 }
