@@ -118,9 +118,10 @@ static int write_png(const struct mmd_cairo *cx, FILE *fp, cairo_surface_t *rec,
                  PNG_INTERLACE_NONE, PNG_COMPRESSION_TYPE_DEFAULT,
                  PNG_FILTER_TYPE_DEFAULT);
     if (boxes) {
+        static char key[] = "mmd-boxes";
         png_text t = {0};
         t.compression = PNG_TEXT_COMPRESSION_zTXt;
-        t.key = (png_charp) "mmd-boxes";
+        t.key = key;
         t.text = boxes;
         t.text_length = strlen(boxes);
         png_set_text(png, info, &t, 1);
