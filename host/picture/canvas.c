@@ -16,6 +16,8 @@
 #define FONT_PER_CHAR 1.34
 /* Room kept around every text box, pixels. */
 #define PAD 1.5
+/* And between a placed label and the texts beside it. */
+#define TRY_GAP 5.0
 /* cmap0 entries: 0 the page, 1 ink, 15 the pen of mmd_canvas_pen. */
 #define PEN 15
 
@@ -154,8 +156,12 @@ int mmd_canvas_text_try(double x, double y, double just, double scale,
                         const char *s, const struct mmd_place_box *within)
 {
     struct mmd_place_box b = mmd_canvas_text_box(x, y, just, 0, scale, s);
+    /* A label placed among others keeps a gap, so that two never read
+     * as one. */
+    struct mmd_place_box room = {b.x0 - TRY_GAP, b.y0, b.x1 + TRY_GAP, b.y1,
+                                 MMD_PLACE_TEXT};
 
-    if (!mmd_place_free(&b, within))
+    if (!mmd_place_free(&b, within) || !mmd_place_free(&room, NULL))
         return 0;
     mmd_canvas_text(x, y, just, 0, scale, s);
     return 1;

@@ -50,7 +50,8 @@ void mmd_canvas_text(double x, double y, double just, int vertical,
                      double scale, const char *s);
 
 /* Draw s at ref (x, y) only if its box is free inside `within` (the page
- * when NULL): returns 1 if drawn, else 0 (nothing drawn). */
+ * when NULL) and 5 px clear of other texts left and right: returns 1 if
+ * drawn, else 0 (nothing drawn). */
 int mmd_canvas_text_try(double x, double y, double just, double scale,
                         const char *s, const struct mmd_place_box *within);
 
