@@ -432,6 +432,15 @@ static void draw_bounds(const struct mmd_analysis *a, struct mmd_style_rgb front
     plwidth(1.0);
 }
 
+/* Whether any line reached a side of this boundary. */
+static int any_reached(const struct mmd_bound_line *l, size_t n)
+{
+    for (size_t k = 0; k < n; k++)
+        if (l[k].side[0].reached || l[k].side[1].reached)
+            return 1;
+    return 0;
+}
+
 /* Whether a boundary runs on beyond the view (an arrowhead is drawn). */
 static int leaves_view(const struct mmd_analysis *a, const struct view *v)
 {
@@ -533,17 +542,28 @@ static void render_single(const void *ctx)
              s->ld.draw_step > 0 ? dl : "(a selection)",
              s->handwheel ? ", labelled SW: steering-wheel angle" : "",
              s->lb.draw_step > 0 ? bl : "(a selection)");
-    struct mmd_canvas_key keys[6] = {
-        {MMD_WORD_DELTA_LINES, st.delta, 1, 1.2, ""},
-        {MMD_WORD_BETA_LINES, st.beta, 1, 0.7, ""},
-        {MMD_WORD_TRIM, mmd_style_colour(MMD_STYLE_TRIM), 1, 3.5, ""},
-        {MMD_WORD_FRONT, mmd_style_colour(MMD_STYLE_FRONT), LSTY_FRONT, 1.5, "▲"},
-        {MMD_WORD_REAR, mmd_style_colour(MMD_STYLE_REAR), LSTY_REAR, 1.5, "■"},
-        {"boundary runs on beyond the frame", mmd_style_colour(MMD_STYLE_INK), 1, 1.0, "", 1}};
-    layout(&v, title, note, fails, leaves_view(s->a, &v) ? 6 : 5, keys, &ax);
+    /* The legend names what the picture shows, and only that. */
+    struct mmd_canvas_key keys[6];
+    size_t nk = 0;
+    keys[nk++] = (struct mmd_canvas_key){MMD_WORD_DELTA_LINES, st.delta, 1, 1.2, ""};
+    keys[nk++] = (struct mmd_canvas_key){MMD_WORD_BETA_LINES, st.beta, 1, 0.7, ""};
+    if (s->a->n_curve > 1)
+        keys[nk++] = (struct mmd_canvas_key){MMD_WORD_TRIM,
+                                             mmd_style_colour(MMD_STYLE_TRIM), 1, 3.5, ""};
+    if (any_reached(s->a->front, s->a->n_front))
+        keys[nk++] = (struct mmd_canvas_key){MMD_WORD_FRONT, mmd_style_colour(MMD_STYLE_FRONT),
+                                             LSTY_FRONT, 1.5, "▲"};
+    if (any_reached(s->a->rear, s->a->n_rear))
+        keys[nk++] = (struct mmd_canvas_key){MMD_WORD_REAR, mmd_style_colour(MMD_STYLE_REAR),
+                                             LSTY_REAR, 1.5, "■"};
+    if (leaves_view(s->a, &v))
+        keys[nk++] = (struct mmd_canvas_key){"boundary runs on beyond the frame",
+                                             mmd_style_colour(MMD_STYLE_INK), 1, 1.0, "", 1};
+    layout(&v, title, note, fails, nk, keys, &ax);
     draw_grid(d, &s->ld, &s->lb, &st, &s->sc, &v);
-    draw_bounds(s->a, keys[3].c, keys[4].c, &v, &s->sc);
-    draw_trim(s->a, keys[2].c, 3.5, 0, s->sc.x, s->sc.y);
+    draw_bounds(s->a, mmd_style_colour(MMD_STYLE_FRONT),
+                mmd_style_colour(MMD_STYLE_REAR), &v, &s->sc);
+    draw_trim(s->a, mmd_style_colour(MMD_STYLE_TRIM), 3.5, 0, s->sc.x, s->sc.y);
     draw_labels(d, &s->ld, &s->lb, &st, &s->sc, &v, &ax);
 }
 
