@@ -12,10 +12,12 @@
  */
 #include <cjson/cJSON.h>
 #include <criterion/criterion.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -862,4 +864,148 @@ Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
                                           "vehicle.yaw_inertia"));
     mmd_study_free(&s);
     mmd_study_free(&back);
+}
+
+/* `cmd` (argv) run as a child; its peak resident set, kB (wait4's
+ * ru_maxrss: this child's alone). */
+static long child_peak_kb(char *const argv[])
+{
+    struct rusage ru;
+    int status;
+    pid_t pid = fork();
+
+    cr_assert_geq(pid, 0);
+    if (pid == 0) {
+        int null = open("/dev/null", O_WRONLY);
+        dup2(null, 1);
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    cr_assert_eq(wait4(pid, &status, 0, &ru), pid);
+    cr_assert(WIFEXITED(status) && WEXITSTATUS(status) == 0, "%s %s %s: %d",
+              argv[0], argv[1], argv[2], status);
+    return ru.ru_maxrss;
+}
+
+/* Plans (mmd sweep --sbatch: the cases made, duplicates found, the plan
+ * written, nothing run) and reads back (collect --if-complete: the plan
+ * read, every case looked for) N = 10^4 and 10^5 cases, each in a process
+ * of its own, and bounds what the 90,000 more cases cost at the peak:
+ * planning at most 100 bytes a case (a case is 56 bytes and its slot in
+ * the table by id 4 to 16; the settings of each case, packed, took 183),
+ * reading at most the plan's text (held while it is read) plus 100 bytes
+ * a case. */
+Test(study, memory_per_case_is_bounded, .init = make_dir, .fini = remove_dir,
+     .timeout = 60)
+{
+    long plan_kb[2], read_kb[2], text[2];
+    const char *speeds[2] = {"1:10:1", "1:100:1"};
+    double n[2] = {1e4, 1e5};
+
+    write_scenario(GOOD);
+    for (int k = 0; k < 2; k++) {
+        char ini[256], out[256], name[32], text_ini[512], plan[300];
+        struct stat sb;
+        snprintf(name, sizeof name, "big%d.ini", k);
+        snprintf(text_ini, sizeof text_ini,
+                 "[sweep]\nscenario = scen.ini\n"
+                 "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
+                 "zip = vehicle.mass vehicle.yaw_inertia\n"
+                 "speed_kph = %s\nvehicle.mass = 1000:1999:1\n"
+                 "vehicle.yaw_inertia = 2000:2999:1\n", speeds[k]);
+        write_file(name, text_ini);
+        path_in(ini, sizeof ini, name);
+        snprintf(out, sizeof out, "%s/out%d", dir, k);
+        {
+            char *argv[] = {MMD, "sweep", ini, "-o", out, "--sbatch", "-q",
+                            NULL};
+            plan_kb[k] = child_peak_kb(argv);
+        }
+        {
+            char *argv[] = {MMD, "sweep", "collect", out, "--if-complete",
+                            "-q", NULL};
+            read_kb[k] = child_peak_kb(argv);
+        }
+        snprintf(plan, sizeof plan, "%s/study-plan.json", out);
+        cr_assert_eq(stat(plan, &sb), 0);
+        text[k] = (long)sb.st_size;
+    }
+    {
+        double plan_b = (plan_kb[1] - plan_kb[0]) * 1024.0 / (n[1] - n[0]);
+        double read_b = ((read_kb[1] - read_kb[0]) * 1024.0 -
+                         (double)(text[1] - text[0])) / (n[1] - n[0]);
+        /* under make san the allocator pads each block and keeps freed
+         * ones in quarantine: there a bound against runaway growth only */
+        double bound = strstr(BUILD_DIR, "san") ? 1000 : 100;
+        cr_expect_lt(plan_b, bound, "planning: %.0f bytes a case (%ld kB at "
+                     "10^4 cases, %ld kB at 10^5)", plan_b, plan_kb[0],
+                     plan_kb[1]);
+        cr_expect_lt(read_b, bound, "reading the plan: %.0f bytes a case "
+                     "beyond its text (%ld kB, %ld kB; text %ld, %ld bytes)",
+                     read_b, read_kb[0], read_kb[1], text[0], text[1]);
+    }
+}
+
+/* A case's id is mmd_study_id() of its whole settings list (vehicle file
+ * < scenario < study overrides < the case's own values), however the
+ * planner reaches it: here a varied grid.steer replacing the scenario's
+ * grid.handwheel, a label key varied (not in the id), a model varied and
+ * sensitivity cases, each checked against the list built in the test
+ * from the files with the settings module. */
+Test(study, ids_are_those_of_the_whole_settings, .init = make_dir,
+     .fini = remove_dir)
+{
+    char path[256], scen[256], veh[256], err[4400];
+    struct mmd_study s;
+    int code;
+
+    write_file("veh.ini", "[vehicle]\nmass = 1500\nyaw_inertia = 2500.0\n");
+    {
+        char cwd[1024], text[2048];
+        cr_assert_not_null(getcwd(cwd, sizeof cwd));
+        snprintf(text, sizeof text,
+                 "[scenario]\nmodel = %s/%s\nvehicle = veh.ini\n"
+                 "speed_kph = 70\n[grid]\nhandwheel = -32:32:16\n"
+                 "beta = -2:2:1\n", cwd, GOOD);
+        write_file("scen.ini", text);
+    }
+    write_file("ids.ini", "[sweep]\nscenario = scen.ini\n"
+                          "vary = grid.steer scenario.description speed_kph\n"
+                          "grid.steer = 1 2.0\n"
+                          "scenario.description = a b\n"
+                          "speed_kph = 50 60\n"
+                          "sensitivity = vehicle.mass speed_kph\n"
+                          "[vehicle]\nmass = 1600\n");
+    path_in(path, sizeof path, "ids.ini");
+    path_in(scen, sizeof scen, "scen.ini");
+    path_in(veh, sizeof veh, "veh.ini");
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0, "%s",
+                 err);
+    /* 2 x 2 x 2 combinations; the descriptions label, so 4 cases; the
+     * sensitivities' base case (no handwheel replaced) and 2 x 2 more */
+    cr_expect_eq(s.n_cases, 4 + 1 + 4);
+    for (size_t i = 0; i < s.n_cases; i++) {
+        struct mmd_settings full = {0};
+        char id[17];
+        cr_assert_eq(mmd_settings_read_ini(&full, veh, err, sizeof err), 0);
+        {
+            struct mmd_settings sc = {0};
+            cr_assert_eq(mmd_settings_read_ini(&sc, scen, err, sizeof err), 0);
+            for (size_t k = 0; k < sc.n; k++)
+                mmd_settings_put(&full, sc.v[k].key, sc.v[k].value, "", 0);
+            mmd_settings_free(&sc);
+        }
+        mmd_settings_put(&full, "vehicle.mass", "1600", "", 0);
+        for (size_t k = 0; k < s.cases[i].n; k++) {
+            const char *key, *val;
+            mmd_study_case_own(&s.cases[i], k, &key, &val);
+            if (strcmp(key, "grid.steer") == 0)
+                mmd_settings_remove(&full, "grid.handwheel");
+            cr_assert_eq(mmd_settings_put(&full, key, val, "", 0), 0);
+        }
+        mmd_study_id(&full, id);
+        cr_expect_str_eq(s.cases[i].id, id, "case %zu", i);
+        mmd_settings_free(&full);
+    }
+    mmd_study_free(&s);
 }

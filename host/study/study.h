@@ -71,17 +71,30 @@ struct mmd_study_sens {
 };
 
 struct mmd_study;
+struct mmd_study_product;
 
 /* A case holds its own values only (the base under every case is the
- * study's), packed in one allocation: kv[2k] is the k-th key, kv[2k + 1]
- * its value, the strings following the pointers.  A case of three varied
- * keys takes about 250 bytes, not a settings list's 2.2 kB a key. */
+ * study's).  A case of the product (one combination of the varied keys'
+ * values) holds none: its values are the varied keys' at its index into
+ * the product, read through `product`, so a study of N product cases
+ * holds N of these (56 bytes each), not N lists of settings.  Any other
+ * case (a sensitivity case, or a case of a plan read back that is not a
+ * combination of its columns) packs its own values in one allocation:
+ * kv[2k] is the k-th key, kv[2k + 1] its value, the strings following the
+ * pointers.  Read a case's values with mmd_study_case_own() and
+ * mmd_study_case_value(), never through kv. */
 struct mmd_study_case {
     char id[17];
     int in_table;            /* a row of study.csv (a product case)      */
     size_t n;                /* its own values                           */
-    const char **kv;         /* key, value, key, value, ...              */
+    const char **kv;         /* key, value, ... (NULL: a product case)   */
+    const struct mmd_study_product *product; /* a product case's values  */
+    size_t index;            /* ... at this index into the product       */
 };
+
+/* Case c's k-th own value (k < c->n): its key and value. */
+void mmd_study_case_own(const struct mmd_study_case *c, size_t k,
+                        const char **key, const char **value);
 
 /* Set case c's own values to those of `own` (what was there is freed).
  * Returns 0, or -1 out of memory (c unchanged). */
@@ -113,7 +126,8 @@ struct mmd_study {
     size_t n_cases;
     struct mmd_study_case *cases;
     int cases_from_plan;     /* read back from study-plan.json            */
-    size_t *by_id;           /* while planning: case indices + 1 by id    */
+    struct mmd_study_product *product; /* the varied keys' values by index */
+    unsigned *by_id;         /* case indices + 1 by id (duplicates)       */
     size_t by_id_cap;        /* slots (a power of two), 0 for none        */
 };
 

@@ -167,8 +167,11 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
     }
     cJSON_AddStringToObject(root, "id", c->id);
     o = cJSON_AddObjectToObject(root, "settings");
-    for (size_t k = 0; o && k < c->n; k++)
-        cJSON_AddStringToObject(o, c->kv[2 * k], c->kv[2 * k + 1]);
+    for (size_t k = 0; o && k < c->n; k++) {
+        const char *key, *val;
+        mmd_study_case_own(c, k, &key, &val);
+        cJSON_AddStringToObject(o, key, val);
+    }
     cJSON_AddStringToObject(root, "status", r->status);
     cJSON_AddStringToObject(root, "message", r->message);
     cJSON_AddNumberToObject(root, "exit_code", r->exit_code);

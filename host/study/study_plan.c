@@ -31,6 +31,7 @@ void mmd_study_free(struct mmd_study *s)
         mmd_study_case_free(&s->cases[i]);
     free(s->cases);
     free(s->by_id);
+    free(s->product);
     mmd_settings_free(&s->over);
     memset(s, 0, sizeof *s);
 }
@@ -81,6 +82,7 @@ int mmd_study_case_set(struct mmd_study_case *c, const struct mmd_settings *own)
     free((void *)c->kv);
     c->kv = kv;
     c->n = own->n;
+    c->product = NULL;
     return 0;
 }
 
@@ -88,15 +90,40 @@ void mmd_study_case_free(struct mmd_study_case *c)
 {
     free((void *)c->kv);
     c->kv = NULL;
+    c->product = NULL;
     c->n = 0;
+}
+
+const char *mmd_study_product_value(const struct mmd_study_product *p,
+                                    size_t k, size_t index)
+{
+    size_t d = p->dim[k];
+
+    return p->values[k][index / p->stride[d] % p->count[d]];
+}
+
+void mmd_study_case_own(const struct mmd_study_case *c, size_t k,
+                        const char **key, const char **value)
+{
+    if (c->product) {
+        *key = c->product->key[k];
+        *value = mmd_study_product_value(c->product, k, c->index);
+    } else {
+        *key = c->kv[2 * k];
+        *value = c->kv[2 * k + 1];
+    }
 }
 
 const char *mmd_study_case_value(const struct mmd_study_case *c,
                                  const char *key)
 {
-    for (size_t i = 0; i < c->n; i++)
-        if (strcmp(c->kv[2 * i], key) == 0)
-            return c->kv[2 * i + 1];
+    const char *k, *v;
+
+    for (size_t i = 0; i < c->n; i++) {
+        mmd_study_case_own(c, i, &k, &v);
+        if (strcmp(k, key) == 0)
+            return v;
+    }
     return NULL;
 }
 
@@ -104,9 +131,12 @@ void mmd_study_case_setting(const struct mmd_study *s,
                             const struct mmd_study_case *c, size_t k,
                             struct mmd_setting *out)
 {
+    const char *key, *value;
+
+    mmd_study_case_own(c, k, &key, &value);
     memset(out, 0, sizeof *out);
-    snprintf(out->key, sizeof out->key, "%s", c->kv[2 * k]);
-    snprintf(out->value, sizeof out->value, "%s", c->kv[2 * k + 1]);
+    snprintf(out->key, sizeof out->key, "%s", key);
+    snprintf(out->value, sizeof out->value, "%s", value);
     snprintf(out->file, sizeof out->file, "%.1023s",
              s->cases_from_plan ? "" : s->file);
 }
@@ -198,6 +228,125 @@ static int put_all(struct mmd_settings *dst, const struct mmd_settings *src)
     return 0;
 }
 
+/* ---- ids without a settings list per case ---------------------------- */
+
+/* The base under every case as mmd_study_id() reads it, made once: its
+ * keys but the labels, sorted, each value in canonical form.  A case's id
+ * is then a merge of these with its own few values (ids_of_own), the same
+ * hash as mmd_study_id() of the whole list, without copying the base's
+ * settings (2.2 kB each) for every case. */
+struct id_base {
+    size_t n;
+    const char **key;   /* into the base settings                      */
+    char (*canon)[1100];
+};
+
+static const struct mmd_settings *sort_base;
+
+static int by_base_key(const void *a, const void *b)
+{
+    return strcmp(sort_base->v[*(const size_t *)a].key,
+                  sort_base->v[*(const size_t *)b].key);
+}
+
+static void id_base_free(struct id_base *b)
+{
+    free(b->key);
+    free(b->canon);
+    memset(b, 0, sizeof *b);
+}
+
+/* Single-threaded, as planning is. */
+static int id_base_make(const struct mmd_settings *base, struct id_base *b)
+{
+    size_t *order = mmd_xmalloc((base->n + 1) * sizeof *order);
+
+    memset(b, 0, sizeof *b);
+    b->key = mmd_xmalloc((base->n + 1) * sizeof *b->key);
+    b->canon = mmd_xmalloc((base->n + 1) * sizeof *b->canon);
+    if (!order || !b->key || !b->canon) {
+        free(order);
+        id_base_free(b);
+        return -1;
+    }
+    for (size_t i = 0; i < base->n; i++)
+        if (!label_key(base->v[i].key))
+            order[b->n++] = i;
+    sort_base = base;
+    qsort(order, b->n, sizeof *order, by_base_key);
+    for (size_t i = 0; i < b->n; i++) {
+        b->key[i] = base->v[order[i]].key;
+        mmd_study_canonical(base->v[order[i]].value, b->canon[i],
+                            sizeof b->canon[i]);
+    }
+    free(order);
+    return 0;
+}
+
+/* grid.steer and grid.handwheel replace each other (put_layer). */
+static int replaces(const char *a, const char *b)
+{
+    return (strcmp(a, "grid.steer") == 0 && strcmp(b, "grid.handwheel") == 0) ||
+           (strcmp(a, "grid.handwheel") == 0 && strcmp(b, "grid.steer") == 0);
+}
+
+static uint64_t fnv_setting(uint64_t h, const char *key, const char *canon)
+{
+    h = fnv1a(h, key);
+    h = fnv1a(h, "=");
+    h = fnv1a(h, canon);
+    return fnv1a(h, "\n");
+}
+
+/* The id of the base with n own values (n <= MMD_STUDY_MAX_KEYS) put over
+ * it in order, as put_all() would (a later value of a key, or of the key
+ * it replaces, wins): mmd_study_id() of that list. */
+static void ids_of_own(const struct id_base *b, size_t n,
+                       const char *const *keys, const char *const *vals,
+                       char id[17])
+{
+    const char *ok[MMD_STUDY_MAX_KEYS], *ov[MMD_STUDY_MAX_KEYS];
+    uint64_t h = fnv1a(1469598103934665603ull, "mmd study case 1\n");
+    size_t m = 0, j = 0;
+    char canon[1100];
+
+    for (size_t i = 0; i < n; i++) {
+        int later = 0;
+        for (size_t k = i + 1; k < n && !later; k++)
+            later = strcmp(keys[k], keys[i]) == 0 || replaces(keys[k], keys[i]);
+        if (later || label_key(keys[i]))
+            continue;
+        /* insertion in key order */
+        size_t at = m++;
+        while (at > 0 && strcmp(ok[at - 1], keys[i]) > 0) {
+            ok[at] = ok[at - 1];
+            ov[at] = ov[at - 1];
+            at--;
+        }
+        ok[at] = keys[i];
+        ov[at] = vals[i];
+    }
+    for (size_t i = 0; i < b->n; i++) {
+        int gone = 0;
+        for (size_t k = 0; k < n && !gone; k++)
+            gone = strcmp(keys[k], b->key[i]) == 0 || replaces(keys[k], b->key[i]);
+        if (gone)
+            continue;
+        for (; j < m && strcmp(ok[j], b->key[i]) < 0; j++) {
+            mmd_study_canonical(ov[j], canon, sizeof canon);
+            h = fnv_setting(h, ok[j], canon);
+        }
+        h = fnv_setting(h, b->key[i], b->canon[i]);
+    }
+    for (; j < m; j++) {
+        mmd_study_canonical(ov[j], canon, sizeof canon);
+        h = fnv_setting(h, ok[j], canon);
+    }
+    snprintf(id, 17, "%016llx", (unsigned long long)h);
+}
+
+/* ---- the cases by id ---------------------------------------------------- */
+
 /* The slot of id in the study's table of cases by id: its case's, or
  * the empty one where it would go. */
 static size_t id_slot(const struct mmd_study *s, const char *id)
@@ -213,7 +362,8 @@ static size_t id_slot(const struct mmd_study *s, const char *id)
 static int id_room(struct mmd_study *s)
 {
     size_t cap = s->by_id_cap ? s->by_id_cap : 256;
-    size_t *old = s->by_id, old_cap = s->by_id_cap;
+    unsigned *old = s->by_id;
+    size_t old_cap = s->by_id_cap;
 
     if (2 * (s->n_cases + 1) <= s->by_id_cap)
         return 0;
@@ -246,46 +396,41 @@ int mmd_study_case_room(struct mmd_study *s)
     return 0;
 }
 
-/* Add a case (or find the same one, by its id in a hash table: a study of
- * N cases costs N look-ups, not N^2 / 2 comparisons); returns its index or
- * (size_t)-1.  `own` is freed. */
-static size_t add_case(struct mmd_study *s, const struct mmd_settings *base,
-                       struct mmd_settings *own, int in_table)
+/* Add a case of n own values (or find the same one, by its id in a hash
+ * table: a study of N cases costs N look-ups, not N^2 / 2 comparisons);
+ * `index` is its combination of s->product, or (size_t)-1 for a case
+ * outside the product, whose values are packed.  Returns its index or
+ * (size_t)-1 (out of memory). */
+static size_t add_case(struct mmd_study *s, const struct id_base *b,
+                       size_t n, const char *const *keys,
+                       const char *const *vals, int in_table, size_t index)
 {
-    struct mmd_settings full = {0};
+    struct mmd_study_case *c;
     char id[17];
     size_t slot;
 
-    if (put_all(&full, base) < 0 || put_all(&full, own) < 0) {
-        mmd_settings_free(&full);
-        mmd_settings_free(own);
+    ids_of_own(b, n, keys, vals, id);
+    if (id_room(s) < 0)
         return (size_t)-1;
-    }
-    mmd_study_id(&full, id);
-    mmd_settings_free(&full);
-    if (id_room(s) < 0) {
-        mmd_settings_free(own);
-        return (size_t)-1;
-    }
     slot = id_slot(s, id);
     if (s->by_id[slot]) {
         s->cases[s->by_id[slot] - 1].in_table |= in_table;
-        mmd_settings_free(own);
         return s->by_id[slot] - 1;
     }
-    if (mmd_study_case_room(s) < 0) {
-        mmd_settings_free(own);
+    if (mmd_study_case_room(s) < 0)
+        return (size_t)-1;
+    c = &s->cases[s->n_cases];
+    memset(c, 0, sizeof *c);
+    memcpy(c->id, id, 17);
+    c->in_table = in_table;
+    c->n = n;
+    if (index != (size_t)-1) {
+        c->product = s->product;
+        c->index = index;
+    } else if (!(c->kv = mmd_study_pack(n, keys, vals))) {
         return (size_t)-1;
     }
-    memset(&s->cases[s->n_cases], 0, sizeof s->cases[0]);
-    memcpy(s->cases[s->n_cases].id, id, 17);
-    s->cases[s->n_cases].in_table = in_table;
-    if (mmd_study_case_set(&s->cases[s->n_cases], own) < 0) {
-        mmd_settings_free(own);
-        return (size_t)-1;
-    }
-    mmd_settings_free(own);
-    s->by_id[slot] = s->n_cases + 1;
+    s->by_id[slot] = (unsigned)(s->n_cases + 1);
     return s->n_cases++;
 }
 
@@ -316,79 +461,103 @@ out:
     return rc;
 }
 
+int mmd_study_product_make(struct mmd_study *s, char *err, size_t errlen)
+{
+    struct mmd_study_product *p = mmd_xcalloc(1, sizeof *p);
+    size_t dim_key[MMD_STUDY_MAX_KEYS];
+
+    if (!p) {
+        mmd_nomem_printf(err, errlen, "out of memory");
+        return -1;
+    }
+    /* One dimension per key, a zip group at its first member. */
+    p->n_keys = s->n_keys;
+    for (size_t k = 0; k < s->n_keys; k++) {
+        size_t d = 0;
+        while (d < p->n_dim &&
+               !(s->keys[k].group >= 0 &&
+                 s->keys[dim_key[d]].group == s->keys[k].group))
+            d++;
+        if (d == p->n_dim) {
+            dim_key[p->n_dim] = k;
+            p->count[p->n_dim++] = s->keys[k].n;
+        }
+        p->dim[k] = d;
+        snprintf(p->key[k], sizeof p->key[k], "%s", s->keys[k].key);
+        p->values[k] = (const char (*)[64])s->keys[k].values;
+    }
+    p->total = 1;
+    for (size_t d = p->n_dim; d-- > 0;) {
+        p->stride[d] = p->total;
+        p->total *= p->count[d];
+        if (p->total > 1000000) {
+            snprintf(err, errlen, "%s: more than a million cases", s->file);
+            free(p);
+            return -1;
+        }
+    }
+    free(s->product);
+    s->product = p;
+    return 0;
+}
+
 int mmd_study_plan_product(struct mmd_study *s,
                            const struct mmd_settings *base, char *err,
                            size_t errlen)
 {
-    size_t dim_key[MMD_STUDY_MAX_KEYS], n_dim = 0, idx[MMD_STUDY_MAX_KEYS];
-    size_t total = 1;
+    const char *keys[MMD_STUDY_MAX_KEYS], *vals[MMD_STUDY_MAX_KEYS];
+    struct id_base b;
+    const struct mmd_study_product *p;
 
-    /* One dimension per key, a zip group at its first member. */
-    for (size_t k = 0; k < s->n_keys; k++) {
-        int seen = 0;
-        for (size_t d = 0; d < n_dim && s->keys[k].group >= 0; d++)
-            seen |= s->keys[dim_key[d]].group == s->keys[k].group;
-        if (!seen)
-            dim_key[n_dim++] = k;
-    }
-    for (size_t d = 0; d < n_dim; d++) {
-        total *= s->keys[dim_key[d]].n;
-        if (total > 1000000) {
-            snprintf(err, errlen, "%s: more than a million cases", s->file);
-            return -1;
-        }
-        idx[d] = 0;
-    }
-    for (size_t c = 0; c < total; c++) {
-        struct mmd_settings own = {0};
-        for (size_t k = 0; k < s->n_keys; k++) {
-            size_t d = 0;
-            while (dim_key[d] != k &&
-                   !(s->keys[k].group >= 0 &&
-                     s->keys[dim_key[d]].group == s->keys[k].group))
-                d++;
-            if (mmd_settings_put(&own, s->keys[k].key,
-                                 s->keys[k].values[idx[d]], s->file, 0) < 0)
-                goto oom;
-        }
-        if (add_case(s, base, &own, 1) == (size_t)-1)
-            goto oom;
-        /* Last dimension fastest. */
-        for (size_t d = n_dim; d-- > 0;) {
-            if (++idx[d] < s->keys[dim_key[d]].n)
-                break;
-            idx[d] = 0;
-        }
-        continue;
-    oom:
-        mmd_settings_free(&own);
-        mmd_nomem_printf(err, errlen, "out of memory");
+    if (mmd_study_product_make(s, err, errlen) < 0)
         return -1;
+    p = s->product;
+    if (id_base_make(base, &b) < 0)
+        goto oom;
+    for (size_t k = 0; k < p->n_keys; k++)
+        keys[k] = p->key[k];
+    /* Last dimension fastest (the stride of the last is 1). */
+    for (size_t c = 0; c < p->total; c++) {
+        for (size_t k = 0; k < p->n_keys; k++)
+            vals[k] = mmd_study_product_value(p, k, c);
+        if (add_case(s, &b, p->n_keys, keys, vals, 1, c) == (size_t)-1) {
+            id_base_free(&b);
+            goto oom;
+        }
     }
+    id_base_free(&b);
     return 0;
+oom:
+    mmd_nomem_printf(err, errlen, "out of memory");
+    return -1;
 }
 
 int mmd_study_plan_sens(struct mmd_study *s, const struct mmd_settings *base,
                         struct mmd_study_sens *z)
 {
-    struct mmd_settings none = {0};
+    const char *key = z->key, *val;
+    struct id_base b;
     char v[64];
+    int rc = -1;
 
-    if ((z->i_base = add_case(s, base, &none, 0)) == (size_t)-1)
+    if (id_base_make(base, &b) < 0)
         return -1;
+    if ((z->i_base = add_case(s, &b, 0, NULL, NULL, 0, (size_t)-1)) ==
+        (size_t)-1)
+        goto out;
     for (int sign = -1; sign <= 1; sign += 2) {
-        struct mmd_settings own = {0};
         size_t i;
         snprintf(v, sizeof v, "%.12g", z->base * (1.0 + sign * z->rel_step));
-        if (mmd_settings_put(&own, z->key, v, s->file, 0) < 0 ||
-            (i = add_case(s, base, &own, 0)) == (size_t)-1) {
-            mmd_settings_free(&own);
-            return -1;
-        }
+        val = v;
+        if ((i = add_case(s, &b, 1, &key, &val, 0, (size_t)-1)) == (size_t)-1)
+            goto out;
         if (sign < 0)
             z->i_minus = i;
         else
             z->i_plus = i;
     }
-    return 0;
+    rc = 0;
+out:
+    id_base_free(&b);
+    return rc;
 }

@@ -11,6 +11,30 @@
 #include "core/settings.h"
 #include "study/study.h"
 
+/* The product of the varied keys' values, which product cases read their
+ * values from (struct mmd_study_case): a zip group is one dimension, the
+ * last dimension fastest.  Owned by the study (s->product), on the heap,
+ * so that a copy of struct mmd_study still points to it. */
+struct mmd_study_product {
+    size_t n_keys;
+    char key[MMD_STUDY_MAX_KEYS][128];       /* the settings              */
+    const char (*values[MMD_STUDY_MAX_KEYS])[64]; /* s->keys[k].values    */
+    size_t dim[MMD_STUDY_MAX_KEYS];          /* key k's dimension         */
+    size_t n_dim;
+    size_t count[MMD_STUDY_MAX_KEYS];        /* values along dimension d  */
+    size_t stride[MMD_STUDY_MAX_KEYS];       /* its digit: index / stride
+                                                % count                   */
+    size_t total;                            /* combinations              */
+};
+
+/* s->product from s->keys.  Returns 0, or -1 with a message (out of
+ * memory, more than a million combinations). */
+int mmd_study_product_make(struct mmd_study *s, char *err, size_t errlen);
+
+/* Key k's value in combination `index` of the product. */
+const char *mmd_study_product_value(const struct mmd_study_product *p,
+                                    size_t k, size_t index);
+
 /* The settings under every case's own values into *base (empty on
  * entry): the vehicle file < s->scenario < the study's overrides
  * (s->over), grid.steer and grid.handwheel replacing each other as on

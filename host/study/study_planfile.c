@@ -87,8 +87,11 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
         cJSON_AddStringToObject(o, "id", c->id);
         cJSON_AddBoolToObject(o, "in_table", c->in_table);
         v = cJSON_AddObjectToObject(o, "settings");
-        for (size_t k = 0; v && k < c->n; k++)
-            cJSON_AddStringToObject(v, c->kv[2 * k], c->kv[2 * k + 1]);
+        for (size_t k = 0; v && k < c->n; k++) {
+            const char *key, *val;
+            mmd_study_case_own(c, k, &key, &val);
+            cJSON_AddStringToObject(v, key, val);
+        }
         text = o && !mmd_nomem_seen() ? cJSON_PrintUnformatted(o) : NULL;
         cJSON_Delete(o);
         if (!text) {
@@ -289,11 +292,94 @@ static int check_plan(const cJSON *root, char *what, size_t len)
     return 0;
 }
 
+/* Looking up a column's values while the cases are read, so that a case
+ * which is a combination of the columns' values is kept as its index into
+ * the product (struct mmd_study_case), not as its own settings. */
+struct lookup {
+    int ready;                          /* s->product is the columns'     */
+    size_t *order[MMD_STUDY_MAX_KEYS];  /* value indices, sorted by value */
+};
+
+static const char (*sort_values)[64];
+
+static int by_value(const void *a, const void *b)
+{
+    return strcmp(sort_values[*(const size_t *)a],
+                  sort_values[*(const size_t *)b]);
+}
+
+static void lookup_free(struct lookup *l)
+{
+    for (size_t k = 0; k < MMD_STUDY_MAX_KEYS; k++)
+        free(l->order[k]);
+    memset(l, 0, sizeof *l);
+}
+
+/* The lookup for s->product (made from the plan's columns); 0, or -1 out
+ * of memory.  Single-threaded. */
+static int lookup_make(const struct mmd_study *s, struct lookup *l)
+{
+    const struct mmd_study_product *p = s->product;
+
+    memset(l, 0, sizeof *l);
+    for (size_t k = 0; k < p->n_keys; k++) {
+        size_t n = s->keys[k].n;
+        if (!(l->order[k] = mmd_xmalloc((n ? n : 1) * sizeof *l->order[k]))) {
+            lookup_free(l);
+            return -1;
+        }
+        for (size_t i = 0; i < n; i++)
+            l->order[k][i] = i;
+        sort_values = p->values[k];
+        qsort(l->order[k], n, sizeof *l->order[k], by_value);
+    }
+    l->ready = 1;
+    return 0;
+}
+
+/* The index into the product of a case whose settings (n of them, in
+ * order) are a combination of the columns' values, or (size_t)-1. */
+static size_t product_index(const struct mmd_study *s, const struct lookup *l,
+                            size_t n, const char *const *keys,
+                            const char *const *values)
+{
+    const struct mmd_study_product *p = s->product;
+    size_t digit[MMD_STUDY_MAX_KEYS], index = 0;
+
+    if (!l->ready || n != p->n_keys)
+        return (size_t)-1;
+    for (size_t d = 0; d < p->n_dim; d++)
+        digit[d] = (size_t)-1;
+    for (size_t k = 0; k < n; k++) {
+        size_t lo = 0, hi = s->keys[k].n, d = p->dim[k];
+        if (strcmp(keys[k], p->key[k]) != 0)
+            return (size_t)-1;
+        while (lo < hi) { /* the first value >= values[k] */
+            size_t mid = lo + (hi - lo) / 2;
+            if (strcmp(p->values[k][l->order[k][mid]], values[k]) < 0)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        if (lo == s->keys[k].n ||
+            strcmp(p->values[k][l->order[k][lo]], values[k]) != 0)
+            return (size_t)-1;
+        /* keys zipped together are at the same position */
+        if (digit[d] != (size_t)-1 && digit[d] != l->order[k][lo])
+            return (size_t)-1;
+        digit[d] = l->order[k][lo];
+    }
+    for (size_t d = 0; d < p->n_dim; d++)
+        index += digit[d] * p->stride[d];
+    return index;
+}
+
 /* Case e (checked) as the study's next case: 0, or -1 out of memory. */
-static int plan_case(struct mmd_study *s, const cJSON *e)
+static int plan_case(struct mmd_study *s, const struct lookup *l,
+                     const cJSON *e)
 {
     const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
-    size_t n = (size_t)cJSON_GetArraySize(set), k = 0;
+    size_t n = (size_t)cJSON_GetArraySize(set), k = 0, index;
     const char **keys = mmd_xmalloc((n + 1) * sizeof *keys),
                **values = mmd_xmalloc((n + 1) * sizeof *values);
     struct mmd_study_case *c = NULL;
@@ -311,8 +397,13 @@ static int plan_case(struct mmd_study *s, const cJSON *e)
     memset(c, 0, sizeof *c);
     snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));
     c->in_table = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "in_table"));
-    if ((c->kv = mmd_study_pack(k, keys, values))) {
-        c->n = k;
+    c->n = k;
+    if ((index = product_index(s, l, k, keys, values)) != (size_t)-1) {
+        c->product = s->product;
+        c->index = index;
+        s->n_cases++;
+        rc = 0;
+    } else if ((c->kv = mmd_study_pack(k, keys, values))) {
         s->n_cases++;
         rc = 0;
     }
@@ -320,6 +411,37 @@ out:
     free(keys);
     free(values);
     return rc;
+}
+
+/* The plan's columns (checked by check_plan) into s->keys: 0, or -1 out
+ * of memory. */
+static int read_columns(struct mmd_study *s, const cJSON *root)
+{
+    const cJSON *a, *e;
+
+    a = cJSON_GetObjectItemCaseSensitive(root, "columns");
+    cJSON_ArrayForEach(e, a) {
+        struct mmd_study_key *k = &s->keys[s->n_keys];
+        const cJSON *vals = cJSON_GetObjectItemCaseSensitive(e, "values"), *v;
+        size_t i = 0;
+        if (s->n_keys == MMD_STUDY_MAX_KEYS)
+            return -1;
+        s->n_keys++;
+        snprintf(k->name, sizeof k->name, "%s", str_of(e, "name"));
+        snprintf(k->key, sizeof k->key, "%s", str_of(e, "key"));
+        snprintf(k->header, sizeof k->header, "%s", str_of(e, "header"));
+        snprintf(k->unit, sizeof k->unit, "%s", str_of(e, "unit"));
+        k->numeric = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "numeric"));
+        k->group = (int)num_of(e, "zip_group");
+        k->n = (size_t)cJSON_GetArraySize(vals);
+        k->values = mmd_xcalloc(k->n ? k->n : 1, sizeof *k->values);
+        if (!k->values)
+            return -1;
+        cJSON_ArrayForEach(v, vals)
+            snprintf(k->values[i++], sizeof k->values[0], "%s",
+                     cJSON_IsString(v) ? v->valuestring : "");
+    }
+    return 0;
 }
 
 static const char *blanks(const char *p, const char *end)
@@ -338,6 +460,7 @@ static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
 {
     const char *p = blanks(text, text + len), *end = text + len, *q;
     cJSON *head = cJSON_CreateObject(), *key = NULL, *v;
+    struct lookup l = {0};
     int seen_cases = 0;
 
     if (!head) {
@@ -359,6 +482,16 @@ static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
         p = blanks(p + 1, end);
         if (strcmp(key->valuestring, "cases") == 0) {
             size_t i = 0;
+            char ignored[200];
+            /* The columns, if they came first (as written), so that the
+             * cases that are their combinations keep no settings. */
+            if (!seen_cases && check_plan(head, ignored, sizeof ignored) == 0) {
+                if (read_columns(s, head) < 0)
+                    goto nomem;
+                if (mmd_study_product_make(s, ignored, sizeof ignored) == 0 &&
+                    s->product->total > 0 && lookup_make(s, &l) < 0)
+                    goto nomem;
+            }
             if (seen_cases++ || p == end || *p != '[') {
                 snprintf(what, wlen, seen_cases > 1 ? "cases given twice"
                                                     : "cases is not an array");
@@ -371,7 +504,7 @@ static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
                 if (!e)
                     goto not_json;
                 if (check_case(e, i++, what, wlen) < 0 ||
-                    plan_case(s, e) < 0) {
+                    plan_case(s, &l, e) < 0) {
                     if (mmd_nomem_seen())
                         snprintf(what, wlen, "out of memory");
                     cJSON_Delete(e);
@@ -408,10 +541,15 @@ static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
         snprintf(what, wlen, "cases is missing or not an array");
         goto bad;
     }
+    lookup_free(&l);
     return head;
+nomem:
+    snprintf(what, wlen, "out of memory");
+    goto bad;
 not_json:
     snprintf(what, wlen, "not JSON (at byte %zu)", (size_t)(p - text));
 bad:
+    lookup_free(&l);
     cJSON_Delete(key);
     cJSON_Delete(head);
     return NULL;
@@ -451,28 +589,8 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
     snprintf(s->name, sizeof s->name, "%s", str_of(root, "name"));
     snprintf(s->scenario, sizeof s->scenario, "%s", str_of(root, "scenario"));
     s->min_converged = num_of(root, "min_converged");
-    a = cJSON_GetObjectItemCaseSensitive(root, "columns");
-    cJSON_ArrayForEach(e, a) {
-        struct mmd_study_key *k = &s->keys[s->n_keys];
-        const cJSON *vals = cJSON_GetObjectItemCaseSensitive(e, "values"), *v;
-        size_t i = 0;
-        if (s->n_keys == MMD_STUDY_MAX_KEYS)
-            goto bad;
-        s->n_keys++;
-        snprintf(k->name, sizeof k->name, "%s", str_of(e, "name"));
-        snprintf(k->key, sizeof k->key, "%s", str_of(e, "key"));
-        snprintf(k->header, sizeof k->header, "%s", str_of(e, "header"));
-        snprintf(k->unit, sizeof k->unit, "%s", str_of(e, "unit"));
-        k->numeric = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "numeric"));
-        k->group = (int)num_of(e, "zip_group");
-        k->n = (size_t)cJSON_GetArraySize(vals);
-        k->values = mmd_xcalloc(k->n ? k->n : 1, sizeof *k->values);
-        if (!k->values)
-            goto bad;
-        cJSON_ArrayForEach(v, vals)
-            snprintf(k->values[i++], sizeof k->values[0], "%s",
-                     cJSON_IsString(v) ? v->valuestring : "");
-    }
+    if (s->n_keys == 0 && read_columns(s, root) < 0)
+        goto bad;
     a = cJSON_GetObjectItemCaseSensitive(root, "sensitivity");
     cJSON_ArrayForEach(e, a) {
         struct mmd_study_sens *z = &s->sens[s->n_sens];

@@ -150,9 +150,11 @@ static cJSON *case_json(const struct mmd_study *s,
     cJSON_AddStringToObject(o, "id", s->cases[i].id);
     cJSON_AddStringToObject(o, "folder", folder);
     v = cJSON_AddObjectToObject(o, "settings");
-    for (size_t k = 0; v && k < s->cases[i].n; k++)
-        cJSON_AddStringToObject(v, s->cases[i].kv[2 * k],
-                                s->cases[i].kv[2 * k + 1]);
+    for (size_t k = 0; v && k < s->cases[i].n; k++) {
+        const char *key, *val;
+        mmd_study_case_own(&s->cases[i], k, &key, &val);
+        cJSON_AddStringToObject(v, key, val);
+    }
     v = cJSON_AddObjectToObject(o, "metrics");
     for (int m = 0; v && m < MMD_SM_COUNT; m++)
         cJSON_AddNumberToObject(v, mmd_study_metric_names[m], r[i].metric[m]);
