@@ -22,6 +22,12 @@
 #     --mca pml ob1, Open MPI's own transports, as on one machine without
 #     a fabric: the default first tries UCX, which doubles MPI_Init's
 #     0.25 s here (an MPI hello world takes 0.50 s, 0.25 s with ob1).
+#  4. planning a million cases (1000 speeds x 1000 zipped (mass, yaw
+#     inertia) pairs, bicycle3dof): `mmd sweep --sbatch` makes the cases,
+#     finds duplicates and writes study-plan.json without running any;
+#     `mmd sweep collect --if-complete` reads the plan back and looks for
+#     every case.json.  Wall time and peak resident memory (GNU time's
+#     %M), best of 3; goal: well under 1 GB and under a minute.
 #
 # Wall and user+sys CPU seconds are both printed: on a shared machine the
 # CPU times are the steadier.
@@ -127,4 +133,33 @@ awk -v a="$small_rs" -v b="$rs" 'BEGIN { printf "case / its sweep alone, wall: b
 awk -v a="$small_rd" -v b="$rd" 'BEGIN { printf "study -j 1 / one mmd diagram --no-plot -j 1 per case, wall: bicycle3dof %.3f, multibody14 %.3f\n", a, b }'
 awk -v a="$w1" -v b="$w2" 'BEGIN { printf "case rate -j 2 / -j 1: %.2f (goal >= 1.8)\n", a / b }'
 [ -n "$wm" ] && awk -v a="$wm" -v b="$w2" 'BEGIN { printf "MPI 2 ranks / -j 2, wall: %.3f (goal <= 1.10)\n", a / b }'
+
+# 4. A million cases planned and read back.
+printf '[sweep]\nname = bench-million\nscenario = %s/scenarios/paper-70kph.ini\n' \
+  "$PWD" > "$out/million.ini"
+printf 'vary = speed_kph vehicle.sprung_mass vehicle.yaw_inertia\n' >> "$out/million.ini"
+printf 'zip = vehicle.sprung_mass vehicle.yaw_inertia\nspeed_kph = 1:1000:1\n' >> "$out/million.ini"
+printf 'vehicle.sprung_mass = 1000:1999:1\nvehicle.yaw_inertia = 2000:2999:1\n' >> "$out/million.ini"
+pw=""; pm=""; rw=""; rm=""
+for k in 1 2 3; do
+  rm -rf "$out/million"
+  /usr/bin/time -f "%e %M" -o "$out/time" "$MMD" sweep "$out/million.ini" \
+    -o "$out/million" --sbatch -q >/dev/null 2>&1 || true
+  min pw "$(awk '{ print $1 }' "$out/time")"
+  min pm "$(awk '{ printf "%.0f", $2 / 1024 }' "$out/time")"
+  /usr/bin/time -f "%e %M" -o "$out/time" "$MMD" sweep collect "$out/million" \
+    --if-complete -q >/dev/null 2>&1 || true
+  min rw "$(awk '{ print $1 }' "$out/time")"
+  min rm "$(awk '{ printf "%.0f", $2 / 1024 }' "$out/time")"
+done
+cases=$(grep -c '"id"' "$out/million/study-plan.json")
+plan_mb=$(du -m "$out/million/study-plan.json" | awk '{ print $1 }')
+echo
+echo "A million-case study ($cases cases, study-plan.json $plan_mb MB), best of 3"
+echo
+echo "| step | wall s | peak resident MB |"
+echo "|---|---|---|"
+echo "| plan (mmd sweep --sbatch) | $pw | $pm |"
+echo "| read back (mmd sweep collect --if-complete) | $rw | $rm |"
+echo "goal: each well under 1 GB (1024 MB) and under 60 s"
 exit 0
