@@ -4,9 +4,10 @@
  * Each ```sh block is run line by line (comments and blank lines left
  * out), in a scratch folder of its own, each line by sh under a time limit,
  * and every line must exit 0.  The folder holds what the examples name:
- * build/, scenarios/, vehicles/ (links to the repository's), the test FMUs
- * as car.fmu, vendor-map.ini and vendorcar.fmu (build/tests/fmu/), `mmd` on
- * PATH (the build's), and the plugin kit as `make install` leaves it (an
+ * build/, scenarios/, vehicles/, python/ (links to the repository's), the
+ * test FMUs as car.fmu, vendor-map.ini and vendorcar.fmu
+ * (build/tests/fmu/), `mmd` on PATH (the build's), Debian's python3 first
+ * on PATH, and the plugin kit as `make install` leaves it (an
  * mmd-plugin.pc on PKG_CONFIG_PATH naming the repository's plugin-api.h
  * and a plugin folder of the scratch folder's own, on MMD_PLUGIN_PATH).
  *
@@ -72,8 +73,11 @@ static void block_folder(char *dir, size_t len, int k)
              /* build/ is this test's own build (build-san under make san),
               * so that mmd and the test FMUs it loads are built alike */
              "ln -s %2$s/" BUILD_DIR " build && ln -s %2$s/scenarios scenarios && "
-             "ln -s %2$s/vehicles vehicles && "
+             "ln -s %2$s/vehicles vehicles && ln -s %2$s/python python && "
              "ln -s %2$s/" BUILD_DIR "/mmd bin/mmd && "
+             /* python3 is Debian's, which install-deps gives pandas and
+              * matplotlib (docs/python.md), wherever PATH finds another */
+             "{ [ ! -x /usr/bin/python3 ] || ln -s /usr/bin/python3 bin/python3; } && "
              "ln -s %2$s/" BUILD_DIR "/tests/fmu/bicycle.fmu car.fmu && "
              "ln -s %2$s/" BUILD_DIR "/tests/fmu/vendor-map.ini vendor-map.ini && "
              "ln -s %2$s/" BUILD_DIR "/tests/fmu/vendorcar.fmu vendorcar.fmu && "
