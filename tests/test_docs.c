@@ -65,7 +65,7 @@ static void command_of(const char *line, char *cmd, size_t len)
 /* A scratch folder for one block, with the paths the examples name. */
 static void block_folder(char *dir, size_t len, int k)
 {
-    char cmd[16384];
+    char cmd[32768];
 
     snprintf(dir, len, "%s/block%d", cli_dir, k);
     snprintf(cmd, sizeof cmd,

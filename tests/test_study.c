@@ -406,11 +406,14 @@ Test(study, a_failed_case_is_a_row, .init = make_dir, .fini = remove_dir)
             cr_expect_str_eq(r.status, want[i], "case %zu", i);
         }
         /* Each says why. */
-        cr_assert(mmd_study_read_case(out, s.cases[2].id, &r));
-        cr_expect(strstr(r.message, "vehicle.mass") != NULL, "'%s'", r.message);
-        cr_assert(mmd_study_read_case(out, s.cases[1].id, &r));
-        cr_expect(strstr(r.message, "only 0 of 25 points converged") != NULL,
-                  "'%s'", r.message);
+        char msg[MMD_STUDY_MESSAGE_MAX];
+        cr_assert(mmd_study_read_case_message(out, s.cases[2].id, &r, msg,
+                                              sizeof msg));
+        cr_expect(strstr(msg, "vehicle.mass") != NULL, "'%s'", msg);
+        cr_assert(mmd_study_read_case_message(out, s.cases[1].id, &r, msg,
+                                              sizeof msg));
+        cr_expect(strstr(msg, "only 0 of 25 points converged") != NULL,
+                  "'%s'", msg);
         cr_expect_float_eq(r.converged, 0, 0);
         cr_expect_float_eq(r.points, 25, 0);
         cr_expect(isnan(r.metric[MMD_SM_STABILITY]));
@@ -474,8 +477,10 @@ Test(study, a_misbehaving_model_costs_its_points_not_the_case,
     run_study(&s, "o.ini", 2, NULL, NULL, &failed);
     cr_expect_eq(failed, 0);
     for (size_t i = 0; i < s.n_cases; i++) {
-        cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
-        cr_expect_str_eq(r.status, "ok", "case %zu: %s", i, r.message);
+        char msg[MMD_STUDY_MESSAGE_MAX];
+        cr_assert(mmd_study_read_case_message(out, s.cases[i].id, &r, msg,
+                                              sizeof msg));
+        cr_expect_str_eq(r.status, "ok", "case %zu: %s", i, msg);
     }
     mmd_study_free(&s);
 }
@@ -1008,4 +1013,112 @@ Test(study, ids_are_those_of_the_whole_settings, .init = make_dir,
         mmd_settings_free(&full);
     }
     mmd_study_free(&s);
+}
+
+/* A file's text, NUL-terminated (NULL if it cannot be read). */
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    char *text = NULL;
+    long n;
+
+    if (f && fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 &&
+        fseek(f, 0, SEEK_SET) == 0 && (text = malloc((size_t)n + 1))) {
+        text[fread(text, 1, (size_t)n, f)] = '\0';
+    }
+    if (f)
+        fclose(f);
+    return text;
+}
+
+/* Collects (the tables from every case.json: study.csv and study.json
+ * written as they are read, no plots) N = 1,000 and 10,000 finished
+ * cases, each in a process of its own, and bounds what the 9,000 more
+ * cost at the peak: at most 400 bytes a case (the plan's text, about 140
+ * bytes a case here, is freed before the results are read: a case's
+ * result is 168 bytes, its case 56; with every case's message in its
+ * result and study.json built as one tree, a case took 5.4 kB). */
+Test(study, collecting_is_bounded_per_case, .init = make_dir,
+     .fini = remove_dir, .timeout = 120)
+{
+    long kb[2], text[2];
+    const char *speeds[2] = {"1:1:1", "1:10:1"};
+    double n[2] = {1e3, 1e4};
+
+    write_scenario(GOOD);
+    for (int k = 0; k < 2; k++) {
+        char ini[256], out[256], name[32], text_ini[512], path[400],
+            err[4400];
+        struct mmd_study s;
+        struct stat sb;
+        snprintf(name, sizeof name, "c%d.ini", k);
+        snprintf(text_ini, sizeof text_ini,
+                 "[sweep]\nscenario = scen.ini\n"
+                 "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
+                 "zip = vehicle.mass vehicle.yaw_inertia\n"
+                 "speed_kph = %s\nvehicle.mass = 1000:1999:1\n"
+                 "vehicle.yaw_inertia = 2000:2999:1\n", speeds[k]);
+        write_file(name, text_ini);
+        path_in(ini, sizeof ini, name);
+        snprintf(out, sizeof out, "%s/out%d", dir, k);
+        {
+            char *argv[] = {MMD, "sweep", ini, "-o", out, "--sbatch", "-q",
+                            NULL};
+            (void)child_peak_kb(argv);
+        }
+        /* every case finished: a case.json as a case writes it */
+        cr_assert_eq(mmd_study_read_plan(&s, out, err, sizeof err), 0, "%s",
+                     err);
+        cr_assert_eq(s.n_cases, (size_t)n[k]);
+        snprintf(path, sizeof path, "%s/cases", out);
+        cr_assert_eq(mkdir(path, 0755), 0);
+        for (size_t i = 0; i < s.n_cases; i++) {
+            FILE *f;
+            snprintf(path, sizeof path, "%s/cases/%s", out, s.cases[i].id);
+            cr_assert_eq(mkdir(path, 0755), 0);
+            snprintf(path, sizeof path, "%s/cases/%s/case.json", out,
+                     s.cases[i].id);
+            cr_assert_not_null(f = fopen(path, "w"));
+            fprintf(f, "{\"id\":\"%s\",\"status\":\"ok\",\"message\":\"a "
+                       "message of its own, case %zu\",\"exit_code\":0,"
+                       "\"points\":25,\"converged\":25,\"metrics\":{"
+                       "\"steer_gradient_deg_per_g\":%.6f,"
+                       "\"max_ay_g\":0.9,\"positive.max_ay_g\":0.9,"
+                       "\"negative.max_ay_g\":-0.9},\"limit_balance\":"
+                       "\"understeer\",\"ackermann_deg_per_g\":4,"
+                       "\"time_s\":0.1,\"cpu_s\":0.1}\n",
+                    s.cases[i].id, i, 4 + 1e-4 * (double)i);
+            fclose(f);
+        }
+        mmd_study_free(&s);
+        {
+            char *argv[] = {MMD, "sweep", "collect", out, "--no-plot", "-q",
+                            NULL};
+            kb[k] = child_peak_kb(argv);
+        }
+        snprintf(path, sizeof path, "%s/study-plan.json", out);
+        cr_assert_eq(stat(path, &sb), 0);
+        text[k] = (long)sb.st_size;
+        /* every case is a row of study.json, with its message */
+        snprintf(path, sizeof path, "%s/study.json", out);
+        {
+            char *json = slurp(path), want[64];
+            cr_assert_not_null(json);
+            snprintf(want, sizeof want, "a message of its own, case %zu\"",
+                     (size_t)n[k] - 1);
+            cr_expect_not_null(strstr(json, want));
+            free(json);
+        }
+        /* the study's tables are checked against their schema by smaller
+         * studies; this one's would take a minute */
+        snprintf(path, sizeof path, "rm -rf %s", out);
+        cr_assert_eq(system(path), 0);
+    }
+    {
+        double b = (kb[1] - kb[0]) * 1024.0 / (n[1] - n[0]);
+        double bound = strstr(BUILD_DIR, "san") ? 2000 : 400;
+        cr_expect_lt(b, bound, "collecting: %.0f bytes a case (%ld kB at "
+                     "1,000 cases, %ld kB at 10,000; the plan's text %ld and "
+                     "%ld bytes)", b, kb[0], kb[1], text[0], text[1]);
+    }
 }

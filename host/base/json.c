@@ -81,6 +81,16 @@ int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen)
     return mmd_atomic_commit(&af, err, errlen);
 }
 
+char *mmd_json_print(cJSON *root)
+{
+    char *text;
+
+    exact_numbers(root);
+    text = root && !mmd_nomem_seen() ? cJSON_PrintUnformatted(root) : NULL;
+    cJSON_Delete(root);
+    return text;
+}
+
 cJSON *mmd_json_number(double v)
 {
     char buf[40];

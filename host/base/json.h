@@ -15,6 +15,11 @@ void mmd_json_init(void);
  * ending with a newline.  Returns 0, or -1 with a message. */
 int mmd_json_write(cJSON *root, const char *path, char *err, size_t errlen);
 
+/* The text of `root` (which this deletes) on one line, its numbers as
+ * mmd_json_write() writes them, for a document written as a stream an
+ * element at a time; free it with cJSON_free.  NULL out of memory. */
+char *mmd_json_print(cJSON *root);
+
 /* o[key] = v, or null where v is not finite (NaN, inf: JSON has no
  * such numbers, and a failed value is never written as one).  v is
  * written in its shortest form that reads back as the same double

@@ -187,8 +187,13 @@ struct mmd_study_result {
     double time_s;             /* wall time of the case                  */
     double cpu_s;              /* its CPU time (its process and the
                                   the workers it reaped)                 */
-    char message[512];         /* its first error, "" if none            */
 };
+/* Its first error message is not here but in its case.json
+ * (mmd_study_read_case_message), so that the table of a million cases'
+ * results holds numbers and words, 168 bytes a case, not 680. */
+
+/* The longest message a case keeps (its first error). */
+#define MMD_STUDY_MESSAGE_MAX 512
 
 /* Run case i into DIR/cases/ID: the diagram job on one thread in a
  * process of its own, the model called there (--isolate off); if the
@@ -197,7 +202,8 @@ struct mmd_study_result {
  * own points as in `mmd diagram`, never the study.  Pictures only if the
  * study asks.  The case's folder ends with case.json, written last.
  * Thread-safe.  Returns the case's exit code (enum mmd_exit); *r holds the
- * outcome. */
+ * outcome.  A case that did not end ok is told (a warning: its id, status
+ * and first error). */
 int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
                        struct mmd_study_result *r);
 
@@ -206,6 +212,11 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
  * the status or an exit code in [0, 255]: its schema). */
 int mmd_study_read_case(const char *dir, const char *id,
                         struct mmd_study_result *r);
+/* The same, and its first error ("" if none) into message (len bytes,
+ * at most MMD_STUDY_MESSAGE_MAX are kept). */
+int mmd_study_read_case_message(const char *dir, const char *id,
+                                struct mmd_study_result *r, char *message,
+                                size_t len);
 
 /* Whether --resume keeps case `id`: it has a case.json and did not end
  * in an output error (which a second try may not meet). */

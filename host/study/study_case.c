@@ -156,8 +156,8 @@ static int draw_case(const char *cdir, char *err, size_t errlen)
 }
 
 static int write_case_json(const char *path, const struct mmd_study_case *c,
-                           const struct mmd_study_result *r, char *err,
-                           size_t errlen)
+                           const struct mmd_study_result *r,
+                           const char *message, char *err, size_t errlen)
 {
     cJSON *root = cJSON_CreateObject(), *o;
 
@@ -173,7 +173,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
         cJSON_AddStringToObject(o, key, val);
     }
     cJSON_AddStringToObject(root, "status", r->status);
-    cJSON_AddStringToObject(root, "message", r->message);
+    cJSON_AddStringToObject(root, "message", message);
     cJSON_AddNumberToObject(root, "exit_code", r->exit_code);
     cJSON_AddNumberToObject(root, "points", r->points);
     cJSON_AddNumberToObject(root, "converged", r->converged);
@@ -194,6 +194,7 @@ static int write_case_json(const char *path, const struct mmd_study_case *c,
 /* What a case's process hands back (shared memory). */
 struct case_box {
     struct mmd_study_result r;
+    char message[MMD_STUDY_MESSAGE_MAX];
     int rc, have_metrics;
 };
 
@@ -230,7 +231,7 @@ static int case_compute(void *ctx)
     int n_paths = 0, rc;
     cJSON *js;
 
-    mmd_log_capture(r->message, sizeof r->message);
+    mmd_log_capture(j->box->message, sizeof j->box->message);
     mmd_run_options_init(&o);
     o.scenario = s->scenario;
     o.out_dir = j->cdir;
@@ -316,6 +317,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     struct case_box *box = NULL;
     struct case_job j;
     char cdir[4200], path[4300], err[2048], how[64];
+    char message[MMD_STUDY_MESSAGE_MAX] = "";
     int rc = MMD_EXIT_MODEL, done = 0, fn_rc, nomem;
     double t0 = mmd_now();
 
@@ -337,7 +339,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     }
     mmd_log_share(); /* a model's message told once, not once a case */
     if (!(box = mmd_shared_alloc(sizeof *box))) {
-        mmd_nomem_printf(r->message, sizeof r->message, "out of memory");
+        mmd_nomem_printf(message, sizeof message, "out of memory");
         snprintf(r->status, sizeof r->status, "model_error");
         r->exit_code = MMD_EXIT_NOMEM;
         return MMD_EXIT_NOMEM;
@@ -353,6 +355,8 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
         if (mmd_watch_run(timeout, &rec, case_compute, &j, &fn_rc, &nomem,
                           how, sizeof how) == 0) {
             *r = box->r;
+            memcpy(message, box->message, sizeof message);
+            message[sizeof message - 1] = '\0';
             rc = box->rc;
             done = 1;
             if (nomem) /* the study exits 7 for it, as in-process */
@@ -363,7 +367,7 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
                     "in worker processes", c->id, how);
         } else {
             snprintf(r->status, sizeof r->status, "%.31s", how);
-            snprintf(r->message, sizeof r->message, "the case's process %s "
+            snprintf(message, sizeof message, "the case's process %s "
                      "even with every model call in worker processes", how);
             r->exit_code = rc = MMD_EXIT_MODEL;
         }
@@ -378,23 +382,37 @@ int mmd_study_run_case(const struct mmd_study *s, size_t i, const char *dir,
     r->time_s = mmd_now() - t0;
     r->found = 1;
     snprintf(path, sizeof path, "%s/case.json", cdir);
-    if (write_case_json(path, c, r, err, sizeof err) < 0) {
+    if (write_case_json(path, c, r, message, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "case %s: %s", c->id, err);
         snprintf(r->status, sizeof r->status, "io_error");
         r->exit_code = MMD_EXIT_IO;
         return MMD_EXIT_IO;
     }
+    if (rc != MMD_EXIT_OK)
+        mmd_log(MMD_LOG_WARNING, "case %s: %s%s%s", c->id, r->status,
+                message[0] ? ": " : "", message);
     return rc;
 }
 
 int mmd_study_read_case(const char *dir, const char *id,
                         struct mmd_study_result *r)
 {
+    return mmd_study_read_case_message(dir, id, r, NULL, 0);
+}
+
+int mmd_study_read_case_message(const char *dir, const char *id,
+                                struct mmd_study_result *r, char *message,
+                                size_t len)
+{
     char path[4300];
     cJSON *j;
     const cJSON *v, *m;
 
     result_clear(r);
+    if (len > 0)
+        message[0] = '\0';
+    if (len > MMD_STUDY_MESSAGE_MAX)
+        len = MMD_STUDY_MESSAGE_MAX;
     snprintf(path, sizeof path, "%s/cases/%s/case.json", dir, id);
     if (!(j = read_json(path)))
         return 0;
@@ -414,8 +432,8 @@ int mmd_study_read_case(const char *dir, const char *id,
     snprintf(r->status, sizeof r->status, "%s", v->valuestring);
     r->exit_code = (int)m->valuedouble;
     v = cJSON_GetObjectItemCaseSensitive(j, "message");
-    if (cJSON_IsString(v))
-        snprintf(r->message, sizeof r->message, "%s", v->valuestring);
+    if (cJSON_IsString(v) && len > 0)
+        snprintf(message, len, "%s", v->valuestring);
     r->points = number_at(j, "points", NULL);
     r->converged = number_at(j, "converged", NULL);
     m = cJSON_GetObjectItemCaseSensitive(j, "metrics");

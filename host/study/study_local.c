@@ -39,11 +39,8 @@ static void *worker(void *arg)
 
     while ((k = atomic_fetch_add(&p->next, 1)) < p->n_todo) {
         struct mmd_study_result r;
-        size_t i = p->todo[k];
-        int rc = mmd_study_run_case(p->s, i, p->dir, &r);
-        if (rc != MMD_EXIT_OK)
-            mmd_log(MMD_LOG_WARNING, "case %s: %s%s%s", p->s->cases[i].id,
-                    r.status, r.message[0] ? ": " : "", r.message);
+
+        (void)mmd_study_run_case(p->s, p->todo[k], p->dir, &r);
         atomic_fetch_add(&p->done, 1);
     }
     return NULL;
