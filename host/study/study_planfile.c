@@ -2,7 +2,8 @@
  * study_planfile.c -- study-plan.json (see study.h): the plan written into
  * the study's folder as a stream, one case a line, and read back by
  * --resume, `sweep collect` and the farms, each case checked against the
- * plan's schema before it is used.
+ * plan's schema before it is used; a case of the product is kept as its
+ * index into it, as when the study was planned (study.h).
  */
 #include "study/study.h"
 #include "study/study_plan.h"
@@ -453,8 +454,11 @@ static const char *blanks(const char *p, const char *end)
 
 /* The plan's text: its members but "cases" into a tree (small), its cases
  * one at a time, each checked and kept as a case of s, its tree freed
- * (the whole plan as one tree took about 1 kB a case).  Returns the tree
- * of the other members, or NULL with what is wrong in `what`. */
+ * (the whole plan as one tree took about 1 kB a case).  Where the columns
+ * come before the cases (as mmd_study_write_plan writes them), a case that
+ * is a combination of their values is kept as its index into their
+ * product, without its settings.  Returns the tree of the other members,
+ * or NULL with what is wrong in `what`. */
 static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
                          char *what, size_t wlen)
 {
