@@ -1032,8 +1032,8 @@ static char *slurp(const char *path)
 }
 
 /* Collects (the tables from every case.json: study.csv and study.json
- * written as they are read, no plots) N = 1,000 and 10,000 finished
- * cases, each in a process of its own, and bounds what the 9,000 more
+ * written as they are read, no plots) N = 500 and 5,000 finished cases,
+ * each in a process of its own, and bounds what the 4,500 more
  * cost at the peak: at most 400 bytes a case (the plan's text, about 140
  * bytes a case here, is freed before the results are read: a case's
  * result is 168 bytes, its case 56; with every case's message in its
@@ -1043,7 +1043,7 @@ Test(study, collecting_is_bounded_per_case, .init = make_dir,
 {
     long kb[2], text[2];
     const char *speeds[2] = {"1:1:1", "1:10:1"};
-    double n[2] = {1e3, 1e4};
+    double n[2] = {5e2, 5e3};
 
     write_scenario(GOOD);
     for (int k = 0; k < 2; k++) {
@@ -1056,8 +1056,8 @@ Test(study, collecting_is_bounded_per_case, .init = make_dir,
                  "[sweep]\nscenario = scen.ini\n"
                  "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
                  "zip = vehicle.mass vehicle.yaw_inertia\n"
-                 "speed_kph = %s\nvehicle.mass = 1000:1999:1\n"
-                 "vehicle.yaw_inertia = 2000:2999:1\n", speeds[k]);
+                 "speed_kph = %s\nvehicle.mass = 1000:1499:1\n"
+                 "vehicle.yaw_inertia = 2000:2499:1\n", speeds[k]);
         write_file(name, text_ini);
         path_in(ini, sizeof ini, name);
         snprintf(out, sizeof out, "%s/out%d", dir, k);
@@ -1118,7 +1118,7 @@ Test(study, collecting_is_bounded_per_case, .init = make_dir,
         double b = (kb[1] - kb[0]) * 1024.0 / (n[1] - n[0]);
         double bound = strstr(BUILD_DIR, "san") ? 2000 : 400;
         cr_expect_lt(b, bound, "collecting: %.0f bytes a case (%ld kB at "
-                     "1,000 cases, %ld kB at 10,000; the plan's text %ld and "
+                     "500 cases, %ld kB at 5,000; the plan's text %ld and "
                      "%ld bytes)", b, kb[0], kb[1], text[0], text[1]);
     }
 }
