@@ -898,8 +898,8 @@ static long child_peak_kb(char *const argv[])
  * of its own, and bounds what the 90,000 more cases cost at the peak:
  * planning at most 100 bytes a case (a case is 56 bytes and its slot in
  * the table by id 4 to 16; the settings of each case, packed, took 183),
- * reading at most the plan's text (held while it is read) plus 100 bytes
- * a case. */
+ * reading at most 100 bytes a case too (the plan is read through a window
+ * of 64 kB; the whole text, about 140 bytes a case, once was). */
 Test(study, memory_per_case_is_bounded, .init = make_dir, .fini = remove_dir,
      .timeout = 60)
 {
@@ -937,8 +937,7 @@ Test(study, memory_per_case_is_bounded, .init = make_dir, .fini = remove_dir,
     }
     {
         double plan_b = (plan_kb[1] - plan_kb[0]) * 1024.0 / (n[1] - n[0]);
-        double read_b = ((read_kb[1] - read_kb[0]) * 1024.0 -
-                         (double)(text[1] - text[0])) / (n[1] - n[0]);
+        double read_b = (read_kb[1] - read_kb[0]) * 1024.0 / (n[1] - n[0]);
         /* under make san the allocator pads each block and keeps freed
          * ones in quarantine: there a bound against runaway growth only */
         double bound = strstr(BUILD_DIR, "san") ? 1000 : 100;
@@ -946,7 +945,7 @@ Test(study, memory_per_case_is_bounded, .init = make_dir, .fini = remove_dir,
                      "10^4 cases, %ld kB at 10^5)", plan_b, plan_kb[0],
                      plan_kb[1]);
         cr_expect_lt(read_b, bound, "reading the plan: %.0f bytes a case "
-                     "beyond its text (%ld kB, %ld kB; text %ld, %ld bytes)",
+                     "(%ld kB, %ld kB; its text %ld, %ld bytes)",
                      read_b, read_kb[0], read_kb[1], text[0], text[1]);
     }
 }

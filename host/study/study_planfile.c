@@ -445,11 +445,86 @@ static int read_columns(struct mmd_study *s, const cJSON *root)
     return 0;
 }
 
-static const char *blanks(const char *p, const char *end)
+/* The plan read through a window: buf[0..len) holds the file from byte
+ * off on, a value at a time, so that reading a plan of a million cases
+ * holds one case's text, not the plan's (about 140 bytes a case). */
+struct win {
+    FILE *fp;
+    char *buf;
+    size_t cap, len, off;
+    size_t left;        /* bytes the plan may still have */
+    int eof, nomem;
+};
+
+#define WIN_START (1u << 16)
+
+/* More of the file after buf[*at..len) (what is before *at is dropped;
+ * *at becomes 0): 0, or -1 at the end of the file (w->eof) or out of
+ * memory (w->nomem). */
+static int win_more(struct win *w, size_t *at)
 {
-    while (p < end && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r'))
-        p++;
-    return p;
+    size_t n;
+
+    if (w->eof)
+        return -1;
+    memmove(w->buf, w->buf + *at, w->len - *at);
+    w->len -= *at;
+    w->off += *at;
+    *at = 0;
+    if (w->cap - w->len < WIN_START / 2) {
+        char *b = mmd_xrealloc(w->buf, 2 * w->cap);
+        if (!b) {
+            w->nomem = 1;
+            return -1;
+        }
+        w->buf = b;
+        w->cap *= 2;
+    }
+    n = w->cap - 1 - w->len;
+    n = fread(w->buf + w->len, 1, n < w->left ? n : w->left, w->fp);
+    w->len += n;
+    w->left -= n;
+    w->buf[w->len] = '\0';
+    if (n == 0) {
+        w->eof = 1;
+        return -1;
+    }
+    return 0;
+}
+
+/* The first byte at or after *at that is not a blank (*at moved to it),
+ * reading on as needed; -1 at the end of the plan. */
+static int win_peek(struct win *w, size_t *at)
+{
+    for (;;) {
+        while (*at < w->len && (w->buf[*at] == ' ' || w->buf[*at] == '\t' ||
+                                w->buf[*at] == '\n' || w->buf[*at] == '\r'))
+            (*at)++;
+        if (*at < w->len)
+            return (unsigned char)w->buf[*at];
+        if (win_more(w, at) < 0)
+            return -1;
+    }
+}
+
+/* The JSON value at *at, whole (read on until it parses and ends before
+ * the window does, or the file ends), *at moved past it; NULL where it is
+ * not JSON (or out of memory: w->nomem). */
+static cJSON *win_value(struct win *w, size_t *at)
+{
+    for (;;) {
+        int last = w->eof;
+        const char *q = NULL;
+        cJSON *v = cJSON_ParseWithLengthOpts(w->buf + *at, w->len - *at, &q,
+                                             0);
+        if (v && (q < w->buf + w->len || last)) {
+            *at = (size_t)(q - w->buf);
+            return v;
+        }
+        cJSON_Delete(v);
+        if (last || (win_more(w, at) < 0 && w->nomem))
+            return NULL;
+    }
 }
 
 /* The plan's text: its members but "cases" into a tree (small), its cases
@@ -459,31 +534,31 @@ static const char *blanks(const char *p, const char *end)
  * is a combination of their values is kept as its index into their
  * product, without its settings.  Returns the tree of the other members,
  * or NULL with what is wrong in `what`. */
-static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
-                         char *what, size_t wlen)
+static cJSON *parse_plan(struct mmd_study *s, struct win *w, char *what,
+                         size_t wlen)
 {
-    const char *p = blanks(text, text + len), *end = text + len, *q;
     cJSON *head = cJSON_CreateObject(), *key = NULL, *v;
     struct lookup l = {0};
-    int seen_cases = 0;
+    int seen_cases = 0, c;
+    size_t at = 0;
 
     if (!head) {
         snprintf(what, wlen, "out of memory");
         return NULL;
     }
-    if (p == end || *p != '{') {
+    if (win_peek(w, &at) != '{') {
         snprintf(what, wlen, "not a JSON object");
         goto bad;
     }
-    p = blanks(p + 1, end);
-    while (p < end && *p != '}') {
-        key = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
+    at++;
+    while ((c = win_peek(w, &at)) >= 0 && c != '}') {
+        key = win_value(w, &at);
         if (!cJSON_IsString(key))
             goto not_json;
-        p = blanks(q, end);
-        if (p == end || *p != ':')
+        if (win_peek(w, &at) != ':')
             goto not_json;
-        p = blanks(p + 1, end);
+        at++;
+        c = win_peek(w, &at);
         if (strcmp(key->valuestring, "cases") == 0) {
             size_t i = 0;
             char ignored[200];
@@ -496,15 +571,14 @@ static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
                     s->product->total > 0 && lookup_make(s, &l) < 0)
                     goto nomem;
             }
-            if (seen_cases++ || p == end || *p != '[') {
+            if (seen_cases++ || c != '[') {
                 snprintf(what, wlen, seen_cases > 1 ? "cases given twice"
                                                     : "cases is not an array");
                 goto bad;
             }
-            p = blanks(p + 1, end);
-            while (p < end && *p != ']') {
-                cJSON *e = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q,
-                                                     0);
+            at++;
+            while ((c = win_peek(w, &at)) >= 0 && c != ']') {
+                cJSON *e = win_value(w, &at);
                 if (!e)
                     goto not_json;
                 if (check_case(e, i++, what, wlen) < 0 ||
@@ -515,31 +589,32 @@ static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
                     goto bad;
                 }
                 cJSON_Delete(e);
-                p = blanks(q, end);
-                if (p < end && *p == ',')
-                    p = blanks(p + 1, end);
-                else if (p == end || *p != ']')
+                c = win_peek(w, &at);
+                if (c == ',')
+                    at++;
+                else if (c != ']')
                     goto not_json;
             }
-            if (p == end)
+            if (c < 0)
                 goto not_json;
-            p++;
+            at++;
         } else {
-            v = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
-            if (!v)
+            if (c < 0 || !(v = win_value(w, &at)))
                 goto not_json;
             cJSON_AddItemToObject(head, key->valuestring, v);
-            p = q;
         }
         cJSON_Delete(key);
         key = NULL;
-        p = blanks(p, end);
-        if (p < end && *p == ',')
-            p = blanks(p + 1, end);
-        else if (p == end || *p != '}')
+        c = win_peek(w, &at);
+        if (c == ',')
+            at++;
+        else if (c != '}')
             goto not_json;
     }
-    if (p == end || blanks(p + 1, end) != end)
+    if (c < 0)
+        goto not_json;
+    at++;
+    if (win_peek(w, &at) >= 0)
         goto not_json;
     if (!seen_cases) {
         snprintf(what, wlen, "cases is missing or not an array");
@@ -551,7 +626,10 @@ nomem:
     snprintf(what, wlen, "out of memory");
     goto bad;
 not_json:
-    snprintf(what, wlen, "not JSON (at byte %zu)", (size_t)(p - text));
+    if (w->nomem)
+        snprintf(what, wlen, "out of memory");
+    else
+        snprintf(what, wlen, "not JSON (at byte %zu)", w->off + at);
 bad:
     lookup_free(&l);
     cJSON_Delete(key);
@@ -562,14 +640,14 @@ bad:
 int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
                         size_t errlen)
 {
-    char path[4200], *text, what[200];
-    size_t len;
+    char path[4200], what[200];
+    struct win w = {0};
     cJSON *root, *e;
     const cJSON *a;
 
     memset(s, 0, sizeof *s);
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
-    if (!(text = mmd_infile_read(path, MMD_STUDY_PLAN_MAX_BYTES, &len, err,
+    if (!(w.fp = mmd_infile_open(path, MMD_STUDY_PLAN_MAX_BYTES, &w.left, err,
                                  errlen))) {
         if (errno == ENOENT) {
             size_t n = strlen(err);
@@ -577,9 +655,17 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
         }
         return -1;
     }
+    if (!(w.buf = mmd_xmalloc(WIN_START))) {
+        fclose(w.fp);
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
+        return -1;
+    }
+    w.cap = WIN_START;
+    w.buf[0] = '\0';
     s->cases_from_plan = 1;
-    root = parse_plan(s, text, len, what, sizeof what);
-    free(text);
+    root = parse_plan(s, &w, what, sizeof what);
+    fclose(w.fp);
+    free(w.buf);
     if (!root || check_plan(root, what, sizeof what) < 0) {
         if (mmd_nomem_seen())
             mmd_nomem_printf(err, errlen, "%s: out of memory", path);
