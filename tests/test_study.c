@@ -12,10 +12,12 @@
  */
 #include <cjson/cJSON.h>
 #include <criterion/criterion.h>
+#include <fcntl.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -404,11 +406,14 @@ Test(study, a_failed_case_is_a_row, .init = make_dir, .fini = remove_dir)
             cr_expect_str_eq(r.status, want[i], "case %zu", i);
         }
         /* Each says why. */
-        cr_assert(mmd_study_read_case(out, s.cases[2].id, &r));
-        cr_expect(strstr(r.message, "vehicle.mass") != NULL, "'%s'", r.message);
-        cr_assert(mmd_study_read_case(out, s.cases[1].id, &r));
-        cr_expect(strstr(r.message, "only 0 of 25 points converged") != NULL,
-                  "'%s'", r.message);
+        char msg[MMD_STUDY_MESSAGE_MAX];
+        cr_assert(mmd_study_read_case_message(out, s.cases[2].id, &r, msg,
+                                              sizeof msg));
+        cr_expect(strstr(msg, "vehicle.mass") != NULL, "'%s'", msg);
+        cr_assert(mmd_study_read_case_message(out, s.cases[1].id, &r, msg,
+                                              sizeof msg));
+        cr_expect(strstr(msg, "only 0 of 25 points converged") != NULL,
+                  "'%s'", msg);
         cr_expect_float_eq(r.converged, 0, 0);
         cr_expect_float_eq(r.points, 25, 0);
         cr_expect(isnan(r.metric[MMD_SM_STABILITY]));
@@ -472,8 +477,10 @@ Test(study, a_misbehaving_model_costs_its_points_not_the_case,
     run_study(&s, "o.ini", 2, NULL, NULL, &failed);
     cr_expect_eq(failed, 0);
     for (size_t i = 0; i < s.n_cases; i++) {
-        cr_assert(mmd_study_read_case(out, s.cases[i].id, &r));
-        cr_expect_str_eq(r.status, "ok", "case %zu: %s", i, r.message);
+        char msg[MMD_STUDY_MESSAGE_MAX];
+        cr_assert(mmd_study_read_case_message(out, s.cases[i].id, &r, msg,
+                                              sizeof msg));
+        cr_expect_str_eq(r.status, "ok", "case %zu: %s", i, msg);
     }
     mmd_study_free(&s);
 }
@@ -862,4 +869,255 @@ Test(study, a_large_study_plans_in_bounded_memory, .init = make_dir,
                                           "vehicle.yaw_inertia"));
     mmd_study_free(&s);
     mmd_study_free(&back);
+}
+
+/* `cmd` (argv) run as a child; its peak resident set, kB (wait4's
+ * ru_maxrss: this child's alone). */
+static long child_peak_kb(char *const argv[])
+{
+    struct rusage ru;
+    int status;
+    pid_t pid = fork();
+
+    cr_assert_geq(pid, 0);
+    if (pid == 0) {
+        int null = open("/dev/null", O_WRONLY);
+        dup2(null, 1);
+        execv(argv[0], argv);
+        _exit(127);
+    }
+    cr_assert_eq(wait4(pid, &status, 0, &ru), pid);
+    cr_assert(WIFEXITED(status) && WEXITSTATUS(status) == 0, "%s %s %s: %d",
+              argv[0], argv[1], argv[2], status);
+    return ru.ru_maxrss;
+}
+
+/* Plans (mmd sweep --sbatch: the cases made, duplicates found, the plan
+ * written, nothing run) and reads back (collect --if-complete: the plan
+ * read, every case looked for) N = 10^4 and 10^5 cases, each in a process
+ * of its own, and bounds what the 90,000 more cases cost at the peak:
+ * planning at most 100 bytes a case (a case is 56 bytes and its slot in
+ * the table by id 4 to 16; the settings of each case, packed, took 183),
+ * reading at most 100 bytes a case too (the plan is read through a window
+ * of 64 kB; the whole text, about 140 bytes a case, once was). */
+Test(study, memory_per_case_is_bounded, .init = make_dir, .fini = remove_dir,
+     .timeout = 60)
+{
+    long plan_kb[2], read_kb[2], text[2];
+    const char *speeds[2] = {"1:10:1", "1:100:1"};
+    double n[2] = {1e4, 1e5};
+
+    write_scenario(GOOD);
+    for (int k = 0; k < 2; k++) {
+        char ini[256], out[256], name[32], text_ini[512], plan[300];
+        struct stat sb;
+        snprintf(name, sizeof name, "big%d.ini", k);
+        snprintf(text_ini, sizeof text_ini,
+                 "[sweep]\nscenario = scen.ini\n"
+                 "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
+                 "zip = vehicle.mass vehicle.yaw_inertia\n"
+                 "speed_kph = %s\nvehicle.mass = 1000:1999:1\n"
+                 "vehicle.yaw_inertia = 2000:2999:1\n", speeds[k]);
+        write_file(name, text_ini);
+        path_in(ini, sizeof ini, name);
+        snprintf(out, sizeof out, "%s/out%d", dir, k);
+        {
+            char *argv[] = {MMD, "sweep", ini, "-o", out, "--sbatch", "-q",
+                            NULL};
+            plan_kb[k] = child_peak_kb(argv);
+        }
+        {
+            char *argv[] = {MMD, "sweep", "collect", out, "--if-complete",
+                            "-q", NULL};
+            read_kb[k] = child_peak_kb(argv);
+        }
+        snprintf(plan, sizeof plan, "%s/study-plan.json", out);
+        cr_assert_eq(stat(plan, &sb), 0);
+        text[k] = (long)sb.st_size;
+    }
+    {
+        double plan_b = (plan_kb[1] - plan_kb[0]) * 1024.0 / (n[1] - n[0]);
+        double read_b = (read_kb[1] - read_kb[0]) * 1024.0 / (n[1] - n[0]);
+        /* under make san the allocator pads each block and keeps freed
+         * ones in quarantine: there a bound against runaway growth only */
+        double bound = strstr(BUILD_DIR, "san") ? 1000 : 100;
+        cr_expect_lt(plan_b, bound, "planning: %.0f bytes a case (%ld kB at "
+                     "10^4 cases, %ld kB at 10^5)", plan_b, plan_kb[0],
+                     plan_kb[1]);
+        cr_expect_lt(read_b, bound, "reading the plan: %.0f bytes a case "
+                     "(%ld kB, %ld kB; its text %ld, %ld bytes)",
+                     read_b, read_kb[0], read_kb[1], text[0], text[1]);
+    }
+}
+
+/* A case's id is mmd_study_id() of its whole settings list (vehicle file
+ * < scenario < study overrides < the case's own values), however the
+ * planner reaches it: here a varied grid.steer replacing the scenario's
+ * grid.handwheel, a label key varied (not in the id), a model varied and
+ * sensitivity cases, each checked against the list built in the test
+ * from the files with the settings module. */
+Test(study, ids_are_those_of_the_whole_settings, .init = make_dir,
+     .fini = remove_dir)
+{
+    char path[256], scen[256], veh[256], err[4400];
+    struct mmd_study s;
+    int code;
+
+    write_file("veh.ini", "[vehicle]\nmass = 1500\nyaw_inertia = 2500.0\n");
+    {
+        char cwd[1024], text[2048];
+        cr_assert_not_null(getcwd(cwd, sizeof cwd));
+        snprintf(text, sizeof text,
+                 "[scenario]\nmodel = %s/%s\nvehicle = veh.ini\n"
+                 "speed_kph = 70\n[grid]\nhandwheel = -32:32:16\n"
+                 "beta = -2:2:1\n", cwd, GOOD);
+        write_file("scen.ini", text);
+    }
+    write_file("ids.ini", "[sweep]\nscenario = scen.ini\n"
+                          "vary = grid.steer scenario.description speed_kph\n"
+                          "grid.steer = 1 2.0\n"
+                          "scenario.description = a b\n"
+                          "speed_kph = 50 60\n"
+                          "sensitivity = vehicle.mass speed_kph\n"
+                          "[vehicle]\nmass = 1600\n");
+    path_in(path, sizeof path, "ids.ini");
+    path_in(scen, sizeof scen, "scen.ini");
+    path_in(veh, sizeof veh, "veh.ini");
+    cr_assert_eq(mmd_study_load(&s, path, &code, err, sizeof err), 0, "%s",
+                 err);
+    /* 2 x 2 x 2 combinations; the descriptions label, so 4 cases; the
+     * sensitivities' base case (no handwheel replaced) and 2 x 2 more */
+    cr_expect_eq(s.n_cases, 4 + 1 + 4);
+    for (size_t i = 0; i < s.n_cases; i++) {
+        struct mmd_settings full = {0};
+        char id[17];
+        cr_assert_eq(mmd_settings_read_ini(&full, veh, err, sizeof err), 0);
+        {
+            struct mmd_settings sc = {0};
+            cr_assert_eq(mmd_settings_read_ini(&sc, scen, err, sizeof err), 0);
+            for (size_t k = 0; k < sc.n; k++)
+                mmd_settings_put(&full, sc.v[k].key, sc.v[k].value, "", 0);
+            mmd_settings_free(&sc);
+        }
+        mmd_settings_put(&full, "vehicle.mass", "1600", "", 0);
+        for (size_t k = 0; k < s.cases[i].n; k++) {
+            const char *key, *val;
+            mmd_study_case_own(&s.cases[i], k, &key, &val);
+            if (strcmp(key, "grid.steer") == 0)
+                mmd_settings_remove(&full, "grid.handwheel");
+            cr_assert_eq(mmd_settings_put(&full, key, val, "", 0), 0);
+        }
+        mmd_study_id(&full, id);
+        cr_expect_str_eq(s.cases[i].id, id, "case %zu", i);
+        mmd_settings_free(&full);
+    }
+    mmd_study_free(&s);
+}
+
+/* A file's text, NUL-terminated (NULL if it cannot be read). */
+static char *slurp(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    char *text = NULL;
+    long n;
+
+    if (f && fseek(f, 0, SEEK_END) == 0 && (n = ftell(f)) >= 0 &&
+        fseek(f, 0, SEEK_SET) == 0 && (text = malloc((size_t)n + 1))) {
+        text[fread(text, 1, (size_t)n, f)] = '\0';
+    }
+    if (f)
+        fclose(f);
+    return text;
+}
+
+/* Collects (the tables from every case.json: study.csv and study.json
+ * written as they are read, no plots) N = 500 and 5,000 finished cases,
+ * each in a process of its own, and bounds what the 4,500 more
+ * cost at the peak: at most 400 bytes a case (the plan's text, about 140
+ * bytes a case here, is freed before the results are read: a case's
+ * result is 168 bytes, its case 56; with every case's message in its
+ * result and study.json built as one tree, a case took 5.4 kB). */
+Test(study, collecting_is_bounded_per_case, .init = make_dir,
+     .fini = remove_dir, .timeout = 120)
+{
+    long kb[2], text[2];
+    const char *speeds[2] = {"1:1:1", "1:10:1"};
+    double n[2] = {5e2, 5e3};
+
+    write_scenario(GOOD);
+    for (int k = 0; k < 2; k++) {
+        char ini[256], out[256], name[32], text_ini[512], path[400],
+            err[4400];
+        struct mmd_study s;
+        struct stat sb;
+        snprintf(name, sizeof name, "c%d.ini", k);
+        snprintf(text_ini, sizeof text_ini,
+                 "[sweep]\nscenario = scen.ini\n"
+                 "vary = speed_kph vehicle.mass vehicle.yaw_inertia\n"
+                 "zip = vehicle.mass vehicle.yaw_inertia\n"
+                 "speed_kph = %s\nvehicle.mass = 1000:1499:1\n"
+                 "vehicle.yaw_inertia = 2000:2499:1\n", speeds[k]);
+        write_file(name, text_ini);
+        path_in(ini, sizeof ini, name);
+        snprintf(out, sizeof out, "%s/out%d", dir, k);
+        {
+            char *argv[] = {MMD, "sweep", ini, "-o", out, "--sbatch", "-q",
+                            NULL};
+            (void)child_peak_kb(argv);
+        }
+        /* every case finished: a case.json as a case writes it */
+        cr_assert_eq(mmd_study_read_plan(&s, out, err, sizeof err), 0, "%s",
+                     err);
+        cr_assert_eq(s.n_cases, (size_t)n[k]);
+        snprintf(path, sizeof path, "%s/cases", out);
+        cr_assert_eq(mkdir(path, 0755), 0);
+        for (size_t i = 0; i < s.n_cases; i++) {
+            FILE *f;
+            snprintf(path, sizeof path, "%s/cases/%s", out, s.cases[i].id);
+            cr_assert_eq(mkdir(path, 0755), 0);
+            snprintf(path, sizeof path, "%s/cases/%s/case.json", out,
+                     s.cases[i].id);
+            cr_assert_not_null(f = fopen(path, "w"));
+            fprintf(f, "{\"id\":\"%s\",\"status\":\"ok\",\"message\":\"a "
+                       "message of its own, case %zu\",\"exit_code\":0,"
+                       "\"points\":25,\"converged\":25,\"metrics\":{"
+                       "\"steer_gradient_deg_per_g\":%.6f,"
+                       "\"max_ay_g\":0.9,\"positive.max_ay_g\":0.9,"
+                       "\"negative.max_ay_g\":-0.9},\"limit_balance\":"
+                       "\"understeer\",\"ackermann_deg_per_g\":4,"
+                       "\"time_s\":0.1,\"cpu_s\":0.1}\n",
+                    s.cases[i].id, i, 4 + 1e-4 * (double)i);
+            fclose(f);
+        }
+        mmd_study_free(&s);
+        {
+            char *argv[] = {MMD, "sweep", "collect", out, "--no-plot", "-q",
+                            NULL};
+            kb[k] = child_peak_kb(argv);
+        }
+        snprintf(path, sizeof path, "%s/study-plan.json", out);
+        cr_assert_eq(stat(path, &sb), 0);
+        text[k] = (long)sb.st_size;
+        /* every case is a row of study.json, with its message */
+        snprintf(path, sizeof path, "%s/study.json", out);
+        {
+            char *json = slurp(path), want[64];
+            cr_assert_not_null(json);
+            snprintf(want, sizeof want, "a message of its own, case %zu\"",
+                     (size_t)n[k] - 1);
+            cr_expect_not_null(strstr(json, want));
+            free(json);
+        }
+        /* the study's tables are checked against their schema by smaller
+         * studies; this one's would take a minute */
+        snprintf(path, sizeof path, "rm -rf %s", out);
+        cr_assert_eq(system(path), 0);
+    }
+    {
+        double b = (kb[1] - kb[0]) * 1024.0 / (n[1] - n[0]);
+        double bound = strstr(BUILD_DIR, "san") ? 2000 : 400;
+        cr_expect_lt(b, bound, "collecting: %.0f bytes a case (%ld kB at "
+                     "500 cases, %ld kB at 5,000; the plan's text %ld and "
+                     "%ld bytes)", b, kb[0], kb[1], text[0], text[1]);
+    }
 }

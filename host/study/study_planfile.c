@@ -2,7 +2,8 @@
  * study_planfile.c -- study-plan.json (see study.h): the plan written into
  * the study's folder as a stream, one case a line, and read back by
  * --resume, `sweep collect` and the farms, each case checked against the
- * plan's schema before it is used.
+ * plan's schema before it is used; a case of the product is kept as its
+ * index into it, as when the study was planned (study.h).
  */
 #include "study/study.h"
 #include "study/study_plan.h"
@@ -87,8 +88,11 @@ int mmd_study_write_plan(const struct mmd_study *s, const char *dir,
         cJSON_AddStringToObject(o, "id", c->id);
         cJSON_AddBoolToObject(o, "in_table", c->in_table);
         v = cJSON_AddObjectToObject(o, "settings");
-        for (size_t k = 0; v && k < c->n; k++)
-            cJSON_AddStringToObject(v, c->kv[2 * k], c->kv[2 * k + 1]);
+        for (size_t k = 0; v && k < c->n; k++) {
+            const char *key, *val;
+            mmd_study_case_own(c, k, &key, &val);
+            cJSON_AddStringToObject(v, key, val);
+        }
         text = o && !mmd_nomem_seen() ? cJSON_PrintUnformatted(o) : NULL;
         cJSON_Delete(o);
         if (!text) {
@@ -289,11 +293,94 @@ static int check_plan(const cJSON *root, char *what, size_t len)
     return 0;
 }
 
+/* Looking up a column's values while the cases are read, so that a case
+ * which is a combination of the columns' values is kept as its index into
+ * the product (struct mmd_study_case), not as its own settings. */
+struct lookup {
+    int ready;                          /* s->product is the columns'     */
+    size_t *order[MMD_STUDY_MAX_KEYS];  /* value indices, sorted by value */
+};
+
+static const char (*sort_values)[64];
+
+static int by_value(const void *a, const void *b)
+{
+    return strcmp(sort_values[*(const size_t *)a],
+                  sort_values[*(const size_t *)b]);
+}
+
+static void lookup_free(struct lookup *l)
+{
+    for (size_t k = 0; k < MMD_STUDY_MAX_KEYS; k++)
+        free(l->order[k]);
+    memset(l, 0, sizeof *l);
+}
+
+/* The lookup for s->product (made from the plan's columns); 0, or -1 out
+ * of memory.  Single-threaded. */
+static int lookup_make(const struct mmd_study *s, struct lookup *l)
+{
+    const struct mmd_study_product *p = s->product;
+
+    memset(l, 0, sizeof *l);
+    for (size_t k = 0; k < p->n_keys; k++) {
+        size_t n = s->keys[k].n;
+        if (!(l->order[k] = mmd_xmalloc((n ? n : 1) * sizeof *l->order[k]))) {
+            lookup_free(l);
+            return -1;
+        }
+        for (size_t i = 0; i < n; i++)
+            l->order[k][i] = i;
+        sort_values = p->values[k];
+        qsort(l->order[k], n, sizeof *l->order[k], by_value);
+    }
+    l->ready = 1;
+    return 0;
+}
+
+/* The index into the product of a case whose settings (n of them, in
+ * order) are a combination of the columns' values, or (size_t)-1. */
+static size_t product_index(const struct mmd_study *s, const struct lookup *l,
+                            size_t n, const char *const *keys,
+                            const char *const *values)
+{
+    const struct mmd_study_product *p = s->product;
+    size_t digit[MMD_STUDY_MAX_KEYS], index = 0;
+
+    if (!l->ready || n != p->n_keys)
+        return (size_t)-1;
+    for (size_t d = 0; d < p->n_dim; d++)
+        digit[d] = (size_t)-1;
+    for (size_t k = 0; k < n; k++) {
+        size_t lo = 0, hi = s->keys[k].n, d = p->dim[k];
+        if (strcmp(keys[k], p->key[k]) != 0)
+            return (size_t)-1;
+        while (lo < hi) { /* the first value >= values[k] */
+            size_t mid = lo + (hi - lo) / 2;
+            if (strcmp(p->values[k][l->order[k][mid]], values[k]) < 0)
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        if (lo == s->keys[k].n ||
+            strcmp(p->values[k][l->order[k][lo]], values[k]) != 0)
+            return (size_t)-1;
+        /* keys zipped together are at the same position */
+        if (digit[d] != (size_t)-1 && digit[d] != l->order[k][lo])
+            return (size_t)-1;
+        digit[d] = l->order[k][lo];
+    }
+    for (size_t d = 0; d < p->n_dim; d++)
+        index += digit[d] * p->stride[d];
+    return index;
+}
+
 /* Case e (checked) as the study's next case: 0, or -1 out of memory. */
-static int plan_case(struct mmd_study *s, const cJSON *e)
+static int plan_case(struct mmd_study *s, const struct lookup *l,
+                     const cJSON *e)
 {
     const cJSON *set = cJSON_GetObjectItemCaseSensitive(e, "settings"), *kv;
-    size_t n = (size_t)cJSON_GetArraySize(set), k = 0;
+    size_t n = (size_t)cJSON_GetArraySize(set), k = 0, index;
     const char **keys = mmd_xmalloc((n + 1) * sizeof *keys),
                **values = mmd_xmalloc((n + 1) * sizeof *values);
     struct mmd_study_case *c = NULL;
@@ -311,8 +398,13 @@ static int plan_case(struct mmd_study *s, const cJSON *e)
     memset(c, 0, sizeof *c);
     snprintf(c->id, sizeof c->id, "%s", str_of(e, "id"));
     c->in_table = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "in_table"));
-    if ((c->kv = mmd_study_pack(k, keys, values))) {
-        c->n = k;
+    c->n = k;
+    if ((index = product_index(s, l, k, keys, values)) != (size_t)-1) {
+        c->product = s->product;
+        c->index = index;
+        s->n_cases++;
+        rc = 0;
+    } else if ((c->kv = mmd_study_pack(k, keys, values))) {
         s->n_cases++;
         rc = 0;
     }
@@ -322,96 +414,224 @@ out:
     return rc;
 }
 
-static const char *blanks(const char *p, const char *end)
+/* The plan's columns (checked by check_plan) into s->keys: 0, or -1 out
+ * of memory. */
+static int read_columns(struct mmd_study *s, const cJSON *root)
 {
-    while (p < end && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r'))
-        p++;
-    return p;
+    const cJSON *a, *e;
+
+    a = cJSON_GetObjectItemCaseSensitive(root, "columns");
+    cJSON_ArrayForEach(e, a) {
+        struct mmd_study_key *k = &s->keys[s->n_keys];
+        const cJSON *vals = cJSON_GetObjectItemCaseSensitive(e, "values"), *v;
+        size_t i = 0;
+        if (s->n_keys == MMD_STUDY_MAX_KEYS)
+            return -1;
+        s->n_keys++;
+        snprintf(k->name, sizeof k->name, "%s", str_of(e, "name"));
+        snprintf(k->key, sizeof k->key, "%s", str_of(e, "key"));
+        snprintf(k->header, sizeof k->header, "%s", str_of(e, "header"));
+        snprintf(k->unit, sizeof k->unit, "%s", str_of(e, "unit"));
+        k->numeric = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "numeric"));
+        k->group = (int)num_of(e, "zip_group");
+        k->n = (size_t)cJSON_GetArraySize(vals);
+        k->values = mmd_xcalloc(k->n ? k->n : 1, sizeof *k->values);
+        if (!k->values)
+            return -1;
+        cJSON_ArrayForEach(v, vals)
+            snprintf(k->values[i++], sizeof k->values[0], "%s",
+                     cJSON_IsString(v) ? v->valuestring : "");
+    }
+    return 0;
+}
+
+/* The plan read through a window: buf[0..len) holds the file from byte
+ * off on, a value at a time, so that reading a plan of a million cases
+ * holds one case's text, not the plan's (about 140 bytes a case). */
+struct win {
+    FILE *fp;
+    char *buf;
+    size_t cap, len, off;
+    size_t left;        /* bytes the plan may still have */
+    int eof, nomem;
+};
+
+#define WIN_START (1u << 16)
+
+/* More of the file after buf[*at..len) (what is before *at is dropped;
+ * *at becomes 0): 0, or -1 at the end of the file (w->eof) or out of
+ * memory (w->nomem). */
+static int win_more(struct win *w, size_t *at)
+{
+    size_t n;
+
+    if (w->eof)
+        return -1;
+    memmove(w->buf, w->buf + *at, w->len - *at);
+    w->len -= *at;
+    w->off += *at;
+    *at = 0;
+    if (w->cap - w->len < WIN_START / 2) {
+        char *b = mmd_xrealloc(w->buf, 2 * w->cap);
+        if (!b) {
+            w->nomem = 1;
+            return -1;
+        }
+        w->buf = b;
+        w->cap *= 2;
+    }
+    n = w->cap - 1 - w->len;
+    n = fread(w->buf + w->len, 1, n < w->left ? n : w->left, w->fp);
+    w->len += n;
+    w->left -= n;
+    w->buf[w->len] = '\0';
+    if (n == 0) {
+        w->eof = 1;
+        return -1;
+    }
+    return 0;
+}
+
+/* The first byte at or after *at that is not a blank (*at moved to it),
+ * reading on as needed; -1 at the end of the plan. */
+static int win_peek(struct win *w, size_t *at)
+{
+    for (;;) {
+        while (*at < w->len && (w->buf[*at] == ' ' || w->buf[*at] == '\t' ||
+                                w->buf[*at] == '\n' || w->buf[*at] == '\r'))
+            (*at)++;
+        if (*at < w->len)
+            return (unsigned char)w->buf[*at];
+        if (win_more(w, at) < 0)
+            return -1;
+    }
+}
+
+/* The JSON value at *at, whole (read on until it parses and ends before
+ * the window does, or the file ends), *at moved past it; NULL where it is
+ * not JSON (or out of memory: w->nomem). */
+static cJSON *win_value(struct win *w, size_t *at)
+{
+    for (;;) {
+        int last = w->eof;
+        const char *q = NULL;
+        cJSON *v = cJSON_ParseWithLengthOpts(w->buf + *at, w->len - *at, &q,
+                                             0);
+        if (v && (q < w->buf + w->len || last)) {
+            *at = (size_t)(q - w->buf);
+            return v;
+        }
+        cJSON_Delete(v);
+        if (last || (win_more(w, at) < 0 && w->nomem))
+            return NULL;
+    }
 }
 
 /* The plan's text: its members but "cases" into a tree (small), its cases
  * one at a time, each checked and kept as a case of s, its tree freed
- * (the whole plan as one tree took about 1 kB a case).  Returns the tree
- * of the other members, or NULL with what is wrong in `what`. */
-static cJSON *parse_plan(struct mmd_study *s, const char *text, size_t len,
-                         char *what, size_t wlen)
+ * (the whole plan as one tree took about 1 kB a case).  Where the columns
+ * come before the cases (as mmd_study_write_plan writes them), a case that
+ * is a combination of their values is kept as its index into their
+ * product, without its settings.  Returns the tree of the other members,
+ * or NULL with what is wrong in `what`. */
+static cJSON *parse_plan(struct mmd_study *s, struct win *w, char *what,
+                         size_t wlen)
 {
-    const char *p = blanks(text, text + len), *end = text + len, *q;
     cJSON *head = cJSON_CreateObject(), *key = NULL, *v;
-    int seen_cases = 0;
+    struct lookup l = {0};
+    int seen_cases = 0, c;
+    size_t at = 0;
 
     if (!head) {
         snprintf(what, wlen, "out of memory");
         return NULL;
     }
-    if (p == end || *p != '{') {
+    if (win_peek(w, &at) != '{') {
         snprintf(what, wlen, "not a JSON object");
         goto bad;
     }
-    p = blanks(p + 1, end);
-    while (p < end && *p != '}') {
-        key = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
+    at++;
+    while ((c = win_peek(w, &at)) >= 0 && c != '}') {
+        key = win_value(w, &at);
         if (!cJSON_IsString(key))
             goto not_json;
-        p = blanks(q, end);
-        if (p == end || *p != ':')
+        if (win_peek(w, &at) != ':')
             goto not_json;
-        p = blanks(p + 1, end);
+        at++;
+        c = win_peek(w, &at);
         if (strcmp(key->valuestring, "cases") == 0) {
             size_t i = 0;
-            if (seen_cases++ || p == end || *p != '[') {
+            char ignored[200];
+            /* The columns, if they came first (as written), so that the
+             * cases that are their combinations keep no settings. */
+            if (!seen_cases && check_plan(head, ignored, sizeof ignored) == 0) {
+                if (read_columns(s, head) < 0)
+                    goto nomem;
+                if (mmd_study_product_make(s, ignored, sizeof ignored) == 0 &&
+                    s->product->total > 0 && lookup_make(s, &l) < 0)
+                    goto nomem;
+            }
+            if (seen_cases++ || c != '[') {
                 snprintf(what, wlen, seen_cases > 1 ? "cases given twice"
                                                     : "cases is not an array");
                 goto bad;
             }
-            p = blanks(p + 1, end);
-            while (p < end && *p != ']') {
-                cJSON *e = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q,
-                                                     0);
+            at++;
+            while ((c = win_peek(w, &at)) >= 0 && c != ']') {
+                cJSON *e = win_value(w, &at);
                 if (!e)
                     goto not_json;
                 if (check_case(e, i++, what, wlen) < 0 ||
-                    plan_case(s, e) < 0) {
+                    plan_case(s, &l, e) < 0) {
                     if (mmd_nomem_seen())
                         snprintf(what, wlen, "out of memory");
                     cJSON_Delete(e);
                     goto bad;
                 }
                 cJSON_Delete(e);
-                p = blanks(q, end);
-                if (p < end && *p == ',')
-                    p = blanks(p + 1, end);
-                else if (p == end || *p != ']')
+                c = win_peek(w, &at);
+                if (c == ',')
+                    at++;
+                else if (c != ']')
                     goto not_json;
             }
-            if (p == end)
+            if (c < 0)
                 goto not_json;
-            p++;
+            at++;
         } else {
-            v = cJSON_ParseWithLengthOpts(p, (size_t)(end - p), &q, 0);
-            if (!v)
+            if (c < 0 || !(v = win_value(w, &at)))
                 goto not_json;
             cJSON_AddItemToObject(head, key->valuestring, v);
-            p = q;
         }
         cJSON_Delete(key);
         key = NULL;
-        p = blanks(p, end);
-        if (p < end && *p == ',')
-            p = blanks(p + 1, end);
-        else if (p == end || *p != '}')
+        c = win_peek(w, &at);
+        if (c == ',')
+            at++;
+        else if (c != '}')
             goto not_json;
     }
-    if (p == end || blanks(p + 1, end) != end)
+    if (c < 0)
+        goto not_json;
+    at++;
+    if (win_peek(w, &at) >= 0)
         goto not_json;
     if (!seen_cases) {
         snprintf(what, wlen, "cases is missing or not an array");
         goto bad;
     }
+    lookup_free(&l);
     return head;
+nomem:
+    snprintf(what, wlen, "out of memory");
+    goto bad;
 not_json:
-    snprintf(what, wlen, "not JSON (at byte %zu)", (size_t)(p - text));
+    if (w->nomem)
+        snprintf(what, wlen, "out of memory");
+    else
+        snprintf(what, wlen, "not JSON (at byte %zu)", w->off + at);
 bad:
+    lookup_free(&l);
     cJSON_Delete(key);
     cJSON_Delete(head);
     return NULL;
@@ -420,14 +640,14 @@ bad:
 int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
                         size_t errlen)
 {
-    char path[4200], *text, what[200];
-    size_t len;
+    char path[4200], what[200];
+    struct win w = {0};
     cJSON *root, *e;
     const cJSON *a;
 
     memset(s, 0, sizeof *s);
     snprintf(path, sizeof path, "%s/study-plan.json", dir);
-    if (!(text = mmd_infile_read(path, MMD_STUDY_PLAN_MAX_BYTES, &len, err,
+    if (!(w.fp = mmd_infile_open(path, MMD_STUDY_PLAN_MAX_BYTES, &w.left, err,
                                  errlen))) {
         if (errno == ENOENT) {
             size_t n = strlen(err);
@@ -435,9 +655,17 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
         }
         return -1;
     }
+    if (!(w.buf = mmd_xmalloc(WIN_START))) {
+        fclose(w.fp);
+        mmd_nomem_printf(err, errlen, "%s: out of memory", path);
+        return -1;
+    }
+    w.cap = WIN_START;
+    w.buf[0] = '\0';
     s->cases_from_plan = 1;
-    root = parse_plan(s, text, len, what, sizeof what);
-    free(text);
+    root = parse_plan(s, &w, what, sizeof what);
+    fclose(w.fp);
+    free(w.buf);
     if (!root || check_plan(root, what, sizeof what) < 0) {
         if (mmd_nomem_seen())
             mmd_nomem_printf(err, errlen, "%s: out of memory", path);
@@ -451,28 +679,8 @@ int mmd_study_read_plan(struct mmd_study *s, const char *dir, char *err,
     snprintf(s->name, sizeof s->name, "%s", str_of(root, "name"));
     snprintf(s->scenario, sizeof s->scenario, "%s", str_of(root, "scenario"));
     s->min_converged = num_of(root, "min_converged");
-    a = cJSON_GetObjectItemCaseSensitive(root, "columns");
-    cJSON_ArrayForEach(e, a) {
-        struct mmd_study_key *k = &s->keys[s->n_keys];
-        const cJSON *vals = cJSON_GetObjectItemCaseSensitive(e, "values"), *v;
-        size_t i = 0;
-        if (s->n_keys == MMD_STUDY_MAX_KEYS)
-            goto bad;
-        s->n_keys++;
-        snprintf(k->name, sizeof k->name, "%s", str_of(e, "name"));
-        snprintf(k->key, sizeof k->key, "%s", str_of(e, "key"));
-        snprintf(k->header, sizeof k->header, "%s", str_of(e, "header"));
-        snprintf(k->unit, sizeof k->unit, "%s", str_of(e, "unit"));
-        k->numeric = cJSON_IsTrue(cJSON_GetObjectItemCaseSensitive(e, "numeric"));
-        k->group = (int)num_of(e, "zip_group");
-        k->n = (size_t)cJSON_GetArraySize(vals);
-        k->values = mmd_xcalloc(k->n ? k->n : 1, sizeof *k->values);
-        if (!k->values)
-            goto bad;
-        cJSON_ArrayForEach(v, vals)
-            snprintf(k->values[i++], sizeof k->values[0], "%s",
-                     cJSON_IsString(v) ? v->valuestring : "");
-    }
+    if (s->n_keys == 0 && read_columns(s, root) < 0)
+        goto bad;
     a = cJSON_GetObjectItemCaseSensitive(root, "sensitivity");
     cJSON_ArrayForEach(e, a) {
         struct mmd_study_sens *z = &s->sens[s->n_sens];
