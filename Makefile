@@ -44,7 +44,7 @@ MPI_BIN := $(if $(shell command -v $(MPICC) 2>/dev/null),$(BUILD)/mmd-mpi)
 
 HOST_SRC   := $(filter-out host/cli/main.c host/study/study_mpi.c,$(shell find host -name '*.c' | LC_ALL=C sort))
 HOST_OBJ   := $(HOST_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/sdk_files.o \
-              $(BUILD)/obj/gen/version.o
+              $(BUILD)/obj/gen/version.o $(BUILD)/obj/gen/report_assets.o
 COMMON_SRC := $(wildcard plugins/common/*.c)
 COMMON_OBJ := $(COMMON_SRC:%.c=$(BUILD)/obj/%.o) $(BUILD)/obj/gen/embedded.o
 PLUGINS    := $(filter-out common,$(notdir $(wildcard plugins/*)))
@@ -176,6 +176,17 @@ $(BUILD)/gen/sdk_files.c: plugins/template/template.c tools/embed-files.sh
 	  tools/embed-files.sh $@ plugins/template/template.c
 
 $(BUILD)/obj/gen/sdk_files.o: $(BUILD)/gen/sdk_files.c host/plugin/sdk_files.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
+
+# report.html's script and style sheet compiled into mmd (host/report/report_assets.h).
+REPORT_ASSETS := host/report/report.js host/report/report.css
+$(BUILD)/gen/report_assets.c: $(REPORT_ASSETS) tools/embed-files.sh
+	@mkdir -p $(dir $@)
+	EMBED_HEADER=report/report_assets.h EMBED_STRUCT=mmd_report_asset EMBED_TABLE=mmd_report_assets \
+	  tools/embed-files.sh $@ $(REPORT_ASSETS)
+
+$(BUILD)/obj/gen/report_assets.o: $(BUILD)/gen/report_assets.c host/report/report_assets.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CPPFLAGS) $(CFLAGS) -c $< -o $@
 

@@ -9,6 +9,8 @@
 #include "picture/compare.h"
 #include "run/run.h"
 #include "base/log.h"
+#include "base/outdir.h"
+#include "report/report.h"
 #include "core/args.h"
 #include "core/status.h"
 
@@ -16,17 +18,19 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: mmd compare DIR_A DIR_B [DIR...] [-o OUT] [--allow-speed-mismatch]\n"
-            "                   [--no-plot]\n\n"
+            "                   [--no-plot] [--no-report]\n\n"
             "Compare 2 to %d MMDs computed by mmd diagram (each DIR holds mmd.csv,\n"
             "run.json and metrics.json, whose values the tables show; a DIR without\n"
             "metrics.json shows the grid's, marked \"grid\").  Writes\n"
             "OUT/compare.svg/.png (all diagrams),\n"
             "OUT/compare-zoom.svg/.png (the maximum-AY region), OUT/compare.md and\n"
-            "OUT/compare.csv (metrics side by side, differences from DIR_A).\n"
+            "OUT/compare.csv (metrics side by side, differences from DIR_A) and\n"
+"OUT/report.html (the diagrams overlaid in a browser).\n"
             "Without -o, OUT is out/compare-A-B (the last parts of the\n"
             "DIRs' paths, joined by '-'; out/compare if they make no plain name).\n"
             "Diagrams at different speeds are refused (exit 6) unless\n"
-            "--allow-speed-mismatch.  --no-plot writes the tables only.\n",
+            "--allow-speed-mismatch.  --no-plot writes no pictures, --no-report\n"
+"no report.html.\n",
             MMD_COMPARE_MAX);
 }
 
@@ -55,15 +59,54 @@ static void default_out(const char *const *dirs, size_t n, char *buf,
     snprintf(buf, len, "out/%s", name);
 }
 
+/* compare.h's mmd_compare(), with OUT/report.html written into the new
+ * set before it is switched in. */
+static int compare_with_report(const char *const *dirs, size_t n,
+                               const char *out, int allow, int plots,
+                               int report)
+{
+    struct mmd_outdir od;
+    char err[4400];
+    int rc, busy;
+
+    if (!report)
+        return mmd_compare(dirs, n, out, allow, plots);
+    if (mmd_outdir_begin(&od, out, &busy, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    /* Inputs inside OUT (compare DIR/a DIR/b -o DIR) stay in the new set. */
+    for (size_t k = 0; k < n; k++)
+        if (mmd_outdir_keep(&od, dirs[k], err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            mmd_outdir_abort(&od);
+            return MMD_EXIT_IO;
+        }
+    rc = mmd_compare_into(dirs, dirs, n, out, od.aside, allow, plots);
+    if (rc == MMD_EXIT_OK &&
+        mmd_report_compare(od.aside, out, dirs, n, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        rc = MMD_EXIT_IO;
+    }
+    if (rc != MMD_EXIT_OK) {
+        mmd_outdir_abort(&od);
+    } else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        rc = MMD_EXIT_IO;
+    }
+    return rc;
+}
+
 int cmd_compare(int argc, char **argv)
 {
     static const char *const known[] = {"-o", "--allow-speed-mismatch",
-                                        "--no-plot", "--help", "-h"};
+                                        "--no-plot", "--no-report", "--help",
+                                        "-h"};
     const char *dirs[MMD_COMPARE_MAX];
     const char *out = NULL;
     char dflt[300];
     size_t n = 0;
-    int allow = 0, plots = 1;
+    int allow = 0, plots = 1, report = 1;
 
     for (int k = 1; k < argc; k++) {
         if (strcmp(argv[k], "-h") == 0 || strcmp(argv[k], "--help") == 0) {
@@ -80,6 +123,8 @@ int cmd_compare(int argc, char **argv)
             allow = 1;
         } else if (strcmp(argv[k], "--no-plot") == 0) {
             plots = 0;
+        } else if (strcmp(argv[k], "--no-report") == 0) {
+            report = 0;
         } else if (argv[k][0] == '-') {
             mmd_args_unknown("compare", argv[k], known,
                              sizeof known / sizeof known[0]);
@@ -101,5 +146,5 @@ int cmd_compare(int argc, char **argv)
         default_out(dirs, n, dflt, sizeof dflt);
         out = dflt;
     }
-    return mmd_compare(dirs, n, out, allow, plots);
+    return compare_with_report(dirs, n, out, allow, plots, report);
 }

@@ -20,6 +20,7 @@
 #include "base/log.h"
 #include "run/run.h"
 #include "core/limits.h"
+#include "report/report.h"
 #include "core/status.h"
 #include "solve/sweep.h"
 
@@ -52,6 +53,7 @@ static void usage(FILE *out)
 "  --max-points N     refuse grids of more points (default %.0f)\n"
 "  --max-angle DEG    refuse |beta| or |road-wheel steer| beyond (%.0f, <= %.0f)\n"
 "  --no-plot          tables only (draw later with mmd plot DIR)\n"
+"  --no-report        no report.html (write it later with mmd report DIR)\n"
 "  --isolate MODE     process (default): every model call in worker\n"
 "                     processes, a crash or hang costs its point only;\n"
 "                     off: threads of this process (for gdb)\n"
@@ -66,7 +68,8 @@ static void usage(FILE *out)
 "  -v                 debug messages (the model's, CVODE's and KINSOL's, and\n"
 "                     the time per phase)\n"
 "\n"
-"Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png.\n"
+"Writes DIR/mmd.csv, DIR/run.json, DIR/metrics.json, DIR/mmd.svg, DIR/mmd.png\n"
+"and DIR/report.html (the run in a browser).\n"
 "Exit codes: 0 ok, 1 usage, 2 config, 3 plugin load, 4 model failure or\n"
 "too few points converged, 5 output not written or the folder in use by\n"
 "another run, 7 out of memory, 130/143 interrupted by SIGINT/SIGTERM (what\n"
@@ -213,10 +216,23 @@ static int several_models(const struct mmd_run_options *opt)
         mmd_run_free(&run);
         if (rc != MMD_EXIT_OK)
             worst = rc;
+        if (!opt->no_report &&
+            mmd_report_diagram(dirs[k], shown[k], err, sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            mmd_settings_free(&scen);
+            mmd_outdir_abort(&od);
+            return MMD_EXIT_IO;
+        }
     }
     {
         int rc = mmd_compare_into(dir_list, shown_list, (size_t)n, base,
                                   od.aside, 0, !opt->no_plot);
+        if (rc != MMD_EXIT_IO && !opt->no_report &&
+            mmd_report_compare(od.aside, base, dir_list, (size_t)n, err,
+                               sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            rc = MMD_EXIT_IO;
+        }
         if (rc != MMD_EXIT_OK)
             worst = rc;
         if (rc == MMD_EXIT_IO) {
@@ -277,7 +293,17 @@ int cmd_diagram(int argc, char **argv)
     if (rc == MMD_EXIT_OK)
         rc = mmd_run_outdir_begin(&run, &od);
     if (rc == MMD_EXIT_OK) {
+        char err[4400];
+
         rc = mmd_run_diagram(&run);
+        /* The report reads the tables just written. */
+        if (run.wrote && !opt.no_report &&
+            mmd_report_diagram(run.write_dir, run.out_dir, err,
+                               sizeof err) < 0) {
+            mmd_log(MMD_LOG_ERROR, "%s", err);
+            run.wrote = 0;
+            rc = MMD_EXIT_IO;
+        }
         /* Fewer points converged than asked, a misbehaving model (exit 4)
          * or an interrupt (130, 143), with the outputs written: they are
          * the run's, complete. */

@@ -34,6 +34,7 @@
 #include "maneuver/maneuver.h"
 #include "maneuver/maneuver_out.h"
 #include "base/outdir.h"
+#include "report/report.h"
 #include "maneuver/plot_maneuver.h"
 #include "model/call.h"
 #include "run/run.h"
@@ -71,11 +72,13 @@ static void usage(FILE *out)
 "  --max-angle DEG    refuse MMD |beta| or |steer| beyond (45, < 90)\n"
 "  -o DIR             output folder (default out/<scenario name>)\n"
 "  --no-plot          tables only, no pictures\n"
+"  --no-report        no report.html (write it later with mmd report DIR)\n"
 "  -q                 no progress line or summary\n"
 "\n"
 "Writes DIR/trajectory.csv, DIR/maneuver.json, DIR/ssab.json, DIR/run.json,\n"
-"DIR/mmd-with-trajectory.svg/png, DIR/margins.svg/png and, when computed,\n"
-"the MMD in DIR/mmd/.  Exit codes: 0 ok (also when a cone was hit: see\n"
+"DIR/mmd-with-trajectory.svg/png, DIR/margins.svg/png, DIR/report.html (the\n"
+"trajectory on the MMD in a browser) and, when computed, the MMD in\n"
+"DIR/mmd/.  Exit codes: 0 ok (also when a cone was hit: see\n"
 "maneuver.json), 1 usage, 2 config, 3 plugin load, 4 model failure,\n"
 "5 output not written or DIR in use by another run, 6 --mmd does not match.\n",
             MMD_DEFAULT_MODEL);
@@ -494,6 +497,15 @@ int cmd_maneuver(int argc, char **argv)
         if (!mmd_interrupted())
             rc = simulate(&run, &cfg, &d, mmd_dir ? mmd_dir : "built", forced);
         mmd_diagram_free(&d);
+    }
+    /* The report reads the files just written, the MMD from --mmd DIR or
+     * DIR/mmd. */
+    if (run.wrote && !opt.no_report &&
+        mmd_report_maneuver(run.write_dir, run.out_dir, mmd_dir, err,
+                            sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        run.wrote = 0;
+        rc = MMD_EXIT_IO;
     }
     rc = mmd_run_outdir_end(&run, &od, rc, run.wrote);
     mmd_run_free(&run);

@@ -19,6 +19,7 @@
 #include "core/args.h"
 #include "core/status.h"
 #include "base/datadir.h"
+#include "report/report.h"
 #include "study/study.h"
 
 /* Slurm's default MaxArraySize is 1001: at most 1000 array tasks unless
@@ -29,17 +30,19 @@ static void usage(FILE *out)
 {
     fprintf(out,
 "usage: mmd sweep STUDY.ini [options]\n"
-"       mmd sweep collect DIR [--no-plot] [--if-complete] [-q]\n"
+"       mmd sweep collect DIR [--no-plot] [--no-report] [--if-complete] [-q]\n"
 "\n"
 "Run a study: one diagram per case, the cases being the product of the\n"
 "values of the varied keys ([sweep] vary = ..., zip = ... moves keys\n"
 "together) plus the sensitivity cases ([sweep] sensitivity = ...).  Each\n"
 "case goes to DIR/cases/ID/ (ID: a hash of its settings); the study to\n"
-"DIR/study.csv, study.json, sensitivity.csv and DIR/plots/.\n"
+"DIR/study.csv, study.json, sensitivity.csv, DIR/plots/ and DIR/report.html\n"
+"(the study in a browser: its plots and the cases, sortable).\n"
 "\n"
 "  -j N           cases in parallel (default: all cores), each on one thread\n"
 "  -o DIR         output folder (default out/<study name>)\n"
 "  --no-plot      tables only\n"
+"  --no-report    no report.html (write it later with mmd report DIR)\n"
 "  --resume       keep the cases that finished (their case.json exists)\n"
 "  --shard I/N    run only cases i with i mod N = I, and no table (for Slurm\n"
 "                 arrays, PBS, GNU parallel); then: mmd sweep collect DIR\n"
@@ -83,7 +86,7 @@ static int default_jobs(void)
 static int collect(int argc, char **argv)
 {
     const char *dir = NULL;
-    int plots = 1, if_complete = 0, quiet = 0;
+    int plots = 1, if_complete = 0, quiet = 0, report = 1;
     struct mmd_study s;
     char err[4400];
     size_t missing, failed;
@@ -91,6 +94,8 @@ static int collect(int argc, char **argv)
     for (int k = 1; k < argc; k++) {
         if (strcmp(argv[k], "--no-plot") == 0)
             plots = 0;
+        else if (strcmp(argv[k], "--no-report") == 0)
+            report = 0;
         else if (strcmp(argv[k], "--if-complete") == 0)
             if_complete = 1;
         else if (strcmp(argv[k], "-q") == 0)
@@ -99,8 +104,9 @@ static int collect(int argc, char **argv)
             usage(stdout);
             return MMD_EXIT_OK;
         } else if (argv[k][0] == '-') {
-            static const char *const known[] = {"--no-plot", "--if-complete",
-                                                "-q", "--help", "-h"};
+            static const char *const known[] = {"--no-plot", "--no-report",
+                                                "--if-complete", "-q",
+                                                "--help", "-h"};
             mmd_args_unknown("sweep collect", argv[k], known,
                              sizeof known / sizeof known[0]);
             return MMD_EXIT_USAGE;
@@ -143,6 +149,11 @@ static int collect(int argc, char **argv)
         mmd_study_free(&s);
         return MMD_EXIT_IO;
     }
+    if (report && mmd_report_study(dir, dir, err, sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        mmd_study_free(&s);
+        return MMD_EXIT_IO;
+    }
     if (!quiet || missing)
         mmd_log(missing ? MMD_LOG_ERROR : MMD_LOG_INFO,
                 "%s: %zu cases, %zu missing, %zu failed; wrote %s/study.csv",
@@ -175,7 +186,8 @@ static void sh_quote(FILE *fp, const char *s)
 }
 
 static int write_sbatch(const struct mmd_study *s, const char *study_file,
-                        const char *dir, int tasks, int no_plot)
+                        const char *dir, int tasks, int no_plot,
+                        int no_report)
 {
     struct mmd_atomic_file af;
     char err[4400], path[4200], exe[PATH_MAX], adir[PATH_MAX], afile[PATH_MAX];
@@ -216,8 +228,9 @@ static int write_sbatch(const struct mmd_study *s, const char *study_file,
             "\n\"$MMD\" sweep \"$STUDY\" -o \"$DIR\" -q --resume --no-plot "
             "-j \"${SLURM_CPUS_PER_TASK:-1}\" \\\n"
             "    --shard \"$SLURM_ARRAY_TASK_ID/%d\" || true\n"
-            "\"$MMD\" sweep collect \"$DIR\" --if-complete -q%s\n",
-            tasks, no_plot ? " --no-plot" : "");
+            "\"$MMD\" sweep collect \"$DIR\" --if-complete -q%s%s\n",
+            tasks, no_plot ? " --no-plot" : "",
+            no_report ? " --no-report" : "");
     if (mmd_atomic_commit(&af, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         return MMD_EXIT_IO;
@@ -233,6 +246,7 @@ int cmd_sweep(int argc, char **argv)
     const char *file = NULL, *out = NULL;
     static char file_path[4096];
     int jobs = default_jobs(), no_plot = 0, quiet = 0, sbatch = 0, tasks = 0;
+    int no_report = 0;
     struct mmd_study_run_opts ro = {0};
     struct mmd_study s;
     char err[4400], dir[4096];
@@ -251,6 +265,8 @@ int cmd_sweep(int argc, char **argv)
             return MMD_EXIT_OK;
         } else if (strcmp(a, "--no-plot") == 0) {
             no_plot = 1;
+        } else if (strcmp(a, "--no-report") == 0) {
+            no_report = 1;
         } else if (strcmp(a, "--resume") == 0) {
             ro.resume = 1;
         } else if (strcmp(a, "--sbatch") == 0) {
@@ -287,7 +303,8 @@ int cmd_sweep(int argc, char **argv)
             k++;
         } else if (a[0] == '-') {
             static const char *const known[] = {
-                "--help", "-h", "--no-plot", "--resume", "--sbatch", "-q",
+                "--help", "-h", "--no-plot", "--no-report", "--resume",
+                "--sbatch", "-q",
                 "-v", "-j", "--jobs", "--tasks", "-o", "--shard"};
             if ((strcmp(a, "-j") == 0 || strcmp(a, "--tasks") == 0 ||
                  strcmp(a, "-o") == 0 || strcmp(a, "--shard") == 0) && !v)
@@ -308,6 +325,13 @@ int cmd_sweep(int argc, char **argv)
     if (!file) {
         mmd_log(MMD_LOG_ERROR, "which study file? (mmd sweep STUDY.ini; mmd "
                 "sweep --help)");
+        return MMD_EXIT_USAGE;
+    }
+    /* A shard writes no table, so no report either. */
+    if (no_report && ro.shards > 1) {
+        mmd_log(MMD_LOG_ERROR, "--no-report with --shard would do nothing: a "
+                "shard writes no report (mmd sweep collect DIR --no-report "
+                "does)");
         return MMD_EXIT_USAGE;
     }
     /* a shipped study may be named by its name (base/datadir.h) */
@@ -332,7 +356,7 @@ int cmd_sweep(int argc, char **argv)
                                                  : SBATCH_MAX_TASKS;
         if (tasks < 1)
             tasks = 1;
-        code = write_sbatch(&s, file, dir, tasks, no_plot);
+        code = write_sbatch(&s, file, dir, tasks, no_plot, no_report);
         mmd_study_free(&s);
         return code;
     }
@@ -354,6 +378,11 @@ int cmd_sweep(int argc, char **argv)
     }
     if (mmd_study_finish(&s, dir, !no_plot, &missing, &failed, err,
                          sizeof err) < 0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        mmd_study_free(&s);
+        return MMD_EXIT_IO;
+    }
+    if (!no_report && mmd_report_study(dir, dir, err, sizeof err) < 0) {
         mmd_log(MMD_LOG_ERROR, "%s", err);
         mmd_study_free(&s);
         return MMD_EXIT_IO;

@@ -11,6 +11,7 @@ int cmd_plot(int argc, char **argv);     /* cmd_plot.c     */
 int cmd_compare(int argc, char **argv);  /* cmd_compare.c  */
 int cmd_maneuver(int argc, char **argv); /* cmd_maneuver.c */
 int cmd_sweep(int argc, char **argv);    /* cmd_sweep.c    */
+int cmd_report(int argc, char **argv);   /* cmd_report.c   */
 
 /* mmd compare's work: the MMDs in dirs[0..n-1] (shown[] as the user knows
  * them, for the tables) compared into write_dir, the folder `out` (for

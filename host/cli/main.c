@@ -24,6 +24,7 @@ static const struct {
     {"compare", cmd_compare, "compare MMDs (compare DIR_A DIR_B -o OUT)"},
     {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},
     {"sweep", cmd_sweep, "run a study of many MMDs (sweep STUDY.ini; sweep collect DIR)"},
+    {"report", cmd_report, "write a folder's report.html for a browser (report DIR)"},
 };
 
 static void usage(FILE *out)

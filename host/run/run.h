@@ -39,6 +39,8 @@ struct mmd_run_options {
     const char *max_points, *max_angle; /* caps on the grid              */
     int quiet;
     int no_plot;               /* --no-plot: tables only, no pictures */
+    int no_report;             /* --no-report: no report.html (the
+                                  command writes it, report/report.h) */
     int setup_trial;           /* try the model's setup in a worker
                                   first, so that a crash there is an
                                   error this process reports and lives
@@ -57,7 +59,7 @@ int mmd_run_option(struct mmd_run_options *o, const char *flag,
                    const char *value);
 
 /* Parse a simulating command's arguments (argv[0] is the command): one
- * optional scenario, -q, -v, --no-plot, --help, the shared options of
+ * optional scenario, -q, -v, --no-plot, --no-report, --help, the shared options of
  * mmd_run_option(), and the command's own flags through `own` (may be
  * NULL), which is asked first and returns 0 if it took the flag and its
  * value, 1 if it took the flag alone, -1 if the flag is not its own.

@@ -77,7 +77,8 @@ static void unknown_option(const char *cmd, const char *arg,
                            const char *const *own_names)
 {
     static const char *const common[] = {"--help", "-h", "-q", "-v",
-                                         "--no-plot", "--jobs"};
+                                         "--no-plot", "--no-report",
+                                         "--jobs"};
     const char *known[sizeof run_opts / sizeof run_opts[0] +
                       sizeof common / sizeof common[0] + 16];
     size_t n = 0;
@@ -119,6 +120,8 @@ int mmd_run_parse_args(struct mmd_run_options *o, int argc, char **argv,
             o->quiet = 1;
         } else if (strcmp(a, "--no-plot") == 0) {
             o->no_plot = 1;
+        } else if (strcmp(a, "--no-report") == 0) {
+            o->no_report = 1;
         } else if (strcmp(a, "-v") == 0) {
             mmd_log_set_verbosity(MMD_LOG_DEBUG);
         } else if (a[0] != '-') {
