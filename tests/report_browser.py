@@ -201,7 +201,8 @@ def main(argv):
                 maneuver_check(drv, folder)
             if kind == "study":
                 study_check(drv, folder)
-            drv.execute_script("window.scrollTo(0, 0);")
+            drv.execute_script("window.scrollTo(0, 0);"
+                               "document.querySelectorAll('.table-wrap').forEach(e => e.scrollLeft = 0);")
             if shots:
                 # the whole page (up to 2400 px) for the docs
                 h = drv.execute_script("return document.documentElement.scrollHeight;")

@@ -158,6 +158,17 @@ Test(report, rewritten_the_same_from_the_folder)
         free(before);
         free(after);
     }
+    /* mmd plot DIR --refit changes metrics.json: the report follows */
+    {
+        char *text = report_of("d");
+        cr_expect_null(strstr(text, "grid_fit"));
+        free(text);
+        run_ok("plot d --refit", 0);
+        text = report_of("d");
+        cr_expect(strstr(text, "grid_fit"), "the report shows the metrics.json "
+                  "mmd plot --refit wrote");
+        free(text);
+    }
     /* nothing but report.html is left behind or changed */
     cr_expect_eq(cli_sh("ls -A d | tr '\\n' ' ' | grep -qx "
                         "'metrics.json mmd.csv mmd.png mmd.svg report.html "

@@ -8,6 +8,7 @@
  */
 #include <stdio.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "analysis/analysis.h"
 #include "analysis/metrics_json.h"
@@ -18,6 +19,7 @@
 #include "base/log.h"
 #include "base/outdir.h"
 #include "picture/plot.h"
+#include "report/report.h"
 #include "core/args.h"
 #include "core/status.h"
 
@@ -29,6 +31,7 @@ static void usage(FILE *out)
             "as written by mmd diagram): DIR/mmd.svg and DIR/mmd.png, with the\n"
             "boundaries and metrics of DIR/metrics.json, which is kept as it is.\n"
             "A folder without metrics.json gets the grid's (\"source\": \"grid\").\n"
+            "DIR/report.html, if there, is written again from the files.\n"
             "  -o OUTSTEM   write OUTSTEM.svg, OUTSTEM.png and OUTSTEM-metrics.json\n"
             "               (metrics.json's values) instead (folders are created)\n"
             "  --refit      add the grid's own values to metrics.json as grid_fit,\n"
@@ -77,6 +80,21 @@ static int write_metrics(const struct mmd_diagram *d,
         mmd_analysis_free(&g);
     }
     return mmd_json_write(json, json_path, err, errlen);
+}
+
+/* A report.html carried over into the new set is written again from it,
+ * so that it shows the metrics.json now there (report/report.h); a folder
+ * without one (--no-report) stays without. */
+static int same_report(const struct mmd_outdir *od, const char *dir,
+                       char *err, size_t errlen)
+{
+    char path[4400];
+    struct stat st;
+
+    snprintf(path, sizeof path, "%.4000s/%s", od->aside, MMD_REPORT_FILE);
+    if (stat(path, &st) != 0)
+        return 0;
+    return mmd_report_diagram(od->aside, dir, err, errlen);
 }
 
 int cmd_plot(int argc, char **argv)
@@ -149,7 +167,8 @@ int cmd_plot(int argc, char **argv)
         write_metrics(&d, &a, json, !stem, refit, json_path, err,
                       sizeof err) == 0 &&
         mmd_plot_diagram(&d, &a, pic, err, sizeof err) == 0 &&
-        (stem || mmd_outdir_commit(&od, err, sizeof err) == 0)) {
+        (stem || (same_report(&od, dir, err, sizeof err) == 0 &&
+                  mmd_outdir_commit(&od, err, sizeof err) == 0))) {
         const char *what = !had ? "the grid's metrics (the folder had no "
                                   "metrics.json)"
                            : refit ? "metrics.json's values, grid_fit added"

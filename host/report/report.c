@@ -306,16 +306,16 @@ static cJSON *words(void)
 }
 
 /* A diagram as the page draws it: run.json, metrics.json (null where a
- * folder has none: a maneuver's mmd/) and mmd.csv's columns. */
-static cJSON *diagram_object(const char *dir, int metrics_required,
-                             char *err, size_t errlen)
+ * folder has none: a maneuver's mmd/, a run where no point converged)
+ * and mmd.csv's columns. */
+static cJSON *diagram_object(const char *dir, char *err, size_t errlen)
 {
     cJSON *o = cJSON_CreateObject(), *x;
 
     if (!(x = json_file(dir, "run.json", 1, err, errlen)))
         goto fail;
     cJSON_AddItemToObject(o, "run", x);
-    if (!(x = json_file(dir, "metrics.json", metrics_required, err, errlen)))
+    if (!(x = json_file(dir, "metrics.json", 0, err, errlen)))
         goto fail;
     cJSON_AddItemToObject(o, "metrics", x);
     if (!(x = csv_file(dir, "mmd.csv", diagram_columns, 1, err, errlen)))
@@ -427,7 +427,8 @@ int mmd_report_diagram(const char *dir, const char *shown, char *err,
 {
     cJSON *doc = cJSON_CreateObject(), *d;
 
-    if (!(d = diagram_object(dir, 1, err, errlen))) {
+    /* metrics.json is missing where no point converged */
+    if (!(d = diagram_object(dir, err, errlen))) {
         cJSON_Delete(doc);
         return -1;
     }
@@ -459,7 +460,7 @@ int mmd_report_compare(const char *dir, const char *shown,
     cJSON_AddItemToObject(doc, "compare", x);
     list = cJSON_AddArrayToObject(doc, "diagrams");
     for (size_t k = 0; k < n; k++) {
-        cJSON *d = diagram_object(dirs[k], 0, err, errlen);
+        cJSON *d = diagram_object(dirs[k], err, errlen);
         if (!d) {
             cJSON_Delete(doc);
             return -1;
@@ -493,7 +494,7 @@ int mmd_report_maneuver(const char *dir, const char *shown,
         path_of(own, sizeof own, dir, "mmd");
         mmd_dir = own;
     }
-    if (!(x = diagram_object(mmd_dir, 0, err, errlen)))
+    if (!(x = diagram_object(mmd_dir, err, errlen)))
         goto fail;
     cJSON_AddItemToObject(doc, "diagram", x);
     return write_page(dir, "maneuver", shown, doc, err, errlen);

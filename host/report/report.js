@@ -324,6 +324,24 @@
     return { delta: lines(dl, bl), beta: lines(bl, dl) };
   }
 
+  /* At most about 25 lines of a family are drawn (every m-th of the grid,
+   * m in 1, 2, 5, 10, ..., through the one nearest 0): the paper grid's
+   * 181 β-lines every 0.1° would be a solid sheet.  Returns the kept
+   * lines and m times the grid's step (for the legend). */
+  function thin(lines) {
+    var vals = lines.map(function (l) { return l.value; }).sort(function (a, b) { return a - b; });
+    if (vals.length < 2) return { lines: lines, step: null, keep: function () { return true; } };
+    var st = (vals[vals.length - 1] - vals[0]) / (vals.length - 1);
+    var ms = [1, 2, 5, 10, 20, 25, 50, 100, 200, 500, 1000], m = 1;
+    for (var i = 0; i < ms.length; i++) { m = ms[i]; if (vals.length / m <= 25) break; }
+    var zero = vals.reduce(function (a, v) { return Math.abs(v) < Math.abs(a) ? v : a; }, vals[0]);
+    var keep = function (v) {
+      var k = Math.round((v - zero) / st);
+      return ((k % m) + m) % m === 0;
+    };
+    return { lines: lines.filter(function (l) { return keep(l.value); }), step: m > 1 ? m * st : null, keep: keep };
+  }
+
   function flat(lines) {
     var out = [];
     lines.forEach(function (l) { l.parts.forEach(function (p) { out.push(p); }); });
@@ -356,16 +374,18 @@
   }
 
   /* Saturation boundaries, trim line and max-AY points of metrics.json. */
-  function metricLayers(m) {
+  function metricLayers(m, keepBeta, keepDelta) {
     var out = [];
     if (!m) return out;
-    function boundary(list, key, label, colour, shape, dash, id) {
+    /* a boundary's line goes through every grid line's point, its marks
+     * sit on the lines drawn */
+    function boundary(list, key, label, colour, shape, dash, id, keep) {
       var marks = [], sides = { positive: [], negative: [] };
       (list || []).forEach(function (b) {
         ["positive", "negative"].forEach(function (side) {
           var s = b[side];
           if (s && s.reached && isNum(s.ay_g) && isNum(s.cn)) {
-            marks.push({ x: s.ay_g, y: s.cn, shape: shape, r: 4 });
+            if (!keep || keep(b[key])) marks.push({ x: s.ay_g, y: s.cn, shape: shape, r: 4 });
             sides[side].push([s.ay_g, s.cn, b[key]]);
           }
         });
@@ -375,8 +395,8 @@
       });
       out.push({ id: id, label: label, colour: colour, width: 1.4, dash: dash, lines: lines, marks: marks, noBounds: true });
     }
-    boundary(m.front_saturation, "beta_deg", W.front, "var(--mmd-front)", "triangle", "2 3", "front");
-    boundary(m.rear_saturation, "delta_deg", W.rear, "var(--mmd-rear)", "square", "8 3 2 3", "rear");
+    boundary(m.front_saturation, "beta_deg", W.front + " (on β-lines)", "var(--mmd-front)", "triangle", "2 3", "front", keepBeta);
+    boundary(m.rear_saturation, "delta_deg", W.rear + " (on δ-lines)", "var(--mmd-rear)", "square", "8 3 2 3", "rear", keepDelta);
     var trim = [];
     ["negative", "positive"].forEach(function (side) {
       var t = m[side] && m[side].trim_line;
@@ -403,13 +423,17 @@
        parts.join(", ") + "): they have no AY or CN and are not drawn; mmd.csv lists them with empty cells.");
   }
 
+  function every(t) {
+    return t.step ? ", every " + fmt(t.step, 3) + "°" : "";
+  }
+
   function mmdLayers(d, colour, light, name, prefix, withMetrics) {
-    var g = gridLines(d.points);
+    var g = gridLines(d.points), td = thin(g.delta), tb = thin(g.beta);
     var L = [
-      { id: prefix + "delta", label: (name ? name + ": " : "") + W.delta_lines, colour: colour, width: 1.2, lines: flat(g.delta) },
-      { id: prefix + "beta", label: (name ? name + ": " : "") + W.beta_lines, colour: light, width: 1.0, dash: "5 3", lines: flat(g.beta) }
+      { id: prefix + "delta", label: (name ? name + ": " : "") + W.delta_lines + every(td), colour: colour, width: 1.2, lines: flat(td.lines) },
+      { id: prefix + "beta", label: (name ? name + ": " : "") + W.beta_lines + every(tb), colour: light, width: 1.0, dash: "5 3", lines: flat(tb.lines) }
     ];
-    if (withMetrics) L = L.concat(metricLayers(d.metrics));
+    if (withMetrics) L = L.concat(metricLayers(d.metrics, tb.keep, td.keep));
     return L;
   }
 
@@ -472,6 +496,8 @@
     ["cn_at_max_ay", "1", "CN at max AY"],
     ["limit_balance", "", "balance at the limit"]
   ];
+  /* a series' marker: circles, squares, triangles (told apart in grey) */
+  var SHAPES = ["circle", "square", "triangle"];
   var AT_ORIGIN = { steer_gradient_deg_per_g: 1, understeer_gradient_deg_per_g: 1, stability_index_per_g: 1, control_per_deg: 1 };
 
   function how(m, key) {
@@ -488,7 +514,7 @@
 
   function metricsTable(m, parent) {
     if (!m) {
-      el("p", { "class": "note" }, parent, "No metrics.json in this folder.");
+      el("p", { "class": "note" }, parent, "No metrics.json in this folder (a run writes none where no point converged).");
       return;
     }
     var rows = METRICS.map(function (r) {
@@ -642,6 +668,10 @@
     if (d) {
       failedNote(d.points, s);
       layers = mmdLayers(d, "var(--mmd-delta)", "var(--mmd-beta)", "", "", !!d.metrics);
+      if (!d.metrics)
+        el("p", { "class": "note" }, s, "The MMD's grid lines (its folder has mmd.csv and run.json); the margins below are ssab.json's, read off its boundaries.");
+    } else {
+      el("p", { "class": "note" }, s, "The MMD the margins were read off is not in this folder: the trajectory alone.");
     }
     layers.push({ id: "path", label: W.maneuver + " trajectory", colour: "var(--mmd-path)", width: 2.2, lines: path });
     var hov = d ? hoverPoints(d.points, "delta") : [];
@@ -746,7 +776,7 @@
         var layers = order.map(function (g, k) {
           var pts = groups[g].sort(function (a, b) { return a[0] - b[0]; });
           return { id: "s" + k, label: order.length > 1 ? g : km, colour: "var(--mmd-series-" + (k % 8) + ")", width: 1.6,
-                   lines: [pts], marks: pts.map(function (p) { return { x: p[0], y: p[1], r: 3.5 }; }) };
+                   lines: [pts], marks: pts.map(function (p) { return { x: p[0], y: p[1], r: 4, shape: SHAPES[k % 3] }; }) };
         });
         var hov = [];
         for (var j = 0; j < c.rows; j++)
