@@ -496,7 +496,8 @@
     ["cn_at_max_ay", "1", "CN at max AY"],
     ["limit_balance", "", "balance at the limit"]
   ];
-  /* a series' marker: circles, squares, triangles (told apart in grey) */
+  /* a series' marker: filled circles, then open squares and triangles
+   * (told apart in grey, and where two series meet) */
   var SHAPES = ["circle", "square", "triangle"];
   var AT_ORIGIN = { steer_gradient_deg_per_g: 1, understeer_gradient_deg_per_g: 1, stability_index_per_g: 1, control_per_deg: 1 };
 
@@ -776,7 +777,7 @@
         var layers = order.map(function (g, k) {
           var pts = groups[g].sort(function (a, b) { return a[0] - b[0]; });
           return { id: "s" + k, label: order.length > 1 ? g : km, colour: "var(--mmd-series-" + (k % 8) + ")", width: 1.6,
-                   lines: [pts], marks: pts.map(function (p) { return { x: p[0], y: p[1], r: 4, shape: SHAPES[k % 3] }; }) };
+                   lines: [pts], marks: pts.map(function (p) { return { x: p[0], y: p[1], r: 4, shape: SHAPES[k % 3], fill: k ? "none" : null }; }) };
         });
         var hov = [];
         for (var j = 0; j < c.rows; j++)
