@@ -167,7 +167,8 @@ def main(argv):
         opts.add_argument(a)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
     drv = webdriver.Chrome(service=Service("/usr/bin/chromedriver"), options=opts)
-    tmp = tempfile.mkdtemp(prefix="mmd-report-")
+    tmpdir = tempfile.TemporaryDirectory(prefix="mmd-report-")
+    tmp = tmpdir.name
     try:
         for kind, spec in jobs:
             folder, _, first = spec.partition(",")
@@ -215,6 +216,7 @@ def main(argv):
                     fail(kind, "console after the checks: %s" % e.get("message"))
     finally:
         drv.quit()
+        tmpdir.cleanup()
     for f in failures:
         print("report_browser: " + f, file=sys.stderr)
     return 1 if failures else 0

@@ -7,8 +7,8 @@
  * numbers, and report.js, which draws them.  The JSON files go in as they
  * are (checked to parse: the bytes the run wrote), the CSV files as
  * columns (a number as the double the cell reads as, in its shortest
- * exact form; an empty, nan or inf cell as null; any other cell as its
- * text).  Nothing is computed here: every number the page shows is one
+ * exact form; an empty, nan or inf cell as null; any other cell, and
+ * every cell of a column "id", as its text).  Nothing is computed here: every number the page shows is one
  * of the files'.
  */
 #include "report/report.h"
@@ -85,8 +85,9 @@ static cJSON *json_file(const char *dir, const char *name, int required,
     return raw;
 }
 
-/* One CSV cell (text[0..n)) as a JSON value. */
-static cJSON *cell(const char *text, size_t n)
+/* One CSV cell (text[0..n)) as a JSON value; as_text keeps a number's
+ * text (a study case's id is 16 hex digits, some all decimal). */
+static cJSON *cell(const char *text, size_t n, int as_text)
 {
     char buf[128];
     double v;
@@ -96,7 +97,7 @@ static cJSON *cell(const char *text, size_t n)
     if (n < sizeof buf) {
         memcpy(buf, text, n);
         buf[n] = '\0';
-        if (mmd_num_parse_as(buf, MMD_NUM_NONFINITE, &v) == 0)
+        if (!as_text && mmd_num_parse_as(buf, MMD_NUM_NONFINITE, &v) == 0)
             return isfinite(v) ? mmd_json_number(v) : cJSON_CreateNull();
         return cJSON_CreateString(buf);
     }
@@ -157,6 +158,7 @@ static cJSON *csv_file(const char *dir, const char *name,
     enum { MAX_COLS = 512 };
     char path[4400], field[4096];
     cJSON *cols[MAX_COLS] = {0};
+    unsigned char text_col[MAX_COLS] = {0};
     char *text;
     const char *p;
     cJSON *out, *names, *data;
@@ -178,6 +180,7 @@ static cJSON *csv_file(const char *dir, const char *name,
         if (wanted(field, keep)) {
             cJSON_AddItemToArray(names, cJSON_CreateString(field));
             cols[n_cols] = cJSON_AddArrayToObject(data, field);
+            text_col[n_cols] = strcmp(field, "id") == 0;
         }
         n_cols++;
     }
@@ -200,7 +203,8 @@ static cJSON *csv_file(const char *dir, const char *name,
             if (cols[k])
                 cJSON_AddItemToArray(cols[k], n == (size_t)-1
                                                   ? cJSON_CreateNull()
-                                                  : cell(field, n));
+                                                  : cell(field, n,
+                                                         text_col[k]));
         }
         while (*p && *p != '\n')
             p++;
@@ -247,7 +251,8 @@ static cJSON *file_list(const char *dir)
                 for (size_t k = 0; dot && k < sizeof kinds / sizeof *kinds;
                      k++)
                     if (strcmp(dot, kinds[k]) == 0) {
-                        names[n++] = mmd_xstrdup(e->d_name);
+                        if ((names[n] = mmd_xstrdup(e->d_name)))
+                            n++;
                         break;
                     }
             } else if (depth == 1 && S_ISDIR(st.st_mode) &&
@@ -265,7 +270,8 @@ static cJSON *file_list(const char *dir)
                         if (strcmp(dot, kinds[k]) == 0) {
                             snprintf(both, sizeof both, "%.250s/%.250s",
                                      e->d_name, f->d_name);
-                            names[n++] = mmd_xstrdup(both);
+                            if ((names[n] = mmd_xstrdup(both)))
+                                n++;
                             break;
                         }
                 }
@@ -277,8 +283,7 @@ static cJSON *file_list(const char *dir)
     }
     qsort(names, n, sizeof *names, by_name);
     for (size_t k = 0; k < n; k++) {
-        if (names[k])
-            cJSON_AddItemToArray(arr, cJSON_CreateString(names[k]));
+        cJSON_AddItemToArray(arr, cJSON_CreateString(names[k]));
         free(names[k]);
     }
     return arr;
