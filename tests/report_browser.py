@@ -13,7 +13,9 @@ kind, with the expected values read here from the folder's own CSV files
 (never from the report):
   diagram, compare: hovering over a converged point of mmd.csv shows that
     point's delta, beta, AY, CN and status; as many points can be hovered
-    as mmd.csv has converged ones (a failed point is not drawn);
+    as mmd.csv has converged ones (a failed point is not drawn); a
+    diagram's beta-lines switch off and on, zoom (button, wheel) and reset
+    view change the plotted range;
   maneuver: the time slider at a sample shows that row of trajectory.csv;
   study: a click on a column header sorts the cases by it.
 --shots DIR keeps each screenshot as DIR/report-KIND.png.
@@ -30,6 +32,7 @@ from selenium import webdriver
 from selenium.webdriver.chrome.options import Options
 from selenium.webdriver.chrome.service import Service
 from selenium.webdriver.common.action_chains import ActionChains
+from selenium.webdriver.common.actions.wheel_input import ScrollOrigin
 from selenium.webdriver.common.by import By
 from selenium.webdriver.support.ui import WebDriverWait
 
@@ -107,6 +110,34 @@ def hover_check(drv, kind, folder, plot_index=0, name=None):
         fail(kind, "tooltip status %r, mmd.csv says %r" % (got["status"], r["status"]))
     if name and name not in tip.text:
         fail(kind, "tooltip does not name the diagram %r: %r" % (name, tip.text))
+
+
+def controls_check(drv, kind):
+    """The beta-lines switch hides and shows them; the zoom button, the
+    wheel and reset view change the plotted range."""
+    svg = drv.execute_script("return mmdReport.plots[0].svg;")
+    box = svg.find_element(By.XPATH, "..")
+    cb = box.find_element(By.CSS_SELECTOR, "input[data-layer=beta]")
+    drawn = lambda: len(svg.find_elements(By.CSS_SELECTOR, "g[data-layer=beta] path"))
+    if drawn() == 0:
+        fail(kind, "no beta-lines drawn")
+    cb.click()
+    if drawn() != 0:
+        fail(kind, "beta-lines still drawn after their switch was turned off")
+    cb.click()
+    if drawn() == 0:
+        fail(kind, "beta-lines not drawn again after their switch was turned on")
+    span = lambda: drv.execute_script("var v = mmdReport.plots[0].view; return v.x1 - v.x0;")
+    home = span()
+    box.find_element(By.CSS_SELECTOR, "button.zoom").click()
+    if not abs(span() - home / 1.5) < 1e-9 * home:
+        fail(kind, "zoom in: range %r, not %r" % (span(), home / 1.5))
+    ActionChains(drv).scroll_from_origin(ScrollOrigin.from_element(svg), 0, -120).perform()
+    if not span() < home / 1.5 * 0.99:
+        fail(kind, "the wheel did not zoom in (range %r)" % span())
+    box.find_element(By.CSS_SELECTOR, "button.reset").click()
+    if abs(span() - home) > 1e-9 * home:
+        fail(kind, "reset view: range %r, not %r" % (span(), home))
 
 
 def maneuver_check(drv, folder):
@@ -195,6 +226,8 @@ def main(argv):
                 fail(kind, "the report is not of kind %s" % kind)
             if kind in ("diagram", "maneuver"):
                 hover_check(drv, kind, folder if kind == "diagram" else os.path.join(folder, "mmd"))
+            if kind == "diagram":
+                controls_check(drv, kind)
             elif kind == "compare":
                 # the first diagram's folder: its name is its last component
                 hover_check(drv, kind, first, 0, os.path.basename(first.rstrip("/")))

@@ -200,6 +200,15 @@
       el("span", {}, lab, L.label);
       cb.addEventListener("change", function () { L.on = cb.checked; draw(); });
     });
+    function zoom(f, cx, cy) {
+      view.x0 = cx + (view.x0 - cx) * f; view.x1 = cx + (view.x1 - cx) * f;
+      view.y0 = cy + (view.y0 - cy) * f; view.y1 = cy + (view.y1 - cy) * f;
+      draw();
+    }
+    [["+", 1 / 1.5, "zoom in"], ["−", 1.5, "zoom out"]].forEach(function (z) {
+      var b = el("button", { type: "button", "class": "zoom", title: z[2], "aria-label": z[2] }, controls, z[0]);
+      b.addEventListener("click", function () { zoom(z[1], (view.x0 + view.x1) / 2, (view.y0 + view.y1) / 2); });
+    });
     var reset = el("button", { type: "button", "class": "reset" }, controls, "reset view");
     reset.addEventListener("click", function () {
       view.x0 = home.x0; view.x1 = home.x1; view.y0 = home.y0; view.y1 = home.y1; draw();
@@ -212,14 +221,23 @@
       return pt.matrixTransform(svg.getScreenCTM().inverse());
     }
 
+    /* A mark's tip (boundary point, max AY) within 10 px, of the layers
+     * shown: the grid crowds around them; else the nearest grid point
+     * within 30 px. */
     function nearest(p) {
-      var best = null, bd = Infinity;
-      (cfg.hover || []).forEach(function (h) {
-        if (h.layer && !layers.some(function (L) { return L.id === h.layer && L.on !== false; })) return;
-        var dx = X(h.x) - p.x, dy = Y(h.y) - p.y, d = dx * dx + dy * dy;
-        if (d < bd) { bd = d; best = h; }
-      });
-      return bd <= 30 * 30 ? best : null;
+      function closest(list, r) {
+        var best = null, bd = r * r;
+        list.forEach(function (h) {
+          var dx = X(h.x) - p.x, dy = Y(h.y) - p.y, d = dx * dx + dy * dy;
+          if (d <= bd) { bd = d; best = h; }
+        });
+        return best;
+      }
+      var tips = [];
+      layers.forEach(function (L) { if (L.on !== false) tips = tips.concat(L.tips || []); });
+      return closest(tips, 10) || closest((cfg.hover || []).filter(function (h) {
+        return !h.layer || layers.some(function (L) { return L.id === h.layer && L.on !== false; });
+      }), 30);
     }
 
     function showTip(ev) {
@@ -270,11 +288,8 @@
     svg.addEventListener("wheel", function (ev) {
       ev.preventDefault();
       var p = svgPoint(ev), f = ev.deltaY < 0 ? 1 / 1.25 : 1.25;
-      var cx = view.x0 + (p.x - ML) / (PW - ML - MR) * (view.x1 - view.x0);
-      var cy = view.y0 + (PH - MB - p.y) / (PH - MT - MB) * (view.y1 - view.y0);
-      view.x0 = cx + (view.x0 - cx) * f; view.x1 = cx + (view.x1 - cx) * f;
-      view.y0 = cy + (view.y0 - cy) * f; view.y1 = cy + (view.y1 - cy) * f;
-      draw();
+      zoom(f, view.x0 + (p.x - ML) / (PW - ML - MR) * (view.x1 - view.x0),
+           view.y0 + (PH - MB - p.y) / (PH - MT - MB) * (view.y1 - view.y0));
     }, { passive: false });
 
     draw();
@@ -380,12 +395,19 @@
     /* a boundary's line goes through every grid line's point, its marks
      * sit on the lines drawn */
     function boundary(list, key, label, colour, shape, dash, id, keep) {
-      var marks = [], sides = { positive: [], negative: [] };
+      var marks = [], tips = [], sides = { positive: [], negative: [] };
       (list || []).forEach(function (b) {
         ["positive", "negative"].forEach(function (side) {
           var s = b[side];
           if (s && s.reached && isNum(s.ay_g) && isNum(s.cn)) {
-            if (!keep || keep(b[key])) marks.push({ x: s.ay_g, y: s.cn, shape: shape, r: 4 });
+            if (!keep || keep(b[key])) {
+              marks.push({ x: s.ay_g, y: s.cn, shape: shape, r: 4 });
+              tips.push({ x: s.ay_g, y: s.cn, html: "<b>" + esc(label) + "</b>, AY " + (side === "positive" ? "&gt;" : "&lt;") + " 0<br>" +
+                "<span class=k>δ</span> " + fmt(isNum(s.delta_deg) ? s.delta_deg : b.delta_deg) + "°<br>" +
+                "<span class=k>β</span> " + fmt(isNum(s.beta_deg) ? s.beta_deg : b.beta_deg) + "°<br>" +
+                "<span class=k>AY</span> " + fmt(s.ay_g) + " g<br><span class=k>CN</span> " + fmt(s.cn) + "<br>" +
+                "<span class=k>force</span> " + fmt(s.force_N) + " N<br><span class=k>how</span> " + esc(s.how) });
+            }
             sides[side].push([s.ay_g, s.cn, b[key]]);
           }
         });
@@ -393,7 +415,7 @@
       var lines = ["positive", "negative"].map(function (side) {
         return sides[side].sort(function (a, b) { return a[2] - b[2]; }).map(function (p) { return [p[0], p[1]]; });
       });
-      out.push({ id: id, label: label, colour: colour, width: 1.4, dash: dash, lines: lines, marks: marks, noBounds: true });
+      out.push({ id: id, label: label, colour: colour, width: 1.4, dash: dash, lines: lines, marks: marks, tips: tips, noBounds: true });
     }
     boundary(m.front_saturation, "beta_deg", W.front + " (on β-lines)", "var(--mmd-front)", "triangle", "2 3", "front", keepBeta);
     boundary(m.rear_saturation, "delta_deg", W.rear + " (on δ-lines)", "var(--mmd-rear)", "square", "8 3 2 3", "rear", keepDelta);
@@ -404,12 +426,17 @@
     });
     trim.sort(function (a, b) { return a[0] - b[0]; });
     out.push({ id: "trim", label: W.trim, colour: "var(--mmd-trim)", width: 3.5, lines: [trim], noBounds: true });
-    var mx = [];
+    var mx = [], mt = [];
     ["positive", "negative"].forEach(function (side) {
       var s = m[side];
-      if (s && isNum(s.max_ay_g) && isNum(s.cn_at_max_ay)) mx.push({ x: s.max_ay_g, y: s.cn_at_max_ay, shape: "ring", r: 8 });
+      if (s && isNum(s.max_ay_g) && isNum(s.cn_at_max_ay)) {
+        mx.push({ x: s.max_ay_g, y: s.cn_at_max_ay, shape: "ring", r: 8 });
+        mt.push({ x: s.max_ay_g, y: s.cn_at_max_ay, html: "<b>" + esc(W.maxay) + "</b>, AY " + (side === "positive" ? "&gt;" : "&lt;") + " 0<br>" +
+          "<span class=k>AY</span> " + fmt(s.max_ay_g) + " g<br><span class=k>CN</span> " + fmt(s.cn_at_max_ay) + "<br>" +
+          "<span class=k>balance</span> " + esc(s.limit_balance) + "<br>" + esc((m.methods || {})["max_ay_g_" + side] || "") });
+      }
     });
-    out.push({ id: "maxay", label: W.maxay, colour: "var(--mmd-maxay)", marks: mx, noBounds: true });
+    out.push({ id: "maxay", label: W.maxay, colour: "var(--mmd-maxay)", marks: mx, tips: mt, noBounds: true });
     return out;
   }
 
