@@ -224,10 +224,10 @@ def main(argv):
                 fail(kind, "loaded more than itself: %s" % loaded)
             if drv.execute_script("return mmdReport.kind;") != kind:
                 fail(kind, "the report is not of kind %s" % kind)
-            if kind in ("diagram", "maneuver"):
-                hover_check(drv, kind, folder if kind == "diagram" else os.path.join(folder, "mmd"))
             if kind == "diagram":
                 controls_check(drv, kind)
+            if kind in ("diagram", "maneuver"):
+                hover_check(drv, kind, folder if kind == "diagram" else os.path.join(folder, "mmd"))
             elif kind == "compare":
                 # the first diagram's folder: its name is its last component
                 hover_check(drv, kind, first, 0, os.path.basename(first.rstrip("/")))

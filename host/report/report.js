@@ -181,7 +181,7 @@
     function drawMarker() {
       while (gMark.firstChild) gMark.removeChild(gMark.firstChild);
       if (marker && isNum(marker.x) && isNum(marker.y)) {
-        sv("circle", { cx: X(marker.x), cy: Y(marker.y), r: 7, "class": "now" }, gMark);
+        sv("circle", { cx: X(marker.x), cy: Y(marker.y), r: 7, "class": marker.time ? "now time" : "now" }, gMark);
       }
     }
 
@@ -195,6 +195,8 @@
       if (L.lines && L.lines.length)
         sv("line", { x1: 1, x2: 27, y1: 6, y2: 6, style: "stroke:" + L.colour + ";stroke-width:" + Math.max(2, L.width || 1.2) +
                      (L.dash ? ";stroke-dasharray:" + L.dash : "") }, sw);
+      else if (L.marks && L.marks.length && L.marks[0].shape === "ring")
+        sv("circle", { cx: 14, cy: 6, r: 4.5, style: "fill:none;stroke-width:2;stroke:" + L.colour }, sw);
       else
         sv("circle", { cx: 14, cy: 6, r: 4.5, style: "fill:" + (L.fill || L.colour) + ";stroke:" + L.colour }, sw);
       el("span", {}, lab, L.label);
@@ -297,7 +299,8 @@
       redraw: draw,
       view: view,
       hoverCount: (cfg.hover || []).length,
-      setMarker: function (x, y) { marker = { x: x, y: y }; drawMarker(); },
+      /* the time slider's sample (ringed in the warning colour) */
+      setMarker: function (x, y) { marker = { x: x, y: y, time: true }; drawMarker(); },
       /* data (x, y) -> client pixel (for tests: where to hover) */
       toClient: function (x, y) {
         var pt = svg.createSVGPoint();
