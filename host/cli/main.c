@@ -26,6 +26,7 @@ static const struct {
     {"maneuver", cmd_maneuver, "simulate a manoeuvre and its SSAB margins off the MMD"},
     {"sweep", cmd_sweep, "run a study of many MMDs (sweep STUDY.ini; sweep collect DIR)"},
     {"optimize", cmd_optimize, "tune design variables for target metrics (optimize STUDY.ini)"},
+    {"report", cmd_report, "write a folder's report.html for a browser (report DIR)"},
 };
 
 static void usage(FILE *out)
