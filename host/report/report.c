@@ -14,6 +14,7 @@
 #include "report/report.h"
 
 #include <dirent.h>
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,6 +36,9 @@
 #define REPORT_CSV_MAX_BYTES (256u << 20)
 /* Files listed from a folder (links): more are left out. */
 #define REPORT_MAX_FILES 400
+/* Largest study.csv or study.json read (a line at a time): a million
+ * cases are some 300 MB and 1 GB. */
+#define REPORT_STUDY_CSV_MAX_BYTES ((size_t)4 << 30)
 /* Diagrams of one comparison (picture/compare.h's MMD_COMPARE_MAX). */
 #define MAX_COMPARED 16
 
@@ -373,8 +377,18 @@ static const char *asset(const char *name)
 
 /* doc (which this deletes) into dir/report.html with the page around
  * it. */
+/* A member of the page's data written straight into the page (a large
+ * table, streamed from its file): called after `"name":`; returns 0, or
+ * -1 with a message. */
+struct streamed {
+    const char *name;
+    int (*put)(struct mmd_atomic_file *af, const char *dir, char *err,
+               size_t errlen);
+};
+
 static int write_page(const char *dir, const char *kind, const char *shown,
-                      cJSON *doc, char *err, size_t errlen)
+                      cJSON *doc, const struct streamed *more, char *err,
+                      size_t errlen)
 {
     struct mmd_atomic_file af;
     char path[4400], *css, *text;
@@ -419,7 +433,23 @@ static int write_page(const char *dir, const char *kind, const char *shown,
                       "CSV and JSON files beside it.</noscript></main>\n"
                       "<script type=\"application/json\" id=\"mmd-data\">",
                       css, asset("report.css"));
-    put_json(&af, text);
+    if (more) {
+        /* the object without its closing brace, then the streamed member */
+        size_t len = strlen(text);
+        if (len && text[len - 1] == '}')
+            text[len - 1] = '\0';
+        put_json(&af, text);
+        mmd_atomic_printf(&af, "%s\"%s\":", len > 2 ? "," : "", more->name);
+        if (more->put(&af, dir, err, errlen) < 0) {
+            mmd_atomic_abort(&af);
+            cJSON_free(text);
+            free(css);
+            return -1;
+        }
+        mmd_atomic_printf(&af, "}");
+    } else {
+        put_json(&af, text);
+    }
     mmd_atomic_printf(&af, "</script>\n<script>\n%s</script>\n</body>\n"
                       "</html>\n", asset("report.js"));
     cJSON_free(text);
@@ -438,7 +468,7 @@ int mmd_report_diagram(const char *dir, const char *shown, char *err,
         return -1;
     }
     cJSON_AddItemToObject(doc, "diagram", d);
-    return write_page(dir, "diagram", shown, doc, err, errlen);
+    return write_page(dir, "diagram", shown, doc, NULL, err, errlen);
 }
 
 int mmd_report_compare(const char *dir, const char *shown,
@@ -473,7 +503,7 @@ int mmd_report_compare(const char *dir, const char *shown,
         cJSON_AddStringToObject(d, "name", names[k]);
         cJSON_AddItemToArray(list, d);
     }
-    return write_page(dir, "compare", shown, doc, err, errlen);
+    return write_page(dir, "compare", shown, doc, NULL, err, errlen);
 }
 
 int mmd_report_maneuver(const char *dir, const char *shown,
@@ -502,27 +532,186 @@ int mmd_report_maneuver(const char *dir, const char *shown,
     if (!(x = diagram_object(mmd_dir, err, errlen)))
         goto fail;
     cJSON_AddItemToObject(doc, "diagram", x);
-    return write_page(dir, "maneuver", shown, doc, err, errlen);
+    return write_page(dir, "maneuver", shown, doc, NULL, err, errlen);
 fail:
     cJSON_Delete(doc);
     return -1;
 }
 
+/* A JSON string for s (n bytes), '<' escaped so that no text ends the
+ * page's <script>. */
+static void put_json_string(struct mmd_atomic_file *af, const char *t,
+                            size_t n)
+{
+    mmd_atomic_printf(af, "\"");
+    for (size_t i = 0; i < n; i++) {
+        unsigned char c = (unsigned char)t[i];
+        if (c == '"' || c == '\\')
+            mmd_atomic_printf(af, "\\%c", c);
+        else if (c < 0x20 || c == '<')
+            mmd_atomic_printf(af, "\\u%04x", c);
+        else
+            mmd_atomic_printf(af, "%c", c);
+    }
+    mmd_atomic_printf(af, "\"");
+}
+
+/* One CSV cell as JSON, as cell() makes it, written into the page. */
+static void put_cell(struct mmd_atomic_file *af, const char *text, size_t n,
+                     int as_text)
+{
+    cJSON *c = cell(text, n, as_text);
+    char *j = c && !cJSON_IsString(c) ? cJSON_PrintUnformatted(c) : NULL;
+
+    if (j)
+        mmd_atomic_printf(af, "%s", j);
+    else
+        put_json_string(af, text, n);
+    cJSON_free(j);
+    cJSON_Delete(c);
+}
+
+/* study.csv as csv_file() gives it ({"columns", "data", "rows"}), written
+ * into the page a column at a time, each a pass over the file: a study's
+ * report holds one line of it at a time, whatever the number of cases. */
+static int put_cases(struct mmd_atomic_file *af, const char *dir, char *err,
+                     size_t errlen)
+{
+    enum { MAX_COLS = 512 };
+    char path[4400], field[4096], *line = NULL;
+    size_t cap = 0, n_cols = 0, rows = 0;
+    int text_col[MAX_COLS] = {0}, more = 1;
+    const char *p;
+    FILE *f;
+    long body;
+
+    path_of(path, sizeof path, dir, "study.csv");
+    if (!(f = mmd_infile_open(path, REPORT_STUDY_CSV_MAX_BYTES, NULL, err,
+                              errlen)))
+        return -1;
+    if (getline(&line, &cap, f) < 0) {
+        mmd_errf(err, errlen, "%s: no header row", path);
+        goto fail;
+    }
+    mmd_atomic_printf(af, "{\"columns\":[");
+    for (p = line; n_cols < MAX_COLS &&
+                   next_field(&p, field, sizeof field, &more) != (size_t)-1;
+         n_cols++) {
+        mmd_atomic_printf(af, n_cols ? "," : "");
+        put_json_string(af, field, strlen(field));
+        text_col[n_cols] = strcmp(field, "id") == 0;
+    }
+    mmd_atomic_printf(af, "],\"data\":{");
+    body = ftell(f);
+    for (size_t k = 0; k < n_cols; k++) {
+        more = 1;
+        p = line;
+        for (size_t i = 0; i <= k; i++)
+            next_field(&p, field, sizeof field, &more);
+        if (fseek(f, body, SEEK_SET) != 0) {
+            mmd_errf(err, errlen, "%s: %s", path, strerror(errno));
+            goto fail;
+        }
+        mmd_atomic_printf(af, k ? "," : "");
+        put_json_string(af, field, strlen(field));
+        mmd_atomic_printf(af, ":[");
+        {
+            char *row = NULL;
+            size_t rcap = 0, r = 0;
+            while (getline(&row, &rcap, f) > 0) {
+                size_t n = 0;
+                if (row[0] == '\n' || row[0] == '\r')
+                    continue;
+                more = 1;
+                p = row;
+                for (size_t i = 0; i <= k; i++)
+                    n = next_field(&p, field, sizeof field, &more);
+                mmd_atomic_printf(af, r ? "," : "");
+                if (n == (size_t)-1)
+                    mmd_atomic_printf(af, "null");
+                else
+                    put_cell(af, field, n, text_col[k]);
+                r++;
+            }
+            free(row);
+            rows = r;
+        }
+        mmd_atomic_printf(af, "]");
+    }
+    mmd_atomic_printf(af, "},\"rows\":%zu}", rows);
+    if (ferror(f)) {
+        mmd_errf(err, errlen, "%s: read error", path);
+        goto fail;
+    }
+    free(line);
+    fclose(f);
+    return 0;
+fail:
+    free(line);
+    fclose(f);
+    return -1;
+}
+
+/* study.json without its cases, and their count: mmd writes it as its
+ * head up to `"cases":[`, one case a line, then `],` and the rest.  Read
+ * a line at a time, so that a study of a million cases is not parsed (or
+ * embedded) whole. */
+static cJSON *study_head(const char *dir, char *err, size_t errlen)
+{
+    static const char mark[] = "\"cases\":[";
+    char path[4400], *line = NULL, *text = NULL;
+    size_t cap = 0, n_cases = 0, head_len;
+    ssize_t len;
+    cJSON *out = NULL;
+    FILE *f;
+    int in_cases = 1;
+
+    path_of(path, sizeof path, dir, "study.json");
+    if (!(f = mmd_infile_open(path, REPORT_STUDY_CSV_MAX_BYTES, NULL, err,
+                              errlen)))
+        return NULL;
+    len = getline(&line, &cap, f);
+    if (len < (ssize_t)sizeof mark || !strstr(line, mark)) {
+        mmd_errf(err, errlen, "%s: not a study.json as mmd writes it (its "
+                 "cases a line each after \"cases\":[)", path);
+        goto done;
+    }
+    head_len = (size_t)(strstr(line, mark) - line);
+    text = mmd_xmalloc(head_len + 64);
+    if (!text) {
+        mmd_nomem_printf(err, errlen, "out of memory reading %s", path);
+        goto done;
+    }
+    memcpy(text, line, head_len);
+    while ((len = getline(&line, &cap, f)) > 0 && in_cases) {
+        if (line[0] == ']')
+            in_cases = 0;
+        else if (line[0] == '{')
+            n_cases++;
+    }
+    snprintf(text + head_len, 64, "\"case_count\":%zu}", n_cases);
+    if (!(out = cJSON_Parse(text)))
+        mmd_errf(err, errlen, "%s: not JSON", path);
+done:
+    free(text);
+    free(line);
+    fclose(f);
+    return out;
+}
+
 int mmd_report_study(const char *dir, const char *shown, char *err,
                      size_t errlen)
 {
+    static const struct streamed cases = {"cases", put_cases};
     cJSON *doc = cJSON_CreateObject(), *x;
 
-    if (!(x = json_file(dir, "study.json", 1, err, errlen)))
+    if (!(x = study_head(dir, err, errlen)))
         goto fail;
     cJSON_AddItemToObject(doc, "study", x);
-    if (!(x = csv_file(dir, "study.csv", NULL, 1, err, errlen)))
-        goto fail;
-    cJSON_AddItemToObject(doc, "cases", x);
     if (!(x = csv_file(dir, "sensitivity.csv", NULL, 0, err, errlen)))
         goto fail;
     cJSON_AddItemToObject(doc, "sensitivity", x);
-    return write_page(dir, "study", shown, doc, err, errlen);
+    return write_page(dir, "study", shown, doc, &cases, err, errlen);
 fail:
     cJSON_Delete(doc);
     return -1;

@@ -785,7 +785,7 @@
   function studyPage() {
     var st = D.study, c = D.cases;
     header("study", null);
-    el("p", { "class": "sub" }, app, (st.name || "") + " · " + (st.cases || []).length + " cases · scenario " + (st.scenario || ""));
+    el("p", { "class": "sub" }, app, (st.name || "") + " · " + st.case_count + " cases · scenario " + (st.scenario || ""));
     var keys = (st.columns || []).map(function (k) { return k.header; }).filter(function (h) { return c.data[h]; });
     var metrics = METRICS.map(function (m) { return m[0]; }).filter(function (k) { return c.data[k] && c.data[k].some(isNum); });
     var s = section("plots");

@@ -17,8 +17,8 @@ ROLES = {
     "front": (0, 158, 115),
     "rear": (204, 121, 167),
     "maxay": (230, 159, 0),
-    "path": (0, 0, 0),
-    "cone": (230, 159, 0),
+    "path": (230, 159, 0),
+    "cone": (0, 0, 0),
 }
 
 # The k-th curve of a compare or a study (cycling).
