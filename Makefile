@@ -98,7 +98,8 @@ strict: deps
 # worktree, in paired interleaved runs (tools/bench-base.sh), instead of the
 # tables of tools/bench.sh.
 bench: deps
-	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
+	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so \
+	  $(BUILD)/tests/plugins/fault_hang.so
 	@if [ -n "$(BASE)" ]; then BUILD=$(BUILD) BASE=$(BASE) tools/bench-base.sh; \
 	 else BUILD=$(BUILD) tools/bench.sh; fi
 

@@ -210,6 +210,55 @@ Test(isolate, endless_loop_is_hung, .timeout = 60)
     remove_dir(dir);
 }
 
+/* Hangs in seconds, at default settings (no --point-timeout): a model
+ * that hangs wherever |beta| > 5 deg, over the paper's whole sideslip
+ * range (-9..9 by 0.1, 80 points beyond 5 deg per side of a line) on
+ * three of its delta-lines.  Each side costs at most three timeouts (a
+ * hang defers the rest of the side, a second in a row gives it up from
+ * there, a last try comes from its far end), each about 0.2 s (the
+ * adaptive timeout: 50 times the slowest point, at least 0.2 s), so the
+ * run takes seconds where the fixed 10 s timeout and eight failures per
+ * side took 8 minutes.  Every point inside 5 deg converges; every point
+ * beyond it says why it has no values (hung or abandoned), and has none. */
+Test(isolate, hangs_cost_seconds_at_default_settings, .timeout = 120)
+{
+    struct mmd_diagram d;
+    char dir[128];
+    double t0 = mmd_now(), took;
+    size_t hung = 0, abandoned = 0;
+
+    diagram("fault_hang", "--handwheel -320:320:320 --beta -9:9:0.1 -j 2",
+            dir, sizeof dir, &d);
+    took = mmd_now() - t0;
+    cr_assert_eq(d.n_steer, 3);
+    for (size_t i = 0; i < d.n_steer; i++)
+        for (size_t j = 0; j < d.n_beta; j++) {
+            const struct mmd_point *p = mmd_diagram_at(&d, i, j);
+            double b = fabs(d.beta[j]) / MMD_RAD_PER_DEG;
+            if (b < 5.0 - 1e-9) {
+                cr_expect(p->converged, "delta %g beta %g: %s",
+                          d.steer[i] / MMD_RAD_PER_DEG, d.beta[j] /
+                          MMD_RAD_PER_DEG, mmd_point_status_name(p->status));
+            } else if (b > 5.0 + 1e-9) {
+                cr_expect(!p->converged && (p->status == MMD_POINT_HUNG ||
+                                            p->status == MMD_POINT_ABANDONED),
+                          "beta %g: %s", d.beta[j] / MMD_RAD_PER_DEG,
+                          mmd_point_status_name(p->status));
+                cr_expect(isnan(p->ay_g) && isnan(p->cn),
+                          "beta %g: values %g %g", d.beta[j] / MMD_RAD_PER_DEG,
+                          p->ay_g, p->cn);
+            }
+            hung += p->status == MMD_POINT_HUNG;
+            abandoned += p->status == MMD_POINT_ABANDONED;
+        }
+    /* at most three per side, the point at exactly 5 deg included */
+    cr_expect(hung >= 6 && hung <= 3 * 2 * d.n_steer, "%zu hung", hung);
+    cr_expect_gt(abandoned, 0);
+    cr_expect(strstr(out, "model fault_hang hung"), "%s", out);
+    cr_expect_lt(took, 30.0, "%.1f s", took);
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
 
 /* A run killed outright (SIGKILL: no handler runs) takes its workers with
  * it, whenever it is killed: before, while and after they are forked.

@@ -97,3 +97,8 @@ echo "|---|---|---|---|---|---|---|"
   figure "one point, pictures" $point
   figure "mmd --help" --help
 }
+
+
+# Hangs: a model that hangs beyond 5 deg, this build only.
+echo
+BUILD="$B" tools/bench-hang.sh

@@ -232,3 +232,7 @@ if [ -f "$B/tests/fmu/dual.fmu" ] && [ -f "$B/tests/fmu/cs10.fmu" ]; then
 fi
 # Studies (mmd sweep): a case against its sweep, -j 2 against -j 1, MPI.
 BUILD="$B" tools/bench-study.sh
+
+# Hangs: a model that hangs beyond 5 deg.
+echo
+BUILD="$B" tools/bench-hang.sh

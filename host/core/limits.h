@@ -60,6 +60,14 @@
  * machines and sanitizer builds. */
 #define MMD_POINT_TIMEOUT_DEFAULT 10.0
 
+/* The sweep's point timeout adapts to the model: this many times the
+ * slowest point finished so far (its whole solve, every call in it), at
+ * least MMD_POINT_TIMEOUT_MIN s, at most --point-timeout; --point-timeout
+ * itself until a first point has finished.  A hang then costs a fraction
+ * of a second, not ten. */
+#define MMD_POINT_TIMEOUT_FACTOR 50.0
+#define MMD_POINT_TIMEOUT_MIN 0.2
+
 /* A study's varied keys, and its sensitivity keys, at most. */
 #define MMD_STUDY_MAX_KEYS 16
 

@@ -167,7 +167,7 @@ _Noreturn void mmd_watch_return(struct mmd_watch_rec *rec)
 
 int mmd_watch_poll_ms(double timeout)
 {
-    int ms = (int)(timeout * 250.0);
+    int ms = (int)(timeout * 100.0);
 
     if (timeout <= 0)
         return 200;

@@ -92,8 +92,9 @@ pid_t mmd_watch_fork(struct mmd_watch *w, struct mmd_watch_rec *rec,
  * (stdio flushed, none of the parent's exit handlers run). */
 _Noreturn void mmd_watch_return(struct mmd_watch_rec *rec);
 
-/* How long one wait of a watcher lasts, ms: a quarter of the timeout,
- * 10..200 ms (200 ms without a timeout). */
+/* How long one wait of a watcher lasts, ms: a tenth of the timeout,
+ * 10..200 ms (200 ms without a timeout), so a hang is seen within about
+ * 1.1 timeouts. */
 int mmd_watch_poll_ms(double timeout);
 
 /* Wait up to ms for the pipes of the n workers in w (those with pid > 0)

@@ -23,6 +23,9 @@
 /* Times a worker may die outside any point before the sweep gives up (a
  * worker that cannot even start would be replaced for ever). */
 #define MAX_STRAY_DEATHS 8
+/* Deferred sides at most (a side can be deferred again after a point
+ * beyond its hang converged); past that a hung walk goes on at once. */
+#define DEFER_MAX(d) (4 * (d)->n_steer)
 
 static size_t align(size_t n)
 {
@@ -41,7 +44,8 @@ int mmd_pool_map(struct sweep *sw, int jobs, char *err, size_t errlen)
                    align(total * sizeof *sw->pts) +
                    align(total * d->n_out * sizeof *sw->ys) +
                    align(total * sw->n * sizeof *sw->xs) + 2 * align(total) +
-                   align(sw->ncol + d->n_steer);
+                   align(sw->ncol + d->n_steer) +
+                   align(DEFER_MAX(d) * sizeof *sw->defer);
     sw->map = mmd_shared_alloc(sw->map_size);
     if (!sw->map) {
         snprintf(err, errlen, "cannot map %zu bytes of shared memory: %s",
@@ -63,6 +67,8 @@ int mmd_pool_map(struct sweep *sw, int jobs, char *err, size_t errlen)
     sw->calls = (unsigned char *)(m + off);
     sw->inside = sw->calls + align(total);
     sw->walk_done = sw->inside + align(total);
+    sw->defer = (struct resume *)(sw->walk_done +
+                                  align(sw->ncol + d->n_steer));
     return 0;
 }
 
@@ -77,6 +83,48 @@ static long take(struct sweep *sw, int phase)
             continue;
         return (long)k;
     }
+}
+
+/* The next deferred side to walk, or -1. */
+static long take_deferred(struct sweep *sw)
+{
+    size_t k = atomic_load(&sw->sh->next_defer);
+
+    while (k < atomic_load(&sw->sh->n_defer))
+        if (atomic_compare_exchange_weak(&sw->sh->next_defer, &k, k + 1))
+            return (long)k;
+    return -1;
+}
+
+/* Deferred sides not taken yet. */
+static size_t deferred_left(struct sweep *sw)
+{
+    size_t n = atomic_load(&sw->sh->n_defer);
+    size_t k = atomic_load(&sw->sh->next_defer);
+
+    return n > k ? n - k : 0;
+}
+
+/* The point timeout now: MMD_POINT_TIMEOUT_FACTOR times the slowest point
+ * finished so far in any worker, at least MMD_POINT_TIMEOUT_MIN, at most
+ * cap (--point-timeout); cap itself before any point finished. */
+static double point_timeout(const struct sweep *sw, double cap)
+{
+    long long ns = 0;
+    double t;
+
+    for (int k = 0; k < sw->n_rec; k++) {
+        long long s = atomic_load_explicit(&sw->rec[k].slowest_ns,
+                                           memory_order_relaxed);
+        if (s > ns)
+            ns = s;
+    }
+    if (ns <= 0)
+        return cap;
+    t = MMD_POINT_TIMEOUT_FACTOR * (double)ns * 1e-9;
+    if (t < MMD_POINT_TIMEOUT_MIN)
+        t = MMD_POINT_TIMEOUT_MIN;
+    return t < cap ? t : cap;
 }
 
 /* ------------------------------------------------------------------ */
@@ -134,14 +182,6 @@ void mmd_pool_run_threads(struct worker *w, int jobs, int phase,
 /* ------------------------------------------------------------------ */
 /* Worker processes (--isolate process) */
 
-/* Where a dead worker's walk goes on. */
-struct resume {
-    int phase, dir;
-    size_t line;
-    long k;
-    int failed_run;
-};
-
 static void note(int fd, char c)
 {
     while (write(fd, &c, 1) < 0 && errno == EINTR)
@@ -184,21 +224,23 @@ static void after_run(struct sweep *sw, struct mmd_instance *mi)
 
 /* A worker: a dead worker's walk first (rs), the walks of `phase` and
  * after (phase 0 waits for the parent's 'G' before phase 1; phase 2 has no
- * walks), then 'E'; with an after-job it waits: 'A' runs it, end of file
- * ends the worker.  To the parent (wfd): 'L' per finished walk, 'E' at
- * its end, 'F' when the after-job is done. */
+ * walks), the deferred sides, then 'E'; then it waits for the parent's
+ * word: 'D' (more deferred sides) takes them and says 'E' again, 'A' runs
+ * the after-job, anything else or end of file ends the worker.  To the
+ * parent (wfd): 'L' per finished walk, 'E' when it has no walk left, 'F'
+ * when the after-job is done. */
 static _Noreturn void worker_main(struct worker *w, int phase,
                                   const struct resume *rs, int wfd, int gofd)
 {
     int gated = phase == 0;
     long k;
+    char word;
 
     mmd_shared_populate(w->sw->map, w->sw->map_size);
     atomic_store(&w->rec->busy, 0);
     atomic_store(&w->rec->active, 0);
     if (rs) {
-        mmd_sweep_walk(w, rs->phase, rs->line, rs->dir, rs->k, 1,
-                       rs->failed_run);
+        mmd_sweep_walk(w, rs);
         note(wfd, 'L');
     }
     for (; phase < 2; phase++) {
@@ -209,8 +251,15 @@ static _Noreturn void worker_main(struct worker *w, int phase,
             note(wfd, 'L');
         }
     }
-    note(wfd, 'E');
-    if (w->sw->opts && w->sw->opts->after && gofd >= 0 && hear(gofd) == 'A') {
+    do {
+        while ((k = take_deferred(w->sw)) >= 0) {
+            mmd_sweep_walk(w, &w->sw->defer[k]);
+            note(wfd, 'L');
+        }
+        note(wfd, 'E');
+        word = gofd >= 0 ? hear(gofd) : 0;
+    } while (word == 'D');
+    if (w->sw->opts && w->sw->opts->after && word == 'A') {
         atomic_store(&w->rec->busy, 1);
         after_run(w->sw, w->sw->after_mi);
         atomic_store(&w->rec->busy, 0);
@@ -219,21 +268,29 @@ static _Noreturn void worker_main(struct worker *w, int phase,
     _exit(0);
 }
 
-/* Fork worker slot k: in `phase` (waiting for the release into phase 1
- * if 0), first finishing a dead worker's walk if rs. */
-static int spawn(struct worker *w, struct mmd_watch *wt, int phase,
-                 const struct resume *rs, char *err, size_t errlen)
+/* Fork worker slot k of wt[jobs]: in `phase` (waiting for the release
+ * into phase 1 if 0), first finishing a walk if rs.  The worker keeps
+ * none of its siblings' pipes, so each sees its own pipe's end of file
+ * when the parent closes it. */
+static int spawn(struct worker *w, struct mmd_watch *wt, int jobs, int k,
+                 int phase, const struct resume *rs, char *err,
+                 size_t errlen)
 {
-    /* the parent's word: 'G' into phase 1, 'A' for the after-job */
-    int hears = phase == 0 || (w->sw->opts && w->sw->opts->after);
     int wfd = -1, gofd = -1;
-    pid_t pid = mmd_watch_fork(wt, &w->rec->watch, hears ? MMD_WATCH_TALK : 0,
+    pid_t pid = mmd_watch_fork(&wt[k], &w[k].rec->watch, MMD_WATCH_TALK,
                                &wfd, &gofd, err, errlen);
 
     if (pid < 0)
         return -1;
-    if (pid == 0)
-        worker_main(w, phase, rs, wfd, gofd);
+    if (pid == 0) {
+        for (int q = 0; q < jobs; q++)
+            if (q != k && wt[q].pid > 0) {
+                close(wt[q].fd);
+                if (wt[q].tofd >= 0)
+                    close(wt[q].tofd);
+            }
+        worker_main(&w[k], phase, rs, wfd, gofd);
+    }
     return 0;
 }
 
@@ -250,6 +307,9 @@ static int charge(struct sweep *sw, struct worker *w,
     rs->line = r->line;
     rs->dir = r->dir;
     rs->failed_run = r->failed_run;
+    rs->recovering = 1;
+    rs->both = r->both;
+    rs->back = r->back;
     rs->k = r->k;
     if (atomic_load(&r->busy)) {
         struct line l = line_of(sw, r->phase, r->line);
@@ -264,6 +324,47 @@ static int charge(struct sweep *sw, struct worker *w,
     }
     rs->k += rs->dir;
     return 1;
+}
+
+/* After a hang on a delta-line (a worker killed as hung, charged into
+ * rs): the rest of that side, beyond the hung beta, waits in sw->defer
+ * until every other delta-line has been handed out, so that a region
+ * where the model hangs costs each line its timeouts only at the end.
+ * After MMD_SWEEP_GIVE_UP_HUNG hangs in a row the side is given up from
+ * that end and deferred once more, to be tried from its far end inwards
+ * (resume.back, sweep.c).  Returns the walk to go on with now: the down
+ * side, if the up side of a whole walk hung; none (NULL), if a lone side
+ * did; rs itself, if nothing is deferred (a seed column, a side tried
+ * from its far end, a full queue, the line's end). */
+static const struct resume *defer(struct sweep *sw, const struct mmd_watch *wt,
+                                  struct resume *rs)
+{
+    struct line l = line_of(sw, rs->phase, rs->line);
+    long len = (long)line_len(sw, l);
+    size_t n = atomic_load(&sw->sh->n_defer);
+    struct resume *d = &sw->defer[n];
+
+    if (!wt->hung || rs->phase != 1 || rs->back || rs->k < 0 ||
+        rs->k >= len || n >= DEFER_MAX(sw->d))
+        return rs;
+    *d = *rs;
+    d->both = 0;
+    if (mmd_sweep_hung_before(sw, l, rs->dir, rs->k) >=
+        MMD_SWEEP_GIVE_UP_HUNG) {
+        d->back = 1;
+        d->dir = -rs->dir;
+        d->k = rs->dir > 0 ? len - 1 : 0;
+        d->failed_run = 0;
+    }
+    atomic_store(&sw->sh->n_defer, n + 1);
+    if (rs->dir < 0 || !rs->both)
+        return NULL;
+    rs->dir = -1;
+    rs->k = (long)line_start(sw, l) - 1;
+    rs->recovering = 0;
+    rs->failed_run = 0;
+    rs->both = 0;
+    return rs;
 }
 
 /* Live workers that have not said 'E' (walks left). */
@@ -335,7 +436,7 @@ int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
 {
     struct mmd_watch *wt = mmd_xcalloc((size_t)jobs, sizeof *wt);
     int *clean = mmd_xcalloc((size_t)jobs, sizeof *clean);  /* said 'E' */
-    int phase = 0, stray = 0, rc = 0, wait_ms = mmd_watch_poll_ms(timeout);
+    int phase = 0, stray = 0, rc = 0;
 
     if (!wt || !clean || jobs > MMD_WATCH_MAX) {
         free(wt);
@@ -350,31 +451,35 @@ int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
     for (int k = 0; k < jobs; k++)
         wt[k].pid = -1;
     for (int k = 0; k < jobs; k++)
-        if (spawn(&w[k], &wt[k], 0, NULL, err, errlen) < 0) {
+        if (spawn(w, wt, jobs, k, 0, NULL, err, errlen) < 0) {
             rc = -1;
             break;
         }
     if (rc == 0 && o && o->started)
         o->started(o->started_ctx);
-    while (rc == 0 && unfinished(wt, clean, jobs) > 0) {
+    while (rc == 0 &&
+           (unfinished(wt, clean, jobs) > 0 || deferred_left(sw) > 0)) {
         size_t done = 0;
+        double t = point_timeout(sw, timeout);
         /* Phase 0 done: release every worker into the delta-lines. */
         for (size_t c = 0; c < sw->ncol; c++)
             done += sw->walk_done[c];
         if (phase == 0 && done >= sw->ncol) {
             phase = 1;
             for (int k = 0; k < jobs; k++)
-                if (wt[k].pid > 0 && wt[k].tofd >= 0) {
+                if (wt[k].pid > 0 && wt[k].tofd >= 0)
                     note(wt[k].tofd, 'G');
-                    if (!(o && o->after)) {
-                        close(wt[k].tofd);
-                        wt[k].tofd = -1;
-                    }
-                }
         }
-        /* waits for the workers' words; kills those quiet for `timeout`
-         * s, whose deaths are then charged as hung */
-        if (mmd_watch_poll(wt, jobs, wait_ms, timeout) < 0) {
+        /* Deferred sides wait: wake the workers that have no walk left. */
+        if (deferred_left(sw) > 0)
+            for (int k = 0; k < jobs; k++)
+                if (wt[k].pid > 0 && clean[k] && wt[k].tofd >= 0) {
+                    note(wt[k].tofd, 'D');
+                    clean[k] = 0;
+                }
+        /* waits for the workers' words; kills those quiet for t s, whose
+         * deaths are then charged as hung */
+        if (mmd_watch_poll(wt, jobs, mmd_watch_poll_ms(t), t) < 0) {
             snprintf(err, errlen, "poll: %s", strerror(errno));
             rc = -1;
             break;
@@ -400,7 +505,8 @@ int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
                 continue;
             clean[k] = 0;
             if (charge(sw, &w[k], &wt[k], &rs)) {
-                if (spawn(&w[k], &wt[k], phase, &rs, err, errlen) < 0) {
+                const struct resume *now = defer(sw, &wt[k], &rs);
+                if (spawn(w, wt, jobs, k, phase, now, err, errlen) < 0) {
                     rc = -1;
                     break;
                 }
@@ -412,7 +518,7 @@ int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
                     rc = -1;
                     break;
                 }
-                if (spawn(&w[k], &wt[k], phase, NULL, err, errlen) < 0) {
+                if (spawn(w, wt, jobs, k, phase, NULL, err, errlen) < 0) {
                     rc = -1;
                     break;
                 }
@@ -424,8 +530,8 @@ int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
     }
     if (rc == 0 && !mmd_interrupted() && o && o->after) {
         *after_t0 = mmd_now();
-        after_in_worker(w, wt, clean, jobs, timeout, after_died, after_where,
-                        after_wlen);
+        after_in_worker(w, wt, clean, jobs, point_timeout(sw, timeout),
+                        after_died, after_where, after_wlen);
     }
     /* Interrupted or failed: stop every worker; their points in flight
      * stay unfinished.  (Done: the idle workers are let go.) */

@@ -8,6 +8,7 @@
 #ifndef MMD_SOLVE_POOL_H
 #define MMD_SOLVE_POOL_H
 
+#include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
 #include <stddef.h>
@@ -21,6 +22,11 @@
 /* Most converged neighbours a solver may ask to extrapolate from. */
 #define NHIST MMD_FIT_MAX
 
+/* Hung points in a row after which the rest of a side of a line is
+ * abandoned: each costs a point timeout, and a model that hung at two
+ * neighbouring points of a line hangs at the next one as a rule. */
+#define MMD_SWEEP_GIVE_UP_HUNG 2
+
 /* What a worker does now, in memory shared with the parent. */
 struct wrec {
     struct mmd_watch_rec watch; /* its model calls, its out-of-memory mark */
@@ -31,7 +37,12 @@ struct wrec {
     size_t line;
     long k;             /* point along the line                         */
     int failed_run;     /* failed points in a row before k               */
+    int both;           /* the walk goes on to the down side after the
+                           up side (0: a deferred up side, alone)       */
+    int back;           /* a side given up, tried from its far end      */
     double cpu_s;       /* CPU time of the walks run in this slot, s     */
+    atomic_llong slowest_ns; /* wall time of the slowest point this slot
+                                finished (converged or not), ns         */
     /* Per point status: the model's last message at the earliest failed
      * point of that status this slot solved (point index + 1, 0: none),
      * for the sweep's report. */
@@ -41,10 +52,28 @@ struct wrec {
     } why[MMD_POINT_NUM_STATUSES];
 };
 
+/* Where a walk goes on: the rest of a walk a dead worker left, or of a
+ * side deferred after a hang. */
+struct resume {
+    int phase, dir;
+    size_t line;
+    long k;
+    int failed_run;
+    int recovering;     /* the point before k failed                     */
+    int both;           /* dir > 0: the down side after the up side      */
+    int back;           /* a side given up after hangs in a row, tried
+                           from its far end k inwards (dir) while its
+                           points are untried, up to its first failure  */
+};
+
 /* The sweep's shared state: dispensers, counters, results. */
 struct shared {
     atomic_size_t next[2];   /* next walk to hand out, per phase       */
     atomic_size_t points_done;
+    /* Sides of delta-lines deferred after a hang (sweep.defer): the
+     * parent appends (n_defer counts them), workers take (next_defer)
+     * once every delta-line has been handed out. */
+    atomic_size_t n_defer, next_defer;
 };
 
 struct sweep {
@@ -65,6 +94,7 @@ struct sweep {
     unsigned char *calls;    /* total: the call a dead worker was in   */
     unsigned char *inside;   /* total: ... and whether it had returned */
     unsigned char *walk_done; /* ncol seed columns, then n_steer lines  */
+    struct resume *defer;    /* 2 * n_steer: the deferred sides        */
     void *map;
     size_t map_size;
     int isolate;
@@ -115,6 +145,17 @@ static inline struct line line_of(const struct sweep *sw, int phase,
     return l;
 }
 
+/* The point nearest zero: every walk starts there. */
+static inline size_t line_start(const struct sweep *sw, struct line l)
+{
+    size_t k0 = 0;
+
+    for (size_t k = 1; k < line_len(sw, l); k++)
+        if (fabs(line_x(sw, l, k)) < fabs(line_x(sw, l, k0)))
+            k0 = k;
+    return k0;
+}
+
 static inline size_t phase_count(const struct sweep *sw, int phase)
 {
     return phase == 0 ? sw->ncol : sw->d->n_steer;
@@ -141,10 +182,13 @@ static inline void count_point(struct sweep *sw, struct line l, size_t j)
 /* ---- sweep.c: the walks ---- */
 
 /* From the point nearest zero outwards, up then down; or the rest of a
- * walk a dead worker left at (dir, k) (recovering: the point before it
- * failed or died; failed_run: failed points in a row before it). */
-void mmd_sweep_walk(struct worker *w, int phase, size_t index, int dir,
-                    long k, int recovering, int failed_run);
+ * walk a dead worker left, or a deferred side, as rs says. */
+void mmd_sweep_walk(struct worker *w, const struct resume *rs);
+/* Hung points in a row just before point k of the side of line l walked
+ * in direction dir (that side's points only: from the start point up,
+ * from the one below it down). */
+int mmd_sweep_hung_before(const struct sweep *sw, struct line l, int dir,
+                          long k);
 /* A whole walk, from the point nearest zero. */
 void mmd_sweep_walk_whole(struct worker *w, int phase, size_t index);
 

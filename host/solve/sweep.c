@@ -38,17 +38,8 @@
  * grid's 0.1 deg: 0.8 deg), while a model that fails everywhere past some
  * point costs at most this many points' work per side of a line. */
 #define GIVE_UP 8
-
-/* The point nearest zero: every walk starts there. */
-static size_t line_start(const struct sweep *sw, struct line l)
-{
-    size_t k0 = 0;
-
-    for (size_t k = 1; k < line_len(sw, l); k++)
-        if (fabs(line_x(sw, l, k)) < fabs(line_x(sw, l, k0)))
-            k0 = k;
-    return k0;
-}
+#define STR2(x) #x
+#define STR(x) STR2(x)
 
 /* Start vector at x from the converged neighbours on this line (see
  * mmd_point_solver.history), else the last solution as it is. */
@@ -151,6 +142,8 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     size_t i = l.along_steer ? (size_t)k : l.fixed;
     size_t j = l.along_steer ? l.fixed : (size_t)k;
     double x = line_x(sw, l, (size_t)k);
+    double t0;
+    long long ns;
     int ok;
 
     /* A delta-line takes a seed column's converged point as it is, and
@@ -167,6 +160,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     w->rec->failed_run = *failed_run;
     atomic_store(&w->rec->busy, 1);
     mmd_log_model_clear();
+    t0 = mmd_thread_cpu();
     if (!*recovering) {
         if (w->nh > 0)
             extrapolate(w, x, s->n);
@@ -195,8 +189,28 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
         (*failed_run)++;
         keep_why(w, p, pt->status);
     }
+    /* the slowest point so far sets the adaptive point timeout (pool.c):
+     * its CPU time, which a busy machine does not inflate as it does the
+     * wall time of a point whose worker waited for a core */
+    ns = (long long)((mmd_thread_cpu() - t0) * 1e9);
+    if (ns > atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
+        atomic_store(&w->rec->slowest_ns, ns);
     atomic_store(&w->rec->busy, 0);
     count_point(sw, l, j);
+}
+
+int mmd_sweep_hung_before(const struct sweep *sw, struct line l, int dir,
+                          long k)
+{
+    long first = (long)line_start(sw, l) - (dir < 0);
+    int n = 0;
+
+    for (long m = k - dir; dir > 0 ? m >= first : m <= first; m -= dir) {
+        if (sw->pts[line_index(sw, l, (size_t)m)].status != MMD_POINT_HUNG)
+            break;
+        n++;
+    }
+    return n;
 }
 
 /* One side of a walk, from point k in direction dir to the line's end. */
@@ -205,13 +219,15 @@ static void walk_side(struct worker *w, struct line l, int dir, long k,
 {
     struct sweep *sw = w->sw;
     long len = (long)line_len(sw, l);
+    int hung = k >= 0 && k < len && mmd_sweep_hung_before(sw, l, dir, k) >=
+                                          MMD_SWEEP_GIVE_UP_HUNG;
 
     for (; k >= 0 && k < len; k += dir) {
         size_t p = line_index(sw, l, (size_t)k);
         size_t j = l.along_steer ? l.fixed : (size_t)k;
         if (mmd_interrupted())
             return;
-        if (failed_run >= GIVE_UP) {
+        if (failed_run >= GIVE_UP || hung) {
             if (!sw->pts[p].converged) {
                 sw->pts[p].status = MMD_POINT_ABANDONED;
                 count_point(sw, l, j);
@@ -259,33 +275,70 @@ static void rebuild_history(struct worker *w, struct line l, int dir, long k)
     }
 }
 
-/* From the point nearest zero outwards, up then down; or the rest of a
- * walk a dead worker left at (dir, k).  The downward walk is seeded with
- * the leading converged points of the upward one.  The solver starts
- * afresh, so a walk does not depend on what its worker solved before. */
-void mmd_sweep_walk(struct worker *w, int phase, size_t index, int dir,
-                    long k, int recovering, int failed_run)
+/* A side given up after hung points in a row, tried once more from its
+ * far end k inwards (in direction dir), each point from the model's own
+ * initial state or its converged neighbours on this walk, while the
+ * points are untried: the walk stops at the hung points.  From its first
+ * failure on (failed_run > 0: also a death before k) the untried points
+ * left are abandoned.  So points beyond a band where the model hangs are
+ * not lost, and a model that hangs everywhere past some sideslip costs
+ * the side one more timeout. */
+static void walk_back(struct worker *w, struct line l, int dir, long k,
+                      int failed_run)
 {
     struct sweep *sw = w->sw;
-    struct line l = line_of(sw, phase, index);
+    long len = (long)line_len(sw, l);
+    int recovering = 1;
+
+    w->nh = 0;
+    for (; k >= 0 && k < len; k += dir) {
+        size_t p = line_index(sw, l, (size_t)k);
+        size_t j = l.along_steer ? l.fixed : (size_t)k;
+        if (sw->pts[p].status != MMD_POINT_NONE || mmd_interrupted())
+            return;
+        if (failed_run > 0) {
+            sw->pts[p].status = MMD_POINT_ABANDONED;
+            sw->pts[p].converged = 0;
+            count_point(sw, l, j);
+            continue;
+        }
+        solve_point(w, l, dir, k, &recovering, &failed_run);
+    }
+}
+
+/* From the point nearest zero outwards, up then down; or the rest of a
+ * walk a dead worker left, or a deferred side (rs).  The downward walk is
+ * seeded with the leading converged points of the upward one.  The solver
+ * starts afresh, so a walk does not depend on what its worker solved
+ * before. */
+void mmd_sweep_walk(struct worker *w, const struct resume *rs)
+{
+    struct sweep *sw = w->sw;
+    struct line l = line_of(sw, rs->phase, rs->line);
     size_t k0 = line_start(sw, l);
     double t0 = mmd_thread_cpu();
 
-    w->rec->phase = phase;
-    w->rec->line = index;
+    w->rec->phase = rs->phase;
+    w->rec->line = rs->line;
+    w->rec->both = rs->both;
+    w->rec->back = rs->back;
     atomic_store(&w->rec->active, 1);
     w->solver.forget(w->solver.ctx);
-    rebuild_history(w, l, dir, k);
-    if (dir > 0) {
-        walk_side(w, l, +1, k, recovering, failed_run);
-        if (mmd_interrupted())
+    if (rs->back) {
+        walk_back(w, l, rs->dir, rs->k, rs->failed_run);
+        goto out;
+    }
+    rebuild_history(w, l, rs->dir, rs->k);
+    if (rs->dir > 0) {
+        walk_side(w, l, +1, rs->k, rs->recovering, rs->failed_run);
+        if (mmd_interrupted() || !rs->both)
             goto out;
         rebuild_history(w, l, -1, (long)k0 - 1);
         walk_side(w, l, -1, (long)k0 - 1, 0, 0);
     } else {
-        walk_side(w, l, -1, k, recovering, failed_run);
+        walk_side(w, l, -1, rs->k, rs->recovering, rs->failed_run);
     }
-    sw->walk_done[phase ? sw->ncol + index : index] = 1;
+    sw->walk_done[rs->phase ? sw->ncol + rs->line : rs->line] = 1;
 out:
     w->rec->cpu_s += mmd_thread_cpu() - t0;
     atomic_store(&w->rec->active, 0);
@@ -294,8 +347,10 @@ out:
 void mmd_sweep_walk_whole(struct worker *w, int phase, size_t index)
 {
     struct line l = line_of(w->sw, phase, index);
+    struct resume rs = {phase, +1, index, (long)line_start(w->sw, l), 0, 0, 1,
+                        0};
 
-    mmd_sweep_walk(w, phase, index, +1, (long)line_start(w->sw, l), 0, 0);
+    mmd_sweep_walk(w, &rs);
 }
 
 /* ------------------------------------------------------------------ */
@@ -324,7 +379,9 @@ static const char *describe(int s)
     case MMD_POINT_OVERWROTE_OUTPUTS: return "wrote past its outputs";
     case MMD_POINT_MODEL_ERROR: return "returned an error";
     case MMD_POINT_ABANDONED:
-        return "failed too often in a row: the rest of the line given up";
+        return "failed too often in a row (" STR(GIVE_UP) " points, or "
+               STR(MMD_SWEEP_GIVE_UP_HUNG) " hung): the rest of that side of the line "
+               "given up";
     default: return "did not converge";
     }
 }
