@@ -35,7 +35,11 @@ FMU_CFLAGS    := $(shell pkg-config --cflags libzip libxml-2.0 nettle 2>/dev/nul
 FMU_LIBS      := $(shell pkg-config --libs libzip libxml-2.0 nettle 2>/dev/null || echo -lzip -lxml2 -lnettle)
 SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
-HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) $(FMU_LIBS) -lpthread -lm
+# libzip and libxml2 (FMU_LIBS) are not linked: the FMI bridge loads them
+# when it opens its first FMU (host/model/fmu/fmu_libs.c).  LAPACK is: every
+# solver factors with it (solve/linsol.c), and libgfortran's constructor,
+# run by a dlopen, exits on a failed allocation.
+HOST_LIBS      = $(SUNDIALS_LIBS) -linih -lcjson $(PLPLOT_LIBS) -lnettle -lpthread -lm
 
 # mmd-mpi (the MPI farm of `mmd sweep`) is built when mpicc is there, so
 # the plain build needs no MPI.

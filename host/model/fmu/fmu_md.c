@@ -5,6 +5,7 @@
  */
 #include "model/fmu/fmu_md.h"
 #include "model/fmu/fmu_xml.h"
+#include "model/fmu/fmu_libs.h"
 #include "base/infile.h"
 #include "base/log.h"
 #include "base/num.h"
@@ -235,7 +236,7 @@ void mmd_fmu_md_use(struct mmd_fmu_md *md, int cosim)
 static int read_root(struct mmd_fmu_md *md, const xmlDoc *doc, char *err,
                      size_t errlen)
 {
-    const xmlNode *root = xmlDocGetRootElement(doc), *me, *cs;
+    const xmlNode *root = mmd_fmu_lib.xmlDocGetRootElement(doc), *me, *cs;
     char *ver;
     int ok = 1;
 
@@ -322,7 +323,7 @@ static pthread_once_t xml_mem_once = PTHREAD_ONCE_INIT;
 
 static void xml_mem_setup(void)
 {
-    xmlMemSetup(free, mmd_xmalloc, mmd_xrealloc, mmd_xstrdup);
+    mmd_fmu_lib.xmlMemSetup(free, mmd_xmalloc, mmd_xrealloc, mmd_xstrdup);
 }
 
 /* The parser's first error: later ones follow from it ("Extra content at
@@ -357,8 +358,10 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
     struct first_error first = {0};
 
     memset(md, 0, sizeof *md);
+    if (mmd_fmu_libs_load(err, errlen) < 0)
+        return -1;
     pthread_once(&xml_mem_once, xml_mem_setup);
-    ctxt = xmlNewParserCtxt();
+    ctxt = mmd_fmu_lib.xmlNewParserCtxt();
     if (!ctxt) {
         mmd_nomem_printf(err, errlen, "out of memory reading %s", path);
         return -1;
@@ -372,7 +375,7 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
      * no file I/O of its own. */
     if (access(path, F_OK) != 0 && errno == ENOENT) {
         mmd_errf(err, errlen, "no modelDescription.xml in the archive");
-        xmlFreeParserCtxt(ctxt);
+        mmd_fmu_lib.xmlFreeParserCtxt(ctxt);
         return -1;
     }
     text = mmd_infile_read(path, MMD_FMU_MD_MAX_BYTES, &len, why, sizeof why);
@@ -382,15 +385,15 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
                                           "modelDescription.xml");
         else
             mmd_errf(err, errlen, "%s", why);
-        xmlFreeParserCtxt(ctxt);
+        mmd_fmu_lib.xmlFreeParserCtxt(ctxt);
         return -1;
     }
-    doc = xmlCtxtReadMemory(ctxt, text, (int)len, path, NULL,
+    doc = mmd_fmu_lib.xmlCtxtReadMemory(ctxt, text, (int)len, path, NULL,
                             XML_PARSE_NONET | XML_PARSE_NOERROR |
                                 XML_PARSE_NOWARNING);
     free(text);
     if (!doc) {
-        const xmlError *e = xmlCtxtGetLastError(ctxt);
+        const xmlError *e = mmd_fmu_lib.xmlCtxtGetLastError(ctxt);
         if (mmd_nomem_seen() || (e && e->code == XML_ERR_NO_MEMORY))
             mmd_nomem_printf(err, errlen, "out of memory reading "
                                           "modelDescription.xml");
@@ -410,18 +413,18 @@ int mmd_fmu_md_read(struct mmd_fmu_md *md, const char *path, char *err,
                  "modelDescription.xml is not well-formed XML (line %d: %s)",
                  e ? e->line : 0,
                  e && e->message ? strtok(e->message, "\n") : "unknown");
-        xmlFreeParserCtxt(ctxt);
+        mmd_fmu_lib.xmlFreeParserCtxt(ctxt);
         return -1;
     }
-    xmlFreeParserCtxt(ctxt);
+    mmd_fmu_lib.xmlFreeParserCtxt(ctxt);
     if (doc->intSubset || doc->extSubset) {
         mmd_errf(err, errlen, "modelDescription.xml declares a DTD (<!DOCTYPE>): "
                           "refused, so no entity is ever expanded");
-        xmlFreeDoc(doc);
+        mmd_fmu_lib.xmlFreeDoc(doc);
         return -1;
     }
     rc = read_root(md, doc, err, errlen);
-    xmlFreeDoc(doc);
+    mmd_fmu_lib.xmlFreeDoc(doc);
     if (rc < 0)
         mmd_fmu_md_free(md);
     return rc;

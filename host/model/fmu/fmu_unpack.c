@@ -9,6 +9,7 @@
  * states the rules an FMU's names must follow here.
  */
 #include "model/fmu/fmu_unpack.h"
+#include "model/fmu/fmu_libs.h"
 #include "base/log.h"
 #include "base/infile.h"
 #include "base/sha256.h"
@@ -26,7 +27,6 @@
 #include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
-#include <zip.h>
 
 /* The whole file, at most MMD_FMU_MAX_BYTES (an archive is never larger
  * than what it unpacks to, give or take its directory). */
@@ -186,13 +186,13 @@ static int extract_file(zip_t *za, zip_uint64_t i, const char *name,
                         char *err, size_t errlen)
 {
     char buf[1 << 14];
-    zip_file_t *zf = zip_fopen_index(za, i, 0);
+    zip_file_t *zf = mmd_fmu_lib.zip_fopen_index(za, i, 0);
     zip_uint64_t total = 0;
     int fd, rc = -1;
 
     if (!zf) {
         mmd_errf(err, errlen, "entry '%s': zip_fopen_index: %s", name,
-             zip_strerror(za));
+             mmd_fmu_lib.zip_strerror(za));
         return -1;
     }
     fd = openat(dirfd, leaf,
@@ -205,14 +205,14 @@ static int extract_file(zip_t *za, zip_uint64_t i, const char *name,
         else
             mmd_errf(err, errlen, "entry '%s': openat: %s", name,
                  strerror(errno));
-        zip_fclose(zf);
+        mmd_fmu_lib.zip_fclose(zf);
         return -1;
     }
     for (;;) {
-        zip_int64_t n = zip_fread(zf, buf, sizeof buf);
+        zip_int64_t n = mmd_fmu_lib.zip_fread(zf, buf, sizeof buf);
         if (n < 0) {
             mmd_errf(err, errlen, "entry '%s': zip_fread: %s", name,
-                 zip_file_strerror(zf));
+                 mmd_fmu_lib.zip_file_strerror(zf));
             goto out;
         }
         if (n == 0)
@@ -237,7 +237,7 @@ out:
         mmd_errf(err, errlen, "entry '%s': close: %s", name, strerror(errno));
         rc = -1;
     }
-    zip_fclose(zf);
+    mmd_fmu_lib.zip_fclose(zf);
     return rc;
 }
 
@@ -314,7 +314,7 @@ static int check_each(zip_t *za, zip_int64_t n, struct tree_count *tree,
     zip_uint64_t total = 0;
 
     for (zip_int64_t i = 0; i < n; i++) {
-        const char *name = zip_get_name(za, (zip_uint64_t)i, ZIP_FL_ENC_RAW);
+        const char *name = mmd_fmu_lib.zip_get_name(za, (zip_uint64_t)i, ZIP_FL_ENC_RAW);
         const char *why;
         zip_uint8_t os;
         zip_uint32_t attr;
@@ -322,7 +322,7 @@ static int check_each(zip_t *za, zip_int64_t n, struct tree_count *tree,
 
         if (!name) {
             mmd_errf(err, errlen, "entry %lld: zip_get_name: %s", (long long)i,
-                 zip_strerror(za));
+                 mmd_fmu_lib.zip_strerror(za));
             return -1;
         }
         if ((why = bad_name(name))) {
@@ -337,11 +337,11 @@ static int check_each(zip_t *za, zip_int64_t n, struct tree_count *tree,
                      MMD_FMU_MAX_ENTRIES);
             return -1;
         }
-        if (zip_file_get_external_attributes(za, (zip_uint64_t)i, 0, &os,
+        if (mmd_fmu_lib.zip_file_get_external_attributes(za, (zip_uint64_t)i, 0, &os,
                                               &attr) != 0) {
             mmd_errf(err, errlen, "entry '%s': zip_file_get_external_attributes: "
                               "%s",
-                 name, zip_strerror(za));
+                 name, mmd_fmu_lib.zip_strerror(za));
             return -1;
         }
         if (os == ZIP_OPSYS_UNIX) {
@@ -357,10 +357,10 @@ static int check_each(zip_t *za, zip_int64_t n, struct tree_count *tree,
                 return -1;
             }
         }
-        if (zip_stat_index(za, (zip_uint64_t)i, 0, &st) != 0 ||
+        if (mmd_fmu_lib.zip_stat_index(za, (zip_uint64_t)i, 0, &st) != 0 ||
             !(st.valid & ZIP_STAT_SIZE)) {
             mmd_errf(err, errlen, "entry '%s': zip_stat_index: %s", name,
-                 zip_strerror(za));
+                 mmd_fmu_lib.zip_strerror(za));
             return -1;
         }
         total += st.size;
@@ -377,10 +377,11 @@ static int check_each(zip_t *za, zip_int64_t n, struct tree_count *tree,
 
 static int extract_all(zip_t *za, int root, char *err, size_t errlen)
 {
-    zip_int64_t n = zip_get_num_entries(za, 0);
+    zip_int64_t n = mmd_fmu_lib.zip_get_num_entries(za, 0);
 
     if (n < 0) {
-        mmd_errf(err, errlen, "zip_get_num_entries: %s", zip_strerror(za));
+        mmd_errf(err, errlen, "zip_get_num_entries: %s",
+                 mmd_fmu_lib.zip_strerror(za));
         return -1;
     }
     if (check_entries(za, n, err, errlen) < 0)
@@ -390,9 +391,9 @@ static int extract_all(zip_t *za, int root, char *err, size_t errlen)
         zip_stat_t st;
         int dirfd, rc = 0;
 
-        zip_stat_index(za, (zip_uint64_t)i, 0, &st); /* checked above */
+        mmd_fmu_lib.zip_stat_index(za, (zip_uint64_t)i, 0, &st); /* checked above */
         if (snprintf(name, sizeof name, "%s",
-                     zip_get_name(za, (zip_uint64_t)i, ZIP_FL_ENC_RAW)) >=
+                     mmd_fmu_lib.zip_get_name(za, (zip_uint64_t)i, ZIP_FL_ENC_RAW)) >=
             (int)sizeof name) {
             mmd_errf(err, errlen, "entry %lld: name too long", (long long)i);
             return -1;
@@ -586,27 +587,30 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
         free(buf);
         return 0; /* unpacked before: folders appear only when complete */
     }
-
-    zip_error_init(&ze);
-    src = zip_source_buffer_create(buf, len, 0, &ze);
-    za = src ? zip_open_from_source(src, ZIP_RDONLY, &ze) : NULL;
-    if (!za) {
-        if (zip_error_code_zip(&ze) == ZIP_ER_MEMORY)
-            mmd_nomem_printf(err, errlen, "out of memory opening the archive");
-        else
-            mmd_errf(err, errlen, "not a zip archive (%s)",
-                     zip_error_strerror(&ze));
-        if (src)
-            zip_source_free(src);
-        zip_error_fini(&ze);
+    if (mmd_fmu_libs_load(err, errlen) < 0) {
         free(buf);
         return -1;
     }
-    zip_error_fini(&ze);
+    mmd_fmu_lib.zip_error_init(&ze);
+    src = mmd_fmu_lib.zip_source_buffer_create(buf, len, 0, &ze);
+    za = src ? mmd_fmu_lib.zip_open_from_source(src, ZIP_RDONLY, &ze) : NULL;
+    if (!za) {
+        if (mmd_fmu_lib.zip_error_code_zip(&ze) == ZIP_ER_MEMORY)
+            mmd_nomem_printf(err, errlen, "out of memory opening the archive");
+        else
+            mmd_errf(err, errlen, "not a zip archive (%s)",
+                     mmd_fmu_lib.zip_error_strerror(&ze));
+        if (src)
+            mmd_fmu_lib.zip_source_free(src);
+        mmd_fmu_lib.zip_error_fini(&ze);
+        free(buf);
+        return -1;
+    }
+    mmd_fmu_lib.zip_error_fini(&ze);
     lock = lock_and_sweep(cache);
     if (!mkdtemp(tmp)) {
         mmd_errf(err, errlen, "mkdtemp %s: %s", tmp, strerror(errno));
-        zip_discard(za);
+        mmd_fmu_lib.zip_discard(za);
         free(buf);
         if (lock >= 0)
             close(lock);
@@ -620,7 +624,7 @@ int mmd_fmu_unpack(const char *fmu, char *dir, size_t dirlen, char *err,
         rc = extract_all(za, root, err, errlen);
         close(root);
     }
-    zip_discard(za);
+    mmd_fmu_lib.zip_discard(za);
     free(buf);
     if (rc == 0 && rename(tmp, dir) != 0) {
         /* Another process unpacked the same archive first: use its. */

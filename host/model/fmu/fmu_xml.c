@@ -3,6 +3,7 @@
  * (see fmu_xml.h).
  */
 #include "model/fmu/fmu_xml.h"
+#include "model/fmu/fmu_libs.h"
 
 #include <errno.h>
 #include <float.h>
@@ -34,10 +35,10 @@ const xmlNode *mmd_xml_child(const xmlNode *n, const char *name)
 /* An attribute as a malloc'ed string, or NULL. */
 char *mmd_xml_attr(const xmlNode *n, const char *name)
 {
-    xmlChar *v = xmlGetProp(n, (const xmlChar *)name);
+    xmlChar *v = mmd_fmu_lib.xmlGetProp(n, (const xmlChar *)name);
     char *s = v ? mmd_xstrdup((const char *)v) : NULL;
 
-    xmlFree(v);
+    free(v); /* libxml2 allocates with libc's (fmu_md.c: xmlMemSetup) */
     return s;
 }
 
