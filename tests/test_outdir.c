@@ -8,6 +8,7 @@
 #include <dirent.h>
 #include <fcntl.h>
 
+#include "base/atomic.h"
 #include "core/diagram.h"
 
 #include "cli.h"
@@ -370,4 +371,32 @@ Test(outdir, a_reader_holding_the_folder_never_mixes_runs)
     cr_assert_eq(mmd_diagram_read(&d, path, err, sizeof err), 0, "%s", err);
     cr_expect_eq(d.n_steer * d.n_beta, 25);
     mmd_diagram_free(&d);
+}
+
+/* A file committed inside a folder written aside is complete at its name
+ * at once; it reaches the disk with the whole folder (one
+ * mmd_atomic_sync_tree before the switch, not an fsync per file), and a
+ * tree that cannot be synced says which path. */
+Test(outdir, files_written_aside_reach_the_disk_with_their_folder)
+{
+    char aside[600], path[700], err[4500], got[64] = "";
+    FILE *fp;
+
+    snprintf(aside, sizeof aside, "%s/aside", cli_dir);
+    cr_assert_eq(mkdir(aside, 0755), 0);
+    snprintf(path, sizeof path, "%s/sub", aside);
+    cr_assert_eq(mkdir(path, 0755), 0);
+    mmd_atomic_defer_sync(aside);
+    snprintf(path, sizeof path, "%s/sub/a.txt", aside);
+    cr_assert_eq(mmd_atomic_write_string(path, "one run\n", err, sizeof err),
+                 0, "%s", err);
+    mmd_atomic_defer_sync(NULL);
+    cr_assert_not_null(fp = fopen(path, "r"));
+    cr_expect_not_null(fgets(got, sizeof got, fp));
+    fclose(fp);
+    cr_expect_str_eq(got, "one run\n");
+    cr_expect_eq(mmd_atomic_sync_tree(aside, err, sizeof err), 0, "%s", err);
+    snprintf(path, sizeof path, "%s/gone", aside);
+    cr_expect_eq(mmd_atomic_sync_tree(path, err, sizeof err), -1);
+    cr_expect(strstr(err, path) && strstr(err, "No such file"), "%s", err);
 }

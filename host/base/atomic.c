@@ -1,9 +1,12 @@
 /*
  * atomic.c -- whole-or-nothing file output (see atomic.h).
  */
+#define _GNU_SOURCE /* sync_file_range */
 #include "base/atomic.h"
 
 #include <errno.h>
+#include <fcntl.h>
+#include <ftw.h>
 #include <stdarg.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +14,60 @@
 #include <unistd.h>
 
 #include "base/log.h"
+
+/* The folder whose files mmd_atomic_sync_tree() makes durable, "" none. */
+static char deferred[4200];
+
+void mmd_atomic_defer_sync(const char *dir)
+{
+    snprintf(deferred, sizeof deferred, "%s", dir ? dir : "");
+}
+
+static int is_deferred(const char *path)
+{
+    size_t n = strlen(deferred);
+
+    return n > 0 && strncmp(path, deferred, n) == 0 && path[n] == '/';
+}
+
+/* The tree walk's error, for mmd_atomic_sync_tree. */
+static char sync_err[4400];
+
+static int sync_entry(const char *path, const struct stat *st, int flag,
+                      struct FTW *ftw)
+{
+    int fd, bad;
+
+    (void)st;
+    (void)ftw;
+    if (flag != FTW_F && flag != FTW_DP)
+        return 0;
+    fd = open(path, O_RDONLY | O_CLOEXEC | (flag == FTW_DP ? O_DIRECTORY : 0));
+    if (fd < 0) {
+        snprintf(sync_err, sizeof sync_err, "cannot open %s: %s", path,
+                 strerror(errno));
+        return -1;
+    }
+    bad = (flag == FTW_DP ? fsync(fd) : fdatasync(fd)) != 0;
+    if (bad)
+        snprintf(sync_err, sizeof sync_err, "error writing %s: %s", path,
+                 strerror(errno));
+    close(fd);
+    return bad ? -1 : 0;
+}
+
+int mmd_atomic_sync_tree(const char *dir, char *err, size_t errlen)
+{
+    sync_err[0] = '\0';
+    if (nftw(dir, sync_entry, 16, FTW_DEPTH | FTW_PHYS) != 0) {
+        if (sync_err[0])
+            snprintf(err, errlen, "%s", sync_err);
+        else
+            snprintf(err, errlen, "%s: %s", dir, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
 
 int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
                 size_t errlen)
@@ -63,7 +120,12 @@ int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen)
     int bad = ferror(af->fp);
 
     bad |= fflush(af->fp) != 0;
-    bad |= fsync(fileno(af->fp)) != 0;
+    /* inside a folder written aside: the writeback starts now, and the
+     * folder waits for it once before it is switched in */
+    if (is_deferred(af->path))
+        sync_file_range(fileno(af->fp), 0, 0, SYNC_FILE_RANGE_WRITE);
+    else
+        bad |= fsync(fileno(af->fp)) != 0;
     bad |= fclose(af->fp) != 0;
     af->fp = NULL;
     if (af->failed) {

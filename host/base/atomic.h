@@ -27,8 +27,21 @@ int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
 void mmd_atomic_printf(struct mmd_atomic_file *af, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)));
 /* Flush, fsync, close and rename into place.  Returns 0, or -1 with a
- * message (the temporary is removed). */
+ * message (the temporary is removed).  A file inside the folder named by
+ * mmd_atomic_defer_sync() is not fsynced here: its writeback is started,
+ * and mmd_atomic_sync_tree() waits for it before the folder is switched
+ * in. */
 int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen);
+
+/* Files committed inside `dir` (an output folder being written aside,
+ * outdir.h) from now on are made durable all at once by
+ * mmd_atomic_sync_tree(dir), not one by one; NULL: none.  Set before the
+ * threads that write there start. */
+void mmd_atomic_defer_sync(const char *dir);
+
+/* Every file and folder under `dir` on disk (fdatasync, fsync).  Returns
+ * 0, or -1 with a message. */
+int mmd_atomic_sync_tree(const char *dir, char *err, size_t errlen);
 /* Give up: close and remove the temporary. */
 void mmd_atomic_abort(struct mmd_atomic_file *af);
 

@@ -40,16 +40,6 @@ static void remove_tree(const char *path)
     nftw(path, remove_entry, 16, FTW_DEPTH | FTW_PHYS);
 }
 
-static void sync_dir(const char *path)
-{
-    int fd = open(path, O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-
-    if (fd >= 0) {
-        fsync(fd);
-        close(fd);
-    }
-}
-
 /* Split path into parent and base; refuse what cannot be replaced whole. */
 static int split_path(struct mmd_outdir *o, const char *path, char *err,
                       size_t errlen)
@@ -243,6 +233,7 @@ int mmd_outdir_begin(struct mmd_outdir *o, const char *path, int *busy,
         mmd_outdir_abort(o);
         return -1;
     }
+    mmd_atomic_defer_sync(o->aside);
     return 0;
 }
 
@@ -269,8 +260,7 @@ static int copy_file(const char *src, const char *dst, char *err,
             break;
         }
     bad |= n < 0;
-    bad |= fsync(out) != 0;
-    bad |= close(out) != 0;
+    bad |= close(out) != 0; /* on disk with the folder (sync_tree) */
     close(in);
     if (bad) {
         snprintf(err, errlen, "cannot copy %s to %s: %s", src, dst,
@@ -354,7 +344,13 @@ int mmd_outdir_commit(struct mmd_outdir *o, char *err, size_t errlen)
     struct stat st;
     char old[4400];
 
-    sync_dir(o->aside);
+    /* On disk before it is switched in: after a system crash NAME holds
+     * the old set or the new one, complete.  The switch itself need not
+     * reach the disk: without it NAME holds the old set. */
+    if (mmd_atomic_sync_tree(o->aside, err, errlen) < 0) {
+        mmd_outdir_abort(o);
+        return -1;
+    }
     if (lstat(o->path, &st) != 0) {
         if (rename(o->aside, o->path) != 0) {
             snprintf(err, errlen, "cannot rename %s to %s: %s", o->aside,
@@ -389,7 +385,6 @@ int mmd_outdir_commit(struct mmd_outdir *o, char *err, size_t errlen)
         }
         memcpy(o->aside, old, strlen(old) + 1); /* as long as the new */
     }
-    sync_dir(o->parent);
     /* The old set, now at the aside name (or the old name). */
     mmd_outdir_abort(o);
     return 0;
@@ -402,6 +397,7 @@ void mmd_outdir_abort(struct mmd_outdir *o)
     if (o->aside[0] && lstat(o->aside, &st) == 0)
         remove_tree(o->aside);
     o->aside[0] = '\0';
+    mmd_atomic_defer_sync(NULL);
     if (o->lock_fd >= 0) {
         unlink(o->lock); /* still held: nobody else has it */
         close(o->lock_fd);
