@@ -260,6 +260,25 @@ Test(isolate, hangs_cost_seconds_at_default_settings, .timeout = 120)
     remove_dir(dir);
 }
 
+/* No wait on a model's helper program: spawn_helper starts `sleep 6` in
+ * every worker (and leaves it running), which would hold the worker's
+ * pipe to mmd open -- and mmd waiting for its end of file -- had the
+ * pipe not been closed on exec.  The run, dedicated solves included,
+ * takes well under the helper's 6 s. */
+Test(isolate, a_models_helper_program_holds_no_worker_pipe, .timeout = 60)
+{
+    struct mmd_diagram d;
+    char dir[128];
+    double t0 = mmd_now(), took;
+
+    cr_expect_eq(diagram("spawn_helper", "--steer -2:2:1 --beta -4:4:1 -j 2",
+                         dir, sizeof dir, &d), 0, "%s", out);
+    took = mmd_now() - t0;
+    cr_expect_lt(took, 4.0, "%.2f s: waited for the helper", took);
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
 /* A run killed outright (SIGKILL: no handler runs) takes its workers with
  * it, whenever it is killed: before, while and after they are forked.
  * The run is in a process group of its own, which its workers share; one

@@ -1,9 +1,11 @@
 /*
  * watch.c -- watched workers (see watch.h).
  */
+#define _GNU_SOURCE /* pipe2 */
 #include "model/watch.h"
 
 #include <errno.h>
+#include <fcntl.h>
 #include <sys/resource.h>
 #include <stdlib.h>
 #include <stdatomic.h>
@@ -113,7 +115,10 @@ pid_t mmd_watch_fork(struct mmd_watch *w, struct mmd_watch_rec *rec,
         memset(rec, 0, sizeof *rec);
     }
     w->rec = rec;
-    if (pipe(up) < 0 || ((flags & MMD_WATCH_TALK) && pipe(down) < 0)) {
+    /* close-on-exec: a program the model runs (system(), a tool of its
+     * own) does not hold a pipe open past the worker's end */
+    if (pipe2(up, O_CLOEXEC) < 0 ||
+        ((flags & MMD_WATCH_TALK) && pipe2(down, O_CLOEXEC) < 0)) {
         mmd_errf(err, errlen, "pipe: %s", strerror(errno));
         goto fail;
     }

@@ -160,7 +160,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     w->rec->failed_run = *failed_run;
     atomic_store(&w->rec->busy, 1);
     mmd_log_model_clear();
-    t0 = mmd_thread_cpu();
+    t0 = mmd_now();
     if (!*recovering) {
         if (w->nh > 0)
             extrapolate(w, x, s->n);
@@ -190,9 +190,10 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
         keep_why(w, p, pt->status);
     }
     /* the slowest point so far sets the adaptive point timeout (pool.c):
-     * its CPU time, which a busy machine does not inflate as it does the
-     * wall time of a point whose worker waited for a core */
-    ns = (long long)((mmd_thread_cpu() - t0) * 1e9);
+     * its wall time, as the timeout's own clock runs (CPU time would miss
+     * a model whose calls wait: on a tool it talks to, on a file), so a
+     * busy machine makes the timeout longer, never shorter */
+    ns = (long long)((mmd_now() - t0) * 1e9);
     if (ns > atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
         atomic_store(&w->rec->slowest_ns, ns);
     atomic_store(&w->rec->busy, 0);
