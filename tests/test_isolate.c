@@ -279,6 +279,30 @@ Test(isolate, a_models_helper_program_holds_no_worker_pipe, .timeout = 60)
     remove_dir(dir);
 }
 
+/* The adaptive point timeout follows wall time where a model waits:
+ * slow_start's first call in each process waits 0.4 s (its points' CPU
+ * time is a millisecond), and it aborts beyond 5 deg, so replaced
+ * workers wait again on their first call.  None of those waits is a
+ * hang: the points beyond 5 deg crashed, every other converged. */
+Test(isolate, a_model_that_waits_is_not_hung_by_the_adaptive_timeout,
+     .timeout = 60)
+{
+    struct mmd_diagram d;
+    char dir[128];
+
+    cr_expect_eq(diagram("slow_start", "--steer 0:0:1 --beta -7.5:7.5:1.5 "
+                         "-j 2", dir, sizeof dir, &d), 4, "%s", out);
+    for (size_t j = 0; j < d.n_beta; j++) {
+        const struct mmd_point *p = mmd_diagram_at(&d, 0, j);
+        int beyond = fabs(d.beta[j]) > 5.0 * MMD_RAD_PER_DEG;
+        cr_expect_str_eq(mmd_point_status_name(p->status),
+                         beyond ? "crashed:SIGABRT" : "ok", "beta %g",
+                         d.beta[j] / MMD_RAD_PER_DEG);
+    }
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
 /* A run killed outright (SIGKILL: no handler runs) takes its workers with
  * it, whenever it is killed: before, while and after they are forked.
  * The run is in a process group of its own, which its workers share; one

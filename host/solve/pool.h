@@ -118,6 +118,8 @@ struct worker {
     double hx[NHIST];
     int nh;
     double *X;
+    long nvcsw;          /* its thread's voluntary context switches at the
+                          * last look (sweep.c: the point timeout)      */
     pthread_t thread;
 };
 

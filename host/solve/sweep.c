@@ -6,6 +6,7 @@
  * the work and reads the results back.  The pool of workers that runs
  * the walks is pool.c.
  */
+#define _GNU_SOURCE /* RUSAGE_THREAD */
 #include "solve/sweep.h"
 
 #include <math.h>
@@ -13,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 #include "solve/pool.h"
 #include "solve/fit.h"
@@ -128,6 +130,33 @@ static void keep_why(struct worker *w, size_t p, int s)
     atomic_store(&w->rec->why[s].p1, p + 1);
 }
 
+/* A point that began at wall time t0, thread CPU time c0, is finished:
+ * the slowest point so far sets the adaptive point timeout (pool.c).  Its
+ * wall time, as the timeout's own clock runs (CPU time alone would miss a
+ * model whose calls wait, on a tool it talks to or a file, and kill it as
+ * hung) -- but its CPU time if the thread did not block since the last
+ * such check (no voluntary context switch: the rest of the wall time was
+ * spent waiting for a core on a busy machine, which would otherwise make
+ * the timeout several times longer).  getrusage only for a point slower
+ * than the slowest so far, which is rare. */
+static void note_time(struct worker *w, double t0, double c0)
+{
+    long long ns = (long long)((mmd_now() - t0) * 1e9), cpu;
+    struct rusage ru;
+
+    if (ns <= atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
+        return;
+    if (getrusage(RUSAGE_THREAD, &ru) == 0) {
+        if (ru.ru_nvcsw == w->nvcsw) {
+            cpu = (long long)((mmd_thread_cpu() - c0) * 1e9);
+            ns = cpu < ns ? cpu : ns;
+        }
+        w->nvcsw = ru.ru_nvcsw;
+    }
+    if (ns > atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
+        atomic_store(&w->rec->slowest_ns, ns);
+}
+
 /* Solve point k of line l, walking in direction dir.  *recovering: the
  * point before failed (or the walk was resumed after a worker died), so
  * this one starts afresh: from the model's own initial state, then from
@@ -142,8 +171,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     size_t i = l.along_steer ? (size_t)k : l.fixed;
     size_t j = l.along_steer ? l.fixed : (size_t)k;
     double x = line_x(sw, l, (size_t)k);
-    double t0;
-    long long ns;
+    double t0, c0;
     int ok;
 
     /* A delta-line takes a seed column's converged point as it is, and
@@ -161,6 +189,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     atomic_store(&w->rec->busy, 1);
     mmd_log_model_clear();
     t0 = mmd_now();
+    c0 = mmd_thread_cpu();
     if (!*recovering) {
         if (w->nh > 0)
             extrapolate(w, x, s->n);
@@ -189,13 +218,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
         (*failed_run)++;
         keep_why(w, p, pt->status);
     }
-    /* the slowest point so far sets the adaptive point timeout (pool.c):
-     * its wall time, as the timeout's own clock runs (CPU time would miss
-     * a model whose calls wait: on a tool it talks to, on a file), so a
-     * busy machine makes the timeout longer, never shorter */
-    ns = (long long)((mmd_now() - t0) * 1e9);
-    if (ns > atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
-        atomic_store(&w->rec->slowest_ns, ns);
+    note_time(w, t0, c0);
     atomic_store(&w->rec->busy, 0);
     count_point(sw, l, j);
 }
