@@ -65,8 +65,9 @@ struct mmd_sweep_progress {
 /* How a sweep runs (all zero: in worker processes, default timeout). */
 struct mmd_sweep_opts {
     int isolate;            /* enum mmd_isolate (isolate.h)               */
-    double point_timeout;   /* s a model call may run before its worker
-                               is killed as hung (model/watch.h); <= 0:
+    double point_timeout;   /* s a model call may run at most before its
+                               worker is killed as hung (model/watch.h;
+                               the timeout adapts below it, pool.c); <= 0:
                                MMD_POINT_TIMEOUT_DEFAULT                 */
     int quiet;              /* tell only the kinds of misbehaviour, not
                                every kind of failed point                */
@@ -101,7 +102,12 @@ struct mmd_sweep_opts {
  * its line tries the next point from the model's own initial state at
  * that target and, failing that, from the converged points before the
  * gap, and goes on; after GIVE_UP (sweep.c) failed points in a row the
- * rest of that side of the line is "abandoned".  On SIGINT or SIGTERM
+ * rest of that side of the line is "abandoned".  With worker processes a
+ * hang (no model call returned within the point timeout, which adapts to
+ * the model: pool.c) defers the rest of that side of the line until every
+ * other line has been handed out; after MMD_SWEEP_GIVE_UP_HUNG (pool.h)
+ * hangs in a row the side is given up from there and tried once more from
+ * its far end inwards, up to its first failure.  On SIGINT or SIGTERM
  * (mmd_interrupt_install) the sweep stops: unfinished points get status
  * "interrupted" and stats->interrupted the signal.  Failures are told
  * once per kind (status) on stderr, naming the model, the call and the
