@@ -118,8 +118,11 @@ struct worker {
     double hx[NHIST];
     int nh;
     double *X;
-    long nvcsw;          /* its thread's voluntary context switches at the
-                          * last look (sweep.c: the point timeout)      */
+    /* its thread at the last mark (sweep.c, the point timeout): voluntary
+     * context switches, CPU time (s), points since */
+    long nvcsw;
+    double cpu_mark;
+    int since_mark;
     pthread_t thread;
 };
 

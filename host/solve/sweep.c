@@ -130,28 +130,54 @@ static void keep_why(struct worker *w, size_t p, int s)
     atomic_store(&w->rec->why[s].p1, p + 1);
 }
 
-/* A point that began at wall time t0, thread CPU time c0, is finished:
- * the slowest point so far sets the adaptive point timeout (pool.c).  Its
- * wall time, as the timeout's own clock runs (CPU time alone would miss a
- * model whose calls wait, on a tool it talks to or a file, and kill it as
- * hung) -- but its CPU time if the thread did not block since the last
- * such check (no voluntary context switch: the rest of the wall time was
- * spent waiting for a core on a busy machine, which would otherwise make
- * the timeout several times longer).  getrusage only for a point slower
- * than the slowest so far, which is rare. */
-static void note_time(struct worker *w, double t0, double c0)
+/* This thread's CPU time from ru, s. */
+static double ru_cpu(const struct rusage *ru)
 {
-    long long ns = (long long)((mmd_now() - t0) * 1e9), cpu;
+    return (double)(ru->ru_utime.tv_sec + ru->ru_stime.tv_sec) +
+           1e-6 * (double)(ru->ru_utime.tv_usec + ru->ru_stime.tv_usec);
+}
+
+/* The thread's voluntary context switches and CPU time now, as the mark
+ * note_time() measures from (every MARK_EVERY points: getrusage costs a
+ * system call, a few microseconds, on this machine class). */
+#define MARK_EVERY 16
+static void mark(struct worker *w, const struct rusage *now)
+{
+    struct rusage ru;
+
+    if (!now) {
+        if (getrusage(RUSAGE_THREAD, &ru) != 0)
+            return;
+        now = &ru;
+    }
+    w->nvcsw = now->ru_nvcsw;
+    w->cpu_mark = ru_cpu(now);
+    w->since_mark = 0;
+}
+
+/* A point that began at wall time t0 is finished: the slowest point so
+ * far sets the adaptive point timeout (pool.c).  Its wall time, as the
+ * timeout's own clock runs (CPU time alone would miss a model whose calls
+ * wait, on a tool it talks to or a file, and kill it as hung) -- unless
+ * the thread has not blocked since the mark (no voluntary context
+ * switch): then the rest of its wall time was spent waiting for a core on
+ * a busy machine, which would make the timeout several times longer, and
+ * the CPU time since the mark (this point's and the few before it, at
+ * most MARK_EVERY) counts if it is less.  getrusage only for a point
+ * slower than the slowest so far, which is rare. */
+static void note_time(struct worker *w, double t0)
+{
+    double wall = mmd_now() - t0;
+    long long ns = (long long)(wall * 1e9);
     struct rusage ru;
 
     if (ns <= atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
         return;
     if (getrusage(RUSAGE_THREAD, &ru) == 0) {
-        if (ru.ru_nvcsw == w->nvcsw) {
-            cpu = (long long)((mmd_thread_cpu() - c0) * 1e9);
-            ns = cpu < ns ? cpu : ns;
-        }
-        w->nvcsw = ru.ru_nvcsw;
+        double cpu = ru_cpu(&ru) - w->cpu_mark;
+        if (ru.ru_nvcsw == w->nvcsw && cpu >= 0 && cpu < wall)
+            ns = (long long)(cpu * 1e9);
+        mark(w, &ru);
     }
     if (ns > atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
         atomic_store(&w->rec->slowest_ns, ns);
@@ -171,7 +197,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     size_t i = l.along_steer ? (size_t)k : l.fixed;
     size_t j = l.along_steer ? l.fixed : (size_t)k;
     double x = line_x(sw, l, (size_t)k);
-    double t0, c0;
+    double t0;
     int ok;
 
     /* A delta-line takes a seed column's converged point as it is, and
@@ -188,8 +214,9 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     w->rec->failed_run = *failed_run;
     atomic_store(&w->rec->busy, 1);
     mmd_log_model_clear();
+    if (++w->since_mark >= MARK_EVERY)
+        mark(w, NULL);
     t0 = mmd_now();
-    c0 = mmd_thread_cpu();
     if (!*recovering) {
         if (w->nh > 0)
             extrapolate(w, x, s->n);
@@ -218,7 +245,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
         (*failed_run)++;
         keep_why(w, p, pt->status);
     }
-    note_time(w, t0, c0);
+    note_time(w, t0);
     atomic_store(&w->rec->busy, 0);
     count_point(sw, l, j);
 }
