@@ -37,7 +37,11 @@ FMU_CFLAGS    := $(shell pkg-config --cflags libzip libxml-2.0 nettle 2>/dev/nul
 FMU_LIBS      := $(shell pkg-config --libs libzip libxml-2.0 nettle 2>/dev/null || echo -lzip -lxml2 -lnettle)
 SUNDIALS_LIBS  = -lsundials_cvode -lsundials_kinsol -lsundials_nvecserial \
                  -lsundials_sunmatrixdense -llapack -lblas
-HOST_LIBS      = $(SUNDIALS_LIBS) -lnlopt -linih -lcjson $(PLPLOT_LIBS) $(FMU_LIBS) -lpthread -lm
+# libzip and libxml2 (FMU_LIBS) are not linked: the FMI bridge loads them
+# when it opens its first FMU (host/model/fmu/fmu_libs.c).  LAPACK is: every
+# solver factors with it (solve/linsol.c), and libgfortran's constructor,
+# run by a dlopen, exits on a failed allocation.
+HOST_LIBS      = $(SUNDIALS_LIBS) -lnlopt -linih -lcjson $(PLPLOT_LIBS) -lnettle -lpthread -lm
 
 # mmd-mpi (the MPI farm of `mmd sweep`) is built when mpicc is there, so
 # the plain build needs no MPI.
@@ -100,7 +104,8 @@ strict: deps
 # worktree, in paired interleaved runs (tools/bench-base.sh), instead of the
 # tables of tools/bench.sh.
 bench: deps
-	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so
+	@$(MAKE) --no-print-directory all $(TESTFMU) $(BUILD)/tests/plugins/fmu_twin.so \
+	  $(BUILD)/tests/plugins/fault_hang.so
 	@if [ -n "$(BASE)" ]; then BUILD=$(BUILD) BASE=$(BASE) tools/bench-base.sh; \
 	 else BUILD=$(BUILD) tools/bench.sh; fi
 

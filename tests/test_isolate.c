@@ -210,6 +210,98 @@ Test(isolate, endless_loop_is_hung, .timeout = 60)
     remove_dir(dir);
 }
 
+/* Hangs in seconds, at default settings (no --point-timeout): a model
+ * that hangs wherever |beta| > 5 deg, over the paper's whole sideslip
+ * range (-9..9 by 0.1, 80 points beyond 5 deg per side of a line) on
+ * three of its delta-lines.  Each side costs at most three timeouts (a
+ * hang defers the rest of the side, a second in a row gives it up from
+ * there, a last try comes from its far end), each about 0.2 s (the
+ * adaptive timeout: 50 times the slowest point, at least 0.2 s), so the
+ * run takes seconds where the fixed 10 s timeout and eight failures per
+ * side took 8 minutes.  Every point inside 5 deg converges; every point
+ * beyond it says why it has no values (hung or abandoned), and has none. */
+Test(isolate, hangs_cost_seconds_at_default_settings, .timeout = 120)
+{
+    struct mmd_diagram d;
+    char dir[128];
+    double t0 = mmd_now(), took;
+    size_t hung = 0, abandoned = 0;
+
+    diagram("fault_hang", "--handwheel -320:320:320 --beta -9:9:0.1 -j 2",
+            dir, sizeof dir, &d);
+    took = mmd_now() - t0;
+    cr_assert_eq(d.n_steer, 3);
+    for (size_t i = 0; i < d.n_steer; i++)
+        for (size_t j = 0; j < d.n_beta; j++) {
+            const struct mmd_point *p = mmd_diagram_at(&d, i, j);
+            double b = fabs(d.beta[j]) / MMD_RAD_PER_DEG;
+            if (b < 5.0 - 1e-9) {
+                cr_expect(p->converged, "delta %g beta %g: %s",
+                          d.steer[i] / MMD_RAD_PER_DEG, d.beta[j] /
+                          MMD_RAD_PER_DEG, mmd_point_status_name(p->status));
+            } else if (b > 5.0 + 1e-9) {
+                cr_expect(!p->converged && (p->status == MMD_POINT_HUNG ||
+                                            p->status == MMD_POINT_ABANDONED),
+                          "beta %g: %s", d.beta[j] / MMD_RAD_PER_DEG,
+                          mmd_point_status_name(p->status));
+                cr_expect(isnan(p->ay_g) && isnan(p->cn),
+                          "beta %g: values %g %g", d.beta[j] / MMD_RAD_PER_DEG,
+                          p->ay_g, p->cn);
+            }
+            hung += p->status == MMD_POINT_HUNG;
+            abandoned += p->status == MMD_POINT_ABANDONED;
+        }
+    /* at most three per side, the point at exactly 5 deg included */
+    cr_expect(hung >= 6 && hung <= 3 * 2 * d.n_steer, "%zu hung", hung);
+    cr_expect_gt(abandoned, 0);
+    cr_expect(strstr(out, "model fault_hang hung"), "%s", out);
+    cr_expect_lt(took, 30.0, "%.1f s", took);
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
+/* No wait on a model's helper program: spawn_helper starts `sleep 6` in
+ * every worker (and leaves it running), which would hold the worker's
+ * pipe to mmd open -- and mmd waiting for its end of file -- had the
+ * pipe not been closed on exec.  The run, dedicated solves included,
+ * takes well under the helper's 6 s. */
+Test(isolate, a_models_helper_program_holds_no_worker_pipe, .timeout = 60)
+{
+    struct mmd_diagram d;
+    char dir[128];
+    double t0 = mmd_now(), took;
+
+    cr_expect_eq(diagram("spawn_helper", "--steer -2:2:1 --beta -4:4:1 -j 2",
+                         dir, sizeof dir, &d), 0, "%s", out);
+    took = mmd_now() - t0;
+    cr_expect_lt(took, 4.0, "%.2f s: waited for the helper", took);
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
+/* The adaptive point timeout follows wall time where a model waits:
+ * slow_start's first call in each process waits 0.4 s (its points' CPU
+ * time is a millisecond), and it aborts beyond 5 deg, so replaced
+ * workers wait again on their first call.  None of those waits is a
+ * hang: the points beyond 5 deg crashed, every other converged. */
+Test(isolate, a_model_that_waits_is_not_hung_by_the_adaptive_timeout,
+     .timeout = 60)
+{
+    struct mmd_diagram d;
+    char dir[128];
+
+    cr_expect_eq(diagram("slow_start", "--steer 0:0:1 --beta -7.5:7.5:1.5 "
+                         "-j 2", dir, sizeof dir, &d), 4, "%s", out);
+    for (size_t j = 0; j < d.n_beta; j++) {
+        const struct mmd_point *p = mmd_diagram_at(&d, 0, j);
+        int beyond = fabs(d.beta[j]) > 5.0 * MMD_RAD_PER_DEG;
+        cr_expect_str_eq(mmd_point_status_name(p->status),
+                         beyond ? "crashed:SIGABRT" : "ok", "beta %g",
+                         d.beta[j] / MMD_RAD_PER_DEG);
+    }
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
 
 /* A run killed outright (SIGKILL: no handler runs) takes its workers with
  * it, whenever it is killed: before, while and after they are forked.

@@ -6,6 +6,7 @@
  * the work and reads the results back.  The pool of workers that runs
  * the walks is pool.c.
  */
+#define _GNU_SOURCE /* RUSAGE_THREAD */
 #include "solve/sweep.h"
 
 #include <math.h>
@@ -13,6 +14,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/resource.h>
 
 #include "solve/pool.h"
 #include "solve/fit.h"
@@ -38,17 +40,8 @@
  * grid's 0.1 deg: 0.8 deg), while a model that fails everywhere past some
  * point costs at most this many points' work per side of a line. */
 #define GIVE_UP 8
-
-/* The point nearest zero: every walk starts there. */
-static size_t line_start(const struct sweep *sw, struct line l)
-{
-    size_t k0 = 0;
-
-    for (size_t k = 1; k < line_len(sw, l); k++)
-        if (fabs(line_x(sw, l, k)) < fabs(line_x(sw, l, k0)))
-            k0 = k;
-    return k0;
-}
+#define STR2(x) #x
+#define STR(x) STR2(x)
 
 /* Start vector at x from the converged neighbours on this line (see
  * mmd_point_solver.history), else the last solution as it is. */
@@ -137,6 +130,59 @@ static void keep_why(struct worker *w, size_t p, int s)
     atomic_store(&w->rec->why[s].p1, p + 1);
 }
 
+/* This thread's CPU time from ru, s. */
+static double ru_cpu(const struct rusage *ru)
+{
+    return (double)(ru->ru_utime.tv_sec + ru->ru_stime.tv_sec) +
+           1e-6 * (double)(ru->ru_utime.tv_usec + ru->ru_stime.tv_usec);
+}
+
+/* The thread's voluntary context switches and CPU time now, as the mark
+ * note_time() measures from (every MARK_EVERY points: getrusage costs a
+ * system call, a few microseconds, on this machine class). */
+#define MARK_EVERY 16
+static void mark(struct worker *w, const struct rusage *now)
+{
+    struct rusage ru;
+
+    if (!now) {
+        if (getrusage(RUSAGE_THREAD, &ru) != 0)
+            return;
+        now = &ru;
+    }
+    w->nvcsw = now->ru_nvcsw;
+    w->cpu_mark = ru_cpu(now);
+    w->since_mark = 0;
+}
+
+/* A point that began at wall time t0 is finished: the slowest point so
+ * far sets the adaptive point timeout (pool.c).  Its wall time, as the
+ * timeout's own clock runs (CPU time alone would miss a model whose calls
+ * wait, on a tool it talks to or a file, and kill it as hung) -- unless
+ * the thread has not blocked since the mark (no voluntary context
+ * switch): then the rest of its wall time was spent waiting for a core on
+ * a busy machine, which would make the timeout several times longer, and
+ * the CPU time since the mark (this point's and the few before it, at
+ * most MARK_EVERY) counts if it is less.  getrusage only for a point
+ * slower than the slowest so far, which is rare. */
+static void note_time(struct worker *w, double t0)
+{
+    double wall = mmd_now() - t0;
+    long long ns = (long long)(wall * 1e9);
+    struct rusage ru;
+
+    if (ns <= atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
+        return;
+    if (getrusage(RUSAGE_THREAD, &ru) == 0) {
+        double cpu = ru_cpu(&ru) - w->cpu_mark;
+        if (ru.ru_nvcsw == w->nvcsw && cpu >= 0 && cpu < wall)
+            ns = (long long)(cpu * 1e9);
+        mark(w, &ru);
+    }
+    if (ns > atomic_load_explicit(&w->rec->slowest_ns, memory_order_relaxed))
+        atomic_store(&w->rec->slowest_ns, ns);
+}
+
 /* Solve point k of line l, walking in direction dir.  *recovering: the
  * point before failed (or the walk was resumed after a worker died), so
  * this one starts afresh: from the model's own initial state, then from
@@ -151,6 +197,7 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     size_t i = l.along_steer ? (size_t)k : l.fixed;
     size_t j = l.along_steer ? l.fixed : (size_t)k;
     double x = line_x(sw, l, (size_t)k);
+    double t0;
     int ok;
 
     /* A delta-line takes a seed column's converged point as it is, and
@@ -167,6 +214,9 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
     w->rec->failed_run = *failed_run;
     atomic_store(&w->rec->busy, 1);
     mmd_log_model_clear();
+    if (++w->since_mark >= MARK_EVERY)
+        mark(w, NULL);
+    t0 = mmd_now();
     if (!*recovering) {
         if (w->nh > 0)
             extrapolate(w, x, s->n);
@@ -195,8 +245,23 @@ static void solve_point(struct worker *w, struct line l, int dir, long k,
         (*failed_run)++;
         keep_why(w, p, pt->status);
     }
+    note_time(w, t0);
     atomic_store(&w->rec->busy, 0);
     count_point(sw, l, j);
+}
+
+int mmd_sweep_hung_before(const struct sweep *sw, struct line l, int dir,
+                          long k)
+{
+    long first = (long)line_start(sw, l) - (dir < 0);
+    int n = 0;
+
+    for (long m = k - dir; dir > 0 ? m >= first : m <= first; m -= dir) {
+        if (sw->pts[line_index(sw, l, (size_t)m)].status != MMD_POINT_HUNG)
+            break;
+        n++;
+    }
+    return n;
 }
 
 /* One side of a walk, from point k in direction dir to the line's end. */
@@ -205,13 +270,15 @@ static void walk_side(struct worker *w, struct line l, int dir, long k,
 {
     struct sweep *sw = w->sw;
     long len = (long)line_len(sw, l);
+    int hung = k >= 0 && k < len && mmd_sweep_hung_before(sw, l, dir, k) >=
+                                          MMD_SWEEP_GIVE_UP_HUNG;
 
     for (; k >= 0 && k < len; k += dir) {
         size_t p = line_index(sw, l, (size_t)k);
         size_t j = l.along_steer ? l.fixed : (size_t)k;
         if (mmd_interrupted())
             return;
-        if (failed_run >= GIVE_UP) {
+        if (failed_run >= GIVE_UP || hung) {
             if (!sw->pts[p].converged) {
                 sw->pts[p].status = MMD_POINT_ABANDONED;
                 count_point(sw, l, j);
@@ -259,33 +326,70 @@ static void rebuild_history(struct worker *w, struct line l, int dir, long k)
     }
 }
 
-/* From the point nearest zero outwards, up then down; or the rest of a
- * walk a dead worker left at (dir, k).  The downward walk is seeded with
- * the leading converged points of the upward one.  The solver starts
- * afresh, so a walk does not depend on what its worker solved before. */
-void mmd_sweep_walk(struct worker *w, int phase, size_t index, int dir,
-                    long k, int recovering, int failed_run)
+/* A side given up after hung points in a row, tried once more from its
+ * far end k inwards (in direction dir), each point from the model's own
+ * initial state or its converged neighbours on this walk, while the
+ * points are untried: the walk stops at the hung points.  From its first
+ * failure on (failed_run > 0: also a death before k) the untried points
+ * left are abandoned.  So points beyond a band where the model hangs are
+ * not lost, and a model that hangs everywhere past some sideslip costs
+ * the side one more timeout. */
+static void walk_back(struct worker *w, struct line l, int dir, long k,
+                      int failed_run)
 {
     struct sweep *sw = w->sw;
-    struct line l = line_of(sw, phase, index);
+    long len = (long)line_len(sw, l);
+    int recovering = 1;
+
+    w->nh = 0;
+    for (; k >= 0 && k < len; k += dir) {
+        size_t p = line_index(sw, l, (size_t)k);
+        size_t j = l.along_steer ? l.fixed : (size_t)k;
+        if (sw->pts[p].status != MMD_POINT_NONE || mmd_interrupted())
+            return;
+        if (failed_run > 0) {
+            sw->pts[p].status = MMD_POINT_ABANDONED;
+            sw->pts[p].converged = 0;
+            count_point(sw, l, j);
+            continue;
+        }
+        solve_point(w, l, dir, k, &recovering, &failed_run);
+    }
+}
+
+/* From the point nearest zero outwards, up then down; or the rest of a
+ * walk a dead worker left, or a deferred side (rs).  The downward walk is
+ * seeded with the leading converged points of the upward one.  The solver
+ * starts afresh, so a walk does not depend on what its worker solved
+ * before. */
+void mmd_sweep_walk(struct worker *w, const struct resume *rs)
+{
+    struct sweep *sw = w->sw;
+    struct line l = line_of(sw, rs->phase, rs->line);
     size_t k0 = line_start(sw, l);
     double t0 = mmd_thread_cpu();
 
-    w->rec->phase = phase;
-    w->rec->line = index;
+    w->rec->phase = rs->phase;
+    w->rec->line = rs->line;
+    w->rec->both = rs->both;
+    w->rec->back = rs->back;
     atomic_store(&w->rec->active, 1);
     w->solver.forget(w->solver.ctx);
-    rebuild_history(w, l, dir, k);
-    if (dir > 0) {
-        walk_side(w, l, +1, k, recovering, failed_run);
-        if (mmd_interrupted())
+    if (rs->back) {
+        walk_back(w, l, rs->dir, rs->k, rs->failed_run);
+        goto out;
+    }
+    rebuild_history(w, l, rs->dir, rs->k);
+    if (rs->dir > 0) {
+        walk_side(w, l, +1, rs->k, rs->recovering, rs->failed_run);
+        if (mmd_interrupted() || !rs->both)
             goto out;
         rebuild_history(w, l, -1, (long)k0 - 1);
         walk_side(w, l, -1, (long)k0 - 1, 0, 0);
     } else {
-        walk_side(w, l, -1, k, recovering, failed_run);
+        walk_side(w, l, -1, rs->k, rs->recovering, rs->failed_run);
     }
-    sw->walk_done[phase ? sw->ncol + index : index] = 1;
+    sw->walk_done[rs->phase ? sw->ncol + rs->line : rs->line] = 1;
 out:
     w->rec->cpu_s += mmd_thread_cpu() - t0;
     atomic_store(&w->rec->active, 0);
@@ -294,8 +398,10 @@ out:
 void mmd_sweep_walk_whole(struct worker *w, int phase, size_t index)
 {
     struct line l = line_of(w->sw, phase, index);
+    struct resume rs = {phase, +1, index, (long)line_start(w->sw, l), 0, 0, 1,
+                        0};
 
-    mmd_sweep_walk(w, phase, index, +1, (long)line_start(w->sw, l), 0, 0);
+    mmd_sweep_walk(w, &rs);
 }
 
 /* ------------------------------------------------------------------ */
@@ -324,7 +430,9 @@ static const char *describe(int s)
     case MMD_POINT_OVERWROTE_OUTPUTS: return "wrote past its outputs";
     case MMD_POINT_MODEL_ERROR: return "returned an error";
     case MMD_POINT_ABANDONED:
-        return "failed too often in a row: the rest of the line given up";
+        return "failed too often in a row (" STR(GIVE_UP) " points, or "
+               STR(MMD_SWEEP_GIVE_UP_HUNG) " hung): the rest of that side of the line "
+               "given up";
     default: return "did not converge";
     }
 }
