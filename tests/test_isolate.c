@@ -303,6 +303,27 @@ Test(isolate, a_model_that_waits_is_not_hung_by_the_adaptive_timeout,
     remove_dir(dir);
 }
 
+/* Past the adaptive point timeout a quiet worker is a hang only if it
+ * burns CPU (an endless loop): slow_wait waits 0.6 s, asleep, once in
+ * each worker, beyond 3 deg, after the points before set the adaptive
+ * timeout to its 0.2 s floor.  A wait is not a hang, and on a busy
+ * machine a worker waiting for a core is not one either: every point
+ * converges, in one worker each (no worker was replaced). */
+Test(isolate, a_wait_past_the_adaptive_timeout_is_not_a_hang,
+     .timeout = 60)
+{
+    struct mmd_diagram d;
+    char dir[128];
+
+    cr_expect_eq(diagram("slow_wait", "--steer -2:2:2 --beta -6:6:0.5 "
+                         "-j 2", dir, sizeof dir, &d), 0, "%s", out);
+    for (size_t p = 0; p < d.n_steer * d.n_beta; p++)
+        cr_expect_str_eq(mmd_point_status_name(d.pt[p].status), "ok",
+                         "point %zu", p);
+    mmd_diagram_free(&d);
+    remove_dir(dir);
+}
+
 /* A run killed outright (SIGKILL: no handler runs) takes its workers with
  * it, whenever it is killed: before, while and after they are forked.
  * The run is in a process group of its own, which its workers share; one

@@ -5,6 +5,7 @@
 #include "model/watch.h"
 
 #include <errno.h>
+#include <time.h>
 #include <fcntl.h>
 #include <sys/resource.h>
 #include <stdlib.h>
@@ -185,6 +186,43 @@ void mmd_watch_kill(struct mmd_watch *w)
         kill(w->pid, SIGKILL);
 }
 
+/* The worker's CPU time, s, or -1 where it cannot be read. */
+static double worker_cpu(pid_t pid)
+{
+    clockid_t id;
+    struct timespec ts;
+
+    if (clock_getcpuclockid(pid, &id) != 0 || clock_gettime(id, &ts) != 0)
+        return -1.0;
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* Past an adaptive timeout (w->firm > timeout): is the quiet worker
+ * burning CPU, as a model in an endless loop does?  It is watched for
+ * half the timeout (at least 50 ms) from when the timeout ran out; a
+ * worker that got at least a fifth of that window's CPU time is hung. */
+static int burning(struct mmd_watch *w, double timeout, double now)
+{
+    double cpu, window = timeout > 0.1 ? 0.5 * timeout : 0.05;
+
+    if (w->probe_at <= 0.0) {
+        w->probe_at = now;
+        w->probe_cpu = worker_cpu(w->pid);
+        return w->probe_cpu < 0.0;   /* unreadable: the timeout is firm */
+    }
+    if (now - w->probe_at < window)
+        return 0;
+    cpu = worker_cpu(w->pid);
+    if (cpu < 0.0)
+        return 1;
+    if (cpu - w->probe_cpu >= 0.2 * (now - w->probe_at))
+        return 1;
+    /* not burning: look again over the next window */
+    w->probe_at = now;
+    w->probe_cpu = cpu;
+    return 0;
+}
+
 /* Progress is a model call entered or returned; the clock runs only while
  * a call is running. */
 static void check_quiet(struct mmd_watch *w, double timeout, double now)
@@ -200,7 +238,10 @@ static void check_quiet(struct mmd_watch *w, double timeout, double now)
     if (c != w->seen || !running) {
         w->seen = c;
         w->quiet_since = now;
-    } else if (timeout > 0 && now - w->quiet_since > timeout) {
+        w->probe_at = 0.0;
+    } else if (timeout > 0 && now - w->quiet_since > timeout &&
+               (w->firm <= timeout || now - w->quiet_since > w->firm ||
+                burning(w, timeout, now))) {
         w->hung = 1;
         mmd_watch_kill(w);
     }

@@ -64,6 +64,15 @@ struct mmd_watch {
     int own_rec;            /* rec is the watch's own                   */
     unsigned long seen;
     double quiet_since;
+    /* The firm timeout, s, when the one given to mmd_watch_poll() is an
+     * adaptive guess shorter than it (solve/pool.c): past the guess a
+     * quiet worker is a hang only if it is burning CPU in that call (an
+     * endless loop); one waiting (on a file, a tool it talks to) or
+     * waiting for a core on a busy machine is given the firm timeout.
+     * 0: the timeout given is firm. */
+    double firm;
+    double probe_at;        /* when the guess ran out, 0: not yet       */
+    double probe_cpu;       /* the worker's CPU time then, s            */
 };
 
 enum {

@@ -461,6 +461,10 @@ int mmd_pool_run_processes(struct sweep *sw, struct worker *w, int jobs,
            (unfinished(wt, clean, jobs) > 0 || deferred_left(sw) > 0)) {
         size_t done = 0;
         double t = point_timeout(sw, timeout);
+        /* the adaptive guess t; the firm timeout for a worker that is
+         * not burning CPU (model/watch.h) */
+        for (int k = 0; k < jobs; k++)
+            wt[k].firm = timeout;
         /* Phase 0 done: release every worker into the delta-lines. */
         for (size_t c = 0; c < sw->ncol; c++)
             done += sw->walk_done[c];
