@@ -9,7 +9,6 @@
 #include "picture/compare.h"
 #include "run/run.h"
 #include "base/log.h"
-#include "base/outdir.h"
 #include "report/report.h"
 #include "core/args.h"
 #include "core/status.h"
@@ -59,42 +58,34 @@ static void default_out(const char *const *dirs, size_t n, char *buf,
     snprintf(buf, len, "out/%s", name);
 }
 
-/* compare.h's mmd_compare(), with OUT/report.html written into the new
- * set before it is switched in. */
+/* OUT/report.html, into the new set before it is switched in. */
+struct report_of {
+    const char *out;
+    const char *const *dirs;
+    size_t n;
+};
+
+static int write_report(const char *aside, void *ctx)
+{
+    const struct report_of *r = ctx;
+    char err[4400];
+
+    if (mmd_report_compare(aside, r->out, r->dirs, r->n, err, sizeof err) <
+        0) {
+        mmd_log(MMD_LOG_ERROR, "%s", err);
+        return MMD_EXIT_IO;
+    }
+    return MMD_EXIT_OK;
+}
+
 static int compare_with_report(const char *const *dirs, size_t n,
                                const char *out, int allow, int plots,
                                int report)
 {
-    struct mmd_outdir od;
-    char err[4400];
-    int rc, busy;
+    struct report_of r = {out, dirs, n};
 
-    if (!report)
-        return mmd_compare(dirs, n, out, allow, plots);
-    if (mmd_outdir_begin(&od, out, &busy, err, sizeof err) < 0) {
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        return MMD_EXIT_IO;
-    }
-    /* Inputs inside OUT (compare DIR/a DIR/b -o DIR) stay in the new set. */
-    for (size_t k = 0; k < n; k++)
-        if (mmd_outdir_keep(&od, dirs[k], err, sizeof err) < 0) {
-            mmd_log(MMD_LOG_ERROR, "%s", err);
-            mmd_outdir_abort(&od);
-            return MMD_EXIT_IO;
-        }
-    rc = mmd_compare_into(dirs, dirs, n, out, od.aside, allow, plots);
-    if (rc == MMD_EXIT_OK &&
-        mmd_report_compare(od.aside, out, dirs, n, err, sizeof err) < 0) {
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        rc = MMD_EXIT_IO;
-    }
-    if (rc != MMD_EXIT_OK) {
-        mmd_outdir_abort(&od);
-    } else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {
-        mmd_log(MMD_LOG_ERROR, "%s", err);
-        rc = MMD_EXIT_IO;
-    }
-    return rc;
+    return mmd_compare(dirs, n, out, allow, plots,
+                       report ? write_report : NULL, &r);
 }
 
 int cmd_compare(int argc, char **argv)

@@ -8,6 +8,7 @@
 #include <errno.h>
 #include <ini.h>
 #include <math.h>
+#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -263,6 +264,22 @@ void mmd_setting_where(const struct mmd_setting *st, char *buf, size_t len)
         snprintf(buf, len, "%s:%d: ", st->file, st->line);
     else
         snprintf(buf, len, "command line: ");
+}
+
+int mmd_setting_fail(const struct mmd_setting *st, char *err, size_t errlen,
+                     const char *fmt, ...)
+{
+    char where[1100];
+    size_t n;
+    va_list ap;
+
+    mmd_setting_where(st, where, sizeof where);
+    snprintf(err, errlen, "%s", where);
+    n = strlen(err);
+    va_start(ap, fmt);
+    vsnprintf(err + n, errlen - n, fmt, ap);
+    va_end(ap);
+    return -1;
 }
 
 void mmd_setting_path(const struct mmd_setting *st, char *buf, size_t len)

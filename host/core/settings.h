@@ -67,6 +67,12 @@ struct mmd_setting *mmd_settings_find(const struct mmd_settings *s,
 /* "file:line: " or "command line: " for messages about a setting. */
 void mmd_setting_where(const struct mmd_setting *st, char *buf, size_t len);
 
+/* A message about a setting into err: its "file:line: " and then fmt.
+ * Returns -1, so that a reader can `return mmd_setting_fail(...)`. */
+int mmd_setting_fail(const struct mmd_setting *st, char *err, size_t errlen,
+                     const char *fmt, ...)
+    __attribute__((format(printf, 4, 5)));
+
 /* Resolve a path value relative to the directory of the file that set it
  * (absolute paths and command-line values are left as they are, except
  * that "builtin:" names pass unchanged). */

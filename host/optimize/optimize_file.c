@@ -6,7 +6,6 @@
 #include "optimize/optimize.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -47,23 +46,6 @@ static const char *const own_sections[] = {"optimize", "variables", "start",
                                            "tolerance"};
 #define N_OWN (sizeof own_sections / sizeof own_sections[0])
 
-static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
-                   const char *fmt, ...) __attribute__((format(printf, 4, 5)));
-
-static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
-                   const char *fmt, ...)
-{
-    char where[1100];
-    va_list ap;
-
-    mmd_setting_where(st, where, sizeof where);
-    snprintf(err, errlen, "%s", where);
-    va_start(ap, fmt);
-    vsnprintf(err + strlen(err), errlen - strlen(err), fmt, ap);
-    va_end(ap);
-    return -1;
-}
-
 /* The section of a key ("target" of "target.max_ay_g"), -1 if not own. */
 static int own_section(const char *key, const char **rest)
 {
@@ -101,7 +83,7 @@ static int parse_metric(const struct mmd_opt *o, const struct mmd_setting *st,
         for (size_t k = 0; k < 5; k++)
             cands[MMD_OM_COUNT + k] = short_names[k];
         const char *near = mmd_nearest(name, cands, MMD_OM_COUNT + 5);
-        fail_at(st, err, errlen, "'%s' is no metric (one of metrics.json's "
+        mmd_setting_fail(st, err, errlen, "'%s' is no metric (one of metrics.json's "
                 "headline names, positive.max_ay_g, negative.max_ay_g, or K, "
                 "SI, control, max_ay_trim, max_ay)%s%s%s", name,
                 near ? "; did you mean '" : "", near ? near : "",
@@ -112,14 +94,14 @@ static int parse_metric(const struct mmd_opt *o, const struct mmd_setting *st,
     if (at) {
         double v;
         if (mmd_num_parse(at + 1, &v) < 0) {
-            fail_at(st, err, errlen, "'%s': expected METRIC@KPH", text);
+            mmd_setting_fail(st, err, errlen, "'%s': expected METRIC@KPH", text);
             return -1;
         }
         for (size_t s = 0; s < o->n_speed; s++)
             if (fabs(o->speed_kph[s] - v) <= 1e-9 * v)
                 *speed = (int)s;
         if (*speed < 0) {
-            fail_at(st, err, errlen, "'%s': %g km/h is not one of "
+            mmd_setting_fail(st, err, errlen, "'%s': %g km/h is not one of "
                     "[optimize] speed_kph", text, v);
             return -1;
         }
@@ -160,7 +142,7 @@ static int add_terms(struct mmd_opt *o, const struct mmd_setting *st,
         size_t *n = con ? &o->n_con : &o->n_term;
         struct mmd_opt_term *t = con ? &o->con[*n] : &o->term[*n];
         if (*n >= MMD_OPT_MAX_TERMS)
-            return fail_at(st, err, errlen, "more than %d %s", MMD_OPT_MAX_TERMS,
+            return mmd_setting_fail(st, err, errlen, "more than %d %s", MMD_OPT_MAX_TERMS,
                            con ? "constraints" : "targets");
         memset(t, 0, sizeof *t);
         t->metric = metric;
@@ -180,7 +162,7 @@ static int number_at(const struct mmd_setting *st, const char *text,
                      double *v, char *err, size_t errlen)
 {
     if (mmd_num_parse(text, v) < 0 || !isfinite(*v))
-        return fail_at(st, err, errlen, "'%s' is not a number", text);
+        return mmd_setting_fail(st, err, errlen, "'%s' is not a number", text);
     return 0;
 }
 
@@ -220,18 +202,18 @@ static int read_optimize_keys(struct mmd_opt *o, const struct mmd_settings *all,
         for (char *w = strtok_r(buf, ", \t", &save); w;
              w = strtok_r(NULL, ", \t", &save)) {
             if (o->n_speed == MMD_OPT_MAX_SPEEDS)
-                return fail_at(st, err, errlen, "more than %d speeds",
+                return mmd_setting_fail(st, err, errlen, "more than %d speeds",
                                MMD_OPT_MAX_SPEEDS);
             if (number_at(st, w, &v, err, errlen) < 0)
                 return -1;
             if (!(v > 0))
-                return fail_at(st, err, errlen, "speed %g km/h: must be > 0",
+                return mmd_setting_fail(st, err, errlen, "speed %g km/h: must be > 0",
                                v);
             o->speed_kph[o->n_speed++] = v;
         }
     }
     if (!o->n_speed)
-        return fail_at(st ? st : mmd_settings_find(all, "optimize.scenario"),
+        return mmd_setting_fail(st ? st : mmd_settings_find(all, "optimize.scenario"),
                        err, errlen, "[optimize] needs speed_kph = KPH ... "
                        "(the operating points of every evaluation)");
     o->method = -1;
@@ -247,7 +229,7 @@ static int read_optimize_keys(struct mmd_opt *o, const struct mmd_settings *all,
         if (m < 0 || (pass && m > MMD_OPT_SLSQP)) {
             const char *near = mmd_nearest(st->value, mmd_opt_method_names,
                                            pass ? 3 : 5);
-            return fail_at(st, err, errlen, "%s '%s': expected %s%s%s%s", key + 9,
+            return mmd_setting_fail(st, err, errlen, "%s '%s': expected %s%s%s%s", key + 9,
                            st->value,
                            pass ? "bobyqa, cobyla or slsqp"
                                 : "bobyqa, cobyla, slsqp, isres or multistart",
@@ -306,20 +288,20 @@ static int refuse_unused(const struct mmd_opt *o,
     int rnd = ms || o->method == MMD_OPT_ISRES;
 
     if ((st = mmd_settings_find(all, "optimize.local")) && !ms)
-        return fail_at(st, err, errlen, "local is multistart's local method: "
+        return mmd_setting_fail(st, err, errlen, "local is multistart's local method: "
                        "with method = %s it would do nothing",
                        mmd_opt_method_names[o->method]);
     if ((st = mmd_settings_find(all, "optimize.starts")) && !ms)
-        return fail_at(st, err, errlen, "starts is multistart's: with method "
+        return mmd_setting_fail(st, err, errlen, "starts is multistart's: with method "
                        "= %s it would do nothing",
                        mmd_opt_method_names[o->method]);
     if ((st = mmd_settings_find(all, "optimize.seed")) && !rnd)
-        return fail_at(st, err, errlen, "seed is for isres and multistart: "
+        return mmd_setting_fail(st, err, errlen, "seed is for isres and multistart: "
                        "method = %s is deterministic",
                        mmd_opt_method_names[o->method]);
     if ((st = mmd_settings_find(all, "optimize.fd_step")) &&
         !(o->method == MMD_OPT_SLSQP || (ms && o->local == MMD_OPT_SLSQP)))
-        return fail_at(st, err, errlen, "fd_step is slsqp's gradient step: "
+        return mmd_setting_fail(st, err, errlen, "fd_step is slsqp's gradient step: "
                        "method = %s uses no gradient",
                        mmd_opt_method_names[o->method]);
     return 0;
@@ -335,13 +317,13 @@ static int read_variables(struct mmd_opt *o, const struct mmd_settings *all,
         if (own_section(st->key, &rest) != 1)
             continue;
         if (o->n_var == MMD_OPT_MAX_VARS)
-            return fail_at(st, err, errlen, "more than %d variables",
+            return mmd_setting_fail(st, err, errlen, "more than %d variables",
                            MMD_OPT_MAX_VARS);
         struct mmd_opt_var *v = &o->var[o->n_var];
         char lo[64], hi[64];
         const char *colon = strchr(st->value, ':');
         if (!colon || strchr(colon + 1, ':'))
-            return fail_at(st, err, errlen, "%s = '%s': expected LO:HI (its "
+            return mmd_setting_fail(st, err, errlen, "%s = '%s': expected LO:HI (its "
                            "bounds)", rest, st->value);
         snprintf(lo, sizeof lo, "%.*s", (int)(colon - st->value), st->value);
         snprintf(hi, sizeof hi, "%s", colon + 1);
@@ -349,11 +331,11 @@ static int read_variables(struct mmd_opt *o, const struct mmd_settings *all,
             number_at(st, hi, &v->hi, err, errlen) < 0)
             return -1;
         if (!(v->lo < v->hi))
-            return fail_at(st, err, errlen, "%s: the bounds %g:%g are empty "
+            return mmd_setting_fail(st, err, errlen, "%s: the bounds %g:%g are empty "
                            "(LO must be below HI)", rest, v->lo, v->hi);
         if (strncmp(rest, "scenario.", 9) == 0 &&
             strcmp(rest, "scenario.speed_kph") == 0)
-            return fail_at(st, err, errlen, "the speed is an operating point, "
+            return mmd_setting_fail(st, err, errlen, "the speed is an operating point, "
                            "not a design variable: list speeds in [optimize] "
                            "speed_kph");
         snprintf(v->key, sizeof v->key, "%s", rest);
@@ -371,7 +353,7 @@ static int read_variables(struct mmd_opt *o, const struct mmd_settings *all,
                 for (uint32_t k = 0; k < n; k++)
                     cands[k] = pl->model->params[k].name;
                 const char *near = mmd_nearest(rest, cands, n);
-                return fail_at(st, err, errlen, "'%s' is not a parameter of "
+                return mmd_setting_fail(st, err, errlen, "'%s' is not a parameter of "
                                "model %s%s%s%s (mmd plugin info %s lists them)",
                                rest, pl->model->name,
                                near ? "; did you mean '" : "",
@@ -406,12 +388,12 @@ static int read_terms(struct mmd_opt *o, const struct mmd_settings *all,
             while (k < o->n_var && strcmp(o->var[k].key, rest) != 0)
                 k++;
             if (k == o->n_var)
-                return fail_at(st, err, errlen, "start of '%s', which is not "
+                return mmd_setting_fail(st, err, errlen, "start of '%s', which is not "
                                "in [variables]", rest);
             if (number_at(st, st->value, &v, err, errlen) < 0)
                 return -1;
             if (!(v >= o->var[k].lo && v <= o->var[k].hi))
-                return fail_at(st, err, errlen, "start %g of %s lies outside "
+                return mmd_setting_fail(st, err, errlen, "start %g of %s lies outside "
                                "its bounds %g:%g", v, rest, o->var[k].lo,
                                o->var[k].hi);
             o->var[k].x0 = v;
@@ -430,7 +412,7 @@ static int read_terms(struct mmd_opt *o, const struct mmd_settings *all,
             else if (strncmp(t, "<=", 2) == 0)
                 sense = -1;
             if (!sense)
-                return fail_at(st, err, errlen, "%s = '%s': expected '>= "
+                return mmd_setting_fail(st, err, errlen, "%s = '%s': expected '>= "
                                "VALUE' or '<= VALUE'", rest, st->value);
             t += 2;
             while (*t == ' ')
@@ -453,7 +435,7 @@ static int read_terms(struct mmd_opt *o, const struct mmd_settings *all,
             number_at(st, st->value, &v, err, errlen) < 0)
             return -1;
         if (!(v > 0))
-            return fail_at(st, err, errlen, "%s must be > 0",
+            return mmd_setting_fail(st, err, errlen, "%s must be > 0",
                            sec == 4 ? "a weight" : "a tolerance");
         int hit = 0;
         size_t n = sec == 4 ? o->n_term : o->n_con;
@@ -467,7 +449,7 @@ static int read_terms(struct mmd_opt *o, const struct mmd_settings *all,
                 hit = 1;
             }
         if (!hit)
-            return fail_at(st, err, errlen, "%s of '%s', which has no %s: it "
+            return mmd_setting_fail(st, err, errlen, "%s of '%s', which has no %s: it "
                            "would do nothing", sec == 4 ? "weight" : "tolerance",
                            rest, sec == 4 ? "[target]" : "[constraint]");
     }
@@ -486,13 +468,13 @@ static int read_objective(struct mmd_opt *o, const struct mmd_settings *all,
         if (sscanf(st->value, "%31s %127s", word, metric_s) != 2 ||
             (strcmp(word, "maximise") != 0 && strcmp(word, "minimise") != 0 &&
              strcmp(word, "maximize") != 0 && strcmp(word, "minimize") != 0))
-            return fail_at(st, err, errlen, "objective = '%s': expected "
+            return mmd_setting_fail(st, err, errlen, "objective = '%s': expected "
                            "targets, maximise METRIC or minimise METRIC",
                            st->value);
         if (parse_metric(o, st, metric_s, &metric, &speed, err, errlen) < 0)
             return -1;
         if (speed >= 0)
-            return fail_at(st, err, errlen, "objective: %s is summed over the "
+            return mmd_setting_fail(st, err, errlen, "objective: %s is summed over the "
                            "speeds; give the metric without @KPH (or one "
                            "speed)", metric_s);
         o->objective = word[3] == 'i' ? MMD_OPT_MAXIMISE : MMD_OPT_MINIMISE;
@@ -502,7 +484,7 @@ static int read_objective(struct mmd_opt *o, const struct mmd_settings *all,
             const char *rest;
             for (size_t i = 0; i < all->n; i++)
                 if (own_section(all->v[i].key, &rest) == 3)
-                    return fail_at(&all->v[i], err, errlen, "a target with "
+                    return mmd_setting_fail(&all->v[i], err, errlen, "a target with "
                                    "objective = %s would do nothing (objective "
                                    "= targets uses them)", st->value);
         }
@@ -524,7 +506,7 @@ static int read_objective(struct mmd_opt *o, const struct mmd_settings *all,
                  "constraints: use cobyla (derivative-free) or slsqp "
                  "(gradients)", o->file);
         if (st)
-            fail_at(st, err, errlen, "bobyqa takes bounds only, and there are "
+            mmd_setting_fail(st, err, errlen, "bobyqa takes bounds only, and there are "
                     "constraints: use cobyla (derivative-free) or slsqp "
                     "(gradients)");
         return -1;
@@ -563,7 +545,7 @@ int mmd_opt_load(struct mmd_opt *o, const char *path, int *code, char *err,
                 known = strcmp(a->key, opt_keys[k]) == 0;
             if (!known) {
                 const char *near = mmd_nearest(a->key, opt_keys, N_OPT_KEYS);
-                fail_at(a, err, errlen, "'%s' is not an [optimize] key%s%s%s",
+                mmd_setting_fail(a, err, errlen, "'%s' is not an [optimize] key%s%s%s",
                         a->key, near ? " (did you mean '" : "",
                         near ? near + 9 : "", near ? "'?)" : "");
                 goto out;

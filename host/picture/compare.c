@@ -372,7 +372,8 @@ int mmd_compare_into(const char *const *dirs, const char *const *shown,
 }
 
 int mmd_compare(const char *const *dirs, size_t n, const char *out,
-                int allow_speed_mismatch, int plots)
+                int allow_speed_mismatch, int plots,
+                int (*finish)(const char *aside, void *ctx), void *ctx)
 {
     struct mmd_outdir od;
     char err[4400];
@@ -391,6 +392,8 @@ int mmd_compare(const char *const *dirs, size_t n, const char *out,
         }
     rc = mmd_compare_into(dirs, dirs, n, out, od.aside, allow_speed_mismatch,
                           plots);
+    if (rc == MMD_EXIT_OK && finish)
+        rc = finish(od.aside, ctx);
     if (rc != MMD_EXIT_OK) {
         mmd_outdir_abort(&od);
     } else if (mmd_outdir_commit(&od, err, sizeof err) < 0) {

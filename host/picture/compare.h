@@ -19,9 +19,13 @@
  * MMD_EXIT_IO when another run holds it); plots = 0 writes the tables only.  Diagrams at different
  * speeds are refused (MMD_EXIT_MISMATCH) unless allow_speed_mismatch: an
  * MMD describes one speed.  Returns an enum mmd_exit code, the message
- * logged; n outside 2..MMD_COMPARE_MAX is MMD_EXIT_USAGE. */
+ * logged; n outside 2..MMD_COMPARE_MAX is MMD_EXIT_USAGE.  finish (may
+ * be NULL) writes more files into the new set (its folder `aside`) before
+ * it is switched in: it returns MMD_EXIT_OK, or an exit code (its message
+ * logged) that leaves out as it was. */
 int mmd_compare(const char *const *dirs, size_t n, const char *out,
-                int allow_speed_mismatch, int plots);
+                int allow_speed_mismatch, int plots,
+                int (*finish)(const char *aside, void *ctx), void *ctx);
 
 /* The same into write_dir, an open output folder's aside folder (outdir.h)
  * whose name is `out` (for messages); shown[k] is how dirs[k] is named in

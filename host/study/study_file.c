@@ -8,7 +8,6 @@
 #include "study/study_plan.h"
 #include "base/log.h"
 
-#include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -59,23 +58,6 @@ static size_t split_words(const char *text, char words[][128], size_t max)
     return n;
 }
 
-static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
-                   const char *fmt, ...) __attribute__((format(printf, 4, 5)));
-
-static int fail_at(const struct mmd_setting *st, char *err, size_t errlen,
-                   const char *fmt, ...)
-{
-    char where[1100];
-    va_list ap;
-
-    mmd_setting_where(st, where, sizeof where);
-    snprintf(err, errlen, "%s", where);
-    va_start(ap, fmt);
-    vsnprintf(err + strlen(err), errlen - strlen(err), fmt, ap);
-    va_end(ap);
-    return -1;
-}
-
 /* A key's values: FROM:TO:STEP (numbers) or a list. */
 static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
                        char *err, size_t errlen)
@@ -87,10 +69,10 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
     if (strchr(st->value, ':')) {
         struct mmd_range r;
         if (mmd_range_parse(st->value, &r, e, sizeof e) < 0)
-            return fail_at(st, err, errlen, "%s: %s", st->key, e);
+            return mmd_setting_fail(st, err, errlen, "%s: %s", st->key, e);
         n = mmd_range_count(&r);
         if (n > 100000)
-            return fail_at(st, err, errlen, "%s: %s", st->key,
+            return mmd_setting_fail(st, err, errlen, "%s: %s", st->key,
                            "more than 100000 values");
         k->values = mmd_xcalloc(n, sizeof *k->values);
         if (!k->values) {
@@ -108,7 +90,7 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
     }
     n = split_words(st->value, words, MMD_STUDY_MAX_LISTED_VALUES);
     if (n == 0)
-        return fail_at(st, err, errlen, "%s: %s", st->key, "no values");
+        return mmd_setting_fail(st, err, errlen, "%s: %s", st->key, "no values");
     k->values = mmd_xcalloc(n, sizeof *k->values);
     if (!k->values) {
         mmd_nomem_printf(err, errlen, "out of memory");
@@ -117,13 +99,13 @@ static int read_values(struct mmd_study_key *k, const struct mmd_setting *st,
     k->numeric = 1;
     for (size_t i = 0; i < n; i++) {
         if (strlen(words[i]) >= sizeof k->values[i])
-            return fail_at(st, err, errlen, "%s: value '%s' too long",
+            return mmd_setting_fail(st, err, errlen, "%s: value '%s' too long",
                            st->key, words[i]);
         mmd_study_canonical(words[i], k->values[i], sizeof k->values[i]);
         k->numeric &= mmd_num_parse(words[i], &x) == 0;
         for (size_t j = 0; j < i; j++)
             if (strcmp(k->values[j], k->values[i]) == 0)
-                return fail_at(st, err, errlen, "%s: '%s' given twice",
+                return mmd_setting_fail(st, err, errlen, "%s: '%s' given twice",
                                st->key, words[i]);
     }
     k->n = n;
@@ -198,7 +180,7 @@ static int check_model_key(const struct mmd_plugin *pl, const char *key,
         near = mmd_nearest(key, names, m->n_params);
         free(names);
     }
-    fail_at(st, err, errlen, "unknown key '%s' for model %s", key, m->name);
+    mmd_setting_fail(st, err, errlen, "unknown key '%s' for model %s", key, m->name);
     if (near)
         snprintf(err + strlen(err), errlen - strlen(err),
                  " (did you mean '%s'?)", near);
@@ -220,7 +202,7 @@ static int sensitivity_keys(struct mmd_study *s,
     size_t n = split_words(list->value, words, MMD_STUDY_MAX_KEYS + 1);
 
     if (n > MMD_STUDY_MAX_KEYS)
-        return fail_at(list, err, errlen, "more than %d sensitivity keys%s",
+        return mmd_setting_fail(list, err, errlen, "more than %d sensitivity keys%s",
                        MMD_STUDY_MAX_KEYS, "");
     if ((st = mmd_settings_find(all, "sweep.sensitivity_step")) &&
         mmd_setting_number(st, 1e-6, 0.5, &h, err, errlen) < 0)
@@ -242,7 +224,7 @@ static int sensitivity_keys(struct mmd_study *s,
         p = param_of(pl, z->key);
         if ((bv = mmd_settings_find(base, z->key))) {
             if (mmd_num_parse(bv->value, &z->base) < 0)
-                return fail_at(list, err, errlen,
+                return mmd_setting_fail(list, err, errlen,
                                "sensitivity key %s: its value '%s' is not a "
                                "number", words[k], bv->value);
         } else if (strcmp(z->key, "scenario.speed_kph") == 0) {
@@ -250,13 +232,13 @@ static int sensitivity_keys(struct mmd_study *s,
         } else if (p && p->kind == MMD_PARAM_REAL && p->default_value) {
             mmd_num_parse_as(p->default_value, MMD_NUM_BLANKS, &z->base);
         } else {
-            return fail_at(list, err, errlen,
+            return mmd_setting_fail(list, err, errlen,
                            "sensitivity key %s is not a number the scenario "
                            "or the model %s sets",
                            words[k], pl->model ? pl->model->name : "?");
         }
         if (z->base == 0)
-            return fail_at(list, err, errlen,
+            return mmd_setting_fail(list, err, errlen,
                            "sensitivity key %s is 0 at the base point: a "
                            "relative step is undefined (give it a nonzero "
                            "value in [grid]/[section] of the study)%s",
@@ -311,7 +293,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
         }
         if (!known) {
             const char *near = mmd_nearest(a->key, sweep_keys, N_SWEEP_KEYS);
-            fail_at(a, err, errlen,
+            mmd_setting_fail(a, err, errlen,
                     "'%s' is neither a [sweep] key nor listed in vary%s",
                     a->key, "");
             if (near)
@@ -328,7 +310,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
     if ((st = mmd_settings_find(&all, "sweep.name"))) {
         /* it names the folder out/<name>: one plain component */
         if (!mmd_run_name_ok(st->value)) {
-            fail_at(st, err, errlen, "sweep.name '%s' must be a plain name "
+            mmd_setting_fail(st, err, errlen, "sweep.name '%s' must be a plain name "
                     "(letters, digits, space, '-_.+', not starting with "
                     "'.'): it names the folder out/<name>", st->value);
             goto out;
@@ -352,7 +334,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
         if (strcmp(st->value, "yes") == 0)
             s->pictures = 1;
         else if (strcmp(st->value, "no") != 0) {
-            fail_at(st, err, errlen, "pictures = '%s': expected yes or no%s",
+            mmd_setting_fail(st, err, errlen, "pictures = '%s': expected yes or no%s",
                     st->value, "");
             goto out;
         }
@@ -376,7 +358,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
     if (vary) {
         n = split_words(vary->value, words, MMD_STUDY_MAX_KEYS + 1);
         if (n > MMD_STUDY_MAX_KEYS) {
-            fail_at(vary, err, errlen, "more than %d varied keys%s",
+            mmd_setting_fail(vary, err, errlen, "more than %d varied keys%s",
                     MMD_STUDY_MAX_KEYS, "");
             goto out;
         }
@@ -385,7 +367,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
             char vk[160];
             for (size_t j = 0; j < k; j++)
                 if (strcmp(words[j], words[k]) == 0) {
-                    fail_at(vary, err, errlen, "'%s' listed twice%s",
+                    mmd_setting_fail(vary, err, errlen, "'%s' listed twice%s",
                             words[k], "");
                     goto out;
                 }
@@ -395,7 +377,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
             key->group = -1;
             snprintf(vk, sizeof vk, "sweep.%.127s", words[k]);
             if (!(st = mmd_settings_find(&all, vk))) {
-                fail_at(vary, err, errlen,
+                mmd_setting_fail(vary, err, errlen,
                         "'%s' is varied but has no values (add %s = ... to "
                         "[sweep])", words[k], words[k]);
                 goto out;
@@ -418,12 +400,12 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
                 while (k < s->n_keys && strcmp(s->keys[k].name, words[w]) != 0)
                     k++;
                 if (k == s->n_keys) {
-                    fail_at(st, err, errlen, "zip: '%s' is not in vary%s",
+                    mmd_setting_fail(st, err, errlen, "zip: '%s' is not in vary%s",
                             words[w], "");
                     goto out;
                 }
                 if (s->keys[k].group >= 0) {
-                    fail_at(st, err, errlen, "zip: '%s' is in two groups%s",
+                    mmd_setting_fail(st, err, errlen, "zip: '%s' is in two groups%s",
                             words[w], "");
                     goto out;
                 }
@@ -433,7 +415,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
                     char msg[64];
                     snprintf(msg, sizeof msg, "%zu and %zu", s->keys[first].n,
                              s->keys[k].n);
-                    fail_at(st, err, errlen,
+                    mmd_setting_fail(st, err, errlen,
                             "zip: keys moving together need as many values "
                             "each (%s: %s)", grp, msg);
                     goto out;
@@ -474,7 +456,7 @@ int mmd_study_load(struct mmd_study *s, const char *path, int *code,
             for (size_t k = 0; k < s->n_sens && !named; k++)
                 named = strcmp(s->sens[k].name, all.v[i].key + 17) == 0;
             if (!named) {
-                fail_at(&all.v[i], err, errlen,
+                mmd_setting_fail(&all.v[i], err, errlen,
                         "'%s' is not a sensitivity key%s", all.v[i].key + 17,
                         "");
                 goto out;
