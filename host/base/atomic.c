@@ -14,6 +14,10 @@
 #include <unistd.h>
 
 #include "base/log.h"
+#include "base/mem.h"
+
+/* Each file's stdio buffer, bytes. */
+#define MMD_ATOMIC_BUF (64 * 1024)
 
 /* The folder whose files mmd_atomic_sync_tree() makes durable, "" none. */
 static char deferred[4200];
@@ -59,8 +63,13 @@ static int sync_entry(const char *path, const struct stat *st, int flag,
 int mmd_atomic_sync_tree(const char *dir, char *err, size_t errlen)
 {
     sync_err[0] = '\0';
+    errno = 0;
     if (nftw(dir, sync_entry, 16, FTW_DEPTH | FTW_PHYS) != 0) {
-        if (sync_err[0])
+        /* the walk allocates (opendir): out of memory is told as such */
+        if (errno == ENOMEM)
+            mmd_nomem_printf(err, errlen, "out of memory making %s durable",
+                             dir);
+        else if (sync_err[0])
             snprintf(err, errlen, "%s", sync_err);
         else
             snprintf(err, errlen, "%s: %s", dir, strerror(errno));
@@ -91,11 +100,21 @@ int mmd_atomic_open(struct mmd_atomic_file *af, const char *path, char *err,
     }
     fchmod(fd, 0644);
     af->fp = fdopen(fd, "w");
-    if (!af->fp) {
-        if (errno == ENOMEM)
+    af->buf = af->fp ? mmd_xmalloc(MMD_ATOMIC_BUF) : NULL;
+    if (!af->fp || !af->buf ||
+        setvbuf(af->fp, af->buf, _IOFBF, MMD_ATOMIC_BUF) != 0) {
+        if (!af->fp || !af->buf) {
+            errno = ENOMEM;
             mmd_nomem_mark();
+        }
         snprintf(err, errlen, "cannot open %s: %s", af->tmp, strerror(errno));
-        close(fd);
+        if (af->fp)
+            fclose(af->fp);
+        else
+            close(fd);
+        af->fp = NULL;
+        free(af->buf);
+        af->buf = NULL;
         unlink(af->tmp);
         return -1;
     }
@@ -128,6 +147,8 @@ int mmd_atomic_commit(struct mmd_atomic_file *af, char *err, size_t errlen)
         bad |= fsync(fileno(af->fp)) != 0;
     bad |= fclose(af->fp) != 0;
     af->fp = NULL;
+    free(af->buf);
+    af->buf = NULL;
     if (af->failed) {
         if (af->failed == ENOMEM)
             mmd_nomem_printf(err, errlen, "out of memory writing %s",
@@ -158,6 +179,8 @@ void mmd_atomic_abort(struct mmd_atomic_file *af)
     if (af->fp)
         fclose(af->fp);
     af->fp = NULL;
+    free(af->buf);
+    af->buf = NULL;
     unlink(af->tmp);
 }
 

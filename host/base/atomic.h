@@ -13,6 +13,8 @@
 
 struct mmd_atomic_file {
     FILE *fp;
+    char *buf;        /* fp's buffer, allocated at open (stdio's own lazy
+                         one, failing, would make fp unbuffered silently) */
     int failed;       /* errno of a failed mmd_atomic_printf, or 0 */
     char tmp[4200];
     char path[4096];
