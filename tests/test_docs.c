@@ -27,8 +27,9 @@
 
 /* Seconds a documented command may take (the heaviest, the speed study
  * of 26 paper-grid diagrams, takes some 20 s on the loaded 2-core
- * machine). */
-#define LINE_TIMEOUT_S 300
+ * machine; under make san, its allocator and checks, several times that,
+ * more with another suite beside it). */
+#define LINE_TIMEOUT_S (strstr(BUILD_DIR, "san") ? 1500 : 300)
 
 static int blocks_run, lines_run;
 
@@ -183,7 +184,7 @@ static void run_file(const char *file, int *k)
 }
 
 Test(docs, every_shell_example_runs, .init = cli_setup, .fini = cli_teardown,
-     .timeout = 1200)
+     .timeout = 3000)
 {
     glob_t g;
     int k = 0;

@@ -118,8 +118,9 @@ static void pack(struct mmd_dedicated_job *j, const struct mmd_analysis *a)
     memcpy(j->how_rear, x->how_rear, (j->nr + 1) * sizeof *j->how_rear);
     for (int s = 0; s < 2; s++) {
         b->n_levels[s] = x->trim.side[s].n;
-        memcpy(j->levels[s], x->trim.side[s].lv,
-               x->trim.side[s].n * sizeof *j->levels[s]);
+        if (x->trim.side[s].n)
+            memcpy(j->levels[s], x->trim.side[s].lv,
+                   x->trim.side[s].n * sizeof *j->levels[s]);
     }
     b->state = BOX_DONE;
 }

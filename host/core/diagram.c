@@ -37,6 +37,7 @@ int mmd_diagram_alloc(struct mmd_diagram *d, size_t n_steer, size_t n_beta,
     }
     for (size_t i = 0; i < n; i++)
         d->pt[i].y = y + i * n_out;
+    d->pt[0].y = y;   /* also when there are no points: freed through it */
     return 0;
 }
 
