@@ -89,8 +89,43 @@ static cJSON *json_file(const char *dir, const char *name, int required,
     return raw;
 }
 
+/* Whether t[0..n) is a number as JSON writes one (RFC 8259: -? int frac?
+ * exp?), so that a CSV cell in that form goes into the page as it is. */
+static int json_number(const char *t, size_t n)
+{
+    size_t i = 0, d;
+
+    if (i < n && t[i] == '-')
+        i++;
+    if (i < n && t[i] == '0')
+        i++;
+    else if (i < n && t[i] >= '1' && t[i] <= '9')
+        while (i < n && t[i] >= '0' && t[i] <= '9')
+            i++;
+    else
+        return 0;
+    if (i < n && t[i] == '.') {
+        for (d = ++i; i < n && t[i] >= '0' && t[i] <= '9'; i++)
+            ;
+        if (i == d)
+            return 0;
+    }
+    if (i < n && (t[i] == 'e' || t[i] == 'E')) {
+        i++;
+        if (i < n && (t[i] == '+' || t[i] == '-'))
+            i++;
+        for (d = i; i < n && t[i] >= '0' && t[i] <= '9'; i++)
+            ;
+        if (i == d)
+            return 0;
+    }
+    return i == n;
+}
+
 /* One CSV cell (text[0..n)) as a JSON value; as_text keeps a number's
- * text (a study case's id is 16 hex digits, some all decimal). */
+ * text (a study case's id is 16 hex digits, some all decimal).  A number
+ * already in JSON's form goes in as its text (the CSV's digits, read back
+ * exactly), without printing it again; others (nan, inf) are null. */
 static cJSON *cell(const char *text, size_t n, int as_text)
 {
     char buf[128];
@@ -101,6 +136,13 @@ static cJSON *cell(const char *text, size_t n, int as_text)
     if (n < sizeof buf) {
         memcpy(buf, text, n);
         buf[n] = '\0';
+        if (!as_text && json_number(buf, n)) {
+            /* finite unless it overflows a double (1e999): then null */
+            if (mmd_num_parse_as(buf, MMD_NUM_NONFINITE, &v) == 0 &&
+                isfinite(v))
+                return cJSON_CreateRaw(buf);
+            return cJSON_CreateNull();
+        }
         if (!as_text && mmd_num_parse_as(buf, MMD_NUM_NONFINITE, &v) == 0)
             return isfinite(v) ? mmd_json_number(v) : cJSON_CreateNull();
         return cJSON_CreateString(buf);
